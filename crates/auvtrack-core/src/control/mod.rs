@@ -1,0 +1,470 @@
+//! Trajectory-tracking controllers (spec H and J).
+//!
+//! Both controllers share the kinematic backstepping steps 1–5
+//! ([`backstepping`]) and the tracking differentiators; they differ in the
+//! Lyapunov function of the position error (time-varying BLF vs quadratic),
+//! in whether the RLESO estimates are used, and in the robust term of the
+//! dynamic step 6.
+
+mod adrc;
+pub mod backstepping;
+mod smc;
+
+pub use adrc::BacksteppingAdrc;
+pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
+pub use smc::{BacksteppingSmc, SmcGains};
+
+use crate::barrier::{BarrierBound, BarrierTerms};
+use crate::errors::BodyErrors;
+use crate::model::{Command, State};
+use crate::reference::{DesiredMotion, ReferencePoint};
+
+/// A sampled-data tracking controller.
+///
+/// Per control period the runner calls [`Controller::step`] with the
+/// measurement of sample k, applies the command (possibly altered by
+/// actuators), then calls [`Controller::observe`] with what was applied so
+/// the observers advance with the input the plant really received.
+pub trait Controller {
+    /// Short name (`"adrc"`, `"smc"`).
+    fn name(&self) -> &'static str;
+    /// Compute τ\[k\] from the measured state at time `t` and the reference.
+    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command;
+    /// Advance the observers from sample k to k+1 with the applied input τ\[k\].
+    fn observe(&mut self, applied: &Command);
+    /// Intermediates of the last [`Controller::step`], for recording.
+    fn telemetry(&self) -> &Telemetry;
+}
+
+/// Backstepping gains (spec H, K). `Default` is the paper scenario's set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct BacksteppingGains {
+    /// x-channel (surge virtual control) gain \[1/s\]
+    pub k1: f64,
+    /// y-channel (desired yaw error) gain \[1/s\]
+    pub k2: f64,
+    /// z-channel (desired pitch) gain \[1/s\]
+    pub k3: f64,
+    /// pitch virtual-error gain \[1/s\]
+    pub k4: f64,
+    /// yaw virtual-error gain \[1/s\]
+    pub k5: f64,
+    /// surge velocity-error gain \[1/s\]
+    pub k6: f64,
+    /// pitch-rate error gain \[1/s\]
+    pub k7: f64,
+    /// yaw-rate error gain \[1/s\]
+    pub k8: f64,
+    /// β in k̄ = sqrt((k̇b/kb)² + β) \[1/s²\]
+    pub beta: f64,
+    /// Clip on the two asin arguments, in (0, 1)
+    pub sigma_max: f64,
+}
+
+impl Default for BacksteppingGains {
+    fn default() -> Self {
+        Self {
+            k1: 0.3,
+            k2: 0.3,
+            k3: 0.3,
+            k4: 1.0,
+            k5: 1.0,
+            k6: 2.0,
+            k7: 3.0,
+            k8: 3.0,
+            beta: 0.01,
+            sigma_max: 0.9,
+        }
+    }
+}
+
+/// Tracking-differentiator parameters (spec I): acceleration factors R1
+/// (u_d), R2 (q_d), R3 (r_d) and the filter factor h0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct TdParams {
+    /// R1 for u_d \[m/s³\]
+    pub r1: f64,
+    /// R2 for q_d \[rad/s³\]
+    pub r2: f64,
+    /// R3 for r_d \[rad/s³\]
+    pub r3: f64,
+    /// Filter factor h0 \[s\]; `None` means h0 = h (the controller step). Must be ≥ h.
+    pub h0: Option<f64>,
+}
+
+impl Default for TdParams {
+    fn default() -> Self {
+        Self {
+            r1: 100.0,
+            r2: 100.0,
+            r3: 100.0,
+            h0: None,
+        }
+    }
+}
+
+/// RLESO bandwidths per channel (spec D). `Default`: 10 rad/s each.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct ObserverBandwidths {
+    /// ω_u \[rad/s\]
+    pub u: f64,
+    /// ω_v \[rad/s\]
+    pub v: f64,
+    /// ω_w \[rad/s\]
+    pub w: f64,
+    /// ω_q \[rad/s\]
+    pub q: f64,
+    /// ω_r \[rad/s\]
+    pub r: f64,
+}
+
+impl Default for ObserverBandwidths {
+    fn default() -> Self {
+        Self {
+            u: 10.0,
+            v: 10.0,
+            w: 10.0,
+            q: 10.0,
+            r: 10.0,
+        }
+    }
+}
+
+impl ObserverBandwidths {
+    /// Bandwidths in channel order.
+    pub fn to_array(&self) -> [f64; 5] {
+        [self.u, self.v, self.w, self.q, self.r]
+    }
+}
+
+/// Everything a backstepping controller is configured with, apart from the
+/// nominal model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BacksteppingConfig {
+    /// Controller (and TD, RLESO) step h \[s\].
+    pub h: f64,
+    /// Backstepping gains.
+    pub gains: BacksteppingGains,
+    /// Tracking differentiators.
+    pub td: TdParams,
+    /// RLESO bandwidths.
+    pub observer: ObserverBandwidths,
+    /// Time-varying bound (used by the ADRC; reported by both).
+    pub barrier: BarrierBound,
+}
+
+/// A parameter that makes a controller ill-posed: its name (relative key),
+/// value and the rule it breaks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InvalidParameter {
+    /// Key of the parameter, e.g. `"gains.k1"` or `"td.h0"`.
+    pub key: &'static str,
+    /// The offending value.
+    pub value: f64,
+    /// The rule, e.g. `"must be positive"`.
+    pub reason: &'static str,
+}
+
+impl core::fmt::Display for InvalidParameter {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{} = {}: {}", self.key, self.value, self.reason)
+    }
+}
+
+impl BacksteppingConfig {
+    /// The paper scenario's configuration at step `h`.
+    pub fn paper(h: f64) -> Self {
+        Self {
+            h,
+            ..Self::default()
+        }
+    }
+
+    /// Effective TD filter factor h0 (defaults to h).
+    pub fn td_h0(&self) -> f64 {
+        self.td.h0.unwrap_or(self.h)
+    }
+
+    /// Check the rules that make the laws well defined and the discrete
+    /// parts stable: positive finite gains, step, TD factors and bandwidths;
+    /// h0 ≥ h (spec N.3); ω h < 2 (forward-Euler RLESO); σmax in (0, 1);
+    /// 0 < kb∞ < kb0; λ ≥ 0.
+    pub fn validate(&self) -> Result<(), InvalidParameter> {
+        let g = &self.gains;
+        let positive = [
+            ("h", self.h),
+            ("gains.k1", g.k1),
+            ("gains.k2", g.k2),
+            ("gains.k3", g.k3),
+            ("gains.k4", g.k4),
+            ("gains.k5", g.k5),
+            ("gains.k6", g.k6),
+            ("gains.k7", g.k7),
+            ("gains.k8", g.k8),
+            ("td.r1", self.td.r1),
+            ("td.r2", self.td.r2),
+            ("td.r3", self.td.r3),
+            ("td.h0", self.td_h0()),
+            ("observer.u", self.observer.u),
+            ("observer.v", self.observer.v),
+            ("observer.w", self.observer.w),
+            ("observer.q", self.observer.q),
+            ("observer.r", self.observer.r),
+            ("barrier.kb_inf", self.barrier.kb_inf),
+        ];
+        let bad = |key, value, reason| Err(InvalidParameter { key, value, reason });
+        for (key, value) in positive {
+            if !value.is_finite() {
+                return bad(key, value, "must be a finite number");
+            }
+            if value <= 0.0 {
+                return bad(key, value, "must be positive");
+            }
+        }
+        for (key, value) in [
+            ("gains.beta", g.beta),
+            ("barrier.lambda", self.barrier.lambda),
+            ("barrier.kb0", self.barrier.kb0),
+            ("gains.sigma_max", g.sigma_max),
+        ] {
+            if !value.is_finite() {
+                return bad(key, value, "must be a finite number");
+            }
+        }
+        if g.beta <= 0.0 {
+            return bad(
+                "gains.beta",
+                g.beta,
+                "must be positive (k̄ = sqrt(g² + β) is divided by)",
+            );
+        }
+        if self.barrier.lambda < 0.0 {
+            return bad(
+                "barrier.lambda",
+                self.barrier.lambda,
+                "must be ≥ 0 (the bound may not grow)",
+            );
+        }
+        if self.barrier.kb0 <= self.barrier.kb_inf {
+            return bad(
+                "barrier.kb0",
+                self.barrier.kb0,
+                "must be larger than barrier.kb_inf",
+            );
+        }
+        if !(g.sigma_max > 0.0 && g.sigma_max < 1.0) {
+            return bad(
+                "gains.sigma_max",
+                g.sigma_max,
+                "must lie strictly between 0 and 1 (asin argument clip)",
+            );
+        }
+        if self.td_h0() < self.h {
+            return bad(
+                "td.h0",
+                self.td_h0(),
+                "must be ≥ the step h (smaller values make fhan chatter)",
+            );
+        }
+        let w = self.observer;
+        for (key, omega) in [
+            ("observer.u", w.u),
+            ("observer.v", w.v),
+            ("observer.w", w.w),
+            ("observer.q", w.q),
+            ("observer.r", w.r),
+        ] {
+            if omega * self.h >= 2.0 {
+                return bad(
+                    key,
+                    omega,
+                    "ω·h must be < 2 or the forward-Euler observer is unstable",
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Intermediates of one controller step, for recording and plotting.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Telemetry {
+    /// τ\[k\] as computed.
+    pub command: Command,
+    /// Desired attitude and speed (spec E.2).
+    pub desired: DesiredMotion,
+    /// Body-frame errors (spec F).
+    pub errors: BodyErrors,
+    /// Barrier terms (spec G); for the SMC the quadratic-Lyapunov values.
+    pub barrier: BarrierTerms,
+    /// RLESO estimates D̂\[k\] (computed by both controllers, used by the ADRC only).
+    pub d_hat: [f64; 5],
+    /// Virtual controls and desired attitude of steps 1–5.
+    pub virtuals: VirtualControls,
+    /// TD outputs v1 for (u_d, q_d, r_d).
+    pub filtered: [f64; 3],
+    /// TD outputs v2 (derivatives) for (u_d, q_d, r_d).
+    pub filtered_rates: [f64; 3],
+}
+
+/// The controller state shared by both designs: nominal model,
+/// configuration, TDs and observers, and the telemetry of the last step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SharedState {
+    pub nominal: crate::model::VehicleParams,
+    pub config: BacksteppingConfig,
+    pub tds: [crate::td::TrackingDifferentiator; 3],
+    pub observers: Option<crate::observer::RlesoBank>,
+    pub last_nu: [f64; 5],
+    pub last_drift: [f64; 5],
+    pub telemetry: Telemetry,
+}
+
+/// Which Lyapunov design the kinematic steps follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Design {
+    /// Time-varying BLF, D̂_v and D̂_w in the sway/heave accelerations (spec H).
+    Adrc,
+    /// Quadratic Lyapunov function, nominal sway/heave accelerations (spec J).
+    Smc,
+}
+
+impl SharedState {
+    pub fn new(
+        nominal: crate::model::VehicleParams,
+        config: BacksteppingConfig,
+    ) -> Result<Self, InvalidParameter> {
+        config.validate()?;
+        let h0 = config.td_h0();
+        let td = |r| crate::td::TrackingDifferentiator::new(r, config.h, h0);
+        Ok(Self {
+            nominal,
+            config,
+            tds: [td(config.td.r1), td(config.td.r2), td(config.td.r3)],
+            observers: None,
+            last_nu: [0.0; 5],
+            last_drift: [0.0; 5],
+            telemetry: Telemetry::default(),
+        })
+    }
+
+    /// Steps 1–5 and the TD updates for sample k (spec K order): RLESO
+    /// output, E, F, G quantities, virtual controls, TDs. Leaves the
+    /// telemetry filled except for the command.
+    pub fn kinematic_step(&mut self, t: f64, s: &State, rp: &ReferencePoint, design: Design) {
+        let nu = s.nu();
+        let bank = *self.observers.get_or_insert_with(|| {
+            crate::observer::RlesoBank::new(self.config.observer.to_array(), &nu)
+        });
+        let d_hat = bank.estimate(&nu);
+        let drift = self.nominal.drift(&nu, s.theta);
+        let desired = DesiredMotion::from_reference(rp);
+        let errors = BodyErrors::new(s, rp, &desired);
+        let (barrier, dv_hat, dw_hat) = match design {
+            Design::Adrc => (
+                BarrierTerms::blf(
+                    &self.config.barrier,
+                    t,
+                    errors.norm_sq(),
+                    self.config.gains.beta,
+                ),
+                drift[1] + d_hat[1],
+                drift[2] + d_hat[2],
+            ),
+            Design::Smc => (
+                BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq()),
+                drift[1],
+                drift[2],
+            ),
+        };
+        let virtuals = virtual_controls(
+            &self.config.gains,
+            &KinematicInputs {
+                state: s,
+                desired: &desired,
+                errors: &errors,
+                barrier: &barrier,
+                dv_hat,
+                dw_hat,
+            },
+        );
+        let targets = [virtuals.ud, virtuals.qd, virtuals.rd];
+        let mut filtered = [0.0; 3];
+        let mut filtered_rates = [0.0; 3];
+        for i in 0..3 {
+            (filtered[i], filtered_rates[i]) = self.tds[i].update(targets[i]);
+        }
+        self.last_nu = nu;
+        self.last_drift = drift;
+        self.telemetry = Telemetry {
+            command: Command::default(),
+            desired,
+            errors,
+            barrier,
+            d_hat,
+            virtuals,
+            filtered,
+            filtered_rates,
+        };
+    }
+
+    /// Step 6 (spec H, J): τ = m^n (v̇_dc − f^n − compensation − k ṽ − coupling)
+    /// for surge, pitch and yaw, where `compensation` is D̂ (ADRC) or the
+    /// sliding-mode term (SMC), and the coupling terms W xe, θ̃, ψ̃/cθ cancel
+    /// the cross products of the Lyapunov derivative.
+    pub fn dynamic_law(&mut self, s: &State, compensation: [f64; 3]) -> Command {
+        let tm = &self.telemetry;
+        let g = &self.config.gains;
+        let p = &self.nominal;
+        let f = &self.last_drift;
+        let vel_err = self.velocity_errors(s);
+        let command = Command {
+            tau_u: p.m11
+                * (tm.filtered_rates[0]
+                    - f[0]
+                    - compensation[0]
+                    - g.k6 * vel_err[0]
+                    - tm.barrier.weight * tm.errors.e[0]),
+            tau_q: p.m55
+                * (tm.filtered_rates[1]
+                    - f[3]
+                    - compensation[1]
+                    - g.k7 * vel_err[1]
+                    - tm.virtuals.theta_tilde),
+            tau_r: p.m66
+                * (tm.filtered_rates[2]
+                    - f[4]
+                    - compensation[2]
+                    - g.k8 * vel_err[2]
+                    - tm.virtuals.psi_tilde / crate::math::cos(s.theta)),
+        };
+        self.telemetry.command = command;
+        command
+    }
+
+    /// Velocity errors (ũ, q̃, r̃) of the last step: the sliding variables of the SMC.
+    pub fn velocity_errors(&self, s: &State) -> [f64; 3] {
+        let tm = &self.telemetry;
+        [
+            s.u - tm.filtered[0],
+            s.q - tm.filtered[1],
+            s.r - tm.filtered[2],
+        ]
+    }
+
+    /// Advance the RLESO bank with the applied input (spec D, K).
+    pub fn observe(&mut self, applied: &Command) {
+        if let Some(bank) = self.observers.as_mut() {
+            let b = self.nominal.input_gain();
+            let tau = applied.per_channel();
+            let input = core::array::from_fn(|i| b[i] * tau[i]);
+            bank.update(self.config.h, &self.last_nu, &self.last_drift, &input);
+        }
+    }
+}

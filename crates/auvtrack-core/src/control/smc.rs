@@ -1,0 +1,125 @@
+//! Backstepping sliding-mode comparator (spec J): the same kinematic steps
+//! with a quadratic Lyapunov function, no observer compensation, and a
+//! boundary-layer switching term in step 6.
+
+use super::{BacksteppingConfig, Controller, Design, InvalidParameter, SharedState, Telemetry};
+use crate::math::sat;
+use crate::model::{Command, State, VehicleParams};
+use crate::reference::ReferencePoint;
+
+/// Switching gains η and boundary-layer widths Φ of the sliding-mode terms
+/// (spec J). `Default` is the paper scenario's set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SmcGains {
+    /// η_u \[m/s²\]
+    pub eta_u: f64,
+    /// η_q \[rad/s²\]
+    pub eta_q: f64,
+    /// η_r \[rad/s²\]
+    pub eta_r: f64,
+    /// Φ_u \[m/s\]
+    pub phi_u: f64,
+    /// Φ_q \[rad/s\]
+    pub phi_q: f64,
+    /// Φ_r \[rad/s\]
+    pub phi_r: f64,
+}
+
+impl Default for SmcGains {
+    fn default() -> Self {
+        Self {
+            eta_u: 0.10,
+            eta_q: 0.15,
+            eta_r: 0.20,
+            phi_u: 0.05,
+            phi_q: 0.05,
+            phi_r: 0.05,
+        }
+    }
+}
+
+impl SmcGains {
+    fn validate(&self) -> Result<(), InvalidParameter> {
+        let eta = [
+            ("smc.eta_u", self.eta_u),
+            ("smc.eta_q", self.eta_q),
+            ("smc.eta_r", self.eta_r),
+        ];
+        let phi = [
+            ("smc.phi_u", self.phi_u),
+            ("smc.phi_q", self.phi_q),
+            ("smc.phi_r", self.phi_r),
+        ];
+        for (key, value) in eta {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(InvalidParameter {
+                    key,
+                    value,
+                    reason: "must be a finite number ≥ 0",
+                });
+            }
+        }
+        for (key, value) in phi {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(InvalidParameter {
+                    key,
+                    value,
+                    reason: "must be a positive finite number",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Backstepping SMC (spec J). The RLESOs still run so that their accuracy
+/// can be logged, but their outputs are not used.
+#[derive(Clone, Copy, Debug)]
+pub struct BacksteppingSmc {
+    shared: SharedState,
+    smc: SmcGains,
+}
+
+impl BacksteppingSmc {
+    /// A controller for the `nominal` model. Fails on an ill-posed configuration.
+    pub fn new(
+        nominal: VehicleParams,
+        config: BacksteppingConfig,
+        smc: SmcGains,
+    ) -> Result<Self, InvalidParameter> {
+        smc.validate()?;
+        Ok(Self {
+            shared: SharedState::new(nominal, config)?,
+            smc,
+        })
+    }
+}
+
+impl Controller for BacksteppingSmc {
+    fn name(&self) -> &'static str {
+        "smc"
+    }
+
+    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
+        self.shared
+            .kinematic_step(t, measured, reference, Design::Smc);
+        let [su, sq, sr] = self.shared.velocity_errors(measured);
+        let g = &self.smc;
+        let switching = [
+            g.eta_u * sat(su / g.phi_u),
+            g.eta_q * sat(sq / g.phi_q),
+            g.eta_r * sat(sr / g.phi_r),
+        ];
+        self.shared.dynamic_law(measured, switching)
+    }
+
+    fn observe(&mut self, applied: &Command) {
+        self.shared.observe(applied);
+    }
+
+    fn telemetry(&self) -> &Telemetry {
+        &self.shared.telemetry
+    }
+}

@@ -1,0 +1,154 @@
+//! Body-frame tracking errors and their time derivatives (spec F).
+
+use crate::math::{cos, sin, wrap};
+use crate::model::State;
+use crate::reference::{DesiredMotion, ReferencePoint};
+
+/// Tracking errors of spec F at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyErrors {
+    /// e = Rᵀ(θ, ψ)(p − p_d) = (xe, ye, ze) \[m\]
+    pub e: [f64; 3],
+    /// θe = θ − θd \[rad\]
+    pub theta_e: f64,
+    /// ψe = wrap(ψ − ψd) \[rad\]
+    pub psi_e: f64,
+    /// a1 = cθ cθd cψe + sθ sθd (projection of the reference direction on the body x axis)
+    pub a1: f64,
+    /// a3 = sθ cθd cψe − cθ sθd (minus its projection on the body z axis)
+    pub a3: f64,
+}
+
+impl BodyErrors {
+    /// Errors of `state` with respect to the reference point and desired attitude.
+    pub fn new(state: &State, rp: &ReferencePoint, dm: &DesiredMotion) -> Self {
+        let d = [state.x - rp.p[0], state.y - rp.p[1], state.z - rp.p[2]];
+        let (st, ct) = (sin(state.theta), cos(state.theta));
+        let (sp, cp) = (sin(state.psi), cos(state.psi));
+        // Rᵀ d, with the columns of R (spec A.1) as rows.
+        let e = [
+            cp * ct * d[0] + sp * ct * d[1] - st * d[2],
+            -sp * d[0] + cp * d[1],
+            cp * st * d[0] + sp * st * d[1] + ct * d[2],
+        ];
+        let theta_e = state.theta - dm.theta_d;
+        let psi_e = wrap(state.psi - dm.psi_d);
+        let (std_, ctd) = (sin(dm.theta_d), cos(dm.theta_d));
+        let cpe = cos(psi_e);
+        Self {
+            e,
+            theta_e,
+            psi_e,
+            a1: ct * ctd * cpe + st * std_,
+            a3: st * ctd * cpe - ct * std_,
+        }
+    }
+
+    /// Squared norm eᵀe (the norm equals the earth-frame position error).
+    pub fn norm_sq(&self) -> f64 {
+        self.e.iter().map(|x| x * x).sum()
+    }
+
+    /// ė = (ẋe, ẏe, że) along the motion (spec F); the cross terms equal −ω × e.
+    pub fn position_rates(&self, state: &State, dm: &DesiredMotion) -> [f64; 3] {
+        let [xe, ye, ze] = self.e;
+        let (q, r) = (state.q, state.r);
+        let tt = state.tan_theta();
+        [
+            state.u - dm.ud * self.a1 + r * ye - q * ze,
+            state.v + dm.ud * cos(dm.theta_d) * sin(self.psi_e) - r * xe - r * tt * ze,
+            state.w - dm.ud * self.a3 + q * xe + r * tt * ye,
+        ]
+    }
+
+    /// ψ̇e = r / cθ − ψ̇d.
+    pub fn psi_e_rate(state: &State, dm: &DesiredMotion) -> f64 {
+        state.r / cos(state.theta) - dm.dpsi_d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::rk4_step;
+    use crate::reference::{Trajectory, tests::Wavy};
+
+    /// Moves the vehicle open-loop with a smooth, known body-velocity profile
+    /// (the state rates are then exact), and compares ė with central finite
+    /// differences of e along that motion.
+    #[test]
+    fn error_rates_match_finite_differences() {
+        let fill = |t: f64, x: [f64; 10]| {
+            let mut s = State::from_array(x);
+            s.u = 1.0 + 0.2 * (0.3 * t).sin();
+            s.v = 0.1 * (0.5 * t).cos();
+            s.w = -0.05 + 0.04 * (0.7 * t).sin();
+            s.q = 0.1 * (0.4 * t).cos();
+            s.r = 0.2 * (0.25 * t).sin();
+            s
+        };
+        let motion = |t: f64, x: &[f64; 10]| {
+            let [a, b, c, d, e] = fill(t, *x).kinematics();
+            [a, b, c, d, e, 0.0, 0.0, 0.0, 0.0, 0.0]
+        };
+        let x0 = State {
+            x: 0.7,
+            y: -0.4,
+            z: 1.1,
+            theta: 0.15,
+            psi: 0.4,
+            ..State::default()
+        };
+        let h = 1e-4;
+        let mut x = x0.to_array();
+        let mut t = 0.0;
+        let at = |t: f64, x: [f64; 10]| {
+            let s = fill(t, x);
+            let rp = Wavy.sample(t);
+            let dm = DesiredMotion::from_reference(&rp);
+            (s, dm, BodyErrors::new(&s, &rp, &dm))
+        };
+        for _ in 0..3 {
+            for _ in 0..10_000 {
+                x = rk4_step(motion, t, &x, h);
+                t += h;
+            }
+            let prev = rk4_step(motion, t, &x, -h);
+            let next = rk4_step(motion, t, &x, h);
+            let (s, dm, e) = at(t, x);
+            let (_, _, em) = at(t - h, prev);
+            let (_, _, ep) = at(t + h, next);
+            let rates = e.position_rates(&s, &dm);
+            for i in 0..3 {
+                let fd = (ep.e[i] - em.e[i]) / (2.0 * h);
+                assert!(
+                    (fd - rates[i]).abs() < 1e-7,
+                    "axis {i} at t={t}: fd {fd} vs {}",
+                    rates[i]
+                );
+            }
+            let fd_psi = wrap(ep.psi_e - em.psi_e) / (2.0 * h);
+            assert!((fd_psi - BodyErrors::psi_e_rate(&s, &dm)).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn norm_equals_earth_frame_error() {
+        let s = State {
+            x: 1.0,
+            y: 2.0,
+            z: -0.5,
+            theta: 0.3,
+            psi: -1.2,
+            ..State::default()
+        };
+        let rp = ReferencePoint {
+            p: [0.5, 1.0, 0.5],
+            dp: [1.0, 0.0, 0.0],
+            ddp: [0.0; 3],
+        };
+        let dm = DesiredMotion::from_reference(&rp);
+        let e = BodyErrors::new(&s, &rp, &dm);
+        assert!((e.norm_sq() - (0.25 + 1.0 + 1.0)).abs() < 1e-14);
+    }
+}

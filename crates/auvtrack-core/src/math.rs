@@ -1,0 +1,126 @@
+//! Elementary functions and the small helpers the spec defines (wrap, sign,
+//! sinc, sat). With the `std` feature they call the platform's libm through
+//! `f64` methods; without it the pure-Rust [`libm`] crate.
+
+#[cfg(feature = "std")]
+mod imp {
+    /// `f64::sin`, see the module documentation.
+    #[inline]
+    pub fn sin(x: f64) -> f64 {
+        x.sin()
+    }
+    /// `f64::cos`, see the module documentation.
+    #[inline]
+    pub fn cos(x: f64) -> f64 {
+        x.cos()
+    }
+    /// `f64::tan`, see the module documentation.
+    #[inline]
+    pub fn tan(x: f64) -> f64 {
+        x.tan()
+    }
+    /// `f64::asin`, see the module documentation.
+    #[inline]
+    pub fn asin(x: f64) -> f64 {
+        x.asin()
+    }
+    /// `f64::atan2`, see the module documentation.
+    #[inline]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    /// `f64::sqrt`, see the module documentation.
+    #[inline]
+    pub fn sqrt(x: f64) -> f64 {
+        x.sqrt()
+    }
+    /// `f64::exp`, see the module documentation.
+    #[inline]
+    pub fn exp(x: f64) -> f64 {
+        x.exp()
+    }
+    /// `f64::floor`, see the module documentation.
+    #[inline]
+    pub fn floor(x: f64) -> f64 {
+        x.floor()
+    }
+}
+
+#[cfg(not(feature = "std"))]
+mod imp {
+    pub use libm::{asin, atan2, cos, exp, floor, sin, sqrt, tan};
+}
+
+pub use imp::{asin, atan2, cos, exp, floor, sin, sqrt, tan};
+
+use core::f64::consts::PI;
+
+/// Wrap an angle with `((a + π) mod 2π) − π` and a floor-based modulo
+/// (spec section 1; the same as NumPy's `%`). The result lies in [−π, π): the
+/// spec's prose says (−π, π], which differs only at the single point π; the
+/// formula is what the reference run used, so the formula wins.
+#[inline]
+pub fn wrap(a: f64) -> f64 {
+    let two_pi = 2.0 * PI;
+    let s = a + PI;
+    s - two_pi * floor(s / two_pi) - PI
+}
+
+/// `sign` with `sign(0) = 0` (spec I).
+#[inline]
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `sin(x)/x` with the value 1 for |x| < 1e-8 (spec H, steps 4–5).
+#[inline]
+pub fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-8 { 1.0 } else { sin(x) / x }
+}
+
+/// Unit saturation `max(−1, min(1, x))` (spec J boundary layer).
+#[inline]
+pub fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_maps_into_half_open_interval() {
+        assert_eq!(wrap(0.0), 0.0);
+        assert!((wrap(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-15);
+        assert!((wrap(-3.0 * PI / 2.0) - PI / 2.0).abs() < 1e-15);
+        assert!(
+            (wrap(PI) + PI).abs() < 1e-15,
+            "π maps to −π like NumPy's floor-mod"
+        );
+        for k in -5..=5 {
+            let a = 0.3 + 2.0 * PI * f64::from(k);
+            assert!((wrap(a) - 0.3).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn sinc_is_continuous_at_zero() {
+        assert_eq!(sinc(0.0), 1.0);
+        assert!((sinc(1e-7) - 1.0).abs() < 1e-14);
+        assert!((sinc(PI)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sign_and_sat() {
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-2.0), -1.0);
+        assert_eq!(sat(3.0), 1.0);
+        assert_eq!(sat(-0.25), -0.25);
+    }
+}

@@ -1,0 +1,57 @@
+//! The paper scenario (spec C, E.1, K) assembled from the `Default`s of
+//! every part: nominal model, perturbed plant with the C.2 disturbance, the
+//! helix, the gains and h = 0.01 s. Used by tests and benchmarks; the
+//! simulation layer builds the same thing from `scenarios/paper.toml`.
+
+use crate::control::{BacksteppingAdrc, BacksteppingConfig, BacksteppingSmc, SmcGains};
+use crate::disturbance::ExternalDisturbance;
+use crate::integrate::ClosedLoop;
+use crate::model::{Plant, State, TrueFactors, VehicleParams};
+use crate::reference::Helix;
+
+/// Controller and integration step h \[s\].
+pub const STEP: f64 = 0.01;
+/// Duration T \[s\]; samples k = 0 … T/h.
+pub const DURATION: f64 = 150.0;
+
+/// The true plant: nominal × factors of C.1, disturbance of C.2.
+pub fn plant() -> Plant {
+    Plant {
+        params: VehicleParams::default().scaled(&TrueFactors::default()),
+        disturbance: ExternalDisturbance::default(),
+    }
+}
+
+/// The paper's ADRC closed loop at sample 0.
+pub fn adrc_loop() -> ClosedLoop<BacksteppingAdrc, Helix> {
+    let nominal = VehicleParams::default();
+    let controller = BacksteppingAdrc::new(nominal, BacksteppingConfig::paper(STEP))
+        .expect("the paper configuration is valid");
+    ClosedLoop::new(
+        plant(),
+        nominal,
+        controller,
+        Helix::default(),
+        STEP,
+        State::paper_initial(),
+    )
+}
+
+/// The paper's SMC closed loop at sample 0.
+pub fn smc_loop() -> ClosedLoop<BacksteppingSmc, Helix> {
+    let nominal = VehicleParams::default();
+    let controller = BacksteppingSmc::new(
+        nominal,
+        BacksteppingConfig::paper(STEP),
+        SmcGains::default(),
+    )
+    .expect("the paper configuration is valid");
+    ClosedLoop::new(
+        plant(),
+        nominal,
+        controller,
+        Helix::default(),
+        STEP,
+        State::paper_initial(),
+    )
+}
