@@ -214,12 +214,11 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         (reference, self.controller.step(t, measured, &reference))
     }
 
-    /// Apply `applied` over one control period: advance the observers with
-    /// it, integrate the plant, move to sample k + 1. Returns the record of
-    /// the sample that was just completed.
-    pub fn advance(&mut self, reference: ReferencePoint, applied: Command) -> Sample {
+    /// The record of the current sample with `applied` as the input held
+    /// over the coming period (the telemetry is the controller's last step).
+    pub fn sample(&self, reference: ReferencePoint, applied: Command) -> Sample {
         let t = self.time();
-        let sample = Sample {
+        Sample {
             k: self.k,
             t,
             state: self.state,
@@ -229,7 +228,14 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
                 .plant
                 .lumped_disturbance(&self.nominal, t, &self.state, &applied),
             telemetry: *self.controller.telemetry(),
-        };
+        }
+    }
+
+    /// Apply `applied` over one control period: advance the observers with
+    /// it, integrate the plant (`substeps` RK4 steps, input held,
+    /// disturbances at the stage times) and move to sample k + 1.
+    pub fn advance(&mut self, applied: Command) {
+        let t = self.time();
         self.controller.observe(&applied);
         let n = self.substeps.max(1);
         let hp = self.h / f64::from(n);
@@ -245,14 +251,15 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         }
         self.state = State::from_array(x);
         self.k += 1;
-        sample
     }
 
     /// One ideal sample: perfect measurement, command applied as computed.
     pub fn step(&mut self) -> Sample {
         let measured = self.state;
         let (reference, command) = self.control(&measured);
-        self.advance(reference, command)
+        let sample = self.sample(reference, command);
+        self.advance(command);
+        sample
     }
 }
 

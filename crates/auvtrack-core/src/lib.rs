@@ -8,7 +8,7 @@
 //! |---|---|---|
 //! | [`model`] | A, B, C.1 | 5-DOF vehicle: parameters, kinematics, dynamics, nominal drift `f_i`, gain `b_i`, lumped disturbance `D_i` |
 //! | [`disturbance`] | C.2 | external time-varying forces/moments as data |
-//! | [`reference`] | E | reference trajectories and the desired yaw, pitch and speed |
+//! | [`mod@reference`] | E | reference trajectories and the desired yaw, pitch and speed |
 //! | [`errors`] | F | body-frame tracking errors and their derivatives |
 //! | [`barrier`] | G | time-varying bound `kb(t)` and the BLF terms |
 //! | [`td`] | I | Han's `fhan` and the discrete tracking differentiator |
@@ -50,5 +50,8 @@ pub use errors::BodyErrors;
 pub use integrate::{ClosedLoop, Sample, rk4_step};
 pub use model::{Channel, Command, Plant, State, TrueFactors, VehicleParams};
 pub use observer::{Rleso, RlesoBank};
-pub use reference::{DesiredMotion, Helix, ReferencePoint, Trajectory};
+pub use reference::{
+    DesiredMotion, Helix, ReferencePoint, StraightLine, Trajectory, Waypoint, WaypointError,
+    WaypointPath,
+};
 pub use td::{TrackingDifferentiator, fhan};

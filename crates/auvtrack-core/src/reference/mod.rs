@@ -3,6 +3,12 @@
 
 use crate::math::{atan2, cos, sin, sqrt, wrap};
 
+mod line;
+mod waypoints;
+
+pub use line::StraightLine;
+pub use waypoints::{Waypoint, WaypointError, WaypointPath};
+
 /// Reference position, velocity and acceleration in the earth frame at one time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ReferencePoint {

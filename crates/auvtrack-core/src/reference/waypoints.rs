@@ -1,0 +1,597 @@
+//! Smooth reference through timed waypoints (an alternative to the helix of
+//! spec E.1): each earth-frame coordinate is a C² cubic spline in time, so
+//! ṗd and p̈d are continuous and the desired-angle rates of spec E.2 exist.
+//! The end conditions are documented on [`WaypointPath`].
+
+use alloc::vec::Vec;
+use core::fmt;
+
+use super::{ReferencePoint, Trajectory};
+
+/// One timed waypoint in the NED earth frame (z = depth, positive down).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Waypoint {
+    /// Time at which the reference passes the waypoint \[s\]
+    pub t: f64,
+    /// North position \[m\]
+    pub x: f64,
+    /// East position \[m\]
+    pub y: f64,
+    /// Depth \[m\]
+    pub z: f64,
+}
+
+impl Waypoint {
+    /// Waypoint at time `t` \[s\] and position (`x`, `y`, `z`) \[m\].
+    pub const fn new(t: f64, x: f64, y: f64, z: f64) -> Self {
+        Self { t, x, y, z }
+    }
+
+    /// The position (x, y, z) \[m\].
+    pub const fn position(&self) -> [f64; 3] {
+        [self.x, self.y, self.z]
+    }
+}
+
+/// Why a waypoint list cannot define a [`WaypointPath`]. Indices count from 0
+/// in the order given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WaypointError {
+    /// Fewer than two waypoints.
+    TooFew {
+        /// Number of waypoints given
+        count: usize,
+    },
+    /// A time or coordinate is NaN or infinite.
+    NotFinite {
+        /// Index of the waypoint
+        index: usize,
+        /// Which value: `"t"`, `"x"`, `"y"` or `"z"`
+        field: &'static str,
+        /// The offending value
+        value: f64,
+    },
+    /// A waypoint's time is not later than its predecessor's.
+    TimeNotIncreasing {
+        /// Index of the waypoint (≥ 1)
+        index: usize,
+        /// Its time \[s\]
+        t: f64,
+        /// Time of waypoint `index − 1` \[s\]
+        previous: f64,
+    },
+}
+
+impl fmt::Display for WaypointError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::TooFew { count } => {
+                write!(f, "a waypoint path needs at least 2 waypoints, got {count}")
+            }
+            Self::NotFinite {
+                index,
+                field,
+                value,
+            } => write!(f, "waypoint {index}: {field} = {value} is not finite"),
+            Self::TimeNotIncreasing { index, t, previous } => write!(
+                f,
+                "waypoint {index}: t = {t} s is not after waypoint {} (t = {previous} s); \
+                 waypoint times must be strictly increasing",
+                index - 1
+            ),
+        }
+    }
+}
+
+impl core::error::Error for WaypointError {}
+
+/// One spline piece on \[t0, t0 + h\]: per axis, p(s) = c0 + c1 s + c2 s² + c3 s³
+/// with s = t − t0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Segment {
+    t0: f64,
+    coeffs: [[f64; 4]; 3],
+}
+
+impl Segment {
+    fn eval(&self, s: f64) -> ReferencePoint {
+        let mut rp = ReferencePoint::default();
+        for (k, [c0, c1, c2, c3]) in self.coeffs.into_iter().enumerate() {
+            rp.p[k] = c0 + s * (c1 + s * (c2 + s * c3));
+            rp.dp[k] = c1 + s * (2.0 * c2 + 3.0 * c3 * s);
+            rp.ddp[k] = 2.0 * c2 + 6.0 * c3 * s;
+        }
+        rp
+    }
+}
+
+/// Reference through timed waypoints (t_i, x_i, y_i, z_i): each coordinate
+/// is a C² cubic spline in time, continued by straight lines outside the
+/// waypoint times.
+///
+/// # End conditions
+///
+/// The spline is **natural**: p̈d = 0 at the first and the last waypoint. The
+/// end velocities are then whatever the data imply (they are not forced to
+/// zero, so the path does not stop at its ends), and outside
+/// \[t_first, t_last\] the path continues along a straight line with the end
+/// velocity (p̈d = 0), which joins the spline with continuous position,
+/// velocity *and* acceleration: the reference is C² for every t. Before the
+/// first waypoint the line runs backwards with the start velocity; after the
+/// last one it runs on with the end velocity. Waypoints that lie on a line
+/// at constant velocity give exactly that line (p̈d = 0 everywhere), and two
+/// waypoints give the straight line through them.
+///
+/// The desired yaw needs ρd > 0 (spec E.2); a spline can pass through ρd = 0
+/// (for instance when it reverses), so callers should check
+/// [`WaypointPath::min_horizontal_speed`] over the simulated interval.
+///
+/// Build it with [`WaypointPath::new`] (or `TryFrom<Vec<Waypoint>>`). With
+/// the `serde` feature it (de)serializes as `{ waypoints = [{ t, x, y, z }, …] }`
+/// and is validated while deserializing.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(try_from = "WaypointList", into = "WaypointList")
+)]
+pub struct WaypointPath {
+    waypoints: Vec<Waypoint>,
+    /// `waypoints.len() − 1` pieces; piece i spans waypoints i and i + 1.
+    segments: Vec<Segment>,
+    /// ṗd at the first waypoint (velocity of the line before it) \[m/s\]
+    start_velocity: [f64; 3],
+    /// ṗd at the last waypoint (velocity of the line after it) \[m/s\]
+    end_velocity: [f64; 3],
+}
+
+impl WaypointPath {
+    /// Spline through `waypoints`. Requires at least two waypoints, finite
+    /// values and strictly increasing times.
+    pub fn new(waypoints: Vec<Waypoint>) -> Result<Self, WaypointError> {
+        validate(&waypoints)?;
+        let segments = natural_spline(&waypoints);
+        let first = segments[0].eval(0.0);
+        let last = &segments[segments.len() - 1];
+        let span = waypoints[waypoints.len() - 1].t - last.t0;
+        let end = last.eval(span);
+        Ok(Self {
+            waypoints,
+            segments,
+            start_velocity: first.dp,
+            end_velocity: end.dp,
+        })
+    }
+
+    /// The waypoints, as given.
+    pub fn waypoints(&self) -> &[Waypoint] {
+        &self.waypoints
+    }
+
+    /// Time of the first waypoint \[s\].
+    pub fn start_time(&self) -> f64 {
+        self.waypoints[0].t
+    }
+
+    /// Time of the last waypoint \[s\]; beyond it the path is a straight line.
+    pub fn end_time(&self) -> f64 {
+        self.waypoints[self.waypoints.len() - 1].t
+    }
+
+    /// Smallest horizontal speed ρd = sqrt(ẋd² + ẏd²) \[m/s\] found on
+    /// \[`t0`, `t1`\] (either order), sampled at `samples` evenly spaced times
+    /// (at least 2, both ends included) and at every waypoint time inside
+    /// the interval. A sampled minimum: a dip between samples can be missed,
+    /// so choose `samples` fine against the waypoint spacing. NaN if `t0` or
+    /// `t1` is not finite.
+    ///
+    /// Use it to reject a path on which the desired yaw ψd is undefined
+    /// (ρd → 0, spec E.2).
+    pub fn min_horizontal_speed(&self, t0: f64, t1: f64, samples: usize) -> f64 {
+        if !(t0.is_finite() && t1.is_finite()) {
+            return f64::NAN;
+        }
+        let (lo, hi) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+        let n = samples.max(2);
+        let step = (hi - lo) / (n - 1) as f64;
+        let uniform = (0..n).map(|i| if i + 1 == n { hi } else { lo + step * i as f64 });
+        let knots = self
+            .waypoints
+            .iter()
+            .map(|w| w.t)
+            .filter(|&t| lo <= t && t <= hi);
+        uniform
+            .chain(knots)
+            .map(|t| self.sample(t).horizontal_speed())
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl Trajectory for WaypointPath {
+    fn sample(&self, t: f64) -> ReferencePoint {
+        let end = &self.waypoints[self.waypoints.len() - 1];
+        if t >= end.t {
+            return line_from(end, self.end_velocity, t);
+        }
+        let first = &self.waypoints[0];
+        // NaN takes this branch too (yielding NaN positions, no panic).
+        if t < first.t || t.is_nan() {
+            return line_from(first, self.start_velocity, t);
+        }
+        let i = self
+            .segments
+            .partition_point(|s| s.t0 <= t)
+            .saturating_sub(1);
+        let segment = &self.segments[i];
+        segment.eval(t - segment.t0)
+    }
+}
+
+impl TryFrom<Vec<Waypoint>> for WaypointPath {
+    type Error = WaypointError;
+
+    fn try_from(waypoints: Vec<Waypoint>) -> Result<Self, WaypointError> {
+        Self::new(waypoints)
+    }
+}
+
+/// Serialized form of a [`WaypointPath`]: `{ waypoints = [...] }`.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WaypointList {
+    waypoints: Vec<Waypoint>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<WaypointList> for WaypointPath {
+    type Error = WaypointError;
+
+    fn try_from(list: WaypointList) -> Result<Self, WaypointError> {
+        Self::new(list.waypoints)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<WaypointPath> for WaypointList {
+    fn from(path: WaypointPath) -> Self {
+        Self {
+            waypoints: path.waypoints,
+        }
+    }
+}
+
+/// Straight line through waypoint `w` with velocity `v`, at time `t`.
+fn line_from(w: &Waypoint, v: [f64; 3], t: f64) -> ReferencePoint {
+    let s = t - w.t;
+    let p0 = w.position();
+    ReferencePoint {
+        p: [p0[0] + v[0] * s, p0[1] + v[1] * s, p0[2] + v[2] * s],
+        dp: v,
+        ddp: [0.0; 3],
+    }
+}
+
+fn validate(waypoints: &[Waypoint]) -> Result<(), WaypointError> {
+    if waypoints.len() < 2 {
+        return Err(WaypointError::TooFew {
+            count: waypoints.len(),
+        });
+    }
+    for (index, w) in waypoints.iter().enumerate() {
+        for (field, value) in [("t", w.t), ("x", w.x), ("y", w.y), ("z", w.z)] {
+            if !value.is_finite() {
+                return Err(WaypointError::NotFinite {
+                    index,
+                    field,
+                    value,
+                });
+            }
+        }
+    }
+    for (index, pair) in waypoints.windows(2).enumerate() {
+        if pair[1].t <= pair[0].t {
+            return Err(WaypointError::TimeNotIncreasing {
+                index: index + 1,
+                t: pair[1].t,
+                previous: pair[0].t,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Natural cubic spline through validated waypoints (n ≥ 2, times strictly
+/// increasing), all three axes at once.
+///
+/// Unknowns are the second derivatives M_i at the knots with M_0 = M_{n−1} = 0;
+/// interior rows h_{i−1} M_{i−1} + 2 (h_{i−1} + h_i) M_i + h_i M_{i+1}
+/// = 6 (Δ_i − Δ_{i−1}), Δ_i = (y_{i+1} − y_i) / h_i, form a strictly
+/// diagonally dominant tridiagonal system, solved by the Thomas algorithm
+/// without pivoting.
+fn natural_spline(w: &[Waypoint]) -> Vec<Segment> {
+    let n = w.len();
+    let h: Vec<f64> = w.windows(2).map(|p| p[1].t - p[0].t).collect();
+    let slope = |i: usize, k: usize| (w[i + 1].position()[k] - w[i].position()[k]) / h[i];
+
+    // Forward sweep over interior knots 1..n−1: c' (normalised super-diagonal)
+    // and r' (normalised right-hand side) per axis.
+    let mut c_prime = alloc::vec![0.0; n];
+    let mut r_prime = alloc::vec![[0.0; 3]; n];
+    for i in 1..n - 1 {
+        let (sub, sup) = (h[i - 1], h[i]);
+        let denom = 2.0 * (sub + sup) - sub * c_prime[i - 1];
+        c_prime[i] = sup / denom;
+        let prev = r_prime[i - 1];
+        r_prime[i] = core::array::from_fn(|k| {
+            let rhs = 6.0 * (slope(i, k) - slope(i - 1, k));
+            (rhs - sub * prev[k]) / denom
+        });
+    }
+    // Back substitution; m[0] and m[n − 1] stay 0 (natural ends).
+    let mut m = alloc::vec![[0.0; 3]; n];
+    for i in (1..n - 1).rev() {
+        let next = m[i + 1];
+        m[i] = core::array::from_fn(|k| r_prime[i][k] - c_prime[i] * next[k]);
+    }
+
+    (0..n - 1)
+        .map(|i| {
+            let hi = h[i];
+            let y = w[i].position();
+            let mut coeffs = [[0.0; 4]; 3];
+            for (k, c) in coeffs.iter_mut().enumerate() {
+                let (m0, m1) = (m[i][k], m[i + 1][k]);
+                *c = [
+                    y[k],
+                    slope(i, k) - hi * (2.0 * m0 + m1) / 6.0,
+                    m0 / 2.0,
+                    (m1 - m0) / (6.0 * hi),
+                ];
+            }
+            Segment { t0: w[i].t, coeffs }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::StraightLine;
+    use alloc::string::ToString;
+    use alloc::vec;
+    use proptest::prelude::*;
+
+    fn central<F: Fn(f64) -> f64>(f: F, t: f64) -> f64 {
+        let h = 1e-5;
+        (f(t + h) - f(t - h)) / (2.0 * h)
+    }
+
+    /// A curving, climbing and diving path with uneven time spacing.
+    fn sample_path() -> WaypointPath {
+        WaypointPath::new(vec![
+            Waypoint::new(0.0, 0.0, 0.0, 0.0),
+            Waypoint::new(12.0, 10.0, 3.0, 2.0),
+            Waypoint::new(20.0, 16.0, 9.0, 2.5),
+            Waypoint::new(35.0, 20.0, 25.0, 1.0),
+            Waypoint::new(41.0, 18.0, 31.0, 4.0),
+        ])
+        .expect("valid waypoints")
+    }
+
+    fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+        assert!((a - b).abs() <= tol, "{what}: {a} vs {b}");
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let path = sample_path();
+        // Inside pieces, near knots, and on the lines before and after.
+        for t in [-5.0, 0.5, 6.0, 11.9, 12.1, 27.0, 36.5, 40.9, 41.5, 60.0] {
+            let rp = path.sample(t);
+            for i in 0..3 {
+                assert_close(central(|s| path.sample(s).p[i], t), rp.dp[i], 1e-8, "dp");
+                assert_close(central(|s| path.sample(s).dp[i], t), rp.ddp[i], 1e-8, "ddp");
+            }
+        }
+    }
+
+    #[test]
+    fn passes_through_every_waypoint_exactly() {
+        let path = sample_path();
+        for w in path.waypoints() {
+            assert_eq!(path.sample(w.t).p, w.position(), "at t = {}", w.t);
+        }
+    }
+
+    #[test]
+    fn velocity_and_acceleration_are_continuous_at_every_knot() {
+        let path = sample_path();
+        let wps = path.waypoints();
+        let last = wps.len() - 1;
+        for j in 0..=last {
+            // Left limit: the piece (or the start line) ending at knot j.
+            let left = if j == 0 {
+                line_from(&wps[0], path.start_velocity, wps[0].t)
+            } else {
+                path.segments[j - 1].eval(wps[j].t - wps[j - 1].t)
+            };
+            let right = path.sample(wps[j].t);
+            for k in 0..3 {
+                assert_close(left.p[k], right.p[k], 1e-9, "p");
+                assert_close(left.dp[k], right.dp[k], 1e-9, "dp");
+                assert_close(left.ddp[k], right.ddp[k], 1e-9, "ddp");
+            }
+        }
+        // Natural ends: zero acceleration where the lines take over.
+        for t in [wps[0].t, wps[last].t] {
+            let inside = path.segments[if t == wps[0].t { 0 } else { last - 1 }];
+            let a = inside.eval(t - inside.t0).ddp;
+            assert!(a.iter().all(|v| v.abs() < 1e-12), "{a:?}");
+        }
+    }
+
+    #[test]
+    fn collinear_constant_speed_waypoints_give_the_line() {
+        let line = StraightLine {
+            start: [4.0, -3.0, 10.0],
+            heading: 0.7,
+            speed: 1.3,
+            depth_rate: 0.15,
+        };
+        let times = [-2.0, 1.0, 1.5, 9.0, 20.0, 21.0];
+        let wps = times
+            .iter()
+            .map(|&t| {
+                let p = line.sample(t).p;
+                Waypoint::new(t, p[0], p[1], p[2])
+            })
+            .collect();
+        let path = WaypointPath::new(wps).expect("valid waypoints");
+        for t in [-10.0, -2.0, 0.0, 1.2, 5.0, 14.0, 21.0, 30.0] {
+            let (a, b) = (path.sample(t), line.sample(t));
+            for k in 0..3 {
+                assert_close(a.p[k], b.p[k], 1e-9, "p");
+                assert_close(a.dp[k], b.dp[k], 1e-9, "dp");
+                assert_close(a.ddp[k], b.ddp[k], 1e-9, "ddp");
+            }
+        }
+        assert_close(path.min_horizontal_speed(-5.0, 25.0, 100), 1.3, 1e-9, "ρd");
+    }
+
+    #[test]
+    fn two_waypoints_give_a_straight_line() {
+        let path = WaypointPath::new(vec![
+            Waypoint::new(1.0, 0.0, 0.0, 5.0),
+            Waypoint::new(11.0, 10.0, 20.0, 3.0),
+        ])
+        .expect("valid waypoints");
+        for t in [0.0, 1.0, 4.0, 11.0, 15.0] {
+            let rp = path.sample(t);
+            let s = t - 1.0;
+            assert_close(rp.p[0], s, 1e-12, "x");
+            assert_close(rp.p[1], 2.0 * s, 1e-12, "y");
+            assert_close(rp.p[2], 5.0 - 0.2 * s, 1e-12, "z");
+            assert_eq!(rp.ddp, [0.0; 3]);
+        }
+    }
+
+    #[test]
+    fn min_horizontal_speed_finds_a_reversal() {
+        // Out and back along north: ẋ = 0 at the turning waypoint.
+        let path = WaypointPath::new(vec![
+            Waypoint::new(0.0, 0.0, 0.0, 0.0),
+            Waypoint::new(10.0, 10.0, 0.0, 1.0),
+            Waypoint::new(20.0, 0.0, 0.0, 2.0),
+        ])
+        .expect("valid waypoints");
+        assert!(path.min_horizontal_speed(0.0, 20.0, 7) < 1e-12);
+        assert!(path.min_horizontal_speed(20.0, 0.0, 7) < 1e-12);
+        assert!(path.min_horizontal_speed(0.0, 5.0, 50) > 0.5);
+        assert!(path.min_horizontal_speed(f64::NAN, 5.0, 50).is_nan());
+        assert!(sample_path().min_horizontal_speed(0.0, 41.0, 400) > 0.1);
+    }
+
+    #[test]
+    fn sampling_never_panics() {
+        let path = sample_path();
+        for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1e300, 1e300] {
+            let _ = path.sample(t);
+        }
+        assert!(path.sample(f64::NAN).p[0].is_nan());
+    }
+
+    #[test]
+    fn validation_errors_name_the_waypoint_and_value() {
+        let ok = Waypoint::new(0.0, 0.0, 0.0, 0.0);
+        let at = |t| Waypoint { t, ..ok };
+
+        assert_eq!(
+            WaypointPath::new(vec![]),
+            Err(WaypointError::TooFew { count: 0 })
+        );
+        let one = WaypointPath::new(vec![ok]);
+        assert_eq!(one, Err(WaypointError::TooFew { count: 1 }));
+        assert_eq!(
+            one.map(|_| ()).unwrap_err().to_string(),
+            "a waypoint path needs at least 2 waypoints, got 1"
+        );
+
+        let nan_y = Waypoint {
+            y: f64::NAN,
+            ..at(2.0)
+        };
+        let err = WaypointPath::new(vec![ok, at(1.0), nan_y]).unwrap_err();
+        assert!(matches!(
+            err,
+            WaypointError::NotFinite { index: 2, field: "y", value } if value.is_nan()
+        ));
+        assert_eq!(err.to_string(), "waypoint 2: y = NaN is not finite");
+
+        let err = WaypointPath::new(vec![ok, at(f64::INFINITY)]).unwrap_err();
+        assert_eq!(
+            err,
+            WaypointError::NotFinite {
+                index: 1,
+                field: "t",
+                value: f64::INFINITY
+            }
+        );
+
+        let err = WaypointPath::new(vec![ok, at(1.0), at(3.0), at(3.0)]).unwrap_err();
+        assert_eq!(
+            err,
+            WaypointError::TimeNotIncreasing {
+                index: 3,
+                t: 3.0,
+                previous: 3.0
+            }
+        );
+        assert_eq!(
+            err.to_string(),
+            "waypoint 3: t = 3 s is not after waypoint 2 (t = 3 s); \
+             waypoint times must be strictly increasing"
+        );
+        let err = WaypointPath::try_from(vec![at(5.0), at(4.0)]).unwrap_err();
+        assert_eq!(
+            err,
+            WaypointError::TimeNotIncreasing {
+                index: 1,
+                t: 4.0,
+                previous: 5.0
+            }
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn random_paths_interpolate_and_are_c2(
+            steps in prop::collection::vec(
+                (0.5f64..20.0, -30.0f64..30.0, -30.0f64..30.0, -5.0f64..5.0), 1..8),
+        ) {
+            let mut wps = vec![Waypoint::new(0.0, 0.0, 0.0, 0.0)];
+            for (dt, dx, dy, dz) in steps {
+                let prev = wps[wps.len() - 1];
+                wps.push(Waypoint::new(prev.t + dt, prev.x + dx, prev.y + dy, prev.z + dz));
+            }
+            let path = WaypointPath::new(wps.clone()).expect("valid waypoints");
+            for w in &wps {
+                prop_assert_eq!(path.sample(w.t).p, w.position());
+            }
+            for j in 1..wps.len() - 1 {
+                let left = path.segments[j - 1].eval(wps[j].t - wps[j - 1].t);
+                let right = path.sample(wps[j].t);
+                for k in 0..3 {
+                    let scale = 1.0 + right.dp[k].abs() + right.ddp[k].abs();
+                    prop_assert!((left.p[k] - right.p[k]).abs() < 1e-9 * (1.0 + right.p[k].abs()));
+                    prop_assert!((left.dp[k] - right.dp[k]).abs() < 1e-9 * scale);
+                    prop_assert!((left.ddp[k] - right.ddp[k]).abs() < 1e-9 * scale);
+                }
+            }
+        }
+    }
+}

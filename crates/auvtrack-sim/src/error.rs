@@ -1,0 +1,218 @@
+//! Errors a user can cause with a scenario, each naming the place: the
+//! source, the key path, the offending value and the rule it breaks, with
+//! line, column and a snippet for TOML errors.
+
+use std::fmt;
+
+/// One broken rule of a parsed scenario.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Problem {
+    /// Key path, e.g. `controller.gains.k1` or `disturbance.u.terms[0].omega`.
+    pub key: String,
+    /// The offending value as written.
+    pub value: String,
+    /// Why it is wrong.
+    pub reason: String,
+}
+
+impl Problem {
+    /// A problem with a numeric value.
+    pub fn new(
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self {
+            key: key.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}` = {}: {}", self.key, self.value, self.reason)
+    }
+}
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{origin}: cannot read the scenario file: {source}")]
+    Io {
+        /// File path.
+        origin: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// Neither a file nor a built-in scenario.
+    #[error("no scenario file or built-in scenario named `{name}` (built-in: {})", builtins.join(", "))]
+    NotFound {
+        /// What was asked for.
+        name: String,
+        /// Built-in names.
+        builtins: Vec<String>,
+    },
+    /// TOML syntax error, wrong type or unknown key.
+    #[error("{}", render_syntax(origin, key.as_deref(), *line, *column, message, snippet, hint.as_deref()))]
+    Syntax {
+        /// File path or `builtin:NAME`.
+        origin: String,
+        /// Key path where the error was found, if known.
+        key: Option<String>,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// The parser's message.
+        message: String,
+        /// The offending line with a caret marker.
+        snippet: String,
+        /// A suggestion ("did you mean …").
+        hint: Option<String>,
+    },
+    /// Parsed, but physically or numerically invalid.
+    #[error("{origin}: invalid scenario:\n{}", problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
+    Invalid {
+        /// File path or `builtin:NAME`.
+        origin: String,
+        /// Every broken rule.
+        problems: Vec<Problem>,
+    },
+}
+
+fn render_syntax(
+    origin: &str,
+    key: Option<&str>,
+    line: usize,
+    column: usize,
+    message: &str,
+    snippet: &str,
+    hint: Option<&str>,
+) -> String {
+    let mut out = format!("{origin}:{line}:{column}: ");
+    if let Some(key) = key {
+        out.push_str(&format!("key `{key}`: "));
+    }
+    out.push_str(message.trim_end());
+    if !snippet.is_empty() {
+        out.push('\n');
+        out.push_str(snippet);
+    }
+    if let Some(hint) = hint {
+        out.push_str(&format!("\n  help: {hint}"));
+    }
+    out
+}
+
+/// 1-based (line, column) of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// The line holding `span` with a caret underline, `rustc`-style.
+fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
+    let (line, column) = line_column(text, span.start);
+    let Some(source) = text.lines().nth(line - 1) else {
+        return String::new();
+    };
+    let width = text[span.start.min(text.len())..span.end.min(text.len())]
+        .chars()
+        .take_while(|c| *c != '\n')
+        .count()
+        .max(1);
+    let gutter = line.to_string().len();
+    format!(
+        "{:gutter$} |\n{line} | {source}\n{:gutter$} | {}{}",
+        "",
+        "",
+        " ".repeat(column - 1),
+        "^".repeat(width)
+    )
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`" message: the
+/// closest expected name.
+fn did_you_mean(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    let (unknown, rest) = rest.split_once('`')?;
+    let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
+    expected
+        .iter()
+        .map(|cand| (strsim::jaro_winkler(unknown, cand), *cand))
+        .filter(|(score, _)| *score > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, cand)| {
+            format!(
+                "did you mean `{cand}`? (valid keys here: {})",
+                expected.join(", ")
+            )
+        })
+        .or_else(|| {
+            (!expected.is_empty()).then(|| format!("valid keys here: {}", expected.join(", ")))
+        })
+}
+
+/// Deserialize TOML with the key path of any error and its position.
+pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> Result<T, ScenarioError> {
+    let syntax = |err: &toml::de::Error, key: Option<String>| {
+        let span = err.span().unwrap_or(0..0);
+        let (line, column) = line_column(text, span.start);
+        let message = err.message().to_string();
+        let hint = did_you_mean(&message);
+        let key = key.map(|k| {
+            match message
+                .strip_prefix("unknown field `")
+                .and_then(|r| r.split_once('`'))
+            {
+                Some((field, _)) if k.is_empty() || k == "." => field.to_string(),
+                Some((field, _)) => format!("{k}.{field}"),
+                None => k,
+            }
+        });
+        ScenarioError::Syntax {
+            origin: origin.to_string(),
+            key: key.filter(|k| !k.is_empty() && k != "."),
+            line,
+            column,
+            message,
+            snippet: snippet(text, &span),
+            hint,
+        }
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| syntax(&e, None))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        syntax(e.inner(), Some(key))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_are_one_based() {
+        let text = "a = 1\nbb = 2\n";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 6), (2, 1));
+        assert_eq!(line_column(text, 11), (2, 6));
+    }
+
+    #[test]
+    fn suggestion_for_a_misspelt_key() {
+        let hint =
+            did_you_mean("unknown field `kb_infty`, expected one of `kb0`, `kb_inf`, `lambda`")
+                .unwrap();
+        assert!(hint.starts_with("did you mean `kb_inf`?"), "{hint}");
+    }
+}

@@ -1,0 +1,337 @@
+//! Run metrics of spec L, accumulated sample by sample (every control
+//! step, not only the recorded rows), under the names of the reference
+//! `metrics.txt`.
+
+use auvtrack_core::integrate::Sample;
+use serde::Serialize;
+
+use crate::record::Recorder;
+use crate::scenario::MetricWindows;
+
+/// Root mean square from a running sum of squares (NaN for an empty window).
+#[derive(Clone, Copy, Debug, Default)]
+struct Rms {
+    sum_sq: f64,
+    n: u64,
+}
+
+impl Rms {
+    fn add(&mut self, x: f64) {
+        self.sum_sq += x * x;
+        self.n += 1;
+    }
+    fn value(&self) -> f64 {
+        if self.n == 0 {
+            f64::NAN
+        } else {
+            (self.sum_sq / self.n as f64).sqrt()
+        }
+    }
+}
+
+fn max_abs(acc: &mut f64, x: f64) {
+    *acc = acc.max(x.abs());
+}
+
+/// Metrics of one run (spec L). A window without samples gives NaN, written
+/// as `null` in JSON.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metrics {
+    /// RMSE of the earth-frame error x − xd over t ≥ steady_after \[m\]
+    pub rmse_x: f64,
+    /// RMSE of y − yd \[m\]
+    pub rmse_y: f64,
+    /// RMSE of z − zd \[m\]
+    pub rmse_z: f64,
+    /// RMSE of the body-frame error xe \[m\]
+    pub rmse_xe: f64,
+    /// RMSE of ye \[m\]
+    pub rmse_ye: f64,
+    /// RMSE of ze \[m\]
+    pub rmse_ze: f64,
+    /// RMSE of |e| \[m\]
+    pub rmse_norm: f64,
+    /// max |x − xd| over the whole run \[m\]
+    pub max_abs_x: f64,
+    /// max |y − yd| over the whole run \[m\]
+    pub max_abs_y: f64,
+    /// max |z − zd| over the whole run \[m\]
+    pub max_abs_z: f64,
+    /// max |x − xd| over t ≥ steady_after \[m\]
+    pub max_abs_x_ss: f64,
+    /// max |y − yd| over t ≥ steady_after \[m\]
+    pub max_abs_y_ss: f64,
+    /// max |z − zd| over t ≥ steady_after \[m\]
+    pub max_abs_z_ss: f64,
+    /// max over samples of |e|/kb(t) (< 1 while the constraint holds)
+    pub max_norm_over_kb: f64,
+    /// max over samples and body axes of |e_i|/kb(t)
+    pub max_axis_over_kb: f64,
+    /// ∫|τu| dt ≈ h Σ|τu,k| \[N·s\]
+    pub iabs_tau_u: f64,
+    /// ∫|τq| dt \[N·m·s\]
+    pub iabs_tau_q: f64,
+    /// ∫|τr| dt \[N·m·s\]
+    pub iabs_tau_r: f64,
+    /// max |τu| \[N\]
+    pub max_abs_tau_u: f64,
+    /// max |τq| \[N·m\]
+    pub max_abs_tau_q: f64,
+    /// max |τr| \[N·m\]
+    pub max_abs_tau_r: f64,
+    /// RMSE of D̂u − Du over t ≥ observer_after \[m/s²\]
+    pub eso_rmse_du: f64,
+    /// RMS of Du over t ≥ observer_after \[m/s²\]
+    pub du_rms: f64,
+    /// RMSE of D̂v − Dv \[m/s²\]
+    pub eso_rmse_dv: f64,
+    /// RMS of Dv \[m/s²\]
+    pub dv_rms: f64,
+    /// RMSE of D̂w − Dw \[m/s²\]
+    pub eso_rmse_dw: f64,
+    /// RMS of Dw \[m/s²\]
+    pub dw_rms: f64,
+    /// RMSE of D̂q − Dq \[rad/s²\]
+    pub eso_rmse_dq: f64,
+    /// RMS of Dq \[rad/s²\]
+    pub dq_rms: f64,
+    /// RMSE of D̂r − Dr \[rad/s²\]
+    pub eso_rmse_dr: f64,
+    /// RMS of Dr \[rad/s²\]
+    pub dr_rms: f64,
+    /// Whether |e| ≥ kb(t) at any sample.
+    pub barrier_violated: bool,
+    /// First time |e| ≥ kb(t) \[s\], `null` if never.
+    pub barrier_violation_time: Option<f64>,
+}
+
+/// One metric value: a number, a flag or an optional time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MetricValue {
+    /// A number (NaN when its window held no sample).
+    Number(f64),
+    /// A yes/no outcome.
+    Flag(bool),
+    /// A time that may not have happened.
+    Time(Option<f64>),
+}
+
+impl MetricValue {
+    /// As a number: flags as 0/1, a missing time as NaN.
+    pub fn as_f64(&self) -> f64 {
+        match *self {
+            Self::Number(x) => x,
+            Self::Flag(b) => f64::from(u8::from(b)),
+            Self::Time(t) => t.unwrap_or(f64::NAN),
+        }
+    }
+}
+
+impl Serialize for MetricValue {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            Self::Flag(b) => ser.serialize_bool(b),
+            Self::Number(x) | Self::Time(Some(x)) if x.is_finite() => ser.serialize_f64(x),
+            _ => ser.serialize_none(),
+        }
+    }
+}
+
+impl Metrics {
+    /// Every metric under its published name (the names of the reference
+    /// `metrics.txt` and of the issues), in a fixed order. This list is the
+    /// single definition of the names: JSON and tables are written from it.
+    pub fn entries(&self) -> [(&'static str, MetricValue); 33] {
+        use MetricValue::Number as N;
+        [
+            ("rmse_x", N(self.rmse_x)),
+            ("rmse_y", N(self.rmse_y)),
+            ("rmse_z", N(self.rmse_z)),
+            ("rmse_xe", N(self.rmse_xe)),
+            ("rmse_ye", N(self.rmse_ye)),
+            ("rmse_ze", N(self.rmse_ze)),
+            ("rmse_norm", N(self.rmse_norm)),
+            ("max_abs_x", N(self.max_abs_x)),
+            ("max_abs_y", N(self.max_abs_y)),
+            ("max_abs_z", N(self.max_abs_z)),
+            ("max_abs_x_ss", N(self.max_abs_x_ss)),
+            ("max_abs_y_ss", N(self.max_abs_y_ss)),
+            ("max_abs_z_ss", N(self.max_abs_z_ss)),
+            ("max_norm_over_kb", N(self.max_norm_over_kb)),
+            ("max_axis_over_kb", N(self.max_axis_over_kb)),
+            ("iabs_tau_u", N(self.iabs_tau_u)),
+            ("iabs_tau_q", N(self.iabs_tau_q)),
+            ("iabs_tau_r", N(self.iabs_tau_r)),
+            ("max_abs_tau_u", N(self.max_abs_tau_u)),
+            ("max_abs_tau_q", N(self.max_abs_tau_q)),
+            ("max_abs_tau_r", N(self.max_abs_tau_r)),
+            ("eso_rmse_Du", N(self.eso_rmse_du)),
+            ("Du_rms", N(self.du_rms)),
+            ("eso_rmse_Dv", N(self.eso_rmse_dv)),
+            ("Dv_rms", N(self.dv_rms)),
+            ("eso_rmse_Dw", N(self.eso_rmse_dw)),
+            ("Dw_rms", N(self.dw_rms)),
+            ("eso_rmse_Dq", N(self.eso_rmse_dq)),
+            ("Dq_rms", N(self.dq_rms)),
+            ("eso_rmse_Dr", N(self.eso_rmse_dr)),
+            ("Dr_rms", N(self.dr_rms)),
+            ("barrier_violated", MetricValue::Flag(self.barrier_violated)),
+            (
+                "barrier_violation_time",
+                MetricValue::Time(self.barrier_violation_time),
+            ),
+        ]
+    }
+
+    /// The value of the metric called `name`.
+    pub fn get(&self, name: &str) -> Option<MetricValue> {
+        self.entries()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| v)
+    }
+}
+
+impl Serialize for Metrics {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let entries = self.entries();
+        let mut map = ser.serialize_map(Some(entries.len()))?;
+        for (name, value) in entries {
+            map.serialize_entry(name, &value)?;
+        }
+        map.end()
+    }
+}
+
+/// Accumulates [`Metrics`] over every sample of a run.
+#[derive(Clone, Debug)]
+pub struct MetricsRecorder {
+    windows: MetricWindows,
+    h: f64,
+    earth: [Rms; 3],
+    body: [Rms; 3],
+    norm: Rms,
+    max_earth: [f64; 3],
+    max_earth_ss: [f64; 3],
+    max_norm_ratio: f64,
+    max_axis_ratio: f64,
+    iabs_tau: [f64; 3],
+    max_tau: [f64; 3],
+    eso: [Rms; 5],
+    dist: [Rms; 5],
+    violation: Option<f64>,
+}
+
+impl MetricsRecorder {
+    /// A recorder for samples spaced `h` apart.
+    pub fn new(windows: MetricWindows, h: f64) -> Self {
+        Self {
+            windows,
+            h,
+            earth: [Rms::default(); 3],
+            body: [Rms::default(); 3],
+            norm: Rms::default(),
+            max_earth: [0.0; 3],
+            max_earth_ss: [0.0; 3],
+            max_norm_ratio: 0.0,
+            max_axis_ratio: 0.0,
+            iabs_tau: [0.0; 3],
+            max_tau: [0.0; 3],
+            eso: [Rms::default(); 5],
+            dist: [Rms::default(); 5],
+            violation: None,
+        }
+    }
+
+    /// Add one sample.
+    pub fn add(&mut self, s: &Sample) {
+        let tm = &s.telemetry;
+        let p = s.state.position();
+        let steady = s.t >= self.windows.steady_after;
+        let e = tm.errors.e;
+        let kb = tm.barrier.kb;
+        for i in 0..3 {
+            let earth = p[i] - s.reference.p[i];
+            max_abs(&mut self.max_earth[i], earth);
+            if steady {
+                self.earth[i].add(earth);
+                self.body[i].add(e[i]);
+                max_abs(&mut self.max_earth_ss[i], earth);
+            }
+            self.max_axis_ratio = self.max_axis_ratio.max(e[i].abs() / kb);
+        }
+        let norm = tm.errors.norm_sq().sqrt();
+        if steady {
+            self.norm.add(norm);
+        }
+        self.max_norm_ratio = self.max_norm_ratio.max(norm / kb);
+        if norm >= kb && self.violation.is_none() {
+            self.violation = Some(s.t);
+        }
+        let tau = s.applied.to_array();
+        for i in 0..3 {
+            self.iabs_tau[i] += self.h * tau[i].abs();
+            max_abs(&mut self.max_tau[i], tau[i]);
+        }
+        if s.t >= self.windows.observer_after {
+            for i in 0..5 {
+                self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
+                self.dist[i].add(s.lumped[i]);
+            }
+        }
+    }
+
+    /// The metrics of the samples seen so far.
+    pub fn metrics(&self) -> Metrics {
+        let [ex, ey, ez] = self.earth.map(|r| r.value());
+        let [bx, by, bz] = self.body.map(|r| r.value());
+        let [mx, my, mz] = self.max_earth;
+        let steady_seen = self.earth[0].n > 0;
+        let ss = |x: f64| if steady_seen { x } else { f64::NAN };
+        let [eu, ev, ew, eq, er] = self.eso.map(|r| r.value());
+        let [du, dv, dw, dq, dr] = self.dist.map(|r| r.value());
+        Metrics {
+            rmse_x: ex,
+            rmse_y: ey,
+            rmse_z: ez,
+            rmse_xe: bx,
+            rmse_ye: by,
+            rmse_ze: bz,
+            rmse_norm: self.norm.value(),
+            max_abs_x: mx,
+            max_abs_y: my,
+            max_abs_z: mz,
+            max_abs_x_ss: ss(self.max_earth_ss[0]),
+            max_abs_y_ss: ss(self.max_earth_ss[1]),
+            max_abs_z_ss: ss(self.max_earth_ss[2]),
+            max_norm_over_kb: self.max_norm_ratio,
+            max_axis_over_kb: self.max_axis_ratio,
+            iabs_tau_u: self.iabs_tau[0],
+            iabs_tau_q: self.iabs_tau[1],
+            iabs_tau_r: self.iabs_tau[2],
+            max_abs_tau_u: self.max_tau[0],
+            max_abs_tau_q: self.max_tau[1],
+            max_abs_tau_r: self.max_tau[2],
+            eso_rmse_du: eu,
+            du_rms: du,
+            eso_rmse_dv: ev,
+            dv_rms: dv,
+            eso_rmse_dw: ew,
+            dw_rms: dw,
+            eso_rmse_dq: eq,
+            dq_rms: dq,
+            eso_rmse_dr: er,
+            dr_rms: dr,
+            barrier_violated: self.violation.is_some(),
+            barrier_violation_time: self.violation,
+        }
+    }
+}
+
+impl Recorder for MetricsRecorder {
+    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
+        self.add(sample);
+        Ok(())
+    }
+}

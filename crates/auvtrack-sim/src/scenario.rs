@@ -1,0 +1,251 @@
+//! Scenario files: the typed description of one study (every number of spec
+//! sections B, C, E, G, H/J and K), read from TOML and validated.
+//!
+//! Every key is optional; an omitted key takes the paper scenario's value,
+//! so `Scenario::default()` *is* the paper scenario and an empty file is a
+//! valid scenario. Unknown keys are errors.
+
+use std::path::Path;
+
+use auvtrack_core::control::{BacksteppingConfig, InvalidParameter, SmcGains};
+use auvtrack_core::{
+    BacksteppingGains, BarrierBound, ExternalDisturbance, Helix, ObserverBandwidths, Plant,
+    ReferencePoint, State, StraightLine, TdParams, Trajectory, TrueFactors, VehicleParams,
+    WaypointPath,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Problem, ScenarioError};
+
+/// One complete study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (used for the default output folder `runs/<name>`).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Time stepping and recording.
+    pub simulation: SimulationSettings,
+    /// Nominal model and true-plant factors (spec B, C.1).
+    pub model: ModelSection,
+    /// External disturbance per channel (spec C.2).
+    pub disturbance: ExternalDisturbance,
+    /// Reference trajectory (spec E.1).
+    pub trajectory: TrajectorySpec,
+    /// Initial state (spec K).
+    pub initial: State,
+    /// Controller parameters shared by the ADRC and the SMC.
+    pub controller: ControllerSection,
+    /// Metric windows (spec L).
+    pub metrics: MetricWindows,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self {
+            name: "paper".into(),
+            description: "Descending helix, WL-II-type model with parameter uncertainty and time-varying disturbances (spec C, E, K)".into(),
+            simulation: SimulationSettings::default(),
+            model: ModelSection::default(),
+            disturbance: ExternalDisturbance::default(),
+            trajectory: TrajectorySpec::default(),
+            initial: State::paper_initial(),
+            controller: ControllerSection::default(),
+            metrics: MetricWindows::default(),
+        }
+    }
+}
+
+/// Time stepping and recording (spec K).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimulationSettings {
+    /// Controller period h \[s\] (also the TD and RLESO step).
+    pub step: f64,
+    /// Duration T \[s\]; samples k = 0 … round(T/h).
+    pub duration: f64,
+    /// Plant RK4 steps per control period (≥ 1); the input is held over the period.
+    pub substeps: u32,
+    /// Write one CSV row every this many samples (≥ 1).
+    pub decimation: u32,
+    /// A run stops when |θ| reaches this angle \[deg\] (the kinematics are singular at 90°).
+    pub pitch_limit_deg: f64,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            step: 0.01,
+            duration: 150.0,
+            substeps: 1,
+            decimation: 10,
+            pitch_limit_deg: 85.0,
+        }
+    }
+}
+
+impl SimulationSettings {
+    /// Index of the last sample N = round(T/h).
+    pub fn last_sample(&self) -> u64 {
+        (self.duration / self.step).round() as u64
+    }
+}
+
+/// Vehicle model (spec B, C.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelSection {
+    /// Nominal coefficients: what the controllers know.
+    pub nominal: VehicleParams,
+    /// Factors giving the simulated plant: true = factor × nominal.
+    pub true_factors: TrueFactors,
+}
+
+/// Reference trajectory, chosen by `kind`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TrajectorySpec {
+    /// Descending helix (spec E.1).
+    Helix(Helix),
+    /// Straight line at constant horizontal speed and depth rate.
+    Line(StraightLine),
+    /// C2 cubic spline in time through timed waypoints.
+    Waypoints(WaypointPath),
+}
+
+impl Default for TrajectorySpec {
+    fn default() -> Self {
+        Self::Helix(Helix::default())
+    }
+}
+
+impl Trajectory for TrajectorySpec {
+    fn sample(&self, t: f64) -> ReferencePoint {
+        match self {
+            Self::Helix(h) => h.sample(t),
+            Self::Line(l) => l.sample(t),
+            Self::Waypoints(w) => w.sample(t),
+        }
+    }
+}
+
+/// Controller parameters (spec D, G, H, I, J, K).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSection {
+    /// Backstepping gains k1..k8, β, σmax.
+    pub gains: BacksteppingGains,
+    /// Tracking differentiators R1..R3, h0.
+    pub td: TdParams,
+    /// RLESO bandwidths per channel.
+    pub observer: ObserverBandwidths,
+    /// Time-varying bound kb(t) (ADRC constraint, reported for both).
+    pub barrier: BarrierBound,
+    /// Sliding-mode switching gains and boundary layers (SMC only).
+    pub smc: SmcGains,
+}
+
+/// Windows of the metrics (spec L).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MetricWindows {
+    /// Tracking metrics "after the transient" use samples with t ≥ this \[s\].
+    pub steady_after: f64,
+    /// Observer metrics use samples with t ≥ this \[s\].
+    pub observer_after: f64,
+}
+
+impl Default for MetricWindows {
+    fn default() -> Self {
+        Self {
+            steady_after: 20.0,
+            observer_after: 5.0,
+        }
+    }
+}
+
+/// Built-in scenarios: (name, TOML text). The paper scenario comes first.
+pub const BUILTIN: &[(&str, &str)] = &[("paper", include_str!("../../../scenarios/paper.toml"))];
+
+impl Scenario {
+    /// Parse TOML text; `origin` names the source (file path or `builtin:NAME`) in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let scenario: Scenario = crate::error::deserialize_toml(text, origin)?;
+        scenario
+            .validate()
+            .map_err(|problems| ScenarioError::Invalid {
+                origin: origin.to_string(),
+                problems,
+            })?;
+        Ok(scenario)
+    }
+
+    /// Load a scenario from a file path, or a built-in one by name.
+    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
+        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
+            return Self::from_toml(text, &format!("builtin:{name}"));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(ScenarioError::NotFound {
+                name: name_or_path.to_string(),
+                builtins: BUILTIN.iter().map(|(n, _)| (*n).to_string()).collect(),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            origin: name_or_path.to_string(),
+            source,
+        })?;
+        Self::from_toml(&text, name_or_path)
+    }
+
+    /// The fully resolved scenario as TOML (re-runnable).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serializes to TOML")
+    }
+
+    /// The true plant: nominal × factors, with the external disturbance.
+    pub fn plant(&self) -> Plant {
+        Plant {
+            params: self.model.nominal.scaled(&self.model.true_factors),
+            disturbance: self.disturbance.clone(),
+        }
+    }
+
+    /// Controller configuration for the core controllers.
+    pub fn controller_config(&self) -> BacksteppingConfig {
+        let c = &self.controller;
+        BacksteppingConfig {
+            h: self.simulation.step,
+            gains: c.gains,
+            td: c.td,
+            observer: c.observer,
+            barrier: c.barrier,
+        }
+    }
+
+    /// Every physical and numerical rule the scenario must satisfy before it
+    /// is run; all problems are collected, each with its key path.
+    pub fn validate(&self) -> Result<(), Vec<Problem>> {
+        let mut problems = Vec::new();
+        crate::validate::non_finite_numbers(self, &mut problems);
+        if problems.is_empty() {
+            crate::validate::physical_rules(self, &mut problems);
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems)
+        }
+    }
+}
+
+/// Key path in the scenario of a parameter that the core validation named
+/// relative to the controller configuration.
+pub(crate) fn controller_key(p: &InvalidParameter) -> String {
+    match p.key {
+        "h" => "simulation.step".to_string(),
+        key => format!("controller.{key}"),
+    }
+}

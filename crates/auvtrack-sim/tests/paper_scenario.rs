@@ -1,0 +1,84 @@
+//! The built-in paper scenario: its file is the spec's defaults, and a run
+//! of it reproduces every metric of the reference run (`metrics.txt`).
+
+use std::collections::HashMap;
+use std::sync::atomic::AtomicBool;
+
+use auvtrack_sim::{ControllerKind, EndReason, MetricsRecorder, Scenario, run};
+
+#[test]
+fn builtin_paper_file_equals_the_defaults() {
+    let from_file = Scenario::load("paper").expect("the built-in scenario is valid");
+    assert_eq!(from_file, Scenario::default());
+}
+
+#[test]
+fn resolved_scenario_round_trips_through_toml() {
+    let s = Scenario::default();
+    let again = Scenario::from_toml(&s.to_toml(), "round-trip").unwrap();
+    assert_eq!(again, s);
+}
+
+#[test]
+fn empty_file_is_the_paper_scenario() {
+    assert_eq!(
+        Scenario::from_toml("", "empty").unwrap(),
+        Scenario::default()
+    );
+}
+
+fn reference_metrics() -> HashMap<String, [f64; 2]> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../auvtrack-core/tests/data/metrics.txt"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|line| {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            (
+                f[0].to_string(),
+                [f[1].parse().unwrap(), f[2].parse().unwrap()],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn paper_run_reproduces_the_reference_metrics() {
+    let scenario = Scenario::default();
+    let reference = reference_metrics();
+    assert_eq!(reference.len(), 31);
+    for (col, kind) in ControllerKind::BOTH.into_iter().enumerate() {
+        let mut metrics = MetricsRecorder::new(scenario.metrics, scenario.simulation.step);
+        let outcome = run(
+            &scenario,
+            kind,
+            &mut [&mut metrics],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert_eq!(outcome.end, EndReason::Finished);
+        assert_eq!(outcome.samples, 15001);
+        let m = metrics.metrics();
+        for (name, expect) in &reference {
+            let got = m
+                .get(name)
+                .unwrap_or_else(|| panic!("metric {name} missing"))
+                .as_f64();
+            let expect = expect[col];
+            // metrics.txt prints 6 significant digits.
+            assert!(
+                (got - expect).abs() <= 1e-5 * expect.abs(),
+                "{} {name}: ours {got}, reference {expect}",
+                kind.name()
+            );
+        }
+        assert_eq!(
+            m.barrier_violated,
+            kind == ControllerKind::Smc,
+            "only the SMC crosses kb(t)"
+        );
+    }
+}
