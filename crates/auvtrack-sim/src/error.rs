@@ -56,23 +56,8 @@ pub enum ScenarioError {
         builtins: Vec<String>,
     },
     /// TOML syntax error, wrong type or unknown key.
-    #[error("{}", render_syntax(origin, key.as_deref(), *line, *column, message, snippet, hint.as_deref()))]
-    Syntax {
-        /// File path or `builtin:NAME`.
-        origin: String,
-        /// Key path where the error was found, if known.
-        key: Option<String>,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// The parser's message.
-        message: String,
-        /// The offending line with a caret marker.
-        snippet: String,
-        /// A suggestion ("did you mean …").
-        hint: Option<String>,
-    },
+    #[error("{0}")]
+    Syntax(Box<TomlError>),
     /// Parsed, but physically or numerically invalid.
     #[error("{origin}: invalid scenario:\n{}", problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n"))]
     Invalid {
@@ -83,28 +68,40 @@ pub enum ScenarioError {
     },
 }
 
-fn render_syntax(
-    origin: &str,
-    key: Option<&str>,
-    line: usize,
-    column: usize,
-    message: &str,
-    snippet: &str,
-    hint: Option<&str>,
-) -> String {
-    let mut out = format!("{origin}:{line}:{column}: ");
-    if let Some(key) = key {
-        out.push_str(&format!("key `{key}`: "));
+/// A TOML error located in its source.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TomlError {
+    /// File path or `builtin:NAME`.
+    pub origin: String,
+    /// Key path where the error was found, if known.
+    pub key: Option<String>,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// The parser's message.
+    pub message: String,
+    /// The offending line with a caret marker.
+    pub snippet: String,
+    /// A suggestion ("did you mean …").
+    pub hint: Option<String>,
+}
+
+impl fmt::Display for TomlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}: ", self.origin, self.line, self.column)?;
+        if let Some(key) = &self.key {
+            write!(f, "key `{key}`: ")?;
+        }
+        write!(f, "{}", self.message.trim_end())?;
+        if !self.snippet.is_empty() {
+            write!(f, "\n{}", self.snippet)?;
+        }
+        if let Some(hint) = &self.hint {
+            write!(f, "\n  help: {hint}")?;
+        }
+        Ok(())
     }
-    out.push_str(message.trim_end());
-    if !snippet.is_empty() {
-        out.push('\n');
-        out.push_str(snippet);
-    }
-    if let Some(hint) = hint {
-        out.push_str(&format!("\n  help: {hint}"));
-    }
-    out
 }
 
 /// 1-based (line, column) of a byte offset.
@@ -169,17 +166,7 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
         let (line, column) = line_column(text, span.start);
         let message = err.message().to_string();
         let hint = did_you_mean(&message);
-        let key = key.map(|k| {
-            match message
-                .strip_prefix("unknown field `")
-                .and_then(|r| r.split_once('`'))
-            {
-                Some((field, _)) if k.is_empty() || k == "." => field.to_string(),
-                Some((field, _)) => format!("{k}.{field}"),
-                None => k,
-            }
-        });
-        ScenarioError::Syntax {
+        ScenarioError::Syntax(Box::new(TomlError {
             origin: origin.to_string(),
             key: key.filter(|k| !k.is_empty() && k != "."),
             line,
@@ -187,12 +174,12 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             message,
             snippet: snippet(text, &span),
             hint,
-        }
+        }))
     };
     let de = toml::Deserializer::parse(text).map_err(|e| syntax(&e, None))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let key = e.path().to_string();
-        syntax(e.inner(), Some(key))
+        // The path ends with the offending key (also for an unknown key).
+        syntax(e.inner(), Some(e.path().to_string()))
     })
 }
 

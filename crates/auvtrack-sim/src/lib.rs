@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod keys;
 pub mod metrics;
 pub mod record;
 pub mod runner;

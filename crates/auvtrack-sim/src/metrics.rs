@@ -270,9 +270,9 @@ impl MetricsRecorder {
             self.violation = Some(s.t);
         }
         let tau = s.applied.to_array();
-        for i in 0..3 {
-            self.iabs_tau[i] += self.h * tau[i].abs();
-            max_abs(&mut self.max_tau[i], tau[i]);
+        for (i, tau_i) in tau.into_iter().enumerate() {
+            self.iabs_tau[i] += self.h * tau_i.abs();
+            max_abs(&mut self.max_tau[i], tau_i);
         }
         if s.t >= self.windows.observer_after {
             for i in 0..5 {

@@ -1,7 +1,6 @@
 //! Physical and numerical rules a scenario must satisfy before it runs.
 
 use auvtrack_core::barrier::BarrierBound;
-use auvtrack_core::control::{BacksteppingAdrc, BacksteppingSmc};
 use auvtrack_core::{Trajectory, TrueFactors, VehicleParams};
 
 use crate::error::Problem;
@@ -83,7 +82,7 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "must be at least 1",
         ));
     }
-    if !(sim.pitch_limit_deg > 0.0 && sim.pitch_limit_deg < 90.0) {
+    if sim.pitch_limit_deg.is_nan() || sim.pitch_limit_deg <= 0.0 || sim.pitch_limit_deg >= 90.0 {
         problems.push(Problem::new(
             "simulation.pitch_limit_deg",
             sim.pitch_limit_deg,
@@ -101,7 +100,7 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         ("metrics.steady_after", s.metrics.steady_after),
         ("metrics.observer_after", s.metrics.observer_after),
     ] {
-        if !(value >= 0.0 && value < sim.duration) {
+        if value.is_nan() || value < 0.0 || value >= sim.duration {
             problems.push(Problem::new(
                 key,
                 value,
@@ -113,14 +112,12 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         }
     }
     let config = s.controller_config();
-    if let Err(p) = BacksteppingAdrc::new(s.model.nominal, config) {
+    for p in config
+        .problems()
+        .into_iter()
+        .chain(s.controller.smc.problems())
+    {
         problems.push(Problem::new(controller_key(&p), p.value, p.reason));
-    }
-    if let Err(p) = BacksteppingSmc::new(s.model.nominal, config, s.controller.smc) {
-        let key = controller_key(&p);
-        if !problems.iter().any(|q| q.key == key) {
-            problems.push(Problem::new(key, p.value, p.reason));
-        }
     }
     initial_state_rules(s, problems);
     trajectory_rules(s, problems);
@@ -161,7 +158,7 @@ fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         })
         .min_by(|a, b| a.1.total_cmp(&b.1));
     if let Some((t, speed)) = slowest {
-        if !(speed >= MIN_HORIZONTAL_SPEED) {
+        if speed.is_nan() || speed < MIN_HORIZONTAL_SPEED {
             problems.push(Problem::new(
                 "trajectory",
                 format!("horizontal speed {speed:.3e} m/s at t = {t:.2} s"),

@@ -82,3 +82,41 @@ fn paper_run_reproduces_the_reference_metrics() {
         );
     }
 }
+
+#[test]
+fn every_builtin_scenario_is_valid_and_finishes() {
+    for (name, _) in auvtrack_sim::scenario::BUILTIN {
+        let scenario = Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(&scenario.name, name);
+        for kind in ControllerKind::BOTH {
+            let mut metrics = MetricsRecorder::new(scenario.metrics, scenario.simulation.step);
+            let outcome = run(
+                &scenario,
+                kind,
+                &mut [&mut metrics],
+                &AtomicBool::new(false),
+            )
+            .unwrap();
+            assert_eq!(
+                outcome.end,
+                EndReason::Finished,
+                "{name}/{}: {}",
+                kind.name(),
+                outcome.detail
+            );
+            if kind == ControllerKind::Adrc {
+                let m = metrics.metrics();
+                assert!(
+                    m.max_norm_over_kb < 1.0,
+                    "{name}: ADRC keeps the bound ({})",
+                    m.max_norm_over_kb
+                );
+                assert!(
+                    m.rmse_norm < 5e-3,
+                    "{name}: ADRC converges (RMSE |e| = {})",
+                    m.rmse_norm
+                );
+            }
+        }
+    }
+}

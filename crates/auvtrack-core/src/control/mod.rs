@@ -14,6 +14,8 @@ pub use adrc::BacksteppingAdrc;
 pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
 pub use smc::{BacksteppingSmc, SmcGains};
 
+use alloc::vec::Vec;
+
 use crate::barrier::{BarrierBound, BarrierTerms};
 use crate::errors::BodyErrors;
 use crate::model::{Command, State};
@@ -192,11 +194,29 @@ impl BacksteppingConfig {
     }
 
     /// Check the rules that make the laws well defined and the discrete
-    /// parts stable: positive finite gains, step, TD factors and bandwidths;
-    /// h0 ≥ h (spec N.3); ω h < 2 (forward-Euler RLESO); σmax in (0, 1);
-    /// 0 < kb∞ < kb0; λ ≥ 0.
+    /// parts stable; the first broken rule of [`Self::problems`].
     pub fn validate(&self) -> Result<(), InvalidParameter> {
+        self.problems().into_iter().next().map_or(Ok(()), Err)
+    }
+
+    /// Every broken rule: finite, positive gains, step, TD factors and
+    /// bandwidths; h0 ≥ h (spec N.3); ω h < 2 (forward-Euler RLESO); σmax in
+    /// (0, 1); 0 < kb∞ < kb0; λ ≥ 0; β > 0.
+    pub fn problems(&self) -> Vec<InvalidParameter> {
         let g = &self.gains;
+        let w = &self.observer;
+        let mut out = Vec::new();
+        let mut check = |key, value: f64, ok: bool, reason| {
+            if !value.is_finite() {
+                out.push(InvalidParameter {
+                    key,
+                    value,
+                    reason: "must be a finite number",
+                });
+            } else if !ok {
+                out.push(InvalidParameter { key, value, reason });
+            }
+        };
         let positive = [
             ("h", self.h),
             ("gains.k1", g.k1),
@@ -207,88 +227,60 @@ impl BacksteppingConfig {
             ("gains.k6", g.k6),
             ("gains.k7", g.k7),
             ("gains.k8", g.k8),
+            ("gains.beta", g.beta),
             ("td.r1", self.td.r1),
             ("td.r2", self.td.r2),
             ("td.r3", self.td.r3),
             ("td.h0", self.td_h0()),
-            ("observer.u", self.observer.u),
-            ("observer.v", self.observer.v),
-            ("observer.w", self.observer.w),
-            ("observer.q", self.observer.q),
-            ("observer.r", self.observer.r),
             ("barrier.kb_inf", self.barrier.kb_inf),
         ];
-        let bad = |key, value, reason| Err(InvalidParameter { key, value, reason });
         for (key, value) in positive {
-            if !value.is_finite() {
-                return bad(key, value, "must be a finite number");
-            }
-            if value <= 0.0 {
-                return bad(key, value, "must be positive");
-            }
+            check(key, value, value > 0.0, "must be positive");
         }
-        for (key, value) in [
-            ("gains.beta", g.beta),
-            ("barrier.lambda", self.barrier.lambda),
-            ("barrier.kb0", self.barrier.kb0),
-            ("gains.sigma_max", g.sigma_max),
-        ] {
-            if !value.is_finite() {
-                return bad(key, value, "must be a finite number");
-            }
-        }
-        if g.beta <= 0.0 {
-            return bad(
-                "gains.beta",
-                g.beta,
-                "must be positive (k̄ = sqrt(g² + β) is divided by)",
-            );
-        }
-        if self.barrier.lambda < 0.0 {
-            return bad(
-                "barrier.lambda",
-                self.barrier.lambda,
-                "must be ≥ 0 (the bound may not grow)",
-            );
-        }
-        if self.barrier.kb0 <= self.barrier.kb_inf {
-            return bad(
-                "barrier.kb0",
-                self.barrier.kb0,
-                "must be larger than barrier.kb_inf",
-            );
-        }
-        if !(g.sigma_max > 0.0 && g.sigma_max < 1.0) {
-            return bad(
-                "gains.sigma_max",
-                g.sigma_max,
-                "must lie strictly between 0 and 1 (asin argument clip)",
-            );
-        }
-        if self.td_h0() < self.h {
-            return bad(
-                "td.h0",
-                self.td_h0(),
-                "must be ≥ the step h (smaller values make fhan chatter)",
-            );
-        }
-        let w = self.observer;
-        for (key, omega) in [
+        let observer = [
             ("observer.u", w.u),
             ("observer.v", w.v),
             ("observer.w", w.w),
             ("observer.q", w.q),
             ("observer.r", w.r),
-        ] {
-            if omega * self.h >= 2.0 {
-                return bad(
-                    key,
-                    omega,
-                    "ω·h must be < 2 or the forward-Euler observer is unstable",
-                );
-            }
+        ];
+        for (key, omega) in observer {
+            check(key, omega, omega > 0.0, "must be positive");
+            check(
+                key,
+                omega,
+                omega <= 0.0 || !self.h.is_finite() || omega * self.h < 2.0,
+                "ω·h must be < 2 or the forward-Euler observer is unstable",
+            );
         }
-        Ok(())
+        check(
+            "barrier.lambda",
+            self.barrier.lambda,
+            self.barrier.lambda >= 0.0,
+            "must be ≥ 0 (the bound may not grow)",
+        );
+        check(
+            "barrier.kb0",
+            self.barrier.kb0,
+            self.barrier.kb0 > self.barrier.kb_inf,
+            "must be larger than barrier.kb_inf",
+        );
+        check(
+            "gains.sigma_max",
+            g.sigma_max,
+            g.sigma_max > 0.0 && g.sigma_max < 1.0,
+            "must lie strictly between 0 and 1 (asin argument clip)",
+        );
+        let h0 = self.td_h0();
+        check(
+            "td.h0",
+            h0,
+            !(h0 > 0.0 && self.h > 0.0) || h0 >= self.h,
+            "must be ≥ the step h (smaller values make fhan chatter)",
+        );
+        // A non-finite value is reported once, under its first rule.
+        out.dedup_by(|a, b| a.key == b.key && a.reason == b.reason);
+        out
     }
 }
 

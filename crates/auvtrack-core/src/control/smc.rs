@@ -2,6 +2,8 @@
 //! with a quadratic Lyapunov function, no observer compensation, and a
 //! boundary-layer switching term in step 6.
 
+use alloc::vec::Vec;
+
 use super::{BacksteppingConfig, Controller, Design, InvalidParameter, SharedState, Telemetry};
 use crate::math::sat;
 use crate::model::{Command, State, VehicleParams};
@@ -41,7 +43,8 @@ impl Default for SmcGains {
 }
 
 impl SmcGains {
-    fn validate(&self) -> Result<(), InvalidParameter> {
+    /// Every broken rule: η finite and ≥ 0, Φ finite and > 0.
+    pub fn problems(&self) -> Vec<InvalidParameter> {
         let eta = [
             ("smc.eta_u", self.eta_u),
             ("smc.eta_q", self.eta_q),
@@ -52,25 +55,23 @@ impl SmcGains {
             ("smc.phi_q", self.phi_q),
             ("smc.phi_r", self.phi_r),
         ];
-        for (key, value) in eta {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(InvalidParameter {
-                    key,
-                    value,
-                    reason: "must be a finite number ≥ 0",
-                });
-            }
-        }
-        for (key, value) in phi {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(InvalidParameter {
-                    key,
-                    value,
-                    reason: "must be a positive finite number",
-                });
-            }
-        }
-        Ok(())
+        let eta = eta
+            .into_iter()
+            .filter(|(_, v)| !(v.is_finite() && *v >= 0.0))
+            .map(|(key, value)| InvalidParameter {
+                key,
+                value,
+                reason: "must be a finite number ≥ 0",
+            });
+        let phi = phi
+            .into_iter()
+            .filter(|(_, v)| !(v.is_finite() && *v > 0.0))
+            .map(|(key, value)| InvalidParameter {
+                key,
+                value,
+                reason: "must be a positive finite number",
+            });
+        eta.chain(phi).collect()
     }
 }
 
@@ -89,7 +90,9 @@ impl BacksteppingSmc {
         config: BacksteppingConfig,
         smc: SmcGains,
     ) -> Result<Self, InvalidParameter> {
-        smc.validate()?;
+        if let Some(p) = smc.problems().into_iter().next() {
+            return Err(p);
+        }
         Ok(Self {
             shared: SharedState::new(nominal, config)?,
             smc,

@@ -1,0 +1,506 @@
+//! The reference of every scenario key: [`KEYS`] documents each leaf key
+//! (unit and meaning), [`leaf_keys`] lists the leaf keys a scenario really
+//! serializes to, and [`reference_markdown`] renders the table of the README
+//! with the defaults read from the serialized defaults.
+//!
+//! Keys that repeat are written as patterns: `disturbance.<ch>.…` stands for
+//! the five channels `u`, `v`, `w`, `q`, `r`, and `[i]` for any index of a
+//! list of tables (`terms[i]`, `waypoints[i]`). The test `tests/keys.rs`
+//! checks that [`KEYS`] and the serialized scenarios name the same keys and
+//! that the README holds the current table.
+
+use auvtrack_core::{Channel, StraightLine};
+
+use crate::scenario::{Scenario, TrajectorySpec};
+
+/// Documentation of one leaf key (or key pattern) of a scenario file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KeyDoc {
+    /// Dotted key path, possibly a pattern with `<ch>` and `[i]`.
+    pub key: &'static str,
+    /// SI unit in brackets, `-` for dimensionless numbers, counts and text.
+    pub unit: &'static str,
+    /// What the value means.
+    pub meaning: &'static str,
+}
+
+const fn doc(key: &'static str, unit: &'static str, meaning: &'static str) -> KeyDoc {
+    KeyDoc { key, unit, meaning }
+}
+
+/// Unit of a per-channel disturbance force or moment.
+const FORCE_OR_MOMENT: &str = "[N] (u, v, w), [N·m] (q, r)";
+
+/// Every leaf key of a scenario file, in file order.
+pub const KEYS: &[KeyDoc] = &[
+    doc(
+        "name",
+        "-",
+        "short name; default output folder `runs/<name>`",
+    ),
+    doc("description", "-", "one-line description"),
+    // simulation
+    doc(
+        "simulation.step",
+        "[s]",
+        "control period h (also the TD and RLESO step)",
+    ),
+    doc(
+        "simulation.duration",
+        "[s]",
+        "simulated time T; samples k = 0 … round(T/h)",
+    ),
+    doc(
+        "simulation.substeps",
+        "-",
+        "plant RK4 steps per control period (≥ 1); the input is held",
+    ),
+    doc(
+        "simulation.decimation",
+        "-",
+        "write one CSV row every this many samples (≥ 1)",
+    ),
+    doc(
+        "simulation.pitch_limit_deg",
+        "[deg]",
+        "the run stops when |θ| reaches this angle",
+    ),
+    // model.nominal
+    doc(
+        "model.nominal.m11",
+        "[kg]",
+        "surge inertia m − X_u̇ known to the controllers",
+    ),
+    doc("model.nominal.m22", "[kg]", "sway inertia m − Y_v̇"),
+    doc("model.nominal.m33", "[kg]", "heave inertia m − Z_ẇ"),
+    doc("model.nominal.m55", "[kg·m²]", "pitch inertia I_y − M_q̇"),
+    doc("model.nominal.m66", "[kg·m²]", "yaw inertia I_z − N_ṙ"),
+    doc("model.nominal.d11", "[kg/s]", "linear surge damping −X_u"),
+    doc("model.nominal.d22", "[kg/s]", "linear sway damping −Y_v"),
+    doc("model.nominal.d33", "[kg/s]", "linear heave damping −Z_w"),
+    doc(
+        "model.nominal.d55",
+        "[kg·m²/s]",
+        "linear pitch damping −M_q",
+    ),
+    doc("model.nominal.d66", "[kg·m²/s]", "linear yaw damping −N_r"),
+    doc(
+        "model.nominal.du2",
+        "[kg/m]",
+        "quadratic surge damping −X_u|u|",
+    ),
+    doc(
+        "model.nominal.dv2",
+        "[kg/m]",
+        "quadratic sway damping −Y_v|v|",
+    ),
+    doc(
+        "model.nominal.dw2",
+        "[kg/m]",
+        "quadratic heave damping −Z_w|w|",
+    ),
+    doc(
+        "model.nominal.dq2",
+        "[kg·m²]",
+        "quadratic pitch damping −M_q|q|",
+    ),
+    doc(
+        "model.nominal.dr2",
+        "[kg·m²]",
+        "quadratic yaw damping −N_r|r|",
+    ),
+    doc(
+        "model.nominal.gm",
+        "[N·m]",
+        "pitch restoring coefficient ρ g ∇ GM_L (≥ 0)",
+    ),
+    // model.true_factors
+    doc(
+        "model.true_factors.m11",
+        "-",
+        "simulated plant m11 = factor × nominal m11",
+    ),
+    doc("model.true_factors.m22", "-", "factor on m22"),
+    doc("model.true_factors.m33", "-", "factor on m33"),
+    doc("model.true_factors.m55", "-", "factor on m55"),
+    doc("model.true_factors.m66", "-", "factor on m66"),
+    doc("model.true_factors.d11", "-", "factor on d11"),
+    doc("model.true_factors.d22", "-", "factor on d22"),
+    doc("model.true_factors.d33", "-", "factor on d33"),
+    doc("model.true_factors.d55", "-", "factor on d55"),
+    doc("model.true_factors.d66", "-", "factor on d66"),
+    doc("model.true_factors.du2", "-", "factor on du2"),
+    doc("model.true_factors.dv2", "-", "factor on dv2"),
+    doc("model.true_factors.dw2", "-", "factor on dw2"),
+    doc("model.true_factors.dq2", "-", "factor on dq2"),
+    doc("model.true_factors.dr2", "-", "factor on dr2"),
+    doc("model.true_factors.gm", "-", "factor on gm"),
+    // disturbance
+    doc(
+        "disturbance.<ch>.offset",
+        FORCE_OR_MOMENT,
+        "constant part of the channel's external force or moment",
+    ),
+    doc(
+        "disturbance.<ch>.terms[i].amplitude",
+        FORCE_OR_MOMENT,
+        "amplitude of sinusoid i of the channel",
+    ),
+    doc(
+        "disturbance.<ch>.terms[i].omega",
+        "[rad/s]",
+        "angular frequency of sinusoid i",
+    ),
+    doc(
+        "disturbance.<ch>.terms[i].phase",
+        "[rad]",
+        "phase of sinusoid i (may be omitted: 0)",
+    ),
+    doc(
+        "disturbance.<ch>.terms[i].kind",
+        "-",
+        "`\"sin\"` or `\"cos\"`: amplitude · sin|cos(omega t + phase)",
+    ),
+    // trajectory
+    doc(
+        "trajectory.kind",
+        "-",
+        "reference kind: helix, line or waypoints; needed in any `[trajectory]` table",
+    ),
+    doc("trajectory.radius", "[m]", "(helix) radius R"),
+    doc(
+        "trajectory.omega",
+        "[rad/s]",
+        "(helix) turn rate ω, positive turning from north to east",
+    ),
+    doc(
+        "trajectory.descent_rate",
+        "[m/s]",
+        "(helix) depth rate, positive down",
+    ),
+    doc(
+        "trajectory.center",
+        "[m]",
+        "(helix) centre [c_x, c_y, c_z]; c_z is the depth at t = 0",
+    ),
+    doc(
+        "trajectory.start",
+        "[m]",
+        "(line) position [x, y, z] at t = 0",
+    ),
+    doc(
+        "trajectory.heading",
+        "[rad]",
+        "(line) course χ, from north towards east",
+    ),
+    doc(
+        "trajectory.speed",
+        "[m/s]",
+        "(line) horizontal speed, must be positive",
+    ),
+    doc(
+        "trajectory.depth_rate",
+        "[m/s]",
+        "(line) depth rate, positive down",
+    ),
+    doc(
+        "trajectory.waypoints[i].t",
+        "[s]",
+        "(waypoints) time of waypoint i; at least two, strictly increasing",
+    ),
+    doc(
+        "trajectory.waypoints[i].x",
+        "[m]",
+        "(waypoints) north position of waypoint i",
+    ),
+    doc(
+        "trajectory.waypoints[i].y",
+        "[m]",
+        "(waypoints) east position of waypoint i",
+    ),
+    doc(
+        "trajectory.waypoints[i].z",
+        "[m]",
+        "(waypoints) depth of waypoint i, positive down",
+    ),
+    // initial
+    doc("initial.x", "[m]", "initial north position"),
+    doc("initial.y", "[m]", "initial east position"),
+    doc("initial.z", "[m]", "initial depth, positive down"),
+    doc("initial.theta", "[rad]", "initial pitch, positive nose up"),
+    doc(
+        "initial.psi",
+        "[rad]",
+        "initial yaw (unwrapped), from north towards east",
+    ),
+    doc("initial.u", "[m/s]", "initial surge velocity"),
+    doc("initial.v", "[m/s]", "initial sway velocity"),
+    doc("initial.w", "[m/s]", "initial heave velocity"),
+    doc("initial.q", "[rad/s]", "initial pitch rate"),
+    doc("initial.r", "[rad/s]", "initial yaw rate"),
+    // controller.gains
+    doc(
+        "controller.gains.k1",
+        "[1/s]",
+        "x-error gain (surge virtual control)",
+    ),
+    doc("controller.gains.k2", "[1/s]", "y-error gain (desired yaw)"),
+    doc(
+        "controller.gains.k3",
+        "[1/s]",
+        "z-error gain (desired pitch)",
+    ),
+    doc("controller.gains.k4", "[1/s]", "pitch virtual-error gain"),
+    doc("controller.gains.k5", "[1/s]", "yaw virtual-error gain"),
+    doc("controller.gains.k6", "[1/s]", "surge velocity-error gain"),
+    doc("controller.gains.k7", "[1/s]", "pitch-rate error gain"),
+    doc("controller.gains.k8", "[1/s]", "yaw-rate error gain"),
+    doc(
+        "controller.gains.beta",
+        "[1/s²]",
+        "β in k̄ = sqrt((k̇b/kb)² + β)",
+    ),
+    doc(
+        "controller.gains.sigma_max",
+        "-",
+        "clip on the two asin arguments, in (0, 1)",
+    ),
+    // controller.td
+    doc(
+        "controller.td.r1",
+        "[m/s³]",
+        "TD acceleration factor R1 (surge u_d)",
+    ),
+    doc(
+        "controller.td.r2",
+        "[rad/s³]",
+        "TD acceleration factor R2 (pitch rate q_d)",
+    ),
+    doc(
+        "controller.td.r3",
+        "[rad/s³]",
+        "TD acceleration factor R3 (yaw rate r_d)",
+    ),
+    doc(
+        "controller.td.h0",
+        "[s]",
+        "TD filter factor h0, at least `simulation.step`",
+    ),
+    // controller.observer
+    doc(
+        "controller.observer.u",
+        "[rad/s]",
+        "RLESO bandwidth, surge (ω·h < 2)",
+    ),
+    doc("controller.observer.v", "[rad/s]", "RLESO bandwidth, sway"),
+    doc("controller.observer.w", "[rad/s]", "RLESO bandwidth, heave"),
+    doc(
+        "controller.observer.q",
+        "[rad/s]",
+        "RLESO bandwidth, pitch rate",
+    ),
+    doc(
+        "controller.observer.r",
+        "[rad/s]",
+        "RLESO bandwidth, yaw rate",
+    ),
+    // controller.barrier
+    doc(
+        "controller.barrier.kb0",
+        "[m]",
+        "position-error bound kb(0)",
+    ),
+    doc(
+        "controller.barrier.kb_inf",
+        "[m]",
+        "final bound kb(∞), also the BLF weight kc",
+    ),
+    doc(
+        "controller.barrier.lambda",
+        "[1/s]",
+        "decay rate λ of kb(t) = (kb0 − kb_inf) e^(−λt) + kb_inf",
+    ),
+    // controller.smc
+    doc(
+        "controller.smc.eta_u",
+        "[m/s²]",
+        "(SMC) switching gain η_u, surge",
+    ),
+    doc(
+        "controller.smc.eta_q",
+        "[rad/s²]",
+        "(SMC) switching gain η_q, pitch",
+    ),
+    doc(
+        "controller.smc.eta_r",
+        "[rad/s²]",
+        "(SMC) switching gain η_r, yaw",
+    ),
+    doc(
+        "controller.smc.phi_u",
+        "[m/s]",
+        "(SMC) boundary-layer width Φ_u",
+    ),
+    doc(
+        "controller.smc.phi_q",
+        "[rad/s]",
+        "(SMC) boundary-layer width Φ_q",
+    ),
+    doc(
+        "controller.smc.phi_r",
+        "[rad/s]",
+        "(SMC) boundary-layer width Φ_r",
+    ),
+    // metrics
+    doc(
+        "metrics.steady_after",
+        "[s]",
+        "tracking metrics \"after the transient\" use t ≥ this",
+    ),
+    doc(
+        "metrics.observer_after",
+        "[s]",
+        "observer metrics use t ≥ this",
+    ),
+];
+
+/// Placeholder of the channel in the keys of [`KEYS`].
+const CHANNEL: &str = "<ch>";
+
+/// One serialized leaf: its pattern key, the channel it belongs to (for
+/// `disturbance.<ch>.…`) and its value as TOML text.
+struct Leaf {
+    key: String,
+    channel: Option<String>,
+    value: String,
+}
+
+/// Every leaf of `scenario` as serialized: (pattern key, value as TOML text),
+/// in the order of the serialized tables (list elements in list order), one
+/// entry per leaf, so a pattern key appears once per channel or element.
+///
+/// Tables are descended; a list of tables is descended element by element
+/// with the index written `[i]` (an empty list of tables has no leaves); any
+/// other list, such as `trajectory.center`, is one leaf. The channel tables
+/// `disturbance.u` … `disturbance.r` are written `disturbance.<ch>`. Keys
+/// whose value is absent (`controller.td.h0` by default) do not appear.
+pub fn leaf_keys(scenario: &Scenario) -> Vec<(String, String)> {
+    leaves(scenario)
+        .into_iter()
+        .map(|leaf| (leaf.key, leaf.value))
+        .collect()
+}
+
+fn leaves(scenario: &Scenario) -> Vec<Leaf> {
+    let value = toml::Value::try_from(scenario).expect("a scenario always serializes to TOML");
+    let mut out = Vec::new();
+    collect(&value, "", None, &mut out);
+    out
+}
+
+fn collect(value: &toml::Value, key: &str, channel: Option<&str>, out: &mut Vec<Leaf>) {
+    match value {
+        toml::Value::Table(table) => {
+            for (name, child) in table {
+                let is_channel =
+                    key == "disturbance" && Channel::ALL.iter().any(|c| c.symbol() == name);
+                let (child_key, child_channel) = match (key, is_channel) {
+                    (_, true) => (format!("{key}.{CHANNEL}"), Some(name.as_str())),
+                    ("", false) => (name.clone(), channel),
+                    (_, false) => (format!("{key}.{name}"), channel),
+                };
+                collect(child, &child_key, child_channel, out);
+            }
+        }
+        toml::Value::Array(items) if items.iter().all(toml::Value::is_table) => {
+            for item in items {
+                collect(item, &format!("{key}[i]"), channel, out);
+            }
+        }
+        leaf => out.push(Leaf {
+            key: key.to_string(),
+            channel: channel.map(str::to_string),
+            value: leaf.to_string(),
+        }),
+    }
+}
+
+/// Default text of keys that have no serialized default.
+fn unserialized_default(key: &str) -> Option<&'static str> {
+    match key {
+        "controller.td.h0" => Some("= `simulation.step`"),
+        k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
+        _ => None,
+    }
+}
+
+/// The default shown for `key`: the serialized default of the first source
+/// that has it (per channel for `disturbance.<ch>` keys).
+fn default_text(key: &str, sources: &[Vec<Leaf>]) -> String {
+    if key.contains(".terms[i].") {
+        return "see `auvtrack scenario show paper`".to_string();
+    }
+    for leaves in sources {
+        let found: Vec<&Leaf> = leaves.iter().filter(|leaf| leaf.key == key).collect();
+        match found.as_slice() {
+            [] => continue,
+            [leaf] if leaf.channel.is_none() => return format!("`{}`", leaf.value),
+            per_channel => {
+                let mut per_channel = per_channel.to_vec();
+                per_channel.sort_by_key(|leaf| channel_index(leaf.channel.as_deref()));
+                let parts: Vec<String> = per_channel
+                    .iter()
+                    .map(|leaf| {
+                        format!("{}: {}", leaf.channel.as_deref().unwrap_or("?"), leaf.value)
+                    })
+                    .collect();
+                return format!("`{}`", parts.join(", "));
+            }
+        }
+    }
+    unserialized_default(key)
+        .unwrap_or_else(|| panic!("scenario key `{key}` has no serialized or stated default"))
+        .to_string()
+}
+
+/// Position of a channel in [`Channel::ALL`] (surge … yaw), for display order.
+fn channel_index(symbol: Option<&str>) -> Option<usize> {
+    Channel::ALL.iter().position(|c| Some(c.symbol()) == symbol)
+}
+
+/// A table cell: `|` escaped so it does not end the cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
+/// The Markdown table `| key | unit | default | meaning |` of every entry of
+/// [`KEYS`], as held in the README between `<!-- keys:begin -->` and
+/// `<!-- keys:end -->`.
+///
+/// Defaults are read from the serialized [`Scenario::default()`], and for the
+/// keys of the `line` trajectory from a scenario with the line's default;
+/// the waypoint list has no default ("required") and an omitted `h0` is the
+/// step.
+///
+/// # Panics
+///
+/// If an entry of [`KEYS`] has no default in any of these sources and no
+/// stated one (a stale or misspelled entry).
+pub fn reference_markdown() -> String {
+    let line = Scenario {
+        trajectory: TrajectorySpec::Line(StraightLine::default()),
+        ..Scenario::default()
+    };
+    let sources = [leaves(&Scenario::default()), leaves(&line)];
+    let mut out = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
+    for entry in KEYS {
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            entry.key,
+            cell(entry.unit),
+            cell(&default_text(entry.key, &sources)),
+            cell(entry.meaning),
+        ));
+    }
+    out
+}
