@@ -1,0 +1,34 @@
+//! The paper scenario's closed-loop runs, recorded like the CSV writer does
+//! (shared by the tests and the `paper_figures` example).
+
+use auvtrack_core::integrate::{ClosedLoop, Sample};
+use auvtrack_core::paper;
+use auvtrack_core::{Controller, Trajectory};
+use auvtrack_plot::Series;
+
+/// Samples k = 0 … T/h of `closed_loop`, keeping every `every`-th.
+fn record<C: Controller, T: Trajectory>(
+    mut closed_loop: ClosedLoop<C, T>,
+    every: usize,
+) -> Vec<Sample> {
+    let last = (paper::DURATION / paper::STEP).round() as usize;
+    (0..=last)
+        .filter_map(|k| {
+            let sample = closed_loop.step();
+            (k % every == 0).then_some(sample)
+        })
+        .collect()
+}
+
+/// (ADRC, SMC) samples of the paper scenario, every `every`-th step.
+pub fn paper_runs(every: usize) -> (Vec<Sample>, Vec<Sample>) {
+    (
+        record(paper::adrc_loop(), every),
+        record(paper::smc_loop(), every),
+    )
+}
+
+/// The run `samples` under `label`.
+pub fn labelled<'a>(label: &'a str, samples: &'a [Sample]) -> Series<'a> {
+    Series { label, samples }
+}
