@@ -1,1 +1,177 @@
-fn main() {}
+//! Cost of the closed loop of spec K (`cargo bench -p auvtrack-core`).
+//!
+//! * `step::{adrc, smc}`: one `ClosedLoop::step` (controller, observer
+//!   update, lumped-disturbance log, one RK4 step of the true plant) starting
+//!   from the paper loop advanced 1000 steps (t = 10 s, past the transient),
+//!   so the TDs, observers and barrier are in their running regime. Every
+//!   iteration starts from a fresh clone of that loop; cloning is not timed.
+//! * `parts::*`: the pieces of one step on the same state, to see where the
+//!   time goes: the controller alone, and the plant RK4 step alone.
+//! * `paper_run::{adrc, smc}`: the whole 150 s paper scenario, 15001 samples
+//!   (building the loop is not timed).
+
+use auvtrack_core::integrate::ClosedLoop;
+use auvtrack_core::{Command, Controller, Helix, Trajectory, paper, rk4_step};
+use divan::{Bencher, black_box};
+
+fn main() {
+    divan::main();
+}
+
+/// Samples advanced before a single step is timed.
+const WARM_UP_STEPS: usize = 1000;
+/// Samples k = 0 … T/h of the paper run.
+const PAPER_SAMPLES: usize = 15_001;
+
+fn advanced<C: Controller, T: Trajectory>(mut lp: ClosedLoop<C, T>) -> ClosedLoop<C, T> {
+    for _ in 0..WARM_UP_STEPS {
+        lp.step();
+    }
+    lp
+}
+
+fn run<C: Controller>(lp: &mut ClosedLoop<C, Helix>) -> f64 {
+    let mut acc = 0.0;
+    for _ in 0..PAPER_SAMPLES {
+        let s = lp.step();
+        acc += s.applied.tau_u;
+    }
+    acc
+}
+
+#[divan::bench_group(sample_size = 16)]
+mod step {
+    use super::*;
+
+    #[divan::bench]
+    fn adrc(bencher: Bencher) {
+        let template = advanced(paper::adrc_loop());
+        bencher
+            .with_inputs(|| template.clone())
+            .bench_local_refs(|lp| black_box(lp).step());
+    }
+
+    #[divan::bench]
+    fn smc(bencher: Bencher) {
+        let template = advanced(paper::smc_loop());
+        bencher
+            .with_inputs(|| template.clone())
+            .bench_local_refs(|lp| black_box(lp).step());
+    }
+}
+
+#[divan::bench_group(sample_size = 64)]
+mod parts {
+    use super::*;
+
+    /// `Controller::step` only (RLESO output, steps 1–6, TDs): what
+    /// `ClosedLoop::control` costs without the reference sample.
+    #[divan::bench]
+    fn adrc_controller(bencher: Bencher) {
+        let template = advanced(paper::adrc_loop());
+        let t = template.time();
+        let state = *template.state();
+        let reference = template.trajectory.sample(t);
+        bencher
+            .with_inputs(|| template.controller)
+            .bench_local_refs(|c| {
+                black_box(c).step(black_box(t), black_box(&state), black_box(&reference))
+            });
+    }
+
+    /// `Controller::step` of the SMC.
+    #[divan::bench]
+    fn smc_controller(bencher: Bencher) {
+        let template = advanced(paper::smc_loop());
+        let t = template.time();
+        let state = *template.state();
+        let reference = template.trajectory.sample(t);
+        bencher
+            .with_inputs(|| template.controller)
+            .bench_local_refs(|c| {
+                black_box(c).step(black_box(t), black_box(&state), black_box(&reference))
+            });
+    }
+
+    /// One RK4 step of the true plant with the input held (four evaluations
+    /// of the dynamics and of the C.2 disturbance).
+    #[divan::bench]
+    fn plant_rk4(bencher: Bencher) {
+        let template = advanced(paper::adrc_loop());
+        let plant = template.plant.clone();
+        let t = template.time();
+        let x = template.state().to_array();
+        let command = Command {
+            tau_u: 170.0,
+            tau_q: 5.0,
+            tau_r: -3.0,
+        };
+        bencher.bench_local(|| {
+            let plant = black_box(&plant);
+            rk4_step(
+                |tt, xx| {
+                    plant.derivatives(
+                        tt,
+                        &auvtrack_core::State::from_array(*xx),
+                        black_box(&command),
+                    )
+                },
+                black_box(t),
+                black_box(&x),
+                paper::STEP,
+            )
+        });
+    }
+
+    /// One evaluation of the C.2 external disturbance τd(t) (eight sinusoids);
+    /// a closed-loop step performs five (four RK4 stages, one lumped log).
+    #[divan::bench]
+    fn external_disturbance(bencher: Bencher) {
+        let plant = paper::plant();
+        let t = 10.0;
+        bencher.bench_local(|| black_box(&plant).external_disturbance(black_box(t)));
+    }
+
+    /// The lumped-disturbance log that `ClosedLoop::advance` computes for
+    /// every sample (one more dynamics and disturbance evaluation).
+    #[divan::bench]
+    fn lumped_disturbance(bencher: Bencher) {
+        let template = advanced(paper::adrc_loop());
+        let t = template.time();
+        let state = *template.state();
+        let command = Command {
+            tau_u: 170.0,
+            tau_q: 5.0,
+            tau_r: -3.0,
+        };
+        bencher.bench_local(|| {
+            black_box(&template.plant).lumped_disturbance(
+                black_box(&template.nominal),
+                black_box(t),
+                black_box(&state),
+                black_box(&command),
+            )
+        });
+    }
+}
+
+#[divan::bench_group(sample_count = 30)]
+mod paper_run {
+    use super::*;
+
+    /// The 150 s paper scenario with the ADRC: 15001 samples.
+    #[divan::bench]
+    fn adrc(bencher: Bencher) {
+        bencher
+            .with_inputs(paper::adrc_loop)
+            .bench_local_refs(|lp| run(black_box(lp)));
+    }
+
+    /// The 150 s paper scenario with the SMC: 15001 samples.
+    #[divan::bench]
+    fn smc(bencher: Bencher) {
+        bencher
+            .with_inputs(paper::smc_loop)
+            .bench_local_refs(|lp| run(black_box(lp)));
+    }
+}

@@ -5,7 +5,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use crate::math::{cos, sin};
+use crate::math::{cos, sin, sin_cos};
 
 /// Whether a term is a sine or a cosine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,6 +165,85 @@ impl ExternalDisturbance {
     }
 }
 
+/// Most distinct sinusoid arguments the compiled evaluator handles on the
+/// stack; a disturbance with more falls back to term-by-term evaluation.
+const MAX_ARGS: usize = 16;
+
+/// A faster evaluator of an [`ExternalDisturbance`]: the sine and cosine of
+/// each distinct argument ω t + φ are computed once per call (the paper's
+/// eight terms share four frequencies), with the same additions in the same
+/// order as [`ExternalDisturbance::evaluate`], so the results are the same.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompiledDisturbance {
+    offsets: [f64; 5],
+    /// Distinct (ω, φ) with whether the sine and/or cosine is needed.
+    args: Vec<(f64, f64, bool, bool)>,
+    /// (channel, argument index, amplitude, kind), in channel then list order.
+    terms: Vec<(usize, usize, f64, SinusoidKind)>,
+    source: ExternalDisturbance,
+}
+
+impl CompiledDisturbance {
+    /// Compile `d`.
+    pub fn new(d: &ExternalDisturbance) -> Self {
+        let mut args: Vec<(f64, f64, bool, bool)> = Vec::new();
+        let mut terms = Vec::new();
+        for (ch, channel) in d.channels().iter().enumerate() {
+            for term in &channel.terms {
+                let found = args.iter().position(|a| {
+                    a.0.to_bits() == term.omega.to_bits() && a.1.to_bits() == term.phase.to_bits()
+                });
+                let i = found.unwrap_or_else(|| {
+                    args.push((term.omega, term.phase, false, false));
+                    args.len() - 1
+                });
+                match term.kind {
+                    SinusoidKind::Sin => args[i].2 = true,
+                    SinusoidKind::Cos => args[i].3 = true,
+                }
+                terms.push((ch, i, term.amplitude, term.kind));
+            }
+        }
+        Self {
+            offsets: d.channels().map(|c| c.offset),
+            args,
+            terms,
+            source: d.clone(),
+        }
+    }
+
+    /// The disturbance this was compiled from.
+    pub fn source(&self) -> &ExternalDisturbance {
+        &self.source
+    }
+
+    /// τd(t) per channel, equal to [`ExternalDisturbance::evaluate`].
+    #[inline]
+    pub fn evaluate(&self, t: f64) -> [f64; 5] {
+        if self.args.len() > MAX_ARGS {
+            return self.source.evaluate(t);
+        }
+        let mut trig = [(0.0, 0.0); MAX_ARGS];
+        for (slot, &(omega, phase, need_sin, need_cos)) in trig.iter_mut().zip(&self.args) {
+            let arg = omega * t + phase;
+            *slot = match (need_sin, need_cos) {
+                (true, true) => sin_cos(arg),
+                (true, false) => (sin(arg), 0.0),
+                _ => (0.0, cos(arg)),
+            };
+        }
+        let mut out = self.offsets;
+        for &(ch, i, amplitude, kind) in &self.terms {
+            out[ch] += amplitude
+                * match kind {
+                    SinusoidKind::Sin => trig[i].0,
+                    SinusoidKind::Cos => trig[i].1,
+                };
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,6 +264,23 @@ mod tests {
                 assert!((got[i] - expect[i]).abs() < 1e-12, "channel {i} at t={t}");
             }
         }
+    }
+
+    #[test]
+    fn compiled_evaluator_gives_the_same_numbers() {
+        let d = ExternalDisturbance::default();
+        let c = CompiledDisturbance::new(&d);
+        assert_eq!(c.args.len(), 4, "the paper's terms share four arguments");
+        for k in 0..2000 {
+            let t = k as f64 * 0.0731;
+            assert_eq!(c.evaluate(t), d.evaluate(t));
+        }
+        let mut many = ExternalDisturbance::none();
+        many.u.terms = (0..20)
+            .map(|i| SinusoidTerm::sin(1.0, 0.01 * f64::from(i)))
+            .collect();
+        let cm = CompiledDisturbance::new(&many);
+        assert_eq!(cm.evaluate(3.3), many.evaluate(3.3), "fallback path");
     }
 
     #[test]

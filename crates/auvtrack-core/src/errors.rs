@@ -1,10 +1,11 @@
 //! Body-frame tracking errors and their time derivatives (spec F).
 
-use crate::math::{cos, sin, wrap};
-use crate::model::State;
+use crate::math::wrap;
+use crate::model::{Attitude, State};
 use crate::reference::{DesiredMotion, ReferencePoint};
 
-/// Tracking errors of spec F at one instant.
+/// Tracking errors of spec F at one instant, with the sines and cosines
+/// the backstepping steps reuse.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BodyErrors {
     /// e = Rᵀ(θ, ψ)(p − p_d) = (xe, ye, ze) \[m\]
@@ -17,30 +18,44 @@ pub struct BodyErrors {
     pub a1: f64,
     /// a3 = sθ cθd cψe − cθ sθd (minus its projection on the body z axis)
     pub a3: f64,
+    /// Sines and cosines of the vehicle's θ and ψ.
+    pub attitude: Attitude,
+    /// sin θd
+    pub sin_theta_d: f64,
+    /// cos θd
+    pub cos_theta_d: f64,
+    /// sin ψe
+    pub sin_psi_e: f64,
+    /// cos ψe
+    pub cos_psi_e: f64,
 }
 
 impl BodyErrors {
     /// Errors of `state` with respect to the reference point and desired attitude.
     pub fn new(state: &State, rp: &ReferencePoint, dm: &DesiredMotion) -> Self {
+        let attitude = Attitude::of(state.theta, state.psi);
         let d = [state.x - rp.p[0], state.y - rp.p[1], state.z - rp.p[2]];
-        let (st, ct) = (sin(state.theta), cos(state.theta));
-        let (sp, cp) = (sin(state.psi), cos(state.psi));
-        // Rᵀ d, with the columns of R (spec A.1) as rows.
-        let e = [
-            cp * ct * d[0] + sp * ct * d[1] - st * d[2],
-            -sp * d[0] + cp * d[1],
-            cp * st * d[0] + sp * st * d[1] + ct * d[2],
-        ];
+        let e = attitude.earth_to_body(&d);
         let theta_e = state.theta - dm.theta_d;
         let psi_e = wrap(state.psi - dm.psi_d);
-        let (std_, ctd) = (sin(dm.theta_d), cos(dm.theta_d));
-        let cpe = cos(psi_e);
+        let (st, ct) = (attitude.sin_theta, attitude.cos_theta);
+        let (std_, ctd) = (dm.sin_theta_d, dm.cos_theta_d);
+        // sin and cos of ψe = ψ − ψd by the difference formulas (the wrap
+        // does not change them).
+        let (sp, cp) = (attitude.sin_psi, attitude.cos_psi);
+        let spe = sp * dm.cos_psi_d - cp * dm.sin_psi_d;
+        let cpe = cp * dm.cos_psi_d + sp * dm.sin_psi_d;
         Self {
             e,
             theta_e,
             psi_e,
             a1: ct * ctd * cpe + st * std_,
             a3: st * ctd * cpe - ct * std_,
+            attitude,
+            sin_theta_d: std_,
+            cos_theta_d: ctd,
+            sin_psi_e: spe,
+            cos_psi_e: cpe,
         }
     }
 
@@ -53,17 +68,17 @@ impl BodyErrors {
     pub fn position_rates(&self, state: &State, dm: &DesiredMotion) -> [f64; 3] {
         let [xe, ye, ze] = self.e;
         let (q, r) = (state.q, state.r);
-        let tt = state.tan_theta();
+        let tt = self.attitude.tan_theta();
         [
             state.u - dm.ud * self.a1 + r * ye - q * ze,
-            state.v + dm.ud * cos(dm.theta_d) * sin(self.psi_e) - r * xe - r * tt * ze,
+            state.v + dm.ud * self.cos_theta_d * self.sin_psi_e - r * xe - r * tt * ze,
             state.w - dm.ud * self.a3 + q * xe + r * tt * ye,
         ]
     }
 
     /// ψ̇e = r / cθ − ψ̇d.
-    pub fn psi_e_rate(state: &State, dm: &DesiredMotion) -> f64 {
-        state.r / cos(state.theta) - dm.dpsi_d
+    pub fn psi_e_rate(&self, state: &State, dm: &DesiredMotion) -> f64 {
+        state.r / self.attitude.cos_theta - dm.dpsi_d
     }
 }
 
@@ -128,7 +143,7 @@ mod tests {
                 );
             }
             let fd_psi = wrap(ep.psi_e - em.psi_e) / (2.0 * h);
-            assert!((fd_psi - BodyErrors::psi_e_rate(&s, &dm)).abs() < 1e-7);
+            assert!((fd_psi - e.psi_e_rate(&s, &dm)).abs() < 1e-7);
         }
     }
 

@@ -4,7 +4,10 @@ use crate::control::{Controller, Telemetry};
 use crate::model::{Command, Plant, State, VehicleParams};
 use crate::reference::{ReferencePoint, Trajectory};
 
-/// One classical fourth-order Runge–Kutta step of ẋ = f(t, x) from `t` over `h`.
+/// One classical fourth-order Runge–Kutta step of ẋ = f(t, x) from `t` over
+/// `h`. The stage times are `t`, `t + 0.5 * h` (twice) and `t + h`, computed
+/// with exactly these expressions (callers may rely on it to cache
+/// time-only terms).
 #[inline]
 pub fn rk4_step<const N: usize>(
     f: impl Fn(f64, &[f64; N]) -> [f64; N],
@@ -167,6 +170,8 @@ pub struct ClosedLoop<C, T> {
     pub substeps: u32,
     k: u64,
     state: State,
+    /// τd at the current sample time, once computed (sample index, value).
+    tau_d_now: Option<(u64, [f64; 5])>,
 }
 
 impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
@@ -188,6 +193,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             substeps: 1,
             k: 0,
             state: initial,
+            tau_d_now: None,
         }
     }
 
@@ -210,6 +216,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// `measured` (the true state when sensors are ideal).
     pub fn control(&mut self, measured: &State) -> (ReferencePoint, Command) {
         let t = self.time();
+        self.tau_d_now = Some((self.k, self.tau_d_at_sample()));
         let reference = self.trajectory.sample(t);
         (reference, self.controller.step(t, measured, &reference))
     }
@@ -217,6 +224,18 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// The record of the current sample with `applied` as the input held
     /// over the coming period (the telemetry is the controller's last step).
     pub fn sample(&self, reference: ReferencePoint, applied: Command) -> Sample {
+        self.sample_assuming(reference, applied, applied)
+    }
+
+    /// As [`Self::sample`], with the lumped disturbance D taken relative to
+    /// the input the controller's observers assume (`assumed`), which can
+    /// differ from the `applied` one when actuators are modelled.
+    pub fn sample_assuming(
+        &self,
+        reference: ReferencePoint,
+        applied: Command,
+        assumed: Command,
+    ) -> Sample {
         let t = self.time();
         Sample {
             k: self.k,
@@ -224,9 +243,14 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             state: self.state,
             reference,
             applied,
-            lumped: self
-                .plant
-                .lumped_disturbance(&self.nominal, t, &self.state, &applied),
+            lumped: self.plant.lumped_disturbance_with(
+                &self.nominal,
+                t,
+                &self.state,
+                &applied,
+                &assumed,
+                &self.tau_d_at_sample(),
+            ),
             telemetry: *self.controller.telemetry(),
         }
     }
@@ -235,22 +259,64 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// it, integrate the plant (`substeps` RK4 steps, input held,
     /// disturbances at the stage times) and move to sample k + 1.
     pub fn advance(&mut self, applied: Command) {
+        self.advance_observing(applied, applied);
+    }
+
+    /// τd at the current sample time (cached by [`Self::control`]).
+    fn tau_d_at_sample(&self) -> [f64; 5] {
+        match self.tau_d_now {
+            Some((k, td)) if k == self.k => td,
+            _ => self.plant.external_disturbance(self.time()),
+        }
+    }
+
+    /// As [`Self::advance`], feeding the observers `observed` instead of the
+    /// input the plant receives.
+    ///
+    /// The external disturbance is evaluated once per distinct RK4 stage
+    /// time (t, t + h/2, t + h of each sub-step), which gives the same
+    /// numbers as evaluating it in every stage; the value at the last stage
+    /// time t_k + h is kept as τd of sample k + 1, whose time (k + 1) h it
+    /// equals up to one rounding of t.
+    pub fn advance_observing(&mut self, applied: Command, observed: Command) {
         let t = self.time();
-        self.controller.observe(&applied);
+        self.controller.observe(&observed);
         let n = self.substeps.max(1);
         let hp = self.h / f64::from(n);
         let plant = &self.plant;
         let mut x = self.state.to_array();
+        let mut start = (t, self.tau_d_at_sample());
         for i in 0..n {
+            // The stage times exactly as `rk4_step` computes them.
+            let t0 = t + f64::from(i) * hp;
+            let (tm, t1) = (t0 + 0.5 * hp, t0 + hp);
+            let d0 = if start.0 == t0 {
+                start.1
+            } else {
+                plant.external_disturbance(t0)
+            };
+            let dm = plant.external_disturbance(tm);
+            let d1 = plant.external_disturbance(t1);
             x = rk4_step(
-                |tt, xx| plant.derivatives(tt, &State::from_array(*xx), &applied),
-                t + f64::from(i) * hp,
+                |tt, xx| {
+                    let td = if tt == t0 {
+                        &d0
+                    } else if tt == tm {
+                        &dm
+                    } else {
+                        &d1
+                    };
+                    plant.derivatives_with(tt, &State::from_array(*xx), &applied, td)
+                },
+                t0,
                 &x,
                 hp,
             );
+            start = (t1, d1);
         }
         self.state = State::from_array(x);
         self.k += 1;
+        self.tau_d_now = Some((self.k, start.1));
     }
 
     /// One ideal sample: perfect measurement, command applied as computed.

@@ -8,6 +8,7 @@
 //! |---|---|---|
 //! | [`model`] | A, B, C.1 | 5-DOF vehicle: parameters, kinematics, dynamics, nominal drift `f_i`, gain `b_i`, lumped disturbance `D_i` |
 //! | [`disturbance`] | C.2 | external time-varying forces/moments as data |
+//! | [`current`] | issue 4 | earth-frame ocean current acting through the relative velocity |
 //! | [`mod@reference`] | E | reference trajectories and the desired yaw, pitch and speed |
 //! | [`errors`] | F | body-frame tracking errors and their derivatives |
 //! | [`barrier`] | G | time-varying bound `kb(t)` and the BLF terms |
@@ -30,6 +31,7 @@ extern crate alloc;
 
 pub mod barrier;
 pub mod control;
+pub mod current;
 pub mod disturbance;
 pub mod errors;
 pub mod integrate;
@@ -45,6 +47,7 @@ pub use control::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, Controller,
     InvalidParameter, ObserverBandwidths, SmcGains, TdParams, Telemetry,
 };
+pub use current::{OceanCurrent, SlowVariation};
 pub use disturbance::{ChannelDisturbance, ExternalDisturbance, SinusoidKind, SinusoidTerm};
 pub use errors::BodyErrors;
 pub use integrate::{ClosedLoop, Sample, rk4_step};

@@ -4,6 +4,11 @@
 
 #[cfg(feature = "std")]
 mod imp {
+    /// `f64::sin_cos`, see the module documentation.
+    #[inline]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        x.sin_cos()
+    }
     /// `f64::sin`, see the module documentation.
     #[inline]
     pub fn sin(x: f64) -> f64 {
@@ -49,9 +54,14 @@ mod imp {
 #[cfg(not(feature = "std"))]
 mod imp {
     pub use libm::{asin, atan2, cos, exp, floor, sin, sqrt, tan};
+    /// (sin x, cos x), see the module documentation.
+    #[inline]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        libm::sincos(x)
+    }
 }
 
-pub use imp::{asin, atan2, cos, exp, floor, sin, sqrt, tan};
+pub use imp::{asin, atan2, cos, exp, floor, sin, sin_cos, sqrt, tan};
 
 use core::f64::consts::PI;
 

@@ -4,8 +4,9 @@
 //! ν = (u, v, w, q, r) in the body frame; roll is neglected. Only surge force
 //! τu, pitch moment τq and yaw moment τr are actuated.
 
-use crate::disturbance::ExternalDisturbance;
-use crate::math::{cos, sin, tan};
+use crate::current::OceanCurrent;
+use crate::disturbance::{CompiledDisturbance, ExternalDisturbance};
+use crate::math::{cos, sin};
 
 /// The five dynamic (velocity) channels, in the order used by every
 /// per-channel array of this crate: surge u, sway v, heave w, pitch rate q,
@@ -191,6 +192,12 @@ impl VehicleParams {
     /// Drift f_i(ν, θ) of every channel (spec A.2): the acceleration without
     /// control and external disturbance.
     pub fn drift(&self, nu: &[f64; 5], theta: f64) -> [f64; 5] {
+        self.drift_with_sin(nu, sin(theta))
+    }
+
+    /// [`Self::drift`] with sin θ already known (θ enters only through the
+    /// restoring moment).
+    pub fn drift_with_sin(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
         let [u, v, w, q, r] = *nu;
         [
             (self.m22 * v * r - self.m33 * w * q - self.d11 * u - self.du2 * u.abs() * u)
@@ -200,7 +207,7 @@ impl VehicleParams {
             ((self.m33 - self.m11) * u * w
                 - self.d55 * q
                 - self.dq2 * q.abs() * q
-                - self.gm * sin(theta))
+                - self.gm * sin_theta)
                 / self.m55,
             ((self.m11 - self.m22) * u * v - self.d66 * r - self.dr2 * r.abs() * r) / self.m66,
         ]
@@ -215,7 +222,18 @@ impl VehicleParams {
         tau: &[f64; 5],
         tau_d: &[f64; 5],
     ) -> [f64; 5] {
-        let f = self.drift(nu, theta);
+        self.accelerations_with_sin(nu, sin(theta), tau, tau_d)
+    }
+
+    /// [`Self::accelerations`] with sin θ already known.
+    pub fn accelerations_with_sin(
+        &self,
+        nu: &[f64; 5],
+        sin_theta: f64,
+        tau: &[f64; 5],
+        tau_d: &[f64; 5],
+    ) -> [f64; 5] {
+        let f = self.drift_with_sin(nu, sin_theta);
         let m = self.inertia();
         core::array::from_fn(|i| f[i] + (tau[i] + tau_d[i]) / m[i])
     }
@@ -306,21 +324,68 @@ impl State {
 
     /// Earth-frame kinematics η̇ = (ẋ, ẏ, ż, θ̇, ψ̇) (spec A.1).
     pub fn kinematics(&self) -> [f64; 5] {
-        let (st, ct) = (sin(self.theta), cos(self.theta));
-        let (sp, cp) = (sin(self.psi), cos(self.psi));
-        let (u, v, w) = (self.u, self.v, self.w);
+        self.kinematics_with(&Attitude::of(self.theta, self.psi))
+    }
+
+    /// [`Self::kinematics`] with the attitude's sines and cosines known.
+    pub fn kinematics_with(&self, att: &Attitude) -> [f64; 5] {
+        let [dx, dy, dz] = att.body_to_earth(&[self.u, self.v, self.w]);
+        [dx, dy, dz, self.q, self.r / att.cos_theta]
+    }
+}
+
+/// Sines and cosines of pitch and yaw (roll neglected), computed once and
+/// shared by the kinematics, the rotations and the body-frame errors.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Attitude {
+    /// sin θ
+    pub sin_theta: f64,
+    /// cos θ
+    pub cos_theta: f64,
+    /// sin ψ
+    pub sin_psi: f64,
+    /// cos ψ
+    pub cos_psi: f64,
+}
+
+impl Attitude {
+    /// The attitude (θ, ψ).
+    #[inline]
+    pub fn of(theta: f64, psi: f64) -> Self {
+        Self {
+            sin_theta: sin(theta),
+            cos_theta: cos(theta),
+            sin_psi: sin(psi),
+            cos_psi: cos(psi),
+        }
+    }
+
+    /// tan θ.
+    #[inline]
+    pub fn tan_theta(&self) -> f64 {
+        self.sin_theta / self.cos_theta
+    }
+
+    /// R(θ, ψ) a: body coordinates to earth (spec A.1).
+    #[inline]
+    pub fn body_to_earth(&self, a: &[f64; 3]) -> [f64; 3] {
+        let (st, ct, sp, cp) = (self.sin_theta, self.cos_theta, self.sin_psi, self.cos_psi);
         [
-            u * cp * ct - v * sp + w * cp * st,
-            u * sp * ct + v * cp + w * sp * st,
-            -u * st + w * ct,
-            self.q,
-            self.r / ct,
+            cp * ct * a[0] - sp * a[1] + cp * st * a[2],
+            sp * ct * a[0] + cp * a[1] + sp * st * a[2],
+            -st * a[0] + ct * a[2],
         ]
     }
 
-    /// Tangent of θ; used by the yaw kinematics and the body-error rates.
-    pub fn tan_theta(&self) -> f64 {
-        tan(self.theta)
+    /// Rᵀ(θ, ψ) a: earth coordinates to body.
+    #[inline]
+    pub fn earth_to_body(&self, a: &[f64; 3]) -> [f64; 3] {
+        let (st, ct, sp, cp) = (self.sin_theta, self.cos_theta, self.sin_psi, self.cos_psi);
+        [
+            cp * ct * a[0] + sp * ct * a[1] - st * a[2],
+            -sp * a[0] + cp * a[1],
+            cp * st * a[0] + sp * st * a[1] + ct * a[2],
+        ]
     }
 }
 
@@ -352,28 +417,117 @@ impl Command {
     }
 }
 
-/// The simulated ("true") vehicle: its coefficients and the external
-/// disturbance acting on it.
+/// The simulated ("true") vehicle: its coefficients, the external
+/// disturbance and the ocean current acting on it. Built once, then read
+/// only (the disturbance is held in compiled form for speed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plant {
-    /// True coefficients (nominal × factors in the paper scenario).
-    pub params: VehicleParams,
-    /// External forces/moments τd(t) (spec C.2).
-    pub disturbance: ExternalDisturbance,
+    params: VehicleParams,
+    disturbance: CompiledDisturbance,
+    current: OceanCurrent,
 }
 
 impl Plant {
+    /// A plant with these true coefficients and external disturbance, without ocean current.
+    pub fn new(params: VehicleParams, disturbance: ExternalDisturbance) -> Self {
+        Self {
+            params,
+            disturbance: CompiledDisturbance::new(&disturbance),
+            current: OceanCurrent::default(),
+        }
+    }
+
+    /// The same plant in the ocean current `current`.
+    pub fn with_current(self, current: OceanCurrent) -> Self {
+        Self { current, ..self }
+    }
+
+    /// True coefficients.
+    pub fn params(&self) -> &VehicleParams {
+        &self.params
+    }
+
+    /// External disturbance τd(t) (spec C.2).
+    pub fn disturbance(&self) -> &ExternalDisturbance {
+        self.disturbance.source()
+    }
+
+    /// Ocean current.
+    pub fn current(&self) -> &OceanCurrent {
+        &self.current
+    }
+
+    /// τd(t) per channel.
+    #[inline]
+    pub fn external_disturbance(&self, t: f64) -> [f64; 5] {
+        self.disturbance.evaluate(t)
+    }
+
+    /// True body accelerations ν̇ at time `t` with the input `command`
+    /// (spec A.2; with a current, the relative-velocity form documented in
+    /// [`crate::current`]).
+    pub fn accelerations(&self, t: f64, state: &State, command: &Command) -> [f64; 5] {
+        let att = Attitude::of(state.theta, state.psi);
+        self.accelerations_with(t, state, &att, command, &self.external_disturbance(t))
+    }
+
+    /// [`Self::accelerations`] with the attitude and the external
+    /// disturbance τd(t) already evaluated.
+    pub fn accelerations_with(
+        &self,
+        t: f64,
+        state: &State,
+        att: &Attitude,
+        command: &Command,
+        tau_d: &[f64; 5],
+    ) -> [f64; 5] {
+        let tau = command.per_channel();
+        let nu = state.nu();
+        if self.current.is_zero() {
+            return self
+                .params
+                .accelerations_with_sin(&nu, att.sin_theta, &tau, tau_d);
+        }
+        let (vc, dvc) = self.current.earth_velocity(t);
+        let nuc = att.earth_to_body(&vc);
+        let relative = [nu[0] - nuc[0], nu[1] - nuc[1], nu[2] - nuc[2], nu[3], nu[4]];
+        let rel_dot = self
+            .params
+            .accelerations_with_sin(&relative, att.sin_theta, &tau, tau_d);
+        // ν̇_c = −ω × ν_c + Rᵀ v̇_c with ω = (−r tan θ, q, r).
+        let omega = [-state.r * att.tan_theta(), state.q, state.r];
+        let cross = [
+            omega[1] * nuc[2] - omega[2] * nuc[1],
+            omega[2] * nuc[0] - omega[0] * nuc[2],
+            omega[0] * nuc[1] - omega[1] * nuc[0],
+        ];
+        let drift = att.earth_to_body(&dvc);
+        [
+            rel_dot[0] - cross[0] + drift[0],
+            rel_dot[1] - cross[1] + drift[1],
+            rel_dot[2] - cross[2] + drift[2],
+            rel_dot[3],
+            rel_dot[4],
+        ]
+    }
+
     /// State derivative at time `t` with the control `command` held (spec A).
     pub fn derivatives(&self, t: f64, state: &State, command: &Command) -> [f64; 10] {
-        let eta_dot = state.kinematics();
-        let nu_dot = self.params.accelerations(
-            &state.nu(),
-            state.theta,
-            &command.per_channel(),
-            &self.disturbance.evaluate(t),
-        );
-        let [a, b, c, d, e] = eta_dot;
-        let [f, g, h, i, j] = nu_dot;
+        self.derivatives_with(t, state, command, &self.external_disturbance(t))
+    }
+
+    /// [`Self::derivatives`] with τd(t) already evaluated (the integrator
+    /// evaluates it once per distinct stage time).
+    pub fn derivatives_with(
+        &self,
+        t: f64,
+        state: &State,
+        command: &Command,
+        tau_d: &[f64; 5],
+    ) -> [f64; 10] {
+        let att = Attitude::of(state.theta, state.psi);
+        let [a, b, c, d, e] = state.kinematics_with(&att);
+        let [f, g, h, i, j] = self.accelerations_with(t, state, &att, command, tau_d);
         [a, b, c, d, e, f, g, h, i, j]
     }
 
@@ -387,13 +541,46 @@ impl Plant {
         state: &State,
         command: &Command,
     ) -> [f64; 5] {
-        let nu = state.nu();
-        let tau = command.per_channel();
-        let actual =
-            self.params
-                .accelerations(&nu, state.theta, &tau, &self.disturbance.evaluate(t));
-        let f = nominal.drift(&nu, state.theta);
+        self.lumped_disturbance_assuming(nominal, t, state, command, command)
+    }
+
+    /// The lumped disturbance when the plant receives `applied` but the
+    /// controller's model assumes `assumed` (actuator limits, lags and
+    /// faults it does not know about then become part of D):
+    /// D_i = ν̇_i(true, applied) − f_i^n − b_i^n τ_i(assumed).
+    pub fn lumped_disturbance_assuming(
+        &self,
+        nominal: &VehicleParams,
+        t: f64,
+        state: &State,
+        applied: &Command,
+        assumed: &Command,
+    ) -> [f64; 5] {
+        self.lumped_disturbance_with(
+            nominal,
+            t,
+            state,
+            applied,
+            assumed,
+            &self.external_disturbance(t),
+        )
+    }
+
+    /// [`Self::lumped_disturbance_assuming`] with τd(t) already evaluated.
+    pub fn lumped_disturbance_with(
+        &self,
+        nominal: &VehicleParams,
+        t: f64,
+        state: &State,
+        applied: &Command,
+        assumed: &Command,
+        tau_d: &[f64; 5],
+    ) -> [f64; 5] {
+        let att = Attitude::of(state.theta, state.psi);
+        let actual = self.accelerations_with(t, state, &att, applied, tau_d);
+        let f = nominal.drift_with_sin(&state.nu(), att.sin_theta);
         let b = nominal.input_gain();
+        let tau = assumed.per_channel();
         core::array::from_fn(|i| actual[i] - f[i] - b[i] * tau[i])
     }
 }
@@ -404,10 +591,7 @@ mod tests {
     use crate::integrate::rk4_step;
 
     fn calm_plant(params: VehicleParams) -> Plant {
-        Plant {
-            params,
-            disturbance: ExternalDisturbance::none(),
-        }
+        Plant::new(params, ExternalDisturbance::none())
     }
 
     fn simulate(plant: &Plant, mut s: State, cmd: Command, seconds: f64) -> State {
@@ -530,10 +714,10 @@ mod tests {
     fn lumped_disturbance_closes_the_nominal_model() {
         // ν̇_true = f^n + b^n τ + D exactly (spec A.3).
         let nominal = VehicleParams::default();
-        let plant = Plant {
-            params: nominal.scaled(&TrueFactors::default()),
-            disturbance: ExternalDisturbance::default(),
-        };
+        let plant = Plant::new(
+            nominal.scaled(&TrueFactors::default()),
+            ExternalDisturbance::default(),
+        );
         let s = State {
             u: 0.9,
             v: 0.1,
@@ -550,11 +734,11 @@ mod tests {
         };
         let t = 7.5;
         let d = plant.lumped_disturbance(&nominal, t, &s, &c);
-        let acc = plant.params.accelerations(
+        let acc = plant.params().accelerations(
             &s.nu(),
             s.theta,
             &c.per_channel(),
-            &plant.disturbance.evaluate(t),
+            &plant.external_disturbance(t),
         );
         let f = nominal.drift(&s.nu(), s.theta);
         let b = nominal.input_gain();
@@ -562,6 +746,49 @@ mod tests {
         for i in 0..5 {
             assert!((f[i] + b[i] * tau[i] + d[i] - acc[i]).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn an_unpowered_vehicle_drifts_with_a_constant_current() {
+        // Heading north, water flowing east at 0.3 m/s, no thrust: the
+        // relative velocity decays, so the ground velocity tends to the
+        // current (sway v → 0.3 m/s, y grows at 0.3 m/s, x stays).
+        let plant = calm_plant(VehicleParams::default()).with_current(OceanCurrent {
+            speed: crate::current::SlowVariation::constant(0.3),
+            direction: crate::current::SlowVariation::constant(core::f64::consts::FRAC_PI_2),
+            ..OceanCurrent::default()
+        });
+        let s = simulate(&plant, State::default(), Command::default(), 120.0);
+        assert!(
+            (s.v - 0.3).abs() < 1e-6 && s.u.abs() < 1e-9,
+            "ν = {:?}",
+            s.nu()
+        );
+        assert!(
+            s.x.abs() < 1e-9 && s.y > 0.3 * 120.0 - 5.0,
+            "p = {:?}",
+            s.position()
+        );
+        assert!(
+            s.psi.abs() < 1e-9 && s.theta.abs() < 1e-9,
+            "no turning moment once ν_r = 0"
+        );
+    }
+
+    #[test]
+    fn a_vehicle_holding_station_in_a_current_sees_it_as_relative_flow() {
+        // Ground velocity zero in a 0.5 m/s head current (flowing south):
+        // ν_r = (0.5, 0, 0), so drag d11·0.5 + du2·0.25 pushes it back: u̇ < 0.
+        let plant = calm_plant(VehicleParams::default()).with_current(OceanCurrent {
+            speed: crate::current::SlowVariation::constant(0.5),
+            direction: crate::current::SlowVariation::constant(core::f64::consts::PI),
+            ..OceanCurrent::default()
+        });
+        let p = *plant.params();
+        let acc = plant.accelerations(0.0, &State::default(), &Command::default());
+        let expect = -(p.d11 * 0.5 + p.du2 * 0.25) / p.m11;
+        assert!((acc[0] - expect).abs() < 1e-12, "{} vs {expect}", acc[0]);
+        assert!(acc[1].abs() < 1e-12 && acc[2].abs() < 1e-12);
     }
 
     #[test]

@@ -16,10 +16,10 @@ pub const DURATION: f64 = 150.0;
 
 /// The true plant: nominal × factors of C.1, disturbance of C.2.
 pub fn plant() -> Plant {
-    Plant {
-        params: VehicleParams::default().scaled(&TrueFactors::default()),
-        disturbance: ExternalDisturbance::default(),
-    }
+    Plant::new(
+        VehicleParams::default().scaled(&TrueFactors::default()),
+        ExternalDisturbance::default(),
+    )
 }
 
 /// The paper's ADRC closed loop at sample 0.

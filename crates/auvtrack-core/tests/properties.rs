@@ -176,7 +176,7 @@ proptest! {
         c in command(),
         t in 0.0..1e4f64,
     ) {
-        let plant = Plant { params, disturbance: ExternalDisturbance::default() };
+        let plant = Plant::new(params, ExternalDisturbance::default());
         let dx = plant.derivatives(t, &s, &c);
         prop_assert!(all_finite(&dx), "derivatives {dx:?} at {s:?}, {c:?}, t = {t}");
         prop_assert_eq!(dx[3], s.q);

@@ -8,7 +8,7 @@
 use crate::barrier::BarrierTerms;
 use crate::control::BacksteppingGains;
 use crate::errors::BodyErrors;
-use crate::math::{asin, atan2, cos, sign, sin, sinc, sqrt, wrap};
+use crate::math::{asin, atan2, cos, sign, sinc, sqrt, wrap};
 use crate::model::State;
 use crate::reference::DesiredMotion;
 
@@ -71,8 +71,8 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     let bar = inp.barrier;
     let [xe, ye, ze] = err.e;
     let e_dot = err.position_rates(s, dm);
-    let (std_, ctd) = (sin(dm.theta_d), cos(dm.theta_d));
-    let ct = cos(s.theta);
+    let (std_, ctd) = (err.sin_theta_d, err.cos_theta_d);
+    let ct = err.attitude.cos_theta;
 
     // Step 1: surge virtual control.
     let ud = dm.ud * err.a1 - (g.k1 + bar.kbar) * xe;
@@ -95,13 +95,13 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     let sigma_z = num_z / dm.ud;
     let dsigma_z = ((inp.dw_hat + bar.dkbar * ze + kappa3 * e_dot[2]) * dm.ud - num_z * dm.dud)
         / (dm.ud * dm.ud);
-    let (spe, cpe) = (sin(err.psi_e), cos(err.psi_e));
+    let (spe, cpe) = (err.sin_psi_e, err.cos_psi_e);
     let a = ctd * cpe;
     let b = std_;
     let rho_a2 = a * a + b * b;
     let rho_a = sqrt(rho_a2);
     let phi0 = atan2(b, a);
-    let dpsi_e = BodyErrors::psi_e_rate(s, dm);
+    let dpsi_e = err.psi_e_rate(s, dm);
     let da = -std_ * dm.dtheta_d * cpe - ctd * spe * dpsi_e;
     let db = ctd * dm.dtheta_d;
     let dphi0 = (a * db - b * da) / rho_a2;

@@ -434,7 +434,7 @@ impl SharedState {
                     - f[4]
                     - compensation[2]
                     - g.k8 * vel_err[2]
-                    - tm.virtuals.psi_tilde / crate::math::cos(s.theta)),
+                    - tm.virtuals.psi_tilde / tm.errors.attitude.cos_theta),
         };
         self.telemetry.command = command;
         command

@@ -94,10 +94,19 @@ pub struct DesiredMotion {
     pub dtheta_d: f64,
     /// U̇d \[m/s²\]
     pub dud: f64,
+    /// sin ψd = ẏd/ρd
+    pub sin_psi_d: f64,
+    /// cos ψd = ẋd/ρd
+    pub cos_psi_d: f64,
+    /// sin θd = −żd/Ud
+    pub sin_theta_d: f64,
+    /// cos θd = ρd/Ud
+    pub cos_theta_d: f64,
 }
 
 impl DesiredMotion {
-    /// General formulas of spec E.2. Requires ρd > 0 (checked by scenario
+    /// General formulas of spec E.2; the sines and cosines of ψd and θd come
+    /// from the tangent directly (no trigonometric calls). Requires ρd > 0 (checked by scenario
     /// validation; here a vanishing ρd yields non-finite rates, which the
     /// runner reports as divergence).
     pub fn from_reference(rp: &ReferencePoint) -> Self {
@@ -115,6 +124,10 @@ impl DesiredMotion {
             dpsi_d: (dx * ddy - dy * ddx) / rho2,
             dtheta_d: (dz * horizontal_dot / rho - ddz * rho) / ud2,
             dud: (horizontal_dot + dz * ddz) / ud,
+            sin_psi_d: dy / rho,
+            cos_psi_d: dx / rho,
+            sin_theta_d: -dz / ud,
+            cos_theta_d: rho / ud,
         }
     }
 }

@@ -1,0 +1,135 @@
+//! Ocean current (issue 4): an earth-frame water velocity that enters the
+//! dynamics through the relative velocity ν_r = ν − ν_c.
+//!
+//! The current's earth-frame velocity is
+//! `v_c(t) = (V(t) cos β(t), V(t) sin β(t), w_c(t))` (NED, β the direction the
+//! water flows towards, from north to east), with
+//! `V(t) = V0 + V1 sin(ω_V t + φ_V)`, `β(t) = β0 + β1 sin(ω_β t + φ_β)`,
+//! `w_c(t) = w0 + w1 sin(ω_w t + φ_w)`. In the body frame
+//! `ν_c = Rᵀ(θ, ψ) v_c` (linear part; the current does not rotate).
+//!
+//! Following the common relative-velocity form (Fossen, *Handbook of Marine
+//! Craft Hydrodynamics and Motion Control*, 2011, §10.3), the hydrodynamic
+//! and Coriolis terms and the control act on ν_r:
+//! `ν̇_r = f(ν_r, θ) + (τ + τd)/m`, and the state keeps the ground velocity
+//! ν with `ν̇ = ν̇_r + ν̇_c`, `ν̇_c = −ω × ν_c + Rᵀ v̇_c`, ω = (−r tan θ, q, r)
+//! the body angular velocity with roll neglected (spec A.1). The
+//! kinematics use ν. The split of rigid-body and added-mass inertia of the
+//! exact form is not modelled: the whole diagonal inertia m_ii acts on ν̇_r,
+//! which is exact for a constant current and a fair approximation for the
+//! slow variations modelled here.
+
+use crate::math::{cos, sin};
+
+/// One slowly varying scalar: `mean + amplitude sin(omega t + phase)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SlowVariation {
+    /// Constant part.
+    pub mean: f64,
+    /// Amplitude of the sinusoidal variation.
+    pub amplitude: f64,
+    /// Angular frequency \[rad/s\].
+    pub omega: f64,
+    /// Phase \[rad\].
+    pub phase: f64,
+}
+
+impl SlowVariation {
+    /// A constant.
+    pub const fn constant(mean: f64) -> Self {
+        Self {
+            mean,
+            amplitude: 0.0,
+            omega: 0.0,
+            phase: 0.0,
+        }
+    }
+
+    /// Value and time derivative at `t`.
+    #[inline]
+    pub fn evaluate(&self, t: f64) -> (f64, f64) {
+        let arg = self.omega * t + self.phase;
+        (
+            self.mean + self.amplitude * sin(arg),
+            self.amplitude * self.omega * cos(arg),
+        )
+    }
+}
+
+/// Earth-frame ocean current; `Default` is no current.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct OceanCurrent {
+    /// Horizontal speed V(t) \[m/s\].
+    pub speed: SlowVariation,
+    /// Direction β(t) the water flows towards, from north towards east \[rad\].
+    pub direction: SlowVariation,
+    /// Vertical velocity w_c(t) \[m/s\], positive down.
+    pub vertical: SlowVariation,
+}
+
+impl OceanCurrent {
+    /// True when the current is identically zero (the plant then skips it).
+    pub fn is_zero(&self) -> bool {
+        let zero = |v: &SlowVariation| v.mean == 0.0 && v.amplitude == 0.0;
+        zero(&self.speed) && zero(&self.vertical)
+    }
+
+    /// Earth-frame velocity v_c and its time derivative at `t`.
+    pub fn earth_velocity(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        let (v, dv) = self.speed.evaluate(t);
+        let (b, db) = self.direction.evaluate(t);
+        let (w, dw) = self.vertical.evaluate(t);
+        let (sb, cb) = (sin(b), cos(b));
+        (
+            [v * cb, v * sb, w],
+            [dv * cb - v * sb * db, dv * sb + v * cb * db, dw],
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn direction_and_rate() {
+        let c = OceanCurrent {
+            speed: SlowVariation {
+                mean: 0.5,
+                amplitude: 0.1,
+                omega: 0.2,
+                phase: 0.0,
+            },
+            direction: SlowVariation {
+                mean: core::f64::consts::FRAC_PI_2,
+                amplitude: 0.3,
+                omega: 0.1,
+                phase: 0.4,
+            },
+            vertical: SlowVariation::constant(0.02),
+        };
+        let (v0, _) = OceanCurrent {
+            direction: SlowVariation::constant(core::f64::consts::FRAC_PI_2),
+            ..c
+        }
+        .earth_velocity(0.0);
+        assert!(
+            v0[0].abs() < 1e-15 && (v0[1] - 0.5).abs() < 1e-15,
+            "flows east: {v0:?}"
+        );
+        let h = 1e-6;
+        for t in [0.0, 3.0, 17.0] {
+            let (_, dv) = c.earth_velocity(t);
+            let (p, _) = c.earth_velocity(t + h);
+            let (m, _) = c.earth_velocity(t - h);
+            for i in 0..3 {
+                assert!(((p[i] - m[i]) / (2.0 * h) - dv[i]).abs() < 1e-8);
+            }
+        }
+        assert!(OceanCurrent::default().is_zero() && !c.is_zero());
+    }
+}
