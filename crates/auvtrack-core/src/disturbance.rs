@@ -167,7 +167,7 @@ impl ExternalDisturbance {
 
 /// Most distinct sinusoid arguments the compiled evaluator handles on the
 /// stack; a disturbance with more falls back to term-by-term evaluation.
-const MAX_ARGS: usize = 16;
+const MAX_ARGS: usize = 8;
 
 /// A faster evaluator of an [`ExternalDisturbance`]: the sine and cosine of
 /// each distinct argument ω t + φ are computed once per call (the paper's
@@ -276,7 +276,7 @@ mod tests {
             assert_eq!(c.evaluate(t), d.evaluate(t));
         }
         let mut many = ExternalDisturbance::none();
-        many.u.terms = (0..20)
+        many.u.terms = (0..12)
             .map(|i| SinusoidTerm::sin(1.0, 0.01 * f64::from(i)))
             .collect();
         let cm = CompiledDisturbance::new(&many);

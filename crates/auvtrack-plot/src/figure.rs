@@ -4,6 +4,9 @@
 
 use plotters::style::RGBColor;
 
+/// Horizontal axis description of time-series plots.
+pub(crate) const TIME_LABEL: &str = "time t [s]";
+
 /// One output figure, written as `name.png` and `name.svg`.
 pub(crate) struct Figure {
     /// File base name (an interface: see [`crate::FIGURE_NAMES`]).
@@ -80,6 +83,8 @@ pub(crate) struct Plot {
     /// The vertical values are −z: tick labels show z, so depth reads
     /// downwards.
     pub depth_axis: bool,
+    /// Events marked as labelled vertical lines at these x (e.g. fault times).
+    pub markers: Vec<(f64, String)>,
 }
 
 impl Plot {
@@ -87,7 +92,7 @@ impl Plot {
     pub fn time_series(title: String, y_label: String) -> Self {
         Self {
             title,
-            x_label: "time t [s]".to_string(),
+            x_label: TIME_LABEL.to_string(),
             y_label,
             scale: Scale::Linear,
             bands: Vec::new(),
@@ -95,7 +100,13 @@ impl Plot {
             tight_x: true,
             equal_aspect: false,
             depth_axis: false,
+            markers: Vec::new(),
         }
+    }
+
+    /// True for plots over time (the ones that get event markers).
+    pub fn is_time_series(&self) -> bool {
+        self.x_label == TIME_LABEL
     }
 
     /// Every finite (x, y) the plot shows, bands included.

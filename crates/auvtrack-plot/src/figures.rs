@@ -28,14 +28,14 @@ const PALETTE: [(RGBColor, RGBColor); 4] = [
 /// Colour of the reference path.
 const REFERENCE: RGBColor = RGBColor(0, 0, 0);
 /// Colour of the barrier bound kb(t) and of constant guide lines.
-const BOUND: RGBColor = RGBColor(80, 80, 80);
+pub(crate) const BOUND: RGBColor = RGBColor(80, 80, 80);
 
 /// Body-frame position error names, per axis.
 const AXES: [&str; 3] = ["xe", "ye", "ze"];
 
 /// The whole set, in the order of [`crate::FIGURE_NAMES`]. `runs` is not empty
 /// and no run is empty.
-pub(crate) fn all(runs: &[Series<'_>]) -> Vec<Figure> {
+pub(crate) fn all(runs: &[Series<'_>], commanded: bool) -> Vec<Figure> {
     vec![
         trajectory_3d(runs),
         trajectory_plane(runs, View::Top),
@@ -43,7 +43,7 @@ pub(crate) fn all(runs: &[Series<'_>]) -> Vec<Figure> {
         position_errors(runs),
         position_errors_steady(runs),
         velocity_errors(runs),
-        controls(runs),
+        controls(runs, commanded),
         disturbances(runs),
         td_outputs(runs),
     ]
@@ -131,7 +131,7 @@ fn run_names(runs: &[Series<'_>]) -> String {
         .join(" vs ")
 }
 
-fn palette(run: usize) -> (RGBColor, RGBColor) {
+pub(crate) fn palette(run: usize) -> (RGBColor, RGBColor) {
     PALETTE[run % PALETTE.len()]
 }
 
@@ -211,7 +211,12 @@ fn single_rows(runs: &[Series<'_>], window: Window, rows: &[&[Quantity<'_>]]) ->
 }
 
 /// A figure of 2-D panels.
-fn figure(name: &'static str, title: String, size: (u32, u32), rows: Vec<Vec<Plot>>) -> Figure {
+pub(crate) fn figure(
+    name: &'static str,
+    title: String,
+    size: (u32, u32),
+    rows: Vec<Vec<Plot>>,
+) -> Figure {
     Figure {
         name,
         title,
@@ -242,7 +247,7 @@ fn bound_band(runs: &[Series<'_>], window: Window) -> Band {
 }
 
 /// A dashed horizontal guide line at `value` over the time span of `plot`.
-fn guide(plot: &Plot, label: &str, value: f64) -> Line<(f64, f64)> {
+pub(crate) fn guide(plot: &Plot, label: &str, value: f64) -> Line<(f64, f64)> {
     let times = plot.lines.iter().flat_map(|l| l.points.iter().map(|p| p.0));
     let (t0, t1) = times.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
         (a.min(t), b.max(t))
@@ -330,6 +335,7 @@ fn trajectory_plane(runs: &[Series<'_>], view: View) -> Figure {
         tight_x: false,
         equal_aspect: true,
         depth_axis: view == View::Side,
+        markers: Vec::new(),
     };
     figure(
         name,
@@ -495,20 +501,33 @@ fn velocity_errors(runs: &[Series<'_>]) -> Figure {
     )
 }
 
-fn controls(runs: &[Series<'_>]) -> Figure {
-    let tau_u = |s: &Sample| s.applied.tau_u;
-    let tau_q = |s: &Sample| s.applied.tau_q;
-    let tau_r = |s: &Sample| s.applied.tau_r;
-    let rows: [&[Quantity<'_>]; 3] = [
-        &[("surge force τu", "τu [N]", "τu", &tau_u)],
-        &[("pitch moment τq", "τq [N·m]", "τq", &tau_q)],
-        &[("yaw moment τr", "τr [N·m]", "τr", &tau_r)],
+fn controls(runs: &[Series<'_>], commanded: bool) -> Figure {
+    const INPUTS: [(&str, &str, &str); 3] = [
+        ("surge force τu", "τu [N]", "τu"),
+        ("pitch moment τq", "τq [N·m]", "τq"),
+        ("yaw moment τr", "τr [N·m]", "τr"),
     ];
+    let panel = |i: usize| {
+        let (title, y_label, symbol) = INPUTS[i];
+        let applied = move |s: &Sample| s.applied.to_array()[i];
+        let ordered = move |s: &Sample| s.telemetry.command.to_array()[i];
+        if commanded {
+            paired(
+                runs,
+                format!("{title}: applied and commanded (dashed)"),
+                y_label,
+                (symbol, &applied),
+                (&format!("{symbol} cmd"), &ordered),
+            )
+        } else {
+            single(runs, Window::ALL, (title, y_label, symbol, &applied))
+        }
+    };
     figure(
         "controls",
         format!("Control inputs: {}", run_names(runs)),
         (1600, 1100),
-        single_rows(runs, Window::ALL, &rows),
+        (0..3).map(|i| vec![panel(i)]).collect(),
     )
 }
 

@@ -13,9 +13,12 @@
 //! | `position_errors` | body-frame xe, ye, ze with the ±kb(t) band, and \|e\|/kb(t) (2) |
 //! | `position_errors_steady` | the same for t ≥ 20 s, linear and logarithmic (2) |
 //! | `velocity_errors` | ũ, q̃, r̃, the virtual errors θ̃, ψ̃ and the attitude errors θ − θd, ψ − ψd (3) |
-//! | `controls` | τu, τq, τr (5) |
+//! | `controls` | τu, τq, τr applied, and commanded (dashed) when actuators are modelled (5) |
 //! | `disturbances` | the five total disturbances D and their RLESO estimates D̂ (6) |
 //! | `td_outputs` | TD v1 against u_d, q_d, r_d and the v2 derivative outputs (7) |
+//!
+//! [`write_campaign_figures`] draws a Monte Carlo campaign's figures
+//! (`mc_metrics`, `mc_envelope`; see [`MC_FIGURE_NAMES`]).
 //!
 //! [`write_figures`] takes one or more labelled runs (typically "ADRC" and
 //! "SMC") and writes the whole set. The figures are first described as plain
@@ -28,6 +31,7 @@ mod error;
 mod figure;
 mod figures;
 mod font;
+mod montecarlo;
 mod render;
 
 use std::path::{Path, PathBuf};
@@ -35,6 +39,9 @@ use std::path::{Path, PathBuf};
 use auvtrack_core::integrate::Sample;
 
 pub use error::PlotError;
+pub use montecarlo::{
+    CampaignSeries, EnvelopeSample, LOG_SPAN, MC_FIGURE_NAMES, MetricPanel, write_campaign_figures,
+};
 
 /// One labelled closed-loop run to plot.
 #[derive(Clone, Copy, Debug)]
@@ -67,6 +74,26 @@ pub const FIGURE_NAMES: [&str; 9] = [
 /// finite. Errors: no runs, a run without samples, a directory or file that
 /// cannot be written.
 pub fn write_figures(dir: &Path, runs: &[Series<'_>]) -> Result<Vec<PathBuf>, PlotError> {
+    write_figures_with(dir, runs, &FigureOptions::default())
+}
+
+/// What the figure set shows beyond the paper's figures (issue 4).
+#[derive(Clone, Debug, Default)]
+pub struct FigureOptions {
+    /// Events (time \[s\], label) marked with a labelled vertical line on
+    /// every time axis, e.g. actuator fault onsets.
+    pub events: Vec<(f64, String)>,
+    /// Draw the controller's commanded inputs (dashed) beside the applied
+    /// ones in `controls` (when actuators limit or alter the command).
+    pub commanded: bool,
+}
+
+/// [`write_figures`] with [`FigureOptions`].
+pub fn write_figures_with(
+    dir: &Path,
+    runs: &[Series<'_>],
+    options: &FigureOptions,
+) -> Result<Vec<PathBuf>, PlotError> {
     if runs.is_empty() {
         return Err(PlotError::NoRuns {
             dir: dir.to_path_buf(),
@@ -83,7 +110,16 @@ pub fn write_figures(dir: &Path, runs: &[Series<'_>]) -> Result<Vec<PathBuf>, Pl
         path: dir.to_path_buf(),
         source,
     })?;
-    let figures = figures::all(runs);
+    let mut figures = figures::all(runs, options.commanded);
+    for figure in &mut figures {
+        for panel in figure.rows.iter_mut().flatten() {
+            if let figure::Panel::Plane(plot) = panel {
+                if plot.is_time_series() {
+                    plot.markers.clone_from(&options.events);
+                }
+            }
+        }
+    }
     debug_assert_eq!(
         figures.iter().map(|f| f.name).collect::<Vec<_>>(),
         FIGURE_NAMES

@@ -155,7 +155,10 @@ fn draw_figure<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The 2-D panel: mesh with axis descriptions, bands, lines, legend.
+/// Colour of event markers (fault onsets and the like).
+const MARKER_COLOR: RGBColor = RGBColor(150, 75, 0);
+
+/// The 2-D panel: mesh with axis descriptions, bands, event markers, lines, legend.
 fn draw_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Plot) -> DrawResult<DB> {
     let (w, h) = area.dim_in_pixel();
     let plotting_pixels = (
@@ -246,6 +249,27 @@ where
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 7), (x + 24, y + 7)], color.mix(0.3).filled())
             });
+    }
+    let visible = plot.markers.iter().filter(|(x, _)| (x0..=x1).contains(x));
+    for (row, (x, label)) in visible.enumerate() {
+        // Labels of nearby events are staggered over three rows.
+        let drop = 0.06 * (row % 3) as f64;
+        let label_y = match plot.scale {
+            Scale::Linear => y1 - drop * (y1 - y0),
+            Scale::Log => y1 * (y0 / y1).powf(drop),
+        };
+        let style = MARKER_COLOR.stroke_width(1);
+        chart.draw_series(std::iter::once(DashedPathElement::new(
+            vec![(*x, y0), (*x, y1)],
+            6,
+            4,
+            style,
+        )))?;
+        chart.draw_series(std::iter::once(Text::new(
+            format!(" {label}"),
+            (*x, label_y),
+            font(TICK_SIZE).color(&MARKER_COLOR),
+        )))?;
     }
     let floor = y0;
     let log = plot.scale == Scale::Log;
@@ -391,7 +415,7 @@ mod tests {
     /// Every figure of `runs` drawn into memory as SVG.
     fn draw_all_svg(runs: &[Series<'_>]) -> Vec<String> {
         crate::font::register(Path::new("memory")).expect("font");
-        crate::figures::all(runs)
+        crate::figures::all(runs, false)
             .iter()
             .map(|figure| {
                 let mut svg = String::new();

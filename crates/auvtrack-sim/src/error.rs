@@ -105,7 +105,7 @@ impl fmt::Display for TomlError {
 }
 
 /// 1-based (line, column) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text[..offset];
     let line = before.matches('\n').count() + 1;
@@ -114,7 +114,7 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// The line holding `span` with a caret underline, `rustc`-style.
-fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
+pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
     let (line, column) = line_column(text, span.start);
     let Some(source) = text.lines().nth(line - 1) else {
         return String::new();
@@ -135,9 +135,14 @@ fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
 }
 
 /// For serde's "unknown field `x`, expected one of `a`, `b`" message: the
-/// closest expected name.
-fn did_you_mean(message: &str) -> Option<String> {
-    let rest = message.strip_prefix("unknown field `")?;
+/// closest expected name; likewise for "unknown variant `x`, expected …"
+/// (a misspelt `kind`).
+pub(crate) fn did_you_mean(message: &str) -> Option<String> {
+    let (rest, what) = if let Some(rest) = message.strip_prefix("unknown field `") {
+        (rest, "valid keys here")
+    } else {
+        (message.strip_prefix("unknown variant `")?, "valid values")
+    };
     let (unknown, rest) = rest.split_once('`')?;
     let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
     expected
@@ -145,15 +150,57 @@ fn did_you_mean(message: &str) -> Option<String> {
         .map(|cand| (strsim::jaro_winkler(unknown, cand), *cand))
         .filter(|(score, _)| *score > 0.75)
         .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, cand)| {
-            format!(
-                "did you mean `{cand}`? (valid keys here: {})",
-                expected.join(", ")
-            )
-        })
-        .or_else(|| {
-            (!expected.is_empty()).then(|| format!("valid keys here: {}", expected.join(", ")))
-        })
+        .map(|(_, cand)| format!("did you mean `{cand}`? ({what}: {})", expected.join(", ")))
+        .or_else(|| (!expected.is_empty()).then(|| format!("{what}: {}", expected.join(", "))))
+}
+
+/// For a parse error at a bare word (`step = fast`): text must be quoted.
+fn unquoted_text(text: &str, span: &std::ops::Range<usize>) -> Option<String> {
+    let word = text.get(span.clone())?.trim();
+    let bare = word.starts_with(|c: char| c.is_alphabetic())
+        && word
+            .chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+        && !matches!(word, "true" | "false" | "nan" | "inf");
+    bare.then(|| format!("text values are quoted (`\"{word}\"`); numbers are written like `0.01`, `1e-3`, `nan` or `inf`"))
+}
+
+/// Serde's message in the words of a scenario file: TOML types instead of
+/// Rust ones (`expected f64` → `expected a number`, `expected struct
+/// SimulationSettings` → `expected a table`, …).
+pub(crate) fn humanize(message: &str) -> String {
+    const WORDS: [(&str, &str); 9] = [
+        ("expected f64", "expected a number"),
+        (
+            "expected u32",
+            "expected a whole number from 0 to 4294967295",
+        ),
+        (
+            "expected u64",
+            "expected a whole number from 0 to 18446744073709551615",
+        ),
+        ("expected a sequence", "expected an array"),
+        ("expected variant identifier", "expected a string"),
+        ("wanted string or table", "invalid type, expected a string"),
+        ("expected a boolean", "expected true or false"),
+        ("expected internally tagged enum ", "expected a table "),
+        ("expected struct ", "expected a table "),
+    ];
+    let mut out = message.trim_end().to_string();
+    for (rust, toml) in WORDS {
+        let Some(at) = out.find(rust) else { continue };
+        let end = at + rust.len();
+        // `struct Name` / `enum Name`: drop the Rust type name as well.
+        let name_end = if toml.ends_with(' ') {
+            out[end..]
+                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .map_or(out.len(), |i| end + i)
+        } else {
+            end
+        };
+        out.replace_range(at..name_end, toml.trim_end());
+    }
+    out
 }
 
 /// Deserialize TOML with the key path of any error and its position.
@@ -164,8 +211,16 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
     let syntax = |err: &toml::de::Error, key: Option<String>| {
         let span = err.span().unwrap_or(0..0);
         let (line, column) = line_column(text, span.start);
-        let message = err.message().to_string();
-        let hint = did_you_mean(&message);
+        let mut message = humanize(err.message());
+        // Two messages that do not say what was written: name it.
+        if let Some(written) = text.get(span.clone()).filter(|n| !n.contains('\n')) {
+            if message == "duplicate key" {
+                message = format!("duplicate key `{}`", written.trim());
+            } else if message == "invalid type, expected a string" {
+                message = format!("invalid type: `{}`, expected a string", written.trim());
+            }
+        }
+        let hint = did_you_mean(&message).or_else(|| unquoted_text(text, &span));
         ScenarioError::Syntax(Box::new(TomlError {
             origin: origin.to_string(),
             key: key.filter(|k| !k.is_empty() && k != "."),
@@ -186,6 +241,38 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn messages_speak_toml_not_rust() {
+        for (serde, ours) in [
+            (
+                "invalid type: string \"fast\", expected f64",
+                "invalid type: string \"fast\", expected a number",
+            ),
+            (
+                "invalid type: integer `5`, expected struct SimulationSettings",
+                "invalid type: integer `5`, expected a table",
+            ),
+            (
+                "invalid value: integer `-1`, expected u32",
+                "invalid value: integer `-1`, expected a whole number from 0 to 4294967295",
+            ),
+            (
+                "invalid type: integer `5`, expected internally tagged enum TrajectorySpec",
+                "invalid type: integer `5`, expected a table",
+            ),
+        ] {
+            assert_eq!(humanize(serde), ours);
+        }
+    }
+
+    #[test]
+    fn suggestion_for_a_misspelt_kind() {
+        let hint =
+            did_you_mean("unknown variant `helx`, expected one of `helix`, `line`, `waypoints`")
+                .unwrap();
+        assert!(hint.starts_with("did you mean `helix`?"), "{hint}");
+    }
 
     #[test]
     fn positions_are_one_based() {

@@ -9,7 +9,7 @@
 //! checks that [`KEYS`] and the serialized scenarios name the same keys and
 //! that the README holds the current table.
 
-use auvtrack_core::{Channel, StraightLine};
+use auvtrack_core::StraightLine;
 
 use crate::scenario::{Scenario, TrajectorySpec};
 
@@ -36,7 +36,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "name",
         "-",
-        "short name; default output folder `runs/<name>`",
+        "short name, a folder name (no `/`); default output folder `runs/<name>`",
     ),
     doc("description", "-", "one-line description"),
     // simulation
@@ -53,7 +53,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "simulation.substeps",
         "-",
-        "plant RK4 steps per control period (≥ 1); the input is held",
+        "plant RK4 steps per control period (1 to 1000); the input is held",
     ),
     doc(
         "simulation.decimation",
@@ -167,7 +167,7 @@ pub const KEYS: &[KeyDoc] = &[
         "-",
         "reference kind: helix, line or waypoints; needed in any `[trajectory]` table",
     ),
-    doc("trajectory.radius", "[m]", "(helix) radius R"),
+    doc("trajectory.radius", "[m]", "(helix) radius R > 0"),
     doc(
         "trajectory.omega",
         "[rad/s]",
@@ -362,10 +362,182 @@ pub const KEYS: &[KeyDoc] = &[
         "[s]",
         "observer metrics use t ≥ this",
     ),
+    doc(
+        "actuators.observer_input",
+        "-",
+        "input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded` or `applied`",
+    ),
+    doc(
+        "actuators.<input>.limit",
+        "[N] (tau_u), [N·m] (tau_q, tau_r)",
+        "magnitude limit |τ| ≤ limit; <input> is tau_u, tau_q or tau_r",
+    ),
+    doc(
+        "actuators.<input>.rate_limit",
+        "[N/s] (tau_u), [N·m/s] (tau_q, tau_r)",
+        "rate limit |dτ/dt| ≤ rate_limit",
+    ),
+    doc(
+        "actuators.<input>.time_constant",
+        "[s]",
+        "first-order actuator lag T",
+    ),
+    doc(
+        "actuators.<input>.faults[i].kind",
+        "-",
+        "`loss_of_effectiveness`, `stuck` or `bias`",
+    ),
+    doc(
+        "actuators.<input>.faults[i].start",
+        "[s]",
+        "time the fault begins",
+    ),
+    doc(
+        "actuators.<input>.faults[i].end",
+        "[s]",
+        "time the fault ends (omitted: until the end of the run)",
+    ),
+    doc(
+        "actuators.<input>.faults[i].factor",
+        "-",
+        "(loss_of_effectiveness) remaining effectiveness in [0, 1]",
+    ),
+    doc(
+        "actuators.<input>.faults[i].value",
+        "[N] or [N·m]",
+        "(stuck) the stuck output; (bias) the added output",
+    ),
+    doc(
+        "sensors.seed",
+        "-",
+        "seed of the sensor-noise stream (ChaCha8)",
+    ),
+    doc(
+        "sensors.<state>.sigma",
+        "unit of the state",
+        "white-noise standard deviation; <state> is x, y, z, theta, psi, u, v, w, q or r",
+    ),
+    doc(
+        "sensors.<state>.bias",
+        "unit of the state",
+        "constant measurement bias",
+    ),
+    doc(
+        "sensors.<state>.delay",
+        "control periods",
+        "measurement delay",
+    ),
+    doc("current.speed.mean", "[m/s]", "horizontal current speed V0"),
+    doc(
+        "current.speed.amplitude",
+        "[m/s]",
+        "amplitude V1 of the speed variation",
+    ),
+    doc(
+        "current.speed.omega",
+        "[rad/s]",
+        "angular frequency of the speed variation",
+    ),
+    doc(
+        "current.speed.phase",
+        "[rad]",
+        "phase of the speed variation",
+    ),
+    doc(
+        "current.direction.mean",
+        "[rad]",
+        "direction β0 the water flows towards, from north towards east",
+    ),
+    doc(
+        "current.direction.amplitude",
+        "[rad]",
+        "amplitude of the direction variation",
+    ),
+    doc(
+        "current.direction.omega",
+        "[rad/s]",
+        "angular frequency of the direction variation",
+    ),
+    doc(
+        "current.direction.phase",
+        "[rad]",
+        "phase of the direction variation",
+    ),
+    doc(
+        "current.vertical.mean",
+        "[m/s]",
+        "vertical current w0, positive down",
+    ),
+    doc(
+        "current.vertical.amplitude",
+        "[m/s]",
+        "amplitude of the vertical variation",
+    ),
+    doc(
+        "current.vertical.omega",
+        "[rad/s]",
+        "angular frequency of the vertical variation",
+    ),
+    doc(
+        "current.vertical.phase",
+        "[rad]",
+        "phase of the vertical variation",
+    ),
+    // montecarlo (issue 5); <key> is a quoted key path such as "model.true_factors.m11"
+    doc(
+        "montecarlo.<key>.uniform",
+        "unit of the key",
+        "`[lo, hi]`: `auvtrack mc` draws the value at key path `<key>` (quoted, e.g. `\"disturbance.u.terms[0].amplitude\"`) uniformly in [lo, hi]",
+    ),
+    doc(
+        "montecarlo.<key>.normal.mean",
+        "unit of the key",
+        "mean of a normal distribution of the value at `<key>`",
+    ),
+    doc(
+        "montecarlo.<key>.normal.sd",
+        "unit of the key",
+        "standard deviation of the normal (> 0)",
+    ),
+    doc(
+        "montecarlo.<key>.normal.min",
+        "unit of the key",
+        "lower truncation bound of the normal (optional)",
+    ),
+    doc(
+        "montecarlo.<key>.normal.max",
+        "unit of the key",
+        "upper truncation bound of the normal (optional); a key with a range limit needs both",
+    ),
+    doc(
+        "montecarlo.<key>.choice",
+        "unit of the key",
+        "`[a, b, …]`: one of the values, each equally likely (the only form for whole-number keys)",
+    ),
 ];
 
-/// Placeholder of the channel in the keys of [`KEYS`].
-const CHANNEL: &str = "<ch>";
+/// Tables whose members share one layout, written with a placeholder in
+/// [`KEYS`]: (parent key, placeholder, member names in display order).
+const REPEATED: &[(&str, &str, &[&str])] = &[
+    ("disturbance", "<ch>", &["u", "v", "w", "q", "r"]),
+    ("actuators", "<input>", &["tau_u", "tau_q", "tau_r"]),
+    (
+        "sensors",
+        "<state>",
+        &["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"],
+    ),
+];
+
+/// Placeholder of the key path a `[montecarlo]` entry varies.
+const KEY_PATH: &str = "<key>";
+
+/// The placeholder and member list of `parent`, if its members repeat.
+fn repeated(parent: &str) -> Option<(&'static str, &'static [&'static str])> {
+    REPEATED
+        .iter()
+        .find(|(p, _, _)| *p == parent)
+        .map(|(_, ph, members)| (*ph, *members))
+}
 
 /// One serialized leaf: its pattern key, the channel it belongs to (for
 /// `disturbance.<ch>.…`) and its value as TOML text.
@@ -402,12 +574,14 @@ fn collect(value: &toml::Value, key: &str, channel: Option<&str>, out: &mut Vec<
     match value {
         toml::Value::Table(table) => {
             for (name, child) in table {
-                let is_channel =
-                    key == "disturbance" && Channel::ALL.iter().any(|c| c.symbol() == name);
-                let (child_key, child_channel) = match (key, is_channel) {
-                    (_, true) => (format!("{key}.{CHANNEL}"), Some(name.as_str())),
-                    ("", false) => (name.clone(), channel),
-                    (_, false) => (format!("{key}.{name}"), channel),
+                let placeholder = repeated(key)
+                    .filter(|(_, members)| members.contains(&name.as_str()))
+                    .map(|(ph, _)| ph)
+                    .or((key == "montecarlo").then_some(KEY_PATH));
+                let (child_key, child_channel) = match (key, placeholder) {
+                    (_, Some(ph)) => (format!("{key}.{ph}"), Some(name.as_str())),
+                    ("", None) => (name.clone(), channel),
+                    (_, None) => (format!("{key}.{name}"), channel),
                 };
                 collect(child, &child_key, child_channel, out);
             }
@@ -429,7 +603,12 @@ fn collect(value: &toml::Value, key: &str, channel: Option<&str>, out: &mut Vec<
 fn unserialized_default(key: &str) -> Option<&'static str> {
     match key {
         "controller.td.h0" => Some("= `simulation.step`"),
+        "actuators.<input>.limit"
+        | "actuators.<input>.rate_limit"
+        | "actuators.<input>.time_constant" => Some("none"),
+        k if k.starts_with("actuators.<input>.faults[i].") => Some("no faults"),
         k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
+        k if k.starts_with("montecarlo.") => Some("no campaign"),
         _ => None,
     }
 }
@@ -447,7 +626,13 @@ fn default_text(key: &str, sources: &[Vec<Leaf>]) -> String {
             [leaf] if leaf.channel.is_none() => return format!("`{}`", leaf.value),
             per_channel => {
                 let mut per_channel = per_channel.to_vec();
-                per_channel.sort_by_key(|leaf| channel_index(leaf.channel.as_deref()));
+                if per_channel
+                    .iter()
+                    .all(|leaf| leaf.value == per_channel[0].value)
+                {
+                    return format!("`{}` for each", per_channel[0].value);
+                }
+                per_channel.sort_by_key(|leaf| member_index(key, leaf.channel.as_deref()));
                 let parts: Vec<String> = per_channel
                     .iter()
                     .map(|leaf| {
@@ -463,9 +648,12 @@ fn default_text(key: &str, sources: &[Vec<Leaf>]) -> String {
         .to_string()
 }
 
-/// Position of a channel in [`Channel::ALL`] (surge … yaw), for display order.
-fn channel_index(symbol: Option<&str>) -> Option<usize> {
-    Channel::ALL.iter().position(|c| Some(c.symbol()) == symbol)
+/// Position of a repeated table's member (a channel, input or state) in
+/// its display order.
+fn member_index(key: &str, member: Option<&str>) -> Option<usize> {
+    let parent = key.split('.').next()?;
+    let (_, members) = repeated(parent)?;
+    members.iter().position(|m| Some(*m) == member)
 }
 
 /// A table cell: `|` escaped so it does not end the cell.

@@ -2,16 +2,22 @@
 //!
 //! Running auvtrack studies: the scenario layer (TOML ⇄ typed, validated
 //! [`Scenario`]), the sampled-data [`runner`], the metrics of spec L and
-//! the recorders (CSV, in-memory traces) with an atomic output folder.
+//! the recorders (CSV, in-memory traces) with an atomic output folder, and
+//! Monte Carlo campaigns ([`montecarlo`]: distributions over scenario keys,
+//! per-run ChaCha8 streams, parallel runs, statistics, shards and merge).
 //! The mathematics lives in `auvtrack-core`; nothing here recomputes physics.
 #![warn(missing_docs)]
 
+pub mod actuator;
 pub mod error;
 pub mod keys;
+mod locate;
 pub mod metrics;
+pub mod montecarlo;
 pub mod record;
 pub mod runner;
 pub mod scenario;
+pub mod sensor;
 mod validate;
 
 pub use error::{Problem, ScenarioError};

@@ -2,6 +2,7 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
+use auvtrack_core::BodyErrors;
 use auvtrack_core::integrate::Sample;
 use serde::Serialize;
 
@@ -99,7 +100,19 @@ pub struct Metrics {
     pub eso_rmse_dr: f64,
     /// RMS of Dr \[rad/s²\]
     pub dr_rms: f64,
-    /// Whether |e| ≥ kb(t) at any sample.
+    /// Time the surge command spent at or beyond its magnitude limit \[s\] (0 without a limit)
+    pub sat_time_tau_u: f64,
+    /// Time the pitch command spent at or beyond its magnitude limit \[s\]
+    pub sat_time_tau_q: f64,
+    /// Time the yaw command spent at or beyond its magnitude limit \[s\]
+    pub sat_time_tau_r: f64,
+    /// RMS of dτu/dt of the applied input (backward differences) \[N/s\]
+    pub rate_rms_tau_u: f64,
+    /// RMS of dτq/dt of the applied input \[N·m/s\]
+    pub rate_rms_tau_q: f64,
+    /// RMS of dτr/dt of the applied input \[N·m/s\]
+    pub rate_rms_tau_r: f64,
+    /// Whether the true |e| ≥ kb(t) at any sample.
     pub barrier_violated: bool,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
@@ -141,7 +154,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 33] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 39] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -175,6 +188,12 @@ impl Metrics {
             ("Dq_rms", N(self.dq_rms)),
             ("eso_rmse_Dr", N(self.eso_rmse_dr)),
             ("Dr_rms", N(self.dr_rms)),
+            ("sat_time_tau_u", N(self.sat_time_tau_u)),
+            ("sat_time_tau_q", N(self.sat_time_tau_q)),
+            ("sat_time_tau_r", N(self.sat_time_tau_r)),
+            ("rate_rms_tau_u", N(self.rate_rms_tau_u)),
+            ("rate_rms_tau_q", N(self.rate_rms_tau_q)),
+            ("rate_rms_tau_r", N(self.rate_rms_tau_r)),
             ("barrier_violated", MetricValue::Flag(self.barrier_violated)),
             (
                 "barrier_violation_time",
@@ -221,10 +240,30 @@ pub struct MetricsRecorder {
     eso: [Rms; 5],
     dist: [Rms; 5],
     violation: Option<f64>,
+    limits: [Option<f64>; 3],
+    saturated: [u64; 3],
+    rate: [Rms; 3],
+    previous_applied: Option<[f64; 3]>,
+    /// The controller measured the true state, so its errors are the true ones.
+    measured_is_true: bool,
 }
 
 impl MetricsRecorder {
-    /// A recorder for samples spaced `h` apart.
+    /// The recorder for a run of `scenario` (its windows, step and actuator limits).
+    pub fn for_scenario(scenario: &crate::Scenario) -> Self {
+        Self {
+            measured_is_true: scenario.sensors.is_ideal(),
+            ..Self::new(scenario.metrics, scenario.simulation.step)
+                .with_limits(scenario.actuators.limits())
+        }
+    }
+
+    /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
+    pub fn with_limits(self, limits: [Option<f64>; 3]) -> Self {
+        Self { limits, ..self }
+    }
+
+    /// A recorder for samples spaced `h` apart, without actuator limits.
     pub fn new(windows: MetricWindows, h: f64) -> Self {
         Self {
             windows,
@@ -241,15 +280,26 @@ impl MetricsRecorder {
             eso: [Rms::default(); 5],
             dist: [Rms::default(); 5],
             violation: None,
+            limits: [None; 3],
+            saturated: [0; 3],
+            rate: [Rms::default(); 3],
+            previous_applied: None,
+            measured_is_true: false,
         }
     }
 
-    /// Add one sample.
+    /// Add one sample. Errors are those of the true state (the controller's
+    /// telemetry holds the errors of what it measured).
     pub fn add(&mut self, s: &Sample) {
         let tm = &s.telemetry;
         let p = s.state.position();
         let steady = s.t >= self.windows.steady_after;
-        let e = tm.errors.e;
+        let errors = if self.measured_is_true {
+            tm.errors
+        } else {
+            BodyErrors::new(&s.state, &s.reference, &tm.desired)
+        };
+        let e = errors.e;
         let kb = tm.barrier.kb;
         for i in 0..3 {
             let earth = p[i] - s.reference.p[i];
@@ -261,7 +311,7 @@ impl MetricsRecorder {
             }
             self.max_axis_ratio = self.max_axis_ratio.max(e[i].abs() / kb);
         }
-        let norm = tm.errors.norm_sq().sqrt();
+        let norm = errors.norm_sq().sqrt();
         if steady {
             self.norm.add(norm);
         }
@@ -270,10 +320,18 @@ impl MetricsRecorder {
             self.violation = Some(s.t);
         }
         let tau = s.applied.to_array();
-        for (i, tau_i) in tau.into_iter().enumerate() {
+        let commanded = tm.command.to_array();
+        for (i, (tau_i, limit)) in tau.into_iter().zip(self.limits).enumerate() {
             self.iabs_tau[i] += self.h * tau_i.abs();
             max_abs(&mut self.max_tau[i], tau_i);
+            if let Some(prev) = self.previous_applied {
+                self.rate[i].add((tau_i - prev[i]) / self.h);
+            }
+            if limit.is_some_and(|l| commanded[i].abs() >= l) {
+                self.saturated[i] += 1;
+            }
         }
+        self.previous_applied = Some(tau);
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
                 self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
@@ -323,6 +381,12 @@ impl MetricsRecorder {
             dq_rms: dq,
             eso_rmse_dr: er,
             dr_rms: dr,
+            sat_time_tau_u: self.saturated[0] as f64 * self.h,
+            sat_time_tau_q: self.saturated[1] as f64 * self.h,
+            sat_time_tau_r: self.saturated[2] as f64 * self.h,
+            rate_rms_tau_u: self.rate[0].value(),
+            rate_rms_tau_q: self.rate[1].value(),
+            rate_rms_tau_r: self.rate[2].value(),
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
         }

@@ -7,7 +7,7 @@
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use auvtrack_core::integrate::Sample;
 
@@ -35,18 +35,45 @@ pub fn keep(k: u64, decimation: u32) -> bool {
 pub struct CsvRecorder {
     writer: csv::Writer<BufWriter<File>>,
     decimation: u32,
+    commanded: bool,
     field: String,
 }
 
+/// Columns of the commanded inputs, written right after the applied
+/// `tau_r` when actuators are modelled (issue 4).
+pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
+/// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
+const COMMANDED_AFTER: usize = 18;
+
 impl CsvRecorder {
-    /// Create the file and write the header.
+    /// Create the file and write the header of spec O's columns.
     pub fn create(path: &Path, decimation: u32) -> io::Result<Self> {
+        Self::create_with(path, decimation, false)
+    }
+
+    /// The recorder for a run of `scenario`: its decimation, plus the
+    /// commanded-input columns when the scenario models actuators.
+    pub fn for_scenario(path: &Path, scenario: &crate::Scenario) -> io::Result<Self> {
+        Self::create_with(
+            path,
+            scenario.simulation.decimation,
+            !scenario.actuators.is_ideal(),
+        )
+    }
+
+    fn create_with(path: &Path, decimation: u32, commanded: bool) -> io::Result<Self> {
         let file = File::create(path)?;
         let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
-        writer.write_record(Sample::COLUMNS)?;
+        if commanded {
+            let (head, tail) = Sample::COLUMNS.split_at(COMMANDED_AFTER + 1);
+            writer.write_record(head.iter().chain(&COMMANDED_COLUMNS).chain(tail))?;
+        } else {
+            writer.write_record(Sample::COLUMNS)?;
+        }
         Ok(Self {
             writer,
             decimation,
+            commanded,
             field: String::with_capacity(32),
         })
     }
@@ -56,12 +83,22 @@ impl CsvRecorder {
         self.writer.flush()
     }
 
-    fn write_row(&mut self, sample: &Sample) -> io::Result<()> {
+    fn write_field(&mut self, value: f64) -> io::Result<()> {
         use std::fmt::Write as _;
-        for value in sample.row() {
-            self.field.clear();
-            write!(self.field, "{value}").expect("writing to a String cannot fail");
-            self.writer.write_field(&self.field)?;
+        self.field.clear();
+        write!(self.field, "{value}").expect("writing to a String cannot fail");
+        self.writer.write_field(&self.field)?;
+        Ok(())
+    }
+
+    fn write_row(&mut self, sample: &Sample) -> io::Result<()> {
+        for (i, value) in sample.row().into_iter().enumerate() {
+            self.write_field(value)?;
+            if self.commanded && i == COMMANDED_AFTER {
+                for c in sample.telemetry.command.to_array() {
+                    self.write_field(c)?;
+                }
+            }
         }
         self.writer.write_record(None::<&[u8]>)?;
         Ok(())
@@ -127,6 +164,21 @@ pub enum OutputError {
     /// The path exists but is not a folder.
     #[error("{}: exists and is not a folder", .0.display())]
     NotADirectory(PathBuf),
+    /// The path cannot name a folder to replace: empty, or ending in `.`,
+    /// `..` or a root.
+    #[error("`{}`: not the name of a folder to create or replace (give a path ending in a folder name, e.g. runs/my-study)", .0.display())]
+    NotAFolderName(PathBuf),
+    /// The folder holds the current directory: replacing it would delete it.
+    #[error("{}: holds the current directory, which replacing it would delete; choose another output folder", .0.display())]
+    HoldsWorkingDirectory(PathBuf),
+    /// A file stands where a folder on the way to the output folder must be.
+    #[error("{}: cannot create the output folder: {} is a file, not a folder", path.display(), file.display())]
+    BlockedByFile {
+        /// The output folder.
+        path: PathBuf,
+        /// The file on its way.
+        file: PathBuf,
+    },
     /// The folder (or its parent) cannot be written.
     #[error("{}: cannot write the output folder: {source}", path.display())]
     Unwritable {
@@ -140,12 +192,23 @@ pub enum OutputError {
 /// Name of the file that marks a folder as an auvtrack run.
 pub const MANIFEST: &str = "manifest.json";
 
+/// SHA-256 of `text` as lowercase hex: the `scenario_sha256` of manifests.
+pub fn sha256_hex(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 /// An output folder being written: files go to a staging folder until
-/// [`OutputDir::commit`] moves it into place.
+/// [`OutputDir::commit`] moves it into place. Dropped without a commit (an
+/// error while writing), it removes the staging folder.
 #[derive(Debug)]
 pub struct OutputDir {
     target: PathBuf,
     staging: PathBuf,
+    committed: bool,
 }
 
 impl OutputDir {
@@ -153,7 +216,30 @@ impl OutputDir {
     /// A folder holding an earlier auvtrack run (a manifest written by
     /// auvtrack) is replaced; any other non-empty folder is refused unless
     /// `force`. Fails before any simulation when the place is unwritable.
+    ///
+    /// Refused whatever `force` says: a path that does not end in a folder
+    /// name (empty, `.`, `..`, `/`), a folder holding the current directory,
+    /// and a path through a file.
     pub fn prepare(target: &Path, force: bool) -> Result<Self, OutputError> {
+        if !matches!(target.components().next_back(), Some(Component::Normal(_))) {
+            return Err(OutputError::NotAFolderName(target.to_path_buf()));
+        }
+        if let Some(file) = target
+            .ancestors()
+            .skip(1)
+            .find(|a| !a.as_os_str().is_empty() && a.exists())
+            .filter(|a| !a.is_dir())
+        {
+            return Err(OutputError::BlockedByFile {
+                path: target.to_path_buf(),
+                file: file.to_path_buf(),
+            });
+        }
+        if let (Ok(dir), Ok(cwd)) = (target.canonicalize(), std::env::current_dir()) {
+            if cwd.canonicalize().unwrap_or(cwd).starts_with(&dir) {
+                return Err(OutputError::HoldsWorkingDirectory(target.to_path_buf()));
+            }
+        }
         if target.exists() {
             if !target.is_dir() {
                 return Err(OutputError::NotADirectory(target.to_path_buf()));
@@ -187,6 +273,7 @@ impl OutputDir {
         Ok(Self {
             target: target.to_path_buf(),
             staging,
+            committed: false,
         })
     }
 
@@ -207,13 +294,47 @@ impl OutputDir {
         f.flush()
     }
 
-    /// Replace the target by the staging folder.
-    pub fn commit(self) -> io::Result<PathBuf> {
-        if self.target.exists() {
-            fs::remove_dir_all(&self.target)?;
+    /// Replace the target by the staging folder. An earlier folder is first
+    /// renamed aside and removed only once the new one is in place, so the
+    /// target never holds a mix, and a failure leaves the old one.
+    pub fn commit(mut self) -> io::Result<PathBuf> {
+        let aside = self.target.with_file_name(format!(
+            ".{}.old-{}",
+            self.target
+                .file_name()
+                .map_or_else(|| "run".into(), |n| n.to_string_lossy()),
+            std::process::id()
+        ));
+        let had_old = fs::symlink_metadata(&self.target).is_ok();
+        if had_old {
+            if aside.exists() {
+                // Left by an earlier process with this id that died mid-commit.
+                fs::remove_dir_all(&aside)?;
+            }
+            fs::rename(&self.target, &aside)?;
         }
-        fs::rename(&self.staging, &self.target)?;
-        Ok(self.target)
+        if let Err(e) = fs::rename(&self.staging, &self.target) {
+            if had_old {
+                // Put the earlier outputs back; the error is what counts.
+                let _ = fs::rename(&aside, &self.target);
+            }
+            return Err(e);
+        }
+        self.committed = true;
+        if had_old {
+            // Symlinks are removed, not followed.
+            fs::remove_dir_all(&aside).or_else(|_| fs::remove_file(&aside))?;
+        }
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            // Best effort: nothing half-written stays behind after an error.
+            let _ = fs::remove_dir_all(&self.staging);
+        }
     }
 }
 
@@ -278,5 +399,39 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(leftovers.len(), 1, "no staging folder left: {leftovers:?}");
+    }
+
+    #[test]
+    fn an_abandoned_output_leaves_nothing_and_keeps_the_earlier_run() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("out");
+        let out = OutputDir::prepare(&dir, false).unwrap();
+        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
+        out.write("first.csv", "t\n0\n").unwrap();
+        out.commit().unwrap();
+        {
+            // A run whose writing fails: the output is dropped uncommitted.
+            let out = OutputDir::prepare(&dir, false).unwrap();
+            out.write("second.csv", "t\n").unwrap();
+        }
+        assert!(dir.join("first.csv").exists() && !dir.join("second.csv").exists());
+        let names: Vec<_> = fs::read_dir(tmp.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out")]);
+    }
+
+    #[test]
+    fn paths_that_name_no_folder_are_refused_even_with_force() {
+        for path in ["", ".", "..", "/", "runs/.."] {
+            assert!(
+                matches!(
+                    OutputDir::prepare(Path::new(path), true),
+                    Err(OutputError::NotAFolderName(_))
+                ),
+                "{path:?}"
+            );
+        }
     }
 }

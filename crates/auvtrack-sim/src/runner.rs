@@ -9,8 +9,10 @@ use auvtrack_core::integrate::Sample;
 use auvtrack_core::{ClosedLoop, Command, Controller, ReferencePoint, State};
 use serde::Serialize;
 
+use crate::actuator::ActuatorChain;
 use crate::record::Recorder;
 use crate::scenario::{Scenario, TrajectorySpec, controller_key};
+use crate::sensor::SensorModel;
 
 /// Which controller a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -80,7 +82,7 @@ impl Controller for AnyController {
 }
 
 /// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
     /// Reached the duration.
@@ -191,9 +193,11 @@ fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(En
         return Some((
             EndReason::PitchLimit,
             format!(
-                "|θ| = {:.1}° reached the pitch limit at t = {:.2} s",
+                "|θ| = {:.1}° reached the pitch limit {:.1}° at t = {:.2} s: state {:?}",
                 s.state.theta.abs().to_degrees(),
-                s.t
+                pitch_limit.to_degrees(),
+                s.t,
+                s.state
             ),
         ));
     }
@@ -201,10 +205,11 @@ fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(En
         return Some((
             EndReason::BarrierLost,
             format!(
-                "the position error |e| = {:.4} m reached the barrier kb = {:.4} m at t = {:.2} s",
+                "the position error |e| = {:.4} m reached the barrier kb = {:.4} m at t = {:.2} s: state {:?}",
                 s.telemetry.errors.norm_sq().sqrt(),
                 s.telemetry.barrier.kb,
-                s.t
+                s.t,
+                s.state
             ),
         ));
     }
@@ -227,10 +232,17 @@ pub fn run(
     let mut end = (EndReason::Finished, String::new());
     let mut final_sample: Option<Sample> = None;
     let mut last_state;
+    // Sensors and actuators live here, outside the controller (issue 4).
+    let mut sensors = (!scenario.sensors.is_ideal()).then(|| SensorModel::new(&scenario.sensors));
+    let mut actuators = ActuatorChain::new(&scenario.actuators, scenario.simulation.step);
+    let observer_input = scenario.actuators.observer_input;
     loop {
-        let measured = *lp.state();
+        let truth = *lp.state();
+        let measured = sensors.as_mut().map_or(truth, |m| m.measure(&truth));
         let (reference, command) = lp.control(&measured);
-        let sample = lp.sample(reference, command);
+        let out = actuators.step(lp.time(), &command);
+        let observed = out.observed(&command, observer_input);
+        let sample = lp.sample_assuming(reference, out.applied, observed);
         last_state = sample.state;
         let stop = stop_reason(&sample, kind, pitch_limit);
         if let Some(reason) = stop.clone().filter(|(r, _)| *r == EndReason::NonFinite) {
@@ -256,7 +268,7 @@ pub fn run(
         if sample.k == last {
             break;
         }
-        lp.advance(command);
+        lp.advance_observing(out.applied, observed);
     }
     for r in recorders.iter_mut() {
         r.finish(final_sample.as_ref())?;

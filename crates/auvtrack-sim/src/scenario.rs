@@ -9,13 +9,16 @@ use std::path::Path;
 
 use auvtrack_core::control::{BacksteppingConfig, InvalidParameter, SmcGains};
 use auvtrack_core::{
-    BacksteppingGains, BarrierBound, ExternalDisturbance, Helix, ObserverBandwidths, Plant,
-    ReferencePoint, State, StraightLine, TdParams, Trajectory, TrueFactors, VehicleParams,
+    BacksteppingGains, BarrierBound, ExternalDisturbance, Helix, ObserverBandwidths, OceanCurrent,
+    Plant, ReferencePoint, State, StraightLine, TdParams, Trajectory, TrueFactors, VehicleParams,
     WaypointPath,
 };
 use serde::{Deserialize, Serialize};
 
+use crate::actuator::Actuators;
 use crate::error::{Problem, ScenarioError};
+use crate::montecarlo::MonteCarloSpec;
+use crate::sensor::Sensors;
 
 /// One complete study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,6 +42,17 @@ pub struct Scenario {
     pub controller: ControllerSection,
     /// Metric windows (spec L).
     pub metrics: MetricWindows,
+    /// Actuator limits, lags and faults (off by default).
+    pub actuators: Actuators,
+    /// Sensor noise, bias and delay (off by default).
+    pub sensors: Sensors,
+    /// Earth-frame ocean current (none by default).
+    pub current: OceanCurrent,
+    /// Monte Carlo campaign: distributions over scenario values by key
+    /// path (empty, and then not written, by default; see
+    /// [`crate::montecarlo`]).
+    #[serde(skip_serializing_if = "MonteCarloSpec::is_empty")]
+    pub montecarlo: MonteCarloSpec,
 }
 
 impl Default for Scenario {
@@ -53,6 +67,10 @@ impl Default for Scenario {
             initial: State::paper_initial(),
             controller: ControllerSection::default(),
             metrics: MetricWindows::default(),
+            actuators: Actuators::default(),
+            sensors: Sensors::default(),
+            current: OceanCurrent::default(),
+            montecarlo: MonteCarloSpec::default(),
         }
     }
 }
@@ -166,12 +184,34 @@ impl Default for MetricWindows {
 }
 
 /// Built-in scenarios: (name, TOML text). The paper scenario comes first.
-pub const BUILTIN: &[(&str, &str)] = &[("paper", include_str!("../../../scenarios/paper.toml"))];
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("paper", include_str!("../../../scenarios/paper.toml")),
+    ("paper-mc", include_str!("../../../scenarios/paper-mc.toml")),
+    ("line", include_str!("../../../scenarios/line.toml")),
+    (
+        "waypoints",
+        include_str!("../../../scenarios/waypoints.toml"),
+    ),
+    (
+        "saturation",
+        include_str!("../../../scenarios/saturation.toml"),
+    ),
+    (
+        "thruster-fault",
+        include_str!("../../../scenarios/thruster-fault.toml"),
+    ),
+    (
+        "sensor-noise",
+        include_str!("../../../scenarios/sensor-noise.toml"),
+    ),
+    ("current", include_str!("../../../scenarios/current.toml")),
+];
 
 impl Scenario {
     /// Parse TOML text; `origin` names the source (file path or `builtin:NAME`) in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let scenario: Scenario = crate::error::deserialize_toml(text, origin)?;
+        let scenario: Scenario = crate::error::deserialize_toml(text, origin)
+            .map_err(|e| crate::locate::in_trajectory(text, e))?;
         scenario
             .validate()
             .map_err(|problems| ScenarioError::Invalid {
@@ -207,10 +247,11 @@ impl Scenario {
 
     /// The true plant: nominal × factors, with the external disturbance.
     pub fn plant(&self) -> Plant {
-        Plant {
-            params: self.model.nominal.scaled(&self.model.true_factors),
-            disturbance: self.disturbance.clone(),
-        }
+        Plant::new(
+            self.model.nominal.scaled(&self.model.true_factors),
+            self.disturbance.clone(),
+        )
+        .with_current(self.current)
     }
 
     /// Controller configuration for the core controllers.
@@ -232,6 +273,11 @@ impl Scenario {
         crate::validate::non_finite_numbers(self, &mut problems);
         if problems.is_empty() {
             crate::validate::physical_rules(self, &mut problems);
+        }
+        if problems.is_empty() && !self.montecarlo.is_empty() {
+            if let Err(campaign) = crate::montecarlo::Campaign::new(self) {
+                problems.extend(campaign);
+            }
         }
         if problems.is_empty() {
             Ok(())

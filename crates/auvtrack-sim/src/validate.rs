@@ -1,10 +1,12 @@
 //! Physical and numerical rules a scenario must satisfy before it runs.
 
 use auvtrack_core::barrier::BarrierBound;
-use auvtrack_core::{Trajectory, TrueFactors, VehicleParams};
+use auvtrack_core::control::InvalidParameter;
+use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
+use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::scenario::{Scenario, controller_key};
+use crate::scenario::{Scenario, TrajectorySpec, controller_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
 const SPEED_SAMPLES: u32 = 2000;
@@ -12,6 +14,10 @@ const SPEED_SAMPLES: u32 = 2000;
 const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 /// Largest accepted |θ(0)| \[deg\].
 const MAX_INITIAL_PITCH_DEG: f64 = 80.0;
+/// Most control periods a run may have (duration / step).
+const MAX_SAMPLES: f64 = 1e9;
+/// Most plant RK4 steps per control period.
+const MAX_SUBSTEPS: u32 = 1000;
 
 /// Report every NaN or infinite number with its key path.
 pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
@@ -117,10 +123,21 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         .into_iter()
         .chain(s.controller.smc.problems())
     {
-        problems.push(Problem::new(controller_key(&p), p.value, p.reason));
+        let key = controller_key(&p);
+        if key == "controller.td.h0" && s.controller.td.h0.is_none() {
+            // An omitted h0 is the step: a bad step is reported as such.
+            continue;
+        }
+        let problem = Problem::new(key, p.value, controller_reason(s, &p));
+        if !problems.contains(&problem) {
+            problems.push(problem);
+        }
     }
     initial_state_rules(s, problems);
     trajectory_rules(s, problems);
+    run_size_rules(s, problems);
+    actuator_rules(s, problems);
+    sensor_rules(s, problems);
 }
 
 fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
@@ -150,6 +167,23 @@ fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
 }
 
 fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    match &s.trajectory {
+        TrajectorySpec::Line(line) => {
+            if let Err(p) = line.validate() {
+                problems.push(Problem::new(
+                    format!("trajectory.{}", p.key),
+                    p.value,
+                    p.reason,
+                ));
+            }
+        }
+        TrajectorySpec::Helix(helix) if helix.radius <= 0.0 => problems.push(Problem::new(
+            "trajectory.radius",
+            helix.radius,
+            "must be positive (the sign of trajectory.omega sets the turn direction)",
+        )),
+        _ => {}
+    }
     let t_end = s.simulation.duration.max(0.0);
     let slowest = (0..=SPEED_SAMPLES)
         .map(|i| {
@@ -165,5 +199,131 @@ fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
                 format!("the reference must move horizontally (≥ {MIN_HORIZONTAL_SPEED} m/s) at all times: the desired yaw atan2(ẏd, ẋd) is undefined where it stops"),
             ));
         }
+    }
+}
+
+/// Actuator limits and lags must be positive; faults need a window that
+/// starts at t ≥ 0 and ends after it starts, and a loss factor in [0, 1].
+fn actuator_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    for (name, spec) in s.actuators.inputs() {
+        let key = |field: &str| format!("actuators.{name}.{field}");
+        for (field, value) in [
+            ("limit", spec.limit),
+            ("rate_limit", spec.rate_limit),
+            ("time_constant", spec.time_constant),
+        ] {
+            if let Some(v) = value.filter(|v| *v <= 0.0) {
+                problems.push(Problem::new(
+                    key(field),
+                    v,
+                    "must be positive (omit the key for none)",
+                ));
+            }
+        }
+        for (i, fault) in spec.faults.iter().enumerate() {
+            let fkey = |field: &str| format!("actuators.{name}.faults[{i}].{field}");
+            let (start, end) = fault.window();
+            if start < 0.0 {
+                problems.push(Problem::new(fkey("start"), start, "must be ≥ 0"));
+            }
+            if let Some(end) = end.filter(|e| *e <= start) {
+                problems.push(Problem::new(
+                    fkey("end"),
+                    end,
+                    format!("must be after start = {start}"),
+                ));
+            }
+            if let Fault::LossOfEffectiveness { factor, .. } = fault {
+                if !(0.0..=1.0).contains(factor) {
+                    problems.push(Problem::new(
+                        fkey("factor"),
+                        factor,
+                        "must lie in [0, 1] (the remaining effectiveness)",
+                    ));
+                }
+            }
+        }
+    }
+}
+
+/// Noise levels cannot be negative, and a delay must be shorter than the run
+/// (it is held in memory).
+fn sensor_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let samples = s.simulation.last_sample();
+    for (name, spec) in State::FIELDS.iter().zip(s.sensors.specs()) {
+        if spec.sigma < 0.0 {
+            problems.push(Problem::new(
+                format!("sensors.{name}.sigma"),
+                spec.sigma,
+                "must be ≥ 0",
+            ));
+        }
+        if u64::from(spec.delay) > samples {
+            problems.push(Problem::new(
+                format!("sensors.{name}.delay"),
+                spec.delay,
+                format!("must not exceed the run's {samples} control periods"),
+            ));
+        }
+    }
+}
+
+/// A run must end in reasonable time, and its name must be usable as the
+/// folder `runs/<name>`.
+fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let sim = &s.simulation;
+    let samples = sim.duration / sim.step;
+    if sim.step > 0.0 && sim.duration > 0.0 && samples > MAX_SAMPLES {
+        problems.push(Problem::new(
+            "simulation.duration",
+            sim.duration,
+            format!(
+                "gives {samples:.3e} control periods of simulation.step = {} s; at most {MAX_SAMPLES:e} are allowed",
+                sim.step
+            ),
+        ));
+    }
+    if sim.substeps > MAX_SUBSTEPS {
+        problems.push(Problem::new(
+            "simulation.substeps",
+            sim.substeps,
+            format!("must be at most {MAX_SUBSTEPS} (finer plant steps add no accuracy)"),
+        ));
+    }
+    let name = s.name.as_str();
+    let unusable = name.trim().is_empty()
+        || name == "."
+        || name == ".."
+        || name
+            .chars()
+            .any(|c| c == '/' || c == '\\' || c.is_control());
+    if unusable {
+        problems.push(Problem::new(
+            "name",
+            format!("{name:?}"),
+            "must be a non-empty folder name without `/`, `\\` or control characters, and not `.` or `..` (the default output folder is runs/<name>)",
+        ));
+    }
+}
+
+/// The core's reason for a controller parameter, with the values a
+/// comparison rule compares against.
+fn controller_reason(s: &Scenario, p: &InvalidParameter) -> String {
+    let h = s.simulation.step;
+    let finite = p.value.is_finite();
+    match p.key {
+        key if finite && key.starts_with("observer.") && p.reason.contains("ω·h") => format!(
+            "ω·h = {} × {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable",
+            p.value,
+            p.value * h
+        ),
+        "barrier.kb0" if finite => format!(
+            "must be larger than controller.barrier.kb_inf = {}",
+            s.controller.barrier.kb_inf
+        ),
+        "td.h0" if finite && p.value > 0.0 => {
+            format!("must be ≥ simulation.step = {h} (h0 < h makes fhan chatter)")
+        }
+        _ => p.reason.to_string(),
     }
 }

@@ -20,7 +20,9 @@ use std::collections::BTreeSet;
 
 use auvtrack_core::{StraightLine, Waypoint, WaypointPath};
 use auvtrack_sim::Scenario;
+use auvtrack_sim::actuator::{ActuatorSpec, Fault};
 use auvtrack_sim::keys::{KEYS, leaf_keys, reference_markdown};
+use auvtrack_sim::montecarlo::{Distribution, NormalSpec};
 use auvtrack_sim::scenario::TrajectorySpec;
 
 const README: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
@@ -28,8 +30,9 @@ const BEGIN: &str = "<!-- keys:begin -->\n";
 const END: &str = "<!-- keys:end -->";
 const BLESS: &str = "AUVTRACK_BLESS";
 
-/// The paper scenario, one with the default straight line, and one with a
-/// waypoint path and an explicit `h0`: between them every key occurs.
+/// The paper scenario, one with the default straight line, one with a
+/// waypoint path and an explicit `h0`, and one with every actuator option
+/// and fault kind: between them every key occurs.
 fn samples() -> Vec<(&'static str, Scenario)> {
     let line = Scenario {
         trajectory: TrajectorySpec::Line(StraightLine::default()),
@@ -47,10 +50,54 @@ fn samples() -> Vec<(&'static str, Scenario)> {
         ..Scenario::default()
     };
     waypoints.controller.td.h0 = Some(0.02);
+    let mut actuators = Scenario::default();
+    actuators.actuators.tau_u = ActuatorSpec {
+        limit: Some(500.0),
+        rate_limit: Some(1000.0),
+        time_constant: Some(0.1),
+        faults: vec![
+            Fault::LossOfEffectiveness {
+                start: 10.0,
+                end: Some(20.0),
+                factor: 0.5,
+            },
+            Fault::Stuck {
+                start: 30.0,
+                end: None,
+                value: 1.0,
+            },
+            Fault::Bias {
+                start: 40.0,
+                end: None,
+                value: 2.0,
+            },
+        ],
+    };
+    let mut montecarlo = Scenario::default();
+    for (key, distribution) in [
+        ("model.true_factors.m11", Distribution::Uniform([0.9, 1.3])),
+        (
+            "initial.psi",
+            Distribution::Normal(NormalSpec {
+                mean: 0.0,
+                sd: 0.1,
+                min: Some(-0.3),
+                max: Some(0.3),
+            }),
+        ),
+        ("simulation.substeps", Distribution::Choice(vec![1.0, 2.0])),
+    ] {
+        montecarlo
+            .montecarlo
+            .parameters
+            .insert(key.to_string(), distribution);
+    }
     vec![
         ("paper", Scenario::default()),
         ("line", line),
         ("waypoints", waypoints),
+        ("montecarlo", montecarlo),
+        ("actuators", actuators),
     ]
 }
 

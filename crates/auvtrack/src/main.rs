@@ -4,6 +4,7 @@
 //! limit, barrier lost — everything computed is still written); 2 bad input
 //! (scenario, flags, output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
+mod mc;
 mod study;
 mod table;
 
@@ -13,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use auvtrack_sim::ControllerKind;
 use auvtrack_sim::scenario::{BUILTIN, Scenario};
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Set by the Ctrl-C / SIGTERM handler; runs stop after their current sample.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -42,16 +43,11 @@ enum Command {
         /// Which controller(s) to simulate.
         #[arg(long, value_enum, default_value_t = Which::Both)]
         controller: Which,
-        /// Skip the figures.
-        #[arg(long)]
-        no_plots: bool,
-        /// Print nothing but errors.
-        #[arg(long)]
-        quiet: bool,
-        /// Replace the output folder even if it holds files that are not an auvtrack run.
-        #[arg(long)]
-        force: bool,
+        #[command(flatten)]
+        flags: OutputFlags,
     },
+    /// Monte Carlo campaign over the scenario's [montecarlo] draws, both controllers per run; `mc merge` combines shards.
+    Mc(mc::McArgs),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -62,6 +58,20 @@ enum Command {
         #[command(subcommand)]
         action: ScenarioAction,
     },
+}
+
+/// The flags of every command that writes an output folder.
+#[derive(Args, Clone, Copy, Debug)]
+struct OutputFlags {
+    /// Skip the figures.
+    #[arg(long)]
+    no_plots: bool,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Subcommand)]
@@ -113,8 +123,16 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    // Best effort: without a handler Ctrl-C simply kills the process.
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    // Best effort: without a handler Ctrl-C simply kills the process. The
+    // first Ctrl-C / SIGTERM stops the runs after their current sample and
+    // writes what was computed; a second one stops at once, writing nothing.
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            eprintln!("interrupted again: stopping at once, outputs not written");
+            std::process::exit(130);
+        }
+        eprintln!("interrupted: writing what was computed (interrupt again to stop at once)");
+    });
     match dispatch(cli.command) {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
@@ -130,20 +148,19 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             scenario,
             out,
             controller,
-            no_plots,
-            quiet,
-            force,
+            flags,
         } => {
             let loaded = Scenario::load(&scenario).map_err(Failure::input)?;
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
                 kinds: controller.kinds(),
-                plots: !no_plots,
-                force,
-                quiet,
+                plots: !flags.no_plots,
+                force: flags.force,
+                quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
+        Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(

@@ -7,11 +7,10 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use auvtrack_core::integrate::Sample;
-use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder};
+use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario};
 use serde::Serialize;
-use sha2::{Digest, Sha256};
 
 use crate::Failure;
 use crate::table::print_comparison;
@@ -79,11 +78,13 @@ fn simulate(
         message: format!("{}: {e}", out.target().display()),
     };
     let sim = &scenario.simulation;
-    let mut csv = CsvRecorder::create(&out.file(&format!("{}.csv", kind.name())), sim.decimation)
+    let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
         .map_err(io)?;
-    let mut metrics = MetricsRecorder::new(scenario.metrics, sim.step);
+    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    // Room for the trace up front, but bounded: a long run's trace grows as
+    // it goes (and the run may be interrupted long before its end).
     let expected = if keep_trace {
-        (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2) as usize
+        (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize
     } else {
         0
     };
@@ -186,11 +187,18 @@ pub fn run(
                 samples: &r.trace,
             })
             .collect();
-        let written =
-            auvtrack_plot::write_figures(&out.file("figures"), &series).map_err(|e| Failure {
-                code: 2,
-                message: e.to_string(),
-            })?;
+        let written = auvtrack_plot::write_figures_with(
+            &out.file("figures"),
+            &series,
+            &auvtrack_plot::FigureOptions {
+                events: scenario.actuators.events(),
+                commanded: !scenario.actuators.is_ideal(),
+            },
+        )
+        .map_err(|e| Failure {
+            code: 2,
+            message: e.to_string(),
+        })?;
         figures_seconds = Some(started.elapsed().as_secs_f64());
         let staging = out.file("");
         files.extend(
@@ -217,10 +225,7 @@ pub fn run(
         version: env!("CARGO_PKG_VERSION"),
         scenario: &scenario.name,
         scenario_source: source,
-        scenario_sha256: Sha256::digest(resolved.as_bytes())
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect(),
+        scenario_sha256: sha256_hex(&resolved),
         status,
         runs: entries,
         files,

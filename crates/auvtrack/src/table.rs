@@ -3,7 +3,7 @@
 use auvtrack_sim::{Metrics, Scenario};
 
 /// The key metrics, with a readable label and unit.
-const ROWS: &[(&str, &str)] = &[
+pub(crate) const ROWS: &[(&str, &str)] = &[
     ("rmse_x", "RMSE x − xd [m]"),
     ("rmse_y", "RMSE y − yd [m]"),
     ("rmse_z", "RMSE z − zd [m]"),
@@ -40,7 +40,7 @@ fn format_value(name: &str, m: &Metrics) -> String {
 }
 
 /// Four significant digits: plain between 0.01 and 1e5, scientific outside.
-fn significant(x: f64) -> String {
+pub(crate) fn significant(x: f64) -> String {
     let a = x.abs();
     if a == 0.0 {
         "0".into()

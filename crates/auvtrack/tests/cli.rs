@@ -2,22 +2,12 @@
 //! acceptance checks of spec M.3 (1–6), the output interface of issue 3, exit
 //! codes, and bad input.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
-
-fn auvtrack(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_auvtrack"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+use support::{auvtrack, json};
 
 fn metric(m: &Value, controller: &str, name: &str) -> f64 {
     m[controller][name]

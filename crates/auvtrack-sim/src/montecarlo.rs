@@ -1,0 +1,802 @@
+//! Monte Carlo robustness campaigns (issue 5): many runs of one scenario
+//! whose `[montecarlo]` table declares distributions over any numeric
+//! scenario value by its key path, each run simulated with both
+//! controllers on the same draw.
+//!
+//! # The `[montecarlo]` table
+//!
+//! ```toml
+//! [montecarlo]
+//! "model.true_factors.m11" = { uniform = [0.88, 1.32] }
+//! "disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }
+//! "initial.psi" = { normal = { mean = 0.0, sd = 0.1, min = -0.3, max = 0.3 } }
+//! "controller.td.h0" = { choice = [0.01, 0.02] }
+//! ```
+//!
+//! Keys are [`KeyPath`]s into the scenario as it serializes (the keys of
+//! the README's key reference, with `[i]` replaced by an index). The forms
+//! of [`Distribution`] are `uniform`, `normal` (optionally truncated by
+//! `min`/`max`) and `choice`. [`Campaign::new`] checks, naming the key:
+//! the distribution's own numbers; that the path exists and holds a number
+//! (or is an optional key that setting and re-reading accepts); that an
+//! integer key gets a `choice` of whole numbers; and that the scenario is
+//! valid at each end of each parameter's support, the others at their
+//! base values ([`Distribution::probes`]; an untruncated normal is probed
+//! far out, so on a key with a range limit it is an error).
+//!
+//! # Draws
+//!
+//! Run `i` of a campaign with seed `S` draws from its own
+//! `ChaCha8Rng::seed_from_u64(S)` with `set_stream(i)` ([`run_rng`]),
+//! the parameters in the lexicographic (byte) order of their key paths,
+//! which is the order of the `runs.csv` columns. A run's values thus depend
+//! on (S, i) and the `[montecarlo]` table only, never on the thread count
+//! or the shard split. The drawn values are written into the base
+//! scenario's TOML tree, read back and validated; an invalid draw is an
+//! error naming the run, the drawn values and the broken rule. Every run
+//! of the shard is drawn and checked before the first simulation starts.
+//!
+//! # Execution
+//!
+//! [`execute`] runs the shard's runs on a rayon pool of `jobs` threads, each
+//! run both controllers one after the other on the same drawn scenario,
+//! recording the metrics ([`MetricsRecorder`]) and |e|/kb(t) every
+//! [`ENVELOPE_STEP`] seconds; the per-step CSV only for runs with index
+//! below `keep_traces`. A run that diverges or ends early is a result like
+//! any other (its end reason is recorded). When `interrupt` is set, runs
+//! not started are skipped and runs in progress are dropped: the result
+//! holds the runs completed by both controllers, in run order.
+//!
+//! Statistics, files and merging are in the submodules re-exported here.
+
+mod distribution;
+mod files;
+mod keypath;
+mod stats;
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use auvtrack_core::integrate::Sample;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Problem;
+use crate::metrics::{MetricValue, MetricsRecorder};
+use crate::record::{CsvRecorder, Recorder};
+use crate::runner::{ControllerKind, EndReason, RunError};
+use crate::scenario::Scenario;
+
+pub use distribution::{Distribution, MIN_TRUNCATED_MASS, NormalSpec};
+pub use files::{
+    ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, TRACES_DIR, merge,
+    write_results,
+};
+pub use keypath::{KeyPath, PathError, Segment};
+pub use stats::{
+    ControllerSummary, Envelope, EnvelopePoint, PairedSummary, ParameterSummary, Stats, Summary,
+    quantile,
+};
+
+/// Spacing of the |e|/kb(t) samples kept per run for the envelope \[s\]
+/// (rounded to a whole number of control periods).
+pub const ENVELOPE_STEP: f64 = 1.0;
+
+/// The `[montecarlo]` table: key path → distribution. Empty (and then not
+/// serialized) unless the scenario declares a campaign.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct MonteCarloSpec {
+    /// The varied values, by key path, in draw order.
+    pub parameters: BTreeMap<String, Distribution>,
+}
+
+impl MonteCarloSpec {
+    /// True when nothing is varied.
+    pub fn is_empty(&self) -> bool {
+        self.parameters.is_empty()
+    }
+}
+
+/// One varied scenario value.
+#[derive(Clone, Debug)]
+pub struct Parameter {
+    /// Its key path as written.
+    pub key: String,
+    /// Its distribution.
+    pub distribution: Distribution,
+    path: KeyPath,
+}
+
+/// A checked campaign: the base scenario and its parameters, ready to draw.
+#[derive(Clone, Debug)]
+pub struct Campaign {
+    base: Scenario,
+    tree: toml::Value,
+    parameters: Vec<Parameter>,
+}
+
+/// The `Problem` key of a `[montecarlo]` entry.
+fn entry_key(key: &str) -> String {
+    format!("montecarlo.{key}")
+}
+
+impl Campaign {
+    /// Check the scenario's `[montecarlo]` table against the scenario (see
+    /// the module doc); every problem is collected, each naming its entry.
+    /// An invalid base scenario gives its own problems.
+    pub fn new(scenario: &Scenario) -> Result<Self, Vec<Problem>> {
+        let base = Scenario {
+            montecarlo: MonteCarloSpec::default(),
+            ..scenario.clone()
+        };
+        base.validate()?;
+        let tree = toml::Value::try_from(&base).map_err(|e| {
+            vec![Problem::new(
+                "montecarlo",
+                "?",
+                format!("the scenario cannot be represented as TOML: {e}"),
+            )]
+        })?;
+        let mut campaign = Self {
+            base,
+            tree,
+            parameters: Vec::new(),
+        };
+        let mut problems = Vec::new();
+        for (key, distribution) in &scenario.montecarlo.parameters {
+            match campaign.check(key, distribution) {
+                Ok(path) => campaign.parameters.push(Parameter {
+                    key: key.clone(),
+                    distribution: distribution.clone(),
+                    path,
+                }),
+                Err(reason) => problems.push(Problem::new(entry_key(key), distribution, reason)),
+            }
+        }
+        if problems.is_empty() {
+            Ok(campaign)
+        } else {
+            Err(problems)
+        }
+    }
+
+    /// The checks of one entry; the reason of the first that fails.
+    fn check(&self, key: &str, distribution: &Distribution) -> Result<KeyPath, String> {
+        if let Some(reason) = distribution.problem() {
+            return Err(reason);
+        }
+        let path = KeyPath::parse(key).map_err(|e| format!("the key {e}"))?;
+        if matches!(path.segments().first(), Some(Segment::Key(k)) if k == "montecarlo") {
+            return Err("a campaign cannot vary its own `[montecarlo]` table".into());
+        }
+        let integer = match path.get(&self.tree) {
+            Ok(Some(toml::Value::Integer(_))) => true,
+            Ok(Some(toml::Value::Float(_)) | None) => false,
+            Ok(Some(other)) => {
+                return Err(format!(
+                    "`{key}` holds {}, not a number",
+                    keypath::kind(other)
+                ));
+            }
+            Err(e) => return Err(format!("`{key}`: {e}")),
+        };
+        if integer && !distribution.is_whole() {
+            return Err(format!(
+                "`{key}` is a whole number: declare it as `{{ choice = [...] }}` of whole numbers"
+            ));
+        }
+        for probe in distribution.probes() {
+            if let Err(problems) = self.scenario_with(&[(&path, probe)]) {
+                let what = if distribution.is_bounded() {
+                    "the support includes invalid values"
+                } else {
+                    "the support includes invalid values (an untruncated normal reaches any value: \
+                     bound it with `min`/`max`)"
+                };
+                let broken: Vec<String> = problems.iter().map(Problem::to_string).collect();
+                return Err(format!(
+                    "{what}: with `{key}` = {probe}, {}",
+                    broken.join("; ")
+                ));
+            }
+        }
+        Ok(path)
+    }
+
+    /// The base scenario with `values` written at their paths, read back
+    /// and validated.
+    fn scenario_with(&self, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
+        let mut tree = self.tree.clone();
+        for (path, value) in values {
+            path.set(&mut tree, *value)
+                .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
+        }
+        let scenario = Scenario::deserialize(tree).map_err(|e| {
+            let key = match values {
+                [(path, _)] => path.as_str().to_string(),
+                _ => "montecarlo".to_string(),
+            };
+            let value = values
+                .iter()
+                .map(|(_, v)| v.to_string())
+                .collect::<Vec<_>>()
+                .join(", ");
+            vec![Problem::new(
+                key,
+                value,
+                format!("is not a scenario key: {}", e.message().trim_end()),
+            )]
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// The base scenario (without the `[montecarlo]` table).
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
+    /// The parameters in draw order.
+    pub fn parameters(&self) -> &[Parameter] {
+        &self.parameters
+    }
+
+    /// The parameters' key paths in draw order.
+    pub fn keys(&self) -> Vec<String> {
+        self.parameters.iter().map(|p| p.key.clone()).collect()
+    }
+
+    /// The values of run `run` of a campaign seeded `seed`, in draw order.
+    pub fn values(&self, seed: u64, run: u64) -> Vec<f64> {
+        let mut rng = run_rng(seed, run);
+        self.parameters
+            .iter()
+            .map(|p| p.distribution.sample(&mut rng))
+            .collect()
+    }
+
+    /// Draw run `run`: its values and the scenario they make.
+    pub fn draw(&self, seed: u64, run: u64) -> Result<Draw, DrawError> {
+        let values = self.values(seed, run);
+        let assignments: Vec<(&KeyPath, f64)> = self
+            .parameters
+            .iter()
+            .zip(&values)
+            .map(|(p, v)| (&p.path, *v))
+            .collect();
+        match self.scenario_with(&assignments) {
+            Ok(scenario) => Ok(Draw {
+                run,
+                values,
+                scenario,
+            }),
+            Err(problems) => Err(DrawError {
+                run,
+                drawn: self.keys().into_iter().zip(values).collect(),
+                problems,
+            }),
+        }
+    }
+
+    /// Samples between two kept |e|/kb(t) values ([`ENVELOPE_STEP`] in
+    /// control periods, at least 1).
+    pub fn envelope_stride(&self) -> u64 {
+        ((ENVELOPE_STEP / self.base.simulation.step).round() as u64).max(1)
+    }
+
+    /// Times of the kept |e|/kb(t) values: every stride from t = 0 to the
+    /// duration.
+    pub fn envelope_times(&self) -> Vec<f64> {
+        let stride = self.envelope_stride();
+        let h = self.base.simulation.step;
+        (0..=self.base.simulation.last_sample() / stride)
+            .map(|j| (j * stride) as f64 * h)
+            .collect()
+    }
+}
+
+/// The random stream of run `run` of a campaign seeded `seed`.
+pub fn run_rng(seed: u64, run: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(run);
+    rng
+}
+
+/// One drawn run.
+#[derive(Clone, Debug)]
+pub struct Draw {
+    /// Run index.
+    pub run: u64,
+    /// The drawn values in draw order.
+    pub values: Vec<f64>,
+    /// The base scenario with the drawn values.
+    pub scenario: Scenario,
+}
+
+/// A draw that makes an invalid scenario.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error(
+    "run {run}: the drawn scenario is invalid (drawn: {}):\n{}",
+    drawn.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "),
+    problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
+)]
+pub struct DrawError {
+    /// Run index.
+    pub run: u64,
+    /// The drawn (key, value) pairs.
+    pub drawn: Vec<(String, f64)>,
+    /// What the validation found.
+    pub problems: Vec<Problem>,
+}
+
+/// The share `K/M` of a campaign's runs: run `i` belongs to shard
+/// `(i mod M) + 1`, so shards are interleaved and balanced.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    index: u64,
+    count: u64,
+}
+
+impl Shard {
+    /// Every run (`1/1`).
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// Shard `index` of `count`, 1 ≤ index ≤ count.
+    pub fn new(index: u64, count: u64) -> Result<Self, String> {
+        if count == 0 || index == 0 || index > count {
+            return Err(format!(
+                "shard {index}/{count}: needs 1 ≤ K ≤ M in `--shard K/M`"
+            ));
+        }
+        Ok(Self { index, count })
+    }
+
+    /// K.
+    pub fn index(&self) -> u64 {
+        self.index
+    }
+
+    /// M.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// Whether run `run` belongs to this shard.
+    pub fn contains(&self, run: u64) -> bool {
+        run % self.count == self.index - 1
+    }
+
+    /// The shard's run indices among `0..runs`, ascending.
+    pub fn runs(&self, runs: u64) -> Vec<u64> {
+        (self.index - 1..runs)
+            .step_by(usize::try_from(self.count).unwrap_or(usize::MAX))
+            .collect()
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (k, m) = s
+            .split_once('/')
+            .ok_or_else(|| format!("`{s}`: write the shard as K/M, e.g. 3/10"))?;
+        let parse = |x: &str| {
+            x.trim()
+                .parse::<u64>()
+                .map_err(|_| format!("`{s}`: K and M in K/M are whole numbers"))
+        };
+        Self::new(parse(k)?, parse(m)?)
+    }
+}
+
+impl Serialize for Shard {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for Shard {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        String::deserialize(de)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+/// What identifies a campaign's results: merging needs the same scenario,
+/// seed and run count. Written into the manifest as `campaign`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CampaignId {
+    /// SHA-256 of the resolved scenario TOML (with the `[montecarlo]` table).
+    pub scenario_sha256: String,
+    /// The campaign seed S.
+    pub seed: u64,
+    /// Runs of the whole campaign, N (indices 0 … N − 1).
+    pub runs: u64,
+    /// Which share of the runs these results hold.
+    pub shard: Shard,
+}
+
+/// How to run a campaign.
+#[derive(Clone, Copy, Debug)]
+pub struct Plan {
+    /// Campaign seed S.
+    pub seed: u64,
+    /// Runs of the whole campaign, N.
+    pub runs: u64,
+    /// The share to run.
+    pub shard: Shard,
+    /// Worker threads; 0 for one per core.
+    pub jobs: usize,
+    /// Write the per-step CSV of the runs with index below this.
+    pub keep_traces: u64,
+}
+
+/// One controller's part of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerRecord {
+    /// Which controller.
+    pub kind: ControllerKind,
+    /// How the run ended.
+    pub end: EndReason,
+    /// What happened, in words (empty when finished).
+    pub detail: String,
+    /// Time of the last sample \[s\].
+    pub end_time: f64,
+    /// Every metric, in the order of [`crate::Metrics::entries`].
+    pub metrics: Vec<MetricValue>,
+    /// |e|/kb(t) at [`Campaign::envelope_times`] up to the end of the run.
+    pub ratio: Vec<f64>,
+}
+
+/// One run: its draw and both controllers' results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunRecord {
+    /// Run index.
+    pub run: u64,
+    /// The drawn values in draw order.
+    pub values: Vec<f64>,
+    /// The controllers in the order of [`ControllerKind::BOTH`].
+    pub controllers: Vec<ControllerRecord>,
+}
+
+/// The results of [`execute`].
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The completed runs, by run index.
+    pub records: Vec<RunRecord>,
+    /// Runs the shard was to execute.
+    pub planned: u64,
+    /// True when `interrupt` stopped the campaign before every run completed.
+    pub interrupted: bool,
+    /// Control samples simulated (both controllers, completed runs).
+    pub samples: u64,
+}
+
+/// Why a campaign could not be carried out.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    /// A draw made an invalid scenario.
+    #[error("{0}")]
+    Draw(Box<DrawError>),
+    /// A run failed outside the simulation (controller rejected, output unwritable).
+    #[error("run {run}: {source}")]
+    Run {
+        /// Run index.
+        run: u64,
+        /// The failure.
+        source: RunError,
+    },
+    /// The thread pool could not be built.
+    #[error("cannot start {jobs} worker threads: {message}")]
+    Threads {
+        /// Threads asked for.
+        jobs: usize,
+        /// Why not.
+        message: String,
+    },
+}
+
+/// Keeps |e|/kb(t) every `stride` samples.
+struct RatioRecorder {
+    stride: u64,
+    values: Vec<f64>,
+}
+
+impl Recorder for RatioRecorder {
+    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
+        if sample.k % self.stride == 0 {
+            self.values.push(sample.telemetry.barrier.ratio);
+        }
+        Ok(())
+    }
+}
+
+/// Folder of the kept per-step traces of run `run`, inside [`TRACES_DIR`].
+pub fn trace_folder(run: u64) -> String {
+    format!("run-{run}")
+}
+
+/// Simulate both controllers on one draw. `None` when interrupted.
+fn simulate(
+    campaign: &Campaign,
+    draw: &Draw,
+    trace_dir: Option<&Path>,
+    interrupt: &AtomicBool,
+) -> Result<Option<(RunRecord, u64)>, RunError> {
+    let scenario = &draw.scenario;
+    let sim = &scenario.simulation;
+    let stride = campaign.envelope_stride();
+    let mut controllers = Vec::with_capacity(ControllerKind::BOTH.len());
+    let mut samples = 0;
+    if let Some(dir) = trace_dir {
+        std::fs::create_dir_all(dir)?;
+        std::fs::write(dir.join("scenario.toml"), scenario.to_toml())?;
+    }
+    for kind in ControllerKind::BOTH {
+        let mut metrics = MetricsRecorder::for_scenario(scenario);
+        let mut ratio = RatioRecorder {
+            stride,
+            values: Vec::with_capacity((sim.last_sample() / stride + 1) as usize),
+        };
+        let outcome = match trace_dir {
+            Some(dir) => {
+                let path = dir.join(format!("{}.csv", kind.name()));
+                let mut csv = CsvRecorder::for_scenario(&path, scenario)?;
+                crate::run(
+                    scenario,
+                    kind,
+                    &mut [&mut metrics, &mut ratio, &mut csv],
+                    interrupt,
+                )?
+            }
+            None => crate::run(scenario, kind, &mut [&mut metrics, &mut ratio], interrupt)?,
+        };
+        if outcome.end == EndReason::Interrupted {
+            if let Some(dir) = trace_dir {
+                // A dropped run leaves no partial traces behind.
+                std::fs::remove_dir_all(dir)?;
+            }
+            return Ok(None);
+        }
+        samples += outcome.samples;
+        controllers.push(ControllerRecord {
+            kind,
+            end: outcome.end,
+            detail: outcome.detail,
+            end_time: outcome.end_time,
+            metrics: metrics
+                .metrics()
+                .entries()
+                .iter()
+                .map(|(_, v)| *v)
+                .collect(),
+            ratio: ratio.values,
+        });
+    }
+    Ok(Some((
+        RunRecord {
+            run: draw.run,
+            values: draw.values.clone(),
+            controllers,
+        },
+        samples,
+    )))
+}
+
+/// Run the shard of the campaign (see the module doc). `trace_root` is the
+/// folder that receives the kept per-step traces (`run-<i>/adrc.csv`,
+/// `smc.csv` and the drawn `scenario.toml`); `progress` is called once per
+/// completed run, from the worker threads.
+pub fn execute(
+    campaign: &Campaign,
+    plan: &Plan,
+    trace_root: Option<&Path>,
+    interrupt: &AtomicBool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Outcome, CampaignError> {
+    let indices = plan.shard.runs(plan.runs);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(plan.jobs)
+        .build()
+        .map_err(|e| CampaignError::Threads {
+            jobs: plan.jobs,
+            message: e.to_string(),
+        })?;
+    pool.install(|| {
+        if let Some(bad) = indices.par_iter().find_map_first(|&run| {
+            if interrupt.load(Ordering::Relaxed) {
+                return None;
+            }
+            campaign.draw(plan.seed, run).err()
+        }) {
+            return Err(CampaignError::Draw(Box::new(bad)));
+        }
+        let results: Vec<Result<Option<(RunRecord, u64)>, CampaignError>> = indices
+            .par_iter()
+            .map(|&run| {
+                if interrupt.load(Ordering::Relaxed) {
+                    return Ok(None);
+                }
+                let draw = campaign
+                    .draw(plan.seed, run)
+                    .map_err(|e| CampaignError::Draw(Box::new(e)))?;
+                let dir = trace_root
+                    .filter(|_| run < plan.keep_traces)
+                    .map(|root| root.join(trace_folder(run)));
+                let done = simulate(campaign, &draw, dir.as_deref(), interrupt)
+                    .map_err(|source| CampaignError::Run { run, source })?;
+                if done.is_some() {
+                    progress();
+                }
+                Ok(done)
+            })
+            .collect();
+        let mut records = Vec::with_capacity(results.len());
+        let mut samples = 0;
+        for result in results {
+            if let Some((record, n)) = result? {
+                records.push(record);
+                samples += n;
+            }
+        }
+        Ok(Outcome {
+            interrupted: records.len() < indices.len(),
+            planned: indices.len() as u64,
+            records,
+            samples,
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn campaign(table: &str) -> Result<Campaign, Vec<Problem>> {
+        let text = format!(
+            "[simulation]\nduration = 2.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 0.5\n[montecarlo]\n{table}"
+        );
+        let scenario: Scenario = crate::error::deserialize_toml(&text, "test").unwrap();
+        Campaign::new(&scenario)
+    }
+
+    fn problem(table: &str) -> String {
+        match campaign(table) {
+            Ok(_) => panic!("accepted: {table}"),
+            Err(problems) => problems
+                .iter()
+                .map(Problem::to_string)
+                .collect::<Vec<_>>()
+                .join("\n"),
+        }
+    }
+
+    #[test]
+    fn shards_partition_the_runs() {
+        let shards: Vec<Shard> = (1..=3).map(|k| Shard::new(k, 3).unwrap()).collect();
+        let mut all: Vec<u64> = shards.iter().flat_map(|s| s.runs(10)).collect();
+        assert_eq!(shards[0].runs(10), vec![0, 3, 6, 9]);
+        all.sort_unstable();
+        assert_eq!(all, (0..10).collect::<Vec<_>>());
+        assert!(shards[1].contains(4) && !shards[1].contains(5));
+        assert_eq!("2/3".parse::<Shard>(), Ok(shards[1]));
+        for bad in ["0/3", "4/3", "1/0", "3", "a/b"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+        assert_eq!(Shard::WHOLE.runs(3), vec![0, 1, 2]);
+        assert_eq!(Shard::new(5, 5).unwrap().runs(3), Vec::<u64>::new());
+    }
+
+    #[test]
+    fn draws_depend_on_seed_and_run_only() {
+        let c = campaign(
+            "\"model.true_factors.m11\" = { uniform = [0.9, 1.3] }\n\
+             \"initial.psi\" = { normal = { mean = 0.0, sd = 0.1, min = -0.3, max = 0.3 } }\n\
+             \"simulation.substeps\" = { choice = [1, 2] }",
+        )
+        .unwrap();
+        assert_eq!(
+            c.keys(),
+            [
+                "initial.psi",
+                "model.true_factors.m11",
+                "simulation.substeps"
+            ],
+            "draw order is the key order"
+        );
+        let a = c.draw(11, 5).unwrap();
+        assert_eq!(a.values, c.draw(11, 5).unwrap().values);
+        assert_ne!(a.values, c.draw(11, 6).unwrap().values);
+        assert_ne!(a.values, c.draw(12, 5).unwrap().values);
+        assert_eq!(a.scenario.initial.psi, a.values[0]);
+        assert_eq!(a.scenario.model.true_factors.m11, a.values[1]);
+        assert_eq!(f64::from(a.scenario.simulation.substeps), a.values[2]);
+        assert!(a.scenario.montecarlo.is_empty());
+        // Everything not drawn is the base scenario's.
+        assert_eq!(a.scenario.controller, c.base().controller);
+        assert_eq!(c.envelope_times().len(), 3, "t = 0, 1, 2 s");
+    }
+
+    #[test]
+    fn bad_entries_are_errors_naming_the_key() {
+        let cases = [
+            (
+                "\"model.true_factors.m11\" = { uniform = [-0.2, 1.2] }",
+                "`montecarlo.model.true_factors.m11` = uniform(-0.2, 1.2): the support includes invalid values: with `model.true_factors.m11` = -0.2",
+            ),
+            (
+                "\"model.true_factors.m11\" = { normal = { mean = 1.0, sd = 0.05 } }",
+                "untruncated normal",
+            ),
+            (
+                "\"model.true_factors.m12\" = { uniform = [0.9, 1.1] }",
+                "unknown field `m12`",
+            ),
+            (
+                "\"disturbance.u.terms[4].amplitude\" = { uniform = [0.9, 1.1] }",
+                "index 4 is out of range",
+            ),
+            ("\"name\" = { uniform = [0.9, 1.1] }", "holds a string"),
+            (
+                "\"simulation.substeps\" = { uniform = [1, 3] }",
+                "whole number",
+            ),
+            ("\"model..m11\" = { uniform = [0.9, 1.1] }", "empty key"),
+            (
+                "\"model.true_factors.m11\" = { uniform = [1.2, 0.9] }",
+                "lo < hi",
+            ),
+            (
+                "\"initial.x\" = { uniform = [-5.0, 0.0] }",
+                "strictly inside the barrier",
+            ),
+        ];
+        for (table, needle) in cases {
+            let message = problem(table);
+            assert!(message.contains(needle), "{table}\n→ {message}");
+        }
+        // Bounded where the key needs it (a factor only needs to be
+        // positive, so an open upper end is fine): accepted.
+        campaign(
+            "\"model.true_factors.m11\" = { normal = { mean = 1.0, sd = 0.05, min = 0.5 } }\n\
+             \"initial.psi\" = { normal = { mean = 0.0, sd = 0.1 } }\n\
+             \"controller.td.h0\" = { choice = [0.01, 0.02] }",
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn a_jointly_invalid_draw_names_the_run_and_the_rule() {
+        // Each end alone is inside kb(0) = 2.5 m, two together are not.
+        let c = campaign(
+            "\"initial.x\" = { uniform = [-2.0, 2.0] }\n\"initial.y\" = { uniform = [-2.0, 2.0] }\n\
+             \"initial.z\" = { uniform = [-2.0, 2.0] }",
+        )
+        .unwrap();
+        let bad = (0..100)
+            .find_map(|run| c.draw(1, run).err())
+            .expect("some draw leaves kb(0)");
+        let text = bad.to_string();
+        assert!(
+            text.starts_with(&format!("run {}: the drawn scenario is invalid", bad.run)),
+            "{text}"
+        );
+        assert!(
+            text.contains("initial.x = ") && text.contains("`initial`"),
+            "{text}"
+        );
+    }
+}

@@ -1,0 +1,483 @@
+//! The files of a campaign's results and the merge of shard outputs.
+//!
+//! | file | content |
+//! |---|---|
+//! | `runs.csv` | one row per run and controller, by run index: `run, controller`, the drawn values (one column per key path, draw order), every metric ([`crate::Metrics::entries`] order), `end, end_time, detail` |
+//! | `ratio_traces.csv` | one row per run and controller: |e|/kb at t = 0, 1, 2 … s (columns named by t), empty after the run ended — what `mc merge` needs to rebuild the envelope exactly |
+//! | `envelope.csv` | per time: for each controller the runs that reached it, p5, median and p95 of |e|/kb |
+//! | `summary.json` | [`Summary`] |
+//! | `traces/run-<i>/` | for the runs kept with `--keep-traces`: the drawn `scenario.toml` (re-runnable with `auvtrack run`) and the per-step `adrc.csv`, `smc.csv` |
+//!
+//! Numbers are written in the shortest form that reads back to the same
+//! `f64` (NaN as an empty field, flags as `true`/`false`), so merging shard
+//! files reproduces the unsharded run's values bit for bit, and with them
+//! every statistic.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::stats::{end_name, metric_columns};
+use super::{Campaign, CampaignId, ControllerRecord, RunRecord, Shard, Summary, trace_folder};
+use crate::metrics::MetricValue;
+use crate::record::{MANIFEST, sha256_hex};
+use crate::runner::{ControllerKind, EndReason};
+use crate::scenario::Scenario;
+
+use super::stats::Envelope;
+
+/// Per-run results.
+pub const RUNS_CSV: &str = "runs.csv";
+/// Per-run |e|/kb(t) at the envelope times.
+pub const RATIO_TRACES_CSV: &str = "ratio_traces.csv";
+/// The p5–median–p95 envelope of |e|/kb(t).
+pub const ENVELOPE_CSV: &str = "envelope.csv";
+/// The campaign statistics.
+pub const SUMMARY_JSON: &str = "summary.json";
+/// Folder of the kept per-step traces.
+pub const TRACES_DIR: &str = "traces";
+
+/// The trailing columns of `runs.csv` after the metrics.
+const END_COLUMNS: [&str; 3] = ["end", "end_time", "detail"];
+
+fn number(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else {
+        x.to_string()
+    }
+}
+
+fn metric_text(value: &MetricValue) -> String {
+    match *value {
+        MetricValue::Number(x) => number(x),
+        MetricValue::Flag(b) => b.to_string(),
+        MetricValue::Time(t) => t.map_or_else(String::new, number),
+    }
+}
+
+fn csv_writer(path: &Path) -> io::Result<csv::Writer<BufWriter<fs::File>>> {
+    Ok(csv::Writer::from_writer(BufWriter::with_capacity(
+        1 << 16,
+        fs::File::create(path)?,
+    )))
+}
+
+fn write_runs(path: &Path, keys: &[String], records: &[RunRecord]) -> io::Result<()> {
+    let mut w = csv_writer(path)?;
+    let columns = metric_columns();
+    let mut header: Vec<String> = vec!["run".into(), "controller".into()];
+    header.extend(keys.iter().cloned());
+    header.extend(columns.iter().map(|(n, _)| (*n).to_string()));
+    header.extend(END_COLUMNS.iter().map(|c| (*c).to_string()));
+    w.write_record(&header)?;
+    for r in records {
+        for c in &r.controllers {
+            let mut row = vec![r.run.to_string(), c.kind.name().to_string()];
+            row.extend(r.values.iter().map(|v| number(*v)));
+            row.extend(c.metrics.iter().map(metric_text));
+            row.push(end_name(c.end));
+            row.push(number(c.end_time));
+            row.push(c.detail.clone());
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()
+}
+
+fn write_ratio_traces(path: &Path, times: &[f64], records: &[RunRecord]) -> io::Result<()> {
+    let mut w = csv_writer(path)?;
+    let mut header = vec!["run".to_string(), "controller".to_string()];
+    header.extend(times.iter().map(|t| t.to_string()));
+    w.write_record(&header)?;
+    for r in records {
+        for c in &r.controllers {
+            let mut row = vec![r.run.to_string(), c.kind.name().to_string()];
+            row.extend(
+                (0..times.len()).map(|j| c.ratio.get(j).map_or_else(String::new, |v| number(*v))),
+            );
+            w.write_record(&row)?;
+        }
+    }
+    w.flush()
+}
+
+fn write_envelope(path: &Path, envelope: &Envelope) -> io::Result<()> {
+    let mut w = csv_writer(path)?;
+    let mut header = vec!["t".to_string()];
+    for (kind, _) in &envelope.controllers {
+        for q in ["n", "p5", "median", "p95"] {
+            header.push(format!("{}_{q}", kind.name()));
+        }
+    }
+    w.write_record(&header)?;
+    for (j, t) in envelope.t.iter().enumerate() {
+        let mut row = vec![number(*t)];
+        for (_, points) in &envelope.controllers {
+            let p = points[j];
+            row.extend([
+                p.n.to_string(),
+                number(p.p5),
+                number(p.median),
+                number(p.p95),
+            ]);
+        }
+        w.write_record(&row)?;
+    }
+    w.flush()
+}
+
+/// Write `runs.csv`, `ratio_traces.csv`, `envelope.csv` and `summary.json`
+/// of `records` (in run order) into `dir`; returns the summary and the
+/// envelope for figures and printing.
+pub fn write_results(
+    dir: &Path,
+    campaign: &Campaign,
+    id: &CampaignId,
+    records: &[RunRecord],
+) -> io::Result<(Summary, Envelope)> {
+    let times = campaign.envelope_times();
+    write_runs(&dir.join(RUNS_CSV), &campaign.keys(), records)?;
+    write_ratio_traces(&dir.join(RATIO_TRACES_CSV), &times, records)?;
+    let envelope = Envelope::compute(times, records);
+    write_envelope(&dir.join(ENVELOPE_CSV), &envelope)?;
+    let summary = Summary::compute(campaign, id, records);
+    let mut f = BufWriter::new(fs::File::create(dir.join(SUMMARY_JSON))?);
+    serde_json::to_writer_pretty(&mut f, &summary)?;
+    f.write_all(b"\n")?;
+    f.flush()?;
+    Ok((summary, envelope))
+}
+
+/// Why shard outputs cannot be merged.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{message}", path.as_ref().map(|p| format!("{}: ", p.display())).unwrap_or_default())]
+pub struct MergeError {
+    /// The file or folder concerned, if one.
+    pub path: Option<PathBuf>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl MergeError {
+    fn at(path: &Path, message: impl Into<String>) -> Self {
+        Self {
+            path: Some(path.to_path_buf()),
+            message: message.into(),
+        }
+    }
+}
+
+/// Shard outputs combined: the same records (and kept traces) an
+/// unsharded run of the campaign produces.
+#[derive(Debug)]
+pub struct Merged {
+    /// The resolved scenario TOML the shards share.
+    pub scenario_toml: String,
+    /// That scenario.
+    pub scenario: Scenario,
+    /// Its campaign.
+    pub campaign: Campaign,
+    /// The campaign (shard `1/1`).
+    pub id: CampaignId,
+    /// Every run, by index.
+    pub records: Vec<RunRecord>,
+    /// Kept per-step trace folders: (run, folder in a shard output).
+    pub traces: Vec<(u64, PathBuf)>,
+}
+
+fn read_text(path: &Path) -> Result<String, MergeError> {
+    fs::read_to_string(path).map_err(|e| MergeError::at(path, format!("cannot read: {e}")))
+}
+
+fn parse_f64(path: &Path, line: u64, text: &str) -> Result<f64, MergeError> {
+    if text.is_empty() {
+        return Ok(f64::NAN);
+    }
+    text.parse()
+        .map_err(|_| MergeError::at(path, format!("line {line}: `{text}` is not a number")))
+}
+
+fn parse_run(path: &Path, line: u64, text: &str) -> Result<u64, MergeError> {
+    text.parse()
+        .map_err(|_| MergeError::at(path, format!("line {line}: `{text}` is not a run index")))
+}
+
+fn parse_kind(path: &Path, line: u64, text: &str) -> Result<ControllerKind, MergeError> {
+    ControllerKind::BOTH
+        .into_iter()
+        .find(|k| k.name() == text)
+        .ok_or_else(|| MergeError::at(path, format!("line {line}: unknown controller `{text}`")))
+}
+
+/// A CSV file's header and its rows with their line numbers.
+type CsvTable = (Vec<String>, Vec<(u64, csv::StringRecord)>);
+
+fn csv_rows(path: &Path) -> Result<CsvTable, MergeError> {
+    let mut reader = csv::Reader::from_path(path)
+        .map_err(|e| MergeError::at(path, format!("cannot read: {e}")))?;
+    let header = reader
+        .headers()
+        .map_err(|e| MergeError::at(path, e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (i, row) in reader.records().enumerate() {
+        let row = row.map_err(|e| MergeError::at(path, e.to_string()))?;
+        rows.push((i as u64 + 2, row));
+    }
+    Ok((header, rows))
+}
+
+/// Read `runs.csv` and `ratio_traces.csv` of one results folder whose
+/// parameters are `keys`.
+fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeError> {
+    let path = dir.join(RUNS_CSV);
+    let (header, rows) = csv_rows(&path)?;
+    let columns = metric_columns();
+    let mut expected: Vec<String> = vec!["run".into(), "controller".into()];
+    expected.extend(keys.iter().cloned());
+    expected.extend(columns.iter().map(|(n, _)| (*n).to_string()));
+    expected.extend(END_COLUMNS.iter().map(|c| (*c).to_string()));
+    if header != expected {
+        return Err(MergeError::at(
+            &path,
+            "the header does not match the scenario's parameters and metrics (written by another auvtrack version?)",
+        ));
+    }
+    let mut records: Vec<RunRecord> = Vec::new();
+    for (line, row) in rows {
+        let field = |i: usize| row.get(i).unwrap_or("");
+        let run = parse_run(&path, line, field(0))?;
+        let kind = parse_kind(&path, line, field(1))?;
+        let values = (0..keys.len())
+            .map(|i| parse_f64(&path, line, field(2 + i)))
+            .collect::<Result<Vec<_>, _>>()?;
+        let base = 2 + keys.len();
+        let metrics = columns
+            .iter()
+            .enumerate()
+            .map(|(m, (name, kind))| {
+                let text = field(base + m);
+                Ok(match kind {
+                    MetricValue::Number(_) => MetricValue::Number(parse_f64(&path, line, text)?),
+                    MetricValue::Flag(_) => MetricValue::Flag(match text {
+                        "true" => true,
+                        "false" => false,
+                        _ => {
+                            return Err(MergeError::at(
+                                &path,
+                                format!("line {line}: `{name}` = `{text}` is not true/false"),
+                            ));
+                        }
+                    }),
+                    MetricValue::Time(_) => {
+                        let t = parse_f64(&path, line, text)?;
+                        MetricValue::Time((!t.is_nan()).then_some(t))
+                    }
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let tail = base + columns.len();
+        let end: EndReason =
+            serde_json::from_value(serde_json::Value::String(field(tail).to_string())).map_err(
+                |_| MergeError::at(&path, format!("line {line}: unknown end `{}`", field(tail))),
+            )?;
+        let record = ControllerRecord {
+            kind,
+            end,
+            detail: field(tail + 2).to_string(),
+            end_time: parse_f64(&path, line, field(tail + 1))?,
+            metrics,
+            ratio: Vec::new(),
+        };
+        match records.last_mut() {
+            Some(last) if last.run == run => last.controllers.push(record),
+            _ => records.push(RunRecord {
+                run,
+                values,
+                controllers: vec![record],
+            }),
+        }
+    }
+    for r in &records {
+        let kinds: Vec<ControllerKind> = r.controllers.iter().map(|c| c.kind).collect();
+        if kinds != ControllerKind::BOTH {
+            return Err(MergeError::at(
+                &path,
+                format!(
+                    "run {} does not have one row per controller (adrc, smc)",
+                    r.run
+                ),
+            ));
+        }
+    }
+    let path = dir.join(RATIO_TRACES_CSV);
+    let (_, rows) = csv_rows(&path)?;
+    let mut traces: BTreeMap<(u64, &'static str), Vec<f64>> = BTreeMap::new();
+    for (line, row) in rows {
+        let run = parse_run(&path, line, row.get(0).unwrap_or(""))?;
+        let kind = parse_kind(&path, line, row.get(1).unwrap_or(""))?;
+        let values = row
+            .iter()
+            .skip(2)
+            .take_while(|f| !f.is_empty())
+            .map(|f| parse_f64(&path, line, f))
+            .collect::<Result<Vec<_>, _>>()?;
+        traces.insert((run, kind.name()), values);
+    }
+    for r in &mut records {
+        for c in &mut r.controllers {
+            c.ratio = traces.remove(&(r.run, c.kind.name())).ok_or_else(|| {
+                MergeError::at(
+                    &path,
+                    format!("no |e|/kb trace of run {} ({})", r.run, c.kind.name()),
+                )
+            })?;
+        }
+    }
+    Ok(records)
+}
+
+/// A human list of run indices, shortened.
+fn index_list(runs: &[u64]) -> String {
+    let shown: Vec<String> = runs.iter().take(8).map(u64::to_string).collect();
+    let more = if runs.len() > 8 { ", …" } else { "" };
+    format!("{}{more} ({} in all)", shown.join(", "), runs.len())
+}
+
+/// Combine the results folders `dirs` of shards of one campaign: they must
+/// come from the same resolved scenario (SHA-256), seed and run count, and
+/// together hold every run index exactly once.
+pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
+    let Some(first_dir) = dirs.first() else {
+        return Err(MergeError {
+            path: None,
+            message: "no shard folders given".into(),
+        });
+    };
+    let mut first: Option<(CampaignId, String, Scenario, Campaign)> = None;
+    let mut records: Vec<RunRecord> = Vec::new();
+    let mut source: BTreeMap<u64, PathBuf> = BTreeMap::new();
+    let mut duplicates = Vec::new();
+    let mut traces = Vec::new();
+    for dir in dirs {
+        let manifest_path = dir.join(MANIFEST);
+        let manifest: serde_json::Value = serde_json::from_str(&read_text(&manifest_path)?)
+            .map_err(|e| MergeError::at(&manifest_path, format!("not JSON: {e}")))?;
+        let id: CampaignId =
+            serde_json::from_value(manifest["campaign"].clone()).map_err(|_| {
+                MergeError::at(
+                    &manifest_path,
+                    "has no `campaign` entry: not the output of `auvtrack mc`",
+                )
+            })?;
+        let scenario_path = dir.join("scenario.toml");
+        let text = read_text(&scenario_path)?;
+        if sha256_hex(&text) != id.scenario_sha256 {
+            return Err(MergeError::at(
+                &scenario_path,
+                "does not match the scenario_sha256 of its manifest (edited after the run?)",
+            ));
+        }
+        if first.is_none() {
+            let scenario = Scenario::from_toml(&text, &scenario_path.display().to_string())
+                .map_err(|e| MergeError::at(&scenario_path, e.to_string()))?;
+            let campaign = Campaign::new(&scenario).map_err(|problems| {
+                let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+                MergeError::at(&scenario_path, list.join("; "))
+            })?;
+            first = Some((id.clone(), text, scenario, campaign));
+        }
+        let (id0, _, _, campaign) = first.as_ref().expect("set above");
+        let mismatch = if id.scenario_sha256 != id0.scenario_sha256 {
+            Some(format!(
+                "comes from another scenario (SHA-256 {} vs {})",
+                &id.scenario_sha256[..12.min(id.scenario_sha256.len())],
+                &id0.scenario_sha256[..12.min(id0.scenario_sha256.len())]
+            ))
+        } else if id.seed != id0.seed {
+            Some(format!("has seed {} vs {}", id.seed, id0.seed))
+        } else if id.runs != id0.runs {
+            Some(format!("has {} runs vs {}", id.runs, id0.runs))
+        } else {
+            None
+        };
+        if let Some(what) = mismatch {
+            return Err(MergeError::at(
+                dir,
+                format!(
+                    "{what} in {}: only shards of one campaign merge",
+                    first_dir.display()
+                ),
+            ));
+        }
+        for r in read_records(dir, &campaign.keys())? {
+            if r.run >= id0.runs {
+                return Err(MergeError::at(
+                    dir,
+                    format!("holds run {} of a campaign of {} runs", r.run, id0.runs),
+                ));
+            }
+            if let Some(other) = source.insert(r.run, dir.clone()) {
+                duplicates.push(format!(
+                    "run {} in {} and {}",
+                    r.run,
+                    other.display(),
+                    dir.display()
+                ));
+            }
+            records.push(r);
+        }
+        let kept = dir.join(TRACES_DIR);
+        if kept.is_dir() {
+            for entry in fs::read_dir(&kept).map_err(|e| MergeError::at(&kept, e.to_string()))? {
+                let entry = entry.map_err(|e| MergeError::at(&kept, e.to_string()))?;
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if let Some(run) = name
+                    .strip_prefix("run-")
+                    .and_then(|n| n.parse::<u64>().ok())
+                {
+                    if trace_folder(run) == name {
+                        traces.push((run, entry.path()));
+                    }
+                }
+            }
+        }
+    }
+    let (id0, scenario_toml, scenario, campaign) = first.expect("at least one folder");
+    if !duplicates.is_empty() {
+        return Err(MergeError {
+            path: None,
+            message: format!(
+                "runs appear in more than one shard: {}",
+                duplicates.join("; ")
+            ),
+        });
+    }
+    let missing: Vec<u64> = (0..id0.runs).filter(|i| !source.contains_key(i)).collect();
+    if !missing.is_empty() {
+        return Err(MergeError {
+            path: None,
+            message: format!(
+                "runs {} are missing: give every shard's folder (an interrupted shard must be run again)",
+                index_list(&missing)
+            ),
+        });
+    }
+    records.sort_by_key(|r| r.run);
+    traces.sort();
+    Ok(Merged {
+        scenario_toml,
+        scenario,
+        campaign,
+        id: CampaignId {
+            shard: Shard::WHOLE,
+            ..id0
+        },
+        records,
+        traces,
+    })
+}

@@ -1,0 +1,363 @@
+//! Key paths into a scenario's TOML tree: `a.b.c`, `a.b[2].c`, the same
+//! notation the validation messages and the key reference use. A path is
+//! read and written on the [`toml::Value`] a [`crate::Scenario`] serializes
+//! to; turning the edited tree back into a scenario (with its
+//! `deny_unknown_fields` checks and [`crate::Scenario::validate`]) is the
+//! caller's business.
+
+use std::fmt;
+
+/// One step of a [`KeyPath`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// A table key.
+    Key(String),
+    /// An index into an array.
+    Index(usize),
+}
+
+/// A parsed key path such as `disturbance.u.terms[0].amplitude`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct KeyPath {
+    text: String,
+    segments: Vec<Segment>,
+}
+
+/// Why a key path cannot be parsed, read or written.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PathError {
+    /// Not of the form `a.b[2].c`.
+    #[error("is not a key path like `a.b.c` or `a.b[2].c`: {0}")]
+    Syntax(&'static str),
+    /// A step leads into a value that is not a table or not an array.
+    #[error("`{at}` is {found}, not {wanted}")]
+    WrongKind {
+        /// The path up to the offending step.
+        at: String,
+        /// What was found there.
+        found: &'static str,
+        /// A table or an array.
+        wanted: &'static str,
+    },
+    /// An array index past the end.
+    #[error("`{at}` has {len} element(s): index {index} is out of range")]
+    OutOfRange {
+        /// The array's path.
+        at: String,
+        /// Its length.
+        len: usize,
+        /// The index asked for.
+        index: usize,
+    },
+    /// The value at the path is not a number.
+    #[error("holds {found}, not a number")]
+    NotANumber {
+        /// What it holds.
+        found: &'static str,
+    },
+}
+
+/// What a TOML value is, in words.
+pub(crate) fn kind(value: &toml::Value) -> &'static str {
+    match value {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a number",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a date",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
+    }
+}
+
+fn is_bare_key_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || c == '_' || c == '-'
+}
+
+impl KeyPath {
+    /// Parse `text`: keys of letters, digits, `_` and `-` separated by
+    /// dots, each optionally followed by array indices `[n]`.
+    pub fn parse(text: &str) -> Result<Self, PathError> {
+        let mut segments = Vec::new();
+        for part in text.split('.') {
+            let (name, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+            if name.is_empty() {
+                return Err(PathError::Syntax(if part.is_empty() {
+                    "an empty key (two dots, or a dot at an end)"
+                } else {
+                    "an index `[n]` must follow a key"
+                }));
+            }
+            if !name.chars().all(is_bare_key_char) {
+                return Err(PathError::Syntax(
+                    "keys are made of letters, digits, `_` and `-`",
+                ));
+            }
+            segments.push(Segment::Key(name.to_string()));
+            while !rest.is_empty() {
+                let close = rest
+                    .find(']')
+                    .filter(|_| rest.starts_with('['))
+                    .ok_or(PathError::Syntax("an index is written `[n]`"))?;
+                let index = rest[1..close]
+                    .parse::<usize>()
+                    .map_err(|_| PathError::Syntax("an index is a whole number `[n]`"))?;
+                segments.push(Segment::Index(index));
+                rest = &rest[close + 1..];
+            }
+        }
+        Ok(Self {
+            text: text.to_string(),
+            segments,
+        })
+    }
+
+    /// The path as written.
+    pub fn as_str(&self) -> &str {
+        &self.text
+    }
+
+    /// The steps.
+    pub fn segments(&self) -> &[Segment] {
+        &self.segments
+    }
+
+    /// The path text of the first `n` steps.
+    fn prefix(&self, n: usize) -> String {
+        let mut out = String::new();
+        for segment in &self.segments[..n] {
+            match segment {
+                Segment::Key(k) if out.is_empty() => out.push_str(k),
+                Segment::Key(k) => {
+                    out.push('.');
+                    out.push_str(k);
+                }
+                Segment::Index(i) => out.push_str(&format!("[{i}]")),
+            }
+        }
+        out
+    }
+
+    /// The value at the path, `None` when its last key (or a table on the
+    /// way) is absent. An index past the end of an array, or a step into a
+    /// value that is neither table nor array, is an error.
+    pub fn get<'v>(&self, root: &'v toml::Value) -> Result<Option<&'v toml::Value>, PathError> {
+        let mut node = root;
+        for (n, segment) in self.segments.iter().enumerate() {
+            match (segment, node) {
+                (Segment::Key(k), toml::Value::Table(t)) => match t.get(k) {
+                    Some(child) => node = child,
+                    None => return Ok(None),
+                },
+                (Segment::Index(i), toml::Value::Array(a)) => {
+                    node = a.get(*i).ok_or_else(|| PathError::OutOfRange {
+                        at: self.prefix(n),
+                        len: a.len(),
+                        index: *i,
+                    })?;
+                }
+                (segment, other) => return Err(self.wrong_kind(n, segment, other)),
+            }
+        }
+        Ok(Some(node))
+    }
+
+    /// The number at the path: `Ok(None)` when absent, an error when it
+    /// holds something else than an integer or a float.
+    pub fn get_number(&self, root: &toml::Value) -> Result<Option<f64>, PathError> {
+        match self.get(root)? {
+            None => Ok(None),
+            Some(toml::Value::Float(x)) => Ok(Some(*x)),
+            Some(toml::Value::Integer(i)) => Ok(Some(*i as f64)),
+            Some(other) => Err(PathError::NotANumber { found: kind(other) }),
+        }
+    }
+
+    /// Write `value` at the path, creating absent tables on the way and
+    /// the last key if absent. A present value must be a number; an
+    /// integer stays an integer (the caller passes a whole number).
+    pub fn set(&self, root: &mut toml::Value, value: f64) -> Result<(), PathError> {
+        let last = self.segments.len() - 1;
+        let mut node = root;
+        for (n, segment) in self.segments.iter().enumerate() {
+            let at_end = n == last;
+            node = match (segment, node) {
+                (Segment::Key(k), toml::Value::Table(t)) => {
+                    if at_end {
+                        let slot = t.entry(k.clone()).or_insert(toml::Value::Float(value));
+                        return write_number(slot, value);
+                    }
+                    let next_is_index = matches!(self.segments[n + 1], Segment::Index(_));
+                    if next_is_index && !t.contains_key(k) {
+                        return Err(PathError::OutOfRange {
+                            at: self.prefix(n + 1),
+                            len: 0,
+                            index: match self.segments[n + 1] {
+                                Segment::Index(i) => i,
+                                Segment::Key(_) => 0,
+                            },
+                        });
+                    }
+                    t.entry(k.clone())
+                        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                }
+                (Segment::Index(i), toml::Value::Array(a)) => {
+                    let len = a.len();
+                    let slot = a.get_mut(*i).ok_or_else(|| PathError::OutOfRange {
+                        at: self.prefix(n),
+                        len,
+                        index: *i,
+                    })?;
+                    if at_end {
+                        return write_number(slot, value);
+                    }
+                    slot
+                }
+                (segment, other) => return Err(self.wrong_kind(n, segment, other)),
+            };
+        }
+        unreachable!("a key path has at least one segment and returns at its last")
+    }
+
+    fn wrong_kind(&self, n: usize, segment: &Segment, found: &toml::Value) -> PathError {
+        PathError::WrongKind {
+            at: self.prefix(n),
+            found: kind(found),
+            wanted: match segment {
+                Segment::Key(_) => "a table",
+                Segment::Index(_) => "an array",
+            },
+        }
+    }
+}
+
+fn write_number(slot: &mut toml::Value, value: f64) -> Result<(), PathError> {
+    match slot {
+        toml::Value::Float(x) => *x = value,
+        toml::Value::Integer(i) => *i = value as i64,
+        other => return Err(PathError::NotANumber { found: kind(other) }),
+    }
+    Ok(())
+}
+
+impl fmt::Display for KeyPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.text)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tree() -> toml::Value {
+        toml::from_str(
+            r#"
+            [model.true_factors]
+            m11 = 1.1
+            [simulation]
+            substeps = 1
+            [[disturbance.u.terms]]
+            amplitude = 10.0
+            kind = "sin"
+            [trajectory]
+            center = [0.0, 20.0, 0.0]
+            "#,
+        )
+        .unwrap()
+    }
+
+    fn path(text: &str) -> KeyPath {
+        KeyPath::parse(text).unwrap()
+    }
+
+    #[test]
+    fn parses_keys_and_indices() {
+        let p = path("disturbance.u.terms[0].amplitude");
+        assert_eq!(
+            p.segments(),
+            &[
+                Segment::Key("disturbance".into()),
+                Segment::Key("u".into()),
+                Segment::Key("terms".into()),
+                Segment::Index(0),
+                Segment::Key("amplitude".into()),
+            ]
+        );
+        assert_eq!(path("a[1][2]").segments().len(), 3);
+        for bad in [
+            "", "a..b", ".a", "a.", "a[x]", "a[1", "[0]", "a b", "a[0]b", "a.[0]",
+        ] {
+            assert!(
+                matches!(KeyPath::parse(bad), Err(PathError::Syntax(_))),
+                "`{bad}` parsed"
+            );
+        }
+    }
+
+    #[test]
+    fn gets_numbers_and_reports_what_is_there() {
+        let t = tree();
+        assert_eq!(path("model.true_factors.m11").get_number(&t), Ok(Some(1.1)));
+        assert_eq!(path("simulation.substeps").get_number(&t), Ok(Some(1.0)));
+        assert_eq!(path("trajectory.center[1]").get_number(&t), Ok(Some(20.0)));
+        assert_eq!(
+            path("disturbance.u.terms[0].amplitude").get_number(&t),
+            Ok(Some(10.0))
+        );
+        assert_eq!(path("controller.td.h0").get_number(&t), Ok(None));
+        assert_eq!(
+            path("disturbance.u.terms[0].kind").get_number(&t),
+            Err(PathError::NotANumber { found: "a string" })
+        );
+        assert_eq!(
+            path("disturbance.u.terms[3].amplitude").get_number(&t),
+            Err(PathError::OutOfRange {
+                at: "disturbance.u.terms".into(),
+                len: 1,
+                index: 3
+            })
+        );
+        assert!(matches!(
+            path("model.true_factors.m11.x").get_number(&t),
+            Err(PathError::WrongKind { .. })
+        ));
+        assert!(matches!(
+            path("model[0]").get_number(&t),
+            Err(PathError::WrongKind {
+                wanted: "an array",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn sets_in_place_keeping_integers_and_creating_absent_keys() {
+        let mut t = tree();
+        path("model.true_factors.m11").set(&mut t, 0.9).unwrap();
+        path("simulation.substeps").set(&mut t, 4.0).unwrap();
+        path("disturbance.u.terms[0].amplitude")
+            .set(&mut t, 7.5)
+            .unwrap();
+        path("controller.td.h0").set(&mut t, 0.02).unwrap();
+        assert_eq!(t["model"]["true_factors"]["m11"].as_float(), Some(0.9));
+        assert_eq!(t["simulation"]["substeps"].as_integer(), Some(4));
+        assert_eq!(
+            t["disturbance"]["u"]["terms"][0]["amplitude"].as_float(),
+            Some(7.5)
+        );
+        assert_eq!(t["controller"]["td"]["h0"].as_float(), Some(0.02));
+        assert!(matches!(
+            path("disturbance.u.terms[1].amplitude").set(&mut t, 1.0),
+            Err(PathError::OutOfRange { len: 1, .. })
+        ));
+        assert!(matches!(
+            path("disturbance.v.terms[0].amplitude").set(&mut t, 1.0),
+            Err(PathError::OutOfRange { len: 0, .. })
+        ));
+        assert_eq!(
+            path("disturbance.u.terms[0].kind").set(&mut t, 1.0),
+            Err(PathError::NotANumber { found: "a string" })
+        );
+    }
+}

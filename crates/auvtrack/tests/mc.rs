@@ -1,0 +1,423 @@
+//! `auvtrack mc` as a user runs it (issue 5): the same seed gives the same
+//! files whatever `--jobs`, shards merged equal the unsharded run, bad
+//! campaigns and bad merges are input errors naming the problem, and an
+//! interrupted campaign keeps its finished runs. The campaign is a 3-s
+//! variant of the paper scenario so the tests stay fast in debug builds.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use support::{auvtrack, json};
+
+/// A short campaign with every distribution form.
+const CAMPAIGN: &str = r#"
+name = "short-mc"
+[simulation]
+duration = 3.0
+[metrics]
+steady_after = 1.0
+observer_after = 0.5
+[montecarlo]
+"model.true_factors.m11" = { uniform = [0.88, 1.32] }
+"model.true_factors.d55" = { normal = { mean = 0.8, sd = 0.05, min = 0.6, max = 1.0 } }
+"disturbance.u.terms[0].amplitude" = { uniform = [5.0, 15.0] }
+"disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }
+"initial.psi" = { normal = { mean = 0.0, sd = 0.05 } }
+"controller.observer.u" = { choice = [8.0, 10.0, 12.0] }
+"#;
+
+/// The files that must not depend on threads or shards.
+const DETERMINISTIC: [&str; 4] = [
+    "runs.csv",
+    "summary.json",
+    "envelope.csv",
+    "ratio_traces.csv",
+];
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Write the campaign file into `dir`.
+fn campaign(dir: &Path) -> PathBuf {
+    let path = dir.join("short-mc.toml");
+    std::fs::write(&path, CAMPAIGN).unwrap();
+    path
+}
+
+/// `auvtrack mc` of 10 runs seeded `seed` with `extra` arguments into
+/// `out`; asserts it succeeded (exit 0, or 1 when a run ended early) and
+/// returns the exit code.
+fn mc(dir: &Path, out: &str, seed: &str, extra: &[&str]) -> i32 {
+    let scenario = campaign(dir);
+    let mut args = vec![
+        "mc",
+        scenario.to_str().unwrap(),
+        "--runs",
+        "10",
+        "--seed",
+        seed,
+        "--quiet",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(extra);
+    let o = auvtrack(&args, dir);
+    let code = o.status.code().unwrap_or(-1);
+    assert!(code == 0 || code == 1, "exit {code}: {}", stderr(&o));
+    assert!(o.stdout.is_empty(), "--quiet prints nothing");
+    code
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    for file in DETERMINISTIC {
+        assert!(
+            read(&a.join(file)) == read(&b.join(file)),
+            "{file} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn same_seed_gives_identical_files_with_one_or_two_threads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let one = mc(tmp.path(), "one", "42", &["--jobs", "1", "--no-plots"]);
+    let two = mc(tmp.path(), "two", "42", &["--jobs", "2"]);
+    assert_eq!(one, two);
+    assert_same_files(&tmp.path().join("one"), &tmp.path().join("two"));
+
+    let out = tmp.path().join("two");
+    let runs = read(&out.join("runs.csv"));
+    let mut lines = runs.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..8],
+        [
+            "run",
+            "controller",
+            "controller.observer.u",
+            "disturbance.u.terms[0].amplitude",
+            "disturbance.u.terms[0].phase",
+            "initial.psi",
+            "model.true_factors.d55",
+            "model.true_factors.m11"
+        ],
+        "the drawn values in key order"
+    );
+    assert_eq!(header[8], "rmse_x");
+    assert_eq!(header[header.len() - 3..], ["end", "end_time", "detail"]);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 20, "one row per run and controller");
+    for (i, pair) in rows.chunks(2).enumerate() {
+        assert_eq!((pair[0][0], pair[0][1]), (i.to_string().as_str(), "adrc"));
+        assert_eq!((pair[1][0], pair[1][1]), (i.to_string().as_str(), "smc"));
+        assert_eq!(
+            pair[0][2..8],
+            pair[1][2..8],
+            "paired: both see the same draw"
+        );
+        let m11: f64 = pair[0][7].parse().unwrap();
+        assert!((0.88..=1.32).contains(&m11), "m11 = {m11}");
+        assert!(
+            ["8", "10", "12"].contains(&pair[0][2]),
+            "choice {}",
+            pair[0][2]
+        );
+    }
+    let distinct: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[7]).collect();
+    assert_eq!(distinct.len(), 10, "every run draws its own values");
+
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["runs"], 10);
+    assert_eq!(summary["seed"], 42);
+    for c in ["adrc", "smc"] {
+        let s = &summary["controllers"][c];
+        assert_eq!(s["runs"], 10);
+        let stats = &s["metrics"]["rmse_norm"];
+        for q in ["mean", "sd", "median", "p5", "p95", "max"] {
+            assert!(stats[q].is_number(), "{c} rmse_norm {q}: {stats}");
+        }
+        assert!(s["barrier_violation_rate"].is_number());
+        assert!(s["diverged"].is_number());
+    }
+    assert!(summary["paired"]["adrc_win_rate"]["rmse_norm"].is_number());
+
+    let manifest = json(&out.join("manifest.json"));
+    assert_eq!(manifest["tool"], "auvtrack");
+    assert_eq!(manifest["campaign"]["seed"], 42);
+    assert_eq!(manifest["campaign"]["shard"], "1/1");
+    assert_eq!(manifest["jobs"], 2);
+    let resolved = read(&out.join("scenario.toml"));
+    assert!(
+        resolved.contains("model.true_factors.m11"),
+        "the resolved scenario keeps its campaign"
+    );
+    for figure in [
+        "mc_metrics.png",
+        "mc_envelope.png",
+        "mc_metrics.svg",
+        "mc_envelope.svg",
+    ] {
+        assert!(out.join("figures").join(figure).exists(), "{figure}");
+    }
+
+    // Another seed, other values.
+    mc(tmp.path(), "other", "43", &["--no-plots"]);
+    assert_ne!(read(&tmp.path().join("other/runs.csv")), runs);
+}
+
+#[test]
+fn shards_merged_equal_the_unsharded_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let code = mc(dir, "whole", "42", &["--no-plots", "--keep-traces", "2"]);
+    let mut shard_codes = Vec::new();
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let out = format!("shard{k}");
+        shard_codes.push(mc(
+            dir,
+            &out,
+            "42",
+            &["--no-plots", "--shard", &shard, "--keep-traces", "2"],
+        ));
+    }
+    let shard1 = read(&dir.join("shard1/runs.csv"));
+    let indices: Vec<&str> = shard1
+        .lines()
+        .skip(1)
+        .step_by(2)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(
+        indices,
+        ["0", "3", "6", "9"],
+        "run i belongs to shard (i mod M) + 1"
+    );
+    assert!(shard_codes.contains(&code));
+
+    // In another order than the shard numbers: the merge sorts by run index.
+    let o = auvtrack(
+        &[
+            "mc",
+            "merge",
+            "--out",
+            "merged",
+            "--quiet",
+            "--no-plots",
+            "shard3",
+            "shard1",
+            "shard2",
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(code), "{}", stderr(&o));
+    assert_same_files(&dir.join("whole"), &dir.join("merged"));
+    for run in ["run-0", "run-1"] {
+        for file in ["adrc.csv", "smc.csv", "scenario.toml"] {
+            let whole = dir.join("whole/traces").join(run).join(file);
+            let merged = dir.join("merged/traces").join(run).join(file);
+            assert!(read(&whole) == read(&merged), "kept trace {run}/{file}");
+        }
+    }
+    assert!(
+        !dir.join("merged/traces/run-2").exists(),
+        "--keep-traces 2 keeps runs 0 and 1"
+    );
+    let manifest = json(&dir.join("merged/manifest.json"));
+    assert_eq!(manifest["command"], "mc merge");
+    assert_eq!(manifest["campaign"]["shard"], "1/1");
+    assert_eq!(manifest["merged_from"].as_array().unwrap().len(), 3);
+
+    // A missing shard, a duplicated shard, and shards of another campaign are refused.
+    let o = auvtrack(&["mc", "merge", "--out", "bad", "shard1", "shard2"], dir);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("missing") && stderr(&o).contains("2, 5, 8"),
+        "{}",
+        stderr(&o)
+    );
+    let o = auvtrack(
+        &[
+            "mc", "merge", "--out", "bad", "shard1", "shard2", "shard3", "shard1",
+        ],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("more than one shard"), "{}", stderr(&o));
+    mc(dir, "seed7", "7", &["--no-plots", "--shard", "3/3"]);
+    let o = auvtrack(
+        &["mc", "merge", "--out", "bad", "shard1", "shard2", "seed7"],
+        dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("seed 7 vs 42"), "{}", stderr(&o));
+    assert!(
+        !dir.join("bad").exists(),
+        "nothing is written on a refused merge"
+    );
+}
+
+#[test]
+fn invalid_campaigns_are_input_errors_naming_the_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            r#""model.true_factors.m11" = { uniform = [-0.2, 1.2] }"#,
+            "`montecarlo.model.true_factors.m11` = uniform(-0.2, 1.2): the support includes invalid values",
+        ),
+        (
+            r#""model.true_factors.m22" = { normal = { mean = 1.0, sd = 0.1 } }"#,
+            "untruncated normal",
+        ),
+        (
+            r#""model.true_factors.mm22" = { uniform = [0.9, 1.1] }"#,
+            "unknown field `mm22`",
+        ),
+        (
+            r#""disturbance.u.terms[0].amplitude" = { uniform = [5.0] }"#,
+            "montecarlo.disturbance.u.terms[0].amplitude",
+        ),
+    ];
+    for (i, (entry, needle)) in cases.iter().enumerate() {
+        let path = tmp.path().join(format!("bad{i}.toml"));
+        std::fs::write(&path, format!("[montecarlo]\n{entry}\n")).unwrap();
+        let file = path.to_str().unwrap();
+        for args in [
+            vec!["mc", file, "--runs", "2", "--seed", "1", "--out", "never"],
+            vec!["validate", file],
+        ] {
+            let o = auvtrack(&args, tmp.path());
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(needle), "{args:?}:\n{}", stderr(&o));
+        }
+    }
+    // Each end of each range is valid alone, but some draws put the start outside kb(0).
+    let joint = tmp.path().join("joint.toml");
+    std::fs::write(
+        &joint,
+        "[montecarlo]\n\"initial.x\" = { uniform = [-2.0, 2.0] }\n\
+         \"initial.y\" = { uniform = [-2.0, 2.0] }\n\"initial.z\" = { uniform = [-2.0, 2.0] }\n",
+    )
+    .unwrap();
+    let o = auvtrack(
+        &[
+            "mc",
+            joint.to_str().unwrap(),
+            "--runs",
+            "50",
+            "--seed",
+            "1",
+            "--out",
+            "never",
+        ],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let text = stderr(&o);
+    assert!(
+        text.contains("the drawn scenario is invalid") && text.contains("`initial`"),
+        "{text}"
+    );
+    assert!(text.contains("error: run "), "names the run: {text}");
+    let leftovers: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.') || n == "never")
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "nothing is left behind: {leftovers:?}"
+    );
+    let o = auvtrack(&["mc", "paper", "--runs", "2", "--seed", "1"], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no [montecarlo] table"),
+        "{}",
+        stderr(&o)
+    );
+    for bad in ["0/3", "4/3", "x"] {
+        let o = auvtrack(
+            &[
+                "mc", "paper-mc", "--runs", "2", "--seed", "1", "--shard", bad,
+            ],
+            tmp.path(),
+        );
+        assert_eq!(o.status.code(), Some(2), "--shard {bad}");
+    }
+    let o = auvtrack(&["validate", "paper-mc"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_campaign_keeps_its_finished_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = campaign(tmp.path());
+    let out = tmp.path().join("stopped");
+    let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .args([
+            "mc",
+            scenario.to_str().unwrap(),
+            "--runs",
+            "4000",
+            "--seed",
+            "1",
+        ])
+        .args([
+            "--keep-traces",
+            "4000",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(tmp.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the first run is being simulated (its kept trace appears
+    // in the staging folder), then let it go on a little and press Ctrl-C.
+    let staging = tmp.path().join(format!(".stopped.partial-{}", child.id()));
+    let first_trace = staging.join("traces/run-0/adrc.csv");
+    let started = Instant::now();
+    while !first_trace.exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the campaign did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
+    let manifest = json(&out.join("manifest.json"));
+    assert_eq!(manifest["status"], "interrupted");
+    let completed = manifest["runs_completed"].as_u64().unwrap();
+    assert!(
+        completed > 0 && completed < 4000,
+        "{completed} runs completed"
+    );
+    let runs = read(&out.join("runs.csv"));
+    assert_eq!(runs.lines().count() as u64 - 1, 2 * completed);
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["completed"].as_u64(), Some(completed));
+    // Exactly the completed runs keep their traces.
+    let kept = std::fs::read_dir(out.join("traces")).unwrap().count() as u64;
+    assert_eq!(kept, completed);
+}
