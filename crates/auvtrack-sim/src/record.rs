@@ -31,12 +31,12 @@ pub fn keep(k: u64, decimation: u32) -> bool {
 }
 
 /// Writes the columns of spec O ([`Sample::COLUMNS`]) at full precision
-/// (shortest round-trip decimal), one row every `decimation` samples.
+/// (shortest round-trip decimal, e.g. `150.0`, `-0.19739555984988078`, `2.4e-5`), one row every `decimation` samples.
 pub struct CsvRecorder {
     writer: csv::Writer<BufWriter<File>>,
     decimation: u32,
     commanded: bool,
-    field: String,
+    field: ryu::Buffer,
 }
 
 /// Columns of the commanded inputs, written right after the applied
@@ -74,7 +74,7 @@ impl CsvRecorder {
             writer,
             decimation,
             commanded,
-            field: String::with_capacity(32),
+            field: ryu::Buffer::new(),
         })
     }
 
@@ -84,10 +84,9 @@ impl CsvRecorder {
     }
 
     fn write_field(&mut self, value: f64) -> io::Result<()> {
-        use std::fmt::Write as _;
-        self.field.clear();
-        write!(self.field, "{value}").expect("writing to a String cannot fail");
-        self.writer.write_field(&self.field)?;
+        // ryu: the shortest decimal that reads back to the same f64, about
+        // ten times faster than `Display` (which dominated a run's cost).
+        self.writer.write_field(self.field.format(value))?;
         Ok(())
     }
 

@@ -66,7 +66,15 @@ fn paper_study_passes_the_acceptance_checks() {
                 assert!(x.is_finite(), "{c}.csv holds {field}");
             }
         }
-        assert!(rows.last().unwrap().starts_with("150,"));
+        let t_last: f64 = rows
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(t_last, 150.0, "the last row is t = 150 s");
     }
 
     // M.3-2 constraint: the ADRC keeps |e| inside kb(t) with margin.
