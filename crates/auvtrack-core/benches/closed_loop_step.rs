@@ -68,26 +68,22 @@ mod parts {
     /// `ClosedLoop::control` costs without the reference sample.
     #[divan::bench]
     fn adrc_controller(bencher: Bencher) {
-        let template = advanced(paper::adrc_loop());
-        let t = template.time();
-        let state = *template.state();
-        let reference = template.trajectory.sample(t);
-        bencher
-            .with_inputs(|| template.controller)
-            .bench_local_refs(|c| {
-                black_box(c).step(black_box(t), black_box(&state), black_box(&reference))
-            });
+        controller_step(bencher, paper::adrc_loop());
     }
 
     /// `Controller::step` of the SMC.
     #[divan::bench]
     fn smc_controller(bencher: Bencher) {
-        let template = advanced(paper::smc_loop());
+        controller_step(bencher, paper::smc_loop());
+    }
+
+    fn controller_step<C: Controller + Clone>(bencher: Bencher, lp: ClosedLoop<C, Helix>) {
+        let template = advanced(lp);
         let t = template.time();
         let state = *template.state();
         let reference = template.trajectory.sample(t);
         bencher
-            .with_inputs(|| template.controller)
+            .with_inputs(|| template.controller.clone())
             .bench_local_refs(|c| {
                 black_box(c).step(black_box(t), black_box(&state), black_box(&reference))
             });

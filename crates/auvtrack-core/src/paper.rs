@@ -3,7 +3,7 @@
 //! helix, the gains and h = 0.01 s. Used by tests and benchmarks; the
 //! simulation layer builds the same thing from `scenarios/paper.toml`.
 
-use crate::control::{BacksteppingAdrc, BacksteppingConfig, BacksteppingSmc, SmcGains};
+use crate::control::{BacksteppingAdrc, BacksteppingConfig, BacksteppingSmc, Controller, SmcGains};
 use crate::disturbance::ExternalDisturbance;
 use crate::integrate::ClosedLoop;
 use crate::model::{Plant, State, TrueFactors, VehicleParams};
@@ -24,31 +24,26 @@ pub fn plant() -> Plant {
 
 /// The paper's ADRC closed loop at sample 0.
 pub fn adrc_loop() -> ClosedLoop<BacksteppingAdrc, Helix> {
-    let nominal = VehicleParams::default();
-    let controller = BacksteppingAdrc::new(nominal, BacksteppingConfig::paper(STEP))
-        .expect("the paper configuration is valid");
-    ClosedLoop::new(
-        plant(),
-        nominal,
-        controller,
-        Helix::default(),
-        STEP,
-        State::paper_initial(),
-    )
+    let controller =
+        BacksteppingAdrc::new(VehicleParams::default(), BacksteppingConfig::paper(STEP));
+    closed_loop(controller.expect("the paper configuration is valid"))
 }
 
 /// The paper's SMC closed loop at sample 0.
 pub fn smc_loop() -> ClosedLoop<BacksteppingSmc, Helix> {
-    let nominal = VehicleParams::default();
     let controller = BacksteppingSmc::new(
-        nominal,
+        VehicleParams::default(),
         BacksteppingConfig::paper(STEP),
         SmcGains::default(),
-    )
-    .expect("the paper configuration is valid");
+    );
+    closed_loop(controller.expect("the paper configuration is valid"))
+}
+
+/// `controller` in the paper's plant, on the helix, from the paper's initial state.
+fn closed_loop<C: Controller>(controller: C) -> ClosedLoop<C, Helix> {
     ClosedLoop::new(
         plant(),
-        nominal,
+        VehicleParams::default(),
         controller,
         Helix::default(),
         STEP,

@@ -27,6 +27,16 @@ fn empty_file_is_the_paper_scenario() {
     );
 }
 
+/// Run `kind` through `scenario` recording only the metrics.
+fn run_metrics(
+    scenario: &Scenario,
+    kind: ControllerKind,
+) -> (auvtrack_sim::RunOutcome, auvtrack_sim::Metrics) {
+    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    let outcome = run(scenario, kind, &mut [&mut metrics], &AtomicBool::new(false)).unwrap();
+    (outcome, metrics.metrics())
+}
+
 fn reference_metrics() -> HashMap<String, [f64; 2]> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -51,17 +61,9 @@ fn paper_run_reproduces_the_reference_metrics() {
     let reference = reference_metrics();
     assert_eq!(reference.len(), 31);
     for (col, kind) in ControllerKind::BOTH.into_iter().enumerate() {
-        let mut metrics = MetricsRecorder::new(scenario.metrics, scenario.simulation.step);
-        let outcome = run(
-            &scenario,
-            kind,
-            &mut [&mut metrics],
-            &AtomicBool::new(false),
-        )
-        .unwrap();
+        let (outcome, m) = run_metrics(&scenario, kind);
         assert_eq!(outcome.end, EndReason::Finished);
         assert_eq!(outcome.samples, 15001);
-        let m = metrics.metrics();
         for (name, expect) in &reference {
             let got = m
                 .get(name)
@@ -108,14 +110,7 @@ fn every_builtin_scenario_is_valid_and_finishes() {
         let scenario = Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(&scenario.name, name);
         for kind in ControllerKind::BOTH {
-            let mut metrics = MetricsRecorder::new(scenario.metrics, scenario.simulation.step);
-            let outcome = run(
-                &scenario,
-                kind,
-                &mut [&mut metrics],
-                &AtomicBool::new(false),
-            )
-            .unwrap();
+            let (outcome, m) = run_metrics(&scenario, kind);
             assert_eq!(
                 outcome.end,
                 EndReason::Finished,
@@ -124,7 +119,6 @@ fn every_builtin_scenario_is_valid_and_finishes() {
                 outcome.detail
             );
             if kind == ControllerKind::Adrc {
-                let m = metrics.metrics();
                 assert!(
                     m.max_norm_over_kb < 1.0,
                     "{name}: ADRC keeps the bound ({})",
