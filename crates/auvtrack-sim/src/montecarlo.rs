@@ -271,11 +271,23 @@ impl Campaign {
             .map(|(p, v)| (&p.path, *v))
             .collect();
         match self.scenario_with(&assignments) {
-            Ok(scenario) => Ok(Draw {
-                run,
-                values,
-                scenario,
-            }),
+            Ok(mut scenario) => {
+                // Each run gets its own sensor-noise realisation unless the
+                // campaign draws the seed itself: base seed + run index (the
+                // run's scenario.toml records it, so a kept run re-runs exactly).
+                if !self
+                    .parameters
+                    .iter()
+                    .any(|p| p.path.to_string() == "sensors.seed")
+                {
+                    scenario.sensors.seed = self.base.sensors.seed.wrapping_add(run);
+                }
+                Ok(Draw {
+                    run,
+                    values,
+                    scenario,
+                })
+            }
             Err(problems) => Err(DrawError {
                 run,
                 drawn: self.keys().into_iter().zip(values).collect(),
@@ -728,6 +740,24 @@ mod tests {
         // Everything not drawn is the base scenario's.
         assert_eq!(a.scenario.controller, c.base().controller);
         assert_eq!(c.envelope_times().len(), 3, "t = 0, 1, 2 s");
+    }
+
+    #[test]
+    fn each_run_gets_its_own_sensor_noise_unless_the_seed_is_drawn() {
+        let c = campaign("\"initial.psi\" = { uniform = [-0.1, 0.1] }").unwrap();
+        let seeds: Vec<u64> = (0..3)
+            .map(|i| c.draw(1, i).unwrap().scenario.sensors.seed)
+            .collect();
+        let base = c.base().sensors.seed;
+        assert_eq!(seeds, vec![base, base + 1, base + 2]);
+        let drawn = campaign("\"sensors.seed\" = { choice = [7, 9] }").unwrap();
+        for i in 0..5 {
+            let d = drawn.draw(1, i).unwrap();
+            assert_eq!(
+                d.scenario.sensors.seed as f64, d.values[0],
+                "a drawn seed is kept"
+            );
+        }
     }
 
     #[test]
