@@ -4,7 +4,7 @@
 //! measurement; metrics use the true state. Off by default.
 //!
 //! The measurement of sample k for state i is
-//! `y_i[k] = x_i[k − d_i] + b_i + σ_i n_i[k]` (with x[j] = x[0] for j < 0),
+//! `y_i[k] = x_i[k − d_i] + b_i + σ_i n_i[k]` (with `x[j] = x[0]` for j < 0),
 //! `n_i[k]` standard normal from one ChaCha8 stream seeded by
 //! `sensors.seed`, drawn in state order for the states with σ > 0, so a run
 //! is reproducible bit for bit and another seed gives another noise

@@ -37,7 +37,7 @@ enum Command {
         /// Scenario file path or built-in name (see `auvtrack scenario list`).
         #[arg(default_value = "paper")]
         scenario: String,
-        /// Output folder [default: runs/<scenario name>].
+        /// Output folder [default: runs/NAME, NAME = the scenario's name].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Which controller(s) to simulate.
@@ -46,7 +46,7 @@ enum Command {
         #[command(flatten)]
         flags: OutputFlags,
     },
-    /// Monte Carlo campaign over the scenario's [montecarlo] draws, both controllers per run; `mc merge` combines shards.
+    /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
     Mc(mc::McArgs),
     /// Check a scenario file without running it.
     Validate {

@@ -49,7 +49,7 @@ pub struct McArgs {
     /// Run only share K of M of the run indices (run i belongs to (i mod M) + 1); combine with `mc merge`.
     #[arg(long, value_name = "K/M")]
     shard: Option<Shard>,
-    /// Output folder [default: runs/<scenario name>-mc, with a shard runs/<name>-mc-shard-K-of-M].
+    /// Output folder [default: runs/NAME-mc, with a shard runs/NAME-mc-shard-K-of-M].
     #[arg(long)]
     out: Option<PathBuf>,
     /// Also write the per-step CSV traces of the runs with index below K.
