@@ -748,16 +748,22 @@ mod tests {
         }
     }
 
+    /// The nominal vehicle without disturbance in a constant horizontal
+    /// current of `speed` flowing towards `direction`.
+    fn in_current(speed: f64, direction: f64) -> Plant {
+        calm_plant(VehicleParams::default()).with_current(OceanCurrent {
+            speed: crate::current::SlowVariation::constant(speed),
+            direction: crate::current::SlowVariation::constant(direction),
+            ..OceanCurrent::default()
+        })
+    }
+
     #[test]
     fn an_unpowered_vehicle_drifts_with_a_constant_current() {
         // Heading north, water flowing east at 0.3 m/s, no thrust: the
         // relative velocity decays, so the ground velocity tends to the
         // current (sway v → 0.3 m/s, y grows at 0.3 m/s, x stays).
-        let plant = calm_plant(VehicleParams::default()).with_current(OceanCurrent {
-            speed: crate::current::SlowVariation::constant(0.3),
-            direction: crate::current::SlowVariation::constant(core::f64::consts::FRAC_PI_2),
-            ..OceanCurrent::default()
-        });
+        let plant = in_current(0.3, core::f64::consts::FRAC_PI_2);
         let s = simulate(&plant, State::default(), Command::default(), 120.0);
         assert!(
             (s.v - 0.3).abs() < 1e-6 && s.u.abs() < 1e-9,
@@ -779,11 +785,7 @@ mod tests {
     fn a_vehicle_holding_station_in_a_current_sees_it_as_relative_flow() {
         // Ground velocity zero in a 0.5 m/s head current (flowing south):
         // ν_r = (0.5, 0, 0), so drag d11·0.5 + du2·0.25 pushes it back: u̇ < 0.
-        let plant = calm_plant(VehicleParams::default()).with_current(OceanCurrent {
-            speed: crate::current::SlowVariation::constant(0.5),
-            direction: crate::current::SlowVariation::constant(core::f64::consts::PI),
-            ..OceanCurrent::default()
-        });
+        let plant = in_current(0.5, core::f64::consts::PI);
         let p = *plant.params();
         let acc = plant.accelerations(0.0, &State::default(), &Command::default());
         let expect = -(p.d11 * 0.5 + p.du2 * 0.25) / p.m11;
