@@ -355,9 +355,10 @@ impl SharedState {
             crate::observer::RlesoBank::new(self.config.observer.to_array(), &nu)
         });
         let d_hat = bank.estimate(&nu);
-        let drift = self.nominal.drift(&nu, s.theta);
         let desired = DesiredMotion::from_reference(rp);
         let errors = BodyErrors::new(s, rp, &desired);
+        // The body errors already hold sin θ: the drift reuses it.
+        let drift = self.nominal.drift_with_sin(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
             Design::Adrc => (
                 BarrierTerms::blf(
