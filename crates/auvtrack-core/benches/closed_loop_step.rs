@@ -94,7 +94,7 @@ mod parts {
     #[divan::bench]
     fn plant_rk4(bencher: Bencher) {
         let template = advanced(paper::adrc_loop());
-        let plant = template.plant.clone();
+        let plant = template.plant().clone();
         let t = template.time();
         let x = template.state().to_array();
         let command = Command {
@@ -141,7 +141,7 @@ mod parts {
             tau_r: -3.0,
         };
         bencher.bench_local(|| {
-            black_box(&template.plant).lumped_disturbance(
+            black_box(template.plant()).lumped_disturbance(
                 black_box(&template.nominal),
                 black_box(t),
                 black_box(&state),

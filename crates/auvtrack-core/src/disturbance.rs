@@ -169,6 +169,12 @@ impl ExternalDisturbance {
 /// stack; a disturbance with more falls back to term-by-term evaluation.
 const MAX_ARGS: usize = 8;
 
+/// sin of each distinct argument in slots 0..MAX_ARGS, cos in
+/// MAX_ARGS..2 MAX_ARGS: flat, so a term reads its factor by one index and
+/// the clock's rotation runs over plain arrays (which the compiler
+/// vectorizes).
+type Trig = [f64; 2 * MAX_ARGS];
+
 /// A faster evaluator of an [`ExternalDisturbance`]: the sine and cosine of
 /// each distinct argument ω t + φ are computed once per call (the paper's
 /// eight terms share four frequencies), with the same additions in the same
@@ -178,8 +184,8 @@ pub struct CompiledDisturbance {
     offsets: [f64; 5],
     /// Distinct (ω, φ) with whether the sine and/or cosine is needed.
     args: Vec<(f64, f64, bool, bool)>,
-    /// (channel, argument index, amplitude, kind), in channel then list order.
-    terms: Vec<(usize, usize, f64, SinusoidKind)>,
+    /// (channel, index into [`Trig`], amplitude), in channel then list order.
+    terms: Vec<(usize, usize, f64)>,
     source: ExternalDisturbance,
 }
 
@@ -197,11 +203,17 @@ impl CompiledDisturbance {
                     args.push((term.omega, term.phase, false, false));
                     args.len() - 1
                 });
-                match term.kind {
-                    SinusoidKind::Sin => args[i].2 = true,
-                    SinusoidKind::Cos => args[i].3 = true,
-                }
-                terms.push((ch, i, term.amplitude, term.kind));
+                let slot = match term.kind {
+                    SinusoidKind::Sin => {
+                        args[i].2 = true;
+                        i
+                    }
+                    SinusoidKind::Cos => {
+                        args[i].3 = true;
+                        MAX_ARGS + i
+                    }
+                };
+                terms.push((ch, slot, term.amplitude));
             }
         }
         Self {
@@ -223,24 +235,133 @@ impl CompiledDisturbance {
         if self.args.len() > MAX_ARGS {
             return self.source.evaluate(t);
         }
-        let mut trig = [(0.0, 0.0); MAX_ARGS];
-        for (slot, &(omega, phase, need_sin, need_cos)) in trig.iter_mut().zip(&self.args) {
+        let mut trig = [0.0; 2 * MAX_ARGS];
+        for (i, &(omega, phase, need_sin, need_cos)) in self.args.iter().enumerate() {
             let arg = omega * t + phase;
-            *slot = match (need_sin, need_cos) {
+            (trig[i], trig[MAX_ARGS + i]) = match (need_sin, need_cos) {
                 (true, true) => sin_cos(arg),
                 (true, false) => (sin(arg), 0.0),
                 _ => (0.0, cos(arg)),
             };
         }
+        self.combine(&trig)
+    }
+
+    /// A [`DisturbanceClock`] at grid point `j` of the grid t_j = j `delta`.
+    pub fn clock(&self, delta: f64, j: u64) -> DisturbanceClock {
+        let mut clock = DisturbanceClock {
+            delta,
+            j,
+            phasors: [0.0; 2 * MAX_ARGS],
+            turns: [0.0; 2 * MAX_ARGS],
+            value: [0.0; 5],
+        };
+        if self.args.len() <= MAX_ARGS {
+            // Unused slots turn by 0 (sin 0, cos 1).
+            clock.turns[MAX_ARGS..].fill(1.0);
+            for (i, &(omega, ..)) in self.args.iter().enumerate() {
+                (clock.turns[i], clock.turns[MAX_ARGS + i]) = sin_cos(omega * delta);
+            }
+            clock.phasors = self.phasors_at(clock.time());
+        }
+        clock.value = self.at(&clock);
+        clock
+    }
+
+    /// τd at the clock's time from its phasors.
+    #[inline]
+    fn at(&self, clock: &DisturbanceClock) -> [f64; 5] {
+        if self.args.len() > MAX_ARGS {
+            return self.source.evaluate(clock.time());
+        }
+        self.combine(&clock.phasors)
+    }
+
+    /// (sin, cos) of every distinct argument at `t`.
+    fn phasors_at(&self, t: f64) -> Trig {
+        let mut trig = [0.0; 2 * MAX_ARGS];
+        for (i, &(omega, phase, ..)) in self.args.iter().enumerate() {
+            (trig[i], trig[MAX_ARGS + i]) = sin_cos(omega * t + phase);
+        }
+        trig
+    }
+
+    /// offset + Σ amplitude · (sin or cos of the term's argument), in
+    /// channel then list order.
+    #[inline]
+    fn combine(&self, trig: &Trig) -> [f64; 5] {
         let mut out = self.offsets;
-        for &(ch, i, amplitude, kind) in &self.terms {
-            out[ch] += amplitude
-                * match kind {
-                    SinusoidKind::Sin => trig[i].0,
-                    SinusoidKind::Cos => trig[i].1,
-                };
+        for &(ch, slot, amplitude) in &self.terms {
+            out[ch] += amplitude * trig[slot];
         }
         out
+    }
+}
+
+/// Grid points between exact re-evaluations of a [`DisturbanceClock`].
+const RESYNC_EVERY: u64 = 64;
+
+/// τd on the uniform time grid t_j = j δ, stepped one point at a time: the
+/// closed loop's RK4 stage times, with δ half a plant sub-step.
+///
+/// Why: the disturbance's sines would otherwise cost one libm call per
+/// distinct argument at every stage time (16 per step with the random
+/// phases of `paper-mc`). Each argument ω t + φ is carried instead as its
+/// phasor (sin, cos) and turned by the fixed rotation ω δ per grid point,
+/// four multiplications. Each turn adds at most a couple of ulps of
+/// rounding, and the phasors are recomputed exactly every 64 points (and
+/// the grid time is j δ, never accumulated), so the values stay within
+/// about 1e-14 of [`CompiledDisturbance::evaluate`] relative to the
+/// amplitudes (the test below checks it over 300 s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DisturbanceClock {
+    delta: f64,
+    j: u64,
+    /// sin and cos of each distinct argument at t_j.
+    phasors: Trig,
+    /// sin and cos of ω δ for each distinct argument.
+    turns: Trig,
+    /// τd(t_j), computed once per grid point.
+    value: [f64; 5],
+}
+
+impl DisturbanceClock {
+    /// Grid index j.
+    pub fn index(&self) -> u64 {
+        self.j
+    }
+
+    /// Grid time t_j = j δ.
+    pub fn time(&self) -> f64 {
+        self.j as f64 * self.delta
+    }
+
+    /// τd(t_j), within about 1e-14 of [`CompiledDisturbance::evaluate`]
+    /// there, relative to the amplitudes.
+    #[inline]
+    pub fn value(&self) -> &[f64; 5] {
+        &self.value
+    }
+
+    /// Move to the next grid point; `d` must be the disturbance the clock
+    /// was made from.
+    #[inline]
+    pub fn tick(&mut self, d: &CompiledDisturbance) {
+        self.j += 1;
+        if d.args.len() <= MAX_ARGS {
+            if self.j % RESYNC_EVERY == 0 {
+                self.phasors = d.phasors_at(self.time());
+            } else {
+                let (sin, cos) = self.phasors.split_at_mut(MAX_ARGS);
+                let (ts, tc) = self.turns.split_at(MAX_ARGS);
+                for i in 0..MAX_ARGS {
+                    let (s, c) = (sin[i], cos[i]);
+                    sin[i] = s * tc[i] + c * ts[i];
+                    cos[i] = c * tc[i] - s * ts[i];
+                }
+            }
+        }
+        self.value = d.at(self);
     }
 }
 
@@ -281,6 +402,49 @@ mod tests {
             .collect();
         let cm = CompiledDisturbance::new(&many);
         assert_eq!(cm.evaluate(3.3), many.evaluate(3.3), "fallback path");
+    }
+
+    #[test]
+    fn clock_follows_the_direct_evaluation() {
+        let mut d = ExternalDisturbance::default();
+        // Phases make every argument distinct, as in `paper-mc`.
+        for (i, ch) in d.channels_mut().into_iter().enumerate() {
+            for (j, term) in ch.terms.iter_mut().enumerate() {
+                term.phase = 0.37 * (i + 1) as f64 + 1.1 * j as f64;
+            }
+        }
+        let c = CompiledDisturbance::new(&d);
+        let delta = 0.005;
+        let mut clock = c.clock(delta, 6);
+        let mut worst: f64 = 0.0;
+        for _ in 0..60_000 {
+            let t = clock.time();
+            let (got, want) = (*clock.value(), c.evaluate(t));
+            for ch in 0..5 {
+                worst = worst.max((got[ch] - want[ch]).abs());
+            }
+            clock.tick(&c);
+        }
+        assert_eq!(clock.index(), 60_006);
+        // A channel's amplitudes add up to 13 N: 5e-13 N is a relative 4e-14
+        // (measured: 1.2e-13 N; the direct value's own argument ω t + φ is
+        // rounded to ~4e-15 rad at t = 300 s).
+        assert!(worst < 5e-13, "worst |clock − direct| = {worst:e}");
+        assert!(worst > 0.0, "the rotation path was not exercised");
+    }
+
+    #[test]
+    fn clock_of_a_large_disturbance_evaluates_directly() {
+        let mut many = ExternalDisturbance::none();
+        many.q.terms = (0..12)
+            .map(|i| SinusoidTerm::cos(1.0, 0.02 * f64::from(i)))
+            .collect();
+        let c = CompiledDisturbance::new(&many);
+        let mut clock = c.clock(0.01, 0);
+        for _ in 0..100 {
+            clock.tick(&c);
+        }
+        assert_eq!(*clock.value(), many.evaluate(1.0));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Fixed-step integration and the closed-loop sample step (spec K).
 
 use crate::control::{Controller, Telemetry};
-use crate::model::{Command, Plant, State, VehicleParams};
+use crate::disturbance::DisturbanceClock;
+use crate::model::{Attitude, Command, Plant, State, VehicleParams};
 use crate::reference::{ReferencePoint, Trajectory};
 
 /// One classical fourth-order Runge–Kutta step of ẋ = f(t, x) from `t` over
@@ -15,8 +16,21 @@ pub fn rk4_step<const N: usize>(
     x: &[f64; N],
     h: f64,
 ) -> [f64; N] {
+    rk4_step_from(f(t, x), f, t, x, h)
+}
+
+/// [`rk4_step`] with the first stage k1 = f(t, x) already evaluated (the
+/// closed loop computes it with the sample's record); `f` is then called
+/// for stages 2–4 only.
+#[inline]
+pub fn rk4_step_from<const N: usize>(
+    k1: [f64; N],
+    f: impl Fn(f64, &[f64; N]) -> [f64; N],
+    t: f64,
+    x: &[f64; N],
+    h: f64,
+) -> [f64; N] {
     let axpy = |a: f64, d: &[f64; N]| -> [f64; N] { core::array::from_fn(|i| x[i] + a * d[i]) };
-    let k1 = f(t, x);
     let k2 = f(t + 0.5 * h, &axpy(0.5 * h, &k1));
     let k3 = f(t + 0.5 * h, &axpy(0.5 * h, &k2));
     let k4 = f(t + h, &axpy(h, &k3));
@@ -156,26 +170,37 @@ impl Sample {
 /// observe, integrate the true plant with the input held.
 #[derive(Clone, Debug)]
 pub struct ClosedLoop<C, T> {
-    /// The simulated vehicle.
-    pub plant: Plant,
+    plant: Plant,
     /// The model the controller was designed with (for logging D).
     pub nominal: VehicleParams,
     /// The controller.
     pub controller: C,
     /// The reference trajectory.
     pub trajectory: T,
-    /// Control period h \[s\].
-    pub h: f64,
-    /// Plant RK4 steps per control period (≥ 1).
-    pub substeps: u32,
+    h: f64,
+    substeps: u32,
     k: u64,
     state: State,
-    /// τd at the current sample time, once computed (sample index, value).
-    tau_d_now: Option<(u64, [f64; 5])>,
+    /// τd on the grid of RK4 stage times (half sub-steps), at sample k.
+    clock: DisturbanceClock,
+    /// The first RK4 stage of the coming period, once computed.
+    first_stage: Option<FirstStage>,
+}
+
+/// The plant's derivative at sample k under `applied`: it is both the
+/// first RK4 stage of the coming period and, through its accelerations,
+/// the logged lumped disturbance D\[k\], so it is computed once for both.
+#[derive(Clone, Copy, Debug)]
+struct FirstStage {
+    k: u64,
+    applied: Command,
+    attitude: Attitude,
+    derivative: [f64; 10],
 }
 
 impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
-    /// A loop at sample 0 with the given initial state.
+    /// A loop at sample 0 with the given initial state, control period `h`
+    /// and one plant RK4 step per period.
     pub fn new(
         plant: Plant,
         nominal: VehicleParams,
@@ -184,6 +209,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         h: f64,
         initial: State,
     ) -> Self {
+        let clock = plant.compiled_disturbance().clock(0.5 * h, 0);
         Self {
             plant,
             nominal,
@@ -193,8 +219,37 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             substeps: 1,
             k: 0,
             state: initial,
-            tau_d_now: None,
+            clock,
+            first_stage: None,
         }
+    }
+
+    /// The same loop integrating the plant with `n` RK4 steps per control
+    /// period (0 is taken as 1).
+    pub fn with_substeps(mut self, n: u32) -> Self {
+        self.substeps = n.max(1);
+        let n = u64::from(self.substeps);
+        self.clock = self
+            .plant
+            .compiled_disturbance()
+            .clock(0.5 * self.h / n as f64, 2 * n * self.k);
+        self.first_stage = None;
+        self
+    }
+
+    /// The simulated vehicle.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// Control period h \[s\].
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// Plant RK4 steps per control period (≥ 1).
+    pub fn substeps(&self) -> u32 {
+        self.substeps
     }
 
     /// Current sample index.
@@ -216,14 +271,13 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// `measured` (the true state when sensors are ideal).
     pub fn control(&mut self, measured: &State) -> (ReferencePoint, Command) {
         let t = self.time();
-        self.tau_d_now = Some((self.k, self.tau_d_at_sample()));
         let reference = self.trajectory.sample(t);
         (reference, self.controller.step(t, measured, &reference))
     }
 
     /// The record of the current sample with `applied` as the input held
     /// over the coming period (the telemetry is the controller's last step).
-    pub fn sample(&self, reference: ReferencePoint, applied: Command) -> Sample {
+    pub fn sample(&mut self, reference: ReferencePoint, applied: Command) -> Sample {
         self.sample_assuming(reference, applied, applied)
     }
 
@@ -231,25 +285,25 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// the input the controller's observers assume (`assumed`), which can
     /// differ from the `applied` one when actuators are modelled.
     pub fn sample_assuming(
-        &self,
+        &mut self,
         reference: ReferencePoint,
         applied: Command,
         assumed: Command,
     ) -> Sample {
-        let t = self.time();
+        let stage = self.first_stage(applied);
+        let d = &stage.derivative;
+        let actual = [d[5], d[6], d[7], d[8], d[9]];
         Sample {
             k: self.k,
-            t,
+            t: self.time(),
             state: self.state,
             reference,
             applied,
-            lumped: self.plant.lumped_disturbance_with(
-                &self.nominal,
-                t,
-                &self.state,
-                &applied,
+            lumped: self.nominal.lumped_residual(
+                &self.state.nu(),
+                stage.attitude.sin_theta,
+                &actual,
                 &assumed,
-                &self.tau_d_at_sample(),
             ),
             telemetry: *self.controller.telemetry(),
         }
@@ -262,61 +316,81 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         self.advance_observing(applied, applied);
     }
 
-    /// τd at the current sample time (cached by [`Self::control`]).
-    fn tau_d_at_sample(&self) -> [f64; 5] {
-        match self.tau_d_now {
-            Some((k, td)) if k == self.k => td,
-            _ => self.plant.external_disturbance(self.time()),
+    /// The plant derivative at the current sample under `applied`
+    /// (computed once, whether the record or the integration asks first).
+    fn first_stage(&mut self, applied: Command) -> FirstStage {
+        if let Some(stage) = self
+            .first_stage
+            .filter(|s| s.k == self.k && s.applied == applied)
+        {
+            return stage;
         }
+        let attitude = Attitude::of(self.state.theta, self.state.psi);
+        let stage = FirstStage {
+            k: self.k,
+            applied,
+            attitude,
+            derivative: self.plant.derivatives_with(
+                self.time(),
+                &self.state,
+                &attitude,
+                &applied,
+                self.clock.value(),
+            ),
+        };
+        self.first_stage = Some(stage);
+        stage
     }
 
     /// As [`Self::advance`], feeding the observers `observed` instead of the
     /// input the plant receives.
     ///
-    /// The external disturbance is evaluated once per distinct RK4 stage
-    /// time (t, t + h/2, t + h of each sub-step), which gives the same
-    /// numbers as evaluating it in every stage; the value at the last stage
-    /// time t_k + h is kept as τd of sample k + 1, whose time (k + 1) h it
-    /// equals up to one rounding of t.
+    /// Two things are evaluated once and shared, for speed (the numbers
+    /// agree with evaluating everything in every stage to a few ulps):
+    /// τd comes from the [`DisturbanceClock`] at the stage times
+    /// t, t + h/2, t + h of each sub-step, and the stage attitudes follow
+    /// from the sub-step's start by [`Attitude::near`].
     pub fn advance_observing(&mut self, applied: Command, observed: Command) {
-        let t = self.time();
         self.controller.observe(&observed);
-        let n = self.substeps.max(1);
-        let hp = self.h / f64::from(n);
+        let first = self.first_stage(applied);
+        let t = self.time();
+        let hp = self.h / f64::from(self.substeps);
         let plant = &self.plant;
-        let mut x = self.state.to_array();
-        let mut start = (t, self.tau_d_at_sample());
-        for i in 0..n {
-            // The stage times exactly as `rk4_step` computes them.
+        let disturbance = plant.compiled_disturbance();
+        let mut x = self.state;
+        for i in 0..self.substeps {
+            // The stage times exactly as `rk4_step_from` computes them.
             let t0 = t + f64::from(i) * hp;
-            let (tm, t1) = (t0 + 0.5 * hp, t0 + hp);
-            let d0 = if start.0 == t0 {
-                start.1
+            let t1 = t0 + hp;
+            let (base, k1) = if i == 0 {
+                (first.attitude, first.derivative)
             } else {
-                plant.external_disturbance(t0)
+                let att = Attitude::of(x.theta, x.psi);
+                let d0 = self.clock.value();
+                (att, plant.derivatives_with(t0, &x, &att, &applied, d0))
             };
-            let dm = plant.external_disturbance(tm);
-            let d1 = plant.external_disturbance(t1);
-            x = rk4_step(
+            self.clock.tick(disturbance);
+            let dm = *self.clock.value();
+            self.clock.tick(disturbance);
+            let d1 = *self.clock.value();
+            let from = (x.theta, x.psi);
+            let next = rk4_step_from(
+                k1,
                 |tt, xx| {
-                    let td = if tt == t0 {
-                        &d0
-                    } else if tt == tm {
-                        &dm
-                    } else {
-                        &d1
-                    };
-                    plant.derivatives_with(tt, &State::from_array(*xx), &applied, td)
+                    let s = State::from_array(*xx);
+                    let td = if tt == t1 { &d1 } else { &dm };
+                    let att = base.near(from, s.theta, s.psi);
+                    plant.derivatives_with(tt, &s, &att, &applied, td)
                 },
                 t0,
-                &x,
+                &x.to_array(),
                 hp,
             );
-            start = (t1, d1);
+            x = State::from_array(next);
         }
-        self.state = State::from_array(x);
+        self.state = x;
         self.k += 1;
-        self.tau_d_now = Some((self.k, start.1));
+        self.first_stage = None;
     }
 
     /// One ideal sample: perfect measurement, command applied as computed.

@@ -48,9 +48,12 @@ pub use control::{
     InvalidParameter, ObserverBandwidths, SmcGains, TdParams, Telemetry,
 };
 pub use current::{OceanCurrent, SlowVariation};
-pub use disturbance::{ChannelDisturbance, ExternalDisturbance, SinusoidKind, SinusoidTerm};
+pub use disturbance::{
+    ChannelDisturbance, CompiledDisturbance, DisturbanceClock, ExternalDisturbance, SinusoidKind,
+    SinusoidTerm,
+};
 pub use errors::BodyErrors;
-pub use integrate::{ClosedLoop, Sample, rk4_step};
+pub use integrate::{ClosedLoop, Sample, rk4_step, rk4_step_from};
 pub use model::{Channel, Command, Plant, State, TrueFactors, VehicleParams};
 pub use observer::{Rleso, RlesoBank};
 pub use reference::{

@@ -76,6 +76,40 @@ pub fn wrap(a: f64) -> f64 {
     s - two_pi * floor(s / two_pi) - PI
 }
 
+/// Largest |δ| for which [`small_angle_sin_cos`] answers.
+pub const SMALL_ANGLE: f64 = 1.0 / 16.0;
+
+/// (sin δ, cos δ) for a small increment |δ| ≤ [`SMALL_ANGLE`] from the
+/// Taylor series (to δ⁹ and δ⁸), or `None` for a larger or non-finite δ.
+///
+/// Why: the RK4 stages move θ and ψ by a few milliradians, so their sines
+/// follow from those of the step's start by angle addition with this
+/// increment, which costs a dozen multiplications instead of two libm
+/// calls. For |δ| ≤ 1/16 the first omitted terms are below δ¹¹/11! ≈ 4e-21
+/// and δ¹⁰/10! ≈ 3e-19, far under one ulp of the results; the Horner sums
+/// round to within an ulp of the exact values.
+#[inline]
+pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
+    // NaN fails the comparison too.
+    if d.is_nan() || d.abs() > SMALL_ANGLE {
+        return None;
+    }
+    // Horner in δ² with the coefficients ±1/n! (multiplications, not
+    // divisions: a division costs several times a multiplication).
+    const S3: f64 = -1.0 / 6.0;
+    const S5: f64 = 1.0 / 120.0;
+    const S7: f64 = -1.0 / 5040.0;
+    const S9: f64 = 1.0 / 362_880.0;
+    const C2: f64 = -1.0 / 2.0;
+    const C4: f64 = 1.0 / 24.0;
+    const C6: f64 = -1.0 / 720.0;
+    const C8: f64 = 1.0 / 40_320.0;
+    let d2 = d * d;
+    let sin = d + d * d2 * (S3 + d2 * (S5 + d2 * (S7 + d2 * S9)));
+    let cos = 1.0 + d2 * (C2 + d2 * (C4 + d2 * (C6 + d2 * C8)));
+    Some((sin, cos))
+}
+
 /// `sign` with `sign(0) = 0` (spec I).
 #[inline]
 pub fn sign(x: f64) -> f64 {
@@ -124,6 +158,20 @@ mod tests {
         assert_eq!(sinc(0.0), 1.0);
         assert!((sinc(1e-7) - 1.0).abs() < 1e-14);
         assert!((sinc(PI)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn small_angle_series_matches_libm_to_an_ulp() {
+        for i in -1000..=1000 {
+            let d = SMALL_ANGLE * f64::from(i) / 1000.0;
+            let (s, c) = small_angle_sin_cos(d).unwrap();
+            let (es, ec) = sin_cos(d);
+            assert!((s - es).abs() <= 2.0 * f64::EPSILON * es.abs(), "sin {d}");
+            assert!((c - ec).abs() <= 2.0 * f64::EPSILON, "cos {d}");
+        }
+        assert_eq!(small_angle_sin_cos(0.0), Some((0.0, 1.0)));
+        assert_eq!(small_angle_sin_cos(SMALL_ANGLE * 1.01), None);
+        assert_eq!(small_angle_sin_cos(f64::NAN), None);
     }
 
     #[test]

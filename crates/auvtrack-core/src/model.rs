@@ -6,7 +6,7 @@
 
 use crate::current::OceanCurrent;
 use crate::disturbance::{CompiledDisturbance, ExternalDisturbance};
-use crate::math::{cos, sin};
+use crate::math::{cos, sin, small_angle_sin_cos};
 
 /// The five dynamic (velocity) channels, in the order used by every
 /// per-channel array of this crate: surge u, sway v, heave w, pitch rate q,
@@ -189,6 +189,22 @@ impl VehicleParams {
         [1.0 / self.m11, 0.0, 0.0, 1.0 / self.m55, 1.0 / self.m66]
     }
 
+    /// The lumped disturbance (spec A.3) with respect to this (nominal)
+    /// model, given the true accelerations `actual` at (ν, θ):
+    /// D_i = actual_i − f_i^n(ν, θ) − b_i^n τ_i(`assumed`).
+    pub fn lumped_residual(
+        &self,
+        nu: &[f64; 5],
+        sin_theta: f64,
+        actual: &[f64; 5],
+        assumed: &Command,
+    ) -> [f64; 5] {
+        let f = self.drift_with_sin(nu, sin_theta);
+        let b = self.input_gain();
+        let tau = assumed.per_channel();
+        core::array::from_fn(|i| actual[i] - f[i] - b[i] * tau[i])
+    }
+
     /// Drift f_i(ν, θ) of every channel (spec A.2): the acceleration without
     /// control and external disturbance.
     pub fn drift(&self, nu: &[f64; 5], theta: f64) -> [f64; 5] {
@@ -360,6 +376,27 @@ impl Attitude {
         }
     }
 
+    /// The attitude (θ, ψ), given this one is that of the nearby angles
+    /// (θ₀, ψ₀) = `from`: by angle addition with the small-increment series
+    /// of [`crate::math::small_angle_sin_cos`] when both increments are
+    /// within [`crate::math::SMALL_ANGLE`] (the RK4 stages of one step),
+    /// else as [`Self::of`]. The two agree to within an ulp or two.
+    #[inline]
+    pub fn near(&self, from: (f64, f64), theta: f64, psi: f64) -> Self {
+        let (Some((sdt, cdt)), Some((sdp, cdp))) = (
+            small_angle_sin_cos(theta - from.0),
+            small_angle_sin_cos(psi - from.1),
+        ) else {
+            return Self::of(theta, psi);
+        };
+        Self {
+            sin_theta: self.sin_theta * cdt + self.cos_theta * sdt,
+            cos_theta: self.cos_theta * cdt - self.sin_theta * sdt,
+            sin_psi: self.sin_psi * cdp + self.cos_psi * sdp,
+            cos_psi: self.cos_psi * cdp - self.sin_psi * sdp,
+        }
+    }
+
     /// tan θ.
     #[inline]
     pub fn tan_theta(&self) -> f64 {
@@ -452,6 +489,11 @@ impl Plant {
         self.disturbance.source()
     }
 
+    /// The external disturbance in the compiled form the plant evaluates.
+    pub fn compiled_disturbance(&self) -> &CompiledDisturbance {
+        &self.disturbance
+    }
+
     /// Ocean current.
     pub fn current(&self) -> &OceanCurrent {
         &self.current
@@ -513,21 +555,23 @@ impl Plant {
 
     /// State derivative at time `t` with the control `command` held (spec A).
     pub fn derivatives(&self, t: f64, state: &State, command: &Command) -> [f64; 10] {
-        self.derivatives_with(t, state, command, &self.external_disturbance(t))
+        let att = Attitude::of(state.theta, state.psi);
+        self.derivatives_with(t, state, &att, command, &self.external_disturbance(t))
     }
 
-    /// [`Self::derivatives`] with τd(t) already evaluated (the integrator
-    /// evaluates it once per distinct stage time).
+    /// [`Self::derivatives`] with the attitude of `state` and τd(t) already
+    /// evaluated (the integrator evaluates τd once per distinct stage time
+    /// and the stage attitudes by [`Attitude::near`]).
     pub fn derivatives_with(
         &self,
         t: f64,
         state: &State,
+        att: &Attitude,
         command: &Command,
         tau_d: &[f64; 5],
     ) -> [f64; 10] {
-        let att = Attitude::of(state.theta, state.psi);
-        let [a, b, c, d, e] = state.kinematics_with(&att);
-        let [f, g, h, i, j] = self.accelerations_with(t, state, &att, command, tau_d);
+        let [a, b, c, d, e] = state.kinematics_with(att);
+        let [f, g, h, i, j] = self.accelerations_with(t, state, att, command, tau_d);
         [a, b, c, d, e, f, g, h, i, j]
     }
 
@@ -578,10 +622,7 @@ impl Plant {
     ) -> [f64; 5] {
         let att = Attitude::of(state.theta, state.psi);
         let actual = self.accelerations_with(t, state, &att, applied, tau_d);
-        let f = nominal.drift_with_sin(&state.nu(), att.sin_theta);
-        let b = nominal.input_gain();
-        let tau = assumed.per_channel();
-        core::array::from_fn(|i| actual[i] - f[i] - b[i] * tau[i])
+        nominal.lumped_residual(&state.nu(), att.sin_theta, &actual, assumed)
     }
 }
 
@@ -592,6 +633,31 @@ mod tests {
 
     fn calm_plant(params: VehicleParams) -> Plant {
         Plant::new(params, ExternalDisturbance::none())
+    }
+
+    #[test]
+    fn attitude_near_agrees_with_direct_evaluation() {
+        let (theta0, psi0) = (0.3, -2.9);
+        let base = Attitude::of(theta0, psi0);
+        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON;
+        for i in -20..=20 {
+            let d = 0.06 * f64::from(i) / 20.0;
+            let (theta, psi) = (theta0 + d, psi0 - 0.7 * d);
+            let (got, want) = (
+                base.near((theta0, psi0), theta, psi),
+                Attitude::of(theta, psi),
+            );
+            assert!(close(got.sin_theta, want.sin_theta), "sin θ at δ = {d}");
+            assert!(close(got.cos_theta, want.cos_theta), "cos θ at δ = {d}");
+            assert!(close(got.sin_psi, want.sin_psi), "sin ψ at δ = {d}");
+            assert!(close(got.cos_psi, want.cos_psi), "cos ψ at δ = {d}");
+        }
+        // A large increment (or a NaN angle) is evaluated directly.
+        assert_eq!(
+            base.near((theta0, psi0), 1.2, psi0),
+            Attitude::of(1.2, psi0)
+        );
+        assert!(base.near((theta0, psi0), f64::NAN, psi0).sin_theta.is_nan());
     }
 
     fn simulate(plant: &Plant, mut s: State, cmd: Command, seconds: f64) -> State {

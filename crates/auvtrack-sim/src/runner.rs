@@ -163,16 +163,15 @@ pub fn closed_loop(
             BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?,
         ),
     };
-    let mut lp = ClosedLoop::new(
+    Ok(ClosedLoop::new(
         scenario.plant(),
         nominal,
         controller,
         scenario.trajectory.clone(),
         scenario.simulation.step,
         scenario.initial,
-    );
-    lp.substeps = scenario.simulation.substeps;
-    Ok(lp)
+    )
+    .with_substeps(scenario.simulation.substeps))
 }
 
 /// Why sample `s` ends the run, if it does.
