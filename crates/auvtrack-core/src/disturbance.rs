@@ -91,9 +91,13 @@ impl ChannelDisturbance {
 
 /// Body-frame external forces/moments τd(t) on the five channels (spec C.2).
 /// `Default` is the paper scenario's disturbance.
+///
+/// Deserialized, each channel and each of its two keys (`offset`, `terms`)
+/// that is not given keeps the paper's value, so `[disturbance.u]
+/// offset = 0` removes the constant surge force and nothing else; a
+/// `terms` list replaces the channel's whole list.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct ExternalDisturbance {
     /// Surge force τdu \[N\]
     pub u: ChannelDisturbance,
@@ -162,6 +166,52 @@ impl ExternalDisturbance {
     #[inline]
     pub fn evaluate(&self, t: f64) -> [f64; 5] {
         self.channels().map(|c| c.evaluate(t))
+    }
+}
+
+#[cfg(feature = "serde")]
+mod partial {
+    //! Deserialization of [`ExternalDisturbance`] over the paper's values.
+
+    use alloc::vec::Vec;
+
+    use super::{ExternalDisturbance, SinusoidTerm};
+
+    /// The keys a file gives for one channel.
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Channel {
+        offset: Option<f64>,
+        terms: Option<Vec<SinusoidTerm>>,
+    }
+
+    /// The channels a file gives.
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Channels {
+        u: Option<Channel>,
+        v: Option<Channel>,
+        w: Option<Channel>,
+        q: Option<Channel>,
+        r: Option<Channel>,
+    }
+
+    impl<'de> serde::Deserialize<'de> for ExternalDisturbance {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            let given = Channels::deserialize(d)?;
+            let mut out = Self::default();
+            let parts = [given.u, given.v, given.w, given.q, given.r];
+            for (channel, part) in out.channels_mut().into_iter().zip(parts) {
+                let Some(part) = part else { continue };
+                if let Some(offset) = part.offset {
+                    channel.offset = offset;
+                }
+                if let Some(terms) = part.terms {
+                    channel.terms = terms;
+                }
+            }
+            Ok(out)
+        }
     }
 }
 

@@ -257,9 +257,16 @@ impl VehicleParams {
 
 /// Full vehicle state (spec 1): position and attitude η, body velocities ν.
 /// ψ is the continuous (unwrapped) yaw angle.
+///
+/// Deserialized (a scenario's `[initial]` table), the fields not given take
+/// the values of [`State::paper_initial`], so writing one of them changes
+/// only that one; `Default` is the zero state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+#[cfg_attr(
+    feature = "serde",
+    serde(default = "State::paper_initial", deny_unknown_fields)
+)]
 pub struct State {
     /// North position \[m\]
     pub x: f64,
