@@ -5,6 +5,8 @@
 //! (step 3); steps 4–5 turn the desired angles into pitch- and yaw-rate
 //! virtual controls. Surge is steered directly (step 1).
 
+use core::f64::consts::PI;
+
 use crate::barrier::BarrierTerms;
 use crate::control::BacksteppingGains;
 use crate::errors::BodyErrors;
@@ -109,8 +111,20 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     let mu = sigma_z / rho_a;
     let dmu = (dsigma_z * rho_a - sigma_z * drho_a) / rho_a2;
     let (mu, dmu) = clip(mu, dmu, g.sigma_max);
-    let theta_star = phi0 + asin(mu);
-    let dtheta_star = dphi0 + dmu / sqrt(1.0 - mu * mu);
+    // a3(θ) = ρA sin(θ − φ0) = σz has two solutions, θ − φ0 = asin μ and
+    // θ − φ0 = π − asin μ. The spec gives only the first, which lies beyond
+    // ±π/2 (the vehicle commanded upside down, where the kinematics are
+    // singular) as soon as A = cθd cψe < 0, i.e. the heading is more than
+    // 90° off the desired course (a vehicle that starts ahead of its
+    // reference turns that far). There the second one is the physical
+    // pitch, inside (−π/2, π/2). For A ≥ 0 (the paper's run throughout) this
+    // is the spec's formula unchanged; Γθ below holds for either branch.
+    let (theta_star, branch) = if a >= 0.0 {
+        (phi0 + asin(mu), 1.0)
+    } else {
+        (wrap(phi0 + PI - asin(mu)), -1.0)
+    };
+    let dtheta_star = dphi0 + branch * dmu / sqrt(1.0 - mu * mu);
 
     // Step 4: pitch-rate virtual control; ρA Γθ θ̃ = a3(θ) − a3(θ*).
     let theta_tilde = s.theta - theta_star;
@@ -142,14 +156,15 @@ mod tests {
     use crate::barrier::BarrierBound;
     use crate::reference::{ReferencePoint, Trajectory, tests::Wavy};
 
-    /// A smooth open-loop motion with analytic velocities and accelerations.
-    fn motion(t: f64) -> (State, f64, f64) {
+    /// A smooth open-loop motion with analytic velocities and accelerations,
+    /// its yaw offset by `psi0` from a heading close to the reference's.
+    fn motion(t: f64, psi0: f64) -> (State, f64, f64) {
         let s = State {
             x: 0.3 + t,
             y: -0.2 + 0.5 * t,
             z: 0.4 + 0.1 * t,
             theta: 0.1 + 0.05 * (0.6 * t).sin(),
-            psi: 0.5 + 0.1 * t,
+            psi: 0.5 + psi0 + 0.1 * t,
             u: 1.0,
             v: 0.05 * (0.8 * t).sin(),
             w: 0.03 * (0.5 * t).cos(),
@@ -172,16 +187,36 @@ mod tests {
     /// a motion whose state rates all follow the kinematics of spec A.1.
     #[test]
     fn desired_angle_rates_match_finite_differences() {
+        let checked = desired_angle_rates_match_along(0.0);
+        assert!(
+            checked > 0,
+            "every ψe* sample was clipped: the test checked nothing"
+        );
+    }
+
+    /// The same with the vehicle heading 150° off the course (cos ψe < 0),
+    /// where θ* takes the second branch of the exact solve: it must stay a
+    /// physical pitch in (−π/2, π/2), solve a3(θ*) = σz, and its rate must
+    /// still be the derivative.
+    #[test]
+    fn pitch_target_stays_physical_when_heading_away() {
+        desired_angle_rates_match_along(2.6);
+    }
+
+    /// Checks θ*, θ̇* at three times along the motion with yaw offset
+    /// `psi0`, and ψ̇e* where ψe* is not clipped; returns how many ψ̇e* were
+    /// checked.
+    fn desired_angle_rates_match_along(psi0: f64) -> usize {
         let bound = BarrierBound::default();
         let gains = BacksteppingGains::default();
         let eval = |t: f64, pos: [f64; 5]| {
-            let (mut s, dv, dw) = motion(t);
+            let (mut s, dv, dw) = motion(t, psi0);
             [s.x, s.y, s.z, s.theta, s.psi] = pos;
             let rp: ReferencePoint = Wavy.sample(t);
             let dm = DesiredMotion::from_reference(&rp);
             let err = BodyErrors::new(&s, &rp, &dm);
             let bar = BarrierTerms::blf(&bound, t, err.norm_sq(), gains.beta);
-            virtual_controls(
+            let vc = virtual_controls(
                 &gains,
                 &KinematicInputs {
                     state: &s,
@@ -191,12 +226,23 @@ mod tests {
                     dv_hat: dv,
                     dw_hat: dw,
                 },
-            )
+            );
+            // The target solves a3(θ*) = σz (unless μ was clipped) with
+            // a3(θ) = cθd cψe sin θ − sθd cos θ, and is a physical pitch.
+            let a3 = err.cos_theta_d * err.cos_psi_e * vc.theta_star.sin()
+                - err.sin_theta_d * vc.theta_star.cos();
+            let sigma_z = (s.w + (gains.k3 + bar.kbar) * err.e[2]) / dm.ud;
+            let rho_a = (err.cos_theta_d * err.cos_psi_e).hypot(err.sin_theta_d);
+            if (sigma_z / rho_a).abs() < gains.sigma_max {
+                assert!((a3 - sigma_z).abs() < 1e-12, "a3(θ*) {a3} vs σz {sigma_z}");
+            }
+            assert!(vc.theta_star.abs() < core::f64::consts::FRAC_PI_2);
+            (vc, err.cos_psi_e)
         };
         // Integrate the pose with the kinematics so that all rates are exact.
         let advance = |t0: f64, pos: [f64; 5], h: f64| {
             let f = |t: f64, p: &[f64; 10]| {
-                let (mut s, _, _) = motion(t);
+                let (mut s, _, _) = motion(t, psi0);
                 [s.x, s.y, s.z, s.theta, s.psi] = [p[0], p[1], p[2], p[3], p[4]];
                 let k = s.kinematics();
                 [k[0], k[1], k[2], k[3], k[4], 0.0, 0.0, 0.0, 0.0, 0.0]
@@ -209,12 +255,13 @@ mod tests {
         };
         let mut checked = 0;
         for t in [0.7, 1.9, 3.4] {
-            let (s, _, _) = motion(t);
+            let (s, _, _) = motion(t, psi0);
             let pos = [s.x, s.y, s.z, s.theta, s.psi];
             let h = 1e-5;
-            let vc = eval(t, pos);
-            let ahead = eval(t + h, advance(t, pos, h));
-            let behind = eval(t - h, advance(t, pos, -h));
+            let (vc, cos_psi_e) = eval(t, pos);
+            assert_eq!(cos_psi_e < 0.0, psi0 > 2.0, "the branch meant at t={t}");
+            let (ahead, _) = eval(t + h, advance(t, pos, h));
+            let (behind, _) = eval(t - h, advance(t, pos, -h));
             if vc.psie_star.abs() < 0.85 {
                 let fd = (ahead.psie_star - behind.psie_star) / (2.0 * h);
                 assert!(
@@ -231,9 +278,6 @@ mod tests {
                 vc.dtheta_star
             );
         }
-        assert!(
-            checked > 0,
-            "every ψe* sample was clipped: the test checked nothing"
-        );
+        checked
     }
 }
