@@ -185,7 +185,14 @@ pub struct ClosedLoop<C, T> {
     clock: DisturbanceClock,
     /// The first RK4 stage of the coming period, once computed.
     first_stage: Option<FirstStage>,
+    /// The attitude of `state`, carried from the last integration step by
+    /// angle addition (see [`Self::advance_observing`]).
+    attitude: Option<Attitude>,
 }
+
+/// Samples between exact evaluations of the carried attitude, which bounds
+/// the rounding that chained angle additions accumulate (≈ 1e-14).
+const ATTITUDE_RESYNC: u64 = 64;
 
 /// The plant's derivative at sample k under `applied`: it is both the
 /// first RK4 stage of the coming period and, through its accelerations,
@@ -221,6 +228,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             state: initial,
             clock,
             first_stage: None,
+            attitude: None,
         }
     }
 
@@ -325,7 +333,10 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         {
             return stage;
         }
-        let attitude = Attitude::of(self.state.theta, self.state.psi);
+        let attitude = match self.attitude {
+            Some(att) if self.k % ATTITUDE_RESYNC != 0 => att,
+            _ => Attitude::of(self.state.theta, self.state.psi),
+        };
         let stage = FirstStage {
             k: self.k,
             applied,
@@ -348,8 +359,11 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// Two things are evaluated once and shared, for speed (the numbers
     /// agree with evaluating everything in every stage to a few ulps):
     /// τd comes from the [`DisturbanceClock`] at the stage times
-    /// t, t + h/2, t + h of each sub-step, and the stage attitudes follow
-    /// from the sub-step's start by [`Attitude::near`].
+    /// t, t + h/2, t + h of each sub-step, and the attitudes of the stages
+    /// and of the new state follow from the sub-step's start by
+    /// [`Attitude::near`] (the new state's is the next step's start; it is
+    /// evaluated exactly every 64 samples so the chained rounding stays
+    /// bounded).
     pub fn advance_observing(&mut self, applied: Command, observed: Command) {
         self.controller.observe(&observed);
         let first = self.first_stage(applied);
@@ -358,16 +372,15 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         let plant = &self.plant;
         let disturbance = plant.compiled_disturbance();
         let mut x = self.state;
+        let mut base = first.attitude;
         for i in 0..self.substeps {
             // The stage times exactly as `rk4_step_from` computes them.
             let t0 = t + f64::from(i) * hp;
             let t1 = t0 + hp;
-            let (base, k1) = if i == 0 {
-                (first.attitude, first.derivative)
+            let k1 = if i == 0 {
+                first.derivative
             } else {
-                let att = Attitude::of(x.theta, x.psi);
-                let d0 = self.clock.value();
-                (att, plant.derivatives_with(t0, &x, &att, &applied, d0))
+                plant.derivatives_with(t0, &x, &base, &applied, self.clock.value())
             };
             self.clock.tick(disturbance);
             let dm = *self.clock.value();
@@ -387,8 +400,10 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
                 hp,
             );
             x = State::from_array(next);
+            base = base.near(from, x.theta, x.psi);
         }
         self.state = x;
+        self.attitude = Some(base);
         self.k += 1;
         self.first_stage = None;
     }

@@ -10,7 +10,7 @@ use core::f64::consts::PI;
 use crate::barrier::BarrierTerms;
 use crate::control::BacksteppingGains;
 use crate::errors::BodyErrors;
-use crate::math::{asin, atan2, cos, sign, sinc, sqrt, wrap};
+use crate::math::{asin, atan2, sign, sin_cos, small_angle_sin_cos, sqrt, wrap};
 use crate::model::State;
 use crate::reference::DesiredMotion;
 
@@ -64,6 +64,19 @@ fn clip(value: f64, rate: f64, sigma_max: f64) -> (f64, f64) {
     }
 }
 
+/// cos(X + x/2) · sinc(x/2) from sin X and cos X, which steps 4–5 know
+/// without a libm call (X is an asin, or π minus one), and one sine and
+/// cosine of x/2, from the small-angle series once the attitude errors θ̃, ψ̃
+/// are small, as they are after the transient.
+#[inline]
+fn cos_shifted_sinc(sin_x: f64, cos_x: f64, x: f64) -> f64 {
+    let half = 0.5 * x;
+    let (s, c) = small_angle_sin_cos(half).unwrap_or_else(|| sin_cos(half));
+    // As `math::sinc`: exactly 1 near 0.
+    let sinc = if half.abs() < 1e-8 { 1.0 } else { s / half };
+    (cos_x * c - sin_x * s) * sinc
+}
+
 /// Steps 1–5 of spec H: u_d, ψe*, θ*, q_d, r_d and the analytic derivatives
 /// ψ̇e*, θ̇* (the derivatives of u_d, q_d, r_d come from the TDs).
 pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> VirtualControls {
@@ -89,7 +102,8 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
         / (delta * delta);
     let (sigma_y, dsigma_y) = clip(sigma_y, dsigma_y, g.sigma_max);
     let psie_star = asin(sigma_y);
-    let dpsie_star = dsigma_y / sqrt(1.0 - sigma_y * sigma_y);
+    let cos_psie_star = sqrt(1.0 - sigma_y * sigma_y);
+    let dpsie_star = dsigma_y / cos_psie_star;
 
     // Step 3: desired pitch from the vertical error, exact for the actual ψe.
     let kappa3 = g.k3 + bar.kbar;
@@ -124,16 +138,19 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     } else {
         (wrap(phi0 + PI - asin(mu)), -1.0)
     };
-    let dtheta_star = dphi0 + branch * dmu / sqrt(1.0 - mu * mu);
+    let root_mu = sqrt(1.0 - mu * mu);
+    let dtheta_star = dphi0 + branch * dmu / root_mu;
 
-    // Step 4: pitch-rate virtual control; ρA Γθ θ̃ = a3(θ) − a3(θ*).
+    // Step 4: pitch-rate virtual control; ρA Γθ θ̃ = a3(θ) − a3(θ*), with
+    // Γθ = cos(θ* − φ0 + θ̃/2) sinc(θ̃/2) and sin(θ* − φ0) = μ,
+    // cos(θ* − φ0) = ±sqrt(1 − μ²) on the two branches.
     let theta_tilde = s.theta - theta_star;
-    let gamma_theta = cos(theta_star - phi0 + theta_tilde / 2.0) * sinc(theta_tilde / 2.0);
+    let gamma_theta = cos_shifted_sinc(mu, branch * root_mu, theta_tilde);
     let qd = dtheta_star - g.k4 * theta_tilde + bar.weight * ze * dm.ud * rho_a * gamma_theta;
 
     // Step 5: yaw-rate virtual control; Γψ ψ̃ = sin ψe − sin ψe*.
     let psi_tilde = wrap(err.psi_e - psie_star);
-    let gamma_psi = cos(psie_star + psi_tilde / 2.0) * sinc(psi_tilde / 2.0);
+    let gamma_psi = cos_shifted_sinc(sigma_y, cos_psie_star, psi_tilde);
     let rd = ct
         * (dm.dpsi_d + dpsie_star - g.k5 * psi_tilde - bar.weight * ye * dm.ud * ctd * gamma_psi);
 
