@@ -1,7 +1,7 @@
 //! Reference trajectories and the desired attitude and speed derived from
 //! them (spec E).
 
-use crate::math::{atan2, cos, sin, sqrt, wrap};
+use crate::math::{atan2, sin_cos, sqrt, wrap};
 
 mod line;
 mod waypoints;
@@ -64,7 +64,7 @@ impl Default for Helix {
 
 impl Trajectory for Helix {
     fn sample(&self, t: f64) -> ReferencePoint {
-        let (s, c) = (sin(self.omega * t), cos(self.omega * t));
+        let (s, c) = sin_cos(self.omega * t);
         let (r, w) = (self.radius, self.omega);
         ReferencePoint {
             p: [
