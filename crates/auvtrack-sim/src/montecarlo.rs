@@ -217,6 +217,13 @@ impl Campaign {
             path.set(&mut tree, *value)
                 .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
         }
+        // Finiteness on the tree itself, which saves serializing the
+        // scenario again for `Scenario::validate` (most of a draw's cost).
+        let mut problems = Vec::new();
+        crate::validate::non_finite_in_tree(&tree, &mut problems);
+        if !problems.is_empty() {
+            return Err(problems);
+        }
         let scenario = Scenario::deserialize(tree).map_err(|e| {
             let key = match values {
                 [(path, _)] => path.as_str().to_string(),
@@ -233,7 +240,7 @@ impl Campaign {
                 format!("is not a scenario key: {}", e.message().trim_end()),
             )]
         })?;
-        scenario.validate()?;
+        scenario.validate_finite()?;
         Ok(scenario)
     }
 

@@ -272,8 +272,18 @@ impl Scenario {
         let mut problems = Vec::new();
         crate::validate::non_finite_numbers(self, &mut problems);
         if problems.is_empty() {
-            crate::validate::physical_rules(self, &mut problems);
+            self.validate_finite()
+        } else {
+            Err(problems)
         }
+    }
+
+    /// The rules of [`Self::validate`] other than finiteness, for a
+    /// scenario already known to hold only finite numbers (a Monte Carlo
+    /// draw, checked on its TOML tree before it was read).
+    pub(crate) fn validate_finite(&self) -> Result<(), Vec<Problem>> {
+        let mut problems = Vec::new();
+        crate::validate::physical_rules(self, &mut problems);
         if problems.is_empty() && !self.montecarlo.is_empty() {
             if let Err(campaign) = crate::montecarlo::Campaign::new(self) {
                 problems.extend(campaign);

@@ -21,33 +21,58 @@ const MAX_SUBSTEPS: u32 = 1000;
 
 /// Report every NaN or infinite number with its key path.
 pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
-    fn walk(value: &toml::Value, path: &str, problems: &mut Vec<Problem>) {
+    match toml::Value::try_from(scenario) {
+        Ok(value) => non_finite_in_tree(&value, problems),
+        Err(e) => problems.push(Problem::new("", "?", format!("cannot be represented: {e}"))),
+    }
+}
+
+/// [`non_finite_numbers`] of a scenario already held as a TOML tree (a
+/// Monte Carlo draw is one, so it is not serialized again). Key paths are
+/// only formatted for the numbers reported.
+pub(crate) fn non_finite_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
+    /// One step of a key path: a table key or a list index.
+    enum Step<'a> {
+        Key(&'a str),
+        Index(usize),
+    }
+    fn path(steps: &[Step<'_>]) -> String {
+        let mut out = String::new();
+        for step in steps {
+            match step {
+                Step::Key(k) if out.is_empty() => out.push_str(k),
+                Step::Key(k) => {
+                    out.push('.');
+                    out.push_str(k);
+                }
+                Step::Index(i) => out.push_str(&format!("[{i}]")),
+            }
+        }
+        out
+    }
+    fn walk<'a>(value: &'a toml::Value, steps: &mut Vec<Step<'a>>, problems: &mut Vec<Problem>) {
         match value {
             toml::Value::Float(x) if !x.is_finite() => {
-                problems.push(Problem::new(path, x, "must be a finite number"));
+                problems.push(Problem::new(path(steps), x, "must be a finite number"));
             }
             toml::Value::Table(table) => {
                 for (k, v) in table {
-                    let p = if path.is_empty() {
-                        k.clone()
-                    } else {
-                        format!("{path}.{k}")
-                    };
-                    walk(v, &p, problems);
+                    steps.push(Step::Key(k));
+                    walk(v, steps, problems);
+                    steps.pop();
                 }
             }
             toml::Value::Array(items) => {
                 for (i, v) in items.iter().enumerate() {
-                    walk(v, &format!("{path}[{i}]"), problems);
+                    steps.push(Step::Index(i));
+                    walk(v, steps, problems);
+                    steps.pop();
                 }
             }
             _ => {}
         }
     }
-    match toml::Value::try_from(scenario) {
-        Ok(value) => walk(&value, "", problems),
-        Err(e) => problems.push(Problem::new("", "?", format!("cannot be represented: {e}"))),
-    }
+    walk(tree, &mut Vec::new(), problems);
 }
 
 /// All rules other than finiteness (which is checked first).
