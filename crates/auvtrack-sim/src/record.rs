@@ -200,6 +200,36 @@ pub fn sha256_hex(text: &str) -> String {
         .collect()
 }
 
+/// Remove the staging folders `.NAME.partial-PID` in `parent` left by
+/// processes that no longer run (killed, or stopped by a second interrupt).
+/// Liveness is read from `/proc`, so this is done on Linux only; a folder
+/// whose PID is alive again (reused) is left alone, which errs on the safe
+/// side. Failures are ignored: the folders are hidden leftovers, and the run
+/// does not depend on them.
+fn remove_abandoned_staging(parent: &Path, name: &str) {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let prefix = format!(".{name}.partial-");
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name();
+        let Some(pid) = file_name
+            .to_str()
+            .and_then(|n| n.strip_prefix(&prefix))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let alive = Path::new("/proc").join(pid.to_string()).exists();
+        if !alive && entry.path().is_dir() {
+            let _ = fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
 /// An output folder being written: files go to a staging folder until
 /// [`OutputDir::commit`] moves it into place. Dropped without a commit (an
 /// error while writing), it removes the staging folder.
@@ -259,6 +289,7 @@ impl OutputDir {
         let name = target
             .file_name()
             .map_or_else(|| "run".into(), |n| n.to_string_lossy().into_owned());
+        remove_abandoned_staging(&parent, &name);
         let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if staging.exists() {
             fs::remove_dir_all(&staging).map_err(unwritable)?;
@@ -398,6 +429,25 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(leftovers.len(), 1, "no staging folder left: {leftovers:?}");
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn staging_folders_of_dead_processes_are_removed() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dead = tmp.path().join(".out.partial-4000000000");
+        let alive = tmp.path().join(".out.partial-1");
+        let other = tmp.path().join(".other.partial-4000000000");
+        for d in [&dead, &alive, &other] {
+            fs::create_dir(d).unwrap();
+            fs::write(d.join("adrc.csv"), "t\n").unwrap();
+        }
+        let out = OutputDir::prepare(&tmp.path().join("out"), false).unwrap();
+        assert!(!dead.exists(), "no process 4000000000: its leftover goes");
+        assert!(alive.exists(), "process 1 runs: its folder stays");
+        assert!(other.exists(), "another output's folder stays");
+        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
+        out.commit().unwrap();
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! limit, barrier lost — everything computed is still written); 2 bad input
 //! (scenario, flags, output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
+mod figures;
 mod mc;
 mod study;
 mod table;

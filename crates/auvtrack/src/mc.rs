@@ -25,6 +25,7 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
+use crate::figures::Figures;
 use crate::table::{ROWS, significant};
 use crate::{Failure, OutputFlags};
 
@@ -248,6 +249,8 @@ struct Manifest<'a> {
     merged_from: Vec<String>,
     files: Vec<String>,
     figures_seconds: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    figures_error: Option<&'a str>,
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Failure + '_ {
@@ -314,13 +317,15 @@ fn finish(
     ]
     .map(String::from)
     .to_vec();
-    let mut figures_seconds = None;
-    if !flags.no_plots && !records.is_empty() {
-        let started = Instant::now();
-        let written = figures(&out.file("figures"), campaign, records, &envelope)?;
-        figures_seconds = Some(started.elapsed().as_secs_f64());
-        files.extend(written.iter().map(|p| relative(p, &staging)));
-    }
+    let drawn = if !flags.no_plots && !records.is_empty() {
+        let dir = out.file("figures");
+        Figures::draw(&staging, &dir, || {
+            figures(&dir, campaign, records, &envelope)
+        })
+    } else {
+        Figures::none()
+    };
+    files.extend(drawn.files.iter().cloned());
     let kept = out.file(TRACES_DIR);
     if kept.is_dir() {
         files.extend(
@@ -353,7 +358,8 @@ fn finish(
         steps_per_second: info.steps_per_second,
         merged_from: info.merged_from.clone(),
         files,
-        figures_seconds,
+        figures_seconds: drawn.seconds,
+        figures_error: drawn.error.as_deref(),
     };
     out.write(
         MANIFEST,
@@ -372,6 +378,9 @@ fn finish(
     if !flags.quiet {
         print_summary(campaign, id, &summary, info);
         println!("outputs written to {}", target.display());
+    }
+    if let Some(failure) = drawn.failure(&target) {
+        return Err(failure);
     }
     Ok(status.exit_code())
 }
@@ -406,7 +415,7 @@ fn figures(
     campaign: &Campaign,
     records: &[RunRecord],
     envelope: &montecarlo::Envelope,
-) -> Result<Vec<PathBuf>, Failure> {
+) -> Result<Vec<PathBuf>, auvtrack_plot::PlotError> {
     let captions: Vec<String> = KEY_METRICS
         .iter()
         .map(|(name, _)| format!("{} ({name})", label(name)))
@@ -463,10 +472,7 @@ fn figures(
         })
         .collect();
     let title = format!("{}, {} runs", campaign.base().name, records.len());
-    auvtrack_plot::write_campaign_figures(dir, &title, &panels, &series).map_err(|e| Failure {
-        code: 2,
-        message: e.to_string(),
-    })
+    auvtrack_plot::write_campaign_figures(dir, &title, &panels, &series)
 }
 
 fn print_summary(campaign: &Campaign, id: &CampaignId, summary: &Summary, info: &RunInfo<'_>) {

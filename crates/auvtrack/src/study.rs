@@ -4,7 +4,6 @@
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
-use std::time::Instant;
 
 use auvtrack_core::integrate::Sample;
 use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
@@ -13,6 +12,7 @@ use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutco
 use serde::Serialize;
 
 use crate::Failure;
+use crate::figures::Figures;
 use crate::table::print_comparison;
 
 /// What `auvtrack run` was asked to do.
@@ -64,6 +64,8 @@ struct Manifest<'a> {
     runs: serde_json::Map<String, serde_json::Value>,
     files: Vec<String>,
     figures_seconds: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    figures_error: Option<&'a str>,
 }
 
 fn simulate(
@@ -177,9 +179,7 @@ pub fn run(
 
     let mut files: Vec<String> = vec!["scenario.toml".into(), "metrics.json".into()];
     files.extend(runs.iter().map(|(k, _)| format!("{}.csv", k.name())));
-    let mut figures_seconds = None;
-    if options.plots {
-        let started = Instant::now();
+    let figures = if options.plots {
         let series: Vec<auvtrack_plot::Series<'_>> = runs
             .iter()
             .map(|(k, r)| auvtrack_plot::Series {
@@ -187,26 +187,21 @@ pub fn run(
                 samples: &r.trace,
             })
             .collect();
-        let written = auvtrack_plot::write_figures_with(
-            &out.file("figures"),
-            &series,
-            &auvtrack_plot::FigureOptions {
-                events: scenario.actuators.events(),
-                commanded: !scenario.actuators.is_ideal(),
-            },
-        )
-        .map_err(|e| Failure {
-            code: 2,
-            message: e.to_string(),
-        })?;
-        figures_seconds = Some(started.elapsed().as_secs_f64());
-        let staging = out.file("");
-        files.extend(
-            written
-                .iter()
-                .map(|p| p.strip_prefix(&staging).unwrap_or(p).display().to_string()),
-        );
-    }
+        let dir = out.file("figures");
+        Figures::draw(&out.file(""), &dir, || {
+            auvtrack_plot::write_figures_with(
+                &dir,
+                &series,
+                &auvtrack_plot::FigureOptions {
+                    events: scenario.actuators.events(),
+                    commanded: !scenario.actuators.is_ideal(),
+                },
+            )
+        })
+    } else {
+        Figures::none()
+    };
+    files.extend(figures.files.iter().cloned());
 
     let interrupted = runs
         .iter()
@@ -229,7 +224,8 @@ pub fn run(
         status,
         runs: entries,
         files,
-        figures_seconds,
+        figures_seconds: figures.seconds,
+        figures_error: figures.error.as_deref(),
     };
     out.write(
         MANIFEST,
@@ -248,6 +244,9 @@ pub fn run(
             runs.iter().map(|(k, r)| (k.label(), &r.metrics)).collect();
         print_comparison(scenario, &table);
         println!("outputs written to {}", target.display());
+    }
+    if let Some(failure) = figures.failure(&target) {
+        return Err(failure);
     }
     Ok(if interrupted {
         130

@@ -7,26 +7,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use serde_json::Value;
+mod support;
+
+use support::{auvtrack, auvtrack_with_env, json};
 
 /// Fields of a CSV row without actuator columns (spec O).
 const COLUMNS: usize = 46;
 
-fn auvtrack(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_auvtrack"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the binary runs")
-}
-
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(path: &Path) -> Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 /// Names in `dir`, sorted.
@@ -394,4 +383,96 @@ fn the_same_scenario_twice_gives_byte_identical_outputs() {
         assert_eq!(a["scenario_sha256"], b["scenario_sha256"]);
         assert_eq!(a["runs"]["adrc"]["samples"], b["runs"]["adrc"]["samples"]);
     }
+}
+
+/// What a command whose figures failed must leave: exit code 2 naming the
+/// folder, the computed `files` on disk, no (partial) figures, and the
+/// reason in the manifest.
+fn figures_failed_but_outputs_kept(o: &Output, out: &Path, files: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert!(err.contains("writing the figures failed"), "stderr: {err}");
+    assert!(
+        err.contains(&out.display().to_string()),
+        "names the folder: {err}"
+    );
+    for f in files {
+        let path = out.join(f);
+        assert!(
+            path.metadata().is_ok_and(|m| m.len() > 0),
+            "{} kept",
+            path.display()
+        );
+    }
+    assert!(!out.join("figures").exists(), "no partial figures folder");
+    let manifest = json(&out.join("manifest.json"));
+    assert!(
+        manifest["figures_error"]
+            .as_str()
+            .is_some_and(|e| !e.is_empty()),
+        "{manifest}"
+    );
+    let listed = manifest["files"].as_array().unwrap();
+    assert!(
+        listed
+            .iter()
+            .all(|f| !f.as_str().unwrap().starts_with("figures")),
+        "{listed:?}"
+    );
+}
+
+const FAIL_FIGURES: [(&str, &str); 1] = [("AUVTRACK_TEST_FAIL_FIGURES", "1")];
+
+#[test]
+fn a_run_whose_figures_fail_keeps_its_computed_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("short.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"short\"\n[simulation]\nduration = 25.0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = auvtrack_with_env(
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        dir.path(),
+        &FAIL_FIGURES,
+    );
+    figures_failed_but_outputs_kept(
+        &o,
+        &out,
+        &["adrc.csv", "smc.csv", "metrics.json", "scenario.toml"],
+    );
+}
+
+#[test]
+fn a_campaign_whose_figures_fail_keeps_its_computed_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = auvtrack_with_env(
+        &[
+            "mc",
+            "paper-mc",
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        dir.path(),
+        &FAIL_FIGURES,
+    );
+    figures_failed_but_outputs_kept(
+        &o,
+        &out,
+        &["runs.csv", "summary.json", "envelope.csv", "scenario.toml"],
+    );
 }
