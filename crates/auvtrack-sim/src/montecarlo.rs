@@ -51,7 +51,7 @@
 
 mod distribution;
 mod files;
-mod keypath;
+pub(crate) mod keypath;
 mod stats;
 
 use std::collections::BTreeMap;

@@ -6,6 +6,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
+use crate::montecarlo::keypath::{Segment, path_text};
 use crate::scenario::{Scenario, TrajectorySpec, controller_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
@@ -28,43 +29,23 @@ pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem
 }
 
 /// [`non_finite_numbers`] of a scenario already held as a TOML tree (a
-/// Monte Carlo draw is one, so it is not serialized again). Key paths are
-/// only formatted for the numbers reported.
+/// Monte Carlo draw is one, so it is not serialized again).
 pub(crate) fn non_finite_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
-    /// One step of a key path: a table key or a list index.
-    enum Step<'a> {
-        Key(&'a str),
-        Index(usize),
-    }
-    fn path(steps: &[Step<'_>]) -> String {
-        let mut out = String::new();
-        for step in steps {
-            match step {
-                Step::Key(k) if out.is_empty() => out.push_str(k),
-                Step::Key(k) => {
-                    out.push('.');
-                    out.push_str(k);
-                }
-                Step::Index(i) => out.push_str(&format!("[{i}]")),
-            }
-        }
-        out
-    }
-    fn walk<'a>(value: &'a toml::Value, steps: &mut Vec<Step<'a>>, problems: &mut Vec<Problem>) {
+    fn walk(value: &toml::Value, steps: &mut Vec<Segment>, problems: &mut Vec<Problem>) {
         match value {
             toml::Value::Float(x) if !x.is_finite() => {
-                problems.push(Problem::new(path(steps), x, "must be a finite number"));
+                problems.push(Problem::new(path_text(steps), x, "must be a finite number"));
             }
             toml::Value::Table(table) => {
                 for (k, v) in table {
-                    steps.push(Step::Key(k));
+                    steps.push(Segment::Key(k.clone()));
                     walk(v, steps, problems);
                     steps.pop();
                 }
             }
             toml::Value::Array(items) => {
                 for (i, v) in items.iter().enumerate() {
-                    steps.push(Step::Index(i));
+                    steps.push(Segment::Index(i));
                     walk(v, steps, problems);
                     steps.pop();
                 }

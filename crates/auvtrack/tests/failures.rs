@@ -385,11 +385,15 @@ fn the_same_scenario_twice_gives_byte_identical_outputs() {
     }
 }
 
-/// What a command whose figures failed must leave: exit code 2 naming the
-/// folder, the computed `files` on disk, no (partial) figures, and the
-/// reason in the manifest.
-fn figures_failed_but_outputs_kept(o: &Output, out: &Path, files: &[&str]) {
-    let err = stderr(o);
+/// Run `args --out OUT --quiet` with the figures made to fail; it must
+/// exit with 2 naming the folder, keep the computed `files`, leave no
+/// (partial) figures, and give the reason in the manifest.
+fn figures_fail_but_outputs_are_kept(dir: &Path, args: &[&str], files: &[&str]) {
+    let out = dir.join("out");
+    let mut full = args.to_vec();
+    full.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+    let o = auvtrack_with_env(&full, dir, &[("AUVTRACK_TEST_FAIL_FIGURES", "1")]);
+    let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "stderr: {err}");
     assert!(err.contains("writing the figures failed"), "stderr: {err}");
     assert!(
@@ -421,8 +425,6 @@ fn figures_failed_but_outputs_kept(o: &Output, out: &Path, files: &[&str]) {
     );
 }
 
-const FAIL_FIGURES: [(&str, &str); 1] = [("AUVTRACK_TEST_FAIL_FIGURES", "1")];
-
 #[test]
 fn a_run_whose_figures_fail_keeps_its_computed_outputs() {
     let dir = tempfile::tempdir().unwrap();
@@ -432,21 +434,9 @@ fn a_run_whose_figures_fail_keeps_its_computed_outputs() {
         "name = \"short\"\n[simulation]\nduration = 25.0\n",
     )
     .unwrap();
-    let out = dir.path().join("out");
-    let o = auvtrack_with_env(
-        &[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
+    figures_fail_but_outputs_are_kept(
         dir.path(),
-        &FAIL_FIGURES,
-    );
-    figures_failed_but_outputs_kept(
-        &o,
-        &out,
+        &["run", scenario.to_str().unwrap()],
         &["adrc.csv", "smc.csv", "metrics.json", "scenario.toml"],
     );
 }
@@ -454,25 +444,9 @@ fn a_run_whose_figures_fail_keeps_its_computed_outputs() {
 #[test]
 fn a_campaign_whose_figures_fail_keeps_its_computed_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let o = auvtrack_with_env(
-        &[
-            "mc",
-            "paper-mc",
-            "--runs",
-            "2",
-            "--seed",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ],
+    figures_fail_but_outputs_are_kept(
         dir.path(),
-        &FAIL_FIGURES,
-    );
-    figures_failed_but_outputs_kept(
-        &o,
-        &out,
+        &["mc", "paper-mc", "--runs", "2", "--seed", "1"],
         &["runs.csv", "summary.json", "envelope.csv", "scenario.toml"],
     );
 }

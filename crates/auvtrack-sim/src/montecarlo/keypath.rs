@@ -16,6 +16,22 @@ pub enum Segment {
     Index(usize),
 }
 
+/// `a.b[0].c`: the text of a list of steps, as key paths are written.
+pub(crate) fn path_text(segments: &[Segment]) -> String {
+    let mut out = String::new();
+    for segment in segments {
+        match segment {
+            Segment::Key(k) if out.is_empty() => out.push_str(k),
+            Segment::Key(k) => {
+                out.push('.');
+                out.push_str(k);
+            }
+            Segment::Index(i) => out.push_str(&format!("[{i}]")),
+        }
+    }
+    out
+}
+
 /// A parsed key path such as `disturbance.u.terms[0].amplitude`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KeyPath {
@@ -124,18 +140,7 @@ impl KeyPath {
 
     /// The path text of the first `n` steps.
     fn prefix(&self, n: usize) -> String {
-        let mut out = String::new();
-        for segment in &self.segments[..n] {
-            match segment {
-                Segment::Key(k) if out.is_empty() => out.push_str(k),
-                Segment::Key(k) => {
-                    out.push('.');
-                    out.push_str(k);
-                }
-                Segment::Index(i) => out.push_str(&format!("[{i}]")),
-            }
-        }
-        out
+        path_text(&self.segments[..n])
     }
 
     /// The value at the path, `None` when its last key (or a table on the
