@@ -20,8 +20,8 @@
 //!
 //! The crate is `no_std` (it needs `alloc` only to hold disturbance term
 //! lists); every step function works on plain `Copy` data and never
-//! allocates. With the default `std` feature the elementary functions come
-//! from the platform; without it from [`libm`].
+//! allocates. The elementary functions come from [`libm`] in every build
+//! (see [`math`]), so results do not depend on the platform's C library.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Tests index several per-channel arrays at once; a range loop reads best there.

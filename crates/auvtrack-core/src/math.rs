@@ -1,50 +1,32 @@
 //! Elementary functions and the small helpers the spec defines (wrap, sign,
-//! sinc, sat). With the `std` feature they call the platform's libm through
-//! `f64` methods; without it the pure-Rust [`libm`] crate.
+//! sinc, sat).
+//!
+//! The transcendental functions (sin, cos, tan, asin, atan2, exp) come from
+//! the pure-Rust [`libm`] crate (musl's algorithms, errors below one ulp)
+//! with or without the `std` feature. Why not the platform's: the numbers
+//! are then the same on every platform and C library, and on the paper run
+//! they are also cheaper than glibc's, whose calls go through the PLT and
+//! save and restore the rounding mode (callgrind, `examples/paper_run
+//! adrc`: 72.9 M instructions against 77.3 M). `sqrt` and `floor` are exact
+//! operations, identical from either source; with `std` they are the `f64`
+//! methods (one instruction for `sqrt`).
+
+pub use libm::{asin, atan2, cos, exp, sin, tan};
+
+/// (sin x, cos x) in one call.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
 
 #[cfg(feature = "std")]
-mod imp {
-    /// `f64::sin_cos`, see the module documentation.
-    #[inline]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        x.sin_cos()
-    }
-    /// `f64::sin`, see the module documentation.
-    #[inline]
-    pub fn sin(x: f64) -> f64 {
-        x.sin()
-    }
-    /// `f64::cos`, see the module documentation.
-    #[inline]
-    pub fn cos(x: f64) -> f64 {
-        x.cos()
-    }
-    /// `f64::tan`, see the module documentation.
-    #[inline]
-    pub fn tan(x: f64) -> f64 {
-        x.tan()
-    }
-    /// `f64::asin`, see the module documentation.
-    #[inline]
-    pub fn asin(x: f64) -> f64 {
-        x.asin()
-    }
-    /// `f64::atan2`, see the module documentation.
-    #[inline]
-    pub fn atan2(y: f64, x: f64) -> f64 {
-        y.atan2(x)
-    }
-    /// `f64::sqrt`, see the module documentation.
+mod exact {
+    /// `f64::sqrt` (correctly rounded, as IEEE 754 requires).
     #[inline]
     pub fn sqrt(x: f64) -> f64 {
         x.sqrt()
     }
-    /// `f64::exp`, see the module documentation.
-    #[inline]
-    pub fn exp(x: f64) -> f64 {
-        x.exp()
-    }
-    /// `f64::floor`, see the module documentation.
+    /// `f64::floor`.
     #[inline]
     pub fn floor(x: f64) -> f64 {
         x.floor()
@@ -52,16 +34,11 @@ mod imp {
 }
 
 #[cfg(not(feature = "std"))]
-mod imp {
-    pub use libm::{asin, atan2, cos, exp, floor, sin, sqrt, tan};
-    /// (sin x, cos x), see the module documentation.
-    #[inline]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        libm::sincos(x)
-    }
+mod exact {
+    pub use libm::{floor, sqrt};
 }
 
-pub use imp::{asin, atan2, cos, exp, floor, sin, sin_cos, sqrt, tan};
+pub use exact::{floor, sqrt};
 
 use core::f64::consts::PI;
 
