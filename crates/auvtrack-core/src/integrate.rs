@@ -2,7 +2,7 @@
 
 use crate::control::{Controller, Telemetry};
 use crate::disturbance::DisturbanceClock;
-use crate::model::{Attitude, Command, Plant, State, VehicleParams};
+use crate::model::{Attitude, AttitudeTrack, Command, Plant, State, VehicleParams};
 use crate::reference::{ReferencePoint, Trajectory};
 
 /// One classical fourth-order Runge–Kutta step of ẋ = f(t, x) from `t` over
@@ -185,14 +185,9 @@ pub struct ClosedLoop<C, T> {
     clock: DisturbanceClock,
     /// The first RK4 stage of the coming period, once computed.
     first_stage: Option<FirstStage>,
-    /// The attitude of `state`, carried from the last integration step by
-    /// angle addition (see [`Self::advance_observing`]).
-    attitude: Option<Attitude>,
+    /// The attitude of `state`, carried from step to step.
+    attitude: AttitudeTrack,
 }
-
-/// Samples between exact evaluations of the carried attitude, which bounds
-/// the rounding that chained angle additions accumulate (≈ 1e-14).
-const ATTITUDE_RESYNC: u64 = 64;
 
 /// The plant's derivative at sample k under `applied`: it is both the
 /// first RK4 stage of the coming period and, through its accelerations,
@@ -228,7 +223,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             state: initial,
             clock,
             first_stage: None,
-            attitude: None,
+            attitude: AttitudeTrack::new(initial.theta, initial.psi),
         }
     }
 
@@ -333,10 +328,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         {
             return stage;
         }
-        let attitude = match self.attitude {
-            Some(att) if self.k % ATTITUDE_RESYNC != 0 => att,
-            _ => Attitude::of(self.state.theta, self.state.psi),
-        };
+        let attitude = *self.attitude.attitude();
         let stage = FirstStage {
             k: self.k,
             applied,
@@ -361,9 +353,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// τd comes from the [`DisturbanceClock`] at the stage times
     /// t, t + h/2, t + h of each sub-step, and the attitudes of the stages
     /// and of the new state follow from the sub-step's start by
-    /// [`Attitude::near`] (the new state's is the next step's start; it is
-    /// evaluated exactly every 64 samples so the chained rounding stays
-    /// bounded).
+    /// [`Attitude::near`] (the new state's through an [`AttitudeTrack`]).
     pub fn advance_observing(&mut self, applied: Command, observed: Command) {
         self.controller.observe(&observed);
         let first = self.first_stage(applied);
@@ -400,10 +390,12 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
                 hp,
             );
             x = State::from_array(next);
-            base = base.near(from, x.theta, x.psi);
+            if i + 1 < self.substeps {
+                base = base.near(from, x.theta, x.psi);
+            }
         }
         self.state = x;
-        self.attitude = Some(base);
+        self.attitude.move_to(x.theta, x.psi);
         self.k += 1;
         self.first_stage = None;
     }

@@ -54,7 +54,9 @@ pub use disturbance::{
 };
 pub use errors::BodyErrors;
 pub use integrate::{ClosedLoop, Sample, rk4_step, rk4_step_from};
-pub use model::{Channel, Command, Plant, State, TrueFactors, VehicleParams};
+pub use model::{
+    Attitude, AttitudeTrack, Channel, Command, Plant, State, TrueFactors, VehicleParams,
+};
 pub use observer::{Rleso, RlesoBank};
 pub use reference::{
     DesiredMotion, Helix, ReferencePoint, StraightLine, Trajectory, Waypoint, WaypointError,

@@ -87,16 +87,14 @@ pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
     Some((sin, cos))
 }
 
-/// `sign` with `sign(0) = 0` (spec I).
+/// `sign` with `sign(0) = 0` (spec I), and 0 for NaN.
+///
+/// Written without branches (two comparisons subtracted): `fhan` calls it
+/// half a dozen times on values whose signs change from step to step, where
+/// branches are mispredicted.
 #[inline]
 pub fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
 }
 
 /// `sin(x)/x` with the value 1 for |x| < 1e-8 (spec H, steps 4–5).
@@ -154,7 +152,10 @@ mod tests {
     #[test]
     fn sign_and_sat() {
         assert_eq!(sign(0.0), 0.0);
+        assert_eq!(sign(-0.0), 0.0);
         assert_eq!(sign(-2.0), -1.0);
+        assert_eq!(sign(3e-300), 1.0);
+        assert_eq!(sign(f64::NAN), 0.0);
         assert_eq!(sat(3.0), 1.0);
         assert_eq!(sat(-0.25), -0.25);
     }

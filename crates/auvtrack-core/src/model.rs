@@ -433,6 +433,51 @@ impl Attitude {
     }
 }
 
+/// Updates between exact evaluations of an [`AttitudeTrack`], which bounds
+/// the rounding that chained angle additions accumulate (≈ 1e-14).
+const TRACK_RESYNC: u64 = 64;
+
+/// The attitude of a sequence of nearby angles (θ, ψ) — one vehicle's,
+/// sample after sample — each from the previous by [`Attitude::near`] and
+/// every 64th exactly by [`Attitude::of`]. Why: the plant and the
+/// controller both need sin and cos of θ and ψ every step, and the angles
+/// move by milliradians per step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttitudeTrack {
+    angles: (f64, f64),
+    attitude: Attitude,
+    updates: u64,
+}
+
+impl AttitudeTrack {
+    /// Start at (θ, ψ), exactly.
+    pub fn new(theta: f64, psi: f64) -> Self {
+        Self {
+            angles: (theta, psi),
+            attitude: Attitude::of(theta, psi),
+            updates: 0,
+        }
+    }
+
+    /// The attitude of the current angles.
+    pub fn attitude(&self) -> &Attitude {
+        &self.attitude
+    }
+
+    /// Move to (θ, ψ) and return its attitude.
+    #[inline]
+    pub fn move_to(&mut self, theta: f64, psi: f64) -> Attitude {
+        self.updates += 1;
+        self.attitude = if self.updates % TRACK_RESYNC == 0 {
+            Attitude::of(theta, psi)
+        } else {
+            self.attitude.near(self.angles, theta, psi)
+        };
+        self.angles = (theta, psi);
+        self.attitude
+    }
+}
+
 /// Control inputs: surge force τu \[N\], pitch moment τq and yaw moment τr \[N·m\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Command {
@@ -469,6 +514,8 @@ pub struct Plant {
     params: VehicleParams,
     disturbance: CompiledDisturbance,
     current: OceanCurrent,
+    /// `current.is_zero()`, decided once (it is asked at every RK4 stage).
+    still_water: bool,
 }
 
 impl Plant {
@@ -478,12 +525,17 @@ impl Plant {
             params,
             disturbance: CompiledDisturbance::new(&disturbance),
             current: OceanCurrent::default(),
+            still_water: true,
         }
     }
 
     /// The same plant in the ocean current `current`.
     pub fn with_current(self, current: OceanCurrent) -> Self {
-        Self { current, ..self }
+        Self {
+            still_water: current.is_zero(),
+            current,
+            ..self
+        }
     }
 
     /// True coefficients.
@@ -532,7 +584,7 @@ impl Plant {
     ) -> [f64; 5] {
         let tau = command.per_channel();
         let nu = state.nu();
-        if self.current.is_zero() {
+        if self.still_water {
             return self
                 .params
                 .accelerations_with_sin(&nu, att.sin_theta, &tau, tau_d);
@@ -640,6 +692,38 @@ mod tests {
 
     fn calm_plant(params: VehicleParams) -> Plant {
         Plant::new(params, ExternalDisturbance::none())
+    }
+
+    #[test]
+    fn attitude_track_stays_within_rounding_of_direct_evaluation() {
+        let angles = |k: u32| {
+            let t = f64::from(k) * 0.01;
+            // Slow motion, with a jump (a large increment) at k = 500.
+            let jump = if k >= 500 { 1.0 } else { 0.0 };
+            (
+                0.4 * (0.3 * t).sin() + jump,
+                0.05 * t - 2.0 * (0.1 * t).cos(),
+            )
+        };
+        let (t0, p0) = angles(0);
+        let mut track = AttitudeTrack::new(t0, p0);
+        let mut worst: f64 = 0.0;
+        for k in 1..20_000 {
+            let (theta, psi) = angles(k);
+            let got = track.move_to(theta, psi);
+            let want = Attitude::of(theta, psi);
+            for (g, w) in [
+                (got.sin_theta, want.sin_theta),
+                (got.cos_theta, want.cos_theta),
+                (got.sin_psi, want.sin_psi),
+                (got.cos_psi, want.cos_psi),
+            ] {
+                worst = worst.max((g - w).abs());
+            }
+            assert_eq!(*track.attitude(), got);
+        }
+        assert!(worst < 1e-14, "worst deviation {worst:e}");
+        assert!(worst > 0.0, "the angle-addition path was not exercised");
     }
 
     #[test]

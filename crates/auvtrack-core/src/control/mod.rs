@@ -315,6 +315,8 @@ pub(crate) struct SharedState {
     pub observers: Option<crate::observer::RlesoBank>,
     pub last_nu: [f64; 5],
     pub last_drift: [f64; 5],
+    /// The measured attitude, carried from step to step.
+    pub attitude: Option<crate::model::AttitudeTrack>,
     pub telemetry: Telemetry,
 }
 
@@ -342,6 +344,7 @@ impl SharedState {
             observers: None,
             last_nu: [0.0; 5],
             last_drift: [0.0; 5],
+            attitude: None,
             telemetry: Telemetry::default(),
         })
     }
@@ -356,7 +359,14 @@ impl SharedState {
         });
         let d_hat = bank.estimate(&nu);
         let desired = DesiredMotion::from_reference(rp);
-        let errors = BodyErrors::new(s, rp, &desired);
+        let attitude = match &mut self.attitude {
+            Some(track) => track.move_to(s.theta, s.psi),
+            None => *self
+                .attitude
+                .insert(crate::model::AttitudeTrack::new(s.theta, s.psi))
+                .attitude(),
+        };
+        let errors = BodyErrors::with_attitude(s, &attitude, rp, &desired);
         // The body errors already hold sin θ: the drift reuses it.
         let drift = self.nominal.drift_with_sin(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
