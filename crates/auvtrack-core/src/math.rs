@@ -50,6 +50,12 @@ use core::f64::consts::PI;
 pub fn wrap(a: f64) -> f64 {
     let two_pi = 2.0 * PI;
     let s = a + PI;
+    // Most angles are already in range: then floor(s / 2π) = 0 and the
+    // formula is exactly s − π, without the floor (a library call on
+    // baseline x86-64).
+    if (0.0..two_pi).contains(&s) {
+        return s - PI;
+    }
     s - two_pi * floor(s / two_pi) - PI
 }
 
@@ -125,6 +131,15 @@ mod tests {
         for k in -5..=5 {
             let a = 0.3 + 2.0 * PI * f64::from(k);
             assert!((wrap(a) - 0.3).abs() < 1e-12);
+        }
+        // The in-range shortcut is the formula, bit for bit.
+        let formula = |a: f64| {
+            let s = a + PI;
+            s - 2.0 * PI * floor(s / (2.0 * PI)) - PI
+        };
+        for i in -4000..=4000 {
+            let a = f64::from(i) * 1e-3 * PI;
+            assert_eq!(wrap(a).to_bits(), formula(a).to_bits(), "a = {a}");
         }
     }
 
