@@ -73,8 +73,11 @@ pub const SMALL_ANGLE: f64 = 1.0 / 16.0;
 /// round to within an ulp of the exact values.
 #[inline]
 pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
-    // NaN fails the comparison too.
-    if d.is_nan() || d.abs() > SMALL_ANGLE {
+    // One comparison, which NaN fails too.
+    if !matches!(
+        d.abs().partial_cmp(&SMALL_ANGLE),
+        Some(core::cmp::Ordering::Less | core::cmp::Ordering::Equal)
+    ) {
         return None;
     }
     // Horner in δ² with the coefficients ±1/n! (multiplications, not
@@ -95,12 +98,13 @@ pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
 
 /// `sign` with `sign(0) = 0` (spec I), and 0 for NaN.
 ///
-/// Written without branches (two comparisons subtracted): `fhan` calls it
+/// Written without branches (two comparisons subtracted, one conversion):
+/// `fhan` calls it
 /// half a dozen times on values whose signs change from step to step, where
 /// branches are mispredicted.
 #[inline]
 pub fn sign(x: f64) -> f64 {
-    f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
+    f64::from(i32::from(x > 0.0) - i32::from(x < 0.0))
 }
 
 /// `sin(x)/x` with the value 1 for |x| < 1e-8 (spec H, steps 4–5).

@@ -229,7 +229,11 @@ pub fn run(
     let pitch_limit = scenario.simulation.pitch_limit_deg.to_radians();
     let start = Instant::now();
     let mut end = (EndReason::Finished, String::new());
-    let mut final_sample: Option<Sample> = None;
+    // Two slots, written alternately: the last recorded sample stays in
+    // place for `finish` without copying each sample (≈ 0.7 kB) per step.
+    let mut slots = [Sample::default(); 2];
+    let mut current = 0;
+    let mut recorded: Option<usize> = None;
     let mut last_state;
     // Sensors and actuators live here, outside the controller (issue 4).
     let mut sensors = (!scenario.sensors.is_ideal()).then(|| SensorModel::new(&scenario.sensors));
@@ -241,18 +245,19 @@ pub fn run(
         let (reference, command) = lp.control(&measured);
         let out = actuators.step(lp.time(), &command);
         let observed = out.observed(&command, observer_input);
-        let sample = lp.sample_assuming(reference, out.applied, observed);
+        slots[current] = lp.sample_assuming(reference, out.applied, observed);
+        let sample = &slots[current];
         last_state = sample.state;
-        let stop = stop_reason(&sample, kind, pitch_limit);
+        let stop = stop_reason(sample, kind, pitch_limit);
         if let Some(reason) = stop.clone().filter(|(r, _)| *r == EndReason::NonFinite) {
             // A non-finite row is not written: the series ends with the previous sample.
             end = reason;
             break;
         }
         for r in recorders.iter_mut() {
-            r.record(&sample)?;
+            r.record(sample)?;
         }
-        final_sample = Some(sample);
+        recorded = Some(current);
         if let Some(reason) = stop {
             end = reason;
             break;
@@ -268,9 +273,11 @@ pub fn run(
             break;
         }
         lp.advance_observing(out.applied, observed);
+        current = 1 - current;
     }
+    let final_sample = recorded.map(|i| &slots[i]);
     for r in recorders.iter_mut() {
-        r.finish(final_sample.as_ref())?;
+        r.finish(final_sample)?;
     }
     Ok(RunOutcome {
         controller: kind,
