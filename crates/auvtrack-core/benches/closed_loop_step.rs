@@ -142,7 +142,7 @@ mod parts {
         };
         bencher.bench_local(|| {
             black_box(template.plant()).lumped_disturbance(
-                black_box(&template.nominal),
+                black_box(template.nominal()),
                 black_box(t),
                 black_box(&state),
                 black_box(&command),

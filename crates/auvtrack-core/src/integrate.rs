@@ -2,7 +2,7 @@
 
 use crate::control::{Controller, Telemetry};
 use crate::disturbance::DisturbanceClock;
-use crate::model::{Attitude, AttitudeTrack, Command, Plant, State, VehicleParams};
+use crate::model::{Attitude, AttitudeTrack, Command, InverseInertia, Plant, State, VehicleParams};
 use crate::reference::{ReferencePoint, Trajectory};
 
 /// One classical fourth-order Runge–Kutta step of ẋ = f(t, x) from `t` over
@@ -172,7 +172,8 @@ impl Sample {
 pub struct ClosedLoop<C, T> {
     plant: Plant,
     /// The model the controller was designed with (for logging D).
-    pub nominal: VehicleParams,
+    nominal: VehicleParams,
+    nominal_inverse: InverseInertia,
     /// The controller.
     pub controller: C,
     /// The reference trajectory.
@@ -215,6 +216,7 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
         Self {
             plant,
             nominal,
+            nominal_inverse: nominal.inverse_inertia(),
             controller,
             trajectory,
             h,
@@ -243,6 +245,12 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
     /// The simulated vehicle.
     pub fn plant(&self) -> &Plant {
         &self.plant
+    }
+
+    /// The model the controller was designed with (the logged D is
+    /// relative to it).
+    pub fn nominal(&self) -> &VehicleParams {
+        &self.nominal
     }
 
     /// Control period h \[s\].
@@ -302,11 +310,12 @@ impl<C: Controller, T: Trajectory> ClosedLoop<C, T> {
             state: self.state,
             reference,
             applied,
-            lumped: self.nominal.lumped_residual(
+            lumped: self.nominal.lumped_residual_with(
                 &self.state.nu(),
                 stage.attitude.sin_theta,
                 &actual,
                 &assumed,
+                &self.nominal_inverse,
             ),
             telemetry: *self.controller.telemetry(),
         }

@@ -55,7 +55,8 @@ pub use disturbance::{
 pub use errors::BodyErrors;
 pub use integrate::{ClosedLoop, Sample, rk4_step, rk4_step_from};
 pub use model::{
-    Attitude, AttitudeTrack, Channel, Command, Plant, State, TrueFactors, VehicleParams,
+    Attitude, AttitudeTrack, Channel, Command, InverseInertia, Plant, State, TrueFactors,
+    VehicleParams,
 };
 pub use observer::{Rleso, RlesoBank};
 pub use reference::{

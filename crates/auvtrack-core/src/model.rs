@@ -184,9 +184,14 @@ impl VehicleParams {
         [self.m11, self.m22, self.m33, self.m55, self.m66]
     }
 
+    /// The reciprocal inertias, for the `_with` evaluations below.
+    pub fn inverse_inertia(&self) -> InverseInertia {
+        InverseInertia(self.inertia().map(|m| 1.0 / m))
+    }
+
     /// Input gain b = (1/m11, 0, 0, 1/m55, 1/m66) per channel (spec A.2).
     pub fn input_gain(&self) -> [f64; 5] {
-        [1.0 / self.m11, 0.0, 0.0, 1.0 / self.m55, 1.0 / self.m66]
+        self.inverse_inertia().input_gain()
     }
 
     /// The lumped disturbance (spec A.3) with respect to this (nominal)
@@ -199,8 +204,20 @@ impl VehicleParams {
         actual: &[f64; 5],
         assumed: &Command,
     ) -> [f64; 5] {
-        let f = self.drift_with_sin(nu, sin_theta);
-        let b = self.input_gain();
+        self.lumped_residual_with(nu, sin_theta, actual, assumed, &self.inverse_inertia())
+    }
+
+    /// [`Self::lumped_residual`] with this model's reciprocal inertias.
+    pub fn lumped_residual_with(
+        &self,
+        nu: &[f64; 5],
+        sin_theta: f64,
+        actual: &[f64; 5],
+        assumed: &Command,
+        inverse: &InverseInertia,
+    ) -> [f64; 5] {
+        let f = self.drift_with(nu, sin_theta, inverse);
+        let b = inverse.input_gain();
         let tau = assumed.per_channel();
         core::array::from_fn(|i| actual[i] - f[i] - b[i] * tau[i])
     }
@@ -214,18 +231,30 @@ impl VehicleParams {
     /// [`Self::drift`] with sin θ already known (θ enters only through the
     /// restoring moment).
     pub fn drift_with_sin(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
+        self.drift_with(nu, sin_theta, &self.inverse_inertia())
+    }
+
+    /// [`Self::drift_with_sin`] with this model's reciprocal inertias.
+    #[inline]
+    pub fn drift_with(&self, nu: &[f64; 5], sin_theta: f64, inverse: &InverseInertia) -> [f64; 5] {
+        let forces = self.drift_forces(nu, sin_theta);
+        core::array::from_fn(|i| forces[i] * inverse.0[i])
+    }
+
+    /// m_i f_i(ν, θ): the Coriolis, damping and restoring forces and
+    /// moments whose quotients by the inertias are the drift.
+    #[inline]
+    fn drift_forces(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
         let [u, v, w, q, r] = *nu;
         [
-            (self.m22 * v * r - self.m33 * w * q - self.d11 * u - self.du2 * u.abs() * u)
-                / self.m11,
-            (-self.m11 * u * r - self.d22 * v - self.dv2 * v.abs() * v) / self.m22,
-            (self.m11 * u * q - self.d33 * w - self.dw2 * w.abs() * w) / self.m33,
-            ((self.m33 - self.m11) * u * w
+            self.m22 * v * r - self.m33 * w * q - self.d11 * u - self.du2 * u.abs() * u,
+            -self.m11 * u * r - self.d22 * v - self.dv2 * v.abs() * v,
+            self.m11 * u * q - self.d33 * w - self.dw2 * w.abs() * w,
+            (self.m33 - self.m11) * u * w
                 - self.d55 * q
                 - self.dq2 * q.abs() * q
-                - self.gm * sin_theta)
-                / self.m55,
-            ((self.m11 - self.m22) * u * v - self.d66 * r - self.dr2 * r.abs() * r) / self.m66,
+                - self.gm * sin_theta,
+            (self.m11 - self.m22) * u * v - self.d66 * r - self.dr2 * r.abs() * r,
         ]
     }
 
@@ -249,9 +278,39 @@ impl VehicleParams {
         tau: &[f64; 5],
         tau_d: &[f64; 5],
     ) -> [f64; 5] {
-        let f = self.drift_with_sin(nu, sin_theta);
-        let m = self.inertia();
-        core::array::from_fn(|i| f[i] + (tau[i] + tau_d[i]) / m[i])
+        self.accelerations_with(nu, sin_theta, tau, tau_d, &self.inverse_inertia())
+    }
+
+    /// [`Self::accelerations_with_sin`] with this model's reciprocal
+    /// inertias: (m f + τ + τd) · (1/m) per channel.
+    #[inline]
+    pub fn accelerations_with(
+        &self,
+        nu: &[f64; 5],
+        sin_theta: f64,
+        tau: &[f64; 5],
+        tau_d: &[f64; 5],
+        inverse: &InverseInertia,
+    ) -> [f64; 5] {
+        let forces = self.drift_forces(nu, sin_theta);
+        core::array::from_fn(|i| (forces[i] + tau[i] + tau_d[i]) * inverse.0[i])
+    }
+}
+
+/// The reciprocal inertias 1/m_i of a model, computed once
+/// ([`VehicleParams::inverse_inertia`]) so that the accelerations, drift and
+/// input gain evaluated every RK4 stage and every control step multiply
+/// instead of divide: a division takes several times as long as a
+/// multiplication, and the results agree to within an ulp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InverseInertia([f64; 5]);
+
+impl InverseInertia {
+    /// Input gain b = (1/m11, 0, 0, 1/m55, 1/m66) per channel (spec A.2).
+    #[inline]
+    pub fn input_gain(&self) -> [f64; 5] {
+        let m = &self.0;
+        [m[0], 0.0, 0.0, m[3], m[4]]
     }
 }
 
@@ -516,6 +575,8 @@ pub struct Plant {
     current: OceanCurrent,
     /// `current.is_zero()`, decided once (it is asked at every RK4 stage).
     still_water: bool,
+    /// The true model's reciprocal inertias.
+    inverse: InverseInertia,
 }
 
 impl Plant {
@@ -526,6 +587,7 @@ impl Plant {
             disturbance: CompiledDisturbance::new(&disturbance),
             current: OceanCurrent::default(),
             still_water: true,
+            inverse: params.inverse_inertia(),
         }
     }
 
@@ -587,14 +649,14 @@ impl Plant {
         if self.still_water {
             return self
                 .params
-                .accelerations_with_sin(&nu, att.sin_theta, &tau, tau_d);
+                .accelerations_with(&nu, att.sin_theta, &tau, tau_d, &self.inverse);
         }
         let (vc, dvc) = self.current.earth_velocity(t);
         let nuc = att.earth_to_body(&vc);
         let relative = [nu[0] - nuc[0], nu[1] - nuc[1], nu[2] - nuc[2], nu[3], nu[4]];
-        let rel_dot = self
-            .params
-            .accelerations_with_sin(&relative, att.sin_theta, &tau, tau_d);
+        let rel_dot =
+            self.params
+                .accelerations_with(&relative, att.sin_theta, &tau, tau_d, &self.inverse);
         // ν̇_c = −ω × ν_c + Rᵀ v̇_c with ω = (−r tan θ, q, r).
         let omega = [-state.r * att.tan_theta(), state.q, state.r];
         let cross = [

@@ -310,6 +310,8 @@ pub struct Telemetry {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SharedState {
     pub nominal: crate::model::VehicleParams,
+    /// The nominal model's reciprocal inertias.
+    pub inverse: crate::model::InverseInertia,
     pub config: BacksteppingConfig,
     pub tds: [crate::td::TrackingDifferentiator; 3],
     pub observers: Option<crate::observer::RlesoBank>,
@@ -339,6 +341,7 @@ impl SharedState {
         let td = |r| crate::td::TrackingDifferentiator::new(r, config.h, h0);
         Ok(Self {
             nominal,
+            inverse: nominal.inverse_inertia(),
             config,
             tds: [td(config.td.r1), td(config.td.r2), td(config.td.r3)],
             observers: None,
@@ -368,7 +371,9 @@ impl SharedState {
         };
         let errors = BodyErrors::with_attitude(s, &attitude, rp, &desired);
         // The body errors already hold sin θ: the drift reuses it.
-        let drift = self.nominal.drift_with_sin(&nu, errors.attitude.sin_theta);
+        let drift = self
+            .nominal
+            .drift_with(&nu, errors.attitude.sin_theta, &self.inverse);
         let (barrier, dv_hat, dw_hat) = match design {
             Design::Adrc => (
                 BarrierTerms::blf(
@@ -464,7 +469,7 @@ impl SharedState {
     /// Advance the RLESO bank with the applied input (spec D, K).
     pub fn observe(&mut self, applied: &Command) {
         if let Some(bank) = self.observers.as_mut() {
-            let b = self.nominal.input_gain();
+            let b = self.inverse.input_gain();
             let tau = applied.per_channel();
             let input = core::array::from_fn(|i| b[i] * tau[i]);
             bank.update(self.config.h, &self.last_nu, &self.last_drift, &input);
