@@ -228,6 +228,8 @@ impl Serialize for Metrics {
 pub struct MetricsRecorder {
     windows: MetricWindows,
     h: f64,
+    /// 1/h, for the input rates (a multiplication per sample, not a division).
+    inv_h: f64,
     earth: [Rms; 3],
     body: [Rms; 3],
     norm: Rms,
@@ -268,6 +270,7 @@ impl MetricsRecorder {
         Self {
             windows,
             h,
+            inv_h: 1.0 / h,
             earth: [Rms::default(); 3],
             body: [Rms::default(); 3],
             norm: Rms::default(),
@@ -301,6 +304,7 @@ impl MetricsRecorder {
         };
         let e = errors.e;
         let kb = tm.barrier.kb;
+        let inv_kb = 1.0 / kb;
         for i in 0..3 {
             let earth = p[i] - s.reference.p[i];
             max_abs(&mut self.max_earth[i], earth);
@@ -309,13 +313,13 @@ impl MetricsRecorder {
                 self.body[i].add(e[i]);
                 max_abs(&mut self.max_earth_ss[i], earth);
             }
-            self.max_axis_ratio = self.max_axis_ratio.max(e[i].abs() / kb);
+            self.max_axis_ratio = self.max_axis_ratio.max(e[i].abs() * inv_kb);
         }
         let norm = errors.norm_sq().sqrt();
         if steady {
             self.norm.add(norm);
         }
-        self.max_norm_ratio = self.max_norm_ratio.max(norm / kb);
+        self.max_norm_ratio = self.max_norm_ratio.max(norm * inv_kb);
         if norm >= kb && self.violation.is_none() {
             self.violation = Some(s.t);
         }
@@ -325,7 +329,7 @@ impl MetricsRecorder {
             self.iabs_tau[i] += self.h * tau_i.abs();
             max_abs(&mut self.max_tau[i], tau_i);
             if let Some(prev) = self.previous_applied {
-                self.rate[i].add((tau_i - prev[i]) / self.h);
+                self.rate[i].add((tau_i - prev[i]) * self.inv_h);
             }
             if limit.is_some_and(|l| commanded[i].abs() >= l) {
                 self.saturated[i] += 1;

@@ -97,9 +97,12 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     let delta = dm.ud * ctd;
     let ddelta = dm.dud * ctd - dm.ud * std_ * dm.dtheta_d;
     let num_y = s.v + kappa2 * ye;
-    let sigma_y = -num_y / delta;
+    // Reciprocals shared by the quotients below (a division costs several
+    // multiplications; the results agree to an ulp).
+    let inv_delta = 1.0 / delta;
+    let sigma_y = -num_y * inv_delta;
     let dsigma_y = -((inp.dv_hat + bar.dkbar * ye + kappa2 * e_dot[1]) * delta - num_y * ddelta)
-        / (delta * delta);
+        * (inv_delta * inv_delta);
     let (sigma_y, dsigma_y) = clip(sigma_y, dsigma_y, g.sigma_max);
     let psie_star = asin(sigma_y);
     let cos_psie_star = sqrt(1.0 - sigma_y * sigma_y);
@@ -108,22 +111,25 @@ pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> Vir
     // Step 3: desired pitch from the vertical error, exact for the actual ψe.
     let kappa3 = g.k3 + bar.kbar;
     let num_z = s.w + kappa3 * ze;
-    let sigma_z = num_z / dm.ud;
+    let inv_ud = 1.0 / dm.ud;
+    let sigma_z = num_z * inv_ud;
     let dsigma_z = ((inp.dw_hat + bar.dkbar * ze + kappa3 * e_dot[2]) * dm.ud - num_z * dm.dud)
-        / (dm.ud * dm.ud);
+        * (inv_ud * inv_ud);
     let (spe, cpe) = (err.sin_psi_e, err.cos_psi_e);
     let a = ctd * cpe;
     let b = std_;
     let rho_a2 = a * a + b * b;
     let rho_a = sqrt(rho_a2);
+    let inv_rho_a = 1.0 / rho_a;
+    let inv_rho_a2 = inv_rho_a * inv_rho_a;
     let phi0 = atan2(b, a);
     let dpsi_e = err.psi_e_rate(s, dm);
     let da = -std_ * dm.dtheta_d * cpe - ctd * spe * dpsi_e;
     let db = ctd * dm.dtheta_d;
-    let dphi0 = (a * db - b * da) / rho_a2;
-    let drho_a = (a * da + b * db) / rho_a;
-    let mu = sigma_z / rho_a;
-    let dmu = (dsigma_z * rho_a - sigma_z * drho_a) / rho_a2;
+    let dphi0 = (a * db - b * da) * inv_rho_a2;
+    let drho_a = (a * da + b * db) * inv_rho_a;
+    let mu = sigma_z * inv_rho_a;
+    let dmu = (dsigma_z * rho_a - sigma_z * drho_a) * inv_rho_a2;
     let (mu, dmu) = clip(mu, dmu, g.sigma_max);
     // a3(θ) = ρA sin(θ − φ0) = σz has two solutions, θ − φ0 = asin μ and
     // θ − φ0 = π − asin μ. The spec gives only the first, which lies beyond
