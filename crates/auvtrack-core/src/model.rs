@@ -225,16 +225,11 @@ impl VehicleParams {
     /// Drift f_i(ν, θ) of every channel (spec A.2): the acceleration without
     /// control and external disturbance.
     pub fn drift(&self, nu: &[f64; 5], theta: f64) -> [f64; 5] {
-        self.drift_with_sin(nu, sin(theta))
+        self.drift_with(nu, sin(theta), &self.inverse_inertia())
     }
 
-    /// [`Self::drift`] with sin θ already known (θ enters only through the
-    /// restoring moment).
-    pub fn drift_with_sin(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
-        self.drift_with(nu, sin_theta, &self.inverse_inertia())
-    }
-
-    /// [`Self::drift_with_sin`] with this model's reciprocal inertias.
+    /// [`Self::drift`] with sin θ (θ enters only through the restoring
+    /// moment) and this model's reciprocal inertias already known.
     #[inline]
     pub fn drift_with(&self, nu: &[f64; 5], sin_theta: f64, inverse: &InverseInertia) -> [f64; 5] {
         let forces = self.drift_forces(nu, sin_theta);
@@ -267,22 +262,11 @@ impl VehicleParams {
         tau: &[f64; 5],
         tau_d: &[f64; 5],
     ) -> [f64; 5] {
-        self.accelerations_with_sin(nu, sin(theta), tau, tau_d)
+        self.accelerations_with(nu, sin(theta), tau, tau_d, &self.inverse_inertia())
     }
 
-    /// [`Self::accelerations`] with sin θ already known.
-    pub fn accelerations_with_sin(
-        &self,
-        nu: &[f64; 5],
-        sin_theta: f64,
-        tau: &[f64; 5],
-        tau_d: &[f64; 5],
-    ) -> [f64; 5] {
-        self.accelerations_with(nu, sin_theta, tau, tau_d, &self.inverse_inertia())
-    }
-
-    /// [`Self::accelerations_with_sin`] with this model's reciprocal
-    /// inertias: (m f + τ + τd) · (1/m) per channel.
+    /// [`Self::accelerations`] with sin θ and this model's reciprocal
+    /// inertias already known: (m f + τ + τd) · (1/m) per channel.
     #[inline]
     pub fn accelerations_with(
         &self,
