@@ -98,10 +98,8 @@ pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
 
 /// `sign` with `sign(0) = 0` (spec I), and 0 for NaN.
 ///
-/// Written without branches (two comparisons subtracted, one conversion):
-/// `fhan` calls it
-/// half a dozen times on values whose signs change from step to step, where
-/// branches are mispredicted.
+/// Written without branches (two comparisons subtracted, one conversion);
+/// `fhan` calls it seven times per TD update.
 #[inline]
 pub fn sign(x: f64) -> f64 {
     f64::from(i32::from(x > 0.0) - i32::from(x < 0.0))
