@@ -48,8 +48,16 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     /// Neither a file nor a built-in scenario.
-    #[error("no scenario file or built-in scenario named `{name}` (built-in: {})", builtins.join(", "))]
+    #[error("no scenario file or built-in scenario named `{name}`{} (built-in: {})", suggestion(name, builtins), builtins.join(", "))]
     NotFound {
+        /// What was asked for.
+        name: String,
+        /// Built-in names.
+        builtins: Vec<String>,
+    },
+    /// No built-in scenario of this name (`auvtrack scenario show`).
+    #[error("no built-in scenario `{name}`{} (built-in: {})", suggestion(name, builtins), builtins.join(", "))]
+    NoBuiltin {
         /// What was asked for.
         name: String,
         /// Built-in names.
@@ -134,6 +142,21 @@ pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
     )
 }
 
+/// The candidate closest to `word` (Jaro–Winkler similarity above 0.75), if any.
+pub(crate) fn closest<'a, S: AsRef<str>>(word: &str, candidates: &'a [S]) -> Option<&'a str> {
+    candidates
+        .iter()
+        .map(|cand| (strsim::jaro_winkler(word, cand.as_ref()), cand.as_ref()))
+        .filter(|(score, _)| *score > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, cand)| cand)
+}
+
+/// `": did you mean `x`?"` for the built-in name closest to `name`, or nothing.
+fn suggestion(name: &str, builtins: &[String]) -> String {
+    closest(name, builtins).map_or_else(String::new, |c| format!(": did you mean `{c}`?"))
+}
+
 /// For serde's "unknown field `x`, expected one of `a`, `b`" message: the
 /// closest expected name; likewise for "unknown variant `x`, expected …"
 /// (a misspelt `kind`).
@@ -145,12 +168,8 @@ pub(crate) fn did_you_mean(message: &str) -> Option<String> {
     };
     let (unknown, rest) = rest.split_once('`')?;
     let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-    expected
-        .iter()
-        .map(|cand| (strsim::jaro_winkler(unknown, cand), *cand))
-        .filter(|(score, _)| *score > 0.75)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, cand)| format!("did you mean `{cand}`? ({what}: {})", expected.join(", ")))
+    closest(unknown, &expected)
+        .map(|cand| format!("did you mean `{cand}`? ({what}: {})", expected.join(", ")))
         .or_else(|| (!expected.is_empty()).then(|| format!("{what}: {}", expected.join(", "))))
 }
 

@@ -160,6 +160,16 @@ pub enum OutputError {
     /// The folder holds files that are not an earlier auvtrack run.
     #[error("{}: the folder exists and holds files that are not an auvtrack run; choose another --out or pass --force to replace it", .0.display())]
     Foreign(PathBuf),
+    /// The folder holds a run of a scenario with another name.
+    #[error("{}: holds a run of scenario `{found}`, not of `{scenario}`; choose another --out, or pass --force to replace it", path.display())]
+    OtherScenario {
+        /// The output folder.
+        path: PathBuf,
+        /// The scenario now being run.
+        scenario: String,
+        /// The scenario whose run the folder holds.
+        found: String,
+    },
     /// The path exists but is not a folder.
     #[error("{}: exists and is not a folder", .0.display())]
     NotADirectory(PathBuf),
@@ -307,6 +317,21 @@ impl OutputDir {
         })
     }
 
+    /// [`Self::prepare`] for the outputs of the scenario named `scenario`:
+    /// a folder holding a run of a scenario with another name is refused
+    /// unless `force` (a run of the same name is replaced, as by
+    /// [`Self::prepare`]).
+    pub fn prepare_for(target: &Path, scenario: &str, force: bool) -> Result<Self, OutputError> {
+        if let Some(found) = recorded_scenario(target).filter(|f| !force && f != scenario) {
+            return Err(OutputError::OtherScenario {
+                path: target.to_path_buf(),
+                scenario: scenario.to_string(),
+                found,
+            });
+        }
+        Self::prepare(target, force)
+    }
+
     /// Path of `name` inside the staging folder.
     pub fn file(&self, name: &str) -> PathBuf {
         self.staging.join(name)
@@ -379,6 +404,16 @@ fn is_auvtrack_run(dir: &Path) -> bool {
         .ok()
         .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
         .is_some_and(|v| v.get("tool").and_then(|t| t.as_str()) == Some("auvtrack"))
+}
+
+/// The `scenario` named in the manifest of the auvtrack run in `dir`, if
+/// it holds one.
+fn recorded_scenario(dir: &Path) -> Option<String> {
+    let text = fs::read_to_string(dir.join(MANIFEST)).ok()?;
+    let manifest: serde_json::Value = serde_json::from_str(&text).ok()?;
+    (manifest.get("tool")?.as_str()? == "auvtrack")
+        .then(|| manifest.get("scenario")?.as_str().map(str::to_string))
+        .flatten()
 }
 
 #[cfg(test)]

@@ -186,14 +186,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
         Command::Scenario {
             action: ScenarioAction::Show { name },
         } => {
-            let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-                let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-                Failure::input(format!(
-                    "no built-in scenario `{name}` (built-in: {})",
-                    names.join(", ")
-                ))
-            })?;
-            print!("{text}");
+            print!("{}", Scenario::builtin_text(&name).map_err(Failure::input)?);
             Ok(0)
         }
     }

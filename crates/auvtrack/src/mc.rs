@@ -117,7 +117,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         }
         PathBuf::from("runs").join(name)
     });
-    let out = OutputDir::prepare(&out_path, args.flags.force).map_err(Failure::input)?;
+    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force).map_err(Failure::input)?;
     let resolved = scenario.to_toml();
     out.write("scenario.toml", &resolved)
         .map_err(io(&out_path))?;
@@ -569,7 +569,8 @@ fn fmt(x: f64) -> String {
 fn merge(out_path: &Path, shards: &[PathBuf], flags: OutputFlags) -> Result<u8, Failure> {
     let started = Instant::now();
     let merged = montecarlo::merge(shards).map_err(Failure::input)?;
-    let out = OutputDir::prepare(out_path, flags.force).map_err(Failure::input)?;
+    let out = OutputDir::prepare_for(out_path, &merged.scenario.name, flags.force)
+        .map_err(Failure::input)?;
     out.write("scenario.toml", &merged.scenario_toml)
         .map_err(io(out_path))?;
     for (run, folder) in &merged.traces {

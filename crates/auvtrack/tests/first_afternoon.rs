@@ -1,0 +1,136 @@
+//! What a new user meets in a first afternoon: scenario files named after
+//! themselves, output folders that are not silently taken over, angles in
+//! radians, "did you mean" for names, guarded disk use.
+
+mod support;
+
+use std::path::Path;
+use std::process::Output;
+
+use support::{auvtrack, json};
+
+/// A short run (1 s) so each test stays quick in a debug build.
+const SHORT: &str = "[simulation]\nduration = 1.0\n[metrics]\nsteady_after = 0.5\nobserver_after = 0.5\n";
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn a_file_without_name_is_named_after_itself_and_runs_into_its_own_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stiff = write(
+        tmp.path(),
+        "stiff.toml",
+        &format!("[controller.observer]\nu = 20.0\n{SHORT}"),
+    );
+    let o = auvtrack(&["run", &stiff, "--no-plots", "--quiet"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(tmp.path().join("runs/stiff/manifest.json").exists());
+    assert!(!tmp.path().join("runs/paper").exists(), "runs/paper untouched");
+    let manifest = json(&tmp.path().join("runs/stiff/manifest.json"));
+    assert_eq!(manifest["scenario"], "stiff");
+    let resolved = std::fs::read_to_string(tmp.path().join("runs/stiff/scenario.toml")).unwrap();
+    assert!(resolved.contains("name = \"stiff\""), "{resolved}");
+    assert!(resolved.contains("`paper`"), "says it derives from paper");
+}
+
+#[test]
+fn an_empty_file_validates_as_its_stem() {
+    let tmp = tempfile::tempdir().unwrap();
+    let empty = write(tmp.path(), "empty.toml", "");
+    let o = auvtrack(&["validate", &empty], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("valid scenario `empty`"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn a_line_scenario_does_not_inherit_the_helix_description() {
+    let tmp = tempfile::tempdir().unwrap();
+    let line = write(
+        tmp.path(),
+        "myline.toml",
+        &format!(
+            "name = \"myline\"\n[trajectory]\nkind = \"line\"\nheading = 0.5\n\
+             [initial]\nx = 0.0\ny = 0.0\nz = 0.0\n{SHORT}"
+        ),
+    );
+    let o = auvtrack(&["run", &line, "--no-plots", "--quiet"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let resolved = std::fs::read_to_string(tmp.path().join("runs/myline/scenario.toml")).unwrap();
+    let description = resolved
+        .lines()
+        .find(|l| l.starts_with("description"))
+        .unwrap();
+    assert!(!description.contains("helix"), "{description}");
+    assert!(description.contains("myline.toml"), "{description}");
+}
+
+#[test]
+fn a_folder_of_another_scenario_is_not_replaced_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let first = write(tmp.path(), "first.toml", SHORT);
+    let second = write(tmp.path(), "second.toml", SHORT);
+    let run = |file: &str, force: bool| {
+        let mut args = vec!["run", file, "--out", "study", "--no-plots", "--quiet"];
+        if force {
+            args.push("--force");
+        }
+        auvtrack(&args, tmp.path())
+    };
+    assert_eq!(run(&first, false).status.code(), Some(0));
+    let o = run(&second, false);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let message = stderr(&o);
+    assert!(
+        message.contains("scenario `first`") && message.contains("--force"),
+        "{message}"
+    );
+    assert_eq!(
+        json(&tmp.path().join("study/manifest.json"))["scenario"],
+        "first",
+        "the other study is untouched"
+    );
+    // The same scenario, edited, replaces its own folder.
+    write(
+        tmp.path(),
+        "first.toml",
+        &format!("[initial]\nz = 1.5\n{SHORT}"),
+    );
+    assert_eq!(run(&first, false).status.code(), Some(0));
+    // --force replaces the other scenario's folder.
+    let o = run(&second, true);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        json(&tmp.path().join("study/manifest.json"))["scenario"],
+        "second"
+    );
+}
+
+#[test]
+fn misspelt_scenario_names_get_a_suggestion() {
+    let tmp = tempfile::tempdir().unwrap();
+    for args in [&["run", "papr"][..], &["scenario", "show", "papr"]] {
+        let o = auvtrack(args, tmp.path());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&o).contains("did you mean `paper`?"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}
