@@ -222,6 +222,16 @@ pub(crate) fn humanize(message: &str) -> String {
     out
 }
 
+/// The accepted range of a whole-number key whose smallest value is not 0
+/// (the type's range, which serde's message gives, would mislead).
+fn whole_number_range(key: &str) -> Option<&'static str> {
+    match key {
+        "simulation.decimation" => Some("from 1 to 4294967295"),
+        "simulation.substeps" => Some("from 1 to 1000"),
+        _ => None,
+    }
+}
+
 /// Deserialize TOML with the key path of any error and its position.
 pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
     text: &str,
@@ -238,6 +248,9 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             } else if message == "invalid type, expected a string" {
                 message = format!("invalid type: `{}`, expected a string", written.trim());
             }
+        }
+        if let Some(range) = key.as_deref().and_then(whole_number_range) {
+            message = message.replace("from 0 to 4294967295", range);
         }
         let hint = did_you_mean(&message).or_else(|| unquoted_text(text, &span));
         ScenarioError::Syntax(Box::new(TomlError {

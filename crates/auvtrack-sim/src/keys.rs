@@ -154,7 +154,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "disturbance.<ch>.terms[i].phase",
         "[rad]",
-        "phase of sinusoid i (may be omitted: 0)",
+        "phase of sinusoid i (may be omitted: 0); radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "disturbance.<ch>.terms[i].kind",
@@ -191,7 +191,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.heading",
         "[rad]",
-        "(line) course χ, from north towards east",
+        "(line) course χ, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "trajectory.speed",
@@ -227,11 +227,11 @@ pub const KEYS: &[KeyDoc] = &[
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
     doc("initial.z", "[m]", "initial depth, positive down"),
-    doc("initial.theta", "[rad]", "initial pitch, positive nose up"),
+    doc("initial.theta", "[rad]", "initial pitch, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)"),
     doc(
         "initial.psi",
         "[rad]",
-        "initial yaw (unwrapped), from north towards east",
+        "initial yaw (unwrapped), from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc("initial.u", "[m/s]", "initial surge velocity"),
     doc("initial.v", "[m/s]", "initial sway velocity"),
@@ -441,17 +441,17 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.speed.phase",
         "[rad]",
-        "phase of the speed variation",
+        "phase of the speed variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.mean",
         "[rad]",
-        "direction β0 the water flows towards, from north towards east",
+        "direction β0 the water flows towards, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.amplitude",
         "[rad]",
-        "amplitude of the direction variation",
+        "amplitude of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.omega",
@@ -461,7 +461,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.direction.phase",
         "[rad]",
-        "phase of the direction variation",
+        "phase of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.vertical.mean",
@@ -481,7 +481,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.vertical.phase",
         "[rad]",
-        "phase of the vertical variation",
+        "phase of the vertical variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     // montecarlo (issue 5); <key> is a quoted key path such as "model.true_factors.m11"
     doc(

@@ -1,5 +1,7 @@
 //! Physical and numerical rules a scenario must satisfy before it runs.
 
+use std::f64::consts::TAU;
+
 use auvtrack_core::barrier::BarrierBound;
 use auvtrack_core::control::InvalidParameter;
 use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
@@ -139,11 +141,59 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             problems.push(problem);
         }
     }
+    angle_rules(s, problems);
     initial_state_rules(s, problems);
     trajectory_rules(s, problems);
     run_size_rules(s, problems);
     actuator_rules(s, problems);
     sensor_rules(s, problems);
+}
+
+/// Every key that holds an angle in radians, with its value.
+pub(crate) fn angle_keys(s: &Scenario) -> Vec<(String, f64)> {
+    let mut keys = vec![
+        ("initial.theta".to_string(), s.initial.theta),
+        ("initial.psi".to_string(), s.initial.psi),
+    ];
+    if let TrajectorySpec::Line(line) = &s.trajectory {
+        keys.push(("trajectory.heading".into(), line.heading));
+    }
+    for (ch, channel) in ["u", "v", "w", "q", "r"]
+        .iter()
+        .zip(s.disturbance.channels())
+    {
+        for (i, term) in channel.terms.iter().enumerate() {
+            keys.push((format!("disturbance.{ch}.terms[{i}].phase"), term.phase));
+        }
+    }
+    let c = &s.current;
+    keys.push(("current.direction.mean".into(), c.direction.mean));
+    keys.push(("current.direction.amplitude".into(), c.direction.amplitude));
+    for (name, variation) in [
+        ("speed", &c.speed),
+        ("direction", &c.direction),
+        ("vertical", &c.vertical),
+    ] {
+        keys.push((format!("current.{name}.phase"), variation.phase));
+    }
+    keys
+}
+
+/// Angles are in radians: a magnitude above 2π is almost surely a value in
+/// degrees, and is refused rather than run.
+fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    for (key, value) in angle_keys(s) {
+        if value.abs() > TAU {
+            problems.push(Problem::new(
+                key,
+                value,
+                format!(
+                    "an angle in radians must lie in [−2π, 2π] = [−{TAU:.4}, {TAU:.4}] (if {value} was meant in degrees, write {:.6})",
+                    value.to_radians()
+                ),
+            ));
+        }
+    }
 }
 
 fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
