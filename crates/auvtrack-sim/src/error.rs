@@ -142,14 +142,20 @@ pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
     )
 }
 
-/// The candidate closest to `word` (Jaro–Winkler similarity above 0.75), if any.
+/// The candidate closest to `word` (Jaro–Winkler similarity above 0.75, or
+/// one edit away), if any.
+/// Short names (`k9` for `k1`…`k8`) also match at one edit.
 pub(crate) fn closest<'a, S: AsRef<str>>(word: &str, candidates: &'a [S]) -> Option<&'a str> {
     candidates
         .iter()
-        .map(|cand| (strsim::jaro_winkler(word, cand.as_ref()), cand.as_ref()))
-        .filter(|(score, _)| *score > 0.75)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, cand)| cand)
+        .map(|cand| {
+            let cand = cand.as_ref();
+            let one_edit = strsim::levenshtein(word, cand) <= 1;
+            (one_edit, strsim::jaro_winkler(word, cand), cand)
+        })
+        .filter(|(one_edit, score, _)| *one_edit || *score > 0.75)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(_, _, cand)| cand)
 }
 
 /// `": did you mean `x`?"` for the built-in name closest to `name`, or nothing.
@@ -222,6 +228,35 @@ pub(crate) fn humanize(message: &str) -> String {
     out
 }
 
+/// For a `[montecarlo]` entry written with an unquoted dotted key
+/// (`controller.gains.k1 = { … }`, which TOML reads as nested tables, so
+/// that `gains` reaches serde as a distribution kind): tell the user to
+/// quote the key path.
+fn unquoted_key_path(text: &str, key: &str, message: &str) -> Option<String> {
+    const KINDS: [&str; 3] = ["uniform", "normal", "choice"];
+    let first = key.strip_prefix("montecarlo.")?;
+    if first.contains('.') || !(message.starts_with("unknown variant") || message.contains("expected")) {
+        return None;
+    }
+    let root: toml::Table = toml::from_str(text).ok()?;
+    let mut node = root.get("montecarlo")?.get(first)?;
+    let mut path = vec![first.to_string()];
+    while let toml::Value::Table(table) = node {
+        if KINDS.iter().any(|k| table.contains_key(*k)) {
+            break;
+        }
+        let (next, child) = table.iter().next()?;
+        path.push(next.clone());
+        node = child;
+    }
+    (path.len() > 1).then(|| {
+        format!(
+            "a key path in [montecarlo] holds dots and must be quoted, or TOML reads it as nested tables: write `\"{}\" = {{ … }}`",
+            path.join(".")
+        )
+    })
+}
+
 /// The accepted range of a whole-number key whose smallest value is not 0
 /// (the type's range, which serde's message gives, would mislead).
 fn whole_number_range(key: &str) -> Option<&'static str> {
@@ -252,7 +287,11 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
         if let Some(range) = key.as_deref().and_then(whole_number_range) {
             message = message.replace("from 0 to 4294967295", range);
         }
-        let hint = did_you_mean(&message).or_else(|| unquoted_text(text, &span));
+        let hint = key
+            .as_deref()
+            .and_then(|k| unquoted_key_path(text, k, &message))
+            .or_else(|| did_you_mean(&message))
+            .or_else(|| unquoted_text(text, &span));
         ScenarioError::Syntax(Box::new(TomlError {
             origin: origin.to_string(),
             key: key.filter(|k| !k.is_empty() && k != "."),

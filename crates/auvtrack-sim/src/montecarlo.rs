@@ -177,7 +177,13 @@ impl Campaign {
         }
         let integer = match path.get(&self.tree) {
             Ok(Some(toml::Value::Integer(_))) => true,
-            Ok(Some(toml::Value::Float(_)) | None) => false,
+            Ok(Some(toml::Value::Float(_))) => false,
+            Ok(None) => {
+                if let Some(reason) = self.unknown_key(&path) {
+                    return Err(reason);
+                }
+                false
+            }
             Ok(Some(other)) => {
                 return Err(format!(
                     "`{key}` holds {}, not a number",
@@ -199,14 +205,38 @@ impl Campaign {
                     "the support includes invalid values (an untruncated normal reaches any value: \
                      bound it with `min`/`max`)"
                 };
-                let broken: Vec<String> = problems.iter().map(Problem::to_string).collect();
+                // A problem of the entry's own key is its reason alone.
+                let broken: Vec<String> = problems
+                    .iter()
+                    .map(|p| {
+                        if p.key == key {
+                            p.reason.clone()
+                        } else {
+                            p.to_string()
+                        }
+                    })
+                    .collect();
                 return Err(format!(
-                    "{what}: with `{key}` = {probe}, {}",
+                    "{what}: with `{key}` = {probe}: {}",
                     broken.join("; ")
                 ));
             }
         }
         Ok(path)
+    }
+
+    /// Why `path`, absent from the serialized base scenario, is no scenario
+    /// key at all (`controller.gains.k9`), with the closest valid key; `None`
+    /// for an optional key left out (`controller.td.h0`).
+    fn unknown_key(&self, path: &KeyPath) -> Option<String> {
+        let mut tree = self.tree.clone();
+        path.set(&mut tree, 1.0).ok()?;
+        let err = Scenario::deserialize(tree).err()?;
+        let message = err.message().trim_end();
+        message.starts_with("unknown field").then(|| {
+            let hint = crate::error::did_you_mean(message).unwrap_or_else(|| message.to_string());
+            format!("`{path}` does not exist: {hint}")
+        })
     }
 
     /// The base scenario with `values` written at their paths, read back
@@ -780,7 +810,7 @@ mod tests {
             ),
             (
                 "\"model.true_factors.m12\" = { uniform = [0.9, 1.1] }",
-                "unknown field `m12`",
+                "`model.true_factors.m12` does not exist: did you mean `m11`?",
             ),
             (
                 "\"disturbance.u.terms[4].amplitude\" = { uniform = [0.9, 1.1] }",
@@ -809,7 +839,7 @@ mod tests {
         // positive, so an open upper end is fine): accepted.
         campaign(
             "\"model.true_factors.m11\" = { normal = { mean = 1.0, sd = 0.05, min = 0.5 } }\n\
-             \"initial.psi\" = { normal = { mean = 0.0, sd = 0.1 } }\n\
+             \"disturbance.u.offset\" = { normal = { mean = 0.0, sd = 0.1 } }\n\
              \"controller.td.h0\" = { choice = [0.01, 0.02] }",
         )
         .unwrap();

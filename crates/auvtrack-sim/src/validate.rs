@@ -184,12 +184,16 @@ pub(crate) fn angle_keys(s: &Scenario) -> Vec<(String, f64)> {
 fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     for (key, value) in angle_keys(s) {
         if value.abs() > TAU {
+            let degrees = if value.abs() <= 360.0 {
+                format!(" (if {value} was meant in degrees, write {:.6})", value.to_radians())
+            } else {
+                String::new()
+            };
             problems.push(Problem::new(
                 key,
                 value,
                 format!(
-                    "an angle in radians must lie in [−2π, 2π] = [−{TAU:.4}, {TAU:.4}] (if {value} was meant in degrees, write {:.6})",
-                    value.to_radians()
+                    "an angle in radians must lie in [−2π, 2π] = [−{TAU:.4}, {TAU:.4}]{degrees}"
                 ),
             ));
         }

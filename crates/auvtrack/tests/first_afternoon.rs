@@ -134,3 +134,104 @@ fn misspelt_scenario_names_get_a_suggestion() {
         );
     }
 }
+
+/// A 2-s campaign file with `entry` in its `[montecarlo]` table.
+fn campaign(dir: &Path, file: &str, entry: &str) -> String {
+    write(
+        dir,
+        file,
+        &format!(
+            "[simulation]\nduration = 2.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 0.5\n\
+             [montecarlo]\n{entry}\n"
+        ),
+    )
+}
+
+#[test]
+fn an_unknown_campaign_key_is_said_once_with_a_suggestion() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = campaign(
+        tmp.path(),
+        "k9.toml",
+        r#""controller.gains.k9" = { uniform = [0.2, 0.4] }"#,
+    );
+    let o = auvtrack(&["validate", &file], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    let message = stderr(&o);
+    assert!(
+        message.contains("`controller.gains.k9` does not exist: did you mean `k"),
+        "{message}"
+    );
+    assert_eq!(
+        message.matches("controller.gains.k9").count(),
+        2,
+        "the entry and its reason, nothing repeated: {message}"
+    );
+    assert!(!message.contains("support includes"), "{message}");
+}
+
+#[test]
+fn an_unquoted_dotted_campaign_key_is_told_to_be_quoted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = campaign(
+        tmp.path(),
+        "dotted.toml",
+        "controller.gains.k1 = { uniform = [0.2, 0.4] }",
+    );
+    let o = auvtrack(&["validate", &file], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(r#"must be quoted"#)
+            && stderr(&o).contains(r#"`"controller.gains.k1" = { … }`"#),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_phase_drawn_over_a_full_turn_is_valid_but_degrees_are_not() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ok = campaign(
+        tmp.path(),
+        "phase.toml",
+        r#""disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }"#,
+    );
+    let o = auvtrack(&["validate", &ok], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let degrees = campaign(
+        tmp.path(),
+        "degrees.toml",
+        r#""disturbance.u.terms[0].phase" = { uniform = [0.0, 360.0] }"#,
+    );
+    let o = auvtrack(&["validate", &degrees], tmp.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("radians"), "{}", stderr(&o));
+}
+
+#[test]
+fn merging_a_folder_twice_lists_the_runs_shortened() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = campaign(
+        tmp.path(),
+        "twice.toml",
+        r#""model.true_factors.m11" = { uniform = [0.9, 1.1] }"#,
+    );
+    let o = auvtrack(
+        &[
+            "mc", &file, "--runs", "12", "--seed", "1", "--out", "whole", "--no-plots", "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
+    let o = auvtrack(
+        &["mc", "merge", "--out", "merged", "whole", "whole"],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let message = stderr(&o);
+    assert!(message.contains("(12 in all"), "{message}");
+    assert!(
+        message.matches("run ").count() <= 4,
+        "shortened, not every run: {message}"
+    );
+}

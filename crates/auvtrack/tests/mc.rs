@@ -25,7 +25,7 @@ observer_after = 0.5
 "model.true_factors.d55" = { normal = { mean = 0.8, sd = 0.05, min = 0.6, max = 1.0 } }
 "disturbance.u.terms[0].amplitude" = { uniform = [5.0, 15.0] }
 "disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }
-"initial.psi" = { normal = { mean = 0.0, sd = 0.05 } }
+"initial.psi" = { normal = { mean = 0.0, sd = 0.05, min = -0.3, max = 0.3 } }
 "controller.observer.u" = { choice = [8.0, 10.0, 12.0] }
 "#;
 
@@ -281,7 +281,7 @@ fn invalid_campaigns_are_input_errors_naming_the_key() {
         ),
         (
             r#""model.true_factors.mm22" = { uniform = [0.9, 1.1] }"#,
-            "unknown field `mm22`",
+            "`model.true_factors.mm22` does not exist",
         ),
         (
             r#""disturbance.u.terms[0].amplitude" = { uniform = [5.0] }"#,

@@ -452,8 +452,10 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
         return Err(MergeError {
             path: None,
             message: format!(
-                "runs appear in more than one shard: {}",
-                duplicates.join("; ")
+                "runs appear in more than one shard: {}{} ({} in all; is a folder given twice?)",
+                duplicates[..duplicates.len().min(3)].join("; "),
+                if duplicates.len() > 3 { "; …" } else { "" },
+                duplicates.len()
             ),
         });
     }
