@@ -235,7 +235,9 @@ pub(crate) fn humanize(message: &str) -> String {
 fn unquoted_key_path(text: &str, key: &str, message: &str) -> Option<String> {
     const KINDS: [&str; 3] = ["uniform", "normal", "choice"];
     let first = key.strip_prefix("montecarlo.")?;
-    if first.contains('.') || !(message.starts_with("unknown variant") || message.contains("expected")) {
+    if first.contains('.')
+        || !(message.starts_with("unknown variant") || message.contains("expected"))
+    {
         return None;
     }
     let root: toml::Table = toml::from_str(text).ok()?;

@@ -227,7 +227,11 @@ pub const KEYS: &[KeyDoc] = &[
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
     doc("initial.z", "[m]", "initial depth, positive down"),
-    doc("initial.theta", "[rad]", "initial pitch, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)"),
+    doc(
+        "initial.theta",
+        "[rad]",
+        "initial pitch, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)",
+    ),
     doc(
         "initial.psi",
         "[rad]",

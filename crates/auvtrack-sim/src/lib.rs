@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod actuator;
+pub mod disk;
 pub mod error;
 pub mod keys;
 mod locate;

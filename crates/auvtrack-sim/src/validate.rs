@@ -185,7 +185,10 @@ fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     for (key, value) in angle_keys(s) {
         if value.abs() > TAU {
             let degrees = if value.abs() <= 360.0 {
-                format!(" (if {value} was meant in degrees, write {:.6})", value.to_radians())
+                format!(
+                    " (if {value} was meant in degrees, write {:.6})",
+                    value.to_radians()
+                )
             } else {
                 String::new()
             };

@@ -172,6 +172,13 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 s.simulation.last_sample() + 1,
                 study::trajectory_kind(&s)
             );
+            let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
+            if estimate.too_large() {
+                println!(
+                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    auvtrack_sim::disk::TooLarge(estimate)
+                );
+            }
             Ok(0)
         }
         Command::Scenario {

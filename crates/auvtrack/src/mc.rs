@@ -117,7 +117,16 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         }
         PathBuf::from("runs").join(name)
     });
-    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force).map_err(Failure::input)?;
+    let kept = shard
+        .runs(runs)
+        .iter()
+        .filter(|&&i| i < args.keep_traces)
+        .count() as u64;
+    auvtrack_sim::disk::OutputEstimate::of(&scenario, 2 * kept)
+        .check(args.flags.force)
+        .map_err(Failure::input)?;
+    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)
+        .map_err(Failure::input)?;
     let resolved = scenario.to_toml();
     out.write("scenario.toml", &resolved)
         .map_err(io(&out_path))?;

@@ -120,7 +120,11 @@ pub fn run(
     options: &Options,
     interrupt: &AtomicBool,
 ) -> Result<u8, Failure> {
-    let out = OutputDir::prepare_for(out_path, &scenario.name, options.force).map_err(Failure::input)?;
+    auvtrack_sim::disk::OutputEstimate::of(scenario, options.kinds.len() as u64)
+        .check(options.force)
+        .map_err(Failure::input)?;
+    let out =
+        OutputDir::prepare_for(out_path, &scenario.name, options.force).map_err(Failure::input)?;
     let resolved = scenario.to_toml();
     let io = |e: std::io::Error| Failure {
         code: 2,

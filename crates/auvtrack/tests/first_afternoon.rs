@@ -10,7 +10,8 @@ use std::process::Output;
 use support::{auvtrack, json};
 
 /// A short run (1 s) so each test stays quick in a debug build.
-const SHORT: &str = "[simulation]\nduration = 1.0\n[metrics]\nsteady_after = 0.5\nobserver_after = 0.5\n";
+const SHORT: &str =
+    "[simulation]\nduration = 1.0\n[metrics]\nsteady_after = 0.5\nobserver_after = 0.5\n";
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -37,7 +38,10 @@ fn a_file_without_name_is_named_after_itself_and_runs_into_its_own_folder() {
     let o = auvtrack(&["run", &stiff, "--no-plots", "--quiet"], tmp.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(tmp.path().join("runs/stiff/manifest.json").exists());
-    assert!(!tmp.path().join("runs/paper").exists(), "runs/paper untouched");
+    assert!(
+        !tmp.path().join("runs/paper").exists(),
+        "runs/paper untouched"
+    );
     let manifest = json(&tmp.path().join("runs/stiff/manifest.json"));
     assert_eq!(manifest["scenario"], "stiff");
     let resolved = std::fs::read_to_string(tmp.path().join("runs/stiff/scenario.toml")).unwrap();
@@ -218,7 +222,16 @@ fn merging_a_folder_twice_lists_the_runs_shortened() {
     );
     let o = auvtrack(
         &[
-            "mc", &file, "--runs", "12", "--seed", "1", "--out", "whole", "--no-plots", "--quiet",
+            "mc",
+            &file,
+            "--runs",
+            "12",
+            "--seed",
+            "1",
+            "--out",
+            "whole",
+            "--no-plots",
+            "--quiet",
         ],
         tmp.path(),
     );
@@ -234,4 +247,62 @@ fn merging_a_folder_twice_lists_the_runs_shortened() {
         message.matches("run ").count() <= 4,
         "shortened, not every run: {message}"
     );
+}
+
+#[test]
+fn a_run_that_would_fill_the_disk_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let huge = write(tmp.path(), "huge.toml", "[simulation]\nduration = 1e7\n");
+    let o = auvtrack(&["run", &huge, "--no-plots"], tmp.path());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let message = stderr(&o);
+    assert!(
+        message.contains("about 184.0 GB")
+            && message.contains("`simulation.decimation`")
+            && message.contains("--force"),
+        "{message}"
+    );
+    assert!(!tmp.path().join("runs").exists(), "nothing written");
+    // One controller writes half as much.
+    let o = auvtrack(&["run", &huge, "--controller", "adrc"], tmp.path());
+    assert!(stderr(&o).contains("about 92.0 GB"), "{}", stderr(&o));
+    // `validate` accepts it but says so.
+    let o = auvtrack(&["validate", &huge], tmp.path());
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("refuses"), "{}", stdout(&o));
+}
+
+#[test]
+fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(
+        tmp.path(),
+        "long-mc.toml",
+        "[simulation]\nduration = 1e6\n[montecarlo]\n\
+         \"model.true_factors.m11\" = { uniform = [0.9, 1.1] }\n",
+    );
+    let run = |keep: &str| {
+        auvtrack(
+            &[
+                "mc",
+                &file,
+                "--runs",
+                "4",
+                "--seed",
+                "1",
+                "--keep-traces",
+                keep,
+                "--out",
+                "mc",
+                "--no-plots",
+                "--quiet",
+            ],
+            tmp.path(),
+        )
+    };
+    let o = run("3");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // 3 runs × 2 controllers × 10⁷ rows × 46 columns × 20 bytes.
+    assert!(stderr(&o).contains("about 55.2 GB"), "{}", stderr(&o));
+    assert!(!tmp.path().join("mc").exists(), "nothing written");
 }
