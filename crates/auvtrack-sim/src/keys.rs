@@ -204,6 +204,11 @@ pub const KEYS: &[KeyDoc] = &[
         "(line) depth rate, positive down",
     ),
     doc(
+        "trajectory.interpolation",
+        "-",
+        "(waypoints) `\"bounded_hermite\"` (default: C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
+    ),
+    doc(
         "trajectory.waypoints[i].t",
         "[s]",
         "(waypoints) time of waypoint i; at least two, strictly increasing",
@@ -612,6 +617,7 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
         | "actuators.<input>.time_constant" => Some("none"),
         k if k.starts_with("actuators.<input>.faults[i].") => Some("no faults"),
         k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
+        "trajectory.interpolation" => Some("`\"bounded_hermite\"`"),
         k if k.starts_with("montecarlo.") => Some("no campaign"),
         _ => None,
     }

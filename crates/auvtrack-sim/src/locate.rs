@@ -12,6 +12,7 @@
 
 use std::ops::Range;
 
+use auvtrack_core::reference::Interpolation;
 use auvtrack_core::{Helix, StraightLine, Waypoint, WaypointError, WaypointPath};
 use serde::Deserialize;
 use serde::de::DeserializeOwned;
@@ -31,11 +32,13 @@ struct Located {
     message: String,
 }
 
-/// The waypoint table as written: `{ waypoints = [{ t, x, y, z }, …] }`
+/// The waypoint table as written: `{ interpolation, waypoints = [{ t, x, y, z }, …] }`
 /// (the serialized form of [`WaypointPath`], before the spline checks it).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WaypointTable {
+    #[serde(default)]
+    interpolation: Interpolation,
     waypoints: Vec<Waypoint>,
 }
 
@@ -102,7 +105,7 @@ fn locate(text: &str) -> Option<Located> {
         "line" => deserialize::<StraightLine>(body).err(),
         "waypoints" => match deserialize::<WaypointTable>(body) {
             Err(located) => Some(located),
-            Ok(table) => waypoint_rule(table.waypoints, entries.get("waypoints")?),
+            Ok(table) => waypoint_rule(table, entries.get("waypoints")?),
         },
         _ => None,
     }
@@ -124,8 +127,8 @@ fn deserialize<T: DeserializeOwned>(value: Spanned<DeValue<'_>>) -> Result<T, Lo
 
 /// Why the spline rejects a well-typed waypoint `list`, located at the
 /// waypoint (and field) the rejection names.
-fn waypoint_rule(waypoints: Vec<Waypoint>, list: &Spanned<DeValue<'_>>) -> Option<Located> {
-    let err = WaypointPath::new(waypoints).err()?;
+fn waypoint_rule(table: WaypointTable, list: &Spanned<DeValue<'_>>) -> Option<Located> {
+    let err = WaypointPath::with_interpolation(table.waypoints, table.interpolation).err()?;
     let (path, span) =
         match err {
             WaypointError::TooFew { .. } => ("waypoints".to_string(), list.span()),

@@ -128,7 +128,7 @@ pub enum TrajectorySpec {
     Helix(Helix),
     /// Straight line at constant horizontal speed and depth rate.
     Line(StraightLine),
-    /// C2 cubic spline in time through timed waypoints.
+    /// Timed waypoints joined by an [`auvtrack_core::reference::Interpolation`].
     Waypoints(WaypointPath),
 }
 

@@ -306,3 +306,71 @@ fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
     assert!(stderr(&o).contains("about 55.2 GB"), "{}", stderr(&o));
     assert!(!tmp.path().join("mc").exists(), "nothing written");
 }
+
+/// The square of 50-m legs, 50 s per leg, back to its start.
+const BOX: &str = r#"
+[simulation]
+duration = 200.0
+[trajectory]
+kind = "waypoints"
+waypoints = [
+    { t = 0.0, x = 0.0, y = 0.0, z = 0.0 },
+    { t = 50.0, x = 50.0, y = 0.0, z = 0.0 },
+    { t = 100.0, x = 50.0, y = 50.0, z = 0.0 },
+    { t = 150.0, x = 0.0, y = 50.0, z = 0.0 },
+    { t = 200.0, x = 0.0, y = 0.0, z = 0.0 },
+]
+"#;
+
+/// Smallest and largest of the recorded `xd` and `yd` of `csv`.
+fn reference_range(csv: &Path) -> (f64, f64) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (xd, yd) = (column("xd"), column("yd"));
+    let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+    for line in lines {
+        let fields: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+        for v in [fields[xd], fields[yd]] {
+            range = (range.0.min(v), range.1.max(v));
+        }
+    }
+    range
+}
+
+#[test]
+fn a_box_path_stays_near_its_box_by_default() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(tmp.path(), "box.toml", BOX);
+    let o = auvtrack(
+        &["run", &file, "--no-plots", "--quiet", "--controller", "adrc"],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (lo, hi) = reference_range(&tmp.path().join("runs/box/adrc.csv"));
+    // At most 10 % of the 50-m legs outside [0, 50] m.
+    assert!(lo >= -5.0 && hi <= 55.0, "xd, yd in [{lo}, {hi}]");
+    let resolved = std::fs::read_to_string(tmp.path().join("runs/box/scenario.toml")).unwrap();
+    assert!(
+        resolved.contains("interpolation = \"bounded_hermite\""),
+        "{resolved}"
+    );
+
+    // The cubic spline of before is still there, and overshoots.
+    let natural = write(
+        tmp.path(),
+        "box-natural.toml",
+        &BOX.replace(
+            "kind = \"waypoints\"",
+            "kind = \"waypoints\"\ninterpolation = \"natural_spline\"",
+        ),
+    );
+    let o = auvtrack(
+        &["run", &natural, "--no-plots", "--quiet", "--controller", "adrc"],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (lo, hi) = reference_range(&tmp.path().join("runs/box-natural/adrc.csv"));
+    assert!(lo < -6.0 && hi > 58.0, "xd, yd in [{lo}, {hi}]");
+}

@@ -7,7 +7,7 @@ mod line;
 mod waypoints;
 
 pub use line::StraightLine;
-pub use waypoints::{Waypoint, WaypointError, WaypointPath};
+pub use waypoints::{Interpolation, MAX_OVERSHOOT, Waypoint, WaypointError, WaypointPath};
 
 /// Reference position, velocity and acceleration in the earth frame at one time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

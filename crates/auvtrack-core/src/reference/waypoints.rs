@@ -1,7 +1,18 @@
-//! Smooth reference through timed waypoints (an alternative to the helix of
-//! spec E.1): each earth-frame coordinate is a C² cubic spline in time, so
-//! ṗd and p̈d are continuous and the desired-angle rates of spec E.2 exist.
-//! The end conditions are documented on [`WaypointPath`].
+//! Reference through timed waypoints (an alternative to the helix of
+//! docs/model.md §10): two interpolations, chosen by [`Interpolation`].
+//!
+//! * [`Interpolation::BoundedHermite`] (the default): quintic Hermite pieces
+//!   in time through the waypoints, with the velocity and acceleration at
+//!   each waypoint taken from the parabola through it and its neighbours
+//!   and scaled down where the path would leave the waypoints' bounding box
+//!   by more than a tenth of the shortest leg. C² (ṗd and p̈d continuous),
+//!   and it keeps moving through corners.
+//! * [`Interpolation::NaturalSpline`]: each coordinate a natural C² cubic
+//!   spline in time; it overshoots corners by a large part of a leg.
+//!
+//! Both continue by straight lines outside the waypoint times, so the
+//! desired-angle rates of docs/model.md §10 exist everywhere. The end
+//! conditions are documented on [`WaypointPath`].
 
 use alloc::vec::Vec;
 use core::fmt;
@@ -87,50 +98,118 @@ impl fmt::Display for WaypointError {
 
 impl core::error::Error for WaypointError {}
 
-/// One spline piece on \[t0, t0 + h\]: per axis, p(s) = c0 + c1 s + c2 s² + c3 s³
-/// with s = t − t0.
+/// How a [`WaypointPath`] joins its waypoints (the scenario key
+/// `trajectory.interpolation`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum Interpolation {
+    /// Quintic Hermite pieces with bounded overshoot (`"bounded_hermite"`):
+    /// see [`WaypointPath`].
+    #[default]
+    BoundedHermite,
+    /// Natural C² cubic spline per coordinate (`"natural_spline"`).
+    NaturalSpline,
+}
+
+impl Interpolation {
+    /// The name written in scenario files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::BoundedHermite => "bounded_hermite",
+            Self::NaturalSpline => "natural_spline",
+        }
+    }
+}
+
+/// Largest distance the [`Interpolation::BoundedHermite`] path may leave
+/// the waypoints' bounding box, as a share of the shortest leg.
+pub const MAX_OVERSHOOT: f64 = 0.1;
+
+/// The share of the shortest leg the construction aims below (a margin
+/// under [`MAX_OVERSHOOT`] for the excursion between its check points).
+const OVERSHOOT_TARGET: f64 = 0.095;
+
+/// Check points per piece of the overshoot limiter.
+const OVERSHOOT_SAMPLES: u32 = 64;
+
+/// Factor by which the limiter shrinks the waypoint velocities and
+/// accelerations of a piece that leaves the box too far, per round.
+const SHRINK: f64 = 0.9;
+
+/// Rounds of the limiter (0.9^200 ≈ 7e-10: the pieces are then straight).
+const MAX_ROUNDS: u32 = 200;
+
+/// One piece on \[t0, t0 + h\]: per axis, p(s) = c0 + c1 s + … + c5 s⁵
+/// with s = t − t0 (c4 = c5 = 0 for the cubic spline).
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Segment {
     t0: f64,
-    coeffs: [[f64; 4]; 3],
+    coeffs: [[f64; 6]; 3],
 }
 
 impl Segment {
     fn eval(&self, s: f64) -> ReferencePoint {
         let mut rp = ReferencePoint::default();
-        for (k, [c0, c1, c2, c3]) in self.coeffs.into_iter().enumerate() {
-            rp.p[k] = c0 + s * (c1 + s * (c2 + s * c3));
-            rp.dp[k] = c1 + s * (2.0 * c2 + 3.0 * c3 * s);
-            rp.ddp[k] = 2.0 * c2 + 6.0 * c3 * s;
+        for (k, [c0, c1, c2, c3, c4, c5]) in self.coeffs.into_iter().enumerate() {
+            rp.p[k] = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
+            rp.dp[k] = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
+            rp.ddp[k] = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
         }
         rp
     }
 }
 
-/// Reference through timed waypoints (t_i, x_i, y_i, z_i): each coordinate
-/// is a C² cubic spline in time, continued by straight lines outside the
+/// Reference through timed waypoints (t_i, x_i, y_i, z_i), passing
+/// waypoint i at time t_i, continued by straight lines outside the
 /// waypoint times.
+///
+/// # Interpolations
+///
+/// **Bounded Hermite** ([`Interpolation::BoundedHermite`], the default).
+/// Piece i is the quintic in time with position, velocity and acceleration
+/// (p_i, v_i, a_i) at t_i and (p_{i+1}, v_{i+1}, a_{i+1}) at t_{i+1}. With
+/// leg velocities Δ_i = (p_{i+1} − p_i)/h_i, h_i = t_{i+1} − t_i, an inner
+/// waypoint takes the derivatives of the parabola through it and its two
+/// neighbours,
+///
+/// ```text
+/// v_i = (h_i Δ_{i−1} + h_{i−1} Δ_i) / (h_{i−1} + h_i),   a_i = 2 (Δ_i − Δ_{i−1}) / (h_{i−1} + h_i),
+/// ```
+///
+/// and the first and last take their leg's velocity and a = 0. Then v and a
+/// of the two ends of any piece that leaves the waypoints' bounding box by
+/// more than 9.5 % of the shortest leg (checked at 64 points per piece)
+/// are shrunk by 0.9, round after round, until none does: the path leaves
+/// the box by at most [`MAX_OVERSHOOT`] (10 %) of the shortest leg. The
+/// velocity at a corner is not zero (it points between the two legs), so
+/// the reference keeps moving through it, unlike a monotone cubic per axis.
+/// Waypoints on a line at constant velocity give exactly that line.
+///
+/// **Natural spline** ([`Interpolation::NaturalSpline`]). Each coordinate is
+/// a C² cubic spline in time with p̈d = 0 at the first and the last waypoint;
+/// the end velocities are whatever the data imply. It overshoots: a square
+/// of 50-m legs gives a reference that leaves the square by more than 5 m.
 ///
 /// # End conditions
 ///
-/// The spline is **natural**: p̈d = 0 at the first and the last waypoint. The
-/// end velocities are then whatever the data imply (they are not forced to
-/// zero, so the path does not stop at its ends), and outside
-/// \[t_first, t_last\] the path continues along a straight line with the end
-/// velocity (p̈d = 0), which joins the spline with continuous position,
-/// velocity *and* acceleration: the reference is C² for every t. Before the
-/// first waypoint the line runs backwards with the start velocity; after the
-/// last one it runs on with the end velocity. Waypoints that lie on a line
-/// at constant velocity give exactly that line (p̈d = 0 everywhere), and two
+/// Both interpolations have p̈d = 0 at the first and the last waypoint, and
+/// outside \[t_first, t_last\] the path continues along a straight line
+/// with the end velocity (p̈d = 0), which joins the pieces with continuous
+/// position, velocity *and* acceleration: the reference is C² for every t.
+/// Before the first waypoint the line runs backwards with the start
+/// velocity; after the last one it runs on with the end velocity. Two
 /// waypoints give the straight line through them.
 ///
-/// The desired yaw needs ρd > 0 (spec E.2); a spline can pass through ρd = 0
-/// (for instance when it reverses), so callers should check
+/// The desired yaw needs ρd > 0 (docs/model.md §10); a path can pass
+/// through ρd = 0 (for instance when it reverses), so callers should check
 /// [`WaypointPath::min_horizontal_speed`] over the simulated interval.
 ///
-/// Build it with [`WaypointPath::new`] (or `TryFrom<Vec<Waypoint>>`). With
-/// the `serde` feature it (de)serializes as `{ waypoints = [{ t, x, y, z }, …] }`
-/// and is validated while deserializing.
+/// Build it with [`WaypointPath::new`] (the default interpolation),
+/// [`WaypointPath::with_interpolation`] or `TryFrom<Vec<Waypoint>>`. With
+/// the `serde` feature it (de)serializes as
+/// `{ interpolation = "bounded_hermite", waypoints = [{ t, x, y, z }, …] }`
+/// (`interpolation` may be omitted) and is validated while deserializing.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
@@ -138,6 +217,7 @@ impl Segment {
     serde(try_from = "WaypointList", into = "WaypointList")
 )]
 pub struct WaypointPath {
+    interpolation: Interpolation,
     waypoints: Vec<Waypoint>,
     /// `waypoints.len() − 1` pieces; piece i spans waypoints i and i + 1.
     segments: Vec<Segment>,
@@ -148,21 +228,40 @@ pub struct WaypointPath {
 }
 
 impl WaypointPath {
-    /// Spline through `waypoints`. Requires at least two waypoints, finite
-    /// values and strictly increasing times.
+    /// The default ([`Interpolation::BoundedHermite`]) path through
+    /// `waypoints`. Requires at least two waypoints, finite values and
+    /// strictly increasing times.
     pub fn new(waypoints: Vec<Waypoint>) -> Result<Self, WaypointError> {
+        Self::with_interpolation(waypoints, Interpolation::default())
+    }
+
+    /// The path through `waypoints` joined by `interpolation`; the
+    /// requirements of [`Self::new`].
+    pub fn with_interpolation(
+        waypoints: Vec<Waypoint>,
+        interpolation: Interpolation,
+    ) -> Result<Self, WaypointError> {
         validate(&waypoints)?;
-        let segments = natural_spline(&waypoints);
+        let segments = match interpolation {
+            Interpolation::BoundedHermite => bounded_hermite(&waypoints),
+            Interpolation::NaturalSpline => natural_spline(&waypoints),
+        };
         let first = segments[0].eval(0.0);
         let last = &segments[segments.len() - 1];
         let span = waypoints[waypoints.len() - 1].t - last.t0;
         let end = last.eval(span);
         Ok(Self {
+            interpolation,
             waypoints,
             segments,
             start_velocity: first.dp,
             end_velocity: end.dp,
         })
+    }
+
+    /// How the waypoints are joined.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
     }
 
     /// The waypoints, as given.
@@ -242,6 +341,8 @@ impl TryFrom<Vec<Waypoint>> for WaypointPath {
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WaypointList {
+    #[serde(default)]
+    interpolation: Interpolation,
     waypoints: Vec<Waypoint>,
 }
 
@@ -250,7 +351,7 @@ impl TryFrom<WaypointList> for WaypointPath {
     type Error = WaypointError;
 
     fn try_from(list: WaypointList) -> Result<Self, WaypointError> {
-        Self::new(list.waypoints)
+        Self::with_interpolation(list.waypoints, list.interpolation)
     }
 }
 
@@ -258,6 +359,7 @@ impl TryFrom<WaypointList> for WaypointPath {
 impl From<WaypointPath> for WaypointList {
     fn from(path: WaypointPath) -> Self {
         Self {
+            interpolation: path.interpolation,
             waypoints: path.waypoints,
         }
     }
@@ -341,7 +443,7 @@ fn natural_spline(w: &[Waypoint]) -> Vec<Segment> {
         .map(|i| {
             let hi = h[i];
             let y = w[i].position();
-            let mut coeffs = [[0.0; 4]; 3];
+            let mut coeffs = [[0.0; 6]; 3];
             for (k, c) in coeffs.iter_mut().enumerate() {
                 let (m0, m1) = (m[i][k], m[i + 1][k]);
                 *c = [
@@ -349,11 +451,142 @@ fn natural_spline(w: &[Waypoint]) -> Vec<Segment> {
                     slope(i, k) - hi * (2.0 * m0 + m1) / 6.0,
                     m0 / 2.0,
                     (m1 - m0) / (6.0 * hi),
+                    0.0,
+                    0.0,
                 ];
             }
             Segment { t0: w[i].t, coeffs }
         })
         .collect()
+}
+
+/// Position, velocity and acceleration of the path at one waypoint.
+#[derive(Clone, Copy)]
+struct Knot {
+    t: f64,
+    p: [f64; 3],
+    v: [f64; 3],
+    a: [f64; 3],
+}
+
+/// The quintic on \[k0.t, k1.t\] with the derivatives of both knots, in
+/// powers of s = t − k0.t.
+fn quintic(k0: &Knot, k1: &Knot) -> Segment {
+    let h = k1.t - k0.t;
+    let coeffs = core::array::from_fn(|k| {
+        let (p0, v0, a0) = (k0.p[k], k0.v[k], k0.a[k]);
+        // What the quadratic Taylor polynomial of knot 0 misses at knot 1.
+        let d = k1.p[k] - p0 - v0 * h - 0.5 * a0 * h * h;
+        let e = k1.v[k] - v0 - a0 * h;
+        let f = k1.a[k] - a0;
+        let (h2, h3) = (h * h, h * h * h);
+        [
+            p0,
+            v0,
+            0.5 * a0,
+            (10.0 * d - 4.0 * e * h + 0.5 * f * h2) / h3,
+            (-15.0 * d + 7.0 * e * h - f * h2) / (h3 * h),
+            (6.0 * d - 3.0 * e * h + 0.5 * f * h2) / (h3 * h2),
+        ]
+    });
+    Segment { t0: k0.t, coeffs }
+}
+
+/// The [`Interpolation::BoundedHermite`] pieces through validated
+/// waypoints (n ≥ 2, times strictly increasing); see [`WaypointPath`].
+fn bounded_hermite(w: &[Waypoint]) -> Vec<Segment> {
+    let n = w.len();
+    let h: Vec<f64> = w.windows(2).map(|p| p[1].t - p[0].t).collect();
+    let leg: Vec<[f64; 3]> = w
+        .windows(2)
+        .zip(&h)
+        .map(|(p, h)| core::array::from_fn(|k| (p[1].position()[k] - p[0].position()[k]) / h))
+        .collect();
+    let knots: Vec<Knot> = (0..n)
+        .map(|i| {
+            let (v, a) = if i == 0 {
+                (leg[0], [0.0; 3])
+            } else if i == n - 1 {
+                (leg[n - 2], [0.0; 3])
+            } else {
+                let (hl, hr) = (h[i - 1], h[i]);
+                let sum = hl + hr;
+                (
+                    core::array::from_fn(|k| (hr * leg[i - 1][k] + hl * leg[i][k]) / sum),
+                    core::array::from_fn(|k| 2.0 * (leg[i][k] - leg[i - 1][k]) / sum),
+                )
+            };
+            Knot {
+                t: w[i].t,
+                p: w[i].position(),
+                v,
+                a,
+            }
+        })
+        .collect();
+
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in w.iter().map(Waypoint::position) {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let shortest = w
+        .windows(2)
+        .map(|p| distance(p[0].position(), p[1].position()))
+        .fold(f64::INFINITY, f64::min);
+    let allowed = OVERSHOOT_TARGET * shortest;
+    let excursion = |segment: &Segment, span: f64| {
+        (1..OVERSHOOT_SAMPLES)
+            .map(|j| {
+                segment
+                    .eval(span * f64::from(j) / f64::from(OVERSHOOT_SAMPLES))
+                    .p
+            })
+            .flat_map(|p| (0..3).map(move |k| (lo[k] - p[k]).max(p[k] - hi[k])))
+            .fold(0.0, f64::max)
+    };
+
+    let mut scale = alloc::vec![1.0; n];
+    let build = |scale: &[f64]| -> Vec<Segment> {
+        let scaled: Vec<Knot> = knots
+            .iter()
+            .zip(scale)
+            .map(|(k, s)| Knot {
+                v: k.v.map(|x| x * s),
+                a: k.a.map(|x| x * s),
+                ..*k
+            })
+            .collect();
+        scaled.windows(2).map(|k| quintic(&k[0], &k[1])).collect()
+    };
+    let mut segments = build(&scale);
+    if allowed <= 0.0 {
+        // Coincident waypoints: no leg to measure against.
+        return segments;
+    }
+    for _ in 0..MAX_ROUNDS {
+        let mut within = true;
+        for (i, segment) in segments.iter().enumerate() {
+            if excursion(segment, h[i]) > allowed {
+                within = false;
+                scale[i] *= SHRINK;
+                scale[i + 1] *= SHRINK;
+            }
+        }
+        if within {
+            break;
+        }
+        segments = build(&scale);
+    }
+    segments
+}
+
+/// Euclidean distance of two points.
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    crate::math::sqrt((0..3).map(|k| (b[k] - a[k]) * (b[k] - a[k])).sum())
 }
 
 #[cfg(test)]
@@ -369,15 +602,24 @@ mod tests {
         (f(t + h) - f(t - h)) / (2.0 * h)
     }
 
+    const BOTH: [Interpolation; 2] = [Interpolation::BoundedHermite, Interpolation::NaturalSpline];
+
     /// A curving, climbing and diving path with uneven time spacing.
     fn sample_path() -> WaypointPath {
-        WaypointPath::new(vec![
-            Waypoint::new(0.0, 0.0, 0.0, 0.0),
-            Waypoint::new(12.0, 10.0, 3.0, 2.0),
-            Waypoint::new(20.0, 16.0, 9.0, 2.5),
-            Waypoint::new(35.0, 20.0, 25.0, 1.0),
-            Waypoint::new(41.0, 18.0, 31.0, 4.0),
-        ])
+        sample_path_with(Interpolation::default())
+    }
+
+    fn sample_path_with(interpolation: Interpolation) -> WaypointPath {
+        WaypointPath::with_interpolation(
+            vec![
+                Waypoint::new(0.0, 0.0, 0.0, 0.0),
+                Waypoint::new(12.0, 10.0, 3.0, 2.0),
+                Waypoint::new(20.0, 16.0, 9.0, 2.5),
+                Waypoint::new(35.0, 20.0, 25.0, 1.0),
+                Waypoint::new(41.0, 18.0, 31.0, 4.0),
+            ],
+            interpolation,
+        )
         .expect("valid waypoints")
     }
 
@@ -387,28 +629,37 @@ mod tests {
 
     #[test]
     fn derivatives_match_finite_differences() {
-        let path = sample_path();
-        // Inside pieces, near knots, and on the lines before and after.
-        for t in [-5.0, 0.5, 6.0, 11.9, 12.1, 27.0, 36.5, 40.9, 41.5, 60.0] {
-            let rp = path.sample(t);
-            for i in 0..3 {
-                assert_close(central(|s| path.sample(s).p[i], t), rp.dp[i], 1e-8, "dp");
-                assert_close(central(|s| path.sample(s).dp[i], t), rp.ddp[i], 1e-8, "ddp");
+        for interpolation in BOTH {
+            let path = sample_path_with(interpolation);
+            // Inside pieces, near knots, and on the lines before and after.
+            for t in [-5.0, 0.5, 6.0, 11.9, 12.1, 27.0, 36.5, 40.9, 41.5, 60.0] {
+                let rp = path.sample(t);
+                for i in 0..3 {
+                    assert_close(central(|s| path.sample(s).p[i], t), rp.dp[i], 1e-8, "dp");
+                    assert_close(central(|s| path.sample(s).dp[i], t), rp.ddp[i], 1e-8, "ddp");
+                }
             }
         }
     }
 
     #[test]
     fn passes_through_every_waypoint_exactly() {
-        let path = sample_path();
-        for w in path.waypoints() {
-            assert_eq!(path.sample(w.t).p, w.position(), "at t = {}", w.t);
+        for interpolation in BOTH {
+            let path = sample_path_with(interpolation);
+            for w in path.waypoints() {
+                assert_eq!(path.sample(w.t).p, w.position(), "at t = {}", w.t);
+            }
         }
     }
 
     #[test]
     fn velocity_and_acceleration_are_continuous_at_every_knot() {
-        let path = sample_path();
+        for interpolation in BOTH {
+            continuous_at_every_knot(&sample_path_with(interpolation));
+        }
+    }
+
+    fn continuous_at_every_knot(path: &WaypointPath) {
         let wps = path.waypoints();
         let last = wps.len() - 1;
         for j in 0..=last {
@@ -434,6 +685,101 @@ mod tests {
     }
 
     #[test]
+    fn the_quintic_matches_its_knots() {
+        let k0 = Knot {
+            t: 2.0,
+            p: [1.0, -2.0, 3.0],
+            v: [0.5, 0.1, -0.2],
+            a: [0.01, -0.03, 0.0],
+        };
+        let k1 = Knot {
+            t: 7.0,
+            p: [4.0, 1.0, 2.5],
+            v: [-0.3, 0.7, 0.0],
+            a: [0.2, 0.0, -0.05],
+        };
+        let segment = quintic(&k0, &k1);
+        for (knot, s) in [(k0, 0.0), (k1, 5.0)] {
+            let rp = segment.eval(s);
+            for k in 0..3 {
+                assert_close(rp.p[k], knot.p[k], 1e-12, "p");
+                assert_close(rp.dp[k], knot.v[k], 1e-12, "v");
+                assert_close(rp.ddp[k], knot.a[k], 1e-12, "a");
+            }
+        }
+    }
+
+    /// A square of 50-m legs, 50 s per leg, back to its start.
+    fn square(interpolation: Interpolation) -> WaypointPath {
+        WaypointPath::with_interpolation(
+            vec![
+                Waypoint::new(0.0, 0.0, 0.0, 0.0),
+                Waypoint::new(50.0, 50.0, 0.0, 0.0),
+                Waypoint::new(100.0, 50.0, 50.0, 0.0),
+                Waypoint::new(150.0, 0.0, 50.0, 0.0),
+                Waypoint::new(200.0, 0.0, 0.0, 0.0),
+            ],
+            interpolation,
+        )
+        .expect("valid waypoints")
+    }
+
+    /// Largest distance of `path` outside its waypoints' bounding box on
+    /// [t_first, t_last], and its smallest horizontal speed there, from
+    /// `samples` evenly spaced times.
+    fn excursion_and_slowest(path: &WaypointPath, samples: u32) -> (f64, f64) {
+        let w = path.waypoints();
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in w.iter().map(Waypoint::position) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let (t0, t1) = (path.start_time(), path.end_time());
+        let mut out = 0.0f64;
+        let mut slowest = f64::INFINITY;
+        for j in 0..=samples {
+            let rp = path.sample(t0 + (t1 - t0) * f64::from(j) / f64::from(samples));
+            for k in 0..3 {
+                out = out.max(lo[k] - rp.p[k]).max(rp.p[k] - hi[k]);
+            }
+            slowest = slowest.min(rp.horizontal_speed());
+        }
+        (out, slowest)
+    }
+
+    fn shortest_leg(path: &WaypointPath) -> f64 {
+        path.waypoints()
+            .windows(2)
+            .map(|p| distance(p[0].position(), p[1].position()))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_square_stays_near_its_box_and_keeps_moving() {
+        let path = square(Interpolation::BoundedHermite);
+        let (out, slowest) = excursion_and_slowest(&path, 20_000);
+        assert!(out <= MAX_OVERSHOOT * 50.0, "leaves the box by {out} m");
+        assert!(slowest > 0.1, "horizontal speed down to {slowest} m/s");
+        // Through each corner at a speed between the legs' directions.
+        for (t, v) in [
+            (50.0, [0.5, 0.5]),
+            (100.0, [-0.5, 0.5]),
+            (150.0, [-0.5, -0.5]),
+        ] {
+            let dp = path.sample(t).dp;
+            assert!(
+                dp[0] * v[0] > 0.0 && dp[1] * v[1] > 0.0,
+                "at t = {t}: {dp:?}"
+            );
+        }
+        // The natural spline overshoots the same square by more than 10 %.
+        let (out, _) = excursion_and_slowest(&square(Interpolation::NaturalSpline), 20_000);
+        assert!(out > MAX_OVERSHOOT * 50.0, "natural spline: {out} m");
+    }
+
+    #[test]
     fn collinear_constant_speed_waypoints_give_the_line() {
         let line = StraightLine {
             start: [4.0, -3.0, 10.0],
@@ -442,56 +788,69 @@ mod tests {
             depth_rate: 0.15,
         };
         let times = [-2.0, 1.0, 1.5, 9.0, 20.0, 21.0];
-        let wps = times
+        let wps: Vec<Waypoint> = times
             .iter()
             .map(|&t| {
                 let p = line.sample(t).p;
                 Waypoint::new(t, p[0], p[1], p[2])
             })
             .collect();
-        let path = WaypointPath::new(wps).expect("valid waypoints");
-        for t in [-10.0, -2.0, 0.0, 1.2, 5.0, 14.0, 21.0, 30.0] {
-            let (a, b) = (path.sample(t), line.sample(t));
-            for k in 0..3 {
-                assert_close(a.p[k], b.p[k], 1e-9, "p");
-                assert_close(a.dp[k], b.dp[k], 1e-9, "dp");
-                assert_close(a.ddp[k], b.ddp[k], 1e-9, "ddp");
+        for interpolation in BOTH {
+            let path = WaypointPath::with_interpolation(wps.clone(), interpolation)
+                .expect("valid waypoints");
+            for t in [-10.0, -2.0, 0.0, 1.2, 5.0, 14.0, 21.0, 30.0] {
+                let (a, b) = (path.sample(t), line.sample(t));
+                for k in 0..3 {
+                    assert_close(a.p[k], b.p[k], 1e-9, "p");
+                    assert_close(a.dp[k], b.dp[k], 1e-9, "dp");
+                    assert_close(a.ddp[k], b.ddp[k], 1e-9, "ddp");
+                }
             }
+            assert_close(path.min_horizontal_speed(-5.0, 25.0, 100), 1.3, 1e-9, "ρd");
         }
-        assert_close(path.min_horizontal_speed(-5.0, 25.0, 100), 1.3, 1e-9, "ρd");
     }
 
     #[test]
     fn two_waypoints_give_a_straight_line() {
-        let path = WaypointPath::new(vec![
-            Waypoint::new(1.0, 0.0, 0.0, 5.0),
-            Waypoint::new(11.0, 10.0, 20.0, 3.0),
-        ])
-        .expect("valid waypoints");
-        for t in [0.0, 1.0, 4.0, 11.0, 15.0] {
-            let rp = path.sample(t);
-            let s = t - 1.0;
-            assert_close(rp.p[0], s, 1e-12, "x");
-            assert_close(rp.p[1], 2.0 * s, 1e-12, "y");
-            assert_close(rp.p[2], 5.0 - 0.2 * s, 1e-12, "z");
-            assert_eq!(rp.ddp, [0.0; 3]);
+        for interpolation in BOTH {
+            let path = WaypointPath::with_interpolation(
+                vec![
+                    Waypoint::new(1.0, 0.0, 0.0, 5.0),
+                    Waypoint::new(11.0, 10.0, 20.0, 3.0),
+                ],
+                interpolation,
+            )
+            .expect("valid waypoints");
+            for t in [0.0, 1.0, 4.0, 11.0, 15.0] {
+                let rp = path.sample(t);
+                let s = t - 1.0;
+                assert_close(rp.p[0], s, 1e-12, "x");
+                assert_close(rp.p[1], 2.0 * s, 1e-12, "y");
+                assert_close(rp.p[2], 5.0 - 0.2 * s, 1e-12, "z");
+                assert!(rp.ddp.iter().all(|a| a.abs() < 1e-14), "{:?}", rp.ddp);
+            }
         }
     }
 
     #[test]
     fn min_horizontal_speed_finds_a_reversal() {
         // Out and back along north: ẋ = 0 at the turning waypoint.
-        let path = WaypointPath::new(vec![
-            Waypoint::new(0.0, 0.0, 0.0, 0.0),
-            Waypoint::new(10.0, 10.0, 0.0, 1.0),
-            Waypoint::new(20.0, 0.0, 0.0, 2.0),
-        ])
-        .expect("valid waypoints");
-        assert!(path.min_horizontal_speed(0.0, 20.0, 7) < 1e-12);
-        assert!(path.min_horizontal_speed(20.0, 0.0, 7) < 1e-12);
-        assert!(path.min_horizontal_speed(0.0, 5.0, 50) > 0.5);
-        assert!(path.min_horizontal_speed(f64::NAN, 5.0, 50).is_nan());
-        assert!(sample_path().min_horizontal_speed(0.0, 41.0, 400) > 0.1);
+        for interpolation in BOTH {
+            let path = WaypointPath::with_interpolation(
+                vec![
+                    Waypoint::new(0.0, 0.0, 0.0, 0.0),
+                    Waypoint::new(10.0, 10.0, 0.0, 1.0),
+                    Waypoint::new(20.0, 0.0, 0.0, 2.0),
+                ],
+                interpolation,
+            )
+            .expect("valid waypoints");
+            assert!(path.min_horizontal_speed(0.0, 20.0, 7) < 1e-12);
+            assert!(path.min_horizontal_speed(20.0, 0.0, 7) < 1e-12);
+            assert!(path.min_horizontal_speed(0.0, 5.0, 50) > 0.5);
+            assert!(path.min_horizontal_speed(f64::NAN, 5.0, 50).is_nan());
+            assert!(sample_path_with(interpolation).min_horizontal_speed(0.0, 41.0, 400) > 0.1);
+        }
     }
 
     #[test]
@@ -578,20 +937,32 @@ mod tests {
                 let prev = wps[wps.len() - 1];
                 wps.push(Waypoint::new(prev.t + dt, prev.x + dx, prev.y + dy, prev.z + dz));
             }
-            let path = WaypointPath::new(wps.clone()).expect("valid waypoints");
-            for w in &wps {
-                prop_assert_eq!(path.sample(w.t).p, w.position());
-            }
-            for j in 1..wps.len() - 1 {
-                let left = path.segments[j - 1].eval(wps[j].t - wps[j - 1].t);
-                let right = path.sample(wps[j].t);
-                for k in 0..3 {
-                    let scale = 1.0 + right.dp[k].abs() + right.ddp[k].abs();
-                    prop_assert!((left.p[k] - right.p[k]).abs() < 1e-9 * (1.0 + right.p[k].abs()));
-                    prop_assert!((left.dp[k] - right.dp[k]).abs() < 1e-9 * scale);
-                    prop_assert!((left.ddp[k] - right.ddp[k]).abs() < 1e-9 * scale);
+            for interpolation in BOTH {
+                let path = WaypointPath::with_interpolation(wps.clone(), interpolation)
+                    .expect("valid waypoints");
+                for w in &wps {
+                    prop_assert_eq!(path.sample(w.t).p, w.position());
+                }
+                for j in 1..wps.len() - 1 {
+                    let left = path.segments[j - 1].eval(wps[j].t - wps[j - 1].t);
+                    let right = path.sample(wps[j].t);
+                    for k in 0..3 {
+                        let scale = 1.0 + right.dp[k].abs() + right.ddp[k].abs();
+                        let p_scale = 1.0 + right.p[k].abs();
+                        prop_assert!((left.p[k] - right.p[k]).abs() < 1e-9 * p_scale);
+                        prop_assert!((left.dp[k] - right.dp[k]).abs() < 1e-9 * scale);
+                        prop_assert!((left.ddp[k] - right.ddp[k]).abs() < 1e-9 * scale);
+                    }
                 }
             }
+            // The default path leaves the waypoints' box by at most 10 % of
+            // the shortest leg.
+            let path = WaypointPath::new(wps).expect("valid waypoints");
+            let (out, _) = excursion_and_slowest(&path, 4000);
+            prop_assert!(
+                out <= MAX_OVERSHOOT * shortest_leg(&path),
+                "leaves the box by {} m, shortest leg {} m", out, shortest_leg(&path)
+            );
         }
     }
 }
