@@ -344,7 +344,14 @@ fn a_box_path_stays_near_its_box_by_default() {
     let tmp = tempfile::tempdir().unwrap();
     let file = write(tmp.path(), "box.toml", BOX);
     let o = auvtrack(
-        &["run", &file, "--no-plots", "--quiet", "--controller", "adrc"],
+        &[
+            "run",
+            &file,
+            "--no-plots",
+            "--quiet",
+            "--controller",
+            "adrc",
+        ],
         tmp.path(),
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -367,7 +374,14 @@ fn a_box_path_stays_near_its_box_by_default() {
         ),
     );
     let o = auvtrack(
-        &["run", &natural, "--no-plots", "--quiet", "--controller", "adrc"],
+        &[
+            "run",
+            &natural,
+            "--no-plots",
+            "--quiet",
+            "--controller",
+            "adrc",
+        ],
         tmp.path(),
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));

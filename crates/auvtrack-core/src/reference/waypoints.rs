@@ -525,14 +525,7 @@ fn bounded_hermite(w: &[Waypoint]) -> Vec<Segment> {
         })
         .collect();
 
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in w.iter().map(Waypoint::position) {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = bounding_box(w);
     let shortest = w
         .windows(2)
         .map(|p| distance(p[0].position(), p[1].position()))
@@ -582,6 +575,19 @@ fn bounded_hermite(w: &[Waypoint]) -> Vec<Segment> {
         segments = build(&scale);
     }
     segments
+}
+
+/// The smallest and the largest coordinates of the waypoints, per axis.
+fn bounding_box(w: &[Waypoint]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in w.iter().map(Waypoint::position) {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
 }
 
 /// Euclidean distance of two points.
@@ -728,14 +734,7 @@ mod tests {
     /// [t_first, t_last], and its smallest horizontal speed there, from
     /// `samples` evenly spaced times.
     fn excursion_and_slowest(path: &WaypointPath, samples: u32) -> (f64, f64) {
-        let w = path.waypoints();
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for p in w.iter().map(Waypoint::position) {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = bounding_box(path.waypoints());
         let (t0, t1) = (path.start_time(), path.end_time());
         let mut out = 0.0f64;
         let mut slowest = f64::INFINITY;
