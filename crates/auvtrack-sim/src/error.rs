@@ -4,6 +4,9 @@
 
 use std::fmt;
 
+use toml::Spanned;
+use toml::de::{DeTable, DeValue, ValueDeserializer};
+
 /// One broken rule of a parsed scenario.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {
@@ -93,6 +96,9 @@ pub struct TomlError {
     pub snippet: String,
     /// A suggestion ("did you mean …").
     pub hint: Option<String>,
+    /// The further type and unknown-key errors of the file, found by
+    /// reading it again without the keys of the earlier ones.
+    pub also: Vec<TomlError>,
 }
 
 impl fmt::Display for TomlError {
@@ -107,6 +113,9 @@ impl fmt::Display for TomlError {
         }
         if let Some(hint) = &self.hint {
             write!(f, "\n  help: {hint}")?;
+        }
+        for more in &self.also {
+            write!(f, "\n{more}")?;
         }
         Ok(())
     }
@@ -294,7 +303,7 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             .and_then(|k| unquoted_key_path(text, k, &message))
             .or_else(|| did_you_mean(&message))
             .or_else(|| unquoted_text(text, &span));
-        ScenarioError::Syntax(Box::new(TomlError {
+        TomlError {
             origin: origin.to_string(),
             key: key.filter(|k| !k.is_empty() && k != "."),
             line,
@@ -302,13 +311,120 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             message,
             snippet: snippet(text, &span),
             hint,
-        }))
+            also: Vec::new(),
+        }
     };
-    let de = toml::Deserializer::parse(text).map_err(|e| syntax(&e, None))?;
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| ScenarioError::Syntax(Box::new(syntax(&e, None))))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         // The path ends with the offending key (also for an unknown key).
-        syntax(e.inner(), Some(e.path().to_string()))
+        let mut first = syntax(e.inner(), Some(e.path().to_string()));
+        first.also = further_errors::<T>(text, e.path())
+            .into_iter()
+            .map(|(err, key)| syntax(&err, Some(key)))
+            .collect();
+        ScenarioError::Syntax(Box::new(first))
     })
+}
+
+/// Most type and unknown-key errors reported for one file.
+const MAX_ERRORS: usize = 20;
+
+/// The type and unknown-key errors after the first one (at `first`): the
+/// text is deserialized again without the key of each error found so far
+/// (its value then being the default), until it reads, a key cannot be
+/// taken out, or [`MAX_ERRORS`] are found. A key that cannot be taken out
+/// alone (an element of an array) goes with its top-level table, and so does
+/// a required key that is then missing (not reported: it was only taken
+/// out), so errors inside that table after it are not listed.
+fn further_errors<T: serde::de::DeserializeOwned>(
+    text: &str,
+    first: &serde_path_to_error::Path,
+) -> Vec<(toml::de::Error, String)> {
+    let Ok(root) = DeTable::parse(text) else {
+        return Vec::new();
+    };
+    let span = root.span();
+    let mut table = root.into_inner();
+    let mut found = Vec::new();
+    let mut path: Vec<PathStep> = steps(first);
+    while found.len() + 1 < MAX_ERRORS {
+        // The key itself, or else its whole top-level table.
+        let taken =
+            remove_at(&mut table, &path) || remove_at(&mut table, &path[..path.len().min(1)]);
+        if !taken {
+            break;
+        }
+        let value = Spanned::new(span.clone(), DeValue::Table(table.clone()));
+        match serde_path_to_error::deserialize::<_, T>(ValueDeserializer::from(value)) {
+            Ok(_) => break,
+            Err(e) => {
+                path = steps(e.path());
+                if e.inner().message().starts_with("missing field") {
+                    // Left by a key taken out: drop its top-level table.
+                    path.truncate(1);
+                    continue;
+                }
+                found.push((e.inner().clone(), e.path().to_string()));
+            }
+        }
+    }
+    found
+}
+
+/// One step of an error's key path.
+enum PathStep {
+    Key(String),
+    Index(usize),
+}
+
+fn steps(path: &serde_path_to_error::Path) -> Vec<PathStep> {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Map { key } => Some(PathStep::Key(key.clone())),
+            Segment::Seq { index } => Some(PathStep::Index(*index)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Take the value at `path` out of `table`; false when there is none.
+fn remove_at(table: &mut DeTable<'_>, path: &[PathStep]) -> bool {
+    let Some((PathStep::Key(first), rest)) = path.split_first() else {
+        return false;
+    };
+    if rest.is_empty() {
+        return table.remove(first.as_str()).is_some();
+    }
+    let Some(child) = table.get_mut(first.as_str()) else {
+        return false;
+    };
+    let mut node = child.get_mut();
+    let mut rest = rest;
+    while let Some((step, tail)) = rest.split_first() {
+        match (step, node) {
+            (PathStep::Key(k), DeValue::Table(t)) => {
+                if tail.is_empty() {
+                    return t.remove(k.as_str()).is_some();
+                }
+                let Some(next) = t.get_mut(k.as_str()) else {
+                    return false;
+                };
+                node = next.get_mut();
+            }
+            // An element itself cannot be taken out of the parsed array.
+            (PathStep::Index(i), DeValue::Array(items)) if !tail.is_empty() => {
+                let Some(item) = items.get_mut(*i) else {
+                    return false;
+                };
+                node = item.get_mut();
+            }
+            _ => return false,
+        }
+        rest = tail;
+    }
+    false
 }
 
 #[cfg(test)]

@@ -43,11 +43,23 @@ struct WaypointTable {
 }
 
 /// A scenario error of `text` with the key path and position inside the
-/// trajectory table when it was reported at the table as a whole; any other
-/// error unchanged.
+/// trajectory table when it was reported at the table as a whole (each of
+/// the errors of a TOML error, which are then put in file order); any
+/// other error unchanged.
 pub(crate) fn in_trajectory(text: &str, error: ScenarioError) -> ScenarioError {
     match error {
-        ScenarioError::Syntax(e) => ScenarioError::Syntax(Box::new(relocate(text, *e))),
+        ScenarioError::Syntax(mut e) => {
+            // Each error located, then all in the order of the file.
+            let also = std::mem::take(&mut e.also);
+            let mut all: Vec<TomlError> = std::iter::once(*e)
+                .chain(also)
+                .map(|one| relocate(text, one))
+                .collect();
+            all.sort_by_key(|one| (one.line, one.column));
+            let mut first = all.remove(0);
+            first.also = all;
+            ScenarioError::Syntax(Box::new(first))
+        }
         other => other,
     }
 }
