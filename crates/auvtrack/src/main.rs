@@ -70,7 +70,7 @@ struct OutputFlags {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    /// Replace the output folder even if it holds files that are not an auvtrack run, or a run of another scenario; write CSV traces estimated above 2 GB.
     #[arg(long)]
     force: bool,
 }
