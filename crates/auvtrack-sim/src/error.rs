@@ -464,6 +464,45 @@ mod tests {
     }
 
     #[test]
+    fn short_names_match_at_one_edit_and_others_by_similarity() {
+        let gains = ["k1", "k2", "beta"];
+        assert!(matches!(closest("k9", &gains), Some("k1" | "k2")));
+        assert_eq!(closest("bta", &gains), Some("beta"));
+        assert_eq!(closest("papr", &["paper", "line"]), Some("paper"));
+        assert_eq!(closest("xyzzy", &["paper", "line"]), None);
+    }
+
+    #[test]
+    fn whole_number_messages_give_the_real_minimum() {
+        let text = "[simulation]\ndecimation = 2.5\n";
+        let Err(ScenarioError::Syntax(e)) = deserialize_toml::<crate::Scenario>(text, "t.toml")
+        else {
+            panic!("a fraction is not a whole number");
+        };
+        assert!(
+            e.message
+                .ends_with("expected a whole number from 1 to 4294967295"),
+            "{}",
+            e.message
+        );
+    }
+
+    #[test]
+    fn every_type_and_key_error_is_listed() {
+        let text = "[simulation]\nstep = \"fast\"\nbogus = 1\n[initial]\nx = true\n";
+        let Err(ScenarioError::Syntax(e)) = deserialize_toml::<crate::Scenario>(text, "t.toml")
+        else {
+            panic!("three errors");
+        };
+        let mut keys: Vec<String> = std::iter::once(&*e)
+            .chain(&e.also)
+            .filter_map(|one| one.key.clone())
+            .collect();
+        keys.sort();
+        assert_eq!(keys, ["initial.x", "simulation.bogus", "simulation.step"]);
+    }
+
+    #[test]
     fn positions_are_one_based() {
         let text = "a = 1\nbb = 2\n";
         assert_eq!(line_column(text, 0), (1, 1));

@@ -390,3 +390,50 @@ fn controller_reason(s: &Scenario, p: &InvalidParameter) -> String {
         _ => p.reason.to_string(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn angle_problems(s: &Scenario) -> Vec<Problem> {
+        let mut problems = Vec::new();
+        angle_rules(s, &mut problems);
+        problems
+    }
+
+    #[test]
+    fn angles_up_to_a_full_turn_pass_and_beyond_it_are_refused() {
+        let mut s = Scenario::default();
+        s.disturbance.u.terms[0].phase = TAU;
+        s.current.direction.mean = -TAU;
+        assert!(angle_problems(&s).is_empty(), "±2π itself is an angle");
+        s.disturbance.u.terms[0].phase = TAU * (1.0 + f64::EPSILON);
+        s.initial.psi = 45.0;
+        let problems = angle_problems(&s);
+        let keys: Vec<&str> = problems.iter().map(|p| p.key.as_str()).collect();
+        assert_eq!(keys, ["initial.psi", "disturbance.u.terms[0].phase"]);
+        assert!(problems[0].reason.contains("radians") && problems[0].reason.contains("0.785398"));
+    }
+
+    #[test]
+    fn every_angle_key_is_checked() {
+        let mut s = Scenario::default();
+        s.trajectory = TrajectorySpec::Line(auvtrack_core::StraightLine::default());
+        let keys: Vec<String> = angle_keys(&s).into_iter().map(|(k, _)| k).collect();
+        for key in [
+            "initial.theta",
+            "initial.psi",
+            "trajectory.heading",
+            "current.direction.mean",
+            "current.direction.amplitude",
+            "current.speed.phase",
+            "current.direction.phase",
+            "current.vertical.phase",
+            "disturbance.u.terms[0].phase",
+        ] {
+            assert!(keys.iter().any(|k| k == key), "{key} missing from {keys:?}");
+        }
+        let terms: usize = s.disturbance.channels().iter().map(|c| c.terms.len()).sum();
+        assert_eq!(keys.len(), 8 + terms, "one per disturbance term");
+    }
+}
