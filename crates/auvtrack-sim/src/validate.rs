@@ -417,8 +417,10 @@ mod tests {
 
     #[test]
     fn every_angle_key_is_checked() {
-        let mut s = Scenario::default();
-        s.trajectory = TrajectorySpec::Line(auvtrack_core::StraightLine::default());
+        let s = Scenario {
+            trajectory: TrajectorySpec::Line(auvtrack_core::StraightLine::default()),
+            ..Scenario::default()
+        };
         let keys: Vec<String> = angle_keys(&s).into_iter().map(|(k, _)| k).collect();
         for key in [
             "initial.theta",
