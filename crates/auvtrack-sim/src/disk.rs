@@ -1,12 +1,14 @@
-//! A guard for the disk: the size of the CSV traces a run would write,
-//! estimated before it starts, and refused above [`LIMIT_BYTES`] unless
-//! the user insists (`--force`).
+//! A guard for the disk: the size of the CSV files a run or a campaign
+//! would write, estimated before it starts, and refused above
+//! [`LIMIT_BYTES`] unless the user insists (`--force`).
 //!
-//! The estimate is rows × columns × [`BYTES_PER_FIELD`] per controller,
-//! with rows = ⌊N / decimation⌋ + 2 (every `decimation`-th sample of
-//! k = 0 … N and the last one, counted once more: an upper bound) and the columns of
-//! [`crate::record::CsvRecorder::for_scenario`]. Metrics, manifests and
-//! figures are small and not counted.
+//! The estimate of the traces is rows × columns × [`BYTES_PER_FIELD`] per
+//! controller (and, for a campaign, per kept run), with
+//! rows = ⌊N / decimation⌋ + 2 (every `decimation`-th sample of k = 0 … N
+//! and the last one, counted once more: an upper bound) and the columns of
+//! [`crate::record::CsvRecorder::for_scenario`]; a campaign adds its
+//! per-run tables ([`OutputEstimate::with_campaign_tables`]). Metrics,
+//! summaries, manifests and figures are small and not counted.
 
 use std::fmt;
 
@@ -34,6 +36,9 @@ pub struct OutputEstimate {
     pub columns: usize,
     /// `simulation.decimation` of the scenario.
     pub decimation: u32,
+    /// Bytes of a campaign's per-run tables (`runs.csv`,
+    /// `ratio_traces.csv`); 0 for a single run.
+    pub tables_bytes: f64,
 }
 
 impl OutputEstimate {
@@ -60,12 +65,37 @@ impl OutputEstimate {
             rows: sim.last_sample() / u64::from(sim.decimation.max(1)) + 2,
             columns,
             decimation: sim.decimation,
+            tables_bytes: 0.0,
         }
+    }
+
+    /// With the per-run tables of a campaign of `runs` runs (of a shard)
+    /// drawing `parameters` values of `scenario`: one row of `runs.csv`
+    /// (run, controller, the drawn values, the metrics, the end) and one
+    /// of `ratio_traces.csv` (run, controller and |e|/kb(t) every
+    /// [`crate::montecarlo::ENVELOPE_STEP`]) per run and controller.
+    pub fn with_campaign_tables(self, scenario: &Scenario, runs: u64, parameters: usize) -> Self {
+        let metrics = serde_json::to_value(crate::Metrics::default())
+            .ok()
+            .and_then(|v| v.as_object().map(serde_json::Map::len))
+            .unwrap_or(0);
+        let ratios =
+            (scenario.simulation.duration / crate::montecarlo::ENVELOPE_STEP).max(0.0) + 1.0;
+        let fields_per_run = (5 + parameters + metrics) as f64 + 2.0 + ratios;
+        Self {
+            tables_bytes: 2.0 * runs as f64 * fields_per_run * BYTES_PER_FIELD,
+            ..self
+        }
+    }
+
+    /// Bytes of the CSV traces.
+    pub fn trace_bytes(&self) -> f64 {
+        self.files as f64 * self.rows as f64 * self.columns as f64 * BYTES_PER_FIELD
     }
 
     /// Estimated size \[bytes\].
     pub fn bytes(&self) -> f64 {
-        self.files as f64 * self.rows as f64 * self.columns as f64 * BYTES_PER_FIELD
+        self.trace_bytes() + self.tables_bytes
     }
 
     /// True above [`LIMIT_BYTES`].
@@ -91,18 +121,29 @@ pub struct TooLarge(pub OutputEstimate);
 impl fmt::Display for TooLarge {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let e = &self.0;
+        let gb = |bytes: f64| bytes / 1e9;
         write!(
             f,
-            "the CSV traces would take about {:.1} GB ({} file(s) × {} rows × {} columns × ~{BYTES_PER_FIELD} bytes), \
-             above the limit of {:.0} GB: raise `simulation.decimation` (now {}) to write every n-th sample only, \
-             shorten `simulation.duration`, or pass --force to write them anyway",
-            e.bytes() / 1e9,
+            "the outputs would take about {:.1} GB (CSV traces: {} file(s) × {} rows × {} columns × ~{BYTES_PER_FIELD} bytes",
+            gb(e.bytes()),
             e.files,
             e.rows,
             e.columns,
-            LIMIT_BYTES / 1e9,
+        )?;
+        if e.tables_bytes > 0.0 {
+            write!(f, "; campaign tables: {:.1} GB", gb(e.tables_bytes))?;
+        }
+        write!(
+            f,
+            "), above the limit of {:.0} GB: raise `simulation.decimation` (now {}) to write every n-th sample only, \
+             shorten `simulation.duration`",
+            gb(LIMIT_BYTES),
             e.decimation
-        )
+        )?;
+        if e.tables_bytes > 0.0 {
+            write!(f, ", run fewer runs per shard (--shard K/M)")?;
+        }
+        write!(f, ", or pass --force to write them anyway")
     }
 }
 
@@ -124,6 +165,33 @@ mod tests {
         assert!(e.check(false).is_err() && e.check(true).is_ok());
         let message = e.check(false).unwrap_err().to_string();
         assert!(message.contains("184.0 GB") && message.contains("simulation.decimation"));
+    }
+
+    #[test]
+    fn a_campaign_counts_its_tables() {
+        let s = Scenario::default();
+        // 1000 runs of 150 s: 2000 rows of ratio_traces.csv with 153
+        // fields, and of runs.csv with the metrics and 3 drawn values.
+        let e = OutputEstimate::of(&s, 0).with_campaign_tables(&s, 1000, 3);
+        let ratios = 2000.0 * 153.0 * 20.0;
+        assert!(
+            e.bytes() > ratios && e.bytes() < ratios + 2000.0 * 100.0 * 20.0,
+            "{}",
+            e.bytes()
+        );
+        let long = Scenario {
+            simulation: crate::scenario::SimulationSettings {
+                duration: 1e6,
+                ..s.simulation
+            },
+            ..Scenario::default()
+        };
+        let e = OutputEstimate::of(&long, 0).with_campaign_tables(&long, 1000, 3);
+        let message = e.check(false).unwrap_err().to_string();
+        assert!(
+            message.contains("campaign tables: 40.0 GB") && message.contains("--shard"),
+            "{message}"
+        );
     }
 
     #[test]

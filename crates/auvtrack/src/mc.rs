@@ -123,6 +123,11 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         .filter(|&&i| i < args.keep_traces)
         .count() as u64;
     auvtrack_sim::disk::OutputEstimate::of(&scenario, 2 * kept)
+        .with_campaign_tables(
+            &scenario,
+            shard.runs(runs).len() as u64,
+            campaign.keys().len(),
+        )
         .check(args.flags.force)
         .map_err(Failure::input)?;
     let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)

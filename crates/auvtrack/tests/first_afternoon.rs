@@ -302,8 +302,27 @@ fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
     };
     let o = run("3");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    // 3 runs × 2 controllers × 10⁷ rows × 46 columns × 20 bytes.
-    assert!(stderr(&o).contains("about 55.2 GB"), "{}", stderr(&o));
+    // 3 runs × 2 controllers × 10⁷ rows × 46 columns × 20 bytes, and
+    // 4 × 2 rows of 10⁶ |e|/kb values.
+    assert!(
+        stderr(&o).contains("about 55.4 GB") && stderr(&o).contains("campaign tables: 0.2 GB"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("mc").exists(), "nothing written");
+    // Without kept traces, many long runs fill the disk with their tables.
+    let o = auvtrack(
+        &[
+            "mc", &file, "--runs", "20000", "--seed", "1", "--out", "mc", "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("campaign tables: 800.0 GB"),
+        "{}",
+        stderr(&o)
+    );
     assert!(!tmp.path().join("mc").exists(), "nothing written");
 }
 
