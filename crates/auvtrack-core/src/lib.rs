@@ -17,6 +17,7 @@
 //! | [`control`] | H, J | backstepping ADRC with the time-varying BLF, backstepping SMC |
 //! | [`integrate`] | K | fixed-step RK4 and the closed-loop sample step |
 //! | [`paper`] | C, E.1, K | the paper scenario assembled from the defaults |
+//! | [`remus100`] | `docs/remus100.md` | the REMUS 100 6-DOF vehicle, its control allocation and nominal 5-DOF model |
 //!
 //! The crate is `no_std` (it needs `alloc` only to hold disturbance term
 //! lists); every step function works on plain `Copy` data and never
@@ -40,6 +41,7 @@ pub mod model;
 pub mod observer;
 pub mod paper;
 pub mod reference;
+pub mod remus100;
 pub mod td;
 
 pub use barrier::{BarrierBound, BarrierTerms};

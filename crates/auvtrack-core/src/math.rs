@@ -1,7 +1,7 @@
 //! Elementary functions and the small helpers the spec defines (wrap, sign,
 //! sinc, sat).
 //!
-//! The transcendental functions (sin, cos, tan, asin, atan2, exp) come from
+//! The transcendental functions (sin, cos, tan, asin, atan2, exp, log) come from
 //! the pure-Rust [`libm`] crate (musl's algorithms, errors below one ulp)
 //! with or without the `std` feature. Why not the platform's: the numbers
 //! are then the same on every platform and C library, and on the paper run
@@ -11,7 +11,7 @@
 //! operations, identical from either source; with `std` they are the `f64`
 //! methods (one instruction for `sqrt`).
 
-pub use libm::{asin, atan2, cos, exp, sin, tan};
+pub use libm::{asin, atan2, cos, exp, log, sin, tan};
 
 /// (sin x, cos x) in one call.
 #[inline]
