@@ -16,8 +16,13 @@
 //! pitches nose down and dives. Every evaluation works on plain `Copy`
 //! arrays and never allocates.
 
+mod allocation;
 pub mod constants;
 mod dynamics;
+mod nominal;
+
+pub use allocation::ALLOCATED_RPM;
+pub use nominal::NOMINAL_CRUISE_SPEED;
 
 pub use dynamics::{
     ActuatorForces, Derivatives, FlowSpeeds, Remus100, Remus100State, WaterCurrent, step_input,

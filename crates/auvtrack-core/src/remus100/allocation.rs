@@ -1,0 +1,238 @@
+//! Control allocation (`docs/remus100.md` §6): the 5-DOF laws' (τu, τq, τr)
+//! to the REMUS commands (δ_r, δ_s, n) at the measured speed, by inverting
+//! the thrust and fin-force laws of §4.4 and §4.10 within the allocation
+//! limits; and the forward map, the τ that given actuator values produce.
+
+use super::constants::{DELTA_MAX, N_MAX, T_PROP, WAKE_FACTOR};
+use super::dynamics::{FlowSpeeds, Remus100};
+use crate::math::sqrt;
+use crate::model::Command;
+
+/// The propeller speeds the allocator commands \[rpm\]: forward only,
+/// 0 to 1525 (the model itself accepts ±1525).
+pub const ALLOCATED_RPM: (f64, f64) = (0.0, N_MAX);
+
+/// The fin angle that makes `demand` with `authority` (force or moment per
+/// radian, ≥ 0), clipped to ±15°. A demand at or beyond the limit, and any
+/// non-zero demand without authority, gives the limit with its sign; zero
+/// demand gives 0. No division by a zero authority happens.
+#[inline]
+fn fin_angle(demand: f64, authority: f64) -> f64 {
+    if demand.abs() >= authority * DELTA_MAX {
+        crate::math::sign(demand) * DELTA_MAX
+    } else {
+        demand / authority
+    }
+}
+
+impl Remus100 {
+    /// The rpm in [`ALLOCATED_RPM`] whose open-water thrust X_prop at ground
+    /// speed `ground_speed` is `thrust` \[N\] (`docs/remus100.md` §6.1).
+    ///
+    /// The forward law X(n_s) = cT2 n_s² + cTV V_a n_s (n_s > 0) is a
+    /// parabola with its vertex at n_v = −cTV V_a / (2 cT2) ≥ 0 and minimum
+    /// −(cTV V_a)²/(4 cT2) ≤ 0; the inverse is its increasing branch
+    /// n_s = (−cTV V_a + sqrt((cTV V_a)² + 4 cT2 X)) / (2 cT2), a sum of
+    /// non-negative terms (no cancellation). Below the minimum the answer
+    /// is n_v, above the limit 1525 rpm.
+    pub fn rpm_for_thrust(&self, thrust: f64, ground_speed: f64) -> f64 {
+        let c = self.constants();
+        let b = c.c_tv * WAKE_FACTOR * ground_speed;
+        let a = c.c_t2;
+        let discriminant = b * b + 4.0 * a * thrust;
+        let n_s = if discriminant <= 0.0 {
+            -b / (2.0 * a)
+        } else {
+            (-b + sqrt(discriminant)) / (2.0 * a)
+        };
+        (60.0 * n_s).clamp(ALLOCATED_RPM.0, ALLOCATED_RPM.1)
+    }
+
+    /// Allocate the 5-DOF command `tau` = (τu, τq, τr) to the REMUS
+    /// commands (δ_r, δ_s, n) at the flow speeds `speeds`
+    /// (`docs/remus100.md` §6): the fins first,
+    /// δ_r = τr / (−x_r k_r U_rh²) and δ_s = −τq / (−x_s k_s U_rv²), each
+    /// clipped to ±15°; then the propeller makes the surge force left after
+    /// the two fins' drag, (1 − t) X_prop = τu − X_r − X_s, within
+    /// 0–1525 rpm ([`Self::rpm_for_thrust`]). Inside the limits,
+    /// [`Self::generalized_forces`] of the result returns `tau`.
+    pub fn allocate(&self, tau: &Command, speeds: &FlowSpeeds) -> [f64; 3] {
+        let c = self.constants();
+        let rudder = c.k_r * speeds.horizontal_sq;
+        let stern = c.k_s * speeds.vertical_sq;
+        // τr = x_r Y_r = −x_r k_r U_rh² δ_r; τq = −x_s Z_s = x_s k_s U_rv² δ_s.
+        let delta_r = fin_angle(tau.tau_r, -c.x_fin * rudder);
+        let delta_s = fin_angle(-tau.tau_q, -c.x_fin * stern);
+        let fin_drag = -rudder * delta_r * delta_r - stern * delta_s * delta_s;
+        let thrust = (tau.tau_u - fin_drag) / (1.0 - T_PROP);
+        [delta_r, delta_s, self.rpm_for_thrust(thrust, speeds.ground)]
+    }
+
+    /// The 5-DOF generalized forces (τu, τq, τr) that the actuator values
+    /// `actuators` = (δ_r, δ_s, n) produce at `speeds`, after the model's
+    /// amplitude saturation (`docs/remus100.md` §4.3, §4.10):
+    /// τu = (1 − t) X_prop + X_r + X_s, τq = −x_s Z_s, τr = x_r Y_r.
+    ///
+    /// For the observer input of the 5-DOF laws (`docs/remus100.md` §6.3):
+    /// `limited` is this map of the allocated commands, `applied` this map
+    /// of the actuator states.
+    pub fn generalized_forces(&self, actuators: &[f64; 3], speeds: &FlowSpeeds) -> Command {
+        let forces = self.actuator_forces(&Self::saturate(actuators), speeds);
+        let tau = self.control_vector(&forces);
+        Command {
+            tau_u: tau[0],
+            tau_q: tau[4],
+            tau_r: tau[5],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn rel_close(got: f64, want: f64, scale: f64) -> bool {
+        (got - want).abs() <= 1e-12 * scale.max(1.0)
+    }
+
+    #[test]
+    fn signs_follow_the_fin_conventions() {
+        // docs/remus100.md §4.10: δ_r > 0 turns to starboard (τr > 0),
+        // δ_s > 0 pitches nose down (τq < 0).
+        let v = Remus100::new();
+        let speeds = FlowSpeeds::from_velocity(1.5, 0.0, 0.0);
+        let tau = v.generalized_forces(&[0.1, 0.0, 0.0], &speeds);
+        assert!(tau.tau_r > 0.0 && tau.tau_q == 0.0 && tau.tau_u < 0.0);
+        let tau = v.generalized_forces(&[0.0, 0.1, 0.0], &speeds);
+        assert!(tau.tau_q < 0.0 && tau.tau_r == 0.0 && tau.tau_u < 0.0);
+        // Hand values at 1.5 m/s: τr = 0.8 k_r U² δ, τq = −0.8 k_s U² δ.
+        let c = v.constants();
+        let tau = v.generalized_forces(&[0.1, -0.05, 0.0], &speeds);
+        assert!((tau.tau_r - 0.8 * c.k_r * 2.25 * 0.1).abs() < 1e-14);
+        assert!((tau.tau_q - 0.8 * c.k_s * 2.25 * 0.05).abs() < 1e-14);
+        let drag = -c.k_r * 2.25 * 0.01 - c.k_s * 2.25 * 0.0025;
+        assert!((tau.tau_u - drag).abs() < 1e-14);
+    }
+
+    #[test]
+    fn allocation_saturates_at_the_box() {
+        let v = Remus100::new();
+        let speeds = FlowSpeeds::from_velocity(1.5, 0.1, -0.05);
+        let big = Command {
+            tau_u: 1e6,
+            tau_q: 1e6,
+            tau_r: -1e6,
+        };
+        assert_eq!(v.allocate(&big, &speeds), [-DELTA_MAX, -DELTA_MAX, N_MAX]);
+        let tau = v.generalized_forces(&[-DELTA_MAX, -DELTA_MAX, N_MAX], &speeds);
+        // The most the box gives at this speed, by hand.
+        let c = v.constants();
+        let u_h2 = 1.5 * 1.5 + 0.01;
+        let u_v2 = 1.5 * 1.5 + 0.0025;
+        assert!((tau.tau_r + 0.8 * c.k_r * u_h2 * DELTA_MAX).abs() < 1e-13);
+        assert!((tau.tau_q - 0.8 * c.k_s * u_v2 * DELTA_MAX).abs() < 1e-13);
+        // Less than the braking minimum: the rpm of that minimum, n_v.
+        let low = v.allocate(
+            &Command {
+                tau_u: -1e6,
+                ..Command::default()
+            },
+            &speeds,
+        );
+        let n_v = -c.c_tv * WAKE_FACTOR * speeds.ground / (2.0 * c.c_t2) * 60.0;
+        assert!(
+            (low[2] - n_v).abs() < 1e-9 && low[2] > 0.0,
+            "{low:?} vs {n_v}"
+        );
+        // States beyond the box produce what the box edge produces.
+        assert_eq!(
+            v.generalized_forces(&[1.0, -1.0, 3000.0], &speeds),
+            v.generalized_forces(&[DELTA_MAX, -DELTA_MAX, N_MAX], &speeds)
+        );
+    }
+
+    #[test]
+    fn at_rest_the_fins_have_no_authority() {
+        // docs/remus100.md §6.2: U = 0 gives zero fin authority. A non-zero
+        // moment demand goes to the limit (and produces nothing), zero
+        // demand to 0; thrust follows the bollard law (1 − t) cT2 n_s².
+        let v = Remus100::new();
+        let rest = FlowSpeeds::default();
+        let a = v.allocate(
+            &Command {
+                tau_u: 10.0,
+                tau_q: 1.0,
+                tau_r: -1.0,
+            },
+            &rest,
+        );
+        assert_eq!([a[0], a[1]], [-DELTA_MAX, -DELTA_MAX]);
+        let c = v.constants();
+        let n_hand = 60.0 * (10.0 / (1.0 - T_PROP) / c.c_t2).sqrt();
+        assert!((a[2] - n_hand).abs() < 1e-9, "{} vs {n_hand}", a[2]);
+        let tau = v.generalized_forces(&a, &rest);
+        assert!((tau.tau_u - 10.0).abs() < 1e-12 && tau.tau_q == 0.0 && tau.tau_r == 0.0);
+        assert_eq!(v.allocate(&Command::default(), &rest), [0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn thrust_inverse_at_cruise_by_hand() {
+        // At 1.5 m/s, zero thrust needs the rpm where J = KT_0 Ja_max/(KT_0 − KT_max):
+        // n_s = −cTV V_a / cT2.
+        let v = Remus100::new();
+        let c = v.constants();
+        let n0 = -c.c_tv * WAKE_FACTOR * 1.5 / c.c_t2 * 60.0;
+        assert!((v.rpm_for_thrust(0.0, 1.5) - n0).abs() < 1e-9);
+        let j = WAKE_FACTOR * 1.5 / (n0 / 60.0 * 0.14);
+        assert!(
+            (j - 0.4566 * 0.6632 / (0.4566 - 0.1798)).abs() < 1e-12,
+            "J = {j}"
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Inside the limits, allocation then the forward force law is the
+        /// identity, and the forward law of an allocation-range actuator
+        /// vector on the increasing thrust branch allocates back to it.
+        #[test]
+        fn allocation_round_trips_inside_the_limits(
+            u in 0.2f64..3.0, v in -0.5f64..0.5, w in -0.5f64..0.5,
+            dr in -1.0f64..1.0, ds in -1.0f64..1.0, n_frac in 0.0f64..1.0,
+        ) {
+            let vehicle = Remus100::new();
+            let speeds = FlowSpeeds::from_velocity(u, v, w);
+            let c = vehicle.constants();
+            let n_v = (-c.c_tv * WAKE_FACTOR * speeds.ground / (2.0 * c.c_t2) * 60.0).min(N_MAX);
+            let actuators = [dr * DELTA_MAX * 0.999, ds * DELTA_MAX * 0.999, n_v + n_frac * (N_MAX - n_v)];
+            let tau = vehicle.generalized_forces(&actuators, &speeds);
+            let back = vehicle.allocate(&tau, &speeds);
+            prop_assert!((back[0] - actuators[0]).abs() < 1e-12);
+            prop_assert!((back[1] - actuators[1]).abs() < 1e-12);
+            // The thrust branch is flat at its vertex, so compare forces, not rpm there.
+            let again = vehicle.generalized_forces(&back, &speeds);
+            prop_assert!(rel_close(again.tau_u, tau.tau_u, tau.tau_u.abs()), "{:?} vs {:?}", again, tau);
+            prop_assert!(rel_close(again.tau_q, tau.tau_q, tau.tau_q.abs()));
+            prop_assert!(rel_close(again.tau_r, tau.tau_r, tau.tau_r.abs()));
+            if n_frac > 0.01 {
+                prop_assert!((back[2] - actuators[2]).abs() < 1e-8 * N_MAX, "{:?} vs {:?}", back, actuators);
+            }
+        }
+
+        /// Any finite demand at any finite speed allocates to finite values
+        /// inside the allocation box.
+        #[test]
+        fn allocation_stays_in_the_box(
+            u in -3.0f64..3.0, v in -1.0f64..1.0, w in -1.0f64..1.0,
+            tu in -1e4f64..1e4, tq in -1e3f64..1e3, tr in -1e3f64..1e3,
+        ) {
+            let vehicle = Remus100::new();
+            let a = vehicle.allocate(&Command { tau_u: tu, tau_q: tq, tau_r: tr }, &FlowSpeeds::from_velocity(u, v, w));
+            prop_assert!(a.iter().all(|x| x.is_finite()));
+            prop_assert!(a[0].abs() <= DELTA_MAX && a[1].abs() <= DELTA_MAX);
+            prop_assert!((ALLOCATED_RPM.0..=ALLOCATED_RPM.1).contains(&a[2]));
+        }
+    }
+}
