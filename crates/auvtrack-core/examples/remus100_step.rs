@@ -1,4 +1,4 @@
-//! The REMUS 100 open-loop step run (`docs/remus100.md` §5, §10.2): from
+//! The REMUS 100 open-loop step run (`docs/remus100.md` §5): from
 //! rest, rudder 5° until t = 100 s, stern plane −5° until t = 50 s,
 //! 1525 rpm, RK4 at h = 0.01 s for 200 s. Prints one CSV row per second
 //! (t and the fifteen states) to stdout, full precision.

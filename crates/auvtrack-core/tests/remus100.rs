@@ -1,5 +1,5 @@
-//! REMUS 100 (`docs/remus100.md`): the open-loop step run of §5 against the
-//! reference figures of §10.2, and "never NaN, never panics" over valid
+//! REMUS 100 (`docs/remus100.md`): the open-loop step run against the
+//! reference figures (§5), and "never NaN, never panics" over valid
 //! inputs for f, the RK4 step and the allocation.
 //!
 //! Failure persistence is switched off so that a failing run leaves no
@@ -11,7 +11,7 @@ use auvtrack_core::remus100::{FlowSpeeds, Remus100, Remus100State, WaterCurrent,
 use core::f64::consts::PI;
 use proptest::prelude::*;
 
-/// The open-loop reference run (`docs/remus100.md` §5, §10.2): from rest,
+/// The open-loop reference run (`docs/remus100.md` §5): from rest,
 /// the step command at the sample times t_k = k h, RK4 at h = 0.01 s for
 /// 200 s. The figures are the reference's, to the digits it prints.
 #[test]

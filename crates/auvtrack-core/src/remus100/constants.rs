@@ -54,7 +54,7 @@ pub const T_PROP: f64 = 0.1;
 /// Advance-speed factor 1 − w: V_a = 0.944 U.
 pub const WAKE_FACTOR: f64 = 0.944;
 /// Advance number at which `KT_MAX` and `KQ_MAX` hold (a rounded literal,
-/// used as written: `docs/remus100.md` §9).
+/// used as written: `docs/remus100.md` §2).
 pub const JA_MAX: f64 = 0.6632;
 /// Thrust coefficient at J = 0.
 pub const KT_0: f64 = 0.4566;
@@ -340,7 +340,7 @@ mod tests {
 
     #[test]
     fn derived_constants_match_the_tabulated_values() {
-        // The 17-digit values of docs/remus100.md §2–§3; a few ulps of slack
+        // The specification's 17-digit values (docs/remus100.md §2); a few ulps of slack
         // for evaluation order (the formulas, not the digits, are the model).
         let c = DerivedConstants::new();
         let tol = 1e-14;

@@ -1,5 +1,6 @@
 //! Unit tests of the REMUS 100 model against `docs/remus100.md`: the test
-//! vectors of §10.1 and the steady states derived by hand in §8.
+//! vectors of the specification (§4, accuracy) and the steady states
+//! derived by hand in §8.
 
 use super::constants::{DerivedConstants, N_MAX, RHO, T_PROP, WAKE_FACTOR, Z_G};
 use super::*;
@@ -7,7 +8,7 @@ use super::*;
 const DEG: f64 = core::f64::consts::PI / 180.0;
 
 /// max_i |got_i − want_i| ≤ tol · max_i |want_i| (relative to the ∞-norm,
-/// the accuracy measure of `docs/remus100.md` §10).
+/// the accuracy measure of `docs/remus100.md` §4).
 fn close_inf(got: &[f64], want: &[f64], tol: f64, what: &str) {
     let scale = want.iter().fold(0.0f64, |m, w| m.max(w.abs()));
     let err = got
@@ -32,7 +33,7 @@ struct Vector {
     u_actual_dot: [f64; 3],
 }
 
-/// The three test vectors of `docs/remus100.md` §10.1.
+/// The three test vectors of the specification (`docs/remus100.md` §4).
 fn vectors() -> [Vector; 3] {
     [
         Vector {
