@@ -326,6 +326,8 @@ impl DerivedConstants {
 }
 
 #[cfg(test)]
+// The expected values are the specification's 17-digit table, kept verbatim.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 

@@ -29,4 +29,6 @@ pub use dynamics::{
 };
 
 #[cfg(test)]
+// The test vectors are the specification's 17-digit values, kept verbatim.
+#[allow(clippy::excessive_precision)]
 mod tests;

@@ -19,8 +19,8 @@ impl Remus100 {
     /// The nominal 5-DOF parameters identified at straight, level flight at
     /// `cruise_speed` U0 ≥ 0 (`docs/remus100.md` §7):
     ///
-    /// * m11, m22, m33, m55, m66: the diagonal M[1,1], M[2,2], M[3,3],
-    ///   M[5,5], M[6,6] (rigid body with z_g and added mass); the M15, M24
+    /// * m11, m22, m33, m55, m66: the diagonal entries M11, M22, M33,
+    ///   M55, M66 (rigid body with z_g and added mass); the M15, M24
     ///   couplings are left to the observers;
     /// * surge: d11 u + du2 u|u| matches the REMUS drag
     ///   d11_0 e^(−3u) u + ½ ρ S CD_0 u² in value and slope at U0:
