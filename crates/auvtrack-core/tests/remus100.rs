@@ -190,3 +190,69 @@ proptest! {
         prop_assert!(limited.is_finite() && applied.is_finite());
     }
 }
+
+/// Valid unforced states: any attitude with |θ| ≤ 80°, velocities and rates
+/// up to a few m/s and rad/s.
+fn unforced_states() -> impl Strategy<Value = ([f64; 6], [f64; 6])> {
+    (
+        (-PI..PI, -80f64.to_radians()..80f64.to_radians(), -PI..PI),
+        (
+            -4f64..4.0,
+            -3f64..3.0,
+            -3f64..3.0,
+            -3f64..3.0,
+            -3f64..3.0,
+            -3f64..3.0,
+        ),
+    )
+        .prop_map(|((phi, theta, psi), n)| {
+            (
+                [0.0, 0.0, 0.0, phi, theta, psi],
+                [n.0, n.1, n.2, n.3, n.4, n.5],
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(config(3000))]
+
+    /// The energy balance of the unforced vehicle in still water (hand
+    /// derivation, `docs/remus100.md` §4): with
+    /// E = ½ νᵀMν + z_g W (1 − cos φ cos θ),
+    /// Ė = νᵀ M ν̇ + z_g W (sin φ cos θ φ̇ + cos φ sin θ θ̇). The restoring
+    /// power cancels the second term exactly, C_RB is skew, the zeroed C_A
+    /// still has νᵀC_Aν = (A22 − A33) v w p + (A55 − A66) p q r = 0, the hull
+    /// lift is normal to the (u, w) flow and its drag along it (power
+    /// −sqrt(u² + w²) F_D), the cross flow's power is −k Σ|v + x_i r|³ and
+    /// the damping's −νᵀDν. So Ė equals minus that dissipation (and is ≤ 0);
+    /// a sign error in any force term breaks the equality.
+    #[test]
+    fn the_unforced_vehicle_dissipates_exactly((eta, nu) in unforced_states()) {
+        let v = Remus100::new();
+        let c = v.constants();
+        let d = v.derivatives(&eta, &nu, &[0.0; 3], &[0.0; 3], 0.0, 0.0);
+        let kinetic: f64 = (0..6)
+            .map(|i| (0..6).map(|k| nu[i] * c.mass[i][k] * d.nu_dot[k]).sum::<f64>())
+            .sum();
+        let (phi, theta) = (eta[3], eta[4]);
+        let potential = c.z_g_w
+            * (phi.sin() * theta.cos() * d.eta_dot[3] + phi.cos() * theta.sin() * d.eta_dot[4]);
+        let [u, sway, w, p, q, r] = nu;
+        let speed2 = u * u + sway * sway + w * w;
+        let fade = (-3.0 * speed2.sqrt()).exp();
+        let damping = c.d11_0 * fade * u * u + c.d22_0 * fade * sway * sway + c.d33 * w * w
+            + c.d44 * p * p + c.d55 * q * q + c.d66 * r * r;
+        let cl = c.cl_alpha * w.atan2(u);
+        let drag = 0.5 * 1026.0 * speed2 * c.s * (c.cd_0 + cl * cl / c.induced_drag_denominator);
+        let lift_drag = (u * u + w * w).sqrt() * drag;
+        let cross_flow: f64 = (0..=20)
+            .map(|i| c.crossflow_factor * (sway + (-0.8 + 0.08 * f64::from(i)) * r).abs().powi(3))
+            .sum();
+        let dissipation = damping + lift_drag + cross_flow;
+        let scale = dissipation + (0..6).map(|i| (nu[i] * c.mass[i][i] * d.nu_dot[i]).abs()).sum::<f64>();
+        prop_assert!(
+            (kinetic + potential + dissipation).abs() <= 1e-12 * scale,
+            "Ė = {} against −{} (scale {})", kinetic + potential, dissipation, scale
+        );
+    }
+}

@@ -418,3 +418,80 @@ fn rudder_turn_matches_the_hand_balance() {
         d.nu_dot
     );
 }
+
+/// A vehicle drifting with the water (ground velocity = the current's,
+/// relative velocity 0) feels no force (`docs/remus100.md` §4.1): level,
+/// without rates, it is in equilibrium and moves with the current. With a
+/// yaw rate r added, the body-frame current turns, ν̇ gets Dν_c =
+/// (r v_c, −r u_c), and pure yaw adds only −(d66 r + dr2 r|r|)/M66 (the
+/// cross flow of pure yaw has no side force, C(ν_r) ν_r = 0).
+#[test]
+fn drifting_with_the_current_is_force_free() {
+    let vehicle = Remus100::new();
+    let c = vehicle.constants();
+    let (speed, direction, psi): (f64, f64, f64) = (0.7, 2.0, -0.4);
+    let (u_c, v_c) = (
+        speed * (direction - psi).cos(),
+        speed * (direction - psi).sin(),
+    );
+    let eta = [0.0, 0.0, 10.0, 0.0, 0.0, psi];
+    let d = vehicle.derivatives(
+        &eta,
+        &[u_c, v_c, 0.0, 0.0, 0.0, 0.0],
+        &[0.0; 3],
+        &[0.0; 3],
+        speed,
+        direction,
+    );
+    assert!(d.nu_dot.iter().all(|a| a.abs() < 1e-15), "{:?}", d.nu_dot);
+    close_inf(
+        &d.eta_dot,
+        &[
+            speed * direction.cos(),
+            speed * direction.sin(),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        1e-15,
+        "drift",
+    );
+    let r = 0.3;
+    let d = vehicle.derivatives(
+        &eta,
+        &[u_c, v_c, 0.0, 0.0, 0.0, r],
+        &[0.0; 3],
+        &[0.0; 3],
+        speed,
+        direction,
+    );
+    let nominal = vehicle.nominal_params(0.0).unwrap();
+    let yaw = -(c.d66 * r + nominal.dr2 * r * r) / c.mass[5][5];
+    close_inf(
+        &d.nu_dot,
+        &[r * v_c, -r * u_c, 0.0, 0.0, 0.0, yaw],
+        1e-14,
+        "turning drift",
+    );
+}
+
+/// The fin and propeller signs of `docs/remus100.md` §1 on the whole model,
+/// at 1.5 m/s straight and level: δ_r > 0 → ṙ > 0; δ_s > 0 → q̇ < 0 (nose
+/// down); forward rpm accelerates and heels to starboard (ṗ > 0).
+#[test]
+fn actuator_signs_on_the_whole_model() {
+    let vehicle = Remus100::new();
+    let nu = [1.5, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let f = |act: [f64; 3]| {
+        vehicle
+            .derivatives(&[0.0; 6], &nu, &act, &act, 0.0, 0.0)
+            .nu_dot
+    };
+    let base = f([0.0; 3]);
+    assert!(f([0.1, 0.0, 0.0])[5] > 0.0 && base[5] == 0.0);
+    // (The surge drag alone gives q̇ ≠ 0 through M15, hence the comparison.)
+    assert!(f([0.0, 0.1, 0.0])[4] < base[4]);
+    let prop = f([0.0, 0.0, 1500.0]);
+    assert!(prop[0] > base[0] && prop[3] > 0.0);
+}
