@@ -107,6 +107,11 @@ fn the_five_dof_view_drops_roll_and_the_actuators() {
         [1.0, 2.0, 3.0, 0.5, 0.6, 7.0, 8.0, 9.0, 1.1, 1.2]
     );
     assert_eq!(Remus100State::from_array(&s.to_array()), s);
+    let d = auvtrack_core::remus100::Derivatives {
+        nu_dot: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+        ..Default::default()
+    };
+    assert_eq!(d.five_dof_nu_dot(), [1.0, 2.0, 3.0, 5.0, 6.0]);
 }
 
 fn config(cases: u32) -> ProptestConfig {

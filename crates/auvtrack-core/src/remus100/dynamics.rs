@@ -43,6 +43,14 @@ impl Derivatives {
         x[12..].copy_from_slice(&self.u_actual_dot);
         x
     }
+
+    /// The accelerations of the five channels of the 5-DOF controllers,
+    /// (u̇, v̇, ẇ, q̇, ṙ) (`docs/remus100.md` §10): ν̇ without ṗ, for the
+    /// lumped disturbance D_i = ν̇_i − f_i^n − b_i^n τ_i.
+    pub fn five_dof_nu_dot(&self) -> [f64; 5] {
+        let [du, dv, dw, _, dq, dr] = self.nu_dot;
+        [du, dv, dw, dq, dr]
+    }
 }
 
 /// The REMUS 100 state (`docs/remus100.md` §1): η = (x, y, z, φ, θ, ψ) in
