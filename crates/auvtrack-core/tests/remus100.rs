@@ -122,6 +122,20 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// Body velocities up to 4 m/s in surge, 3 m/s in sway and heave and
+/// 3 rad/s in each rate.
+fn velocities() -> impl Strategy<Value = [f64; 6]> {
+    (
+        -4f64..4.0,
+        -3f64..3.0,
+        -3f64..3.0,
+        -3f64..3.0,
+        -3f64..3.0,
+        -3f64..3.0,
+    )
+        .prop_map(|(u, v, w, p, q, r)| [u, v, w, p, q, r])
+}
+
 /// Valid inputs: |θ| ≤ 80°, speeds to a few m/s, rates to 3 rad/s,
 /// actuator states and commands up to twice their limits (either sign),
 /// currents to 2 m/s in any direction.
@@ -134,14 +148,7 @@ fn valid_inputs() -> impl Strategy<Value = (Remus100State, [f64; 3], WaterCurren
         -80f64.to_radians()..80f64.to_radians(),
         -20f64..20.0,
     );
-    let nu = (
-        -4f64..4.0,
-        -3f64..3.0,
-        -3f64..3.0,
-        -3f64..3.0,
-        -3f64..3.0,
-        -3f64..3.0,
-    );
+    let nu = velocities();
     let act = (
         -2.0 * DELTA_MAX..2.0 * DELTA_MAX,
         -2.0 * DELTA_MAX..2.0 * DELTA_MAX,
@@ -153,11 +160,11 @@ fn valid_inputs() -> impl Strategy<Value = (Remus100State, [f64; 3], WaterCurren
         -2.0 * N_MAX..2.0 * N_MAX,
     );
     let current = (0f64..2.0, -2.0 * PI..2.0 * PI);
-    (eta, nu, act, cmd, current).prop_map(|(e, n, a, c, (speed, direction))| {
+    (eta, nu, act, cmd, current).prop_map(|(e, nu, a, c, (speed, direction))| {
         (
             Remus100State {
                 eta: [e.0, e.1, e.2, e.3, e.4, e.5],
-                nu: [n.0, n.1, n.2, n.3, n.4, n.5],
+                nu,
                 u_actual: [a.0, a.1, a.2],
             },
             [c.0, c.1, c.2],
@@ -201,21 +208,9 @@ proptest! {
 fn unforced_states() -> impl Strategy<Value = ([f64; 6], [f64; 6])> {
     (
         (-PI..PI, -80f64.to_radians()..80f64.to_radians(), -PI..PI),
-        (
-            -4f64..4.0,
-            -3f64..3.0,
-            -3f64..3.0,
-            -3f64..3.0,
-            -3f64..3.0,
-            -3f64..3.0,
-        ),
+        velocities(),
     )
-        .prop_map(|((phi, theta, psi), n)| {
-            (
-                [0.0, 0.0, 0.0, phi, theta, psi],
-                [n.0, n.1, n.2, n.3, n.4, n.5],
-            )
-        })
+        .prop_map(|((phi, theta, psi), nu)| ([0.0, 0.0, 0.0, phi, theta, psi], nu))
 }
 
 proptest! {
