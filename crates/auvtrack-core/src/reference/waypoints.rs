@@ -287,7 +287,7 @@ impl WaypointPath {
     /// `t1` is not finite.
     ///
     /// Use it to reject a path on which the desired yaw ψd is undefined
-    /// (ρd → 0, spec E.2).
+    /// (ρd → 0, docs/model.md §10).
     pub fn min_horizontal_speed(&self, t0: f64, t1: f64, samples: usize) -> f64 {
         if !(t0.is_finite() && t1.is_finite()) {
             return f64::NAN;
