@@ -472,13 +472,17 @@ mod tests {
         assert_eq!(closest("xyzzy", &["paper", "line"]), None);
     }
 
+    /// The TOML error of reading `text` as a scenario.
+    fn toml_error(text: &str) -> TomlError {
+        match deserialize_toml::<crate::Scenario>(text, "t.toml") {
+            Err(ScenarioError::Syntax(e)) => *e,
+            other => panic!("expected a TOML error, got {other:?}"),
+        }
+    }
+
     #[test]
     fn whole_number_messages_give_the_real_minimum() {
-        let text = "[simulation]\ndecimation = 2.5\n";
-        let Err(ScenarioError::Syntax(e)) = deserialize_toml::<crate::Scenario>(text, "t.toml")
-        else {
-            panic!("a fraction is not a whole number");
-        };
+        let e = toml_error("[simulation]\ndecimation = 2.5\n");
         assert!(
             e.message
                 .ends_with("expected a whole number from 1 to 4294967295"),
@@ -489,12 +493,8 @@ mod tests {
 
     #[test]
     fn every_type_and_key_error_is_listed() {
-        let text = "[simulation]\nstep = \"fast\"\nbogus = 1\n[initial]\nx = true\n";
-        let Err(ScenarioError::Syntax(e)) = deserialize_toml::<crate::Scenario>(text, "t.toml")
-        else {
-            panic!("three errors");
-        };
-        let mut keys: Vec<String> = std::iter::once(&*e)
+        let e = toml_error("[simulation]\nstep = \"fast\"\nbogus = 1\n[initial]\nx = true\n");
+        let mut keys: Vec<String> = std::iter::once(&e)
             .chain(&e.also)
             .filter_map(|one| one.key.clone())
             .collect();

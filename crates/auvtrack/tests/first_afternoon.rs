@@ -21,6 +21,18 @@ fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// Exit code 0; returns stdout.
+fn succeeded(o: &Output) -> String {
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(o));
+    stdout(o)
+}
+
+/// Exit code 2 (bad input); returns stderr.
+fn refused(o: &Output) -> String {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    stderr(o)
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
@@ -36,7 +48,7 @@ fn a_file_without_name_is_named_after_itself_and_runs_into_its_own_folder() {
         &format!("[controller.observer]\nu = 20.0\n{SHORT}"),
     );
     let o = auvtrack(&["run", &stiff, "--no-plots", "--quiet"], tmp.path());
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&o);
     assert!(tmp.path().join("runs/stiff/manifest.json").exists());
     assert!(
         !tmp.path().join("runs/paper").exists(),
@@ -53,13 +65,8 @@ fn a_file_without_name_is_named_after_itself_and_runs_into_its_own_folder() {
 fn an_empty_file_validates_as_its_stem() {
     let tmp = tempfile::tempdir().unwrap();
     let empty = write(tmp.path(), "empty.toml", "");
-    let o = auvtrack(&["validate", &empty], tmp.path());
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(
-        stdout(&o).contains("valid scenario `empty`"),
-        "{}",
-        stdout(&o)
-    );
+    let out = succeeded(&auvtrack(&["validate", &empty], tmp.path()));
+    assert!(out.contains("valid scenario `empty`"), "{out}");
 }
 
 #[test]
@@ -74,7 +81,7 @@ fn a_line_scenario_does_not_inherit_the_helix_description() {
         ),
     );
     let o = auvtrack(&["run", &line, "--no-plots", "--quiet"], tmp.path());
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&o);
     let resolved = std::fs::read_to_string(tmp.path().join("runs/myline/scenario.toml")).unwrap();
     let description = resolved
         .lines()
@@ -98,7 +105,7 @@ fn a_folder_of_another_scenario_is_not_replaced_without_force() {
     };
     assert_eq!(run(&first, false).status.code(), Some(0));
     let o = run(&second, false);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    refused(&o);
     let message = stderr(&o);
     assert!(
         message.contains("scenario `first`") && message.contains("--force"),
@@ -118,7 +125,7 @@ fn a_folder_of_another_scenario_is_not_replaced_without_force() {
     assert_eq!(run(&first, false).status.code(), Some(0));
     // --force replaces the other scenario's folder.
     let o = run(&second, true);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&o);
     assert_eq!(
         json(&tmp.path().join("study/manifest.json"))["scenario"],
         "second"
@@ -159,9 +166,7 @@ fn an_unknown_campaign_key_is_said_once_with_a_suggestion() {
         "k9.toml",
         r#""controller.gains.k9" = { uniform = [0.2, 0.4] }"#,
     );
-    let o = auvtrack(&["validate", &file], tmp.path());
-    assert_eq!(o.status.code(), Some(2));
-    let message = stderr(&o);
+    let message = refused(&auvtrack(&["validate", &file], tmp.path()));
     assert!(
         message.contains("`controller.gains.k9` does not exist: did you mean `k"),
         "{message}"
@@ -182,13 +187,11 @@ fn an_unquoted_dotted_campaign_key_is_told_to_be_quoted() {
         "dotted.toml",
         "controller.gains.k1 = { uniform = [0.2, 0.4] }",
     );
-    let o = auvtrack(&["validate", &file], tmp.path());
-    assert_eq!(o.status.code(), Some(2));
+    let message = refused(&auvtrack(&["validate", &file], tmp.path()));
     assert!(
-        stderr(&o).contains(r#"must be quoted"#)
-            && stderr(&o).contains(r#"`"controller.gains.k1" = { … }`"#),
-        "{}",
-        stderr(&o)
+        message.contains("must be quoted")
+            && message.contains(r#"`"controller.gains.k1" = { … }`"#),
+        "{message}"
     );
 }
 
@@ -200,16 +203,14 @@ fn a_phase_drawn_over_a_full_turn_is_valid_but_degrees_are_not() {
         "phase.toml",
         r#""disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }"#,
     );
-    let o = auvtrack(&["validate", &ok], tmp.path());
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&auvtrack(&["validate", &ok], tmp.path()));
     let degrees = campaign(
         tmp.path(),
         "degrees.toml",
         r#""disturbance.u.terms[0].phase" = { uniform = [0.0, 360.0] }"#,
     );
-    let o = auvtrack(&["validate", &degrees], tmp.path());
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("radians"), "{}", stderr(&o));
+    let message = refused(&auvtrack(&["validate", &degrees], tmp.path()));
+    assert!(message.contains("radians"), "{message}");
 }
 
 #[test]
@@ -254,7 +255,7 @@ fn a_run_that_would_fill_the_disk_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let huge = write(tmp.path(), "huge.toml", "[simulation]\nduration = 1e7\n");
     let o = auvtrack(&["run", &huge, "--no-plots"], tmp.path());
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    refused(&o);
     let message = stderr(&o);
     assert!(
         message.contains("about 184.0 GB")
@@ -301,7 +302,7 @@ fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
         )
     };
     let o = run("3");
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    refused(&o);
     // 3 runs × 2 controllers × 10⁷ rows × 46 columns × 20 bytes, and
     // 4 × 2 rows of 10⁶ |e|/kb values.
     assert!(
@@ -317,7 +318,7 @@ fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
         ],
         tmp.path(),
     );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    refused(&o);
     assert!(
         stderr(&o).contains("campaign tables: 800.0 GB"),
         "{}",
@@ -373,7 +374,7 @@ fn a_box_path_stays_near_its_box_by_default() {
         ],
         tmp.path(),
     );
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&o);
     let (lo, hi) = reference_range(&tmp.path().join("runs/box/adrc.csv"));
     // At most 10 % of the 50-m legs outside [0, 50] m.
     assert!(lo >= -5.0 && hi <= 55.0, "xd, yd in [{lo}, {hi}]");
@@ -403,7 +404,7 @@ fn a_box_path_stays_near_its_box_by_default() {
         ],
         tmp.path(),
     );
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    succeeded(&o);
     let (lo, hi) = reference_range(&tmp.path().join("runs/box-natural/adrc.csv"));
     assert!(lo < -6.0 && hi > 58.0, "xd, yd in [{lo}, {hi}]");
 }
