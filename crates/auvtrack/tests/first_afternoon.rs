@@ -408,3 +408,18 @@ fn a_box_path_stays_near_its_box_by_default() {
     let (lo, hi) = reference_range(&tmp.path().join("runs/box-natural/adrc.csv"));
     assert!(lo < -6.0 && hi > 58.0, "xd, yd in [{lo}, {hi}]");
 }
+
+#[test]
+fn the_readme_installs_the_program_and_names_the_shard_folders() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    for needle in [
+        "cargo install --path crates/auvtrack",
+        "cargo run --release --",
+        "runs/<name>-mc-shard-K-of-M",
+    ] {
+        assert!(readme.contains(needle), "README.md lacks `{needle}`");
+    }
+    // What `cargo install --path crates/auvtrack` puts on the PATH.
+    assert!(env!("CARGO_BIN_EXE_auvtrack").ends_with("auvtrack"));
+}
