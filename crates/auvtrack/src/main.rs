@@ -70,7 +70,7 @@ struct OutputFlags {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    /// Replace the output folder even if it holds files that are not an auvtrack run, or a run of another scenario; write CSV traces estimated above 2 GB.
     #[arg(long)]
     force: bool,
 }
@@ -172,6 +172,13 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 s.simulation.last_sample() + 1,
                 study::trajectory_kind(&s)
             );
+            let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
+            if estimate.too_large() {
+                println!(
+                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    auvtrack_sim::disk::TooLarge(estimate)
+                );
+            }
             Ok(0)
         }
         Command::Scenario {
@@ -186,14 +193,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
         Command::Scenario {
             action: ScenarioAction::Show { name },
         } => {
-            let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-                let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-                Failure::input(format!(
-                    "no built-in scenario `{name}` (built-in: {})",
-                    names.join(", ")
-                ))
-            })?;
-            print!("{text}");
+            print!("{}", Scenario::builtin_text(&name).map_err(Failure::input)?);
             Ok(0)
         }
     }
