@@ -33,6 +33,7 @@ mod figures;
 mod font;
 mod montecarlo;
 mod render;
+mod tuning;
 
 use std::path::{Path, PathBuf};
 
@@ -42,6 +43,7 @@ pub use error::PlotError;
 pub use montecarlo::{
     CampaignSeries, EnvelopeSample, LOG_SPAN, MC_FIGURE_NAMES, MetricPanel, write_campaign_figures,
 };
+pub use tuning::{TUNE_FIGURE_NAME, TunedPath, write_tuning_figure};
 
 /// One labelled closed-loop run to plot.
 #[derive(Clone, Copy, Debug)]

@@ -18,6 +18,7 @@ pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod sensor;
+pub mod tune;
 mod validate;
 
 pub use error::{Problem, ScenarioError};

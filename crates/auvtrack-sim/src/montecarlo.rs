@@ -77,6 +77,7 @@ pub use files::{
     ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, TRACES_DIR, merge,
     write_results,
 };
+pub(crate) use keypath::kind as value_kind;
 pub use keypath::{KeyPath, PathError, Segment};
 pub use stats::{
     ControllerSummary, Envelope, EnvelopePoint, PairedSummary, ParameterSummary, Stats, Summary,
@@ -212,36 +213,7 @@ impl Campaign {
     /// The base scenario with `values` written at their paths, read back
     /// and validated.
     fn scenario_with(&self, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
-        let mut tree = self.tree.clone();
-        for (path, value) in values {
-            path.set(&mut tree, *value)
-                .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
-        }
-        // Finiteness on the tree itself, which saves serializing the
-        // scenario again for `Scenario::validate` (most of a draw's cost).
-        let mut problems = Vec::new();
-        crate::validate::non_finite_in_tree(&tree, &mut problems);
-        if !problems.is_empty() {
-            return Err(problems);
-        }
-        let scenario = Scenario::deserialize(tree).map_err(|e| {
-            let key = match values {
-                [(path, _)] => path.as_str().to_string(),
-                _ => "montecarlo".to_string(),
-            };
-            let value = values
-                .iter()
-                .map(|(_, v)| v.to_string())
-                .collect::<Vec<_>>()
-                .join(", ");
-            vec![Problem::new(
-                key,
-                value,
-                format!("is not a scenario key: {}", e.message().trim_end()),
-            )]
-        })?;
-        scenario.validate_finite()?;
-        Ok(scenario)
+        read_back(self.tree.clone(), values)
     }
 
     /// The base scenario (without the `[montecarlo]` table).
@@ -318,6 +290,64 @@ impl Campaign {
             .map(|j| (j * stride) as f64 * h)
             .collect()
     }
+}
+
+/// `tree` (a scenario as TOML) with `values` written at their paths, read
+/// back into a scenario and validated.
+fn read_back(mut tree: toml::Value, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
+    for (path, value) in values {
+        path.set(&mut tree, *value)
+            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
+    }
+    // Finiteness on the tree itself, which saves serializing the
+    // scenario again for `Scenario::validate` (most of a draw's cost).
+    let mut problems = Vec::new();
+    crate::validate::non_finite_in_tree(&tree, &mut problems);
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let scenario = Scenario::deserialize(tree).map_err(|e| {
+        let key = match values {
+            [(path, _)] => path.as_str().to_string(),
+            _ => "montecarlo".to_string(),
+        };
+        let value = values
+            .iter()
+            .map(|(_, v)| v.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        vec![Problem::new(
+            key,
+            value,
+            format!("is not a scenario key: {}", e.message().trim_end()),
+        )]
+    })?;
+    scenario.validate_finite()?;
+    Ok(scenario)
+}
+
+/// `scenario` with each `(key path, value)` written, read back and
+/// validated as a scenario file would be (its `[montecarlo]` table, if
+/// any, included): the way to change numbers of a scenario by key path.
+pub fn scenario_with_values(
+    scenario: &Scenario,
+    values: &[(&str, f64)],
+) -> Result<Scenario, Vec<Problem>> {
+    let tree = toml::Value::try_from(scenario).map_err(|e| {
+        vec![Problem::new(
+            "scenario",
+            "?",
+            format!("the scenario cannot be represented as TOML: {e}"),
+        )]
+    })?;
+    let mut paths = Vec::with_capacity(values.len());
+    for (key, value) in values {
+        let path = KeyPath::parse(key)
+            .map_err(|e| vec![Problem::new(*key, value, format!("the key {e}"))])?;
+        paths.push((path, *value));
+    }
+    let assignments: Vec<(&KeyPath, f64)> = paths.iter().map(|(p, v)| (p, *v)).collect();
+    read_back(tree, &assignments)
 }
 
 /// The random stream of run `run` of a campaign seeded `seed`.

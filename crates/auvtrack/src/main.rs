@@ -8,6 +8,7 @@ mod figures;
 mod mc;
 mod study;
 mod table;
+mod tune;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +50,8 @@ enum Command {
     },
     /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
     Mc(mc::McArgs),
+    /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
+    Tune(Box<tune::TuneArgs>),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -162,6 +165,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
+        Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(

@@ -1,0 +1,1067 @@
+//! Gain tuning over a campaign: a CMA-ES search over numeric scenario keys
+//! that minimises a campaign objective on common random numbers.
+//!
+//! # What is searched
+//! Each tuned key (a key path as in `[montecarlo]`) has a range
+//! `LO..HI`, optionally on a logarithmic scale. The optimiser works in the
+//! unit cube: coordinate z ∈ [0, 1] maps to `LO + z·(HI − LO)`, or to
+//! `LO·(HI/LO)^z` on a log scale. A coordinate the search distribution
+//! puts outside [0, 1] is mirrored back into it (z ↦ −z, z ↦ 2 − z, …)
+//! before the candidate is evaluated, so every evaluated candidate lies in
+//! its ranges and no penalty distorts the objective.
+//!
+//! # How a candidate is evaluated
+//! The base scenario with the candidate's values written at their key
+//! paths is validated like a file (a candidate that breaks a joint rule
+//! counts as failing every run). The scenario's `[montecarlo]` table then
+//! supplies N draws, always runs 0 … N − 1 of the tuning seed S: **every
+//! candidate is simulated on the same N draws** (common random numbers),
+//! so two candidates differ only by their values. Without a `[montecarlo]`
+//! table a candidate is one nominal run. Only the tuned controller is
+//! simulated.
+//!
+//! A run **fails** when it ends early (pitch limit, barrier lost,
+//! non-finite) or when its true position error reached kb(t)
+//! (`barrier_violated`), even where a fallback kept it running. The
+//! objective of a candidate with F failures out of N is
+//!
+//! J = F + C / (1 + C),
+//!
+//! where C ≥ 0 is the cost of the runs that did not fail: with
+//! [`Objective::RobustRmse`] the p90 over those runs of RMSE |e| (m), with
+//! [`Objective::MeanRmse`] their mean; plus W times their mean ∫(|τu| + |τq| + |τr|) dt
+//! (`--effort-weight W`, the sum of the three `iabs_tau_*` metrics). The
+//! fraction C/(1 + C) lies in [0, 1), so one more failure always weighs
+//! more than any finished cost; a candidate none of whose runs finished has
+//! C = ∞ and J = F + 1.
+//!
+//! # The optimiser
+//! CMA-ES (`cmaes` crate) in the unit cube: initial mean at the starting
+//! values (the base scenario's values, clamped into their ranges), initial
+//! step size σ0 = 0.3, the crate's default population 4 + ⌊3 ln d⌋ and
+//! weights, seeded with S. The starting values are evaluated first; the
+//! budget counts every evaluation, that one included. When CMA-ES stops on
+//! its own criteria before the budget is spent, it restarts from the best
+//! candidate with σ0 and twice the population (IPOP), seeded S + restart
+//! number, until the budget is used. Evaluations are deterministic and
+//! each candidate's runs are combined in run order, so the same scenario,
+//! seed and budget give the same result with any number of threads.
+
+use std::fmt;
+use std::str::FromStr;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use cmaes::{CMAESOptions, DVector};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::Problem;
+use crate::metrics::{MetricValue, MetricsRecorder};
+use crate::montecarlo::{Campaign, KeyPath, quantile, scenario_with_values};
+use crate::runner::{ControllerKind, EndReason, RunError};
+use crate::scenario::Scenario;
+
+/// Initial CMA-ES step size in the unit cube.
+pub const SIGMA0: f64 = 0.3;
+
+/// One tuned key and its range.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TunedKey {
+    /// Key path, e.g. `controller.gains.k1`.
+    pub key: String,
+    /// Lower end of the range.
+    pub lo: f64,
+    /// Upper end of the range.
+    pub hi: f64,
+    /// Searched on a logarithmic scale.
+    pub log: bool,
+}
+
+impl FromStr for TunedKey {
+    type Err = String;
+
+    /// `KEY=LO..HI`, e.g. `controller.gains.k1=0.1..1.0`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (key, range) = text.split_once('=').ok_or_else(|| {
+            format!("`{text}`: expected KEY=LO..HI, e.g. controller.gains.k1=0.1..1.0")
+        })?;
+        let (lo, hi) = range
+            .split_once("..")
+            .ok_or_else(|| format!("`{text}`: the range `{range}` is not LO..HI"))?;
+        let number = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("`{text}`: `{s}` is not a finite number"))
+        };
+        Ok(Self {
+            key: key.trim().to_string(),
+            lo: number(lo)?,
+            hi: number(hi)?,
+            log: false,
+        })
+    }
+}
+
+impl TunedKey {
+    /// The value at unit-cube coordinate `z` ∈ [0, 1].
+    pub fn value(&self, z: f64) -> f64 {
+        if self.log {
+            (self.lo.ln() + z * (self.hi.ln() - self.lo.ln())).exp()
+        } else {
+            self.lo + z * (self.hi - self.lo)
+        }
+    }
+
+    /// The unit-cube coordinate of `value` (inverse of [`Self::value`]).
+    pub fn coordinate(&self, value: f64) -> f64 {
+        if self.log {
+            (value.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (value - self.lo) / (self.hi - self.lo)
+        }
+    }
+}
+
+/// Mirror a coordinate into [0, 1] (reflection at both ends).
+pub fn mirror(z: f64) -> f64 {
+    if !z.is_finite() {
+        return 0.5;
+    }
+    let period = z.rem_euclid(2.0);
+    if period <= 1.0 { period } else { 2.0 - period }
+}
+
+/// What the tuner minimises over the runs that did not fail.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// p90 of RMSE |e| (the default).
+    RobustRmse,
+    /// Mean of RMSE |e|.
+    MeanRmse,
+}
+
+impl Objective {
+    /// The name used on the command line and in `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::RobustRmse => "robust-rmse",
+            Self::MeanRmse => "mean-rmse",
+        }
+    }
+}
+
+impl FromStr for Objective {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "robust-rmse" => Ok(Self::RobustRmse),
+            "mean-rmse" => Ok(Self::MeanRmse),
+            other => Err(format!(
+                "unknown objective `{other}` (choose robust-rmse or mean-rmse)"
+            )),
+        }
+    }
+}
+
+/// How to tune.
+#[derive(Clone, Debug)]
+pub struct TuneSettings {
+    /// The keys and their ranges, in the order given.
+    pub keys: Vec<TunedKey>,
+    /// Draws per candidate, N (1 when the scenario has no `[montecarlo]` table).
+    pub runs: u64,
+    /// Tuning seed S; the validation uses S + 1.
+    pub seed: u64,
+    /// Evaluations in all, the starting values' included.
+    pub budget: usize,
+    /// The controller simulated.
+    pub controller: ControllerKind,
+    /// The objective.
+    pub objective: Objective,
+    /// Weight W of the mean control effort.
+    pub effort_weight: f64,
+    /// Worker threads; 0 for one per core.
+    pub jobs: usize,
+    /// Simulated time of the tuning runs \[s\] (`None`: the scenario's);
+    /// the validation always runs the scenario's full duration.
+    pub duration: Option<f64>,
+}
+
+/// The result of simulating one candidate on the campaign's draws.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Evaluation {
+    /// The candidate's values, in key order.
+    pub values: Vec<f64>,
+    /// J = failures + C/(1 + C).
+    pub objective: f64,
+    /// Runs that failed (early end or |e| reached kb).
+    pub failures: u64,
+    /// Runs that reached their duration.
+    pub finished: u64,
+    /// Runs simulated.
+    pub runs: u64,
+    /// p90 of RMSE |e| over the runs that did not fail \[m\] (NaN if none).
+    pub p90_rmse: f64,
+    /// Mean of RMSE |e| over the runs that did not fail \[m\].
+    pub mean_rmse: f64,
+    /// Mean ∫(|τu| + |τq| + |τr|) dt over the runs that did not fail.
+    pub effort: f64,
+    /// Why the candidate could not be simulated (it then fails every run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub invalid: Option<String>,
+}
+
+/// Why tuning could not start or go on.
+#[derive(Debug, thiserror::Error)]
+pub enum TuneError {
+    /// The request does not fit the scenario.
+    #[error("{}", .0.iter().map(Problem::to_string).collect::<Vec<_>>().join("\n"))]
+    Invalid(Vec<Problem>),
+    /// A run failed outside the simulation.
+    #[error("{0}")]
+    Run(#[from] RunError),
+    /// The thread pool or the optimiser could not be set up.
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// Everything a finished (or interrupted) tuning produced.
+#[derive(Clone, Debug)]
+pub struct TuneOutcome {
+    /// Every evaluation in order; the first is the starting values.
+    pub history: Vec<Evaluation>,
+    /// Index into `history` of the best evaluation (smallest objective, first on ties).
+    pub best: usize,
+    /// CMA-ES restarts made.
+    pub restarts: usize,
+    /// Stopped by an interrupt before the budget was used.
+    pub interrupted: bool,
+}
+
+impl TuneOutcome {
+    /// The best evaluation.
+    pub fn best(&self) -> &Evaluation {
+        &self.history[self.best]
+    }
+
+    /// The starting values' evaluation.
+    pub fn start(&self) -> &Evaluation {
+        &self.history[0]
+    }
+}
+
+/// A checked tuning problem: the base scenario, the keys and the settings.
+pub struct Tuner {
+    base: Scenario,
+    settings: TuneSettings,
+    start: Vec<f64>,
+    runs: u64,
+    pool: rayon::ThreadPool,
+}
+
+impl fmt::Debug for Tuner {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Tuner")
+            .field("scenario", &self.base.name)
+            .field("settings", &self.settings)
+            .field("start", &self.start)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Tuner {
+    /// Check the request against the scenario: every key exists and holds
+    /// a real number, is not drawn by the `[montecarlo]` table, LO < HI,
+    /// a log scale has LO > 0, and the scenario is valid with each key at
+    /// either end of its range (the others at their base values), as
+    /// campaigns check their distributions. Every problem is reported.
+    pub fn new(base: &Scenario, settings: TuneSettings) -> Result<Self, TuneError> {
+        let mut problems = Vec::new();
+        let tree = toml::Value::try_from(base).map_err(|e| TuneError::Setup(e.to_string()))?;
+        let mut start = Vec::with_capacity(settings.keys.len());
+        if settings.keys.is_empty() {
+            problems.push(Problem::new(
+                "--param",
+                "none",
+                "give at least one key to tune: --param KEY=LO..HI",
+            ));
+        }
+        for (i, key) in settings.keys.iter().enumerate() {
+            let at = format!("--param {}", key.key);
+            let range = format!("{}..{}", key.lo, key.hi);
+            if settings.keys[..i].iter().any(|k| k.key == key.key) {
+                problems.push(Problem::new(at, range, "is given twice"));
+                start.push(f64::NAN);
+                continue;
+            }
+            if base.montecarlo.parameters.contains_key(&key.key) {
+                problems.push(Problem::new(
+                    at,
+                    range,
+                    "is drawn by the scenario's [montecarlo] table: tune it or draw it, not both",
+                ));
+                start.push(f64::NAN);
+                continue;
+            }
+            let value = KeyPath::parse(&key.key)
+                .map_err(|e| format!("the key {e}"))
+                .and_then(|path| match path.get(&tree) {
+                    Ok(Some(toml::Value::Float(x))) => Ok(*x),
+                    Ok(Some(toml::Value::Integer(_))) => {
+                        Err("is a whole number: only real-valued keys can be tuned".to_string())
+                    }
+                    Ok(Some(other)) => Err(format!(
+                        "holds {}, not a number",
+                        crate::montecarlo::value_kind(other)
+                    )),
+                    Ok(None) => Err("is not a scenario key (or has no value to start from)".into()),
+                    Err(e) => Err(e.to_string()),
+                });
+            let value = match value {
+                Ok(v) => v,
+                Err(reason) => {
+                    problems.push(Problem::new(at, range, reason));
+                    start.push(f64::NAN);
+                    continue;
+                }
+            };
+            if key.lo >= key.hi {
+                problems.push(Problem::new(at, range, "needs LO < HI"));
+            } else if key.log && key.lo <= 0.0 {
+                problems.push(Problem::new(
+                    at,
+                    range,
+                    "a logarithmic scale needs LO > 0 (the range includes 0 or negative values)",
+                ));
+            } else {
+                for end in [key.lo, key.hi] {
+                    if let Err(broken) = scenario_with_values(base, &[(key.key.as_str(), end)]) {
+                        let rules: Vec<String> = broken.iter().map(Problem::to_string).collect();
+                        problems.push(Problem::new(
+                            at.clone(),
+                            range.clone(),
+                            format!(
+                                "the range includes invalid values: with `{}` = {end}, {}",
+                                key.key,
+                                rules.join("; ")
+                            ),
+                        ));
+                        break;
+                    }
+                }
+            }
+            start.push(if key.lo < key.hi {
+                value.clamp(key.lo, key.hi)
+            } else {
+                value
+            });
+        }
+        if settings.budget == 0 {
+            problems.push(Problem::new("--budget", 0, "must be at least 1 evaluation"));
+        }
+        if settings.runs == 0 {
+            problems.push(Problem::new("--runs", 0, "must be at least 1"));
+        }
+        if !(settings.effort_weight.is_finite() && settings.effort_weight >= 0.0) {
+            problems.push(Problem::new(
+                "--effort-weight",
+                settings.effort_weight,
+                "must be a finite number ≥ 0",
+            ));
+        }
+        if let Some(d) = settings.duration {
+            if let Err(broken) = scenario_with_values(base, &[("simulation.duration", d)]) {
+                let rules: Vec<String> = broken.iter().map(Problem::to_string).collect();
+                problems.push(Problem::new(
+                    "--duration",
+                    d,
+                    format!(
+                        "makes the scenario invalid: {} (the tuning runs keep the scenario's \
+                         metric windows: --duration must exceed metrics.steady_after = {} s)",
+                        rules.join("; "),
+                        base.metrics.steady_after
+                    ),
+                ));
+            }
+        }
+        if !problems.is_empty() {
+            return Err(TuneError::Invalid(problems));
+        }
+        let runs = if base.montecarlo.is_empty() {
+            1
+        } else {
+            settings.runs
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(settings.jobs)
+            .build()
+            .map_err(|e| TuneError::Setup(format!("cannot start worker threads: {e}")))?;
+        Ok(Self {
+            base: base.clone(),
+            settings,
+            start,
+            runs,
+            pool,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &TuneSettings {
+        &self.settings
+    }
+
+    /// Draws per candidate (1 without a `[montecarlo]` table).
+    pub fn runs(&self) -> u64 {
+        self.runs
+    }
+
+    /// The starting values (the base scenario's, clamped into the ranges).
+    pub fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    /// The base scenario with `values` at the tuned keys (and the tuning
+    /// duration when `tuning`), validated.
+    pub fn candidate(&self, values: &[f64], tuning: bool) -> Result<Scenario, Vec<Problem>> {
+        let mut assignments: Vec<(&str, f64)> = self
+            .settings
+            .keys
+            .iter()
+            .map(|k| k.key.as_str())
+            .zip(values.iter().copied())
+            .collect();
+        if let Some(d) = self.settings.duration.filter(|_| tuning) {
+            assignments.push(("simulation.duration", d));
+        }
+        scenario_with_values(&self.base, &assignments)
+    }
+
+    /// The best values as a scenario to keep: the full base scenario with
+    /// the tuned values (its own duration and `[montecarlo]` table), named
+    /// `<name>-tuned`.
+    pub fn tuned_scenario(&self, values: &[f64]) -> Result<Scenario, Vec<Problem>> {
+        let mut scenario = self.candidate(values, false)?;
+        scenario.name = format!("{}-tuned", self.base.name);
+        Ok(scenario)
+    }
+
+    /// Simulate `values` on runs 0 … N − 1 of campaign seed `seed`
+    /// (`tuning`: with the tuning duration). `None` when interrupted.
+    pub fn evaluate(
+        &self,
+        values: &[f64],
+        seed: u64,
+        tuning: bool,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Evaluation>, TuneError> {
+        let scenario = match self.candidate(values, tuning) {
+            Ok(s) => s,
+            Err(problems) => {
+                let why: Vec<String> = problems.iter().map(Problem::to_string).collect();
+                return Ok(Some(self.invalid(values, why.join("; "))));
+            }
+        };
+        let campaign = match Campaign::new(&scenario) {
+            Ok(c) => c,
+            Err(problems) => {
+                let why: Vec<String> = problems.iter().map(Problem::to_string).collect();
+                return Ok(Some(self.invalid(values, why.join("; "))));
+            }
+        };
+        let kind = self.settings.controller;
+        let results: Vec<Result<Option<RunResult>, TuneError>> = self.pool.install(|| {
+            (0..self.runs)
+                .into_par_iter()
+                .map(|run| {
+                    if interrupt.load(Ordering::Relaxed) {
+                        return Ok(None);
+                    }
+                    let draw = match campaign.draw(seed, run) {
+                        Ok(d) => d,
+                        // A jointly invalid draw: this candidate cannot fly it.
+                        Err(_) => return Ok(Some(RunResult::FAILED)),
+                    };
+                    let mut metrics = MetricsRecorder::for_scenario(&draw.scenario);
+                    let outcome = crate::run(&draw.scenario, kind, &mut [&mut metrics], interrupt)?;
+                    if outcome.end == EndReason::Interrupted {
+                        return Ok(None);
+                    }
+                    let m = metrics.metrics();
+                    let number = |name| m.get(name).map_or(f64::NAN, |v: MetricValue| v.as_f64());
+                    let crossed =
+                        matches!(m.get("barrier_violated"), Some(MetricValue::Flag(true)));
+                    Ok(Some(RunResult {
+                        finished: outcome.end == EndReason::Finished,
+                        failed: outcome.end.is_early() || crossed,
+                        rmse: number("rmse_norm"),
+                        effort: number("iabs_tau_u") + number("iabs_tau_q") + number("iabs_tau_r"),
+                    }))
+                })
+                .collect()
+        });
+        let mut runs = Vec::with_capacity(results.len());
+        for result in results {
+            match result? {
+                Some(r) => runs.push(r),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(self.combine(values, &runs)))
+    }
+
+    /// A candidate that cannot be simulated: it fails every run.
+    fn invalid(&self, values: &[f64], why: String) -> Evaluation {
+        let mut e = self.combine(values, &vec![RunResult::FAILED; self.runs as usize]);
+        e.invalid = Some(why);
+        e
+    }
+
+    /// The objective of a candidate from its runs (see the module doc).
+    fn combine(&self, values: &[f64], runs: &[RunResult]) -> Evaluation {
+        let kept: Vec<&RunResult> = runs.iter().filter(|r| !r.failed).collect();
+        let failures = (runs.len() - kept.len()) as u64;
+        let mut rmse: Vec<f64> = kept.iter().map(|r| r.rmse).collect();
+        rmse.sort_by(f64::total_cmp);
+        let n = kept.len() as f64;
+        let mean_rmse = rmse.iter().sum::<f64>() / n;
+        let effort = kept.iter().map(|r| r.effort).sum::<f64>() / n;
+        let p90_rmse = quantile(&rmse, 0.9);
+        let tracking = match self.settings.objective {
+            Objective::RobustRmse => p90_rmse,
+            Objective::MeanRmse => mean_rmse,
+        };
+        let cost = if kept.is_empty() {
+            f64::INFINITY
+        } else {
+            let weighted = tracking + self.settings.effort_weight * effort;
+            // A finished run with a non-finite metric counts as the worst cost.
+            if weighted.is_nan() {
+                f64::INFINITY
+            } else {
+                weighted
+            }
+        };
+        let fraction = if cost.is_finite() {
+            cost / (1.0 + cost)
+        } else {
+            1.0
+        };
+        Evaluation {
+            values: values.to_vec(),
+            objective: failures as f64 + fraction,
+            failures,
+            finished: runs.iter().filter(|r| r.finished).count() as u64,
+            runs: runs.len() as u64,
+            p90_rmse,
+            mean_rmse,
+            effort,
+            invalid: None,
+        }
+    }
+
+    /// Run the search (see the module doc). `progress` is called after
+    /// every evaluation with it and the best so far. An interrupt stops
+    /// the search after the evaluation in progress is dropped; what was
+    /// evaluated by then is returned.
+    pub fn run(
+        &self,
+        interrupt: &AtomicBool,
+        progress: &mut dyn FnMut(&Evaluation, &Evaluation),
+    ) -> Result<TuneOutcome, TuneError> {
+        let keys = &self.settings.keys;
+        let seed = self.settings.seed;
+        let budget = self.settings.budget;
+        let mut history: Vec<Evaluation> = Vec::with_capacity(budget);
+        let mut best = 0;
+        let mut interrupted = false;
+        let mut failure: Option<TuneError> = None;
+        let mut record = |e: Evaluation, history: &mut Vec<Evaluation>, best: &mut usize| {
+            history.push(e);
+            let last = history.len() - 1;
+            if history[last].objective < history[*best].objective {
+                *best = last;
+            }
+            progress(&history[last], &history[*best]);
+        };
+        match self.evaluate(&self.start, seed, true, interrupt)? {
+            Some(e) => record(e, &mut history, &mut best),
+            None => {
+                return Err(TuneError::Setup(
+                    "interrupted before the starting values were evaluated".into(),
+                ));
+            }
+        }
+        let dimension = keys.len();
+        let mut population = 4 + (3.0 * (dimension as f64).ln()).floor() as usize;
+        let mut restarts = 0;
+        let mut mean: Vec<f64> = keys
+            .iter()
+            .zip(&self.start)
+            .map(|(k, v)| k.coordinate(*v))
+            .collect();
+        while history.len() < budget && !interrupted && failure.is_none() {
+            let remaining = budget - history.len();
+            let mut objective = |z: &DVector<f64>| -> f64 {
+                if interrupted || failure.is_some() || history.len() >= budget {
+                    return f64::MAX;
+                }
+                let values: Vec<f64> = keys
+                    .iter()
+                    .zip(z.iter())
+                    .map(|(k, zi)| k.value(mirror(*zi)))
+                    .collect();
+                match self.evaluate(&values, seed, true, interrupt) {
+                    Ok(Some(e)) => {
+                        let j = e.objective;
+                        record(e, &mut history, &mut best);
+                        j
+                    }
+                    Ok(None) => {
+                        interrupted = true;
+                        f64::MAX
+                    }
+                    Err(e) => {
+                        failure = Some(e);
+                        f64::MAX
+                    }
+                }
+            };
+            let mut state = CMAESOptions::new(mean.clone(), SIGMA0)
+                .population_size(population)
+                .seed(seed.wrapping_add(restarts as u64))
+                .max_function_evals(remaining)
+                .build(&mut objective)
+                .map_err(|e| TuneError::Setup(format!("CMA-ES: {e:?}")))?;
+            while state.next().is_none() {}
+            drop(state);
+            if history.len() < budget && !interrupted && failure.is_none() {
+                // CMA-ES converged before the budget: restart from the best
+                // candidate with a larger population (IPOP).
+                restarts += 1;
+                population *= 2;
+                mean = keys
+                    .iter()
+                    .zip(&history[best].values)
+                    .map(|(k, v)| k.coordinate(*v))
+                    .collect();
+            }
+        }
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        interrupted |= interrupt.load(Ordering::Relaxed) && history.len() < budget;
+        Ok(TuneOutcome {
+            history,
+            best,
+            restarts,
+            interrupted,
+        })
+    }
+}
+
+/// Every evaluation, one row each (see [`history_csv`]).
+pub const HISTORY_CSV: &str = "history.csv";
+/// The tuning's settings, best and starting values and validation.
+pub const SUMMARY_JSON: &str = "summary.json";
+/// The full scenario with the best values, named `<name>-tuned`.
+pub const BEST_TOML: &str = "best.toml";
+
+/// The best and the starting values re-evaluated on fresh draws.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Validation {
+    /// The validation seed, S + 1.
+    pub seed: u64,
+    /// Runs per candidate.
+    pub runs: u64,
+    /// Simulated time of each run \[s\] (the scenario's full duration).
+    pub duration: f64,
+    /// The starting values.
+    pub start: Evaluation,
+    /// The best values.
+    pub best: Evaluation,
+}
+
+impl Tuner {
+    /// Re-evaluate the best and the starting values of `outcome` on runs
+    /// 0 … N − 1 of seed S + 1 at the scenario's full duration. `None`
+    /// when interrupted.
+    pub fn validate(
+        &self,
+        outcome: &TuneOutcome,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Validation>, TuneError> {
+        let seed = self.settings.seed.wrapping_add(1);
+        let Some(start) = self.evaluate(&outcome.start().values, seed, false, interrupt)? else {
+            return Ok(None);
+        };
+        let Some(best) = self.evaluate(&outcome.best().values, seed, false, interrupt)? else {
+            return Ok(None);
+        };
+        Ok(Some(Validation {
+            seed,
+            runs: self.runs,
+            duration: self.base.simulation.duration,
+            start,
+            best,
+        }))
+    }
+}
+
+/// Columns of [`HISTORY_CSV`] after `evaluation` and the tuned keys.
+pub const HISTORY_COLUMNS: [&str; 8] = [
+    "objective",
+    "failures",
+    "finished",
+    "runs",
+    "p90_rmse",
+    "mean_rmse",
+    "effort",
+    "invalid",
+];
+
+/// `history.csv`: `evaluation` (1, 2, …; 1 is the starting values), one
+/// column per tuned key, then [`HISTORY_COLUMNS`]. Numbers in the shortest
+/// form that reads back to the same value, NaN as an empty field.
+pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
+    let number = |x: f64| {
+        if x.is_nan() {
+            String::new()
+        } else {
+            x.to_string()
+        }
+    };
+    let mut out = csv::Writer::from_writer(Vec::new());
+    let header: Vec<&str> = std::iter::once("evaluation")
+        .chain(keys.iter().map(|k| k.key.as_str()))
+        .chain(HISTORY_COLUMNS)
+        .collect();
+    // Writing to memory cannot fail.
+    let _ = out.write_record(&header);
+    for (i, e) in history.iter().enumerate() {
+        let mut row: Vec<String> = vec![(i + 1).to_string()];
+        row.extend(e.values.iter().map(|v| number(*v)));
+        row.extend([
+            number(e.objective),
+            e.failures.to_string(),
+            e.finished.to_string(),
+            e.runs.to_string(),
+            number(e.p90_rmse),
+            number(e.mean_rmse),
+            number(e.effort),
+            e.invalid.clone().unwrap_or_default(),
+        ]);
+        let _ = out.write_record(&row);
+    }
+    String::from_utf8(out.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    scenario: &'a str,
+    controller: &'static str,
+    objective: &'static str,
+    objective_rule: &'static str,
+    effort_weight: f64,
+    seed: u64,
+    runs: u64,
+    budget: usize,
+    evaluations: usize,
+    interrupted: bool,
+    tuning_duration: f64,
+    optimiser: Optimiser,
+    keys: Vec<KeySummary<'a>>,
+    start: &'a Evaluation,
+    best: &'a Evaluation,
+    best_evaluation: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    validation: Option<&'a Validation>,
+}
+
+#[derive(Serialize)]
+struct Optimiser {
+    method: &'static str,
+    crate_version: &'static str,
+    space: &'static str,
+    sigma0: f64,
+    initial_population: usize,
+    restarts: usize,
+}
+
+#[derive(Serialize)]
+struct KeySummary<'a> {
+    key: &'a str,
+    lo: f64,
+    hi: f64,
+    log: bool,
+    start: f64,
+    best: f64,
+}
+
+/// What [`Objective`] J means, written into `summary.json`.
+const OBJECTIVE_RULE: &str = "J = failures + C/(1 + C); a run fails when it ends early or its \
+    true |e| reached kb; C = p90 (robust-rmse) or mean (mean-rmse) of RMSE |e| [m] over the runs \
+    that did not fail, plus effort_weight times their mean of iabs_tau_u + iabs_tau_q + iabs_tau_r; \
+    C = infinity (J = failures + 1) when every run failed";
+
+/// `summary.json` of a tuning (pretty-printed, stable key order).
+pub fn summary_json(
+    tuner: &Tuner,
+    outcome: &TuneOutcome,
+    validation: Option<&Validation>,
+) -> String {
+    let keys = &tuner.settings.keys;
+    let dimension = keys.len() as f64;
+    let summary = SummaryFile {
+        scenario: &tuner.base.name,
+        controller: tuner.settings.controller.name(),
+        objective: tuner.settings.objective.name(),
+        objective_rule: OBJECTIVE_RULE,
+        effort_weight: tuner.settings.effort_weight,
+        seed: tuner.settings.seed,
+        runs: tuner.runs,
+        budget: tuner.settings.budget,
+        evaluations: outcome.history.len(),
+        interrupted: outcome.interrupted,
+        tuning_duration: tuner
+            .settings
+            .duration
+            .unwrap_or(tuner.base.simulation.duration),
+        optimiser: Optimiser {
+            method: "CMA-ES in the unit cube of the ranges, mirrored at the bounds, IPOP restarts",
+            crate_version: "cmaes 0.2",
+            space: "linear or logarithmic per key",
+            sigma0: SIGMA0,
+            initial_population: 4 + (3.0 * dimension.ln()).floor() as usize,
+            restarts: outcome.restarts,
+        },
+        keys: keys
+            .iter()
+            .enumerate()
+            .map(|(i, k)| KeySummary {
+                key: &k.key,
+                lo: k.lo,
+                hi: k.hi,
+                log: k.log,
+                start: outcome.start().values[i],
+                best: outcome.best().values[i],
+            })
+            .collect(),
+        start: outcome.start(),
+        best: outcome.best(),
+        best_evaluation: outcome.best + 1,
+        validation,
+    };
+    let mut text = serde_json::to_string_pretty(&summary).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+/// One run's part of an evaluation.
+#[derive(Clone, Copy, Debug)]
+struct RunResult {
+    finished: bool,
+    failed: bool,
+    rmse: f64,
+    effort: f64,
+}
+
+impl RunResult {
+    const FAILED: Self = Self {
+        finished: false,
+        failed: true,
+        rmse: f64::NAN,
+        effort: f64::NAN,
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn key_ranges_parse_and_map_both_ways() {
+        let k: TunedKey = "controller.gains.k1=0.1..1.0".parse().unwrap();
+        assert_eq!(
+            (k.key.as_str(), k.lo, k.hi, k.log),
+            ("controller.gains.k1", 0.1, 1.0, false)
+        );
+        assert_eq!(k.value(0.0), 0.1);
+        assert_eq!(k.value(1.0), 1.0);
+        assert!((k.coordinate(0.55) - 0.5).abs() < 1e-15);
+        let log = TunedKey { log: true, ..k };
+        // Geometric midpoint of [0.1, 1]: sqrt(0.1).
+        assert!((log.value(0.5) - 0.1f64.sqrt()).abs() < 1e-15);
+        assert!((log.coordinate(log.value(0.3)) - 0.3).abs() < 1e-14);
+        for bad in ["k1", "k1=0.1", "k1=a..1", "k1=0..inf"] {
+            assert!(bad.parse::<TunedKey>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn mirror_folds_into_the_unit_interval() {
+        assert_eq!(mirror(0.25), 0.25);
+        assert_eq!(mirror(-0.25), 0.25);
+        assert_eq!(mirror(1.25), 0.75);
+        assert_eq!(mirror(2.25), 0.25);
+        assert_eq!(mirror(-1.25), 0.75);
+        assert_eq!(mirror(f64::NAN), 0.5);
+    }
+
+    fn tuner(keys: &str, table: &str) -> Result<Tuner, TuneError> {
+        let text = format!(
+            "[simulation]\nduration = 2.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 0.5\n{table}"
+        );
+        let scenario: Scenario = crate::error::deserialize_toml(&text, "test").unwrap();
+        let keys = keys
+            .split_whitespace()
+            .map(|k| k.parse::<TunedKey>().unwrap())
+            .collect();
+        Tuner::new(
+            &scenario,
+            TuneSettings {
+                keys,
+                runs: 4,
+                seed: 3,
+                budget: 12,
+                controller: ControllerKind::Adrc,
+                objective: Objective::RobustRmse,
+                effort_weight: 0.0,
+                jobs: 1,
+                duration: None,
+            },
+        )
+    }
+
+    fn problems(keys: &str, table: &str) -> String {
+        match tuner(keys, table) {
+            Ok(_) => panic!("accepted {keys}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn bad_requests_name_the_key() {
+        let table = "[montecarlo]\n\"initial.psi\" = { uniform = [-0.1, 0.1] }";
+        let cases = [
+            ("controller.gains.k9=0.1..1", "is not a scenario key"),
+            ("controller.gains.k1=1..0.5", "needs LO < HI"),
+            (
+                "controller.gains.k1=-1..1",
+                "the range includes invalid values",
+            ),
+            (
+                "initial.psi=-0.2..0.2",
+                "drawn by the scenario's [montecarlo] table",
+            ),
+            ("simulation.substeps=1..3", "whole number"),
+            ("name=1..3", "not a number"),
+        ];
+        for (keys, needle) in cases {
+            let text = problems(keys, table);
+            assert!(text.contains(needle), "{keys}: {text}");
+            let key = keys.split('=').next().unwrap();
+            assert!(text.contains(key), "{keys}: {text}");
+        }
+        let mut log: Vec<TunedKey> = vec!["initial.x=-0.5..0.5".parse().unwrap()];
+        log[0].log = true;
+        let scenario = Scenario::default();
+        let err = Tuner::new(
+            &scenario,
+            TuneSettings {
+                keys: log,
+                runs: 1,
+                seed: 1,
+                budget: 1,
+                controller: ControllerKind::Adrc,
+                objective: Objective::RobustRmse,
+                effort_weight: 0.0,
+                jobs: 1,
+                duration: None,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("logarithmic") && err.contains("initial.x"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_failure_outweighs_any_finished_cost() {
+        let t = tuner(
+            "controller.gains.k1=0.1..1",
+            "[montecarlo]\n\"initial.psi\" = { uniform = [-0.1, 0.1] }",
+        )
+        .unwrap();
+        let ok = |rmse| RunResult {
+            finished: true,
+            failed: false,
+            rmse,
+            effort: 1.0,
+        };
+        let good = t.combine(&[0.3], &[ok(0.001), ok(0.002), ok(0.003), ok(1e6)]);
+        let one_failed = t.combine(&[0.3], &[ok(1e-9), ok(1e-9), ok(1e-9), RunResult::FAILED]);
+        assert_eq!(good.failures, 0);
+        assert_eq!(one_failed.failures, 1);
+        assert!(good.objective < 1.0 && one_failed.objective >= 1.0);
+        // p90 of four values by linear interpolation at 0.9·3 = 2.7.
+        let expected = 0.003 + 0.7 * (1e6 - 0.003);
+        assert!((good.p90_rmse - expected).abs() < 1e-6);
+        let none = t.combine(&[0.3], &[RunResult::FAILED; 4]);
+        assert_eq!(none.objective, 5.0);
+    }
+
+    #[test]
+    fn same_seed_same_result_on_any_thread_count() {
+        let table = "[montecarlo]\n\"initial.psi\" = { uniform = [-0.1, 0.1] }\n\
+                     \"model.true_factors.m11\" = { uniform = [0.9, 1.1] }";
+        let a = tuner(
+            "controller.gains.k1=0.1..1 controller.gains.k6=0.5..4",
+            table,
+        )
+        .unwrap();
+        let mut b_settings = a.settings().clone();
+        b_settings.jobs = 2;
+        let b = Tuner::new(&a.base, b_settings).unwrap();
+        let never = AtomicBool::new(false);
+        let ra = a.run(&never, &mut |_, _| {}).unwrap();
+        let rb = b.run(&never, &mut |_, _| {}).unwrap();
+        assert_eq!(ra.history, rb.history);
+        assert_eq!(ra.history.len(), 12, "the whole budget is used");
+        assert_eq!(
+            ra.start().values,
+            vec![0.3, 2.0],
+            "starts at the scenario's values"
+        );
+        assert!(ra.best().objective <= ra.start().objective);
+        for e in &ra.history {
+            assert!(e.values[0] >= 0.1 && e.values[0] <= 1.0);
+            assert!(e.values[1] >= 0.5 && e.values[1] <= 4.0);
+        }
+    }
+
+    #[test]
+    fn an_interrupt_keeps_what_was_evaluated() {
+        let t = tuner(
+            "controller.gains.k1=0.1..1",
+            "[montecarlo]\n\"initial.psi\" = { uniform = [-0.1, 0.1] }",
+        )
+        .unwrap();
+        let stop = AtomicBool::new(false);
+        let mut seen = 0;
+        let out = t
+            .run(&stop, &mut |_, _| {
+                seen += 1;
+                if seen == 3 {
+                    stop.store(true, Ordering::Relaxed);
+                }
+            })
+            .unwrap();
+        assert!(out.interrupted);
+        assert_eq!(out.history.len(), 3);
+    }
+}
