@@ -298,7 +298,7 @@ fn figure(
         })
         .collect();
     let title = format!(
-        "{}, {} ({}), {} runs per evaluation",
+        "{}, {}, {} evaluations × {} runs",
         tuner.settings().controller.label(),
         tuner.settings().objective.name(),
         outcome.history.len(),
