@@ -4,6 +4,8 @@
 //! interrupted campaign keeps its finished runs. The campaign is a 3-s
 //! variant of the paper scenario so the tests stay fast in debug builds.
 
+#[path = "support/campaign.rs"]
+mod campaign;
 mod support;
 
 use std::path::{Path, PathBuf};
@@ -11,23 +13,6 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use support::{auvtrack, json};
-
-/// A short campaign with every distribution form.
-const CAMPAIGN: &str = r#"
-name = "short-mc"
-[simulation]
-duration = 3.0
-[metrics]
-steady_after = 1.0
-observer_after = 0.5
-[montecarlo]
-"model.true_factors.m11" = { uniform = [0.88, 1.32] }
-"model.true_factors.d55" = { normal = { mean = 0.8, sd = 0.05, min = 0.6, max = 1.0 } }
-"disturbance.u.terms[0].amplitude" = { uniform = [5.0, 15.0] }
-"disturbance.u.terms[0].phase" = { uniform = [0.0, 6.283185307179586] }
-"initial.psi" = { normal = { mean = 0.0, sd = 0.05 } }
-"controller.observer.u" = { choice = [8.0, 10.0, 12.0] }
-"#;
 
 /// The files that must not depend on threads or shards.
 const DETERMINISTIC: [&str; 4] = [
@@ -47,9 +32,7 @@ fn stderr(o: &Output) -> String {
 
 /// Write the campaign file into `dir`.
 fn campaign(dir: &Path) -> PathBuf {
-    let path = dir.join("short-mc.toml");
-    std::fs::write(&path, CAMPAIGN).unwrap();
-    path
+    campaign::short_campaign(dir)
 }
 
 /// `auvtrack mc` of 10 runs seeded `seed` with `extra` arguments into

@@ -4,6 +4,8 @@
 //! the history and the best so far. A 3-s campaign keeps the tests fast in
 //! debug builds.
 
+#[path = "support/campaign.rs"]
+mod campaign;
 mod support;
 
 use std::path::{Path, PathBuf};
@@ -12,27 +14,12 @@ use std::time::{Duration, Instant};
 
 use support::{auvtrack, json};
 
-/// A short campaign: two drawn values, gains tuned around the paper's.
-const CAMPAIGN: &str = r#"
-name = "short"
-[simulation]
-duration = 3.0
-[metrics]
-steady_after = 1.0
-observer_after = 0.5
-[montecarlo]
-"model.true_factors.m11" = { uniform = [0.88, 1.32] }
-"initial.psi" = { uniform = [-0.1, 0.1] }
-"#;
-
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn scenario(dir: &Path) -> PathBuf {
-    let path = dir.join("short.toml");
-    std::fs::write(&path, CAMPAIGN).unwrap();
-    path
+    campaign::short_campaign(dir)
 }
 
 fn tune(dir: &Path, out: &str, extra: &[&str]) -> Output {
@@ -96,7 +83,7 @@ fn a_tuning_writes_complete_rerunnable_outputs() {
     assert!(best <= start, "best {best} vs start {start}");
     // best.toml holds the best values, keeps the campaign and re-runs.
     let text = std::fs::read_to_string(out.join("best.toml")).unwrap();
-    assert!(text.contains("name = \"short-tuned\""), "{text}");
+    assert!(text.contains("name = \"short-mc-tuned\""), "{text}");
     assert!(text.contains("[montecarlo"), "{text}");
     let k1 = summary["keys"][0]["best"].as_f64().unwrap();
     assert!(
