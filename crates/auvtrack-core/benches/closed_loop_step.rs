@@ -1,4 +1,4 @@
-//! Cost of the closed loop of spec K (`cargo bench -p auvtrack-core`).
+//! Cost of the closed loop of docs/model.md §15 (`cargo bench -p auvtrack-core`).
 //!
 //! * `step::{adrc, smc}`: one `ClosedLoop::step` (controller, observer
 //!   update, lumped-disturbance log, one RK4 step of the true plant) starting
@@ -6,12 +6,14 @@
 //!   so the TDs, observers and barrier are in their running regime. Every
 //!   iteration starts from a fresh clone of that loop; cloning is not timed.
 //! * `parts::*`: the pieces of one step on the same state, to see where the
-//!   time goes: the controller alone, and the plant RK4 step alone.
+//!   time goes: the controller alone, and the plant's period alone.
 //! * `paper_run::{adrc, smc}`: the whole 150 s paper scenario, 15001 samples
 //!   (building the loop is not timed).
 
-use auvtrack_core::integrate::ClosedLoop;
-use auvtrack_core::{Command, Controller, Helix, Trajectory, paper, rk4_step};
+use auvtrack_core::{
+    BacksteppingTelemetry, ClosedLoop, Command, Controller, Helix, Plant, PlantModel, Trajectory,
+    paper,
+};
 use divan::{Bencher, black_box};
 
 fn main() {
@@ -23,14 +25,16 @@ const WARM_UP_STEPS: usize = 1000;
 /// Samples k = 0 … T/h of the paper run.
 const PAPER_SAMPLES: usize = 15_001;
 
-fn advanced<C: Controller, T: Trajectory>(mut lp: ClosedLoop<C, T>) -> ClosedLoop<C, T> {
+fn advanced<C: Controller + BacksteppingTelemetry, T: Trajectory>(
+    mut lp: ClosedLoop<Plant, C, T>,
+) -> ClosedLoop<Plant, C, T> {
     for _ in 0..WARM_UP_STEPS {
         lp.step();
     }
     lp
 }
 
-fn run<C: Controller>(lp: &mut ClosedLoop<C, Helix>) -> f64 {
+fn run<C: Controller + BacksteppingTelemetry>(lp: &mut ClosedLoop<Plant, C, Helix>) -> f64 {
     let mut acc = 0.0;
     for _ in 0..PAPER_SAMPLES {
         let s = lp.step();
@@ -77,7 +81,10 @@ mod parts {
         controller_step(bencher, paper::smc_loop());
     }
 
-    fn controller_step<C: Controller + Clone>(bencher: Bencher, lp: ClosedLoop<C, Helix>) {
+    fn controller_step<C: Controller + BacksteppingTelemetry + Clone>(
+        bencher: Bencher,
+        lp: ClosedLoop<Plant, C, Helix>,
+    ) {
         let template = advanced(lp);
         let t = template.time();
         let state = *template.state();
@@ -89,65 +96,31 @@ mod parts {
             });
     }
 
-    /// One RK4 step of the true plant with the input held (four evaluations
-    /// of the dynamics and of the C.2 disturbance).
+    /// One control period of the true plant with the input held (one RK4
+    /// step: four evaluations of the dynamics, τd from its clock).
     #[divan::bench]
-    fn plant_rk4(bencher: Bencher) {
+    fn plant_period(bencher: Bencher) {
         let template = advanced(paper::adrc_loop());
-        let plant = template.plant().clone();
-        let t = template.time();
-        let x = template.state().to_array();
+        let k = template.k();
+        let x = *template.state();
         let command = Command {
             tau_u: 170.0,
             tau_q: 5.0,
             tau_r: -3.0,
         };
-        bencher.bench_local(|| {
-            let plant = black_box(&plant);
-            rk4_step(
-                |tt, xx| {
-                    plant.derivatives(
-                        tt,
-                        &auvtrack_core::State::from_array(*xx),
-                        black_box(&command),
-                    )
-                },
-                black_box(t),
-                black_box(&x),
-                paper::STEP,
-            )
-        });
+        bencher
+            .with_inputs(|| template.plant.clone())
+            .bench_local_refs(|plant| {
+                black_box(plant).step(black_box(k), black_box(&x), black_box(&command))
+            });
     }
 
-    /// One evaluation of the C.2 external disturbance τd(t) (eight sinusoids);
-    /// a closed-loop step performs five (four RK4 stages, one lumped log).
+    /// One plain evaluation of the external disturbance τd(t) (eight sinusoids).
     #[divan::bench]
     fn external_disturbance(bencher: Bencher) {
         let plant = paper::plant();
         let t = 10.0;
         bencher.bench_local(|| black_box(&plant).external_disturbance(black_box(t)));
-    }
-
-    /// The lumped-disturbance log that `ClosedLoop::advance` computes for
-    /// every sample (one more dynamics and disturbance evaluation).
-    #[divan::bench]
-    fn lumped_disturbance(bencher: Bencher) {
-        let template = advanced(paper::adrc_loop());
-        let t = template.time();
-        let state = *template.state();
-        let command = Command {
-            tau_u: 170.0,
-            tau_q: 5.0,
-            tau_r: -3.0,
-        };
-        bencher.bench_local(|| {
-            black_box(template.plant()).lumped_disturbance(
-                black_box(template.nominal()),
-                black_box(t),
-                black_box(&state),
-                black_box(&command),
-            )
-        });
     }
 }
 

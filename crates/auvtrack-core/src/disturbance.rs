@@ -215,158 +215,46 @@ mod partial {
     }
 }
 
-/// Most distinct sinusoid arguments the compiled evaluator handles on the
-/// stack; a disturbance with more falls back to term-by-term evaluation.
+/// Most distinct sinusoid arguments a [`DisturbanceClock`] rotates; a
+/// disturbance with more is evaluated term by term at every grid point.
 const MAX_ARGS: usize = 8;
 
 /// sin of each distinct argument in slots 0..MAX_ARGS, cos in
 /// MAX_ARGS..2 MAX_ARGS: flat, so a term reads its factor by one index and
-/// the clock's rotation runs over plain arrays (which the compiler
-/// vectorizes).
+/// the rotation runs over plain arrays (which the compiler vectorizes).
 type Trig = [f64; 2 * MAX_ARGS];
-
-/// A faster evaluator of an [`ExternalDisturbance`]: the sine and cosine of
-/// each distinct argument ω t + φ are computed once per call (the paper's
-/// eight terms share four frequencies), with the same additions in the same
-/// order as [`ExternalDisturbance::evaluate`], so the results are the same.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CompiledDisturbance {
-    offsets: [f64; 5],
-    /// Distinct (ω, φ) with whether the sine and/or cosine is needed.
-    args: Vec<(f64, f64, bool, bool)>,
-    /// (channel, index into [`Trig`], amplitude), in channel then list order.
-    terms: Vec<(usize, usize, f64)>,
-    source: ExternalDisturbance,
-}
-
-impl CompiledDisturbance {
-    /// Compile `d`.
-    pub fn new(d: &ExternalDisturbance) -> Self {
-        let mut args: Vec<(f64, f64, bool, bool)> = Vec::new();
-        let mut terms = Vec::new();
-        for (ch, channel) in d.channels().iter().enumerate() {
-            for term in &channel.terms {
-                let found = args.iter().position(|a| {
-                    a.0.to_bits() == term.omega.to_bits() && a.1.to_bits() == term.phase.to_bits()
-                });
-                let i = found.unwrap_or_else(|| {
-                    args.push((term.omega, term.phase, false, false));
-                    args.len() - 1
-                });
-                let slot = match term.kind {
-                    SinusoidKind::Sin => {
-                        args[i].2 = true;
-                        i
-                    }
-                    SinusoidKind::Cos => {
-                        args[i].3 = true;
-                        MAX_ARGS + i
-                    }
-                };
-                terms.push((ch, slot, term.amplitude));
-            }
-        }
-        Self {
-            offsets: d.channels().map(|c| c.offset),
-            args,
-            terms,
-            source: d.clone(),
-        }
-    }
-
-    /// The disturbance this was compiled from.
-    pub fn source(&self) -> &ExternalDisturbance {
-        &self.source
-    }
-
-    /// τd(t) per channel, equal to [`ExternalDisturbance::evaluate`].
-    #[inline]
-    pub fn evaluate(&self, t: f64) -> [f64; 5] {
-        if self.args.len() > MAX_ARGS {
-            return self.source.evaluate(t);
-        }
-        let mut trig = [0.0; 2 * MAX_ARGS];
-        for (i, &(omega, phase, need_sin, need_cos)) in self.args.iter().enumerate() {
-            let arg = omega * t + phase;
-            (trig[i], trig[MAX_ARGS + i]) = match (need_sin, need_cos) {
-                (true, true) => sin_cos(arg),
-                (true, false) => (sin(arg), 0.0),
-                _ => (0.0, cos(arg)),
-            };
-        }
-        self.combine(&trig)
-    }
-
-    /// A [`DisturbanceClock`] at grid point `j` of the grid t_j = j `delta`.
-    pub fn clock(&self, delta: f64, j: u64) -> DisturbanceClock {
-        let mut clock = DisturbanceClock {
-            delta,
-            j,
-            phasors: [0.0; 2 * MAX_ARGS],
-            turns: [0.0; 2 * MAX_ARGS],
-            value: [0.0; 5],
-        };
-        if self.args.len() <= MAX_ARGS {
-            // Unused slots turn by 0 (sin 0, cos 1).
-            clock.turns[MAX_ARGS..].fill(1.0);
-            for (i, &(omega, ..)) in self.args.iter().enumerate() {
-                (clock.turns[i], clock.turns[MAX_ARGS + i]) = sin_cos(omega * delta);
-            }
-            clock.phasors = self.phasors_at(clock.time());
-        }
-        clock.value = self.at(&clock);
-        clock
-    }
-
-    /// τd at the clock's time from its phasors.
-    #[inline]
-    fn at(&self, clock: &DisturbanceClock) -> [f64; 5] {
-        if self.args.len() > MAX_ARGS {
-            return self.source.evaluate(clock.time());
-        }
-        self.combine(&clock.phasors)
-    }
-
-    /// (sin, cos) of every distinct argument at `t`.
-    fn phasors_at(&self, t: f64) -> Trig {
-        let mut trig = [0.0; 2 * MAX_ARGS];
-        for (i, &(omega, phase, ..)) in self.args.iter().enumerate() {
-            (trig[i], trig[MAX_ARGS + i]) = sin_cos(omega * t + phase);
-        }
-        trig
-    }
-
-    /// offset + Σ amplitude · (sin or cos of the term's argument), in
-    /// channel then list order.
-    #[inline]
-    fn combine(&self, trig: &Trig) -> [f64; 5] {
-        let mut out = self.offsets;
-        for &(ch, slot, amplitude) in &self.terms {
-            out[ch] += amplitude * trig[slot];
-        }
-        out
-    }
-}
 
 /// Grid points between exact re-evaluations of a [`DisturbanceClock`].
 const RESYNC_EVERY: u64 = 64;
 
 /// τd on the uniform time grid t_j = j δ, stepped one point at a time: the
-/// closed loop's RK4 stage times, with δ half a plant sub-step.
+/// closed loop's RK4 stage times, with δ half a plant sub-step
+/// (docs/model.md §6, §16).
 ///
-/// Why: the disturbance's sines would otherwise cost one libm call per
-/// distinct argument at every stage time (16 per step with the random
-/// phases of `paper-mc`). Each argument ω t + φ is carried instead as its
-/// phasor (sin, cos) and turned by the fixed rotation ω δ per grid point,
-/// four multiplications. Each turn adds at most a couple of ulps of
-/// rounding, and the phasors are recomputed exactly every 64 points (and
-/// the grid time is j δ, never accumulated), so the values stay within
-/// about 1e-14 of [`CompiledDisturbance::evaluate`] relative to the
-/// amplitudes (the test below checks it over 300 s).
+/// This is the one shortcut for τd; [`ExternalDisturbance::evaluate`] is the
+/// plain form. Why it exists: the disturbance's sines would otherwise cost
+/// one libm call per distinct argument at every stage time (16 per step
+/// with the random phases of `paper-mc`). Each distinct argument ω t + φ is
+/// carried instead as its phasor (sin, cos) and turned by the fixed
+/// rotation ω δ per grid point, four multiplications; terms sharing an
+/// argument share its phasor (the paper's eight terms have four). Each
+/// turn adds at most a couple of ulps of rounding, and the phasors are
+/// recomputed exactly every 64 points (the grid time is j δ, never
+/// accumulated), so the values stay within about 1e-14 of the plain form
+/// relative to the amplitudes (the test below checks it over 300 s). The
+/// terms are added in the plain form's order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DisturbanceClock {
     delta: f64,
     j: u64,
+    offsets: [f64; 5],
+    /// Distinct (ω, φ).
+    args: Vec<(f64, f64)>,
+    /// (channel, index into [`Trig`], amplitude), in channel then list order.
+    terms: Vec<(usize, usize, f64)>,
+    /// The disturbance, evaluated directly when it has more than
+    /// [`MAX_ARGS`] distinct arguments.
+    source: Option<ExternalDisturbance>,
     /// sin and cos of each distinct argument at t_j.
     phasors: Trig,
     /// sin and cos of ω δ for each distinct argument.
@@ -376,6 +264,49 @@ pub struct DisturbanceClock {
 }
 
 impl DisturbanceClock {
+    /// The clock of `d` at grid point `j` of the grid t_j = j `delta`.
+    pub fn new(d: &ExternalDisturbance, delta: f64, j: u64) -> Self {
+        let mut args: Vec<(f64, f64)> = Vec::new();
+        let mut terms = Vec::new();
+        for (ch, channel) in d.channels().iter().enumerate() {
+            for term in &channel.terms {
+                let found = args.iter().position(|a| {
+                    a.0.to_bits() == term.omega.to_bits() && a.1.to_bits() == term.phase.to_bits()
+                });
+                let i = found.unwrap_or_else(|| {
+                    args.push((term.omega, term.phase));
+                    args.len() - 1
+                });
+                let slot = match term.kind {
+                    SinusoidKind::Sin => i,
+                    SinusoidKind::Cos => MAX_ARGS + i,
+                };
+                terms.push((ch, slot, term.amplitude));
+            }
+        }
+        let mut clock = Self {
+            delta,
+            j,
+            offsets: d.channels().map(|c| c.offset),
+            source: (args.len() > MAX_ARGS).then(|| d.clone()),
+            args,
+            terms,
+            phasors: [0.0; 2 * MAX_ARGS],
+            turns: [0.0; 2 * MAX_ARGS],
+            value: [0.0; 5],
+        };
+        if clock.source.is_none() {
+            // Unused slots turn by 0 (sin 0, cos 1).
+            clock.turns[MAX_ARGS..].fill(1.0);
+            for (i, &(omega, _)) in clock.args.iter().enumerate() {
+                (clock.turns[i], clock.turns[MAX_ARGS + i]) = sin_cos(omega * delta);
+            }
+            clock.phasors = clock.phasors_at(clock.time());
+        }
+        clock.value = clock.evaluate();
+        clock
+    }
+
     /// Grid index j.
     pub fn index(&self) -> u64 {
         self.j
@@ -386,21 +317,20 @@ impl DisturbanceClock {
         self.j as f64 * self.delta
     }
 
-    /// τd(t_j), within about 1e-14 of [`CompiledDisturbance::evaluate`]
+    /// τd(t_j), within about 1e-14 of [`ExternalDisturbance::evaluate`]
     /// there, relative to the amplitudes.
     #[inline]
     pub fn value(&self) -> &[f64; 5] {
         &self.value
     }
 
-    /// Move to the next grid point; `d` must be the disturbance the clock
-    /// was made from.
+    /// Move to the next grid point.
     #[inline]
-    pub fn tick(&mut self, d: &CompiledDisturbance) {
+    pub fn tick(&mut self) {
         self.j += 1;
-        if d.args.len() <= MAX_ARGS {
+        if self.source.is_none() {
             if self.j % RESYNC_EVERY == 0 {
-                self.phasors = d.phasors_at(self.time());
+                self.phasors = self.phasors_at(self.time());
             } else {
                 let (sin, cos) = self.phasors.split_at_mut(MAX_ARGS);
                 let (ts, tc) = self.turns.split_at(MAX_ARGS);
@@ -411,7 +341,30 @@ impl DisturbanceClock {
                 }
             }
         }
-        self.value = d.at(self);
+        self.value = self.evaluate();
+    }
+
+    /// (sin, cos) of every distinct argument at `t`.
+    fn phasors_at(&self, t: f64) -> Trig {
+        let mut trig = [0.0; 2 * MAX_ARGS];
+        for (i, &(omega, phase)) in self.args.iter().enumerate() {
+            (trig[i], trig[MAX_ARGS + i]) = sin_cos(omega * t + phase);
+        }
+        trig
+    }
+
+    /// τd at the clock's time: offset + Σ amplitude · (sin or cos of the
+    /// term's argument), in channel then list order.
+    #[inline]
+    fn evaluate(&self) -> [f64; 5] {
+        if let Some(d) = &self.source {
+            return d.evaluate(self.time());
+        }
+        let mut out = self.offsets;
+        for &(ch, slot, amplitude) in &self.terms {
+            out[ch] += amplitude * self.phasors[slot];
+        }
+        out
     }
 }
 
@@ -438,23 +391,6 @@ mod tests {
     }
 
     #[test]
-    fn compiled_evaluator_gives_the_same_numbers() {
-        let d = ExternalDisturbance::default();
-        let c = CompiledDisturbance::new(&d);
-        assert_eq!(c.args.len(), 4, "the paper's terms share four arguments");
-        for k in 0..2000 {
-            let t = k as f64 * 0.0731;
-            assert_eq!(c.evaluate(t), d.evaluate(t));
-        }
-        let mut many = ExternalDisturbance::none();
-        many.u.terms = (0..12)
-            .map(|i| SinusoidTerm::sin(1.0, 0.01 * f64::from(i)))
-            .collect();
-        let cm = CompiledDisturbance::new(&many);
-        assert_eq!(cm.evaluate(3.3), many.evaluate(3.3), "fallback path");
-    }
-
-    #[test]
     fn clock_follows_the_direct_evaluation() {
         let mut d = ExternalDisturbance::default();
         // Phases make every argument distinct, as in `paper-mc`.
@@ -463,17 +399,17 @@ mod tests {
                 term.phase = 0.37 * (i + 1) as f64 + 1.1 * j as f64;
             }
         }
-        let c = CompiledDisturbance::new(&d);
         let delta = 0.005;
-        let mut clock = c.clock(delta, 6);
+        let mut clock = DisturbanceClock::new(&d, delta, 6);
+        assert_eq!(clock.args.len(), 8, "every argument distinct");
         let mut worst: f64 = 0.0;
         for _ in 0..60_000 {
             let t = clock.time();
-            let (got, want) = (*clock.value(), c.evaluate(t));
+            let (got, want) = (*clock.value(), d.evaluate(t));
             for ch in 0..5 {
                 worst = worst.max((got[ch] - want[ch]).abs());
             }
-            clock.tick(&c);
+            clock.tick();
         }
         assert_eq!(clock.index(), 60_006);
         // A channel's amplitudes add up to 13 N: 5e-13 N is a relative 4e-14
@@ -489,12 +425,32 @@ mod tests {
         many.q.terms = (0..12)
             .map(|i| SinusoidTerm::cos(1.0, 0.02 * f64::from(i)))
             .collect();
-        let c = CompiledDisturbance::new(&many);
-        let mut clock = c.clock(0.01, 0);
+        let mut clock = DisturbanceClock::new(&many, 0.01, 0);
         for _ in 0..100 {
-            clock.tick(&c);
+            clock.tick();
         }
         assert_eq!(*clock.value(), many.evaluate(1.0));
+    }
+
+    #[test]
+    fn clock_shares_the_arguments_of_the_paper_terms() {
+        let d = ExternalDisturbance::default();
+        let mut clock = DisturbanceClock::new(&d, 0.005, 0);
+        assert_eq!(
+            clock.args.len(),
+            4,
+            "the paper's terms share four arguments"
+        );
+        // Before any rotation the clock is the plain form, bit for bit.
+        assert_eq!(*clock.value(), d.evaluate(0.0));
+        for _ in 0..64 {
+            clock.tick();
+        }
+        assert_eq!(
+            *clock.value(),
+            d.evaluate(64.0 * 0.005),
+            "exact at a resync point"
+        );
     }
 
     #[test]

@@ -4,19 +4,22 @@
 //! (`paper-spec.md`, sections A–K; the same equations are restated in
 //! `docs/model.md` of the repository):
 //!
-//! | module | spec | what |
+//! | module | docs/model.md | what |
 //! |---|---|---|
-//! | [`model`] | A, B, C.1 | 5-DOF vehicle: parameters, kinematics, dynamics, nominal drift `f_i`, gain `b_i`, lumped disturbance `D_i` |
-//! | [`disturbance`] | C.2 | external time-varying forces/moments as data |
-//! | [`current`] | issue 4 | earth-frame ocean current acting through the relative velocity |
-//! | [`mod@reference`] | E | reference trajectories and the desired yaw, pitch and speed |
-//! | [`errors`] | F | body-frame tracking errors and their derivatives |
-//! | [`barrier`] | G | time-varying bound `kb(t)` and the BLF terms |
-//! | [`td`] | I | Han's `fhan` and the discrete tracking differentiator |
-//! | [`observer`] | D | reduced-order linear ESOs (one per velocity channel) |
-//! | [`control`] | H, J | backstepping ADRC with the time-varying BLF, backstepping SMC |
-//! | [`integrate`] | K | fixed-step RK4 and the closed-loop sample step |
-//! | [`paper`] | C, E.1, K | the paper scenario assembled from the defaults |
+//! | [`model`] | §2–§5, §7 | 5-DOF vehicle: parameters, state, attitude, drift `f_i`, gain `b_i`, lumped disturbance `D_i` |
+//! | [`disturbance`] | §6 | external time-varying forces/moments as data |
+//! | [`current`] | §4 | earth-frame ocean current acting through the relative velocity |
+//! | [`plant`] | §4, §15 | the [`PlantModel`] trait and the simulated 5-DOF [`Plant`] |
+//! | [`mod@reference`] | §10 | reference trajectories and the desired yaw, pitch and speed |
+//! | [`errors`] | §11 | body-frame tracking errors and their derivatives |
+//! | [`barrier`] | §12 | time-varying bound `kb(t)` and the BLF terms |
+//! | [`td`] | §9 | Han's `fhan` and the discrete tracking differentiator |
+//! | [`observer`] | §8 | reduced-order linear ESOs (one per velocity channel) |
+//! | [`control`] | §13, §14 | the [`Controller`] trait, backstepping ADRC with the time-varying BLF, backstepping SMC |
+//! | [`invalid`] | §16 | an ill-posed parameter and the rule it breaks |
+//! | [`integrate`] | §15 | fixed-step RK4 |
+//! | [`closed_loop`] | §15 | one control period of the closed loop |
+//! | [`paper`] | §5, §6, §10, §15 | the paper scenario assembled from the defaults |
 //!
 //! The crate is `no_std` (it needs `alloc` only to hold disturbance term
 //! lists); every step function works on plain `Copy` data and never
@@ -30,35 +33,38 @@
 extern crate alloc;
 
 pub mod barrier;
+pub mod closed_loop;
 pub mod control;
 pub mod current;
 pub mod disturbance;
 pub mod errors;
 pub mod integrate;
+pub mod invalid;
 pub mod math;
 pub mod model;
 pub mod observer;
 pub mod paper;
+pub mod plant;
 pub mod reference;
 pub mod td;
 
 pub use barrier::{BarrierBound, BarrierTerms};
+pub use closed_loop::{ClosedLoop, Sample};
 pub use control::{
-    BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, Controller,
-    InvalidParameter, ObserverBandwidths, SmcGains, TdParams, Telemetry,
+    BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc,
+    BacksteppingTelemetry, Controller, ObserverBandwidths, SmcGains, StopRequest, TdParams,
+    Telemetry,
 };
 pub use current::{OceanCurrent, SlowVariation};
 pub use disturbance::{
-    ChannelDisturbance, CompiledDisturbance, DisturbanceClock, ExternalDisturbance, SinusoidKind,
-    SinusoidTerm,
+    ChannelDisturbance, DisturbanceClock, ExternalDisturbance, SinusoidKind, SinusoidTerm,
 };
 pub use errors::BodyErrors;
-pub use integrate::{ClosedLoop, Sample, rk4_step, rk4_step_from};
-pub use model::{
-    Attitude, AttitudeTrack, Channel, Command, InverseInertia, Plant, State, TrueFactors,
-    VehicleParams,
-};
+pub use integrate::{Stage, rk4_stages, rk4_step};
+pub use invalid::{InvalidParameter, Rule};
+pub use model::{Attitude, Channel, Command, State, TrueFactors, VehicleParams};
 pub use observer::{Rleso, RlesoBank};
+pub use plant::{Plant, PlantModel, PlantStep};
 pub use reference::{
     DesiredMotion, Helix, ReferencePoint, StraightLine, Trajectory, Waypoint, WaypointError,
     WaypointPath,

@@ -4,9 +4,7 @@
 //! ν = (u, v, w, q, r) in the body frame; roll is neglected. Only surge force
 //! τu, pitch moment τq and yaw moment τr are actuated.
 
-use crate::current::OceanCurrent;
-use crate::disturbance::{CompiledDisturbance, ExternalDisturbance};
-use crate::math::{cos, sin, small_angle_sin_cos};
+use crate::math::sin_cos;
 
 /// The five dynamic (velocity) channels, in the order used by every
 /// per-channel array of this crate: surge u, sway v, heave w, pitch rate q,
@@ -172,7 +170,7 @@ impl TrueFactors {
 }
 
 impl VehicleParams {
-    /// The perturbed plant p_true = factor × p_nominal (spec C.1).
+    /// The perturbed plant p_true = factor × p_nominal (docs/model.md §5).
     pub fn scaled(&self, factors: &TrueFactors) -> Self {
         let p = self.to_array();
         let f = factors.to_array();
@@ -184,18 +182,13 @@ impl VehicleParams {
         [self.m11, self.m22, self.m33, self.m55, self.m66]
     }
 
-    /// The reciprocal inertias, for the `_with` evaluations below.
-    pub fn inverse_inertia(&self) -> InverseInertia {
-        InverseInertia(self.inertia().map(|m| 1.0 / m))
-    }
-
-    /// Input gain b = (1/m11, 0, 0, 1/m55, 1/m66) per channel (spec A.2).
+    /// Input gain b = (1/m11, 0, 0, 1/m55, 1/m66) per channel (docs/model.md §4).
     pub fn input_gain(&self) -> [f64; 5] {
-        self.inverse_inertia().input_gain()
+        [1.0 / self.m11, 0.0, 0.0, 1.0 / self.m55, 1.0 / self.m66]
     }
 
-    /// The lumped disturbance (spec A.3) with respect to this (nominal)
-    /// model, given the true accelerations `actual` at (ν, θ):
+    /// The lumped disturbance (docs/model.md §7) with respect to this
+    /// (nominal) model, given the true accelerations `actual` at (ν, θ):
     /// D_i = actual_i − f_i^n(ν, θ) − b_i^n τ_i(`assumed`).
     pub fn lumped_residual(
         &self,
@@ -204,44 +197,34 @@ impl VehicleParams {
         actual: &[f64; 5],
         assumed: &Command,
     ) -> [f64; 5] {
-        self.lumped_residual_with(nu, sin_theta, actual, assumed, &self.inverse_inertia())
-    }
-
-    /// [`Self::lumped_residual`] with this model's reciprocal inertias.
-    pub fn lumped_residual_with(
-        &self,
-        nu: &[f64; 5],
-        sin_theta: f64,
-        actual: &[f64; 5],
-        assumed: &Command,
-        inverse: &InverseInertia,
-    ) -> [f64; 5] {
-        let f = self.drift_with(nu, sin_theta, inverse);
-        let b = inverse.input_gain();
+        let f = self.drift(nu, sin_theta);
+        let b = self.input_gain();
         let tau = assumed.per_channel();
         core::array::from_fn(|i| actual[i] - f[i] - b[i] * tau[i])
     }
 
-    /// Drift f_i(ν, θ) of every channel (spec A.2): the acceleration without
-    /// control and external disturbance.
-    pub fn drift(&self, nu: &[f64; 5], theta: f64) -> [f64; 5] {
-        self.drift_with(nu, sin(theta), &self.inverse_inertia())
+    /// Drift f_i(ν, θ) of every channel (docs/model.md §4): the acceleration
+    /// without control and external disturbance. θ enters only through the
+    /// restoring moment, so it is given as sin θ.
+    #[inline]
+    pub fn drift(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
+        self.accelerations(nu, sin_theta, &[0.0; 5], &[0.0; 5])
     }
 
-    /// [`Self::drift`] with sin θ (θ enters only through the restoring
-    /// moment) and this model's reciprocal inertias already known.
+    /// Accelerations ν̇ = (m f(ν, θ) + τ + τd) / m per channel
+    /// (docs/model.md §4), with `tau` the generalized control force per
+    /// channel (zero in sway/heave) and θ given as sin θ.
     #[inline]
-    pub fn drift_with(&self, nu: &[f64; 5], sin_theta: f64, inverse: &InverseInertia) -> [f64; 5] {
-        let forces = self.drift_forces(nu, sin_theta);
-        core::array::from_fn(|i| forces[i] * inverse.0[i])
-    }
-
-    /// m_i f_i(ν, θ): the Coriolis, damping and restoring forces and
-    /// moments whose quotients by the inertias are the drift.
-    #[inline]
-    fn drift_forces(&self, nu: &[f64; 5], sin_theta: f64) -> [f64; 5] {
+    pub fn accelerations(
+        &self,
+        nu: &[f64; 5],
+        sin_theta: f64,
+        tau: &[f64; 5],
+        tau_d: &[f64; 5],
+    ) -> [f64; 5] {
         let [u, v, w, q, r] = *nu;
-        [
+        // m_i f_i: the Coriolis, damping and restoring forces and moments.
+        let forces = [
             self.m22 * v * r - self.m33 * w * q - self.d11 * u - self.du2 * u.abs() * u,
             -self.m11 * u * r - self.d22 * v - self.dv2 * v.abs() * v,
             self.m11 * u * q - self.d33 * w - self.dw2 * w.abs() * w,
@@ -250,51 +233,9 @@ impl VehicleParams {
                 - self.dq2 * q.abs() * q
                 - self.gm * sin_theta,
             (self.m11 - self.m22) * u * v - self.d66 * r - self.dr2 * r.abs() * r,
-        ]
-    }
-
-    /// Accelerations ν̇ = f(ν, θ) + (τ + τd)/m per channel (spec A.2), with
-    /// `tau` the generalized control force per channel (zero in sway/heave).
-    pub fn accelerations(
-        &self,
-        nu: &[f64; 5],
-        theta: f64,
-        tau: &[f64; 5],
-        tau_d: &[f64; 5],
-    ) -> [f64; 5] {
-        self.accelerations_with(nu, sin(theta), tau, tau_d, &self.inverse_inertia())
-    }
-
-    /// [`Self::accelerations`] with sin θ and this model's reciprocal
-    /// inertias already known: (m f + τ + τd) · (1/m) per channel.
-    #[inline]
-    pub fn accelerations_with(
-        &self,
-        nu: &[f64; 5],
-        sin_theta: f64,
-        tau: &[f64; 5],
-        tau_d: &[f64; 5],
-        inverse: &InverseInertia,
-    ) -> [f64; 5] {
-        let forces = self.drift_forces(nu, sin_theta);
-        core::array::from_fn(|i| (forces[i] + tau[i] + tau_d[i]) * inverse.0[i])
-    }
-}
-
-/// The reciprocal inertias 1/m_i of a model, computed once
-/// ([`VehicleParams::inverse_inertia`]) so that the accelerations, drift and
-/// input gain evaluated every RK4 stage and every control step multiply
-/// instead of divide: a division takes several times as long as a
-/// multiplication, and the results agree to within an ulp.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InverseInertia([f64; 5]);
-
-impl InverseInertia {
-    /// Input gain b = (1/m11, 0, 0, 1/m55, 1/m66) per channel (spec A.2).
-    #[inline]
-    pub fn input_gain(&self) -> [f64; 5] {
-        let m = &self.0;
-        [m[0], 0.0, 0.0, m[3], m[4]]
+        ];
+        let m = self.inertia();
+        core::array::from_fn(|i| (forces[i] + tau[i] + tau_d[i]) / m[i])
     }
 }
 
@@ -418,32 +359,13 @@ impl Attitude {
     /// The attitude (θ, ψ).
     #[inline]
     pub fn of(theta: f64, psi: f64) -> Self {
+        let (sin_theta, cos_theta) = sin_cos(theta);
+        let (sin_psi, cos_psi) = sin_cos(psi);
         Self {
-            sin_theta: sin(theta),
-            cos_theta: cos(theta),
-            sin_psi: sin(psi),
-            cos_psi: cos(psi),
-        }
-    }
-
-    /// The attitude (θ, ψ), given this one is that of the nearby angles
-    /// (θ₀, ψ₀) = `from`: by angle addition with the small-increment series
-    /// of [`crate::math::small_angle_sin_cos`] when both increments are
-    /// within [`crate::math::SMALL_ANGLE`] (the RK4 stages of one step),
-    /// else as [`Self::of`]. The two agree to within an ulp or two.
-    #[inline]
-    pub fn near(&self, from: (f64, f64), theta: f64, psi: f64) -> Self {
-        let (Some((sdt, cdt)), Some((sdp, cdp))) = (
-            small_angle_sin_cos(theta - from.0),
-            small_angle_sin_cos(psi - from.1),
-        ) else {
-            return Self::of(theta, psi);
-        };
-        Self {
-            sin_theta: self.sin_theta * cdt + self.cos_theta * sdt,
-            cos_theta: self.cos_theta * cdt - self.sin_theta * sdt,
-            sin_psi: self.sin_psi * cdp + self.cos_psi * sdp,
-            cos_psi: self.cos_psi * cdp - self.sin_psi * sdp,
+            sin_theta,
+            cos_theta,
+            sin_psi,
+            cos_psi,
         }
     }
 
@@ -476,51 +398,6 @@ impl Attitude {
     }
 }
 
-/// Updates between exact evaluations of an [`AttitudeTrack`], which bounds
-/// the rounding that chained angle additions accumulate (≈ 1e-14).
-const TRACK_RESYNC: u64 = 64;
-
-/// The attitude of a sequence of nearby angles (θ, ψ) — one vehicle's,
-/// sample after sample — each from the previous by [`Attitude::near`] and
-/// every 64th exactly by [`Attitude::of`]. Why: the plant and the
-/// controller both need sin and cos of θ and ψ every step, and the angles
-/// move by milliradians per step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AttitudeTrack {
-    angles: (f64, f64),
-    attitude: Attitude,
-    updates: u64,
-}
-
-impl AttitudeTrack {
-    /// Start at (θ, ψ), exactly.
-    pub fn new(theta: f64, psi: f64) -> Self {
-        Self {
-            angles: (theta, psi),
-            attitude: Attitude::of(theta, psi),
-            updates: 0,
-        }
-    }
-
-    /// The attitude of the current angles.
-    pub fn attitude(&self) -> &Attitude {
-        &self.attitude
-    }
-
-    /// Move to (θ, ψ) and return its attitude.
-    #[inline]
-    pub fn move_to(&mut self, theta: f64, psi: f64) -> Attitude {
-        self.updates += 1;
-        self.attitude = if self.updates % TRACK_RESYNC == 0 {
-            Attitude::of(theta, psi)
-        } else {
-            self.attitude.near(self.angles, theta, psi)
-        };
-        self.angles = (theta, psi);
-        self.attitude
-    }
-}
-
 /// Control inputs: surge force τu \[N\], pitch moment τq and yaw moment τr \[N·m\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Command {
@@ -549,271 +426,10 @@ impl Command {
     }
 }
 
-/// The simulated ("true") vehicle: its coefficients, the external
-/// disturbance and the ocean current acting on it. Built once, then read
-/// only (the disturbance is held in compiled form for speed).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Plant {
-    params: VehicleParams,
-    disturbance: CompiledDisturbance,
-    current: OceanCurrent,
-    /// `current.is_zero()`, decided once (it is asked at every RK4 stage).
-    still_water: bool,
-    /// The true model's reciprocal inertias.
-    inverse: InverseInertia,
-}
-
-impl Plant {
-    /// A plant with these true coefficients and external disturbance, without ocean current.
-    pub fn new(params: VehicleParams, disturbance: ExternalDisturbance) -> Self {
-        Self {
-            params,
-            disturbance: CompiledDisturbance::new(&disturbance),
-            current: OceanCurrent::default(),
-            still_water: true,
-            inverse: params.inverse_inertia(),
-        }
-    }
-
-    /// The same plant in the ocean current `current`.
-    pub fn with_current(self, current: OceanCurrent) -> Self {
-        Self {
-            still_water: current.is_zero(),
-            current,
-            ..self
-        }
-    }
-
-    /// True coefficients.
-    pub fn params(&self) -> &VehicleParams {
-        &self.params
-    }
-
-    /// External disturbance τd(t) (spec C.2).
-    pub fn disturbance(&self) -> &ExternalDisturbance {
-        self.disturbance.source()
-    }
-
-    /// The external disturbance in the compiled form the plant evaluates.
-    pub fn compiled_disturbance(&self) -> &CompiledDisturbance {
-        &self.disturbance
-    }
-
-    /// Ocean current.
-    pub fn current(&self) -> &OceanCurrent {
-        &self.current
-    }
-
-    /// τd(t) per channel.
-    #[inline]
-    pub fn external_disturbance(&self, t: f64) -> [f64; 5] {
-        self.disturbance.evaluate(t)
-    }
-
-    /// True body accelerations ν̇ at time `t` with the input `command`
-    /// (spec A.2; with a current, the relative-velocity form documented in
-    /// [`crate::current`]).
-    pub fn accelerations(&self, t: f64, state: &State, command: &Command) -> [f64; 5] {
-        let att = Attitude::of(state.theta, state.psi);
-        self.accelerations_with(t, state, &att, command, &self.external_disturbance(t))
-    }
-
-    /// [`Self::accelerations`] with the attitude and the external
-    /// disturbance τd(t) already evaluated.
-    pub fn accelerations_with(
-        &self,
-        t: f64,
-        state: &State,
-        att: &Attitude,
-        command: &Command,
-        tau_d: &[f64; 5],
-    ) -> [f64; 5] {
-        let tau = command.per_channel();
-        let nu = state.nu();
-        if self.still_water {
-            return self
-                .params
-                .accelerations_with(&nu, att.sin_theta, &tau, tau_d, &self.inverse);
-        }
-        let (vc, dvc) = self.current.earth_velocity(t);
-        let nuc = att.earth_to_body(&vc);
-        let relative = [nu[0] - nuc[0], nu[1] - nuc[1], nu[2] - nuc[2], nu[3], nu[4]];
-        let rel_dot =
-            self.params
-                .accelerations_with(&relative, att.sin_theta, &tau, tau_d, &self.inverse);
-        // ν̇_c = −ω × ν_c + Rᵀ v̇_c with ω = (−r tan θ, q, r).
-        let omega = [-state.r * att.tan_theta(), state.q, state.r];
-        let cross = [
-            omega[1] * nuc[2] - omega[2] * nuc[1],
-            omega[2] * nuc[0] - omega[0] * nuc[2],
-            omega[0] * nuc[1] - omega[1] * nuc[0],
-        ];
-        let drift = att.earth_to_body(&dvc);
-        [
-            rel_dot[0] - cross[0] + drift[0],
-            rel_dot[1] - cross[1] + drift[1],
-            rel_dot[2] - cross[2] + drift[2],
-            rel_dot[3],
-            rel_dot[4],
-        ]
-    }
-
-    /// State derivative at time `t` with the control `command` held (spec A).
-    pub fn derivatives(&self, t: f64, state: &State, command: &Command) -> [f64; 10] {
-        let att = Attitude::of(state.theta, state.psi);
-        self.derivatives_with(t, state, &att, command, &self.external_disturbance(t))
-    }
-
-    /// [`Self::derivatives`] with the attitude of `state` and τd(t) already
-    /// evaluated (the integrator evaluates τd once per distinct stage time
-    /// and the stage attitudes by [`Attitude::near`]).
-    pub fn derivatives_with(
-        &self,
-        t: f64,
-        state: &State,
-        att: &Attitude,
-        command: &Command,
-        tau_d: &[f64; 5],
-    ) -> [f64; 10] {
-        let [a, b, c, d, e] = state.kinematics_with(att);
-        let [f, g, h, i, j] = self.accelerations_with(t, state, att, command, tau_d);
-        [a, b, c, d, e, f, g, h, i, j]
-    }
-
-    /// The lumped ("total") disturbance of spec A.3 with respect to the
-    /// `nominal` model: D_i = ν̇_i(true) − f_i^n − b_i^n τ_i, evaluated at the
-    /// given time, state and control.
-    pub fn lumped_disturbance(
-        &self,
-        nominal: &VehicleParams,
-        t: f64,
-        state: &State,
-        command: &Command,
-    ) -> [f64; 5] {
-        self.lumped_disturbance_assuming(nominal, t, state, command, command)
-    }
-
-    /// The lumped disturbance when the plant receives `applied` but the
-    /// controller's model assumes `assumed` (actuator limits, lags and
-    /// faults it does not know about then become part of D):
-    /// D_i = ν̇_i(true, applied) − f_i^n − b_i^n τ_i(assumed).
-    pub fn lumped_disturbance_assuming(
-        &self,
-        nominal: &VehicleParams,
-        t: f64,
-        state: &State,
-        applied: &Command,
-        assumed: &Command,
-    ) -> [f64; 5] {
-        self.lumped_disturbance_with(
-            nominal,
-            t,
-            state,
-            applied,
-            assumed,
-            &self.external_disturbance(t),
-        )
-    }
-
-    /// [`Self::lumped_disturbance_assuming`] with τd(t) already evaluated.
-    pub fn lumped_disturbance_with(
-        &self,
-        nominal: &VehicleParams,
-        t: f64,
-        state: &State,
-        applied: &Command,
-        assumed: &Command,
-        tau_d: &[f64; 5],
-    ) -> [f64; 5] {
-        let att = Attitude::of(state.theta, state.psi);
-        let actual = self.accelerations_with(t, state, &att, applied, tau_d);
-        nominal.lumped_residual(&state.nu(), att.sin_theta, &actual, assumed)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::rk4_step;
 
-    fn calm_plant(params: VehicleParams) -> Plant {
-        Plant::new(params, ExternalDisturbance::none())
-    }
-
-    #[test]
-    fn attitude_track_stays_within_rounding_of_direct_evaluation() {
-        let angles = |k: u32| {
-            let t = f64::from(k) * 0.01;
-            // Slow motion, with a jump (a large increment) at k = 500.
-            let jump = if k >= 500 { 1.0 } else { 0.0 };
-            (
-                0.4 * (0.3 * t).sin() + jump,
-                0.05 * t - 2.0 * (0.1 * t).cos(),
-            )
-        };
-        let (t0, p0) = angles(0);
-        let mut track = AttitudeTrack::new(t0, p0);
-        let mut worst: f64 = 0.0;
-        for k in 1..20_000 {
-            let (theta, psi) = angles(k);
-            let got = track.move_to(theta, psi);
-            let want = Attitude::of(theta, psi);
-            for (g, w) in [
-                (got.sin_theta, want.sin_theta),
-                (got.cos_theta, want.cos_theta),
-                (got.sin_psi, want.sin_psi),
-                (got.cos_psi, want.cos_psi),
-            ] {
-                worst = worst.max((g - w).abs());
-            }
-            assert_eq!(*track.attitude(), got);
-        }
-        assert!(worst < 1e-14, "worst deviation {worst:e}");
-        assert!(worst > 0.0, "the angle-addition path was not exercised");
-    }
-
-    #[test]
-    fn attitude_near_agrees_with_direct_evaluation() {
-        let (theta0, psi0) = (0.3, -2.9);
-        let base = Attitude::of(theta0, psi0);
-        let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON;
-        for i in -20..=20 {
-            let d = 0.06 * f64::from(i) / 20.0;
-            let (theta, psi) = (theta0 + d, psi0 - 0.7 * d);
-            let (got, want) = (
-                base.near((theta0, psi0), theta, psi),
-                Attitude::of(theta, psi),
-            );
-            assert!(close(got.sin_theta, want.sin_theta), "sin θ at δ = {d}");
-            assert!(close(got.cos_theta, want.cos_theta), "cos θ at δ = {d}");
-            assert!(close(got.sin_psi, want.sin_psi), "sin ψ at δ = {d}");
-            assert!(close(got.cos_psi, want.cos_psi), "cos ψ at δ = {d}");
-        }
-        // A large increment (or a NaN angle) is evaluated directly.
-        assert_eq!(
-            base.near((theta0, psi0), 1.2, psi0),
-            Attitude::of(1.2, psi0)
-        );
-        assert!(base.near((theta0, psi0), f64::NAN, psi0).sin_theta.is_nan());
-    }
-
-    fn simulate(plant: &Plant, mut s: State, cmd: Command, seconds: f64) -> State {
-        let h = 0.01;
-        let n = (seconds / h).round() as usize;
-        for k in 0..n {
-            let t = k as f64 * h;
-            let x = rk4_step(
-                |t, x| plant.derivatives(t, &State::from_array(*x), &cmd),
-                t,
-                &s.to_array(),
-                h,
-            );
-            s = State::from_array(x);
-        }
-        s
-    }
-
-    #[test]
     fn true_values_match_spec_c1() {
         let t = VehicleParams::default().scaled(&TrueFactors::default());
         let expect = [
@@ -825,178 +441,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn surge_settles_where_thrust_equals_drag() {
-        // d11 u + du2 u|u| = τu with τu = 170 N: 100 u² + 70 u − 170 = 0 → u = 1.0 m/s.
-        let p = VehicleParams::default();
-        let plant = calm_plant(p);
-        let s = simulate(
-            &plant,
-            State::default(),
-            Command {
-                tau_u: 170.0,
-                ..Command::default()
-            },
-            60.0,
-        );
-        assert!((s.u - 1.0).abs() < 1e-9, "u = {}", s.u);
-        assert!(s.v.abs() < 1e-12 && s.w.abs() < 1e-12 && s.theta.abs() < 1e-12);
-        // Straight ahead at heading 0: x grows, y and z stay.
-        assert!(s.y.abs() < 1e-12 && s.z.abs() < 1e-12 && s.x > 50.0);
-    }
-
-    #[test]
-    fn pitch_equilibrium_balances_restoring_moment() {
-        // At rest, constant τq: G_M sin θ = τq → θ = asin(τq / G_M).
-        let p = VehicleParams::default();
-        let plant = calm_plant(p);
-        let tau_q = 10.0;
-        let s = simulate(
-            &plant,
-            State::default(),
-            Command {
-                tau_q,
-                ..Command::default()
-            },
-            120.0,
-        );
-        let expect = (tau_q / p.gm).asin();
-        assert!(
-            (s.theta - expect).abs() < 1e-8,
-            "θ = {} expected {}",
-            s.theta,
-            expect
-        );
-        assert!(s.q.abs() < 1e-9);
-    }
-
-    #[test]
-    fn constant_yaw_moment_gives_steady_turn_rate() {
-        // Pure yaw with no surge: d66 r + dr2 r|r| = τr; τr = 150 → 100 r² + 50 r − 150 = 0 → r = 1.
-        let plant = calm_plant(VehicleParams::default());
-        let s = simulate(
-            &plant,
-            State::default(),
-            Command {
-                tau_r: 150.0,
-                ..Command::default()
-            },
-            30.0,
-        );
-        assert!((s.r - 1.0).abs() < 1e-9, "r = {}", s.r);
-        assert!(s.x.abs() < 1e-12 && s.y.abs() < 1e-12);
-    }
-
-    #[test]
-    fn lumped_disturbance_vanishes_for_exact_model() {
-        let p = VehicleParams::default();
-        let plant = calm_plant(p);
-        let s = State {
-            u: 1.2,
-            v: -0.1,
-            w: 0.05,
-            q: 0.02,
-            r: -0.3,
-            theta: 0.2,
-            ..State::default()
-        };
-        let d = plant.lumped_disturbance(
-            &p,
-            3.0,
-            &s,
-            &Command {
-                tau_u: 100.0,
-                tau_q: 5.0,
-                tau_r: -4.0,
-            },
-        );
-        assert!(d.iter().all(|x| x.abs() < 1e-15), "{d:?}");
-    }
-
-    #[test]
-    fn lumped_disturbance_closes_the_nominal_model() {
-        // ν̇_true = f^n + b^n τ + D exactly (spec A.3).
-        let nominal = VehicleParams::default();
-        let plant = Plant::new(
-            nominal.scaled(&TrueFactors::default()),
-            ExternalDisturbance::default(),
-        );
-        let s = State {
-            u: 0.9,
-            v: 0.1,
-            w: -0.05,
-            q: 0.1,
-            r: 0.2,
-            theta: -0.1,
-            ..State::default()
-        };
-        let c = Command {
-            tau_u: 300.0,
-            tau_q: -20.0,
-            tau_r: 40.0,
-        };
-        let t = 7.5;
-        let d = plant.lumped_disturbance(&nominal, t, &s, &c);
-        let acc = plant.params().accelerations(
-            &s.nu(),
-            s.theta,
-            &c.per_channel(),
-            &plant.external_disturbance(t),
-        );
-        let f = nominal.drift(&s.nu(), s.theta);
-        let b = nominal.input_gain();
-        let tau = c.per_channel();
-        for i in 0..5 {
-            assert!((f[i] + b[i] * tau[i] + d[i] - acc[i]).abs() < 1e-14);
-        }
-    }
-
-    /// The nominal vehicle without disturbance in a constant horizontal
-    /// current of `speed` flowing towards `direction`.
-    fn in_current(speed: f64, direction: f64) -> Plant {
-        calm_plant(VehicleParams::default()).with_current(OceanCurrent {
-            speed: crate::current::SlowVariation::constant(speed),
-            direction: crate::current::SlowVariation::constant(direction),
-            ..OceanCurrent::default()
-        })
-    }
-
-    #[test]
-    fn an_unpowered_vehicle_drifts_with_a_constant_current() {
-        // Heading north, water flowing east at 0.3 m/s, no thrust: the
-        // relative velocity decays, so the ground velocity tends to the
-        // current (sway v → 0.3 m/s, y grows at 0.3 m/s, x stays).
-        let plant = in_current(0.3, core::f64::consts::FRAC_PI_2);
-        let s = simulate(&plant, State::default(), Command::default(), 120.0);
-        assert!(
-            (s.v - 0.3).abs() < 1e-6 && s.u.abs() < 1e-9,
-            "ν = {:?}",
-            s.nu()
-        );
-        assert!(
-            s.x.abs() < 1e-9 && s.y > 0.3 * 120.0 - 5.0,
-            "p = {:?}",
-            s.position()
-        );
-        assert!(
-            s.psi.abs() < 1e-9 && s.theta.abs() < 1e-9,
-            "no turning moment once ν_r = 0"
-        );
-    }
-
-    #[test]
-    fn a_vehicle_holding_station_in_a_current_sees_it_as_relative_flow() {
-        // Ground velocity zero in a 0.5 m/s head current (flowing south):
-        // ν_r = (0.5, 0, 0), so drag d11·0.5 + du2·0.25 pushes it back: u̇ < 0.
-        let plant = in_current(0.5, core::f64::consts::PI);
-        let p = *plant.params();
-        let acc = plant.accelerations(0.0, &State::default(), &Command::default());
-        let expect = -(p.d11 * 0.5 + p.du2 * 0.25) / p.m11;
-        assert!((acc[0] - expect).abs() < 1e-12, "{} vs {expect}", acc[0]);
-        assert!(acc[1].abs() < 1e-12 && acc[2].abs() < 1e-12);
-    }
-
-    #[test]
     fn kinematics_rotate_body_velocity() {
         // Heading 90°, level: surge moves east; pitch up 30° with surge: climbs (ż < 0).
         let s = State {

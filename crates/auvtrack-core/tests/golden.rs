@@ -4,7 +4,7 @@
 //! 0.1 s) at every row: states within 1e-6, controls within 1e-3.
 
 use auvtrack_core::Controller;
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_core::paper;
 use std::collections::HashMap;
 
@@ -46,7 +46,10 @@ fn tolerance(name: &str) -> f64 {
     }
 }
 
-fn compare<C: Controller>(mut lp: auvtrack_core::ClosedLoop<C, auvtrack_core::Helix>, file: &str) {
+fn compare<C: Controller + auvtrack_core::BacksteppingTelemetry>(
+    mut lp: auvtrack_core::ClosedLoop<auvtrack_core::Plant, C, auvtrack_core::Helix>,
+    file: &str,
+) {
     let reference = load(file);
     let n = (paper::DURATION / paper::STEP).round() as u64;
     let mut worst: HashMap<&str, f64> = HashMap::new();

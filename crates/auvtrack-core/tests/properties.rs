@@ -163,7 +163,7 @@ proptest! {
 
     #[test]
     fn drift_is_finite(params in vehicle(), s in bounded_state()) {
-        let f = params.drift(&s.nu(), s.theta);
+        let f = params.drift(&s.nu(), s.theta.sin());
         prop_assert!(all_finite(&f), "drift {f:?} at {s:?}");
     }
 
@@ -177,13 +177,14 @@ proptest! {
         t in 0.0..1e4f64,
     ) {
         let plant = Plant::new(params, ExternalDisturbance::default());
-        let dx = plant.derivatives(t, &s, &c);
+        let att = auvtrack_core::Attitude::of(s.theta, s.psi);
+        let dx = plant.derivatives(t, &s, &att, &c, &plant.external_disturbance(t));
         prop_assert!(all_finite(&dx), "derivatives {dx:?} at {s:?}, {c:?}, t = {t}");
         prop_assert_eq!(dx[3], s.q);
         let speed2 = s.u * s.u + s.v * s.v + s.w * s.w;
         let pdot2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
         prop_assert!((pdot2 - speed2).abs() <= 1e-12 * (1.0 + speed2));
-        let d = plant.lumped_disturbance(&VehicleParams::default(), t, &s, &c);
+        let d = plant.lumped_disturbance(&VehicleParams::default(), t, &s, &c, &c);
         prop_assert!(all_finite(&d));
     }
 }
@@ -304,7 +305,7 @@ enum Placement {
     InsideBound,
 }
 
-fn run_controller<C: Controller>(
+fn run_controller<C: Controller + auvtrack_core::BacksteppingTelemetry>(
     mut controller: C,
     bound: &BarrierBound,
     traj: &Helix,

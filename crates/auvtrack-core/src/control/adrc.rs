@@ -1,7 +1,14 @@
 //! Backstepping active-disturbance-rejection controller with a time-varying
 //! barrier Lyapunov function on the position error (spec H).
 
-use super::{BacksteppingConfig, Controller, Design, InvalidParameter, SharedState, Telemetry};
+use alloc::borrow::Cow;
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use super::{
+    BacksteppingConfig, BacksteppingTelemetry, Controller, Design, InvalidParameter, SharedState,
+    StopRequest, Telemetry,
+};
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
 
@@ -26,7 +33,7 @@ impl BacksteppingAdrc {
 }
 
 impl Controller for BacksteppingAdrc {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "adrc"
     }
 
@@ -41,6 +48,24 @@ impl Controller for BacksteppingAdrc {
         self.shared.observe(applied);
     }
 
+    fn channel_names(&self) -> Vec<String> {
+        Telemetry::channel_names()
+    }
+
+    fn channels(&self, out: &mut [f64]) {
+        self.shared.telemetry.write_channels(out);
+    }
+
+    /// The BLF is undefined once the measured position error reaches kb(t)
+    /// (docs/model.md §12): the run cannot go on.
+    fn stop_request(&self) -> Option<StopRequest> {
+        self.shared.telemetry.barrier.lost.then_some(StopRequest {
+            constraint: Cow::Borrowed("position error within the barrier kb(t)"),
+        })
+    }
+}
+
+impl BacksteppingTelemetry for BacksteppingAdrc {
     fn telemetry(&self) -> &Telemetry {
         &self.shared.telemetry
     }

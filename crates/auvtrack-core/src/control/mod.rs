@@ -14,27 +14,112 @@ pub use adrc::BacksteppingAdrc;
 pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
 pub use smc::{BacksteppingSmc, SmcGains};
 
+use alloc::borrow::Cow;
+use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
 use crate::barrier::{BarrierBound, BarrierTerms};
 use crate::errors::BodyErrors;
+pub use crate::invalid::{InvalidParameter, Rule};
 use crate::model::{Command, State};
 use crate::reference::{DesiredMotion, ReferencePoint};
 
-/// A sampled-data tracking controller.
+/// A request from a controller to end the run: a constraint it relies on
+/// was lost (the ADRC's barrier, docs/model.md §12).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StopRequest {
+    /// The constraint, in words (e.g. `"position error within the barrier kb(t)"`).
+    pub constraint: Cow<'static, str>,
+}
+
+/// A sampled-data tracking controller (docs/model.md §15).
 ///
-/// Per control period the runner calls [`Controller::step`] with the
+/// Per control period the loop calls [`Controller::step`] with the
 /// measurement of sample k, applies the command (possibly altered by
 /// actuators), then calls [`Controller::observe`] with what was applied so
 /// the observers advance with the input the plant really received.
+///
+/// Besides the command a controller reports named *channels* (its
+/// intermediates, recorded as extra columns) whose names it gives once when
+/// a run starts, and may ask the loop to stop ([`Controller::stop_request`]).
+///
+/// # Example
+///
+/// A proportional surge-speed law with one recorded channel:
+///
+/// ```
+/// use auvtrack_core::{Command, Controller, ReferencePoint, State};
+///
+/// struct SpeedHold {
+///     gain: f64,
+///     target: f64,
+///     error: f64,
+/// }
+///
+/// impl Controller for SpeedHold {
+///     fn name(&self) -> &str {
+///         "speed-hold"
+///     }
+///     fn step(&mut self, _t: f64, measured: &State, _reference: &ReferencePoint) -> Command {
+///         self.error = self.target - measured.u;
+///         Command { tau_u: self.gain * self.error, ..Command::default() }
+///     }
+///     fn observe(&mut self, _applied: &Command) {}
+///     fn channel_names(&self) -> Vec<String> {
+///         vec!["u_error".into()]
+///     }
+///     fn channels(&self, out: &mut [f64]) {
+///         out[0] = self.error;
+///     }
+/// }
+///
+/// let mut law = SpeedHold { gain: 100.0, target: 1.0, error: 0.0 };
+/// let slow = State { u: 0.5, ..State::default() };
+/// let command = law.step(0.0, &slow, &ReferencePoint::default());
+/// assert_eq!(command.tau_u, 50.0);
+/// let mut recorded = [0.0];
+/// law.channels(&mut recorded);
+/// assert_eq!(recorded, [0.5]);
+/// assert!(law.stop_request().is_none());
+/// ```
 pub trait Controller {
     /// Short name (`"adrc"`, `"smc"`).
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &str;
     /// Compute τ\[k\] from the measured state at time `t` and the reference.
     fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command;
+    /// As [`Self::step`], also given the vehicle's full state vector (in
+    /// the order of [`crate::PlantModel::state_names`]; the sensor models act on
+    /// the ten-state projection only, the other components are the true
+    /// ones). The default ignores it.
+    fn step_full(
+        &mut self,
+        t: f64,
+        measured: &State,
+        _full: &[f64],
+        reference: &ReferencePoint,
+    ) -> Command {
+        self.step(t, measured, reference)
+    }
     /// Advance the observers from sample k to k+1 with the applied input τ\[k\].
     fn observe(&mut self, applied: &Command);
-    /// Intermediates of the last [`Controller::step`], for recording.
+    /// Names of the channels [`Self::channels`] writes, asked once when a
+    /// run starts. The default is none.
+    fn channel_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Write the values of the last [`Self::step`]'s channels, one per name
+    /// of [`Self::channel_names`].
+    fn channels(&self, _out: &mut [f64]) {}
+    /// Whether the last [`Self::step`] asks the run to stop. The default never does.
+    fn stop_request(&self) -> Option<StopRequest> {
+        None
+    }
+}
+
+/// A backstepping controller's intermediates of its last step, in their
+/// typed form (the paper's figures read them).
+pub trait BacksteppingTelemetry {
+    /// Intermediates of the last [`Controller::step`].
     fn telemetry(&self) -> &Telemetry;
 }
 
@@ -161,24 +246,6 @@ pub struct BacksteppingConfig {
     pub barrier: BarrierBound,
 }
 
-/// A parameter that makes a controller ill-posed: its name (relative key),
-/// value and the rule it breaks.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InvalidParameter {
-    /// Key of the parameter, e.g. `"gains.k1"` or `"td.h0"`.
-    pub key: &'static str,
-    /// The offending value.
-    pub value: f64,
-    /// The rule, e.g. `"must be positive"`.
-    pub reason: &'static str,
-}
-
-impl core::fmt::Display for InvalidParameter {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "{} = {}: {}", self.key, self.value, self.reason)
-    }
-}
-
 impl BacksteppingConfig {
     /// The paper scenario's configuration at step `h`.
     pub fn paper(h: f64) -> Self {
@@ -206,15 +273,15 @@ impl BacksteppingConfig {
         let g = &self.gains;
         let w = &self.observer;
         let mut out = Vec::new();
-        let mut check = |key, value: f64, ok: bool, reason| {
+        let mut check = |key, value: f64, ok: bool, rule| {
             if !value.is_finite() {
                 out.push(InvalidParameter {
                     key,
                     value,
-                    reason: "must be a finite number",
+                    rule: Rule::Finite,
                 });
             } else if !ok {
-                out.push(InvalidParameter { key, value, reason });
+                out.push(InvalidParameter { key, value, rule });
             }
         };
         let positive = [
@@ -235,7 +302,7 @@ impl BacksteppingConfig {
             ("barrier.kb_inf", self.barrier.kb_inf),
         ];
         for (key, value) in positive {
-            check(key, value, value > 0.0, "must be positive");
+            check(key, value, value > 0.0, Rule::Positive);
         }
         let observer = [
             ("observer.u", w.u),
@@ -245,41 +312,44 @@ impl BacksteppingConfig {
             ("observer.r", w.r),
         ];
         for (key, omega) in observer {
-            check(key, omega, omega > 0.0, "must be positive");
+            check(key, omega, omega > 0.0, Rule::Positive);
             check(
                 key,
                 omega,
                 omega <= 0.0 || !self.h.is_finite() || omega * self.h < 2.0,
-                "ω·h must be < 2 or the forward-Euler observer is unstable",
+                Rule::ObserverStable { h: self.h },
             );
         }
         check(
             "barrier.lambda",
             self.barrier.lambda,
             self.barrier.lambda >= 0.0,
-            "must be ≥ 0 (the bound may not grow)",
+            Rule::NotGrowing,
         );
         check(
             "barrier.kb0",
             self.barrier.kb0,
             self.barrier.kb0 > self.barrier.kb_inf,
-            "must be larger than barrier.kb_inf",
+            Rule::LargerThan {
+                other: "barrier.kb_inf",
+                bound: self.barrier.kb_inf,
+            },
         );
         check(
             "gains.sigma_max",
             g.sigma_max,
             g.sigma_max > 0.0 && g.sigma_max < 1.0,
-            "must lie strictly between 0 and 1 (asin argument clip)",
+            Rule::OpenUnitInterval,
         );
         let h0 = self.td_h0();
         check(
             "td.h0",
             h0,
             !(h0 > 0.0 && self.h > 0.0) || h0 >= self.h,
-            "must be ≥ the step h (smaller values make fhan chatter)",
+            Rule::AtLeastStep { h: self.h },
         );
         // A non-finite value is reported once, under its first rule.
-        out.dedup_by(|a, b| a.key == b.key && a.reason == b.reason);
+        out.dedup_by(|a, b| a.key == b.key && a.rule == b.rule);
         out
     }
 }
@@ -305,20 +375,114 @@ pub struct Telemetry {
     pub filtered_rates: [f64; 3],
 }
 
+impl Telemetry {
+    /// The channels a backstepping controller reports, in the order of
+    /// [`Self::write_channels`]; the names are the columns of the recorded
+    /// CSV (docs/model.md §15).
+    pub const CHANNELS: [&'static str; 20] = [
+        "theta_d",
+        "psi_d",
+        "Du_hat",
+        "Dv_hat",
+        "Dw_hat",
+        "Dq_hat",
+        "Dr_hat",
+        "ud",
+        "qd",
+        "rd",
+        "ud_td",
+        "qd_td",
+        "rd_td",
+        "dud_td",
+        "dqd_td",
+        "drd_td",
+        "theta_star",
+        "psie_star",
+        "dtheta_star",
+        "dpsie_star",
+    ];
+
+    /// [`Self::CHANNELS`] as owned names.
+    pub fn channel_names() -> Vec<String> {
+        Self::CHANNELS.iter().map(|c| c.to_string()).collect()
+    }
+
+    /// The values of [`Self::CHANNELS`]; `out` holds at least 20 values.
+    pub fn write_channels(&self, out: &mut [f64]) {
+        let v = &self.virtuals;
+        let d = self.d_hat;
+        let values = [
+            self.desired.theta_d,
+            self.desired.psi_d,
+            d[0],
+            d[1],
+            d[2],
+            d[3],
+            d[4],
+            v.ud,
+            v.qd,
+            v.rd,
+            self.filtered[0],
+            self.filtered[1],
+            self.filtered[2],
+            self.filtered_rates[0],
+            self.filtered_rates[1],
+            self.filtered_rates[2],
+            v.theta_star,
+            v.psie_star,
+            v.dtheta_star,
+            v.dpsie_star,
+        ];
+        out[..values.len()].copy_from_slice(&values);
+    }
+
+    /// The telemetry whose channels are `channels` (the values of
+    /// [`Self::CHANNELS`]), with the command, the desired motion (whose θd,
+    /// ψd are the first two channels), the body errors and the barrier terms
+    /// given, and the attitude errors θ̃ = θ − θ*, ψ̃ = wrap(ψe − ψe*)
+    /// (docs/model.md §13) of `state`.
+    pub fn from_channels(
+        channels: &[f64; 20],
+        state: &State,
+        command: Command,
+        desired: DesiredMotion,
+        errors: BodyErrors,
+        barrier: BarrierTerms,
+    ) -> Self {
+        let c = channels;
+        Self {
+            command,
+            desired,
+            errors,
+            barrier,
+            d_hat: [c[2], c[3], c[4], c[5], c[6]],
+            virtuals: VirtualControls {
+                ud: c[7],
+                qd: c[8],
+                rd: c[9],
+                theta_star: c[16],
+                psie_star: c[17],
+                dtheta_star: c[18],
+                dpsie_star: c[19],
+                theta_tilde: state.theta - c[16],
+                psi_tilde: crate::math::wrap(errors.psi_e - c[17]),
+            },
+            filtered: [c[10], c[11], c[12]],
+            filtered_rates: [c[13], c[14], c[15]],
+        }
+    }
+}
+
 /// The controller state shared by both designs: nominal model,
 /// configuration, TDs and observers, and the telemetry of the last step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SharedState {
     pub nominal: crate::model::VehicleParams,
-    /// The nominal model's reciprocal inertias.
-    pub inverse: crate::model::InverseInertia,
     pub config: BacksteppingConfig,
     pub tds: [crate::td::TrackingDifferentiator; 3],
     pub observers: Option<crate::observer::RlesoBank>,
     pub last_nu: [f64; 5],
     pub last_drift: [f64; 5],
-    /// The measured attitude, carried from step to step.
-    pub attitude: Option<crate::model::AttitudeTrack>,
     pub telemetry: Telemetry,
 }
 
@@ -341,13 +505,11 @@ impl SharedState {
         let td = |r| crate::td::TrackingDifferentiator::new(r, config.h, h0);
         Ok(Self {
             nominal,
-            inverse: nominal.inverse_inertia(),
             config,
             tds: [td(config.td.r1), td(config.td.r2), td(config.td.r3)],
             observers: None,
             last_nu: [0.0; 5],
             last_drift: [0.0; 5],
-            attitude: None,
             telemetry: Telemetry::default(),
         })
     }
@@ -362,18 +524,9 @@ impl SharedState {
         });
         let d_hat = bank.estimate(&nu);
         let desired = DesiredMotion::from_reference(rp);
-        let attitude = match &mut self.attitude {
-            Some(track) => track.move_to(s.theta, s.psi),
-            None => *self
-                .attitude
-                .insert(crate::model::AttitudeTrack::new(s.theta, s.psi))
-                .attitude(),
-        };
-        let errors = BodyErrors::with_attitude(s, &attitude, rp, &desired);
+        let errors = BodyErrors::new(s, rp, &desired);
         // The body errors already hold sin θ: the drift reuses it.
-        let drift = self
-            .nominal
-            .drift_with(&nu, errors.attitude.sin_theta, &self.inverse);
+        let drift = self.nominal.drift(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
             Design::Adrc => (
                 BarrierTerms::blf(
@@ -469,7 +622,7 @@ impl SharedState {
     /// Advance the RLESO bank with the applied input (spec D, K).
     pub fn observe(&mut self, applied: &Command) {
         if let Some(bank) = self.observers.as_mut() {
-            let b = self.inverse.input_gain();
+            let b = self.nominal.input_gain();
             let tau = applied.per_channel();
             let input = core::array::from_fn(|i| b[i] * tau[i]);
             bank.update(self.config.h, &self.last_nu, &self.last_drift, &input);

@@ -2,9 +2,13 @@
 //! with a quadratic Lyapunov function, no observer compensation, and a
 //! boundary-layer switching term in step 6.
 
+use alloc::string::String;
 use alloc::vec::Vec;
 
-use super::{BacksteppingConfig, Controller, Design, InvalidParameter, SharedState, Telemetry};
+use super::{
+    BacksteppingConfig, BacksteppingTelemetry, Controller, Design, InvalidParameter, Rule,
+    SharedState, Telemetry,
+};
 use crate::math::sat;
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
@@ -61,7 +65,7 @@ impl SmcGains {
             .map(|(key, value)| InvalidParameter {
                 key,
                 value,
-                reason: "must be a finite number ≥ 0",
+                rule: Rule::NonNegativeFinite,
             });
         let phi = phi
             .into_iter()
@@ -69,7 +73,7 @@ impl SmcGains {
             .map(|(key, value)| InvalidParameter {
                 key,
                 value,
-                reason: "must be a positive finite number",
+                rule: Rule::PositiveFinite,
             });
         eta.chain(phi).collect()
     }
@@ -101,7 +105,7 @@ impl BacksteppingSmc {
 }
 
 impl Controller for BacksteppingSmc {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "smc"
     }
 
@@ -122,6 +126,16 @@ impl Controller for BacksteppingSmc {
         self.shared.observe(applied);
     }
 
+    fn channel_names(&self) -> Vec<String> {
+        Telemetry::channel_names()
+    }
+
+    fn channels(&self, out: &mut [f64]) {
+        self.shared.telemetry.write_channels(out);
+    }
+}
+
+impl BacksteppingTelemetry for BacksteppingSmc {
     fn telemetry(&self) -> &Telemetry {
         &self.shared.telemetry
     }

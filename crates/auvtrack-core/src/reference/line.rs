@@ -2,7 +2,7 @@
 //! reference beside the helix of spec E.1 (ψd, θd constant, ψ̇d = θ̇d = U̇d = 0).
 
 use super::{ReferencePoint, Trajectory};
-use crate::control::InvalidParameter;
+use crate::invalid::{InvalidParameter, Rule};
 use crate::math::{cos, sin};
 
 /// Straight line (NED earth frame, z = depth positive down):
@@ -43,12 +43,11 @@ impl StraightLine {
     /// (ρd > 0, spec E.2). Keys are relative: `start`, `heading`, `speed`,
     /// `depth_rate`.
     pub fn validate(&self) -> Result<(), InvalidParameter> {
-        let finite = "must be finite";
         if let Some(&value) = self.start.iter().find(|v| !v.is_finite()) {
             return Err(InvalidParameter {
                 key: "start",
                 value,
-                reason: finite,
+                rule: Rule::Finite,
             });
         }
         for (key, value) in [("heading", self.heading), ("depth_rate", self.depth_rate)] {
@@ -56,7 +55,7 @@ impl StraightLine {
                 return Err(InvalidParameter {
                     key,
                     value,
-                    reason: finite,
+                    rule: Rule::Finite,
                 });
             }
         }
@@ -64,7 +63,7 @@ impl StraightLine {
             return Err(InvalidParameter {
                 key: "speed",
                 value: self.speed,
-                reason: "must be positive and finite (the desired yaw needs horizontal motion)",
+                rule: Rule::HorizontalMotion,
             });
         }
         Ok(())

@@ -1,0 +1,298 @@
+//! One control period of the closed loop (docs/model.md §15), generic over
+//! the plant, the controller and the reference: measure, control, observe,
+//! integrate the plant with the input held. The simulation layer
+//! (`auvtrack-sim`) wraps it with sensors, actuators, stop rules and
+//! recorders; [`ClosedLoop::step`] is the ideal sample of the paper's
+//! backstepping controllers, for tests and the reference comparison.
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::control::{BacksteppingTelemetry, Controller, Telemetry};
+use crate::model::{Command, State, VehicleParams};
+use crate::plant::PlantModel;
+use crate::reference::{ReferencePoint, Trajectory};
+
+/// Everything known about sample k of a backstepping run, in typed form:
+/// the record the paper's figures and reference comparisons read.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Sample index k.
+    pub k: u64,
+    /// t = k h \[s\].
+    pub t: f64,
+    /// True state at t.
+    pub state: State,
+    /// Reference at t.
+    pub reference: ReferencePoint,
+    /// Input applied over \[t, t + h).
+    pub applied: Command,
+    /// Actual lumped disturbance D\[k\] (docs/model.md §7) under the applied input.
+    pub lumped: [f64; 5],
+    /// Controller intermediates of this sample.
+    pub telemetry: Telemetry,
+}
+
+impl Sample {
+    /// Column names of a recorded row, exactly as the reference CSVs list them.
+    pub const COLUMNS: [&'static str; 46] = [
+        "t",
+        "x",
+        "y",
+        "z",
+        "theta",
+        "psi",
+        "u",
+        "v",
+        "w",
+        "q",
+        "r",
+        "xd",
+        "yd",
+        "zd",
+        "theta_d",
+        "psi_d",
+        "tau_u",
+        "tau_q",
+        "tau_r",
+        "Du_hat",
+        "Dv_hat",
+        "Dw_hat",
+        "Dq_hat",
+        "Dr_hat",
+        "Du",
+        "Dv",
+        "Dw",
+        "Dq",
+        "Dr",
+        "xe",
+        "ye",
+        "ze",
+        "kb",
+        "ud",
+        "qd",
+        "rd",
+        "ud_td",
+        "qd_td",
+        "rd_td",
+        "dud_td",
+        "dqd_td",
+        "drd_td",
+        "theta_star",
+        "psie_star",
+        "dtheta_star",
+        "dpsie_star",
+    ];
+
+    /// The values of [`Sample::COLUMNS`], in that order.
+    pub fn row(&self) -> [f64; 46] {
+        let s = &self.state;
+        let tm = &self.telemetry;
+        let v = &tm.virtuals;
+        let p = &self.reference.p;
+        let [dh0, dh1, dh2, dh3, dh4] = tm.d_hat;
+        let [d0, d1, d2, d3, d4] = self.lumped;
+        [
+            self.t,
+            s.x,
+            s.y,
+            s.z,
+            s.theta,
+            s.psi,
+            s.u,
+            s.v,
+            s.w,
+            s.q,
+            s.r,
+            p[0],
+            p[1],
+            p[2],
+            tm.desired.theta_d,
+            tm.desired.psi_d,
+            self.applied.tau_u,
+            self.applied.tau_q,
+            self.applied.tau_r,
+            dh0,
+            dh1,
+            dh2,
+            dh3,
+            dh4,
+            d0,
+            d1,
+            d2,
+            d3,
+            d4,
+            tm.errors.e[0],
+            tm.errors.e[1],
+            tm.errors.e[2],
+            tm.barrier.kb,
+            v.ud,
+            v.qd,
+            v.rd,
+            tm.filtered[0],
+            tm.filtered[1],
+            tm.filtered[2],
+            tm.filtered_rates[0],
+            tm.filtered_rates[1],
+            tm.filtered_rates[2],
+            v.theta_star,
+            v.psie_star,
+            v.dtheta_star,
+            v.dpsie_star,
+        ]
+    }
+}
+
+/// The sampled-data loop of docs/model.md §15 for one plant, controller and
+/// reference, at sample k.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop<P: PlantModel, C, T> {
+    /// The simulated vehicle.
+    pub plant: P,
+    /// The model the controller was designed with (the logged D is relative to it).
+    nominal: VehicleParams,
+    /// The controller.
+    pub controller: C,
+    /// The reference trajectory.
+    pub trajectory: T,
+    h: f64,
+    substeps: u32,
+    k: u64,
+    state: P::State,
+    /// The full state vector of `state`, given to [`Controller::step_full`].
+    full: Vec<f64>,
+}
+
+impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
+    /// A loop at sample 0 with the given initial state, control period `h`
+    /// and one plant integration step per period.
+    pub fn new(
+        plant: P,
+        nominal: VehicleParams,
+        controller: C,
+        trajectory: T,
+        h: f64,
+        initial: P::State,
+    ) -> Self {
+        let mut full = vec![0.0; plant.state_names().len()];
+        plant.write_state(&initial, &mut full);
+        let mut lp = Self {
+            plant,
+            nominal,
+            controller,
+            trajectory,
+            h,
+            substeps: 1,
+            k: 0,
+            state: initial,
+            full,
+        };
+        lp.plant.start(h, 1);
+        lp
+    }
+
+    /// The same loop integrating the plant with `n` steps per control
+    /// period (0 is taken as 1).
+    pub fn with_substeps(mut self, n: u32) -> Self {
+        self.substeps = n.max(1);
+        self.plant.start(self.h, self.substeps);
+        self
+    }
+
+    /// The model the controller was designed with.
+    pub fn nominal(&self) -> &VehicleParams {
+        &self.nominal
+    }
+
+    /// Control period h \[s\].
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// Plant integration steps per control period (≥ 1).
+    pub fn substeps(&self) -> u32 {
+        self.substeps
+    }
+
+    /// Current sample index.
+    pub fn k(&self) -> u64 {
+        self.k
+    }
+
+    /// Current time t = k h (computed, not accumulated, so it does not drift).
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.h
+    }
+
+    /// Current true state of the vehicle.
+    pub fn state(&self) -> &P::State {
+        &self.state
+    }
+
+    /// The ten-state projection of the true state.
+    pub fn truth(&self) -> State {
+        self.plant.project(&self.state)
+    }
+
+    /// The full true state vector, in the order of [`PlantModel::state_names`].
+    pub fn full_state(&self) -> &[f64] {
+        &self.full
+    }
+
+    /// The reference and the controller's command for the current sample
+    /// from the measurement `measured` (the true projection when sensors are ideal).
+    pub fn control(&mut self, measured: &State) -> (ReferencePoint, Command) {
+        let t = self.time();
+        let reference = self.trajectory.sample(t);
+        let command = self
+            .controller
+            .step_full(t, measured, &self.full, &reference);
+        (reference, command)
+    }
+
+    /// Apply `applied` over one control period: advance the controller's
+    /// observers with `observed` (what they assume was applied; the
+    /// applied input when actuators are ideal), integrate the plant and
+    /// move to sample k + 1. Returns the lumped disturbance D\[k\]
+    /// (docs/model.md §7) of the sample left, relative to `observed`.
+    pub fn advance(&mut self, applied: &Command, observed: &Command) -> [f64; 5] {
+        self.controller.observe(observed);
+        let truth = self.plant.project(&self.state);
+        let step = self.plant.step(self.k, &self.state, applied);
+        let lumped = self.nominal.lumped_residual(
+            &truth.nu(),
+            crate::math::sin(truth.theta),
+            &step.accelerations,
+            observed,
+        );
+        self.state = step.next;
+        self.plant.write_state(&self.state, &mut self.full);
+        self.k += 1;
+        lumped
+    }
+}
+
+impl<P, C, T> ClosedLoop<P, C, T>
+where
+    P: PlantModel,
+    C: Controller + BacksteppingTelemetry,
+    T: Trajectory,
+{
+    /// One ideal sample of a backstepping controller: perfect measurement,
+    /// command applied as computed; the record of sample k.
+    pub fn step(&mut self) -> Sample {
+        let (k, t, state) = (self.k, self.time(), self.truth());
+        let (reference, command) = self.control(&state);
+        let telemetry: Telemetry = *self.controller.telemetry();
+        let lumped = self.advance(&command, &command);
+        Sample {
+            k,
+            t,
+            state,
+            reference,
+            applied: command,
+            lumped,
+            telemetry,
+        }
+    }
+}
