@@ -430,6 +430,7 @@ impl Command {
 mod tests {
     use super::*;
 
+    #[test]
     fn true_values_match_spec_c1() {
         let t = VehicleParams::default().scaled(&TrueFactors::default());
         let expect = [
@@ -441,6 +442,7 @@ mod tests {
         }
     }
 
+    #[test]
     fn kinematics_rotate_body_velocity() {
         // Heading 90°, level: surge moves east; pitch up 30° with surge: climbs (ż < 0).
         let s = State {

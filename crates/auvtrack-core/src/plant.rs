@@ -541,7 +541,6 @@ mod tests {
     }
 
     #[test]
-    #[test]
     fn stage_attitude_agrees_with_direct_evaluation() {
         let (theta0, psi0) = (0.3, -2.9);
         let base = Attitude::of(theta0, psi0);

@@ -5,7 +5,7 @@
 
 use core::f64::consts::PI;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use plotters::style::RGBColor;
 
 use crate::Series;

@@ -1,7 +1,7 @@
 //! # auvtrack-plot
 //!
 //! The paper's figure set (spec M.1) drawn from recorded closed-loop samples
-//! ([`auvtrack_core::integrate::Sample`], one per recorded control step), as
+//! ([`auvtrack_core::Sample`], one per recorded control step), as
 //! PNG and SVG files with an embedded DejaVu Sans font, so no system fonts or
 //! font libraries are needed.
 //!
@@ -36,7 +36,7 @@ mod render;
 
 use std::path::{Path, PathBuf};
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 
 pub use error::PlotError;
 pub use montecarlo::{

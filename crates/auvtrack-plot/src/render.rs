@@ -410,7 +410,7 @@ where
 mod tests {
     use super::*;
     use crate::Series;
-    use auvtrack_core::integrate::Sample;
+    use auvtrack_core::Sample;
 
     /// Every figure of `runs` drawn into memory as SVG.
     fn draw_all_svg(runs: &[Series<'_>]) -> Vec<String> {

@@ -8,7 +8,7 @@ mod support;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_plot::{FIGURE_NAMES, PlotError, write_figures};
 use support::labelled;
 

@@ -18,9 +18,11 @@ pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod sensor;
+pub mod simulation;
 mod validate;
 
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
-pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run};
+pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation};
 pub use scenario::Scenario;
+pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};

@@ -2,12 +2,10 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
-use auvtrack_core::BodyErrors;
-use auvtrack_core::integrate::Sample;
 use serde::Serialize;
 
-use crate::record::Recorder;
 use crate::scenario::MetricWindows;
+use crate::simulation::{Frame, Layout, Recorder};
 
 /// Root mean square from a running sum of squares (NaN for an empty window).
 #[derive(Clone, Copy, Debug, Default)]
@@ -246,18 +244,19 @@ pub struct MetricsRecorder {
     saturated: [u64; 3],
     rate: [Rms; 3],
     previous_applied: Option<[f64; 3]>,
-    /// The controller measured the true state, so its errors are the true ones.
-    measured_is_true: bool,
+    /// Index of the controller's D̂ channels (`Du_hat` … `Dr_hat`) among its
+    /// channels, learnt when the run starts.
+    d_hat: [Option<usize>; 5],
 }
+
+/// The channels holding the observer estimates D̂ the `eso_rmse_*` metrics compare with D.
+const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
 
 impl MetricsRecorder {
     /// The recorder for a run of `scenario` (its windows, step and actuator limits).
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
-        Self {
-            measured_is_true: scenario.sensors.is_ideal(),
-            ..Self::new(scenario.metrics, scenario.simulation.step)
-                .with_limits(scenario.actuators.limits())
-        }
+        Self::new(scenario.metrics, scenario.simulation.step)
+            .with_limits(scenario.actuators.limits())
     }
 
     /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
@@ -287,23 +286,22 @@ impl MetricsRecorder {
             saturated: [0; 3],
             rate: [Rms::default(); 3],
             previous_applied: None,
-            measured_is_true: false,
+            d_hat: [None; 5],
         }
     }
 
-    /// Add one sample. Errors are those of the true state (the controller's
-    /// telemetry holds the errors of what it measured).
-    pub fn add(&mut self, s: &Sample) {
-        let tm = &s.telemetry;
+    /// Learn where the controller's D̂ channels are.
+    pub fn start(&mut self, layout: &Layout<'_>) {
+        self.d_hat = D_HAT_CHANNELS.map(|name| layout.channels.iter().position(|c| c == name));
+    }
+
+    /// Add one sample. Errors and kb(t) are the loop's, from the true state.
+    pub fn add(&mut self, s: &Frame) {
         let p = s.state.position();
         let steady = s.t >= self.windows.steady_after;
-        let errors = if self.measured_is_true {
-            tm.errors
-        } else {
-            BodyErrors::new(&s.state, &s.reference, &tm.desired)
-        };
+        let errors = &s.errors;
         let e = errors.e;
-        let kb = tm.barrier.kb;
+        let kb = s.barrier.kb;
         let inv_kb = 1.0 / kb;
         for i in 0..3 {
             let earth = p[i] - s.reference.p[i];
@@ -324,7 +322,7 @@ impl MetricsRecorder {
             self.violation = Some(s.t);
         }
         let tau = s.applied.to_array();
-        let commanded = tm.command.to_array();
+        let commanded = s.commanded.to_array();
         for (i, (tau_i, limit)) in tau.into_iter().zip(self.limits).enumerate() {
             self.iabs_tau[i] += self.h * tau_i.abs();
             max_abs(&mut self.max_tau[i], tau_i);
@@ -338,7 +336,8 @@ impl MetricsRecorder {
         self.previous_applied = Some(tau);
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
-                self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
+                let d_hat = self.d_hat[i].map_or(f64::NAN, |j| s.channels[j]);
+                self.eso[i].add(d_hat - s.lumped[i]);
                 self.dist[i].add(s.lumped[i]);
             }
         }
@@ -398,8 +397,13 @@ impl MetricsRecorder {
 }
 
 impl Recorder for MetricsRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        self.add(sample);
+    fn start(&mut self, layout: &Layout<'_>) -> std::io::Result<()> {
+        MetricsRecorder::start(self, layout);
+        Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        self.add(frame);
         Ok(())
     }
 }

@@ -60,7 +60,7 @@ use std::path::Path;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use auvtrack_core::integrate::Sample;
+use crate::simulation::Frame;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -535,9 +535,9 @@ struct RatioRecorder {
 }
 
 impl Recorder for RatioRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        if sample.k % self.stride == 0 {
-            self.values.push(sample.telemetry.barrier.ratio);
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        if frame.k % self.stride == 0 {
+            self.values.push(frame.barrier.ratio);
         }
         Ok(())
     }

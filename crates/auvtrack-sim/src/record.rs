@@ -9,19 +9,10 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Component, Path, PathBuf};
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::{Sample, State, Telemetry};
 
-/// An observer of every sample of a run.
-pub trait Recorder {
-    /// Called for every sample k of the run, in order.
-    fn record(&mut self, sample: &Sample) -> io::Result<()>;
-
-    /// Called once when the run ends (finished or stopped early) with its
-    /// last recorded sample, if any: flush, and complete decimated series.
-    fn finish(&mut self, _last: Option<&Sample>) -> io::Result<()> {
-        Ok(())
-    }
-}
+pub use crate::simulation::Recorder;
+use crate::simulation::{Frame, Layout};
 
 /// Whether sample `k` is one of every `decimation` samples. Decimated
 /// recorders also keep the last sample of a run (see [`Recorder::finish`]),
@@ -30,23 +21,123 @@ pub fn keep(k: u64, decimation: u32) -> bool {
     k % u64::from(decimation.max(1)) == 0
 }
 
-/// Writes the columns of spec O ([`Sample::COLUMNS`]) at full precision
-/// (shortest round-trip decimal, e.g. `150.0`, `-0.19739555984988078`, `2.4e-5`), one row every `decimation` samples.
+/// Where a CSV column's value comes from in a [`Frame`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Source {
+    Time,
+    State(usize),
+    Reference(usize),
+    Applied(usize),
+    Commanded(usize),
+    Lumped(usize),
+    Error(usize),
+    Kb,
+    Channel(usize),
+    Full(usize),
+}
+
+impl Source {
+    fn value(self, f: &Frame) -> f64 {
+        match self {
+            Source::Time => f.t,
+            Source::State(i) => f.state.to_array()[i],
+            Source::Reference(i) => f.reference.p[i],
+            Source::Applied(i) => f.applied.to_array()[i],
+            Source::Commanded(i) => f.commanded.to_array()[i],
+            Source::Lumped(i) => f.lumped[i],
+            Source::Error(i) => f.errors.e[i],
+            Source::Kb => f.barrier.kb,
+            Source::Channel(i) => f.channels[i],
+            Source::Full(i) => f.full[i],
+        }
+    }
+}
+
+/// The columns of a run: those of the reference CSVs ([`Sample::COLUMNS`],
+/// with the commanded inputs after `tau_r` when `commanded`) that the run
+/// has, then the controller's other channels, then the vehicle's states
+/// beyond the ten-state projection.
+fn columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Source)> {
+    let mut out: Vec<(String, Source)> = Vec::new();
+    let fixed = |name: &str| -> Option<Source> {
+        let i3 = |names: [&str; 3]| names.iter().position(|n| *n == name);
+        if name == "t" {
+            return Some(Source::Time);
+        }
+        if name == "kb" {
+            return Some(Source::Kb);
+        }
+        if let Some(i) = State::FIELDS.iter().position(|n| *n == name) {
+            return Some(Source::State(i));
+        }
+        if let Some(i) = i3(["xd", "yd", "zd"]) {
+            return Some(Source::Reference(i));
+        }
+        if let Some(i) = i3(["tau_u", "tau_q", "tau_r"]) {
+            return Some(Source::Applied(i));
+        }
+        if let Some(i) = i3(COMMANDED_COLUMNS) {
+            return Some(Source::Commanded(i));
+        }
+        if let Some(i) = i3(["xe", "ye", "ze"]) {
+            return Some(Source::Error(i));
+        }
+        ["Du", "Dv", "Dw", "Dq", "Dr"]
+            .iter()
+            .position(|n| *n == name)
+            .map(Source::Lumped)
+    };
+    let mut names: Vec<&str> = Sample::COLUMNS.to_vec();
+    if commanded {
+        for (j, c) in COMMANDED_COLUMNS.iter().enumerate() {
+            names.insert(COMMANDED_AFTER + 1 + j, c);
+        }
+    }
+    for name in names {
+        let source = fixed(name).or_else(|| {
+            layout
+                .channels
+                .iter()
+                .position(|c| c == name)
+                .map(Source::Channel)
+        });
+        if let Some(source) = source {
+            out.push((name.to_string(), source));
+        }
+    }
+    for (i, c) in layout.channels.iter().enumerate() {
+        if !out.iter().any(|(n, _)| n == c) {
+            out.push((c.clone(), Source::Channel(i)));
+        }
+    }
+    for (i, c) in layout.state.iter().enumerate() {
+        if !State::FIELDS.contains(&c.as_str()) {
+            out.push((c.clone(), Source::Full(i)));
+        }
+    }
+    out
+}
+
+/// Writes the columns of the reference CSVs ([`Sample::COLUMNS`]; for
+/// another controller or vehicle, see [`Recorder::start`]) at full
+/// precision (shortest round-trip decimal, e.g. `150.0`,
+/// `-0.19739555984988078`, `2.4e-5`), one row every `decimation` samples.
 pub struct CsvRecorder {
     writer: csv::Writer<BufWriter<File>>,
     decimation: u32,
     commanded: bool,
+    sources: Vec<Source>,
     field: ryu::Buffer,
 }
 
 /// Columns of the commanded inputs, written right after the applied
-/// `tau_r` when actuators are modelled (issue 4).
+/// `tau_r` when actuators are modelled (docs/model.md §17).
 pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
 /// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
 const COMMANDED_AFTER: usize = 18;
 
 impl CsvRecorder {
-    /// Create the file and write the header of spec O's columns.
+    /// Create the file; the header is written when the run starts.
     pub fn create(path: &Path, decimation: u32) -> io::Result<Self> {
         Self::create_with(path, decimation, false)
     }
@@ -63,17 +154,12 @@ impl CsvRecorder {
 
     fn create_with(path: &Path, decimation: u32, commanded: bool) -> io::Result<Self> {
         let file = File::create(path)?;
-        let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
-        if commanded {
-            let (head, tail) = Sample::COLUMNS.split_at(COMMANDED_AFTER + 1);
-            writer.write_record(head.iter().chain(&COMMANDED_COLUMNS).chain(tail))?;
-        } else {
-            writer.write_record(Sample::COLUMNS)?;
-        }
+        let writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
         Ok(Self {
             writer,
             decimation,
             commanded,
+            sources: Vec::new(),
             field: ryu::Buffer::new(),
         })
     }
@@ -83,21 +169,12 @@ impl CsvRecorder {
         self.writer.flush()
     }
 
-    fn write_field(&mut self, value: f64) -> io::Result<()> {
-        // ryu: the shortest decimal that reads back to the same f64, about
-        // ten times faster than `Display` (which dominated a run's cost).
-        self.writer.write_field(self.field.format(value))?;
-        Ok(())
-    }
-
-    fn write_row(&mut self, sample: &Sample) -> io::Result<()> {
-        for (i, value) in sample.row().into_iter().enumerate() {
-            self.write_field(value)?;
-            if self.commanded && i == COMMANDED_AFTER {
-                for c in sample.telemetry.command.to_array() {
-                    self.write_field(c)?;
-                }
-            }
+    fn write_row(&mut self, frame: &Frame) -> io::Result<()> {
+        for source in &self.sources {
+            // ryu: the shortest decimal that reads back to the same f64, about
+            // ten times faster than `Display` (which dominated a run's cost).
+            self.writer
+                .write_field(self.field.format(source.value(frame)))?;
         }
         self.writer.write_record(None::<&[u8]>)?;
         Ok(())
@@ -105,25 +182,37 @@ impl CsvRecorder {
 }
 
 impl Recorder for CsvRecorder {
-    fn record(&mut self, sample: &Sample) -> io::Result<()> {
-        if keep(sample.k, self.decimation) {
-            self.write_row(sample)?;
+    fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
+        let columns = columns(layout, self.commanded);
+        self.writer
+            .write_record(columns.iter().map(|(name, _)| name.as_str()))?;
+        self.sources = columns.into_iter().map(|(_, s)| s).collect();
+        Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> io::Result<()> {
+        if keep(frame.k, self.decimation) {
+            self.write_row(frame)?;
         }
         Ok(())
     }
 
-    fn finish(&mut self, last: Option<&Sample>) -> io::Result<()> {
-        if let Some(s) = last.filter(|s| !keep(s.k, self.decimation)) {
-            self.write_row(s)?;
+    fn finish(&mut self, last: Option<&Frame>) -> io::Result<()> {
+        if let Some(f) = last.filter(|f| !keep(f.k, self.decimation)) {
+            self.write_row(f)?;
         }
         self.flush()
     }
 }
 
-/// Keeps decimated samples in memory for the figures.
+/// Keeps decimated samples of a backstepping run in memory for the figures,
+/// as typed [`Sample`]s (read from the controller's channels named in
+/// [`Telemetry::CHANNELS`]; a channel the controller lacks reads NaN).
 #[derive(Clone, Debug, Default)]
 pub struct TraceRecorder {
     decimation: u32,
+    /// Index of each of [`Telemetry::CHANNELS`] among the run's channels.
+    channels: Vec<Option<usize>>,
     /// The kept samples.
     pub samples: Vec<Sample>,
 }
@@ -133,22 +222,59 @@ impl TraceRecorder {
     pub fn new(decimation: u32, expected: usize) -> Self {
         Self {
             decimation,
+            channels: Vec::new(),
             samples: Vec::with_capacity(expected),
+        }
+    }
+
+    fn sample(&self, f: &Frame) -> Sample {
+        let values: [f64; 20] = core::array::from_fn(|i| {
+            self.channels
+                .get(i)
+                .copied()
+                .flatten()
+                .map_or(f64::NAN, |j| f.channels[j])
+        });
+        Sample {
+            k: f.k,
+            t: f.t,
+            state: f.state,
+            reference: f.reference,
+            applied: f.applied,
+            lumped: f.lumped,
+            telemetry: Telemetry::from_channels(
+                &values,
+                &f.state,
+                f.commanded,
+                f.desired,
+                f.errors,
+                f.barrier,
+            ),
         }
     }
 }
 
 impl Recorder for TraceRecorder {
-    fn record(&mut self, sample: &Sample) -> io::Result<()> {
-        if keep(sample.k, self.decimation) {
-            self.samples.push(*sample);
+    fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
+        self.channels = Telemetry::CHANNELS
+            .iter()
+            .map(|name| layout.channels.iter().position(|c| c == name))
+            .collect();
+        Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> io::Result<()> {
+        if keep(frame.k, self.decimation) {
+            let sample = self.sample(frame);
+            self.samples.push(sample);
         }
         Ok(())
     }
 
-    fn finish(&mut self, last: Option<&Sample>) -> io::Result<()> {
-        if let Some(s) = last.filter(|s| !keep(s.k, self.decimation)) {
-            self.samples.push(*s);
+    fn finish(&mut self, last: Option<&Frame>) -> io::Result<()> {
+        if let Some(f) = last.filter(|f| !keep(f.k, self.decimation)) {
+            let sample = self.sample(f);
+            self.samples.push(sample);
         }
         Ok(())
     }
@@ -388,12 +514,12 @@ mod tests {
     #[test]
     fn decimation_keeps_every_nth_and_the_last() {
         let mut trace = TraceRecorder::new(10, 4);
-        let mut sample = Sample::default();
+        let mut frame = Frame::default();
         for k in 0..=23 {
-            sample.k = k;
-            trace.record(&sample).unwrap();
+            frame.k = k;
+            trace.record(&frame).unwrap();
         }
-        trace.finish(Some(&sample)).unwrap();
+        trace.finish(Some(&frame)).unwrap();
         let kept: Vec<u64> = trace.samples.iter().map(|s| s.k).collect();
         assert_eq!(kept, vec![0, 10, 20, 23]);
     }

@@ -1,7 +1,7 @@
 //! Physical and numerical rules a scenario must satisfy before it runs.
 
 use auvtrack_core::barrier::BarrierBound;
-use auvtrack_core::control::InvalidParameter;
+use auvtrack_core::{InvalidParameter, Rule};
 use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
@@ -134,7 +134,7 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             // An omitted h0 is the step: a bad step is reported as such.
             continue;
         }
-        let problem = Problem::new(key, p.value, controller_reason(s, &p));
+        let problem = Problem::new(key, p.value, controller_reason(&p));
         if !problems.contains(&problem) {
             problems.push(problem);
         }
@@ -179,7 +179,7 @@ fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
                 problems.push(Problem::new(
                     format!("trajectory.{}", p.key),
                     p.value,
-                    p.reason,
+                    p.rule.to_string(),
                 ));
             }
         }
@@ -312,24 +312,21 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     }
 }
 
-/// The core's reason for a controller parameter, with the values a
-/// comparison rule compares against.
-fn controller_reason(s: &Scenario, p: &InvalidParameter) -> String {
-    let h = s.simulation.step;
-    let finite = p.value.is_finite();
-    match p.key {
-        key if finite && key.starts_with("observer.") && p.reason.contains("ω·h") => format!(
+/// The rule a controller parameter breaks, worded with the scenario's
+/// keys and the values a comparison rule compares against.
+fn controller_reason(p: &InvalidParameter) -> String {
+    match p.rule {
+        Rule::ObserverStable { h } => format!(
             "ω·h = {} × {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable",
             p.value,
             p.value * h
         ),
-        "barrier.kb0" if finite => format!(
-            "must be larger than controller.barrier.kb_inf = {}",
-            s.controller.barrier.kb_inf
-        ),
-        "td.h0" if finite && p.value > 0.0 => {
+        Rule::LargerThan { other, bound } => {
+            format!("must be larger than controller.{other} = {bound}")
+        }
+        Rule::AtLeastStep { h } => {
             format!("must be ≥ simulation.step = {h} (h0 < h makes fhan chatter)")
         }
-        _ => p.reason.to_string(),
+        rule => rule.to_string(),
     }
 }

@@ -4,7 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_core::paper;
 use auvtrack_sim::record::TraceRecorder;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, Scenario, run};

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario};

@@ -1,14 +1,14 @@
 //! The paper scenario's closed-loop runs, recorded like the CSV writer does
 //! (shared by the tests and the `paper_figures` example).
 
-use auvtrack_core::integrate::{ClosedLoop, Sample};
 use auvtrack_core::paper;
-use auvtrack_core::{Controller, Trajectory};
+use auvtrack_core::{BacksteppingTelemetry, Controller, Plant, Trajectory};
+use auvtrack_core::{ClosedLoop, Sample};
 use auvtrack_plot::Series;
 
 /// Samples k = 0 … T/h of `closed_loop`, keeping every `every`-th.
-fn record<C: Controller, T: Trajectory>(
-    mut closed_loop: ClosedLoop<C, T>,
+fn record<C: Controller + BacksteppingTelemetry, T: Trajectory>(
+    mut closed_loop: ClosedLoop<Plant, C, T>,
     every: usize,
 ) -> Vec<Sample> {
     let last = (paper::DURATION / paper::STEP).round() as usize;

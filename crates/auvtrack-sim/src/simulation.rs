@@ -1,0 +1,407 @@
+//! The public simulation loop (docs/model.md §15, §17): any plant
+//! ([`PlantModel`]), any controller ([`Controller`]) and any reference
+//! ([`Trajectory`]), with sensors, actuators and sub-stepping around the
+//! core's closed-loop period, stop rules, and recorders as observers.
+//!
+//! Per sample k: the sensors measure the true state's ten-state projection,
+//! the controller computes its command (and reports its channels and
+//! whether it asks to stop), the actuators turn the command into the
+//! applied input, the plant integrates one period with it held, and the
+//! loop hands every recorder a [`Frame`]: the true state, reference,
+//! commanded and applied inputs, lumped disturbance, the loop's own
+//! tracking errors and barrier terms (from the true state and the given
+//! kb(t), for every controller) and the controller's channels.
+//!
+//! A run stops at its last sample, when a state, input or channel is no
+//! longer finite (that sample is not recorded), when |θ| reaches the pitch
+//! limit, when the controller asks to, or when `interrupt` is set; what was
+//! computed until then is kept and [`Outcome`] says when and why.
+
+use std::io;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use auvtrack_core::{
+    BarrierBound, BarrierTerms, BodyErrors, ClosedLoop, Command, Controller, DesiredMotion,
+    PlantModel, ReferencePoint, State, Trajectory, VehicleParams,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::actuator::{ActuatorChain, Actuators, ObserverInput};
+use crate::sensor::{SensorModel, Sensors};
+
+/// The names of a run's recorded values, known when it starts: the
+/// vehicle's full state vector and the controller's channels.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout<'a> {
+    /// [`PlantModel::state_names`], the order of [`Frame::full`].
+    pub state: &'a [String],
+    /// [`Controller::channel_names`], the order of [`Frame::channels`].
+    pub channels: &'a [String],
+}
+
+/// Everything known about sample k of a run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Frame {
+    /// Sample index k.
+    pub k: u64,
+    /// t = k h \[s\].
+    pub t: f64,
+    /// True state (ten-state projection) at t.
+    pub state: State,
+    /// The vehicle's full true state vector (names in [`Layout::state`]).
+    pub full: Vec<f64>,
+    /// Reference at t.
+    pub reference: ReferencePoint,
+    /// Desired attitude and speed of the reference (docs/model.md §10).
+    pub desired: DesiredMotion,
+    /// Body-frame errors of the true state (docs/model.md §11).
+    pub errors: BodyErrors,
+    /// kb(t) and |e|/kb of the true error (docs/model.md §12; the
+    /// quadratic-Lyapunov form, so the terms do not depend on the controller).
+    pub barrier: BarrierTerms,
+    /// The controller's command.
+    pub commanded: Command,
+    /// Input applied over \[t, t + h) (after the actuators).
+    pub applied: Command,
+    /// Actual lumped disturbance D\[k\] (docs/model.md §7) relative to the
+    /// input the controller's observers assume.
+    pub lumped: [f64; 5],
+    /// The controller's channels (names in [`Layout::channels`]).
+    pub channels: Vec<f64>,
+}
+
+impl Frame {
+    /// The value of the controller channel `name` of `layout`, if it has one.
+    pub fn channel(&self, layout: &Layout<'_>, name: &str) -> Option<f64> {
+        let i = layout.channels.iter().position(|c| c == name)?;
+        self.channels.get(i).copied()
+    }
+}
+
+/// An observer of every sample of a run (it never steers it).
+pub trait Recorder {
+    /// Called once before the first sample with the run's names.
+    fn start(&mut self, _layout: &Layout<'_>) -> io::Result<()> {
+        Ok(())
+    }
+
+    /// Called for every sample k of the run, in order.
+    fn record(&mut self, frame: &Frame) -> io::Result<()>;
+
+    /// Called once when the run ends (finished or stopped early) with its
+    /// last recorded sample, if any: flush, and complete decimated series.
+    fn finish(&mut self, _last: Option<&Frame>) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Reached the duration.
+    Finished,
+    /// A state, input or controller channel became NaN or infinite.
+    NonFinite,
+    /// |θ| reached the pitch limit (the kinematics are singular at 90°).
+    PitchLimit,
+    /// The controller asked to stop: a constraint it relies on was lost
+    /// (the ADRC's: the position error reached the barrier kb(t)).
+    BarrierLost,
+    /// Stopped by the user (Ctrl-C / SIGTERM).
+    Interrupted,
+}
+
+impl EndReason {
+    /// True unless the run reached its duration.
+    pub fn is_early(self) -> bool {
+        self != Self::Finished
+    }
+}
+
+/// How a run of [`Simulation::run`] went.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    /// How it ended.
+    pub end: EndReason,
+    /// What happened, in words (empty when finished).
+    pub detail: String,
+    /// Time of the last sample recorded \[s\].
+    pub end_time: f64,
+    /// Samples recorded (k = 0 … samples − 1).
+    pub samples: u64,
+    /// The true state at the end (for a non-finite end: the offending state).
+    pub last_state: State,
+    /// Wall time of the loop \[s\].
+    pub wall_seconds: f64,
+}
+
+/// A closed-loop run being set up: plant, controller, reference and
+/// initial state, with the paper's defaults for everything else
+/// (ideal sensors and actuators, one plant step per period, the paper's
+/// nominal model for the logged D, kb(t) and pitch limit 85°).
+pub struct Simulation<P: PlantModel, C, T> {
+    closed_loop: ClosedLoop<P, C, T>,
+    barrier: BarrierBound,
+    last_sample: u64,
+    pitch_limit: f64,
+    sensors: Option<SensorModel>,
+    actuators: ActuatorChain,
+    observer_input: ObserverInput,
+}
+
+impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
+    /// A run of `duration` seconds at control period `h` from `initial`.
+    pub fn new(
+        plant: P,
+        controller: C,
+        trajectory: T,
+        initial: P::State,
+        h: f64,
+        duration: f64,
+    ) -> Self {
+        let nominal = VehicleParams::default();
+        Self {
+            closed_loop: ClosedLoop::new(plant, nominal, controller, trajectory, h, initial),
+            barrier: BarrierBound::default(),
+            last_sample: (duration / h).round() as u64,
+            pitch_limit: 85f64.to_radians(),
+            sensors: None,
+            actuators: ActuatorChain::new(&Actuators::default(), h),
+            observer_input: ObserverInput::default(),
+        }
+    }
+
+    /// The model the logged lumped disturbance D is relative to (normally
+    /// the controller's nominal model).
+    pub fn nominal(mut self, nominal: VehicleParams) -> Self {
+        let lp = self.closed_loop;
+        let (h, substeps) = (lp.h(), lp.substeps());
+        let initial = *lp.state();
+        self.closed_loop =
+            ClosedLoop::new(lp.plant, nominal, lp.controller, lp.trajectory, h, initial)
+                .with_substeps(substeps);
+        self
+    }
+
+    /// The bound kb(t) of the recorded barrier terms.
+    pub fn barrier(self, barrier: BarrierBound) -> Self {
+        Self { barrier, ..self }
+    }
+
+    /// Plant integration steps per control period (0 is taken as 1).
+    pub fn substeps(mut self, n: u32) -> Self {
+        self.closed_loop = self.closed_loop.with_substeps(n);
+        self
+    }
+
+    /// Stop when |θ| reaches `degrees`.
+    pub fn pitch_limit_deg(self, degrees: f64) -> Self {
+        Self {
+            pitch_limit: degrees.to_radians(),
+            ..self
+        }
+    }
+
+    /// Measure through `sensors` (ideal sensors are skipped).
+    pub fn sensors(self, sensors: &Sensors) -> Self {
+        Self {
+            sensors: (!sensors.is_ideal()).then(|| SensorModel::new(sensors)),
+            ..self
+        }
+    }
+
+    /// Apply the command through `actuators`.
+    pub fn actuators(self, actuators: &Actuators) -> Self {
+        let h = self.closed_loop.h();
+        Self {
+            actuators: ActuatorChain::new(actuators, h),
+            observer_input: actuators.observer_input,
+            ..self
+        }
+    }
+
+    /// The controller (after a run: in its final state).
+    pub fn controller(&self) -> &C {
+        &self.closed_loop.controller
+    }
+
+    /// Run to the end, feeding every sample to the `recorders`.
+    /// `interrupt`, when set by another thread, stops the run after the
+    /// current sample (recorded as the last one). Errors are the recorders'.
+    pub fn run(
+        &mut self,
+        recorders: &mut [&mut dyn Recorder],
+        interrupt: &AtomicBool,
+    ) -> io::Result<Outcome> {
+        let lp = &mut self.closed_loop;
+        let state_names = lp.plant.state_names();
+        let channel_names = lp.controller.channel_names();
+        let layout = Layout {
+            state: &state_names,
+            channels: &channel_names,
+        };
+        for r in recorders.iter_mut() {
+            r.start(&layout)?;
+        }
+        let start = Instant::now();
+        let mut end = (EndReason::Finished, String::new());
+        // Two frames, written alternately: the last recorded one stays in
+        // place for `finish` without copying each sample.
+        let blank = Frame {
+            full: vec![0.0; state_names.len()],
+            channels: vec![0.0; channel_names.len()],
+            ..Frame::default()
+        };
+        let mut frames = [blank.clone(), blank];
+        let mut current = 0;
+        let mut recorded: Option<usize> = None;
+        let mut last_state;
+        loop {
+            let frame = &mut frames[current];
+            let (k, t) = (lp.k(), lp.time());
+            let truth = lp.truth();
+            let measured = self.sensors.as_mut().map_or(truth, |m| m.measure(&truth));
+            let (reference, commanded) = lp.control(&measured);
+            lp.controller.channels(&mut frame.channels);
+            let stop_request = lp.controller.stop_request();
+            let out = self.actuators.step(t, &commanded);
+            let observed = out.observed(&commanded, self.observer_input);
+            frame.full.copy_from_slice(lp.full_state());
+            frame.lumped = lp.advance(&out.applied, &observed);
+            let desired = DesiredMotion::from_reference(&reference);
+            let errors = BodyErrors::new(&truth, &reference, &desired);
+            frame.k = k;
+            frame.t = t;
+            frame.state = truth;
+            frame.reference = reference;
+            frame.desired = desired;
+            frame.errors = errors;
+            frame.barrier = BarrierTerms::quadratic(&self.barrier, t, errors.norm_sq());
+            frame.commanded = commanded;
+            frame.applied = out.applied;
+            last_state = truth;
+            let finite = truth.is_finite()
+                && out.applied.is_finite()
+                && frame.channels.iter().all(|x| x.is_finite());
+            if !finite {
+                // A non-finite row is not written: the series ends with the previous sample.
+                end = (
+                    EndReason::NonFinite,
+                    format!(
+                        "non-finite state or control at t = {t:.2} s: {}; applied {}",
+                        describe_state(&truth),
+                        describe_command(&out.applied)
+                    ),
+                );
+                break;
+            }
+            let frame = &frames[current];
+            for r in recorders.iter_mut() {
+                r.record(frame)?;
+            }
+            recorded = Some(current);
+            if truth.theta.abs() >= self.pitch_limit {
+                end = (
+                    EndReason::PitchLimit,
+                    format!(
+                        "|θ| = {:.1}° reached the pitch limit {:.1}° at t = {t:.2} s: {}",
+                        truth.theta.abs().to_degrees(),
+                        self.pitch_limit.to_degrees(),
+                        describe_state(&truth)
+                    ),
+                );
+                break;
+            }
+            if let Some(request) = stop_request {
+                end = (
+                    EndReason::BarrierLost,
+                    format!(
+                        "the controller stopped the run at t = {t:.2} s: {} no longer holds (true |e| = {:.4} m, kb = {:.4} m): {}",
+                        request.constraint,
+                        frame.errors.norm_sq().sqrt(),
+                        frame.barrier.kb,
+                        describe_state(&truth)
+                    ),
+                );
+                break;
+            }
+            if interrupt.load(Ordering::Relaxed) {
+                end = (
+                    EndReason::Interrupted,
+                    format!("interrupted at t = {t:.2} s"),
+                );
+                break;
+            }
+            if k == self.last_sample {
+                break;
+            }
+            current = 1 - current;
+        }
+        let final_frame = recorded.map(|i| &frames[i]);
+        for r in recorders.iter_mut() {
+            r.finish(final_frame)?;
+        }
+        Ok(Outcome {
+            end: end.0,
+            detail: end.1,
+            end_time: final_frame.map_or(0.0, |f| f.t),
+            samples: final_frame.map_or(0, |f| f.k + 1),
+            last_state,
+            wall_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// The state in words with units, e.g. `x = 0.940 m, …, θ = 85.8°, …`.
+pub fn describe_state(s: &State) -> String {
+    format!(
+        "x = {:.3} m, y = {:.3} m, z = {:.3} m, θ = {:.1}°, ψ = {:.1}°, u = {:.3} m/s, v = {:.3} m/s, w = {:.3} m/s, q = {:.1}°/s, r = {:.1}°/s",
+        s.x,
+        s.y,
+        s.z,
+        s.theta.to_degrees(),
+        s.psi.to_degrees(),
+        s.u,
+        s.v,
+        s.w,
+        s.q.to_degrees(),
+        s.r.to_degrees()
+    )
+}
+
+/// The input in words with units, e.g. `τu = 120.0 N, τq = 3.2 N·m, τr = −1.0 N·m`.
+pub fn describe_command(c: &Command) -> String {
+    format!(
+        "τu = {:.1} N, τq = {:.1} N·m, τr = {:.1} N·m",
+        c.tau_u, c.tau_q, c.tau_r
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_name_the_quantities_with_units() {
+        let s = State {
+            x: 0.94,
+            theta: 85.8f64.to_radians(),
+            ..State::default()
+        };
+        let text = describe_state(&s);
+        assert!(text.starts_with("x = 0.940 m, y = 0.000 m"), "{text}");
+        assert!(text.contains("θ = 85.8°"), "{text}");
+        assert!(!text.contains("State"), "{text}");
+        let c = Command {
+            tau_u: f64::NAN,
+            tau_q: 2.0,
+            tau_r: -1.0,
+        };
+        assert_eq!(
+            describe_command(&c),
+            "τu = NaN N, τq = 2.0 N·m, τr = -1.0 N·m"
+        );
+    }
+}
