@@ -88,3 +88,5 @@ impl fmt::Display for InvalidParameter {
         write!(f, "{} = {}: {}", self.key, self.value, self.rule)
     }
 }
+
+impl core::error::Error for InvalidParameter {}

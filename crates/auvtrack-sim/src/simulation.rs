@@ -354,28 +354,43 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
     }
 }
 
+/// `x` with `decimals` decimals, or in exponent form when it is too large
+/// for that to read well.
+fn number(x: f64, decimals: usize) -> String {
+    if x.is_finite() && x.abs() >= 1e6 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.decimals$}")
+    }
+}
+
 /// The state in words with units, e.g. `x = 0.940 m, …, θ = 85.8°, …`.
 pub fn describe_state(s: &State) -> String {
+    let m = |x: f64| number(x, 3);
+    let deg = |x: f64| number(x.to_degrees(), 1);
     format!(
-        "x = {:.3} m, y = {:.3} m, z = {:.3} m, θ = {:.1}°, ψ = {:.1}°, u = {:.3} m/s, v = {:.3} m/s, w = {:.3} m/s, q = {:.1}°/s, r = {:.1}°/s",
-        s.x,
-        s.y,
-        s.z,
-        s.theta.to_degrees(),
-        s.psi.to_degrees(),
-        s.u,
-        s.v,
-        s.w,
-        s.q.to_degrees(),
-        s.r.to_degrees()
+        "x = {} m, y = {} m, z = {} m, θ = {}°, ψ = {}°, u = {} m/s, v = {} m/s, w = {} m/s, q = {}°/s, r = {}°/s",
+        m(s.x),
+        m(s.y),
+        m(s.z),
+        deg(s.theta),
+        deg(s.psi),
+        m(s.u),
+        m(s.v),
+        m(s.w),
+        deg(s.q),
+        deg(s.r)
     )
 }
 
 /// The input in words with units, e.g. `τu = 120.0 N, τq = 3.2 N·m, τr = −1.0 N·m`.
 pub fn describe_command(c: &Command) -> String {
+    let n = |x: f64| number(x, 1);
     format!(
-        "τu = {:.1} N, τq = {:.1} N·m, τr = {:.1} N·m",
-        c.tau_u, c.tau_q, c.tau_r
+        "τu = {} N, τq = {} N·m, τr = {} N·m",
+        n(c.tau_u),
+        n(c.tau_q),
+        n(c.tau_r)
     )
 }
 
@@ -394,6 +409,15 @@ mod tests {
         assert!(text.starts_with("x = 0.940 m, y = 0.000 m"), "{text}");
         assert!(text.contains("θ = 85.8°"), "{text}");
         assert!(!text.contains("State"), "{text}");
+        let huge = describe_state(&State {
+            y: 1.3e200,
+            u: f64::NEG_INFINITY,
+            ..State::default()
+        });
+        assert!(
+            huge.contains("y = 1.300e200 m") && huge.contains("u = -inf m/s"),
+            "{huge}"
+        );
         let c = Command {
             tau_u: f64::NAN,
             tau_q: 2.0,

@@ -218,7 +218,7 @@ fn ended_early(out: &Path, o: &Output, reason: &str, words: &[&str]) -> f64 {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    for w in ["SMC: run ended early", "t = ", "state State {"]
+    for w in ["SMC: run ended early", "t = ", "x = ", " m, θ = "]
         .iter()
         .chain(words)
     {
@@ -230,7 +230,10 @@ fn ended_early(out: &Path, o: &Output, reason: &str, words: &[&str]) -> f64 {
     assert_eq!(run["end"], reason, "{manifest}");
     let end_time = run["end_time"].as_f64().unwrap();
     let detail = run["detail"].as_str().unwrap();
-    assert!(detail.contains("state State {"), "{detail}");
+    assert!(
+        detail.contains(" m, θ = ") && !detail.contains("State {"),
+        "{detail}"
+    );
     let times = complete_rows(&out.join("smc.csv"));
     assert_eq!(times.len() as u64, run["samples"].as_u64().unwrap());
     assert!(

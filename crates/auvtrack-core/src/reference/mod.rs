@@ -27,7 +27,33 @@ impl ReferencePoint {
     }
 }
 
-/// A reference trajectory with analytic first and second derivatives.
+/// A reference trajectory with analytic first and second derivatives
+/// (docs/model.md §10).
+///
+/// # Example
+///
+/// A constant-depth circle of radius 10 m at 0.1 rad/s:
+///
+/// ```
+/// use auvtrack_core::{ReferencePoint, Trajectory};
+///
+/// struct Circle;
+///
+/// impl Trajectory for Circle {
+///     fn sample(&self, t: f64) -> ReferencePoint {
+///         let (s, c) = (0.1 * t).sin_cos();
+///         ReferencePoint {
+///             p: [10.0 * c, 10.0 * s, 5.0],
+///             dp: [-s, c, 0.0],
+///             ddp: [-0.1 * c, -0.1 * s, 0.0],
+///         }
+///     }
+/// }
+///
+/// let rp = Circle.sample(0.0);
+/// assert_eq!(rp.p, [10.0, 0.0, 5.0]);
+/// assert_eq!(rp.horizontal_speed(), 1.0); // R ω
+/// ```
 pub trait Trajectory {
     /// Position, velocity and acceleration at time `t`.
     fn sample(&self, t: f64) -> ReferencePoint;
