@@ -33,17 +33,7 @@ pub struct BodyErrors {
 impl BodyErrors {
     /// Errors of `state` with respect to the reference point and desired attitude.
     pub fn new(state: &State, rp: &ReferencePoint, dm: &DesiredMotion) -> Self {
-        Self::with_attitude(state, &Attitude::of(state.theta, state.psi), rp, dm)
-    }
-
-    /// [`Self::new`] with the attitude of `state` already known.
-    pub fn with_attitude(
-        state: &State,
-        attitude: &Attitude,
-        rp: &ReferencePoint,
-        dm: &DesiredMotion,
-    ) -> Self {
-        let attitude = *attitude;
+        let attitude = Attitude::of(state.theta, state.psi);
         let d = [state.x - rp.p[0], state.y - rp.p[1], state.z - rp.p[2]];
         let e = attitude.earth_to_body(&d);
         let theta_e = state.theta - dm.theta_d;
