@@ -284,7 +284,7 @@ impl PlantModel for Plant {
 
     /// `substeps` RK4 steps over \[k h, (k + 1) h) with the input held and
     /// τd at the stage times (docs/model.md §15). The first stage of each
-    /// sub-step uses the exact attitude, the later ones [`stage_attitude`].
+    /// sub-step uses the exact attitude, the later ones `stage_attitude` (docs/model.md §16).
     fn step(&mut self, k: u64, state: &State, command: &Command) -> PlantStep<State> {
         let n = self.substeps;
         let hp = self.h / f64::from(n);

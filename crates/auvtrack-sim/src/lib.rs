@@ -23,6 +23,6 @@ mod validate;
 
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
-pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation};
+pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation_for};
 pub use scenario::Scenario;
 pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};

@@ -594,8 +594,8 @@ fn simulate(
         controllers.push(ControllerRecord {
             kind,
             end: outcome.end,
-            detail: outcome.detail,
             end_time: outcome.end_time,
+            detail: outcome.outcome.detail,
             metrics: metrics
                 .metrics()
                 .entries()

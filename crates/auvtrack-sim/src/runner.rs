@@ -4,12 +4,12 @@
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::control::{BacksteppingAdrc, BacksteppingSmc};
-use auvtrack_core::{Controller, InvalidParameter, Plant, State};
+use auvtrack_core::{Controller, InvalidParameter, Plant};
 use serde::Serialize;
 
 use crate::scenario::{Scenario, TrajectorySpec, controller_key};
 pub use crate::simulation::EndReason;
-use crate::simulation::{Recorder, Simulation};
+use crate::simulation::{Outcome, Recorder, Simulation};
 
 /// Which controller a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -42,23 +42,23 @@ impl ControllerKind {
     }
 }
 
-/// The result of one run.
+/// The result of one run of a built-in controller: which one, and how
+/// its run went (the fields of [`Outcome`] read through it).
 #[derive(Clone, Debug, Serialize)]
 pub struct RunOutcome {
     /// Which controller.
     pub controller: ControllerKind,
-    /// How it ended.
-    pub end: EndReason,
-    /// What happened, in words (empty when finished).
-    pub detail: String,
-    /// Time of the last sample recorded \[s\].
-    pub end_time: f64,
-    /// Samples recorded (k = 0 … samples − 1).
-    pub samples: u64,
-    /// The state at the end (for a non-finite end: the offending state).
-    pub last_state: State,
-    /// Wall time of the loop \[s\].
-    pub wall_seconds: f64,
+    /// How the run went.
+    #[serde(flatten)]
+    pub outcome: Outcome,
+}
+
+impl std::ops::Deref for RunOutcome {
+    type Target = Outcome;
+
+    fn deref(&self) -> &Outcome {
+        &self.outcome
+    }
 }
 
 /// A failure that is not the simulation's: a scenario the controllers
@@ -84,7 +84,7 @@ pub enum RunError {
 /// disturbance, current), reference, initial state, step, duration,
 /// sub-steps, pitch limit, barrier bound, sensors and actuators. Every
 /// controller gets the identical setting.
-pub fn simulation<C: Controller>(
+pub fn simulation_for<C: Controller>(
     scenario: &Scenario,
     controller: C,
 ) -> Simulation<Plant, C, TrajectorySpec> {
@@ -124,21 +124,16 @@ pub fn run(
     let outcome = match kind {
         ControllerKind::Adrc => {
             let controller = BacksteppingAdrc::new(nominal, config).map_err(invalid)?;
-            simulation(scenario, controller).run(recorders, interrupt)?
+            simulation_for(scenario, controller).run(recorders, interrupt)?
         }
         ControllerKind::Smc => {
             let controller =
                 BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?;
-            simulation(scenario, controller).run(recorders, interrupt)?
+            simulation_for(scenario, controller).run(recorders, interrupt)?
         }
     };
     Ok(RunOutcome {
         controller: kind,
-        end: outcome.end,
-        detail: outcome.detail,
-        end_time: outcome.end_time,
-        samples: outcome.samples,
-        last_state: outcome.last_state,
-        wall_seconds: outcome.wall_seconds,
+        outcome,
     })
 }

@@ -397,6 +397,121 @@ pub fn describe_command(c: &Command) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use auvtrack_core::{Helix, StopRequest, paper};
+
+    /// Holds 100 N of thrust, reports the time as a channel and asks to
+    /// stop from `stop_at` on.
+    struct Thrust {
+        t: f64,
+        stop_at: f64,
+    }
+
+    impl Controller for Thrust {
+        fn name(&self) -> &str {
+            "thrust"
+        }
+        fn step(&mut self, t: f64, _: &State, _: &ReferencePoint) -> Command {
+            self.t = t;
+            Command {
+                tau_u: 100.0,
+                ..Command::default()
+            }
+        }
+        fn observe(&mut self, _: &Command) {}
+        fn channel_names(&self) -> Vec<String> {
+            vec!["clock".into()]
+        }
+        fn channels(&self, out: &mut [f64]) {
+            out[0] = self.t;
+        }
+        fn stop_request(&self) -> Option<StopRequest> {
+            (self.t >= self.stop_at).then(|| StopRequest {
+                constraint: "the test's clock".into(),
+            })
+        }
+    }
+
+    /// Keeps the layout and every frame.
+    #[derive(Default)]
+    struct Keep {
+        names: Vec<String>,
+        frames: Vec<Frame>,
+        last: Option<u64>,
+    }
+
+    impl Recorder for Keep {
+        fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
+            self.names = layout
+                .state
+                .iter()
+                .chain(layout.channels)
+                .cloned()
+                .collect();
+            Ok(())
+        }
+        fn record(&mut self, frame: &Frame) -> io::Result<()> {
+            self.frames.push(frame.clone());
+            Ok(())
+        }
+        fn finish(&mut self, last: Option<&Frame>) -> io::Result<()> {
+            self.last = last.map(|f| f.k);
+            Ok(())
+        }
+    }
+
+    fn run(stop_at: f64, recorder: &mut Keep) -> Outcome {
+        let controller = Thrust { t: 0.0, stop_at };
+        Simulation::new(
+            paper::plant(),
+            controller,
+            Helix::default(),
+            State::paper_initial(),
+            0.01,
+            1.0,
+        )
+        .run(&mut [recorder], &AtomicBool::new(false))
+        .expect("no recorder fails")
+    }
+
+    #[test]
+    fn a_user_controller_runs_with_its_channels_and_stops_on_request() {
+        let mut keep = Keep::default();
+        let outcome = run(0.5, &mut keep);
+        assert_eq!(outcome.end, EndReason::BarrierLost);
+        assert!(
+            outcome.detail.contains("the test's clock"),
+            "{}",
+            outcome.detail
+        );
+        assert_eq!(
+            outcome.samples, 51,
+            "samples 0 … 50, the stopping one recorded"
+        );
+        assert_eq!(keep.last, Some(50));
+        assert_eq!(keep.names.len(), 11);
+        assert_eq!(keep.names[10], "clock");
+        for (k, f) in keep.frames.iter().enumerate() {
+            assert_eq!(f.k, k as u64);
+            assert_eq!(f.channels, vec![f.t]);
+            assert_eq!(f.full, f.state.to_array().to_vec());
+            assert_eq!(f.applied.tau_u, 100.0);
+            // The loop's barrier terms: the paper's kb(t), the true |e|.
+            let (kb, _, _) = BarrierBound::default().evaluate(f.t);
+            assert_eq!(f.barrier.kb, kb);
+            assert!((f.barrier.ratio - f.errors.norm_sq().sqrt() / kb).abs() < 1e-15);
+        }
+        // Thrust only: the vehicle speeds up in surge.
+        assert!(keep.frames[50].state.u > keep.frames[0].state.u);
+    }
+
+    #[test]
+    fn a_run_without_a_stop_request_finishes() {
+        let mut keep = Keep::default();
+        let outcome = run(f64::INFINITY, &mut keep);
+        assert_eq!(outcome.end, EndReason::Finished);
+        assert_eq!(outcome.samples, 101);
+        assert_eq!(outcome.last_state, keep.frames[100].state);
+    }
 
     #[test]
     fn messages_name_the_quantities_with_units() {
