@@ -10,6 +10,7 @@
 
 pub mod actuator;
 pub mod error;
+mod keypath;
 pub mod keys;
 mod locate;
 pub mod metrics;

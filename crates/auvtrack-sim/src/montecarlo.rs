@@ -51,7 +51,7 @@
 
 mod distribution;
 mod files;
-pub(crate) mod keypath;
+use crate::keypath;
 mod stats;
 
 use std::collections::BTreeMap;

@@ -6,7 +6,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::montecarlo::keypath::{Segment, path_text};
+use crate::keypath::{Segment, path_text};
 use crate::scenario::{Scenario, TrajectorySpec, controller_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
