@@ -39,7 +39,7 @@ impl Remus100 {
             return Err(InvalidParameter {
                 key: "cruise_speed",
                 value: cruise_speed,
-                reason: "must be a finite speed ≥ 0",
+                rule: crate::invalid::Rule::NonNegativeFinite,
             });
         }
         let c = self.constants();
