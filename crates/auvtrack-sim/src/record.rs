@@ -1,4 +1,5 @@
-//! Recorders observe the simulation loop (they never steer it), and the
+//! Recorders observe the simulation loop (they never steer it), the CSV
+//! writer and its column table (`docs/model.md` §2, §7, §10–§13), and the
 //! output folder that collects what they write.
 //!
 //! Outputs are written into a hidden staging folder next to the target and
@@ -30,23 +31,597 @@ pub fn keep(k: u64, decimation: u32) -> bool {
     k % u64::from(decimation.max(1)) == 0
 }
 
-/// Writes the columns of spec O ([`Sample::COLUMNS`]) at full precision
-/// (shortest round-trip decimal, e.g. `150.0`, `-0.19739555984988078`, `2.4e-5`), one row every `decimation` samples.
-pub struct CsvRecorder {
-    writer: csv::Writer<BufWriter<File>>,
-    decimation: u32,
-    commanded: bool,
-    field: ryu::Buffer,
+/// A CSV file of numbers: a header of names, then rows of `f64`, each
+/// written in the shortest decimal that reads back to the same value
+/// (`150.0`, `-0.19739555984988078`, `2.4e-5`; `NaN`, `inf`, `-inf`).
+///
+/// Numbers never contain a separator, a quote or a line break, so no field
+/// is ever quoted and the writer appends the digits straight to its buffer
+/// (the general `csv` writer scans every byte of every field for characters
+/// to quote). Names must be plain too: [`CsvWriter::new`] refuses others.
+pub struct CsvWriter<W: Write> {
+    out: BufWriter<W>,
+    columns: usize,
+    digits: zmij::Buffer,
 }
 
+impl CsvWriter<File> {
+    /// Create the file at `path` and write the header `names`.
+    pub fn create(path: &Path, names: &[&str]) -> io::Result<Self> {
+        Self::new(File::create(path)?, names)
+    }
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// A writer of rows of `names.len()` numbers into `out`, the header
+    /// written first. A name holding a comma, a quote, a space or a line
+    /// break is refused (it would need quoting).
+    pub fn new(out: W, names: &[&str]) -> io::Result<Self> {
+        let mut out = BufWriter::with_capacity(1 << 16, out);
+        for (i, name) in names.iter().enumerate() {
+            if name.is_empty() || name.bytes().any(|b| b"\",\r\n ".contains(&b)) {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!(
+                        "CSV column name `{name}`: empty, or holds a character that needs quoting"
+                    ),
+                ));
+            }
+            if i > 0 {
+                out.write_all(b",")?;
+            }
+            out.write_all(name.as_bytes())?;
+        }
+        out.write_all(b"\n")?;
+        Ok(Self {
+            out,
+            columns: names.len(),
+            digits: zmij::Buffer::new(),
+        })
+    }
+
+    /// Number of columns of the header.
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// Append one row. It must hold one number per column of the header.
+    pub fn write_row(&mut self, row: &[f64]) -> io::Result<()> {
+        if row.len() != self.columns {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "a CSV row of {} numbers under a header of {} columns",
+                    row.len(),
+                    self.columns
+                ),
+            ));
+        }
+        let mut sep: &[u8] = b"";
+        for &value in row {
+            self.out.write_all(sep)?;
+            write_number(&mut self.out, &mut self.digits, value)?;
+            sep = b",";
+        }
+        self.out.write_all(b"\n")
+    }
+
+    /// Flush buffered rows.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// The shortest decimal that reads back to `value`, spelled as the `ryu`
+/// crate spells it (the form of every CSV auvtrack has written): `1e300`,
+/// `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
+///
+/// zmij finds the same shortest digits as ryu at about a third of its cost
+/// (callgrind: ~315 instructions a number with ryu in the paper run); it
+/// only writes positive exponents with a `+`, which is dropped here.
+fn write_number(out: &mut impl Write, digits: &mut zmij::Buffer, value: f64) -> io::Result<()> {
+    if !value.is_finite() {
+        let text: &[u8] = if value.is_nan() {
+            b"NaN"
+        } else if value > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        };
+        return out.write_all(text);
+    }
+    let text = digits.format_finite(value).as_bytes();
+    match text.iter().position(|&b| b == b'+') {
+        None => out.write_all(text),
+        Some(plus) => {
+            out.write_all(&text[..plus])?;
+            out.write_all(&text[plus + 1..])
+        }
+    }
+}
+
+/// Where a recorded quantity lives: its frame (`docs/model.md` §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// Time, not a vector component.
+    Time,
+    /// Earth frame, North–East–Down (x north, y east, z down).
+    Earth,
+    /// Body frame (x forward, y starboard, z down).
+    Body,
+    /// An attitude angle or a scalar that belongs to no frame.
+    Scalar,
+}
+
+impl Frame {
+    /// The word used in the column reference.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Time => "time",
+            Self::Earth => "earth (NED)",
+            Self::Body => "body",
+            Self::Scalar => "-",
+        }
+    }
+}
+
+/// Whether a recorded value is of the true plant or of what the controller
+/// measured (they differ only with sensor noise, bias or delay,
+/// `docs/model.md` §17).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// The simulated (true) plant, or an input.
+    True,
+    /// Computed by the controller from the measured state.
+    Measured,
+    /// The reference, or a controller intermediate that depends on nothing measured.
+    Reference,
+}
+
+impl Source {
+    /// The word used in the column reference.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::True => "true",
+            Self::Measured => "measured",
+            Self::Reference => "reference",
+        }
+    }
+}
+
+/// One column of the per-step CSV: its name, unit, frame, source, meaning
+/// and how its value is read from a sample.
+#[derive(Clone, Copy)]
+pub struct Column {
+    /// Header name (spec of the reference CSVs).
+    pub name: &'static str,
+    /// SI unit, `-` for none.
+    pub unit: &'static str,
+    /// Frame of the quantity.
+    pub frame: Frame,
+    /// True plant, measured, or reference.
+    pub source: Source,
+    /// What the value is.
+    pub meaning: &'static str,
+    /// The value of this column in a sample (before the `psi_d`
+    /// unwrapping of [`SampleRows`]).
+    pub value: fn(&Sample) -> f64,
+}
+
+impl std::fmt::Debug for Column {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Column").field("name", &self.name).finish()
+    }
+}
+
+const fn col(
+    name: &'static str,
+    unit: &'static str,
+    frame: Frame,
+    source: Source,
+    meaning: &'static str,
+    value: fn(&Sample) -> f64,
+) -> Column {
+    Column {
+        name,
+        unit,
+        frame,
+        source,
+        meaning,
+        value,
+    }
+}
+
+use Frame::{Body, Earth, Scalar};
+use Source::{Measured, Reference as Ref, True};
+
+/// The columns of a per-step CSV (`adrc.csv`, `smc.csv`), in file order
+/// (the order of the reference CSVs). With actuators modelled,
+/// [`COMMANDED_COLUMNS`] follow `tau_r`.
+pub const SAMPLE_COLUMNS: [Column; 46] = [
+    col("t", "s", Frame::Time, True, "time t = k h", |s| s.t),
+    col("x", "m", Earth, True, "north position", |s| s.state.x),
+    col("y", "m", Earth, True, "east position", |s| s.state.y),
+    col("z", "m", Earth, True, "depth, positive down", |s| s.state.z),
+    col(
+        "theta",
+        "rad",
+        Scalar,
+        True,
+        "pitch θ, positive nose up",
+        |s| s.state.theta,
+    ),
+    col(
+        "psi",
+        "rad",
+        Scalar,
+        True,
+        "yaw ψ, continuous (never wrapped)",
+        |s| s.state.psi,
+    ),
+    col("u", "m/s", Body, True, "surge velocity", |s| s.state.u),
+    col("v", "m/s", Body, True, "sway velocity", |s| s.state.v),
+    col("w", "m/s", Body, True, "heave velocity", |s| s.state.w),
+    col("q", "rad/s", Body, True, "pitch rate", |s| s.state.q),
+    col("r", "rad/s", Body, True, "yaw rate", |s| s.state.r),
+    col("xd", "m", Earth, Ref, "reference north position", |s| {
+        s.reference.p[0]
+    }),
+    col("yd", "m", Earth, Ref, "reference east position", |s| {
+        s.reference.p[1]
+    }),
+    col("zd", "m", Earth, Ref, "reference depth", |s| {
+        s.reference.p[2]
+    }),
+    col(
+        "theta_d",
+        "rad",
+        Scalar,
+        Ref,
+        "desired pitch θd of the reference tangent",
+        |s| s.telemetry.desired.theta_d,
+    ),
+    col(
+        "psi_d",
+        "rad",
+        Scalar,
+        Ref,
+        "desired yaw ψd of the reference tangent, continuous: unwrapped from the branch nearest ψ(0) (the control law uses it wrapped to [−π, π))",
+        |s| s.telemetry.desired.psi_d,
+    ),
+    col(
+        "tau_u",
+        "N",
+        Body,
+        True,
+        "surge force applied over [t, t + h)",
+        |s| s.applied.tau_u,
+    ),
+    col("tau_q", "N·m", Body, True, "pitch moment applied", |s| {
+        s.applied.tau_q
+    }),
+    col("tau_r", "N·m", Body, True, "yaw moment applied", |s| {
+        s.applied.tau_r
+    }),
+    col(
+        "Du_hat",
+        "m/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂u of the lumped disturbance",
+        |s| s.telemetry.d_hat[0],
+    ),
+    col(
+        "Dv_hat",
+        "m/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂v",
+        |s| s.telemetry.d_hat[1],
+    ),
+    col(
+        "Dw_hat",
+        "m/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂w",
+        |s| s.telemetry.d_hat[2],
+    ),
+    col(
+        "Dq_hat",
+        "rad/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂q",
+        |s| s.telemetry.d_hat[3],
+    ),
+    col(
+        "Dr_hat",
+        "rad/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂r",
+        |s| s.telemetry.d_hat[4],
+    ),
+    col(
+        "Du",
+        "m/s²",
+        Body,
+        True,
+        "actual lumped disturbance Du (docs/model.md §7)",
+        |s| s.lumped[0],
+    ),
+    col(
+        "Dv",
+        "m/s²",
+        Body,
+        True,
+        "actual lumped disturbance Dv",
+        |s| s.lumped[1],
+    ),
+    col(
+        "Dw",
+        "m/s²",
+        Body,
+        True,
+        "actual lumped disturbance Dw",
+        |s| s.lumped[2],
+    ),
+    col(
+        "Dq",
+        "rad/s²",
+        Body,
+        True,
+        "actual lumped disturbance Dq",
+        |s| s.lumped[3],
+    ),
+    col(
+        "Dr",
+        "rad/s²",
+        Body,
+        True,
+        "actual lumped disturbance Dr",
+        |s| s.lumped[4],
+    ),
+    col(
+        "xe",
+        "m",
+        Body,
+        Measured,
+        "position error along body x, from the measured state (docs/model.md §11); the true error is x − xd, y − yd, z − zd rotated",
+        |s| s.telemetry.errors.e[0],
+    ),
+    col(
+        "ye",
+        "m",
+        Body,
+        Measured,
+        "position error along body y, measured",
+        |s| s.telemetry.errors.e[1],
+    ),
+    col(
+        "ze",
+        "m",
+        Body,
+        Measured,
+        "position error along body z, measured",
+        |s| s.telemetry.errors.e[2],
+    ),
+    col(
+        "kb",
+        "m",
+        Scalar,
+        Ref,
+        "barrier kb(t) (docs/model.md §12)",
+        |s| s.telemetry.barrier.kb,
+    ),
+    col(
+        "ud",
+        "m/s",
+        Body,
+        Measured,
+        "virtual surge control u_d",
+        |s| s.telemetry.virtuals.ud,
+    ),
+    col(
+        "qd",
+        "rad/s",
+        Body,
+        Measured,
+        "virtual pitch rate q_d",
+        |s| s.telemetry.virtuals.qd,
+    ),
+    col("rd", "rad/s", Body, Measured, "virtual yaw rate r_d", |s| {
+        s.telemetry.virtuals.rd
+    }),
+    col(
+        "ud_td",
+        "m/s",
+        Body,
+        Measured,
+        "tracking-differentiator output of u_d",
+        |s| s.telemetry.filtered[0],
+    ),
+    col("qd_td", "rad/s", Body, Measured, "TD output of q_d", |s| {
+        s.telemetry.filtered[1]
+    }),
+    col("rd_td", "rad/s", Body, Measured, "TD output of r_d", |s| {
+        s.telemetry.filtered[2]
+    }),
+    col(
+        "dud_td",
+        "m/s²",
+        Body,
+        Measured,
+        "TD derivative of u_d",
+        |s| s.telemetry.filtered_rates[0],
+    ),
+    col(
+        "dqd_td",
+        "rad/s²",
+        Body,
+        Measured,
+        "TD derivative of q_d",
+        |s| s.telemetry.filtered_rates[1],
+    ),
+    col(
+        "drd_td",
+        "rad/s²",
+        Body,
+        Measured,
+        "TD derivative of r_d",
+        |s| s.telemetry.filtered_rates[2],
+    ),
+    col(
+        "theta_star",
+        "rad",
+        Scalar,
+        Measured,
+        "virtual pitch θ* (docs/model.md §13)",
+        |s| s.telemetry.virtuals.theta_star,
+    ),
+    col(
+        "psie_star",
+        "rad",
+        Scalar,
+        Measured,
+        "virtual yaw error ψe*",
+        |s| s.telemetry.virtuals.psie_star,
+    ),
+    col(
+        "dtheta_star",
+        "rad/s",
+        Scalar,
+        Measured,
+        "rate of θ*",
+        |s| s.telemetry.virtuals.dtheta_star,
+    ),
+    col(
+        "dpsie_star",
+        "rad/s",
+        Scalar,
+        Measured,
+        "rate of ψe*",
+        |s| s.telemetry.virtuals.dpsie_star,
+    ),
+];
+
 /// Columns of the commanded inputs, written right after the applied
-/// `tau_r` when actuators are modelled (issue 4).
-pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
-/// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
+/// `tau_r` when actuators are modelled (`docs/model.md` §17).
+pub const COMMANDED_COLUMNS: [Column; 3] = [
+    col(
+        "tau_u_cmd",
+        "N",
+        Body,
+        Measured,
+        "surge force the controller commanded",
+        |s| s.telemetry.command.tau_u,
+    ),
+    col(
+        "tau_q_cmd",
+        "N·m",
+        Body,
+        Measured,
+        "pitch moment commanded",
+        |s| s.telemetry.command.tau_q,
+    ),
+    col(
+        "tau_r_cmd",
+        "N·m",
+        Body,
+        Measured,
+        "yaw moment commanded",
+        |s| s.telemetry.command.tau_r,
+    ),
+];
+
+/// Index in [`SAMPLE_COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
 const COMMANDED_AFTER: usize = 18;
 
+/// The columns of a run's CSV, in file order: [`SAMPLE_COLUMNS`], with
+/// [`COMMANDED_COLUMNS`] after `tau_r` when `commanded`.
+pub fn sample_columns(commanded: bool) -> Vec<Column> {
+    let (head, tail) = SAMPLE_COLUMNS.split_at(COMMANDED_AFTER + 1);
+    let extra: &[Column] = if commanded { &COMMANDED_COLUMNS } else { &[] };
+    head.iter().chain(extra).chain(tail).copied().collect()
+}
+
+/// Turns samples into CSV rows: reads each column's value and records
+/// `psi_d` continuous.
+///
+/// The controllers use ψd wrapped to [−π, π) (`docs/model.md` §10); the
+/// recorded `psi_d` is ψd + 2πn with n chosen at every sample so that the
+/// value is nearest to the previous one, starting from the branch nearest
+/// ψ(0), the initial yaw. So `psi − psi_d` is continuous along a run, like
+/// `psi` itself. Every sample must be passed to [`SampleRows::observe`]
+/// (decimation happens after), so the branch follows the turns between
+/// written rows.
+#[derive(Clone, Debug)]
+pub struct SampleRows {
+    columns: Vec<Column>,
+    psi_d: Option<usize>,
+    /// The previous recorded ψd, or ψ(0) before the first sample.
+    previous_psi_d: Option<f64>,
+    row: Vec<f64>,
+}
+
+impl SampleRows {
+    /// Rows of `columns`.
+    pub fn new(columns: Vec<Column>) -> Self {
+        let psi_d = columns.iter().position(|c| c.name == "psi_d");
+        let row = vec![0.0; columns.len()];
+        Self {
+            columns,
+            psi_d,
+            previous_psi_d: None,
+            row,
+        }
+    }
+
+    /// The header names.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.columns.iter().map(|c| c.name).collect()
+    }
+
+    /// Follow the ψd branch through `sample`; returns the recorded ψd.
+    pub fn observe(&mut self, sample: &Sample) -> f64 {
+        let raw = sample.telemetry.desired.psi_d;
+        let near = self.previous_psi_d.unwrap_or(sample.state.psi);
+        let turns = ((near - raw) / std::f64::consts::TAU).round();
+        let continuous = raw + std::f64::consts::TAU * turns;
+        if continuous.is_finite() {
+            self.previous_psi_d = Some(continuous);
+            continuous
+        } else {
+            raw
+        }
+    }
+
+    /// The row of `sample`, whose ψd was the last passed to
+    /// [`SampleRows::observe`] (it returned `psi_d`).
+    pub fn row(&mut self, sample: &Sample, psi_d: f64) -> &[f64] {
+        for (slot, column) in self.row.iter_mut().zip(&self.columns) {
+            *slot = (column.value)(sample);
+        }
+        if let Some(i) = self.psi_d {
+            self.row[i] = psi_d;
+        }
+        &self.row
+    }
+}
+
+/// Writes the columns of [`sample_columns`] at full precision (see
+/// [`CsvWriter`]), one row every `decimation` samples and the last one.
+pub struct CsvRecorder {
+    writer: CsvWriter<File>,
+    rows: SampleRows,
+    decimation: u32,
+    /// The recorded ψd of the latest sample.
+    psi_d: f64,
+}
+
 impl CsvRecorder {
-    /// Create the file and write the header of spec O's columns.
+    /// Create the file and write the header of [`SAMPLE_COLUMNS`].
     pub fn create(path: &Path, decimation: u32) -> io::Result<Self> {
         Self::create_with(path, decimation, false)
     }
@@ -62,19 +637,13 @@ impl CsvRecorder {
     }
 
     fn create_with(path: &Path, decimation: u32, commanded: bool) -> io::Result<Self> {
-        let file = File::create(path)?;
-        let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
-        if commanded {
-            let (head, tail) = Sample::COLUMNS.split_at(COMMANDED_AFTER + 1);
-            writer.write_record(head.iter().chain(&COMMANDED_COLUMNS).chain(tail))?;
-        } else {
-            writer.write_record(Sample::COLUMNS)?;
-        }
+        let rows = SampleRows::new(sample_columns(commanded));
+        let writer = CsvWriter::create(path, &rows.names())?;
         Ok(Self {
             writer,
+            rows,
             decimation,
-            commanded,
-            field: ryu::Buffer::new(),
+            psi_d: f64::NAN,
         })
     }
 
@@ -83,29 +652,15 @@ impl CsvRecorder {
         self.writer.flush()
     }
 
-    fn write_field(&mut self, value: f64) -> io::Result<()> {
-        // ryu: the shortest decimal that reads back to the same f64, about
-        // ten times faster than `Display` (which dominated a run's cost).
-        self.writer.write_field(self.field.format(value))?;
-        Ok(())
-    }
-
     fn write_row(&mut self, sample: &Sample) -> io::Result<()> {
-        for (i, value) in sample.row().into_iter().enumerate() {
-            self.write_field(value)?;
-            if self.commanded && i == COMMANDED_AFTER {
-                for c in sample.telemetry.command.to_array() {
-                    self.write_field(c)?;
-                }
-            }
-        }
-        self.writer.write_record(None::<&[u8]>)?;
-        Ok(())
+        let row = self.rows.row(sample, self.psi_d);
+        self.writer.write_row(row)
     }
 }
 
 impl Recorder for CsvRecorder {
     fn record(&mut self, sample: &Sample) -> io::Result<()> {
+        self.psi_d = self.rows.observe(sample);
         if keep(sample.k, self.decimation) {
             self.write_row(sample)?;
         }
@@ -482,5 +1037,139 @@ mod tests {
                 "{path:?}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod column_tests {
+    use super::*;
+    use auvtrack_core::paper;
+
+    /// The text the general `csv` writer with ryu fields gives for `rows`.
+    fn csv_crate_text(names: &[&str], rows: &[Vec<f64>]) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(names).unwrap();
+        let mut b = ryu::Buffer::new();
+        for row in rows {
+            for v in row {
+                w.write_field(b.format(*v)).unwrap();
+            }
+            w.write_record(None::<&[u8]>).unwrap();
+        }
+        w.into_inner().unwrap()
+    }
+
+    fn writer_text(names: &[&str], rows: &[Vec<f64>]) -> Vec<u8> {
+        let mut buf = Vec::new();
+        {
+            let mut w = CsvWriter::new(&mut buf, names).unwrap();
+            for row in rows {
+                w.write_row(row).unwrap();
+            }
+            w.flush().unwrap();
+        }
+        buf
+    }
+
+    #[test]
+    fn writer_text_is_the_csv_crate_text() {
+        let names = ["t", "x", "tau_u_cmd"];
+        let rows = vec![
+            vec![0.0, -0.0, 150.0],
+            vec![2.4e-5, -0.19739555984988078, 1e300],
+            vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY],
+            vec![f64::MIN_POSITIVE, 5e-324, -1.0 / 3.0],
+        ];
+        assert_eq!(
+            String::from_utf8(writer_text(&names, &rows)).unwrap(),
+            String::from_utf8(csv_crate_text(&names, &rows)).unwrap()
+        );
+    }
+
+    #[test]
+    fn names_that_need_quoting_and_short_rows_are_refused() {
+        for bad in ["a,b", "a\"", "a b", "", "x\n"] {
+            assert!(CsvWriter::new(Vec::new(), &["t", bad]).is_err(), "{bad:?}");
+        }
+        let mut w = CsvWriter::new(Vec::new(), &["t", "x"]).unwrap();
+        assert!(w.write_row(&[1.0]).is_err());
+        assert!(w.write_row(&[1.0, 2.0, 3.0]).is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_numbers_are_written_as_the_csv_crate_writes_them(
+            bits in proptest::collection::vec(proptest::num::u64::ANY, 1..40)
+        ) {
+            let row: Vec<f64> = bits.iter().map(|b| f64::from_bits(*b)).collect();
+            let names: Vec<String> = (0..row.len()).map(|i| format!("c{i}")).collect();
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            let rows = vec![row.clone(), row];
+            proptest::prop_assert_eq!(writer_text(&names, &rows), csv_crate_text(&names, &rows));
+        }
+    }
+
+    #[test]
+    fn column_table_agrees_with_the_core_sample_layout() {
+        let names: Vec<&str> = SAMPLE_COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(names, Sample::COLUMNS);
+        let mut lp = paper::adrc_loop();
+        for _ in 0..50 {
+            let s = lp.step();
+            for (c, v) in SAMPLE_COLUMNS.iter().zip(s.row()) {
+                assert_eq!((c.value)(&s).to_bits(), v.to_bits(), "{}", c.name);
+            }
+        }
+        let with: Vec<&str> = sample_columns(true).iter().map(|c| c.name).collect();
+        assert_eq!(
+            with[16..22],
+            [
+                "tau_u",
+                "tau_q",
+                "tau_r",
+                "tau_u_cmd",
+                "tau_q_cmd",
+                "tau_r_cmd"
+            ]
+        );
+        assert_eq!(with.len(), 49);
+    }
+
+    /// A sample whose yaw is `psi` and whose desired yaw is `psi_d`.
+    fn yawing(psi: f64, psi_d: f64) -> Sample {
+        let mut s = Sample::default();
+        s.state.psi = psi;
+        s.telemetry.desired.psi_d = psi_d;
+        s
+    }
+
+    #[test]
+    fn psi_d_is_recorded_continuous_from_the_branch_nearest_the_initial_yaw() {
+        use std::f64::consts::{PI, TAU};
+        let mut rows = SampleRows::new(sample_columns(false));
+        // ψ(0) = 2π + 0.1: the first ψd = 0.2 is recorded on the branch 2π + 0.2.
+        let first = rows.observe(&yawing(TAU + 0.1, 0.2));
+        assert!((first - (TAU + 0.2)).abs() < 1e-15, "{first}");
+        // ψd turning steadily by 0.5 rad a sample, wrapped: recorded without jumps.
+        let mut expected = TAU + 0.2;
+        for k in 1..40 {
+            expected += 0.5;
+            let wrapped = auvtrack_core::math::wrap(expected);
+            assert!(wrapped < PI);
+            let got = rows.observe(&yawing(0.0, wrapped));
+            assert!(
+                (got - expected).abs() < 1e-12,
+                "k = {k}: {got} vs {expected}"
+            );
+            let row = rows.row(&yawing(0.0, wrapped), got).to_vec();
+            assert_eq!(row[15], got, "the psi_d column holds the continuous value");
+        }
+        // The recorded value always equals the law's ψd modulo 2π.
+        let got = rows.observe(&yawing(0.0, -3.0));
+        assert!(((got + 3.0) / TAU - ((got + 3.0) / TAU).round()).abs() < 1e-12);
+        // A non-finite ψd is recorded as it is and does not lose the branch.
+        assert!(rows.observe(&yawing(0.0, f64::NAN)).is_nan());
+        let after = rows.observe(&yawing(0.0, -3.0));
+        assert_eq!(after, got);
     }
 }
