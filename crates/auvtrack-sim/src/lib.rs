@@ -9,11 +9,13 @@
 #![warn(missing_docs)]
 
 pub mod actuator;
+pub mod ending;
 pub mod error;
 pub mod keys;
 mod locate;
 pub mod metrics;
 pub mod montecarlo;
+pub mod output;
 pub mod record;
 pub mod runner;
 pub mod scenario;

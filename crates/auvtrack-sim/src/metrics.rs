@@ -116,6 +116,10 @@ pub struct Metrics {
     pub barrier_violated: bool,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
+    /// max over samples of |e|/kb(t) with e computed from the *measured*
+    /// state, as the controller saw it (the ADRC's barrier test); equals
+    /// `max_norm_over_kb` without sensor noise, bias or delay.
+    pub max_measured_norm_over_kb: f64,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -154,7 +158,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 39] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 40] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -199,6 +203,10 @@ impl Metrics {
                 "barrier_violation_time",
                 MetricValue::Time(self.barrier_violation_time),
             ),
+            (
+                "max_measured_norm_over_kb",
+                N(self.max_measured_norm_over_kb),
+            ),
         ]
     }
 
@@ -223,6 +231,95 @@ impl Serialize for Metrics {
     }
 }
 
+/// The time window a metric is computed over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Window {
+    /// Every sample of the run.
+    WholeRun,
+    /// Samples with t ≥ `metrics.steady_after`.
+    Steady,
+    /// Samples with t ≥ `metrics.observer_after`.
+    Observer,
+}
+
+/// Unit, window and meaning of one metric, for the outputs' README.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MetricDoc {
+    /// The metric's name (as in [`Metrics::entries`]).
+    pub name: &'static str,
+    /// SI unit, `-` for ratios, flags and counts.
+    pub unit: &'static str,
+    /// The samples it is computed over.
+    pub window: Window,
+    /// What it is.
+    pub meaning: &'static str,
+}
+
+const fn metric(
+    name: &'static str,
+    unit: &'static str,
+    window: Window,
+    meaning: &'static str,
+) -> MetricDoc {
+    MetricDoc {
+        name,
+        unit,
+        window,
+        meaning,
+    }
+}
+
+/// The documentation of every metric, in [`Metrics::entries`] order (a test
+/// keeps the two lists in step). Errors are those of the true state unless
+/// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
+/// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
+/// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
+pub const METRIC_DOCS: [MetricDoc; 40] = {
+    use Window::{Observer, Steady, WholeRun};
+    [
+        metric("rmse_x", "m", Steady, "RMS of the true north error x − xd"),
+        metric("rmse_y", "m", Steady, "RMS of the true east error y − yd"),
+        metric("rmse_z", "m", Steady, "RMS of the true depth error z − zd"),
+        metric("rmse_xe", "m", Steady, "RMS of the true body-frame error xe"),
+        metric("rmse_ye", "m", Steady, "RMS of the true body-frame error ye"),
+        metric("rmse_ze", "m", Steady, "RMS of the true body-frame error ze"),
+        metric("rmse_norm", "m", Steady, "RMS of the true position-error norm |e|"),
+        metric("max_abs_x", "m", WholeRun, "largest |x − xd| (true north error), transient included"),
+        metric("max_abs_y", "m", WholeRun, "largest |y − yd|, transient included"),
+        metric("max_abs_z", "m", WholeRun, "largest |z − zd|, transient included"),
+        metric("max_abs_x_ss", "m", Steady, "largest |x − xd| after the transient"),
+        metric("max_abs_y_ss", "m", Steady, "largest |y − yd| after the transient"),
+        metric("max_abs_z_ss", "m", Steady, "largest |z − zd| after the transient"),
+        metric("max_norm_over_kb", "-", WholeRun, "largest |e|/kb(t) of the true error (< 1 while the constraint holds)"),
+        metric("max_axis_over_kb", "-", WholeRun, "largest |e_i|/kb(t) over the body axes, true error"),
+        metric("iabs_tau_u", "N·s", WholeRun, "∫|τu| dt of the applied surge force (h Σ|τu|)"),
+        metric("iabs_tau_q", "N·m·s", WholeRun, "∫|τq| dt of the applied pitch moment"),
+        metric("iabs_tau_r", "N·m·s", WholeRun, "∫|τr| dt of the applied yaw moment"),
+        metric("max_abs_tau_u", "N", WholeRun, "largest applied |τu|"),
+        metric("max_abs_tau_q", "N·m", WholeRun, "largest applied |τq|"),
+        metric("max_abs_tau_r", "N·m", WholeRun, "largest applied |τr|"),
+        metric("eso_rmse_Du", "m/s²", Observer, "RMS of the estimation error D̂u − Du"),
+        metric("Du_rms", "m/s²", Observer, "RMS of the actual lumped disturbance Du"),
+        metric("eso_rmse_Dv", "m/s²", Observer, "RMS of D̂v − Dv"),
+        metric("Dv_rms", "m/s²", Observer, "RMS of Dv"),
+        metric("eso_rmse_Dw", "m/s²", Observer, "RMS of D̂w − Dw"),
+        metric("Dw_rms", "m/s²", Observer, "RMS of Dw"),
+        metric("eso_rmse_Dq", "rad/s²", Observer, "RMS of D̂q − Dq"),
+        metric("Dq_rms", "rad/s²", Observer, "RMS of Dq"),
+        metric("eso_rmse_Dr", "rad/s²", Observer, "RMS of D̂r − Dr"),
+        metric("Dr_rms", "rad/s²", Observer, "RMS of Dr"),
+        metric("sat_time_tau_u", "s", WholeRun, "time the commanded |τu| was at or beyond its limit (0 without a limit)"),
+        metric("sat_time_tau_q", "s", WholeRun, "time the commanded |τq| was at or beyond its limit"),
+        metric("sat_time_tau_r", "s", WholeRun, "time the commanded |τr| was at or beyond its limit"),
+        metric("rate_rms_tau_u", "N/s", WholeRun, "RMS of dτu/dt of the applied input (backward differences)"),
+        metric("rate_rms_tau_q", "N·m/s", WholeRun, "RMS of dτq/dt of the applied input"),
+        metric("rate_rms_tau_r", "N·m/s", WholeRun, "RMS of dτr/dt of the applied input"),
+        metric("barrier_violated", "-", WholeRun, "whether the true |e| ≥ kb(t) at some sample"),
+        metric("barrier_violation_time", "s", WholeRun, "first time the true |e| ≥ kb(t), null if never"),
+        metric("max_measured_norm_over_kb", "-", WholeRun, "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay"),
+    ]
+};
+
 /// Accumulates [`Metrics`] over every sample of a run.
 #[derive(Clone, Debug)]
 pub struct MetricsRecorder {
@@ -237,6 +334,7 @@ pub struct MetricsRecorder {
     max_earth_ss: [f64; 3],
     max_norm_ratio: f64,
     max_axis_ratio: f64,
+    max_measured_ratio: f64,
     iabs_tau: [f64; 3],
     max_tau: [f64; 3],
     eso: [Rms; 5],
@@ -278,6 +376,7 @@ impl MetricsRecorder {
             max_earth_ss: [0.0; 3],
             max_norm_ratio: 0.0,
             max_axis_ratio: 0.0,
+            max_measured_ratio: 0.0,
             iabs_tau: [0.0; 3],
             max_tau: [0.0; 3],
             eso: [Rms::default(); 5],
@@ -320,6 +419,12 @@ impl MetricsRecorder {
             self.norm.add(norm);
         }
         self.max_norm_ratio = self.max_norm_ratio.max(norm * inv_kb);
+        let measured_norm = if self.measured_is_true {
+            norm
+        } else {
+            tm.errors.norm_sq().sqrt()
+        };
+        self.max_measured_ratio = self.max_measured_ratio.max(measured_norm * inv_kb);
         if norm >= kb && self.violation.is_none() {
             self.violation = Some(s.t);
         }
@@ -393,6 +498,7 @@ impl MetricsRecorder {
             rate_rms_tau_r: self.rate[2].value(),
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
+            max_measured_norm_over_kb: self.max_measured_ratio,
         }
     }
 }
@@ -401,5 +507,50 @@ impl Recorder for MetricsRecorder {
     fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
         self.add(sample);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod doc_tests {
+    use super::*;
+
+    #[test]
+    fn every_metric_is_documented_in_entries_order() {
+        let names: Vec<&str> = Metrics::default().entries().iter().map(|(n, _)| *n).collect();
+        let documented: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
+        assert_eq!(names, documented);
+    }
+
+    /// A sample whose measured error (telemetry) is `measured` and whose
+    /// true position is 0.1 m north of the reference, under kb = 1 m.
+    fn sample(t: f64, measured: [f64; 3]) -> Sample {
+        let mut s = Sample::default();
+        s.t = t;
+        s.state.x = 0.1;
+        s.telemetry.errors.e = measured;
+        s.telemetry.barrier.kb = 1.0;
+        s.reference.dp = [1.0, 0.0, 0.0];
+        s.telemetry.desired = auvtrack_core::DesiredMotion::from_reference(&s.reference);
+        s
+    }
+
+    #[test]
+    fn the_measured_barrier_ratio_is_its_own_metric() {
+        let mut scenario = crate::Scenario::default();
+        scenario.sensors.x.sigma = 0.01;
+        let mut m = MetricsRecorder::for_scenario(&scenario);
+        m.add(&sample(0.0, [0.3, 0.4, 0.0]));
+        m.add(&sample(0.01, [0.0, 0.0, 0.2]));
+        let got = m.metrics();
+        assert!((got.max_measured_norm_over_kb - 0.5).abs() < 1e-15, "{got:?}");
+        assert!((got.max_norm_over_kb - 0.1).abs() < 1e-12, "true error 0.1 m: {got:?}");
+        // Ideal sensors: the controller measured the truth, the two agree.
+        let mut ideal = MetricsRecorder::for_scenario(&crate::Scenario::default());
+        let mut s = sample(0.0, [0.1, 0.0, 0.0]);
+        s.state.x = 0.1;
+        ideal.add(&s);
+        let got = ideal.metrics();
+        assert_eq!(got.max_measured_norm_over_kb, got.max_norm_over_kb);
+        assert!((got.max_norm_over_kb - 0.1).abs() < 1e-15);
     }
 }

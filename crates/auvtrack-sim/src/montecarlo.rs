@@ -470,7 +470,8 @@ pub struct ControllerRecord {
     pub kind: ControllerKind,
     /// How the run ended.
     pub end: EndReason,
-    /// What happened, in words (empty when finished).
+    /// How it ended early, as the one-line JSON of [`crate::ending::EndDetail`]
+    /// (empty when finished): kept as text so a merge copies it unchanged.
     pub detail: String,
     /// Time of the last sample \[s\].
     pub end_time: f64,
@@ -594,7 +595,8 @@ fn simulate(
         controllers.push(ControllerRecord {
             kind,
             end: outcome.end,
-            detail: outcome.detail,
+            detail: crate::ending::EndDetail::of(&outcome)
+                .map_or_else(String::new, |d| d.to_json()),
             end_time: outcome.end_time,
             metrics: metrics
                 .metrics()

@@ -40,10 +40,18 @@ pub fn keep(k: u64, decimation: u32) -> bool {
 /// (the general `csv` writer scans every byte of every field for characters
 /// to quote). Names must be plain too: [`CsvWriter::new`] refuses others.
 pub struct CsvWriter<W: Write> {
-    out: BufWriter<W>,
+    out: W,
+    /// Rows not yet written to `out`, written in blocks of about 64 KiB.
+    buffer: Vec<u8>,
     columns: usize,
     digits: zmij::Buffer,
 }
+
+/// Bytes gathered before they are written to the file.
+const BLOCK: usize = 1 << 16;
+
+/// The longest text of one number (`-2.2250738585072014e-308`) and its comma.
+const MAX_FIELD: usize = 25;
 
 impl CsvWriter<File> {
     /// Create the file at `path` and write the header `names`.
@@ -57,7 +65,7 @@ impl<W: Write> CsvWriter<W> {
     /// written first. A name holding a comma, a quote, a space or a line
     /// break is refused (it would need quoting).
     pub fn new(out: W, names: &[&str]) -> io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 16, out);
+        let mut buffer = Vec::with_capacity(BLOCK + MAX_FIELD * names.len() + 1);
         for (i, name) in names.iter().enumerate() {
             if name.is_empty() || name.bytes().any(|b| b"\",\r\n ".contains(&b)) {
                 return Err(io::Error::new(
@@ -68,13 +76,14 @@ impl<W: Write> CsvWriter<W> {
                 ));
             }
             if i > 0 {
-                out.write_all(b",")?;
+                buffer.push(b',');
             }
-            out.write_all(name.as_bytes())?;
+            buffer.extend_from_slice(name.as_bytes());
         }
-        out.write_all(b"\n")?;
+        buffer.push(b'\n');
         Ok(Self {
             out,
+            buffer,
             columns: names.len(),
             digits: zmij::Buffer::new(),
         })
@@ -97,29 +106,38 @@ impl<W: Write> CsvWriter<W> {
                 ),
             ));
         }
-        let mut sep: &[u8] = b"";
         for &value in row {
-            self.out.write_all(sep)?;
-            write_number(&mut self.out, &mut self.digits, value)?;
-            sep = b",";
+            push_number(&mut self.buffer, &mut self.digits, value);
+            self.buffer.push(b',');
         }
-        self.out.write_all(b"\n")
+        if let Some(last) = self.buffer.last_mut() {
+            *last = b'\n';
+        }
+        if self.buffer.len() >= BLOCK {
+            self.out.write_all(&self.buffer)?;
+            self.buffer.clear();
+        }
+        Ok(())
     }
 
-    /// Flush buffered rows.
+    /// Write buffered rows to the file and flush it.
     pub fn flush(&mut self) -> io::Result<()> {
+        self.out.write_all(&self.buffer)?;
+        self.buffer.clear();
         self.out.flush()
     }
 }
 
-/// The shortest decimal that reads back to `value`, spelled as the `ryu`
-/// crate spells it (the form of every CSV auvtrack has written): `1e300`,
-/// `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
+/// Append the shortest decimal that reads back to `value` to `line`,
+/// spelled as the `ryu` crate spells it (the form of every CSV auvtrack
+/// has written): `1e300`, `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
 ///
-/// zmij finds the same shortest digits as ryu at about a third of its cost
-/// (callgrind: ~315 instructions a number with ryu in the paper run); it
-/// only writes positive exponents with a `+`, which is dropped here.
-fn write_number(out: &mut impl Write, digits: &mut zmij::Buffer, value: f64) -> io::Result<()> {
+/// zmij finds the same shortest digits as ryu at about half its cost
+/// (callgrind, paper run: ~315 instructions a number with ryu, ~170 with
+/// zmij); it writes positive exponents (only numbers of magnitude ≥ 1e16
+/// get one) with a `+`, which is dropped here.
+#[inline]
+fn push_number(line: &mut Vec<u8>, digits: &mut zmij::Buffer, value: f64) {
     if !value.is_finite() {
         let text: &[u8] = if value.is_nan() {
             b"NaN"
@@ -128,14 +146,19 @@ fn write_number(out: &mut impl Write, digits: &mut zmij::Buffer, value: f64) -> 
         } else {
             b"-inf"
         };
-        return out.write_all(text);
+        line.extend_from_slice(text);
+        return;
     }
     let text = digits.format_finite(value).as_bytes();
+    if value.abs() < 1e16 {
+        line.extend_from_slice(text);
+        return;
+    }
     match text.iter().position(|&b| b == b'+') {
-        None => out.write_all(text),
+        None => line.extend_from_slice(text),
         Some(plus) => {
-            out.write_all(&text[..plus])?;
-            out.write_all(&text[plus + 1..])
+            line.extend_from_slice(&text[..plus]);
+            line.extend_from_slice(&text[plus + 1..]);
         }
     }
 }
@@ -1079,6 +1102,10 @@ mod column_tests {
             vec![2.4e-5, -0.19739555984988078, 1e300],
             vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY],
             vec![f64::MIN_POSITIVE, 5e-324, -1.0 / 3.0],
+            vec![1e15, 9.999999999999998e15, 1e16],
+            vec![-1.5e16, 123456789012345680.0, f64::MAX],
+            vec![1e-5, 1e-6, 0.0001],
+            vec![1e-7, 12345.678, -7e22],
         ];
         assert_eq!(
             String::from_utf8(writer_text(&names, &rows)).unwrap(),

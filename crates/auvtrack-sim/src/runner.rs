@@ -119,6 +119,9 @@ pub struct RunOutcome {
     pub samples: u64,
     /// The state at the end (for a non-finite end: the offending state).
     pub last_state: State,
+    /// Time of `last_state` \[s\]: `end_time`, or for a non-finite end the
+    /// time of the offending sample (not recorded).
+    pub stop_time: f64,
     /// Wall time of the loop \[s\].
     pub wall_seconds: f64,
 }
@@ -174,7 +177,10 @@ pub fn closed_loop(
     .with_substeps(scenario.simulation.substeps))
 }
 
-/// Why sample `s` ends the run, if it does.
+/// Why sample `s` ends the run, if it does, in words with named numbers
+/// and units. The barrier test is the ADRC's own, on the error computed
+/// from the *measured* state; the message names it so and gives the true
+/// error beside it (they differ with sensor noise, bias or delay).
 fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(EndReason, String)> {
     let finite = s.state.is_finite()
         && s.applied.is_finite()
@@ -182,33 +188,30 @@ fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(En
     if !finite {
         return Some((
             EndReason::NonFinite,
-            format!(
-                "non-finite state or control at t = {:.2} s: state {:?}, control {:?}",
-                s.t, s.state, s.applied
-            ),
+            format!("non-finite state, control or disturbance estimate at t = {:.2} s", s.t),
         ));
     }
     if s.state.theta.abs() >= pitch_limit {
         return Some((
             EndReason::PitchLimit,
             format!(
-                "|θ| = {:.1}° reached the pitch limit {:.1}° at t = {:.2} s: state {:?}",
+                "|θ| = {:.1}° reached the pitch limit {:.1}° at t = {:.2} s",
                 s.state.theta.abs().to_degrees(),
                 pitch_limit.to_degrees(),
                 s.t,
-                s.state
             ),
         ));
     }
     if kind == ControllerKind::Adrc && s.telemetry.barrier.lost {
+        let truth = auvtrack_core::BodyErrors::new(&s.state, &s.reference, &s.telemetry.desired);
         return Some((
             EndReason::BarrierLost,
             format!(
-                "the position error |e| = {:.4} m reached the barrier kb = {:.4} m at t = {:.2} s: state {:?}",
+                "the measured position error |e| = {:.4} m reached the barrier kb = {:.4} m at t = {:.2} s (true |e| = {:.4} m)",
                 s.telemetry.errors.norm_sq().sqrt(),
                 s.telemetry.barrier.kb,
                 s.t,
-                s.state
+                truth.norm_sq().sqrt(),
             ),
         ));
     }
@@ -235,6 +238,7 @@ pub fn run(
     let mut current = 0;
     let mut recorded: Option<usize> = None;
     let mut last_state;
+    let mut stop_time;
     // Sensors and actuators live here, outside the controller (issue 4).
     let mut sensors = (!scenario.sensors.is_ideal()).then(|| SensorModel::new(&scenario.sensors));
     let mut actuators = ActuatorChain::new(&scenario.actuators, scenario.simulation.step);
@@ -248,6 +252,7 @@ pub fn run(
         slots[current] = lp.sample_assuming(reference, out.applied, observed);
         let sample = &slots[current];
         last_state = sample.state;
+        stop_time = sample.t;
         let stop = stop_reason(sample, kind, pitch_limit);
         if let Some(reason) = stop.clone().filter(|(r, _)| *r == EndReason::NonFinite) {
             // A non-finite row is not written: the series ends with the previous sample.
@@ -286,6 +291,7 @@ pub fn run(
         end_time: final_sample.map_or(0.0, |s| s.t),
         samples: final_sample.map_or(0, |s| s.k + 1),
         last_state,
+        stop_time,
         wall_seconds: start.elapsed().as_secs_f64(),
     })
 }

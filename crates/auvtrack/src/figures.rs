@@ -7,73 +7,54 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use auvtrack_sim::output::FigureReport;
+
 use crate::Failure;
 
-/// What drawing the figures gave.
-pub(crate) struct Figures {
-    /// Files written, relative to the output folder.
-    pub files: Vec<String>,
-    /// Time taken, when they were written.
-    pub seconds: Option<f64>,
-    /// Why they were not written.
-    pub error: Option<String>,
-}
-
-impl Figures {
-    /// No figures asked for.
-    pub fn none() -> Self {
-        Self {
-            files: Vec::new(),
-            seconds: None,
+/// Run `write`, which draws into `dir` inside the staging folder
+/// `staging`. On failure the partly written `dir` is removed, so the
+/// folder holds only complete figures or none.
+pub(crate) fn draw<E: std::fmt::Display>(
+    staging: &Path,
+    dir: &Path,
+    write: impl FnOnce() -> Result<Vec<PathBuf>, E>,
+) -> FigureReport {
+    let started = Instant::now();
+    let result = if injected_failure() {
+        Err("injected by AUVTRACK_TEST_FAIL_FIGURES".to_string())
+    } else {
+        write().map_err(|e| e.to_string())
+    };
+    match result {
+        Ok(written) => FigureReport {
+            files: written
+                .iter()
+                .map(|p| p.strip_prefix(staging).unwrap_or(p).display().to_string())
+                .collect(),
+            seconds: Some(started.elapsed().as_secs_f64()),
             error: None,
-        }
-    }
-
-    /// Run `write`, which draws into `dir` inside the staging folder
-    /// `staging`. On failure the partly written `dir` is removed, so the
-    /// folder holds only complete figures or none.
-    pub fn draw<E: std::fmt::Display>(
-        staging: &Path,
-        dir: &Path,
-        write: impl FnOnce() -> Result<Vec<PathBuf>, E>,
-    ) -> Self {
-        let started = Instant::now();
-        let result = if injected_failure() {
-            Err("injected by AUVTRACK_TEST_FAIL_FIGURES".to_string())
-        } else {
-            write().map_err(|e| e.to_string())
-        };
-        match result {
-            Ok(written) => Self {
-                files: written
-                    .iter()
-                    .map(|p| p.strip_prefix(staging).unwrap_or(p).display().to_string())
-                    .collect(),
-                seconds: Some(started.elapsed().as_secs_f64()),
-                error: None,
-            },
-            Err(error) => {
-                let _ = std::fs::remove_dir_all(dir);
-                Self {
-                    files: Vec::new(),
-                    seconds: None,
-                    error: Some(error),
-                }
+        },
+        Err(error) => {
+            let _ = std::fs::remove_dir_all(dir);
+            FigureReport {
+                files: Vec::new(),
+                seconds: None,
+                error: Some(error),
             }
         }
     }
+}
 
-    /// The failure to report once the other outputs are committed to
-    /// `target`, if the figures failed.
-    pub fn failure(&self, target: &Path) -> Option<Failure> {
-        self.error.as_ref().map(|e| Failure {
-            code: 2,
-            message: format!(
-                "writing the figures failed: {e}; every other output was written to {}",
-                target.display()
-            ),
-        })
-    }
+/// The failure to report once the other outputs are committed to
+/// `target`, if the figures failed.
+pub(crate) fn failure(figures: &FigureReport, target: &Path) -> Option<Failure> {
+    figures.error.as_ref().map(|e| Failure {
+        code: 2,
+        message: format!(
+            "writing the figures failed: {e}; every other output was written to {}",
+            target.display()
+        ),
+    })
 }
 
 /// Test hook: debug builds (the ones `cargo test` runs) fail the figures on

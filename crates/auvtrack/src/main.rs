@@ -1,9 +1,13 @@
-//! `auvtrack`: the command-line program.
+//! `auvtrack`: the command-line program. It parses the command line
+//! ([`cli`]) and dispatches; the outputs are written by
+//! `auvtrack_sim::output` and `auvtrack_sim::montecarlo`.
 //!
-//! Exit codes: 0 all runs finished; 1 a run ended early (divergence, pitch
-//! limit, barrier lost — everything computed is still written); 2 bad input
-//! (scenario, flags, output folder); 130 interrupted by Ctrl-C / SIGTERM.
+//! Exit codes ([`auvtrack_sim::output::Status::exit_code`]): 0 all runs
+//! finished; 1 a run ended early (divergence, pitch limit, barrier lost —
+//! everything computed is still written); 2 bad input (scenario, flags,
+//! output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
+mod cli;
 mod figures;
 mod mc;
 mod study;
@@ -13,99 +17,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use auvtrack_sim::ControllerKind;
 use auvtrack_sim::scenario::{BUILTIN, Scenario};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::Parser;
+
+use crate::cli::{Cli, Command, ScenarioAction};
 
 /// Set by the Ctrl-C / SIGTERM handler; runs stop after their current sample.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-#[derive(Parser)]
-#[command(
-    name = "auvtrack",
-    version,
-    about = "3-D trajectory tracking of underactuated AUVs: backstepping ADRC with a time-varying barrier vs backstepping SMC"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Simulate a scenario with one or both controllers and write CSV traces, metrics, figures and a manifest.
-    Run {
-        /// Scenario file path or built-in name (see `auvtrack scenario list`).
-        #[arg(default_value = "paper")]
-        scenario: String,
-        /// Output folder [default: runs/NAME, NAME = the scenario's name].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Which controller(s) to simulate.
-        #[arg(long, value_enum, default_value_t = Which::Both)]
-        controller: Which,
-        #[command(flatten)]
-        flags: OutputFlags,
-    },
-    /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
-    Mc(mc::McArgs),
-    /// Check a scenario file without running it.
-    Validate {
-        /// Scenario file path or built-in name.
-        file: String,
-    },
-    /// List or print the built-in scenarios.
-    Scenario {
-        #[command(subcommand)]
-        action: ScenarioAction,
-    },
-}
-
-/// The flags of every command that writes an output folder.
-#[derive(Args, Clone, Copy, Debug)]
-struct OutputFlags {
-    /// Skip the figures.
-    #[arg(long)]
-    no_plots: bool,
-    /// Print nothing but errors.
-    #[arg(long)]
-    quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run.
-    #[arg(long)]
-    force: bool,
-}
-
-#[derive(Subcommand)]
-enum ScenarioAction {
-    /// List the built-in scenarios.
-    List,
-    /// Print a built-in scenario as TOML (save it, edit it, run it).
-    Show {
-        /// Built-in name.
-        name: String,
-    },
-}
-
-/// `--controller` values.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Which {
-    /// Backstepping ADRC with the time-varying BLF.
-    Adrc,
-    /// Backstepping sliding-mode comparator.
-    Smc,
-    /// Both, on the identical plant, disturbance and initial state.
-    Both,
-}
-
-impl Which {
-    fn kinds(self) -> Vec<ControllerKind> {
-        match self {
-            Which::Adrc => vec![ControllerKind::Adrc],
-            Which::Smc => vec![ControllerKind::Smc],
-            Which::Both => ControllerKind::BOTH.to_vec(),
-        }
-    }
-}
 
 /// A failure with its exit code.
 struct Failure {

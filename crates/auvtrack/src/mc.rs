@@ -19,61 +19,15 @@ use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignId, ENVELOPE_CSV, Plan, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
     SUMMARY_JSON, Shard, Summary, TRACES_DIR,
 };
+use auvtrack_sim::output::{self, CampaignPart, FigureReport, Manifest, README, Status};
 use auvtrack_sim::record::{MANIFEST, OutputDir, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
-use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Serialize;
 
-use crate::figures::Figures;
+use crate::Failure;
+use crate::cli::{McAction, McArgs, OutputFlags};
+use crate::figures;
 use crate::table::{ROWS, significant};
-use crate::{Failure, OutputFlags};
-
-/// Arguments of `auvtrack mc`.
-#[derive(Args)]
-#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
-pub struct McArgs {
-    #[command(subcommand)]
-    action: Option<McAction>,
-    /// Scenario file path or built-in name with a `[montecarlo]` table (e.g. `paper-mc`).
-    #[arg(required = true)]
-    scenario: Option<String>,
-    /// Runs N of the whole campaign (run indices 0 … N − 1).
-    #[arg(long, required = true, value_parser = clap::value_parser!(u64).range(1..))]
-    runs: Option<u64>,
-    /// Campaign seed S: run i draws from the ChaCha8 stream (S, i).
-    #[arg(long, required = true)]
-    seed: Option<u64>,
-    /// Worker threads [default: one per core].
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
-    jobs: Option<usize>,
-    /// Run only share K of M of the run indices (run i belongs to (i mod M) + 1); combine with `mc merge`.
-    #[arg(long, value_name = "K/M")]
-    shard: Option<Shard>,
-    /// Output folder [default: runs/NAME-mc, with a shard runs/NAME-mc-shard-K-of-M].
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Also write the per-step CSV traces of the runs with index below K.
-    #[arg(long, value_name = "K", default_value_t = 0)]
-    keep_traces: u64,
-    #[command(flatten)]
-    flags: OutputFlags,
-}
-
-#[derive(Subcommand)]
-enum McAction {
-    /// Combine the outputs of the shards of one campaign into the result of the unsharded run.
-    Merge {
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// The shards' output folders (every run index exactly once).
-        #[arg(required = true, value_name = "SHARD_DIR")]
-        shards: Vec<PathBuf>,
-        #[command(flatten)]
-        flags: OutputFlags,
-    },
-}
 
 /// Default output folder: `runs/<scenario name>` + this.
 const DEFAULT_SUFFIX: &str = "-mc";
@@ -155,11 +109,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         runs,
         shard,
     };
-    let status = if outcome.interrupted {
-        Status::Interrupted
-    } else {
-        Status::of(&outcome.records)
-    };
+    let status = Status::of(ends(&outcome.records), outcome.interrupted);
     let run = RunInfo {
         command: "mc",
         source: &source,
@@ -181,38 +131,9 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     )
 }
 
-/// How the campaign ended, for the manifest and the exit code.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-enum Status {
-    /// Every run of both controllers reached the duration.
-    Finished,
-    /// Some run ended early.
-    EndedEarly,
-    /// Stopped by Ctrl-C / SIGTERM.
-    Interrupted,
-}
-
-impl Status {
-    fn of(records: &[RunRecord]) -> Self {
-        let early = records
-            .iter()
-            .flat_map(|r| &r.controllers)
-            .any(|c| c.end != EndReason::Finished);
-        if early {
-            Self::EndedEarly
-        } else {
-            Self::Finished
-        }
-    }
-
-    fn exit_code(self) -> u8 {
-        match self {
-            Self::Finished => 0,
-            Self::EndedEarly => 1,
-            Self::Interrupted => 130,
-        }
-    }
+/// Every controller's end in `records`.
+fn ends(records: &[RunRecord]) -> impl Iterator<Item = EndReason> + '_ {
+    records.iter().flat_map(|r| &r.controllers).map(|c| c.end)
 }
 
 /// What the manifest says about how the results were made.
@@ -225,32 +146,6 @@ struct RunInfo<'a> {
     runs_per_second: f64,
     steps_per_second: f64,
     merged_from: Vec<String>,
-}
-
-#[derive(Serialize)]
-struct Manifest<'a> {
-    tool: &'static str,
-    version: &'static str,
-    command: &'static str,
-    scenario: &'a str,
-    scenario_source: &'a str,
-    scenario_sha256: &'a str,
-    campaign: &'a CampaignId,
-    status: Status,
-    runs_planned: u64,
-    runs_completed: usize,
-    diverged: serde_json::Map<String, serde_json::Value>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    jobs: Option<usize>,
-    wall_seconds: f64,
-    runs_per_second: f64,
-    steps_per_second: f64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    merged_from: Vec<String>,
-    files: Vec<String>,
-    figures_seconds: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    figures_error: Option<&'a str>,
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Failure + '_ {
@@ -308,8 +203,14 @@ fn finish(
     let staging = out.file("");
     let (summary, envelope) =
         montecarlo::write_results(&staging, campaign, id, records).map_err(io(&target))?;
-    let mut files: Vec<String> = [
+    out.write(
+        README,
+        &output::campaign_readme(campaign.base(), &campaign.keys()),
+    )
+    .map_err(io(&target))?;
+    let files: Vec<String> = [
         "scenario.toml",
+        README,
         RUNS_CSV,
         RATIO_TRACES_CSV,
         ENVELOPE_CSV,
@@ -319,36 +220,37 @@ fn finish(
     .to_vec();
     let drawn = if !flags.no_plots && !records.is_empty() {
         let dir = out.file("figures");
-        Figures::draw(&staging, &dir, || {
+        figures::draw(&staging, &dir, || {
             figures(&dir, campaign, records, &envelope)
         })
     } else {
-        Figures::none()
+        FigureReport::default()
     };
-    files.extend(drawn.files.iter().cloned());
     let kept = out.file(TRACES_DIR);
+    let mut traces = Vec::new();
     if kept.is_dir() {
-        files.extend(
+        traces.extend(
             list_files(&kept)
                 .map_err(io(&target))?
                 .iter()
                 .map(|p| relative(p, &staging)),
         );
     }
-    files.push(MANIFEST.into());
-    let mut diverged = serde_json::Map::new();
-    for (name, c) in &summary.controllers.0 {
-        diverged.insert(name.clone(), c.diverged.into());
-    }
-    let manifest = Manifest {
-        tool: "auvtrack",
-        version: env!("CARGO_PKG_VERSION"),
-        command: info.command,
-        scenario: &campaign.base().name,
-        scenario_source: info.source,
-        scenario_sha256: &id.scenario_sha256,
-        campaign: id,
-        status,
+    let diverged = summary
+        .controllers
+        .0
+        .iter()
+        .map(|(name, c)| (name.clone(), c.diverged))
+        .collect();
+    let mut manifest = Manifest::new(
+        info.command,
+        campaign.base(),
+        info.source,
+        "",
+    );
+    manifest.scenario_sha256 = id.scenario_sha256.clone();
+    manifest.campaign = Some(CampaignPart {
+        campaign: id.clone(),
         runs_planned: info.runs_planned,
         runs_completed: records.len(),
         diverged,
@@ -357,15 +259,14 @@ fn finish(
         runs_per_second: info.runs_per_second,
         steps_per_second: info.steps_per_second,
         merged_from: info.merged_from.clone(),
-        files,
-        figures_seconds: drawn.seconds,
-        figures_error: drawn.error.as_deref(),
-    };
-    out.write(
-        MANIFEST,
-        &(serde_json::to_string_pretty(&manifest).expect("the manifest serializes") + "\n"),
-    )
-    .map_err(io(&target))?;
+    });
+    manifest.status = status;
+    manifest.files = files;
+    let mut manifest = manifest.with_figures(&drawn);
+    manifest.files.extend(traces);
+    manifest.files.push(MANIFEST.into());
+    out.write(MANIFEST, &manifest.to_json())
+        .map_err(io(&target))?;
     let target = out.commit().map_err(io(&target))?;
     if status == Status::Interrupted {
         eprintln!(
@@ -379,7 +280,7 @@ fn finish(
         print_summary(campaign, id, &summary, info);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = drawn.failure(&target) {
+    if let Some(failure) = figures::failure(&drawn, &target) {
         return Err(failure);
     }
     Ok(status.exit_code())
@@ -581,7 +482,7 @@ fn merge(out_path: &Path, shards: &[PathBuf], flags: OutputFlags) -> Result<u8, 
             }
         }
     }
-    let status = Status::of(&merged.records);
+    let status = Status::of(ends(&merged.records), false);
     let wall = started.elapsed().as_secs_f64();
     let info = RunInfo {
         command: "mc merge",

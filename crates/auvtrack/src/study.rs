@@ -1,18 +1,16 @@
-//! `auvtrack run`: simulate the chosen controllers (in parallel, one thread
-//! each), write CSV traces, metrics, figures, the resolved scenario and the
-//! manifest into an output folder that is replaced as a whole.
+//! `auvtrack run`: dispatch to the single-run writer of
+//! `auvtrack_sim::output`, draw the figures, print the comparison.
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::integrate::Sample;
-use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
+use auvtrack_sim::output::{RunOutputs, WriteError};
+use auvtrack_sim::record::OutputDir;
 use auvtrack_sim::scenario::TrajectorySpec;
-use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario};
-use serde::Serialize;
+use auvtrack_sim::{ControllerKind, Metrics, Scenario};
 
 use crate::Failure;
-use crate::figures::Figures;
+use crate::figures;
 use crate::table::print_comparison;
 
 /// What `auvtrack run` was asked to do.
@@ -36,80 +34,8 @@ pub fn trajectory_kind(s: &Scenario) -> &'static str {
     }
 }
 
-/// One controller's results.
-struct ControllerRun {
-    outcome: RunOutcome,
-    metrics: Metrics,
-    trace: Vec<Sample>,
-}
-
-#[derive(Serialize)]
-struct RunEntry<'a> {
-    end: EndReason,
-    detail: &'a str,
-    end_time: f64,
-    samples: u64,
-    wall_seconds: f64,
-    steps_per_second: f64,
-}
-
-#[derive(Serialize)]
-struct Manifest<'a> {
-    tool: &'static str,
-    version: &'static str,
-    scenario: &'a str,
-    scenario_source: &'a str,
-    scenario_sha256: String,
-    status: &'static str,
-    runs: serde_json::Map<String, serde_json::Value>,
-    files: Vec<String>,
-    figures_seconds: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    figures_error: Option<&'a str>,
-}
-
-fn simulate(
-    scenario: &Scenario,
-    kind: ControllerKind,
-    out: &OutputDir,
-    keep_trace: bool,
-    interrupt: &AtomicBool,
-) -> Result<ControllerRun, Failure> {
-    let io = |e: std::io::Error| Failure {
-        code: 2,
-        message: format!("{}: {e}", out.target().display()),
-    };
-    let sim = &scenario.simulation;
-    let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
-        .map_err(io)?;
-    let mut metrics = MetricsRecorder::for_scenario(scenario);
-    // Room for the trace up front, but bounded: a long run's trace grows as
-    // it goes (and the run may be interrupted long before its end).
-    let expected = if keep_trace {
-        (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize
-    } else {
-        0
-    };
-    let mut trace = TraceRecorder::new(sim.decimation, expected);
-    let outcome = if keep_trace {
-        auvtrack_sim::run(
-            scenario,
-            kind,
-            &mut [&mut csv, &mut metrics, &mut trace],
-            interrupt,
-        )
-    } else {
-        auvtrack_sim::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
-    }
-    .map_err(|e| Failure {
-        code: 2,
-        message: e.to_string(),
-    })?;
-    Ok(ControllerRun {
-        outcome,
-        metrics: metrics.metrics(),
-        trace: trace.samples,
-    })
+fn failed(e: WriteError) -> Failure {
+    Failure::input(e)
 }
 
 /// Run the study and write every output; returns the exit code.
@@ -121,74 +47,20 @@ pub fn run(
     interrupt: &AtomicBool,
 ) -> Result<u8, Failure> {
     let out = OutputDir::prepare(out_path, options.force).map_err(Failure::input)?;
-    let resolved = scenario.to_toml();
-    let io = |e: std::io::Error| Failure {
-        code: 2,
-        message: format!("{}: {e}", out_path.display()),
-    };
-    out.write("scenario.toml", &resolved).map_err(io)?;
-
-    let results: Vec<Result<ControllerRun, Failure>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = options
-            .kinds
-            .iter()
-            .map(|&kind| {
-                let out = &out;
-                scope.spawn(move || simulate(scenario, kind, out, options.plots, interrupt))
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a simulation thread panicked"))
-            .collect()
-    });
-    let runs: Vec<(ControllerKind, ControllerRun)> = options
-        .kinds
-        .iter()
-        .copied()
-        .zip(results)
-        .map(|(k, r)| r.map(|r| (k, r)))
-        .collect::<Result<_, _>>()?;
-
-    let mut metrics = serde_json::Map::new();
-    let mut entries = serde_json::Map::new();
-    for (kind, r) in &runs {
-        metrics.insert(
-            kind.name().into(),
-            serde_json::to_value(r.metrics).expect("metrics serialize"),
-        );
-        let o = &r.outcome;
-        let entry = RunEntry {
-            end: o.end,
-            detail: &o.detail,
-            end_time: o.end_time,
-            samples: o.samples,
-            wall_seconds: o.wall_seconds,
-            steps_per_second: o.samples as f64 / o.wall_seconds.max(1e-9),
-        };
-        entries.insert(
-            kind.name().into(),
-            serde_json::to_value(entry).expect("manifest serializes"),
-        );
-    }
-    out.write(
-        "metrics.json",
-        &(serde_json::to_string_pretty(&metrics).expect("json") + "\n"),
-    )
-    .map_err(io)?;
-
-    let mut files: Vec<String> = vec!["scenario.toml".into(), "metrics.json".into()];
-    files.extend(runs.iter().map(|(k, _)| format!("{}.csv", k.name())));
-    let figures = if options.plots {
+    let mut outputs = RunOutputs::start(out, scenario, source).map_err(failed)?;
+    let runs = outputs
+        .simulate(&options.kinds, options.plots, interrupt)
+        .map_err(failed)?;
+    let drawn = if options.plots {
         let series: Vec<auvtrack_plot::Series<'_>> = runs
             .iter()
-            .map(|(k, r)| auvtrack_plot::Series {
-                label: k.label(),
+            .map(|r| auvtrack_plot::Series {
+                label: r.kind.label(),
                 samples: &r.trace,
             })
             .collect();
-        let dir = out.file("figures");
-        Figures::draw(&out.file(""), &dir, || {
+        let dir = outputs.file("figures");
+        figures::draw(&outputs.file(""), &dir, || {
             auvtrack_plot::write_figures_with(
                 &dir,
                 &series,
@@ -199,60 +71,22 @@ pub fn run(
             )
         })
     } else {
-        Figures::none()
+        Default::default()
     };
-    files.extend(figures.files.iter().cloned());
+    let (target, status) = outputs.finish(&runs, &drawn).map_err(failed)?;
 
-    let interrupted = runs
-        .iter()
-        .any(|(_, r)| r.outcome.end == EndReason::Interrupted);
-    let early = runs.iter().any(|(_, r)| r.outcome.end.is_early());
-    let status = if interrupted {
-        "interrupted"
-    } else if early {
-        "ended_early"
-    } else {
-        "finished"
-    };
-    files.push(MANIFEST.into());
-    let manifest = Manifest {
-        tool: "auvtrack",
-        version: env!("CARGO_PKG_VERSION"),
-        scenario: &scenario.name,
-        scenario_source: source,
-        scenario_sha256: sha256_hex(&resolved),
-        status,
-        runs: entries,
-        files,
-        figures_seconds: figures.seconds,
-        figures_error: figures.error.as_deref(),
-    };
-    out.write(
-        MANIFEST,
-        &(serde_json::to_string_pretty(&manifest).expect("json") + "\n"),
-    )
-    .map_err(io)?;
-    let target = out.commit().map_err(io)?;
-
-    for (kind, r) in &runs {
+    for r in &runs {
         if r.outcome.end.is_early() {
-            eprintln!("{}: run ended early — {}", kind.label(), r.outcome.detail);
+            eprintln!("{}: run ended early — {}", r.kind.label(), r.outcome.detail);
         }
     }
     if !options.quiet {
-        let table: Vec<(&str, &Metrics)> =
-            runs.iter().map(|(k, r)| (k.label(), &r.metrics)).collect();
+        let table: Vec<(&str, &Metrics)> = runs.iter().map(|r| (r.kind.label(), &r.metrics)).collect();
         print_comparison(scenario, &table);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = figures.failure(&target) {
+    if let Some(failure) = figures::failure(&drawn, &target) {
         return Err(failure);
     }
-    Ok(if interrupted {
-        130
-    } else if early {
-        1
-    } else {
-        0
-    })
+    Ok(status.exit_code())
 }

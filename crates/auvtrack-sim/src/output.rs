@@ -1,0 +1,550 @@
+//! The output folders of `auvtrack run` and `auvtrack mc`: the one
+//! [`Manifest`] type with its [`Status`] and exit-code rule, the single-run
+//! writer ([`RunOutputs`]: per-step CSVs, `metrics.json`, `scenario.toml`,
+//! `README.md`, `manifest.json`) and the `README.md` that explains each
+//! folder's files, columns and metrics. The Monte Carlo result files are
+//! [`crate::montecarlo`]'s; figures are drawn by the caller into the
+//! staging folder before [`RunOutputs::finish`].
+//!
+//! The formats are versioned: [`FORMAT_VERSION`] is written into every
+//! manifest and `CHANGELOG.md` at the repository root says what each
+//! version changed.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use auvtrack_core::integrate::Sample;
+use serde::Serialize;
+
+use crate::ending::EndDetail;
+use crate::metrics::{METRIC_DOCS, Window};
+use crate::montecarlo::CampaignId;
+use crate::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sample_columns, sha256_hex};
+use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
+use crate::scenario::MetricWindows;
+use crate::{Metrics, MetricsRecorder, Scenario};
+
+/// Version of the output formats (columns, metrics, manifest and summary
+/// fields). Version 1 is every output written before the manifest carried
+/// a version; 2 records `psi_d` continuous, adds the metric
+/// `max_measured_norm_over_kb` and writes `detail` as structured data.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The explanation written into each output folder.
+pub const README: &str = "README.md";
+
+/// How a command's runs ended: the manifest's `status` and the exit code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Every run of every controller reached the duration.
+    Finished,
+    /// Some run ended early (non-finite state, pitch limit, barrier lost).
+    EndedEarly,
+    /// Stopped by Ctrl-C / SIGTERM.
+    Interrupted,
+}
+
+impl Status {
+    /// The status of runs that ended with `ends`; `interrupted` when the
+    /// command was stopped (a campaign drops its interrupted runs).
+    pub fn of(ends: impl IntoIterator<Item = EndReason>, interrupted: bool) -> Self {
+        let mut status = if interrupted {
+            Self::Interrupted
+        } else {
+            Self::Finished
+        };
+        for end in ends {
+            status = match (status, end) {
+                (_, EndReason::Interrupted) | (Self::Interrupted, _) => Self::Interrupted,
+                (_, EndReason::Finished) => status,
+                _ => Self::EndedEarly,
+            };
+        }
+        status
+    }
+
+    /// The exit code: 0 finished, 1 ended early (everything computed is
+    /// still written), 130 interrupted. (Bad input is 2, before any run.)
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Self::Finished => 0,
+            Self::EndedEarly => 1,
+            Self::Interrupted => 130,
+        }
+    }
+}
+
+/// One controller's run in a single-run manifest.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunEntry {
+    /// How it ended.
+    pub end: EndReason,
+    /// Why and when it ended early; `null` when finished.
+    pub detail: Option<EndDetail>,
+    /// Time of the last recorded sample \[s\].
+    pub end_time: f64,
+    /// Samples recorded.
+    pub samples: u64,
+    /// Wall time of the loop \[s\].
+    pub wall_seconds: f64,
+    /// Samples per wall-clock second.
+    pub steps_per_second: f64,
+}
+
+impl RunEntry {
+    /// The entry of `outcome`.
+    pub fn of(outcome: &RunOutcome) -> Self {
+        Self {
+            end: outcome.end,
+            detail: EndDetail::of(outcome),
+            end_time: outcome.end_time,
+            samples: outcome.samples,
+            wall_seconds: outcome.wall_seconds,
+            steps_per_second: outcome.samples as f64 / outcome.wall_seconds.max(1e-9),
+        }
+    }
+}
+
+/// The campaign part of a Monte Carlo manifest.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CampaignPart {
+    /// What identifies the results (scenario hash, seed, runs, shard).
+    pub campaign: CampaignId,
+    /// Runs of this shard planned.
+    pub runs_planned: u64,
+    /// Runs completed and written.
+    pub runs_completed: usize,
+    /// Runs that ended early, per controller.
+    pub diverged: BTreeMap<String, usize>,
+    /// Worker threads.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jobs: Option<usize>,
+    /// Wall time \[s\].
+    pub wall_seconds: f64,
+    /// Runs per wall-clock second.
+    pub runs_per_second: f64,
+    /// Samples per wall-clock second.
+    pub steps_per_second: f64,
+    /// The shard folders of `mc merge`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<String>,
+}
+
+/// What drawing the figures gave (the caller draws them).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FigureReport {
+    /// Files written, relative to the output folder.
+    pub files: Vec<String>,
+    /// Time taken, when they were written \[s\].
+    pub seconds: Option<f64>,
+    /// Why they were not written.
+    pub error: Option<String>,
+}
+
+/// `manifest.json`: what made an output folder and how its runs ended.
+/// The same type for `run`, `mc` and `mc merge`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Manifest {
+    /// Always `auvtrack`: marks the folder as an auvtrack output.
+    pub tool: &'static str,
+    /// [`FORMAT_VERSION`].
+    pub format_version: u32,
+    /// The program's version.
+    pub version: &'static str,
+    /// `run`, `mc` or `mc merge`.
+    pub command: &'static str,
+    /// Scenario name.
+    pub scenario: String,
+    /// The scenario as given (file path or built-in name).
+    pub scenario_source: String,
+    /// SHA-256 of `scenario.toml`.
+    pub scenario_sha256: String,
+    /// The campaign (Monte Carlo only).
+    #[serde(flatten)]
+    pub campaign: Option<CampaignPart>,
+    /// How the runs ended.
+    pub status: Status,
+    /// Per controller (single runs only).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub runs: BTreeMap<String, RunEntry>,
+    /// Every file of the folder, relative to it.
+    pub files: Vec<String>,
+    /// Time spent drawing the figures \[s\], `null` without figures.
+    pub figures_seconds: Option<f64>,
+    /// Why the figures were not written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub figures_error: Option<String>,
+}
+
+impl Manifest {
+    /// A manifest of `command` for the resolved scenario text `resolved`.
+    pub fn new(command: &'static str, scenario: &Scenario, source: &str, resolved: &str) -> Self {
+        Self {
+            tool: "auvtrack",
+            format_version: FORMAT_VERSION,
+            version: env!("CARGO_PKG_VERSION"),
+            command,
+            scenario: scenario.name.clone(),
+            scenario_source: source.to_string(),
+            scenario_sha256: sha256_hex(resolved),
+            campaign: None,
+            status: Status::Finished,
+            runs: BTreeMap::new(),
+            files: Vec::new(),
+            figures_seconds: None,
+            figures_error: None,
+        }
+    }
+
+    /// Record the figures.
+    pub fn with_figures(self, figures: &FigureReport) -> Self {
+        let mut files = self.files;
+        files.extend(figures.files.iter().cloned());
+        Self {
+            files,
+            figures_seconds: figures.seconds,
+            figures_error: figures.error.clone(),
+            ..self
+        }
+    }
+
+    /// Pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("the manifest serializes") + "\n"
+    }
+}
+
+/// Writing an output folder failed.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// A run could not start or its recorders failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A file could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The output folder.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// One controller's results of a single run.
+#[derive(Clone, Debug)]
+pub struct ControllerRun {
+    /// Which controller.
+    pub kind: ControllerKind,
+    /// How the run ended.
+    pub outcome: RunOutcome,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// The decimated samples, kept for figures (empty unless asked for).
+    pub trace: Vec<Sample>,
+}
+
+/// The output folder of `auvtrack run` being written: `scenario.toml`
+/// first, then the per-step CSVs, `metrics.json` and `README.md`
+/// ([`RunOutputs::simulate`]), figures by the caller, and last
+/// `manifest.json` and the commit ([`RunOutputs::finish`]).
+#[derive(Debug)]
+pub struct RunOutputs<'a> {
+    out: OutputDir,
+    scenario: &'a Scenario,
+    source: &'a str,
+    resolved: String,
+    files: Vec<String>,
+}
+
+impl<'a> RunOutputs<'a> {
+    /// Start writing the outputs of `scenario` (given as `source`) into
+    /// `out`: writes `scenario.toml`, the resolved scenario.
+    pub fn start(out: OutputDir, scenario: &'a Scenario, source: &'a str) -> Result<Self, WriteError> {
+        let resolved = scenario.to_toml();
+        let this = Self {
+            out,
+            scenario,
+            source,
+            resolved,
+            files: vec!["scenario.toml".into()],
+        };
+        this.write("scenario.toml", &this.resolved)?;
+        Ok(this)
+    }
+
+    fn io(&self) -> impl Fn(std::io::Error) -> WriteError + '_ {
+        |source| WriteError::Io {
+            path: self.out.target().to_path_buf(),
+            source,
+        }
+    }
+
+    fn write(&self, name: &str, text: &str) -> Result<(), WriteError> {
+        self.out.write(name, text).map_err(self.io())
+    }
+
+    /// Path of `name` in the staging folder (figures go to `figures/`).
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.out.file(name)
+    }
+
+    /// Where the outputs will be once committed.
+    pub fn target(&self) -> &Path {
+        self.out.target()
+    }
+
+    /// Simulate `kinds` (in parallel, one thread each) writing
+    /// `<kind>.csv`, then `metrics.json` and `README.md`; keep the
+    /// decimated samples when `keep_traces` (for figures).
+    pub fn simulate(
+        &mut self,
+        kinds: &[ControllerKind],
+        keep_traces: bool,
+        interrupt: &AtomicBool,
+    ) -> Result<Vec<ControllerRun>, WriteError> {
+        let scenario = self.scenario;
+        let out = &self.out;
+        let results: Vec<Result<ControllerRun, WriteError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = kinds
+                .iter()
+                .map(|&kind| {
+                    scope.spawn(move || simulate_one(scenario, kind, out, keep_traces, interrupt))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().expect("a simulation thread panicked"))
+                .collect()
+        });
+        let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        let mut metrics = serde_json::Map::new();
+        for r in &runs {
+            metrics.insert(
+                r.kind.name().into(),
+                serde_json::to_value(r.metrics).expect("metrics serialize"),
+            );
+        }
+        self.write(
+            "metrics.json",
+            &(serde_json::to_string_pretty(&metrics).expect("json") + "\n"),
+        )?;
+        self.write(README, &run_readme(scenario, kinds))?;
+        self.files.push("metrics.json".into());
+        self.files.push(README.into());
+        self.files
+            .extend(runs.iter().map(|r| format!("{}.csv", r.kind.name())));
+        Ok(runs)
+    }
+
+    /// Write `manifest.json` (with the figures drawn, if any) and move the
+    /// folder into place; returns the folder and the status (whose
+    /// [`Status::exit_code`] the command returns).
+    pub fn finish(
+        self,
+        runs: &[ControllerRun],
+        figures: &FigureReport,
+    ) -> Result<(PathBuf, Status), WriteError> {
+        let mut manifest = Manifest::new("run", self.scenario, self.source, &self.resolved);
+        manifest.status = Status::of(runs.iter().map(|r| r.outcome.end), false);
+        manifest.runs = runs
+            .iter()
+            .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
+            .collect();
+        manifest.files = self.files.clone();
+        let mut manifest = manifest.with_figures(figures);
+        manifest.files.push(MANIFEST.into());
+        self.write(MANIFEST, &manifest.to_json())?;
+        let path = self.out.target().to_path_buf();
+        let target = self
+            .out
+            .commit()
+            .map_err(|source| WriteError::Io { path, source })?;
+        Ok((target, manifest.status))
+    }
+}
+
+fn simulate_one(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    out: &OutputDir,
+    keep_trace: bool,
+    interrupt: &AtomicBool,
+) -> Result<ControllerRun, WriteError> {
+    let io = |source| WriteError::Io {
+        path: out.target().to_path_buf(),
+        source,
+    };
+    let sim = &scenario.simulation;
+    let mut csv =
+        CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario).map_err(io)?;
+    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    // Room for the trace up front, but bounded: a long run's trace grows as
+    // it goes (and the run may be interrupted long before its end).
+    let expected = if keep_trace {
+        (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize
+    } else {
+        0
+    };
+    let mut trace = TraceRecorder::new(sim.decimation, expected);
+    let outcome = if keep_trace {
+        crate::run(scenario, kind, &mut [&mut csv, &mut metrics, &mut trace], interrupt)
+    } else {
+        crate::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
+    }?;
+    Ok(ControllerRun {
+        kind,
+        outcome,
+        metrics: metrics.metrics(),
+        trace: trace.samples,
+    })
+}
+
+fn window_text(window: Window, w: &MetricWindows) -> String {
+    match window {
+        Window::WholeRun => "whole run".into(),
+        Window::Steady => format!("t ≥ steady_after = {} s", w.steady_after),
+        Window::Observer => format!("t ≥ observer_after = {} s", w.observer_after),
+    }
+}
+
+/// The Markdown table of every metric with unit and window.
+fn metrics_table(windows: &MetricWindows) -> String {
+    let mut out = String::from("| metric | unit | window | meaning |\n|---|---|---|---|\n");
+    for d in METRIC_DOCS {
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            d.name,
+            d.unit,
+            window_text(d.window, windows),
+            d.meaning
+        ));
+    }
+    out
+}
+
+const DETAIL_TEXT: &str = "`detail` is `null` for a run that reached its duration; for one that ended early it is \
+an object: `reason` (`non_finite`, `pitch_limit`, `barrier_lost` or `interrupted`), `time` [s] of the sample that \
+ended it, `message` (a sentence), and `state`, the true state then as named numbers (`x`, `y`, `z` [m, earth NED], \
+`theta`, `psi` [rad], `u`, `v`, `w` [m/s, body], `q`, `r` [rad/s, body]; `null` where not finite).";
+
+const TRUE_VS_MEASURED: &str = "**True and measured.** Columns marked *true* are the simulated plant; *measured* \
+ones are computed by the controller from what its sensors gave (identical to the truth unless the scenario's \
+`[sensors]` add noise, bias or delay). So `xe, ye, ze` are the error the controller saw, while `x, y, z` are the \
+true position and `x − xd` … the true error. Metrics use the true error, except `max_measured_norm_over_kb`. \
+The ADRC's barrier test, which ends a run with `barrier_lost`, uses the measured error.";
+
+/// The `README.md` of a single-run folder of `scenario` with `kinds`.
+pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
+    let sim = &scenario.simulation;
+    let csvs: Vec<String> = kinds.iter().map(|k| format!("`{}.csv`", k.name())).collect();
+    let mut out = format!(
+        "# auvtrack run of scenario `{}`\n\n{}\n\n\
+         Output format version {FORMAT_VERSION} (see CHANGELOG.md of auvtrack for what each version changed).\n\n\
+         | file | content |\n|---|---|\n\
+         | `scenario.toml` | the resolved scenario: every key, re-runnable with `auvtrack run scenario.toml` |\n\
+         | {} | one row every {} samples (h = {} s) and the last sample; columns below |\n\
+         | `metrics.json` | per controller, every metric below (`null`: no sample in its window) |\n\
+         | `manifest.json` | version, scenario hash, `status`, per controller `end`, `detail`, `end_time`, `samples`; the file list |\n\
+         | `figures/` | the figures (absent with `--no-plots`) |\n\n",
+        scenario.name,
+        scenario.description,
+        csvs.join(", "),
+        sim.decimation.max(1),
+        sim.step,
+    );
+    out.push_str(
+        "## CSV columns\n\nNumbers are written in the shortest form that reads back to the same `f64`. \
+         Frames: earth = North–East–Down (x north, y east, z down); body = x forward, y starboard, z down.\n\n",
+    );
+    out.push_str("| column | unit | frame | source | meaning |\n|---|---|---|---|---|\n");
+    for c in sample_columns(!scenario.actuators.is_ideal()) {
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            c.name,
+            c.unit,
+            c.frame.name(),
+            c.source.name(),
+            c.meaning
+        ));
+    }
+    out.push_str(&format!("\n{TRUE_VS_MEASURED}\n\n## Metrics (`metrics.json`)\n\n"));
+    out.push_str(&metrics_table(&scenario.metrics));
+    out.push_str(
+        "\n`max_abs_x` is the largest |x − xd| over the whole run, the initial transient included \
+         (it is usually the initial offset); `max_abs_x_ss` is the same after the transient.\n\n",
+    );
+    out.push_str(&format!("## Manifest\n\n{DETAIL_TEXT}\n"));
+    out
+}
+
+/// The `README.md` of a Monte Carlo results folder of `scenario`, whose
+/// drawn parameters are `keys` (draw order).
+pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
+    let listed: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    let mut out = format!(
+        "# auvtrack Monte Carlo campaign of scenario `{}`\n\n\
+         Output format version {FORMAT_VERSION} (see CHANGELOG.md of auvtrack for what each version changed).\n\n\
+         | file | content |\n|---|---|\n\
+         | `scenario.toml` | the resolved scenario with its `[montecarlo]` table |\n\
+         | `runs.csv` | one row per run and controller: `run`, `controller`, the drawn values ({}), every metric below, `end`, `end_time` [s], `detail` |\n\
+         | `ratio_traces.csv` | per run and controller: the true \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t); empty after the run ended |\n\
+         | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the true \\|e\\|/kb |\n\
+         | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; paired ADRC-vs-SMC win rates |\n\
+         | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns as in an `auvtrack run` folder's README) |\n\
+         | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
+         | `figures/` | the figures (absent with `--no-plots`) |\n\n",
+        scenario.name,
+        listed.join(", "),
+    );
+    out.push_str("## Metrics (`runs.csv` columns)\n\n");
+    out.push_str(&metrics_table(&scenario.metrics));
+    out.push_str(&format!(
+        "\n{TRUE_VS_MEASURED}\n\n## `detail` in runs.csv\n\nEmpty for a finished run; otherwise one-line JSON. {DETAIL_TEXT}\n"
+    ));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use EndReason::{BarrierLost, Finished, Interrupted, PitchLimit};
+
+    #[test]
+    fn one_exit_code_rule() {
+        assert_eq!(Status::of([Finished, Finished], false).exit_code(), 0);
+        assert_eq!(Status::of([Finished, PitchLimit], false).exit_code(), 1);
+        assert_eq!(Status::of([BarrierLost, Interrupted], false).exit_code(), 130);
+        assert_eq!(Status::of([Interrupted, BarrierLost], false).exit_code(), 130);
+        assert_eq!(Status::of([], true).exit_code(), 130);
+        assert_eq!(Status::of([], false), Status::Finished);
+    }
+
+    #[test]
+    fn readme_lists_every_column_and_metric() {
+        let mut s = Scenario::default();
+        let text = run_readme(&s, &ControllerKind::BOTH);
+        for c in sample_columns(false) {
+            assert!(text.contains(&format!("| `{}` |", c.name)), "{}", c.name);
+        }
+        assert!(!text.contains("tau_u_cmd"));
+        for d in METRIC_DOCS {
+            assert!(text.contains(&format!("| `{}` |", d.name)), "{}", d.name);
+        }
+        assert!(text.contains("t ≥ steady_after = 20 s"));
+        s.actuators.tau_u.limit = Some(100.0);
+        assert!(run_readme(&s, &ControllerKind::BOTH).contains("| `tau_u_cmd` |"));
+    }
+
+    #[test]
+    fn manifest_carries_the_format_version_and_one_shape() {
+        let s = Scenario::default();
+        let m = Manifest::new("run", &s, "paper", "text");
+        let v: serde_json::Value = serde_json::from_str(&m.to_json()).unwrap();
+        assert_eq!(v["format_version"], FORMAT_VERSION);
+        assert_eq!(v["tool"], "auvtrack");
+        assert_eq!(v["status"], "finished");
+        assert!(v.get("runs").is_none() && v.get("campaign").is_none());
+    }
+}

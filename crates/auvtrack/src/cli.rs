@@ -1,0 +1,145 @@
+//! The command line: every clap type of `auvtrack`, and nothing else.
+
+use std::path::PathBuf;
+
+use auvtrack_sim::ControllerKind;
+use auvtrack_sim::montecarlo::Shard;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// `auvtrack`.
+#[derive(Parser)]
+#[command(
+    name = "auvtrack",
+    version,
+    about = "3-D trajectory tracking of underactuated AUVs: backstepping ADRC with a time-varying barrier vs backstepping SMC"
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Simulate a scenario with one or both controllers and write CSV traces, metrics, figures and a manifest.
+    Run {
+        /// Scenario file path or built-in name (see `auvtrack scenario list`).
+        #[arg(default_value = "paper")]
+        scenario: String,
+        /// Output folder [default: runs/NAME, NAME = the scenario's name].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Which controller(s) to simulate.
+        #[arg(long, value_enum, default_value_t = Which::Both)]
+        controller: Which,
+        #[command(flatten)]
+        flags: OutputFlags,
+    },
+    /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
+    Mc(McArgs),
+    /// Check a scenario file without running it.
+    Validate {
+        /// Scenario file path or built-in name.
+        file: String,
+    },
+    /// List or print the built-in scenarios.
+    Scenario {
+        #[command(subcommand)]
+        action: ScenarioAction,
+    },
+}
+
+/// The flags of every command that writes an output folder.
+#[derive(Args, Clone, Copy, Debug)]
+pub(crate) struct OutputFlags {
+    /// Skip the figures.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `auvtrack scenario …`.
+#[derive(Subcommand)]
+pub(crate) enum ScenarioAction {
+    /// List the built-in scenarios.
+    List,
+    /// Print a built-in scenario as TOML (save it, edit it, run it).
+    Show {
+        /// Built-in name.
+        name: String,
+    },
+}
+
+/// `--controller` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Which {
+    /// Backstepping ADRC with the time-varying BLF.
+    Adrc,
+    /// Backstepping sliding-mode comparator.
+    Smc,
+    /// Both, on the identical plant, disturbance and initial state.
+    Both,
+}
+
+impl Which {
+    /// The controllers, in report order.
+    pub fn kinds(self) -> Vec<ControllerKind> {
+        match self {
+            Which::Adrc => vec![ControllerKind::Adrc],
+            Which::Smc => vec![ControllerKind::Smc],
+            Which::Both => ControllerKind::BOTH.to_vec(),
+        }
+    }
+}
+
+/// Arguments of `auvtrack mc`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub(crate) struct McArgs {
+    #[command(subcommand)]
+    pub action: Option<McAction>,
+    /// Scenario file path or built-in name with a `[montecarlo]` table (e.g. `paper-mc`).
+    #[arg(required = true)]
+    pub scenario: Option<String>,
+    /// Runs N of the whole campaign (run indices 0 … N − 1).
+    #[arg(long, required = true, value_parser = clap::value_parser!(u64).range(1..))]
+    pub runs: Option<u64>,
+    /// Campaign seed S: run i draws from the ChaCha8 stream (S, i).
+    #[arg(long, required = true)]
+    pub seed: Option<u64>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub jobs: Option<usize>,
+    /// Run only share K of M of the run indices (run i belongs to (i mod M) + 1); combine with `mc merge`.
+    #[arg(long, value_name = "K/M")]
+    pub shard: Option<Shard>,
+    /// Output folder [default: runs/NAME-mc, with a shard runs/NAME-mc-shard-K-of-M].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write the per-step CSV traces of the runs with index below K.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub keep_traces: u64,
+    #[command(flatten)]
+    pub flags: OutputFlags,
+}
+
+/// `auvtrack mc merge`.
+#[derive(Subcommand)]
+pub(crate) enum McAction {
+    /// Combine the outputs of the shards of one campaign into the result of the unsharded run.
+    Merge {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' output folders (every run index exactly once).
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
+        #[command(flatten)]
+        flags: OutputFlags,
+    },
+}
