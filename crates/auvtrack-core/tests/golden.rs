@@ -59,7 +59,14 @@ fn compare<C: Controller>(mut lp: auvtrack_core::ClosedLoop<C, auvtrack_core::He
         let row = &reference.rows[(k / 10) as usize];
         assert!((row["t"] - s.t).abs() < 1e-9);
         for (name, value) in Sample::COLUMNS.into_iter().zip(s.row()) {
-            let diff = (value - row[name]).abs();
+            // The recorded psi_d is continuous (unwrapped from the branch
+            // nearest ψ(0)); the reference wraps it to [−π, π): compare
+            // modulo 2π.
+            let diff = if name == "psi_d" {
+                auvtrack_core::math::wrap(value - row[name]).abs()
+            } else {
+                (value - row[name]).abs()
+            };
             let w = worst.entry(name).or_insert(0.0);
             *w = w.max(diff);
             assert!(

@@ -280,26 +280,111 @@ pub const METRIC_DOCS: [MetricDoc; 40] = {
         metric("rmse_x", "m", Steady, "RMS of the true north error x − xd"),
         metric("rmse_y", "m", Steady, "RMS of the true east error y − yd"),
         metric("rmse_z", "m", Steady, "RMS of the true depth error z − zd"),
-        metric("rmse_xe", "m", Steady, "RMS of the true body-frame error xe"),
-        metric("rmse_ye", "m", Steady, "RMS of the true body-frame error ye"),
-        metric("rmse_ze", "m", Steady, "RMS of the true body-frame error ze"),
-        metric("rmse_norm", "m", Steady, "RMS of the true position-error norm |e|"),
-        metric("max_abs_x", "m", WholeRun, "largest |x − xd| (true north error), transient included"),
-        metric("max_abs_y", "m", WholeRun, "largest |y − yd|, transient included"),
-        metric("max_abs_z", "m", WholeRun, "largest |z − zd|, transient included"),
-        metric("max_abs_x_ss", "m", Steady, "largest |x − xd| after the transient"),
-        metric("max_abs_y_ss", "m", Steady, "largest |y − yd| after the transient"),
-        metric("max_abs_z_ss", "m", Steady, "largest |z − zd| after the transient"),
-        metric("max_norm_over_kb", "-", WholeRun, "largest |e|/kb(t) of the true error (< 1 while the constraint holds)"),
-        metric("max_axis_over_kb", "-", WholeRun, "largest |e_i|/kb(t) over the body axes, true error"),
-        metric("iabs_tau_u", "N·s", WholeRun, "∫|τu| dt of the applied surge force (h Σ|τu|)"),
-        metric("iabs_tau_q", "N·m·s", WholeRun, "∫|τq| dt of the applied pitch moment"),
-        metric("iabs_tau_r", "N·m·s", WholeRun, "∫|τr| dt of the applied yaw moment"),
+        metric(
+            "rmse_xe",
+            "m",
+            Steady,
+            "RMS of the true body-frame error xe",
+        ),
+        metric(
+            "rmse_ye",
+            "m",
+            Steady,
+            "RMS of the true body-frame error ye",
+        ),
+        metric(
+            "rmse_ze",
+            "m",
+            Steady,
+            "RMS of the true body-frame error ze",
+        ),
+        metric(
+            "rmse_norm",
+            "m",
+            Steady,
+            "RMS of the true position-error norm |e|",
+        ),
+        metric(
+            "max_abs_x",
+            "m",
+            WholeRun,
+            "largest |x − xd| (true north error), transient included",
+        ),
+        metric(
+            "max_abs_y",
+            "m",
+            WholeRun,
+            "largest |y − yd|, transient included",
+        ),
+        metric(
+            "max_abs_z",
+            "m",
+            WholeRun,
+            "largest |z − zd|, transient included",
+        ),
+        metric(
+            "max_abs_x_ss",
+            "m",
+            Steady,
+            "largest |x − xd| after the transient",
+        ),
+        metric(
+            "max_abs_y_ss",
+            "m",
+            Steady,
+            "largest |y − yd| after the transient",
+        ),
+        metric(
+            "max_abs_z_ss",
+            "m",
+            Steady,
+            "largest |z − zd| after the transient",
+        ),
+        metric(
+            "max_norm_over_kb",
+            "-",
+            WholeRun,
+            "largest |e|/kb(t) of the true error (< 1 while the constraint holds)",
+        ),
+        metric(
+            "max_axis_over_kb",
+            "-",
+            WholeRun,
+            "largest |e_i|/kb(t) over the body axes, true error",
+        ),
+        metric(
+            "iabs_tau_u",
+            "N·s",
+            WholeRun,
+            "∫|τu| dt of the applied surge force (h Σ|τu|)",
+        ),
+        metric(
+            "iabs_tau_q",
+            "N·m·s",
+            WholeRun,
+            "∫|τq| dt of the applied pitch moment",
+        ),
+        metric(
+            "iabs_tau_r",
+            "N·m·s",
+            WholeRun,
+            "∫|τr| dt of the applied yaw moment",
+        ),
         metric("max_abs_tau_u", "N", WholeRun, "largest applied |τu|"),
         metric("max_abs_tau_q", "N·m", WholeRun, "largest applied |τq|"),
         metric("max_abs_tau_r", "N·m", WholeRun, "largest applied |τr|"),
-        metric("eso_rmse_Du", "m/s²", Observer, "RMS of the estimation error D̂u − Du"),
-        metric("Du_rms", "m/s²", Observer, "RMS of the actual lumped disturbance Du"),
+        metric(
+            "eso_rmse_Du",
+            "m/s²",
+            Observer,
+            "RMS of the estimation error D̂u − Du",
+        ),
+        metric(
+            "Du_rms",
+            "m/s²",
+            Observer,
+            "RMS of the actual lumped disturbance Du",
+        ),
         metric("eso_rmse_Dv", "m/s²", Observer, "RMS of D̂v − Dv"),
         metric("Dv_rms", "m/s²", Observer, "RMS of Dv"),
         metric("eso_rmse_Dw", "m/s²", Observer, "RMS of D̂w − Dw"),
@@ -308,15 +393,60 @@ pub const METRIC_DOCS: [MetricDoc; 40] = {
         metric("Dq_rms", "rad/s²", Observer, "RMS of Dq"),
         metric("eso_rmse_Dr", "rad/s²", Observer, "RMS of D̂r − Dr"),
         metric("Dr_rms", "rad/s²", Observer, "RMS of Dr"),
-        metric("sat_time_tau_u", "s", WholeRun, "time the commanded |τu| was at or beyond its limit (0 without a limit)"),
-        metric("sat_time_tau_q", "s", WholeRun, "time the commanded |τq| was at or beyond its limit"),
-        metric("sat_time_tau_r", "s", WholeRun, "time the commanded |τr| was at or beyond its limit"),
-        metric("rate_rms_tau_u", "N/s", WholeRun, "RMS of dτu/dt of the applied input (backward differences)"),
-        metric("rate_rms_tau_q", "N·m/s", WholeRun, "RMS of dτq/dt of the applied input"),
-        metric("rate_rms_tau_r", "N·m/s", WholeRun, "RMS of dτr/dt of the applied input"),
-        metric("barrier_violated", "-", WholeRun, "whether the true |e| ≥ kb(t) at some sample"),
-        metric("barrier_violation_time", "s", WholeRun, "first time the true |e| ≥ kb(t), null if never"),
-        metric("max_measured_norm_over_kb", "-", WholeRun, "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay"),
+        metric(
+            "sat_time_tau_u",
+            "s",
+            WholeRun,
+            "time the commanded |τu| was at or beyond its limit (0 without a limit)",
+        ),
+        metric(
+            "sat_time_tau_q",
+            "s",
+            WholeRun,
+            "time the commanded |τq| was at or beyond its limit",
+        ),
+        metric(
+            "sat_time_tau_r",
+            "s",
+            WholeRun,
+            "time the commanded |τr| was at or beyond its limit",
+        ),
+        metric(
+            "rate_rms_tau_u",
+            "N/s",
+            WholeRun,
+            "RMS of dτu/dt of the applied input (backward differences)",
+        ),
+        metric(
+            "rate_rms_tau_q",
+            "N·m/s",
+            WholeRun,
+            "RMS of dτq/dt of the applied input",
+        ),
+        metric(
+            "rate_rms_tau_r",
+            "N·m/s",
+            WholeRun,
+            "RMS of dτr/dt of the applied input",
+        ),
+        metric(
+            "barrier_violated",
+            "-",
+            WholeRun,
+            "whether the true |e| ≥ kb(t) at some sample",
+        ),
+        metric(
+            "barrier_violation_time",
+            "s",
+            WholeRun,
+            "first time the true |e| ≥ kb(t), null if never",
+        ),
+        metric(
+            "max_measured_norm_over_kb",
+            "-",
+            WholeRun,
+            "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay",
+        ),
     ]
 };
 
@@ -516,7 +646,11 @@ mod doc_tests {
 
     #[test]
     fn every_metric_is_documented_in_entries_order() {
-        let names: Vec<&str> = Metrics::default().entries().iter().map(|(n, _)| *n).collect();
+        let names: Vec<&str> = Metrics::default()
+            .entries()
+            .iter()
+            .map(|(n, _)| *n)
+            .collect();
         let documented: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
         assert_eq!(names, documented);
     }
@@ -542,8 +676,14 @@ mod doc_tests {
         m.add(&sample(0.0, [0.3, 0.4, 0.0]));
         m.add(&sample(0.01, [0.0, 0.0, 0.2]));
         let got = m.metrics();
-        assert!((got.max_measured_norm_over_kb - 0.5).abs() < 1e-15, "{got:?}");
-        assert!((got.max_norm_over_kb - 0.1).abs() < 1e-12, "true error 0.1 m: {got:?}");
+        assert!(
+            (got.max_measured_norm_over_kb - 0.5).abs() < 1e-15,
+            "{got:?}"
+        );
+        assert!(
+            (got.max_norm_over_kb - 0.1).abs() < 1e-12,
+            "true error 0.1 m: {got:?}"
+        );
         // Ideal sensors: the controller measured the truth, the two agree.
         let mut ideal = MetricsRecorder::for_scenario(&crate::Scenario::default());
         let mut s = sample(0.0, [0.1, 0.0, 0.0]);

@@ -261,7 +261,11 @@ pub struct RunOutputs<'a> {
 impl<'a> RunOutputs<'a> {
     /// Start writing the outputs of `scenario` (given as `source`) into
     /// `out`: writes `scenario.toml`, the resolved scenario.
-    pub fn start(out: OutputDir, scenario: &'a Scenario, source: &'a str) -> Result<Self, WriteError> {
+    pub fn start(
+        out: OutputDir,
+        scenario: &'a Scenario,
+        source: &'a str,
+    ) -> Result<Self, WriteError> {
         let resolved = scenario.to_toml();
         let this = Self {
             out,
@@ -377,8 +381,8 @@ fn simulate_one(
         source,
     };
     let sim = &scenario.simulation;
-    let mut csv =
-        CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario).map_err(io)?;
+    let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
+        .map_err(io)?;
     let mut metrics = MetricsRecorder::for_scenario(scenario);
     // Room for the trace up front, but bounded: a long run's trace grows as
     // it goes (and the run may be interrupted long before its end).
@@ -389,7 +393,12 @@ fn simulate_one(
     };
     let mut trace = TraceRecorder::new(sim.decimation, expected);
     let outcome = if keep_trace {
-        crate::run(scenario, kind, &mut [&mut csv, &mut metrics, &mut trace], interrupt)
+        crate::run(
+            scenario,
+            kind,
+            &mut [&mut csv, &mut metrics, &mut trace],
+            interrupt,
+        )
     } else {
         crate::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
     }?;
@@ -438,7 +447,10 @@ The ADRC's barrier test, which ends a run with `barrier_lost`, uses the measured
 /// The `README.md` of a single-run folder of `scenario` with `kinds`.
 pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
     let sim = &scenario.simulation;
-    let csvs: Vec<String> = kinds.iter().map(|k| format!("`{}.csv`", k.name())).collect();
+    let csvs: Vec<String> = kinds
+        .iter()
+        .map(|k| format!("`{}.csv`", k.name()))
+        .collect();
     let mut out = format!(
         "# auvtrack run of scenario `{}`\n\n{}\n\n\
          Output format version {FORMAT_VERSION} (see CHANGELOG.md of auvtrack for what each version changed).\n\n\
@@ -469,7 +481,9 @@ pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
             c.meaning
         ));
     }
-    out.push_str(&format!("\n{TRUE_VS_MEASURED}\n\n## Metrics (`metrics.json`)\n\n"));
+    out.push_str(&format!(
+        "\n{TRUE_VS_MEASURED}\n\n## Metrics (`metrics.json`)\n\n"
+    ));
     out.push_str(&metrics_table(&scenario.metrics));
     out.push_str(
         "\n`max_abs_x` is the largest |x − xd| over the whole run, the initial transient included \
@@ -515,8 +529,14 @@ mod tests {
     fn one_exit_code_rule() {
         assert_eq!(Status::of([Finished, Finished], false).exit_code(), 0);
         assert_eq!(Status::of([Finished, PitchLimit], false).exit_code(), 1);
-        assert_eq!(Status::of([BarrierLost, Interrupted], false).exit_code(), 130);
-        assert_eq!(Status::of([Interrupted, BarrierLost], false).exit_code(), 130);
+        assert_eq!(
+            Status::of([BarrierLost, Interrupted], false).exit_code(),
+            130
+        );
+        assert_eq!(
+            Status::of([Interrupted, BarrierLost], false).exit_code(),
+            130
+        );
         assert_eq!(Status::of([], true).exit_code(), 130);
         assert_eq!(Status::of([], false), Status::Finished);
     }

@@ -188,7 +188,7 @@ fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(En
     if !finite {
         return Some((
             EndReason::NonFinite,
-            format!("non-finite state, control or disturbance estimate at t = {:.2} s", s.t),
+            format!("non-finite state or control at t = {:.2} s", s.t),
         ));
     }
     if s.state.theta.abs() >= pitch_limit {

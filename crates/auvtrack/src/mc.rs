@@ -242,12 +242,7 @@ fn finish(
         .iter()
         .map(|(name, c)| (name.clone(), c.diverged))
         .collect();
-    let mut manifest = Manifest::new(
-        info.command,
-        campaign.base(),
-        info.source,
-        "",
-    );
+    let mut manifest = Manifest::new(info.command, campaign.base(), info.source, "");
     manifest.scenario_sha256 = id.scenario_sha256.clone();
     manifest.campaign = Some(CampaignPart {
         campaign: id.clone(),

@@ -218,19 +218,30 @@ fn ended_early(out: &Path, o: &Output, reason: &str, words: &[&str]) -> f64 {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    for w in ["SMC: run ended early", "t = ", "state State {"]
-        .iter()
-        .chain(words)
-    {
+    for w in ["SMC: run ended early", "t = "].iter().chain(words) {
         assert!(err.contains(w), "stderr lacks {w:?}: {err}");
     }
+    assert!(!err.contains("State {"), "no Rust Debug text: {err}");
     let manifest = json(&out.join("manifest.json"));
     assert_eq!(manifest["status"], "ended_early");
     let run = &manifest["runs"]["smc"];
     assert_eq!(run["end"], reason, "{manifest}");
     let end_time = run["end_time"].as_f64().unwrap();
-    let detail = run["detail"].as_str().unwrap();
-    assert!(detail.contains("state State {"), "{detail}");
+    // The detail is structured: reason, time, a sentence and the state as
+    // named numbers, never Rust `Debug` text.
+    let detail = &run["detail"];
+    assert_eq!(detail["reason"], reason, "{detail}");
+    let time = detail["time"].as_f64().unwrap();
+    assert!(time >= end_time && time <= end_time + 0.0100001, "{detail}");
+    let message = detail["message"].as_str().unwrap();
+    for w in words {
+        assert!(message.contains(w), "{message}");
+    }
+    assert!(!detail.to_string().contains("State {"), "{detail}");
+    for name in ["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"] {
+        let value = &detail["state"][name];
+        assert!(value.is_number() || value.is_null(), "{name}: {detail}");
+    }
     let times = complete_rows(&out.join("smc.csv"));
     assert_eq!(times.len() as u64, run["samples"].as_u64().unwrap());
     assert!(
