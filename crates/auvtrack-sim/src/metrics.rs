@@ -658,8 +658,10 @@ mod doc_tests {
     /// A sample whose measured error (telemetry) is `measured` and whose
     /// true position is 0.1 m north of the reference, under kb = 1 m.
     fn sample(t: f64, measured: [f64; 3]) -> Sample {
-        let mut s = Sample::default();
-        s.t = t;
+        let mut s = Sample {
+            t,
+            ..Sample::default()
+        };
         s.state.x = 0.1;
         s.telemetry.errors.e = measured;
         s.telemetry.barrier.kb = 1.0;
