@@ -418,6 +418,11 @@ fn window_text(window: Window, w: &MetricWindows) -> String {
     }
 }
 
+/// A table cell: `|` escaped so it does not end the cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
+}
+
 /// The Markdown table of every metric with unit and window.
 fn metrics_table(windows: &MetricWindows) -> String {
     let mut out = String::from("| metric | unit | window | meaning |\n|---|---|---|---|\n");
@@ -427,9 +432,30 @@ fn metrics_table(windows: &MetricWindows) -> String {
             d.name,
             d.unit,
             window_text(d.window, windows),
-            d.meaning
+            cell(d.meaning)
         ));
     }
+    out
+}
+
+/// The section listing every per-step CSV column of `scenario`'s runs.
+fn columns_section(scenario: &Scenario) -> String {
+    let mut out = String::from(
+        "## CSV columns\n\nNumbers are written in the shortest form that reads back to the same `f64`. \
+         Frames: earth = North–East–Down (x north, y east, z down); body = x forward, y starboard, z down.\n\n\
+         | column | unit | frame | source | meaning |\n|---|---|---|---|---|\n",
+    );
+    for c in sample_columns(!scenario.actuators.is_ideal()) {
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            c.name,
+            c.unit,
+            c.frame.name(),
+            c.source.name(),
+            cell(c.meaning)
+        ));
+    }
+    out.push_str(&format!("\n{TRUE_VS_MEASURED}\n\n"));
     out
 }
 
@@ -466,24 +492,8 @@ pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
         sim.decimation.max(1),
         sim.step,
     );
-    out.push_str(
-        "## CSV columns\n\nNumbers are written in the shortest form that reads back to the same `f64`. \
-         Frames: earth = North–East–Down (x north, y east, z down); body = x forward, y starboard, z down.\n\n",
-    );
-    out.push_str("| column | unit | frame | source | meaning |\n|---|---|---|---|---|\n");
-    for c in sample_columns(!scenario.actuators.is_ideal()) {
-        out.push_str(&format!(
-            "| `{}` | {} | {} | {} | {} |\n",
-            c.name,
-            c.unit,
-            c.frame.name(),
-            c.source.name(),
-            c.meaning
-        ));
-    }
-    out.push_str(&format!(
-        "\n{TRUE_VS_MEASURED}\n\n## Metrics (`metrics.json`)\n\n"
-    ));
+    out.push_str(&columns_section(scenario));
+    out.push_str("## Metrics (`metrics.json`)\n\n");
     out.push_str(&metrics_table(&scenario.metrics));
     out.push_str(
         "\n`max_abs_x` is the largest |x − xd| over the whole run, the initial transient included \
@@ -506,7 +516,7 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
          | `ratio_traces.csv` | per run and controller: the true \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t); empty after the run ended |\n\
          | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the true \\|e\\|/kb |\n\
          | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; paired ADRC-vs-SMC win rates |\n\
-         | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns as in an `auvtrack run` folder's README) |\n\
+         | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns below) |\n\
          | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
          | `figures/` | the figures (absent with `--no-plots`) |\n\n",
         scenario.name,
@@ -515,8 +525,10 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
     out.push_str("## Metrics (`runs.csv` columns)\n\n");
     out.push_str(&metrics_table(&scenario.metrics));
     out.push_str(&format!(
-        "\n{TRUE_VS_MEASURED}\n\n## `detail` in runs.csv\n\nEmpty for a finished run; otherwise one-line JSON. {DETAIL_TEXT}\n"
+        "\n## `detail` in runs.csv\n\nEmpty for a finished run; otherwise one-line JSON. {DETAIL_TEXT}\n\n"
     ));
+    out.push_str("Kept traces (`traces/run-<i>/*.csv`) have these columns:\n\n");
+    out.push_str(&columns_section(scenario));
     out
 }
 

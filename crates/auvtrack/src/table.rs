@@ -13,6 +13,7 @@ pub(crate) const ROWS: &[(&str, &str)] = &[
     ("max_abs_z_ss", "max |z − zd| after transient [m]"),
     ("max_norm_over_kb", "max |e|/kb"),
     ("max_axis_over_kb", "max |e_i|/kb"),
+    (MEASURED_RATIO, "max |e|/kb, measured error"),
     ("iabs_tau_u", "∫|τu| dt [N·s]"),
     ("iabs_tau_q", "∫|τq| dt [N·m·s]"),
     ("iabs_tau_r", "∫|τr| dt [N·m·s]"),
@@ -24,6 +25,9 @@ pub(crate) const ROWS: &[(&str, &str)] = &[
     ("eso_rmse_Dr", "RLESO RMSE D̂r − Dr [rad/s²]"),
     ("barrier_violated", "barrier crossed (|e| ≥ kb)"),
 ];
+
+/// Shown only when sensors make the measured error differ from the true one.
+const MEASURED_RATIO: &str = "max_measured_norm_over_kb";
 
 fn format_value(name: &str, m: &Metrics) -> String {
     match m.get(name) {
@@ -80,6 +84,9 @@ pub fn print_comparison(scenario: &Scenario, runs: &[(&str, &Metrics)]) {
     }
     println!("{header}");
     for (name, label) in ROWS {
+        if *name == MEASURED_RATIO && scenario.sensors.is_ideal() {
+            continue;
+        }
         let mut line = pad(label, col);
         for (_, m) in runs {
             line.push_str(&format!("  {:>12}", format_value(name, m)));
