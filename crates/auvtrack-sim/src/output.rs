@@ -19,7 +19,10 @@ use serde::Serialize;
 
 use crate::ending::EndDetail;
 use crate::metrics::{METRIC_DOCS, Window};
-use crate::montecarlo::CampaignId;
+use crate::montecarlo::{
+    self, Campaign, CampaignId, ENVELOPE_CSV, Envelope, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
+    SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
+};
 use crate::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sample_columns, sha256_hex};
 use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
 use crate::scenario::MetricWindows;
@@ -367,6 +370,197 @@ impl<'a> RunOutputs<'a> {
             .map_err(|source| WriteError::Io { path, source })?;
         Ok((target, manifest.status))
     }
+}
+
+/// How a campaign's results were made, for its manifest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignRun {
+    /// Runs of this shard planned.
+    pub runs_planned: u64,
+    /// Worker threads (none for a merge).
+    pub jobs: Option<usize>,
+    /// Wall time \[s\].
+    pub wall_seconds: f64,
+    /// Runs per wall-clock second.
+    pub runs_per_second: f64,
+    /// Samples per wall-clock second.
+    pub steps_per_second: f64,
+    /// The shard folders of `mc merge`.
+    pub merged_from: Vec<String>,
+}
+
+/// The output folder of `auvtrack mc` or `auvtrack mc merge` being
+/// written: `scenario.toml` first ([`CampaignOutputs::start`]), the kept
+/// traces, then the result files and `README.md`
+/// ([`CampaignOutputs::results`]), figures by the caller, and last
+/// `manifest.json` and the commit ([`CampaignOutputs::finish`]).
+#[derive(Debug)]
+pub struct CampaignOutputs {
+    out: OutputDir,
+    command: &'static str,
+    source: String,
+    files: Vec<String>,
+}
+
+impl CampaignOutputs {
+    /// Start writing the outputs of `command` (`mc`, `mc merge`) into
+    /// `out`: writes `scenario.toml`, the resolved scenario text.
+    pub fn start(
+        out: OutputDir,
+        command: &'static str,
+        source: &str,
+        scenario_toml: &str,
+    ) -> Result<Self, WriteError> {
+        let this = Self {
+            out,
+            command,
+            source: source.to_string(),
+            files: vec!["scenario.toml".into()],
+        };
+        this.out
+            .write("scenario.toml", scenario_toml)
+            .map_err(this.io())?;
+        Ok(this)
+    }
+
+    fn io(&self) -> impl Fn(std::io::Error) -> WriteError + '_ {
+        |source| WriteError::Io {
+            path: self.out.target().to_path_buf(),
+            source,
+        }
+    }
+
+    /// Path of `name` in the staging folder (`traces/`, `figures/`).
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.out.file(name)
+    }
+
+    /// Where the outputs will be once committed.
+    pub fn target(&self) -> &Path {
+        self.out.target()
+    }
+
+    /// Copy kept trace folders `(run, folder)` of shard outputs into
+    /// `traces/run-<i>/` (for `mc merge`).
+    pub fn copy_traces(&self, traces: &[(u64, PathBuf)]) -> Result<(), WriteError> {
+        for (run, folder) in traces {
+            let dest = self.file(TRACES_DIR).join(trace_folder(*run));
+            std::fs::create_dir_all(&dest).map_err(self.io())?;
+            for file in list_files(folder).map_err(self.io())? {
+                if let Some(name) = file.file_name() {
+                    std::fs::copy(&file, dest.join(name)).map_err(self.io())?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Write `runs.csv`, `ratio_traces.csv`, `envelope.csv`,
+    /// `summary.json` and `README.md` of `records`; returns the summary
+    /// and the envelope for figures and printing.
+    pub fn results(
+        &mut self,
+        campaign: &Campaign,
+        id: &CampaignId,
+        records: &[RunRecord],
+    ) -> Result<(Summary, Envelope), WriteError> {
+        let (summary, envelope) =
+            montecarlo::write_results(&self.file(""), campaign, id, records).map_err(self.io())?;
+        self.out
+            .write(README, &campaign_readme(campaign.base(), &campaign.keys()))
+            .map_err(self.io())?;
+        self.files.extend(
+            [
+                README,
+                RUNS_CSV,
+                RATIO_TRACES_CSV,
+                ENVELOPE_CSV,
+                SUMMARY_JSON,
+            ]
+            .map(String::from),
+        );
+        Ok((summary, envelope))
+    }
+
+    /// Write `manifest.json` and move the folder into place; returns the
+    /// folder and the status (whose [`Status::exit_code`] the command
+    /// returns). `interrupted`: the campaign was stopped.
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        self,
+        campaign: &Campaign,
+        id: &CampaignId,
+        records: &[RunRecord],
+        summary: &Summary,
+        run: CampaignRun,
+        interrupted: bool,
+        figures: &FigureReport,
+    ) -> Result<(PathBuf, Status), WriteError> {
+        let staging = self.file("");
+        let kept = self.file(TRACES_DIR);
+        let traces: Vec<String> = if kept.is_dir() {
+            list_files(&kept)
+                .map_err(self.io())?
+                .iter()
+                .map(|p| p.strip_prefix(&staging).unwrap_or(p).display().to_string())
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut manifest = Manifest::new(self.command, campaign.base(), &self.source, "");
+        manifest.scenario_sha256 = id.scenario_sha256.clone();
+        manifest.campaign = Some(CampaignPart {
+            campaign: id.clone(),
+            runs_planned: run.runs_planned,
+            runs_completed: records.len(),
+            diverged: summary
+                .controllers
+                .0
+                .iter()
+                .map(|(name, c)| (name.clone(), c.diverged))
+                .collect(),
+            jobs: run.jobs,
+            wall_seconds: run.wall_seconds,
+            runs_per_second: run.runs_per_second,
+            steps_per_second: run.steps_per_second,
+            merged_from: run.merged_from,
+        });
+        manifest.status = Status::of(
+            records.iter().flat_map(|r| &r.controllers).map(|c| c.end),
+            interrupted,
+        );
+        manifest.files = self.files.clone();
+        let mut manifest = manifest.with_figures(figures);
+        manifest.files.extend(traces);
+        manifest.files.push(MANIFEST.into());
+        self.out
+            .write(MANIFEST, &manifest.to_json())
+            .map_err(self.io())?;
+        let path = self.out.target().to_path_buf();
+        let target = self
+            .out
+            .commit()
+            .map_err(|source| WriteError::Io { path, source })?;
+        Ok((target, manifest.status))
+    }
+}
+
+/// Every file below `dir`, sorted.
+fn list_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d)? {
+            let path = entry?.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    Ok(files)
 }
 
 fn simulate_one(

@@ -1,14 +1,16 @@
 //! `auvtrack mc SCENARIO --runs N --seed S`: a Monte Carlo robustness
-//! campaign over the scenario's `[montecarlo]` table (issue 5), and
+//! campaign over the scenario's `[montecarlo]` table, and
 //! `auvtrack mc merge --out DIR SHARD_DIR...`, which combines shard outputs
 //! into the result of the unsharded run. The engine, statistics and file
-//! formats are `auvtrack_sim::montecarlo`'s; this module parses the
-//! command line, shows progress, draws the figures and writes the manifest.
+//! formats are `auvtrack_sim::montecarlo`'s, the output folder and its
+//! manifest `auvtrack_sim::output::CampaignOutputs`'; this module
+//! dispatches, shows progress, draws the figures and prints the summary.
 //!
-//! Exit codes as `run`: 0 every run of both controllers finished; 1 some
-//! run ended early (diverged, pitch limit, barrier lost; everything is
-//! still written); 2 bad input; 130 interrupted (the finished runs are
-//! written and the manifest says `interrupted`).
+//! Exit codes as `run` (`auvtrack_sim::output::Status::exit_code`): 0
+//! every run of both controllers finished; 1 some run ended early
+//! (diverged, pitch limit, barrier lost; everything is still written); 2
+//! bad input; 130 interrupted (the finished runs are written and the
+//! manifest says `interrupted`).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -16,11 +18,10 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use auvtrack_sim::montecarlo::{
-    self, Campaign, CampaignId, ENVELOPE_CSV, Plan, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
-    SUMMARY_JSON, Shard, Summary, TRACES_DIR,
+    self, Campaign, CampaignId, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
-use auvtrack_sim::output::{self, CampaignPart, FigureReport, Manifest, README, Status};
-use auvtrack_sim::record::{MANIFEST, OutputDir, sha256_hex};
+use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, Status};
+use auvtrack_sim::record::{OutputDir, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -73,8 +74,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     });
     let out = OutputDir::prepare(&out_path, args.flags.force).map_err(Failure::input)?;
     let resolved = scenario.to_toml();
-    out.write("scenario.toml", &resolved)
-        .map_err(io(&out_path))?;
+    let outputs = CampaignOutputs::start(out, "mc", &source, &resolved).map_err(Failure::input)?;
     let plan = Plan {
         seed,
         runs,
@@ -88,7 +88,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let planned = shard.runs(runs).len() as u64;
     let bar = progress_bar(planned, args.flags.quiet);
     let started = Instant::now();
-    let trace_root = out.file(TRACES_DIR);
+    let trace_root = outputs.file(TRACES_DIR);
     let outcome = montecarlo::execute(
         &campaign,
         &plan,
@@ -97,11 +97,9 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         &|| bar.inc(1),
     );
     bar.finish_and_clear();
-    let outcome = outcome.map_err(|e| {
-        // Nothing of a campaign that could not run is left behind.
-        let _ = std::fs::remove_dir_all(out.file(""));
-        Failure::input(e)
-    })?;
+    // On an error nothing of the campaign is left behind (the staging
+    // folder goes with `outputs`).
+    let outcome = outcome.map_err(Failure::input)?;
     let wall = started.elapsed().as_secs_f64();
     let id = CampaignId {
         scenario_sha256: sha256_hex(&resolved),
@@ -109,10 +107,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         runs,
         shard,
     };
-    let status = Status::of(ends(&outcome.records), outcome.interrupted);
-    let run = RunInfo {
-        command: "mc",
-        source: &source,
+    let run = CampaignRun {
         runs_planned: outcome.planned,
         jobs: Some(threads),
         wall_seconds: wall,
@@ -121,38 +116,14 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         merged_from: Vec::new(),
     };
     finish(
-        out,
+        outputs,
         &campaign,
         &id,
         &outcome.records,
-        status,
-        &run,
+        outcome.interrupted,
+        run,
         args.flags,
     )
-}
-
-/// Every controller's end in `records`.
-fn ends(records: &[RunRecord]) -> impl Iterator<Item = EndReason> + '_ {
-    records.iter().flat_map(|r| &r.controllers).map(|c| c.end)
-}
-
-/// What the manifest says about how the results were made.
-struct RunInfo<'a> {
-    command: &'static str,
-    source: &'a str,
-    runs_planned: u64,
-    jobs: Option<usize>,
-    wall_seconds: f64,
-    runs_per_second: f64,
-    steps_per_second: f64,
-    merged_from: Vec<String>,
-}
-
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Failure + '_ {
-    move |e| Failure {
-        code: 2,
-        message: format!("{}: {e}", path.display()),
-    }
 }
 
 /// A progress bar with rate and ETA on a terminal; nothing otherwise.
@@ -188,122 +159,48 @@ fn label(name: &str) -> &str {
         .map_or(name, |(_, l)| l)
 }
 
-/// Write every output, the manifest, commit the folder and print the summary.
-#[allow(clippy::too_many_arguments)]
+/// Write the results, draw the figures, write the manifest, commit the
+/// folder and print the summary; returns the exit code.
 fn finish(
-    out: OutputDir,
+    mut outputs: CampaignOutputs,
     campaign: &Campaign,
     id: &CampaignId,
     records: &[RunRecord],
-    status: Status,
-    info: &RunInfo<'_>,
+    interrupted: bool,
+    run: CampaignRun,
     flags: OutputFlags,
 ) -> Result<u8, Failure> {
-    let target = out.target().to_path_buf();
-    let staging = out.file("");
-    let (summary, envelope) =
-        montecarlo::write_results(&staging, campaign, id, records).map_err(io(&target))?;
-    out.write(
-        README,
-        &output::campaign_readme(campaign.base(), &campaign.keys()),
-    )
-    .map_err(io(&target))?;
-    let files: Vec<String> = [
-        "scenario.toml",
-        README,
-        RUNS_CSV,
-        RATIO_TRACES_CSV,
-        ENVELOPE_CSV,
-        SUMMARY_JSON,
-    ]
-    .map(String::from)
-    .to_vec();
+    let (summary, envelope) = outputs
+        .results(campaign, id, records)
+        .map_err(Failure::input)?;
     let drawn = if !flags.no_plots && !records.is_empty() {
-        let dir = out.file("figures");
-        figures::draw(&staging, &dir, || {
+        let dir = outputs.file("figures");
+        figures::draw(&outputs.file(""), &dir, || {
             figures(&dir, campaign, records, &envelope)
         })
     } else {
         FigureReport::default()
     };
-    let kept = out.file(TRACES_DIR);
-    let mut traces = Vec::new();
-    if kept.is_dir() {
-        traces.extend(
-            list_files(&kept)
-                .map_err(io(&target))?
-                .iter()
-                .map(|p| relative(p, &staging)),
-        );
-    }
-    let diverged = summary
-        .controllers
-        .0
-        .iter()
-        .map(|(name, c)| (name.clone(), c.diverged))
-        .collect();
-    let mut manifest = Manifest::new(info.command, campaign.base(), info.source, "");
-    manifest.scenario_sha256 = id.scenario_sha256.clone();
-    manifest.campaign = Some(CampaignPart {
-        campaign: id.clone(),
-        runs_planned: info.runs_planned,
-        runs_completed: records.len(),
-        diverged,
-        jobs: info.jobs,
-        wall_seconds: info.wall_seconds,
-        runs_per_second: info.runs_per_second,
-        steps_per_second: info.steps_per_second,
-        merged_from: info.merged_from.clone(),
-    });
-    manifest.status = status;
-    manifest.files = files;
-    let mut manifest = manifest.with_figures(&drawn);
-    manifest.files.extend(traces);
-    manifest.files.push(MANIFEST.into());
-    out.write(MANIFEST, &manifest.to_json())
-        .map_err(io(&target))?;
-    let target = out.commit().map_err(io(&target))?;
+    let planned = run.runs_planned;
+    let speed = (run.wall_seconds, run.runs_per_second);
+    let (target, status) = outputs
+        .finish(campaign, id, records, &summary, run, interrupted, &drawn)
+        .map_err(Failure::input)?;
     if status == Status::Interrupted {
         eprintln!(
-            "interrupted: {} of {} runs completed and written to {}",
+            "interrupted: {} of {planned} runs completed and written to {}",
             records.len(),
-            info.runs_planned,
             target.display()
         );
     }
     if !flags.quiet {
-        print_summary(campaign, id, &summary, info);
+        print_summary(campaign, id, &summary, speed);
         println!("outputs written to {}", target.display());
     }
     if let Some(failure) = figures::failure(&drawn, &target) {
         return Err(failure);
     }
     Ok(status.exit_code())
-}
-
-fn relative(path: &Path, base: &Path) -> String {
-    path.strip_prefix(base)
-        .unwrap_or(path)
-        .display()
-        .to_string()
-}
-
-/// Every file below `dir`, sorted.
-fn list_files(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let mut files = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d)? {
-            let path = entry?.path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                files.push(path);
-            }
-        }
-    }
-    files.sort();
-    Ok(files)
 }
 
 fn figures(
@@ -371,18 +268,20 @@ fn figures(
     auvtrack_plot::write_campaign_figures(dir, &title, &panels, &series)
 }
 
-fn print_summary(campaign: &Campaign, id: &CampaignId, summary: &Summary, info: &RunInfo<'_>) {
+fn print_summary(
+    campaign: &Campaign,
+    id: &CampaignId,
+    summary: &Summary,
+    (wall_seconds, runs_per_second): (f64, f64),
+) {
     let sim = &campaign.base().simulation;
     let shard = if id.shard == Shard::WHOLE {
         String::new()
     } else {
         format!(", shard {}", id.shard)
     };
-    let speed = if info.runs_per_second > 0.0 {
-        format!(
-            "; {:.1} s wall, {:.1} runs/s",
-            info.wall_seconds, info.runs_per_second
-        )
+    let speed = if runs_per_second > 0.0 {
+        format!("; {wall_seconds:.1} s wall, {runs_per_second:.1} runs/s")
     } else {
         String::new()
     };
@@ -466,36 +365,26 @@ fn merge(out_path: &Path, shards: &[PathBuf], flags: OutputFlags) -> Result<u8, 
     let started = Instant::now();
     let merged = montecarlo::merge(shards).map_err(Failure::input)?;
     let out = OutputDir::prepare(out_path, flags.force).map_err(Failure::input)?;
-    out.write("scenario.toml", &merged.scenario_toml)
-        .map_err(io(out_path))?;
-    for (run, folder) in &merged.traces {
-        let dest = out.file(TRACES_DIR).join(montecarlo::trace_folder(*run));
-        std::fs::create_dir_all(&dest).map_err(io(out_path))?;
-        for file in list_files(folder).map_err(io(folder))? {
-            if let Some(name) = file.file_name() {
-                std::fs::copy(&file, dest.join(name)).map_err(io(&file))?;
-            }
-        }
-    }
-    let status = Status::of(ends(&merged.records), false);
-    let wall = started.elapsed().as_secs_f64();
-    let info = RunInfo {
-        command: "mc merge",
-        source: "mc merge",
+    let outputs = CampaignOutputs::start(out, "mc merge", "mc merge", &merged.scenario_toml)
+        .map_err(Failure::input)?;
+    outputs
+        .copy_traces(&merged.traces)
+        .map_err(Failure::input)?;
+    let run = CampaignRun {
         runs_planned: merged.id.runs,
         jobs: None,
-        wall_seconds: wall,
+        wall_seconds: started.elapsed().as_secs_f64(),
         runs_per_second: 0.0,
         steps_per_second: 0.0,
         merged_from: shards.iter().map(|p| p.display().to_string()).collect(),
     };
     finish(
-        out,
+        outputs,
         &merged.campaign,
         &merged.id,
         &merged.records,
-        status,
-        &info,
+        false,
+        run,
         flags,
     )
 }
