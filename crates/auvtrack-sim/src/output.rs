@@ -182,8 +182,14 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// A manifest of `command` for the resolved scenario text `resolved`.
-    pub fn new(command: &'static str, scenario: &Scenario, source: &str, resolved: &str) -> Self {
+    /// A manifest of `command` for `scenario` given as `source`, whose
+    /// resolved text has the SHA-256 `scenario_sha256`.
+    pub fn new(
+        command: &'static str,
+        scenario: &Scenario,
+        source: &str,
+        scenario_sha256: String,
+    ) -> Self {
         Self {
             tool: "auvtrack",
             format_version: FORMAT_VERSION,
@@ -191,7 +197,7 @@ impl Manifest {
             command,
             scenario: scenario.name.clone(),
             scenario_source: source.to_string(),
-            scenario_sha256: sha256_hex(resolved),
+            scenario_sha256,
             campaign: None,
             status: Status::Finished,
             runs: BTreeMap::new(),
@@ -353,7 +359,12 @@ impl<'a> RunOutputs<'a> {
         runs: &[ControllerRun],
         figures: &FigureReport,
     ) -> Result<(PathBuf, Status), WriteError> {
-        let mut manifest = Manifest::new("run", self.scenario, self.source, &self.resolved);
+        let mut manifest = Manifest::new(
+            "run",
+            self.scenario,
+            self.source,
+            sha256_hex(&self.resolved),
+        );
         manifest.status = Status::of(runs.iter().map(|r| r.outcome.end), false);
         manifest.runs = runs
             .iter()
@@ -507,8 +518,12 @@ impl CampaignOutputs {
         } else {
             Vec::new()
         };
-        let mut manifest = Manifest::new(self.command, campaign.base(), &self.source, "");
-        manifest.scenario_sha256 = id.scenario_sha256.clone();
+        let mut manifest = Manifest::new(
+            self.command,
+            campaign.base(),
+            &self.source,
+            id.scenario_sha256.clone(),
+        );
         manifest.campaign = Some(CampaignPart {
             campaign: id.clone(),
             runs_planned: run.runs_planned,
@@ -707,8 +722,8 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
          | file | content |\n|---|---|\n\
          | `scenario.toml` | the resolved scenario with its `[montecarlo]` table |\n\
          | `runs.csv` | one row per run and controller: `run`, `controller`, the drawn values ({}), every metric below, `end`, `end_time` [s], `detail` |\n\
-         | `ratio_traces.csv` | per run and controller: the true \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t); empty after the run ended |\n\
-         | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the true \\|e\\|/kb |\n\
+         | `ratio_traces.csv` | per run and controller: \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t) of the error the controller computed from the *measured* state (the true one without sensor imperfections); empty after the run ended |\n\
+         | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the \\|e\\|/kb of `ratio_traces.csv` (measured error) |\n\
          | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; paired ADRC-vs-SMC win rates |\n\
          | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns below) |\n\
          | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
@@ -766,7 +781,7 @@ mod tests {
     #[test]
     fn manifest_carries_the_format_version_and_one_shape() {
         let s = Scenario::default();
-        let m = Manifest::new("run", &s, "paper", "text");
+        let m = Manifest::new("run", &s, "paper", sha256_hex("text"));
         let v: serde_json::Value = serde_json::from_str(&m.to_json()).unwrap();
         assert_eq!(v["format_version"], FORMAT_VERSION);
         assert_eq!(v["tool"], "auvtrack");
