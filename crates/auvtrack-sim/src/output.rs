@@ -371,15 +371,7 @@ impl<'a> RunOutputs<'a> {
             .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
             .collect();
         manifest.files = self.files.clone();
-        let mut manifest = manifest.with_figures(figures);
-        manifest.files.push(MANIFEST.into());
-        self.write(MANIFEST, &manifest.to_json())?;
-        let path = self.out.target().to_path_buf();
-        let target = self
-            .out
-            .commit()
-            .map_err(|source| WriteError::Io { path, source })?;
-        Ok((target, manifest.status))
+        seal(self.out, manifest.with_figures(figures))
     }
 }
 
@@ -547,17 +539,22 @@ impl CampaignOutputs {
         manifest.files = self.files.clone();
         let mut manifest = manifest.with_figures(figures);
         manifest.files.extend(traces);
-        manifest.files.push(MANIFEST.into());
-        self.out
-            .write(MANIFEST, &manifest.to_json())
-            .map_err(self.io())?;
-        let path = self.out.target().to_path_buf();
-        let target = self
-            .out
-            .commit()
-            .map_err(|source| WriteError::Io { path, source })?;
-        Ok((target, manifest.status))
+        seal(self.out, manifest)
     }
+}
+
+/// Add `manifest.json` to the file list, write it, and move the folder
+/// into place: the last step of every output folder.
+fn seal(out: OutputDir, mut manifest: Manifest) -> Result<(PathBuf, Status), WriteError> {
+    let path = out.target().to_path_buf();
+    let io = |source| WriteError::Io {
+        path: path.clone(),
+        source,
+    };
+    manifest.files.push(MANIFEST.into());
+    out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
+    let target = out.commit().map_err(io)?;
+    Ok((target, manifest.status))
 }
 
 /// Every file below `dir`, sorted.
