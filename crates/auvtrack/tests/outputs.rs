@@ -238,3 +238,32 @@ fn csv_rows(text: &str) -> Vec<Vec<String>> {
     }
     rows
 }
+
+#[test]
+fn the_printed_table_shows_the_measured_ratio_only_when_sensors_differ() {
+    let tmp = tempfile::tempdir().unwrap();
+    let row = "max |e|/kb, measured error";
+    for (scenario, shown) in [("sensor-noise", true), ("paper", false)] {
+        let out = tmp.path().join(scenario);
+        let o = auvtrack(
+            &[
+                "run",
+                scenario,
+                "--controller",
+                "adrc",
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            tmp.path(),
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(stdout.contains(row), shown, "{scenario}: {stdout}");
+    }
+}
