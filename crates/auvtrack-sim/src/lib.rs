@@ -10,12 +10,14 @@
 
 pub mod actuator;
 pub mod disk;
+pub mod ending;
 pub mod error;
 mod keypath;
 pub mod keys;
 mod locate;
 pub mod metrics;
 pub mod montecarlo;
+pub mod output;
 pub mod record;
 pub mod runner;
 pub mod scenario;

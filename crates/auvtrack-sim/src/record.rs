@@ -1,4 +1,5 @@
-//! Recorders observe the simulation loop (they never steer it), and the
+//! Recorders observe the simulation loop (they never steer it), the CSV
+//! writer and its column table (`docs/model.md` §2, §7, §10–§13), and the
 //! output folder that collects what they write.
 //!
 //! Outputs are written into a hidden staging folder next to the target and
@@ -21,12 +22,383 @@ pub fn keep(k: u64, decimation: u32) -> bool {
     k % u64::from(decimation.max(1)) == 0
 }
 
+/// A CSV file of numbers: a header of names, then rows of `f64`, each
+/// written in the shortest decimal that reads back to the same value
+/// (`150.0`, `-0.19739555984988078`, `2.4e-5`; `NaN`, `inf`, `-inf`).
+///
+/// Numbers never contain a separator, a quote or a line break, so no field
+/// is ever quoted and the writer appends the digits straight to its buffer
+/// (the general `csv` writer scans every byte of every field for characters
+/// to quote). Names must be plain too: [`CsvWriter::new`] refuses others.
+pub struct CsvWriter<W: Write> {
+    out: W,
+    /// Rows not yet written to `out`, written in blocks of about 64 KiB.
+    buffer: Vec<u8>,
+    columns: usize,
+    digits: zmij::Buffer,
+}
+
+/// Bytes gathered before they are written to the file.
+const BLOCK: usize = 1 << 16;
+
+/// The longest text of one number (`-2.2250738585072014e-308`) and its comma.
+const MAX_FIELD: usize = 25;
+
+impl CsvWriter<File> {
+    /// Create the file at `path` and write the header `names`.
+    pub fn create(path: &Path, names: &[&str]) -> io::Result<Self> {
+        Self::new(File::create(path)?, names)
+    }
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// A writer of rows of `names.len()` numbers into `out`, the header
+    /// written first. A name holding a comma, a quote, a space or a line
+    /// break is refused (it would need quoting).
+    pub fn new(out: W, names: &[&str]) -> io::Result<Self> {
+        let mut buffer = Vec::with_capacity(BLOCK + MAX_FIELD * names.len() + 1);
+        for (i, name) in names.iter().enumerate() {
+            if name.is_empty() || name.bytes().any(|b| b"\",\r\n ".contains(&b)) {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidInput,
+                    format!(
+                        "CSV column name `{name}`: empty, or holds a character that needs quoting"
+                    ),
+                ));
+            }
+            if i > 0 {
+                buffer.push(b',');
+            }
+            buffer.extend_from_slice(name.as_bytes());
+        }
+        buffer.push(b'\n');
+        Ok(Self {
+            out,
+            buffer,
+            columns: names.len(),
+            digits: zmij::Buffer::new(),
+        })
+    }
+
+    /// Number of columns of the header.
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// Append one row. It must hold one number per column of the header.
+    pub fn write_row(&mut self, row: &[f64]) -> io::Result<()> {
+        if row.len() != self.columns {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "a CSV row of {} numbers under a header of {} columns",
+                    row.len(),
+                    self.columns
+                ),
+            ));
+        }
+        for &value in row {
+            push_number(&mut self.buffer, &mut self.digits, value);
+            self.buffer.push(b',');
+        }
+        if let Some(last) = self.buffer.last_mut() {
+            *last = b'\n';
+        }
+        if self.buffer.len() >= BLOCK {
+            self.out.write_all(&self.buffer)?;
+            self.buffer.clear();
+        }
+        Ok(())
+    }
+
+    /// Write buffered rows to the file and flush it.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.write_all(&self.buffer)?;
+        self.buffer.clear();
+        self.out.flush()
+    }
+}
+
+/// Append the shortest decimal that reads back to `value` to `line`,
+/// spelled as the `ryu` crate spells it (the form of every CSV auvtrack
+/// has written): `1e300`, `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
+///
+/// zmij finds the same shortest digits as ryu at about half its cost
+/// (callgrind, paper run: ~315 instructions a number with ryu, ~170 with
+/// zmij); it writes positive exponents (only numbers of magnitude ≥ 1e16
+/// get one) with a `+`, which is dropped here.
+#[inline]
+fn push_number(line: &mut Vec<u8>, digits: &mut zmij::Buffer, value: f64) {
+    if !value.is_finite() {
+        let text: &[u8] = if value.is_nan() {
+            b"NaN"
+        } else if value > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        };
+        line.extend_from_slice(text);
+        return;
+    }
+    let text = digits.format_finite(value).as_bytes();
+    if value.abs() < 1e16 {
+        line.extend_from_slice(text);
+        return;
+    }
+    match text.iter().position(|&b| b == b'+') {
+        None => line.extend_from_slice(text),
+        Some(plus) => {
+            line.extend_from_slice(&text[..plus]);
+            line.extend_from_slice(&text[plus + 1..]);
+        }
+    }
+}
+
+/// The axes a recorded quantity is expressed in (`docs/model.md` §1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axes {
+    /// Time, not a vector component.
+    Time,
+    /// Earth frame, North–East–Down (x north, y east, z down).
+    Earth,
+    /// Body frame (x forward, y starboard, z down).
+    Body,
+    /// An attitude angle or a scalar that belongs to no frame.
+    Scalar,
+}
+
+impl Axes {
+    /// The word used in the column reference.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Time => "time",
+            Self::Earth => "earth (NED)",
+            Self::Body => "body",
+            Self::Scalar => "-",
+        }
+    }
+}
+
+/// Whether a recorded value is of the true plant or of what the controller
+/// measured (they differ only with sensor noise, bias or delay,
+/// `docs/model.md` §17).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// The simulated (true) plant, or an input.
+    True,
+    /// Computed by the controller from the measured state.
+    Measured,
+    /// The reference, or a controller intermediate that depends on nothing measured.
+    Reference,
+}
+
+impl Origin {
+    /// The word used in the column reference.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::True => "true",
+            Self::Measured => "measured",
+            Self::Reference => "reference",
+        }
+    }
+}
+
+/// The documentation of one column of the per-step CSV: name, unit,
+/// axes, whether true, measured or reference, and meaning. Where its value
+/// comes from in a [`Frame`] is decided when a run starts (see
+/// [`CsvRecorder`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Column {
+    /// Header name (that of the reference CSVs).
+    pub name: &'static str,
+    /// SI unit, `-` for none.
+    pub unit: &'static str,
+    /// Axes of the quantity.
+    pub axes: Axes,
+    /// True plant, measured, or reference.
+    pub origin: Origin,
+    /// What the value is.
+    pub meaning: &'static str,
+}
+
+const fn col(
+    name: &'static str,
+    unit: &'static str,
+    axes: Axes,
+    origin: Origin,
+    meaning: &'static str,
+) -> Column {
+    Column {
+        name,
+        unit,
+        axes,
+        origin,
+        meaning,
+    }
+}
+
+use Axes::{Body, Earth, Scalar};
+use Origin::{Measured, Reference as Ref, True};
+
+/// The columns of a per-step CSV (`adrc.csv`, `smc.csv`), in file order
+/// (the order of the reference CSVs). With actuators modelled,
+/// [`COMMANDED_COLUMNS`] follow `tau_r`.
+pub const SAMPLE_COLUMNS: [Column; 46] = [
+    col("t", "s", Axes::Time, True, "time t = k h"),
+    col("x", "m", Earth, True, "north position"),
+    col("y", "m", Earth, True, "east position"),
+    col("z", "m", Earth, True, "depth, positive down"),
+    col("theta", "rad", Scalar, True, "pitch θ, positive nose up"),
+    col(
+        "psi",
+        "rad",
+        Scalar,
+        True,
+        "yaw ψ, continuous (never wrapped)",
+    ),
+    col("u", "m/s", Body, True, "surge velocity"),
+    col("v", "m/s", Body, True, "sway velocity"),
+    col("w", "m/s", Body, True, "heave velocity"),
+    col("q", "rad/s", Body, True, "pitch rate"),
+    col("r", "rad/s", Body, True, "yaw rate"),
+    col("xd", "m", Earth, Ref, "reference north position"),
+    col("yd", "m", Earth, Ref, "reference east position"),
+    col("zd", "m", Earth, Ref, "reference depth"),
+    col(
+        "theta_d",
+        "rad",
+        Scalar,
+        Ref,
+        "desired pitch θd of the reference tangent",
+    ),
+    col(
+        "psi_d",
+        "rad",
+        Scalar,
+        Ref,
+        "desired yaw ψd of the reference tangent, continuous: unwrapped from the branch nearest ψ(0) (the control law uses it wrapped to [−π, π))",
+    ),
+    col(
+        "tau_u",
+        "N",
+        Body,
+        True,
+        "surge force applied over [t, t + h)",
+    ),
+    col("tau_q", "N·m", Body, True, "pitch moment applied"),
+    col("tau_r", "N·m", Body, True, "yaw moment applied"),
+    col(
+        "Du_hat",
+        "m/s²",
+        Body,
+        Measured,
+        "RLESO estimate D̂u of the lumped disturbance",
+    ),
+    col("Dv_hat", "m/s²", Body, Measured, "RLESO estimate D̂v"),
+    col("Dw_hat", "m/s²", Body, Measured, "RLESO estimate D̂w"),
+    col("Dq_hat", "rad/s²", Body, Measured, "RLESO estimate D̂q"),
+    col("Dr_hat", "rad/s²", Body, Measured, "RLESO estimate D̂r"),
+    col(
+        "Du",
+        "m/s²",
+        Body,
+        True,
+        "actual lumped disturbance Du (docs/model.md §7)",
+    ),
+    col("Dv", "m/s²", Body, True, "actual lumped disturbance Dv"),
+    col("Dw", "m/s²", Body, True, "actual lumped disturbance Dw"),
+    col("Dq", "rad/s²", Body, True, "actual lumped disturbance Dq"),
+    col("Dr", "rad/s²", Body, True, "actual lumped disturbance Dr"),
+    col(
+        "xe",
+        "m",
+        Body,
+        True,
+        "position error along body x of the true state (docs/model.md §11), computed by the loop for every controller; the controller's own error, from the measured state, is what its law uses",
+    ),
+    col(
+        "ye",
+        "m",
+        Body,
+        True,
+        "position error along body y of the true state",
+    ),
+    col(
+        "ze",
+        "m",
+        Body,
+        True,
+        "position error along body z of the true state",
+    ),
+    col("kb", "m", Scalar, Ref, "barrier kb(t) (docs/model.md §12)"),
+    col("ud", "m/s", Body, Measured, "virtual surge control u_d"),
+    col("qd", "rad/s", Body, Measured, "virtual pitch rate q_d"),
+    col("rd", "rad/s", Body, Measured, "virtual yaw rate r_d"),
+    col(
+        "ud_td",
+        "m/s",
+        Body,
+        Measured,
+        "tracking-differentiator output of u_d",
+    ),
+    col("qd_td", "rad/s", Body, Measured, "TD output of q_d"),
+    col("rd_td", "rad/s", Body, Measured, "TD output of r_d"),
+    col("dud_td", "m/s²", Body, Measured, "TD derivative of u_d"),
+    col("dqd_td", "rad/s²", Body, Measured, "TD derivative of q_d"),
+    col("drd_td", "rad/s²", Body, Measured, "TD derivative of r_d"),
+    col(
+        "theta_star",
+        "rad",
+        Scalar,
+        Measured,
+        "virtual pitch θ* (docs/model.md §13)",
+    ),
+    col(
+        "psie_star",
+        "rad",
+        Scalar,
+        Measured,
+        "virtual yaw error ψe*",
+    ),
+    col("dtheta_star", "rad/s", Scalar, Measured, "rate of θ*"),
+    col("dpsie_star", "rad/s", Scalar, Measured, "rate of ψe*"),
+];
+
+/// Columns of the commanded inputs, written right after the applied
+/// `tau_r` when actuators are modelled (`docs/model.md` §17).
+pub const COMMANDED_COLUMNS: [Column; 3] = [
+    col(
+        "tau_u_cmd",
+        "N",
+        Body,
+        Measured,
+        "surge force the controller commanded",
+    ),
+    col("tau_q_cmd", "N·m", Body, Measured, "pitch moment commanded"),
+    col("tau_r_cmd", "N·m", Body, Measured, "yaw moment commanded"),
+];
+
+/// Index in [`SAMPLE_COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
+const COMMANDED_AFTER: usize = 18;
+
+/// The documented columns of a run's CSV in file order: [`SAMPLE_COLUMNS`],
+/// with [`COMMANDED_COLUMNS`] after `tau_r` when `commanded`. A run writes
+/// those it has (a controller without D̂ or TD channels writes fewer), then
+/// any other controller channels and vehicle states (see [`CsvRecorder`]).
+pub fn sample_columns(commanded: bool) -> Vec<Column> {
+    let (head, tail) = SAMPLE_COLUMNS.split_at(COMMANDED_AFTER + 1);
+    let extra: &[Column] = if commanded { &COMMANDED_COLUMNS } else { &[] };
+    head.iter().chain(extra).chain(tail).copied().collect()
+}
+
 /// Where a CSV column's value comes from in a [`Frame`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Source {
+enum Slot {
     Time,
     State(usize),
     Reference(usize),
+    DesiredPitch,
+    DesiredYaw,
     Applied(usize),
     Commanded(usize),
     Lumped(usize),
@@ -36,105 +408,134 @@ enum Source {
     Full(usize),
 }
 
-impl Source {
+impl Slot {
     fn value(self, f: &Frame) -> f64 {
         match self {
-            Source::Time => f.t,
-            Source::State(i) => f.state.to_array()[i],
-            Source::Reference(i) => f.reference.p[i],
-            Source::Applied(i) => f.applied.to_array()[i],
-            Source::Commanded(i) => f.commanded.to_array()[i],
-            Source::Lumped(i) => f.lumped[i],
-            Source::Error(i) => f.errors.e[i],
-            Source::Kb => f.barrier.kb,
-            Source::Channel(i) => f.channels[i],
-            Source::Full(i) => f.full[i],
+            Slot::Time => f.t,
+            Slot::State(i) => f.state.to_array()[i],
+            Slot::Reference(i) => f.reference.p[i],
+            Slot::DesiredPitch => f.desired.theta_d,
+            Slot::DesiredYaw => f.desired.psi_d,
+            Slot::Applied(i) => f.applied.to_array()[i],
+            Slot::Commanded(i) => f.commanded.to_array()[i],
+            Slot::Lumped(i) => f.lumped[i],
+            Slot::Error(i) => f.errors.e[i],
+            Slot::Kb => f.barrier.kb,
+            Slot::Channel(i) => f.channels[i],
+            Slot::Full(i) => f.full[i],
         }
     }
-}
 
-/// The columns of a run: those of the reference CSVs ([`Sample::COLUMNS`],
-/// with the commanded inputs after `tau_r` when `commanded`) that the run
-/// has, then the controller's other channels, then the vehicle's states
-/// beyond the ten-state projection.
-fn columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Source)> {
-    let mut out: Vec<(String, Source)> = Vec::new();
-    let fixed = |name: &str| -> Option<Source> {
+    /// The slot of a documented column the loop computes for every
+    /// controller, `None` for a controller channel.
+    fn of_loop(name: &str) -> Option<Slot> {
         let i3 = |names: [&str; 3]| names.iter().position(|n| *n == name);
-        if name == "t" {
-            return Some(Source::Time);
-        }
-        if name == "kb" {
-            return Some(Source::Kb);
+        match name {
+            "t" => return Some(Slot::Time),
+            "kb" => return Some(Slot::Kb),
+            "theta_d" => return Some(Slot::DesiredPitch),
+            "psi_d" => return Some(Slot::DesiredYaw),
+            _ => {}
         }
         if let Some(i) = State::FIELDS.iter().position(|n| *n == name) {
-            return Some(Source::State(i));
+            return Some(Slot::State(i));
         }
         if let Some(i) = i3(["xd", "yd", "zd"]) {
-            return Some(Source::Reference(i));
+            return Some(Slot::Reference(i));
         }
         if let Some(i) = i3(["tau_u", "tau_q", "tau_r"]) {
-            return Some(Source::Applied(i));
+            return Some(Slot::Applied(i));
         }
-        if let Some(i) = i3(COMMANDED_COLUMNS) {
-            return Some(Source::Commanded(i));
+        if let Some(i) = i3(["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"]) {
+            return Some(Slot::Commanded(i));
         }
         if let Some(i) = i3(["xe", "ye", "ze"]) {
-            return Some(Source::Error(i));
+            return Some(Slot::Error(i));
         }
         ["Du", "Dv", "Dw", "Dq", "Dr"]
             .iter()
             .position(|n| *n == name)
-            .map(Source::Lumped)
-    };
-    let mut names: Vec<&str> = Sample::COLUMNS.to_vec();
-    if commanded {
-        for (j, c) in COMMANDED_COLUMNS.iter().enumerate() {
-            names.insert(COMMANDED_AFTER + 1 + j, c);
-        }
+            .map(Slot::Lumped)
     }
-    for name in names {
-        let source = fixed(name).or_else(|| {
+}
+
+/// The columns of a run and where each value comes from: the documented
+/// columns ([`sample_columns`]) that the run has, then the controller's
+/// other channels, then the vehicle's states beyond the ten-state
+/// projection.
+fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
+    let mut out: Vec<(String, Slot)> = Vec::new();
+    for column in sample_columns(commanded) {
+        let slot = Slot::of_loop(column.name).or_else(|| {
             layout
                 .channels
                 .iter()
-                .position(|c| c == name)
-                .map(Source::Channel)
+                .position(|c| c == column.name)
+                .map(Slot::Channel)
         });
-        if let Some(source) = source {
-            out.push((name.to_string(), source));
+        if let Some(slot) = slot {
+            out.push((column.name.to_string(), slot));
         }
     }
     for (i, c) in layout.channels.iter().enumerate() {
         if !out.iter().any(|(n, _)| n == c) {
-            out.push((c.clone(), Source::Channel(i)));
+            out.push((c.clone(), Slot::Channel(i)));
         }
     }
     for (i, c) in layout.state.iter().enumerate() {
         if !State::FIELDS.contains(&c.as_str()) {
-            out.push((c.clone(), Source::Full(i)));
+            out.push((c.clone(), Slot::Full(i)));
         }
     }
     out
 }
 
-/// Writes the columns of the reference CSVs ([`Sample::COLUMNS`]; for
-/// another controller or vehicle, see [`Recorder::start`]) at full
-/// precision (shortest round-trip decimal, e.g. `150.0`,
-/// `-0.19739555984988078`, `2.4e-5`), one row every `decimation` samples.
-pub struct CsvRecorder {
-    writer: csv::Writer<BufWriter<File>>,
-    decimation: u32,
-    commanded: bool,
-    sources: Vec<Source>,
-    field: ryu::Buffer,
+/// `psi_d` recorded continuous.
+///
+/// The controllers use ψd wrapped to [−π, π) (`docs/model.md` §10); the
+/// recorded `psi_d` is ψd + 2πn with n chosen at every sample so that the
+/// value is nearest to the previous one, starting from the branch nearest
+/// ψ(0), the initial yaw. So `psi − psi_d` is continuous along a run, like
+/// `psi` itself. Every sample passes through [`ContinuousYaw::follow`]
+/// (decimation happens after), so the branch follows the turns between
+/// written rows.
+#[derive(Clone, Copy, Debug, Default)]
+struct ContinuousYaw {
+    /// The previous recorded ψd, or none before the first sample.
+    previous: Option<f64>,
 }
 
-/// Columns of the commanded inputs, written right after the applied
-/// `tau_r` when actuators are modelled (docs/model.md §17).
-pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
-/// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
-const COMMANDED_AFTER: usize = 18;
+impl ContinuousYaw {
+    /// The recorded ψd of a sample whose yaw is `psi` and desired yaw `raw`.
+    fn follow(&mut self, psi: f64, raw: f64) -> f64 {
+        let near = self.previous.unwrap_or(psi);
+        let turns = ((near - raw) / std::f64::consts::TAU).round();
+        let continuous = raw + std::f64::consts::TAU * turns;
+        if continuous.is_finite() {
+            self.previous = Some(continuous);
+            continuous
+        } else {
+            raw
+        }
+    }
+}
+
+/// Writes a run's columns (see [`run_columns`]: the documented
+/// [`sample_columns`] the run has, then other controller channels and
+/// vehicle states) at full precision (see [`CsvWriter`]), one row every
+/// `decimation` samples and the last one.
+pub struct CsvRecorder {
+    /// The file until the run starts and the header is known.
+    file: Option<File>,
+    writer: Option<CsvWriter<File>>,
+    slots: Vec<Slot>,
+    row: Vec<f64>,
+    decimation: u32,
+    commanded: bool,
+    yaw: ContinuousYaw,
+    /// The recorded ψd of the latest sample.
+    psi_d: f64,
+}
 
 impl CsvRecorder {
     /// Create the file; the header is written when the run starts.
@@ -153,44 +554,53 @@ impl CsvRecorder {
     }
 
     fn create_with(path: &Path, decimation: u32, commanded: bool) -> io::Result<Self> {
-        let file = File::create(path)?;
-        let writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
         Ok(Self {
-            writer,
+            file: Some(File::create(path)?),
+            writer: None,
+            slots: Vec::new(),
+            row: Vec::new(),
             decimation,
             commanded,
-            sources: Vec::new(),
-            field: ryu::Buffer::new(),
+            yaw: ContinuousYaw::default(),
+            psi_d: f64::NAN,
         })
     }
 
     /// Flush buffered rows to disk.
     pub fn flush(&mut self) -> io::Result<()> {
-        self.writer.flush()
+        self.writer.as_mut().map_or(Ok(()), CsvWriter::flush)
     }
 
     fn write_row(&mut self, frame: &Frame) -> io::Result<()> {
-        for source in &self.sources {
-            // ryu: the shortest decimal that reads back to the same f64, about
-            // ten times faster than `Display` (which dominated a run's cost).
-            self.writer
-                .write_field(self.field.format(source.value(frame)))?;
+        for (value, slot) in self.row.iter_mut().zip(&self.slots) {
+            *value = match slot {
+                Slot::DesiredYaw => self.psi_d,
+                other => other.value(frame),
+            };
         }
-        self.writer.write_record(None::<&[u8]>)?;
-        Ok(())
+        match self.writer.as_mut() {
+            Some(w) => w.write_row(&self.row),
+            None => Err(io::Error::other("a CSV row before the run started")),
+        }
     }
 }
 
 impl Recorder for CsvRecorder {
     fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
-        let columns = columns(layout, self.commanded);
-        self.writer
-            .write_record(columns.iter().map(|(name, _)| name.as_str()))?;
-        self.sources = columns.into_iter().map(|(_, s)| s).collect();
+        let columns = run_columns(layout, self.commanded);
+        let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+        let file = self
+            .file
+            .take()
+            .ok_or_else(|| io::Error::other("a CSV recorder serves one run"))?;
+        self.writer = Some(CsvWriter::new(file, &names)?);
+        self.row = vec![0.0; columns.len()];
+        self.slots = columns.into_iter().map(|(_, s)| s).collect();
         Ok(())
     }
 
     fn record(&mut self, frame: &Frame) -> io::Result<()> {
+        self.psi_d = self.yaw.follow(frame.state.psi, frame.desired.psi_d);
         if keep(frame.k, self.decimation) {
             self.write_row(frame)?;
         }
@@ -643,5 +1053,161 @@ mod tests {
                 "{path:?}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod column_tests {
+    use super::*;
+
+    /// The text the general `csv` writer with ryu fields gives for `rows`.
+    fn csv_crate_text(names: &[&str], rows: &[Vec<f64>]) -> Vec<u8> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(names).unwrap();
+        let mut b = ryu::Buffer::new();
+        for row in rows {
+            for v in row {
+                w.write_field(b.format(*v)).unwrap();
+            }
+            w.write_record(None::<&[u8]>).unwrap();
+        }
+        w.into_inner().unwrap()
+    }
+
+    fn writer_text(names: &[&str], rows: &[Vec<f64>]) -> Vec<u8> {
+        let mut buf = Vec::new();
+        {
+            let mut w = CsvWriter::new(&mut buf, names).unwrap();
+            for row in rows {
+                w.write_row(row).unwrap();
+            }
+            w.flush().unwrap();
+        }
+        buf
+    }
+
+    #[test]
+    fn writer_text_is_the_csv_crate_text() {
+        let names = ["t", "x", "tau_u_cmd"];
+        let rows = vec![
+            vec![0.0, -0.0, 150.0],
+            vec![2.4e-5, -0.19739555984988078, 1e300],
+            vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY],
+            vec![f64::MIN_POSITIVE, 5e-324, -1.0 / 3.0],
+            vec![1e15, 9.999999999999998e15, 1e16],
+            vec![-1.5e16, 123456789012345680.0, f64::MAX],
+            vec![1e-5, 1e-6, 0.0001],
+            vec![1e-7, 12345.678, -7e22],
+        ];
+        assert_eq!(
+            String::from_utf8(writer_text(&names, &rows)).unwrap(),
+            String::from_utf8(csv_crate_text(&names, &rows)).unwrap()
+        );
+    }
+
+    #[test]
+    fn names_that_need_quoting_and_short_rows_are_refused() {
+        for bad in ["a,b", "a\"", "a b", "", "x\n"] {
+            assert!(CsvWriter::new(Vec::new(), &["t", bad]).is_err(), "{bad:?}");
+        }
+        let mut w = CsvWriter::new(Vec::new(), &["t", "x"]).unwrap();
+        assert!(w.write_row(&[1.0]).is_err());
+        assert!(w.write_row(&[1.0, 2.0, 3.0]).is_err());
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_numbers_are_written_as_the_csv_crate_writes_them(
+            bits in proptest::collection::vec(proptest::num::u64::ANY, 1..40)
+        ) {
+            let row: Vec<f64> = bits.iter().map(|b| f64::from_bits(*b)).collect();
+            let names: Vec<String> = (0..row.len()).map(|i| format!("c{i}")).collect();
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            let rows = vec![row.clone(), row];
+            proptest::prop_assert_eq!(writer_text(&names, &rows), csv_crate_text(&names, &rows));
+        }
+    }
+
+    #[test]
+    fn csv_columns_hold_the_values_of_the_typed_sample() {
+        let names: Vec<&str> = SAMPLE_COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(names, Sample::COLUMNS);
+        let with: Vec<&str> = sample_columns(true).iter().map(|c| c.name).collect();
+        assert_eq!(
+            with[16..22],
+            [
+                "tau_u",
+                "tau_q",
+                "tau_r",
+                "tau_u_cmd",
+                "tau_q_cmd",
+                "tau_r_cmd"
+            ]
+        );
+        assert_eq!(with.len(), 49);
+        // A short paper run of the ADRC: every written row equals the
+        // typed sample of the same step, bit for bit (psi_d modulo 2π).
+        let mut scenario = crate::Scenario::default();
+        scenario.simulation.duration = 1.0;
+        scenario.simulation.decimation = 1;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("adrc.csv");
+        let mut csv = CsvRecorder::for_scenario(&path, &scenario).unwrap();
+        let mut trace = TraceRecorder::new(1, 101);
+        let never = std::sync::atomic::AtomicBool::new(false);
+        crate::run(
+            &scenario,
+            crate::ControllerKind::Adrc,
+            &mut [&mut csv, &mut trace],
+            &never,
+        )
+        .unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap().split(',').collect::<Vec<_>>(), names);
+        let psi_d = names.iter().position(|n| *n == "psi_d").unwrap();
+        let mut rows = 0;
+        for (line, sample) in lines.zip(&trace.samples) {
+            let expected = sample.row();
+            for (i, field) in line.split(',').enumerate() {
+                let got: f64 = field.parse().unwrap();
+                if i == psi_d {
+                    let turns = (got - expected[i]) / std::f64::consts::TAU;
+                    assert!((turns - turns.round()).abs() < 1e-12, "psi_d {got}");
+                } else {
+                    assert_eq!(got.to_bits(), expected[i].to_bits(), "{}", names[i]);
+                }
+            }
+            rows += 1;
+        }
+        assert_eq!(rows, 101);
+    }
+
+    #[test]
+    fn psi_d_is_recorded_continuous_from_the_branch_nearest_the_initial_yaw() {
+        use std::f64::consts::{PI, TAU};
+        let mut yaw = ContinuousYaw::default();
+        // ψ(0) = 2π + 0.1: the first ψd = 0.2 is recorded on the branch 2π + 0.2.
+        let first = yaw.follow(TAU + 0.1, 0.2);
+        assert!((first - (TAU + 0.2)).abs() < 1e-15, "{first}");
+        // ψd turning steadily by 0.5 rad a sample, wrapped: recorded without jumps.
+        let mut expected = TAU + 0.2;
+        for k in 1..40 {
+            expected += 0.5;
+            let wrapped = auvtrack_core::math::wrap(expected);
+            assert!(wrapped < PI);
+            let got = yaw.follow(0.0, wrapped);
+            assert!(
+                (got - expected).abs() < 1e-12,
+                "k = {k}: {got} vs {expected}"
+            );
+        }
+        // The recorded value always equals the law's ψd modulo 2π.
+        let got = yaw.follow(0.0, -3.0);
+        assert!(((got + 3.0) / TAU - ((got + 3.0) / TAU).round()).abs() < 1e-12);
+        // A non-finite ψd is recorded as it is and does not lose the branch.
+        assert!(yaw.follow(0.0, f64::NAN).is_nan());
+        let after = yaw.follow(0.0, -3.0);
+        assert_eq!(after, got);
     }
 }

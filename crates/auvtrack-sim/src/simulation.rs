@@ -49,6 +49,9 @@ pub struct Frame {
     pub t: f64,
     /// True state (ten-state projection) at t.
     pub state: State,
+    /// What the controller measured of it (the same as `state` with ideal
+    /// sensors, docs/model.md §17).
+    pub measured: State,
     /// The vehicle's full true state vector (names in [`Layout::state`]).
     pub full: Vec<f64>,
     /// Reference at t.
@@ -133,6 +136,9 @@ pub struct Outcome {
     pub samples: u64,
     /// The true state at the end (for a non-finite end: the offending state).
     pub last_state: State,
+    /// Time of `last_state` \[s\]: `end_time`, or for a non-finite end the
+    /// time of the offending sample (not recorded).
+    pub stop_time: f64,
     /// Wall time of the loop \[s\].
     pub wall_seconds: f64,
 }
@@ -258,6 +264,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let mut current = 0;
         let mut recorded: Option<usize> = None;
         let mut last_state;
+        let mut stop_time;
         loop {
             let frame = &mut frames[current];
             let (k, t) = (lp.k(), lp.time());
@@ -275,6 +282,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             frame.k = k;
             frame.t = t;
             frame.state = truth;
+            frame.measured = measured;
             frame.reference = reference;
             frame.desired = desired;
             frame.errors = errors;
@@ -282,6 +290,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             frame.commanded = commanded;
             frame.applied = out.applied;
             last_state = truth;
+            stop_time = t;
             let finite = truth.is_finite()
                 && out.applied.is_finite()
                 && frame.channels.iter().all(|x| x.is_finite());
@@ -318,7 +327,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
                 end = (
                     EndReason::BarrierLost,
                     format!(
-                        "the controller stopped the run at t = {t:.2} s: {} no longer holds (true |e| = {:.4} m, kb = {:.4} m): {}",
+                        "the controller stopped the run at t = {t:.2} s: {} (true |e| = {:.4} m, kb = {:.4} m): {}",
                         request.constraint,
                         frame.errors.norm_sq().sqrt(),
                         frame.barrier.kb,
@@ -349,6 +358,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             end_time: final_frame.map_or(0.0, |f| f.t),
             samples: final_frame.map_or(0, |f| f.k + 1),
             last_state,
+            stop_time,
             wall_seconds: start.elapsed().as_secs_f64(),
         })
     }

@@ -12,100 +12,16 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use auvtrack_sim::record::{MANIFEST, OutputDir, sha256_hex};
-use auvtrack_sim::tune::{
-    BEST_TOML, Evaluation, HISTORY_CSV, Objective, SUMMARY_JSON, TuneError, TuneOutcome,
-    TuneSettings, TunedKey, Tuner, Validation, history_csv, summary_json,
-};
+use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
+use auvtrack_sim::record::OutputDir;
+use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
 use auvtrack_sim::{ControllerKind, Scenario};
-use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Serialize;
 
-use crate::figures::Figures;
+use crate::Failure;
+use crate::cli::{TuneArgs, Tuned};
+use crate::figures;
 use crate::table::significant;
-use crate::{Failure, OutputFlags};
-
-/// Arguments of `auvtrack tune`.
-#[derive(Args)]
-pub struct TuneArgs {
-    /// Scenario file path or built-in name; its `[montecarlo]` table supplies the draws (none: one nominal run).
-    scenario: String,
-    /// A key to tune and its range, KEY=LO..HI (key paths as in `[montecarlo]`, e.g. controller.gains.k1=0.1..1.0); repeat for more keys.
-    #[arg(long = "param", value_name = "KEY=LO..HI", required = true)]
-    params: Vec<TunedKey>,
-    /// Search these keys (given with --param) on a logarithmic scale.
-    #[arg(long = "log-scale", value_name = "KEY", num_args = 1..)]
-    log_scale: Vec<String>,
-    /// Draws N per candidate: every candidate is simulated on runs 0 … N − 1 of the campaign seed S.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    runs: u64,
-    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1.
-    #[arg(long)]
-    seed: u64,
-    /// Evaluations in all (the starting values' included); the tuner uses all of them.
-    #[arg(long, default_value_t = 300, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
-    budget: usize,
-    /// The controller tuned (only it is simulated).
-    #[arg(long, value_enum, default_value_t = Tuned::Adrc)]
-    controller: Tuned,
-    /// `robust-rmse` (p90 over runs of RMSE |e|) or `mean-rmse`; every failure outweighs any finished cost.
-    #[arg(long, default_value = "robust-rmse")]
-    objective: Objective,
-    /// Add W × mean ∫(|τu| + |τq| + |τr|) dt of the runs that did not fail to the cost.
-    #[arg(long, value_name = "W", default_value_t = 0.0)]
-    effort_weight: f64,
-    /// Worker threads [default: one per core].
-    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
-    jobs: Option<usize>,
-    /// Simulated time of the tuning runs [s] [default: the scenario's]; the validation runs the full duration.
-    #[arg(long, value_name = "SECONDS")]
-    duration: Option<f64>,
-    /// Output folder [default: runs/NAME-tune].
-    #[arg(long)]
-    out: Option<PathBuf>,
-    #[command(flatten)]
-    flags: OutputFlags,
-}
-
-/// `--controller` values of `tune`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Tuned {
-    /// Backstepping ADRC.
-    Adrc,
-    /// Backstepping SMC.
-    Smc,
-}
-
-#[derive(Serialize)]
-#[serde(rename_all = "snake_case")]
-enum Status {
-    Finished,
-    Interrupted,
-}
-
-#[derive(Serialize)]
-struct Manifest<'a> {
-    tool: &'static str,
-    version: &'static str,
-    command: &'static str,
-    scenario: &'a str,
-    scenario_source: &'a str,
-    scenario_sha256: String,
-    status: Status,
-    seed: u64,
-    runs: u64,
-    budget: usize,
-    evaluations: usize,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    jobs: Option<usize>,
-    wall_seconds: f64,
-    evaluations_per_second: f64,
-    files: Vec<String>,
-    figures_seconds: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    figures_error: Option<&'a str>,
-}
 
 /// Run `auvtrack tune`.
 pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
@@ -175,55 +91,20 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
             .map_err(Failure::input)?
     };
     let interrupted = outcome.interrupted || validation.is_none();
-    let target = out.target().to_path_buf();
-    let io = |e: std::io::Error| Failure {
+    let failed = |e: WriteError| Failure {
         code: 2,
-        message: format!("{}: {e}", target.display()),
+        message: e.to_string(),
     };
-    let best = tuner
-        .tuned_scenario(&outcome.best().values)
-        .map_err(|problems| {
-            Failure::input(auvtrack_sim::ScenarioError::Invalid {
-                origin: "the best candidate".into(),
-                problems,
-            })
-        })?;
-    out.write(BEST_TOML, &best.to_toml()).map_err(io)?;
-    out.write(
-        HISTORY_CSV,
-        &history_csv(&tuner.settings().keys, &outcome.history),
-    )
-    .map_err(io)?;
-    out.write(
-        SUMMARY_JSON,
-        &summary_json(&tuner, &outcome, validation.as_ref()),
-    )
-    .map_err(io)?;
-    let mut files: Vec<String> = [BEST_TOML, HISTORY_CSV, SUMMARY_JSON]
-        .map(String::from)
-        .to_vec();
-    let staging = out.file("");
+    let outputs = TuningOutputs::write(out, &args.scenario, &tuner, &outcome, validation.as_ref())
+        .map_err(failed)?;
     let drawn = if args.flags.no_plots {
-        Figures::none()
+        FigureReport::default()
     } else {
-        let dir = out.file("figures");
-        Figures::draw(&staging, &dir, || figure(&dir, &tuner, &outcome))
+        let dir = outputs.file("figures");
+        figures::draw(&outputs.file(""), &dir, || figure(&dir, &tuner, &outcome))
     };
-    files.extend(drawn.files.iter().cloned());
-    files.push(MANIFEST.into());
     let evaluations = outcome.history.len();
-    let manifest = Manifest {
-        tool: "auvtrack",
-        version: env!("CARGO_PKG_VERSION"),
-        command: "tune",
-        scenario: &scenario.name,
-        scenario_source: &args.scenario,
-        scenario_sha256: sha256_hex(&scenario.to_toml()),
-        status: if interrupted {
-            Status::Interrupted
-        } else {
-            Status::Finished
-        },
+    let part = TuningPart {
         seed: args.seed,
         runs: tuner.runs(),
         budget: args.budget,
@@ -231,16 +112,10 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         jobs: args.jobs,
         wall_seconds: started.elapsed().as_secs_f64(),
         evaluations_per_second: evaluations as f64 / tuning_seconds.max(1e-9),
-        files,
-        figures_seconds: drawn.seconds,
-        figures_error: drawn.error.as_deref(),
     };
-    out.write(
-        MANIFEST,
-        &(serde_json::to_string_pretty(&manifest).expect("the manifest serializes") + "\n"),
-    )
-    .map_err(io)?;
-    let target = out.commit().map_err(io)?;
+    let (target, status) = outputs
+        .finish(&tuner, part, interrupted, &drawn)
+        .map_err(failed)?;
     if interrupted {
         eprintln!(
             "interrupted after {evaluations} of {} evaluations: the history and the best so far are written to {}",
@@ -252,10 +127,10 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         print_table(&tuner, &outcome, validation.as_ref(), tuning_seconds);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = drawn.failure(&target) {
+    if let Some(failure) = figures::failure(&drawn, &target) {
         return Err(failure);
     }
-    Ok(if interrupted { 130 } else { 0 })
+    Ok(status.exit_code())
 }
 
 /// A progress bar with the best so far on a terminal; nothing otherwise.

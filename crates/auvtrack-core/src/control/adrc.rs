@@ -59,8 +59,13 @@ impl Controller for BacksteppingAdrc {
     /// The BLF is undefined once the measured position error reaches kb(t)
     /// (docs/model.md §12): the run cannot go on.
     fn stop_request(&self) -> Option<StopRequest> {
-        self.shared.telemetry.barrier.lost.then_some(StopRequest {
-            constraint: Cow::Borrowed("position error within the barrier kb(t)"),
+        let tm = &self.shared.telemetry;
+        tm.barrier.lost.then(|| StopRequest {
+            constraint: Cow::Owned(alloc::format!(
+                "its barrier was lost: the measured position error |e| = {:.4} m reached kb = {:.4} m",
+                tm.errors.norm_sq().sqrt(),
+                tm.barrier.kb
+            )),
         })
     }
 }
