@@ -520,7 +520,7 @@ impl ContinuousYaw {
     }
 }
 
-/// Writes a run's columns (see [`run_columns`]: the documented
+/// Writes a run's columns (the documented
 /// [`sample_columns`] the run has, then other controller channels and
 /// vehicle states) at full precision (see [`CsvWriter`]), one row every
 /// `decimation` samples and the last one.

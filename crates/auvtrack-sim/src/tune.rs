@@ -753,7 +753,7 @@ pub const HISTORY_DOCS: [(&str, &str, &str); 8] = [
 ];
 
 /// `history.csv`: `evaluation` (1, 2, …; 1 is the starting values), one
-/// column per tuned key, then [`HISTORY_COLUMNS`]. Numbers in the shortest
+/// column per tuned key, then the columns of [`HISTORY_DOCS`]. Numbers in the shortest
 /// form that reads back to the same value, NaN as an empty field.
 pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
     let number = |x: f64| {

@@ -179,7 +179,7 @@ pub(crate) struct TuneArgs {
     /// Worker threads [default: one per core].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub jobs: Option<usize>,
-    /// Simulated time of the tuning runs [s] [default: the scenario's]; the validation runs the full duration.
+    /// Simulated time of the tuning runs, in seconds [default: the scenario's]; the validation runs the full duration.
     #[arg(long, value_name = "SECONDS")]
     pub duration: Option<f64>,
     /// Output folder [default: runs/NAME-tune].
