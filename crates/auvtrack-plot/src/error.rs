@@ -19,6 +19,14 @@ pub enum PlotError {
         /// The output directory that was asked for.
         dir: PathBuf,
     },
+    /// A run's columns do not fit together.
+    #[error("run \"{label}\": {message}")]
+    BadTrace {
+        /// Label of the run.
+        label: String,
+        /// What is wrong (naming the column or row).
+        message: String,
+    },
     /// The output directory could not be created.
     #[error("cannot create the figure directory {}: {source}", path.display())]
     CreateDir {

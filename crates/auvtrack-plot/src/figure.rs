@@ -15,7 +15,11 @@ pub(crate) struct Figure {
     pub title: String,
     /// Canvas size in pixels (width, height).
     pub size: (u32, u32),
-    /// Panels row by row; each row is split evenly among its panels.
+    /// Lines of text under the title (what the event tags mean), each in
+    /// its colour.
+    pub notes: Vec<(String, RGBColor)>,
+    /// Panels row by row; each row is split among its panels in
+    /// proportion to their [`Panel::weight`].
     pub rows: Vec<Vec<Panel>>,
 }
 
@@ -25,6 +29,50 @@ pub(crate) enum Panel {
     Plane(Plot),
     /// A 3-D view of paths.
     Space(SpacePlot),
+}
+
+impl Panel {
+    /// Relative width of the panel in its row.
+    pub fn weight(&self) -> f64 {
+        match self {
+            Self::Plane(plot) => plot.weight,
+            Self::Space(_) => 1.0,
+        }
+    }
+}
+
+/// How a [`Points`] set is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Shape {
+    /// A hollow circle (waypoints).
+    Circle,
+    /// A cross (where a run ended early).
+    Cross,
+}
+
+/// Labelled single points, e.g. waypoints or the place a run ended.
+#[derive(Clone, Debug)]
+pub(crate) struct Points<P> {
+    /// Legend entry; empty for no entry.
+    pub label: String,
+    /// Colour.
+    pub color: RGBColor,
+    /// Symbol.
+    pub shape: Shape,
+    /// Points in data coordinates.
+    pub points: Vec<P>,
+}
+
+/// An event on a time axis: a dashed vertical line with a short tag above
+/// the plotting area (explained in the figure's notes).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Marker {
+    /// Time \[s\].
+    pub x: f64,
+    /// Short tag, e.g. "E1" or "SMC end".
+    pub tag: String,
+    /// Colour of line and tag.
+    pub color: RGBColor,
 }
 
 /// How the vertical axis of a [`Plot`] maps values.
@@ -46,9 +94,14 @@ pub(crate) struct Line<P> {
     pub color: RGBColor,
     /// Dashed instead of solid.
     pub dashed: bool,
+    /// Stroke width \[px\]; wider lines are drawn first (below).
+    pub width: u32,
     /// Points in data coordinates.
     pub points: Vec<P>,
 }
+
+/// Stroke width of data lines \[px\].
+pub(crate) const LINE_WIDTH: u32 = 2;
 
 /// A shaded region between a lower and an upper curve, e.g. ±kb(t).
 #[derive(Clone, Debug)]
@@ -75,6 +128,11 @@ pub(crate) struct Plot {
     pub bands: Vec<Band>,
     /// The lines.
     pub lines: Vec<Line<(f64, f64)>>,
+    /// Single points drawn on top of the lines.
+    pub points: Vec<Points<(f64, f64)>>,
+    /// Values past the top of the axis (e.g. runs that ended early), as
+    /// (colour, x positions): drawn as triangles on the upper edge.
+    pub past_top: Vec<(RGBColor, Vec<f64>)>,
     /// The horizontal range is exactly the data's (time axes) instead of
     /// data plus margin.
     pub tight_x: bool,
@@ -83,8 +141,10 @@ pub(crate) struct Plot {
     /// The vertical values are −z: tick labels show z, so depth reads
     /// downwards.
     pub depth_axis: bool,
-    /// Events marked as labelled vertical lines at these x (e.g. fault times).
-    pub markers: Vec<(f64, String)>,
+    /// Events marked as tagged vertical lines (fault times, early ends).
+    pub markers: Vec<Marker>,
+    /// Relative width of the panel in its row.
+    pub weight: f64,
 }
 
 impl Plot {
@@ -97,10 +157,13 @@ impl Plot {
             scale: Scale::Linear,
             bands: Vec::new(),
             lines: Vec::new(),
+            points: Vec::new(),
+            past_top: Vec::new(),
             tight_x: true,
             equal_aspect: false,
             depth_axis: false,
             markers: Vec::new(),
+            weight: 1.0,
         }
     }
 
@@ -112,6 +175,8 @@ impl Plot {
     /// Every finite (x, y) the plot shows, bands included.
     fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         let lines = self.lines.iter().flat_map(|l| l.points.iter().copied());
+        let singles = self.points.iter().flat_map(|p| p.points.iter().copied());
+        let lines = lines.chain(singles);
         let bands = self
             .bands
             .iter()
@@ -174,7 +239,8 @@ impl Plot {
     /// Number of legend entries (labelled lines and bands).
     pub fn legend_entries(&self) -> usize {
         let lines = self.lines.iter().filter(|l| !l.label.is_empty()).count();
-        lines + self.bands.iter().filter(|b| !b.label.is_empty()).count()
+        let points = self.points.iter().filter(|p| !p.label.is_empty()).count();
+        lines + points + self.bands.iter().filter(|b| !b.label.is_empty()).count()
     }
 
     /// Axis ranges and legend corner for a plotting area of `pixels` and a
@@ -259,11 +325,16 @@ impl Plot {
                 .collect::<Vec<_>>();
             [lower, upper]
         });
+        let singles = self
+            .points
+            .iter()
+            .flat_map(|p| p.points.iter().map(|&q| vec![q]));
         let polylines = self
             .lines
             .iter()
             .map(|l| l.points.clone())
-            .chain(band_edges);
+            .chain(band_edges)
+            .chain(singles);
         for points in polylines {
             let unit: Vec<(f64, f64)> = points
                 .into_iter()
@@ -311,6 +382,8 @@ pub(crate) struct SpacePlot {
     pub title: String,
     /// Paths as world (x, y, z) points.
     pub lines: Vec<Line<[f64; 3]>>,
+    /// Single points (waypoints, early ends) as world (x, y, z).
+    pub points: Vec<Points<[f64; 3]>>,
 }
 
 impl SpacePlot {
@@ -320,7 +393,12 @@ impl SpacePlot {
             let values = self
                 .lines
                 .iter()
-                .flat_map(|l| l.points.iter().map(|p| p[axis]));
+                .flat_map(|l| l.points.iter().map(|p| p[axis]))
+                .chain(
+                    self.points
+                        .iter()
+                        .flat_map(|s| s.points.iter().map(|p| p[axis])),
+                );
             padded(values.filter(|v| v.is_finite()), MARGIN)
         })
     }
@@ -454,6 +532,7 @@ mod tests {
             label: "decay".into(),
             color: RGBColor(0, 0, 0),
             dashed: false,
+            width: LINE_WIDTH,
             points: vec![(0.0, 1.0), (0.5, 0.0), (10.0, 0.0)],
         });
         let ranges = ((0.0, 10.0), (0.0, 1.0));

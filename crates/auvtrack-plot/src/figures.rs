@@ -1,18 +1,25 @@
-//! The figure set of spec M.1 built from the recorded runs: which recorded
-//! quantity goes into which panel. Every time-series panel is made by
-//! [`comparison`] (one line per run and trace); the figures differ only in
-//! their tables of quantities.
+//! The figure set of `docs/model.md` §M.1 built from recorded runs looked up
+//! by CSV column name (§O): which column goes into which panel. Every
+//! time-series panel is made by [`comparison`] (one line per run and
+//! trace); the figures differ only in their tables of quantities. A run
+//! without a panel's columns is left out of that panel, a panel no run can
+//! fill is left out of its figure, and a figure without panels is not
+//! written.
 
 use core::f64::consts::PI;
 
-use auvtrack_core::integrate::Sample;
 use plotters::style::RGBColor;
 
-use crate::Series;
-use crate::figure::{Band, Figure, Line, Panel, Plot, Scale, SpacePlot};
+use crate::FigureOptions;
+use crate::figure::{
+    Band, Figure, LINE_WIDTH, Line, Marker, Panel, Plot, Points, Scale, Shape, SpacePlot,
+};
+use crate::trace::Trace as Run;
 
-/// Start of the steady-state window \[s\] (spec L: metrics over t ≥ 20 s).
+/// Start of the steady-state window \[s\] (§L: metrics over t ≥ 20 s).
 const STEADY_FROM: f64 = 20.0;
+/// Length of the transient window drawn beside the whole run \[s\].
+pub(crate) const TRANSIENT: f64 = 10.0;
 /// Most points drawn per line; longer recordings are thinned by a stride.
 const MAX_POINTS: usize = 4000;
 /// Radians to degrees.
@@ -25,28 +32,98 @@ const PALETTE: [(RGBColor, RGBColor); 4] = [
     (RGBColor(44, 160, 44), RGBColor(188, 189, 34)),
     (RGBColor(148, 103, 189), RGBColor(227, 119, 194)),
 ];
-/// Colour of the reference path.
+/// Colour of the reference path and the waypoints.
 const REFERENCE: RGBColor = RGBColor(0, 0, 0);
 /// Colour of the barrier bound kb(t) and of constant guide lines.
 pub(crate) const BOUND: RGBColor = RGBColor(80, 80, 80);
+/// Colour of event markers (fault onsets and the like).
+pub(crate) const EVENT: RGBColor = RGBColor(150, 75, 0);
 
-/// Body-frame position error names, per axis.
+/// Body-frame position error columns, per axis.
 const AXES: [&str; 3] = ["xe", "ye", "ze"];
 
-/// The whole set, in the order of [`crate::FIGURE_NAMES`]. `runs` is not empty
-/// and no run is empty.
-pub(crate) fn all(runs: &[Series<'_>], commanded: bool) -> Vec<Figure> {
-    vec![
-        trajectory_3d(runs),
-        trajectory_plane(runs, View::Top),
-        trajectory_plane(runs, View::Side),
+/// Wrap an angle to [−π, π).
+fn wrap(a: f64) -> f64 {
+    (a + PI).rem_euclid(2.0 * PI) - PI
+}
+
+/// The whole set, in the order of [`crate::FIGURE_NAMES`], without the
+/// figures none of `runs` has columns for. `runs` is not empty.
+pub(crate) fn all(runs: &[Run], options: &FigureOptions) -> Vec<Figure> {
+    let mut figures: Vec<Figure> = [
+        Some(trajectory_3d(runs, options)),
+        Some(trajectory_plane(runs, View::Top, options)),
+        Some(trajectory_plane(runs, View::Side, options)),
         position_errors(runs),
         position_errors_steady(runs),
         velocity_errors(runs),
-        controls(runs, commanded),
+        controls(runs),
         disturbances(runs),
         td_outputs(runs),
+        roll_actuators(runs),
     ]
+    .into_iter()
+    .flatten()
+    .filter(|f| !f.rows.is_empty())
+    .collect();
+    let (markers, notes) = markers(runs, options);
+    for figure in &mut figures {
+        let mut timed = false;
+        for panel in figure.rows.iter_mut().flatten() {
+            if let Panel::Plane(plot) = panel {
+                if plot.is_time_series() {
+                    plot.markers.clone_from(&markers);
+                    timed = true;
+                }
+            }
+        }
+        if timed {
+            figure.notes.extend(notes.iter().cloned());
+        }
+    }
+    figures
+}
+
+/// The markers of every time axis, and the notes explaining their tags:
+/// the `options`' events (tagged E1, E2, …) and each run's early end.
+fn markers(runs: &[Run], options: &FigureOptions) -> (Vec<Marker>, Vec<(String, RGBColor)>) {
+    let mut markers = Vec::new();
+    let mut notes = Vec::new();
+    for (i, (t, label)) in options.events.iter().enumerate() {
+        let tag = format!("E{}", i + 1);
+        notes.push((format!("{tag} at t = {} s: {label}", short(*t)), EVENT));
+        markers.push(Marker {
+            x: *t,
+            tag,
+            color: EVENT,
+        });
+    }
+    for (i, run) in runs.iter().enumerate() {
+        if let Some(end) = run.end() {
+            let color = palette(i).0;
+            notes.push((
+                format!(
+                    "{} ended early at t = {} s: {}",
+                    run.label(),
+                    short(end.t),
+                    end.reason
+                ),
+                color,
+            ));
+            markers.push(Marker {
+                x: end.t,
+                tag: format!("{} end", run.label()),
+                color,
+            });
+        }
+    }
+    (markers, notes)
+}
+
+/// A time for a note: up to two decimals, no trailing zeros.
+fn short(t: f64) -> String {
+    let s = format!("{t:.2}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// How a trace is drawn with the colours of its run.
@@ -58,159 +135,230 @@ enum Role {
     Companion,
 }
 
-/// A recorded quantity drawn over time.
-struct Trace<'f> {
-    /// Legend symbol, after the run label.
-    symbol: &'f str,
-    /// How to read it from a sample.
-    read: &'f dyn Fn(&Sample) -> f64,
-    /// How to draw it.
+/// A quantity computed from the named columns of one sample.
+struct Quantity {
+    /// The columns it reads, in the order `f` receives them.
+    needs: Vec<&'static str>,
+    /// The value from the columns' values.
+    f: Box<dyn Fn(&[f64]) -> f64>,
+}
+
+/// A column as it is.
+fn col(name: &'static str) -> Quantity {
+    Quantity {
+        needs: vec![name],
+        f: Box::new(|v| v[0]),
+    }
+}
+
+/// A quantity computed from `needs` by `f`.
+fn derived(needs: &[&'static str], f: impl Fn(&[f64]) -> f64 + 'static) -> Quantity {
+    Quantity {
+        needs: needs.to_vec(),
+        f: Box::new(f),
+    }
+}
+
+/// A quantity of one panel: legend symbol (after the run label), reader,
+/// drawing role.
+struct Trace {
+    symbol: String,
+    quantity: Quantity,
     role: Role,
 }
 
-/// A panel of one quantity: (caption, axis description, legend symbol, reader).
-type Quantity<'f> = (&'f str, &'f str, &'f str, &'f dyn Fn(&Sample) -> f64);
+impl Trace {
+    fn main(symbol: &str, quantity: Quantity) -> Self {
+        Self {
+            symbol: symbol.to_string(),
+            quantity,
+            role: Role::Main,
+        }
+    }
 
-/// The samples a figure shows: those with t ≥ `from`.
-#[derive(Clone, Copy, Debug)]
+    fn companion(symbol: &str, quantity: Quantity) -> Self {
+        Self {
+            symbol: symbol.to_string(),
+            quantity,
+            role: Role::Companion,
+        }
+    }
+}
+
+/// The samples a panel shows: those with `from` ≤ t ≤ `to`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Window {
     from: f64,
+    to: f64,
 }
 
 impl Window {
     /// The whole run.
     const ALL: Self = Self {
         from: f64::NEG_INFINITY,
+        to: f64::INFINITY,
     };
 
     /// t ≥ 20 s, or the second half of the shortest run when a run ends
     /// before 20 s.
-    fn steady(runs: &[Series<'_>]) -> Self {
-        let first = |r: &Series<'_>| r.samples.first().map_or(0.0, |s| s.t);
-        let last = |r: &Series<'_>| r.samples.last().map_or(0.0, |s| s.t);
-        let start = runs.iter().map(first).fold(f64::INFINITY, f64::min);
-        let end = runs.iter().map(last).fold(f64::INFINITY, f64::min);
+    fn steady(runs: &[Run]) -> Self {
+        let (start, end) = span(runs);
         let from = if end > STEADY_FROM {
             STEADY_FROM
         } else {
             0.5 * (start + end)
         };
-        Self { from }
+        Self {
+            from,
+            to: f64::INFINITY,
+        }
     }
 
-    /// The samples of `run` in the window (the samples are in time order),
-    /// thinned to at most [`MAX_POINTS`].
-    fn samples<'a>(&self, run: &Series<'a>) -> impl Iterator<Item = &'a Sample> + use<'a> {
-        let start = run.samples.partition_point(|s| s.t < self.from);
-        let shown = &run.samples[start..];
-        shown
+    /// The first [`TRANSIENT`] seconds, when the runs last more than
+    /// 1.5 times that (a shorter run shows its transient in full anyway).
+    fn transient(runs: &[Run]) -> Option<Self> {
+        let (start, _) = span(runs);
+        let longest = runs
             .iter()
-            .step_by(shown.len().div_ceil(MAX_POINTS).max(1))
+            .filter_map(|r| r.t().last().copied())
+            .fold(f64::NEG_INFINITY, f64::max);
+        (longest - start > 1.5 * TRANSIENT).then_some(Self {
+            from: start,
+            to: start + TRANSIENT,
+        })
     }
 
-    /// (t, read(sample)) over the window.
-    fn over_time(&self, run: &Series<'_>, read: &dyn Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
-        self.samples(run).map(|s| (s.t, read(s))).collect()
+    /// Indices of the samples of `t` (ascending) in the window, thinned to
+    /// at most [`MAX_POINTS`].
+    fn indices(&self, t: &[f64]) -> impl Iterator<Item = usize> + use<> {
+        let start = t.partition_point(|&s| s < self.from);
+        let end = t.partition_point(|&s| s <= self.to).max(start);
+        (start..end).step_by((end - start).div_ceil(MAX_POINTS).max(1))
+    }
+
+    /// (t, quantity) over the window, if `run` has the quantity's columns.
+    fn over_time(&self, run: &Run, quantity: &Quantity) -> Option<Vec<(f64, f64)>> {
+        let columns: Vec<&[f64]> = quantity
+            .needs
+            .iter()
+            .map(|n| run.column(n))
+            .collect::<Option<_>>()?;
+        let t = run.t();
+        let mut values = vec![0.0; columns.len()];
+        Some(
+            self.indices(t)
+                .map(|i| {
+                    for (v, c) in values.iter_mut().zip(&columns) {
+                        *v = c[i];
+                    }
+                    (t[i], (quantity.f)(&values))
+                })
+                .collect(),
+        )
     }
 
     /// Caption suffix naming the window.
     fn caption(&self) -> String {
-        if self.from.is_finite() {
-            format!(", t ≥ {} s", self.from)
-        } else {
-            String::new()
+        match (self.from.is_finite(), self.to.is_finite()) {
+            (_, true) => format!(" — transient, t ≤ {} s", short(self.to)),
+            (true, false) => format!(", t ≥ {} s", short(self.from)),
+            _ => String::new(),
         }
     }
 }
 
+/// (earliest first time, earliest last time) of the runs.
+fn span(runs: &[Run]) -> (f64, f64) {
+    let first = |r: &Run| r.t().first().copied().unwrap_or(0.0);
+    let last = |r: &Run| r.t().last().copied().unwrap_or(0.0);
+    let start = runs.iter().map(first).fold(f64::INFINITY, f64::min);
+    let end = runs.iter().map(last).fold(f64::INFINITY, f64::min);
+    (start, end)
+}
+
 /// "ADRC vs SMC".
-fn run_names(runs: &[Series<'_>]) -> String {
-    runs.iter()
-        .map(|r| r.label)
-        .collect::<Vec<_>>()
-        .join(" vs ")
+fn run_names(runs: &[Run]) -> String {
+    runs.iter().map(Run::label).collect::<Vec<_>>().join(" vs ")
 }
 
 pub(crate) fn palette(run: usize) -> (RGBColor, RGBColor) {
     PALETTE[run % PALETTE.len()]
 }
 
-/// The shared time-series panel: every trace of every run, coloured by run.
+/// The shared time-series panel: every trace of every run that has its
+/// columns, coloured by run; `None` when no run has any. With `underlay`
+/// the runs after the first are drawn wider and below it, so the first
+/// run stays visible where they overlap.
 fn comparison(
-    runs: &[Series<'_>],
+    runs: &[Run],
     window: Window,
-    title: String,
+    title: &str,
     y_label: &str,
-    traces: &[Trace<'_>],
-) -> Plot {
-    let mut plot = Plot::time_series(title, y_label.to_string());
+    traces: &[Trace],
+    underlay: bool,
+) -> Option<Plot> {
+    let mut plot = Plot::time_series(format!("{title}{}", window.caption()), y_label.to_string());
     for (i, run) in runs.iter().enumerate() {
         let (main, companion) = palette(i);
         for trace in traces {
+            let Some(points) = window.over_time(run, &trace.quantity) else {
+                continue;
+            };
             let (color, dashed) = match trace.role {
                 Role::Main => (main, false),
                 Role::Companion => (companion, true),
             };
             plot.lines.push(Line {
-                label: format!("{} {}", run.label, trace.symbol),
+                label: format!("{} {}", run.label(), trace.symbol),
                 color,
                 dashed,
-                points: window.over_time(run, trace.read),
+                width: if underlay && i > 0 {
+                    LINE_WIDTH + 1
+                } else {
+                    LINE_WIDTH
+                },
+                points,
             });
         }
     }
-    plot
+    (!plot.lines.is_empty()).then_some(plot)
 }
 
 /// A [`comparison`] of a single quantity.
-fn single(runs: &[Series<'_>], window: Window, quantity: Quantity<'_>) -> Plot {
-    let (title, y_label, symbol, read) = quantity;
-    let trace = Trace {
-        symbol,
-        read,
-        role: Role::Main,
-    };
+fn single(
+    runs: &[Run],
+    window: Window,
+    (title, y_label, symbol): (&str, &str, &str),
+    quantity: Quantity,
+) -> Option<Plot> {
     comparison(
         runs,
         window,
-        format!("{title}{}", window.caption()),
+        title,
         y_label,
-        &[trace],
+        &[Trace::main(symbol, quantity)],
+        false,
     )
 }
 
-/// A [`comparison`] over the whole run of a quantity (solid) and its
-/// estimate or filtered copy (dashed), each given as (legend symbol, reader).
-fn paired(
-    runs: &[Series<'_>],
-    title: String,
-    y_label: &str,
-    (symbol, read): (&str, &dyn Fn(&Sample) -> f64),
-    (companion_symbol, companion_read): (&str, &dyn Fn(&Sample) -> f64),
-) -> Plot {
-    let traces = [
-        Trace {
-            symbol,
-            read,
-            role: Role::Main,
-        },
-        Trace {
-            symbol: companion_symbol,
-            read: companion_read,
-            role: Role::Companion,
-        },
-    ];
-    comparison(runs, Window::ALL, title, y_label, &traces)
+/// The panel `make` draws for the transient window (a third of the row,
+/// when the runs are long enough to need one) and for the whole run.
+fn with_transient(runs: &[Run], make: impl Fn(Window) -> Option<Plot>) -> Vec<Plot> {
+    let Some(whole) = make(Window::ALL) else {
+        return Vec::new();
+    };
+    let mut row = Vec::new();
+    if let Some(mut transient) = Window::transient(runs).and_then(&make) {
+        transient.weight = 1.0;
+        row.push(transient);
+    }
+    let mut whole = whole;
+    whole.weight = 2.0;
+    row.push(whole);
+    row
 }
 
-/// Rows of [`single`] panels.
-fn single_rows(runs: &[Series<'_>], window: Window, rows: &[&[Quantity<'_>]]) -> Vec<Vec<Plot>> {
-    rows.iter()
-        .map(|row| row.iter().map(|&q| single(runs, window, q)).collect())
-        .collect()
-}
-
-/// A figure of 2-D panels.
+/// A figure of 2-D panels; empty rows are left out.
 pub(crate) fn figure(
     name: &'static str,
     title: String,
@@ -221,29 +369,38 @@ pub(crate) fn figure(
         name,
         title,
         size,
+        notes: Vec::new(),
         rows: rows
             .into_iter()
+            .filter(|row| !row.is_empty())
             .map(|row| row.into_iter().map(Panel::Plane).collect())
             .collect(),
     }
 }
 
-/// The time-varying bound kb(t) of the first run (it is the same bound for
-/// every run of a scenario).
-fn kb(runs: &[Series<'_>], window: Window) -> Vec<(f64, f64)> {
-    window.over_time(&runs[0], &|s| s.telemetry.barrier.kb)
+/// A figure's height for `rows` rows of `per_row` pixels (plus title),
+/// shrunk with the rows actually drawn.
+fn height(rows: &[Vec<Plot>], per_row: u32) -> u32 {
+    let drawn = rows.iter().filter(|r| !r.is_empty()).count() as u32;
+    120 + per_row * drawn.max(1)
+}
+
+/// The time-varying bound kb(t) of the first run with a `kb` column (it is
+/// the same bound for every run of a scenario).
+fn kb(runs: &[Run], window: Window) -> Option<Vec<(f64, f64)>> {
+    runs.iter().find_map(|r| window.over_time(r, &col("kb")))
 }
 
 /// The band ±kb(t).
-fn bound_band(runs: &[Series<'_>], window: Window) -> Band {
-    Band {
+fn bound_band(runs: &[Run], window: Window) -> Option<Band> {
+    Some(Band {
         label: "±kb(t)".to_string(),
         color: BOUND,
-        points: kb(runs, window)
+        points: kb(runs, window)?
             .into_iter()
             .map(|(t, k)| (t, -k, k))
             .collect(),
-    }
+    })
 }
 
 /// A dashed horizontal guide line at `value` over the time span of `plot`.
@@ -256,99 +413,174 @@ pub(crate) fn guide(plot: &Plot, label: &str, value: f64) -> Line<(f64, f64)> {
         label: label.to_string(),
         color: BOUND,
         dashed: true,
+        width: LINE_WIDTH,
         points: vec![(t0, value), (t1, value)],
     }
 }
 
-/// The reference path (from the first run) and each run's path, world
-/// (x, y, z) points; the reference is last so it is drawn on top.
-fn paths(runs: &[Series<'_>]) -> Vec<Line<[f64; 3]>> {
-    let window = Window::ALL;
+/// World (x, y, z) of `run` from the columns `names`, over the whole run.
+fn path(run: &Run, names: [&'static str; 3]) -> Option<Vec<[f64; 3]>> {
+    let [x, y, z] = names.map(|n| run.column(n));
+    let (x, y, z) = (x?, y?, z?);
+    Some(
+        Window::ALL
+            .indices(run.t())
+            .map(|i| [x[i], y[i], z[i]])
+            .collect(),
+    )
+}
+
+/// The reference path (from the first run that has it) and each run's
+/// path, world (x, y, z) points; the reference is last so it is drawn on top.
+fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
     let mut lines: Vec<Line<[f64; 3]>> = runs
         .iter()
         .enumerate()
-        .map(|(i, run)| Line {
-            label: run.label.to_string(),
-            color: palette(i).0,
-            dashed: false,
-            points: window.samples(run).map(|s| s.state.position()).collect(),
+        .filter_map(|(i, run)| {
+            Some(Line {
+                label: run.label().to_string(),
+                color: palette(i).0,
+                dashed: false,
+                width: LINE_WIDTH,
+                points: path(run, ["x", "y", "z"])?,
+            })
         })
         .collect();
-    lines.push(Line {
-        label: "reference p_d".to_string(),
-        color: REFERENCE,
-        dashed: true,
-        points: window.samples(&runs[0]).map(|s| s.reference.p).collect(),
-    });
+    if let Some(points) = runs.iter().find_map(|r| path(r, ["xd", "yd", "zd"])) {
+        lines.push(Line {
+            label: "reference p_d".to_string(),
+            color: REFERENCE,
+            dashed: true,
+            width: LINE_WIDTH,
+            points,
+        });
+    }
     lines
 }
 
-fn trajectory_3d(runs: &[Series<'_>]) -> Figure {
+/// The waypoints, and where each run that ended early ended.
+fn path_points(runs: &[Run], options: &FigureOptions) -> Vec<Points<[f64; 3]>> {
+    let mut points = Vec::new();
+    if !options.waypoints.is_empty() {
+        points.push(Points {
+            label: "waypoints".to_string(),
+            color: REFERENCE,
+            shape: Shape::Circle,
+            points: options.waypoints.clone(),
+        });
+    }
+    for (i, run) in runs.iter().enumerate() {
+        let last = path(run, ["x", "y", "z"]).and_then(|p| p.last().copied());
+        if let (Some(end), Some(last)) = (run.end(), last) {
+            points.push(Points {
+                label: format!("{} ended at t = {} s", run.label(), short(end.t)),
+                color: palette(i).0,
+                shape: Shape::Cross,
+                points: vec![last],
+            });
+        }
+    }
+    points
+}
+
+fn trajectory_3d(runs: &[Run], options: &FigureOptions) -> Figure {
+    let space = SpacePlot {
+        title: "reference and vehicle paths (depth z positive down)".to_string(),
+        lines: paths(runs),
+        points: path_points(runs, options),
+    };
     Figure {
         name: "trajectory_3d",
         title: format!("3-D trajectory tracking: {}", run_names(runs)),
         size: (1600, 1200),
-        rows: vec![vec![Panel::Space(SpacePlot {
-            title: "reference helix and vehicle paths (depth z positive down)".to_string(),
-            lines: paths(runs),
-        })]],
+        notes: Vec::new(),
+        rows: if space.lines.is_empty() {
+            Vec::new()
+        } else {
+            vec![vec![Panel::Space(space)]]
+        },
     }
 }
 
 /// A plane view of the paths.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum View {
-    /// From above: x–y.
+    /// From above, as a chart: north (x) up, east (y) right.
     Top,
-    /// From the side: x–depth.
+    /// From the side: north (x) right, depth down.
     Side,
 }
 
-fn trajectory_plane(runs: &[Series<'_>], view: View) -> Figure {
-    let (name, what, y_label) = match view {
-        View::Top => ("trajectory_xy", "x–y view (from above)", "y (east) [m]"),
-        View::Side => ("trajectory_xz", "x–z view (from the side)", "depth z [m]"),
+impl View {
+    /// The drawn (horizontal, vertical) of a world point.
+    fn project(self, [x, y, z]: [f64; 3]) -> (f64, f64) {
+        match self {
+            Self::Top => (y, x),
+            Self::Side => (x, -z),
+        }
+    }
+}
+
+fn trajectory_plane(runs: &[Run], view: View, options: &FigureOptions) -> Figure {
+    let (name, what, x_label, y_label) = match view {
+        View::Top => (
+            "trajectory_xy",
+            "seen from above (north up, east right)",
+            "y (east) [m]",
+            "x (north) [m]",
+        ),
+        View::Side => (
+            "trajectory_xz",
+            "x–z view (from the side)",
+            "x (north) [m]",
+            "depth z [m]",
+        ),
     };
-    let lines = paths(runs)
+    let lines: Vec<Line<(f64, f64)>> = paths(runs)
         .into_iter()
         .map(|line| Line {
             label: line.label,
             color: line.color,
             dashed: line.dashed,
-            points: line
-                .points
-                .iter()
-                .map(|&[x, y, z]| match view {
-                    View::Top => (x, y),
-                    View::Side => (x, -z),
-                })
-                .collect(),
+            width: line.width,
+            points: line.points.iter().map(|&p| view.project(p)).collect(),
         })
         .collect();
-    let plot = Plot {
-        title: "reference (dashed) and vehicle paths, equal scales on both axes".to_string(),
-        x_label: "x (north) [m]".to_string(),
-        y_label: y_label.to_string(),
-        scale: Scale::Linear,
-        bands: Vec::new(),
-        lines,
-        tight_x: false,
-        equal_aspect: true,
-        depth_axis: view == View::Side,
-        markers: Vec::new(),
+    let points = path_points(runs, options)
+        .into_iter()
+        .map(|set| Points {
+            label: set.label,
+            color: set.color,
+            shape: set.shape,
+            points: set.points.iter().map(|&p| view.project(p)).collect(),
+        })
+        .collect();
+    let mut plot = Plot::time_series(
+        "reference (dashed) and vehicle paths, equal scales on both axes".to_string(),
+        y_label.to_string(),
+    );
+    plot.x_label = x_label.to_string();
+    plot.tight_x = false;
+    plot.equal_aspect = true;
+    plot.depth_axis = view == View::Side;
+    plot.points = points;
+    let rows = if lines.is_empty() {
+        Vec::new()
+    } else {
+        plot.lines = lines;
+        vec![vec![plot]]
     };
     figure(
         name,
         format!("Trajectory, {what}: {}", run_names(runs)),
         (1600, 1000),
-        vec![vec![plot]],
+        rows,
     )
 }
 
 /// Signed body-frame error of `axis` with the ±kb(t) band.
-fn error_panel(runs: &[Series<'_>], window: Window, axis: usize) -> Plot {
+fn error_panel(runs: &[Run], window: Window, axis: usize) -> Option<Plot> {
     let name = AXES[axis];
-    let read = move |s: &Sample| s.telemetry.errors.e[axis];
     let mut plot = single(
         runs,
         window,
@@ -356,17 +588,16 @@ fn error_panel(runs: &[Series<'_>], window: Window, axis: usize) -> Plot {
             &format!("{name} (body frame)"),
             &format!("{name} [m]"),
             name,
-            &read,
         ),
-    );
-    plot.bands.push(bound_band(runs, window));
-    plot
+        col(name),
+    )?;
+    plot.bands.extend(bound_band(runs, window));
+    Some(plot)
 }
 
 /// |error| of `axis` on a log axis, with kb(t).
-fn magnitude_panel(runs: &[Series<'_>], window: Window, axis: usize) -> Plot {
+fn magnitude_panel(runs: &[Run], window: Window, axis: usize) -> Option<Plot> {
     let name = AXES[axis];
-    let read = move |s: &Sample| s.telemetry.errors.e[axis].abs();
     let mut plot = single(
         runs,
         window,
@@ -374,231 +605,374 @@ fn magnitude_panel(runs: &[Series<'_>], window: Window, axis: usize) -> Plot {
             &format!("|{name}| (log scale)"),
             &format!("|{name}| [m]"),
             &format!("|{name}|"),
-            &read,
         ),
-    );
+        derived(&[name], |v| v[0].abs()),
+    )?;
     plot.scale = Scale::Log;
-    plot.lines.push(Line {
-        label: "kb(t)".to_string(),
-        color: BOUND,
-        dashed: true,
-        points: kb(runs, window),
-    });
-    plot
+    if let Some(points) = kb(runs, window) {
+        plot.lines.push(Line {
+            label: "kb(t)".to_string(),
+            color: BOUND,
+            dashed: true,
+            width: LINE_WIDTH,
+            points,
+        });
+    }
+    Some(plot)
 }
 
-fn position_errors(runs: &[Series<'_>]) -> Figure {
+fn position_errors(runs: &[Run]) -> Option<Figure> {
     let window = Window::ALL;
-    let ratio = |s: &Sample| s.telemetry.barrier.ratio;
-    let mut constraint = single(
+    let ratio = derived(&["xe", "ye", "ze", "kb"], |v| {
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / v[3]
+    });
+    let constraint = single(
         runs,
         window,
-        (
-            "constraint ratio |e|/kb(t)",
-            "|e| / kb [-]",
-            "|e|/kb",
-            &ratio,
-        ),
-    );
-    constraint
-        .lines
-        .push(guide(&constraint, "bound |e| = kb", 1.0));
+        ("constraint ratio |e|/kb(t)", "|e| / kb [-]", "|e|/kb"),
+        ratio,
+    )
+    .map(|mut plot| {
+        let bound = guide(&plot, "bound |e| = kb", 1.0);
+        plot.lines.push(bound);
+        plot
+    });
     let [xe, ye, ze] = core::array::from_fn(|axis| error_panel(runs, window, axis));
-    figure(
+    let rows: Vec<Vec<Plot>> = vec![
+        [xe, ye].into_iter().flatten().collect(),
+        [ze, constraint].into_iter().flatten().collect(),
+    ];
+    Some(figure(
         "position_errors",
         format!(
             "Body-frame position errors and the bound kb(t): {}",
             run_names(runs)
         ),
-        (1600, 1000),
-        vec![vec![xe, ye], vec![ze, constraint]],
-    )
+        (1600, 1050),
+        rows,
+    ))
 }
 
-fn position_errors_steady(runs: &[Series<'_>]) -> Figure {
+fn position_errors_steady(runs: &[Run]) -> Option<Figure> {
     let window = Window::steady(runs);
-    let rows = (0..3)
+    let rows: Vec<Vec<Plot>> = (0..3)
         .map(|axis| {
-            vec![
+            [
                 error_panel(runs, window, axis),
                 magnitude_panel(runs, window, axis),
             ]
+            .into_iter()
+            .flatten()
+            .collect()
         })
         .collect();
-    figure(
+    Some(figure(
         "position_errors_steady",
         format!(
             "Position errors after the transient (t ≥ {} s): {}",
-            window.from,
+            short(window.from),
             run_names(runs)
         ),
-        (1800, 1350),
+        (1800, 1400),
         rows,
-    )
+    ))
 }
 
-fn velocity_errors(runs: &[Series<'_>]) -> Figure {
-    let u = |s: &Sample| s.state.u - s.telemetry.filtered[0];
-    let q = |s: &Sample| s.state.q - s.telemetry.filtered[1];
-    let r = |s: &Sample| s.state.r - s.telemetry.filtered[2];
-    let theta_tilde = |s: &Sample| DEG * s.telemetry.virtuals.theta_tilde;
-    let psi_tilde = |s: &Sample| DEG * s.telemetry.virtuals.psi_tilde;
-    let theta_e = |s: &Sample| DEG * s.telemetry.errors.theta_e;
-    let psi_e = |s: &Sample| DEG * s.telemetry.errors.psi_e;
-    let rows: [&[Quantity<'_>]; 3] = [
-        &[
-            (
-                "surge error u − u_d,TD",
-                "u − u_d,TD [m/s]",
-                "u − u_d,TD",
-                &u,
-            ),
-            (
-                "pitch-rate error q − q_d,TD",
-                "q − q_d,TD [rad/s]",
-                "q − q_d,TD",
-                &q,
-            ),
-            (
-                "yaw-rate error r − r_d,TD",
-                "r − r_d,TD [rad/s]",
-                "r − r_d,TD",
-                &r,
-            ),
-        ],
-        &[
-            (
-                "virtual pitch error θ − θ*",
-                "θ − θ* [deg]",
-                "θ − θ*",
-                &theta_tilde,
-            ),
-            (
-                "virtual yaw error ψe − ψe* (wrapped)",
-                "ψe − ψe* [deg]",
-                "ψe − ψe*",
-                &psi_tilde,
-            ),
-        ],
-        &[
-            ("pitch error θ − θd", "θ − θd [deg]", "θ − θd", &theta_e),
-            (
-                "yaw error ψ − ψd (wrapped)",
-                "ψ − ψd [deg]",
-                "ψ − ψd",
-                &psi_e,
-            ),
-        ],
+fn velocity_errors(runs: &[Run]) -> Option<Figure> {
+    let difference = |a: &'static str, b: &'static str| move || derived(&[a, b], |v| v[0] - v[1]);
+    let in_degrees =
+        |a: &'static str, b: &'static str| move || derived(&[a, b], |v| DEG * (v[0] - v[1]));
+    // ψe = ψ − ψd wrapped (docs/model.md §F), then ψe − ψe* wrapped.
+    let psi_tilde = || {
+        derived(&["psi", "psi_d", "psie_star"], |v| {
+            DEG * wrap(wrap(v[0] - v[1]) - v[2])
+        })
+    };
+    let psi_e = || derived(&["psi", "psi_d"], |v| DEG * wrap(v[0] - v[1]));
+    type Make = Box<dyn Fn() -> Quantity>;
+    let table: [(&str, &str, &str, Make); 7] = [
+        (
+            "surge error u − u_d,TD",
+            "u − u_d,TD [m/s]",
+            "u − u_d,TD",
+            Box::new(difference("u", "ud_td")),
+        ),
+        (
+            "pitch-rate error q − q_d,TD",
+            "q − q_d,TD [rad/s]",
+            "q − q_d,TD",
+            Box::new(difference("q", "qd_td")),
+        ),
+        (
+            "yaw-rate error r − r_d,TD",
+            "r − r_d,TD [rad/s]",
+            "r − r_d,TD",
+            Box::new(difference("r", "rd_td")),
+        ),
+        (
+            "virtual pitch error θ − θ*",
+            "θ − θ* [deg]",
+            "θ − θ*",
+            Box::new(in_degrees("theta", "theta_star")),
+        ),
+        (
+            "virtual yaw error ψe − ψe* (wrapped)",
+            "ψe − ψe* [deg]",
+            "ψe − ψe*",
+            Box::new(psi_tilde),
+        ),
+        (
+            "pitch error θ − θd",
+            "θ − θd [deg]",
+            "θ − θd",
+            Box::new(in_degrees("theta", "theta_d")),
+        ),
+        (
+            "yaw error ψ − ψd (wrapped)",
+            "ψ − ψd [deg]",
+            "ψ − ψd",
+            Box::new(psi_e),
+        ),
     ];
-    figure(
+    let rows: Vec<Vec<Plot>> = table
+        .iter()
+        .map(|(title, y_label, symbol, make)| {
+            with_transient(runs, |w| single(runs, w, (title, y_label, symbol), make()))
+        })
+        .collect();
+    Some(figure(
         "velocity_errors",
         format!(
             "Velocity errors (x_d,TD: TD output v1 of x_d), virtual-control and attitude errors: {}",
             run_names(runs)
         ),
-        (1800, 1300),
-        single_rows(runs, Window::ALL, &rows),
-    )
+        (1800, height(&rows, 330)),
+        rows,
+    ))
 }
 
-fn controls(runs: &[Series<'_>], commanded: bool) -> Figure {
-    const INPUTS: [(&str, &str, &str); 3] = [
-        ("surge force τu", "τu [N]", "τu"),
-        ("pitch moment τq", "τq [N·m]", "τq"),
-        ("yaw moment τr", "τr [N·m]", "τr"),
+fn controls(runs: &[Run]) -> Option<Figure> {
+    const INPUTS: [(&str, &str, &str, &str, &str); 3] = [
+        ("surge force τu", "τu [N]", "τu", "tau_u", "tau_u_cmd"),
+        ("pitch moment τq", "τq [N·m]", "τq", "tau_q", "tau_q_cmd"),
+        ("yaw moment τr", "τr [N·m]", "τr", "tau_r", "tau_r_cmd"),
     ];
-    let panel = |i: usize| {
-        let (title, y_label, symbol) = INPUTS[i];
-        let applied = move |s: &Sample| s.applied.to_array()[i];
-        let ordered = move |s: &Sample| s.telemetry.command.to_array()[i];
-        if commanded {
-            paired(
-                runs,
-                format!("{title}: applied and commanded (dashed)"),
-                y_label,
-                (symbol, &applied),
-                (&format!("{symbol} cmd"), &ordered),
-            )
-        } else {
-            single(runs, Window::ALL, (title, y_label, symbol, &applied))
-        }
-    };
-    figure(
+    let commanded = runs.iter().any(|r| r.column("tau_u_cmd").is_some());
+    let rows: Vec<Vec<Plot>> = INPUTS
+        .iter()
+        .map(|&(title, y_label, symbol, applied, ordered)| {
+            with_transient(runs, |window| {
+                let mut traces = vec![Trace::main(symbol, col(applied))];
+                let title = if commanded {
+                    traces.push(Trace::companion(&format!("{symbol} cmd"), col(ordered)));
+                    format!("{title}: applied and commanded (dashed)")
+                } else {
+                    title.to_string()
+                };
+                comparison(runs, window, &title, y_label, &traces, true)
+            })
+        })
+        .collect();
+    Some(figure(
         "controls",
-        format!("Control inputs: {}", run_names(runs)),
-        (1600, 1100),
-        (0..3).map(|i| vec![panel(i)]).collect(),
-    )
-}
-
-fn disturbances(runs: &[Series<'_>]) -> Figure {
-    const CHANNELS: [(&str, &str, &str); 5] = [
-        ("u", "surge", "m/s²"),
-        ("v", "sway", "m/s²"),
-        ("w", "heave", "m/s²"),
-        ("q", "pitch", "rad/s²"),
-        ("r", "yaw", "rad/s²"),
-    ];
-    let panel = |channel: usize| {
-        let (index, name, unit) = CHANNELS[channel];
-        let actual = move |s: &Sample| s.lumped[channel];
-        let estimate = move |s: &Sample| s.telemetry.d_hat[channel];
-        paired(
-            runs,
-            format!("{name}: total disturbance D_{index} and its RLESO estimate"),
-            &format!("D_{index} [{unit}]"),
-            (&format!("D_{index}"), &actual),
-            (&format!("est. D_{index}"), &estimate),
-        )
-    };
-    figure(
-        "disturbances",
         format!(
-            "Total disturbances D (solid) and RLESO estimates (dashed): {}",
+            "Control inputs: {} (the first run drawn on top)",
             run_names(runs)
         ),
-        (1800, 1300),
-        vec![
-            vec![panel(0)],
-            vec![panel(1), panel(2)],
-            vec![panel(3), panel(4)],
-        ],
-    )
+        (1800, height(&rows, 360)),
+        rows,
+    ))
 }
 
-fn td_outputs(runs: &[Series<'_>]) -> Figure {
-    const CHANNELS: [(&str, &str, &str); 3] = [
-        ("u_d", "m/s", "m/s²"),
-        ("q_d", "rad/s", "rad/s²"),
-        ("r_d", "rad/s", "rad/s²"),
+fn disturbances(runs: &[Run]) -> Option<Figure> {
+    const CHANNELS: [(&str, &str, &str, &str, &str); 5] = [
+        ("u", "surge", "m/s²", "Du", "Du_hat"),
+        ("v", "sway", "m/s²", "Dv", "Dv_hat"),
+        ("w", "heave", "m/s²", "Dw", "Dw_hat"),
+        ("q", "pitch", "rad/s²", "Dq", "Dq_hat"),
+        ("r", "yaw", "rad/s²", "Dr", "Dr_hat"),
     ];
-    let row = |channel: usize| {
-        let (name, unit, rate_unit) = CHANNELS[channel];
-        let virtual_control = move |s: &Sample| {
-            let v = &s.telemetry.virtuals;
-            [v.ud, v.qd, v.rd][channel]
-        };
-        let v1 = move |s: &Sample| s.telemetry.filtered[channel];
-        let v2 = move |s: &Sample| s.telemetry.filtered_rates[channel];
-        let tracking = paired(
-            runs,
-            format!("virtual control {name} and TD v1"),
-            &format!("{name} [{unit}]"),
-            (name, &virtual_control),
-            ("v1", &v1),
-        );
-        let rate_label = format!("d{name}/dt [{rate_unit}]");
-        let rate = single(
-            runs,
-            Window::ALL,
-            (&format!("TD v2 ≈ d{name}/dt"), &rate_label, "v2", &v2),
-        );
-        vec![tracking, rate]
-    };
-    figure(
+    let rows: Vec<Vec<Plot>> = CHANNELS
+        .iter()
+        .map(|&(index, name, unit, actual, estimate)| {
+            let values = comparison(
+                runs,
+                Window::ALL,
+                &format!("{name}: total disturbance D_{index} and its RLESO estimate"),
+                &format!("D_{index} [{unit}]"),
+                &[
+                    Trace::main(&format!("D_{index}"), col(actual)),
+                    Trace::companion(&format!("est. D_{index}"), col(estimate)),
+                ],
+                false,
+            );
+            let error = single(
+                runs,
+                Window::ALL,
+                (
+                    &format!("{name}: estimation error |D̂_{index} − D_{index}| (log scale)"),
+                    &format!("|D̂_{index} − D_{index}| [{unit}]"),
+                    &format!("|D̂_{index} − D_{index}|"),
+                ),
+                derived(&[estimate, actual], |v| (v[0] - v[1]).abs()),
+            )
+            .map(|mut plot| {
+                plot.scale = Scale::Log;
+                plot
+            });
+            [values, error].into_iter().flatten().collect()
+        })
+        .collect();
+    Some(figure(
+        "disturbances",
+        format!(
+            "Total disturbances D (solid), RLESO estimates D̂ (dashed) and estimation errors: {}",
+            run_names(runs)
+        ),
+        (1800, height(&rows, 330)),
+        rows,
+    ))
+}
+
+fn td_outputs(runs: &[Run]) -> Option<Figure> {
+    const CHANNELS: [(&str, &str, &str, &str, &str, &str); 3] = [
+        ("u_d", "m/s", "m/s²", "ud", "ud_td", "dud_td"),
+        ("q_d", "rad/s", "rad/s²", "qd", "qd_td", "dqd_td"),
+        ("r_d", "rad/s", "rad/s²", "rd", "rd_td", "drd_td"),
+    ];
+    let rows: Vec<Vec<Plot>> = CHANNELS
+        .iter()
+        .map(|&(name, unit, rate_unit, virtual_control, v1, v2)| {
+            let mut row = with_transient(runs, |window| {
+                comparison(
+                    runs,
+                    window,
+                    &format!("virtual control {name} and TD v1"),
+                    &format!("{name} [{unit}]"),
+                    &[
+                        Trace::main(name, col(virtual_control)),
+                        Trace::companion("v1", col(v1)),
+                    ],
+                    false,
+                )
+            });
+            row.extend(with_transient(runs, |window| {
+                single(
+                    runs,
+                    window,
+                    (
+                        &format!("TD v2 ≈ d{name}/dt"),
+                        &format!("d{name}/dt [{rate_unit}]"),
+                        "v2",
+                    ),
+                    col(v2),
+                )
+            }));
+            row
+        })
+        .collect();
+    Some(figure(
         "td_outputs",
         format!("Tracking differentiators: {}", run_names(runs)),
-        (1800, 1300),
-        (0..3).map(row).collect(),
-    )
+        (2200, height(&rows, 400)),
+        rows,
+    ))
+}
+
+/// Roll and the fin and propeller states of a vehicle that records them
+/// (`phi`, `p`, `delta_r`, `delta_s`, `n`, with commands `*_c` dashed).
+fn roll_actuators(runs: &[Run]) -> Option<Figure> {
+    const PANELS: [(&str, &str, &str, &str, f64); 5] = [
+        ("roll angle φ", "φ [deg]", "phi", "", DEG),
+        ("roll rate p", "p [deg/s]", "p", "", DEG),
+        ("rudder angle δr", "δr [deg]", "delta_r", "delta_r_c", DEG),
+        (
+            "stern-plane angle δs",
+            "δs [deg]",
+            "delta_s",
+            "delta_s_c",
+            DEG,
+        ),
+        ("propeller speed n", "n [rpm]", "n", "n_c", 1.0),
+    ];
+    let panels: Vec<Plot> = PANELS
+        .iter()
+        .filter_map(|&(title, y_label, name, command, scale)| {
+            let mut traces = vec![Trace::main(name, derived(&[name], move |v| scale * v[0]))];
+            if !command.is_empty() && runs.iter().any(|r| r.column(command).is_some()) {
+                traces.push(Trace::companion(
+                    &format!("{name} cmd"),
+                    derived(&[command], move |v| scale * v[0]),
+                ));
+            }
+            comparison(runs, Window::ALL, title, y_label, &traces, false)
+        })
+        .collect();
+    let mut rows = Vec::new();
+    let mut panels = panels.into_iter();
+    while let Some(first) = panels.next() {
+        rows.push([Some(first), panels.next()].into_iter().flatten().collect());
+    }
+    Some(figure(
+        "roll_actuators",
+        format!("Roll and actuator states: {}", run_names(runs)),
+        (1800, height(&rows, 380)),
+        rows,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(label: &str, names: &[&str], rows: &[Vec<f64>]) -> Run {
+        Run::from_rows(label, names, rows).unwrap()
+    }
+
+    #[test]
+    fn wrap_maps_into_minus_pi_to_pi() {
+        assert!((wrap(2.0 * PI + 0.1) - 0.1).abs() < 1e-12);
+        assert!((wrap(-PI - 0.1) - (PI - 0.1)).abs() < 1e-12);
+        assert_eq!(wrap(0.0), 0.0);
+    }
+
+    #[test]
+    fn the_transient_window_exists_only_for_long_runs() {
+        let rows: Vec<Vec<f64>> = (0..=300).map(|k| vec![0.1 * f64::from(k)]).collect();
+        let long = run("A", &["t"], &rows);
+        let w = Window::transient(&[long.clone()]).unwrap();
+        assert_eq!((w.from, w.to), (0.0, TRANSIENT));
+        assert_eq!(w.indices(long.t()).count(), 101);
+        let short_run = run("A", &["t"], &rows[..120]);
+        assert!(Window::transient(&[short_run]).is_none());
+    }
+
+    #[test]
+    fn the_top_view_puts_north_up_and_east_right() {
+        assert_eq!(View::Top.project([3.0, 5.0, 7.0]), (5.0, 3.0));
+        assert_eq!(View::Side.project([3.0, 5.0, 7.0]), (3.0, -7.0));
+    }
+
+    #[test]
+    fn panels_without_their_columns_are_left_out_not_errors() {
+        let names = ["t", "x", "y", "z", "u", "tau_u", "tau_q", "tau_r"];
+        let rows: Vec<Vec<f64>> = (0..300)
+            .map(|k| {
+                let t = 0.1 * f64::from(k);
+                vec![t, t, 0.0, 1.0, 1.0, 10.0, 0.0, 0.0]
+            })
+            .collect();
+        let open_loop = run("open loop", &names, &rows);
+        let figures = all(&[open_loop], &FigureOptions::default());
+        let written: Vec<&str> = figures.iter().map(|f| f.name).collect();
+        assert_eq!(
+            written,
+            [
+                "trajectory_3d",
+                "trajectory_xy",
+                "trajectory_xz",
+                "controls"
+            ]
+        );
+    }
 }

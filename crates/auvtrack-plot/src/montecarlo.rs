@@ -3,13 +3,13 @@
 //!
 //! | file (`.png` and `.svg`) | what it shows |
 //! |---|---|
-//! | `mc_metrics` | per key metric, each controller's values over the runs sorted from smallest to largest (the empirical quantile function: the value at 0.9 is exceeded by 10 % of the runs); a logarithmic axis when the values span more than [`LOG_SPAN`]× |
+//! | `mc_metrics` | per key metric, each controller's values over all runs sorted from smallest to largest (the empirical quantile function: the value at 0.9 is exceeded by 10 % of the runs); runs that ended early rank last and are drawn as triangles on the top edge, with their count in the legend; a logarithmic axis when the values span more than [`LOG_SPAN`]× |
 //! | `mc_envelope` | \|e\|/kb(t) over the runs: per controller the median and the p5–p95 band, with the bound \|e\| = kb, on a linear and a logarithmic axis |
 
 use std::path::{Path, PathBuf};
 
 use crate::PlotError;
-use crate::figure::{Band, Line, Plot, Scale};
+use crate::figure::{Band, LINE_WIDTH, Line, Plot, Scale};
 use crate::figures::{figure, guide, palette};
 
 /// The base names of the figures [`write_campaign_figures`] writes.
@@ -50,23 +50,31 @@ pub struct EnvelopeSample {
 pub struct CampaignSeries<'a> {
     /// Legend label, e.g. `"ADRC"`.
     pub label: &'a str,
-    /// Per panel of `mc_metrics` (same order), the values over the runs.
+    /// Per panel of `mc_metrics` (same order), the values over the runs
+    /// that finished.
     pub metrics: Vec<Vec<f64>>,
+    /// Runs that ended early (no comparable value): they rank after every
+    /// finished run in `mc_metrics` and are drawn past the top.
+    pub ended_early: usize,
     /// The |e|/kb envelope in time order.
     pub envelope: Vec<EnvelopeSample>,
 }
 
-/// The empirical quantile function of the finite `values`: (i + ½)/n
-/// against the i-th smallest.
-fn quantile_curve(values: &[f64]) -> Vec<(f64, f64)> {
+/// The empirical quantile function of the finite `values` among `total`
+/// runs: (i + ½)/total against the i-th smallest; the runs without a finite
+/// value rank last, at the positions returned second.
+fn quantile_curve(values: &[f64], total: usize) -> (Vec<(f64, f64)>, Vec<f64>) {
     let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
     sorted.sort_by(f64::total_cmp);
-    let n = sorted.len() as f64;
-    sorted
+    let n = total.max(sorted.len()) as f64;
+    let position = |i: usize| (i as f64 + 0.5) / n;
+    let missing = (sorted.len()..n as usize).map(position).collect();
+    let curve = sorted
         .into_iter()
         .enumerate()
-        .map(|(i, v)| ((i as f64 + 0.5) / n, v))
-        .collect()
+        .map(|(i, v)| (position(i), v))
+        .collect();
+    (curve, missing)
 }
 
 /// Logarithmic when every value is positive and they span more than [`LOG_SPAN`]×.
@@ -83,28 +91,44 @@ fn scale_for(lines: &[Line<(f64, f64)>]) -> Scale {
 }
 
 fn metric_plot(panel: &MetricPanel<'_>, index: usize, series: &[CampaignSeries<'_>]) -> Plot {
+    let mut past_top = Vec::new();
     let lines: Vec<Line<(f64, f64)>> = series
         .iter()
         .enumerate()
         .map(|(i, s)| {
             let values = s.metrics.get(index).map_or(&[][..], Vec::as_slice);
-            Line {
-                label: format!(
-                    "{} ({} runs)",
+            let finished = values.iter().filter(|v| v.is_finite()).count();
+            let (points, missing) = quantile_curve(values, finished + s.ended_early);
+            let color = palette(i).0;
+            let label = if missing.is_empty() {
+                format!("{} ({finished} runs, all finished)", s.label)
+            } else {
+                format!(
+                    "{} ({finished} finished, ▲ {} ended early)",
                     s.label,
-                    values.iter().filter(|v| v.is_finite()).count()
-                ),
-                color: palette(i).0,
+                    missing.len()
+                )
+            };
+            if !missing.is_empty() {
+                past_top.push((color, missing));
+            }
+            Line {
+                label,
+                color,
                 dashed: false,
-                points: quantile_curve(values),
+                width: LINE_WIDTH,
+                points,
             }
         })
         .collect();
     let mut plot = Plot::time_series(panel.caption.to_string(), panel.axis.to_string());
-    plot.x_label = "fraction of runs with a smaller value".to_string();
+    plot.x_label =
+        "fraction of all runs with a smaller value (ended early: ranked last, ▲ on the top edge)"
+            .to_string();
     plot.tight_x = false;
     plot.scale = scale_for(&lines);
     plot.lines = lines;
+    plot.past_top = past_top;
     if let Some((label, value)) = panel.guide {
         let line = guide(&plot, label, value);
         plot.lines.push(line);
@@ -142,6 +166,7 @@ fn envelope_plot(series: &[CampaignSeries<'_>], scale: Scale) -> Plot {
             label: format!("{} median", s.label),
             color,
             dashed: false,
+            width: LINE_WIDTH,
             points: s.envelope.iter().map(|e| (e.t, e.median)).collect(),
         });
     }
@@ -186,7 +211,7 @@ pub fn write_campaign_figures(
         figure(
             MC_FIGURE_NAMES[0],
             format!(
-                "Key metrics over the runs, sorted (finished runs): {} — {title}",
+                "Key metrics over all runs, sorted; runs that ended early rank last (▲): {} — {title}",
                 names.join(" vs ")
             ),
             (1800, height),
@@ -214,12 +239,45 @@ mod tests {
 
     #[test]
     fn quantile_curve_sorts_and_spreads_over_the_unit_interval() {
-        let curve = quantile_curve(&[3.0, f64::NAN, 1.0, 2.0, 4.0]);
+        let (curve, missing) = quantile_curve(&[3.0, f64::NAN, 1.0, 2.0, 4.0], 4);
         assert_eq!(
             curve,
             vec![(0.125, 1.0), (0.375, 2.0), (0.625, 3.0), (0.875, 4.0)]
         );
-        assert!(quantile_curve(&[]).is_empty());
+        assert!(missing.is_empty());
+        assert!(quantile_curve(&[], 0).0.is_empty());
+    }
+
+    #[test]
+    fn runs_that_ended_early_rank_last_and_are_counted_in_the_legend() {
+        // 2 finished of 4: the finished runs fill the lower half of the
+        // axis, the two early ends sit past the top at 5/8 and 7/8.
+        let (curve, missing) = quantile_curve(&[2.0, 1.0], 4);
+        assert_eq!(curve, vec![(0.125, 1.0), (0.375, 2.0)]);
+        assert_eq!(missing, vec![0.625, 0.875]);
+        let series = [
+            CampaignSeries {
+                label: "ADRC",
+                metrics: vec![vec![2.0, 1.0]],
+                ended_early: 2,
+                envelope: Vec::new(),
+            },
+            CampaignSeries {
+                label: "SMC",
+                metrics: vec![vec![3.0, 1.0, 2.0, 4.0]],
+                ended_early: 0,
+                envelope: Vec::new(),
+            },
+        ];
+        let panel = MetricPanel {
+            caption: "c",
+            axis: "a",
+            guide: None,
+        };
+        let plot = metric_plot(&panel, 0, &series);
+        assert_eq!(plot.past_top, vec![(palette(0).0, vec![0.625, 0.875])]);
+        assert!(plot.lines[0].label.contains("2 finished, ▲ 2 ended early"));
+        assert!(plot.lines[1].label.contains("4 runs, all finished"));
     }
 
     #[test]
@@ -228,6 +286,7 @@ mod tests {
             label: String::new(),
             color: palette(0).0,
             dashed: false,
+            width: LINE_WIDTH,
             points,
         };
         assert_eq!(
@@ -264,11 +323,13 @@ mod tests {
             CampaignSeries {
                 label: "ADRC",
                 metrics: vec![vec![1e-4, 3e-4, 2e-4], vec![0.7, 0.8]],
+                ended_early: 1,
                 envelope: envelope.clone(),
             },
             CampaignSeries {
                 label: "SMC",
                 metrics: vec![vec![0.02, 0.03], vec![1.0, 1.1]],
+                ended_early: 0,
                 envelope,
             },
         ];

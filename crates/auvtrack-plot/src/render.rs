@@ -12,7 +12,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::PlotError;
-use crate::figure::{Corner, Figure, Layout, Line, Panel, Plot, Scale, SpacePlot, tick};
+use crate::figure::{
+    Corner, Figure, Layout, Line, Marker, Panel, Plot, Points, Scale, Shape, SpacePlot, tick,
+};
 use crate::font::FAMILY;
 
 /// Figure title size \[px\].
@@ -35,8 +37,12 @@ const PANEL_MARGIN: u32 = 14;
 const X_LABEL_AREA: u32 = 50;
 /// Width of the y tick labels plus description \[px\].
 const Y_LABEL_AREA: u32 = 88;
-/// Stroke width of data lines \[px\].
-const LINE_WIDTH: u32 = 2;
+/// Size of the point symbols (waypoints, early ends) \[px\].
+const POINT_SIZE: i32 = 7;
+/// Height of one row of event tags above a plotting area \[px\].
+const TAG_ROW: f64 = TICK_SIZE + 5.0;
+/// Size of a note line under the figure title \[px\].
+const NOTE_SIZE: f64 = 16.0;
 /// Dash and gap length of dashed lines \[px\].
 const DASH: (u32, u32) = (9, 5);
 
@@ -142,9 +148,42 @@ fn draw_figure<DB: DrawingBackend>(
     let root = root.margin(TITLE_SIZE as u32 / 3, 0, 0, 0);
     let title = FontDesc::new(FontFamily::Name(FAMILY), TITLE_SIZE, FontStyle::Bold).color(&BLACK);
     let body = root.titled(&figure.title, title)?;
-    let rows = body.split_evenly((figure.rows.len().max(1), 1));
+    let (width, _) = body.dim_in_pixel();
+    let lines = note_lines(
+        &figure.notes,
+        f64::from(width) - 2.0 * f64::from(PANEL_MARGIN),
+    );
+    let note_height = (lines.len() as f64 * (NOTE_SIZE + 4.0)).ceil() as i32;
+    for (row, (text, color)) in lines.iter().enumerate() {
+        let y = row as i32 * (NOTE_SIZE as i32 + 4);
+        body.draw(&Text::new(
+            text.as_str(),
+            (PANEL_MARGIN as i32, y),
+            font(NOTE_SIZE).color(color),
+        ))?;
+    }
+    let body = body.margin(note_height.max(0) as u32, 0, 0, 0);
+    let (width, height) = body.dim_in_pixel();
+    let row_height = f64::from(height) / figure.rows.len().max(1) as f64;
+    let breaks: Vec<i32> = (1..figure.rows.len())
+        .map(|r| (r as f64 * row_height).round() as i32)
+        .collect();
+    let rows = body.split_by_breakpoints([] as [i32; 0], breaks);
     for (row_area, row) in rows.iter().zip(&figure.rows) {
-        let cells = row_area.split_evenly((1, row.len().max(1)));
+        let total: f64 = row
+            .iter()
+            .map(Panel::weight)
+            .sum::<f64>()
+            .max(f64::MIN_POSITIVE);
+        let mut acc = 0.0;
+        let breaks: Vec<i32> = row[..row.len().saturating_sub(1)]
+            .iter()
+            .map(|panel| {
+                acc += panel.weight();
+                (acc / total * f64::from(width)).round() as i32
+            })
+            .collect();
+        let cells = row_area.split_by_breakpoints(breaks, [] as [i32; 0]);
         for (cell, panel) in cells.iter().zip(row) {
             match panel {
                 Panel::Plane(plot) => draw_plot(cell, plot)?,
@@ -155,34 +194,118 @@ fn draw_figure<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Colour of event markers (fault onsets and the like).
-const MARKER_COLOR: RGBColor = RGBColor(150, 75, 0);
+/// Estimated width of `text` at `size` pixels.
+fn text_width(text: &str, size: f64) -> f64 {
+    0.6 * size * text.chars().count() as f64
+}
+
+/// The notes joined with " · " into lines that fit `width` pixels; a note
+/// that does not fit on a line of its own is broken at spaces.
+fn note_lines(notes: &[(String, RGBColor)], width: f64) -> Vec<(String, RGBColor)> {
+    let mut lines: Vec<(String, RGBColor)> = Vec::new();
+    for (note, color) in notes {
+        let mut current = String::new();
+        for word in note.split(' ') {
+            let candidate = if current.is_empty() {
+                word.to_string()
+            } else {
+                format!("{current} {word}")
+            };
+            if text_width(&candidate, NOTE_SIZE) > width && !current.is_empty() {
+                lines.push((current, *color));
+                current = format!("    {word}");
+            } else {
+                current = candidate;
+            }
+        }
+        lines.push((current, *color));
+    }
+    lines
+}
+
+/// Horizontal placement of event tags: for each marker at pixel `x`
+/// (ascending or not) the row (0 = just above the plot) and the left edge
+/// of its tag, such that tags in one row do not overlap, every tag lies
+/// within `0..width`, and the row is the lowest free one.
+fn place_tags(tags: &[(f64, f64)], width: f64) -> Vec<(usize, f64)> {
+    let mut order: Vec<usize> = (0..tags.len()).collect();
+    order.sort_by(|&a, &b| tags[a].0.total_cmp(&tags[b].0));
+    let mut row_ends: Vec<f64> = Vec::new();
+    let mut placed = vec![(0, 0.0); tags.len()];
+    for i in order {
+        let (x, w) = tags[i];
+        let left = (x + 3.0).min(width - w).max(0.0);
+        let row = row_ends
+            .iter()
+            .position(|&end| end <= left)
+            .unwrap_or(row_ends.len());
+        if row == row_ends.len() {
+            row_ends.push(0.0);
+        }
+        row_ends[row] = left + w + 6.0;
+        placed[i] = (row, left);
+    }
+    placed
+}
 
 /// The 2-D panel: mesh with axis descriptions, bands, event markers, lines, legend.
 fn draw_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Plot) -> DrawResult<DB> {
     let (w, h) = area.dim_in_pixel();
+    let plotting_width = f64::from(w) - f64::from(2 * PANEL_MARGIN + Y_LABEL_AREA);
+    // Event tags go in rows above the plotting area, laid out before the
+    // chart is built so that the top margin can make room for them.
+    let x_range = plot.ranges((plotting_width, f64::from(h).max(1.0))).0;
+    let visible: Vec<&Marker> = plot
+        .markers
+        .iter()
+        .filter(|m| (x_range.0..=x_range.1).contains(&m.x))
+        .collect();
+    let tags: Vec<(f64, f64)> = visible
+        .iter()
+        .map(|m| {
+            let fx = (m.x - x_range.0) / (x_range.1 - x_range.0);
+            (fx * plotting_width, text_width(&m.tag, TICK_SIZE))
+        })
+        .collect();
+    let placed = place_tags(&tags, plotting_width);
+    let tag_rows = placed.iter().map(|p| p.0 + 1).max().unwrap_or(0);
+    let tag_space = (tag_rows as f64 * TAG_ROW).ceil() as u32;
     let plotting_pixels = (
-        f64::from(w) - f64::from(2 * PANEL_MARGIN + Y_LABEL_AREA),
-        f64::from(h) - f64::from(2 * PANEL_MARGIN + X_LABEL_AREA) - 1.5 * CAPTION_SIZE,
+        plotting_width,
+        f64::from(h) - f64::from(2 * PANEL_MARGIN + X_LABEL_AREA + tag_space) - 1.5 * CAPTION_SIZE,
     );
     let layout = plot.layout(plotting_pixels, legend_size(plot));
     let (x, y) = (layout.x, layout.y);
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(PANEL_MARGIN)
+        .margin_top(PANEL_MARGIN + tag_space)
         .caption(&plot.title, font(CAPTION_SIZE))
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA);
+    let tags = Tags {
+        markers: visible,
+        placed,
+        rows: tag_rows,
+    };
     match plot.scale {
         Scale::Linear => {
             let chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
-            fill_plot(chart, plot, &layout)
+            fill_plot(area, chart, plot, &layout, &tags)
         }
         Scale::Log => {
             let chart = builder.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())?;
-            fill_plot(chart, plot, &layout)
+            fill_plot(area, chart, plot, &layout, &tags)
         }
     }
+}
+
+/// The event markers of a plot visible in its x range, with their tags'
+/// (row, left edge in pixels from the plotting area's left) and row count.
+struct Tags<'p> {
+    markers: Vec<&'p Marker>,
+    placed: Vec<(usize, f64)>,
+    rows: usize,
 }
 
 /// The legend box of `plot` in pixels (width, height), estimated from the
@@ -192,6 +315,7 @@ fn legend_size(plot: &Plot) -> (f64, f64) {
         .lines
         .iter()
         .map(|l| &l.label)
+        .chain(plot.points.iter().map(|p| &p.label))
         .chain(plot.bands.iter().map(|b| &b.label));
     let longest = labels.map(|l| l.chars().count()).max().unwrap_or(0);
     let entries = plot.legend_entries() as f64;
@@ -202,11 +326,13 @@ fn legend_size(plot: &Plot) -> (f64, f64) {
 }
 
 /// Draw the contents of `plot` into a built 2-D chart of vertical axis `Y`
-/// laid out by `layout`.
+/// laid out by `layout`, on the panel `area`.
 fn fill_plot<'a, DB, Y>(
+    area: &DrawingArea<DB, Shift>,
     mut chart: ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
     plot: &Plot,
     layout: &Layout,
+    tags: &Tags<'_>,
 ) -> DrawResult<DB>
 where
     DB: DrawingBackend + 'a,
@@ -250,37 +376,114 @@ where
                 Rectangle::new([(x, y - 7), (x + 24, y + 7)], color.mix(0.3).filled())
             });
     }
-    let visible = plot.markers.iter().filter(|(x, _)| (x0..=x1).contains(x));
-    for (row, (x, label)) in visible.enumerate() {
-        // Labels of nearby events are staggered over three rows.
-        let drop = 0.06 * (row % 3) as f64;
-        let label_y = match plot.scale {
-            Scale::Linear => y1 - drop * (y1 - y0),
-            Scale::Log => y1 * (y0 / y1).powf(drop),
-        };
-        let style = MARKER_COLOR.stroke_width(1);
+    // The tags sit above the plotting area, row 0 lowest, so they can
+    // neither be clipped by it nor hide the legend inside it.
+    let (left, top) = chart.backend_coord(&(x0, y1));
+    let (base_x, base_y) = area.get_base_pixel();
+    for (marker, &(row, offset)) in tags.markers.iter().zip(&tags.placed) {
+        let style = marker.color.stroke_width(1);
         chart.draw_series(std::iter::once(DashedPathElement::new(
-            vec![(*x, y0), (*x, y1)],
+            vec![(marker.x, y0), (marker.x, y1)],
             6,
             4,
             style,
         )))?;
-        chart.draw_series(std::iter::once(Text::new(
-            format!(" {label}"),
-            (*x, label_y),
-            font(TICK_SIZE).color(&MARKER_COLOR),
-        )))?;
+        let (px, _) = chart.backend_coord(&(marker.x, y1));
+        let tag_y = top - base_y - ((row + 1) as f64 * TAG_ROW) as i32;
+        let tag_x = left - base_x + offset as i32;
+        area.draw(&PathElement::new(
+            vec![
+                (px - base_x, top - base_y),
+                (px - base_x, tag_y + TAG_ROW as i32 - 2),
+            ],
+            style,
+        ))?;
+        area.draw(&Text::new(
+            marker.tag.as_str(),
+            (tag_x, tag_y),
+            font(TICK_SIZE).color(&marker.color),
+        ))?;
     }
+    debug_assert!(tags.placed.iter().all(|p| p.0 < tags.rows.max(1)));
     let floor = y0;
     let log = plot.scale == Scale::Log;
-    for line in &plot.lines {
+    // Wider lines first (below), the legend in the given order afterwards.
+    let mut order: Vec<&Line<(f64, f64)>> = plot.lines.iter().collect();
+    order.sort_by_key(|l| std::cmp::Reverse(l.width));
+    for line in order {
         let points = line.points.iter().map(|&(x, y)| {
             let y = if log { y.max(floor) } else { y };
             (x.is_finite() && y.is_finite()).then_some((x, y))
         });
         draw_line(&mut chart, line, points)?;
     }
+    for line in &plot.lines {
+        legend_entry(&mut chart, line)?;
+    }
+    for (color, xs) in &plot.past_top {
+        let (color, r) = (*color, POINT_SIZE);
+        chart.draw_series(xs.iter().map(|&x| {
+            EmptyElement::at((x, y1))
+                + Polygon::new(vec![(0, 1), (-r, 2 * r), (r, 2 * r)], color.filled())
+        }))?;
+    }
+    for set in &plot.points {
+        let points = set
+            .points
+            .iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .copied();
+        draw_points(&mut chart, set, points)?;
+    }
     draw_legend(&mut chart, layout.legend)
+}
+
+/// Draw a set of point symbols on any chart, with its legend entry.
+fn draw_points<'a, DB, CT, P>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    set: &Points<impl Sized>,
+    points: impl Iterator<Item = P>,
+) -> DrawResult<DB>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = P>,
+    P: Clone + 'static,
+{
+    let (color, r) = (set.color, POINT_SIZE);
+    let ring = color.stroke_width(2);
+    let bar = color.stroke_width(3);
+    let anno = match set.shape {
+        Shape::Circle => {
+            chart.draw_series(points.map(|p| EmptyElement::at(p) + Circle::new((0, 0), r, ring)))?
+        }
+        Shape::Cross => chart.draw_series(points.map(|p| {
+            EmptyElement::at(p)
+                + PathElement::new(vec![(-r, -r), (r, r)], bar)
+                + PathElement::new(vec![(-r, r), (r, -r)], bar)
+        }))?,
+    };
+    if !set.label.is_empty() {
+        let shape = set.shape;
+        anno.label(set.label.as_str()).legend(move |(x, y)| {
+            let x = x + 12;
+            match shape {
+                Shape::Circle => Circle::new((x, y), r, ring).into_dyn(),
+                // One polyline through both strokes of the cross.
+                Shape::Cross => PathElement::new(
+                    vec![
+                        (x - r, y - r),
+                        (x + r, y + r),
+                        (x, y),
+                        (x + r, y - r),
+                        (x - r, y + r),
+                    ],
+                    bar,
+                )
+                .into_dyn(),
+            }
+        });
+    }
+    Ok(())
 }
 
 /// The 3-D panel: world x and y horizontal, depth z drawn downwards.
@@ -334,11 +537,23 @@ fn draw_space<DB: DrawingBackend>(
         });
         draw_line(&mut chart, line, points)?;
     }
+    for line in &plot.lines {
+        legend_entry(&mut chart, line)?;
+    }
+    for set in &plot.points {
+        let points = set
+            .points
+            .iter()
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+            .map(|&[px, py, pz]| (px, -pz, py));
+        draw_points(&mut chart, set, points)?;
+    }
     draw_legend(&mut chart, Corner::UpperLeft)
 }
 
-/// Draw one line on any chart, broken where `points` has `None`; the first
-/// piece carries the legend entry.
+/// Draw one line on any chart, broken where `points` has `None`; without a
+/// legend entry (see [`legend_entry`]), so that the draw order need not be
+/// the legend order.
 fn draw_line<'a, DB, CT, P>(
     chart: &mut ChartContext<'a, DB, CT>,
     line: &Line<impl Sized>,
@@ -349,8 +564,7 @@ where
     CT: CoordTranslate<From = P>,
     P: Clone + 'static,
 {
-    let style = line.color.stroke_width(LINE_WIDTH);
-    let mut labelled = line.label.is_empty();
+    let style = line.color.stroke_width(line.width);
     let mut pieces: Vec<Vec<P>> = vec![Vec::new()];
     for point in points {
         match (point, pieces.last_mut()) {
@@ -360,26 +574,43 @@ where
         }
     }
     for piece in pieces.into_iter().filter(|piece| piece.len() > 1) {
-        let anno = if line.dashed {
+        if line.dashed {
             chart.draw_series(std::iter::once(DashedPathElement::new(
                 piece, DASH.0, DASH.1, style,
-            )))?
+            )))?;
         } else {
-            chart.draw_series(std::iter::once(PathElement::new(piece, style)))?
-        };
-        if !labelled {
-            labelled = true;
-            let dashed = line.dashed;
-            anno.label(line.label.as_str()).legend(move |(x, y)| {
-                let ends = vec![(x, y), (x + 24, y)];
-                if dashed {
-                    DashedPathElement::new(ends, 8, 4, style).into_dyn()
-                } else {
-                    PathElement::new(ends, style).into_dyn()
-                }
-            });
+            chart.draw_series(std::iter::once(PathElement::new(piece, style)))?;
         }
     }
+    Ok(())
+}
+
+/// The legend entry of `line` (none for an empty label).
+fn legend_entry<'a, DB, CT, P>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    line: &Line<impl Sized>,
+) -> DrawResult<DB>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = P>,
+    P: Clone + 'static,
+{
+    if line.label.is_empty() {
+        return Ok(());
+    }
+    let style = line.color.stroke_width(line.width);
+    let dashed = line.dashed;
+    chart
+        .draw_series(std::iter::empty::<PathElement<P>>())?
+        .label(line.label.as_str())
+        .legend(move |(x, y)| {
+            let ends = vec![(x, y), (x + 24, y)];
+            if dashed {
+                DashedPathElement::new(ends, 8, 4, style).into_dyn()
+            } else {
+                PathElement::new(ends, style).into_dyn()
+            }
+        });
     Ok(())
 }
 
@@ -409,13 +640,13 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Series;
+    use crate::{FigureOptions, Trace};
     use auvtrack_core::integrate::Sample;
 
     /// Every figure of `runs` drawn into memory as SVG.
-    fn draw_all_svg(runs: &[Series<'_>]) -> Vec<String> {
+    fn draw_all_svg(runs: &[Trace]) -> Vec<String> {
         crate::font::register(Path::new("memory")).expect("font");
-        crate::figures::all(runs, false)
+        crate::figures::all(runs, &FigureOptions::default())
             .iter()
             .map(|figure| {
                 let mut svg = String::new();
@@ -429,6 +660,10 @@ mod tests {
             .collect()
     }
 
+    fn trace(label: &str, samples: &[Sample]) -> Trace {
+        Trace::from_rows(label, &Sample::COLUMNS, samples.iter().map(Sample::row)).expect("trace")
+    }
+
     #[test]
     fn a_short_diverging_run_is_drawn_where_it_is_finite() {
         let mut closed_loop = auvtrack_core::paper::smc_loop();
@@ -439,12 +674,9 @@ mod tests {
             sample.applied.tau_u = f64::NAN;
             sample.lumped = [f64::NEG_INFINITY; 5];
         }
-        let runs = [Series {
-            label: "SMC",
-            samples: &samples,
-        }];
+        let runs = [trace("SMC", &samples).ended_early(9.9, "non-finite state")];
         let svgs = draw_all_svg(&runs);
-        assert_eq!(svgs.len(), crate::FIGURE_NAMES.len());
+        assert_eq!(svgs.len(), crate::FIGURE_NAMES.len() - 1);
         assert!(svgs.iter().all(|svg| svg.contains("<polyline")));
         assert!(
             svgs.iter()
@@ -455,10 +687,39 @@ mod tests {
     #[test]
     fn a_single_sample_gives_figures_without_lines_but_no_panic() {
         let sample = auvtrack_core::paper::adrc_loop().step();
-        let runs = [Series {
-            label: "ADRC",
-            samples: &[sample],
-        }];
-        assert_eq!(draw_all_svg(&runs).len(), crate::FIGURE_NAMES.len());
+        let runs = [trace("ADRC", &[sample])];
+        assert_eq!(draw_all_svg(&runs).len(), crate::FIGURE_NAMES.len() - 1);
+    }
+
+    #[test]
+    fn event_tags_never_overlap_and_stay_inside_the_panel() {
+        let width = 600.0;
+        // Close events and one at the right edge, with long tags.
+        let tags = [
+            (100.0, 80.0),
+            (110.0, 80.0),
+            (120.0, 80.0),
+            (595.0, 80.0),
+            (300.0, 40.0),
+        ];
+        let placed = place_tags(&tags, width);
+        for (i, &(row, left)) in placed.iter().enumerate() {
+            let w = tags[i].1;
+            assert!(left >= 0.0 && left + w <= width, "tag {i} at {left}");
+            for (j, &(other_row, other_left)) in placed.iter().enumerate().skip(i + 1) {
+                let overlap = left < other_left + tags[j].1 && other_left < left + w;
+                assert!(row != other_row || !overlap, "tags {i} and {j} overlap");
+            }
+        }
+        assert_eq!(placed[0].0, 0);
+        assert_eq!(placed[4].0, 0, "a free spot in the lowest row is used");
+    }
+
+    #[test]
+    fn long_notes_are_broken_to_fit() {
+        let note = ("word ".repeat(60), RGBColor(0, 0, 0));
+        let lines = note_lines(&[note], 400.0);
+        assert!(lines.len() > 1);
+        assert!(lines.iter().all(|(l, _)| text_width(l, NOTE_SIZE) <= 400.0));
     }
 }

@@ -4,7 +4,7 @@
 use auvtrack_core::integrate::{ClosedLoop, Sample};
 use auvtrack_core::paper;
 use auvtrack_core::{Controller, Trajectory};
-use auvtrack_plot::Series;
+use auvtrack_plot::Trace;
 
 /// Samples k = 0 … T/h of `closed_loop`, keeping every `every`-th.
 fn record<C: Controller, T: Trajectory>(
@@ -28,7 +28,8 @@ pub fn paper_runs(every: usize) -> (Vec<Sample>, Vec<Sample>) {
     )
 }
 
-/// The run `samples` under `label`.
-pub fn labelled<'a>(label: &'a str, samples: &'a [Sample]) -> Series<'a> {
-    Series { label, samples }
+/// The run `samples` under `label`, with the CSV's columns.
+pub fn labelled(label: &str, samples: &[Sample]) -> Trace {
+    Trace::from_rows(label, &Sample::COLUMNS, samples.iter().map(Sample::row))
+        .expect("Sample::COLUMNS and row() agree")
 }
