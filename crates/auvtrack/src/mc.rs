@@ -467,6 +467,7 @@ fn figures(
             auvtrack_plot::CampaignSeries {
                 label: kind.label(),
                 metrics,
+                ended_early: records.len() - finished.len(),
                 envelope,
             }
         })
@@ -512,12 +513,35 @@ fn print_summary(campaign: &Campaign, id: &CampaignId, summary: &Summary, info: 
         header.push_str(&format!("  {:>30}", name.to_uppercase()));
     }
     println!("{header}");
-    let mut line = pad("finished / diverged");
+    // The finished share first: the statistics below describe only the
+    // runs that finished.
+    let mut line = pad("finished (share of runs)");
     for (_, c) in &summary.controllers.0 {
         line.push_str(&format!(
             "  {:>30}",
-            format!("{} / {}", c.finished, c.diverged)
+            format!(
+                "{} of {} ({:.1} %)",
+                c.finished,
+                c.runs,
+                100.0 * c.finished_share
+            )
         ));
+    }
+    println!("{line}");
+    let mut line = pad("ended early");
+    for (_, c) in &summary.controllers.0 {
+        let ends: Vec<String> = c
+            .ends
+            .iter()
+            .filter(|(end, _)| end.as_str() != "finished")
+            .map(|(end, n)| format!("{n} {}", end.replace('_', " ")))
+            .collect();
+        let cell = if ends.is_empty() {
+            "none".to_string()
+        } else {
+            ends.join(", ")
+        };
+        line.push_str(&format!("  {cell:>30}"));
     }
     println!("{line}");
     let mut line = pad("barrier crossed (share)");
@@ -550,9 +574,14 @@ fn print_summary(campaign: &Campaign, id: &CampaignId, summary: &Summary, info: 
                 .map(|w| format!("{name} {:.0} %", 100.0 * w))
         })
         .collect();
+    let p = &summary.paired;
     println!(
-        "ADRC better than SMC on the same draw ({} runs both finished): {}",
-        summary.paired.both_finished,
+        "ADRC better than SMC on the same draw ({} runs compared: {} both finished, {} only ADRC, {} only SMC; a run a controller did not finish is lost by it, {} neither finished not counted): {}",
+        p.compared,
+        p.both_finished,
+        p.only_adrc_finished,
+        p.only_smc_finished,
+        p.neither_finished,
         wins.join(", ")
     );
 }

@@ -112,6 +112,33 @@ fn simulate(
     })
 }
 
+/// The recorded run as the figures' named columns: the CSV's (the
+/// commanded inputs when actuators are modelled), marked with its early end.
+fn plot_trace(
+    label: &str,
+    run: &ControllerRun,
+    commanded: bool,
+) -> Result<auvtrack_plot::Trace, auvtrack_plot::PlotError> {
+    let samples = &run.trace;
+    let mut trace =
+        auvtrack_plot::Trace::from_rows(label, &Sample::COLUMNS, samples.iter().map(Sample::row))?;
+    if commanded {
+        for (i, name) in auvtrack_sim::record::COMMANDED_COLUMNS.iter().enumerate() {
+            let values = samples.iter().map(|s| s.telemetry.command.to_array()[i]);
+            trace.push_column(*name, values.collect())?;
+        }
+    }
+    let o = &run.outcome;
+    let reason = match o.end {
+        EndReason::Finished => return Ok(trace),
+        EndReason::NonFinite => "a state or control became non-finite",
+        EndReason::PitchLimit => "|θ| reached the pitch limit",
+        EndReason::BarrierLost => "barrier lost, |e| reached kb(t)",
+        EndReason::Interrupted => "interrupted",
+    };
+    Ok(trace.ended_early(o.end_time, reason))
+}
+
 /// Run the study and write every output; returns the exit code.
 pub fn run(
     scenario: &Scenario,
@@ -180,21 +207,22 @@ pub fn run(
     let mut files: Vec<String> = vec!["scenario.toml".into(), "metrics.json".into()];
     files.extend(runs.iter().map(|(k, _)| format!("{}.csv", k.name())));
     let figures = if options.plots {
-        let series: Vec<auvtrack_plot::Series<'_>> = runs
+        let traces = runs
             .iter()
-            .map(|(k, r)| auvtrack_plot::Series {
-                label: k.label(),
-                samples: &r.trace,
-            })
-            .collect();
+            .map(|(k, r)| plot_trace(k.label(), r, !scenario.actuators.is_ideal()))
+            .collect::<Result<Vec<_>, _>>();
+        let waypoints = match &scenario.trajectory {
+            TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
+            _ => Vec::new(),
+        };
         let dir = out.file("figures");
         Figures::draw(&out.file(""), &dir, || {
             auvtrack_plot::write_figures_with(
                 &dir,
-                &series,
+                &traces?,
                 &auvtrack_plot::FigureOptions {
                     events: scenario.actuators.events(),
-                    commanded: !scenario.actuators.is_ideal(),
+                    waypoints,
                 },
             )
         })

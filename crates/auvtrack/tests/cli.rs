@@ -293,3 +293,53 @@ fn builtin_scenarios_are_listed_shown_and_valid() {
         );
     }
 }
+
+#[test]
+fn figures_mark_the_early_end_and_draw_the_waypoints() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("tight-path.toml"),
+        r#"name = "tight-path"
+[simulation]
+duration = 20.0
+[metrics]
+steady_after = 10.0
+[controller.barrier]
+kb0 = 2.0
+lambda = 0.5
+[trajectory]
+kind = "waypoints"
+waypoints = [
+    { t = 0.0, x = 0.0, y = 0.0, z = 0.0 },
+    { t = 10.0, x = 10.0, y = 2.0, z = 1.0 },
+    { t = 20.0, x = 18.0, y = 8.0, z = 2.0 },
+]
+"#,
+    )
+    .unwrap();
+    let o = auvtrack(&["run", "tight-path.toml", "--quiet"], tmp.path());
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = tmp.path().join("runs/tight-path");
+    let manifest = json(&out.join("manifest.json"));
+    assert_eq!(manifest["runs"]["adrc"]["end"], "barrier_lost");
+    let end_time = manifest["runs"]["adrc"]["end_time"].as_f64().unwrap();
+    let when = format!("{end_time:.2}");
+    let when = when.trim_end_matches('0').trim_end_matches('.');
+    let note = format!("ADRC ended early at t = {when} s: barrier lost");
+    for figure in ["position_errors", "controls", "velocity_errors"] {
+        let svg = std::fs::read_to_string(out.join(format!("figures/{figure}.svg"))).unwrap();
+        assert!(svg.contains(&note), "{figure} lacks `{note}`");
+    }
+    let xy = std::fs::read_to_string(out.join("figures/trajectory_xy.svg")).unwrap();
+    assert!(xy.contains("waypoints"), "no waypoints on the top view");
+    assert_eq!(
+        xy.matches("<circle").count(),
+        3 + 1,
+        "3 waypoints and the legend symbol"
+    );
+}

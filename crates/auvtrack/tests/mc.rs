@@ -421,3 +421,123 @@ fn an_interrupted_campaign_keeps_its_finished_runs() {
     let kept = std::fs::read_dir(out.join("traces")).unwrap().count() as u64;
     assert_eq!(kept, completed);
 }
+
+/// A 3-s campaign in which the ADRC loses its barrier in some runs (a
+/// fast-shrinking, tiny kb(t)) while the SMC, which has no barrier to
+/// lose, finishes every run.
+const EARLY_ENDS: &str = r#"
+name = "early-mc"
+[simulation]
+duration = 3.0
+[metrics]
+steady_after = 1.0
+observer_after = 0.5
+[montecarlo]
+"controller.barrier.lambda" = { choice = [0.3, 3.0] }
+"controller.barrier.kb_inf" = { choice = [0.05, 0.001] }
+"#;
+
+#[test]
+fn early_ends_count_as_losses_are_shown_and_the_finished_share_comes_first() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = tmp.path().join("early-mc.toml");
+    std::fs::write(&scenario, EARLY_ENDS).unwrap();
+    let args = [
+        "mc",
+        scenario.to_str().unwrap(),
+        "--runs",
+        "12",
+        "--seed",
+        "3",
+        "--out",
+        "out",
+    ];
+    let o = auvtrack(&args, tmp.path());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out = tmp.path().join("out");
+
+    // Per run and controller from runs.csv: finished?, rmse_norm.
+    let runs = read(&out.join("runs.csv"));
+    let mut lines = runs.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (controller, end, rmse) = (column("controller"), column("end"), column("rmse_norm"));
+    let mut by_run: Vec<[(bool, f64); 2]> = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let part = (
+            f[end] == "finished",
+            f[rmse].parse::<f64>().unwrap_or(f64::NAN),
+        );
+        if f[controller] == "adrc" {
+            by_run.push([part, (false, f64::NAN)]);
+        } else {
+            by_run.last_mut().unwrap()[1] = part;
+        }
+    }
+    let finished = |c: usize| by_run.iter().filter(|r| r[c].0).count();
+    assert!(
+        finished(0) < 12 && finished(0) > 0,
+        "some ADRC runs end early"
+    );
+    assert_eq!(finished(1), 12);
+
+    // A run a controller did not finish is lost by it; the partial
+    // metrics of the unfinished run do not count.
+    let (mut score, mut compared) = (0.0, 0);
+    for [(a_done, a), (s_done, s)] in &by_run {
+        let won = match (a_done, s_done) {
+            (false, false) => continue,
+            (true, false) => 1.0,
+            (false, true) => 0.0,
+            (true, true) if a < s => 1.0,
+            (true, true) if a == s => 0.5,
+            (true, true) => 0.0,
+        };
+        score += won;
+        compared += 1;
+    }
+    let summary = json(&out.join("summary.json"));
+    let paired = &summary["paired"];
+    let rate = paired["adrc_win_rate"]["rmse_norm"].as_f64().unwrap();
+    assert!((rate - score / f64::from(compared)).abs() < 1e-12, "{rate}");
+    assert_eq!(paired["compared"], compared);
+    assert_eq!(paired["only_smc_finished"], 12 - finished(0));
+    assert!(paired["adrc_win_rate_both_finished"]["rmse_norm"].is_number());
+    let adrc = &summary["controllers"]["adrc"];
+    assert_eq!(adrc["finished"], finished(0));
+    let share = adrc["finished_share"].as_f64().unwrap();
+    assert!((share - finished(0) as f64 / 12.0).abs() < 1e-12);
+    for kept in [
+        "runs",
+        "diverged",
+        "ends",
+        "barrier_violation_rate",
+        "metrics",
+    ] {
+        assert!(!adrc[kept].is_null(), "summary field {kept} kept");
+    }
+
+    // The printed summary opens with the finished share.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let first_row = stdout.lines().nth(2).unwrap_or("");
+    assert!(
+        first_row.starts_with("finished (share of runs)"),
+        "{stdout}"
+    );
+    let expected = format!(
+        "{} of 12 ({:.1} %)",
+        finished(0),
+        100.0 * finished(0) as f64 / 12.0
+    );
+    assert!(first_row.contains(&expected), "{first_row}");
+
+    // mc_metrics counts the early ends in its legend.
+    let figure = read(&out.join("figures/mc_metrics.svg"));
+    let legend = format!(
+        "ADRC ({} finished, ▲ {} ended early)",
+        finished(0),
+        12 - finished(0)
+    );
+    assert!(figure.contains(&legend), "no `{legend}` in mc_metrics");
+}

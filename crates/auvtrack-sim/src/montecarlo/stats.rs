@@ -14,8 +14,12 @@
 //! * The barrier-violation rate is the share of all runs in which
 //!   |e| ≥ kb(t) at some sample.
 //! * The paired win rate of ADRC over SMC for a metric is, over the runs
-//!   both controllers finished, the share where the ADRC's value is the
-//!   smaller, ties counting one half; for every numeric metric except the
+//!   at least one controller finished, the share the ADRC wins: when both
+//!   finished, the smaller value wins and a tie counts one half; when only
+//!   one finished, that one wins (a run a controller did not finish is
+//!   lost by it, whatever its partial metrics say); runs neither finished
+//!   are not counted. `adrc_win_rate_both_finished` keeps the comparison
+//!   over the runs both finished only. For every numeric metric except the
 //!   disturbance RMS values `D*_rms`, which describe the run, not the
 //!   controller.
 //! * The envelope at time t uses the runs (finished or not) that reached t.
@@ -32,8 +36,9 @@ use crate::runner::{ControllerKind, EndReason};
 /// The rules above in one line, written into `summary.json`.
 const RULES: &str = "metric statistics over the finished runs' finite values; sd with n − 1; \
     p5/median/p95 by linear interpolation between order statistics at p·(n − 1) (NumPy default); \
-    barrier_violation_rate over all runs; adrc_win_rate over runs both controllers finished, \
-    smaller value wins, ties count 1/2";
+    barrier_violation_rate over all runs; adrc_win_rate over runs at least one controller finished: \
+    if both finished the smaller value wins (ties count 1/2), else the one that finished wins, \
+    runs neither finished are not counted; adrc_win_rate_both_finished over runs both finished";
 
 /// The p-quantile of ascending `sorted` values: linear interpolation
 /// between the order statistics at position p·(n − 1). NaN when empty.
@@ -144,6 +149,8 @@ pub struct ControllerSummary {
     pub runs: usize,
     /// Runs that reached the duration.
     pub finished: usize,
+    /// `finished / runs` (NaN, written `null`, without runs).
+    pub finished_share: f64,
     /// Runs that ended before the duration (non-finite state, pitch limit,
     /// or the ADRC's barrier lost).
     pub diverged: usize,
@@ -160,11 +167,63 @@ pub struct ControllerSummary {
 pub struct PairedSummary {
     /// Runs.
     pub runs: usize,
-    /// Runs both controllers finished (the runs compared).
+    /// Runs both controllers finished.
     pub both_finished: usize,
-    /// Per metric, the share of compared runs where the ADRC's value is
-    /// the smaller (ties count 1/2).
+    /// Runs only the ADRC finished (won by the ADRC on every metric).
+    pub only_adrc_finished: usize,
+    /// Runs only the SMC finished (lost by the ADRC on every metric).
+    pub only_smc_finished: usize,
+    /// Runs neither controller finished (not compared).
+    pub neither_finished: usize,
+    /// Runs compared by `adrc_win_rate`: at least one controller finished.
+    pub compared: usize,
+    /// Per metric, the share of the compared runs the ADRC wins: the
+    /// smaller value when both finished (ties count 1/2), else the one
+    /// that finished.
     pub adrc_win_rate: Ordered<f64>,
+    /// Per metric, the share of the runs both finished where the ADRC's
+    /// value is the smaller (ties count 1/2).
+    pub adrc_win_rate_both_finished: Ordered<f64>,
+}
+
+/// The ADRC's score on one run: 1 won, ½ tie, 0 lost; `None` when neither
+/// controller finished. A controller that did not finish loses.
+pub(crate) fn adrc_score(adrc: Option<f64>, smc: Option<f64>) -> Option<f64> {
+    match (adrc, smc) {
+        (Some(a), Some(s)) => Some(if a < s {
+            1.0
+        } else if a == s {
+            0.5
+        } else {
+            0.0
+        }),
+        (Some(_), None) => Some(1.0),
+        (None, Some(_)) => Some(0.0),
+        (None, None) => None,
+    }
+}
+
+/// Per metric column `m` in `metrics`, the mean ADRC score over `records`
+/// (NaN without a counted run); `both_only` counts the runs both finished only.
+fn win_rates(records: &[RunRecord], metrics: &[(usize, String)], both_only: bool) -> Ordered<f64> {
+    let finished = |r: &RunRecord, c: usize| r.controllers[c].end == EndReason::Finished;
+    Ordered(
+        metrics
+            .iter()
+            .map(|(m, name)| {
+                let value = |r: &RunRecord, c: usize| {
+                    finished(r, c).then(|| r.controllers[c].metrics[*m].as_f64())
+                };
+                let scores: Vec<f64> = records
+                    .iter()
+                    .filter(|r| !both_only || (finished(r, 0) && finished(r, 1)))
+                    .filter_map(|r| adrc_score(value(r, 0), value(r, 1)))
+                    .collect();
+                let rate = scores.iter().sum::<f64>() / scores.len() as f64;
+                (name.clone(), rate)
+            })
+            .collect(),
+    )
 }
 
 /// The content of `summary.json`.
@@ -255,6 +314,7 @@ impl Summary {
                 let summary = ControllerSummary {
                     runs: parts.len(),
                     finished: finished.len(),
+                    finished_share: finished.len() as f64 / parts.len() as f64,
                     diverged: parts.len() - finished.len(),
                     ends,
                     barrier_violation_rate: violated as f64 / parts.len() as f64,
@@ -263,34 +323,22 @@ impl Summary {
                 (kind.name().to_string(), summary)
             })
             .collect();
-        let both: Vec<&RunRecord> = records
-            .iter()
-            .filter(|r| r.controllers.iter().all(|c| c.end == EndReason::Finished))
-            .collect();
-        let adrc_win_rate = columns
+        let compared: Vec<(usize, String)> = columns
             .iter()
             .enumerate()
             .filter(|(_, (name, kind))| compared(name, kind))
-            .map(|(m, (name, _))| {
-                let score: f64 = both
-                    .iter()
-                    .map(|r| {
-                        let (a, s) = (
-                            r.controllers[0].metrics[m].as_f64(),
-                            r.controllers[1].metrics[m].as_f64(),
-                        );
-                        if a < s {
-                            1.0
-                        } else if a == s {
-                            0.5
-                        } else {
-                            0.0
-                        }
-                    })
-                    .sum();
-                ((*name).to_string(), score / both.len() as f64)
-            })
+            .map(|(m, (name, _))| (m, (*name).to_string()))
             .collect();
+        let count = |adrc: bool, smc: bool| {
+            records
+                .iter()
+                .filter(|r| {
+                    let f = |c: usize| r.controllers[c].end == EndReason::Finished;
+                    f(0) == adrc && f(1) == smc
+                })
+                .count()
+        };
+        let neither = count(false, false);
         Self {
             scenario: campaign.base().name.clone(),
             scenario_sha256: id.scenario_sha256.clone(),
@@ -302,8 +350,13 @@ impl Summary {
             controllers: Ordered(controllers),
             paired: PairedSummary {
                 runs: records.len(),
-                both_finished: both.len(),
-                adrc_win_rate: Ordered(adrc_win_rate),
+                both_finished: count(true, true),
+                only_adrc_finished: count(true, false),
+                only_smc_finished: count(false, true),
+                neither_finished: neither,
+                compared: records.len() - neither,
+                adrc_win_rate: win_rates(records, &compared, false),
+                adrc_win_rate_both_finished: win_rates(records, &compared, true),
             },
         }
     }
@@ -379,6 +432,72 @@ mod tests {
         assert_eq!(quantile(&[1.0, 2.0], 0.5), 1.5);
         assert_eq!(quantile(&[7.0], 0.95), 7.0);
         assert!(quantile(&[], 0.5).is_nan());
+    }
+
+    #[test]
+    fn a_run_one_controller_did_not_finish_is_lost_by_it() {
+        assert_eq!(adrc_score(Some(1.0), Some(2.0)), Some(1.0));
+        assert_eq!(adrc_score(Some(2.0), Some(2.0)), Some(0.5));
+        assert_eq!(adrc_score(Some(3.0), Some(2.0)), Some(0.0));
+        // Whatever the unfinished run's partial value: it loses.
+        assert_eq!(adrc_score(Some(9.0), None), Some(1.0));
+        assert_eq!(adrc_score(None, Some(1e-9)), Some(0.0));
+        assert_eq!(adrc_score(None, None), None);
+    }
+
+    /// A record of two controllers with one metric value each (`None`: ended early).
+    fn record(run: u64, adrc: Option<f64>, smc: Option<f64>) -> RunRecord {
+        let part = |value: Option<f64>| {
+            let mut metrics = vec![MetricValue::Number(0.0); metric_columns().len()];
+            metrics[0] = MetricValue::Number(value.unwrap_or(1e-12));
+            super::super::ControllerRecord {
+                kind: ControllerKind::Adrc,
+                end: if value.is_some() {
+                    EndReason::Finished
+                } else {
+                    EndReason::BarrierLost
+                },
+                end_time: 1.0,
+                detail: String::new(),
+                metrics,
+                ratio: Vec::new(),
+            }
+        };
+        RunRecord {
+            run,
+            values: Vec::new(),
+            controllers: vec![part(adrc), part(smc)],
+        }
+    }
+
+    #[test]
+    fn win_rates_count_early_ends_as_losses_and_skip_runs_neither_finished() {
+        // ADRC: wins run 0, loses run 1 on the value, did not finish run 2
+        // (its tiny partial value must not win it), finished alone run 3;
+        // nobody finished run 4.
+        let records = [
+            record(0, Some(1.0), Some(2.0)),
+            record(1, Some(3.0), Some(2.0)),
+            record(2, None, Some(5.0)),
+            record(3, Some(4.0), None),
+            record(4, None, None),
+        ];
+        let name = metric_columns()[0].0.to_string();
+        let metrics = [(0, name.clone())];
+        let all = win_rates(&records, &metrics, false);
+        assert_eq!(all.get(&name), Some(&0.5), "2 of 4 compared runs won");
+        let both = win_rates(&records, &metrics, true);
+        assert_eq!(both.get(&name), Some(&0.5), "1 of the 2 runs both finished");
+        let only_early = [record(0, None, Some(1.0)), record(1, None, Some(1.0))];
+        assert_eq!(
+            win_rates(&only_early, &metrics, false).get(&name),
+            Some(&0.0)
+        );
+        assert!(
+            win_rates(&only_early, &metrics, true)
+                .get(&name)
+                .is_some_and(|r| r.is_nan())
+        );
     }
 
     #[test]
