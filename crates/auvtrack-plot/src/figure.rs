@@ -94,8 +94,10 @@ pub(crate) struct Line<P> {
     pub color: RGBColor,
     /// Dashed instead of solid.
     pub dashed: bool,
-    /// Stroke width \[px\]; wider lines are drawn first (below).
+    /// Stroke width \[px\].
     pub width: u32,
+    /// Drawn before (below) the other lines.
+    pub below: bool,
     /// Points in data coordinates.
     pub points: Vec<P>,
 }
@@ -533,6 +535,7 @@ mod tests {
             color: RGBColor(0, 0, 0),
             dashed: false,
             width: LINE_WIDTH,
+            below: false,
             points: vec![(0.0, 1.0), (0.5, 0.0), (10.0, 0.0)],
         });
         let ranges = ((0.0, 10.0), (0.0, 1.0));

@@ -287,7 +287,7 @@ pub(crate) fn palette(run: usize) -> (RGBColor, RGBColor) {
 
 /// The shared time-series panel: every trace of every run that has its
 /// columns, coloured by run; `None` when no run has any. With `underlay`
-/// the runs after the first are drawn wider and below it, so the first
+/// the runs after the first are drawn below it, so the first
 /// run stays visible where they overlap.
 fn comparison(
     runs: &[Run],
@@ -312,11 +312,8 @@ fn comparison(
                 label: format!("{} {}", run.label(), trace.symbol),
                 color,
                 dashed,
-                width: if underlay && i > 0 {
-                    LINE_WIDTH + 1
-                } else {
-                    LINE_WIDTH
-                },
+                width: LINE_WIDTH,
+                below: underlay && i > 0,
                 points,
             });
         }
@@ -348,9 +345,13 @@ fn with_transient(runs: &[Run], make: impl Fn(Window) -> Option<Plot>) -> Vec<Pl
         return Vec::new();
     };
     let mut row = Vec::new();
-    if let Some(mut transient) = Window::transient(runs).and_then(&make) {
-        transient.weight = 1.0;
-        row.push(transient);
+    if let Some(window) = Window::transient(runs) {
+        if let Some(mut transient) = make(window) {
+            // The whole-run panel beside it names the quantity.
+            transient.title = window.caption().trim_start_matches(" — ").to_string();
+            transient.weight = 1.0;
+            row.push(transient);
+        }
     }
     let mut whole = whole;
     whole.weight = 2.0;
@@ -385,10 +386,22 @@ fn height(rows: &[Vec<Plot>], per_row: u32) -> u32 {
     120 + per_row * drawn.max(1)
 }
 
-/// The time-varying bound kb(t) of the first run with a `kb` column (it is
-/// the same bound for every run of a scenario).
+/// The runs from the longest (latest last time) to the shortest, first
+/// runs first among equals: where one run's copy of a quantity common to
+/// all (the reference, kb(t)) is drawn, it is the one that lasts longest.
+fn longest_first(runs: &[Run]) -> Vec<&Run> {
+    let end = |r: &Run| r.t().last().copied().unwrap_or(f64::NEG_INFINITY);
+    let mut order: Vec<&Run> = runs.iter().collect();
+    order.sort_by(|a, b| end(b).total_cmp(&end(a)));
+    order
+}
+
+/// The time-varying bound kb(t) of the longest run with a `kb` column (it
+/// is the same bound for every run of a scenario).
 fn kb(runs: &[Run], window: Window) -> Option<Vec<(f64, f64)>> {
-    runs.iter().find_map(|r| window.over_time(r, &col("kb")))
+    longest_first(runs)
+        .into_iter()
+        .find_map(|r| window.over_time(r, &col("kb")))
 }
 
 /// The band ±kb(t).
@@ -414,6 +427,7 @@ pub(crate) fn guide(plot: &Plot, label: &str, value: f64) -> Line<(f64, f64)> {
         color: BOUND,
         dashed: true,
         width: LINE_WIDTH,
+        below: false,
         points: vec![(t0, value), (t1, value)],
     }
 }
@@ -430,7 +444,7 @@ fn path(run: &Run, names: [&'static str; 3]) -> Option<Vec<[f64; 3]>> {
     )
 }
 
-/// The reference path (from the first run that has it) and each run's
+/// The reference path (from the longest run that has it) and each run's
 /// path, world (x, y, z) points; the reference is last so it is drawn on top.
 fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
     let mut lines: Vec<Line<[f64; 3]>> = runs
@@ -442,16 +456,21 @@ fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
                 color: palette(i).0,
                 dashed: false,
                 width: LINE_WIDTH,
+                below: false,
                 points: path(run, ["x", "y", "z"])?,
             })
         })
         .collect();
-    if let Some(points) = runs.iter().find_map(|r| path(r, ["xd", "yd", "zd"])) {
+    let reference = longest_first(runs)
+        .into_iter()
+        .find_map(|r| path(r, ["xd", "yd", "zd"]));
+    if let Some(points) = reference {
         lines.push(Line {
             label: "reference p_d".to_string(),
             color: REFERENCE,
             dashed: true,
             width: LINE_WIDTH,
+            below: false,
             points,
         });
     }
@@ -543,6 +562,7 @@ fn trajectory_plane(runs: &[Run], view: View, options: &FigureOptions) -> Figure
             color: line.color,
             dashed: line.dashed,
             width: line.width,
+            below: line.below,
             points: line.points.iter().map(|&p| view.project(p)).collect(),
         })
         .collect();
@@ -615,6 +635,7 @@ fn magnitude_panel(runs: &[Run], window: Window, axis: usize) -> Option<Plot> {
             color: BOUND,
             dashed: true,
             width: LINE_WIDTH,
+            below: false,
             points,
         });
     }
@@ -810,9 +831,9 @@ fn disturbances(runs: &[Run]) -> Option<Figure> {
                 runs,
                 Window::ALL,
                 (
-                    &format!("{name}: estimation error |D̂_{index} − D_{index}| (log scale)"),
-                    &format!("|D̂_{index} − D_{index}| [{unit}]"),
-                    &format!("|D̂_{index} − D_{index}|"),
+                    &format!("{name}: estimation error |est. D_{index} − D_{index}| (log scale)"),
+                    &format!("|est. D_{index} − D_{index}| [{unit}]"),
+                    &format!("|est. D_{index} − D_{index}|"),
                 ),
                 derived(&[estimate, actual], |v| (v[0] - v[1]).abs()),
             )
@@ -826,7 +847,7 @@ fn disturbances(runs: &[Run]) -> Option<Figure> {
     Some(figure(
         "disturbances",
         format!(
-            "Total disturbances D (solid), RLESO estimates D̂ (dashed) and estimation errors: {}",
+            "Total disturbances D (solid), RLESO estimates (dashed) and their errors: {}",
             run_names(runs)
         ),
         (1800, height(&rows, 330)),
@@ -951,6 +972,20 @@ mod tests {
     fn the_top_view_puts_north_up_and_east_right() {
         assert_eq!(View::Top.project([3.0, 5.0, 7.0]), (5.0, 3.0));
         assert_eq!(View::Side.project([3.0, 5.0, 7.0]), (3.0, -7.0));
+    }
+
+    #[test]
+    fn the_reference_and_the_bound_come_from_the_longest_run() {
+        let names = ["t", "xd", "yd", "zd", "kb"];
+        let rows: Vec<Vec<f64>> = (0..10)
+            .map(|k| vec![f64::from(k), f64::from(k), 0.0, 0.0, 1.0])
+            .collect();
+        let short_run = run("A", &names, &rows[..4]);
+        let long = run("B", &names, &rows);
+        let runs = [short_run, long];
+        assert_eq!(kb(&runs, Window::ALL).map(|k| k.len()), Some(10));
+        let reference = paths(&runs).pop().expect("reference");
+        assert_eq!(reference.points.len(), 10);
     }
 
     #[test]

@@ -117,6 +117,7 @@ fn metric_plot(panel: &MetricPanel<'_>, index: usize, series: &[CampaignSeries<'
                 color,
                 dashed: false,
                 width: LINE_WIDTH,
+                below: false,
                 points,
             }
         })
@@ -167,6 +168,7 @@ fn envelope_plot(series: &[CampaignSeries<'_>], scale: Scale) -> Plot {
             color,
             dashed: false,
             width: LINE_WIDTH,
+            below: false,
             points: s.envelope.iter().map(|e| (e.t, e.median)).collect(),
         });
     }
@@ -287,6 +289,7 @@ mod tests {
             color: palette(0).0,
             dashed: false,
             width: LINE_WIDTH,
+            below: false,
             points,
         };
         assert_eq!(

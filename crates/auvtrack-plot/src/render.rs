@@ -270,17 +270,25 @@ fn draw_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Plot) -> 
     let placed = place_tags(&tags, plotting_width);
     let tag_rows = placed.iter().map(|p| p.0 + 1).max().unwrap_or(0);
     let tag_space = (tag_rows as f64 * TAG_ROW).ceil() as u32;
+    // The caption on top, shrunk to fit the panel's width; then the tag
+    // rows; then the chart.
+    let room = f64::from(w) - f64::from(2 * PANEL_MARGIN);
+    let caption_size = CAPTION_SIZE
+        .min(room / text_width(&plot.title, 1.0).max(1.0))
+        .max(10.0);
+    let inner = area.margin(PANEL_MARGIN, 0, 0, 0);
+    let body = inner.titled(&plot.title, font(caption_size))?;
+    let (_, body_h) = body.dim_in_pixel();
     let plotting_pixels = (
         plotting_width,
-        f64::from(h) - f64::from(2 * PANEL_MARGIN + X_LABEL_AREA + tag_space) - 1.5 * CAPTION_SIZE,
+        f64::from(body_h) - f64::from(PANEL_MARGIN + X_LABEL_AREA + tag_space + 6),
     );
     let layout = plot.layout(plotting_pixels, legend_size(plot));
     let (x, y) = (layout.x, layout.y);
-    let mut builder = ChartBuilder::on(area);
+    let mut builder = ChartBuilder::on(&body);
     builder
         .margin(PANEL_MARGIN)
-        .margin_top(PANEL_MARGIN + tag_space)
-        .caption(&plot.title, font(CAPTION_SIZE))
+        .margin_top(tag_space + 6)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA);
     let tags = Tags {
@@ -291,11 +299,11 @@ fn draw_plot<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, plot: &Plot) -> 
     match plot.scale {
         Scale::Linear => {
             let chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
-            fill_plot(area, chart, plot, &layout, &tags)
+            fill_plot(&body, chart, plot, &layout, &tags)
         }
         Scale::Log => {
             let chart = builder.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())?;
-            fill_plot(area, chart, plot, &layout, &tags)
+            fill_plot(&body, chart, plot, &layout, &tags)
         }
     }
 }
@@ -407,9 +415,9 @@ where
     debug_assert!(tags.placed.iter().all(|p| p.0 < tags.rows.max(1)));
     let floor = y0;
     let log = plot.scale == Scale::Log;
-    // Wider lines first (below), the legend in the given order afterwards.
+    // The lines marked `below` first, the legend in the given order afterwards.
     let mut order: Vec<&Line<(f64, f64)>> = plot.lines.iter().collect();
-    order.sort_by_key(|l| std::cmp::Reverse(l.width));
+    order.sort_by_key(|l| !l.below);
     for line in order {
         let points = line.points.iter().map(|&(x, y)| {
             let y = if log { y.max(floor) } else { y };
@@ -573,6 +581,14 @@ where
             _ => {}
         }
     }
+    let pixel = |p: &P| {
+        let (x, y) = chart.as_coord_spec().translate(p);
+        (f64::from(x), f64::from(y))
+    };
+    let pieces: Vec<Vec<P>> = pieces
+        .into_iter()
+        .flat_map(|piece| split_at_reversals(piece, pixel))
+        .collect();
     for piece in pieces.into_iter().filter(|piece| piece.len() > 1) {
         if line.dashed {
             chart.draw_series(std::iter::once(DashedPathElement::new(
@@ -583,6 +599,30 @@ where
         }
     }
     Ok(())
+}
+
+/// `piece` split at every vertex where the drawn line turns back by more
+/// than 120° (in pixels, `pixel` maps a point): the bitmap back end joins
+/// wide segments with unlimited miters, which at such a vertex stick out
+/// as long spikes; two pieces meeting there have no join.
+fn split_at_reversals<P: Clone>(piece: Vec<P>, pixel: impl Fn(&P) -> (f64, f64)) -> Vec<Vec<P>> {
+    let px: Vec<(f64, f64)> = piece.iter().map(&pixel).collect();
+    let mut pieces = vec![Vec::new()];
+    for (i, point) in piece.iter().enumerate() {
+        if let Some(current) = pieces.last_mut() {
+            current.push(point.clone());
+        }
+        if i == 0 || i + 1 == piece.len() {
+            continue;
+        }
+        let (a, b, c) = (px[i - 1], px[i], px[i + 1]);
+        let (u, v) = ((b.0 - a.0, b.1 - a.1), (c.0 - b.0, c.1 - b.1));
+        let (nu, nv) = (u.0.hypot(u.1), v.0.hypot(v.1));
+        if nu > 0.0 && nv > 0.0 && (u.0 * v.0 + u.1 * v.1) < -0.5 * nu * nv {
+            pieces.push(vec![point.clone()]);
+        }
+    }
+    pieces
 }
 
 /// The legend entry of `line` (none for an empty label).
@@ -713,6 +753,23 @@ mod tests {
         }
         assert_eq!(placed[0].0, 0);
         assert_eq!(placed[4].0, 0, "a free spot in the lowest row is used");
+    }
+
+    #[test]
+    fn lines_are_split_where_they_turn_back() {
+        let id = |p: &(f64, f64)| *p;
+        // Up, a spike back down, then on: split at the spike's tip only.
+        let piece = vec![(0.0, 0.0), (1.0, 0.0), (1.1, -50.0), (1.2, 0.0), (2.0, 0.0)];
+        let pieces = split_at_reversals(piece, id);
+        assert_eq!(
+            pieces,
+            vec![
+                vec![(0.0, 0.0), (1.0, 0.0), (1.1, -50.0)],
+                vec![(1.1, -50.0), (1.2, 0.0), (2.0, 0.0)]
+            ]
+        );
+        let gentle = vec![(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)];
+        assert_eq!(split_at_reversals(gentle.clone(), id), vec![gentle]);
     }
 
     #[test]

@@ -331,5 +331,5 @@ fn controls_draw_the_adrc_over_the_smc_with_transient_panels() {
         );
     }
     let disturbances = svg(&dir.0, "disturbances");
-    assert!(disturbances.contains("estimation error |D̂_u − D_u|"));
+    assert!(disturbances.contains("estimation error |est. D_u − D_u|"));
 }
