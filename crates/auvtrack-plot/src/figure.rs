@@ -249,7 +249,8 @@ impl Plot {
     /// legend box of `legend` pixels (width, height). The legend goes to the
     /// corner where it hides the least ([`Plot::legend_corner`]); when it
     /// would hide data in every corner, the vertical range is extended
-    /// upwards until the legend fits above the data, top right.
+    /// upwards until the legend fits above the data, top right (top left
+    /// when more values past the top are drawn on the right).
     pub fn layout(&self, pixels: (f64, f64), legend: (f64, f64)) -> Layout {
         let (x, y) = self.ranges(pixels);
         let (w, h) = (pixels.0.max(1.0), pixels.1.max(1.0));
@@ -279,11 +280,27 @@ impl Plot {
             Scale::Linear => (y.0, hi),
             Scale::Log => (y.0, 10f64.powf(hi)),
         };
-        Layout {
-            x,
-            y,
-            legend: Corner::UpperRight,
-        }
+        // Above the data, on the side with fewer values past the top.
+        let in_box = |right: bool| {
+            self.past_top
+                .iter()
+                .flat_map(|(_, xs)| xs)
+                .filter(|&&v| {
+                    let f = (v - x.0) / (x.1 - x.0);
+                    if right {
+                        f >= 1.0 - legend_box.0
+                    } else {
+                        f <= legend_box.0
+                    }
+                })
+                .count()
+        };
+        let legend = if in_box(true) > in_box(false) {
+            Corner::UpperLeft
+        } else {
+            Corner::UpperRight
+        };
+        Layout { x, y, legend }
     }
 
     /// The corner where a legend box of `legend_box` (fractions of the
@@ -355,6 +372,16 @@ impl Plot {
             }
             if let [single] = unit[..] {
                 mark(single);
+            }
+        }
+        // Values past the top hang from the top edge, a row per series
+        // (about four cells each).
+        let rows = 4 * self.past_top.len();
+        for (_, xs) in &self.past_top {
+            for &x in xs {
+                for k in 0..=rows {
+                    mark((fraction(x, x0, x1), 1.0 - k as f64 / n as f64));
+                }
             }
         }
         let cells = |fraction: f64| ((fraction * n as f64).ceil() as usize).clamp(1, n);

@@ -428,11 +428,16 @@ where
     for line in &plot.lines {
         legend_entry(&mut chart, line)?;
     }
-    for (color, xs) in &plot.past_top {
+    // One row of triangles per series, hanging from the top edge.
+    for (row, (color, xs)) in plot.past_top.iter().enumerate() {
         let (color, r) = (*color, POINT_SIZE);
+        let dy = 1 + 2 * (r + 1) * row as i32;
         chart.draw_series(xs.iter().map(|&x| {
             EmptyElement::at((x, y1))
-                + Polygon::new(vec![(0, 1), (-r, 2 * r), (r, 2 * r)], color.filled())
+                + Polygon::new(
+                    vec![(0, dy), (-r, dy + 2 * r), (r, dy + 2 * r)],
+                    color.filled(),
+                )
         }))?;
     }
     for set in &plot.points {
