@@ -135,12 +135,15 @@ enum Role {
     Companion,
 }
 
+/// How a quantity's value follows from its columns' values.
+type Formula = Box<dyn Fn(&[f64]) -> f64>;
+
 /// A quantity computed from the named columns of one sample.
 struct Quantity {
     /// The columns it reads, in the order `f` receives them.
     needs: Vec<&'static str>,
     /// The value from the columns' values.
-    f: Box<dyn Fn(&[f64]) -> f64>,
+    f: Formula,
 }
 
 /// A column as it is.
@@ -961,7 +964,7 @@ mod tests {
     fn the_transient_window_exists_only_for_long_runs() {
         let rows: Vec<Vec<f64>> = (0..=300).map(|k| vec![0.1 * f64::from(k)]).collect();
         let long = run("A", &["t"], &rows);
-        let w = Window::transient(&[long.clone()]).unwrap();
+        let w = Window::transient(std::slice::from_ref(&long)).unwrap();
         assert_eq!((w.from, w.to), (0.0, TRANSIENT));
         assert_eq!(w.indices(long.t()).count(), 101);
         let short_run = run("A", &["t"], &rows[..120]);
