@@ -233,6 +233,10 @@ pub(crate) enum Corner {
     LowerLeft,
 }
 
+/// Height of one row of values drawn past the top \[px\] (see
+/// [`Plot::past_top`]).
+pub(crate) const PAST_TOP_ROW: f64 = 16.0;
+
 /// Cells per side of the coarse raster [`Plot::legend_corner`] draws the
 /// lines into.
 const COVERAGE_GRID: usize = 60;
@@ -254,6 +258,21 @@ impl Plot {
     pub fn layout(&self, pixels: (f64, f64), legend: (f64, f64)) -> Layout {
         let (x, y) = self.ranges(pixels);
         let (w, h) = (pixels.0.max(1.0), pixels.1.max(1.0));
+        // Headroom for the rows of values past the top, so that they hang
+        // above the data.
+        let headroom = (PAST_TOP_ROW * self.past_top.len() as f64 / h).min(0.5);
+        let y = if headroom > 0.0 {
+            let top = self.points().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            match self.scale {
+                Scale::Linear => (y.0, y.1.max(y.0 + (top - y.0) / (1.0 - headroom))),
+                Scale::Log => {
+                    let (lo, top) = (y.0.log10(), top.max(y.0).log10());
+                    (y.0, y.1.max(10f64.powf(lo + (top - lo) / (1.0 - headroom))))
+                }
+            }
+        } else {
+            y
+        };
         let legend_box = ((legend.0 / w).min(1.0), (legend.1 / h).min(0.5));
         let (corner, hidden) = self.legend_corner((x, y), legend_box);
         if self.legend_entries() == 0 || hidden == 0 || self.equal_aspect {
@@ -589,6 +608,28 @@ mod tests {
             data_top <= 0.8 + 1e-12,
             "data reaches {data_top} of the height"
         );
+    }
+
+    #[test]
+    fn values_past_the_top_get_headroom_above_the_data() {
+        let mut plot = Plot::time_series(String::new(), String::new());
+        plot.lines.push(Line {
+            label: String::new(),
+            color: RGBColor(0, 0, 0),
+            dashed: false,
+            width: LINE_WIDTH,
+            below: false,
+            points: vec![(0.0, 0.0), (1.0, 1.0)],
+        });
+        plot.past_top = vec![
+            (RGBColor(0, 0, 0), vec![0.9]),
+            (RGBColor(1, 1, 1), vec![0.95]),
+        ];
+        let pixels = (400.0, 320.0);
+        let layout = plot.layout(pixels, (0.0, 0.0));
+        let data_top = (1.0 - layout.y.0) / (layout.y.1 - layout.y.0);
+        let rows = 2.0 * PAST_TOP_ROW / pixels.1;
+        assert!(data_top <= 1.0 - rows + 1e-12, "data reaches {data_top}");
     }
 
     #[test]

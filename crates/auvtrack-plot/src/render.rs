@@ -13,7 +13,8 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::PlotError;
 use crate::figure::{
-    Corner, Figure, Layout, Line, Marker, Panel, Plot, Points, Scale, Shape, SpacePlot, tick,
+    Corner, Figure, Layout, Line, Marker, PAST_TOP_ROW, Panel, Plot, Points, Scale, Shape,
+    SpacePlot, tick,
 };
 use crate::font::FAMILY;
 
@@ -431,7 +432,7 @@ where
     // One row of triangles per series, hanging from the top edge.
     for (row, (color, xs)) in plot.past_top.iter().enumerate() {
         let (color, r) = (*color, POINT_SIZE);
-        let dy = 1 + 2 * (r + 1) * row as i32;
+        let dy = 1 + (PAST_TOP_ROW as i32) * row as i32;
         chart.draw_series(xs.iter().map(|&x| {
             EmptyElement::at((x, y1))
                 + Polygon::new(
