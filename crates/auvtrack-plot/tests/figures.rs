@@ -40,24 +40,15 @@ impl Drop for TempDir {
     }
 }
 
-/// The figures of auvtrack's closed-loop runs: all but the 6-DOF one.
-const CLOSED_LOOP: [&str; 9] = [
-    "trajectory_3d",
-    "trajectory_xy",
-    "trajectory_xz",
-    "position_errors",
-    "position_errors_steady",
-    "velocity_errors",
-    "controls",
-    "disturbances",
-    "td_outputs",
-];
+/// The figures of auvtrack's closed-loop runs: all but the last, the
+/// 6-DOF vehicle's `roll_actuators`.
+const CLOSED_LOOP: std::ops::Range<usize> = 0..9;
 
 /// Every closed-loop figure exists as PNG and SVG, in that order, with
 /// the right signature and more than 20 kB.
 fn assert_complete_set(dir: &Path, written: &[PathBuf]) {
-    assert_eq!(FIGURE_NAMES[..9], CLOSED_LOOP);
-    let expected: Vec<PathBuf> = CLOSED_LOOP
+    assert_eq!(FIGURE_NAMES[9], "roll_actuators");
+    let expected: Vec<PathBuf> = FIGURE_NAMES[CLOSED_LOOP]
         .iter()
         .flat_map(|name| ["png", "svg"].map(|ext| dir.join(format!("{name}.{ext}"))))
         .collect();
@@ -253,7 +244,7 @@ fn an_early_end_and_the_events_are_marked_on_every_time_axis() {
     };
     let dir = TempDir::new("early-end");
     write_figures_with(&dir.0, &runs, &options).expect("figures written");
-    for name in &CLOSED_LOOP[3..] {
+    for name in &FIGURE_NAMES[3..CLOSED_LOOP.end] {
         let text = svg(&dir.0, name);
         assert!(
             text.contains("SMC ended early at t = 40 s: barrier lost"),

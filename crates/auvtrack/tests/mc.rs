@@ -422,26 +422,22 @@ fn an_interrupted_campaign_keeps_its_finished_runs() {
     assert_eq!(kept, completed);
 }
 
-/// A 3-s campaign in which the ADRC loses its barrier in some runs (a
-/// fast-shrinking, tiny kb(t)) while the SMC, which has no barrier to
-/// lose, finishes every run.
-const EARLY_ENDS: &str = r#"
-name = "early-mc"
-[simulation]
-duration = 3.0
-[metrics]
-steady_after = 1.0
-observer_after = 0.5
-[montecarlo]
-"controller.barrier.lambda" = { choice = [0.3, 3.0] }
-"controller.barrier.kb_inf" = { choice = [0.05, 0.001] }
-"#;
+/// The short campaign's settings with a `[montecarlo]` table in which the
+/// ADRC loses its barrier in some runs (a fast-shrinking, tiny kb(t)) while
+/// the SMC, which has no barrier to lose, finishes every run.
+fn early_ends_campaign() -> String {
+    let base = CAMPAIGN.split("[montecarlo]").next().unwrap_or_default();
+    base.replace("short-mc", "early-mc")
+        + "[montecarlo]\n\
+           \"controller.barrier.lambda\" = { choice = [0.3, 3.0] }\n\
+           \"controller.barrier.kb_inf\" = { choice = [0.05, 0.001] }\n"
+}
 
 #[test]
 fn early_ends_count_as_losses_are_shown_and_the_finished_share_comes_first() {
     let tmp = tempfile::tempdir().unwrap();
     let scenario = tmp.path().join("early-mc.toml");
-    std::fs::write(&scenario, EARLY_ENDS).unwrap();
+    std::fs::write(&scenario, early_ends_campaign()).unwrap();
     let args = [
         "mc",
         scenario.to_str().unwrap(),
