@@ -289,16 +289,15 @@ pub(crate) fn palette(run: usize) -> (RGBColor, RGBColor) {
 }
 
 /// The shared time-series panel: every trace of every run that has its
-/// columns, coloured by run; `None` when no run has any. With `underlay`
-/// the runs after the first are drawn below it, so the first
-/// run stays visible where they overlap.
+/// columns, coloured by run; `None` when no run has any. The runs after
+/// the first are drawn below it, so the first run (the ADRC) stays visible
+/// where they overlap (the SMC's chattering would hide it otherwise).
 fn comparison(
     runs: &[Run],
     window: Window,
     title: &str,
     y_label: &str,
     traces: &[Trace],
-    underlay: bool,
 ) -> Option<Plot> {
     let mut plot = Plot::time_series(format!("{title}{}", window.caption()), y_label.to_string());
     for (i, run) in runs.iter().enumerate() {
@@ -316,7 +315,7 @@ fn comparison(
                 color,
                 dashed,
                 width: LINE_WIDTH,
-                below: underlay && i > 0,
+                below: i > 0,
                 points,
             });
         }
@@ -337,7 +336,6 @@ fn single(
         title,
         y_label,
         &[Trace::main(symbol, quantity)],
-        false,
     )
 }
 
@@ -793,7 +791,7 @@ fn controls(runs: &[Run]) -> Option<Figure> {
                 } else {
                     title.to_string()
                 };
-                comparison(runs, window, &title, y_label, &traces, true)
+                comparison(runs, window, &title, y_label, &traces)
             })
         })
         .collect();
@@ -828,7 +826,6 @@ fn disturbances(runs: &[Run]) -> Option<Figure> {
                     Trace::main(&format!("D_{index}"), col(actual)),
                     Trace::companion(&format!("est. D_{index}"), col(estimate)),
                 ],
-                false,
             );
             let error = single(
                 runs,
@@ -877,7 +874,6 @@ fn td_outputs(runs: &[Run]) -> Option<Figure> {
                         Trace::main(name, col(virtual_control)),
                         Trace::companion("v1", col(v1)),
                     ],
-                    false,
                 )
             });
             row.extend(with_transient(runs, |window| {
@@ -929,7 +925,7 @@ fn roll_actuators(runs: &[Run]) -> Option<Figure> {
                     derived(&[command], move |v| scale * v[0]),
                 ));
             }
-            comparison(runs, Window::ALL, title, y_label, &traces, false)
+            comparison(runs, Window::ALL, title, y_label, &traces)
         })
         .collect();
     let mut rows = Vec::new();
