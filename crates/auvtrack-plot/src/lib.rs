@@ -16,12 +16,14 @@
 //! | `position_errors` | body-frame xe, ye, ze with the ±kb(t) band, and \|e\|/kb(t) (2) | `xe ye ze kb` |
 //! | `position_errors_steady` | the same for t ≥ 20 s, linear and logarithmic (2) | as above |
 //! | `velocity_errors` | ũ, q̃, r̃, the virtual errors θ̃, ψ̃ and the attitude errors θ − θd, ψ − ψd; each with a 0–10 s transient panel (3) | `u q r ud_td qd_td rd_td theta psi theta_d psi_d theta_star psie_star` |
-//! | `controls` | τu, τq, τr applied, and commanded (dashed) when recorded; a 0–10 s transient panel; the first run drawn on top (5) | `tau_u tau_q tau_r`, `tau_u_cmd …` |
+//! | `controls` | τu, τq, τr applied, and commanded (dashed) when recorded; a 0–10 s transient panel (5) | `tau_u tau_q tau_r`, `tau_u_cmd …` |
 //! | `disturbances` | the five total disturbances D, their RLESO estimates D̂ and the estimation error \|D̂ − D\| (6) | `Du … Dr`, `Du_hat … Dr_hat` |
 //! | `td_outputs` | TD v1 against u_d, q_d, r_d and the v2 derivative outputs, each with a transient panel (7) | `ud qd rd ud_td … drd_td` |
 //! | `roll_actuators` | roll, roll rate and the fin and propeller states of a 6-DOF vehicle | `phi p delta_r delta_s n`, commands `*_c` |
 //!
-//! Every time axis marks the [`FigureOptions::events`] (tagged E1, E2, …
+//! In every time-series panel the first run is drawn over the later ones
+//! (the ADRC over the SMC's chattering). Every time axis marks the
+//! [`FigureOptions::events`] (tagged E1, E2, …
 //! above the plot, explained under the figure title) and the time and
 //! reason of each run's early end ([`Trace::ended_early`]).
 //!
