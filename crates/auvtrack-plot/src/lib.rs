@@ -44,6 +44,7 @@ mod font;
 mod montecarlo;
 mod render;
 mod trace;
+mod tuning;
 
 use std::path::{Path, PathBuf};
 
@@ -52,6 +53,7 @@ pub use montecarlo::{
     CampaignSeries, EnvelopeSample, LOG_SPAN, MC_FIGURE_NAMES, MetricPanel, write_campaign_figures,
 };
 pub use trace::{RunEnd, Trace};
+pub use tuning::{TUNE_FIGURE_NAME, TunedPath, write_tuning_figure};
 
 /// The base names of the figures [`write_figures`] can write, in order;
 /// each is written as `NAME.png` and `NAME.svg` when the runs have its

@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod actuator;
+pub mod disk;
 pub mod error;
 pub mod keys;
 mod locate;
@@ -18,6 +19,7 @@ pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod sensor;
+pub mod tune;
 mod validate;
 
 pub use error::{Problem, ScenarioError};
