@@ -687,7 +687,7 @@ where
 mod tests {
     use super::*;
     use crate::{FigureOptions, Trace};
-    use auvtrack_core::integrate::Sample;
+    use auvtrack_core::Sample;
 
     /// Every figure of `runs` drawn into memory as SVG.
     fn draw_all_svg(runs: &[Trace]) -> Vec<String> {

@@ -12,7 +12,7 @@
 
 use std::fmt;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 
 use crate::Scenario;
 use crate::record::COMMANDED_COLUMNS;

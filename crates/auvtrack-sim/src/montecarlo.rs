@@ -51,7 +51,7 @@
 
 mod distribution;
 mod files;
-pub(crate) mod keypath;
+use crate::keypath;
 mod stats;
 
 use std::collections::BTreeMap;
@@ -60,7 +60,7 @@ use std::path::Path;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use auvtrack_core::integrate::Sample;
+use crate::simulation::Frame;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -595,9 +595,9 @@ struct RatioRecorder {
 }
 
 impl Recorder for RatioRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        if sample.k % self.stride == 0 {
-            self.values.push(sample.telemetry.barrier.ratio);
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        if frame.k % self.stride == 0 {
+            self.values.push(frame.barrier.ratio);
         }
         Ok(())
     }
@@ -654,8 +654,8 @@ fn simulate(
         controllers.push(ControllerRecord {
             kind,
             end: outcome.end,
-            detail: outcome.detail,
             end_time: outcome.end_time,
+            detail: outcome.outcome.detail,
             metrics: metrics
                 .metrics()
                 .entries()
