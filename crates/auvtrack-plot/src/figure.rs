@@ -15,7 +15,11 @@ pub(crate) struct Figure {
     pub title: String,
     /// Canvas size in pixels (width, height).
     pub size: (u32, u32),
-    /// Panels row by row; each row is split evenly among its panels.
+    /// Lines of text under the title (what the event tags mean), each in
+    /// its colour.
+    pub notes: Vec<(String, RGBColor)>,
+    /// Panels row by row; each row is split among its panels in
+    /// proportion to their [`Panel::weight`].
     pub rows: Vec<Vec<Panel>>,
 }
 
@@ -25,6 +29,50 @@ pub(crate) enum Panel {
     Plane(Plot),
     /// A 3-D view of paths.
     Space(SpacePlot),
+}
+
+impl Panel {
+    /// Relative width of the panel in its row.
+    pub fn weight(&self) -> f64 {
+        match self {
+            Self::Plane(plot) => plot.weight,
+            Self::Space(_) => 1.0,
+        }
+    }
+}
+
+/// How a [`Points`] set is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Shape {
+    /// A hollow circle (waypoints).
+    Circle,
+    /// A cross (where a run ended early).
+    Cross,
+}
+
+/// Labelled single points, e.g. waypoints or the place a run ended.
+#[derive(Clone, Debug)]
+pub(crate) struct Points<P> {
+    /// Legend entry; empty for no entry.
+    pub label: String,
+    /// Colour.
+    pub color: RGBColor,
+    /// Symbol.
+    pub shape: Shape,
+    /// Points in data coordinates.
+    pub points: Vec<P>,
+}
+
+/// An event on a time axis: a dashed vertical line with a short tag above
+/// the plotting area (explained in the figure's notes).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Marker {
+    /// Time \[s\].
+    pub x: f64,
+    /// Short tag, e.g. "E1" or "SMC end".
+    pub tag: String,
+    /// Colour of line and tag.
+    pub color: RGBColor,
 }
 
 /// How the vertical axis of a [`Plot`] maps values.
@@ -46,9 +94,16 @@ pub(crate) struct Line<P> {
     pub color: RGBColor,
     /// Dashed instead of solid.
     pub dashed: bool,
+    /// Stroke width \[px\].
+    pub width: u32,
+    /// Drawn before (below) the other lines.
+    pub below: bool,
     /// Points in data coordinates.
     pub points: Vec<P>,
 }
+
+/// Stroke width of data lines \[px\].
+pub(crate) const LINE_WIDTH: u32 = 2;
 
 /// A shaded region between a lower and an upper curve, e.g. ±kb(t).
 #[derive(Clone, Debug)]
@@ -75,6 +130,11 @@ pub(crate) struct Plot {
     pub bands: Vec<Band>,
     /// The lines.
     pub lines: Vec<Line<(f64, f64)>>,
+    /// Single points drawn on top of the lines.
+    pub points: Vec<Points<(f64, f64)>>,
+    /// Values past the top of the axis (e.g. runs that ended early), as
+    /// (colour, x positions): drawn as triangles on the upper edge.
+    pub past_top: Vec<(RGBColor, Vec<f64>)>,
     /// The horizontal range is exactly the data's (time axes) instead of
     /// data plus margin.
     pub tight_x: bool,
@@ -83,8 +143,10 @@ pub(crate) struct Plot {
     /// The vertical values are −z: tick labels show z, so depth reads
     /// downwards.
     pub depth_axis: bool,
-    /// Events marked as labelled vertical lines at these x (e.g. fault times).
-    pub markers: Vec<(f64, String)>,
+    /// Events marked as tagged vertical lines (fault times, early ends).
+    pub markers: Vec<Marker>,
+    /// Relative width of the panel in its row.
+    pub weight: f64,
 }
 
 impl Plot {
@@ -97,10 +159,13 @@ impl Plot {
             scale: Scale::Linear,
             bands: Vec::new(),
             lines: Vec::new(),
+            points: Vec::new(),
+            past_top: Vec::new(),
             tight_x: true,
             equal_aspect: false,
             depth_axis: false,
             markers: Vec::new(),
+            weight: 1.0,
         }
     }
 
@@ -112,6 +177,8 @@ impl Plot {
     /// Every finite (x, y) the plot shows, bands included.
     fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         let lines = self.lines.iter().flat_map(|l| l.points.iter().copied());
+        let singles = self.points.iter().flat_map(|p| p.points.iter().copied());
+        let lines = lines.chain(singles);
         let bands = self
             .bands
             .iter()
@@ -166,6 +233,10 @@ pub(crate) enum Corner {
     LowerLeft,
 }
 
+/// Height of one row of values drawn past the top \[px\] (see
+/// [`Plot::past_top`]).
+pub(crate) const PAST_TOP_ROW: f64 = 16.0;
+
 /// Cells per side of the coarse raster [`Plot::legend_corner`] draws the
 /// lines into.
 const COVERAGE_GRID: usize = 60;
@@ -174,17 +245,34 @@ impl Plot {
     /// Number of legend entries (labelled lines and bands).
     pub fn legend_entries(&self) -> usize {
         let lines = self.lines.iter().filter(|l| !l.label.is_empty()).count();
-        lines + self.bands.iter().filter(|b| !b.label.is_empty()).count()
+        let points = self.points.iter().filter(|p| !p.label.is_empty()).count();
+        lines + points + self.bands.iter().filter(|b| !b.label.is_empty()).count()
     }
 
     /// Axis ranges and legend corner for a plotting area of `pixels` and a
     /// legend box of `legend` pixels (width, height). The legend goes to the
     /// corner where it hides the least ([`Plot::legend_corner`]); when it
     /// would hide data in every corner, the vertical range is extended
-    /// upwards until the legend fits above the data, top right.
+    /// upwards until the legend fits above the data, top right (top left
+    /// when more values past the top are drawn on the right).
     pub fn layout(&self, pixels: (f64, f64), legend: (f64, f64)) -> Layout {
         let (x, y) = self.ranges(pixels);
         let (w, h) = (pixels.0.max(1.0), pixels.1.max(1.0));
+        // Headroom for the rows of values past the top, so that they hang
+        // above the data.
+        let headroom = (PAST_TOP_ROW * self.past_top.len() as f64 / h).min(0.5);
+        let y = if headroom > 0.0 {
+            let top = self.points().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            match self.scale {
+                Scale::Linear => (y.0, y.1.max(y.0 + (top - y.0) / (1.0 - headroom))),
+                Scale::Log => {
+                    let (lo, top) = (y.0.log10(), top.max(y.0).log10());
+                    (y.0, y.1.max(10f64.powf(lo + (top - lo) / (1.0 - headroom))))
+                }
+            }
+        } else {
+            y
+        };
         let legend_box = ((legend.0 / w).min(1.0), (legend.1 / h).min(0.5));
         let (corner, hidden) = self.legend_corner((x, y), legend_box);
         if self.legend_entries() == 0 || hidden == 0 || self.equal_aspect {
@@ -211,11 +299,27 @@ impl Plot {
             Scale::Linear => (y.0, hi),
             Scale::Log => (y.0, 10f64.powf(hi)),
         };
-        Layout {
-            x,
-            y,
-            legend: Corner::UpperRight,
-        }
+        // Above the data, on the side with fewer values past the top.
+        let in_box = |right: bool| {
+            self.past_top
+                .iter()
+                .flat_map(|(_, xs)| xs)
+                .filter(|&&v| {
+                    let f = (v - x.0) / (x.1 - x.0);
+                    if right {
+                        f >= 1.0 - legend_box.0
+                    } else {
+                        f <= legend_box.0
+                    }
+                })
+                .count()
+        };
+        let legend = if in_box(true) > in_box(false) {
+            Corner::UpperLeft
+        } else {
+            Corner::UpperRight
+        };
+        Layout { x, y, legend }
     }
 
     /// The corner where a legend box of `legend_box` (fractions of the
@@ -259,11 +363,16 @@ impl Plot {
                 .collect::<Vec<_>>();
             [lower, upper]
         });
+        let singles = self
+            .points
+            .iter()
+            .flat_map(|p| p.points.iter().map(|&q| vec![q]));
         let polylines = self
             .lines
             .iter()
             .map(|l| l.points.clone())
-            .chain(band_edges);
+            .chain(band_edges)
+            .chain(singles);
         for points in polylines {
             let unit: Vec<(f64, f64)> = points
                 .into_iter()
@@ -282,6 +391,16 @@ impl Plot {
             }
             if let [single] = unit[..] {
                 mark(single);
+            }
+        }
+        // Values past the top hang from the top edge, a row per series
+        // (about four cells each).
+        let rows = 4 * self.past_top.len();
+        for (_, xs) in &self.past_top {
+            for &x in xs {
+                for k in 0..=rows {
+                    mark((fraction(x, x0, x1), 1.0 - k as f64 / n as f64));
+                }
             }
         }
         let cells = |fraction: f64| ((fraction * n as f64).ceil() as usize).clamp(1, n);
@@ -311,6 +430,8 @@ pub(crate) struct SpacePlot {
     pub title: String,
     /// Paths as world (x, y, z) points.
     pub lines: Vec<Line<[f64; 3]>>,
+    /// Single points (waypoints, early ends) as world (x, y, z).
+    pub points: Vec<Points<[f64; 3]>>,
 }
 
 impl SpacePlot {
@@ -320,7 +441,12 @@ impl SpacePlot {
             let values = self
                 .lines
                 .iter()
-                .flat_map(|l| l.points.iter().map(|p| p[axis]));
+                .flat_map(|l| l.points.iter().map(|p| p[axis]))
+                .chain(
+                    self.points
+                        .iter()
+                        .flat_map(|s| s.points.iter().map(|p| p[axis])),
+                );
             padded(values.filter(|v| v.is_finite()), MARGIN)
         })
     }
@@ -454,6 +580,8 @@ mod tests {
             label: "decay".into(),
             color: RGBColor(0, 0, 0),
             dashed: false,
+            width: LINE_WIDTH,
+            below: false,
             points: vec![(0.0, 1.0), (0.5, 0.0), (10.0, 0.0)],
         });
         let ranges = ((0.0, 10.0), (0.0, 1.0));
@@ -480,6 +608,28 @@ mod tests {
             data_top <= 0.8 + 1e-12,
             "data reaches {data_top} of the height"
         );
+    }
+
+    #[test]
+    fn values_past_the_top_get_headroom_above_the_data() {
+        let mut plot = Plot::time_series(String::new(), String::new());
+        plot.lines.push(Line {
+            label: String::new(),
+            color: RGBColor(0, 0, 0),
+            dashed: false,
+            width: LINE_WIDTH,
+            below: false,
+            points: vec![(0.0, 0.0), (1.0, 1.0)],
+        });
+        plot.past_top = vec![
+            (RGBColor(0, 0, 0), vec![0.9]),
+            (RGBColor(1, 1, 1), vec![0.95]),
+        ];
+        let pixels = (400.0, 320.0);
+        let layout = plot.layout(pixels, (0.0, 0.0));
+        let data_top = (1.0 - layout.y.0) / (layout.y.1 - layout.y.0);
+        let rows = 2.0 * PAST_TOP_ROW / pixels.1;
+        assert!(data_top <= 1.0 - rows + 1e-12, "data reaches {data_top}");
     }
 
     #[test]

@@ -14,7 +14,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::Sample;
 use serde::Serialize;
 
 use crate::ending::EndDetail;
@@ -23,7 +22,9 @@ use crate::montecarlo::{
     self, Campaign, CampaignId, ENVELOPE_CSV, Envelope, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
     SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
-use crate::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sample_columns, sha256_hex};
+use crate::record::{
+    ColumnRecorder, Columns, CsvRecorder, MANIFEST, OutputDir, sample_columns, sha256_hex,
+};
 use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
 use crate::scenario::MetricWindows;
 use crate::tune::{self, TuneOutcome, Tuner, Validation};
@@ -279,8 +280,8 @@ pub struct ControllerRun {
     pub outcome: RunOutcome,
     /// Its metrics.
     pub metrics: Metrics,
-    /// The decimated samples, kept for figures (empty unless asked for).
-    pub trace: Vec<Sample>,
+    /// The recorded columns (the CSV's), kept for figures (empty unless asked for).
+    pub columns: Columns,
 }
 
 /// The output folder of `auvtrack run` being written: `scenario.toml`
@@ -749,18 +750,10 @@ fn simulate_one(
         path: out.target().to_path_buf(),
         source,
     };
-    let sim = &scenario.simulation;
     let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
         .map_err(io)?;
     let mut metrics = MetricsRecorder::for_scenario(scenario);
-    // Room for the trace up front, but bounded: a long run's trace grows as
-    // it goes (and the run may be interrupted long before its end).
-    let expected = if keep_trace {
-        (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize
-    } else {
-        0
-    };
-    let mut trace = TraceRecorder::new(sim.decimation, expected);
+    let mut trace = ColumnRecorder::for_scenario(scenario);
     let outcome = if keep_trace {
         crate::run(
             scenario,
@@ -775,7 +768,7 @@ fn simulate_one(
         kind,
         outcome,
         metrics: metrics.metrics(),
-        trace: trace.samples,
+        columns: trace.columns,
     })
 }
 
