@@ -20,6 +20,7 @@
 //! | [`integrate`] | §15 | fixed-step RK4 |
 //! | [`closed_loop`] | §15 | one control period of the closed loop |
 //! | [`paper`] | §5, §6, §10, §15 | the paper scenario assembled from the defaults |
+//! | [`remus100`] | `docs/remus100.md` | the REMUS 100 6-DOF vehicle, its control allocation and nominal 5-DOF model |
 //!
 //! The crate is `no_std` (it needs `alloc` only to hold disturbance term
 //! lists); every step function works on plain `Copy` data and never
@@ -46,6 +47,7 @@ pub mod observer;
 pub mod paper;
 pub mod plant;
 pub mod reference;
+pub mod remus100;
 pub mod td;
 
 pub use barrier::{BarrierBound, BarrierTerms};
