@@ -20,7 +20,8 @@
 //! | [`integrate`] | §15 | fixed-step RK4 |
 //! | [`closed_loop`] | §15 | one control period of the closed loop |
 //! | [`paper`] | §5, §6, §10, §15 | the paper scenario assembled from the defaults |
-//! | [`remus100`] | `docs/remus100.md` | the REMUS 100 6-DOF vehicle, its control allocation and nominal 5-DOF model |
+//! | [`remus100`] | `docs/remus100.md` | the REMUS 100 6-DOF vehicle, its control allocation, nominal 5-DOF model and [`remus100::Remus100Plant`] |
+//! | [`schedule`] | §15 | piecewise-constant input schedules of open-loop runs |
 //!
 //! The crate is `no_std` (it needs `alloc` only to hold disturbance term
 //! lists); every step function works on plain `Copy` data and never
@@ -48,6 +49,7 @@ pub mod paper;
 pub mod plant;
 pub mod reference;
 pub mod remus100;
+pub mod schedule;
 pub mod td;
 
 pub use barrier::{BarrierBound, BarrierTerms};
@@ -66,9 +68,10 @@ pub use integrate::{Stage, rk4_stages, rk4_step};
 pub use invalid::{InvalidParameter, Rule};
 pub use model::{Attitude, Channel, Command, State, TrueFactors, VehicleParams};
 pub use observer::{Rleso, RlesoBank};
-pub use plant::{Plant, PlantModel, PlantStep};
+pub use plant::{Actuation, Plant, PlantModel, PlantStep};
 pub use reference::{
     DesiredMotion, Helix, ReferencePoint, StraightLine, Trajectory, Waypoint, WaypointError,
     WaypointPath,
 };
+pub use schedule::Schedule;
 pub use td::{TrackingDifferentiator, fhan};

@@ -95,6 +95,47 @@ pub trait PlantModel {
     /// Move from sample `k` (time k h) to k + 1 with `command` held over
     /// the period.
     fn step(&mut self, k: u64, state: &Self::State, command: &Command) -> PlantStep<Self::State>;
+
+    /// The plant's own input stage for sample `k` (docs/model.md §15), run
+    /// by the loop just before [`Self::step`] of the same sample: a plant
+    /// whose real inputs are not the 5-DOF (τu, τq, τr) — a propeller and
+    /// fins behind a control allocation — turns the law's `command` into
+    /// them here, at the `measured` state (what the controller knows), and
+    /// says which generalized forces they produce ([`Actuation`]).
+    ///
+    /// `None` (the default) means the plant takes `command` as its input;
+    /// the loop's own actuator models then say what was limited and applied.
+    fn actuate(
+        &mut self,
+        _k: u64,
+        _state: &Self::State,
+        _measured: &State,
+        _command: &Command,
+    ) -> Option<Actuation> {
+        None
+    }
+
+    /// Names of the plant's own input vector (e.g. the allocated actuator
+    /// commands), in the order of [`Self::write_input`]; asked once when a
+    /// run starts. The default is none.
+    fn input_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Write the input vector of the last [`Self::actuate`] (as many values
+    /// as [`Self::input_names`]).
+    fn write_input(&self, _out: &mut [f64]) {}
+}
+
+/// What a plant's own input stage ([`PlantModel::actuate`]) made of a
+/// 5-DOF command, as generalized forces at the measured state: the meanings
+/// `limited` and `applied` of the observer input (docs/model.md §17).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Actuation {
+    /// The forces the plant's commands (after its limits) produce.
+    pub limited: Command,
+    /// The forces the plant's actuator states (after their lags) produce.
+    pub applied: Command,
 }
 
 /// The simulated ("true") 5-DOF vehicle: its coefficients, the external

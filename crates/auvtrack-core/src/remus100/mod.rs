@@ -9,6 +9,7 @@
 //! | [`Remus100::rk4_step`], [`step_input`] | §5 | RK4 with the command held and the actuator state clipped at each step start; the open-loop test command |
 //! | [`Remus100::allocate`], [`Remus100::generalized_forces`] | §6 | (τu, τq, τr) → (δ_r, δ_s, n) at the measured speed, and back |
 //! | [`Remus100::nominal_params`] | §7 | the controllers' nominal 5-DOF [`crate::VehicleParams`] |
+//! | [`Remus100Plant`] | §10 | the vehicle as a [`crate::PlantModel`], allocation as its input stage |
 //!
 //! Conventions (§1): η = (x, y, z, φ, θ, ψ) NED with zyx Euler angles,
 //! ν = (u, v, w, p, q, r) body frame, actuators (δ_r, δ_s, n) in
@@ -20,9 +21,11 @@ mod allocation;
 pub mod constants;
 mod dynamics;
 mod nominal;
+mod plant;
 
 pub use allocation::ALLOCATED_RPM;
 pub use nominal::NOMINAL_CRUISE_SPEED;
+pub use plant::{INPUT_NAMES, Remus100Plant};
 
 pub use dynamics::{
     ActuatorForces, Derivatives, FlowSpeeds, Remus100, Remus100State, WaterCurrent, step_input,

@@ -5,7 +5,7 @@
 
 use super::constants::{LENGTH, N_STRIP, RHO};
 use super::dynamics::Remus100;
-use crate::control::InvalidParameter;
+use crate::invalid::InvalidParameter;
 use crate::math::exp;
 use crate::model::VehicleParams;
 
@@ -39,7 +39,7 @@ impl Remus100 {
             return Err(InvalidParameter {
                 key: "cruise_speed",
                 value: cruise_speed,
-                reason: "must be a finite speed ≥ 0",
+                rule: crate::invalid::Rule::NonNegativeFinite,
             });
         }
         let c = self.constants();

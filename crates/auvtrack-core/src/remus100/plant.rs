@@ -1,0 +1,238 @@
+//! REMUS 100 as a simulated vehicle of the loop (`docs/remus100.md` §10):
+//! [`Remus100Plant`] implements [`PlantModel`] with the RK4 step of §5 and
+//! the control allocation of §6 as the plant's own input stage.
+
+use alloc::string::{String, ToString};
+use alloc::vec::Vec;
+
+use super::dynamics::{FlowSpeeds, Remus100, Remus100State, WaterCurrent};
+use crate::model::{Command, State};
+use crate::plant::{Actuation, PlantModel, PlantStep};
+use crate::schedule::Schedule;
+
+/// Names of [`Remus100Plant`]'s input vector, the commands (δ_r, δ_s, n)
+/// held over a period \[rad, rad, rpm\].
+pub const INPUT_NAMES: [&str; 3] = ["delta_r_cmd", "delta_s_cmd", "n_cmd"];
+
+/// The REMUS 100 vehicle in a constant current, integrated by
+/// [`Remus100::rk4_step`] (command held, actuator states clipped at each
+/// step start, `docs/remus100.md` §5).
+///
+/// Its input stage ([`PlantModel::actuate`]) allocates the 5-DOF laws'
+/// (τu, τq, τr) to (δ_r, δ_s, n) at the **measured** velocity the loop
+/// hands it (`FlowSpeeds::from_velocity(u, v, w)` of the measurement, §6),
+/// or, for an open-loop run ([`Self::open_loop`]), takes the commands from
+/// a schedule and ignores the 5-DOF command. The generalized forces it
+/// reports are those of the allocated commands (`limited`) and of the
+/// actuator states at the period's start (`applied`), both at the measured
+/// speed (§6.3).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Remus100Plant {
+    vehicle: Remus100,
+    current: WaterCurrent,
+    h: f64,
+    substeps: u32,
+    schedule: Option<Schedule<[f64; 3]>>,
+    /// The commands of the last [`PlantModel::actuate`] and its sample.
+    command: [f64; 3],
+    prepared: Option<u64>,
+}
+
+impl Remus100Plant {
+    /// The vehicle in the constant current `current`, its inputs allocated
+    /// from the 5-DOF command.
+    pub fn new(current: WaterCurrent) -> Self {
+        Self {
+            vehicle: Remus100::new(),
+            current,
+            substeps: 1,
+            ..Self::default()
+        }
+    }
+
+    /// The same vehicle driven open loop: the commands (δ_r, δ_s, n) of
+    /// `schedule` at each sample time k h (zero before its first row); the
+    /// 5-DOF command is ignored.
+    pub fn open_loop(self, schedule: Schedule<[f64; 3]>) -> Self {
+        Self {
+            schedule: Some(schedule),
+            ..self
+        }
+    }
+
+    /// The vehicle model.
+    pub fn vehicle(&self) -> &Remus100 {
+        &self.vehicle
+    }
+
+    /// The current.
+    pub fn current(&self) -> &WaterCurrent {
+        &self.current
+    }
+
+    /// The commands for sample `k` from `command` at the `measured` velocity.
+    fn commands(&self, k: u64, measured: &State, command: &Command) -> ([f64; 3], FlowSpeeds) {
+        let speeds = FlowSpeeds::from_velocity(measured.u, measured.v, measured.w);
+        let u = match &self.schedule {
+            Some(s) => s.at(k as f64 * self.h).unwrap_or([0.0; 3]),
+            None => self.vehicle.allocate(command, &speeds),
+        };
+        (u, speeds)
+    }
+}
+
+impl PlantModel for Remus100Plant {
+    type State = Remus100State;
+
+    fn state_names(&self) -> Vec<String> {
+        Remus100State::FIELDS
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    fn write_state(&self, state: &Remus100State, out: &mut [f64]) {
+        out.copy_from_slice(&state.to_array());
+    }
+
+    fn project(&self, state: &Remus100State) -> State {
+        state.five_dof()
+    }
+
+    fn start(&mut self, h: f64, substeps: u32) {
+        self.h = h;
+        self.substeps = substeps.max(1);
+        self.prepared = None;
+    }
+
+    fn actuate(
+        &mut self,
+        k: u64,
+        state: &Remus100State,
+        measured: &State,
+        command: &Command,
+    ) -> Option<Actuation> {
+        let (u, speeds) = self.commands(k, measured, command);
+        self.command = u;
+        self.prepared = Some(k);
+        Some(Actuation {
+            limited: self.vehicle.generalized_forces(&u, &speeds),
+            applied: self.vehicle.generalized_forces(&state.u_actual, &speeds),
+        })
+    }
+
+    fn input_names(&self) -> Vec<String> {
+        INPUT_NAMES.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn write_input(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.command);
+    }
+
+    /// `substeps` RK4 steps over the period with the commands of this
+    /// sample's [`PlantModel::actuate`] held; without one (a caller that
+    /// skips the input stage) the commands are allocated at the true
+    /// velocity. The accelerations are the five channels of ν̇ at the
+    /// period's start.
+    fn step(
+        &mut self,
+        k: u64,
+        state: &Remus100State,
+        command: &Command,
+    ) -> PlantStep<Remus100State> {
+        let u = if self.prepared == Some(k) {
+            self.command
+        } else {
+            let (u, _) = self.commands(k, &state.five_dof(), command);
+            self.command = u;
+            u
+        };
+        self.prepared = None;
+        let accelerations = self
+            .vehicle
+            .state_derivative(state, &u, &self.current)
+            .five_dof_nu_dot();
+        let hp = self.h / f64::from(self.substeps);
+        let mut x = *state;
+        for _ in 0..self.substeps {
+            x = self.vehicle.rk4_step(&x, &u, &self.current, hp);
+        }
+        PlantStep {
+            next: x,
+            accelerations,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::remus100::step_input;
+    use alloc::vec;
+
+    #[test]
+    fn an_open_loop_schedule_is_the_rk4_run_of_its_commands() {
+        // The step input of docs/remus100.md §5 as schedule rows: the plant
+        // run equals the direct RK4 run bit for bit.
+        let deg = core::f64::consts::PI / 180.0;
+        let rows = vec![
+            (0.0, [5.0 * deg, -5.0 * deg, 1525.0]),
+            (50.005, [5.0 * deg, 0.0, 1525.0]),
+            (100.005, [0.0, 0.0, 1525.0]),
+        ];
+        let mut plant = Remus100Plant::new(WaterCurrent::default()).open_loop(Schedule::new(rows));
+        plant.start(0.01, 1);
+        let vehicle = Remus100::new();
+        let (mut a, mut b) = (Remus100State::default(), Remus100State::default());
+        for k in 0..12_000u64 {
+            let t = k as f64 * 0.01;
+            let measured = plant.project(&a);
+            plant.actuate(k, &a, &measured, &Command::default());
+            a = plant.step(k, &a, &Command::default()).next;
+            b = vehicle.rk4_step(&b, &step_input(t), &WaterCurrent::default(), 0.01);
+            assert_eq!(a, b, "k = {k}");
+        }
+    }
+
+    #[test]
+    fn the_input_stage_allocates_at_the_measured_speed() {
+        let mut plant = Remus100Plant::new(WaterCurrent::default());
+        plant.start(0.01, 1);
+        let state = Remus100State {
+            nu: [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+            u_actual: [0.05, 0.0, 1000.0],
+            ..Remus100State::default()
+        };
+        let measured = State {
+            u: 1.2,
+            ..State::default()
+        };
+        let tau = Command {
+            tau_u: 5.0,
+            tau_q: 0.5,
+            tau_r: -0.3,
+        };
+        let act = plant.actuate(0, &state, &measured, &tau).unwrap();
+        let speeds = FlowSpeeds::from_velocity(1.2, 0.0, 0.0);
+        let v = Remus100::new();
+        let u = v.allocate(&tau, &speeds);
+        let mut out = [0.0; 3];
+        plant.write_input(&mut out);
+        assert_eq!(out, u);
+        // Inside the limits the allocated commands give the demand back.
+        for (got, want) in [
+            (act.limited.tau_u, tau.tau_u),
+            (act.limited.tau_q, tau.tau_q),
+            (act.limited.tau_r, tau.tau_r),
+        ] {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        assert_eq!(act.applied, v.generalized_forces(&state.u_actual, &speeds));
+        // The held command is the allocated one.
+        let stepped = plant.step(0, &state, &tau).next;
+        assert_eq!(
+            stepped,
+            v.rk4_step(&state, &u, &WaterCurrent::default(), 0.01)
+        );
+    }
+}
