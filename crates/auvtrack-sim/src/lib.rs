@@ -14,6 +14,7 @@ pub mod keys;
 mod locate;
 pub mod metrics;
 pub mod montecarlo;
+pub mod open_loop;
 pub mod record;
 pub mod runner;
 pub mod scenario;
@@ -23,6 +24,6 @@ mod validate;
 
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
-pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation};
+pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation, simulation_on};
 pub use scenario::Scenario;
 pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};

@@ -34,6 +34,7 @@ enum Source {
     Kb,
     Channel(usize),
     Full(usize),
+    Input(usize),
 }
 
 impl Source {
@@ -49,6 +50,7 @@ impl Source {
             Source::Kb => f.barrier.kb,
             Source::Channel(i) => f.channels[i],
             Source::Full(i) => f.full[i],
+            Source::Input(i) => f.inputs[i],
         }
     }
 }
@@ -56,7 +58,7 @@ impl Source {
 /// The columns of a run: those of the reference CSVs ([`Sample::COLUMNS`],
 /// with the commanded inputs after `tau_r` when `commanded`) that the run
 /// has, then the controller's other channels, then the vehicle's states
-/// beyond the ten-state projection.
+/// beyond the ten-state projection, then the plant's own inputs.
 fn columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Source)> {
     let mut out: Vec<(String, Source)> = Vec::new();
     let fixed = |name: &str| -> Option<Source> {
@@ -115,6 +117,9 @@ fn columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Source)> {
             out.push((c.clone(), Source::Full(i)));
         }
     }
+    for (i, c) in layout.inputs.iter().enumerate() {
+        out.push((c.clone(), Source::Input(i)));
+    }
     out
 }
 
@@ -143,12 +148,15 @@ impl CsvRecorder {
     }
 
     /// The recorder for a run of `scenario`: its decimation, plus the
-    /// commanded-input columns when the scenario models actuators.
+    /// commanded-input columns when the scenario models actuators or the
+    /// vehicle has its own (REMUS 100 under a feedback law).
     pub fn for_scenario(path: &Path, scenario: &crate::Scenario) -> io::Result<Self> {
+        let own_actuators = scenario.vehicle.kind == crate::scenario::VehicleKind::Remus100
+            && !scenario.is_open_loop();
         Self::create_with(
             path,
             scenario.simulation.decimation,
-            !scenario.actuators.is_ideal(),
+            !scenario.actuators.is_ideal() || own_actuators,
         )
     }
 

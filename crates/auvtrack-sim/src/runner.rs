@@ -4,10 +4,11 @@
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::control::{BacksteppingAdrc, BacksteppingSmc};
-use auvtrack_core::{Controller, InvalidParameter, Plant, State};
+use auvtrack_core::{Controller, InvalidParameter, Plant, PlantModel, Schedule, State};
 use serde::Serialize;
 
-use crate::scenario::{Scenario, TrajectorySpec, controller_key};
+use crate::open_loop::OpenLoop;
+use crate::scenario::{Scenario, TrajectorySpec, VehicleKind, controller_key};
 pub use crate::simulation::EndReason;
 use crate::simulation::{Recorder, Simulation};
 
@@ -19,6 +20,8 @@ pub enum ControllerKind {
     Adrc,
     /// Backstepping sliding-mode comparator (docs/model.md §14).
     Smc,
+    /// The scenario's open-loop schedule (`controller.kind = "open_loop"`).
+    OpenLoop,
 }
 
 impl ControllerKind {
@@ -30,6 +33,7 @@ impl ControllerKind {
         match self {
             Self::Adrc => "adrc",
             Self::Smc => "smc",
+            Self::OpenLoop => "open_loop",
         }
     }
 
@@ -38,6 +42,7 @@ impl ControllerKind {
         match self {
             Self::Adrc => "ADRC",
             Self::Smc => "SMC",
+            Self::OpenLoop => "open loop",
         }
     }
 }
@@ -75,29 +80,50 @@ pub enum RunError {
         /// Rule.
         reason: String,
     },
+    /// The controller asked for is not one the scenario runs (an open-loop
+    /// scenario runs only its schedule; a backstepping one only the ADRC/SMC).
+    #[error("{0}")]
+    WrongController(String),
     /// Writing an output failed.
     #[error("writing the outputs failed: {0}")]
     Io(#[from] std::io::Error),
 }
 
-/// The scenario's run of `controller`: its plant (true model, external
-/// disturbance, current), reference, initial state, step, duration,
-/// sub-steps, pitch limit, barrier bound, sensors and actuators. Every
-/// controller gets the identical setting.
+/// The scenario's run of `controller` on the WL-II plant: its plant (true
+/// model, external disturbance, current), reference, initial state, step,
+/// duration, sub-steps, pitch limit, barrier bound, sensors and actuators.
+/// Every controller gets the identical setting.
 pub fn simulation<C: Controller>(
     scenario: &Scenario,
     controller: C,
 ) -> Simulation<Plant, C, TrajectorySpec> {
+    simulation_on(
+        scenario,
+        scenario.plant(),
+        scenario.initial.state(),
+        controller,
+    )
+}
+
+/// The scenario's run of `controller` on `plant` from `initial` (any
+/// vehicle), with the nominal model [`Scenario::nominal_model`] for the
+/// logged D (the paper's model if that is refused; validation refuses it first).
+pub fn simulation_on<P: PlantModel, C: Controller>(
+    scenario: &Scenario,
+    plant: P,
+    initial: P::State,
+    controller: C,
+) -> Simulation<P, C, TrajectorySpec> {
     let sim = &scenario.simulation;
     Simulation::new(
-        scenario.plant(),
+        plant,
         controller,
         scenario.trajectory.clone(),
-        scenario.initial,
+        initial,
         sim.step,
         sim.duration,
     )
-    .nominal(scenario.model.nominal)
+    .nominal(scenario.nominal_model().unwrap_or(scenario.model.nominal))
     .substeps(sim.substeps)
     .pitch_limit_deg(sim.pitch_limit_deg)
     .barrier(scenario.controller.barrier)
@@ -114,23 +140,38 @@ pub fn run(
     recorders: &mut [&mut dyn Recorder],
     interrupt: &AtomicBool,
 ) -> Result<RunOutcome, RunError> {
-    let config = scenario.controller_config();
-    let nominal = scenario.model.nominal;
-    let invalid = |p: InvalidParameter| RunError::InvalidController {
-        key: controller_key(&p),
-        value: p.value,
-        reason: p.rule.to_string(),
-    };
-    let outcome = match kind {
-        ControllerKind::Adrc => {
-            let controller = BacksteppingAdrc::new(nominal, config).map_err(invalid)?;
-            simulation(scenario, controller).run(recorders, interrupt)?
-        }
-        ControllerKind::Smc => {
-            let controller =
-                BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?;
-            simulation(scenario, controller).run(recorders, interrupt)?
-        }
+    let open = scenario.is_open_loop();
+    if open != (kind == ControllerKind::OpenLoop) {
+        return Err(RunError::WrongController(if open {
+            format!(
+                "scenario `{}` is open loop (controller.kind = \"open_loop\"): it runs its schedule, not the {}",
+                scenario.name,
+                kind.label()
+            )
+        } else {
+            format!(
+                "scenario `{}` has no open-loop schedule (controller.kind = \"backstepping\"): it runs the ADRC and the SMC",
+                scenario.name
+            )
+        }));
+    }
+    let outcome = match scenario.vehicle.kind {
+        VehicleKind::Wl2 => run_on(
+            scenario,
+            scenario.plant(),
+            scenario.initial.state(),
+            kind,
+            recorders,
+            interrupt,
+        )?,
+        VehicleKind::Remus100 => run_on(
+            scenario,
+            scenario.remus100_plant(),
+            scenario.initial.remus100(),
+            kind,
+            recorders,
+            interrupt,
+        )?,
     };
     Ok(RunOutcome {
         controller: kind,
@@ -140,5 +181,53 @@ pub fn run(
         samples: outcome.samples,
         last_state: outcome.last_state,
         wall_seconds: outcome.wall_seconds,
+    })
+}
+
+/// [`run`] on one plant.
+fn run_on<P: PlantModel>(
+    scenario: &Scenario,
+    plant: P,
+    initial: P::State,
+    kind: ControllerKind,
+    recorders: &mut [&mut dyn Recorder],
+    interrupt: &AtomicBool,
+) -> Result<crate::simulation::Outcome, RunError> {
+    let config = scenario.controller_config();
+    let invalid = |p: InvalidParameter| RunError::InvalidController {
+        key: match p.key {
+            "nominal_speed" => "vehicle.nominal_speed".to_string(),
+            _ => controller_key(&p),
+        },
+        value: p.value,
+        reason: p.rule.to_string(),
+    };
+    let nominal = scenario.nominal_model().map_err(invalid)?;
+    Ok(match kind {
+        ControllerKind::Adrc => {
+            let controller = BacksteppingAdrc::new(nominal, config).map_err(invalid)?;
+            simulation_on(scenario, plant, initial, controller).run(recorders, interrupt)?
+        }
+        ControllerKind::Smc => {
+            let controller =
+                BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?;
+            simulation_on(scenario, plant, initial, controller).run(recorders, interrupt)?
+        }
+        ControllerKind::OpenLoop => {
+            // REMUS 100 takes its schedule's actuator commands in the plant.
+            let schedule = match scenario.vehicle.kind {
+                VehicleKind::Wl2 => Schedule::new(
+                    scenario
+                        .controller
+                        .schedule
+                        .iter()
+                        .map(|row| (row.t, row.command()))
+                        .collect(),
+                ),
+                VehicleKind::Remus100 => Schedule::default(),
+            };
+            simulation_on(scenario, plant, initial, OpenLoop::new(schedule))
+                .run(recorders, interrupt)?
+        }
     })
 }

@@ -8,10 +8,13 @@
 use std::path::Path;
 
 use auvtrack_core::control::{BacksteppingConfig, InvalidParameter, SmcGains};
+use auvtrack_core::remus100::{
+    NOMINAL_CRUISE_SPEED, Remus100, Remus100Plant, Remus100State, WaterCurrent,
+};
 use auvtrack_core::{
-    BacksteppingGains, BarrierBound, ExternalDisturbance, Helix, ObserverBandwidths, OceanCurrent,
-    Plant, ReferencePoint, State, StraightLine, TdParams, Trajectory, TrueFactors, VehicleParams,
-    WaypointPath,
+    BacksteppingGains, BarrierBound, Command, ExternalDisturbance, Helix, ObserverBandwidths,
+    OceanCurrent, Plant, ReferencePoint, Schedule, State, StraightLine, TdParams, Trajectory,
+    TrueFactors, VehicleParams, WaypointPath,
 };
 use serde::{Deserialize, Serialize};
 
@@ -36,8 +39,11 @@ pub struct Scenario {
     pub disturbance: ExternalDisturbance,
     /// Reference trajectory (spec E.1).
     pub trajectory: TrajectorySpec,
+    /// The simulated vehicle: the 5-DOF WL-II-type model (default) or REMUS 100.
+    #[serde(skip_serializing_if = "VehicleSection::is_default")]
+    pub vehicle: VehicleSection,
     /// Initial state (spec K).
-    pub initial: State,
+    pub initial: InitialState,
     /// Controller parameters shared by the ADRC and the SMC.
     pub controller: ControllerSection,
     /// Metric windows (spec L).
@@ -64,7 +70,8 @@ impl Default for Scenario {
             model: ModelSection::default(),
             disturbance: ExternalDisturbance::default(),
             trajectory: TrajectorySpec::default(),
-            initial: State::paper_initial(),
+            vehicle: VehicleSection::default(),
+            initial: InitialState::default(),
             controller: ControllerSection::default(),
             metrics: MetricWindows::default(),
             actuators: Actuators::default(),
@@ -149,9 +156,15 @@ impl Trajectory for TrajectorySpec {
 }
 
 /// Controller parameters (spec D, G, H, I, J, K).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSection {
+    /// The backstepping ADRC/SMC pair (default) or an open-loop schedule.
+    #[serde(skip_serializing_if = "ControllerMode::is_default")]
+    pub kind: ControllerMode,
+    /// The open-loop command schedule (`kind = "open_loop"` only).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub schedule: Vec<ScheduleRow>,
     /// Backstepping gains k1..k8, β, σmax.
     pub gains: BacksteppingGains,
     /// Tracking differentiators R1..R3, h0.
@@ -162,6 +175,213 @@ pub struct ControllerSection {
     pub barrier: BarrierBound,
     /// Sliding-mode switching gains and boundary layers (SMC only).
     pub smc: SmcGains,
+}
+
+/// Which controllers a scenario runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerMode {
+    /// The backstepping ADRC and SMC (docs/model.md §13, §14).
+    #[default]
+    Backstepping,
+    /// A piecewise-constant command schedule, no feedback.
+    OpenLoop,
+}
+
+impl ControllerMode {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// One row of an open-loop schedule: from the first control sample at or
+/// after `t`, the 5-DOF inputs (`tau_u, tau_q, tau_r`, WL-II) or the REMUS
+/// actuator commands (`delta_r, delta_s, n`), which bypass the allocation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduleRow {
+    /// Time from which the row applies \[s\].
+    pub t: f64,
+    /// Surge force \[N\] (WL-II).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_u: Option<f64>,
+    /// Pitch moment \[N·m\] (WL-II).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_q: Option<f64>,
+    /// Yaw moment \[N·m\] (WL-II).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_r: Option<f64>,
+    /// Rudder command \[rad\] (REMUS 100).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_r: Option<f64>,
+    /// Stern-plane command \[rad\] (REMUS 100).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_s: Option<f64>,
+    /// Propeller command \[rpm\] (REMUS 100).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n: Option<f64>,
+}
+
+impl ScheduleRow {
+    /// The 5-DOF inputs of the row (a missing one is 0; validation refuses that).
+    pub fn command(&self) -> Command {
+        Command {
+            tau_u: self.tau_u.unwrap_or(0.0),
+            tau_q: self.tau_q.unwrap_or(0.0),
+            tau_r: self.tau_r.unwrap_or(0.0),
+        }
+    }
+
+    /// The REMUS commands (δ_r, δ_s, n) of the row (a missing one is 0;
+    /// validation refuses that).
+    pub fn actuators(&self) -> [f64; 3] {
+        [self.delta_r, self.delta_s, self.n].map(|x| x.unwrap_or(0.0))
+    }
+}
+
+/// Which vehicle is simulated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleKind {
+    /// The paper's 5-DOF WL-II-type model (docs/model.md §2–§7).
+    #[default]
+    Wl2,
+    /// REMUS 100, 6-DOF with propeller, rudder and stern planes (docs/remus100.md).
+    Remus100,
+}
+
+/// The simulated vehicle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VehicleSection {
+    /// `wl2` (default) or `remus100`.
+    pub kind: VehicleKind,
+    /// REMUS 100: the design speed U0 of the controllers' nominal 5-DOF
+    /// model (`Remus100::nominal_params`, docs/remus100.md §7) \[m/s\].
+    pub nominal_speed: f64,
+}
+
+impl Default for VehicleSection {
+    fn default() -> Self {
+        Self {
+            kind: VehicleKind::Wl2,
+            nominal_speed: NOMINAL_CRUISE_SPEED,
+        }
+    }
+}
+
+impl VehicleSection {
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// The initial state: the ten states of the 5-DOF laws (omitted ones take
+/// the paper's values, spec K) and, for REMUS 100, roll, roll rate and the
+/// actuator states (0 by default: level and at rest; written to the
+/// resolved scenario only when non-zero).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitialState {
+    /// North position \[m\]
+    pub x: f64,
+    /// East position \[m\]
+    pub y: f64,
+    /// Depth, positive down \[m\]
+    pub z: f64,
+    /// Pitch angle \[rad\]
+    pub theta: f64,
+    /// Yaw angle \[rad\]
+    pub psi: f64,
+    /// Surge velocity \[m/s\]
+    pub u: f64,
+    /// Sway velocity \[m/s\]
+    pub v: f64,
+    /// Heave velocity \[m/s\]
+    pub w: f64,
+    /// Pitch rate \[rad/s\]
+    pub q: f64,
+    /// Yaw rate \[rad/s\]
+    pub r: f64,
+    /// Roll angle \[rad\] (REMUS 100).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub phi: f64,
+    /// Roll rate \[rad/s\] (REMUS 100).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub p: f64,
+    /// Rudder state \[rad\] (REMUS 100).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub delta_r: f64,
+    /// Stern-plane state \[rad\] (REMUS 100).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub delta_s: f64,
+    /// Propeller state \[rpm\] (REMUS 100).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub n: f64,
+}
+
+impl Default for InitialState {
+    fn default() -> Self {
+        Self::from(State::paper_initial())
+    }
+}
+
+impl From<State> for InitialState {
+    fn from(s: State) -> Self {
+        Self {
+            x: s.x,
+            y: s.y,
+            z: s.z,
+            theta: s.theta,
+            psi: s.psi,
+            u: s.u,
+            v: s.v,
+            w: s.w,
+            q: s.q,
+            r: s.r,
+            phi: 0.0,
+            p: 0.0,
+            delta_r: 0.0,
+            delta_s: 0.0,
+            n: 0.0,
+        }
+    }
+}
+
+impl InitialState {
+    /// The ten states of the 5-DOF model.
+    pub fn state(&self) -> State {
+        State {
+            x: self.x,
+            y: self.y,
+            z: self.z,
+            theta: self.theta,
+            psi: self.psi,
+            u: self.u,
+            v: self.v,
+            w: self.w,
+            q: self.q,
+            r: self.r,
+        }
+    }
+
+    /// Position (x, y, z) \[m\].
+    pub fn position(&self) -> [f64; 3] {
+        [self.x, self.y, self.z]
+    }
+
+    /// The REMUS 100 state (docs/remus100.md §1).
+    pub fn remus100(&self) -> Remus100State {
+        Remus100State {
+            eta: [self.x, self.y, self.z, self.phi, self.theta, self.psi],
+            nu: [self.u, self.v, self.w, self.p, self.q, self.r],
+            u_actual: [self.delta_r, self.delta_s, self.n],
+        }
+    }
 }
 
 /// Windows of the metrics (spec L).
@@ -205,6 +425,18 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenarios/sensor-noise.toml"),
     ),
     ("current", include_str!("../../../scenarios/current.toml")),
+    (
+        "remus100-helix",
+        include_str!("../../../scenarios/remus100-helix.toml"),
+    ),
+    (
+        "remus100-step",
+        include_str!("../../../scenarios/remus100-step.toml"),
+    ),
+    (
+        "remus100-mc",
+        include_str!("../../../scenarios/remus100-mc.toml"),
+    ),
 ];
 
 impl Scenario {
@@ -252,6 +484,48 @@ impl Scenario {
             self.disturbance.clone(),
         )
         .with_current(self.current)
+    }
+
+    /// The simulated REMUS 100 (`vehicle.kind = "remus100"`): the constant
+    /// current (V_c, β_c) = the means of `current.speed`, `current.direction`
+    /// (docs/remus100.md §10), driven open loop by the schedule when
+    /// `controller.kind = "open_loop"`.
+    pub fn remus100_plant(&self) -> Remus100Plant {
+        let plant = Remus100Plant::new(WaterCurrent {
+            speed: self.current.speed.mean,
+            direction: self.current.direction.mean,
+        });
+        if self.is_open_loop() {
+            plant.open_loop(Schedule::new(
+                self.controller
+                    .schedule
+                    .iter()
+                    .map(|row| (row.t, row.actuators()))
+                    .collect(),
+            ))
+        } else {
+            plant
+        }
+    }
+
+    /// True for `controller.kind = "open_loop"`.
+    pub fn is_open_loop(&self) -> bool {
+        self.controller.kind == ControllerMode::OpenLoop
+    }
+
+    /// The model the controllers are designed with (and the logged D is
+    /// relative to): `model.nominal` for WL-II, `Remus100::nominal_params`
+    /// at `vehicle.nominal_speed` for REMUS 100 (docs/remus100.md §7).
+    pub fn nominal_model(&self) -> Result<VehicleParams, InvalidParameter> {
+        match self.vehicle.kind {
+            VehicleKind::Wl2 => Ok(self.model.nominal),
+            VehicleKind::Remus100 => Remus100::new()
+                .nominal_params(self.vehicle.nominal_speed)
+                .map_err(|p| InvalidParameter {
+                    key: "nominal_speed",
+                    ..p
+                }),
+        }
     }
 
     /// Controller configuration for the core controllers.

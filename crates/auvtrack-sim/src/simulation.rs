@@ -38,6 +38,9 @@ pub struct Layout<'a> {
     pub state: &'a [String],
     /// [`Controller::channel_names`], the order of [`Frame::channels`].
     pub channels: &'a [String],
+    /// [`PlantModel::input_names`], the order of [`Frame::inputs`] (empty
+    /// for a plant that takes the 5-DOF input as it is).
+    pub inputs: &'a [String],
 }
 
 /// Everything known about sample k of a run.
@@ -62,13 +65,18 @@ pub struct Frame {
     pub barrier: BarrierTerms,
     /// The controller's command.
     pub commanded: Command,
-    /// Input applied over \[t, t + h) (after the actuators).
+    /// Input applied over \[t, t + h) (after the actuators). For a plant
+    /// with its own input stage ([`PlantModel::actuate`]): the generalized
+    /// forces its actuator states produce at the sample.
     pub applied: Command,
     /// Actual lumped disturbance D\[k\] (docs/model.md §7) relative to the
     /// input the controller's observers assume.
     pub lumped: [f64; 5],
     /// The controller's channels (names in [`Layout::channels`]).
     pub channels: Vec<f64>,
+    /// The plant's own input vector held over \[t, t + h) (names in
+    /// [`Layout::inputs`]; [`PlantModel::write_input`]).
+    pub inputs: Vec<f64>,
 }
 
 impl Frame {
@@ -238,9 +246,11 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let lp = &mut self.closed_loop;
         let state_names = lp.plant.state_names();
         let channel_names = lp.controller.channel_names();
+        let input_names = lp.plant.input_names();
         let layout = Layout {
             state: &state_names,
             channels: &channel_names,
+            inputs: &input_names,
         };
         for r in recorders.iter_mut() {
             r.start(&layout)?;
@@ -252,6 +262,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let blank = Frame {
             full: vec![0.0; state_names.len()],
             channels: vec![0.0; channel_names.len()],
+            inputs: vec![0.0; input_names.len()],
             ..Frame::default()
         };
         let mut frames = [blank.clone(), blank];
@@ -267,7 +278,22 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             lp.controller.channels(&mut frame.channels);
             let stop_request = lp.controller.stop_request();
             let out = self.actuators.step(t, &commanded);
-            let observed = out.observed(&commanded, self.observer_input);
+            // A plant with its own input stage (allocation, actuator
+            // models) says what was limited and applied, at the measured
+            // state (docs/model.md §17).
+            let state = *lp.state();
+            let (applied, observed) = match lp.plant.actuate(k, &state, &measured, &out.applied) {
+                None => (out.applied, out.observed(&commanded, self.observer_input)),
+                Some(a) => (
+                    a.applied,
+                    match self.observer_input {
+                        ObserverInput::Commanded => commanded,
+                        ObserverInput::Limited => a.limited,
+                        ObserverInput::Applied => a.applied,
+                    },
+                ),
+            };
+            lp.plant.write_input(&mut frame.inputs);
             frame.full.copy_from_slice(lp.full_state());
             frame.lumped = lp.advance(&out.applied, &observed);
             let desired = DesiredMotion::from_reference(&reference);
@@ -280,10 +306,10 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             frame.errors = errors;
             frame.barrier = BarrierTerms::quadratic(&self.barrier, t, errors.norm_sq());
             frame.commanded = commanded;
-            frame.applied = out.applied;
+            frame.applied = applied;
             last_state = truth;
             let finite = truth.is_finite()
-                && out.applied.is_finite()
+                && applied.is_finite()
                 && frame.channels.iter().all(|x| x.is_finite());
             if !finite {
                 // A non-finite row is not written: the series ends with the previous sample.
@@ -292,7 +318,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
                     format!(
                         "non-finite state or control at t = {t:.2} s: {}; applied {}",
                         describe_state(&truth),
-                        describe_command(&out.applied)
+                        describe_command(&applied)
                     ),
                 );
                 break;

@@ -7,7 +7,9 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 use crate::actuator::Fault;
 use crate::error::Problem;
 use crate::montecarlo::keypath::{Segment, path_text};
-use crate::scenario::{Scenario, TrajectorySpec, controller_key};
+use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
+use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
+use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
 const SPEED_SAMPLES: u32 = 2000;
@@ -144,6 +146,226 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     run_size_rules(s, problems);
     actuator_rules(s, problems);
     sensor_rules(s, problems);
+    vehicle_rules(s, problems);
+    schedule_rules(s, problems);
+}
+
+/// The keys of one vehicle are refused for the other; REMUS 100 takes a
+/// constant horizontal current, its own actuators and nominal model
+/// (docs/remus100.md §10), and its actuator states start inside their box.
+fn vehicle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let i = &s.initial;
+    let remus_initial = [
+        ("initial.phi", i.phi),
+        ("initial.p", i.p),
+        ("initial.delta_r", i.delta_r),
+        ("initial.delta_s", i.delta_s),
+        ("initial.n", i.n),
+    ];
+    match s.vehicle.kind {
+        VehicleKind::Wl2 => {
+            for (key, value) in remus_initial {
+                if value != 0.0 {
+                    problems.push(Problem::new(
+                        key,
+                        value,
+                        "applies to vehicle.kind = \"remus100\" only (the 5-DOF model has no roll or actuator states); omit it",
+                    ));
+                }
+            }
+            if s.vehicle.nominal_speed != NOMINAL_CRUISE_SPEED {
+                problems.push(Problem::new(
+                    "vehicle.nominal_speed",
+                    s.vehicle.nominal_speed,
+                    "applies to vehicle.kind = \"remus100\" only (the WL-II controllers use model.nominal); omit it",
+                ));
+            }
+        }
+        VehicleKind::Remus100 => remus100_rules(s, problems),
+    }
+}
+
+fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let only_mean = "REMUS 100 takes a constant current (docs/remus100.md §4.1): must be 0";
+    let c = &s.current;
+    for (key, value) in [
+        ("current.speed.amplitude", c.speed.amplitude),
+        ("current.direction.amplitude", c.direction.amplitude),
+    ] {
+        if value != 0.0 {
+            problems.push(Problem::new(key, value, only_mean));
+        }
+    }
+    for (key, value) in [
+        ("current.vertical.mean", c.vertical.mean),
+        ("current.vertical.amplitude", c.vertical.amplitude),
+    ] {
+        if value != 0.0 {
+            problems.push(Problem::new(
+                key,
+                value,
+                "REMUS 100 takes a horizontal current only (docs/remus100.md §4.1): must be 0",
+            ));
+        }
+    }
+    if c.speed.mean < 0.0 {
+        problems.push(Problem::new(
+            "current.speed.mean",
+            c.speed.mean,
+            "must be ≥ 0 (the direction is current.direction.mean)",
+        ));
+    }
+    for (name, spec) in s.actuators.inputs() {
+        if !spec.is_ideal() {
+            problems.push(Problem::new(
+                format!("actuators.{name}"),
+                "a limit, rate limit, lag or fault",
+                "REMUS 100 has its own actuators (fins ±15°, 0–1525 rpm, lags 0.1 s and 1 s, docs/remus100.md §6): the [actuators.tau_*] tables are refused for it (actuators.observer_input applies)",
+            ));
+        }
+    }
+    let d = &s.disturbance;
+    for (name, channel) in [
+        ("u", &d.u),
+        ("v", &d.v),
+        ("w", &d.w),
+        ("q", &d.q),
+        ("r", &d.r),
+    ] {
+        if channel.offset != 0.0 || channel.terms.iter().any(|t| t.amplitude != 0.0) {
+            problems.push(Problem::new(
+                format!("disturbance.{name}"),
+                "non-zero (the paper's when omitted)",
+                "REMUS 100 takes no external forces (its disturbances are the current and the model mismatch): set every channel to zero, e.g. u = { offset = 0.0, terms = [] } … r = { offset = 0.0, terms = [] } under [disturbance]",
+            ));
+        }
+    }
+    if s.model != ModelSection::default() {
+        problems.push(Problem::new(
+            "model",
+            "not the default",
+            "applies to vehicle.kind = \"wl2\" only (REMUS 100's controllers use Remus100::nominal_params at vehicle.nominal_speed); omit [model]",
+        ));
+    }
+    let u0 = s.vehicle.nominal_speed;
+    if u0 < 0.0 {
+        problems.push(Problem::new(
+            "vehicle.nominal_speed",
+            u0,
+            "must be a speed ≥ 0 m/s",
+        ));
+    }
+    let i = &s.initial;
+    for (key, value) in [
+        ("initial.delta_r", i.delta_r),
+        ("initial.delta_s", i.delta_s),
+    ] {
+        if value.abs() > DELTA_MAX {
+            problems.push(Problem::new(
+                key,
+                value,
+                format!("must lie in the fin box ±{DELTA_MAX} rad (±15°)"),
+            ));
+        }
+    }
+    if i.n.abs() > N_MAX {
+        problems.push(Problem::new(
+            "initial.n",
+            i.n,
+            format!("must lie in the propeller box ±{N_MAX} rpm"),
+        ));
+    }
+    if i.phi.abs() >= core::f64::consts::FRAC_PI_2 {
+        problems.push(Problem::new(
+            "initial.phi",
+            i.phi,
+            "|φ(0)| must be below 90° (π/2 rad)",
+        ));
+    }
+}
+
+/// An open-loop scenario needs a schedule in time order whose rows hold
+/// the inputs of its vehicle; a schedule is refused without `kind = "open_loop"`.
+fn schedule_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let schedule = &s.controller.schedule;
+    if !s.is_open_loop() {
+        if !schedule.is_empty() {
+            problems.push(Problem::new(
+                "controller.schedule",
+                format!("{} rows", schedule.len()),
+                "applies to controller.kind = \"open_loop\" only",
+            ));
+        }
+        return;
+    }
+    if schedule.is_empty() {
+        problems.push(Problem::new(
+            "controller.schedule",
+            "[]",
+            "controller.kind = \"open_loop\" needs at least one row, e.g. { t = 0.0, tau_u = 100.0, tau_q = 0.0, tau_r = 0.0 }",
+        ));
+    }
+    if !s.montecarlo.is_empty() {
+        problems.push(Problem::new(
+            "controller.kind",
+            "\"open_loop\"",
+            "a [montecarlo] campaign runs the ADRC and the SMC: use controller.kind = \"backstepping\"",
+        ));
+    }
+    let remus = s.vehicle.kind == VehicleKind::Remus100;
+    let (wanted, unwanted) = if remus {
+        (["delta_r", "delta_s", "n"], ["tau_u", "tau_q", "tau_r"])
+    } else {
+        (["tau_u", "tau_q", "tau_r"], ["delta_r", "delta_s", "n"])
+    };
+    let vehicle = if remus { "remus100" } else { "wl2" };
+    let mut previous: Option<f64> = None;
+    for (i, row) in schedule.iter().enumerate() {
+        let key = |field: &str| format!("controller.schedule[{i}].{field}");
+        if row.t < 0.0 {
+            problems.push(Problem::new(key("t"), row.t, "must be ≥ 0"));
+        }
+        if let Some(p) = previous.filter(|p| row.t <= *p) {
+            problems.push(Problem::new(
+                key("t"),
+                row.t,
+                format!("must be after the previous row's t = {p} (rows in time order)"),
+            ));
+        }
+        previous = Some(row.t);
+        let value = |f: &str| match f {
+            "tau_u" => row.tau_u,
+            "tau_q" => row.tau_q,
+            "tau_r" => row.tau_r,
+            "delta_r" => row.delta_r,
+            "delta_s" => row.delta_s,
+            _ => row.n,
+        };
+        for f in wanted {
+            if value(f).is_none() {
+                problems.push(Problem::new(
+                    key(f),
+                    "missing",
+                    format!(
+                        "every row of a vehicle.kind = \"{vehicle}\" schedule holds {}",
+                        wanted.join(", ")
+                    ),
+                ));
+            }
+        }
+        for f in unwanted {
+            if let Some(v) = value(f) {
+                problems.push(Problem::new(
+                    key(f),
+                    v,
+                    format!(
+                        "a vehicle.kind = \"{vehicle}\" schedule holds {} only",
+                        wanted.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
 }
 
 fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
@@ -154,6 +376,10 @@ fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             s.initial.theta,
             format!("|θ(0)| = {:.1}° must be below {MAX_INITIAL_PITCH_DEG}° (the kinematics are singular at 90°)", theta_deg.abs()),
         ));
+    }
+    if s.is_open_loop() {
+        // Without the ADRC there is no barrier to start inside.
+        return;
     }
     let bound: &BarrierBound = &s.controller.barrier;
     let rp = s.trajectory.sample(0.0);

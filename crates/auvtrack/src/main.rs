@@ -98,12 +98,25 @@ enum Which {
 }
 
 impl Which {
-    fn kinds(self) -> Vec<ControllerKind> {
-        match self {
+    /// The runs of `scenario` this choice asks for: an open-loop scenario
+    /// runs its schedule only (`both`, the default, means that), and
+    /// refuses `adrc`/`smc`.
+    fn kinds(self, scenario: &Scenario) -> Result<Vec<ControllerKind>, Failure> {
+        if scenario.is_open_loop() {
+            return match self {
+                Which::Both => Ok(vec![ControllerKind::OpenLoop]),
+                Which::Adrc | Which::Smc => Err(Failure::input(format!(
+                    "--controller {}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
+                    if self == Which::Adrc { "adrc" } else { "smc" },
+                    scenario.name
+                ))),
+            };
+        }
+        Ok(match self {
             Which::Adrc => vec![ControllerKind::Adrc],
             Which::Smc => vec![ControllerKind::Smc],
             Which::Both => ControllerKind::BOTH.to_vec(),
-        }
+        })
     }
 }
 
@@ -154,7 +167,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let loaded = Scenario::load(&scenario).map_err(Failure::input)?;
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
-                kinds: controller.kinds(),
+                kinds: controller.kinds(&loaded)?,
                 plots: !flags.no_plots,
                 force: flags.force,
                 quiet: flags.quiet,
