@@ -1,0 +1,252 @@
+//! REMUS 100 in scenario-driven runs (docs/remus100.md §10): the open-loop
+//! step scenario against the core's RK4 run, the closed loop on the helix,
+//! and the validation rules of the vehicle and of open-loop schedules.
+
+use std::sync::atomic::AtomicBool;
+
+use auvtrack_core::remus100::{Remus100, Remus100State, WaterCurrent, step_input};
+use auvtrack_sim::scenario::VehicleKind;
+use auvtrack_sim::{ControllerKind, EndReason, Frame, Layout, Recorder, Scenario, run};
+
+/// Keeps the full state vector of every sample.
+#[derive(Default)]
+struct Full {
+    names: Vec<String>,
+    inputs: Vec<String>,
+    rows: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Recorder for Full {
+    fn start(&mut self, layout: &Layout<'_>) -> std::io::Result<()> {
+        self.names = layout.state.to_vec();
+        self.inputs = layout.inputs.to_vec();
+        Ok(())
+    }
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        self.rows.push((frame.full.clone(), frame.inputs.clone()));
+        Ok(())
+    }
+}
+
+fn builtin(name: &str) -> Scenario {
+    Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// `remus100-step` through the runner is the core's open-loop step run
+/// (docs/remus100.md §5): the same states at every sample, bit for bit,
+/// and so the reference figures at 200 s.
+#[test]
+fn the_step_scenario_is_the_core_step_run() {
+    let scenario = builtin("remus100-step");
+    let mut full = Full::default();
+    let outcome = run(
+        &scenario,
+        ControllerKind::OpenLoop,
+        &mut [&mut full],
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(outcome.end, EndReason::Finished);
+    assert_eq!(full.names, Remus100State::FIELDS.to_vec());
+    assert_eq!(full.inputs, ["delta_r_cmd", "delta_s_cmd", "n_cmd"]);
+    assert_eq!(full.rows.len(), 20_001);
+    let vehicle = Remus100::new();
+    let mut s = Remus100State::default();
+    for (k, (row, input)) in full.rows.iter().enumerate() {
+        let t = k as f64 * 0.01;
+        assert_eq!(row.as_slice(), s.to_array().as_slice(), "state at k = {k}");
+        assert_eq!(
+            input.as_slice(),
+            step_input(t).as_slice(),
+            "command at k = {k}"
+        );
+        s = vehicle.rk4_step(&s, &step_input(t), &WaterCurrent::default(), 0.01);
+    }
+    let last = &full.rows[20_000].0;
+    // The reference figures (docs/remus100.md §5), to the printed digits.
+    for (got, want, half_unit) in [
+        (last[0], 257.66, 0.005),
+        (last[1], 17.64, 0.005),
+        (last[2], -39.55, 0.005),
+        (last[3].to_degrees(), 1.019, 0.0005),
+        (last[5].to_degrees(), 366.3, 0.05),
+        (last[6], 2.55364, 0.000005),
+    ] {
+        assert!((got - want).abs() <= half_unit, "{got} vs {want}");
+    }
+}
+
+/// Both controllers fly the helix to the end, inside the barrier, with the
+/// fins inside their box and a small heel.
+#[test]
+fn adrc_and_smc_fly_the_helix() {
+    let scenario = builtin("remus100-helix");
+    assert_eq!(scenario.vehicle.kind, VehicleKind::Remus100);
+    for kind in ControllerKind::BOTH {
+        let mut full = Full::default();
+        let mut metrics = auvtrack_sim::MetricsRecorder::for_scenario(&scenario);
+        let outcome = run(
+            &scenario,
+            kind,
+            &mut [&mut full, &mut metrics],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        assert_eq!(
+            outcome.end,
+            EndReason::Finished,
+            "{kind:?}: {}",
+            outcome.detail
+        );
+        let m = metrics.metrics();
+        assert!(m.max_norm_over_kb < 1.0, "{kind:?}: {}", m.max_norm_over_kb);
+        assert!(m.rmse_norm < 0.5, "{kind:?}: RMSE {}", m.rmse_norm);
+        let limit = 15f64.to_radians();
+        for (row, input) in &full.rows {
+            assert!(row.iter().all(|x| x.is_finite()));
+            assert!(row[3].abs() < 5f64.to_radians(), "{kind:?}: φ = {}", row[3]);
+            assert!(input[0].abs() <= limit && input[1].abs() <= limit);
+            assert!((0.0..=1525.0).contains(&input[2]));
+        }
+    }
+}
+
+/// Every problem names its key, and the rule says why.
+fn problems(toml: &str) -> Vec<(String, String)> {
+    match Scenario::from_toml(toml, "test.toml") {
+        Ok(_) => Vec::new(),
+        Err(auvtrack_sim::ScenarioError::Invalid { problems, .. }) => problems
+            .into_iter()
+            .map(|p| (p.key.clone(), format!("{} {}", p.value, p.reason)))
+            .collect(),
+        Err(e) => panic!("not a validation error: {e}"),
+    }
+}
+
+const REMUS: &str = "[vehicle]\nkind = \"remus100\"\n[disturbance]\nu = { offset = 0.0, terms = [] }\nv = { offset = 0.0, terms = [] }\nw = { offset = 0.0, terms = [] }\nq = { offset = 0.0, terms = [] }\nr = { offset = 0.0, terms = [] }\n";
+
+fn has(problems: &[(String, String)], key: &str, words: &str) -> bool {
+    problems
+        .iter()
+        .any(|(k, text)| k == key && text.contains(words))
+}
+
+#[test]
+fn remus_refuses_what_it_does_not_model() {
+    assert!(problems(REMUS).is_empty(), "{:?}", problems(REMUS));
+    let p = problems(&format!(
+        "{REMUS}[current.speed]\nmean = 0.2\namplitude = 0.05\n[current.vertical]\nmean = 0.01\n[actuators.tau_r]\nlimit = 1.0\n[initial]\ndelta_r = 0.5\nn = 2000.0\n"
+    ));
+    assert!(
+        has(&p, "current.speed.amplitude", "constant current"),
+        "{p:?}"
+    );
+    assert!(
+        has(&p, "current.vertical.mean", "horizontal current"),
+        "{p:?}"
+    );
+    assert!(has(&p, "actuators.tau_r", "refused"), "{p:?}");
+    assert!(has(&p, "initial.delta_r", "fin box"), "{p:?}");
+    assert!(has(&p, "initial.n", "propeller box"), "{p:?}");
+    // The paper's disturbance (omitted table) and a changed [model] are refused.
+    let p = problems("[vehicle]\nkind = \"remus100\"\n[model.true_factors]\nm11 = 1.2\n");
+    assert!(has(&p, "disturbance.u", "no external forces"), "{p:?}");
+    assert!(has(&p, "model", "wl2"), "{p:?}");
+}
+
+#[test]
+fn wl2_refuses_the_remus_keys() {
+    let p = problems("[initial]\nphi = 0.1\ndelta_s = 0.1\n[vehicle]\nnominal_speed = 2.0\n");
+    assert!(has(&p, "initial.phi", "remus100"), "{p:?}");
+    assert!(has(&p, "initial.delta_s", "remus100"), "{p:?}");
+    assert!(has(&p, "vehicle.nominal_speed", "remus100"), "{p:?}");
+}
+
+#[test]
+fn open_loop_schedules_are_checked() {
+    let p = problems(
+        "[controller]\nkind = \"open_loop\"\nschedule = [{ t = 1.0, tau_u = 1.0, tau_q = 0.0, tau_r = 0.0 }, { t = 0.5, tau_u = 2.0, tau_q = 0.0, delta_r = 0.1 }]\n",
+    );
+    assert!(has(&p, "controller.schedule[1].t", "time order"), "{p:?}");
+    assert!(has(&p, "controller.schedule[1].tau_r", "missing"), "{p:?}");
+    assert!(
+        has(
+            &p,
+            "controller.schedule[1].delta_r",
+            "tau_u, tau_q, tau_r only"
+        ),
+        "{p:?}"
+    );
+    let p = problems(&format!(
+        "{REMUS}[controller]\nkind = \"open_loop\"\nschedule = [{{ t = 0.0, tau_u = 1.0, delta_r = 0.0, delta_s = 0.0 }}]\n"
+    ));
+    assert!(has(&p, "controller.schedule[0].n", "missing"), "{p:?}");
+    assert!(
+        has(
+            &p,
+            "controller.schedule[0].tau_u",
+            "delta_r, delta_s, n only"
+        ),
+        "{p:?}"
+    );
+    let p = problems("[controller]\nkind = \"open_loop\"\n");
+    assert!(has(&p, "controller.schedule", "at least one row"), "{p:?}");
+    let p =
+        problems("[controller]\nschedule = [{ t = 0.0, tau_u = 1.0, tau_q = 0.0, tau_r = 0.0 }]\n");
+    assert!(has(&p, "controller.schedule", "open_loop"), "{p:?}");
+    // The barrier rule does not apply to an open-loop run: 30 m off is fine.
+    let far = "[controller]\nkind = \"open_loop\"\nschedule = [{ t = 0.0, tau_u = 100.0, tau_q = 0.0, tau_r = 0.0 }]\n[initial]\nx = 30.0\n";
+    assert!(problems(far).is_empty(), "{:?}", problems(far));
+    assert!(has(
+        &problems("[initial]\nx = 30.0\n"),
+        "initial",
+        "barrier"
+    ));
+}
+
+/// A WL-II open-loop run applies its rows from the first sample at or after their t.
+#[test]
+fn a_wl2_open_loop_run_applies_its_rows() {
+    let s = Scenario::from_toml(
+        "[simulation]\nduration = 2.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n[controller]\nkind = \"open_loop\"\nschedule = [{ t = 0.0, tau_u = 100.0, tau_q = 0.0, tau_r = 0.0 }, { t = 1.005, tau_u = -50.0, tau_q = 1.0, tau_r = 2.0 }]\n",
+        "t.toml",
+    )
+    .unwrap();
+    struct Applied(Vec<(f64, f64)>);
+    impl Recorder for Applied {
+        fn record(&mut self, f: &Frame) -> std::io::Result<()> {
+            self.0.push((f.t, f.applied.tau_u));
+            Ok(())
+        }
+    }
+    let mut rec = Applied(Vec::new());
+    run(
+        &s,
+        ControllerKind::OpenLoop,
+        &mut [&mut rec],
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    for (t, tau_u) in rec.0 {
+        assert_eq!(tau_u, if t >= 1.005 { -50.0 } else { 100.0 }, "t = {t}");
+    }
+    // And a backstepping controller is refused for it.
+    assert!(run(&s, ControllerKind::Adrc, &mut [], &AtomicBool::new(false)).is_err());
+}
+
+/// The paper scenario's resolved TOML gains no new keys.
+#[test]
+fn the_paper_scenario_file_is_unchanged() {
+    let text = Scenario::default().to_toml();
+    for key in [
+        "[vehicle]",
+        "\nphi =",
+        "\np =",
+        "delta_r =",
+        "schedule",
+        "backstepping",
+        "nominal_speed",
+    ] {
+        assert!(!text.contains(key), "`{key}` in\n{text}");
+    }
+}
