@@ -28,7 +28,16 @@ impl ControllerKind {
     /// Both, in the order they are reported.
     pub const BOTH: [ControllerKind; 2] = [ControllerKind::Adrc, ControllerKind::Smc];
 
-    /// File-name form: `adrc`, `smc`.
+    /// The runs a scenario has: its open-loop schedule, or the ADRC and the SMC.
+    pub fn of(scenario: &Scenario) -> &'static [ControllerKind] {
+        if scenario.is_open_loop() {
+            &[ControllerKind::OpenLoop]
+        } else {
+            &Self::BOTH
+        }
+    }
+
+    /// File-name form: `adrc`, `smc`, `open_loop`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Adrc => "adrc",
@@ -37,7 +46,7 @@ impl ControllerKind {
         }
     }
 
-    /// Display form: `ADRC`, `SMC`.
+    /// Display form: `ADRC`, `SMC`, `open loop`.
     pub fn label(self) -> &'static str {
         match self {
             Self::Adrc => "ADRC",

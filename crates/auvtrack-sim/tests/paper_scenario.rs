@@ -109,7 +109,7 @@ fn every_builtin_scenario_is_valid_and_finishes() {
     for (name, _) in auvtrack_sim::scenario::BUILTIN {
         let scenario = Scenario::load(name).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(&scenario.name, name);
-        for kind in ControllerKind::BOTH {
+        for &kind in ControllerKind::of(&scenario) {
             let (outcome, m) = run_metrics(&scenario, kind);
             assert_eq!(
                 outcome.end,

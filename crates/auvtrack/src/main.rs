@@ -104,7 +104,7 @@ impl Which {
     fn kinds(self, scenario: &Scenario) -> Result<Vec<ControllerKind>, Failure> {
         if scenario.is_open_loop() {
             return match self {
-                Which::Both => Ok(vec![ControllerKind::OpenLoop]),
+                Which::Both => Ok(ControllerKind::of(scenario).to_vec()),
                 Which::Adrc | Which::Smc => Err(Failure::input(format!(
                     "--controller {}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
                     if self == Which::Adrc { "adrc" } else { "smc" },
