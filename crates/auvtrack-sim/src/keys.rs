@@ -224,6 +224,16 @@ pub const KEYS: &[KeyDoc] = &[
         "(waypoints) depth of waypoint i, positive down",
     ),
     // initial
+    doc(
+        "vehicle.kind",
+        "-",
+        "`wl2` (the paper's 5-DOF model) or `remus100` (6-DOF REMUS 100 with propeller, rudder and stern planes, docs/remus100.md)",
+    ),
+    doc(
+        "vehicle.nominal_speed",
+        "[m/s]",
+        "REMUS 100: design speed U0 of the controllers' nominal 5-DOF model (`Remus100::nominal_params`)",
+    ),
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
     doc("initial.z", "[m]", "initial depth, positive down"),
@@ -238,6 +248,63 @@ pub const KEYS: &[KeyDoc] = &[
     doc("initial.w", "[m/s]", "initial heave velocity"),
     doc("initial.q", "[rad/s]", "initial pitch rate"),
     doc("initial.r", "[rad/s]", "initial yaw rate"),
+    doc("initial.phi", "[rad]", "REMUS 100: initial roll"),
+    doc("initial.p", "[rad/s]", "REMUS 100: initial roll rate"),
+    doc(
+        "initial.delta_r",
+        "[rad]",
+        "REMUS 100: initial rudder state, within ±15°",
+    ),
+    doc(
+        "initial.delta_s",
+        "[rad]",
+        "REMUS 100: initial stern-plane state, within ±15°",
+    ),
+    doc(
+        "initial.n",
+        "[rpm]",
+        "REMUS 100: initial propeller state, within ±1525 rpm",
+    ),
+    doc(
+        "controller.kind",
+        "-",
+        "`backstepping` (the ADRC and the SMC) or `open_loop` (the schedule, no feedback; no barrier rule)",
+    ),
+    doc(
+        "controller.schedule[i].t",
+        "[s]",
+        "open loop: the row applies from the first sample at or after t (rows in time order)",
+    ),
+    doc(
+        "controller.schedule[i].tau_u",
+        "[N]",
+        "open loop, WL-II: surge force of the row",
+    ),
+    doc(
+        "controller.schedule[i].tau_q",
+        "[N·m]",
+        "open loop, WL-II: pitch moment of the row",
+    ),
+    doc(
+        "controller.schedule[i].tau_r",
+        "[N·m]",
+        "open loop, WL-II: yaw moment of the row",
+    ),
+    doc(
+        "controller.schedule[i].delta_r",
+        "[rad]",
+        "open loop, REMUS 100: rudder command of the row (bypasses the allocation)",
+    ),
+    doc(
+        "controller.schedule[i].delta_s",
+        "[rad]",
+        "open loop, REMUS 100: stern-plane command of the row",
+    ),
+    doc(
+        "controller.schedule[i].n",
+        "[rpm]",
+        "open loop, REMUS 100: propeller command of the row",
+    ),
     // controller.gains
     doc(
         "controller.gains.k1",
@@ -603,6 +670,13 @@ fn collect(value: &toml::Value, key: &str, channel: Option<&str>, out: &mut Vec<
 fn unserialized_default(key: &str) -> Option<&'static str> {
     match key {
         "controller.td.h0" => Some("= `simulation.step`"),
+        "vehicle.kind" => Some("`\"wl2\"`"),
+        "vehicle.nominal_speed" => Some("`1.5`"),
+        "initial.phi" | "initial.p" | "initial.delta_r" | "initial.delta_s" | "initial.n" => {
+            Some("`0.0`")
+        }
+        "controller.kind" => Some("`\"backstepping\"`"),
+        k if k.starts_with("controller.schedule[i].") => Some("no schedule"),
         "actuators.<input>.limit"
         | "actuators.<input>.rate_limit"
         | "actuators.<input>.time_constant" => Some("none"),

@@ -23,7 +23,9 @@ use auvtrack_sim::Scenario;
 use auvtrack_sim::actuator::{ActuatorSpec, Fault};
 use auvtrack_sim::keys::{KEYS, leaf_keys, reference_markdown};
 use auvtrack_sim::montecarlo::{Distribution, NormalSpec};
-use auvtrack_sim::scenario::TrajectorySpec;
+use auvtrack_sim::scenario::{
+    ControllerMode, ScheduleRow, TrajectorySpec, VehicleKind, VehicleSection,
+};
 
 const README: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
 const BEGIN: &str = "<!-- keys:begin -->\n";
@@ -92,8 +94,29 @@ fn samples() -> Vec<(&'static str, Scenario)> {
             .parameters
             .insert(key.to_string(), distribution);
     }
+    let mut remus = Scenario::default();
+    remus.vehicle = VehicleSection {
+        kind: VehicleKind::Remus100,
+        nominal_speed: 1.2,
+    };
+    remus.initial.phi = 0.1;
+    remus.initial.p = 0.1;
+    remus.initial.delta_r = 0.1;
+    remus.initial.delta_s = 0.1;
+    remus.initial.n = 100.0;
+    remus.controller.kind = ControllerMode::OpenLoop;
+    remus.controller.schedule = vec![ScheduleRow {
+        t: 0.0,
+        tau_u: Some(1.0),
+        tau_q: Some(1.0),
+        tau_r: Some(1.0),
+        delta_r: Some(0.1),
+        delta_s: Some(0.1),
+        n: Some(1000.0),
+    }];
     vec![
         ("paper", Scenario::default()),
+        ("remus100 open loop (every REMUS and schedule key)", remus),
         ("line", line),
         ("waypoints", waypoints),
         ("montecarlo", montecarlo),
