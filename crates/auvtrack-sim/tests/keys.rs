@@ -94,10 +94,12 @@ fn samples() -> Vec<(&'static str, Scenario)> {
             .parameters
             .insert(key.to_string(), distribution);
     }
-    let mut remus = Scenario::default();
-    remus.vehicle = VehicleSection {
-        kind: VehicleKind::Remus100,
-        nominal_speed: 1.2,
+    let mut remus = Scenario {
+        vehicle: VehicleSection {
+            kind: VehicleKind::Remus100,
+            nominal_speed: 1.2,
+        },
+        ..Scenario::default()
     };
     remus.initial.phi = 0.1;
     remus.initial.p = 0.1;
