@@ -900,20 +900,20 @@ fn td_outputs(runs: &[Run]) -> Option<Figure> {
 }
 
 /// Roll and the fin and propeller states of a vehicle that records them
-/// (`phi`, `p`, `delta_r`, `delta_s`, `n`, with commands `*_c` dashed).
+/// (`phi`, `p`, `delta_r`, `delta_s`, `n`, with commands `*_cmd` dashed).
 fn roll_actuators(runs: &[Run]) -> Option<Figure> {
     const PANELS: [(&str, &str, &str, &str, f64); 5] = [
         ("roll angle φ", "φ [deg]", "phi", "", DEG),
         ("roll rate p", "p [deg/s]", "p", "", DEG),
-        ("rudder angle δr", "δr [deg]", "delta_r", "delta_r_c", DEG),
+        ("rudder angle δr", "δr [deg]", "delta_r", "delta_r_cmd", DEG),
         (
             "stern-plane angle δs",
             "δs [deg]",
             "delta_s",
-            "delta_s_c",
+            "delta_s_cmd",
             DEG,
         ),
-        ("propeller speed n", "n [rpm]", "n", "n_c", 1.0),
+        ("propeller speed n", "n [rpm]", "n", "n_cmd", 1.0),
     ];
     let panels: Vec<Plot> = PANELS
         .iter()

@@ -19,7 +19,7 @@
 //! | `controls` | τu, τq, τr applied, and commanded (dashed) when recorded; a 0–10 s transient panel (5) | `tau_u tau_q tau_r`, `tau_u_cmd …` |
 //! | `disturbances` | the five total disturbances D, their RLESO estimates D̂ and the estimation error \|D̂ − D\| (6) | `Du … Dr`, `Du_hat … Dr_hat` |
 //! | `td_outputs` | TD v1 against u_d, q_d, r_d and the v2 derivative outputs, each with a transient panel (7) | `ud qd rd ud_td … drd_td` |
-//! | `roll_actuators` | roll, roll rate and the fin and propeller states of a 6-DOF vehicle | `phi p delta_r delta_s n`, commands `*_c` |
+//! | `roll_actuators` | roll, roll rate and the fin and propeller states of a 6-DOF vehicle | `phi p delta_r delta_s n`, commands `*_cmd` |
 //!
 //! In every time-series panel the first run is drawn over the later ones
 //! (the ADRC over the SMC's chattering). Every time axis marks the

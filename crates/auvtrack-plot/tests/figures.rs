@@ -208,7 +208,7 @@ fn roll_and_actuator_columns_get_their_own_figure_and_unknown_columns_are_ignore
         ("delta_r", 0.2),
         ("delta_s", 0.1),
         ("n", 1200.0),
-        ("delta_r_c", 0.25),
+        ("delta_r_cmd", 0.25),
         ("something_else", 1.0),
     ] {
         run.push_column(name, wave(amplitude)).expect("new column");

@@ -17,6 +17,7 @@ pub mod keys;
 mod locate;
 pub mod metrics;
 pub mod montecarlo;
+pub mod open_loop;
 pub mod output;
 pub mod record;
 pub mod runner;
@@ -28,6 +29,8 @@ mod validate;
 
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
-pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation_for};
+pub use runner::{
+    ControllerKind, EndReason, RunError, RunOutcome, run, simulation_for, simulation_on,
+};
 pub use scenario::Scenario;
 pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};

@@ -406,6 +406,7 @@ enum Slot {
     Kb,
     Channel(usize),
     Full(usize),
+    Input(usize),
 }
 
 impl Slot {
@@ -423,6 +424,7 @@ impl Slot {
             Slot::Kb => f.barrier.kb,
             Slot::Channel(i) => f.channels[i],
             Slot::Full(i) => f.full[i],
+            Slot::Input(i) => f.inputs[i],
         }
     }
 
@@ -462,7 +464,7 @@ impl Slot {
 /// The columns of a run and where each value comes from: the documented
 /// columns ([`sample_columns`]) that the run has, then the controller's
 /// other channels, then the vehicle's states beyond the ten-state
-/// projection.
+/// projection, then the plant's own inputs.
 fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
     let mut out: Vec<(String, Slot)> = Vec::new();
     for column in sample_columns(commanded) {
@@ -487,7 +489,19 @@ fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
             out.push((c.clone(), Slot::Full(i)));
         }
     }
+    for (i, c) in layout.inputs.iter().enumerate() {
+        out.push((c.clone(), Slot::Input(i)));
+    }
     out
+}
+
+/// Whether a run of `scenario` writes the commanded inputs
+/// ([`COMMANDED_COLUMNS`]): when it models actuators, or when the vehicle
+/// has its own (REMUS 100 under a feedback law).
+fn writes_commanded(scenario: &crate::Scenario) -> bool {
+    let own_actuators =
+        scenario.vehicle.kind == crate::scenario::VehicleKind::Remus100 && !scenario.is_open_loop();
+    !scenario.actuators.is_ideal() || own_actuators
 }
 
 /// `psi_d` recorded continuous.
@@ -581,12 +595,13 @@ impl CsvRecorder {
     }
 
     /// The recorder for a run of `scenario`: its decimation, plus the
-    /// commanded-input columns when the scenario models actuators.
+    /// commanded-input columns when it models actuators or the vehicle has
+    /// its own.
     pub fn for_scenario(path: &Path, scenario: &crate::Scenario) -> io::Result<Self> {
         Self::create_with(
             path,
             scenario.simulation.decimation,
-            !scenario.actuators.is_ideal(),
+            writes_commanded(scenario),
         )
     }
 
@@ -693,7 +708,7 @@ impl ColumnRecorder {
         // Room up front, but bounded: a long run's columns grow as it goes.
         let expected =
             (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize;
-        Self::new(sim.decimation, expected, !scenario.actuators.is_ideal())
+        Self::new(sim.decimation, expected, writes_commanded(scenario))
     }
 
     fn keep_row(&mut self, frame: &Frame) {

@@ -73,7 +73,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let loaded = Scenario::load(&scenario).map_err(Failure::input)?;
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
-                kinds: controller.kinds(),
+                kinds: controller.kinds(&loaded).map_err(Failure::input)?,
                 plots: !flags.no_plots,
                 force: flags.force,
                 quiet: flags.quiet,

@@ -5,7 +5,7 @@
 
 use super::constants::{LENGTH, N_STRIP, RHO};
 use super::dynamics::Remus100;
-use crate::control::InvalidParameter;
+use crate::invalid::InvalidParameter;
 use crate::math::exp;
 use crate::model::VehicleParams;
 
