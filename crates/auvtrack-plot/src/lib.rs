@@ -20,6 +20,9 @@
 //! [`write_campaign_figures`] draws a Monte Carlo campaign's figures
 //! (`mc_metrics`, `mc_envelope`; see [`MC_FIGURE_NAMES`]).
 //!
+//! [`report`] builds the interactive `report.html` of finished output
+//! folders (one, or several compared).
+//!
 //! [`write_figures`] takes one or more labelled runs (typically "ADRC" and
 //! "SMC") and writes the whole set. The figures are first described as plain
 //! data (panels of lines, see `figure`), then drawn by one renderer for
@@ -33,6 +36,7 @@ mod figures;
 mod font;
 mod montecarlo;
 mod render;
+pub mod report;
 
 use std::path::{Path, PathBuf};
 

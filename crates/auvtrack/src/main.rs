@@ -6,6 +6,7 @@
 
 mod figures;
 mod mc;
+mod report;
 mod study;
 mod table;
 
@@ -49,6 +50,18 @@ enum Command {
     },
     /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
     Mc(mc::McArgs),
+    /// Build one self-contained HTML report of one or more output folders (runs compared side by side).
+    Report {
+        /// Output folders of `auvtrack run` or `auvtrack mc`.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// The HTML file to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -64,9 +77,12 @@ enum Command {
 /// The flags of every command that writes an output folder.
 #[derive(Args, Clone, Copy, Debug)]
 struct OutputFlags {
-    /// Skip the figures.
+    /// Skip the figures and the report.
     #[arg(long)]
     no_plots: bool,
+    /// Skip report.html.
+    #[arg(long)]
+    no_report: bool,
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
@@ -156,12 +172,14 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let options = study::Options {
                 kinds: controller.kinds(),
                 plots: !flags.no_plots,
+                report: !flags.no_plots && !flags.no_report,
                 force: flags.force,
                 quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
+        Command::Report { dirs, out, quiet } => report::command(&dirs, &out, quiet),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(

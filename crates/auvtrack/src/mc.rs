@@ -335,6 +335,10 @@ fn finish(
                 .map(|p| relative(p, &staging)),
         );
     }
+    let report = !flags.no_plots && !flags.no_report;
+    if report {
+        files.push(auvtrack_plot::report::REPORT_FILE.into());
+    }
     files.push(MANIFEST.into());
     let mut diverged = serde_json::Map::new();
     for (name, c) in &summary.controllers.0 {
@@ -366,6 +370,7 @@ fn finish(
         &(serde_json::to_string_pretty(&manifest).expect("the manifest serializes") + "\n"),
     )
     .map_err(io(&target))?;
+    let report = report.then(|| crate::report::into_folder(&staging, &target));
     let target = out.commit().map_err(io(&target))?;
     if status == Status::Interrupted {
         eprintln!(
@@ -381,6 +386,9 @@ fn finish(
     }
     if let Some(failure) = drawn.failure(&target) {
         return Err(failure);
+    }
+    if let Some(Err(message)) = report {
+        return Err(Failure { code: 2, message });
     }
     Ok(status.exit_code())
 }

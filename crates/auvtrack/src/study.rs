@@ -21,6 +21,8 @@ pub struct Options {
     pub kinds: Vec<ControllerKind>,
     /// Write figures.
     pub plots: bool,
+    /// Write report.html.
+    pub report: bool,
     /// Replace a foreign output folder.
     pub force: bool,
     /// Print nothing but errors.
@@ -214,6 +216,9 @@ pub fn run(
     } else {
         "finished"
     };
+    if options.report {
+        files.push(auvtrack_plot::report::REPORT_FILE.into());
+    }
     files.push(MANIFEST.into());
     let manifest = Manifest {
         tool: "auvtrack",
@@ -232,6 +237,9 @@ pub fn run(
         &(serde_json::to_string_pretty(&manifest).expect("json") + "\n"),
     )
     .map_err(io)?;
+    let report = options
+        .report
+        .then(|| crate::report::into_folder(&out.file(""), out_path));
     let target = out.commit().map_err(io)?;
 
     for (kind, r) in &runs {
@@ -247,6 +255,9 @@ pub fn run(
     }
     if let Some(failure) = figures.failure(&target) {
         return Err(failure);
+    }
+    if let Some(Err(message)) = report {
+        return Err(Failure { code: 2, message });
     }
     Ok(if interrupted {
         130

@@ -1,0 +1,727 @@
+//! The time-series, trajectory and metrics content of `run` folders: which
+//! panels a set of traces supports (a panel appears when at least one run
+//! recorded what it needs), the quantities derived from the recorded
+//! columns (body-frame errors docs/model.md §11, barrier ratio §12, RLESO
+//! errors §8, TD outputs §9), and the metrics table.
+
+use std::fmt::Write as _;
+
+use serde_json::Value;
+
+use super::data::{Axis, Decimation, Store};
+use super::format::{html, significant};
+use super::model::{Chart, Guide, Marker, PathRef, Series};
+use super::read::{Folder, Trace};
+use super::scenario::Facts;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// One controller's run in one folder.
+pub(crate) struct Run<'a> {
+    /// Index of its folder.
+    pub folder: usize,
+    /// The trace.
+    pub trace: &'a Trace,
+    /// Its metrics (`metrics.json` entry).
+    pub metrics: Option<&'a serde_json::Map<String, Value>>,
+    /// Legend label.
+    pub label: String,
+    /// How it ended, from the manifest: (reason, end time, detail).
+    pub end: Option<(String, f64, String)>,
+}
+
+impl Run<'_> {
+    /// Whether the run stopped before its duration.
+    pub fn ended_early(&self) -> bool {
+        self.end
+            .as_ref()
+            .is_some_and(|(reason, _, _)| reason != "finished")
+    }
+}
+
+/// The controller's display name.
+pub(crate) fn controller_label(name: &str) -> String {
+    match name {
+        "adrc" => "ADRC".into(),
+        "smc" => "SMC".into(),
+        other => other.to_string(),
+    }
+}
+
+/// Wrap an angle to (−π, π].
+fn wrap(a: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let w = a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor();
+    if w <= -std::f64::consts::PI {
+        w + two_pi
+    } else {
+        w
+    }
+}
+
+/// A quantity computed from a trace's columns.
+type Derive = fn(&Trace) -> Option<Vec<f64>>;
+
+fn map2(tr: &Trace, a: &str, b: &str, f: impl Fn(f64, f64) -> f64) -> Option<Vec<f64>> {
+    let (a, b) = (tr.column(a)?, tr.column(b)?);
+    Some(a.iter().zip(b).map(|(x, y)| f(*x, *y)).collect())
+}
+
+fn scaled(tr: &Trace, a: &str, k: f64) -> Option<Vec<f64>> {
+    Some(tr.column(a)?.iter().map(|x| k * x).collect())
+}
+
+fn norm_over_kb(tr: &Trace) -> Option<Vec<f64>> {
+    let (x, y, z, kb) = (
+        tr.column("xe")?,
+        tr.column("ye")?,
+        tr.column("ze")?,
+        tr.column("kb")?,
+    );
+    Some(
+        (0..x.len())
+            .map(|i| (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).sqrt() / kb[i])
+            .collect(),
+    )
+}
+
+fn psi_tilde(tr: &Trace) -> Option<Vec<f64>> {
+    let (psi, psi_d, star) = (
+        tr.column("psi")?,
+        tr.column("psi_d")?,
+        tr.column("psie_star")?,
+    );
+    Some(
+        (0..psi.len())
+            .map(|i| DEG * wrap(wrap(psi[i] - psi_d[i]) - star[i]))
+            .collect(),
+    )
+}
+
+/// A panel: title, y-axis label, and its traces per run: (legend suffix,
+/// quantity, dashed).
+struct Panel {
+    title: String,
+    y: String,
+    traces: Vec<(String, Derive, bool)>,
+    guides: Vec<Guide>,
+    /// Draw ±kb(t) of each folder.
+    band: bool,
+}
+
+impl Panel {
+    fn new(title: &str, y: &str, traces: Vec<(&str, Derive, bool)>) -> Self {
+        Self {
+            title: title.into(),
+            y: y.into(),
+            traces: traces
+                .into_iter()
+                .map(|(s, f, d)| (s.to_string(), f, d))
+                .collect(),
+            guides: Vec::new(),
+            band: false,
+        }
+    }
+}
+
+/// Every column some panel reads: the rest is shown under "other channels".
+const KNOWN: &[&str] = &[
+    "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "xd", "yd", "zd",
+    "theta_d", "psi_d", "tau_u", "tau_q", "tau_r", "tau_u_cmd", "tau_q_cmd", "tau_r_cmd",
+    "Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat", "Du", "Dv", "Dw", "Dq", "Dr", "xe", "ye",
+    "ze", "kb", "ud", "qd", "rd", "ud_td", "qd_td", "rd_td", "dud_td", "dqd_td", "drd_td",
+    "theta_star", "psie_star", "dtheta_star", "dpsie_star", "delta_r", "delta_s", "n",
+    "delta_r_c", "delta_s_c", "n_c",
+];
+
+macro_rules! col {
+    ($name:literal) => {
+        (|tr: &Trace| tr.column($name).map(<[f64]>::to_vec)) as Derive
+    };
+}
+
+macro_rules! diff {
+    ($a:literal, $b:literal) => {
+        (|tr: &Trace| map2(tr, $a, $b, |x, y| x - y)) as Derive
+    };
+}
+
+macro_rules! deg {
+    ($a:literal) => {
+        (|tr: &Trace| scaled(tr, $a, DEG)) as Derive
+    };
+}
+
+/// The sections of time-series panels, in page order: (id, title, panels).
+fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &'static str, Vec<Panel>)> {
+    let mut position = if earth_frame {
+        vec![
+            Panel::new("x − xd (earth frame)", "x − xd [m]", vec![("", diff!("x", "xd"), false)]),
+            Panel::new("y − yd (earth frame)", "y − yd [m]", vec![("", diff!("y", "yd"), false)]),
+            Panel::new("z − zd (earth frame)", "z − zd [m]", vec![("", diff!("z", "zd"), false)]),
+        ]
+    } else {
+        let mut p = vec![
+            Panel::new("body-frame error xe with ±kb(t)", "xe [m]", vec![("", col!("xe"), false)]),
+            Panel::new("body-frame error ye with ±kb(t)", "ye [m]", vec![("", col!("ye"), false)]),
+            Panel::new("body-frame error ze with ±kb(t)", "ze [m]", vec![("", col!("ze"), false)]),
+        ];
+        for panel in &mut p {
+            panel.band = true;
+        }
+        p
+    };
+    let mut ratio = Panel::new("barrier ratio |e|/kb(t)", "|e|/kb", vec![("", norm_over_kb, false)]);
+    ratio.guides.push(Guide {
+        value: 1.0,
+        label: "|e| = kb".into(),
+    });
+    position.push(ratio);
+
+    let velocity = vec![
+        Panel::new("surge error u − u_d,TD", "u − u_d,TD [m/s]", vec![("", diff!("u", "ud_td"), false)]),
+        Panel::new("pitch-rate error q − q_d,TD", "q − q_d,TD [rad/s]", vec![("", diff!("q", "qd_td"), false)]),
+        Panel::new("yaw-rate error r − r_d,TD", "r − r_d,TD [rad/s]", vec![("", diff!("r", "rd_td"), false)]),
+        Panel::new(
+            "virtual pitch error θ − θ*",
+            "θ − θ* [deg]",
+            vec![("", |tr| map2(tr, "theta", "theta_star", |a, b| DEG * (a - b)), false)],
+        ),
+        Panel::new("virtual yaw error ψe − ψe* (wrapped)", "ψe − ψe* [deg]", vec![("", psi_tilde, false)]),
+        Panel::new(
+            "pitch error θ − θd",
+            "θ − θd [deg]",
+            vec![("", |tr| map2(tr, "theta", "theta_d", |a, b| DEG * (a - b)), false)],
+        ),
+        Panel::new(
+            "yaw error ψ − ψd (wrapped)",
+            "ψ − ψd [deg]",
+            vec![("", |tr| map2(tr, "psi", "psi_d", |a, b| DEG * wrap(a - b)), false)],
+        ),
+    ];
+
+    let mut controls = vec![
+        Panel::new(
+            "surge force τu: applied, commanded dashed",
+            "τu [N]",
+            vec![("", col!("tau_u"), false), (" commanded", col!("tau_u_cmd"), true)],
+        ),
+        Panel::new(
+            "pitch moment τq: applied, commanded dashed",
+            "τq [N·m]",
+            vec![("", col!("tau_q"), false), (" commanded", col!("tau_q_cmd"), true)],
+        ),
+        Panel::new(
+            "yaw moment τr: applied, commanded dashed",
+            "τr [N·m]",
+            vec![("", col!("tau_r"), false), (" commanded", col!("tau_r_cmd"), true)],
+        ),
+    ];
+    for (panel, limit) in controls.iter_mut().zip(limits) {
+        if let Some(l) = limit {
+            panel.guides.push(Guide {
+                value: l,
+                label: "+limit".into(),
+            });
+            panel.guides.push(Guide {
+                value: -l,
+                label: "−limit".into(),
+            });
+        }
+    }
+
+    let disturbances = vec![
+        Panel::new("surge: D (solid) and RLESO D̂ (dashed)", "Du [m/s²]", vec![(" D", col!("Du"), false), (" D̂", col!("Du_hat"), true)]),
+        Panel::new("sway: D (solid) and RLESO D̂ (dashed)", "Dv [m/s²]", vec![(" D", col!("Dv"), false), (" D̂", col!("Dv_hat"), true)]),
+        Panel::new("heave: D (solid) and RLESO D̂ (dashed)", "Dw [m/s²]", vec![(" D", col!("Dw"), false), (" D̂", col!("Dw_hat"), true)]),
+        Panel::new("pitch: D (solid) and RLESO D̂ (dashed)", "Dq [rad/s²]", vec![(" D", col!("Dq"), false), (" D̂", col!("Dq_hat"), true)]),
+        Panel::new("yaw: D (solid) and RLESO D̂ (dashed)", "Dr [rad/s²]", vec![(" D", col!("Dr"), false), (" D̂", col!("Dr_hat"), true)]),
+        Panel::new("estimation error D̂u − Du", "D̂u − Du [m/s²]", vec![("", diff!("Du_hat", "Du"), false)]),
+        Panel::new("estimation error D̂v − Dv", "D̂v − Dv [m/s²]", vec![("", diff!("Dv_hat", "Dv"), false)]),
+        Panel::new("estimation error D̂w − Dw", "D̂w − Dw [m/s²]", vec![("", diff!("Dw_hat", "Dw"), false)]),
+        Panel::new("estimation error D̂q − Dq", "D̂q − Dq [rad/s²]", vec![("", diff!("Dq_hat", "Dq"), false)]),
+        Panel::new("estimation error D̂r − Dr", "D̂r − Dr [rad/s²]", vec![("", diff!("Dr_hat", "Dr"), false)]),
+    ];
+
+    let td = vec![
+        Panel::new("TD v1 (dashed) against u_d", "u_d [m/s]", vec![(" u_d", col!("ud"), false), (" v1", col!("ud_td"), true)]),
+        Panel::new("TD v1 (dashed) against q_d", "q_d [rad/s]", vec![(" q_d", col!("qd"), false), (" v1", col!("qd_td"), true)]),
+        Panel::new("TD v1 (dashed) against r_d", "r_d [rad/s]", vec![(" r_d", col!("rd"), false), (" v1", col!("rd_td"), true)]),
+        Panel::new("TD v2 ≈ du_d/dt", "du_d/dt [m/s²]", vec![(" v2", col!("dud_td"), false)]),
+        Panel::new("TD v2 ≈ dq_d/dt", "dq_d/dt [rad/s²]", vec![(" v2", col!("dqd_td"), false)]),
+        Panel::new("TD v2 ≈ dr_d/dt", "dr_d/dt [rad/s²]", vec![(" v2", col!("drd_td"), false)]),
+    ];
+
+    let roll = vec![
+        Panel::new("roll angle φ", "φ [deg]", vec![("", deg!("phi"), false)]),
+        Panel::new("roll rate p", "p [rad/s]", vec![("", col!("p"), false)]),
+    ];
+
+    let actuators = vec![
+        Panel::new(
+            "rudder angle δr (command dashed)",
+            "δr [deg]",
+            vec![("", deg!("delta_r"), false), (" command", deg!("delta_r_c"), true)],
+        ),
+        Panel::new(
+            "stern-plane angle δs (command dashed)",
+            "δs [deg]",
+            vec![("", deg!("delta_s"), false), (" command", deg!("delta_s_c"), true)],
+        ),
+        Panel::new(
+            "propeller speed n (command dashed)",
+            "n [rpm]",
+            vec![("", col!("n"), false), (" command", col!("n_c"), true)],
+        ),
+    ];
+
+    vec![
+        ("position", "Position errors and the barrier", position),
+        ("velocity", "Velocity, virtual-control and attitude errors", velocity),
+        ("controls", "Control inputs", controls),
+        ("disturbances", "Total disturbances D and RLESO estimates D̂", disturbances),
+        ("td", "Tracking-differentiator outputs", td),
+        ("roll", "Roll (6-DOF vehicles)", roll),
+        ("actuators", "Actuator states", actuators),
+    ]
+}
+
+/// What the run folders contribute to the page.
+pub(crate) struct RunContent {
+    /// HTML of the sections (chart placeholders refer to `charts`).
+    pub html: String,
+    /// Markers on every time axis.
+    pub markers: Vec<Marker>,
+}
+
+/// Build the run sections: charts go into `charts`, columns into `store`,
+/// the shared time axis into `axes`.
+pub(crate) fn content(
+    runs: &[Run<'_>],
+    folders: &[Folder],
+    facts: &[Facts],
+    folder_labels: &[String],
+    charts: &mut Vec<Chart>,
+    store: &mut Store,
+    axes: &mut Vec<usize>,
+) -> RunContent {
+    let mut out = String::new();
+    let mut markers = Vec::new();
+    if runs.is_empty() {
+        return RunContent { html: out, markers };
+    }
+    let decimations: Vec<Decimation> = runs
+        .iter()
+        .map(|r| Decimation::for_rows(r.trace.rows()))
+        .collect();
+    let times: Vec<Vec<f64>> = runs
+        .iter()
+        .zip(&decimations)
+        .map(|(r, d)| d.times(r.trace.column("t").unwrap_or(&[])))
+        .collect();
+    let axis = Axis::union(&times);
+    let axis_index = axes.len();
+    axes.push(store.push(&axis.t));
+    let mut column = |run: usize, values: &[f64]| -> usize {
+        let shown = decimations[run].values(values);
+        store.push(&axis.align(&times[run], &shown))
+    };
+
+    // Markers: faults of each folder's scenario, early ends of each run.
+    let many = folders.len() > 1;
+    for (f, fact) in facts.iter().enumerate() {
+        for (t, label) in &fact.events {
+            markers.push(Marker {
+                t: *t,
+                label: if many {
+                    format!("{}: {label}", folder_labels[f])
+                } else {
+                    label.clone()
+                },
+                kind: "fault",
+            });
+        }
+    }
+    for r in runs.iter().filter(|r| r.ended_early()) {
+        if let Some((reason, t, _)) = &r.end {
+            markers.push(Marker {
+                t: *t,
+                label: format!("{} ended: {reason}", r.label),
+                kind: "end",
+            });
+        }
+    }
+
+    // Trajectories.
+    let mut paths = Vec::new();
+    let mut referenced = vec![false; folders.len()];
+    for (i, r) in runs.iter().enumerate() {
+        let tr = r.trace;
+        if let (Some(x), Some(y), Some(z)) = (tr.column("x"), tr.column("y"), tr.column("z")) {
+            paths.push(PathRef {
+                label: r.label.clone(),
+                run: Some(i),
+                x: column(i, x),
+                y: column(i, y),
+                z: column(i, z),
+                dash: false,
+            });
+        }
+        if let (false, Some(x), Some(y), Some(z)) =
+            (referenced[r.folder], tr.column("xd"), tr.column("yd"), tr.column("zd"))
+        {
+            referenced[r.folder] = true;
+            paths.push(PathRef {
+                label: if many {
+                    format!("{} reference p_d", folder_labels[r.folder])
+                } else {
+                    "reference p_d".into()
+                },
+                run: None,
+                x: column(i, x),
+                y: column(i, y),
+                z: column(i, z),
+                dash: true,
+            });
+        }
+    }
+    if !paths.is_empty() {
+        out.push_str("<section id=\"trajectories\"><h2>Trajectories</h2>\n<p class=\"note\">Depth z is positive down. Drag to rotate the 3-D view, scroll to zoom; double-click a plane view to reset it.</p>\n<div class=\"grid3\">");
+        for chart in [
+            Chart::Path3d { paths: paths.clone() },
+            Chart::Plane {
+                title: "seen from above (x–y)".into(),
+                dims: [0, 1],
+                paths: paths.clone(),
+            },
+            Chart::Plane {
+                title: "seen from the side (x–z)".into(),
+                dims: [0, 2],
+                paths,
+            },
+        ] {
+            let _ = write!(out, "<div class=\"chart plotly\" id=\"chart-{}\"></div>", charts.len());
+            charts.push(chart);
+        }
+        out.push_str("</div></section>\n");
+    }
+
+    // Time series.
+    let earth_frame = !runs.iter().any(|r| r.trace.column("xe").is_some());
+    let limits = common_limits(facts);
+    for (id, title, panels) in sections(limits, earth_frame) {
+        let mut body = String::new();
+        for panel in panels {
+            let mut series = Vec::new();
+            for (i, r) in runs.iter().enumerate() {
+                for (suffix, derive, dash) in &panel.traces {
+                    if let Some(values) = derive(r.trace) {
+                        series.push(Series {
+                            label: format!("{}{suffix}", r.label),
+                            col: column(i, &values),
+                            run: Some(i),
+                            dash: *dash,
+                            scale: 1.0,
+                        });
+                    }
+                }
+            }
+            if series.is_empty() {
+                continue;
+            }
+            if panel.band {
+                let mut seen = vec![false; folders.len()];
+                for (i, r) in runs.iter().enumerate() {
+                    if seen[r.folder] {
+                        continue;
+                    }
+                    if let Some(kb) = r.trace.column("kb") {
+                        seen[r.folder] = true;
+                        let c = column(i, kb);
+                        let name = if many {
+                            format!("{} ±kb(t)", folder_labels[r.folder])
+                        } else {
+                            "±kb(t)".into()
+                        };
+                        for (scale, label) in [(1.0, name.clone()), (-1.0, String::new())] {
+                            series.push(Series {
+                                label,
+                                col: c,
+                                run: None,
+                                dash: true,
+                                scale,
+                            });
+                        }
+                    }
+                }
+            }
+            let _ = write!(body, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            charts.push(Chart::Time {
+                title: panel.title,
+                y: panel.y,
+                axis: axis_index,
+                series,
+                guides: panel.guides,
+            });
+        }
+        if !body.is_empty() {
+            let _ = write!(
+                out,
+                "<section id=\"{id}\"><h2>{}</h2>\n<div class=\"grid\">{body}</div></section>\n",
+                html(title)
+            );
+        }
+    }
+
+    // Columns no panel reads (a user controller's extra channels, …).
+    let mut extra: Vec<&str> = Vec::new();
+    for r in runs {
+        for c in &r.trace.columns {
+            if !KNOWN.contains(&c.as_str()) && !extra.contains(&c.as_str()) {
+                extra.push(c);
+            }
+        }
+    }
+    if !extra.is_empty() {
+        let mut body = String::new();
+        for name in extra {
+            let series: Vec<Series> = runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| {
+                    r.trace.column(name).map(|v| Series {
+                        label: r.label.clone(),
+                        col: column(i, v),
+                        run: Some(i),
+                        dash: false,
+                        scale: 1.0,
+                    })
+                })
+                .collect();
+            let _ = write!(body, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            charts.push(Chart::Time {
+                title: name.to_string(),
+                y: name.to_string(),
+                axis: axis_index,
+                series,
+                guides: Vec::new(),
+            });
+        }
+        let _ = write!(
+            out,
+            "<section id=\"other\"><h2>Other recorded channels</h2>\n<div class=\"grid\">{body}</div></section>\n"
+        );
+    }
+    RunContent { html: out, markers }
+}
+
+/// The actuator limits shown as guides: those all folders share.
+fn common_limits(facts: &[Facts]) -> [Option<f64>; 3] {
+    let mut limits = facts.first().map_or([None; 3], |f| f.limits);
+    for f in facts {
+        for (l, o) in limits.iter_mut().zip(f.limits) {
+            if *l != o {
+                *l = None;
+            }
+        }
+    }
+    limits
+}
+
+/// The metrics with their label, unit and window (`steady`: t ≥
+/// steady_after, `observer`: t ≥ observer_after, `all`: the whole run).
+pub(crate) const METRICS: &[(&str, &str, &str)] = &[
+    ("rmse_x", "RMSE x − xd [m]", "steady"),
+    ("rmse_y", "RMSE y − yd [m]", "steady"),
+    ("rmse_z", "RMSE z − zd [m]", "steady"),
+    ("rmse_xe", "RMSE xe [m]", "steady"),
+    ("rmse_ye", "RMSE ye [m]", "steady"),
+    ("rmse_ze", "RMSE ze [m]", "steady"),
+    ("rmse_norm", "RMSE |e| [m]", "steady"),
+    ("max_abs_x", "max |x − xd| [m]", "all"),
+    ("max_abs_y", "max |y − yd| [m]", "all"),
+    ("max_abs_z", "max |z − zd| [m]", "all"),
+    ("max_abs_x_ss", "max |x − xd| after transient [m]", "steady"),
+    ("max_abs_y_ss", "max |y − yd| after transient [m]", "steady"),
+    ("max_abs_z_ss", "max |z − zd| after transient [m]", "steady"),
+    ("max_norm_over_kb", "max |e|/kb", "all"),
+    ("max_axis_over_kb", "max |e_i|/kb", "all"),
+    ("iabs_tau_u", "∫|τu| dt [N·s]", "all"),
+    ("iabs_tau_q", "∫|τq| dt [N·m·s]", "all"),
+    ("iabs_tau_r", "∫|τr| dt [N·m·s]", "all"),
+    ("max_abs_tau_u", "peak |τu| [N]", "all"),
+    ("max_abs_tau_q", "peak |τq| [N·m]", "all"),
+    ("max_abs_tau_r", "peak |τr| [N·m]", "all"),
+    ("eso_rmse_Du", "RLESO RMSE D̂u − Du [m/s²]", "observer"),
+    ("eso_rmse_Dv", "RLESO RMSE D̂v − Dv [m/s²]", "observer"),
+    ("eso_rmse_Dw", "RLESO RMSE D̂w − Dw [m/s²]", "observer"),
+    ("eso_rmse_Dq", "RLESO RMSE D̂q − Dq [rad/s²]", "observer"),
+    ("eso_rmse_Dr", "RLESO RMSE D̂r − Dr [rad/s²]", "observer"),
+    ("Du_rms", "RMS of Du [m/s²]", "observer"),
+    ("Dv_rms", "RMS of Dv [m/s²]", "observer"),
+    ("Dw_rms", "RMS of Dw [m/s²]", "observer"),
+    ("Dq_rms", "RMS of Dq [rad/s²]", "observer"),
+    ("Dr_rms", "RMS of Dr [rad/s²]", "observer"),
+    ("sat_time_tau_u", "time τu at its limit [s]", "all"),
+    ("sat_time_tau_q", "time τq at its limit [s]", "all"),
+    ("sat_time_tau_r", "time τr at its limit [s]", "all"),
+    ("rate_rms_tau_u", "RMS dτu/dt [N/s]", "all"),
+    ("rate_rms_tau_q", "RMS dτq/dt [N·m/s]", "all"),
+    ("rate_rms_tau_r", "RMS dτr/dt [N·m/s]", "all"),
+    ("barrier_violated", "barrier crossed (|e| ≥ kb)", "all"),
+    ("barrier_violation_time", "first barrier crossing [s]", "all"),
+];
+
+/// The label of a metric, or its name.
+pub(crate) fn metric_label(name: &str) -> &str {
+    METRICS
+        .iter()
+        .find(|(n, _, _)| *n == name)
+        .map_or(name, |(_, l, _)| l)
+}
+
+fn window_text(window: &str, fact: &Facts) -> String {
+    match window {
+        "steady" => format!("t ≥ {} s", fact.steady_after),
+        "observer" => format!("t ≥ {} s", fact.observer_after),
+        _ => "whole run".into(),
+    }
+}
+
+/// A metric value as a table cell (4 significant digits; the full value in
+/// `data-value`).
+fn cell(v: Option<&Value>, run: usize, name: &str) -> String {
+    let attrs = format!("data-run=\"{run}\" data-metric=\"{}\"", html(name));
+    match v {
+        Some(Value::Bool(b)) => format!(
+            "<td {attrs} data-value=\"{b}\">{}</td>",
+            if *b { "yes" } else { "no" }
+        ),
+        Some(Value::Number(n)) => {
+            let x = n.as_f64().unwrap_or(f64::NAN);
+            format!("<td {attrs} data-value=\"{n}\">{}</td>", significant(x))
+        }
+        Some(Value::Null) => format!("<td {attrs} data-value=\"null\">—</td>"),
+        Some(other) => format!("<td {attrs}>{}</td>", html(&other.to_string())),
+        None => "<td class=\"absent\">·</td>".into(),
+    }
+}
+
+/// The metrics table of every run: one column per run, early ends
+/// highlighted with time and reason.
+pub(crate) fn metrics_table(runs: &[Run<'_>], facts: &[Facts]) -> String {
+    let mut out = String::from(
+        "<section id=\"metrics\"><h2>Metrics</h2>\n<table class=\"metrics\"><thead><tr><th>metric</th><th>window</th>",
+    );
+    for r in runs {
+        let class = if r.ended_early() { " class=\"early\"" } else { "" };
+        let _ = write!(out, "<th{class}>{}</th>", html(&r.label));
+    }
+    out.push_str("</tr><tr><th>how the run ended</th><th></th>");
+    for r in runs {
+        match &r.end {
+            Some((reason, t, detail)) if reason != "finished" => {
+                let _ = write!(
+                    out,
+                    "<td class=\"early\" title=\"{}\">ended early at t = {} s: {}</td>",
+                    html(detail),
+                    significant(*t),
+                    html(reason)
+                );
+            }
+            Some((_, t, _)) => {
+                let _ = write!(out, "<td>finished at t = {} s</td>", significant(*t));
+            }
+            None => out.push_str("<td>—</td>"),
+        }
+    }
+    out.push_str("</tr></thead><tbody>\n");
+    let mut names: Vec<&str> = METRICS.iter().map(|(n, _, _)| *n).collect();
+    let mut extra: Vec<&str> = runs
+        .iter()
+        .filter_map(|r| r.metrics)
+        .flat_map(|m| m.keys().map(String::as_str))
+        .filter(|k| !names.contains(k))
+        .collect();
+    extra.sort_unstable();
+    extra.dedup();
+    names.extend(extra);
+    let first = facts.first().cloned().unwrap_or_default();
+    for name in names {
+        if !runs
+            .iter()
+            .any(|r| r.metrics.is_some_and(|m| m.contains_key(name)))
+        {
+            continue;
+        }
+        let window = METRICS
+            .iter()
+            .find(|(n, _, _)| *n == name)
+            .map_or("", |(_, _, w)| w);
+        let _ = write!(
+            out,
+            "<tr><th title=\"{}\">{}</th><td class=\"window\">{}</td>",
+            html(name),
+            html(metric_label(name)),
+            html(&window_text(window, &first))
+        );
+        for (i, r) in runs.iter().enumerate() {
+            out.push_str(&cell(r.metrics.and_then(|m| m.get(name)), i, name));
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("</tbody></table>\n");
+    if facts
+        .iter()
+        .any(|f| f.steady_after != first.steady_after || f.observer_after != first.observer_after)
+    {
+        out.push_str("<p class=\"note\">The folders use different metric windows; the window column gives the first folder's (each folder's are in its scenario below).</p>\n");
+    }
+    out.push_str("</section>\n");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(columns: &[&str], rows: usize) -> Trace {
+        Trace {
+            controller: "mine".into(),
+            columns: columns.iter().map(|c| c.to_string()).collect(),
+            data: columns
+                .iter()
+                .enumerate()
+                .map(|(c, _)| (0..rows).map(|r| (r * 10 + c) as f64 * 0.01).collect())
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn wrap_lands_in_the_half_open_circle() {
+        let pi = std::f64::consts::PI;
+        assert!((wrap(3.0 * pi) - pi).abs() < 1e-12);
+        assert!((wrap(-pi) - pi).abs() < 1e-12);
+        assert!((wrap(0.5) - 0.5).abs() < 1e-15);
+        assert!((wrap(-7.0) - (-7.0 + 2.0 * pi)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn barrier_ratio_is_the_error_norm_over_kb() {
+        let mut tr = trace(&["t", "xe", "ye", "ze", "kb"], 1);
+        tr.data = vec![vec![0.0], vec![3.0], vec![0.0], vec![4.0], vec![10.0]];
+        assert_eq!(norm_over_kb(&tr), Some(vec![0.5]));
+        let tr = trace(&["t", "xe", "ye", "ze"], 3);
+        assert_eq!(norm_over_kb(&tr), None, "no kb: no ratio");
+    }
+
+    #[test]
+    fn virtual_yaw_error_wraps_twice() {
+        let pi = std::f64::consts::PI;
+        let mut tr = trace(&["t", "psi", "psi_d", "psie_star"], 1);
+        // ψ − ψd = 2π − 0.1 → −0.1; minus ψe* = −0.2 → +0.1 rad.
+        tr.data = vec![vec![0.0], vec![2.0 * pi], vec![0.1], vec![-0.2]];
+        let v = psi_tilde(&tr).unwrap();
+        assert!((v[0] - 0.1 * DEG).abs() < 1e-9, "{v:?}");
+    }
+}
