@@ -79,7 +79,9 @@
     var table = [xs];
     var series = [{ label: time ? "t [s]" : spec.x }];
     spec.series.forEach(function (s) {
-      table.push(column(s.col, s.scale));
+      var values = column(s.col, s.scale);
+      if (spec.log) { values = values.map(function (v) { return v !== null && v > 0 ? v : null; }); }
+      table.push(values);
       var o = { label: s.label, stroke: colour(s.run), width: 1.5, spanGaps: false, points: { show: !time } };
       if (s.dash && time) { o.dash = [6, 4]; }
       if (!s.label) { o.label = "−kb(t)"; o.show = true; }
@@ -91,7 +93,7 @@
       width: Math.max(320, host.clientWidth),
       height: 260,
       series: series,
-      scales: { x: { time: false }, y: { range: guideRange(spec.guides) } },
+      scales: { x: { time: false }, y: spec.log ? { distr: 3 } : { range: guideRange(spec.guides) } },
       axes: [{ label: time ? "t [s]" : spec.x }, { label: spec.y, size: 70 }],
       legend: { live: true },
       cursor: time ? { sync: { key: cursorSync.key } } : {},
@@ -181,7 +183,7 @@
       return s;
     }
     var firstInitial = 0;
-    spec.params.forEach(function (p, i) { if (firstInitial === 0 && p[0].indexOf("initial.") === 0) { firstInitial = i; } });
+    spec.params.forEach(function (p, i) { if (p[0] === "initial.x") { firstInitial = i; } });
     var px = select("parameter", spec.params, firstInitial);
     var py = select("outcome", spec.outcomes, 0);
     host.appendChild(controls);
@@ -256,6 +258,7 @@
       syncing = false;
     });
   });
+  document.body.setAttribute("data-drawn-ms", String(Math.round(performance.now())));
   document.body.setAttribute("data-drawn", errors.length ? "with-errors" : "yes");
   if (errors.length) { throw errors[0]; }
 })();

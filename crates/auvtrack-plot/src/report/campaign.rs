@@ -161,17 +161,23 @@ pub(crate) fn content(
                 }
             }
         }
-        let _ = write!(out, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
-        charts.push(Chart::Time {
-            title: "envelope of |e|/kb(t) over the runs still running: median, p5 and p95 (dashed)".into(),
-            y: "|e|/kb".into(),
-            axis,
-            series,
-            guides: vec![Guide {
-                value: 1.0,
-                label: "|e| = kb".into(),
-            }],
-        });
+        for log in [false, true] {
+            let _ = write!(out, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            charts.push(Chart::Time {
+                title: format!(
+                    "envelope of |e|/kb(t) over the runs still running: median, p5 and p95 (dashed){}",
+                    if log { ", logarithmic" } else { "" }
+                ),
+                y: "|e|/kb".into(),
+                axis,
+                series: series.clone(),
+                guides: vec![Guide {
+                    value: 1.0,
+                    label: "|e| = kb".into(),
+                }],
+                log,
+            });
+        }
     }
 
     // Sorted metrics, early ends after the finished runs.

@@ -207,6 +207,6 @@ mod tests {
         assert_eq!(s.push(&[1.0, f64::NAN, 0.25]), 0);
         assert_eq!(s.push(&[]), 1);
         let v: serde_json::Value = serde_json::from_str(&s.json()).unwrap();
-        assert_eq!(v, serde_json::json!([[1.0, null, 0.25], []]));
+        assert_eq!(v, serde_json::json!([[1, null, 0.25], []]));
     }
 }

@@ -15,7 +15,7 @@ pub fn significant(x: f64) -> String {
         // The exponent after rounding to four digits (9.9996 → 10.00).
         let rounded: f64 = format!("{x:.3e}").parse().unwrap_or(x);
         let digits = (3 - rounded.abs().log10().floor() as i32).max(0) as usize;
-        format!("{rounded:.digits$}")
+        format!("{x:.digits$}")
     } else {
         format!("{x:.3e}")
     }

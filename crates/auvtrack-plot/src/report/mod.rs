@@ -283,6 +283,7 @@ fn text(v: Option<&Value>) -> String {
     match v {
         Some(Value::String(s)) => s.clone(),
         Some(Value::Null) | None => "—".into(),
+        Some(Value::Number(n)) if n.is_i64() || n.is_u64() => n.to_string(),
         Some(Value::Number(n)) => n.as_f64().map_or_else(|| n.to_string(), significant),
         Some(other) => other.to_string(),
     }

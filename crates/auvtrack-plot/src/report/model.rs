@@ -72,6 +72,8 @@ pub(crate) enum Chart {
         series: Vec<Series>,
         /// Horizontal guides.
         guides: Vec<Guide>,
+        /// Logarithmic y axis.
+        log: bool,
     },
     /// A line/point chart against a column that is not time (not linked).
     Xy {

@@ -462,6 +462,7 @@ pub(crate) fn content(
                 axis: axis_index,
                 series,
                 guides: panel.guides,
+                log: false,
             });
         }
         if !body.is_empty() {
@@ -505,6 +506,7 @@ pub(crate) fn content(
                 axis: axis_index,
                 series,
                 guides: Vec::new(),
+                log: false,
             });
         }
         let _ = write!(
