@@ -133,14 +133,14 @@
         line: { color: colour(p.run), width: p.dash ? 3 : 4, dash: p.dash ? "dash" : "solid" }
       };
     });
-    Plotly.newPlot(plot, traces, {
+    pending.push(Plotly.newPlot(plot, traces, {
       showlegend: false, height: 460, margin: { l: 0, r: 0, t: 10, b: 0 },
       scene: {
         aspectmode: "data",
         xaxis: { title: { text: AXES[0] } }, yaxis: { title: { text: AXES[1] } },
         zaxis: { title: { text: AXES[2] }, autorange: "reversed" }
       }
-    }, PLOTLY_CONFIG);
+    }, PLOTLY_CONFIG));
     legend(host, spec.paths.map(function (p) { return { label: p.label, colour: colour(p.run), dash: p.dash }; }));
   }
 
@@ -159,10 +159,10 @@
     });
     var yaxis = { title: { text: AXES[d[1]] }, scaleanchor: "x", scaleratio: 1 };
     if (d[1] === 2) { yaxis.autorange = "reversed"; }
-    Plotly.newPlot(plot, traces, {
+    pending.push(Plotly.newPlot(plot, traces, {
       showlegend: false, height: 420, margin: { l: 60, r: 10, t: 10, b: 50 },
       xaxis: { title: { text: AXES[d[0]] } }, yaxis: yaxis
-    }, PLOTLY_CONFIG);
+    }, PLOTLY_CONFIG));
     legend(host, spec.paths.map(function (p) { return { label: p.label, colour: colour(p.run), dash: p.dash }; }));
   }
 
@@ -208,18 +208,22 @@
         });
         return { type: "scatter", mode: "markers", hoverinfo: "x+y", x: x, y: y, marker: { color: it.colour, symbol: it.symbol, size: 8 } };
       });
-      Plotly.react(plot, traces, { showlegend: false, height: 420, margin: { l: 70, r: 10, t: 10, b: 50 } }, PLOTLY_CONFIG);
+      return Plotly.react(plot, traces, { showlegend: false, height: 420, margin: { l: 70, r: 10, t: 10, b: 50 } }, PLOTLY_CONFIG);
     }
     px.addEventListener("change", draw);
     py.addEventListener("change", draw);
-    draw();
+    pending.push(draw());
     legend(host, items.map(function (it) { return { label: it.label + (it.symbol === "x" ? " (×)" : " (○)"), colour: it.colour }; }));
   }
 
   var errors = [];
+  var pending = [];
+  var timings = [];
+  var started = performance.now();
   data.charts.forEach(function (spec, i) {
     var host = document.getElementById("chart-" + i);
     if (!host) { return; }
+    var t0 = performance.now();
     try {
       if (spec.kind === "time") { uplotChart(host, spec, true); }
       else if (spec.kind === "xy") { uplotChart(host, spec, false); }
@@ -230,7 +234,14 @@
       errors.push(e);
       host.appendChild(el("p", "error", "this chart could not be drawn: " + e));
     }
+    timings.push([spec.kind, Math.round(performance.now() - t0)]);
   });
+  // How long drawing took (read by the browser test).
+  window.auvtrackTimings = { started: Math.round(started), charts: timings };
+  // The time range each time chart shows (read by the browser test).
+  window.auvtrackTimeRanges = function () {
+    return timeCharts.map(function (u) { return [u.scales.x.min, u.scales.x.max]; });
+  };
 
   window.addEventListener("resize", function () {
     timeCharts.forEach(function (u) {
@@ -258,7 +269,13 @@
       syncing = false;
     });
   });
-  document.body.setAttribute("data-drawn-ms", String(Math.round(performance.now())));
-  document.body.setAttribute("data-drawn", errors.length ? "with-errors" : "yes");
+  // Drawn: every chart, including plotly's asynchronous part.
+  Promise.all(pending).then(function () {
+    document.body.setAttribute("data-drawn-ms", String(Math.round(performance.now())));
+    document.body.setAttribute("data-drawn", errors.length ? "with-errors" : "yes");
+  }, function (e) {
+    document.body.setAttribute("data-drawn", "with-errors");
+    throw e;
+  });
   if (errors.length) { throw errors[0]; }
 })();
