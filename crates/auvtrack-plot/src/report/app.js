@@ -51,14 +51,14 @@
         ctx.fillStyle = "#b03030";
         ctx.fillText(g.label, b.left + 4, y - 3);
       });
-      markers.forEach(function (m) {
+      markers.forEach(function (m, k) {
         var x = u.valToPos(m.t, "x", true);
         if (x < b.left || x > b.left + b.width) { return; }
         ctx.strokeStyle = m.kind === "end" ? "#c4342d" : "#7a5c00";
         ctx.setLineDash(m.kind === "end" ? [] : [2 * devicePixelRatio, 3 * devicePixelRatio]);
         ctx.beginPath(); ctx.moveTo(x, b.top); ctx.lineTo(x, b.top + b.height); ctx.stroke();
         ctx.fillStyle = ctx.strokeStyle;
-        ctx.fillText(m.label, x + 3, b.top + 12);
+        ctx.fillText(m.label, x + 3, b.top + (12 + 13 * (k % 3)) * devicePixelRatio);
       });
       ctx.restore();
     };

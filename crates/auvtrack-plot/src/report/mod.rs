@@ -450,11 +450,11 @@ fn base64(bytes: &[u8]) -> String {
 /// The whole page.
 fn page(title: &str, nav: &str, body: &str, json: &str) -> String {
     let scripts = [UPLOT_JS, PLOTLY_JS, APP_JS];
-    // plotly's WebGL code generator (regl) compiles with `Function`, hence
-    // 'unsafe-eval'; it runs no text of the page, and inline scripts other
-    // than these three (by hash) are refused.
+    // Only these three inline scripts (by hash) may run; no eval, no
+    // network. plotly and uPlot add styles at run time, hence the inline
+    // styles.
     let csp = format!(
-        "default-src 'none'; script-src {} 'unsafe-eval'; style-src 'unsafe-inline'; img-src data: blob:; font-src data:; worker-src blob:; connect-src 'none'; base-uri 'none'; form-action 'none'",
+        "default-src 'none'; script-src {}; style-src 'unsafe-inline'; img-src data: blob:; font-src data:; worker-src blob:; connect-src 'none'; base-uri 'none'; form-action 'none'",
         scripts.map(csp_hash).join(" ")
     );
     let mut out = String::with_capacity(
