@@ -354,6 +354,8 @@ pub(crate) fn content(
 
     // Trajectories.
     let mut paths = Vec::new();
+    // References last, so their dashes show on top of the paths that follow them.
+    let mut references = Vec::new();
     let mut referenced = vec![false; folders.len()];
     for (i, r) in runs.iter().enumerate() {
         let tr = r.trace;
@@ -371,7 +373,7 @@ pub(crate) fn content(
             (referenced[r.folder], tr.column("xd"), tr.column("yd"), tr.column("zd"))
         {
             referenced[r.folder] = true;
-            paths.push(PathRef {
+            references.push(PathRef {
                 label: if many {
                     format!("{} reference p_d", folder_labels[r.folder])
                 } else {
@@ -385,6 +387,7 @@ pub(crate) fn content(
             });
         }
     }
+    paths.extend(references);
     if !paths.is_empty() {
         out.push_str("<section id=\"trajectories\"><h2>Trajectories</h2>\n<p class=\"note\">Depth z is positive down. Drag to rotate the 3-D view, scroll to zoom; double-click a plane view to reset it.</p>\n<div class=\"grid3\">");
         for chart in [
