@@ -31,6 +31,8 @@ DRAW_LIMIT_MS = 2000
 LOAD_FACTOR = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
 
 HOSTILE_NAME = "<img src=x onerror=window.__xss=1>"
+HOSTILE_KEY = "<img src=x onerror=window.__xss=6>"
+HOSTILE_COLUMN = "</script><script>window.__xss=7</script>"
 HOSTILE_DESCRIPTION = (
     "</script><script>window.__xss=2</script> <img src=x onerror=window.__xss=3> "
     "[click](javascript:window.__xss=4) <a href=\"javascript:window.__xss=5\">link</a>"
@@ -77,6 +79,16 @@ def folders():
         "[simulation]\nduration = 25.0\n"
     )
     auvtrack("run", "hostile.toml", "--out", "hostile", "--quiet")
+    # Hostile keys: a metric name and a column name holding markup.
+    keys = OUT / "hostile-keys"
+    shutil.rmtree(keys, ignore_errors=True)
+    shutil.copytree(OUT / "hostile", keys)
+    metrics = json.loads((keys / "metrics.json").read_text())
+    metrics["adrc"][HOSTILE_KEY] = 1.5
+    (keys / "metrics.json").write_text(json.dumps(metrics))
+    csv = (keys / "adrc.csv").read_text().split("\n", 1)
+    (keys / "adrc.csv").write_text(csv[0].replace("dpsie_star", HOSTILE_COLUMN) + "\n" + csv[1])
+    auvtrack("report", "hostile-keys", "--out", "hostile-keys.html", "--quiet")
     return OUT
 
 
@@ -298,4 +310,17 @@ def test_hostile_scenario_text_stays_text(folders, browser):
     assert HOSTILE_NAME in page.text_content("h1")
     assert HOSTILE_DESCRIPTION in page.text_content("#facts")
     assert HOSTILE_DESCRIPTION in page.text_content("#scenario-0")
+    page.close()
+
+
+def test_hostile_keys_stay_text(folders, browser):
+    page, problems, requests = open_report(browser, folders / "hostile-keys.html", "hostile-keys.png")
+    check_drawn(page)
+    check_clean(problems, requests, page)
+    assert page.evaluate("window.__xss") is None, "a script of the folder ran"
+    assert page.evaluate("document.querySelectorAll('img').length") == 0
+    assert page.evaluate("document.scripts.length") == 4
+    assert HOSTILE_KEY in page.text_content("#metrics")
+    titles = page.evaluate("Array.from(document.querySelectorAll('.u-title')).map(e => e.textContent)")
+    assert HOSTILE_COLUMN in titles, "the column is shown as a panel titled with its name"
     page.close()

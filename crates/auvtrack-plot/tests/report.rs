@@ -35,7 +35,11 @@ fn run_folder(dir: &Path, name: &str, controllers: &[(&str, &str)], columns: &[&
         }
         std::fs::write(dir.join(format!("{c}.csv")), csv).unwrap();
         files.push(format!("{c}.csv"));
-        let end_time = if *end == "finished" { (rows - 1) as f64 * 0.1 } else { 1.25 };
+        let end_time = if *end == "finished" {
+            (rows - 1) as f64 * 0.1
+        } else {
+            1.25
+        };
         runs.insert(
             c.to_string(),
             serde_json::json!({"end": end, "end_time": end_time, "detail": "|θ| reached the limit", "samples": rows}),
@@ -52,11 +56,17 @@ fn run_folder(dir: &Path, name: &str, controllers: &[(&str, &str)], columns: &[&
         "figures_seconds": null
     });
     std::fs::write(dir.join("manifest.json"), manifest.to_string()).unwrap();
-    std::fs::write(dir.join("metrics.json"), serde_json::Value::Object(metrics).to_string()).unwrap();
+    std::fs::write(
+        dir.join("metrics.json"),
+        serde_json::Value::Object(metrics).to_string(),
+    )
+    .unwrap();
     let scenario = format!(
         "name = {}\ndescription = {}\n[metrics]\nsteady_after = 20.0\nobserver_after = 5.0\n",
         toml_string(name),
-        toml_string("</script><script>window.__xss = 1</script> <img src=x onerror=alert(2)> [link](javascript:alert(3))")
+        toml_string(
+            "</script><script>window.__xss = 1</script> <img src=x onerror=alert(2)> [link](javascript:alert(3))"
+        )
     );
     std::fs::write(dir.join("scenario.toml"), scenario).unwrap();
 }
@@ -66,10 +76,52 @@ fn toml_string(s: &str) -> String {
 }
 
 const PAPER_COLUMNS: &[&str] = &[
-    "t", "x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r", "xd", "yd", "zd", "theta_d",
-    "psi_d", "tau_u", "tau_q", "tau_r", "Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat", "Du",
-    "Dv", "Dw", "Dq", "Dr", "xe", "ye", "ze", "kb", "ud", "qd", "rd", "ud_td", "qd_td", "rd_td",
-    "dud_td", "dqd_td", "drd_td", "theta_star", "psie_star", "dtheta_star", "dpsie_star",
+    "t",
+    "x",
+    "y",
+    "z",
+    "theta",
+    "psi",
+    "u",
+    "v",
+    "w",
+    "q",
+    "r",
+    "xd",
+    "yd",
+    "zd",
+    "theta_d",
+    "psi_d",
+    "tau_u",
+    "tau_q",
+    "tau_r",
+    "Du_hat",
+    "Dv_hat",
+    "Dw_hat",
+    "Dq_hat",
+    "Dr_hat",
+    "Du",
+    "Dv",
+    "Dw",
+    "Dq",
+    "Dr",
+    "xe",
+    "ye",
+    "ze",
+    "kb",
+    "ud",
+    "qd",
+    "rd",
+    "ud_td",
+    "qd_td",
+    "rd_td",
+    "dud_td",
+    "dqd_td",
+    "drd_td",
+    "theta_star",
+    "psie_star",
+    "dtheta_star",
+    "dpsie_star",
 ];
 
 /// The JSON data of a page.
@@ -92,7 +144,13 @@ fn titles(page: &str) -> Vec<String> {
 fn a_paper_shaped_run_gets_every_panel() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("paper");
-    run_folder(&dir, "paper", &[("adrc", "finished"), ("smc", "finished")], PAPER_COLUMNS, 300);
+    run_folder(
+        &dir,
+        "paper",
+        &[("adrc", "finished"), ("smc", "finished")],
+        PAPER_COLUMNS,
+        300,
+    );
     let page = render(&[Input::new(&dir)]).unwrap();
     let t = titles(&page);
     for expected in [
@@ -109,7 +167,10 @@ fn a_paper_shaped_run_gets_every_panel() {
         assert!(t.iter().any(|x| x == expected), "missing {expected}: {t:?}");
     }
     assert!(!page.contains("id=\"roll\""), "no roll panel without phi");
-    assert!(!page.contains("id=\"other\""), "every paper column has its panel");
+    assert!(
+        !page.contains("id=\"other\""),
+        "every paper column has its panel"
+    );
     let d = data(&page);
     let kinds: Vec<&str> = d["charts"]
         .as_array()
@@ -119,7 +180,9 @@ fn a_paper_shaped_run_gets_every_panel() {
         .collect();
     assert!(kinds.contains(&"path3d") && kinds.contains(&"plane"));
     // Metrics at four significant digits, with the full value beside.
-    assert!(page.contains("data-run=\"1\" data-metric=\"rmse_norm\" data-value=\"0.000382178\">3.822e-4</td>"));
+    assert!(page.contains(
+        "data-run=\"1\" data-metric=\"rmse_norm\" data-value=\"0.000382178\">3.822e-4</td>"
+    ));
     assert!(page.contains(">0.7958</td>"));
 }
 
@@ -128,17 +191,31 @@ fn a_run_without_barrier_observer_or_td_columns_gets_the_panels_it_can_fill() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("open");
     let columns = [
-        "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "xd", "yd",
-        "zd", "theta_d", "psi_d", "delta_r", "delta_s", "n", "my_gain",
+        "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "xd", "yd", "zd",
+        "theta_d", "psi_d", "delta_r", "delta_s", "n", "my_gain",
     ];
     run_folder(&dir, "open-loop", &[("mine", "finished")], &columns, 50);
     let page = render(&[Input::new(&dir)]).unwrap();
     let t = titles(&page);
     assert!(t.iter().any(|x| x == "x − xd (earth frame)"), "{t:?}");
-    for absent in ["barrier ratio |e|/kb(t)", "estimation error D̂u − Du", "TD v2 ≈ du_d/dt", "surge error u − u_d,TD"] {
-        assert!(!t.iter().any(|x| x == absent), "{absent} without its columns: {t:?}");
+    for absent in [
+        "barrier ratio |e|/kb(t)",
+        "estimation error D̂u − Du",
+        "TD v2 ≈ du_d/dt",
+        "surge error u − u_d,TD",
+    ] {
+        assert!(
+            !t.iter().any(|x| x == absent),
+            "{absent} without its columns: {t:?}"
+        );
     }
-    for present in ["roll angle φ", "roll rate p", "rudder angle δr (command dashed)", "propeller speed n (command dashed)", "my_gain"] {
+    for present in [
+        "roll angle φ",
+        "roll rate p",
+        "rudder angle δr (command dashed)",
+        "propeller speed n (command dashed)",
+        "my_gain",
+    ] {
         assert!(t.iter().any(|x| x == present), "{present}: {t:?}");
     }
     assert!(page.contains("<th>mine</th>"));
@@ -148,7 +225,13 @@ fn a_run_without_barrier_observer_or_td_columns_gets_the_panels_it_can_fill() {
 fn an_early_end_is_highlighted_with_time_and_reason() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("early");
-    run_folder(&dir, "early", &[("adrc", "pitch_limit"), ("smc", "finished")], PAPER_COLUMNS, 13);
+    run_folder(
+        &dir,
+        "early",
+        &[("adrc", "pitch_limit"), ("smc", "finished")],
+        PAPER_COLUMNS,
+        13,
+    );
     let page = render(&[Input::new(&dir)]).unwrap();
     assert!(page.contains("<td class=\"early\" title=\"|θ| reached the limit\">ended early at t = 1.250 s: pitch_limit</td>"), "{}", &page[..2000]);
     let markers = &data(&page)["markers"];
@@ -183,7 +266,13 @@ fn the_same_folders_give_the_same_bytes() {
     let a = tmp.path().join("a");
     let b = tmp.path().join("b");
     run_folder(&a, "same", &[("adrc", "finished")], PAPER_COLUMNS, 40);
-    run_folder(&b, "same", &[("adrc", "finished"), ("smc", "finished")], PAPER_COLUMNS, 60);
+    run_folder(
+        &b,
+        "same",
+        &[("adrc", "finished"), ("smc", "finished")],
+        PAPER_COLUMNS,
+        60,
+    );
     let inputs = [Input::new(&a), Input::new(&b)];
     let out1 = tmp.path().join("one.html");
     let out2 = tmp.path().join("two.html");
@@ -211,7 +300,10 @@ fn a_folder_that_is_not_an_output_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let e = render(&[Input::new(tmp.path())]).unwrap_err();
     assert!(matches!(e, ReportError::NotOutput { .. }));
-    assert!(e.to_string().contains("is not an auvtrack output folder"), "{e}");
+    assert!(
+        e.to_string().contains("is not an auvtrack output folder"),
+        "{e}"
+    );
     let missing = tmp.path().join("nothing-here");
     let e = render(&[Input::new(&missing)]).unwrap_err();
     assert!(e.to_string().contains("not a folder"), "{e}");

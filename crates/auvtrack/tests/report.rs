@@ -42,11 +42,20 @@ fn run_writes_a_deterministic_report_listed_in_the_manifest() {
     let one = std::fs::read_to_string(dir.join("one/report.html")).unwrap();
     let two = std::fs::read_to_string(dir.join("two/report.html")).unwrap();
     // The page names its folder; apart from that the bytes are the same.
-    assert_eq!(one.replace("<td>one</td>", ""), two.replace("<td>two</td>", ""));
-    assert!(one.contains("<td>one</td>"), "the committed folder, not the staging one");
+    assert_eq!(
+        one.replace("<td>one</td>", ""),
+        two.replace("<td>two</td>", "")
+    );
+    assert!(
+        one.contains("<td>one</td>"),
+        "the committed folder, not the staging one"
+    );
     assert!(!one.contains(".partial-"));
     let files = json(&dir.join("one/manifest.json"))["files"].clone();
-    assert!(files.as_array().unwrap().iter().any(|f| f == "report.html"), "{files}");
+    assert!(
+        files.as_array().unwrap().iter().any(|f| f == "report.html"),
+        "{files}"
+    );
 }
 
 #[test]
@@ -72,7 +81,10 @@ fn report_compares_folders_and_refuses_other_folders() {
     let b = short(dir, "beta", "[controller.barrier]\nkb0 = 3.0\n");
     run(dir, &a, "alpha", &["--no-plots"]);
     run(dir, &b, "beta", &["--no-plots"]);
-    let o = auvtrack(&["report", "alpha", "beta", "--out", "both.html", "--quiet"], dir);
+    let o = auvtrack(
+        &["report", "alpha", "beta", "--out", "both.html", "--quiet"],
+        dir,
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let page = std::fs::read_to_string(dir.join("both.html")).unwrap();
     for label in ["alpha · ADRC", "alpha · SMC", "beta · ADRC", "beta · SMC"] {
@@ -84,7 +96,10 @@ fn report_compares_folders_and_refuses_other_folders() {
     let o = auvtrack(&["report", "alpha", "photos", "--out", "x.html"], dir);
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
-    assert!(err.contains("photos is not an auvtrack output folder: it has no manifest.json"), "{err}");
+    assert!(
+        err.contains("photos is not an auvtrack output folder: it has no manifest.json"),
+        "{err}"
+    );
     assert!(!dir.join("x.html").exists(), "nothing written");
 }
 
@@ -97,24 +112,50 @@ fn a_run_that_ends_early_gets_a_report_showing_the_end() {
     let o = auvtrack(&["report", "steep", "--out", "steep.html", "--quiet"], dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let page = std::fs::read_to_string(dir.join("steep.html")).unwrap();
-    assert!(page.contains("ended early at t = "), "early end in the metrics table");
+    assert!(
+        page.contains("ended early at t = "),
+        "early end in the metrics table"
+    );
     assert!(page.contains("pitch_limit"));
-    assert!(page.contains("\"kind\":\"end\""), "an end marker on the time axes");
+    assert!(
+        page.contains("\"kind\":\"end\""),
+        "an end marker on the time axes"
+    );
 }
 
 #[test]
 fn mc_writes_a_campaign_report() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let s = short(dir, "draws", "[montecarlo]\n\"initial.x\" = { uniform = [-1.5, -0.5] }\n");
+    let s = short(
+        dir,
+        "draws",
+        "[montecarlo]\n\"initial.x\" = { uniform = [-1.5, -0.5] }\n",
+    );
     let o = auvtrack(
-        &["mc", &s, "--runs", "4", "--seed", "3", "--out", "mc", "--quiet", "--no-plots"],
+        &[
+            "mc",
+            &s,
+            "--runs",
+            "4",
+            "--seed",
+            "3",
+            "--out",
+            "mc",
+            "--quiet",
+            "--no-plots",
+        ],
         dir,
     );
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
-    assert!(!dir.join("mc/report.html").exists(), "--no-plots: no report");
+    assert!(
+        !dir.join("mc/report.html").exists(),
+        "--no-plots: no report"
+    );
     let o = auvtrack(
-        &["mc", &s, "--runs", "4", "--seed", "3", "--out", "mc", "--quiet"],
+        &[
+            "mc", &s, "--runs", "4", "--seed", "3", "--out", "mc", "--quiet",
+        ],
         dir,
     );
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));

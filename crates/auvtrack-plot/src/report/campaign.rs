@@ -49,9 +49,9 @@ pub(crate) fn content(
 ) -> String {
     let mut out = String::new();
     let ctrls = controllers(&c.summary);
-    let _ = write!(
+    let _ = writeln!(
         out,
-        "<section id=\"{id}\"><h2>Monte Carlo campaign: {} ({} runs)</h2>\n",
+        "<section id=\"{id}\"><h2>Monte Carlo campaign: {} ({} runs)</h2>",
         html(label),
         num(c.summary.get("runs"))
     );
@@ -59,7 +59,13 @@ pub(crate) fn content(
     // How the runs ended.
     let mut reasons: Vec<String> = Vec::new();
     for (_, s) in &ctrls {
-        for k in s.get("ends").and_then(Value::as_object).into_iter().flatten().map(|(k, _)| k) {
+        for k in s
+            .get("ends")
+            .and_then(Value::as_object)
+            .into_iter()
+            .flatten()
+            .map(|(k, _)| k)
+        {
             if !reasons.contains(k) {
                 reasons.push(k.clone());
             }
@@ -82,13 +88,21 @@ pub(crate) fn content(
             significant(100.0 * finished / runs)
         );
         for r in &reasons {
-            let n = s.get("ends").and_then(|e| e.get(r)).and_then(Value::as_u64).unwrap_or(0);
-            let class = if r != "finished" && n > 0 { " class=\"early\"" } else { "" };
+            let n = s
+                .get("ends")
+                .and_then(|e| e.get(r))
+                .and_then(Value::as_u64)
+                .unwrap_or(0);
+            let class = if r != "finished" && n > 0 {
+                " class=\"early\""
+            } else {
+                ""
+            };
             let _ = write!(out, "<td{class}>{n}</td>");
         }
-        let _ = write!(
+        let _ = writeln!(
             out,
-            "<td>{} %</td></tr>\n",
+            "<td>{} %</td></tr>",
             significant(100.0 * num(s.get("barrier_violation_rate")))
         );
     }
@@ -134,7 +148,8 @@ pub(crate) fn content(
                 "<td data-controller=\"{}\" data-metric=\"{}\" data-value=\"{}\">{} [{}, {}] ({n})</td>",
                 html(name),
                 html(metric),
-                st.and_then(|s| s.get("median")).map_or("null".to_string(), Value::to_string),
+                st.and_then(|s| s.get("median"))
+                    .map_or("null".to_string(), Value::to_string),
                 significant(median),
                 significant(p5),
                 significant(p95),
@@ -162,7 +177,11 @@ pub(crate) fn content(
             }
         }
         for log in [false, true] {
-            let _ = write!(out, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            let _ = write!(
+                out,
+                "<div class=\"chart\" id=\"chart-{}\"></div>",
+                charts.len()
+            );
             charts.push(Chart::Time {
                 title: format!(
                     "envelope of |e|/kb(t) over the runs still running: median, p5 and p95 (dashed){}",
@@ -184,7 +203,12 @@ pub(crate) fn content(
     let (ctrl_col, end_col) = (c.runs.index("controller"), c.runs.index("end"));
     let rows_of = |name: &str| -> Vec<usize> {
         (0..c.runs.rows.len())
-            .filter(|&r| ctrl_col.and_then(|i| c.runs.rows[r].get(i)).map(String::as_str) == Some(name))
+            .filter(|&r| {
+                ctrl_col
+                    .and_then(|i| c.runs.rows[r].get(i))
+                    .map(String::as_str)
+                    == Some(name)
+            })
             .collect()
     };
     let ended = |r: usize| -> String {
@@ -193,17 +217,33 @@ pub(crate) fn content(
             .cloned()
             .unwrap_or_default()
     };
-    let total = ctrls.iter().map(|(n, _)| rows_of(n).len()).max().unwrap_or(0);
+    let total = ctrls
+        .iter()
+        .map(|(n, _)| rows_of(n).len())
+        .max()
+        .unwrap_or(0);
     let rank = store.push(&(1..=total).map(|i| i as f64).collect::<Vec<_>>());
     for (metric, guide) in SORTED {
-        let Some(m) = c.runs.index(metric) else { continue };
+        let Some(m) = c.runs.index(metric) else {
+            continue;
+        };
         let values = c.runs.numbers(m);
         let mut series = Vec::new();
         let mut early_total = 0;
         for (k, (name, _)) in ctrls.iter().enumerate() {
             let rows = rows_of(name);
-            let mut finished: Vec<f64> = rows.iter().filter(|&&r| ended(r) == "finished").map(|&r| values[r]).filter(|v| v.is_finite()).collect();
-            let mut early: Vec<f64> = rows.iter().filter(|&&r| ended(r) != "finished").map(|&r| values[r]).filter(|v| v.is_finite()).collect();
+            let mut finished: Vec<f64> = rows
+                .iter()
+                .filter(|&&r| ended(r) == "finished")
+                .map(|&r| values[r])
+                .filter(|v| v.is_finite())
+                .collect();
+            let mut early: Vec<f64> = rows
+                .iter()
+                .filter(|&&r| ended(r) != "finished")
+                .map(|&r| values[r])
+                .filter(|v| v.is_finite())
+                .collect();
             early_total += rows.iter().filter(|&&r| ended(r) != "finished").count();
             finished.sort_by(f64::total_cmp);
             early.sort_by(f64::total_cmp);
@@ -228,7 +268,11 @@ pub(crate) fn content(
                 });
             }
         }
-        let _ = write!(out, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+        let _ = write!(
+            out,
+            "<div class=\"chart\" id=\"chart-{}\"></div>",
+            charts.len()
+        );
         charts.push(Chart::Xy {
             title: format!(
                 "{} sorted; {early_total} early ends after the finished runs (where defined)",
@@ -257,13 +301,21 @@ pub(crate) fn content(
         .into_iter()
         .flatten()
         .filter_map(|p| p.get("key").and_then(Value::as_str))
-        .filter_map(|k| c.runs.index(k).map(|i| (k.to_string(), store.push(&c.runs.numbers(i)))))
+        .filter_map(|k| {
+            c.runs
+                .index(k)
+                .map(|i| (k.to_string(), store.push(&c.runs.numbers(i))))
+        })
         .collect();
     if !params.is_empty() {
         let mut outcomes = Vec::new();
         for name in std::iter::once("end_time").chain(SORTED.iter().map(|(m, _)| *m)) {
             if let Some(i) = c.runs.index(name) {
-                let label = if name == "end_time" { "end time [s]" } else { metric_label(name) };
+                let label = if name == "end_time" {
+                    "end time [s]"
+                } else {
+                    metric_label(name)
+                };
                 outcomes.push((label.to_string(), store.push(&c.runs.numbers(i))));
             }
         }
@@ -275,12 +327,19 @@ pub(crate) fn content(
                 .collect()
         };
         out.push_str("<h3>Which draws fail</h3>\n<p class=\"note\">Each point is one run of one controller (○ first controller, × second), coloured by how it ended. Choose the parameter and the outcome.</p>\n");
-        let _ = write!(out, "<div class=\"chart plotly wide\" id=\"chart-{}\"></div>", charts.len());
+        let _ = write!(
+            out,
+            "<div class=\"chart plotly wide\" id=\"chart-{}\"></div>",
+            charts.len()
+        );
         charts.push(Chart::Scatter {
             title: "drawn parameter against outcome".into(),
             params,
             outcomes,
-            controller: column(ctrl_col).iter().map(|c| controller_label(c)).collect(),
+            controller: column(ctrl_col)
+                .iter()
+                .map(|c| controller_label(c))
+                .collect(),
             end: column(end_col),
         });
     }

@@ -90,7 +90,12 @@ pub(crate) struct Axis {
 impl Axis {
     /// The union of the display times of several runs.
     pub fn union(times: &[Vec<f64>]) -> Self {
-        let mut t: Vec<f64> = times.iter().flatten().copied().filter(|x| x.is_finite()).collect();
+        let mut t: Vec<f64> = times
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|x| x.is_finite())
+            .collect();
         t.sort_by(f64::total_cmp);
         t.dedup();
         Self { t }

@@ -129,13 +129,9 @@ mod tests {
         assert_eq!(c(150.0), "150");
         assert_eq!(c(1.5e12), "1.5e12");
         assert_eq!(c(f64::INFINITY), "null");
-        for x in [1.234567e-9, -98765.4321, 3.14159, 0.00999999, 1e300] {
+        for x in [1.234567e-9, -98765.4321, 2.71, 0.00999999, 1e300] {
             let back: f64 = c(x).parse().unwrap();
-            assert!(
-                ((back - x) / x).abs() <= 5e-4,
-                "{x} → {} → {back}",
-                c(x)
-            );
+            assert!(((back - x) / x).abs() <= 5e-4, "{x} → {} → {back}", c(x));
         }
     }
 

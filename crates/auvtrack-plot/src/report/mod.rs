@@ -48,7 +48,8 @@ pub const REPORT_FILE: &str = "report.html";
 
 const UPLOT_JS: &str = include_str!("../../vendor/uplot-1.6.32/uPlot.iife.min.js");
 const UPLOT_CSS: &str = include_str!("../../vendor/uplot-1.6.32/uPlot.min.css");
-const PLOTLY_JS: &str = include_str!("../../vendor/plotly.js-gl3d-dist-min-4.1.1/plotly-gl3d.min.js");
+const PLOTLY_JS: &str =
+    include_str!("../../vendor/plotly.js-gl3d-dist-min-4.1.1/plotly-gl3d.min.js");
 const APP_JS: &str = include_str!("app.js");
 const STYLE_CSS: &str = include_str!("style.css");
 
@@ -121,10 +122,9 @@ pub fn write_report(inputs: &[Input], out: &Path) -> Result<usize, ReportError> 
         path: out.to_path_buf(),
         source,
     };
-    let name = out.file_name().map_or_else(
-        || REPORT_FILE.into(),
-        |n| n.to_string_lossy().into_owned(),
-    );
+    let name = out
+        .file_name()
+        .map_or_else(|| REPORT_FILE.into(), |n| n.to_string_lossy().into_owned());
     let tmp = out.with_file_name(format!(".{name}.partial-{}", std::process::id()));
     std::fs::write(&tmp, page.as_bytes()).map_err(write_error)?;
     std::fs::rename(&tmp, out).map_err(|e| {
@@ -161,9 +161,17 @@ pub fn render(inputs: &[Input]) -> Result<String, ReportError> {
                     .and_then(|r| r.get(&trace.controller))
                     .map(|e| {
                         (
-                            e.get("end").and_then(Value::as_str).unwrap_or("").to_string(),
-                            e.get("end_time").and_then(Value::as_f64).unwrap_or(f64::NAN),
-                            e.get("detail").and_then(Value::as_str).unwrap_or("").to_string(),
+                            e.get("end")
+                                .and_then(Value::as_str)
+                                .unwrap_or("")
+                                .to_string(),
+                            e.get("end_time")
+                                .and_then(Value::as_f64)
+                                .unwrap_or(f64::NAN),
+                            e.get("detail")
+                                .and_then(Value::as_str)
+                                .unwrap_or("")
+                                .to_string(),
                         )
                     });
                 runs.push(Run {
@@ -267,7 +275,13 @@ fn folder_labels(inputs: &[Input], folders: &[Folder]) -> Vec<String> {
                     .file_name()
                     .map_or_else(|| i.shown.clone(), |b| b.to_string_lossy().into_owned());
                 let labelled = format!("{base} ({n})");
-                if names.iter().zip(inputs).filter(|(m, j)| *m == n && j.shown.ends_with(&base)).count() > 1 {
+                if names
+                    .iter()
+                    .zip(inputs)
+                    .filter(|(m, j)| *m == n && j.shown.ends_with(&base))
+                    .count()
+                    > 1
+                {
                     format!("{} ({n})", i.shown)
                 } else {
                     labelled
@@ -292,7 +306,9 @@ fn text(v: Option<&Value>) -> String {
 /// The manifest facts of every folder (no wall times: they differ between
 /// identical runs).
 fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[String]) -> String {
-    let mut out = String::from("<section id=\"facts\"><h2>What was run</h2>\n<table class=\"facts\"><tbody>\n");
+    let mut out = String::from(
+        "<section id=\"facts\"><h2>What was run</h2>\n<table class=\"facts\"><tbody>\n",
+    );
     let mut row = |name: &str, cells: Vec<String>, class: Vec<bool>| {
         let _ = write!(out, "<tr><th>{}</th>", html(name));
         for (c, early) in cells.iter().zip(class) {
@@ -304,7 +320,11 @@ fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[
     let n = folders.len();
     let plain = vec![false; n];
     row("", labels.to_vec(), plain.clone());
-    row("folder", inputs.iter().map(|i| i.shown.clone()).collect(), plain.clone());
+    row(
+        "folder",
+        inputs.iter().map(|i| i.shown.clone()).collect(),
+        plain.clone(),
+    );
     row(
         "kind",
         folders
@@ -316,8 +336,13 @@ fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[
             .collect(),
         plain.clone(),
     );
-    row("description", facts.iter().map(|f| f.description.clone()).collect(), plain.clone());
-    let m = |key: &str| -> Vec<String> { folders.iter().map(|f| text(f.manifest.get(key))).collect() };
+    row(
+        "description",
+        facts.iter().map(|f| f.description.clone()).collect(),
+        plain.clone(),
+    );
+    let m =
+        |key: &str| -> Vec<String> { folders.iter().map(|f| text(f.manifest.get(key))).collect() };
     row("scenario source", m("scenario_source"), plain.clone());
     row("auvtrack version", m("version"), plain.clone());
     row("scenario SHA-256", m("scenario_sha256"), plain.clone());
@@ -343,7 +368,14 @@ fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[
     row("status", status, early);
     let mut names: Vec<String> = Vec::new();
     for f in folders {
-        for k in f.manifest.get("runs").and_then(Value::as_object).into_iter().flatten().map(|(k, _)| k) {
+        for k in f
+            .manifest
+            .get("runs")
+            .and_then(Value::as_object)
+            .into_iter()
+            .flatten()
+            .map(|(k, _)| k)
+        {
             if !names.contains(k) {
                 names.push(k.clone());
             }
@@ -352,22 +384,24 @@ fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[
     for name in names {
         let cells: Vec<(String, bool)> = folders
             .iter()
-            .map(|f| match f.manifest.get("runs").and_then(|r| r.get(&name)) {
-                Some(e) => {
-                    let end = text(e.get("end"));
-                    let at = text(e.get("end_time"));
-                    let detail = text(e.get("detail"));
-                    let samples = text(e.get("samples"));
-                    let early = end != "finished";
-                    let mut s = format!("{end} at t = {at} s, {samples} samples");
-                    if early && detail != "—" && !detail.is_empty() {
-                        s.push_str(": ");
-                        s.push_str(&detail);
+            .map(
+                |f| match f.manifest.get("runs").and_then(|r| r.get(&name)) {
+                    Some(e) => {
+                        let end = text(e.get("end"));
+                        let at = text(e.get("end_time"));
+                        let detail = text(e.get("detail"));
+                        let samples = text(e.get("samples"));
+                        let early = end != "finished";
+                        let mut s = format!("{end} at t = {at} s, {samples} samples");
+                        if early && detail != "—" && !detail.is_empty() {
+                            s.push_str(": ");
+                            s.push_str(&detail);
+                        }
+                        (s, early)
                     }
-                    (s, early)
-                }
-                None => ("—".into(), false),
-            })
+                    None => ("—".into(), false),
+                },
+            )
             .collect();
         let (c, e): (Vec<String>, Vec<bool>) = cells.into_iter().unzip();
         row(&format!("{} run", controller_label(&name)), c, e);
@@ -395,11 +429,13 @@ fn facts_table(inputs: &[Input], folders: &[Folder], facts: &[Facts], labels: &[
 
 /// Each folder's resolved scenario, collapsible and copyable.
 fn scenarios(folders: &[Folder], labels: &[String]) -> String {
-    let mut out = String::from("<section id=\"scenarios\"><h2>Resolved scenarios</h2>\n<p class=\"note\">Save the text as a .toml file and run it with <code>auvtrack run FILE</code> (or <code>auvtrack mc FILE …</code>) to repeat the study.</p>\n");
+    let mut out = String::from(
+        "<section id=\"scenarios\"><h2>Resolved scenarios</h2>\n<p class=\"note\">Save the text as a .toml file and run it with <code>auvtrack run FILE</code> (or <code>auvtrack mc FILE …</code>) to repeat the study.</p>\n",
+    );
     for (i, (f, label)) in folders.iter().zip(labels).enumerate() {
-        let _ = write!(
+        let _ = writeln!(
             out,
-            "<details><summary>scenario.toml of {}</summary><button class=\"copy\" data-target=\"scenario-{i}\">copy</button><pre class=\"scenario\" id=\"scenario-{i}\">{}</pre></details>\n",
+            "<details><summary>scenario.toml of {}</summary><button class=\"copy\" data-target=\"scenario-{i}\">copy</button><pre class=\"scenario\" id=\"scenario-{i}\">{}</pre></details>",
             html(label),
             html(&f.scenario_text)
         );
@@ -412,7 +448,9 @@ fn scenarios(folders: &[Folder], labels: &[String]) -> String {
 fn nav(body: &str) -> String {
     let mut out = String::from("<nav>");
     for part in body.split("<section id=\"").skip(1) {
-        let Some((id, rest)) = part.split_once('"') else { continue };
+        let Some((id, rest)) = part.split_once('"') else {
+            continue;
+        };
         let Some(title) = rest
             .split_once("<h2>")
             .and_then(|(_, t)| t.split_once("</h2>"))
@@ -434,7 +472,11 @@ fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for k in 0..4 {
             if k <= chunk.len() {
@@ -467,14 +509,17 @@ fn page(title: &str, nav: &str, body: &str, json: &str) -> String {
         html(title),
         html(title)
     );
-    let _ = write!(
+    let _ = writeln!(
         out,
-        "<footer>Written by auvtrack {}. Drag across a time plot to zoom (all time axes follow), double-click to zoom out. Tables show the recorded values to four significant digits; plots show the data to four significant digits, and a trace of more than {} rows is drawn as {} buckets, each by its minimum and maximum (peaks kept, moved in time by under one bucket). Embedded: uPlot 1.6.32 and plotly.js-gl3d 4.1.1 (MIT licence); the page loads nothing from the network.</footer>\n",
+        "<footer>Written by auvtrack {}. Drag across a time plot to zoom (all time axes follow), double-click to zoom out. Tables show the recorded values to four significant digits; plots show the data to four significant digits, and a trace of more than {} rows is drawn as {} buckets, each by its minimum and maximum (peaks kept, moved in time by under one bucket). Embedded: uPlot 1.6.32 and plotly.js-gl3d 4.1.1 (MIT licence); the page loads nothing from the network.</footer>",
         env!("CARGO_PKG_VERSION"),
         data::MAX_ROWS,
         data::BUCKETS
     );
-    let _ = write!(out, "<script type=\"application/json\" id=\"report-data\">{json}</script>\n");
+    let _ = writeln!(
+        out,
+        "<script type=\"application/json\" id=\"report-data\">{json}</script>"
+    );
     for s in scripts {
         out.push_str("<script>");
         out.push_str(s);

@@ -8,7 +8,12 @@ use serde_json::Value;
 use super::ReportError;
 
 /// The files of a campaign folder that are not traces of a controller.
-const CAMPAIGN_FILES: [&str; 4] = ["runs.csv", "ratio_traces.csv", "envelope.csv", "summary.json"];
+const CAMPAIGN_FILES: [&str; 4] = [
+    "runs.csv",
+    "ratio_traces.csv",
+    "envelope.csv",
+    "summary.json",
+];
 
 /// One output folder, read.
 #[derive(Debug)]
@@ -177,7 +182,10 @@ pub(crate) fn folder(dir: &Path) -> Result<Folder, ReportError> {
     let scenario: toml::Table = scenario_text
         .parse()
         .map_err(|e| parse_error(&scenario_path, e))?;
-    let command = manifest.get("command").and_then(Value::as_str).unwrap_or("run");
+    let command = manifest
+        .get("command")
+        .and_then(Value::as_str)
+        .unwrap_or("run");
     let content = if command.starts_with("mc") {
         Content::Campaign(Campaign {
             runs: read_table(&dir.join("runs.csv"))?,

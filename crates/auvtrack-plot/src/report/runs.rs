@@ -126,12 +126,63 @@ impl Panel {
 
 /// Every column some panel reads: the rest is shown under "other channels".
 const KNOWN: &[&str] = &[
-    "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "xd", "yd", "zd",
-    "theta_d", "psi_d", "tau_u", "tau_q", "tau_r", "tau_u_cmd", "tau_q_cmd", "tau_r_cmd",
-    "Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat", "Du", "Dv", "Dw", "Dq", "Dr", "xe", "ye",
-    "ze", "kb", "ud", "qd", "rd", "ud_td", "qd_td", "rd_td", "dud_td", "dqd_td", "drd_td",
-    "theta_star", "psie_star", "dtheta_star", "dpsie_star", "delta_r", "delta_s", "n",
-    "delta_r_c", "delta_s_c", "n_c",
+    "t",
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "u",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "xd",
+    "yd",
+    "zd",
+    "theta_d",
+    "psi_d",
+    "tau_u",
+    "tau_q",
+    "tau_r",
+    "tau_u_cmd",
+    "tau_q_cmd",
+    "tau_r_cmd",
+    "Du_hat",
+    "Dv_hat",
+    "Dw_hat",
+    "Dq_hat",
+    "Dr_hat",
+    "Du",
+    "Dv",
+    "Dw",
+    "Dq",
+    "Dr",
+    "xe",
+    "ye",
+    "ze",
+    "kb",
+    "ud",
+    "qd",
+    "rd",
+    "ud_td",
+    "qd_td",
+    "rd_td",
+    "dud_td",
+    "dqd_td",
+    "drd_td",
+    "theta_star",
+    "psie_star",
+    "dtheta_star",
+    "dpsie_star",
+    "delta_r",
+    "delta_s",
+    "n",
+    "delta_r_c",
+    "delta_s_c",
+    "n_c",
 ];
 
 macro_rules! col {
@@ -153,25 +204,56 @@ macro_rules! deg {
 }
 
 /// The sections of time-series panels, in page order: (id, title, panels).
-fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &'static str, Vec<Panel>)> {
+fn sections(
+    limits: [Option<f64>; 3],
+    earth_frame: bool,
+) -> Vec<(&'static str, &'static str, Vec<Panel>)> {
     let mut position = if earth_frame {
         vec![
-            Panel::new("x − xd (earth frame)", "x − xd [m]", vec![("", diff!("x", "xd"), false)]),
-            Panel::new("y − yd (earth frame)", "y − yd [m]", vec![("", diff!("y", "yd"), false)]),
-            Panel::new("z − zd (earth frame)", "z − zd [m]", vec![("", diff!("z", "zd"), false)]),
+            Panel::new(
+                "x − xd (earth frame)",
+                "x − xd [m]",
+                vec![("", diff!("x", "xd"), false)],
+            ),
+            Panel::new(
+                "y − yd (earth frame)",
+                "y − yd [m]",
+                vec![("", diff!("y", "yd"), false)],
+            ),
+            Panel::new(
+                "z − zd (earth frame)",
+                "z − zd [m]",
+                vec![("", diff!("z", "zd"), false)],
+            ),
         ]
     } else {
         let mut p = vec![
-            Panel::new("body-frame error xe with ±kb(t)", "xe [m]", vec![("", col!("xe"), false)]),
-            Panel::new("body-frame error ye with ±kb(t)", "ye [m]", vec![("", col!("ye"), false)]),
-            Panel::new("body-frame error ze with ±kb(t)", "ze [m]", vec![("", col!("ze"), false)]),
+            Panel::new(
+                "body-frame error xe with ±kb(t)",
+                "xe [m]",
+                vec![("", col!("xe"), false)],
+            ),
+            Panel::new(
+                "body-frame error ye with ±kb(t)",
+                "ye [m]",
+                vec![("", col!("ye"), false)],
+            ),
+            Panel::new(
+                "body-frame error ze with ±kb(t)",
+                "ze [m]",
+                vec![("", col!("ze"), false)],
+            ),
         ];
         for panel in &mut p {
             panel.band = true;
         }
         p
     };
-    let mut ratio = Panel::new("barrier ratio |e|/kb(t)", "|e|/kb", vec![("", norm_over_kb, false)]);
+    let mut ratio = Panel::new(
+        "barrier ratio |e|/kb(t)",
+        "|e|/kb",
+        vec![("", norm_over_kb, false)],
+    );
     ratio.guides.push(Guide {
         value: 1.0,
         label: "|e| = kb".into(),
@@ -179,24 +261,52 @@ fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &
     position.push(ratio);
 
     let velocity = vec![
-        Panel::new("surge error u − u_d,TD", "u − u_d,TD [m/s]", vec![("", diff!("u", "ud_td"), false)]),
-        Panel::new("pitch-rate error q − q_d,TD", "q − q_d,TD [rad/s]", vec![("", diff!("q", "qd_td"), false)]),
-        Panel::new("yaw-rate error r − r_d,TD", "r − r_d,TD [rad/s]", vec![("", diff!("r", "rd_td"), false)]),
+        Panel::new(
+            "surge error u − u_d,TD",
+            "u − u_d,TD [m/s]",
+            vec![("", diff!("u", "ud_td"), false)],
+        ),
+        Panel::new(
+            "pitch-rate error q − q_d,TD",
+            "q − q_d,TD [rad/s]",
+            vec![("", diff!("q", "qd_td"), false)],
+        ),
+        Panel::new(
+            "yaw-rate error r − r_d,TD",
+            "r − r_d,TD [rad/s]",
+            vec![("", diff!("r", "rd_td"), false)],
+        ),
         Panel::new(
             "virtual pitch error θ − θ*",
             "θ − θ* [deg]",
-            vec![("", |tr| map2(tr, "theta", "theta_star", |a, b| DEG * (a - b)), false)],
+            vec![(
+                "",
+                |tr| map2(tr, "theta", "theta_star", |a, b| DEG * (a - b)),
+                false,
+            )],
         ),
-        Panel::new("virtual yaw error ψe − ψe* (wrapped)", "ψe − ψe* [deg]", vec![("", psi_tilde, false)]),
+        Panel::new(
+            "virtual yaw error ψe − ψe* (wrapped)",
+            "ψe − ψe* [deg]",
+            vec![("", psi_tilde, false)],
+        ),
         Panel::new(
             "pitch error θ − θd",
             "θ − θd [deg]",
-            vec![("", |tr| map2(tr, "theta", "theta_d", |a, b| DEG * (a - b)), false)],
+            vec![(
+                "",
+                |tr| map2(tr, "theta", "theta_d", |a, b| DEG * (a - b)),
+                false,
+            )],
         ),
         Panel::new(
             "yaw error ψ − ψd (wrapped)",
             "ψ − ψd [deg]",
-            vec![("", |tr| map2(tr, "psi", "psi_d", |a, b| DEG * wrap(a - b)), false)],
+            vec![(
+                "",
+                |tr| map2(tr, "psi", "psi_d", |a, b| DEG * wrap(a - b)),
+                false,
+            )],
         ),
     ];
 
@@ -204,17 +314,26 @@ fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &
         Panel::new(
             "surge force τu: applied, commanded dashed",
             "τu [N]",
-            vec![("", col!("tau_u"), false), (" commanded", col!("tau_u_cmd"), true)],
+            vec![
+                ("", col!("tau_u"), false),
+                (" commanded", col!("tau_u_cmd"), true),
+            ],
         ),
         Panel::new(
             "pitch moment τq: applied, commanded dashed",
             "τq [N·m]",
-            vec![("", col!("tau_q"), false), (" commanded", col!("tau_q_cmd"), true)],
+            vec![
+                ("", col!("tau_q"), false),
+                (" commanded", col!("tau_q_cmd"), true),
+            ],
         ),
         Panel::new(
             "yaw moment τr: applied, commanded dashed",
             "τr [N·m]",
-            vec![("", col!("tau_r"), false), (" commanded", col!("tau_r_cmd"), true)],
+            vec![
+                ("", col!("tau_r"), false),
+                (" commanded", col!("tau_r_cmd"), true),
+            ],
         ),
     ];
     for (panel, limit) in controls.iter_mut().zip(limits) {
@@ -231,25 +350,89 @@ fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &
     }
 
     let disturbances = vec![
-        Panel::new("surge: D (solid) and RLESO D̂ (dashed)", "Du [m/s²]", vec![(" D", col!("Du"), false), (" D̂", col!("Du_hat"), true)]),
-        Panel::new("sway: D (solid) and RLESO D̂ (dashed)", "Dv [m/s²]", vec![(" D", col!("Dv"), false), (" D̂", col!("Dv_hat"), true)]),
-        Panel::new("heave: D (solid) and RLESO D̂ (dashed)", "Dw [m/s²]", vec![(" D", col!("Dw"), false), (" D̂", col!("Dw_hat"), true)]),
-        Panel::new("pitch: D (solid) and RLESO D̂ (dashed)", "Dq [rad/s²]", vec![(" D", col!("Dq"), false), (" D̂", col!("Dq_hat"), true)]),
-        Panel::new("yaw: D (solid) and RLESO D̂ (dashed)", "Dr [rad/s²]", vec![(" D", col!("Dr"), false), (" D̂", col!("Dr_hat"), true)]),
-        Panel::new("estimation error D̂u − Du", "D̂u − Du [m/s²]", vec![("", diff!("Du_hat", "Du"), false)]),
-        Panel::new("estimation error D̂v − Dv", "D̂v − Dv [m/s²]", vec![("", diff!("Dv_hat", "Dv"), false)]),
-        Panel::new("estimation error D̂w − Dw", "D̂w − Dw [m/s²]", vec![("", diff!("Dw_hat", "Dw"), false)]),
-        Panel::new("estimation error D̂q − Dq", "D̂q − Dq [rad/s²]", vec![("", diff!("Dq_hat", "Dq"), false)]),
-        Panel::new("estimation error D̂r − Dr", "D̂r − Dr [rad/s²]", vec![("", diff!("Dr_hat", "Dr"), false)]),
+        Panel::new(
+            "surge: D (solid) and RLESO D̂ (dashed)",
+            "Du [m/s²]",
+            vec![(" D", col!("Du"), false), (" D̂", col!("Du_hat"), true)],
+        ),
+        Panel::new(
+            "sway: D (solid) and RLESO D̂ (dashed)",
+            "Dv [m/s²]",
+            vec![(" D", col!("Dv"), false), (" D̂", col!("Dv_hat"), true)],
+        ),
+        Panel::new(
+            "heave: D (solid) and RLESO D̂ (dashed)",
+            "Dw [m/s²]",
+            vec![(" D", col!("Dw"), false), (" D̂", col!("Dw_hat"), true)],
+        ),
+        Panel::new(
+            "pitch: D (solid) and RLESO D̂ (dashed)",
+            "Dq [rad/s²]",
+            vec![(" D", col!("Dq"), false), (" D̂", col!("Dq_hat"), true)],
+        ),
+        Panel::new(
+            "yaw: D (solid) and RLESO D̂ (dashed)",
+            "Dr [rad/s²]",
+            vec![(" D", col!("Dr"), false), (" D̂", col!("Dr_hat"), true)],
+        ),
+        Panel::new(
+            "estimation error D̂u − Du",
+            "D̂u − Du [m/s²]",
+            vec![("", diff!("Du_hat", "Du"), false)],
+        ),
+        Panel::new(
+            "estimation error D̂v − Dv",
+            "D̂v − Dv [m/s²]",
+            vec![("", diff!("Dv_hat", "Dv"), false)],
+        ),
+        Panel::new(
+            "estimation error D̂w − Dw",
+            "D̂w − Dw [m/s²]",
+            vec![("", diff!("Dw_hat", "Dw"), false)],
+        ),
+        Panel::new(
+            "estimation error D̂q − Dq",
+            "D̂q − Dq [rad/s²]",
+            vec![("", diff!("Dq_hat", "Dq"), false)],
+        ),
+        Panel::new(
+            "estimation error D̂r − Dr",
+            "D̂r − Dr [rad/s²]",
+            vec![("", diff!("Dr_hat", "Dr"), false)],
+        ),
     ];
 
     let td = vec![
-        Panel::new("TD v1 (dashed) against u_d", "u_d [m/s]", vec![(" u_d", col!("ud"), false), (" v1", col!("ud_td"), true)]),
-        Panel::new("TD v1 (dashed) against q_d", "q_d [rad/s]", vec![(" q_d", col!("qd"), false), (" v1", col!("qd_td"), true)]),
-        Panel::new("TD v1 (dashed) against r_d", "r_d [rad/s]", vec![(" r_d", col!("rd"), false), (" v1", col!("rd_td"), true)]),
-        Panel::new("TD v2 ≈ du_d/dt", "du_d/dt [m/s²]", vec![(" v2", col!("dud_td"), false)]),
-        Panel::new("TD v2 ≈ dq_d/dt", "dq_d/dt [rad/s²]", vec![(" v2", col!("dqd_td"), false)]),
-        Panel::new("TD v2 ≈ dr_d/dt", "dr_d/dt [rad/s²]", vec![(" v2", col!("drd_td"), false)]),
+        Panel::new(
+            "TD v1 (dashed) against u_d",
+            "u_d [m/s]",
+            vec![(" u_d", col!("ud"), false), (" v1", col!("ud_td"), true)],
+        ),
+        Panel::new(
+            "TD v1 (dashed) against q_d",
+            "q_d [rad/s]",
+            vec![(" q_d", col!("qd"), false), (" v1", col!("qd_td"), true)],
+        ),
+        Panel::new(
+            "TD v1 (dashed) against r_d",
+            "r_d [rad/s]",
+            vec![(" r_d", col!("rd"), false), (" v1", col!("rd_td"), true)],
+        ),
+        Panel::new(
+            "TD v2 ≈ du_d/dt",
+            "du_d/dt [m/s²]",
+            vec![(" v2", col!("dud_td"), false)],
+        ),
+        Panel::new(
+            "TD v2 ≈ dq_d/dt",
+            "dq_d/dt [rad/s²]",
+            vec![(" v2", col!("dqd_td"), false)],
+        ),
+        Panel::new(
+            "TD v2 ≈ dr_d/dt",
+            "dr_d/dt [rad/s²]",
+            vec![(" v2", col!("drd_td"), false)],
+        ),
     ];
 
     let roll = vec![
@@ -261,12 +444,18 @@ fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &
         Panel::new(
             "rudder angle δr (command dashed)",
             "δr [deg]",
-            vec![("", deg!("delta_r"), false), (" command", deg!("delta_r_c"), true)],
+            vec![
+                ("", deg!("delta_r"), false),
+                (" command", deg!("delta_r_c"), true),
+            ],
         ),
         Panel::new(
             "stern-plane angle δs (command dashed)",
             "δs [deg]",
-            vec![("", deg!("delta_s"), false), (" command", deg!("delta_s_c"), true)],
+            vec![
+                ("", deg!("delta_s"), false),
+                (" command", deg!("delta_s_c"), true),
+            ],
         ),
         Panel::new(
             "propeller speed n (command dashed)",
@@ -277,9 +466,17 @@ fn sections(limits: [Option<f64>; 3], earth_frame: bool) -> Vec<(&'static str, &
 
     vec![
         ("position", "Position errors and the barrier", position),
-        ("velocity", "Velocity, virtual-control and attitude errors", velocity),
+        (
+            "velocity",
+            "Velocity, virtual-control and attitude errors",
+            velocity,
+        ),
         ("controls", "Control inputs", controls),
-        ("disturbances", "Total disturbances D and RLESO estimates D̂", disturbances),
+        (
+            "disturbances",
+            "Total disturbances D and RLESO estimates D̂",
+            disturbances,
+        ),
         ("td", "Tracking-differentiator outputs", td),
         ("roll", "Roll (6-DOF vehicles)", roll),
         ("actuators", "Actuator states", actuators),
@@ -369,9 +566,12 @@ pub(crate) fn content(
                 dash: false,
             });
         }
-        if let (false, Some(x), Some(y), Some(z)) =
-            (referenced[r.folder], tr.column("xd"), tr.column("yd"), tr.column("zd"))
-        {
+        if let (false, Some(x), Some(y), Some(z)) = (
+            referenced[r.folder],
+            tr.column("xd"),
+            tr.column("yd"),
+            tr.column("zd"),
+        ) {
             referenced[r.folder] = true;
             references.push(PathRef {
                 label: if many {
@@ -391,7 +591,9 @@ pub(crate) fn content(
     if !paths.is_empty() {
         out.push_str("<section id=\"trajectories\"><h2>Trajectories</h2>\n<p class=\"note\">Depth z is positive down. Drag to rotate the 3-D view, scroll to zoom; double-click a plane view to reset it.</p>\n<div class=\"grid3\">");
         for chart in [
-            Chart::Path3d { paths: paths.clone() },
+            Chart::Path3d {
+                paths: paths.clone(),
+            },
             Chart::Plane {
                 title: "seen from above (x–y)".into(),
                 dims: [0, 1],
@@ -403,7 +605,11 @@ pub(crate) fn content(
                 paths,
             },
         ] {
-            let _ = write!(out, "<div class=\"chart plotly\" id=\"chart-{}\"></div>", charts.len());
+            let _ = write!(
+                out,
+                "<div class=\"chart plotly\" id=\"chart-{}\"></div>",
+                charts.len()
+            );
             charts.push(chart);
         }
         out.push_str("</div></section>\n");
@@ -458,7 +664,11 @@ pub(crate) fn content(
                     }
                 }
             }
-            let _ = write!(body, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            let _ = write!(
+                body,
+                "<div class=\"chart\" id=\"chart-{}\"></div>",
+                charts.len()
+            );
             charts.push(Chart::Time {
                 title: panel.title,
                 y: panel.y,
@@ -502,7 +712,11 @@ pub(crate) fn content(
                     })
                 })
                 .collect();
-            let _ = write!(body, "<div class=\"chart\" id=\"chart-{}\"></div>", charts.len());
+            let _ = write!(
+                body,
+                "<div class=\"chart\" id=\"chart-{}\"></div>",
+                charts.len()
+            );
             charts.push(Chart::Time {
                 title: name.to_string(),
                 y: name.to_string(),
@@ -574,7 +788,11 @@ pub(crate) const METRICS: &[(&str, &str, &str)] = &[
     ("rate_rms_tau_q", "RMS dτq/dt [N·m/s]", "all"),
     ("rate_rms_tau_r", "RMS dτr/dt [N·m/s]", "all"),
     ("barrier_violated", "barrier crossed (|e| ≥ kb)", "all"),
-    ("barrier_violation_time", "first barrier crossing [s]", "all"),
+    (
+        "barrier_violation_time",
+        "first barrier crossing [s]",
+        "all",
+    ),
 ];
 
 /// The label of a metric, or its name.
@@ -619,7 +837,11 @@ pub(crate) fn metrics_table(runs: &[Run<'_>], facts: &[Facts]) -> String {
         "<section id=\"metrics\"><h2>Metrics</h2>\n<table class=\"metrics\"><thead><tr><th>metric</th><th>window</th>",
     );
     for r in runs {
-        let class = if r.ended_early() { " class=\"early\"" } else { "" };
+        let class = if r.ended_early() {
+            " class=\"early\""
+        } else {
+            ""
+        };
         let _ = write!(out, "<th{class}>{}</th>", html(&r.label));
     }
     out.push_str("</tr><tr><th>how the run ended</th><th></th>");
