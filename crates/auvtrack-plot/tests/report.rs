@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use auvtrack_core::integrate::Sample;
 use auvtrack_plot::report::{Input, ReportError, render, write_report};
 
 /// Write a run folder with one trace per controller, each with `columns`
@@ -75,54 +76,8 @@ fn toml_string(s: &str) -> String {
     format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
 }
 
-const PAPER_COLUMNS: &[&str] = &[
-    "t",
-    "x",
-    "y",
-    "z",
-    "theta",
-    "psi",
-    "u",
-    "v",
-    "w",
-    "q",
-    "r",
-    "xd",
-    "yd",
-    "zd",
-    "theta_d",
-    "psi_d",
-    "tau_u",
-    "tau_q",
-    "tau_r",
-    "Du_hat",
-    "Dv_hat",
-    "Dw_hat",
-    "Dq_hat",
-    "Dr_hat",
-    "Du",
-    "Dv",
-    "Dw",
-    "Dq",
-    "Dr",
-    "xe",
-    "ye",
-    "ze",
-    "kb",
-    "ud",
-    "qd",
-    "rd",
-    "ud_td",
-    "qd_td",
-    "rd_td",
-    "dud_td",
-    "dqd_td",
-    "drd_td",
-    "theta_star",
-    "psie_star",
-    "dtheta_star",
-    "dpsie_star",
-];
+/// The columns of an `auvtrack run` trace of the paper scenario.
+const PAPER_COLUMNS: &[&str] = &Sample::COLUMNS;
 
 /// The JSON data of a page.
 fn data(page: &str) -> serde_json::Value {

@@ -39,18 +39,8 @@ fn format_value(name: &str, m: &Metrics) -> String {
     }
 }
 
-/// Four significant digits: plain between 0.01 and 1e5, scientific outside.
-pub(crate) fn significant(x: f64) -> String {
-    let a = x.abs();
-    if a == 0.0 {
-        "0".into()
-    } else if (1e-2..1e5).contains(&a) {
-        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.3e}")
-    }
-}
+/// Four significant digits (the report's tables use the same rule).
+pub(crate) use auvtrack_plot::report::significant;
 
 /// Display width: combining marks (as in D̂) take no column.
 fn width(s: &str) -> usize {
@@ -93,12 +83,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn four_significant_digits() {
-        assert_eq!(significant(0.7957781), "0.7958");
-        assert_eq!(significant(25934.04), "25934");
-        assert_eq!(significant(682.521), "682.5");
-        assert_eq!(significant(0.000240235), "2.402e-4");
-        assert_eq!(significant(-1.04), "-1.040");
+    fn combining_marks_take_no_column() {
         assert_eq!(width("D̂u"), 2);
     }
 }

@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use super::data::Store;
 use super::format::{html, significant};
-use super::model::{Chart, Guide, Series};
+use super::model::{Chart, Guide, Series, place};
 use super::read::Campaign;
 use super::runs::{controller_label, metric_label};
 
@@ -177,25 +177,25 @@ pub(crate) fn content(
             }
         }
         for log in [false, true] {
-            let _ = write!(
-                out,
-                "<div class=\"chart\" id=\"chart-{}\"></div>",
-                charts.len()
+            place(
+                &mut out,
+                charts,
+                "chart",
+                Chart::Time {
+                    title: format!(
+                        "envelope of |e|/kb(t) over the runs still running: median, p5 and p95 (dashed){}",
+                        if log { ", logarithmic" } else { "" }
+                    ),
+                    y: "|e|/kb".into(),
+                    axis,
+                    series: series.clone(),
+                    guides: vec![Guide {
+                        value: 1.0,
+                        label: "|e| = kb".into(),
+                    }],
+                    log,
+                },
             );
-            charts.push(Chart::Time {
-                title: format!(
-                    "envelope of |e|/kb(t) over the runs still running: median, p5 and p95 (dashed){}",
-                    if log { ", logarithmic" } else { "" }
-                ),
-                y: "|e|/kb".into(),
-                axis,
-                series: series.clone(),
-                guides: vec![Guide {
-                    value: 1.0,
-                    label: "|e| = kb".into(),
-                }],
-                log,
-            });
         }
     }
 
@@ -268,28 +268,28 @@ pub(crate) fn content(
                 });
             }
         }
-        let _ = write!(
-            out,
-            "<div class=\"chart\" id=\"chart-{}\"></div>",
-            charts.len()
+        place(
+            &mut out,
+            charts,
+            "chart",
+            Chart::Xy {
+                title: format!(
+                    "{} sorted; {early_total} early ends after the finished runs (where defined)",
+                    metric_label(metric)
+                ),
+                x: "rank".into(),
+                y: metric_label(metric).into(),
+                xcol: rank,
+                series,
+                guides: guide
+                    .map(|v| Guide {
+                        value: v,
+                        label: "bound".into(),
+                    })
+                    .into_iter()
+                    .collect(),
+            },
         );
-        charts.push(Chart::Xy {
-            title: format!(
-                "{} sorted; {early_total} early ends after the finished runs (where defined)",
-                metric_label(metric)
-            ),
-            x: "rank".into(),
-            y: metric_label(metric).into(),
-            xcol: rank,
-            series,
-            guides: guide
-                .map(|v| Guide {
-                    value: v,
-                    label: "bound".into(),
-                })
-                .into_iter()
-                .collect(),
-        });
     }
     out.push_str("</div>\n");
 
@@ -327,21 +327,21 @@ pub(crate) fn content(
                 .collect()
         };
         out.push_str("<h3>Which draws fail</h3>\n<p class=\"note\">Each point is one run of one controller (○ first controller, × second), coloured by how it ended. Choose the parameter and the outcome.</p>\n");
-        let _ = write!(
-            out,
-            "<div class=\"chart plotly wide\" id=\"chart-{}\"></div>",
-            charts.len()
+        place(
+            &mut out,
+            charts,
+            "chart plotly wide",
+            Chart::Scatter {
+                title: "drawn parameter against outcome".into(),
+                params,
+                outcomes,
+                controller: column(ctrl_col)
+                    .iter()
+                    .map(|c| controller_label(c))
+                    .collect(),
+                end: column(end_col),
+            },
         );
-        charts.push(Chart::Scatter {
-            title: "drawn parameter against outcome".into(),
-            params,
-            outcomes,
-            controller: column(ctrl_col)
-                .iter()
-                .map(|c| controller_label(c))
-                .collect(),
-            end: column(end_col),
-        });
     }
     out.push_str("</section>\n");
     out

@@ -2,6 +2,8 @@
 //! drawn by `app.js` (uPlot for time series and sorted metrics, plotly for
 //! the 3-D path, the plane views and the campaign scatter).
 
+use std::fmt::Write as _;
+
 use serde::Serialize;
 
 /// One line of a chart.
@@ -118,4 +120,15 @@ pub(crate) enum Chart {
         /// End reason of each row.
         end: Vec<String>,
     },
+}
+
+/// Add `chart` to `charts` and its placeholder element (CSS `class`) to
+/// `html`: `app.js` draws chart i into `#chart-i`.
+pub(crate) fn place(html: &mut String, charts: &mut Vec<Chart>, class: &str, chart: Chart) {
+    let _ = write!(
+        html,
+        "<div class=\"{class}\" id=\"chart-{}\"></div>",
+        charts.len()
+    );
+    charts.push(chart);
 }

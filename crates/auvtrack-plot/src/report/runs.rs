@@ -6,11 +6,12 @@
 
 use std::fmt::Write as _;
 
+use auvtrack_core::integrate::Sample;
 use serde_json::Value;
 
 use super::data::{Axis, Decimation, Store};
 use super::format::{html, significant};
-use super::model::{Chart, Guide, Marker, PathRef, Series};
+use super::model::{Chart, Guide, Marker, PathRef, Series, place};
 use super::read::{Folder, Trace};
 use super::scenario::Facts;
 
@@ -124,59 +125,15 @@ impl Panel {
     }
 }
 
-/// Every column some panel reads: the rest is shown under "other channels".
-const KNOWN: &[&str] = &[
-    "t",
-    "x",
-    "y",
-    "z",
-    "phi",
-    "theta",
-    "psi",
-    "u",
-    "v",
-    "w",
-    "p",
-    "q",
-    "r",
-    "xd",
-    "yd",
-    "zd",
-    "theta_d",
-    "psi_d",
-    "tau_u",
-    "tau_q",
-    "tau_r",
+/// The columns some panel reads beyond the recorded row of
+/// [`Sample::COLUMNS`] (commanded inputs, 6-DOF states, actuator states);
+/// any other column is shown under "other recorded channels".
+const EXTRA_KNOWN: &[&str] = &[
     "tau_u_cmd",
     "tau_q_cmd",
     "tau_r_cmd",
-    "Du_hat",
-    "Dv_hat",
-    "Dw_hat",
-    "Dq_hat",
-    "Dr_hat",
-    "Du",
-    "Dv",
-    "Dw",
-    "Dq",
-    "Dr",
-    "xe",
-    "ye",
-    "ze",
-    "kb",
-    "ud",
-    "qd",
-    "rd",
-    "ud_td",
-    "qd_td",
-    "rd_td",
-    "dud_td",
-    "dqd_td",
-    "drd_td",
-    "theta_star",
-    "psie_star",
-    "dtheta_star",
-    "dpsie_star",
+    "phi",
+    "p",
     "delta_r",
     "delta_s",
     "n",
@@ -184,6 +141,10 @@ const KNOWN: &[&str] = &[
     "delta_s_c",
     "n_c",
 ];
+
+fn known(column: &str) -> bool {
+    Sample::COLUMNS.contains(&column) || EXTRA_KNOWN.contains(&column)
+}
 
 macro_rules! col {
     ($name:literal) => {
@@ -605,12 +566,7 @@ pub(crate) fn content(
                 paths,
             },
         ] {
-            let _ = write!(
-                out,
-                "<div class=\"chart plotly\" id=\"chart-{}\"></div>",
-                charts.len()
-            );
-            charts.push(chart);
+            place(&mut out, charts, "chart plotly", chart);
         }
         out.push_str("</div></section>\n");
     }
@@ -664,19 +620,19 @@ pub(crate) fn content(
                     }
                 }
             }
-            let _ = write!(
-                body,
-                "<div class=\"chart\" id=\"chart-{}\"></div>",
-                charts.len()
+            place(
+                &mut body,
+                charts,
+                "chart",
+                Chart::Time {
+                    title: panel.title,
+                    y: panel.y,
+                    axis: axis_index,
+                    series,
+                    guides: panel.guides,
+                    log: false,
+                },
             );
-            charts.push(Chart::Time {
-                title: panel.title,
-                y: panel.y,
-                axis: axis_index,
-                series,
-                guides: panel.guides,
-                log: false,
-            });
         }
         if !body.is_empty() {
             let _ = write!(
@@ -691,7 +647,7 @@ pub(crate) fn content(
     let mut extra: Vec<&str> = Vec::new();
     for r in runs {
         for c in &r.trace.columns {
-            if !KNOWN.contains(&c.as_str()) && !extra.contains(&c.as_str()) {
+            if !known(c) && !extra.contains(&c.as_str()) {
                 extra.push(c);
             }
         }
@@ -712,19 +668,19 @@ pub(crate) fn content(
                     })
                 })
                 .collect();
-            let _ = write!(
-                body,
-                "<div class=\"chart\" id=\"chart-{}\"></div>",
-                charts.len()
+            place(
+                &mut body,
+                charts,
+                "chart",
+                Chart::Time {
+                    title: name.to_string(),
+                    y: name.to_string(),
+                    axis: axis_index,
+                    series,
+                    guides: Vec::new(),
+                    log: false,
+                },
             );
-            charts.push(Chart::Time {
-                title: name.to_string(),
-                y: name.to_string(),
-                axis: axis_index,
-                series,
-                guides: Vec::new(),
-                log: false,
-            });
         }
         let _ = write!(
             out,
