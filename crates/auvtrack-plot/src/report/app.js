@@ -220,21 +220,33 @@
   var pending = [];
   var timings = [];
   var started = performance.now();
-  data.charts.forEach(function (spec, i) {
-    var host = document.getElementById("chart-" + i);
-    if (!host) { return; }
-    var t0 = performance.now();
-    try {
-      if (spec.kind === "time") { uplotChart(host, spec, true); }
-      else if (spec.kind === "xy") { uplotChart(host, spec, false); }
-      else if (spec.kind === "path3d") { path3d(host, spec); }
-      else if (spec.kind === "plane") { plane(host, spec); }
-      else if (spec.kind === "scatter") { scatter(host, spec); }
-    } catch (e) {
-      errors.push(e);
-      host.appendChild(el("p", "error", "this chart could not be drawn: " + e));
-    }
-    timings.push([spec.kind, Math.round(performance.now() - t0)]);
+  // uPlot charts first (fast), then the plotly ones (the WebGL 3-D view is
+  // the slowest), after the browser has had a chance to paint.
+  function isPlotly(spec) { return spec.kind === "path3d" || spec.kind === "plane" || spec.kind === "scatter"; }
+  function drawCharts(which) {
+    data.charts.forEach(function (spec, i) {
+      var host = document.getElementById("chart-" + i);
+      if (!host || !which(spec)) { return; }
+      var t0 = performance.now();
+      try {
+        if (spec.kind === "time") { uplotChart(host, spec, true); }
+        else if (spec.kind === "xy") { uplotChart(host, spec, false); }
+        else if (spec.kind === "path3d") { path3d(host, spec); }
+        else if (spec.kind === "plane") { plane(host, spec); }
+        else if (spec.kind === "scatter") { scatter(host, spec); }
+      } catch (e) {
+        errors.push(e);
+        host.appendChild(el("p", "error", "this chart could not be drawn: " + e));
+      }
+      timings.push([spec.kind, Math.round(performance.now() - t0)]);
+    });
+  }
+  drawCharts(function (spec) { return !isPlotly(spec); });
+  var plotly = new Promise(function (resolve, reject) {
+    setTimeout(function () {
+      drawCharts(isPlotly);
+      Promise.all(pending).then(resolve, reject);
+    }, 0);
   });
   // How long drawing took (read by the browser test).
   window.auvtrackTimings = { started: Math.round(started), charts: timings };
@@ -270,12 +282,14 @@
     });
   });
   // Drawn: every chart, including plotly's asynchronous part.
-  Promise.all(pending).then(function () {
+  plotly.then(function () {
     document.body.setAttribute("data-drawn-ms", String(Math.round(performance.now())));
     document.body.setAttribute("data-drawn", errors.length ? "with-errors" : "yes");
   }, function (e) {
     document.body.setAttribute("data-drawn", "with-errors");
     throw e;
+  }).then(function () {
+    if (errors.length) { throw errors[0]; }
   });
   if (errors.length) { throw errors[0]; }
 })();
