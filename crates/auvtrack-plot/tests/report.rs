@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::closed_loop::Sample;
 use auvtrack_plot::report::{Input, ReportError, render, write_report};
 
 /// Write a run folder with one trace per controller, each with `columns`

@@ -9,7 +9,9 @@
 #![warn(missing_docs)]
 
 pub mod actuator;
+pub mod disk;
 pub mod error;
+mod keypath;
 pub mod keys;
 mod locate;
 pub mod metrics;
@@ -18,9 +20,12 @@ pub mod record;
 pub mod runner;
 pub mod scenario;
 pub mod sensor;
+pub mod simulation;
+pub mod tune;
 mod validate;
 
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
-pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run};
+pub use runner::{ControllerKind, EndReason, RunError, RunOutcome, run, simulation_for};
 pub use scenario::Scenario;
+pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};

@@ -9,6 +9,7 @@ mod mc;
 mod report;
 mod study;
 mod table;
+mod tune;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -62,6 +63,8 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
+    Tune(Box<tune::TuneArgs>),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -86,7 +89,7 @@ struct OutputFlags {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    /// Replace the output folder even if it holds files that are not an auvtrack run, or a run of another scenario; write CSV traces estimated above 2 GB.
     #[arg(long)]
     force: bool,
 }
@@ -180,6 +183,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
         Command::Report { dirs, out, quiet } => report::command(&dirs, &out, quiet),
+        Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(
@@ -190,6 +194,13 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 s.simulation.last_sample() + 1,
                 study::trajectory_kind(&s)
             );
+            let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
+            if estimate.too_large() {
+                println!(
+                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    auvtrack_sim::disk::TooLarge(estimate)
+                );
+            }
             Ok(0)
         }
         Command::Scenario {
@@ -204,14 +215,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
         Command::Scenario {
             action: ScenarioAction::Show { name },
         } => {
-            let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-                let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-                Failure::input(format!(
-                    "no built-in scenario `{name}` (built-in: {})",
-                    names.join(", ")
-                ))
-            })?;
-            print!("{text}");
+            print!("{}", Scenario::builtin_text(&name).map_err(Failure::input)?);
             Ok(0)
         }
     }

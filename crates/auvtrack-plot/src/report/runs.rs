@@ -6,7 +6,7 @@
 
 use std::fmt::Write as _;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::closed_loop::Sample;
 use serde_json::Value;
 
 use super::data::{Axis, Decimation, Store};
