@@ -30,6 +30,9 @@
 //! [`write_campaign_figures`] draws a Monte Carlo campaign's figures
 //! (`mc_metrics`, `mc_envelope`; see [`MC_FIGURE_NAMES`]).
 //!
+//! [`report`] builds the interactive `report.html` of finished output
+//! folders (one, or several compared).
+//!
 //! [`write_figures`] takes one or more labelled runs (typically "ADRC" and
 //! "SMC") and writes the set. The figures are first described as plain
 //! data (panels of lines, see `figure`), then drawn by one renderer for
@@ -43,6 +46,7 @@ mod figures;
 mod font;
 mod montecarlo;
 mod render;
+pub mod report;
 mod trace;
 mod tuning;
 

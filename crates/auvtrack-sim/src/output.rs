@@ -184,6 +184,9 @@ pub struct Manifest {
     /// Why the figures were not written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub figures_error: Option<String>,
+    /// Why the last page (the report) was not written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub report_error: Option<String>,
 }
 
 impl Manifest {
@@ -210,6 +213,7 @@ impl Manifest {
             files: Vec::new(),
             figures_seconds: None,
             figures_error: None,
+            report_error: None,
         }
     }
 
@@ -388,7 +392,8 @@ impl<'a> RunOutputs<'a> {
         self,
         runs: &[ControllerRun],
         figures: &FigureReport,
-    ) -> Result<(PathBuf, Status), WriteError> {
+        last: Option<&LastPage<'_>>,
+    ) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new(
             "run",
             self.scenario,
@@ -401,7 +406,7 @@ impl<'a> RunOutputs<'a> {
             .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
             .collect();
         manifest.files = self.files.clone();
-        seal(self.out, manifest.with_figures(figures))
+        seal(self.out, manifest.with_figures(figures), last)
     }
 }
 
@@ -528,7 +533,8 @@ impl CampaignOutputs {
         run: CampaignRun,
         interrupted: bool,
         figures: &FigureReport,
-    ) -> Result<(PathBuf, Status), WriteError> {
+        last: Option<&LastPage<'_>>,
+    ) -> Result<Sealed, WriteError> {
         let staging = self.file("");
         let kept = self.file(TRACES_DIR);
         let traces: Vec<String> = if kept.is_dir() {
@@ -569,7 +575,7 @@ impl CampaignOutputs {
         manifest.files = self.files.clone();
         let mut manifest = manifest.with_figures(figures);
         manifest.files.extend(traces);
-        seal(self.out, manifest)
+        seal(self.out, manifest, last)
     }
 }
 
@@ -654,12 +660,12 @@ impl TuningOutputs {
         part: TuningPart,
         interrupted: bool,
         figures: &FigureReport,
-    ) -> Result<(PathBuf, Status), WriteError> {
+    ) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new("tune", tuner.base(), &self.source, self.sha256);
         manifest.tuning = Some(part);
         manifest.status = Status::of([], interrupted);
         manifest.files = self.files;
-        seal(self.out, manifest.with_figures(figures))
+        seal(self.out, manifest.with_figures(figures), None)
     }
 }
 
@@ -707,18 +713,63 @@ pub fn tuning_readme(tuner: &Tuner) -> String {
     text
 }
 
+/// A page written last, from the folder's finished files, the manifest
+/// included (the interactive report): its file name and how to write it
+/// given the staging folder and the folder's final path. A failure is a
+/// message: the folder is committed without the page, and the manifest
+/// says why (`report_error`).
+pub struct LastPage<'a> {
+    /// The page's file name in the folder.
+    pub file: &'static str,
+    /// Write the page into the staging folder (first argument) of the
+    /// folder that will be at the second.
+    pub write: &'a dyn Fn(&Path, &Path) -> Result<(), String>,
+}
+
+/// A committed output folder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sealed {
+    /// Where it is.
+    pub target: PathBuf,
+    /// How its runs ended (the exit code: [`Status::exit_code`]).
+    pub status: Status,
+    /// Why its last page was not written, if it was asked for and failed.
+    pub page_error: Option<String>,
+}
+
 /// Add `manifest.json` to the file list, write it, and move the folder
 /// into place: the last step of every output folder.
-fn seal(out: OutputDir, mut manifest: Manifest) -> Result<(PathBuf, Status), WriteError> {
+fn seal(
+    out: OutputDir,
+    mut manifest: Manifest,
+    last: Option<&LastPage<'_>>,
+) -> Result<Sealed, WriteError> {
     let path = out.target().to_path_buf();
     let io = |source| WriteError::Io {
         path: path.clone(),
         source,
     };
+    if let Some(page) = last {
+        manifest.files.push(page.file.into());
+    }
     manifest.files.push(MANIFEST.into());
     out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
+    let page_error = last.and_then(|page| {
+        let error = (page.write)(&out.file(""), &path).err()?;
+        let _ = std::fs::remove_file(out.file(page.file));
+        manifest.files.retain(|f| f != page.file);
+        manifest.report_error = Some(error.clone());
+        Some(error)
+    });
+    if page_error.is_some() {
+        out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
+    }
     let target = out.commit().map_err(io)?;
-    Ok((target, manifest.status))
+    Ok(Sealed {
+        target,
+        status: manifest.status,
+        page_error,
+    })
 }
 
 /// Every file below `dir`, sorted.

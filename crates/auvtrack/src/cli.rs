@@ -38,6 +38,18 @@ pub(crate) enum Command {
     },
     /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
     Mc(McArgs),
+    /// Build one self-contained HTML report of one or more output folders (runs compared side by side).
+    Report {
+        /// Output folders of `auvtrack run` or `auvtrack mc`.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// The HTML file to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
     Tune(Box<TuneArgs>),
     /// Check a scenario file without running it.
@@ -55,9 +67,12 @@ pub(crate) enum Command {
 /// The flags of every command that writes an output folder.
 #[derive(Args, Clone, Copy, Debug)]
 pub(crate) struct OutputFlags {
-    /// Skip the figures.
+    /// Skip the figures and the report.
     #[arg(long)]
     pub no_plots: bool,
+    /// Skip report.html.
+    #[arg(long)]
+    pub no_report: bool,
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,

@@ -10,6 +10,7 @@
 mod cli;
 mod figures;
 mod mc;
+mod report;
 mod study;
 mod table;
 mod tune;
@@ -75,12 +76,14 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let options = study::Options {
                 kinds: controller.kinds(&loaded).map_err(Failure::input)?,
                 plots: !flags.no_plots,
+                report: !flags.no_plots && !flags.no_report,
                 force: flags.force,
                 quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
+        Command::Report { dirs, out, quiet } => report::command(&dirs, &out, quiet),
         Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignId, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
-use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, Status};
+use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage, Status};
 use auvtrack_sim::record::{OutputDir, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -197,9 +197,25 @@ fn finish(
     };
     let planned = run.runs_planned;
     let speed = (run.wall_seconds, run.runs_per_second);
-    let (target, status) = outputs
-        .finish(campaign, id, records, &summary, run, interrupted, &drawn)
+    let write_report = |staging: &Path, target: &Path| crate::report::into_folder(staging, target);
+    let page = LastPage {
+        file: auvtrack_plot::report::REPORT_FILE,
+        write: &write_report,
+    };
+    let report = !flags.no_plots && !flags.no_report;
+    let sealed = outputs
+        .finish(
+            campaign,
+            id,
+            records,
+            &summary,
+            run,
+            interrupted,
+            &drawn,
+            report.then_some(&page),
+        )
         .map_err(Failure::input)?;
+    let (target, status) = (&sealed.target, sealed.status);
     if status == Status::Interrupted {
         eprintln!(
             "interrupted: {} of {planned} runs completed and written to {}",
@@ -213,6 +229,9 @@ fn finish(
     }
     if let Some(failure) = figures::failure(&drawn, &target) {
         return Err(failure);
+    }
+    if let Some(message) = sealed.page_error {
+        return Err(Failure { code: 2, message });
     }
     Ok(status.exit_code())
 }

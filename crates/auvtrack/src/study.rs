@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_sim::output::{ControllerRun, RunOutputs, WriteError};
+use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
 use auvtrack_sim::record::OutputDir;
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
@@ -19,6 +19,8 @@ pub struct Options {
     pub kinds: Vec<ControllerKind>,
     /// Write figures.
     pub plots: bool,
+    /// Write report.html.
+    pub report: bool,
     /// Replace a foreign output folder.
     pub force: bool,
     /// Print nothing but errors.
@@ -94,7 +96,15 @@ pub fn run(
     } else {
         Default::default()
     };
-    let (target, status) = outputs.finish(&runs, &drawn).map_err(failed)?;
+    let write_report = |staging: &Path, target: &Path| crate::report::into_folder(staging, target);
+    let page = LastPage {
+        file: auvtrack_plot::report::REPORT_FILE,
+        write: &write_report,
+    };
+    let sealed = outputs
+        .finish(&runs, &drawn, options.report.then_some(&page))
+        .map_err(failed)?;
+    let target = &sealed.target;
 
     for r in &runs {
         if r.outcome.end.is_early() {
@@ -107,8 +117,11 @@ pub fn run(
         print_comparison(scenario, &table);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = figures::failure(&drawn, &target) {
+    if let Some(failure) = figures::failure(&drawn, target) {
         return Err(failure);
     }
-    Ok(status.exit_code())
+    if let Some(message) = sealed.page_error {
+        return Err(Failure { code: 2, message });
+    }
+    Ok(sealed.status.exit_code())
 }

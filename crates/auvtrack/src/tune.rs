@@ -113,9 +113,10 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         wall_seconds: started.elapsed().as_secs_f64(),
         evaluations_per_second: evaluations as f64 / tuning_seconds.max(1e-9),
     };
-    let (target, status) = outputs
+    let sealed = outputs
         .finish(&tuner, part, interrupted, &drawn)
         .map_err(failed)?;
+    let (target, status) = (&sealed.target, sealed.status);
     if interrupted {
         eprintln!(
             "interrupted after {evaluations} of {} evaluations: the history and the best so far are written to {}",
