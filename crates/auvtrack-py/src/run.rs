@@ -1,0 +1,566 @@
+//! `auvtrack.run` and `auvtrack.RunResult`: one controller through a
+//! scenario on the `auvtrack-sim` loop, its CSV columns kept in memory as
+//! float64 arrays, its metrics, and the CLI's output folder on `save`.
+
+use std::io;
+use std::path::PathBuf;
+
+use auvtrack_core::integrate::Sample;
+use auvtrack_sim::record::{COMMANDED_COLUMNS, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
+use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyString};
+use serde::Serialize;
+
+use crate::guard::background;
+use crate::scenario::{PyScenario, scenario_error};
+
+/// Name of an end reason as the files write it (`finished`, `non_finite`, …).
+pub fn end_name(end: EndReason) -> String {
+    match serde_json::to_value(end) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => format!("{end:?}"),
+    }
+}
+
+/// The end reason called `name`.
+pub fn end_from_name(name: &str) -> PyResult<EndReason> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| PyValueError::new_err(format!("unknown end reason `{name}`")))
+}
+
+/// The controller called `name` (`adrc`, `smc`).
+pub fn kind_from_name(name: &str) -> Option<ControllerKind> {
+    ControllerKind::BOTH.into_iter().find(|k| k.name() == name)
+}
+
+/// A metric value as a Python object: float, bool, or float / None for a time.
+pub fn metric_to_py<'py>(py: Python<'py>, value: MetricValue) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match value {
+        MetricValue::Number(x) => x.into_pyobject(py)?.into_any(),
+        MetricValue::Flag(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        MetricValue::Time(t) => t.into_pyobject(py)?.into_any(),
+    })
+}
+
+/// A metric value of the kind of `template` read back from Python.
+pub fn metric_from_py(template: MetricValue, value: &Bound<'_, PyAny>) -> PyResult<MetricValue> {
+    Ok(match template {
+        MetricValue::Number(_) => MetricValue::Number(value.extract()?),
+        MetricValue::Flag(_) => MetricValue::Flag(value.extract()?),
+        MetricValue::Time(_) => MetricValue::Time(value.extract()?),
+    })
+}
+
+/// The columns of a run's CSV: [`Sample::COLUMNS`], with the commanded
+/// inputs after the applied `tau_r` when the scenario models actuators
+/// (as `auvtrack_sim::record::CsvRecorder` writes them).
+fn column_names(commanded: bool) -> Vec<String> {
+    let mut names: Vec<String> = Vec::with_capacity(Sample::COLUMNS.len() + 3);
+    for name in Sample::COLUMNS {
+        names.push(name.to_string());
+        if commanded && name == "tau_r" {
+            names.extend(COMMANDED_COLUMNS.iter().map(|c| (*c).to_string()));
+        }
+    }
+    names
+}
+
+/// Column-major values of `samples`, in the order of [`column_names`].
+fn columns_of(samples: &[Sample], commanded: bool) -> Vec<Vec<f64>> {
+    let width = Sample::COLUMNS.len() + if commanded { 3 } else { 0 };
+    let tau_r = Sample::COLUMNS
+        .iter()
+        .position(|c| *c == "tau_r")
+        .unwrap_or(Sample::COLUMNS.len());
+    let mut cols: Vec<Vec<f64>> = (0..width)
+        .map(|_| Vec::with_capacity(samples.len()))
+        .collect();
+    for s in samples {
+        let mut j = 0;
+        for (i, v) in s.row().into_iter().enumerate() {
+            cols[j].push(v);
+            j += 1;
+            if commanded && i == tau_r {
+                for c in s.telemetry.command.to_array() {
+                    cols[j].push(c);
+                    j += 1;
+                }
+            }
+        }
+    }
+    cols
+}
+
+/// The result of one controller's run: its recorded columns (one row per
+/// `decimation` control periods, plus the last sample), metrics and end.
+///
+/// `r["x"]` and `r.t` are float64 NumPy arrays (SI units: m, rad, m/s,
+/// rad/s, N, N m, s); `r.columns` lists the names in the CSV's order.
+#[pyclass(name = "RunResult", module = "auvtrack._core", frozen)]
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    scenario: PyScenario,
+    kind: ControllerKind,
+    end: EndReason,
+    detail: String,
+    end_time: f64,
+    samples: u64,
+    wall_seconds: f64,
+    metrics: Vec<(&'static str, MetricValue)>,
+    columns: Vec<String>,
+    data: Vec<Vec<f64>>,
+}
+
+/// One controller's entry in a run folder's manifest (the CLI's fields).
+#[derive(Serialize)]
+struct RunEntry<'a> {
+    end: EndReason,
+    detail: &'a str,
+    end_time: f64,
+    samples: u64,
+    wall_seconds: f64,
+    steps_per_second: f64,
+}
+
+/// A run folder's manifest (the fields `auvtrack run` writes).
+#[derive(Serialize)]
+struct Manifest<'a> {
+    tool: &'static str,
+    version: &'static str,
+    scenario: &'a str,
+    scenario_source: &'a str,
+    scenario_sha256: String,
+    status: &'static str,
+    runs: serde_json::Map<String, serde_json::Value>,
+    files: Vec<String>,
+    figures_seconds: Option<f64>,
+}
+
+impl RunResult {
+    fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    /// The run's CSV in the format of `auvtrack_sim::record::CsvRecorder`
+    /// (shortest round-trip decimals).
+    fn write_csv(&self, path: &std::path::Path) -> io::Result<()> {
+        let file = std::fs::File::create(path)?;
+        let mut w = csv::Writer::from_writer(io::BufWriter::with_capacity(1 << 16, file));
+        w.write_record(&self.columns)?;
+        let rows = self.data.first().map_or(0, Vec::len);
+        let mut field = ryu::Buffer::new();
+        for i in 0..rows {
+            for col in &self.data {
+                w.write_field(field.format(col[i]))?;
+            }
+            w.write_record(None::<&[u8]>)?;
+        }
+        w.flush()
+    }
+
+    fn metrics_json(&self) -> serde_json::Value {
+        let mut map = serde_json::Map::new();
+        for (name, value) in &self.metrics {
+            map.insert(
+                (*name).to_string(),
+                serde_json::to_value(value).unwrap_or(serde_json::Value::Null),
+            );
+        }
+        serde_json::Value::Object(map)
+    }
+
+    /// Write the output folder of `auvtrack run --no-plots` for this run.
+    fn write_folder(&self, target: &std::path::Path, force: bool) -> PyResult<PathBuf> {
+        let out = OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
+        let resolved = self.scenario.inner.to_toml();
+        out.write("scenario.toml", &resolved).map_err(io_err)?;
+        let csv_name = format!("{}.csv", self.kind.name());
+        self.write_csv(&out.file(&csv_name)).map_err(io_err)?;
+        let mut metrics = serde_json::Map::new();
+        metrics.insert(self.kind.name().into(), self.metrics_json());
+        let text = serde_json::to_string_pretty(&metrics).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
+        let entry = RunEntry {
+            end: self.end,
+            detail: &self.detail,
+            end_time: self.end_time,
+            samples: self.samples,
+            wall_seconds: self.wall_seconds,
+            steps_per_second: self.samples as f64 / self.wall_seconds.max(1e-9),
+        };
+        let mut runs = serde_json::Map::new();
+        runs.insert(
+            self.kind.name().into(),
+            serde_json::to_value(entry).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        );
+        let status = match self.end {
+            EndReason::Interrupted => "interrupted",
+            EndReason::Finished => "finished",
+            _ => "ended_early",
+        };
+        let manifest = Manifest {
+            tool: "auvtrack",
+            version: env!("CARGO_PKG_VERSION"),
+            scenario: &self.scenario.inner.name,
+            scenario_source: &self.scenario.source,
+            scenario_sha256: sha256_hex(&resolved),
+            status,
+            runs,
+            files: vec![
+                "scenario.toml".into(),
+                "metrics.json".into(),
+                csv_name,
+                MANIFEST.into(),
+            ],
+            figures_seconds: None,
+        };
+        let text = serde_json::to_string_pretty(&manifest).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        out.write(MANIFEST, &(text + "\n")).map_err(io_err)?;
+        out.commit().map_err(io_err)
+    }
+}
+
+/// Simulate `kind` on `scenario`, keeping every `decimation`-th sample.
+fn simulate(
+    scenario: &PyScenario,
+    kind: ControllerKind,
+    interrupt: &std::sync::atomic::AtomicBool,
+) -> Result<RunResult, RunError> {
+    let sc = &scenario.inner;
+    let sim = &sc.simulation;
+    let mut metrics = MetricsRecorder::for_scenario(sc);
+    let expected = (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 20) as usize;
+    let mut trace = TraceRecorder::new(sim.decimation, expected);
+    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut trace], interrupt)?;
+    let commanded = !sc.actuators.is_ideal();
+    let m: Metrics = metrics.metrics();
+    Ok(RunResult {
+        scenario: scenario.clone(),
+        kind,
+        end: outcome.end,
+        detail: outcome.detail,
+        end_time: outcome.end_time,
+        samples: outcome.samples,
+        wall_seconds: outcome.wall_seconds,
+        metrics: m.entries().to_vec(),
+        columns: column_names(commanded),
+        data: columns_of(&trace.samples, commanded),
+    })
+}
+
+/// Run a scenario with a built-in controller on the Rust loop (plant,
+/// disturbances, current, actuators, sensors and metrics all in Rust; the
+/// GIL is released meanwhile, Ctrl-C raises `KeyboardInterrupt`).
+///
+/// scenario: a `Scenario`, a built-in name (`"paper"`) or a file path.
+/// controller: `"adrc"` (backstepping ADRC with the time-varying barrier),
+///   `"smc"` (backstepping sliding mode) or `"both"` (a dict of the two,
+///   run side by side on the identical plant and disturbance).
+/// decimation: keep one row every `decimation` control periods (plus the
+///   last); `None` takes the scenario's `simulation.decimation`.
+///
+/// Returns a `RunResult` (for `"both"`: `{"adrc": ..., "smc": ...}`).
+/// Raises `ScenarioError` for a bad scenario, `TypeError` for wrong
+/// argument types, `ValueError` for a bad controller name or decimation.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller = None, decimation = None))]
+pub fn run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    controller: Option<&Bound<'py, PyAny>>,
+    decimation: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut sc = PyScenario::from_arg(scenario)?;
+    let which = match controller {
+        None => "adrc".to_string(),
+        Some(c) => c
+            .cast::<PyString>()
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "controller: expected \"adrc\", \"smc\" or \"both\", not {}",
+                    c.get_type().name().map_or("?".into(), |n| n.to_string())
+                ))
+            })?
+            .extract::<String>()?,
+    };
+    let kinds: Vec<ControllerKind> = match which.as_str() {
+        "both" => ControllerKind::BOTH.to_vec(),
+        name => vec![kind_from_name(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "controller: `{name}` is not a controller (\"adrc\", \"smc\" or \"both\")"
+            ))
+        })?],
+    };
+    if let Some(d) = decimation.filter(|d| !d.is_none()) {
+        if d.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(PyTypeError::new_err("decimation: expected an int ≥ 1, not bool"));
+        }
+        let d: i64 = d.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "decimation: expected an int ≥ 1, not {}",
+                d.get_type().name().map_or("?".into(), |n| n.to_string())
+            ))
+        })?;
+        let d = u32::try_from(d)
+            .ok()
+            .filter(|d| *d >= 1)
+            .ok_or_else(|| PyValueError::new_err(format!("decimation = {d}: needs a whole number ≥ 1")))?;
+        sc.inner.simulation.decimation = d;
+    }
+    let results = background(py, |interrupt| {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = kinds
+                .iter()
+                .map(|&kind| {
+                    let sc = &sc;
+                    s.spawn(move || simulate(sc, kind, interrupt))
+                })
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join())
+                .collect::<Vec<_>>()
+        })
+    })?;
+    let mut out = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(Ok(result)) => out.push(result),
+            Ok(Err(e)) => return Err(run_error(e)),
+            Err(payload) => return Err(crate::guard::internal_error(payload.as_ref())),
+        }
+    }
+    if which == "both" {
+        let d = PyDict::new(py);
+        for r in out {
+            d.set_item(r.kind.name(), Bound::new(py, r)?)?;
+        }
+        Ok(d.into_any())
+    } else {
+        let r = out.pop().ok_or_else(|| PyRuntimeError::new_err("internal error: no run"))?;
+        Ok(Bound::new(py, r)?.into_any())
+    }
+}
+
+/// The Python exception for a run failure.
+pub fn run_error(e: RunError) -> PyErr {
+    match e {
+        RunError::InvalidController { .. } => scenario_error(e),
+        RunError::Io(_) => PyIOError::new_err(e.to_string()),
+    }
+}
+
+#[pymethods]
+impl RunResult {
+    /// The recorded column names, in the CSV's order (`t`, `x`, `y`, `z`,
+    /// `theta`, `psi`, `u`, `v`, `w`, `q`, `r`, `xd`, …).
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.columns.clone()
+    }
+
+    /// The column `name` as a new float64 NumPy array. `KeyError` if the
+    /// run has no such column.
+    fn __getitem__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.column(name)
+            .map(|c| c.to_vec().into_pyarray(py))
+            .ok_or_else(|| {
+                PyKeyError::new_err(format!(
+                    "`{name}`: not a column of this run (see RunResult.columns)"
+                ))
+            })
+    }
+
+    fn __contains__(&self, name: &str) -> bool {
+        self.column(name).is_some()
+    }
+
+    fn __len__(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
+    /// Sample times t = k·h of the recorded rows [s] (float64 array).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.__getitem__(py, "t")
+    }
+
+    /// Every column as `{name: float64 array}`, in the CSV's order.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, col) in self.columns.iter().zip(&self.data) {
+            d.set_item(name, col.clone().into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    /// The recorded columns as a pandas `DataFrame` (one row per recorded
+    /// sample, columns in the CSV's order). Raises `ImportError` naming
+    /// pandas when it is not installed.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = crate::guard::pandas(py)?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("columns", self.columns.clone())?;
+        pd.call_method("DataFrame", (self.to_dict(py)?,), Some(&kwargs))
+    }
+
+    /// The metrics of `metrics.json` (RMSEs [m], maxima, control effort
+    /// integrals, observer errors, barrier flags): name → float, bool, or
+    /// float / None for `barrier_violation_time`. A metric whose window
+    /// held no sample is NaN.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, value) in &self.metrics {
+            d.set_item(*name, metric_to_py(py, *value)?)?;
+        }
+        Ok(d)
+    }
+
+    /// How the run ended: "finished", "non_finite", "pitch_limit",
+    /// "barrier_lost" or "interrupted".
+    #[getter]
+    fn end(&self) -> String {
+        end_name(self.end)
+    }
+
+    /// What ended the run, in words (empty when finished).
+    #[getter]
+    fn detail(&self) -> &str {
+        &self.detail
+    }
+
+    /// Time of the last recorded sample [s].
+    #[getter]
+    fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// Control periods simulated (samples k = 0 … samples − 1).
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// Wall time of the simulation loop [s].
+    #[getter]
+    fn wall_seconds(&self) -> f64 {
+        self.wall_seconds
+    }
+
+    /// Which controller ran: "adrc" or "smc".
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.kind.name()
+    }
+
+    /// The scenario that was run (with the decimation used).
+    #[getter]
+    fn scenario(&self) -> PyScenario {
+        self.scenario.clone()
+    }
+
+    /// Write the output folder `auvtrack run --no-plots` writes
+    /// (`scenario.toml`, `<controller>.csv`, `metrics.json`,
+    /// `manifest.json`), replacing an earlier auvtrack run there; a
+    /// folder with other files is refused unless `force`. Returns the path.
+    #[pyo3(signature = (dir, force = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<PathBuf> {
+        let this = self.clone();
+        py.detach(move || this.write_folder(&dir, force))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RunResult(scenario={:?}, controller={:?}, end={:?}, end_time={}, rows={})",
+            self.scenario.inner.name,
+            self.kind.name(),
+            end_name(self.end),
+            self.end_time,
+            self.__len__()
+        )
+    }
+
+    /// Pickle support.
+    fn _state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let metrics = PyDict::new(py);
+        for (name, value) in &self.metrics {
+            metrics.set_item(*name, metric_to_py(py, *value)?)?;
+        }
+        let mut bytes = Vec::with_capacity(self.data.len() * self.__len__() * 8);
+        for col in &self.data {
+            for v in col {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        let state = (
+            self.scenario._state(),
+            self.kind.name(),
+            end_name(self.end),
+            self.detail.clone(),
+            self.end_time,
+            self.samples,
+            self.wall_seconds,
+            metrics,
+            self.columns.clone(),
+            PyBytes::new(py, &bytes),
+        );
+        Ok(state.into_pyobject(py)?.into_any())
+    }
+
+    /// Rebuild from `_state()`.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        #[allow(clippy::type_complexity)]
+        let (scenario, kind, end, detail, end_time, samples, wall_seconds, metrics, columns, bytes): (
+            (String, String),
+            String,
+            String,
+            String,
+            f64,
+            u64,
+            f64,
+            Bound<'_, PyDict>,
+            Vec<String>,
+            Vec<u8>,
+        ) = state.extract()?;
+        let kind = kind_from_name(&kind)
+            .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
+        let mut values = Vec::new();
+        for (name, template) in Metrics::default().entries() {
+            let v = metrics
+                .get_item(name)?
+                .ok_or_else(|| PyValueError::new_err(format!("pickle: metric `{name}` missing")))?;
+            values.push((name, metric_from_py(template, &v)?));
+        }
+        let n = columns.len();
+        let words: Vec<f64> = bytes
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+            .collect();
+        let rows = if n == 0 { 0 } else { words.len() / n };
+        if rows * n != words.len() {
+            return Err(PyValueError::new_err("pickle: column data of the wrong length"));
+        }
+        let data = (0..n).map(|j| words[j * rows..(j + 1) * rows].to_vec()).collect();
+        Ok(Self {
+            scenario: PyScenario::_from_state(scenario)?,
+            kind,
+            end: end_from_name(&end)?,
+            detail,
+            end_time,
+            samples,
+            wall_seconds,
+            metrics: values,
+            columns,
+            data,
+        })
+    }
+}

@@ -1,0 +1,59 @@
+"""auvtrack: trajectory tracking of underactuated AUVs from Python.
+
+The simulation (plant, disturbances, ocean current, actuators, sensors,
+the backstepping ADRC and SMC controllers, metrics, Monte Carlo statistics)
+runs in Rust; results come back as NumPy float64 arrays.
+
+>>> import auvtrack as at
+>>> r = at.run("paper", controller="adrc")
+>>> r["x"][:3], r.metrics["rmse_norm"], r.end
+>>> c = at.mc("paper-mc", runs=20, seed=1)
+>>> c.summary["controllers"]["adrc"]["finished"]
+
+Units are SI throughout: m, rad, m/s, rad/s, N, N m, s.
+"""
+
+from __future__ import annotations
+
+import copyreg as _copyreg
+
+from ._core import (
+    McResult,
+    RunResult,
+    Scenario,
+    ScenarioError,
+    __version__,
+    builtin_scenarios,
+    mc,
+    merge_mc,
+    run,
+)
+
+__all__ = [
+    "McResult",
+    "RunResult",
+    "Scenario",
+    "ScenarioError",
+    "__version__",
+    "builtin_scenarios",
+    "mc",
+    "merge_mc",
+    "run",
+]
+
+
+def _rebuild_scenario(state):
+    return Scenario._from_state(state)
+
+
+def _rebuild_run(state):
+    return RunResult._from_state(state)
+
+
+def _rebuild_mc(state):
+    return McResult._from_state(state)
+
+
+_copyreg.pickle(Scenario, lambda s: (_rebuild_scenario, (s._state(),)))
+_copyreg.pickle(RunResult, lambda r: (_rebuild_run, (r._state(),)))
+_copyreg.pickle(McResult, lambda c: (_rebuild_mc, (c._state(),)))
