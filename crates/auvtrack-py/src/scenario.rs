@@ -33,7 +33,7 @@ pub fn scenario_error(e: impl std::fmt::Display) -> PyErr {
 /// `ScenarioError` (a `ValueError`) with the command line's message.
 /// Read values with `sc["controller.gains.k1"]` (key paths as in a
 /// `[montecarlo]` table), change them with `sc.with_values({...})`.
-#[pyclass(name = "Scenario", module = "auvtrack._core", frozen, eq)]
+#[pyclass(name = "Scenario", module = "auvtrack._core", frozen)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct PyScenario {
     /// The scenario.
@@ -277,6 +277,13 @@ impl PyScenario {
             inner,
             source: self.source.clone(),
         })
+    }
+
+    /// Equal when every value is equal (wherever the scenarios came from).
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyScenario>()
+            .is_ok_and(|o| o.get().inner == self.inner)
     }
 
     fn __repr__(&self) -> String {

@@ -1,0 +1,153 @@
+"""Type stubs of the Rust extension module `auvtrack._core` (see the
+docstrings of the objects themselves for units and meaning)."""
+
+import os
+from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+ScenarioLike = Union["Scenario", str, "os.PathLike[str]"]
+End = Literal["finished", "non_finite", "pitch_limit", "barrier_lost", "interrupted"]
+FloatArray = npt.NDArray[np.float64]
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used (unknown key, wrong type, broken rule);
+    the message is the command line's: source, key path, value, rule."""
+
+def builtin_scenarios() -> List[str]:
+    """Names of the built-in scenarios, `paper` first."""
+
+class Scenario:
+    """A validated scenario (every number of one study)."""
+
+    @staticmethod
+    def builtin(name: str) -> Scenario:
+        """The built-in scenario `name`; `ScenarioError` if there is none."""
+    @staticmethod
+    def from_file(path: Union[str, "os.PathLike[str]"]) -> Scenario:
+        """Read and validate a scenario TOML file; `ScenarioError` on error."""
+    @staticmethod
+    def from_toml(text: str) -> Scenario:
+        """Parse and validate scenario TOML text (unnamed: "scenario")."""
+    @property
+    def name(self) -> str:
+        """The scenario's name."""
+    @property
+    def description(self) -> str:
+        """The one-line description."""
+    def to_toml(self) -> str:
+        """The fully resolved scenario as TOML."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The fully resolved scenario as nested dicts and lists."""
+    def __getitem__(self, key: str) -> Any:
+        """The value at a key path like "controller.gains.k1"; `KeyError` if absent."""
+    def with_values(self, values: Mapping[str, float]) -> Scenario:
+        """A validated copy with numbers written at key paths."""
+    def __eq__(self, other: object) -> bool: ...
+
+class RunResult:
+    """One controller's run: recorded columns (float64 arrays), metrics, end."""
+
+    @property
+    def columns(self) -> List[str]:
+        """Column names in the CSV's order."""
+    def __getitem__(self, name: str) -> FloatArray:
+        """The column `name` (float64, SI units)."""
+    def __contains__(self, name: str) -> bool: ...
+    def __len__(self) -> int:
+        """Recorded rows."""
+    @property
+    def t(self) -> FloatArray:
+        """Sample times of the recorded rows [s]."""
+    def to_dict(self) -> Dict[str, FloatArray]:
+        """Every column as {name: array}."""
+    def to_pandas(self) -> Any:
+        """The columns as a pandas DataFrame (needs pandas)."""
+    @property
+    def metrics(self) -> Dict[str, Union[float, bool, None]]:
+        """The metrics.json names and values."""
+    @property
+    def end(self) -> End:
+        """How the run ended."""
+    @property
+    def detail(self) -> str:
+        """What ended the run, in words (empty when finished)."""
+    @property
+    def end_time(self) -> float:
+        """Time of the last recorded sample [s]."""
+    @property
+    def samples(self) -> int:
+        """Control periods simulated."""
+    @property
+    def wall_seconds(self) -> float:
+        """Wall time of the simulation loop [s]."""
+    @property
+    def controller(self) -> Literal["adrc", "smc"]:
+        """Which controller ran."""
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario that was run."""
+    def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
+        """Write the output folder `auvtrack run --no-plots` writes."""
+
+class McResult:
+    """The results of a Monte Carlo campaign or of one shard of it."""
+
+    @property
+    def runs(self) -> Dict[str, npt.NDArray[Any]]:
+        """The runs.csv columns as arrays."""
+    def to_pandas(self) -> Any:
+        """runs.csv as a pandas DataFrame (needs pandas)."""
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """summary.json as a dict."""
+    @property
+    def summary_json(self) -> str:
+        """summary.json exactly as the command line writes it."""
+    @property
+    def envelope(self) -> Dict[str, npt.NDArray[Any]]:
+        """envelope.csv columns as arrays."""
+    @property
+    def scenario(self) -> Scenario:
+        """The campaign's scenario."""
+    @property
+    def seed(self) -> int: ...
+    @property
+    def shard(self) -> Tuple[int, int]: ...
+    @property
+    def runs_completed(self) -> int: ...
+    @property
+    def wall_seconds(self) -> float: ...
+    @property
+    def samples(self) -> int: ...
+    def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
+        """Write the output folder `auvtrack mc --no-plots` writes."""
+
+@overload
+def run(
+    scenario: ScenarioLike,
+    controller: Literal["adrc", "smc"] = "adrc",
+    decimation: Optional[int] = None,
+) -> RunResult: ...
+@overload
+def run(
+    scenario: ScenarioLike,
+    controller: Literal["both"],
+    decimation: Optional[int] = None,
+) -> Dict[str, RunResult]: ...
+def mc(
+    scenario: ScenarioLike,
+    runs: int,
+    seed: int,
+    jobs: Optional[int] = None,
+    shard: Optional[Union[Tuple[int, int], str]] = None,
+) -> McResult:
+    """Run a Monte Carlo campaign (both controllers per draw)."""
+
+def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
+    """Combine shards exactly as `auvtrack mc merge` does."""
+
+def _internal_error() -> None: ...

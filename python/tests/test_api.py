@@ -1,0 +1,224 @@
+"""The API's names, scenario handling and errors."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import pickle
+import subprocess
+
+import numpy as np
+import pytest
+
+import auvtrack as at
+
+
+def test_version_and_builtins(root):
+    cargo = (root / "Cargo.toml").read_text()
+    assert f'version = "{at.__version__}"' in cargo
+    names = at.builtin_scenarios()
+    assert names[:3] == ["paper", "paper-mc", "line"]
+    assert set(names) == {p.stem for p in (root / "scenarios").glob("*.toml")} & set(names)
+    for n in names:
+        assert at.Scenario.builtin(n).name == n
+
+
+def test_scenario_constructors(tmp_path):
+    sc = at.Scenario.builtin("paper")
+    assert sc.name == "paper" and sc["controller.gains.k1"] == sc.to_dict()["controller"]["gains"]["k1"]
+    assert sc["simulation.substeps"] == 1 and isinstance(sc["simulation.substeps"], int)
+    assert sc["disturbance.u.terms[0].amplitude"] == sc.to_dict()["disturbance"]["u"]["terms"][0]["amplitude"]
+    assert at.Scenario.from_toml(sc.to_toml()) == sc
+    p = tmp_path / "s.toml"
+    p.write_text(sc.to_toml())
+    assert at.Scenario.from_file(p) == sc and at.Scenario.from_file(str(p)) == sc
+    assert at.Scenario.from_toml("").name == "scenario"
+    assert at.Scenario.from_toml('name = "mine"').name == "mine"
+    with pytest.raises(KeyError, match="no such key"):
+        sc["controller.gains.k99"]
+    with pytest.raises(KeyError):
+        sc["a..b"]
+
+
+def test_with_values_is_validated_like_a_file():
+    sc = at.Scenario.builtin("paper")
+    sc2 = sc.with_values({"controller.gains.k1": 0.5, "initial.x": 0.2})
+    assert sc2["controller.gains.k1"] == 0.5 and sc2["initial.x"] == 0.2
+    assert sc["controller.gains.k1"] != 0.5, "the original is unchanged"
+    assert sc.with_values({"simulation.substeps": 2})["simulation.substeps"] == 2
+    with pytest.raises(at.ScenarioError, match=r"`controller\.gains\.k1` = -1: .*positive"):
+        sc.with_values({"controller.gains.k1": -1.0})
+    with pytest.raises(at.ScenarioError, match="controller.gains.k9.*is not a scenario key.*unknown field `k9`"):
+        sc.with_values({"controller.gains.k9": 1.0})
+    with pytest.raises(at.ScenarioError, match="simulation.substeps.*whole number"):
+        sc.with_values({"simulation.substeps": 1.5})
+    with pytest.raises(at.ScenarioError, match="out of range"):
+        sc.with_values({"disturbance.u.terms[9].amplitude": 1.0})
+    with pytest.raises(TypeError, match="numbers"):
+        sc.with_values({"name": "x"})
+    with pytest.raises(TypeError):
+        sc.with_values([("initial.x", 0.1)])
+    assert isinstance(at.ScenarioError("x"), ValueError)
+
+
+BAD = {
+    "unknown_key": "[controller.gains]\nk1 = 0.3\nk9 = 1.0\n",
+    "wrong_type": '[simulation]\nduration = "long"\n',
+    "broken_rule": "[controller.gains]\nk1 = -0.3\n",
+    "syntax": "[simulation\nduration = 3\n",
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_files_raise_the_cli_message(case, cli, tmp_path):
+    path = tmp_path / f"{case}.toml"
+    path.write_text(BAD[case])
+    p = subprocess.run([cli, "validate", str(path)], capture_output=True, text=True)
+    assert p.returncode == 2
+    with pytest.raises(at.ScenarioError) as e:
+        at.Scenario.from_file(path)
+    assert p.stderr.strip() == f"error: {e.value}".strip()
+    # The same message through run() and mc(), which take a path too.
+    with pytest.raises(at.ScenarioError) as e2:
+        at.run(str(path))
+    assert str(e2.value) == str(e.value)
+    with pytest.raises(at.ScenarioError):
+        at.mc(path, runs=1, seed=1)
+
+
+def test_unknown_names_and_missing_tables():
+    with pytest.raises(at.ScenarioError, match="no built-in scenario `nope`"):
+        at.Scenario.builtin("nope")
+    with pytest.raises(at.ScenarioError, match="no scenario file or built-in scenario named `nope`"):
+        at.run("nope")
+    with pytest.raises(at.ScenarioError, match="cannot read"):
+        at.Scenario.from_file("/nonexistent/s.toml")
+    with pytest.raises(at.ScenarioError, match=r"no \[montecarlo\] table"):
+        at.mc("paper", runs=2, seed=1)
+
+
+def test_wrong_argument_types_raise_type_error():
+    for call in [
+        lambda: at.run(42),
+        lambda: at.run(None),
+        lambda: at.run("paper", controller=3),
+        lambda: at.run("paper", decimation="10"),
+        lambda: at.run("paper", decimation=2.5),
+        lambda: at.run("paper", decimation=True),
+        lambda: at.mc("paper-mc", runs="10", seed=1),
+        lambda: at.mc("paper-mc", runs=2, seed=1.5),
+        lambda: at.mc("paper-mc", runs=2, seed=1, jobs="2"),
+        lambda: at.mc("paper-mc", runs=2, seed=1, shard=[1]),
+        lambda: at.Scenario.from_toml(3),
+        lambda: at.Scenario.builtin(None),
+        lambda: at.merge_mc(3),
+        lambda: at.merge_mc([3]),
+    ]:
+        with pytest.raises(TypeError):
+            call()
+
+
+def test_bad_argument_values_raise_value_error():
+    for call in [
+        lambda: at.run("paper", controller="pid"),
+        lambda: at.run("paper", decimation=0),
+        lambda: at.mc("paper-mc", runs=0, seed=1),
+        lambda: at.mc("paper-mc", runs=2, seed=-1),
+        lambda: at.mc("paper-mc", runs=2, seed=1, jobs=0),
+        lambda: at.mc("paper-mc", runs=2, seed=1, shard=(3, 2)),
+        lambda: at.mc("paper-mc", runs=2, seed=1, shard="x"),
+        lambda: at.merge_mc([]),
+    ]:
+        with pytest.raises(ValueError):
+            call()
+
+
+def test_run_result_contents():
+    r = at.run("line", controller="smc", decimation=50)
+    assert r.controller == "smc" and r.end == "finished"
+    assert r.end_time == pytest.approx(r.scenario["simulation.duration"])
+    assert r.t[0] == 0.0 and r.t[-1] == r.end_time
+    assert np.all(np.diff(r.t) > 0)
+    d = r.to_dict()
+    assert list(d) == r.columns and all(v.dtype == np.float64 for v in d.values())
+    assert "x" in r and "nope" not in r
+    with pytest.raises(KeyError):
+        r["nope"]
+    a = r["x"]
+    a[0] = 99.0
+    assert r["x"][0] != 99.0, "each call returns a fresh array"
+    assert isinstance(r.metrics["barrier_violated"], bool)
+    assert math.isfinite(r.metrics["rmse_norm"])
+
+
+def test_an_early_end_is_a_result(tmp_path):
+    sc = at.Scenario.builtin("paper").with_values({"controller.gains.k1": 1e6})
+    r = at.run(sc, controller="adrc")
+    assert r.end in {"non_finite", "pitch_limit", "barrier_lost"}
+    assert r.end_time < 150.0 and r.detail
+
+
+def test_to_pandas():
+    pd = pytest.importorskip("pandas")
+    r = at.run("paper", controller="adrc", decimation=100)
+    df = r.to_pandas()
+    assert list(df.columns) == r.columns and len(df) == len(r)
+    assert (df["x"].to_numpy() == r["x"]).all()
+    c = at.mc("paper-mc", runs=2, seed=1)
+    runs = c.to_pandas()
+    assert list(runs.columns) == list(c.runs) and len(runs) == 4
+    assert isinstance(pd.DataFrame, type)
+
+
+def test_to_pandas_without_pandas_names_it(monkeypatch):
+    import builtins
+
+    real = builtins.__import__
+
+    def no_pandas(name, *args, **kwargs):
+        if name == "pandas":
+            raise ImportError("No module named 'pandas'")
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pandas)
+    monkeypatch.delitem(__import__("sys").modules, "pandas", raising=False)
+    r = at.run("paper", controller="adrc", decimation=1000)
+    with pytest.raises(ImportError, match="pandas"):
+        r.to_pandas()
+
+
+def test_pickling_round_trips():
+    sc = at.Scenario.builtin("paper-mc").with_values({"initial.x": 0.1})
+    assert pickle.loads(pickle.dumps(sc)) == sc
+    r = at.run(sc, controller="adrc", decimation=100)
+    r2 = pickle.loads(pickle.dumps(r))
+    assert r2.columns == r.columns and r2.metrics == r.metrics or all(
+        (a == b) or (a != a and b != b) for a, b in zip(r.metrics.values(), r2.metrics.values())
+    )
+    assert all(np.array_equal(r[c], r2[c], equal_nan=True) for c in r.columns)
+    assert (r2.end, r2.end_time, r2.scenario) == (r.end, r.end_time, r.scenario)
+    c = at.mc("paper-mc", runs=3, seed=2)
+    c2 = pickle.loads(pickle.dumps(c))
+    assert c2.summary_json == c.summary_json and c2.shard == c.shard
+    assert all(np.array_equal(c.runs[k], c2.runs[k]) or c.runs[k].dtype.kind == "f" and np.array_equal(c.runs[k], c2.runs[k], equal_nan=True) for k in c.runs)
+
+
+def _shard(k: int, m: int):
+    import auvtrack
+
+    return auvtrack.mc("paper-mc", runs=4, seed=5, shard=(k, m))
+
+
+def test_shards_travel_between_processes():
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=mp.get_context("spawn")) as pool:
+        shards = list(pool.map(_shard, [1, 2], [2, 2]))
+    assert at.merge_mc(shards).summary_json == at.mc("paper-mc", runs=4, seed=5).summary_json
+
+
+def test_help_teaches():
+    for obj in [at.run, at.mc, at.merge_mc, at.Scenario, at.Scenario.with_values, at.RunResult.save, at.McResult]:
+        assert obj.__doc__ and len(obj.__doc__) > 40, obj
+    assert "decimation" in at.run.__doc__ and "KeyboardInterrupt" in at.run.__doc__
