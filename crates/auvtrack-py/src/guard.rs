@@ -72,8 +72,9 @@ where
             match received {
                 Ok(result) => break Ok(result),
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    break Ok(Err(Box::new("the worker thread ended without a result")
-                        as Box<dyn Any + Send>));
+                    break Ok(Err(
+                        Box::new("the worker thread ended without a result") as Box<dyn Any + Send>
+                    ));
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
                     if let Err(signal) = py.check_signals() {

@@ -32,7 +32,9 @@ fn builtin_scenarios() -> Vec<&'static str> {
 /// that it reaches Python as a `RuntimeError` (internal use).
 #[pyfunction]
 fn _internal_error(py: Python<'_>) -> PyResult<()> {
-    guard::background(py, |_| -> () { panic!("deliberate internal error (test hook)") })
+    guard::background(py, |_| -> () {
+        panic!("deliberate internal error (test hook)")
+    })
 }
 
 /// The extension module.

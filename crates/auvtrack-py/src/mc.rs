@@ -97,7 +97,8 @@ impl McResult {
 
     /// Write the output folder of `auvtrack mc --no-plots`.
     fn write_folder(&self, target: &Path, force: bool) -> PyResult<PathBuf> {
-        let out = OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let out =
+            OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
         let io_err = |e: std::io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
         out.write("scenario.toml", &self.resolved).map_err(io_err)?;
         let (summary, _) =
@@ -133,8 +134,16 @@ impl McResult {
             diverged,
             jobs: self.jobs,
             wall_seconds: self.wall_seconds,
-            runs_per_second: if merged { 0.0 } else { self.records.len() as f64 / wall },
-            steps_per_second: if merged { 0.0 } else { self.samples as f64 / wall },
+            runs_per_second: if merged {
+                0.0
+            } else {
+                self.records.len() as f64 / wall
+            },
+            steps_per_second: if merged {
+                0.0
+            } else {
+                self.samples as f64 / wall
+            },
             merged_from: self.merged_from.clone(),
             files,
             figures_seconds: None,
@@ -151,7 +160,8 @@ impl McResult {
 
 /// A column of strings as a NumPy array (dtype `str`).
 fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
-    py.import("numpy")?.call_method1("array", (PyList::new(py, values)?, "U"))
+    py.import("numpy")?
+        .call_method1("array", (PyList::new(py, values)?, "U"))
 }
 
 /// Parse the `shard=` argument: `(k, m)` or `"k/m"`.
@@ -160,7 +170,10 @@ fn shard_arg(arg: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
         return Ok(Shard::WHOLE);
     };
     if let Ok(s) = a.cast::<PyString>() {
-        return s.extract::<String>()?.parse::<Shard>().map_err(PyValueError::new_err);
+        return s
+            .extract::<String>()?
+            .parse::<Shard>()
+            .map_err(PyValueError::new_err);
     }
     let (k, m): (i64, i64) = a.extract().map_err(|_| {
         PyTypeError::new_err("shard: expected a tuple (k, m) of ints with 1 ≤ k ≤ m, or \"k/m\"")
@@ -174,7 +187,9 @@ fn shard_arg(arg: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
 /// below `min`.
 fn count_arg(name: &str, arg: &Bound<'_, PyAny>, min: u64) -> PyResult<u64> {
     if arg.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!("{name}: expected an int, not bool")));
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected an int, not bool"
+        )));
     }
     let v: i128 = arg.extract().map_err(|_| {
         PyTypeError::new_err(format!(
@@ -245,8 +260,9 @@ pub fn mc(
         jobs: jobs.unwrap_or(0),
         keep_traces: 0,
     };
-    let threads =
-        jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get));
+    let threads = jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
     let started = std::time::Instant::now();
     let outcome = background(py, |interrupt: &AtomicBool| {
         montecarlo::execute(&campaign, &plan, None, interrupt, &|| {})
@@ -341,7 +357,12 @@ impl McResult {
         d.set_item("run", run.into_pyarray(py))?;
         d.set_item(
             "controller",
-            str_array(py, rows.iter().map(|(_, c)| c.kind.name().to_string()).collect())?,
+            str_array(
+                py,
+                rows.iter()
+                    .map(|(_, c)| c.kind.name().to_string())
+                    .collect(),
+            )?,
         )?;
         for (j, key) in self.campaign.keys().iter().enumerate() {
             let v: Vec<f64> = rows.iter().map(|(r, _)| r.values[j]).collect();
@@ -393,7 +414,8 @@ impl McResult {
     /// ADRC-vs-SMC win rates; the drawn parameters' statistics.
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?.call_method1("loads", (self.summary_text()?,))
+        py.import("json")?
+            .call_method1("loads", (self.summary_text()?,))
     }
 
     /// `envelope.csv` as `{name: NumPy array}`: `t` [s], and per controller

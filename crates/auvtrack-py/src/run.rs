@@ -177,7 +177,8 @@ impl RunResult {
 
     /// Write the output folder of `auvtrack run --no-plots` for this run.
     fn write_folder(&self, target: &std::path::Path, force: bool) -> PyResult<PathBuf> {
-        let out = OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let out =
+            OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
         let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
         let resolved = self.scenario.inner.to_toml();
         out.write("scenario.toml", &resolved).map_err(io_err)?;
@@ -185,7 +186,8 @@ impl RunResult {
         self.write_csv(&out.file(&csv_name)).map_err(io_err)?;
         let mut metrics = serde_json::Map::new();
         metrics.insert(self.kind.name().into(), self.metrics_json());
-        let text = serde_json::to_string_pretty(&metrics).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let text = serde_json::to_string_pretty(&metrics)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
         let entry = RunEntry {
             end: self.end,
@@ -221,7 +223,8 @@ impl RunResult {
             ],
             figures_seconds: None,
         };
-        let text = serde_json::to_string_pretty(&manifest).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let text = serde_json::to_string_pretty(&manifest)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         out.write(MANIFEST, &(text + "\n")).map_err(io_err)?;
         out.commit().map_err(io_err)
     }
@@ -300,7 +303,9 @@ pub fn run<'py>(
     };
     if let Some(d) = decimation.filter(|d| !d.is_none()) {
         if d.is_instance_of::<pyo3::types::PyBool>() {
-            return Err(PyTypeError::new_err("decimation: expected an int ≥ 1, not bool"));
+            return Err(PyTypeError::new_err(
+                "decimation: expected an int ≥ 1, not bool",
+            ));
         }
         let d: i64 = d.extract().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -308,10 +313,9 @@ pub fn run<'py>(
                 d.get_type().name().map_or("?".into(), |n| n.to_string())
             ))
         })?;
-        let d = u32::try_from(d)
-            .ok()
-            .filter(|d| *d >= 1)
-            .ok_or_else(|| PyValueError::new_err(format!("decimation = {d}: needs a whole number ≥ 1")))?;
+        let d = u32::try_from(d).ok().filter(|d| *d >= 1).ok_or_else(|| {
+            PyValueError::new_err(format!("decimation = {d}: needs a whole number ≥ 1"))
+        })?;
         sc.inner.simulation.decimation = d;
     }
     let results = background(py, |interrupt| {
@@ -323,10 +327,7 @@ pub fn run<'py>(
                     s.spawn(move || simulate(sc, kind, interrupt))
                 })
                 .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join())
-                .collect::<Vec<_>>()
+            handles.into_iter().map(|h| h.join()).collect::<Vec<_>>()
         })
     })?;
     let mut out = Vec::with_capacity(results.len());
@@ -344,7 +345,9 @@ pub fn run<'py>(
         }
         Ok(d.into_any())
     } else {
-        let r = out.pop().ok_or_else(|| PyRuntimeError::new_err("internal error: no run"))?;
+        let r = out
+            .pop()
+            .ok_or_else(|| PyRuntimeError::new_err("internal error: no run"))?;
         Ok(Bound::new(py, r)?.into_any())
     }
 }
@@ -545,11 +548,15 @@ impl RunResult {
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
             .collect();
-        let rows = if n == 0 { 0 } else { words.len() / n };
+        let rows = words.len().checked_div(n).unwrap_or(0);
         if rows * n != words.len() {
-            return Err(PyValueError::new_err("pickle: column data of the wrong length"));
+            return Err(PyValueError::new_err(
+                "pickle: column data of the wrong length",
+            ));
         }
-        let data = (0..n).map(|j| words[j * rows..(j + 1) * rows].to_vec()).collect();
+        let data = (0..n)
+            .map(|j| words[j * rows..(j + 1) * rows].to_vec())
+            .collect();
         Ok(Self {
             scenario: PyScenario::_from_state(scenario)?,
             kind,

@@ -212,7 +212,9 @@ impl PyScenario {
                     k.get_type().name().map_or("?".into(), |n| n.to_string())
                 ))
             })?;
-            if v.is_instance_of::<PyBool>() || !(v.is_instance_of::<PyInt>() || v.is_instance_of::<PyFloat>()) {
+            if v.is_instance_of::<PyBool>()
+                || !(v.is_instance_of::<PyInt>() || v.is_instance_of::<PyFloat>())
+            {
                 return Err(PyTypeError::new_err(format!(
                     "with_values: `{key}` = {}: values are numbers (int or float), not {}",
                     v.repr()?,
