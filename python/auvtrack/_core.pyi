@@ -150,4 +150,31 @@ def mc(
 def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
     """Combine shards exactly as `auvtrack mc merge` does."""
 
+class TrackingDifferentiator:
+    """Han's discrete tracking differentiator (v1 tracks the input, v2 its derivative)."""
+
+    def __init__(self, r: float, h: float, h0: Optional[float] = None) -> None: ...
+    def update(self, v: float) -> Tuple[float, float]:
+        """Feed one sample; the updated (v1, v2)."""
+    def update_many(self, v: FloatArray) -> Tuple[FloatArray, FloatArray]:
+        """Feed a sequence; (v1, v2) after each sample."""
+    def output(self) -> Tuple[float, float]: ...
+    @property
+    def r(self) -> float: ...
+    @property
+    def h(self) -> float: ...
+    @property
+    def h0(self) -> float: ...
+
+class Rleso:
+    """Reduced-order linear extended state observer of one velocity channel."""
+
+    def __init__(self, omega: float, nu0: float = 0.0) -> None: ...
+    def estimate(self, nu: float) -> float:
+        """The disturbance estimate for the measured velocity."""
+    def update(self, h: float, nu: float, known: float) -> None:
+        """One observer step of h seconds."""
+    @property
+    def omega(self) -> float: ...
+
 def _internal_error() -> None: ...

@@ -11,6 +11,7 @@
 //! Built by maturin from `python/pyproject.toml` (`pip install ./python`);
 //! not a default workspace member, so `cargo test` needs no Python.
 
+mod blocks;
 mod guard;
 mod mc;
 mod run;
@@ -45,6 +46,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<run::RunResult>()?;
     m.add_class::<mc::McResult>()?;
+    m.add_class::<blocks::PyTrackingDifferentiator>()?;
+    m.add_class::<blocks::PyRleso>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;

@@ -5,7 +5,7 @@
 use std::io;
 use std::path::PathBuf;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_sim::record::{COMMANDED_COLUMNS, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
 use numpy::{IntoPyArray, PyArray1};
