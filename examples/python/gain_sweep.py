@@ -1,5 +1,6 @@
 """Sweep the ADRC's surge-channel gain k1 on the `paper` scenario and plot
-how the tracking error and the control effort change (matplotlib).
+how the tracking error and the control effort change (matplotlib); gains
+whose run ended early (the pitch limit, from k1 ≈ 0.8 on) are shaded.
 
     pip install ./python matplotlib
     python examples/python/gain_sweep.py            # writes gain_sweep.png
@@ -19,7 +20,7 @@ import auvtrack as at
 
 def main(out: str = "gain_sweep.png") -> None:
     base = at.Scenario.builtin("paper")
-    gains = np.linspace(0.1, 1.5, 15)
+    gains = np.linspace(0.1, 1.0, 10)
     rmse, effort, ends = [], [], []
     for k1 in gains:
         r = at.run(base.with_values({"controller.gains.k1": float(k1)}), controller="adrc")
@@ -33,12 +34,17 @@ def main(out: str = "gain_sweep.png") -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    ok = np.array([e == "finished" for e in ends])
+    rmse, effort = np.array(rmse), np.array(effort)
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(gains, rmse, "o-", label="RMSE of |e| after the transient [m]")
+    ax.plot(gains[ok], rmse[ok], "o-", label="RMSE of |e| after the transient [m]")
     ax.set_xlabel("k1 [1/s]")
     ax.set_ylabel("RMSE |e| [m]")
     ax2 = ax.twinx()
-    ax2.plot(gains, effort, "s--", color="tab:red", label="∫|tau_u| dt [N s]")
+    ax2.plot(gains[ok], effort[ok], "s--", color="tab:red", label="∫|tau_u| dt [N s]")
+    for k1, end in zip(gains[~ok], np.array(ends)[~ok]):
+        ax.axvspan(k1 - 0.05, k1 + 0.05, color="0.9")
+        ax.text(k1, ax.get_ylim()[0], end.replace("_", " "), rotation=90, va="bottom", ha="center", fontsize=8)
     ax2.set_ylabel("∫|tau_u| dt [N s]")
     default = base["controller.gains.k1"]
     ax.axvline(default, color="grey", lw=0.8)
