@@ -273,7 +273,10 @@ fn simulate(
 /// Raises `ScenarioError` for a bad scenario, `TypeError` for wrong
 /// argument types, `ValueError` for a bad controller name or decimation.
 #[pyfunction]
-#[pyo3(signature = (scenario, controller = None, decimation = None))]
+#[pyo3(
+    signature = (scenario, controller = None, decimation = None),
+    text_signature = "(scenario, controller='adrc', decimation=None)"
+)]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
