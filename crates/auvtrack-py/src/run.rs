@@ -5,13 +5,12 @@
 use std::io;
 use std::path::PathBuf;
 
-use auvtrack_core::Sample;
-use auvtrack_sim::record::{COMMANDED_COLUMNS, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
+use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyString};
+use pyo3::types::{PyDict, PyString};
 use serde::Serialize;
 
 use crate::guard::background;
@@ -54,44 +53,27 @@ pub fn metric_from_py(template: MetricValue, value: &Bound<'_, PyAny>) -> PyResu
     })
 }
 
-/// The columns of a run's CSV: [`Sample::COLUMNS`], with the commanded
-/// inputs after the applied `tau_r` when the scenario models actuators
-/// (as `auvtrack_sim::record::CsvRecorder` writes them).
-fn column_names(commanded: bool) -> Vec<String> {
-    let mut names: Vec<String> = Vec::with_capacity(Sample::COLUMNS.len() + 3);
-    for name in Sample::COLUMNS {
-        names.push(name.to_string());
-        if commanded && name == "tau_r" {
-            names.extend(COMMANDED_COLUMNS.iter().map(|c| (*c).to_string()));
-        }
-    }
-    names
-}
-
-/// Column-major values of `samples`, in the order of [`column_names`].
-fn columns_of(samples: &[Sample], commanded: bool) -> Vec<Vec<f64>> {
-    let width = Sample::COLUMNS.len() + if commanded { 3 } else { 0 };
-    let tau_r = Sample::COLUMNS
+/// The header and the column-major values of a run's CSV as
+/// `auvtrack_sim::record::CsvRecorder` writes it (shortest round-trip
+/// decimals, so the values read back are the recorded floats).
+fn parse_table(text: &str) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let columns: Vec<String> = reader
+        .headers()
+        .map_err(io::Error::other)?
         .iter()
-        .position(|c| *c == "tau_r")
-        .unwrap_or(Sample::COLUMNS.len());
-    let mut cols: Vec<Vec<f64>> = (0..width)
-        .map(|_| Vec::with_capacity(samples.len()))
+        .map(str::to_string)
         .collect();
-    for s in samples {
-        let mut j = 0;
-        for (i, v) in s.row().into_iter().enumerate() {
-            cols[j].push(v);
-            j += 1;
-            if commanded && i == tau_r {
-                for c in s.telemetry.command.to_array() {
-                    cols[j].push(c);
-                    j += 1;
-                }
-            }
+    let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
+    for record in reader.records() {
+        let record = record.map_err(io::Error::other)?;
+        for (col, field) in data.iter_mut().zip(record.iter()) {
+            col.push(field.parse().map_err(|_| {
+                io::Error::other(format!("the run's CSV holds `{field}`, not a number"))
+            })?);
         }
     }
-    cols
+    Ok((columns, data))
 }
 
 /// The result of one controller's run: its recorded columns (one row per
@@ -112,6 +94,8 @@ pub struct RunResult {
     metrics: Vec<(&'static str, MetricValue)>,
     columns: Vec<String>,
     data: Vec<Vec<f64>>,
+    /// The CSV text the sim's recorder wrote.
+    csv: String,
 }
 
 /// One controller's entry in a run folder's manifest (the CLI's fields).
@@ -147,23 +131,6 @@ impl RunResult {
             .map(|i| self.data[i].as_slice())
     }
 
-    /// The run's CSV in the format of `auvtrack_sim::record::CsvRecorder`
-    /// (shortest round-trip decimals).
-    fn write_csv(&self, path: &std::path::Path) -> io::Result<()> {
-        let file = std::fs::File::create(path)?;
-        let mut w = csv::Writer::from_writer(io::BufWriter::with_capacity(1 << 16, file));
-        w.write_record(&self.columns)?;
-        let rows = self.data.first().map_or(0, Vec::len);
-        let mut field = ryu::Buffer::new();
-        for i in 0..rows {
-            for col in &self.data {
-                w.write_field(field.format(col[i]))?;
-            }
-            w.write_record(None::<&[u8]>)?;
-        }
-        w.flush()
-    }
-
     fn metrics_json(&self) -> serde_json::Value {
         let mut map = serde_json::Map::new();
         for (name, value) in &self.metrics {
@@ -183,7 +150,7 @@ impl RunResult {
         let resolved = self.scenario.inner.to_toml();
         out.write("scenario.toml", &resolved).map_err(io_err)?;
         let csv_name = format!("{}.csv", self.kind.name());
-        self.write_csv(&out.file(&csv_name)).map_err(io_err)?;
+        out.write(&csv_name, &self.csv).map_err(io_err)?;
         let mut metrics = serde_json::Map::new();
         metrics.insert(self.kind.name().into(), self.metrics_json());
         let text = serde_json::to_string_pretty(&metrics)
@@ -230,31 +197,35 @@ impl RunResult {
     }
 }
 
-/// Simulate `kind` on `scenario`, keeping every `decimation`-th sample.
+/// Simulate `kind` on `scenario`, recording its CSV with the sim's
+/// recorder (one row every `simulation.decimation` samples and the last).
 fn simulate(
     scenario: &PyScenario,
     kind: ControllerKind,
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> Result<RunResult, RunError> {
     let sc = &scenario.inner;
-    let sim = &sc.simulation;
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join(format!("{}.csv", kind.name()));
     let mut metrics = MetricsRecorder::for_scenario(sc);
-    let expected = (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 20) as usize;
-    let mut trace = TraceRecorder::new(sim.decimation, expected);
-    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut trace], interrupt)?;
-    let commanded = !sc.actuators.is_ideal();
+    let mut csv = CsvRecorder::for_scenario(&path, sc)?;
+    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut csv], interrupt)?;
+    drop(csv);
+    let text = std::fs::read_to_string(&path)?;
+    let (columns, data) = parse_table(&text)?;
     let m: Metrics = metrics.metrics();
     Ok(RunResult {
         scenario: scenario.clone(),
         kind,
         end: outcome.end,
-        detail: outcome.detail,
+        detail: outcome.detail.clone(),
         end_time: outcome.end_time,
         samples: outcome.samples,
         wall_seconds: outcome.wall_seconds,
         metrics: m.entries().to_vec(),
-        columns: column_names(commanded),
-        data: columns_of(&trace.samples, commanded),
+        columns,
+        data,
+        csv: text,
     })
 }
 
@@ -500,12 +471,6 @@ impl RunResult {
         for (name, value) in &self.metrics {
             metrics.set_item(*name, metric_to_py(py, *value)?)?;
         }
-        let mut bytes = Vec::with_capacity(self.data.len() * self.__len__() * 8);
-        for col in &self.data {
-            for v in col {
-                bytes.extend_from_slice(&v.to_le_bytes());
-            }
-        }
         let state = (
             self.scenario._state(),
             self.kind.name(),
@@ -515,8 +480,7 @@ impl RunResult {
             self.samples,
             self.wall_seconds,
             metrics,
-            self.columns.clone(),
-            PyBytes::new(py, &bytes),
+            self.csv.clone(),
         );
         Ok(state.into_pyobject(py)?.into_any())
     }
@@ -525,7 +489,7 @@ impl RunResult {
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         #[allow(clippy::type_complexity)]
-        let (scenario, kind, end, detail, end_time, samples, wall_seconds, metrics, columns, bytes): (
+        let (scenario, kind, end, detail, end_time, samples, wall_seconds, metrics, csv): (
             (String, String),
             String,
             String,
@@ -534,8 +498,7 @@ impl RunResult {
             u64,
             f64,
             Bound<'_, PyDict>,
-            Vec<String>,
-            Vec<u8>,
+            String,
         ) = state.extract()?;
         let kind = kind_from_name(&kind)
             .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
@@ -546,20 +509,8 @@ impl RunResult {
                 .ok_or_else(|| PyValueError::new_err(format!("pickle: metric `{name}` missing")))?;
             values.push((name, metric_from_py(template, &v)?));
         }
-        let n = columns.len();
-        let words: Vec<f64> = bytes
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
-            .collect();
-        let rows = words.len().checked_div(n).unwrap_or(0);
-        if rows * n != words.len() {
-            return Err(PyValueError::new_err(
-                "pickle: column data of the wrong length",
-            ));
-        }
-        let data = (0..n)
-            .map(|j| words[j * rows..(j + 1) * rows].to_vec())
-            .collect();
+        let (columns, data) =
+            parse_table(&csv).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
         Ok(Self {
             scenario: PyScenario::_from_state(scenario)?,
             kind,
@@ -571,6 +522,7 @@ impl RunResult {
             metrics: values,
             columns,
             data,
+            csv,
         })
     }
 }

@@ -3,11 +3,10 @@
 //! `metrics.txt`.
 
 use auvtrack_core::BodyErrors;
-use auvtrack_core::integrate::Sample;
 use serde::Serialize;
 
-use crate::record::Recorder;
 use crate::scenario::MetricWindows;
+use crate::simulation::{Frame, Layout, Recorder};
 
 /// Root mean square from a running sum of squares (NaN for an empty window).
 #[derive(Clone, Copy, Debug, Default)]
@@ -116,6 +115,10 @@ pub struct Metrics {
     pub barrier_violated: bool,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
+    /// max over samples of |e|/kb(t) with e computed from the *measured*
+    /// state, as the controller saw it (the ADRC's barrier test); equals
+    /// `max_norm_over_kb` without sensor noise, bias or delay.
+    pub max_measured_norm_over_kb: f64,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -154,7 +157,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 39] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 40] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -199,6 +202,10 @@ impl Metrics {
                 "barrier_violation_time",
                 MetricValue::Time(self.barrier_violation_time),
             ),
+            (
+                "max_measured_norm_over_kb",
+                N(self.max_measured_norm_over_kb),
+            ),
         ]
     }
 
@@ -223,6 +230,225 @@ impl Serialize for Metrics {
     }
 }
 
+/// The time window a metric is computed over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Window {
+    /// Every sample of the run.
+    WholeRun,
+    /// Samples with t ≥ `metrics.steady_after`.
+    Steady,
+    /// Samples with t ≥ `metrics.observer_after`.
+    Observer,
+}
+
+/// Unit, window and meaning of one metric, for the outputs' README.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MetricDoc {
+    /// The metric's name (as in [`Metrics::entries`]).
+    pub name: &'static str,
+    /// SI unit, `-` for ratios, flags and counts.
+    pub unit: &'static str,
+    /// The samples it is computed over.
+    pub window: Window,
+    /// What it is.
+    pub meaning: &'static str,
+}
+
+const fn metric(
+    name: &'static str,
+    unit: &'static str,
+    window: Window,
+    meaning: &'static str,
+) -> MetricDoc {
+    MetricDoc {
+        name,
+        unit,
+        window,
+        meaning,
+    }
+}
+
+/// The documentation of every metric, in [`Metrics::entries`] order (a test
+/// keeps the two lists in step). Errors are those of the true state unless
+/// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
+/// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
+/// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
+pub const METRIC_DOCS: [MetricDoc; 40] = {
+    use Window::{Observer, Steady, WholeRun};
+    [
+        metric("rmse_x", "m", Steady, "RMS of the true north error x − xd"),
+        metric("rmse_y", "m", Steady, "RMS of the true east error y − yd"),
+        metric("rmse_z", "m", Steady, "RMS of the true depth error z − zd"),
+        metric(
+            "rmse_xe",
+            "m",
+            Steady,
+            "RMS of the true body-frame error xe",
+        ),
+        metric(
+            "rmse_ye",
+            "m",
+            Steady,
+            "RMS of the true body-frame error ye",
+        ),
+        metric(
+            "rmse_ze",
+            "m",
+            Steady,
+            "RMS of the true body-frame error ze",
+        ),
+        metric(
+            "rmse_norm",
+            "m",
+            Steady,
+            "RMS of the true position-error norm |e|",
+        ),
+        metric(
+            "max_abs_x",
+            "m",
+            WholeRun,
+            "largest |x − xd| (true north error), transient included",
+        ),
+        metric(
+            "max_abs_y",
+            "m",
+            WholeRun,
+            "largest |y − yd|, transient included",
+        ),
+        metric(
+            "max_abs_z",
+            "m",
+            WholeRun,
+            "largest |z − zd|, transient included",
+        ),
+        metric(
+            "max_abs_x_ss",
+            "m",
+            Steady,
+            "largest |x − xd| after the transient",
+        ),
+        metric(
+            "max_abs_y_ss",
+            "m",
+            Steady,
+            "largest |y − yd| after the transient",
+        ),
+        metric(
+            "max_abs_z_ss",
+            "m",
+            Steady,
+            "largest |z − zd| after the transient",
+        ),
+        metric(
+            "max_norm_over_kb",
+            "-",
+            WholeRun,
+            "largest |e|/kb(t) of the true error (< 1 while the constraint holds)",
+        ),
+        metric(
+            "max_axis_over_kb",
+            "-",
+            WholeRun,
+            "largest |e_i|/kb(t) over the body axes, true error",
+        ),
+        metric(
+            "iabs_tau_u",
+            "N·s",
+            WholeRun,
+            "∫|τu| dt of the applied surge force (h Σ|τu|)",
+        ),
+        metric(
+            "iabs_tau_q",
+            "N·m·s",
+            WholeRun,
+            "∫|τq| dt of the applied pitch moment",
+        ),
+        metric(
+            "iabs_tau_r",
+            "N·m·s",
+            WholeRun,
+            "∫|τr| dt of the applied yaw moment",
+        ),
+        metric("max_abs_tau_u", "N", WholeRun, "largest applied |τu|"),
+        metric("max_abs_tau_q", "N·m", WholeRun, "largest applied |τq|"),
+        metric("max_abs_tau_r", "N·m", WholeRun, "largest applied |τr|"),
+        metric(
+            "eso_rmse_Du",
+            "m/s²",
+            Observer,
+            "RMS of the estimation error D̂u − Du",
+        ),
+        metric(
+            "Du_rms",
+            "m/s²",
+            Observer,
+            "RMS of the actual lumped disturbance Du",
+        ),
+        metric("eso_rmse_Dv", "m/s²", Observer, "RMS of D̂v − Dv"),
+        metric("Dv_rms", "m/s²", Observer, "RMS of Dv"),
+        metric("eso_rmse_Dw", "m/s²", Observer, "RMS of D̂w − Dw"),
+        metric("Dw_rms", "m/s²", Observer, "RMS of Dw"),
+        metric("eso_rmse_Dq", "rad/s²", Observer, "RMS of D̂q − Dq"),
+        metric("Dq_rms", "rad/s²", Observer, "RMS of Dq"),
+        metric("eso_rmse_Dr", "rad/s²", Observer, "RMS of D̂r − Dr"),
+        metric("Dr_rms", "rad/s²", Observer, "RMS of Dr"),
+        metric(
+            "sat_time_tau_u",
+            "s",
+            WholeRun,
+            "time the commanded |τu| was at or beyond its limit (0 without a limit)",
+        ),
+        metric(
+            "sat_time_tau_q",
+            "s",
+            WholeRun,
+            "time the commanded |τq| was at or beyond its limit",
+        ),
+        metric(
+            "sat_time_tau_r",
+            "s",
+            WholeRun,
+            "time the commanded |τr| was at or beyond its limit",
+        ),
+        metric(
+            "rate_rms_tau_u",
+            "N/s",
+            WholeRun,
+            "RMS of dτu/dt of the applied input (backward differences)",
+        ),
+        metric(
+            "rate_rms_tau_q",
+            "N·m/s",
+            WholeRun,
+            "RMS of dτq/dt of the applied input",
+        ),
+        metric(
+            "rate_rms_tau_r",
+            "N·m/s",
+            WholeRun,
+            "RMS of dτr/dt of the applied input",
+        ),
+        metric(
+            "barrier_violated",
+            "-",
+            WholeRun,
+            "whether the true |e| ≥ kb(t) at some sample",
+        ),
+        metric(
+            "barrier_violation_time",
+            "s",
+            WholeRun,
+            "first time the true |e| ≥ kb(t), null if never",
+        ),
+        metric(
+            "max_measured_norm_over_kb",
+            "-",
+            WholeRun,
+            "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay",
+        ),
+    ]
+};
+
 /// Accumulates [`Metrics`] over every sample of a run.
 #[derive(Clone, Debug)]
 pub struct MetricsRecorder {
@@ -237,6 +463,7 @@ pub struct MetricsRecorder {
     max_earth_ss: [f64; 3],
     max_norm_ratio: f64,
     max_axis_ratio: f64,
+    max_measured_ratio: f64,
     iabs_tau: [f64; 3],
     max_tau: [f64; 3],
     eso: [Rms; 5],
@@ -246,18 +473,19 @@ pub struct MetricsRecorder {
     saturated: [u64; 3],
     rate: [Rms; 3],
     previous_applied: Option<[f64; 3]>,
-    /// The controller measured the true state, so its errors are the true ones.
-    measured_is_true: bool,
+    /// Index of the controller's D̂ channels (`Du_hat` … `Dr_hat`) among its
+    /// channels, learnt when the run starts.
+    d_hat: [Option<usize>; 5],
 }
+
+/// The channels holding the observer estimates D̂ the `eso_rmse_*` metrics compare with D.
+const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
 
 impl MetricsRecorder {
     /// The recorder for a run of `scenario` (its windows, step and actuator limits).
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
-        Self {
-            measured_is_true: scenario.sensors.is_ideal(),
-            ..Self::new(scenario.metrics, scenario.simulation.step)
-                .with_limits(scenario.actuators.limits())
-        }
+        Self::new(scenario.metrics, scenario.simulation.step)
+            .with_limits(scenario.actuators.limits())
     }
 
     /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
@@ -278,6 +506,7 @@ impl MetricsRecorder {
             max_earth_ss: [0.0; 3],
             max_norm_ratio: 0.0,
             max_axis_ratio: 0.0,
+            max_measured_ratio: 0.0,
             iabs_tau: [0.0; 3],
             max_tau: [0.0; 3],
             eso: [Rms::default(); 5],
@@ -287,23 +516,22 @@ impl MetricsRecorder {
             saturated: [0; 3],
             rate: [Rms::default(); 3],
             previous_applied: None,
-            measured_is_true: false,
+            d_hat: [None; 5],
         }
     }
 
-    /// Add one sample. Errors are those of the true state (the controller's
-    /// telemetry holds the errors of what it measured).
-    pub fn add(&mut self, s: &Sample) {
-        let tm = &s.telemetry;
+    /// Learn where the controller's D̂ channels are.
+    pub fn start(&mut self, layout: &Layout<'_>) {
+        self.d_hat = D_HAT_CHANNELS.map(|name| layout.channels.iter().position(|c| c == name));
+    }
+
+    /// Add one sample. Errors and kb(t) are the loop's, from the true state.
+    pub fn add(&mut self, s: &Frame) {
         let p = s.state.position();
         let steady = s.t >= self.windows.steady_after;
-        let errors = if self.measured_is_true {
-            tm.errors
-        } else {
-            BodyErrors::new(&s.state, &s.reference, &tm.desired)
-        };
+        let errors = &s.errors;
         let e = errors.e;
-        let kb = tm.barrier.kb;
+        let kb = s.barrier.kb;
         let inv_kb = 1.0 / kb;
         for i in 0..3 {
             let earth = p[i] - s.reference.p[i];
@@ -320,11 +548,21 @@ impl MetricsRecorder {
             self.norm.add(norm);
         }
         self.max_norm_ratio = self.max_norm_ratio.max(norm * inv_kb);
+        // The controller's view: the same error unless the sensors altered
+        // the state it measured.
+        let measured_norm = if s.measured == s.state {
+            norm
+        } else {
+            BodyErrors::new(&s.measured, &s.reference, &s.desired)
+                .norm_sq()
+                .sqrt()
+        };
+        self.max_measured_ratio = self.max_measured_ratio.max(measured_norm * inv_kb);
         if norm >= kb && self.violation.is_none() {
             self.violation = Some(s.t);
         }
         let tau = s.applied.to_array();
-        let commanded = tm.command.to_array();
+        let commanded = s.commanded.to_array();
         for (i, (tau_i, limit)) in tau.into_iter().zip(self.limits).enumerate() {
             self.iabs_tau[i] += self.h * tau_i.abs();
             max_abs(&mut self.max_tau[i], tau_i);
@@ -338,7 +576,8 @@ impl MetricsRecorder {
         self.previous_applied = Some(tau);
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
-                self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
+                let d_hat = self.d_hat[i].map_or(f64::NAN, |j| s.channels[j]);
+                self.eso[i].add(d_hat - s.lumped[i]);
                 self.dist[i].add(s.lumped[i]);
             }
         }
@@ -393,13 +632,74 @@ impl MetricsRecorder {
             rate_rms_tau_r: self.rate[2].value(),
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
+            max_measured_norm_over_kb: self.max_measured_ratio,
         }
     }
 }
 
 impl Recorder for MetricsRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        self.add(sample);
+    fn start(&mut self, layout: &Layout<'_>) -> std::io::Result<()> {
+        MetricsRecorder::start(self, layout);
         Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        self.add(frame);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod doc_tests {
+    use super::*;
+
+    #[test]
+    fn every_metric_is_documented_in_entries_order() {
+        let names: Vec<&str> = Metrics::default()
+            .entries()
+            .iter()
+            .map(|(n, _)| *n)
+            .collect();
+        let documented: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
+        assert_eq!(names, documented);
+    }
+
+    /// A frame 0.1 m north of a reference moving north under kb = 1 m,
+    /// whose measured north position is `measured_x`.
+    fn frame(t: f64, measured_x: f64) -> Frame {
+        let mut f = Frame {
+            t,
+            ..Frame::default()
+        };
+        f.state.x = 0.1;
+        f.reference.dp = [1.0, 0.0, 0.0];
+        f.desired = auvtrack_core::DesiredMotion::from_reference(&f.reference);
+        f.errors = BodyErrors::new(&f.state, &f.reference, &f.desired);
+        f.barrier.kb = 1.0;
+        f.measured = f.state;
+        f.measured.x = measured_x;
+        f
+    }
+
+    #[test]
+    fn the_measured_barrier_ratio_is_its_own_metric() {
+        let mut m = MetricsRecorder::for_scenario(&crate::Scenario::default());
+        m.add(&frame(0.0, 0.5));
+        m.add(&frame(0.01, 0.3));
+        let got = m.metrics();
+        assert!(
+            (got.max_measured_norm_over_kb - 0.5).abs() < 1e-15,
+            "{got:?}"
+        );
+        assert!(
+            (got.max_norm_over_kb - 0.1).abs() < 1e-15,
+            "true error 0.1 m: {got:?}"
+        );
+        // Ideal sensors: the controller measured the truth, the two agree.
+        let mut ideal = MetricsRecorder::for_scenario(&crate::Scenario::default());
+        ideal.add(&frame(0.0, 0.1));
+        let got = ideal.metrics();
+        assert_eq!(got.max_measured_norm_over_kb, got.max_norm_over_kb);
+        assert!((got.max_norm_over_kb - 0.1).abs() < 1e-15);
     }
 }

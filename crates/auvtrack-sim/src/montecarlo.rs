@@ -51,7 +51,7 @@
 
 mod distribution;
 mod files;
-pub(crate) mod keypath;
+use crate::keypath;
 mod stats;
 
 use std::collections::BTreeMap;
@@ -60,7 +60,7 @@ use std::path::Path;
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use auvtrack_core::integrate::Sample;
+use crate::simulation::Frame;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -77,6 +77,7 @@ pub use files::{
     ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, TRACES_DIR, merge,
     write_results,
 };
+pub(crate) use keypath::kind as value_kind;
 pub use keypath::{KeyPath, PathError, Segment};
 pub use stats::{
     ControllerSummary, Envelope, EnvelopePoint, PairedSummary, ParameterSummary, Stats, Summary,
@@ -177,7 +178,13 @@ impl Campaign {
         }
         let integer = match path.get(&self.tree) {
             Ok(Some(toml::Value::Integer(_))) => true,
-            Ok(Some(toml::Value::Float(_)) | None) => false,
+            Ok(Some(toml::Value::Float(_))) => false,
+            Ok(None) => {
+                if let Some(reason) = self.unknown_key(&path) {
+                    return Err(reason);
+                }
+                false
+            }
             Ok(Some(other)) => {
                 return Err(format!(
                     "`{key}` holds {}, not a number",
@@ -199,9 +206,19 @@ impl Campaign {
                     "the support includes invalid values (an untruncated normal reaches any value: \
                      bound it with `min`/`max`)"
                 };
-                let broken: Vec<String> = problems.iter().map(Problem::to_string).collect();
+                // A problem of the entry's own key is its reason alone.
+                let broken: Vec<String> = problems
+                    .iter()
+                    .map(|p| {
+                        if p.key == key {
+                            p.reason.clone()
+                        } else {
+                            p.to_string()
+                        }
+                    })
+                    .collect();
                 return Err(format!(
-                    "{what}: with `{key}` = {probe}, {}",
+                    "{what}: with `{key}` = {probe}: {}",
                     broken.join("; ")
                 ));
             }
@@ -209,39 +226,24 @@ impl Campaign {
         Ok(path)
     }
 
+    /// Why `path`, absent from the serialized base scenario, is no scenario
+    /// key at all (`controller.gains.k9`), with the closest valid key; `None`
+    /// for an optional key left out (`controller.td.h0`).
+    fn unknown_key(&self, path: &KeyPath) -> Option<String> {
+        let mut tree = self.tree.clone();
+        path.set(&mut tree, 1.0).ok()?;
+        let err = Scenario::deserialize(tree).err()?;
+        let message = err.message().trim_end();
+        message.starts_with("unknown field").then(|| {
+            let hint = crate::error::did_you_mean(message).unwrap_or_else(|| message.to_string());
+            format!("`{path}` does not exist: {hint}")
+        })
+    }
+
     /// The base scenario with `values` written at their paths, read back
     /// and validated.
     fn scenario_with(&self, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
-        let mut tree = self.tree.clone();
-        for (path, value) in values {
-            path.set(&mut tree, *value)
-                .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
-        }
-        // Finiteness on the tree itself, which saves serializing the
-        // scenario again for `Scenario::validate` (most of a draw's cost).
-        let mut problems = Vec::new();
-        crate::validate::non_finite_in_tree(&tree, &mut problems);
-        if !problems.is_empty() {
-            return Err(problems);
-        }
-        let scenario = Scenario::deserialize(tree).map_err(|e| {
-            let key = match values {
-                [(path, _)] => path.as_str().to_string(),
-                _ => "montecarlo".to_string(),
-            };
-            let value = values
-                .iter()
-                .map(|(_, v)| v.to_string())
-                .collect::<Vec<_>>()
-                .join(", ");
-            vec![Problem::new(
-                key,
-                value,
-                format!("is not a scenario key: {}", e.message().trim_end()),
-            )]
-        })?;
-        scenario.validate_finite()?;
-        Ok(scenario)
+        read_back(self.tree.clone(), values)
     }
 
     /// The base scenario (without the `[montecarlo]` table).
@@ -318,6 +320,64 @@ impl Campaign {
             .map(|j| (j * stride) as f64 * h)
             .collect()
     }
+}
+
+/// `tree` (a scenario as TOML) with `values` written at their paths, read
+/// back into a scenario and validated.
+fn read_back(mut tree: toml::Value, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
+    for (path, value) in values {
+        path.set(&mut tree, *value)
+            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
+    }
+    // Finiteness on the tree itself, which saves serializing the
+    // scenario again for `Scenario::validate` (most of a draw's cost).
+    let mut problems = Vec::new();
+    crate::validate::non_finite_in_tree(&tree, &mut problems);
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let scenario = Scenario::deserialize(tree).map_err(|e| {
+        let key = match values {
+            [(path, _)] => path.as_str().to_string(),
+            _ => "montecarlo".to_string(),
+        };
+        let value = values
+            .iter()
+            .map(|(_, v)| v.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        vec![Problem::new(
+            key,
+            value,
+            format!("is not a scenario key: {}", e.message().trim_end()),
+        )]
+    })?;
+    scenario.validate_finite()?;
+    Ok(scenario)
+}
+
+/// `scenario` with each `(key path, value)` written, read back and
+/// validated as a scenario file would be (its `[montecarlo]` table, if
+/// any, included): the way to change numbers of a scenario by key path.
+pub fn scenario_with_values(
+    scenario: &Scenario,
+    values: &[(&str, f64)],
+) -> Result<Scenario, Vec<Problem>> {
+    let tree = toml::Value::try_from(scenario).map_err(|e| {
+        vec![Problem::new(
+            "scenario",
+            "?",
+            format!("the scenario cannot be represented as TOML: {e}"),
+        )]
+    })?;
+    let mut paths = Vec::with_capacity(values.len());
+    for (key, value) in values {
+        let path = KeyPath::parse(key)
+            .map_err(|e| vec![Problem::new(*key, value, format!("the key {e}"))])?;
+        paths.push((path, *value));
+    }
+    let assignments: Vec<(&KeyPath, f64)> = paths.iter().map(|(p, v)| (p, *v)).collect();
+    read_back(tree, &assignments)
 }
 
 /// The random stream of run `run` of a campaign seeded `seed`.
@@ -470,7 +530,8 @@ pub struct ControllerRecord {
     pub kind: ControllerKind,
     /// How the run ended.
     pub end: EndReason,
-    /// What happened, in words (empty when finished).
+    /// How it ended early, as the one-line JSON of [`crate::ending::EndDetail`]
+    /// (empty when finished): kept as text so a merge copies it unchanged.
     pub detail: String,
     /// Time of the last sample \[s\].
     pub end_time: f64,
@@ -535,9 +596,9 @@ struct RatioRecorder {
 }
 
 impl Recorder for RatioRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        if sample.k % self.stride == 0 {
-            self.values.push(sample.telemetry.barrier.ratio);
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        if frame.k % self.stride == 0 {
+            self.values.push(frame.barrier.ratio);
         }
         Ok(())
     }
@@ -594,7 +655,8 @@ fn simulate(
         controllers.push(ControllerRecord {
             kind,
             end: outcome.end,
-            detail: outcome.detail,
+            detail: crate::ending::EndDetail::of(&outcome)
+                .map_or_else(String::new, |d| d.to_json()),
             end_time: outcome.end_time,
             metrics: metrics
                 .metrics()
@@ -780,7 +842,7 @@ mod tests {
             ),
             (
                 "\"model.true_factors.m12\" = { uniform = [0.9, 1.1] }",
-                "unknown field `m12`",
+                "`model.true_factors.m12` does not exist: did you mean `m11`?",
             ),
             (
                 "\"disturbance.u.terms[4].amplitude\" = { uniform = [0.9, 1.1] }",
@@ -809,7 +871,7 @@ mod tests {
         // positive, so an open upper end is fine): accepted.
         campaign(
             "\"model.true_factors.m11\" = { normal = { mean = 1.0, sd = 0.05, min = 0.5 } }\n\
-             \"initial.psi\" = { normal = { mean = 0.0, sd = 0.1 } }\n\
+             \"disturbance.u.offset\" = { normal = { mean = 0.0, sd = 0.1 } }\n\
              \"controller.td.h0\" = { choice = [0.01, 0.02] }",
         )
         .unwrap();

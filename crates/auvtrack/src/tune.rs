@@ -1,0 +1,257 @@
+//! `auvtrack tune SCENARIO --param KEY=LO..HI … --runs N --seed S`: gains
+//! tuned for robustness over a campaign (the search, objective and files
+//! are `auvtrack_sim::tune`'s; this module parses the command line, shows
+//! progress, validates on fresh draws, draws the figure, writes the
+//! manifest and prints the table).
+//!
+//! Exit codes: 0 done; 2 bad input; 130 interrupted (the history, the best
+//! candidate so far and the summary are written; no validation).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
+use auvtrack_sim::record::OutputDir;
+use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
+use auvtrack_sim::{ControllerKind, Scenario};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::Failure;
+use crate::cli::{TuneArgs, Tuned};
+use crate::figures;
+use crate::table::significant;
+
+/// Run `auvtrack tune`.
+pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
+    let scenario = Scenario::load(&args.scenario).map_err(Failure::input)?;
+    let mut keys = args.params;
+    for key in &args.log_scale {
+        match keys.iter_mut().find(|k| &k.key == key) {
+            Some(k) => k.log = true,
+            None => {
+                return Err(Failure::input(format!(
+                    "--log-scale {key}: not a key given with --param"
+                )));
+            }
+        }
+    }
+    let settings = TuneSettings {
+        keys,
+        runs: args.runs,
+        seed: args.seed,
+        budget: args.budget,
+        controller: match args.controller {
+            Tuned::Adrc => ControllerKind::Adrc,
+            Tuned::Smc => ControllerKind::Smc,
+        },
+        objective: args.objective,
+        effort_weight: args.effort_weight,
+        jobs: args.jobs.unwrap_or(0),
+        duration: args.duration,
+    };
+    let tuner = Tuner::new(&scenario, settings).map_err(|e| match e {
+        TuneError::Invalid(_) => Failure::input(format!(
+            "{}: cannot tune:\n{}",
+            args.scenario,
+            e.to_string()
+                .lines()
+                .map(|l| format!("  - {l}"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        )),
+        other => Failure::input(other),
+    })?;
+    let out_path = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-tune", scenario.name)));
+    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)
+        .map_err(Failure::input)?;
+    let bar = progress_bar(args.budget as u64, args.flags.quiet);
+    let started = Instant::now();
+    let outcome = tuner
+        .run(interrupt, &mut |_, best| {
+            bar.inc(1);
+            bar.set_message(format!(
+                "best J = {} ({} failed, p90 RMSE |e| {} m)",
+                significant(best.objective),
+                best.failures,
+                significant(best.p90_rmse)
+            ));
+        })
+        .map_err(Failure::input)?;
+    let tuning_seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let validation = if outcome.interrupted {
+        None
+    } else {
+        tuner
+            .validate(&outcome, interrupt)
+            .map_err(Failure::input)?
+    };
+    let interrupted = outcome.interrupted || validation.is_none();
+    let failed = |e: WriteError| Failure {
+        code: 2,
+        message: e.to_string(),
+    };
+    let outputs = TuningOutputs::write(out, &args.scenario, &tuner, &outcome, validation.as_ref())
+        .map_err(failed)?;
+    let drawn = if args.flags.no_plots {
+        FigureReport::default()
+    } else {
+        let dir = outputs.file("figures");
+        figures::draw(&outputs.file(""), &dir, || figure(&dir, &tuner, &outcome))
+    };
+    let evaluations = outcome.history.len();
+    let part = TuningPart {
+        seed: args.seed,
+        runs: tuner.runs(),
+        budget: args.budget,
+        evaluations,
+        jobs: args.jobs,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        evaluations_per_second: evaluations as f64 / tuning_seconds.max(1e-9),
+    };
+    let (target, status) = outputs
+        .finish(&tuner, part, interrupted, &drawn)
+        .map_err(failed)?;
+    if interrupted {
+        eprintln!(
+            "interrupted after {evaluations} of {} evaluations: the history and the best so far are written to {}",
+            args.budget,
+            target.display()
+        );
+    }
+    if !args.flags.quiet {
+        print_table(&tuner, &outcome, validation.as_ref(), tuning_seconds);
+        println!("outputs written to {}", target.display());
+    }
+    if let Some(failure) = figures::failure(&drawn, &target) {
+        return Err(failure);
+    }
+    Ok(status.exit_code())
+}
+
+/// A progress bar with the best so far on a terminal; nothing otherwise.
+fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "{elapsed_precise} [{bar:30}] {pos}/{len} evaluations  ETA {eta}  {msg}",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.enable_steady_tick(Duration::from_millis(250));
+    bar
+}
+
+/// The convergence figure: best objective so far and each key's best-so-far value.
+fn figure(
+    dir: &std::path::Path,
+    tuner: &Tuner,
+    outcome: &TuneOutcome,
+) -> Result<Vec<PathBuf>, auvtrack_plot::PlotError> {
+    let mut best = Vec::with_capacity(outcome.history.len());
+    let mut best_values: Vec<&[f64]> = Vec::with_capacity(outcome.history.len());
+    let mut incumbent = &outcome.history[0];
+    for e in &outcome.history {
+        if e.objective < incumbent.objective {
+            incumbent = e;
+        }
+        best.push(incumbent.objective);
+        best_values.push(&incumbent.values);
+    }
+    let keys = &tuner.settings().keys;
+    let paths: Vec<auvtrack_plot::TunedPath<'_>> = keys
+        .iter()
+        .enumerate()
+        .map(|(i, k)| auvtrack_plot::TunedPath {
+            key: &k.key,
+            fraction: best_values.iter().map(|v| k.coordinate(v[i])).collect(),
+        })
+        .collect();
+    let title = format!(
+        "{}, {}, {} evaluations × {} runs",
+        tuner.settings().controller.label(),
+        tuner.settings().objective.name(),
+        outcome.history.len(),
+        tuner.runs()
+    );
+    auvtrack_plot::write_tuning_figure(dir, &title, &best, &paths)
+}
+
+fn print_table(
+    tuner: &Tuner,
+    outcome: &TuneOutcome,
+    validation: Option<&Validation>,
+    seconds: f64,
+) {
+    let s = tuner.settings();
+    let n = outcome.history.len();
+    println!(
+        "tuned {} on {} draws × {n} evaluations ({}, seed {}): best at evaluation {}, {:.1} evaluations/s",
+        s.controller.label(),
+        tuner.runs(),
+        s.objective.name(),
+        s.seed,
+        outcome.best + 1,
+        n as f64 / seconds.max(1e-9),
+    );
+    println!("{:<36} {:>12} {:>12}   range", "key", "start", "best");
+    for (i, k) in s.keys.iter().enumerate() {
+        println!(
+            "{:<36} {:>12} {:>12}   {}..{}{}",
+            k.key,
+            significant(outcome.start().values[i]),
+            significant(outcome.best().values[i]),
+            k.lo,
+            k.hi,
+            if k.log { " (log)" } else { "" }
+        );
+    }
+    let mut columns: Vec<(String, &Evaluation)> = vec![
+        (format!("start, seed {}", s.seed), outcome.start()),
+        (format!("best, seed {}", s.seed), outcome.best()),
+    ];
+    if let Some(v) = validation {
+        columns.push((format!("start, seed {}", v.seed), &v.start));
+        columns.push((format!("best, seed {}", v.seed), &v.best));
+    }
+    print!("{:<24}", "");
+    for (title, _) in &columns {
+        print!(" {title:>16}");
+    }
+    println!();
+    type Row = (&'static str, fn(&Evaluation) -> String);
+    let rows: [Row; 5] = [
+        ("finished", |e| format!("{}/{}", e.finished, e.runs)),
+        ("failed (early or |e|≥kb)", |e| e.failures.to_string()),
+        ("p90 RMSE |e| [m]", |e| significant(e.p90_rmse)),
+        ("mean RMSE |e| [m]", |e| significant(e.mean_rmse)),
+        ("objective J", |e| significant(e.objective)),
+    ];
+    for (label, value) in rows {
+        print!("{label:<24}");
+        for (_, e) in &columns {
+            print!(" {:>16}", value(e));
+        }
+        println!();
+    }
+    if let Some(v) = validation {
+        println!(
+            "validation: runs 0 … {} of seed {} at the full {} s, not seen while tuning",
+            v.runs - 1,
+            v.seed,
+            v.duration
+        );
+        if v.best.finished < v.start.finished {
+            println!(
+                "warning: on the validation draws the tuned values finish fewer runs ({}) than the starting values ({}): over-fitted to the tuning draws; try more --runs",
+                v.best.finished, v.start.finished
+            );
+        }
+    }
+}
