@@ -1,6 +1,7 @@
 """Golden: the `paper` runs against the NumPy reference data the Rust
 golden test uses (crates/auvtrack-core/tests/data, one row every 0.1 s),
-with its tolerances: states 1e-6, controls 1e-3, intermediates 1e-5."""
+with its tolerances: states 1e-6, controls 1e-3, intermediates 1e-5
+(psi_d modulo 2 pi)."""
 
 from __future__ import annotations
 
@@ -33,8 +34,12 @@ def test_paper_run_matches_the_reference(controller):
     ref = np.array([[float(v) for v in row] for row in rows])
     compared = 0
     for j, name in enumerate(header):
-        ours = r[name]
-        worst = np.max(np.abs(ours - ref[:, j]))
+        diff = r[name] - ref[:, j]
+        if name == "psi_d":
+            # The CSV records psi_d continuous (on the branch that follows
+            # psi); the reference wraps it to [-pi, pi): equal modulo 2 pi.
+            diff = (diff + np.pi) % (2 * np.pi) - np.pi
+        worst = np.max(np.abs(diff))
         assert worst <= tolerance(name), f"{controller} {name}: worst |diff| {worst:e}"
         compared += 1
     assert compared == len(header) >= 46
