@@ -9,13 +9,13 @@ use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignError, CampaignId, ControllerRecord, Envelope, Plan, RunRecord, Shard,
     Summary,
 };
+use auvtrack_sim::output::{CampaignPart, Manifest, Status};
 use auvtrack_sim::record::{MANIFEST, OutputDir, sha256_hex};
-use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
+use auvtrack_sim::{ControllerKind, Metrics, Scenario};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
-use serde::Serialize;
 
 use crate::guard::{ScenarioError, background};
 use crate::run::{end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py};
@@ -38,46 +38,6 @@ pub struct McResult {
     wall_seconds: f64,
     samples: u64,
     merged_from: Vec<String>,
-}
-
-/// How a campaign ended (the manifest's `status`).
-fn status(records: &[RunRecord], interrupted: bool) -> &'static str {
-    if interrupted {
-        "interrupted"
-    } else if records
-        .iter()
-        .flat_map(|r| &r.controllers)
-        .any(|c| c.end != EndReason::Finished)
-    {
-        "ended_early"
-    } else {
-        "finished"
-    }
-}
-
-/// A campaign folder's manifest (the fields `auvtrack mc` writes).
-#[derive(Serialize)]
-struct Manifest<'a> {
-    tool: &'static str,
-    version: &'static str,
-    command: &'static str,
-    scenario: &'a str,
-    scenario_source: &'a str,
-    scenario_sha256: &'a str,
-    campaign: &'a CampaignId,
-    status: &'static str,
-    runs_planned: u64,
-    runs_completed: usize,
-    diverged: serde_json::Map<String, serde_json::Value>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    jobs: Option<usize>,
-    wall_seconds: f64,
-    runs_per_second: f64,
-    steps_per_second: f64,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    merged_from: Vec<String>,
-    files: Vec<String>,
-    figures_seconds: Option<f64>,
 }
 
 fn internal(e: impl std::fmt::Display) -> PyErr {
@@ -104,10 +64,12 @@ impl McResult {
         let (summary, _) =
             montecarlo::write_results(&out.file(""), &self.campaign, &self.id, &self.records)
                 .map_err(io_err)?;
-        let mut diverged = serde_json::Map::new();
-        for (name, c) in &summary.controllers.0 {
-            diverged.insert(name.clone(), c.diverged.into());
-        }
+        let diverged = summary
+            .controllers
+            .0
+            .iter()
+            .map(|(name, c)| (name.clone(), c.diverged))
+            .collect();
         let files = [
             "scenario.toml",
             montecarlo::RUNS_CSV,
@@ -120,15 +82,14 @@ impl McResult {
         .to_vec();
         let wall = self.wall_seconds.max(1e-9);
         let merged = !self.merged_from.is_empty();
-        let manifest = Manifest {
-            tool: "auvtrack",
-            version: env!("CARGO_PKG_VERSION"),
-            command: if merged { "mc merge" } else { "mc" },
-            scenario: &self.campaign.base().name,
-            scenario_source: &self.source,
-            scenario_sha256: &self.id.scenario_sha256,
-            campaign: &self.id,
-            status: status(&self.records, self.interrupted()),
+        let mut manifest = Manifest::new(
+            if merged { "mc merge" } else { "mc" },
+            self.campaign.base(),
+            &self.source,
+            self.id.scenario_sha256.clone(),
+        );
+        manifest.campaign = Some(CampaignPart {
+            campaign: self.id.clone(),
             runs_planned: self.planned,
             runs_completed: self.records.len(),
             diverged,
@@ -145,11 +106,16 @@ impl McResult {
                 self.samples as f64 / wall
             },
             merged_from: self.merged_from.clone(),
-            files,
-            figures_seconds: None,
-        };
-        let text = serde_json::to_string_pretty(&manifest).map_err(internal)?;
-        out.write(MANIFEST, &(text + "\n")).map_err(io_err)?;
+        });
+        manifest.status = Status::of(
+            self.records
+                .iter()
+                .flat_map(|r| r.controllers.iter().map(|c| c.end)),
+            self.interrupted(),
+        );
+        manifest.files = files;
+        out.write(MANIFEST, &manifest.to_json()).map_err(io_err)?;
+
         out.commit().map_err(io_err)
     }
 

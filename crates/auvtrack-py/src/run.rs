@@ -5,13 +5,15 @@
 use std::io;
 use std::path::PathBuf;
 
+use auvtrack_core::State;
+use auvtrack_sim::ending::{EndDetail, NamedState};
+use auvtrack_sim::output::{Manifest, RunEntry, Status};
 use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use serde::Serialize;
 
 use crate::guard::background;
 use crate::scenario::{PyScenario, scenario_error};
@@ -96,31 +98,10 @@ pub struct RunResult {
     data: Vec<Vec<f64>>,
     /// The CSV text the sim's recorder wrote.
     csv: String,
-}
-
-/// One controller's entry in a run folder's manifest (the CLI's fields).
-#[derive(Serialize)]
-struct RunEntry<'a> {
-    end: EndReason,
-    detail: &'a str,
-    end_time: f64,
-    samples: u64,
-    wall_seconds: f64,
-    steps_per_second: f64,
-}
-
-/// A run folder's manifest (the fields `auvtrack run` writes).
-#[derive(Serialize)]
-struct Manifest<'a> {
-    tool: &'static str,
-    version: &'static str,
-    scenario: &'a str,
-    scenario_source: &'a str,
-    scenario_sha256: String,
-    status: &'static str,
-    runs: serde_json::Map<String, serde_json::Value>,
-    files: Vec<String>,
-    figures_seconds: Option<f64>,
+    /// Time of the sample that ended the run \[s\].
+    stop_time: f64,
+    /// The true state then.
+    last_state: [f64; 10],
 }
 
 impl RunResult {
@@ -158,41 +139,32 @@ impl RunResult {
         out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
         let entry = RunEntry {
             end: self.end,
-            detail: &self.detail,
+            detail: self.end.is_early().then(|| EndDetail {
+                reason: self.end,
+                time: self.stop_time,
+                message: self.detail.clone(),
+                state: NamedState(State::from_array(self.last_state)),
+            }),
             end_time: self.end_time,
             samples: self.samples,
             wall_seconds: self.wall_seconds,
             steps_per_second: self.samples as f64 / self.wall_seconds.max(1e-9),
         };
-        let mut runs = serde_json::Map::new();
-        runs.insert(
-            self.kind.name().into(),
-            serde_json::to_value(entry).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        let mut manifest = Manifest::new(
+            "run",
+            &self.scenario.inner,
+            &self.scenario.source,
+            sha256_hex(&resolved),
         );
-        let status = match self.end {
-            EndReason::Interrupted => "interrupted",
-            EndReason::Finished => "finished",
-            _ => "ended_early",
-        };
-        let manifest = Manifest {
-            tool: "auvtrack",
-            version: env!("CARGO_PKG_VERSION"),
-            scenario: &self.scenario.inner.name,
-            scenario_source: &self.scenario.source,
-            scenario_sha256: sha256_hex(&resolved),
-            status,
-            runs,
-            files: vec![
-                "scenario.toml".into(),
-                "metrics.json".into(),
-                csv_name,
-                MANIFEST.into(),
-            ],
-            figures_seconds: None,
-        };
-        let text = serde_json::to_string_pretty(&manifest)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        out.write(MANIFEST, &(text + "\n")).map_err(io_err)?;
+        manifest.status = Status::of([self.end], false);
+        manifest.runs.insert(self.kind.name().into(), entry);
+        manifest.files = vec![
+            "scenario.toml".into(),
+            "metrics.json".into(),
+            csv_name,
+            MANIFEST.into(),
+        ];
+        out.write(MANIFEST, &manifest.to_json()).map_err(io_err)?;
         out.commit().map_err(io_err)
     }
 }
@@ -226,6 +198,8 @@ fn simulate(
         columns,
         data,
         csv: text,
+        stop_time: outcome.stop_time,
+        last_state: outcome.last_state.to_array(),
     })
 }
 
@@ -481,6 +455,8 @@ impl RunResult {
             self.wall_seconds,
             metrics,
             self.csv.clone(),
+            self.stop_time,
+            self.last_state.to_vec(),
         );
         Ok(state.into_pyobject(py)?.into_any())
     }
@@ -489,7 +465,19 @@ impl RunResult {
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         #[allow(clippy::type_complexity)]
-        let (scenario, kind, end, detail, end_time, samples, wall_seconds, metrics, csv): (
+        let (
+            scenario,
+            kind,
+            end,
+            detail,
+            end_time,
+            samples,
+            wall_seconds,
+            metrics,
+            csv,
+            stop_time,
+            last_state,
+        ): (
             (String, String),
             String,
             String,
@@ -499,7 +487,12 @@ impl RunResult {
             f64,
             Bound<'_, PyDict>,
             String,
+            f64,
+            Vec<f64>,
         ) = state.extract()?;
+        let last_state: [f64; 10] = last_state
+            .try_into()
+            .map_err(|_| PyValueError::new_err("pickle: the last state has not 10 values"))?;
         let kind = kind_from_name(&kind)
             .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
         let mut values = Vec::new();
@@ -523,6 +516,8 @@ impl RunResult {
             columns,
             data,
             csv,
+            stop_time,
+            last_state,
         })
     }
 }
