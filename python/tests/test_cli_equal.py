@@ -70,6 +70,8 @@ def test_saved_run_folder_is_byte_identical_to_the_cli(paper_adrc, run_cli, tmp_
     manifest = json.loads((out / "manifest.json").read_text())
     cli_manifest = json.loads((tmp_path / "cli1" / "manifest.json").read_text())
     assert manifest["scenario_sha256"] == cli_manifest["scenario_sha256"]
+    assert manifest["format_version"] == cli_manifest["format_version"]
+    assert set(manifest) <= set(cli_manifest) and manifest["command"] == "run"
     assert manifest["runs"]["adrc"]["end"] == "finished"
     # Saving again replaces an earlier run; a foreign folder is refused.
     paper_adrc.save(tmp_path / "py")
@@ -151,3 +153,8 @@ def test_saved_campaign_folder_matches_the_cli(campaign, run_cli, tmp_path):
     out = campaign.save(tmp_path / "py")
     for name in ["runs.csv", "ratio_traces.csv", "envelope.csv", "summary.json", "scenario.toml"]:
         assert (out / name).read_bytes() == (tmp_path / "mc" / name).read_bytes(), name
+    ours = json.loads((out / "manifest.json").read_text())
+    theirs = json.loads((tmp_path / "mc" / "manifest.json").read_text())
+    assert set(ours) <= set(theirs)
+    for key in ["format_version", "command", "campaign", "status", "runs_planned", "runs_completed", "diverged"]:
+        assert ours[key] == theirs[key], key
