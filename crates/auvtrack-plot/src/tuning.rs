@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::PlotError;
-use crate::figure::{Line, Plot, Scale};
+use crate::figure::{LINE_WIDTH, Line, Plot, Scale};
 use crate::figures::{figure, palette};
 
 /// The base name of the figure [`write_tuning_figure`] writes.
@@ -60,6 +60,8 @@ pub fn write_tuning_figure(
         label: "best so far".to_string(),
         color: palette(0).0,
         dashed: false,
+        width: LINE_WIDTH,
+        below: false,
         points: best
             .iter()
             .enumerate()
@@ -76,6 +78,8 @@ pub fn write_tuning_figure(
             label: path.key.to_string(),
             color: key_color(k),
             dashed: k >= 8,
+            width: LINE_WIDTH,
+            below: false,
             points: path
                 .fraction
                 .iter()

@@ -406,6 +406,7 @@ enum Slot {
     Kb,
     Channel(usize),
     Full(usize),
+    Input(usize),
 }
 
 impl Slot {
@@ -423,6 +424,7 @@ impl Slot {
             Slot::Kb => f.barrier.kb,
             Slot::Channel(i) => f.channels[i],
             Slot::Full(i) => f.full[i],
+            Slot::Input(i) => f.inputs[i],
         }
     }
 
@@ -462,7 +464,7 @@ impl Slot {
 /// The columns of a run and where each value comes from: the documented
 /// columns ([`sample_columns`]) that the run has, then the controller's
 /// other channels, then the vehicle's states beyond the ten-state
-/// projection.
+/// projection, then the plant's own inputs.
 fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
     let mut out: Vec<(String, Slot)> = Vec::new();
     for column in sample_columns(commanded) {
@@ -487,7 +489,19 @@ fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
             out.push((c.clone(), Slot::Full(i)));
         }
     }
+    for (i, c) in layout.inputs.iter().enumerate() {
+        out.push((c.clone(), Slot::Input(i)));
+    }
     out
+}
+
+/// Whether a run of `scenario` writes the commanded inputs
+/// ([`COMMANDED_COLUMNS`]): when it models actuators, or when the vehicle
+/// has its own (REMUS 100 under a feedback law).
+fn writes_commanded(scenario: &crate::Scenario) -> bool {
+    let own_actuators =
+        scenario.vehicle.kind == crate::scenario::VehicleKind::Remus100 && !scenario.is_open_loop();
+    !scenario.actuators.is_ideal() || own_actuators
 }
 
 /// `psi_d` recorded continuous.
@@ -520,21 +534,58 @@ impl ContinuousYaw {
     }
 }
 
-/// Writes a run's columns (the documented
-/// [`sample_columns`] the run has, then other controller channels and
-/// vehicle states) at full precision (see [`CsvWriter`]), one row every
-/// `decimation` samples and the last one.
+/// Turns frames into rows of a run's columns (see [`sample_columns`]): the
+/// one place that says where each column's value comes from, shared by the
+/// CSV writer and the in-memory columns.
+#[derive(Clone, Debug, Default)]
+struct Rows {
+    slots: Vec<Slot>,
+    yaw: ContinuousYaw,
+    /// The recorded ψd of the latest sample.
+    psi_d: f64,
+    row: Vec<f64>,
+}
+
+impl Rows {
+    /// The rows of a run with `layout`, and the column names.
+    fn start(layout: &Layout<'_>, commanded: bool) -> (Self, Vec<String>) {
+        let columns = run_columns(layout, commanded);
+        let rows = Self {
+            row: vec![0.0; columns.len()],
+            slots: columns.iter().map(|(_, s)| *s).collect(),
+            yaw: ContinuousYaw::default(),
+            psi_d: f64::NAN,
+        };
+        (rows, columns.into_iter().map(|(n, _)| n).collect())
+    }
+
+    /// Follow the ψd branch through `frame` (every sample, before decimation).
+    fn follow(&mut self, frame: &Frame) {
+        self.psi_d = self.yaw.follow(frame.state.psi, frame.desired.psi_d);
+    }
+
+    /// The row of `frame`, the latest frame followed.
+    fn row(&mut self, frame: &Frame) -> &[f64] {
+        for (value, slot) in self.row.iter_mut().zip(&self.slots) {
+            *value = match slot {
+                Slot::DesiredYaw => self.psi_d,
+                other => other.value(frame),
+            };
+        }
+        &self.row
+    }
+}
+
+/// Writes a run's columns (the documented [`sample_columns`] the run has,
+/// then other controller channels and vehicle states) at full precision
+/// (see [`CsvWriter`]), one row every `decimation` samples and the last one.
 pub struct CsvRecorder {
     /// The file until the run starts and the header is known.
     file: Option<File>,
     writer: Option<CsvWriter<File>>,
-    slots: Vec<Slot>,
-    row: Vec<f64>,
+    rows: Rows,
     decimation: u32,
     commanded: bool,
-    yaw: ContinuousYaw,
-    /// The recorded ψd of the latest sample.
-    psi_d: f64,
 }
 
 impl CsvRecorder {
@@ -544,12 +595,13 @@ impl CsvRecorder {
     }
 
     /// The recorder for a run of `scenario`: its decimation, plus the
-    /// commanded-input columns when the scenario models actuators.
+    /// commanded-input columns when it models actuators or the vehicle has
+    /// its own.
     pub fn for_scenario(path: &Path, scenario: &crate::Scenario) -> io::Result<Self> {
         Self::create_with(
             path,
             scenario.simulation.decimation,
-            !scenario.actuators.is_ideal(),
+            writes_commanded(scenario),
         )
     }
 
@@ -557,12 +609,9 @@ impl CsvRecorder {
         Ok(Self {
             file: Some(File::create(path)?),
             writer: None,
-            slots: Vec::new(),
-            row: Vec::new(),
+            rows: Rows::default(),
             decimation,
             commanded,
-            yaw: ContinuousYaw::default(),
-            psi_d: f64::NAN,
         })
     }
 
@@ -572,14 +621,9 @@ impl CsvRecorder {
     }
 
     fn write_row(&mut self, frame: &Frame) -> io::Result<()> {
-        for (value, slot) in self.row.iter_mut().zip(&self.slots) {
-            *value = match slot {
-                Slot::DesiredYaw => self.psi_d,
-                other => other.value(frame),
-            };
-        }
+        let row = self.rows.row(frame);
         match self.writer.as_mut() {
-            Some(w) => w.write_row(&self.row),
+            Some(w) => w.write_row(row),
             None => Err(io::Error::other("a CSV row before the run started")),
         }
     }
@@ -587,20 +631,19 @@ impl CsvRecorder {
 
 impl Recorder for CsvRecorder {
     fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
-        let columns = run_columns(layout, self.commanded);
-        let names: Vec<&str> = columns.iter().map(|(n, _)| n.as_str()).collect();
+        let (rows, names) = Rows::start(layout, self.commanded);
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
         let file = self
             .file
             .take()
             .ok_or_else(|| io::Error::other("a CSV recorder serves one run"))?;
         self.writer = Some(CsvWriter::new(file, &names)?);
-        self.row = vec![0.0; columns.len()];
-        self.slots = columns.into_iter().map(|(_, s)| s).collect();
+        self.rows = rows;
         Ok(())
     }
 
     fn record(&mut self, frame: &Frame) -> io::Result<()> {
-        self.psi_d = self.yaw.follow(frame.state.psi, frame.desired.psi_d);
+        self.rows.follow(frame);
         if keep(frame.k, self.decimation) {
             self.write_row(frame)?;
         }
@@ -612,6 +655,94 @@ impl Recorder for CsvRecorder {
             self.write_row(f)?;
         }
         self.flush()
+    }
+}
+
+/// A run's recorded columns in memory, column by column: the same names
+/// and values as its CSV (for the figures, and for callers that want the
+/// series without a file).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Columns {
+    /// Column names, in CSV order.
+    pub names: Vec<String>,
+    /// One series per name, one value per kept sample.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Columns {
+    /// The series called `name`, if the run has it.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        let i = self.names.iter().position(|n| n == name)?;
+        Some(&self.values[i])
+    }
+}
+
+/// Keeps a run's CSV columns in memory ([`Columns`]), one row every
+/// `decimation` samples and the last one.
+#[derive(Clone, Debug, Default)]
+pub struct ColumnRecorder {
+    rows: Rows,
+    decimation: u32,
+    commanded: bool,
+    expected: usize,
+    /// The columns kept so far.
+    pub columns: Columns,
+}
+
+impl ColumnRecorder {
+    /// Keep one row every `decimation` samples, with room for `expected`
+    /// rows, with the commanded-input columns when `commanded`.
+    pub fn new(decimation: u32, expected: usize, commanded: bool) -> Self {
+        Self {
+            decimation,
+            expected,
+            commanded,
+            ..Self::default()
+        }
+    }
+
+    /// The recorder for a run of `scenario` (its decimation; the commanded
+    /// inputs when it models actuators).
+    pub fn for_scenario(scenario: &crate::Scenario) -> Self {
+        let sim = &scenario.simulation;
+        // Room up front, but bounded: a long run's columns grow as it goes.
+        let expected =
+            (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize;
+        Self::new(sim.decimation, expected, writes_commanded(scenario))
+    }
+
+    fn keep_row(&mut self, frame: &Frame) {
+        let row = self.rows.row(frame);
+        for (series, value) in self.columns.values.iter_mut().zip(row) {
+            series.push(*value);
+        }
+    }
+}
+
+impl Recorder for ColumnRecorder {
+    fn start(&mut self, layout: &Layout<'_>) -> io::Result<()> {
+        let (rows, names) = Rows::start(layout, self.commanded);
+        self.rows = rows;
+        self.columns = Columns {
+            values: vec![Vec::with_capacity(self.expected); names.len()],
+            names,
+        };
+        Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> io::Result<()> {
+        self.rows.follow(frame);
+        if keep(frame.k, self.decimation) {
+            self.keep_row(frame);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, last: Option<&Frame>) -> io::Result<()> {
+        if let Some(f) = last.filter(|f| !keep(f.k, self.decimation)) {
+            self.keep_row(f);
+        }
+        Ok(())
     }
 }
 

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use auvtrack_sim::ControllerKind;
 use auvtrack_sim::montecarlo::Shard;
 use auvtrack_sim::tune::{Objective, TunedKey};
+use auvtrack_sim::{ControllerKind, Scenario};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// `auvtrack`.
@@ -90,13 +90,25 @@ pub(crate) enum Which {
 }
 
 impl Which {
-    /// The controllers, in report order.
-    pub fn kinds(self) -> Vec<ControllerKind> {
-        match self {
+    /// The runs of `scenario` this choice asks for, in report order: an
+    /// open-loop scenario runs its schedule only (`both`, the default,
+    /// means that) and refuses `adrc`/`smc`; the error is the message.
+    pub fn kinds(self, scenario: &Scenario) -> Result<Vec<ControllerKind>, String> {
+        if scenario.is_open_loop() {
+            return match self {
+                Which::Both => Ok(ControllerKind::of(scenario).to_vec()),
+                Which::Adrc | Which::Smc => Err(format!(
+                    "--controller {}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
+                    if self == Which::Adrc { "adrc" } else { "smc" },
+                    scenario.name
+                )),
+            };
+        }
+        Ok(match self {
             Which::Adrc => vec![ControllerKind::Adrc],
             Which::Smc => vec![ControllerKind::Smc],
             Which::Both => ControllerKind::BOTH.to_vec(),
-        }
+        })
     }
 }
 

@@ -4,10 +4,10 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_sim::output::{RunOutputs, WriteError};
+use auvtrack_sim::output::{ControllerRun, RunOutputs, WriteError};
 use auvtrack_sim::record::OutputDir;
 use auvtrack_sim::scenario::TrajectorySpec;
-use auvtrack_sim::{ControllerKind, Metrics, Scenario};
+use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 
 use crate::Failure;
 use crate::figures;
@@ -38,6 +38,25 @@ fn failed(e: WriteError) -> Failure {
     Failure::input(e)
 }
 
+/// The recorded run as the figures' named columns (the CSV's), marked
+/// with its early end.
+fn plot_trace(run: &ControllerRun) -> Result<auvtrack_plot::Trace, auvtrack_plot::PlotError> {
+    let trace = auvtrack_plot::Trace::new(
+        run.kind.label(),
+        run.columns.names.clone(),
+        run.columns.values.clone(),
+    )?;
+    let o = &run.outcome;
+    let reason = match o.end {
+        EndReason::Finished => return Ok(trace),
+        EndReason::NonFinite => "a state or control became non-finite",
+        EndReason::PitchLimit => "|θ| reached the pitch limit",
+        EndReason::BarrierLost => "barrier lost, |e| reached kb(t)",
+        EndReason::Interrupted => "interrupted",
+    };
+    Ok(trace.ended_early(o.end_time, reason))
+}
+
 /// Run the study and write every output; returns the exit code.
 pub fn run(
     scenario: &Scenario,
@@ -56,21 +75,19 @@ pub fn run(
         .simulate(&options.kinds, options.plots, interrupt)
         .map_err(failed)?;
     let drawn = if options.plots {
-        let series: Vec<auvtrack_plot::Series<'_>> = runs
-            .iter()
-            .map(|r| auvtrack_plot::Series {
-                label: r.kind.label(),
-                samples: &r.trace,
-            })
-            .collect();
+        let traces = runs.iter().map(plot_trace).collect::<Result<Vec<_>, _>>();
+        let waypoints = match &scenario.trajectory {
+            TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
+            _ => Vec::new(),
+        };
         let dir = outputs.file("figures");
         figures::draw(&outputs.file(""), &dir, || {
             auvtrack_plot::write_figures_with(
                 &dir,
-                &series,
+                &traces?,
                 &auvtrack_plot::FigureOptions {
                     events: scenario.actuators.events(),
-                    commanded: !scenario.actuators.is_ideal(),
+                    waypoints,
                 },
             )
         })
