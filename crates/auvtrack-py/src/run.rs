@@ -32,9 +32,12 @@ pub fn end_from_name(name: &str) -> PyResult<EndReason> {
         .map_err(|_| PyValueError::new_err(format!("unknown end reason `{name}`")))
 }
 
-/// The controller called `name` (`adrc`, `smc`).
+/// The controller called `name` (`adrc`, `smc`, `open_loop`).
 pub fn kind_from_name(name: &str) -> Option<ControllerKind> {
-    ControllerKind::BOTH.into_iter().find(|k| k.name() == name)
+    ControllerKind::BOTH
+        .into_iter()
+        .chain([ControllerKind::OpenLoop])
+        .find(|k| k.name() == name)
 }
 
 /// A metric value as a Python object: float, bool, or float / None for a time.
@@ -245,7 +248,7 @@ pub fn run<'py>(
         "both" => ControllerKind::BOTH.to_vec(),
         name => vec![kind_from_name(name).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "controller: `{name}` is not a controller (\"adrc\", \"smc\" or \"both\")"
+                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\" or \"open_loop\" for an open-loop scenario)"
             ))
         })?],
     };
@@ -304,6 +307,7 @@ pub fn run<'py>(
 pub fn run_error(e: RunError) -> PyErr {
     match e {
         RunError::InvalidController { .. } => scenario_error(e),
+        RunError::WrongController(_) => PyValueError::new_err(e.to_string()),
         RunError::Io(_) => PyIOError::new_err(e.to_string()),
     }
 }
