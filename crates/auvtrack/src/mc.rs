@@ -227,7 +227,7 @@ fn finish(
         print_summary(campaign, id, &summary, speed);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = figures::failure(&drawn, &target) {
+    if let Some(failure) = figures::failure(&drawn, target) {
         return Err(failure);
     }
     if let Some(message) = sealed.page_error {

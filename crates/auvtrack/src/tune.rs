@@ -128,7 +128,7 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         print_table(&tuner, &outcome, validation.as_ref(), tuning_seconds);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = figures::failure(&drawn, &target) {
+    if let Some(failure) = figures::failure(&drawn, target) {
         return Err(failure);
     }
     Ok(status.exit_code())

@@ -1,0 +1,527 @@
+//! `auvtrack.run` and `auvtrack.RunResult`: one controller through a
+//! scenario on the `auvtrack-sim` loop, its CSV columns kept in memory as
+//! float64 arrays, its metrics, and the CLI's output folder on `save`.
+
+use std::io;
+use std::path::PathBuf;
+
+use auvtrack_core::State;
+use auvtrack_sim::ending::{EndDetail, NamedState};
+use auvtrack_sim::output::{Manifest, RunEntry, Status};
+use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, sha256_hex};
+use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+use crate::guard::background;
+use crate::scenario::{PyScenario, scenario_error};
+
+/// Name of an end reason as the files write it (`finished`, `non_finite`, …).
+pub fn end_name(end: EndReason) -> String {
+    match serde_json::to_value(end) {
+        Ok(serde_json::Value::String(s)) => s,
+        _ => format!("{end:?}"),
+    }
+}
+
+/// The end reason called `name`.
+pub fn end_from_name(name: &str) -> PyResult<EndReason> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| PyValueError::new_err(format!("unknown end reason `{name}`")))
+}
+
+/// The controller called `name` (`adrc`, `smc`, `open_loop`).
+pub fn kind_from_name(name: &str) -> Option<ControllerKind> {
+    ControllerKind::BOTH
+        .into_iter()
+        .chain([ControllerKind::OpenLoop])
+        .find(|k| k.name() == name)
+}
+
+/// A metric value as a Python object: float, bool, or float / None for a time.
+pub fn metric_to_py<'py>(py: Python<'py>, value: MetricValue) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match value {
+        MetricValue::Number(x) => x.into_pyobject(py)?.into_any(),
+        MetricValue::Flag(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        MetricValue::Time(t) => t.into_pyobject(py)?.into_any(),
+    })
+}
+
+/// A metric value of the kind of `template` read back from Python.
+pub fn metric_from_py(template: MetricValue, value: &Bound<'_, PyAny>) -> PyResult<MetricValue> {
+    Ok(match template {
+        MetricValue::Number(_) => MetricValue::Number(value.extract()?),
+        MetricValue::Flag(_) => MetricValue::Flag(value.extract()?),
+        MetricValue::Time(_) => MetricValue::Time(value.extract()?),
+    })
+}
+
+/// The header and the column-major values of a run's CSV as
+/// `auvtrack_sim::record::CsvRecorder` writes it (shortest round-trip
+/// decimals, so the values read back are the recorded floats).
+fn parse_table(text: &str) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let columns: Vec<String> = reader
+        .headers()
+        .map_err(io::Error::other)?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
+    for record in reader.records() {
+        let record = record.map_err(io::Error::other)?;
+        for (col, field) in data.iter_mut().zip(record.iter()) {
+            col.push(field.parse().map_err(|_| {
+                io::Error::other(format!("the run's CSV holds `{field}`, not a number"))
+            })?);
+        }
+    }
+    Ok((columns, data))
+}
+
+/// The result of one controller's run: its recorded columns (one row per
+/// `decimation` control periods, plus the last sample), metrics and end.
+///
+/// `r["x"]` and `r.t` are float64 NumPy arrays (SI units: m, rad, m/s,
+/// rad/s, N, N m, s); `r.columns` lists the names in the CSV's order.
+#[pyclass(name = "RunResult", module = "auvtrack._core", frozen)]
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    scenario: PyScenario,
+    kind: ControllerKind,
+    end: EndReason,
+    detail: String,
+    end_time: f64,
+    samples: u64,
+    wall_seconds: f64,
+    metrics: Vec<(&'static str, MetricValue)>,
+    columns: Vec<String>,
+    data: Vec<Vec<f64>>,
+    /// The CSV text the sim's recorder wrote.
+    csv: String,
+    /// Time of the sample that ended the run \[s\].
+    stop_time: f64,
+    /// The true state then.
+    last_state: [f64; 10],
+}
+
+impl RunResult {
+    fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .position(|c| c == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    fn metrics_json(&self) -> serde_json::Value {
+        let mut map = serde_json::Map::new();
+        for (name, value) in &self.metrics {
+            map.insert(
+                (*name).to_string(),
+                serde_json::to_value(value).unwrap_or(serde_json::Value::Null),
+            );
+        }
+        serde_json::Value::Object(map)
+    }
+
+    /// Write the output folder of `auvtrack run --no-plots` for this run.
+    fn write_folder(&self, target: &std::path::Path, force: bool) -> PyResult<PathBuf> {
+        let out =
+            OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
+        let resolved = self.scenario.inner.to_toml();
+        out.write("scenario.toml", &resolved).map_err(io_err)?;
+        let csv_name = format!("{}.csv", self.kind.name());
+        out.write(&csv_name, &self.csv).map_err(io_err)?;
+        let mut metrics = serde_json::Map::new();
+        metrics.insert(self.kind.name().into(), self.metrics_json());
+        let text = serde_json::to_string_pretty(&metrics)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
+        let entry = RunEntry {
+            end: self.end,
+            detail: self.end.is_early().then(|| EndDetail {
+                reason: self.end,
+                time: self.stop_time,
+                message: self.detail.clone(),
+                state: NamedState(State::from_array(self.last_state)),
+            }),
+            end_time: self.end_time,
+            samples: self.samples,
+            wall_seconds: self.wall_seconds,
+            steps_per_second: self.samples as f64 / self.wall_seconds.max(1e-9),
+        };
+        let mut manifest = Manifest::new(
+            "run",
+            &self.scenario.inner,
+            &self.scenario.source,
+            sha256_hex(&resolved),
+        );
+        manifest.status = Status::of([self.end], false);
+        manifest.runs.insert(self.kind.name().into(), entry);
+        manifest.files = vec![
+            "scenario.toml".into(),
+            "metrics.json".into(),
+            csv_name,
+            MANIFEST.into(),
+        ];
+        out.write(MANIFEST, &manifest.to_json()).map_err(io_err)?;
+        out.commit().map_err(io_err)
+    }
+}
+
+/// Simulate `kind` on `scenario`, recording its CSV with the sim's
+/// recorder (one row every `simulation.decimation` samples and the last).
+fn simulate(
+    scenario: &PyScenario,
+    kind: ControllerKind,
+    interrupt: &std::sync::atomic::AtomicBool,
+) -> Result<RunResult, RunError> {
+    let sc = &scenario.inner;
+    let dir = tempfile::tempdir()?;
+    let path = dir.path().join(format!("{}.csv", kind.name()));
+    let mut metrics = MetricsRecorder::for_scenario(sc);
+    let mut csv = CsvRecorder::for_scenario(&path, sc)?;
+    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut csv], interrupt)?;
+    drop(csv);
+    let text = std::fs::read_to_string(&path)?;
+    let (columns, data) = parse_table(&text)?;
+    let m: Metrics = metrics.metrics();
+    Ok(RunResult {
+        scenario: scenario.clone(),
+        kind,
+        end: outcome.end,
+        detail: outcome.detail.clone(),
+        end_time: outcome.end_time,
+        samples: outcome.samples,
+        wall_seconds: outcome.wall_seconds,
+        metrics: m.entries().to_vec(),
+        columns,
+        data,
+        csv: text,
+        stop_time: outcome.stop_time,
+        last_state: outcome.last_state.to_array(),
+    })
+}
+
+/// Run a scenario with a built-in controller on the Rust loop (plant,
+/// disturbances, current, actuators, sensors and metrics all in Rust; the
+/// GIL is released meanwhile, Ctrl-C raises `KeyboardInterrupt`).
+///
+/// scenario: a `Scenario`, a built-in name (`"paper"`) or a file path.
+/// controller: `"adrc"` (backstepping ADRC with the time-varying barrier),
+///   `"smc"` (backstepping sliding mode) or `"both"` (a dict of the two,
+///   run side by side on the identical plant and disturbance).
+/// decimation: keep one row every `decimation` control periods (plus the
+///   last); `None` takes the scenario's `simulation.decimation`.
+///
+/// Returns a `RunResult` (for `"both"`: `{"adrc": ..., "smc": ...}`).
+/// Raises `ScenarioError` for a bad scenario, `TypeError` for wrong
+/// argument types, `ValueError` for a bad controller name or decimation.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario, controller = None, decimation = None),
+    text_signature = "(scenario, controller='adrc', decimation=None)"
+)]
+pub fn run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    controller: Option<&Bound<'py, PyAny>>,
+    decimation: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut sc = PyScenario::from_arg(scenario)?;
+    let which = match controller {
+        None => "adrc".to_string(),
+        Some(c) => c
+            .cast::<PyString>()
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "controller: expected \"adrc\", \"smc\" or \"both\", not {}",
+                    c.get_type().name().map_or("?".into(), |n| n.to_string())
+                ))
+            })?
+            .extract::<String>()?,
+    };
+    let kinds: Vec<ControllerKind> = match which.as_str() {
+        "both" => ControllerKind::BOTH.to_vec(),
+        name => vec![kind_from_name(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\" or \"open_loop\" for an open-loop scenario)"
+            ))
+        })?],
+    };
+    if let Some(d) = decimation.filter(|d| !d.is_none()) {
+        if d.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(PyTypeError::new_err(
+                "decimation: expected an int ≥ 1, not bool",
+            ));
+        }
+        let d: i64 = d.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "decimation: expected an int ≥ 1, not {}",
+                d.get_type().name().map_or("?".into(), |n| n.to_string())
+            ))
+        })?;
+        let d = u32::try_from(d).ok().filter(|d| *d >= 1).ok_or_else(|| {
+            PyValueError::new_err(format!("decimation = {d}: needs a whole number ≥ 1"))
+        })?;
+        sc.inner.simulation.decimation = d;
+    }
+    let results = background(py, |interrupt| {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = kinds
+                .iter()
+                .map(|&kind| {
+                    let sc = &sc;
+                    s.spawn(move || simulate(sc, kind, interrupt))
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join()).collect::<Vec<_>>()
+        })
+    })?;
+    let mut out = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(Ok(result)) => out.push(result),
+            Ok(Err(e)) => return Err(run_error(e)),
+            Err(payload) => return Err(crate::guard::internal_error(payload.as_ref())),
+        }
+    }
+    if which == "both" {
+        let d = PyDict::new(py);
+        for r in out {
+            d.set_item(r.kind.name(), Bound::new(py, r)?)?;
+        }
+        Ok(d.into_any())
+    } else {
+        let r = out
+            .pop()
+            .ok_or_else(|| PyRuntimeError::new_err("internal error: no run"))?;
+        Ok(Bound::new(py, r)?.into_any())
+    }
+}
+
+/// The Python exception for a run failure.
+pub fn run_error(e: RunError) -> PyErr {
+    match e {
+        RunError::InvalidController { .. } => scenario_error(e),
+        RunError::WrongController(_) => PyValueError::new_err(e.to_string()),
+        RunError::Io(_) => PyIOError::new_err(e.to_string()),
+    }
+}
+
+#[pymethods]
+impl RunResult {
+    /// The recorded column names, in the CSV's order (`t`, `x`, `y`, `z`,
+    /// `theta`, `psi`, `u`, `v`, `w`, `q`, `r`, `xd`, …).
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.columns.clone()
+    }
+
+    /// The column `name` as a new float64 NumPy array. `KeyError` if the
+    /// run has no such column.
+    fn __getitem__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.column(name)
+            .map(|c| c.to_vec().into_pyarray(py))
+            .ok_or_else(|| {
+                PyKeyError::new_err(format!(
+                    "`{name}`: not a column of this run (see RunResult.columns)"
+                ))
+            })
+    }
+
+    fn __contains__(&self, name: &str) -> bool {
+        self.column(name).is_some()
+    }
+
+    fn __len__(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
+    /// Sample times t = k·h of the recorded rows [s] (float64 array).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.__getitem__(py, "t")
+    }
+
+    /// Every column as `{name: float64 array}`, in the CSV's order.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, col) in self.columns.iter().zip(&self.data) {
+            d.set_item(name, col.clone().into_pyarray(py))?;
+        }
+        Ok(d)
+    }
+
+    /// The recorded columns as a pandas `DataFrame` (one row per recorded
+    /// sample, columns in the CSV's order). Raises `ImportError` naming
+    /// pandas when it is not installed.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pd = crate::guard::pandas(py)?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("columns", self.columns.clone())?;
+        pd.call_method("DataFrame", (self.to_dict(py)?,), Some(&kwargs))
+    }
+
+    /// The metrics of `metrics.json` (RMSEs [m], maxima, control effort
+    /// integrals, observer errors, barrier flags): name → float, bool, or
+    /// float / None for `barrier_violation_time`. A metric whose window
+    /// held no sample is NaN.
+    #[getter]
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, value) in &self.metrics {
+            d.set_item(*name, metric_to_py(py, *value)?)?;
+        }
+        Ok(d)
+    }
+
+    /// How the run ended: "finished", "non_finite", "pitch_limit",
+    /// "barrier_lost" or "interrupted".
+    #[getter]
+    fn end(&self) -> String {
+        end_name(self.end)
+    }
+
+    /// What ended the run, in words (empty when finished).
+    #[getter]
+    fn detail(&self) -> &str {
+        &self.detail
+    }
+
+    /// Time of the last recorded sample [s].
+    #[getter]
+    fn end_time(&self) -> f64 {
+        self.end_time
+    }
+
+    /// Control periods simulated (samples k = 0 … samples − 1).
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// Wall time of the simulation loop [s].
+    #[getter]
+    fn wall_seconds(&self) -> f64 {
+        self.wall_seconds
+    }
+
+    /// Which controller ran: "adrc" or "smc".
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.kind.name()
+    }
+
+    /// The scenario that was run (with the decimation used).
+    #[getter]
+    fn scenario(&self) -> PyScenario {
+        self.scenario.clone()
+    }
+
+    /// Write the output folder `auvtrack run --no-plots` writes
+    /// (`scenario.toml`, `<controller>.csv`, `metrics.json`,
+    /// `manifest.json`), replacing an earlier auvtrack run there; a
+    /// folder with other files is refused unless `force`. Returns the path.
+    #[pyo3(signature = (dir, force = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<PathBuf> {
+        let this = self.clone();
+        py.detach(move || this.write_folder(&dir, force))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RunResult(scenario={:?}, controller={:?}, end={:?}, end_time={}, rows={})",
+            self.scenario.inner.name,
+            self.kind.name(),
+            end_name(self.end),
+            self.end_time,
+            self.__len__()
+        )
+    }
+
+    /// Pickle support.
+    fn _state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let metrics = PyDict::new(py);
+        for (name, value) in &self.metrics {
+            metrics.set_item(*name, metric_to_py(py, *value)?)?;
+        }
+        let state = (
+            self.scenario._state(),
+            self.kind.name(),
+            end_name(self.end),
+            self.detail.clone(),
+            self.end_time,
+            self.samples,
+            self.wall_seconds,
+            metrics,
+            self.csv.clone(),
+            self.stop_time,
+            self.last_state.to_vec(),
+        );
+        Ok(state.into_pyobject(py)?.into_any())
+    }
+
+    /// Rebuild from `_state()`.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        #[allow(clippy::type_complexity)]
+        let (
+            scenario,
+            kind,
+            end,
+            detail,
+            end_time,
+            samples,
+            wall_seconds,
+            metrics,
+            csv,
+            stop_time,
+            last_state,
+        ): (
+            (String, String),
+            String,
+            String,
+            String,
+            f64,
+            u64,
+            f64,
+            Bound<'_, PyDict>,
+            String,
+            f64,
+            Vec<f64>,
+        ) = state.extract()?;
+        let last_state: [f64; 10] = last_state
+            .try_into()
+            .map_err(|_| PyValueError::new_err("pickle: the last state has not 10 values"))?;
+        let kind = kind_from_name(&kind)
+            .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
+        let mut values = Vec::new();
+        for (name, template) in Metrics::default().entries() {
+            let v = metrics
+                .get_item(name)?
+                .ok_or_else(|| PyValueError::new_err(format!("pickle: metric `{name}` missing")))?;
+            values.push((name, metric_from_py(template, &v)?));
+        }
+        let (columns, data) =
+            parse_table(&csv).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
+        Ok(Self {
+            scenario: PyScenario::_from_state(scenario)?,
+            kind,
+            end: end_from_name(&end)?,
+            detail,
+            end_time,
+            samples,
+            wall_seconds,
+            metrics: values,
+            columns,
+            data,
+            csv,
+            stop_time,
+            last_state,
+        })
+    }
+}
