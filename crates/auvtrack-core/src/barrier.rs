@@ -1,12 +1,12 @@
 //! Time-varying barrier Lyapunov function on the body-frame position error
-//! (spec G; Tee, Ren & Ge 2011 with a constant weight kc²).
+//! (docs/model.md §12; Tee, Ren & Ge 2011 with a constant weight kc²).
 
 use crate::math::{exp, sqrt};
 
-/// Below this margin kb² − eᵀe the constraint counts as lost (spec G.2).
+/// Below this margin kb² − eᵀe the constraint counts as lost (docs/model.md §12).
 pub const MIN_MARGIN: f64 = 1e-9;
 
-/// The shrinking bound kb(t) = (kb0 − kb∞) e^(−λt) + kb∞ (spec G.1).
+/// The shrinking bound kb(t) = (kb0 − kb∞) e^(−λt) + kb∞ (docs/model.md §12).
 /// `Default` is the paper scenario's bound (2.5 m → 0.05 m, λ = 0.3 1/s).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -14,7 +14,7 @@ pub const MIN_MARGIN: f64 = 1e-9;
 pub struct BarrierBound {
     /// kb(0) \[m\]
     pub kb0: f64,
-    /// kb(∞) \[m\]; also the BLF weight kc (spec N.2)
+    /// kb(∞) \[m\]; also the BLF weight kc (docs/model.md §16)
     pub kb_inf: f64,
     /// Decay rate λ \[1/s\]
     pub lambda: f64,
@@ -43,7 +43,7 @@ impl BarrierBound {
     }
 }
 
-/// The barrier quantities the backstepping steps use at one instant (spec G.2).
+/// The barrier quantities the backstepping steps use at one instant (docs/model.md §12).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BarrierTerms {
     /// kb(t) \[m\]
@@ -81,7 +81,7 @@ impl BarrierTerms {
         }
     }
 
-    /// The ordinary quadratic Lyapunov function V1 = ½ eᵀe (spec J):
+    /// The ordinary quadratic Lyapunov function V1 = ½ eᵀe (docs/model.md §14):
     /// k̄ = k̄̇ = 0, W = 1. The bound is still evaluated so the ratio can be
     /// reported, but it does not influence the control.
     pub fn quadratic(bound: &BarrierBound, t: f64, e_norm_sq: f64) -> Self {

@@ -1,4 +1,4 @@
-//! Ocean current (issue 4): an earth-frame water velocity that enters the
+//! Ocean current: an earth-frame water velocity that enters the
 //! dynamics through the relative velocity ν_r = ν − ν_c.
 //!
 //! The current's earth-frame velocity is
@@ -13,7 +13,7 @@
 //! and Coriolis terms and the control act on ν_r:
 //! `ν̇_r = f(ν_r, θ) + (τ + τd)/m`, and the state keeps the ground velocity
 //! ν with `ν̇ = ν̇_r + ν̇_c`, `ν̇_c = −ω × ν_c + Rᵀ v̇_c`, ω = (−r tan θ, q, r)
-//! the body angular velocity with roll neglected (spec A.1). The
+//! the body angular velocity with roll neglected (docs/model.md §3). The
 //! kinematics use ν. The split of rigid-body and added-mass inertia of the
 //! exact form is not modelled: the whole diagonal inertia m_ii acts on ν̇_r,
 //! which is exact for a constant current and a fair approximation for the

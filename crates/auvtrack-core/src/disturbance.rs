@@ -1,4 +1,4 @@
-//! External time-varying disturbances (spec C.2), held as data: per channel
+//! External time-varying disturbances (docs/model.md §6), held as data: per channel
 //! an offset plus a list of sinusoids. Evaluated by the plant at the RK4
 //! stage times.
 
@@ -89,7 +89,7 @@ impl ChannelDisturbance {
     }
 }
 
-/// Body-frame external forces/moments τd(t) on the five channels (spec C.2).
+/// Body-frame external forces/moments τd(t) on the five channels (docs/model.md §6).
 /// `Default` is the paper scenario's disturbance.
 ///
 /// Deserialized, each channel and each of its two keys (`offset`, `terms`)

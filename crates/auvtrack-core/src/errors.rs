@@ -1,10 +1,10 @@
-//! Body-frame tracking errors and their time derivatives (spec F).
+//! Body-frame tracking errors and their time derivatives (docs/model.md §11).
 
 use crate::math::wrap;
 use crate::model::{Attitude, State};
 use crate::reference::{DesiredMotion, ReferencePoint};
 
-/// Tracking errors of spec F at one instant, with the sines and cosines
+/// Tracking errors of docs/model.md §11 at one instant, with the sines and cosines
 /// the backstepping steps reuse.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BodyErrors {
@@ -64,7 +64,7 @@ impl BodyErrors {
         self.e.iter().map(|x| x * x).sum()
     }
 
-    /// ė = (ẋe, ẏe, że) along the motion (spec F); the cross terms equal −ω × e.
+    /// ė = (ẋe, ẏe, że) along the motion (docs/model.md §11); the cross terms equal −ω × e.
     pub fn position_rates(&self, state: &State, dm: &DesiredMotion) -> [f64; 3] {
         let [xe, ye, ze] = self.e;
         let (q, r) = (state.q, state.r);

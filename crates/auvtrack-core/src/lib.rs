@@ -1,8 +1,7 @@
 //! # auvtrack-core
 //!
-//! The mathematics of auvtrack, following the project specification
-//! (`paper-spec.md`, sections A–K; the same equations are restated in
-//! `docs/model.md` of the repository):
+//! The mathematics of auvtrack, written beside the project's specification,
+//! `docs/model.md` of the repository (its sections are cited as §N):
 //!
 //! | module | docs/model.md | what |
 //! |---|---|---|

@@ -43,7 +43,7 @@ pub use exact::{floor, sqrt};
 use core::f64::consts::PI;
 
 /// Wrap an angle with `((a + π) mod 2π) − π` and a floor-based modulo
-/// (spec section 1; the same as NumPy's `%`). The result lies in [−π, π): the
+/// (docs/model.md §1; the same as NumPy's `%`). The result lies in [−π, π): the
 /// spec's prose says (−π, π], which differs only at the single point π; the
 /// formula is what the reference run used, so the formula wins.
 #[inline]
@@ -96,7 +96,7 @@ pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
     Some((sin, cos))
 }
 
-/// `sign` with `sign(0) = 0` (spec I), and 0 for NaN.
+/// `sign` with `sign(0) = 0` (docs/model.md §9), and 0 for NaN.
 ///
 /// Written without branches (two comparisons subtracted, one conversion);
 /// `fhan` calls it seven times per TD update.
@@ -105,13 +105,13 @@ pub fn sign(x: f64) -> f64 {
     f64::from(i32::from(x > 0.0) - i32::from(x < 0.0))
 }
 
-/// `sin(x)/x` with the value 1 for |x| < 1e-8 (spec H, steps 4–5).
+/// `sin(x)/x` with the value 1 for |x| < 1e-8 (docs/model.md §13, steps 4–5).
 #[inline]
 pub fn sinc(x: f64) -> f64 {
     if x.abs() < 1e-8 { 1.0 } else { sin(x) / x }
 }
 
-/// Unit saturation `max(−1, min(1, x))` (spec J boundary layer).
+/// Unit saturation `max(−1, min(1, x))` (docs/model.md §14 boundary layer).
 #[inline]
 pub fn sat(x: f64) -> f64 {
     x.clamp(-1.0, 1.0)

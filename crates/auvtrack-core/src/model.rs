@@ -1,4 +1,4 @@
-//! The 5-DOF underactuated vehicle (spec A, B, C.1).
+//! The 5-DOF underactuated vehicle (docs/model.md §3–4, §5).
 //!
 //! States η = (x, y, z, θ, ψ) in the North-East-Down earth frame and
 //! ν = (u, v, w, q, r) in the body frame; roll is neglected. Only surge force
@@ -47,7 +47,7 @@ impl Channel {
 
 /// Declares a struct with one `f64` field per model coefficient, plus the
 /// field names in order and conversion to/from an array, so that the nominal
-/// parameters and the true-plant factors (spec B, C.1) share one list.
+/// parameters and the true-plant factors (docs/model.md §5) share one list.
 macro_rules! coefficient_struct {
     ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $field:ident = $default:expr),* $(,)? }) => {
         $(#[$meta])*
@@ -83,7 +83,7 @@ macro_rules! coefficient_struct {
 }
 
 coefficient_struct! {
-    /// Vehicle coefficients of spec A.2; `Default` is the nominal table B
+    /// Vehicle coefficients of docs/model.md §4; `Default` is the nominal table B
     /// (the Do–Pan-type benchmark set used as the project's "WL-II").
     VehicleParams {
         /// m − X_u̇ \[kg\]
@@ -123,7 +123,7 @@ coefficient_struct! {
 
 coefficient_struct! {
     /// Multiplicative factors turning the nominal model into the simulated
-    /// "true" plant (spec C.1): p_true = factor × p_nominal. `Default` is the
+    /// "true" plant (docs/model.md §5): p_true = factor × p_nominal. `Default` is the
     /// paper scenario's uncertainty (inertia +10/15 %, linear damping −20 %,
     /// quadratic damping +20 %, restoring −15 %).
     TrueFactors {
@@ -239,7 +239,7 @@ impl VehicleParams {
     }
 }
 
-/// Full vehicle state (spec 1): position and attitude η, body velocities ν.
+/// Full vehicle state (docs/model.md §1): position and attitude η, body velocities ν.
 /// ψ is the continuous (unwrapped) yaw angle.
 ///
 /// Deserialized (a scenario's `[initial]` table), the fields not given take
@@ -278,7 +278,7 @@ impl State {
     /// Names of the ten states in array order.
     pub const FIELDS: [&'static str; 10] = ["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"];
 
-    /// The paper scenario's initial state (spec K): offset 1 m on each axis,
+    /// The paper scenario's initial state (docs/model.md §15): offset 1 m on each axis,
     /// level, heading north, 0.3 m/s surge.
     pub fn paper_initial() -> Self {
         Self {
@@ -329,7 +329,7 @@ impl State {
         self.to_array().iter().all(|c| c.is_finite())
     }
 
-    /// Earth-frame kinematics η̇ = (ẋ, ẏ, ż, θ̇, ψ̇) (spec A.1).
+    /// Earth-frame kinematics η̇ = (ẋ, ẏ, ż, θ̇, ψ̇) (docs/model.md §3).
     pub fn kinematics(&self) -> [f64; 5] {
         self.kinematics_with(&Attitude::of(self.theta, self.psi))
     }
@@ -375,7 +375,7 @@ impl Attitude {
         self.sin_theta / self.cos_theta
     }
 
-    /// R(θ, ψ) a: body coordinates to earth (spec A.1).
+    /// R(θ, ψ) a: body coordinates to earth (docs/model.md §3).
     #[inline]
     pub fn body_to_earth(&self, a: &[f64; 3]) -> [f64; 3] {
         let (st, ct, sp, cp) = (self.sin_theta, self.cos_theta, self.sin_psi, self.cos_psi);

@@ -1,5 +1,5 @@
 //! Reduced-order linear extended state observers, one per velocity channel
-//! (spec D; Huang & Xue 2014 reduced-order ESO with Gao's bandwidth
+//! (docs/model.md §8; Huang & Xue 2014 reduced-order ESO with Gao's bandwidth
 //! parameterisation).
 //!
 //! Each velocity ν_i is measured, so only the total disturbance D_i of
@@ -7,7 +7,7 @@
 //! ż = −ω z − ω² ν − ω (f^n + b^n τ), D̂ = z + ω ν, which makes D̂ a
 //! first-order low-pass of D with bandwidth ω.
 
-/// One reduced-order linear ESO (spec D), discretised with forward Euler.
+/// One reduced-order linear ESO (docs/model.md §8), discretised with forward Euler.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rleso {
     /// Observer bandwidth ω \[rad/s\]; forward Euler needs ω h < 2.

@@ -1,5 +1,5 @@
 //! Han's time-optimal synthesis function `fhan` and the discrete tracking
-//! differentiator built on it (spec I; J. Han, IEEE TIE 56(3), 2009).
+//! differentiator built on it (docs/model.md §9; J. Han, IEEE TIE 56(3), 2009).
 //!
 //! The TD filters a virtual control and returns its derivative, which
 //! replaces the analytic differentiation of u_d, q_d, r_d in the
@@ -7,7 +7,7 @@
 
 use crate::math::{sign, sqrt};
 
-/// Han's `fhan(x1, x2, r, h0)` (2009 form, spec I): the discrete
+/// Han's `fhan(x1, x2, r, h0)` (2009 form, docs/model.md §9): the discrete
 /// time-optimal control that brings the double integrator (x1, x2) to rest
 /// at the origin with acceleration bound `r`; `h0` is the filter factor.
 /// Inside the linear zone it equals −(x1 + 2 h0 x2)/h0²; outside it is ±r.
@@ -24,7 +24,7 @@ pub fn fhan(x1: f64, x2: f64, r: f64, h0: f64) -> f64 {
     -r * (a / d - sign(a)) * sa - r * sign(a)
 }
 
-/// Discrete tracking differentiator (spec I): v1 tracks the input, v2 is its
+/// Discrete tracking differentiator (docs/model.md §9): v1 tracks the input, v2 is its
 /// derivative. The first call starts on the signal with zero slope.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingDifferentiator {
@@ -32,7 +32,7 @@ pub struct TrackingDifferentiator {
     pub r: f64,
     /// Integration step h \[s\]
     pub h: f64,
-    /// Filter factor h0 \[s\], h0 ≥ h (spec N.3: smaller values chatter)
+    /// Filter factor h0 \[s\], h0 ≥ h (docs/model.md §16: smaller values chatter)
     pub h0: f64,
     v1: f64,
     v2: f64,

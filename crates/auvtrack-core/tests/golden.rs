@@ -1,4 +1,4 @@
-//! Golden closed-loop test (spec M.3 check 7, issue 2): the paper scenario
+//! Golden closed-loop test (docs/model.md §20 check 7): the paper scenario
 //! simulated for 150 s with each controller agrees with the NumPy reference
 //! run (`tests/data/*_ref.csv`, copied from `shared/reference/`, one row every
 //! 0.1 s) at every row: states within 1e-6, controls within 1e-3.

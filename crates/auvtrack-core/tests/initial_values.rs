@@ -1,4 +1,4 @@
-//! The t = 0 intermediate values listed at the end of spec section K, for
+//! The t = 0 intermediate values listed at the end of docs/model.md §15, for
 //! both controllers in the paper scenario, each to relative error ≤ 1e-6.
 //!
 //! These pin the first sample of the closed loop (RLESO output D̂ = 0, TDs
@@ -10,11 +10,11 @@
 //! 1.2e-5). The expected values below therefore carry the ten significant
 //! digits of the t = 0 row of the reference runs (`tests/data/adrc_ref.csv`,
 //! `shared/reference/smc_ref.csv`), and `spec_k_prints_these_values` checks
-//! that they round to the numbers printed in spec K.
+//! that they round to the numbers printed in docs/model.md §15.
 
 use auvtrack_core::paper;
 
-/// Relative tolerance of the spec K values.
+/// Relative tolerance of the docs/model.md §15 values.
 const REL_TOL: f64 = 1e-6;
 
 /// Asserts |got − expected| ≤ REL_TOL · |expected|. The spec prints seven or
@@ -27,7 +27,7 @@ fn check(name: &str, got: f64, expected: f64) {
     let rel = (got - expected).abs() / expected.abs();
     assert!(
         rel <= REL_TOL,
-        "{name}: got {got}, spec K value {expected}, relative error {rel:e}"
+        "{name}: got {got}, docs/model.md §15 value {expected}, relative error {rel:e}"
     );
 }
 
@@ -109,7 +109,7 @@ fn tds_start_on_their_input_with_zero_slope() {
     }
 }
 
-/// (spec K printed value, full-precision value used above, printed decimals).
+/// (docs/model.md §15 printed value, full-precision value used above, printed decimals).
 const SPEC_K_PRINTS: &[(f64, f64, i32)] = &[
     // ADRC
     (1.6105415, 1.610541463, 7),
@@ -143,7 +143,7 @@ fn spec_k_prints_these_values() {
         let half_unit = 0.5 * 10f64.powi(-decimals);
         assert!(
             (printed - full).abs() <= half_unit * (1.0 + 1e-9),
-            "{full} does not round to the spec K value {printed}"
+            "{full} does not round to the docs/model.md §15 value {printed}"
         );
     }
 }

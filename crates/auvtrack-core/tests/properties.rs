@@ -1,11 +1,11 @@
 //! Property tests: "never NaN, never panics" over random valid inputs, plus
-//! the analytic-derivative property of the desired angles (spec H steps 2–3).
+//! the analytic-derivative property of the desired angles (docs/model.md §13 steps 2–3).
 //!
-//! * (a) `fhan` and the tracking differentiator (spec I);
-//! * (b) the vehicle drift and the plant derivatives (spec A);
-//! * (c) both controllers stepped on random states, times and gains (spec H, J);
+//! * (a) `fhan` and the tracking differentiator (docs/model.md §9);
+//! * (b) the vehicle drift and the plant derivatives (docs/model.md §3–4);
+//! * (c) both controllers stepped on random states, times and gains (docs/model.md §13, §14);
 //! * (d) θ̇* and ψ̇e* against central finite differences along the kinematics;
-//! * (e) the desired attitude from the reference tangent (spec E.2).
+//! * (e) the desired attitude from the reference tangent (docs/model.md §10).
 //!
 //! Failure persistence is switched off so that a failing run leaves no
 //! `proptest-regressions/` file behind; a failure prints its minimal input.
@@ -404,7 +404,7 @@ proptest! {
 // ---------------------------------------------------------------------------
 
 /// An open-loop motion: body velocities linear in time, ν(t) = ν0 + ν1 (t − t0),
-/// pose carried by the kinematics of spec A.1. Every rate the formulas of
+/// pose carried by the kinematics of docs/model.md §3. Every rate the formulas of
 /// steps 2–3 use is then exact, v̇ = ν1\[1\] and ẇ = ν1\[2\].
 #[derive(Clone, Copy, Debug)]
 struct Motion {

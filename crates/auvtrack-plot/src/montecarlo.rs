@@ -1,4 +1,4 @@
-//! Figures of a Monte Carlo campaign (issue 5), drawn by the same renderer
+//! Figures of a Monte Carlo campaign, drawn by the same renderer
 //! as the paper's figure set:
 //!
 //! | file (`.png` and `.svg`) | what it shows |

@@ -559,7 +559,7 @@ pub const KEYS: &[KeyDoc] = &[
         "[rad]",
         "phase of the vertical variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
-    // montecarlo (issue 5); <key> is a quoted key path such as "model.true_factors.m11"
+    // montecarlo; <key> is a quoted key path such as "model.true_factors.m11"
     doc(
         "montecarlo.<key>.uniform",
         "unit of the key",

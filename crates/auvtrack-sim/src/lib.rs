@@ -1,7 +1,7 @@
 //! # auvtrack-sim
 //!
 //! Running auvtrack studies: the scenario layer (TOML ⇄ typed, validated
-//! [`Scenario`]), the sampled-data [`runner`], the metrics of spec L and
+//! [`Scenario`]), the sampled-data [`runner`], the metrics of docs/model.md §19 and
 //! the recorders (CSV, in-memory traces) with an atomic output folder, and
 //! Monte Carlo campaigns ([`montecarlo`]: distributions over scenario keys,
 //! per-run ChaCha8 streams, parallel runs, statistics, shards and merge).

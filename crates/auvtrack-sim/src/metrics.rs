@@ -1,4 +1,4 @@
-//! Run metrics of spec L, accumulated sample by sample (every control
+//! Run metrics of docs/model.md §19, accumulated sample by sample (every control
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
@@ -33,7 +33,7 @@ fn max_abs(acc: &mut f64, x: f64) {
     *acc = acc.max(x.abs());
 }
 
-/// Metrics of one run (spec L). A window without samples gives NaN, written
+/// Metrics of one run (docs/model.md §19). A window without samples gives NaN, written
 /// as `null` in JSON.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Metrics {

@@ -1,4 +1,4 @@
-//! Monte Carlo robustness campaigns (issue 5): many runs of one scenario
+//! Monte Carlo robustness campaigns: many runs of one scenario
 //! whose `[montecarlo]` table declares distributions over any numeric
 //! scenario value by its key path, each run simulated with both
 //! controllers on the same draw.

@@ -33,20 +33,20 @@ pub struct Scenario {
     pub description: String,
     /// Time stepping and recording.
     pub simulation: SimulationSettings,
-    /// Nominal model and true-plant factors (spec B, C.1).
+    /// Nominal model and true-plant factors (docs/model.md §5).
     pub model: ModelSection,
-    /// External disturbance per channel (spec C.2).
+    /// External disturbance per channel (docs/model.md §6).
     pub disturbance: ExternalDisturbance,
-    /// Reference trajectory (spec E.1).
+    /// Reference trajectory (docs/model.md §10).
     pub trajectory: TrajectorySpec,
     /// The simulated vehicle: the 5-DOF WL-II-type model (default) or REMUS 100.
     #[serde(skip_serializing_if = "VehicleSection::is_default")]
     pub vehicle: VehicleSection,
-    /// Initial state (spec K).
+    /// Initial state (docs/model.md §15).
     pub initial: InitialState,
     /// Controller parameters shared by the ADRC and the SMC.
     pub controller: ControllerSection,
-    /// Metric windows (spec L).
+    /// Metric windows (docs/model.md §19).
     pub metrics: MetricWindows,
     /// Actuator limits, lags and faults (off by default).
     pub actuators: Actuators,
@@ -65,7 +65,7 @@ impl Default for Scenario {
     fn default() -> Self {
         Self {
             name: "paper".into(),
-            description: "Descending helix, WL-II-type model with parameter uncertainty and time-varying disturbances (spec C, E, K)".into(),
+            description: "Descending helix, WL-II-type model with parameter uncertainty and time-varying disturbances (docs/model.md §5–6, §10, §15)".into(),
             simulation: SimulationSettings::default(),
             model: ModelSection::default(),
             disturbance: ExternalDisturbance::default(),
@@ -82,7 +82,7 @@ impl Default for Scenario {
     }
 }
 
-/// Time stepping and recording (spec K).
+/// Time stepping and recording (docs/model.md §15).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimulationSettings {
@@ -117,7 +117,7 @@ impl SimulationSettings {
     }
 }
 
-/// Vehicle model (spec B, C.1).
+/// Vehicle model (docs/model.md §5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModelSection {
@@ -131,7 +131,7 @@ pub struct ModelSection {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrajectorySpec {
-    /// Descending helix (spec E.1).
+    /// Descending helix (docs/model.md §10).
     Helix(Helix),
     /// Straight line at constant horizontal speed and depth rate.
     Line(StraightLine),
@@ -155,7 +155,7 @@ impl Trajectory for TrajectorySpec {
     }
 }
 
-/// Controller parameters (spec D, G, H, I, J, K).
+/// Controller parameters (docs/model.md §8, §12, §13, §9, §14, §15).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSection {
@@ -281,7 +281,7 @@ fn is_zero(x: &f64) -> bool {
 }
 
 /// The initial state: the ten states of the 5-DOF laws (omitted ones take
-/// the paper's values, spec K) and, for REMUS 100, roll, roll rate and the
+/// the paper's values, docs/model.md §15) and, for REMUS 100, roll, roll rate and the
 /// actuator states (0 by default: level and at rest; written to the
 /// resolved scenario only when non-zero).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -384,7 +384,7 @@ impl InitialState {
     }
 }
 
-/// Windows of the metrics (spec L).
+/// Windows of the metrics (docs/model.md §19).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MetricWindows {

@@ -1,4 +1,4 @@
-//! Sensor imperfections (issue 4): per measured state an additive white
+//! Sensor imperfections: per measured state an additive white
 //! Gaussian noise (σ), a constant bias and a delay of an integer number of
 //! control periods. The controller and its observers see only the
 //! measurement; metrics use the true state. Off by default.

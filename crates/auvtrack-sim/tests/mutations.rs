@@ -1,4 +1,4 @@
-//! Mutated scenarios never panic (issue 6, rule 6): the resolved TOML of the
+//! Mutated scenarios never panic: the resolved TOML of the
 //! built-in `paper`, `line` and `waypoints` scenarios, with keys dropped or
 //! misspelt, values replaced by strings, booleans, arrays or tables, and
 //! NaN, infinite, huge, tiny, negative, zero or scaled numbers injected at

@@ -122,7 +122,7 @@ fn a_loss_of_effectiveness_shows_up_in_the_surge_estimate_and_the_adrc_recovers(
     let (samples, _) = simulate(&scenario, ControllerKind::Adrc);
     let m11 = scenario.model.nominal.m11;
     // The observer assumes the full thrust τu, the plant receives τu/2: against
-    // the same run without faults, D̂u is lower by 0.5 τu / m11 (spec A.3).
+    // the same run without faults, D̂u is lower by 0.5 τu / m11 (docs/model.md §7).
     let (healthy, _) = simulate(&Scenario::default(), ControllerKind::Adrc);
     let missing =
         mean(window(&samples, 70.0, 100.0).map(|s| 0.5 * s.telemetry.command.tau_u / m11));

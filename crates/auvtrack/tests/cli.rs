@@ -1,5 +1,5 @@
 //! The `auvtrack` program as a user runs it: the paper study and the
-//! acceptance checks of spec M.3 (1–6), the output interface of issue 3, exit
+//! acceptance checks of docs/model.md §20 (1–6), the output interface, exit
 //! codes, and bad input.
 
 mod support;
@@ -56,7 +56,7 @@ fn paper_study_passes_the_acceptance_checks() {
         assert_eq!(
             lines.next(),
             Some(SPEC_O_HEADER),
-            "{c}.csv header is exactly spec O"
+            "{c}.csv header is exactly docs/model.md §21"
         );
         let rows: Vec<&str> = lines.collect();
         assert_eq!(rows.len(), 1501, "one row every 10 samples, t = 0 … 150 s");

@@ -1,4 +1,4 @@
-//! Runs that go wrong end cleanly and nothing is lost (issue 6, rules 3–6):
+//! Runs that go wrong end cleanly and nothing is lost:
 //! bad output folders are refused before any simulation, diverging runs
 //! stop with everything computed on disk, interrupted runs flush what they
 //! computed, and the same scenario gives byte-identical outputs.
@@ -11,7 +11,7 @@ mod support;
 
 use support::{auvtrack, auvtrack_with_env, json};
 
-/// Fields of a CSV row without actuator columns (spec O).
+/// Fields of a CSV row without actuator columns (docs/model.md §21).
 const COLUMNS: usize = 46;
 
 fn stderr(o: &Output) -> String {

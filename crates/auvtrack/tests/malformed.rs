@@ -1,4 +1,4 @@
-//! Bad input is a clear error (issue 6, rules 1, 2 and 6): the catalogue of
+//! Bad input is a clear error: the catalogue of
 //! malformed scenarios in `tests/malformed/`, bad scenario sources, and bad
 //! command-line flags.
 //!
@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 const CATALOGUE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/malformed");
-/// Fewest cases the catalogue must hold (issue 6, rule 6).
+/// Fewest cases the catalogue must hold.
 const MIN_CASES: usize = 30;
 const EXPECT: &str = "# expect: ";
 

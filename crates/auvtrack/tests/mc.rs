@@ -1,4 +1,4 @@
-//! `auvtrack mc` as a user runs it (issue 5): the same seed gives the same
+//! `auvtrack mc` as a user runs it: the same seed gives the same
 //! files whatever `--jobs`, shards merged equal the unsharded run, bad
 //! campaigns and bad merges are input errors naming the problem, and an
 //! interrupted campaign keeps its finished runs. The campaign is a 3-s

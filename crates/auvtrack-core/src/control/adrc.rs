@@ -1,5 +1,5 @@
 //! Backstepping active-disturbance-rejection controller with a time-varying
-//! barrier Lyapunov function on the position error (spec H).
+//! barrier Lyapunov function on the position error (docs/model.md §13).
 
 use alloc::borrow::Cow;
 use alloc::string::String;
@@ -12,7 +12,7 @@ use super::{
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
 
-/// Backstepping ADRC (spec H): kinematic steps 1–5 with the BLF weight W and
+/// Backstepping ADRC (docs/model.md §13): kinematic steps 1–5 with the BLF weight W and
 /// k̄, RLESO estimates D̂ compensated in step 6 and in the sway/heave
 /// accelerations of steps 2–3.
 #[derive(Clone, Copy, Debug)]

@@ -1,4 +1,4 @@
-//! Kinematic backstepping steps 1–5 shared by the ADRC and the SMC (spec H).
+//! Kinematic backstepping steps 1–5 shared by the ADRC and the SMC (docs/model.md §13).
 //!
 //! Sway and heave are unactuated, so the lateral error ye is steered through
 //! the yaw error (step 2) and the vertical error ze through the pitch angle
@@ -19,9 +19,9 @@ use crate::reference::DesiredMotion;
 pub struct KinematicInputs<'a> {
     /// Measured state.
     pub state: &'a State,
-    /// Desired attitude and speed (spec E.2).
+    /// Desired attitude and speed (docs/model.md §10).
     pub desired: &'a DesiredMotion,
-    /// Body-frame errors (spec F).
+    /// Body-frame errors (docs/model.md §11).
     pub errors: &'a BodyErrors,
     /// Barrier terms (BLF or quadratic).
     pub barrier: &'a BarrierTerms,
@@ -77,7 +77,7 @@ fn cos_shifted_sinc(sin_x: f64, cos_x: f64, x: f64) -> f64 {
     (cos_x * c - sin_x * s) * sinc
 }
 
-/// Steps 1–5 of spec H: u_d, ψe*, θ*, q_d, r_d and the analytic derivatives
+/// Steps 1–5 of docs/model.md §13: u_d, ψe*, θ*, q_d, r_d and the analytic derivatives
 /// ψ̇e*, θ̇* (the derivatives of u_d, q_d, r_d come from the TDs).
 pub fn virtual_controls(g: &BacksteppingGains, inp: &KinematicInputs<'_>) -> VirtualControls {
     let s = inp.state;
@@ -207,7 +207,7 @@ mod tests {
     }
 
     /// θ̇* and ψ̇e* against central finite differences of θ*(t), ψe*(t) along
-    /// a motion whose state rates all follow the kinematics of spec A.1.
+    /// a motion whose state rates all follow the kinematics of docs/model.md §3.
     #[test]
     fn desired_angle_rates_match_finite_differences() {
         let checked = desired_angle_rates_match_along(0.0);

@@ -1,4 +1,4 @@
-//! Trajectory-tracking controllers (spec H and J).
+//! Trajectory-tracking controllers (docs/model.md §13, §14).
 //!
 //! Both controllers share the kinematic backstepping steps 1–5
 //! ([`backstepping`]) and the tracking differentiators; they differ in the
@@ -123,7 +123,7 @@ pub trait BacksteppingTelemetry {
     fn telemetry(&self) -> &Telemetry;
 }
 
-/// Backstepping gains (spec H, K). `Default` is the paper scenario's set.
+/// Backstepping gains (docs/model.md §13, §15). `Default` is the paper scenario's set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -167,7 +167,7 @@ impl Default for BacksteppingGains {
     }
 }
 
-/// Tracking-differentiator parameters (spec I): acceleration factors R1
+/// Tracking-differentiator parameters (docs/model.md §9): acceleration factors R1
 /// (u_d), R2 (q_d), R3 (r_d) and the filter factor h0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -194,7 +194,7 @@ impl Default for TdParams {
     }
 }
 
-/// RLESO bandwidths per channel (spec D). `Default`: 10 rad/s each.
+/// RLESO bandwidths per channel (docs/model.md §8). `Default`: 10 rad/s each.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -267,7 +267,7 @@ impl BacksteppingConfig {
     }
 
     /// Every broken rule: finite, positive gains, step, TD factors and
-    /// bandwidths; h0 ≥ h (spec N.3); ω h < 2 (forward-Euler RLESO); σmax in
+    /// bandwidths; h0 ≥ h (docs/model.md §16); ω h < 2 (forward-Euler RLESO); σmax in
     /// (0, 1); 0 < kb∞ < kb0; λ ≥ 0; β > 0.
     pub fn problems(&self) -> Vec<InvalidParameter> {
         let g = &self.gains;
@@ -359,11 +359,11 @@ impl BacksteppingConfig {
 pub struct Telemetry {
     /// τ\[k\] as computed.
     pub command: Command,
-    /// Desired attitude and speed (spec E.2).
+    /// Desired attitude and speed (docs/model.md §10).
     pub desired: DesiredMotion,
-    /// Body-frame errors (spec F).
+    /// Body-frame errors (docs/model.md §11).
     pub errors: BodyErrors,
-    /// Barrier terms (spec G); for the SMC the quadratic-Lyapunov values.
+    /// Barrier terms (docs/model.md §12); for the SMC the quadratic-Lyapunov values.
     pub barrier: BarrierTerms,
     /// RLESO estimates D̂\[k\] (computed by both controllers, used by the ADRC only).
     pub d_hat: [f64; 5],
@@ -489,9 +489,9 @@ pub(crate) struct SharedState {
 /// Which Lyapunov design the kinematic steps follow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Design {
-    /// Time-varying BLF, D̂_v and D̂_w in the sway/heave accelerations (spec H).
+    /// Time-varying BLF, D̂_v and D̂_w in the sway/heave accelerations (docs/model.md §13).
     Adrc,
-    /// Quadratic Lyapunov function, nominal sway/heave accelerations (spec J).
+    /// Quadratic Lyapunov function, nominal sway/heave accelerations (docs/model.md §14).
     Smc,
 }
 
@@ -514,7 +514,7 @@ impl SharedState {
         })
     }
 
-    /// Steps 1–5 and the TD updates for sample k (spec K order): RLESO
+    /// Steps 1–5 and the TD updates for sample k (docs/model.md §15 order): RLESO
     /// output, E, F, G quantities, virtual controls, TDs. Leaves the
     /// telemetry filled except for the command.
     pub fn kinematic_step(&mut self, t: f64, s: &State, rp: &ReferencePoint, design: Design) {
@@ -575,7 +575,7 @@ impl SharedState {
         };
     }
 
-    /// Step 6 (spec H, J): τ = m^n (v̇_dc − f^n − compensation − k ṽ − coupling)
+    /// Step 6 (docs/model.md §13, §14): τ = m^n (v̇_dc − f^n − compensation − k ṽ − coupling)
     /// for surge, pitch and yaw, where `compensation` is D̂ (ADRC) or the
     /// sliding-mode term (SMC), and the coupling terms W xe, θ̃, ψ̃/cθ cancel
     /// the cross products of the Lyapunov derivative.
@@ -619,7 +619,7 @@ impl SharedState {
         ]
     }
 
-    /// Advance the RLESO bank with the applied input (spec D, K).
+    /// Advance the RLESO bank with the applied input (docs/model.md §8, §15).
     pub fn observe(&mut self, applied: &Command) {
         if let Some(bank) = self.observers.as_mut() {
             let b = self.nominal.input_gain();

@@ -1,4 +1,4 @@
-//! Backstepping sliding-mode comparator (spec J): the same kinematic steps
+//! Backstepping sliding-mode comparator (docs/model.md §14): the same kinematic steps
 //! with a quadratic Lyapunov function, no observer compensation, and a
 //! boundary-layer switching term in step 6.
 
@@ -14,7 +14,7 @@ use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
 
 /// Switching gains η and boundary-layer widths Φ of the sliding-mode terms
-/// (spec J). `Default` is the paper scenario's set.
+/// (docs/model.md §14). `Default` is the paper scenario's set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -79,7 +79,7 @@ impl SmcGains {
     }
 }
 
-/// Backstepping SMC (spec J). The RLESOs still run so that their accuracy
+/// Backstepping SMC (docs/model.md §14). The RLESOs still run so that their accuracy
 /// can be logged, but their outputs are not used.
 #[derive(Clone, Copy, Debug)]
 pub struct BacksteppingSmc {

@@ -1,5 +1,5 @@
 //! Constant-velocity straight line with constant depth rate: the simplest
-//! reference beside the helix of spec E.1 (ψd, θd constant, ψ̇d = θ̇d = U̇d = 0).
+//! reference beside the helix of docs/model.md §10 (ψd, θd constant, ψ̇d = θ̇d = U̇d = 0).
 
 use super::{ReferencePoint, Trajectory};
 use crate::invalid::{InvalidParameter, Rule};
@@ -40,7 +40,7 @@ impl Default for StraightLine {
 
 impl StraightLine {
     /// Checks that every field is finite and the horizontal speed positive
-    /// (ρd > 0, spec E.2). Keys are relative: `start`, `heading`, `speed`,
+    /// (ρd > 0, docs/model.md §10). Keys are relative: `start`, `heading`, `speed`,
     /// `depth_rate`.
     pub fn validate(&self) -> Result<(), InvalidParameter> {
         if let Some(&value) = self.start.iter().find(|v| !v.is_finite()) {

@@ -1,5 +1,5 @@
 //! Reference trajectories and the desired attitude and speed derived from
-//! them (spec E).
+//! them (docs/model.md §10).
 
 use crate::math::{atan2, sin_cos, sqrt, wrap};
 
@@ -59,7 +59,7 @@ pub trait Trajectory {
     fn sample(&self, t: f64) -> ReferencePoint;
 }
 
-/// Descending helix (spec E.1):
+/// Descending helix (docs/model.md §10):
 /// x_d = c_x + R sin(ω t), y_d = c_y − R cos(ω t), z_d = c_z + ż t.
 /// `Default` is the paper's helix (R = 20 m, ω = 0.05 rad/s, 0.2 m/s down,
 /// centre (0, 20, 0) so that it starts at the origin).
@@ -105,7 +105,7 @@ impl Trajectory for Helix {
 }
 
 /// Desired yaw, pitch and speed from the reference tangent, with their time
-/// derivatives (spec E.2).
+/// derivatives (docs/model.md §10).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DesiredMotion {
     /// ψd = atan2(ẏd, ẋd), wrapped \[rad\]
@@ -131,7 +131,7 @@ pub struct DesiredMotion {
 }
 
 impl DesiredMotion {
-    /// General formulas of spec E.2; the sines and cosines of ψd and θd come
+    /// General formulas of docs/model.md §10; the sines and cosines of ψd and θd come
     /// from the tangent directly (no trigonometric calls). Requires ρd > 0 (checked by scenario
     /// validation; here a vanishing ρd yields non-finite rates, which the
     /// runner reports as divergence).
