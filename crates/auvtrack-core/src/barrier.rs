@@ -18,6 +18,8 @@ pub struct BarrierBound {
     pub kb_inf: f64,
     /// Decay rate λ \[1/s\]
     pub lambda: f64,
+    /// What the ADRC does when |e| approaches kb (`docs/model.md` §13.5).
+    pub on_loss: BarrierFallback,
 }
 
 impl Default for BarrierBound {
@@ -26,6 +28,7 @@ impl Default for BarrierBound {
             kb0: 2.5,
             kb_inf: 0.05,
             lambda: 0.3,
+            on_loss: BarrierFallback::Stop,
         }
     }
 }
@@ -40,6 +43,44 @@ impl BarrierBound {
             -self.lambda * decay,
             self.lambda * self.lambda * decay,
         )
+    }
+}
+
+/// What the ADRC does when its position error approaches the barrier
+/// (`[controller.barrier] on_loss`, `docs/model.md` §13.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum BarrierFallback {
+    /// The paper's behaviour: the run ends when |e| reaches kb.
+    #[default]
+    Stop,
+    /// Switch the kinematic steps to the quadratic Lyapunov terms at
+    /// |e| ≥ [`FALLBACK_ENTER`]·kb, back to the BLF at |e| ≤ [`FALLBACK_LEAVE`]·kb.
+    Quadratic,
+}
+
+/// |e|/kb at which the `quadratic` fallback engages.
+pub const FALLBACK_ENTER: f64 = 0.9;
+/// |e|/kb at or below which the `quadratic` fallback returns to the BLF.
+pub const FALLBACK_LEAVE: f64 = 0.7;
+
+impl BarrierFallback {
+    /// Whether the kinematic steps use the quadratic terms at this sample,
+    /// given whether they did at the previous one (hysteresis between
+    /// [`FALLBACK_LEAVE`] and [`FALLBACK_ENTER`]).
+    #[inline]
+    pub fn engaged(self, was_engaged: bool, ratio: f64) -> bool {
+        match self {
+            Self::Stop => false,
+            Self::Quadratic => {
+                if was_engaged {
+                    ratio > FALLBACK_LEAVE
+                } else {
+                    ratio >= FALLBACK_ENTER
+                }
+            }
+        }
     }
 }
 
@@ -100,6 +141,16 @@ impl BarrierTerms {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fallback_hysteresis() {
+        let q = BarrierFallback::Quadratic;
+        assert!(!q.engaged(false, 0.89));
+        assert!(q.engaged(false, 0.9));
+        assert!(q.engaged(true, 0.8));
+        assert!(!q.engaged(true, 0.7));
+        assert!(!BarrierFallback::Stop.engaged(true, 2.0));
+    }
 
     #[test]
     fn bound_shape_and_derivatives() {

@@ -42,7 +42,7 @@ pub mod paper;
 pub mod reference;
 pub mod td;
 
-pub use barrier::{BarrierBound, BarrierTerms};
+pub use barrier::{BarrierBound, BarrierFallback, BarrierTerms};
 pub use control::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, Controller,
     InvalidParameter, ObserverBandwidths, SmcGains, TdParams, Telemetry,

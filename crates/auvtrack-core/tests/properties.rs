@@ -220,7 +220,8 @@ prop_compose! {
             observer: ObserverBandwidths {
                 u: omega[0], v: omega[1], w: omega[2], q: omega[3], r: omega[4],
             },
-            barrier: BarrierBound { kb0: kb_inf + kb_span, kb_inf, lambda },
+            barrier: BarrierBound { kb0: kb_inf + kb_span, kb_inf, lambda, ..BarrierBound::default() },
+            ..BacksteppingConfig::default()
         }
     }
 }
@@ -470,6 +471,8 @@ fn evaluate(
             barrier: &bar,
             dv_hat: motion.nu1[1],
             dw_hat: motion.nu1[2],
+            dv_hat_dr: 0.0,
+            dw_hat_dq: 0.0,
         },
     );
     // The asin arguments of steps 2 and 3: σy = sin ψe*, μ = sin(θ* − φ0).

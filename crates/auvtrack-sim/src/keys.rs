@@ -320,6 +320,11 @@ pub const KEYS: &[KeyDoc] = &[
         "[1/s]",
         "decay rate λ of kb(t) = (kb0 − kb_inf) e^(−λt) + kb_inf",
     ),
+    doc(
+        "controller.barrier.on_loss",
+        "-",
+        "(ADRC) `\"stop\"`: the run ends when |e| reaches kb; `\"quadratic\"`: quadratic Lyapunov terms from |e| ≥ 0.9 kb until |e| ≤ 0.7 kb, the run continues (docs/model.md §13.5)",
+    ),
     // controller.smc
     doc(
         "controller.smc.eta_u",
@@ -350,6 +355,47 @@ pub const KEYS: &[KeyDoc] = &[
         "controller.smc.phi_r",
         "[rad/s]",
         "(SMC) boundary-layer width Φ_r",
+    ),
+    // controller.guidance
+    doc(
+        "controller.guidance.asin_saturation",
+        "-",
+        "saturation of the asin arguments σy, μ: `\"clip\"` (the paper's), `\"tanh\"` or `\"soft\"` (identity up to soft_linear, tanh knee beyond; docs/model.md §13.1)",
+    ),
+    doc(
+        "controller.guidance.soft_linear",
+        "-",
+        "end σ_l of the identity part of the `soft` saturation, in (0, gains.sigma_max)",
+    ),
+    doc(
+        "controller.guidance.lateral_kbar",
+        "-",
+        "`true`: κ2 = k2 + k̄, κ3 = k3 + k̄ (the paper's); `false`: κ2 = k2, κ3 = k3 (§13.2)",
+    ),
+    doc(
+        "controller.guidance.derivative",
+        "-",
+        "ψ̇e*, θ̇*: `\"analytic\"` (the paper's), `\"td\"` (tracking differentiators on ψe*, θ*) or `\"limited\"` (analytic with the loop gains ∂r_d/∂r, ∂q_d/∂q held below a scheduled limit; §13.3–13.4)",
+    ),
+    doc(
+        "controller.guidance.max_loop_gain",
+        "-",
+        "(`limited`) loop-gain limit while |e| ≥ loop_gain_error, > 0",
+    ),
+    doc(
+        "controller.guidance.relaxed_loop_gain",
+        "-",
+        "(`limited`) loop-gain limit at |e| = 0 (linear in |e| in between), ≥ max_loop_gain",
+    ),
+    doc(
+        "controller.guidance.loop_gain_error",
+        "[m]",
+        "(`limited`) |e| from which on the limit is max_loop_gain, > 0",
+    ),
+    doc(
+        "controller.guidance.angle_td_r",
+        "[rad/s²]",
+        "(`td`) speed factor R of the TDs on ψe*, θ* (their h0 is the controller's)",
     ),
     // metrics
     doc(

@@ -116,6 +116,12 @@ pub struct Metrics {
     pub barrier_violated: bool,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
+    /// max over the run of the yaw loop gain G_ψ = ∂r_d/∂r (`docs/model.md` §13.3)
+    pub max_loop_gain_psi: f64,
+    /// max over the run of the pitch loop gain G_θ = ∂q_d/∂q
+    pub max_loop_gain_theta: f64,
+    /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
+    pub barrier_fallback_time: f64,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -154,7 +160,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 39] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 42] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -199,6 +205,9 @@ impl Metrics {
                 "barrier_violation_time",
                 MetricValue::Time(self.barrier_violation_time),
             ),
+            ("max_loop_gain_psi", N(self.max_loop_gain_psi)),
+            ("max_loop_gain_theta", N(self.max_loop_gain_theta)),
+            ("barrier_fallback_time", N(self.barrier_fallback_time)),
         ]
     }
 
@@ -248,6 +257,10 @@ pub struct MetricsRecorder {
     previous_applied: Option<[f64; 3]>,
     /// The controller measured the true state, so its errors are the true ones.
     measured_is_true: bool,
+    /// max G_ψ, max G_θ (NaN before the first sample).
+    max_loop_gain: [f64; 2],
+    /// Samples in the barrier fallback.
+    fallback: u64,
 }
 
 impl MetricsRecorder {
@@ -288,6 +301,8 @@ impl MetricsRecorder {
             rate: [Rms::default(); 3],
             previous_applied: None,
             measured_is_true: false,
+            max_loop_gain: [f64::NAN; 2],
+            fallback: 0,
         }
     }
 
@@ -336,6 +351,10 @@ impl MetricsRecorder {
             }
         }
         self.previous_applied = Some(tau);
+        // f64::max skips NaN: the first finite gain replaces the initial NaN.
+        self.max_loop_gain[0] = self.max_loop_gain[0].max(tm.virtuals.loop_gain_psi);
+        self.max_loop_gain[1] = self.max_loop_gain[1].max(tm.virtuals.loop_gain_theta);
+        self.fallback += u64::from(tm.barrier_fallback);
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
                 self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
@@ -393,6 +412,9 @@ impl MetricsRecorder {
             rate_rms_tau_r: self.rate[2].value(),
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
+            max_loop_gain_psi: self.max_loop_gain[0],
+            max_loop_gain_theta: self.max_loop_gain[1],
+            barrier_fallback_time: self.fallback as f64 * self.h,
         }
     }
 }

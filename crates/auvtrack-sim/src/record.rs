@@ -42,6 +42,10 @@ pub struct CsvRecorder {
 /// Columns of the commanded inputs, written right after the applied
 /// `tau_r` when actuators are modelled (issue 4).
 pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
+/// Columns of the loop gains G_ψ = ∂r_d/∂r and G_θ = ∂q_d/∂q
+/// (`docs/model.md` §13.3), written after every other column of every run
+/// (appended, so the columns before them and their values are unchanged).
+pub const LOOP_GAIN_COLUMNS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
 /// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
 const COMMANDED_AFTER: usize = 18;
 
@@ -66,9 +70,14 @@ impl CsvRecorder {
         let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
         if commanded {
             let (head, tail) = Sample::COLUMNS.split_at(COMMANDED_AFTER + 1);
-            writer.write_record(head.iter().chain(&COMMANDED_COLUMNS).chain(tail))?;
+            writer.write_record(
+                head.iter()
+                    .chain(&COMMANDED_COLUMNS)
+                    .chain(tail)
+                    .chain(&LOOP_GAIN_COLUMNS),
+            )?;
         } else {
-            writer.write_record(Sample::COLUMNS)?;
+            writer.write_record(Sample::COLUMNS.iter().chain(&LOOP_GAIN_COLUMNS))?;
         }
         Ok(Self {
             writer,
@@ -99,6 +108,9 @@ impl CsvRecorder {
                 }
             }
         }
+        let v = &sample.telemetry.virtuals;
+        self.write_field(v.loop_gain_psi)?;
+        self.write_field(v.loop_gain_theta)?;
         self.writer.write_record(None::<&[u8]>)?;
         Ok(())
     }

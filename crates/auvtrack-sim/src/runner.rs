@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use auvtrack_core::control::{BacksteppingAdrc, BacksteppingSmc, Telemetry};
 use auvtrack_core::integrate::Sample;
-use auvtrack_core::{ClosedLoop, Command, Controller, ReferencePoint, State};
+use auvtrack_core::{BarrierFallback, ClosedLoop, Command, Controller, ReferencePoint, State};
 use serde::Serialize;
 
 use crate::actuator::ActuatorChain;
@@ -175,7 +175,13 @@ pub fn closed_loop(
 }
 
 /// Why sample `s` ends the run, if it does.
-fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(EndReason, String)> {
+/// `stop_on_loss`: a barrier loss ends an ADRC run (`on_loss = "stop"`).
+fn stop_reason(
+    s: &Sample,
+    kind: ControllerKind,
+    pitch_limit: f64,
+    stop_on_loss: bool,
+) -> Option<(EndReason, String)> {
     let finite = s.state.is_finite()
         && s.applied.is_finite()
         && s.telemetry.d_hat.iter().all(|x| x.is_finite());
@@ -200,7 +206,7 @@ fn stop_reason(s: &Sample, kind: ControllerKind, pitch_limit: f64) -> Option<(En
             ),
         ));
     }
-    if kind == ControllerKind::Adrc && s.telemetry.barrier.lost {
+    if stop_on_loss && kind == ControllerKind::Adrc && s.telemetry.barrier.lost {
         return Some((
             EndReason::BarrierLost,
             format!(
@@ -227,6 +233,7 @@ pub fn run(
     let mut lp = closed_loop(scenario, kind)?;
     let last = scenario.simulation.last_sample();
     let pitch_limit = scenario.simulation.pitch_limit_deg.to_radians();
+    let stop_on_loss = scenario.controller.barrier.on_loss == BarrierFallback::Stop;
     let start = Instant::now();
     let mut end = (EndReason::Finished, String::new());
     // Two slots, written alternately: the last recorded sample stays in
@@ -248,7 +255,7 @@ pub fn run(
         slots[current] = lp.sample_assuming(reference, out.applied, observed);
         let sample = &slots[current];
         last_state = sample.state;
-        let stop = stop_reason(sample, kind, pitch_limit);
+        let stop = stop_reason(sample, kind, pitch_limit, stop_on_loss);
         if let Some(reason) = stop.clone().filter(|(r, _)| *r == EndReason::NonFinite) {
             // A non-finite row is not written: the series ends with the previous sample.
             end = reason;

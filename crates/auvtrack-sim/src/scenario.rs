@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use auvtrack_core::control::{BacksteppingConfig, InvalidParameter, SmcGains};
+use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
 use auvtrack_core::{
     BacksteppingGains, BarrierBound, ExternalDisturbance, Helix, ObserverBandwidths, OceanCurrent,
     Plant, ReferencePoint, State, StraightLine, TdParams, Trajectory, TrueFactors, VehicleParams,
@@ -162,6 +162,8 @@ pub struct ControllerSection {
     pub barrier: BarrierBound,
     /// Sliding-mode switching gains and boundary layers (SMC only).
     pub smc: SmcGains,
+    /// Options of the kinematic steps shared by both laws (`docs/model.md` §13.1–13.4).
+    pub guidance: GuidanceOptions,
 }
 
 /// Windows of the metrics (spec L).
@@ -263,6 +265,7 @@ impl Scenario {
             td: c.td,
             observer: c.observer,
             barrier: c.barrier,
+            guidance: c.guidance,
         }
     }
 

@@ -8,10 +8,12 @@
 
 mod adrc;
 pub mod backstepping;
+pub mod guidance;
 mod smc;
 
 pub use adrc::BacksteppingAdrc;
-pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
+pub use backstepping::{KinematicInputs, VirtualControls, guided_virtual_controls, virtual_controls};
+pub use guidance::{AngleDerivative, AsinSaturation, GuidanceOptions};
 pub use smc::{BacksteppingSmc, SmcGains};
 
 use alloc::vec::Vec;
@@ -159,6 +161,8 @@ pub struct BacksteppingConfig {
     pub observer: ObserverBandwidths,
     /// Time-varying bound (used by the ADRC; reported by both).
     pub barrier: BarrierBound,
+    /// Options of the kinematic steps (`docs/model.md` §13.1–13.4).
+    pub guidance: GuidanceOptions,
 }
 
 /// A parameter that makes a controller ill-posed: its name (relative key),
@@ -278,6 +282,7 @@ impl BacksteppingConfig {
             !(h0 > 0.0 && self.h > 0.0) || h0 >= self.h,
             "must be ≥ the step h (smaller values make fhan chatter)",
         );
+        out.extend(self.guidance.problems(g.sigma_max));
         // A non-finite value is reported once, under its first rule.
         out.dedup_by(|a, b| a.key == b.key && a.reason == b.reason);
         out
@@ -303,6 +308,9 @@ pub struct Telemetry {
     pub filtered: [f64; 3],
     /// TD outputs v2 (derivatives) for (u_d, q_d, r_d).
     pub filtered_rates: [f64; 3],
+    /// The ADRC's kinematic steps used the quadratic fallback terms
+    /// (`docs/model.md` §13.5); always false for the SMC.
+    pub barrier_fallback: bool,
 }
 
 /// The controller state shared by both designs: nominal model,
@@ -319,6 +327,10 @@ pub(crate) struct SharedState {
     pub last_drift: [f64; 5],
     /// The measured attitude, carried from step to step.
     pub attitude: Option<crate::model::AttitudeTrack>,
+    /// TDs on ψe*, θ* (`guidance.derivative = "td"`, `docs/model.md` §13.3).
+    pub angle_tds: [crate::td::TrackingDifferentiator; 2],
+    /// The barrier fallback was engaged at the last step (§13.5).
+    pub fallback: bool,
     pub telemetry: Telemetry,
 }
 
@@ -348,6 +360,8 @@ impl SharedState {
             last_nu: [0.0; 5],
             last_drift: [0.0; 5],
             attitude: None,
+            angle_tds: [td(config.guidance.angle_td_r); 2],
+            fallback: false,
             telemetry: Telemetry::default(),
         })
     }
@@ -375,24 +389,36 @@ impl SharedState {
             .nominal
             .drift_with(&nu, errors.attitude.sin_theta, &self.inverse);
         let (barrier, dv_hat, dw_hat) = match design {
-            Design::Adrc => (
-                BarrierTerms::blf(
+            Design::Adrc => {
+                let blf = BarrierTerms::blf(
                     &self.config.barrier,
                     t,
                     errors.norm_sq(),
                     self.config.gains.beta,
-                ),
-                drift[1] + d_hat[1],
-                drift[2] + d_hat[2],
-            ),
+                );
+                // §13.5: quadratic terms near the bound, with hysteresis.
+                self.fallback = self.config.barrier.on_loss.engaged(self.fallback, blf.ratio);
+                (
+                    if self.fallback {
+                        BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq())
+                    } else {
+                        blf
+                    },
+                    drift[1] + d_hat[1],
+                    drift[2] + d_hat[2],
+                )
+            }
             Design::Smc => (
                 BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq()),
                 drift[1],
                 drift[2],
             ),
         };
-        let virtuals = virtual_controls(
+        // §13.3: the Coriolis couplings of v̇̂, ŵ̇ to r, q.
+        let coupling = self.nominal.m11 * nu[0];
+        let virtuals = guided_virtual_controls(
             &self.config.gains,
+            &self.config.guidance,
             &KinematicInputs {
                 state: s,
                 desired: &desired,
@@ -400,7 +426,10 @@ impl SharedState {
                 barrier: &barrier,
                 dv_hat,
                 dw_hat,
+                dv_hat_dr: -coupling / self.nominal.m22,
+                dw_hat_dq: coupling / self.nominal.m33,
             },
+            Some(&mut self.angle_tds),
         );
         let targets = [virtuals.ud, virtuals.qd, virtuals.rd];
         let mut filtered = [0.0; 3];
@@ -419,6 +448,7 @@ impl SharedState {
             virtuals,
             filtered,
             filtered_rates,
+            barrier_fallback: self.fallback,
         };
     }
 
