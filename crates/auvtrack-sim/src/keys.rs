@@ -385,12 +385,17 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.guidance.relaxed_loop_gain",
         "-",
-        "(`limited`) loop-gain limit at |e| = 0 (linear in |e| in between), ≥ max_loop_gain",
+        "(`limited`) loop-gain limit at |e| = 0 and zero attitude error (linear in between), ≥ max_loop_gain",
     ),
     doc(
         "controller.guidance.loop_gain_error",
         "[m]",
         "(`limited`) |e| from which on the limit is max_loop_gain, > 0",
+    ),
+    doc(
+        "controller.guidance.loop_gain_angle",
+        "[rad]",
+        "(`limited`) attitude error max(|θ̃|, |ψ̃|) from which on the limit is max_loop_gain, > 0",
     ),
     doc(
         "controller.guidance.angle_td_r",

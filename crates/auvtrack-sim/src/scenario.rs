@@ -189,6 +189,22 @@ impl Default for MetricWindows {
 pub const BUILTIN: &[(&str, &str)] = &[
     ("paper", include_str!("../../../scenarios/paper.toml")),
     ("paper-mc", include_str!("../../../scenarios/paper-mc.toml")),
+    (
+        "paper-robust",
+        include_str!("../../../scenarios/paper-robust.toml"),
+    ),
+    (
+        "paper-mc-robust",
+        include_str!("../../../scenarios/paper-mc-robust.toml"),
+    ),
+    (
+        "heading-mc",
+        include_str!("../../../scenarios/heading-mc.toml"),
+    ),
+    (
+        "heading-mc-robust",
+        include_str!("../../../scenarios/heading-mc-robust.toml"),
+    ),
     ("line", include_str!("../../../scenarios/line.toml")),
     (
         "waypoints",

@@ -109,13 +109,6 @@ pub fn guided_virtual_controls(
     } else {
         (0.0, 0.0)
     };
-    let limited = opt.derivative == AngleDerivative::Limited;
-    let gain_limit = if limited {
-        opt.loop_gain_limit(sqrt(err.norm_sq()))
-    } else {
-        f64::INFINITY
-    };
-
     // Step 1: surge virtual control.
     let ud = dm.ud * err.a1 - (g.k1 + bar.kbar) * xe;
 
@@ -137,12 +130,8 @@ pub fn guided_virtual_controls(
     let (sigma_y, slope_y) = opt.saturate(sigma_y, g.sigma_max);
     let cos_psie_star = sqrt(1.0 - sigma_y * sigma_y);
     let loop_gain_psi = ct * slope_y * c_r / cos_psie_star;
-    if loop_gain_psi > gain_limit {
-        // §13.4: only the r-part of σ̇y about the reference rate cθ ψ̇d.
-        dsigma_y -= (1.0 - gain_limit / loop_gain_psi) * c_r * (s.r - ct * dm.dpsi_d);
-    }
-    let dsigma_y = opt.saturated_rate(slope_y, dsigma_y);
     let psie_star = asin(sigma_y);
+    let psi_tilde = wrap(err.psi_e - psie_star);
 
     // Step 3: desired pitch from the vertical error, exact for the actual ψe.
     let kappa3 = g.k3 + kbar_lat;
@@ -180,16 +169,31 @@ pub fn guided_virtual_controls(
     // §13.3: c_q = ∂σ̇z/∂q (ŵ̇ and że hold q), G_θ = ∂q_d/∂q.
     let c_q = (inp.dw_hat_dq + kappa3 * xe) * inv_ud;
     let loop_gain_theta = branch * slope_mu * c_q * inv_rho_a / root_mu;
-    if loop_gain_theta > gain_limit {
-        dsigma_z -= (1.0 - gain_limit / loop_gain_theta) * c_q * (s.q - dm.dtheta_d);
-    }
-    let dmu = (dsigma_z * rho_a - sigma_z * drho_a) * inv_rho_a2;
-    let dmu = opt.saturated_rate(slope_mu, dmu);
     let theta_star = if a >= 0.0 {
         phi0 + asin(mu)
     } else {
         wrap(phi0 + PI - asin(mu))
     };
+    let theta_tilde = s.theta - theta_star;
+
+    // §13.4: the loop-gain limiter, scheduled on |e| and the attitude
+    // errors (which, like the targets, do not depend on r and q).
+    if opt.derivative == AngleDerivative::Limited {
+        let limit = opt.loop_gain_limit(
+            sqrt(err.norm_sq()),
+            theta_tilde.abs().max(psi_tilde.abs()),
+        );
+        if loop_gain_psi > limit {
+            // Only the r-part of σ̇y about the reference rate cθ ψ̇d.
+            dsigma_y -= (1.0 - limit / loop_gain_psi) * c_r * (s.r - ct * dm.dpsi_d);
+        }
+        if loop_gain_theta > limit {
+            dsigma_z -= (1.0 - limit / loop_gain_theta) * c_q * (s.q - dm.dtheta_d);
+        }
+    }
+    let dsigma_y = opt.saturated_rate(slope_y, dsigma_y);
+    let dmu = (dsigma_z * rho_a - sigma_z * drho_a) * inv_rho_a2;
+    let dmu = opt.saturated_rate(slope_mu, dmu);
     let (dpsie_star, dtheta_star) = match angle_tds {
         Some([td_psi, td_theta]) if opt.derivative == AngleDerivative::Td => {
             // θ* is fed unwrapped about the TD's output, so a wrap of the
@@ -209,12 +213,10 @@ pub fn guided_virtual_controls(
     // Step 4: pitch-rate virtual control; ρA Γθ θ̃ = a3(θ) − a3(θ*), with
     // Γθ = cos(θ* − φ0 + θ̃/2) sinc(θ̃/2) and sin(θ* − φ0) = μ,
     // cos(θ* − φ0) = ±sqrt(1 − μ²) on the two branches.
-    let theta_tilde = s.theta - theta_star;
     let gamma_theta = cos_shifted_sinc(mu, branch * root_mu, theta_tilde);
     let qd = dtheta_star - g.k4 * theta_tilde + bar.weight * ze * dm.ud * rho_a * gamma_theta;
 
     // Step 5: yaw-rate virtual control; Γψ ψ̃ = sin ψe − sin ψe*.
-    let psi_tilde = wrap(err.psi_e - psie_star);
     let gamma_psi = cos_shifted_sinc(sigma_y, cos_psie_star, psi_tilde);
     let rd = ct
         * (dm.dpsi_d + dpsie_star - g.k5 * psi_tilde - bar.weight * ye * dm.ud * ctd * gamma_psi);
@@ -454,7 +456,8 @@ mod tests {
                         let rp = Wavy.sample(t);
                         let dm = DesiredMotion::from_reference(&rp);
                         let e = BodyErrors::new(&s, &rp, &dm).norm_sq().sqrt();
-                        let limit = opt.loop_gain_limit(e);
+                        let angle = vc.theta_tilde.abs().max(vc.psi_tilde.abs());
+                        let limit = opt.loop_gain_limit(e, angle);
                         if gp > limit {
                             want_psi = limit;
                             limited_seen[0] = true;

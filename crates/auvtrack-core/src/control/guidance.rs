@@ -60,6 +60,8 @@ pub struct GuidanceOptions {
     pub relaxed_loop_gain: f64,
     /// |e| \[m\] at and above which the limit is `max_loop_gain` (`limited` only).
     pub loop_gain_error: f64,
+    /// max(|θ̃|, |ψ̃|) \[rad\] at and above which the limit is `max_loop_gain` (`limited` only).
+    pub loop_gain_angle: f64,
     /// R of the two TDs on ψe*, θ* \[rad/s²\] (`td` only; their h0 is the controller's).
     pub angle_td_r: f64,
 }
@@ -74,6 +76,7 @@ impl Default for GuidanceOptions {
             max_loop_gain: 0.6,
             relaxed_loop_gain: 0.95,
             loop_gain_error: 0.1,
+            loop_gain_angle: 0.1,
             angle_td_r: 10.0,
         }
     }
@@ -120,6 +123,12 @@ impl GuidanceOptions {
             "guidance.loop_gain_error",
             self.loop_gain_error,
             self.loop_gain_error > 0.0,
+            "must be positive",
+        );
+        check(
+            "guidance.loop_gain_angle",
+            self.loop_gain_angle,
+            self.loop_gain_angle > 0.0,
             "must be positive",
         );
         check(
@@ -177,12 +186,16 @@ impl GuidanceOptions {
         }
     }
 
-    /// The loop-gain limit at position error |e| = `e_norm` \[m\]
-    /// (`docs/model.md` §13.4): `relaxed_loop_gain` at |e| = 0, falling
-    /// linearly to `max_loop_gain` at |e| = `loop_gain_error` and held there.
+    /// The loop-gain limit at position error |e| = `e_norm` \[m\] and
+    /// attitude error max(|θ̃|, |ψ̃|) = `angle` \[rad\] (`docs/model.md`
+    /// §13.4): `relaxed_loop_gain` when both are 0, falling linearly to
+    /// `max_loop_gain` as the larger of |e|/`loop_gain_error` and
+    /// angle/`loop_gain_angle` reaches 1, and held there.
     #[inline]
-    pub fn loop_gain_limit(&self, e_norm: f64) -> f64 {
-        let large = (e_norm / self.loop_gain_error).min(1.0);
+    pub fn loop_gain_limit(&self, e_norm: f64, angle: f64) -> f64 {
+        let large = (e_norm / self.loop_gain_error)
+            .max(angle / self.loop_gain_angle)
+            .min(1.0);
         self.relaxed_loop_gain + (self.max_loop_gain - self.relaxed_loop_gain) * large
     }
 }
@@ -235,11 +248,15 @@ mod tests {
     #[test]
     fn loop_gain_schedule_endpoints() {
         let g = GuidanceOptions::default();
-        assert_eq!(g.loop_gain_limit(0.0), g.relaxed_loop_gain);
-        assert_eq!(g.loop_gain_limit(g.loop_gain_error), g.max_loop_gain);
-        assert_eq!(g.loop_gain_limit(10.0), g.max_loop_gain);
-        let mid = g.loop_gain_limit(0.5 * g.loop_gain_error);
+        assert_eq!(g.loop_gain_limit(0.0, 0.0), g.relaxed_loop_gain);
+        assert_eq!(g.loop_gain_limit(g.loop_gain_error, 0.0), g.max_loop_gain);
+        assert_eq!(g.loop_gain_limit(0.0, g.loop_gain_angle), g.max_loop_gain);
+        assert_eq!(g.loop_gain_limit(10.0, 0.0), g.max_loop_gain);
+        let mid = g.loop_gain_limit(0.5 * g.loop_gain_error, 0.0);
         assert!((mid - 0.5 * (g.max_loop_gain + g.relaxed_loop_gain)).abs() < 1e-15);
+        // The larger of the two normalised errors counts.
+        let both = g.loop_gain_limit(0.5 * g.loop_gain_error, 0.25 * g.loop_gain_angle);
+        assert_eq!(both, mid);
     }
 
     #[test]
@@ -250,6 +267,7 @@ mod tests {
             max_loop_gain: 0.0,
             relaxed_loop_gain: -1.0,
             loop_gain_error: f64::NAN,
+            loop_gain_angle: -1.0,
             angle_td_r: 0.0,
             ..GuidanceOptions::default()
         };
@@ -261,6 +279,7 @@ mod tests {
                 "guidance.max_loop_gain",
                 "guidance.relaxed_loop_gain",
                 "guidance.loop_gain_error",
+                "guidance.loop_gain_angle",
                 "guidance.angle_td_r"
             ]
         );
