@@ -10,9 +10,12 @@
 //! Failure persistence is switched off so that a failing run leaves no
 //! `proptest-regressions/` file behind; a failure prints its minimal input.
 
-use auvtrack_core::control::{KinematicInputs, virtual_controls};
+use auvtrack_core::control::{
+    AngleDerivative, AsinSaturation, GuidanceOptions, KinematicInputs, virtual_controls,
+};
 use auvtrack_core::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, BarrierBound,
+    BarrierFallback,
     BarrierTerms, BodyErrors, Command, Controller, DesiredMotion, ExternalDisturbance, Helix,
     ObserverBandwidths, Plant, ReferencePoint, SmcGains, State, TdParams, Telemetry,
     TrackingDifferentiator, Trajectory, TrueFactors, VehicleParams, fhan, rk4_step,
@@ -227,6 +230,39 @@ prop_compose! {
 }
 
 prop_compose! {
+    /// [`controller_config`] with random guidance options and barrier
+    /// fallback (`docs/model.md` §13.1–13.5), valid by construction.
+    fn guided_config()(
+        cfg in controller_config(),
+        saturation in 0..3usize,
+        derivative in 0..3usize,
+        lateral_kbar in any::<bool>(),
+        soft_fraction in 0.05..0.95f64,
+        gains in (0.05..2.0f64, 0.0..1.0f64),
+        scales in (1e-3..1.0f64, 1e-3..1.0f64),
+        angle_td_r in 1.0..200.0f64,
+        fallback in any::<bool>(),
+    ) -> BacksteppingConfig {
+        let mut cfg = cfg;
+        cfg.guidance = GuidanceOptions {
+            asin_saturation: [AsinSaturation::Clip, AsinSaturation::Tanh, AsinSaturation::Soft][saturation],
+            soft_linear: soft_fraction * cfg.gains.sigma_max,
+            lateral_kbar,
+            derivative: [AngleDerivative::Analytic, AngleDerivative::Td, AngleDerivative::Limited][derivative],
+            max_loop_gain: gains.0,
+            relaxed_loop_gain: gains.0 + gains.1,
+            loop_gain_error: scales.0,
+            loop_gain_angle: scales.1,
+            angle_td_r,
+        };
+        if fallback {
+            cfg.barrier.on_loss = BarrierFallback::Quadratic;
+        }
+        cfg
+    }
+}
+
+prop_compose! {
     fn smc_gains()(
         eta in prop::array::uniform3(0.0..1.0f64),
         phi in prop::array::uniform3(0.01..0.5f64),
@@ -376,6 +412,26 @@ proptest! {
     ) {
         prop_assert_eq!(cfg.validate(), Ok(()));
         for placement in [Placement::Box2m, Placement::InsideBound] {
+            let ctrl = BacksteppingSmc::new(VehicleParams::default(), cfg, smc)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            run_controller(ctrl, &cfg.barrier, &traj, &samples, placement)?;
+        }
+    }
+
+    /// Every guidance option set and the barrier fallback keep both laws
+    /// finite on the same random states.
+    #[test]
+    fn guidance_options_keep_both_laws_finite(
+        cfg in guided_config(),
+        smc in smc_gains(),
+        traj in helix(),
+        samples in prop::collection::vec((offset(150.0), 0.0..1.0f64), 1..8),
+    ) {
+        prop_assert_eq!(cfg.validate(), Ok(()));
+        for placement in [Placement::Box2m, Placement::InsideBound] {
+            let adrc = BacksteppingAdrc::new(VehicleParams::default(), cfg)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            run_controller(adrc, &cfg.barrier, &traj, &samples, placement)?;
             let ctrl = BacksteppingSmc::new(VehicleParams::default(), cfg, smc)
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
             run_controller(ctrl, &cfg.barrier, &traj, &samples, placement)?;
