@@ -59,9 +59,10 @@ pub struct VirtualControls {
     pub theta_tilde: f64,
     /// ψ̃ = wrap(ψe − ψe*) \[rad\]
     pub psi_tilde: f64,
-    /// Yaw loop gain G_ψ = ∂r_d/∂r of the analytic law (before any limiter; §13.3)
+    /// Yaw loop gain G_ψ = ∂r_d/∂r of the law in use (§13.3–13.4; with
+    /// `derivative = "td"` the analytic law's, which the TD passes on with a lag)
     pub loop_gain_psi: f64,
-    /// Pitch loop gain G_θ = ∂q_d/∂q of the analytic law (before any limiter; §13.3)
+    /// Pitch loop gain G_θ = ∂q_d/∂q of the law in use (as `loop_gain_psi`)
     pub loop_gain_theta: f64,
 }
 
@@ -178,6 +179,7 @@ pub fn guided_virtual_controls(
 
     // §13.4: the loop-gain limiter, scheduled on |e| and the attitude
     // errors (which, like the targets, do not depend on r and q).
+    let (mut loop_gain_psi, mut loop_gain_theta) = (loop_gain_psi, loop_gain_theta);
     if opt.derivative == AngleDerivative::Limited {
         let limit = opt.loop_gain_limit(
             sqrt(err.norm_sq()),
@@ -186,9 +188,11 @@ pub fn guided_virtual_controls(
         if loop_gain_psi > limit {
             // Only the r-part of σ̇y about the reference rate cθ ψ̇d.
             dsigma_y -= (1.0 - limit / loop_gain_psi) * c_r * (s.r - ct * dm.dpsi_d);
+            loop_gain_psi = limit;
         }
         if loop_gain_theta > limit {
             dsigma_z -= (1.0 - limit / loop_gain_theta) * c_q * (s.q - dm.dtheta_d);
+            loop_gain_theta = limit;
         }
     }
     let dsigma_y = opt.saturated_rate(slope_y, dsigma_y);
@@ -422,8 +426,9 @@ mod tests {
 
     /// G_ψ = ∂r_d/∂r and G_θ = ∂q_d/∂q against central differences in r
     /// and q, for every saturation and k̄ choice; with the limiter the
-    /// differences must show the limited gain min(G, G_lim) instead
-    /// (§13.3–13.4), and a limit above G must change nothing.
+    /// reported and the differenced gains must be min(G, G_lim) of the
+    /// analytic law's G (§13.3–13.4), and a limit above G must change
+    /// nothing.
     #[test]
     fn loop_gains_are_the_partial_derivatives() {
         // r_d and q_d are affine in r and q (the W terms make them large
@@ -451,21 +456,19 @@ mod tests {
                     let fd_theta = (rates_at(&opt, t, s.r, s.q + h).qd
                         - rates_at(&opt, t, s.r, s.q - h).qd)
                         / (2.0 * h);
-                    let (mut want_psi, mut want_theta) = (gp, gt);
+                    let (want_psi, want_theta) = (gp, gt);
                     if derivative == AngleDerivative::Limited {
+                        // The analytic law's gains at the same state.
+                        let raw = rates_at(&base, t, s.r, s.q);
                         let rp = Wavy.sample(t);
                         let dm = DesiredMotion::from_reference(&rp);
                         let e = BodyErrors::new(&s, &rp, &dm).norm_sq().sqrt();
                         let angle = vc.theta_tilde.abs().max(vc.psi_tilde.abs());
                         let limit = opt.loop_gain_limit(e, angle);
-                        if gp > limit {
-                            want_psi = limit;
-                            limited_seen[0] = true;
-                        }
-                        if gt > limit {
-                            want_theta = limit;
-                            limited_seen[1] = true;
-                        }
+                        assert_eq!(gp, raw.loop_gain_psi.min(limit));
+                        assert_eq!(gt, raw.loop_gain_theta.min(limit));
+                        limited_seen[0] |= raw.loop_gain_psi > limit;
+                        limited_seen[1] |= raw.loop_gain_theta > limit;
                     }
                     assert!(
                         (fd_psi - want_psi).abs() < 1e-6,

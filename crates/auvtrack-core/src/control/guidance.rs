@@ -73,10 +73,10 @@ impl Default for GuidanceOptions {
             soft_linear: 0.6,
             lateral_kbar: true,
             derivative: AngleDerivative::Analytic,
-            max_loop_gain: 0.6,
-            relaxed_loop_gain: 0.95,
+            max_loop_gain: 0.5,
+            relaxed_loop_gain: 0.8,
             loop_gain_error: 0.1,
-            loop_gain_angle: 0.1,
+            loop_gain_angle: 0.05,
             angle_td_r: 10.0,
         }
     }
