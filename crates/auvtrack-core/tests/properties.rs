@@ -15,10 +15,10 @@ use auvtrack_core::control::{
 };
 use auvtrack_core::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, BarrierBound,
-    BarrierFallback,
-    BarrierTerms, BodyErrors, Command, Controller, DesiredMotion, ExternalDisturbance, Helix,
-    ObserverBandwidths, Plant, ReferencePoint, SmcGains, State, TdParams, Telemetry,
-    TrackingDifferentiator, Trajectory, TrueFactors, VehicleParams, fhan, rk4_step,
+    BarrierFallback, BarrierTerms, BodyErrors, Command, Controller, DesiredMotion,
+    ExternalDisturbance, Helix, ObserverBandwidths, Plant, ReferencePoint, SmcGains, State,
+    TdParams, Telemetry, TrackingDifferentiator, Trajectory, TrueFactors, VehicleParams, fhan,
+    rk4_step,
 };
 use core::f64::consts::PI;
 use proptest::prelude::*;

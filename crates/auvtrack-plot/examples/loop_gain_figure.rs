@@ -43,8 +43,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         return Err("usage: loop_gain_figure OUT.png SECONDS LABEL=RUN.csv...".into());
     };
     let until: f64 = seconds.parse()?;
-    register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
-        .map_err(|_| "font")?;
+    register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular()).map_err(|_| "font")?;
     let mut series = Vec::new();
     for run in runs {
         let (label, path) = run.split_once('=').ok_or("runs are LABEL=PATH")?;
@@ -83,7 +82,11 @@ fn main() -> Result<(), Box<dyn Error>> {
             ))?
             .label("G = 1 (runaway)")
             .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
-        let colors = [RGBColor(200, 30, 30), RGBColor(20, 90, 200), RGBColor(30, 150, 60)];
+        let colors = [
+            RGBColor(200, 30, 30),
+            RGBColor(20, 90, 200),
+            RGBColor(30, 150, 60),
+        ];
         for ((label, points), color) in series.iter().zip(colors.iter().cycle()) {
             let color = *color;
             chart

@@ -7,7 +7,9 @@ use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::control::AngleDerivative;
 use auvtrack_core::{BarrierFallback, TrueFactors};
-use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario, run};
+use auvtrack_sim::{
+    ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario, run,
+};
 
 fn simulate(scenario: &Scenario, kind: ControllerKind) -> (RunOutcome, Metrics) {
     let mut metrics = MetricsRecorder::for_scenario(scenario);
@@ -22,7 +24,10 @@ fn simulate(scenario: &Scenario, kind: ControllerKind) -> (RunOutcome, Metrics) 
 #[test]
 fn paper_robust_keeps_the_paper_checks() {
     let scenario = Scenario::load("paper-robust").unwrap();
-    assert_eq!(scenario.controller.guidance.derivative, AngleDerivative::Limited);
+    assert_eq!(
+        scenario.controller.guidance.derivative,
+        AngleDerivative::Limited
+    );
     let (outcome, m) = simulate(&scenario, ControllerKind::Adrc);
     assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
     for (name, value) in [
@@ -32,7 +37,11 @@ fn paper_robust_keeps_the_paper_checks() {
     ] {
         assert!(value < 2e-3, "{name} = {value}");
     }
-    for (name, value) in [("rmse_x", m.rmse_x), ("rmse_y", m.rmse_y), ("rmse_z", m.rmse_z)] {
+    for (name, value) in [
+        ("rmse_x", m.rmse_x),
+        ("rmse_y", m.rmse_y),
+        ("rmse_z", m.rmse_z),
+    ] {
         assert!(value <= 1e-3, "{name} = {value}");
     }
     assert!(m.max_norm_over_kb < 1.0 && !m.barrier_violated);
@@ -56,7 +65,11 @@ fn robust_options_cure_a_loop_gain_runaway() {
     let (outcome, m) = simulate(&paper, ControllerKind::Adrc);
     assert_eq!(outcome.end, EndReason::PitchLimit, "{}", outcome.detail);
     assert!(outcome.end_time < 1.0, "ended at {}", outcome.end_time);
-    assert!(m.max_loop_gain_psi > 1.0, "G_ψ peaked at {}", m.max_loop_gain_psi);
+    assert!(
+        m.max_loop_gain_psi > 1.0,
+        "G_ψ peaked at {}",
+        m.max_loop_gain_psi
+    );
 
     let robust = Scenario::load("paper-robust").unwrap();
     let mut cured = paper.clone();
@@ -102,7 +115,11 @@ fn default_options_report_the_loop_gains() {
         assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
         // At steady state G_ψ ≈ m11ⁿ/m22ⁿ, so the maximum is at least that.
         let ratio = paper.model.nominal.m11 / paper.model.nominal.m22;
-        let limit = if kind == ControllerKind::Adrc { 1.0 } else { 1.1 };
+        let limit = if kind == ControllerKind::Adrc {
+            1.0
+        } else {
+            1.1
+        };
         assert!(
             m.max_loop_gain_psi > 0.95 * ratio && m.max_loop_gain_psi < limit,
             "{kind:?}: max G_ψ {}",

@@ -139,8 +139,7 @@ pub fn guided_virtual_controls(
     let num_z = s.w + kappa3 * ze;
     let inv_ud = 1.0 / dm.ud;
     let sigma_z = num_z * inv_ud;
-    let mut dsigma_z = ((inp.dw_hat + dkbar_lat * ze + kappa3 * e_dot[2]) * dm.ud
-        - num_z * dm.dud)
+    let mut dsigma_z = ((inp.dw_hat + dkbar_lat * ze + kappa3 * e_dot[2]) * dm.ud - num_z * dm.dud)
         * (inv_ud * inv_ud);
     let (spe, cpe) = (err.sin_psi_e, err.cos_psi_e);
     let a = ctd * cpe;
@@ -181,10 +180,8 @@ pub fn guided_virtual_controls(
     // errors (which, like the targets, do not depend on r and q).
     let (mut loop_gain_psi, mut loop_gain_theta) = (loop_gain_psi, loop_gain_theta);
     if opt.derivative == AngleDerivative::Limited {
-        let limit = opt.loop_gain_limit(
-            sqrt(err.norm_sq()),
-            theta_tilde.abs().max(psi_tilde.abs()),
-        );
+        let limit =
+            opt.loop_gain_limit(sqrt(err.norm_sq()), theta_tilde.abs().max(psi_tilde.abs()));
         if loop_gain_psi > limit {
             // Only the r-part of σ̇y about the reference rate cθ ψ̇d.
             dsigma_y -= (1.0 - limit / loop_gain_psi) * c_r * (s.r - ct * dm.dpsi_d);
@@ -208,10 +205,7 @@ pub fn guided_virtual_controls(
                 td_theta.update(near + wrap(theta_star - near)).1,
             )
         }
-        _ => (
-            dsigma_y / cos_psie_star,
-            dphi0 + branch * dmu / root_mu,
-        ),
+        _ => (dsigma_y / cos_psie_star, dphi0 + branch * dmu / root_mu),
     };
 
     // Step 4: pitch-rate virtual control; ρA Γθ θ̃ = a3(θ) − a3(θ*), with
@@ -272,7 +266,11 @@ mod tests {
     /// and without k̄ in the lateral gains (analytic derivatives).
     fn derivative_option_sets() -> Vec<GuidanceOptions> {
         let mut out = Vec::new();
-        for asin_saturation in [AsinSaturation::Clip, AsinSaturation::Tanh, AsinSaturation::Soft] {
+        for asin_saturation in [
+            AsinSaturation::Clip,
+            AsinSaturation::Tanh,
+            AsinSaturation::Soft,
+        ] {
             for lateral_kbar in [true, false] {
                 out.push(GuidanceOptions {
                     asin_saturation,

@@ -228,13 +228,18 @@ mod tests {
         let sm = 0.9;
         for sat in [AsinSaturation::Tanh, AsinSaturation::Soft] {
             let g = with(sat);
-            for raw in [-3.0, -0.95, -0.7, -0.3, 0.0, 0.2, 0.59, 0.61, 0.8, 1.5, 40.0] {
+            for raw in [
+                -3.0, -0.95, -0.7, -0.3, 0.0, 0.2, 0.59, 0.61, 0.8, 1.5, 40.0,
+            ] {
                 let (s, slope) = g.saturate(raw, sm);
                 assert!(s.abs() <= sm, "{sat:?} {raw}: {s}");
                 assert_eq!(g.saturate(-raw, sm).0, -s);
                 let h = 1e-6;
                 let fd = (g.saturate(raw + h, sm).0 - g.saturate(raw - h, sm).0) / (2.0 * h);
-                assert!((fd - slope).abs() < 1e-7, "{sat:?} {raw}: fd {fd} vs {slope}");
+                assert!(
+                    (fd - slope).abs() < 1e-7,
+                    "{sat:?} {raw}: fd {fd} vs {slope}"
+                );
                 assert_eq!(g.saturated_rate(slope, 2.0), 2.0 * slope);
             }
         }

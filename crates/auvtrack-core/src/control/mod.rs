@@ -12,7 +12,9 @@ pub mod guidance;
 mod smc;
 
 pub use adrc::BacksteppingAdrc;
-pub use backstepping::{KinematicInputs, VirtualControls, guided_virtual_controls, virtual_controls};
+pub use backstepping::{
+    KinematicInputs, VirtualControls, guided_virtual_controls, virtual_controls,
+};
 pub use guidance::{AngleDerivative, AsinSaturation, GuidanceOptions};
 pub use smc::{BacksteppingSmc, SmcGains};
 
@@ -397,7 +399,11 @@ impl SharedState {
                     self.config.gains.beta,
                 );
                 // §13.5: quadratic terms near the bound, with hysteresis.
-                self.fallback = self.config.barrier.on_loss.engaged(self.fallback, blf.ratio);
+                self.fallback = self
+                    .config
+                    .barrier
+                    .on_loss
+                    .engaged(self.fallback, blf.ratio);
                 (
                     if self.fallback {
                         BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq())
