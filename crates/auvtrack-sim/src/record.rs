@@ -36,6 +36,8 @@ pub struct CsvRecorder {
     writer: csv::Writer<BufWriter<File>>,
     decimation: u32,
     commanded: bool,
+    /// Write [`LOOP_GAIN_COLUMNS`] last.
+    loop_gains: bool,
     field: ryu::Buffer,
 }
 
@@ -43,8 +45,9 @@ pub struct CsvRecorder {
 /// `tau_r` when actuators are modelled (issue 4).
 pub const COMMANDED_COLUMNS: [&str; 3] = ["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"];
 /// Columns of the loop gains G_ψ = ∂r_d/∂r and G_θ = ∂q_d/∂q
-/// (`docs/model.md` §13.3), written after every other column of every run
-/// (appended, so the columns before them and their values are unchanged).
+/// (`docs/model.md` §13.3), written after every other column when the
+/// scenario sets `[controller.guidance]` options (so the CSV of a run with
+/// the paper's law stays exactly spec O's).
 pub const LOOP_GAIN_COLUMNS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
 /// Index in [`Sample::COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
 const COMMANDED_AFTER: usize = 18;
@@ -52,37 +55,46 @@ const COMMANDED_AFTER: usize = 18;
 impl CsvRecorder {
     /// Create the file and write the header of spec O's columns.
     pub fn create(path: &Path, decimation: u32) -> io::Result<Self> {
-        Self::create_with(path, decimation, false)
+        Self::create_with(path, decimation, false, false)
     }
 
     /// The recorder for a run of `scenario`: its decimation, plus the
-    /// commanded-input columns when the scenario models actuators.
+    /// commanded-input columns when the scenario models actuators and the
+    /// loop-gain columns when it sets guidance options.
     pub fn for_scenario(path: &Path, scenario: &crate::Scenario) -> io::Result<Self> {
         Self::create_with(
             path,
             scenario.simulation.decimation,
             !scenario.actuators.is_ideal(),
+            scenario.controller.guidance != auvtrack_core::control::GuidanceOptions::default(),
         )
     }
 
-    fn create_with(path: &Path, decimation: u32, commanded: bool) -> io::Result<Self> {
+    fn create_with(
+        path: &Path,
+        decimation: u32,
+        commanded: bool,
+        loop_gains: bool,
+    ) -> io::Result<Self> {
         let file = File::create(path)?;
         let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file));
+        let gains: &[&str] = if loop_gains { &LOOP_GAIN_COLUMNS } else { &[] };
         if commanded {
             let (head, tail) = Sample::COLUMNS.split_at(COMMANDED_AFTER + 1);
             writer.write_record(
                 head.iter()
                     .chain(&COMMANDED_COLUMNS)
                     .chain(tail)
-                    .chain(&LOOP_GAIN_COLUMNS),
+                    .chain(gains),
             )?;
         } else {
-            writer.write_record(Sample::COLUMNS.iter().chain(&LOOP_GAIN_COLUMNS))?;
+            writer.write_record(Sample::COLUMNS.iter().chain(gains))?;
         }
         Ok(Self {
             writer,
             decimation,
             commanded,
+            loop_gains,
             field: ryu::Buffer::new(),
         })
     }
@@ -108,9 +120,11 @@ impl CsvRecorder {
                 }
             }
         }
-        let v = &sample.telemetry.virtuals;
-        self.write_field(v.loop_gain_psi)?;
-        self.write_field(v.loop_gain_theta)?;
+        if self.loop_gains {
+            let v = &sample.telemetry.virtuals;
+            self.write_field(v.loop_gain_psi)?;
+            self.write_field(v.loop_gain_theta)?;
+        }
         self.writer.write_record(None::<&[u8]>)?;
         Ok(())
     }

@@ -129,3 +129,46 @@ fn default_options_report_the_loop_gains() {
         assert_eq!(m.barrier_fallback_time, 0.0);
     }
 }
+
+/// The loop-gain columns are appended when guidance options are set and
+/// absent with the paper's law (whose CSV stays exactly spec O's).
+#[test]
+fn loop_gain_columns_only_with_guidance_options() {
+    use auvtrack_core::Sample;
+    use auvtrack_sim::record::{CsvRecorder, LOOP_GAIN_COLUMNS};
+    let dir = std::env::temp_dir().join(format!("auvtrack-robust-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["paper", "paper-robust"] {
+        let mut scenario = Scenario::load(name).unwrap();
+        scenario.simulation.duration = 1.0;
+        let path = dir.join(format!("{name}.csv"));
+        let mut csv = CsvRecorder::for_scenario(&path, &scenario).unwrap();
+        run(
+            &scenario,
+            ControllerKind::Adrc,
+            &mut [&mut csv],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        drop(csv);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let (base, extra) = header.split_at(Sample::COLUMNS.len());
+        assert_eq!(base, Sample::COLUMNS);
+        if name == "paper" {
+            assert!(extra.is_empty(), "{extra:?}");
+        } else {
+            assert_eq!(extra, LOOP_GAIN_COLUMNS);
+            let row: Vec<f64> = text
+                .lines()
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .map(|v| v.parse().unwrap())
+                .collect();
+            assert_eq!(row.len(), header.len());
+            assert!(row[row.len() - 2..].iter().all(|g| g.is_finite()));
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
