@@ -386,6 +386,37 @@ fn run_controller<C: Controller>(
     Ok(())
 }
 
+/// The ADRC of `cfg` on the random states, both placements.
+fn adrc_on_states(
+    cfg: BacksteppingConfig,
+    traj: &Helix,
+    samples: &[(Offset, f64)],
+) -> Result<(), TestCaseError> {
+    prop_assert_eq!(cfg.validate(), Ok(()));
+    for placement in [Placement::Box2m, Placement::InsideBound] {
+        let adrc = BacksteppingAdrc::new(VehicleParams::default(), cfg)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        run_controller(adrc, &cfg.barrier, traj, samples, placement)?;
+    }
+    Ok(())
+}
+
+/// The SMC of `cfg`, `smc` on the random states, both placements.
+fn smc_on_states(
+    cfg: BacksteppingConfig,
+    smc: SmcGains,
+    traj: &Helix,
+    samples: &[(Offset, f64)],
+) -> Result<(), TestCaseError> {
+    prop_assert_eq!(cfg.validate(), Ok(()));
+    for placement in [Placement::Box2m, Placement::InsideBound] {
+        let ctrl = BacksteppingSmc::new(VehicleParams::default(), cfg, smc)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        run_controller(ctrl, &cfg.barrier, traj, samples, placement)?;
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(config(500))]
 
@@ -395,12 +426,7 @@ proptest! {
         traj in helix(),
         samples in prop::collection::vec((offset(150.0), 0.0..1.0f64), 1..8),
     ) {
-        prop_assert_eq!(cfg.validate(), Ok(()));
-        for placement in [Placement::Box2m, Placement::InsideBound] {
-            let adrc = BacksteppingAdrc::new(VehicleParams::default(), cfg)
-                .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            run_controller(adrc, &cfg.barrier, &traj, &samples, placement)?;
-        }
+        adrc_on_states(cfg, &traj, &samples)?;
     }
 
     #[test]
@@ -410,12 +436,7 @@ proptest! {
         traj in helix(),
         samples in prop::collection::vec((offset(150.0), 0.0..1.0f64), 1..8),
     ) {
-        prop_assert_eq!(cfg.validate(), Ok(()));
-        for placement in [Placement::Box2m, Placement::InsideBound] {
-            let ctrl = BacksteppingSmc::new(VehicleParams::default(), cfg, smc)
-                .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            run_controller(ctrl, &cfg.barrier, &traj, &samples, placement)?;
-        }
+        smc_on_states(cfg, smc, &traj, &samples)?;
     }
 
     /// Every guidance option set and the barrier fallback keep both laws
@@ -427,15 +448,8 @@ proptest! {
         traj in helix(),
         samples in prop::collection::vec((offset(150.0), 0.0..1.0f64), 1..8),
     ) {
-        prop_assert_eq!(cfg.validate(), Ok(()));
-        for placement in [Placement::Box2m, Placement::InsideBound] {
-            let adrc = BacksteppingAdrc::new(VehicleParams::default(), cfg)
-                .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            run_controller(adrc, &cfg.barrier, &traj, &samples, placement)?;
-            let ctrl = BacksteppingSmc::new(VehicleParams::default(), cfg, smc)
-                .map_err(|e| TestCaseError::fail(e.to_string()))?;
-            run_controller(ctrl, &cfg.barrier, &traj, &samples, placement)?;
-        }
+        adrc_on_states(cfg, &traj, &samples)?;
+        smc_on_states(cfg, smc, &traj, &samples)?;
     }
 
     /// The two rules that keep the discrete parts sound are enforced.

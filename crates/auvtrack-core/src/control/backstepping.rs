@@ -262,6 +262,41 @@ mod tests {
         (s, 0.04 * (0.8 * t).cos(), -0.015 * (0.5 * t).sin())
     }
 
+    /// Steps 1–5 at state `s` and time `t` on the `Wavy` reference with the
+    /// paper's bound, sway/heave accelerations `dv`, `dw` and couplings
+    /// `coupling` = (∂v̇̂/∂r, ∂ŵ̇/∂q); also the errors, barrier terms and
+    /// desired motion they used.
+    fn steps_at(
+        opt: &GuidanceOptions,
+        s: &State,
+        t: f64,
+        (dv, dw): (f64, f64),
+        (dv_hat_dr, dw_hat_dq): (f64, f64),
+        tds: Option<&mut [TrackingDifferentiator; 2]>,
+    ) -> (VirtualControls, BodyErrors, BarrierTerms, DesiredMotion) {
+        let gains = BacksteppingGains::default();
+        let rp: ReferencePoint = Wavy.sample(t);
+        let dm = DesiredMotion::from_reference(&rp);
+        let err = BodyErrors::new(s, &rp, &dm);
+        let bar = BarrierTerms::blf(&BarrierBound::default(), t, err.norm_sq(), gains.beta);
+        let inp = KinematicInputs {
+            state: s,
+            desired: &dm,
+            errors: &err,
+            barrier: &bar,
+            dv_hat: dv,
+            dw_hat: dw,
+            dv_hat_dr,
+            dw_hat_dq,
+        };
+        (
+            guided_virtual_controls(&gains, opt, &inp, tds),
+            err,
+            bar,
+            dm,
+        )
+    }
+
     /// Option sets whose ψ̇e*, θ̇* are derivatives: every saturation, with
     /// and without k̄ in the lateral gains (analytic derivatives).
     fn derivative_option_sets() -> Vec<GuidanceOptions> {
@@ -311,30 +346,11 @@ mod tests {
     /// `psi0`, and ψ̇e* where ψe* is not clipped; returns how many ψ̇e* were
     /// checked.
     fn desired_angle_rates_match_along(psi0: f64, opt: &GuidanceOptions) -> usize {
-        let bound = BarrierBound::default();
         let gains = BacksteppingGains::default();
         let eval = |t: f64, pos: [f64; 5]| {
             let (mut s, dv, dw) = motion(t, psi0);
             [s.x, s.y, s.z, s.theta, s.psi] = pos;
-            let rp: ReferencePoint = Wavy.sample(t);
-            let dm = DesiredMotion::from_reference(&rp);
-            let err = BodyErrors::new(&s, &rp, &dm);
-            let bar = BarrierTerms::blf(&bound, t, err.norm_sq(), gains.beta);
-            let vc = guided_virtual_controls(
-                &gains,
-                opt,
-                &KinematicInputs {
-                    state: &s,
-                    desired: &dm,
-                    errors: &err,
-                    barrier: &bar,
-                    dv_hat: dv,
-                    dw_hat: dw,
-                    dv_hat_dr: -0.8 * s.u,
-                    dw_hat_dq: 0.8 * s.u,
-                },
-                None,
-            );
+            let (vc, err, bar, dm) = steps_at(opt, &s, t, (dv, dw), (-0.8 * s.u, 0.8 * s.u), None);
             // The target solves a3(θ*) = ρA μ with μ the saturated σz/ρA and
             // a3(θ) = cθd cψe sin θ − sθd cos θ, and is a physical pitch.
             let a3 = err.cos_theta_d * err.cos_psi_e * vc.theta_star.sin()
@@ -399,27 +415,9 @@ mod tests {
         let (mut s, dv, dw) = motion(t, 0.0);
         s.r = r;
         s.q = q;
-        let gains = BacksteppingGains::default();
-        let rp: ReferencePoint = Wavy.sample(t);
-        let dm = DesiredMotion::from_reference(&rp);
-        let err = BodyErrors::new(&s, &rp, &dm);
-        let bar = BarrierTerms::blf(&BarrierBound::default(), t, err.norm_sq(), gains.beta);
         let (dv_hat_dr, dw_hat_dq) = (-0.81 * s.u, 0.81 * s.u);
-        guided_virtual_controls(
-            &gains,
-            opt,
-            &KinematicInputs {
-                state: &s,
-                desired: &dm,
-                errors: &err,
-                barrier: &bar,
-                dv_hat: dv + dv_hat_dr * r,
-                dw_hat: dw + dw_hat_dq * q,
-                dv_hat_dr,
-                dw_hat_dq,
-            },
-            None,
-        )
+        let coupled = (dv + dv_hat_dr * r, dw + dw_hat_dq * q);
+        steps_at(opt, &s, t, coupled, (dv_hat_dr, dw_hat_dq), None).0
     }
 
     /// G_ψ = ∂r_d/∂r and G_θ = ∂q_d/∂q against central differences in r
@@ -500,7 +498,6 @@ mod tests {
     /// themselves are the analytic law's.
     #[test]
     fn td_angle_rates_follow_the_sampled_angles() {
-        let gains = BacksteppingGains::default();
         let opt = GuidanceOptions {
             derivative: AngleDerivative::Td,
             angle_td_r: 50.0,
@@ -512,22 +509,16 @@ mod tests {
         for k in 0..=500 {
             let t = 1.0 + k as f64 * step;
             let (s, dv, dw) = motion(t, 0.0);
-            let rp: ReferencePoint = Wavy.sample(t);
-            let dm = DesiredMotion::from_reference(&rp);
-            let err = BodyErrors::new(&s, &rp, &dm);
-            let bar = BarrierTerms::blf(&BarrierBound::default(), t, err.norm_sq(), gains.beta);
-            let inp = KinematicInputs {
-                state: &s,
-                desired: &dm,
-                errors: &err,
-                barrier: &bar,
-                dv_hat: dv,
-                dw_hat: dw,
-                dv_hat_dr: 0.0,
-                dw_hat_dq: 0.0,
-            };
-            let td = guided_virtual_controls(&gains, &opt, &inp, Some(&mut tds));
-            let exact = virtual_controls(&gains, &inp);
+            let td = steps_at(&opt, &s, t, (dv, dw), (0.0, 0.0), Some(&mut tds)).0;
+            let exact = steps_at(
+                &GuidanceOptions::default(),
+                &s,
+                t,
+                (dv, dw),
+                (0.0, 0.0),
+                None,
+            )
+            .0;
             assert_eq!(
                 (td.psie_star, td.theta_star),
                 (exact.psie_star, exact.theta_star)

@@ -7,7 +7,7 @@
 
 use alloc::vec::Vec;
 
-use crate::control::InvalidParameter;
+use crate::control::{InvalidParameter, check_rule};
 use crate::math::{sign, tanh};
 
 /// How the asin arguments σy and μ are kept inside (−σmax, σmax)
@@ -87,17 +87,7 @@ impl GuidanceOptions {
     /// (`guidance.…`); `sigma_max` is the asin clip of the gains.
     pub fn problems(&self, sigma_max: f64) -> Vec<InvalidParameter> {
         let mut out = Vec::new();
-        let mut check = |key, value: f64, ok: bool, reason| {
-            if !value.is_finite() {
-                out.push(InvalidParameter {
-                    key,
-                    value,
-                    reason: "must be a finite number",
-                });
-            } else if !ok {
-                out.push(InvalidParameter { key, value, reason });
-            }
-        };
+        let mut check = |key, value, ok, reason| check_rule(&mut out, key, value, ok, reason);
         // σ_l is checked where it is used, so that a smaller σmax alone
         // does not make the default σ_l an error.
         check(

@@ -212,17 +212,7 @@ impl BacksteppingConfig {
         let g = &self.gains;
         let w = &self.observer;
         let mut out = Vec::new();
-        let mut check = |key, value: f64, ok: bool, reason| {
-            if !value.is_finite() {
-                out.push(InvalidParameter {
-                    key,
-                    value,
-                    reason: "must be a finite number",
-                });
-            } else if !ok {
-                out.push(InvalidParameter { key, value, reason });
-            }
-        };
+        let mut check = |key, value, ok, reason| check_rule(&mut out, key, value, ok, reason);
         let positive = [
             ("h", self.h),
             ("gains.k1", g.k1),
@@ -288,6 +278,25 @@ impl BacksteppingConfig {
         // A non-finite value is reported once, under its first rule.
         out.dedup_by(|a, b| a.key == b.key && a.reason == b.reason);
         out
+    }
+}
+
+/// Record a broken rule: `value` not finite, or `ok` false with `reason`.
+pub(crate) fn check_rule(
+    out: &mut Vec<InvalidParameter>,
+    key: &'static str,
+    value: f64,
+    ok: bool,
+    reason: &'static str,
+) {
+    if !value.is_finite() {
+        out.push(InvalidParameter {
+            key,
+            value,
+            reason: "must be a finite number",
+        });
+    } else if !ok {
+        out.push(InvalidParameter { key, value, reason });
     }
 }
 
