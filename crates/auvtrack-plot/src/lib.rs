@@ -1,7 +1,7 @@
 //! # auvtrack-plot
 //!
 //! The paper's figure set (spec M.1) drawn from recorded closed-loop samples
-//! ([`auvtrack_core::integrate::Sample`], one per recorded control step), as
+//! ([`auvtrack_core::Sample`], one per recorded control step), as
 //! PNG and SVG files with an embedded DejaVu Sans font, so no system fonts or
 //! font libraries are needed.
 //!
@@ -33,15 +33,17 @@ mod figures;
 mod font;
 mod montecarlo;
 mod render;
+mod tuning;
 
 use std::path::{Path, PathBuf};
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 
 pub use error::PlotError;
 pub use montecarlo::{
     CampaignSeries, EnvelopeSample, LOG_SPAN, MC_FIGURE_NAMES, MetricPanel, write_campaign_figures,
 };
+pub use tuning::{TUNE_FIGURE_NAME, TunedPath, write_tuning_figure};
 
 /// One labelled closed-loop run to plot.
 #[derive(Clone, Copy, Debug)]

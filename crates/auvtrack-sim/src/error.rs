@@ -4,6 +4,9 @@
 
 use std::fmt;
 
+use toml::Spanned;
+use toml::de::{DeTable, DeValue, ValueDeserializer};
+
 /// One broken rule of a parsed scenario.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Problem {
@@ -48,8 +51,16 @@ pub enum ScenarioError {
         source: std::io::Error,
     },
     /// Neither a file nor a built-in scenario.
-    #[error("no scenario file or built-in scenario named `{name}` (built-in: {})", builtins.join(", "))]
+    #[error("no scenario file or built-in scenario named `{name}`{} (built-in: {})", suggestion(name, builtins), builtins.join(", "))]
     NotFound {
+        /// What was asked for.
+        name: String,
+        /// Built-in names.
+        builtins: Vec<String>,
+    },
+    /// No built-in scenario of this name (`auvtrack scenario show`).
+    #[error("no built-in scenario `{name}`{} (built-in: {})", suggestion(name, builtins), builtins.join(", "))]
+    NoBuiltin {
         /// What was asked for.
         name: String,
         /// Built-in names.
@@ -85,6 +96,9 @@ pub struct TomlError {
     pub snippet: String,
     /// A suggestion ("did you mean …").
     pub hint: Option<String>,
+    /// The further type and unknown-key errors of the file, found by
+    /// reading it again without the keys of the earlier ones.
+    pub also: Vec<TomlError>,
 }
 
 impl fmt::Display for TomlError {
@@ -99,6 +113,9 @@ impl fmt::Display for TomlError {
         }
         if let Some(hint) = &self.hint {
             write!(f, "\n  help: {hint}")?;
+        }
+        for more in &self.also {
+            write!(f, "\n{more}")?;
         }
         Ok(())
     }
@@ -134,6 +151,27 @@ pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
     )
 }
 
+/// The candidate closest to `word` (Jaro–Winkler similarity above 0.75, or
+/// one edit away), if any.
+/// Short names (`k9` for `k1`…`k8`) also match at one edit.
+pub(crate) fn closest<'a, S: AsRef<str>>(word: &str, candidates: &'a [S]) -> Option<&'a str> {
+    candidates
+        .iter()
+        .map(|cand| {
+            let cand = cand.as_ref();
+            let one_edit = strsim::levenshtein(word, cand) <= 1;
+            (one_edit, strsim::jaro_winkler(word, cand), cand)
+        })
+        .filter(|(one_edit, score, _)| *one_edit || *score > 0.75)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(_, _, cand)| cand)
+}
+
+/// `": did you mean `x`?"` for the built-in name closest to `name`, or nothing.
+fn suggestion(name: &str, builtins: &[String]) -> String {
+    closest(name, builtins).map_or_else(String::new, |c| format!(": did you mean `{c}`?"))
+}
+
 /// For serde's "unknown field `x`, expected one of `a`, `b`" message: the
 /// closest expected name; likewise for "unknown variant `x`, expected …"
 /// (a misspelt `kind`).
@@ -145,12 +183,8 @@ pub(crate) fn did_you_mean(message: &str) -> Option<String> {
     };
     let (unknown, rest) = rest.split_once('`')?;
     let expected: Vec<&str> = rest.split('`').skip(1).step_by(2).collect();
-    expected
-        .iter()
-        .map(|cand| (strsim::jaro_winkler(unknown, cand), *cand))
-        .filter(|(score, _)| *score > 0.75)
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, cand)| format!("did you mean `{cand}`? ({what}: {})", expected.join(", ")))
+    closest(unknown, &expected)
+        .map(|cand| format!("did you mean `{cand}`? ({what}: {})", expected.join(", ")))
         .or_else(|| (!expected.is_empty()).then(|| format!("{what}: {}", expected.join(", "))))
 }
 
@@ -203,6 +237,47 @@ pub(crate) fn humanize(message: &str) -> String {
     out
 }
 
+/// For a `[montecarlo]` entry written with an unquoted dotted key
+/// (`controller.gains.k1 = { … }`, which TOML reads as nested tables, so
+/// that `gains` reaches serde as a distribution kind): tell the user to
+/// quote the key path.
+fn unquoted_key_path(text: &str, key: &str, message: &str) -> Option<String> {
+    const KINDS: [&str; 3] = ["uniform", "normal", "choice"];
+    let first = key.strip_prefix("montecarlo.")?;
+    if first.contains('.')
+        || !(message.starts_with("unknown variant") || message.contains("expected"))
+    {
+        return None;
+    }
+    let root: toml::Table = toml::from_str(text).ok()?;
+    let mut node = root.get("montecarlo")?.get(first)?;
+    let mut path = vec![first.to_string()];
+    while let toml::Value::Table(table) = node {
+        if KINDS.iter().any(|k| table.contains_key(*k)) {
+            break;
+        }
+        let (next, child) = table.iter().next()?;
+        path.push(next.clone());
+        node = child;
+    }
+    (path.len() > 1).then(|| {
+        format!(
+            "a key path in [montecarlo] holds dots and must be quoted, or TOML reads it as nested tables: write `\"{}\" = {{ … }}`",
+            path.join(".")
+        )
+    })
+}
+
+/// The accepted range of a whole-number key whose smallest value is not 0
+/// (the type's range, which serde's message gives, would mislead).
+fn whole_number_range(key: &str) -> Option<&'static str> {
+    match key {
+        "simulation.decimation" => Some("from 1 to 4294967295"),
+        "simulation.substeps" => Some("from 1 to 1000"),
+        _ => None,
+    }
+}
+
 /// Deserialize TOML with the key path of any error and its position.
 pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
     text: &str,
@@ -220,8 +295,15 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
                 message = format!("invalid type: `{}`, expected a string", written.trim());
             }
         }
-        let hint = did_you_mean(&message).or_else(|| unquoted_text(text, &span));
-        ScenarioError::Syntax(Box::new(TomlError {
+        if let Some(range) = key.as_deref().and_then(whole_number_range) {
+            message = message.replace("from 0 to 4294967295", range);
+        }
+        let hint = key
+            .as_deref()
+            .and_then(|k| unquoted_key_path(text, k, &message))
+            .or_else(|| did_you_mean(&message))
+            .or_else(|| unquoted_text(text, &span));
+        TomlError {
             origin: origin.to_string(),
             key: key.filter(|k| !k.is_empty() && k != "."),
             line,
@@ -229,13 +311,120 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             message,
             snippet: snippet(text, &span),
             hint,
-        }))
+            also: Vec::new(),
+        }
     };
-    let de = toml::Deserializer::parse(text).map_err(|e| syntax(&e, None))?;
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| ScenarioError::Syntax(Box::new(syntax(&e, None))))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         // The path ends with the offending key (also for an unknown key).
-        syntax(e.inner(), Some(e.path().to_string()))
+        let mut first = syntax(e.inner(), Some(e.path().to_string()));
+        first.also = further_errors::<T>(text, e.path())
+            .into_iter()
+            .map(|(err, key)| syntax(&err, Some(key)))
+            .collect();
+        ScenarioError::Syntax(Box::new(first))
     })
+}
+
+/// Most type and unknown-key errors reported for one file.
+const MAX_ERRORS: usize = 20;
+
+/// The type and unknown-key errors after the first one (at `first`): the
+/// text is deserialized again without the key of each error found so far
+/// (its value then being the default), until it reads, a key cannot be
+/// taken out, or [`MAX_ERRORS`] are found. A key that cannot be taken out
+/// alone (an element of an array) goes with its top-level table, and so does
+/// a required key that is then missing (not reported: it was only taken
+/// out), so errors inside that table after it are not listed.
+fn further_errors<T: serde::de::DeserializeOwned>(
+    text: &str,
+    first: &serde_path_to_error::Path,
+) -> Vec<(toml::de::Error, String)> {
+    let Ok(root) = DeTable::parse(text) else {
+        return Vec::new();
+    };
+    let span = root.span();
+    let mut table = root.into_inner();
+    let mut found = Vec::new();
+    let mut path: Vec<PathStep> = steps(first);
+    while found.len() + 1 < MAX_ERRORS {
+        // The key itself, or else its whole top-level table.
+        let taken =
+            remove_at(&mut table, &path) || remove_at(&mut table, &path[..path.len().min(1)]);
+        if !taken {
+            break;
+        }
+        let value = Spanned::new(span.clone(), DeValue::Table(table.clone()));
+        match serde_path_to_error::deserialize::<_, T>(ValueDeserializer::from(value)) {
+            Ok(_) => break,
+            Err(e) => {
+                path = steps(e.path());
+                if e.inner().message().starts_with("missing field") {
+                    // Left by a key taken out: drop its top-level table.
+                    path.truncate(1);
+                    continue;
+                }
+                found.push((e.inner().clone(), e.path().to_string()));
+            }
+        }
+    }
+    found
+}
+
+/// One step of an error's key path.
+enum PathStep {
+    Key(String),
+    Index(usize),
+}
+
+fn steps(path: &serde_path_to_error::Path) -> Vec<PathStep> {
+    use serde_path_to_error::Segment;
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Map { key } => Some(PathStep::Key(key.clone())),
+            Segment::Seq { index } => Some(PathStep::Index(*index)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Take the value at `path` out of `table`; false when there is none.
+fn remove_at(table: &mut DeTable<'_>, path: &[PathStep]) -> bool {
+    let Some((PathStep::Key(first), rest)) = path.split_first() else {
+        return false;
+    };
+    if rest.is_empty() {
+        return table.remove(first.as_str()).is_some();
+    }
+    let Some(child) = table.get_mut(first.as_str()) else {
+        return false;
+    };
+    let mut node = child.get_mut();
+    let mut rest = rest;
+    while let Some((step, tail)) = rest.split_first() {
+        match (step, node) {
+            (PathStep::Key(k), DeValue::Table(t)) => {
+                if tail.is_empty() {
+                    return t.remove(k.as_str()).is_some();
+                }
+                let Some(next) = t.get_mut(k.as_str()) else {
+                    return false;
+                };
+                node = next.get_mut();
+            }
+            // An element itself cannot be taken out of the parsed array.
+            (PathStep::Index(i), DeValue::Array(items)) if !tail.is_empty() => {
+                let Some(item) = items.get_mut(*i) else {
+                    return false;
+                };
+                node = item.get_mut();
+            }
+            _ => return false,
+        }
+        rest = tail;
+    }
+    false
 }
 
 #[cfg(test)]
@@ -272,6 +461,45 @@ mod tests {
             did_you_mean("unknown variant `helx`, expected one of `helix`, `line`, `waypoints`")
                 .unwrap();
         assert!(hint.starts_with("did you mean `helix`?"), "{hint}");
+    }
+
+    #[test]
+    fn short_names_match_at_one_edit_and_others_by_similarity() {
+        let gains = ["k1", "k2", "beta"];
+        assert!(matches!(closest("k9", &gains), Some("k1" | "k2")));
+        assert_eq!(closest("bta", &gains), Some("beta"));
+        assert_eq!(closest("papr", &["paper", "line"]), Some("paper"));
+        assert_eq!(closest("xyzzy", &["paper", "line"]), None);
+    }
+
+    /// The TOML error of reading `text` as a scenario.
+    fn toml_error(text: &str) -> TomlError {
+        match deserialize_toml::<crate::Scenario>(text, "t.toml") {
+            Err(ScenarioError::Syntax(e)) => *e,
+            other => panic!("expected a TOML error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn whole_number_messages_give_the_real_minimum() {
+        let e = toml_error("[simulation]\ndecimation = 2.5\n");
+        assert!(
+            e.message
+                .ends_with("expected a whole number from 1 to 4294967295"),
+            "{}",
+            e.message
+        );
+    }
+
+    #[test]
+    fn every_type_and_key_error_is_listed() {
+        let e = toml_error("[simulation]\nstep = \"fast\"\nbogus = 1\n[initial]\nx = true\n");
+        let mut keys: Vec<String> = std::iter::once(&e)
+            .chain(&e.also)
+            .filter_map(|one| one.key.clone())
+            .collect();
+        keys.sort();
+        assert_eq!(keys, ["initial.x", "simulation.bogus", "simulation.step"]);
     }
 
     #[test]

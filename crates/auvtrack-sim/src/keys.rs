@@ -154,7 +154,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "disturbance.<ch>.terms[i].phase",
         "[rad]",
-        "phase of sinusoid i (may be omitted: 0)",
+        "phase of sinusoid i (may be omitted: 0); radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "disturbance.<ch>.terms[i].kind",
@@ -191,7 +191,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.heading",
         "[rad]",
-        "(line) course χ, from north towards east",
+        "(line) course χ, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "trajectory.speed",
@@ -202,6 +202,11 @@ pub const KEYS: &[KeyDoc] = &[
         "trajectory.depth_rate",
         "[m/s]",
         "(line) depth rate, positive down",
+    ),
+    doc(
+        "trajectory.interpolation",
+        "-",
+        "(waypoints) `\"bounded_hermite\"` (default: C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
     ),
     doc(
         "trajectory.waypoints[i].t",
@@ -227,11 +232,15 @@ pub const KEYS: &[KeyDoc] = &[
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
     doc("initial.z", "[m]", "initial depth, positive down"),
-    doc("initial.theta", "[rad]", "initial pitch, positive nose up"),
+    doc(
+        "initial.theta",
+        "[rad]",
+        "initial pitch, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)",
+    ),
     doc(
         "initial.psi",
         "[rad]",
-        "initial yaw (unwrapped), from north towards east",
+        "initial yaw (unwrapped), from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc("initial.u", "[m/s]", "initial surge velocity"),
     doc("initial.v", "[m/s]", "initial sway velocity"),
@@ -492,17 +501,17 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.speed.phase",
         "[rad]",
-        "phase of the speed variation",
+        "phase of the speed variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.mean",
         "[rad]",
-        "direction β0 the water flows towards, from north towards east",
+        "direction β0 the water flows towards, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.amplitude",
         "[rad]",
-        "amplitude of the direction variation",
+        "amplitude of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.omega",
@@ -512,7 +521,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.direction.phase",
         "[rad]",
-        "phase of the direction variation",
+        "phase of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.vertical.mean",
@@ -532,7 +541,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.vertical.phase",
         "[rad]",
-        "phase of the vertical variation",
+        "phase of the vertical variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     // montecarlo (issue 5); <key> is a quoted key path such as "model.true_factors.m11"
     doc(
@@ -659,6 +668,7 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
         | "actuators.<input>.time_constant" => Some("none"),
         k if k.starts_with("actuators.<input>.faults[i].") => Some("no faults"),
         k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
+        "trajectory.interpolation" => Some("`\"bounded_hermite\"`"),
         k if k.starts_with("montecarlo.") => Some("no campaign"),
         _ => None,
     }

@@ -2,12 +2,10 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
-use auvtrack_core::BodyErrors;
-use auvtrack_core::integrate::Sample;
 use serde::Serialize;
 
-use crate::record::Recorder;
 use crate::scenario::MetricWindows;
+use crate::simulation::{Frame, Layout, Recorder};
 
 /// Root mean square from a running sum of squares (NaN for an empty window).
 #[derive(Clone, Copy, Debug, Default)]
@@ -116,10 +114,12 @@ pub struct Metrics {
     pub barrier_violated: bool,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
-    /// max over the run of the yaw loop gain G_ψ = ∂r_d/∂r (`docs/model.md` §13.3)
-    pub max_loop_gain_psi: f64,
-    /// max over the run of the pitch loop gain G_θ = ∂q_d/∂q
-    pub max_loop_gain_theta: f64,
+    /// max over the run of the yaw loop gain G_ψ = ∂r_d/∂r (`docs/model.md`
+    /// §13.3); `None` (written `null`) unless the controller reports the
+    /// `loop_gain_psi` channel (it does when guidance options are set)
+    pub max_loop_gain_psi: Option<f64>,
+    /// max over the run of the pitch loop gain G_θ = ∂q_d/∂q (as `max_loop_gain_psi`)
+    pub max_loop_gain_theta: Option<f64>,
     /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
     pub barrier_fallback_time: f64,
 }
@@ -205,8 +205,14 @@ impl Metrics {
                 "barrier_violation_time",
                 MetricValue::Time(self.barrier_violation_time),
             ),
-            ("max_loop_gain_psi", N(self.max_loop_gain_psi)),
-            ("max_loop_gain_theta", N(self.max_loop_gain_theta)),
+            (
+                "max_loop_gain_psi",
+                N(self.max_loop_gain_psi.unwrap_or(f64::NAN)),
+            ),
+            (
+                "max_loop_gain_theta",
+                N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
+            ),
             ("barrier_fallback_time", N(self.barrier_fallback_time)),
         ]
     }
@@ -255,22 +261,32 @@ pub struct MetricsRecorder {
     saturated: [u64; 3],
     rate: [Rms; 3],
     previous_applied: Option<[f64; 3]>,
-    /// The controller measured the true state, so its errors are the true ones.
-    measured_is_true: bool,
+    /// Index of the controller's D̂ channels (`Du_hat` … `Dr_hat`) among its
+    /// channels, learnt when the run starts.
+    d_hat: [Option<usize>; 5],
     /// max G_ψ, max G_θ (NaN before the first sample).
     max_loop_gain: [f64; 2],
+    /// Index of the `loop_gain_psi`, `loop_gain_theta` channels, if any.
+    loop_gain: [Option<usize>; 2],
     /// Samples in the barrier fallback.
     fallback: u64,
+    /// Index of the `barrier_fallback` channel, if any.
+    fallback_channel: Option<usize>,
 }
+
+/// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
+const LOOP_GAIN_CHANNELS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
+/// The channel that is 1 while the barrier fallback is engaged (§13.5).
+const FALLBACK_CHANNEL: &str = "barrier_fallback";
+
+/// The channels holding the observer estimates D̂ the `eso_rmse_*` metrics compare with D.
+const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
 
 impl MetricsRecorder {
     /// The recorder for a run of `scenario` (its windows, step and actuator limits).
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
-        Self {
-            measured_is_true: scenario.sensors.is_ideal(),
-            ..Self::new(scenario.metrics, scenario.simulation.step)
-                .with_limits(scenario.actuators.limits())
-        }
+        Self::new(scenario.metrics, scenario.simulation.step)
+            .with_limits(scenario.actuators.limits())
     }
 
     /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
@@ -300,25 +316,29 @@ impl MetricsRecorder {
             saturated: [0; 3],
             rate: [Rms::default(); 3],
             previous_applied: None,
-            measured_is_true: false,
+            d_hat: [None; 5],
             max_loop_gain: [f64::NAN; 2],
+            loop_gain: [None; 2],
             fallback: 0,
+            fallback_channel: None,
         }
     }
 
-    /// Add one sample. Errors are those of the true state (the controller's
-    /// telemetry holds the errors of what it measured).
-    pub fn add(&mut self, s: &Sample) {
-        let tm = &s.telemetry;
+    /// Learn where the controller's D̂ channels are.
+    pub fn start(&mut self, layout: &Layout<'_>) {
+        let find = |name: &str| layout.channels.iter().position(|c| c == name);
+        self.d_hat = D_HAT_CHANNELS.map(find);
+        self.loop_gain = LOOP_GAIN_CHANNELS.map(find);
+        self.fallback_channel = find(FALLBACK_CHANNEL);
+    }
+
+    /// Add one sample. Errors and kb(t) are the loop's, from the true state.
+    pub fn add(&mut self, s: &Frame) {
         let p = s.state.position();
         let steady = s.t >= self.windows.steady_after;
-        let errors = if self.measured_is_true {
-            tm.errors
-        } else {
-            BodyErrors::new(&s.state, &s.reference, &tm.desired)
-        };
+        let errors = &s.errors;
         let e = errors.e;
-        let kb = tm.barrier.kb;
+        let kb = s.barrier.kb;
         let inv_kb = 1.0 / kb;
         for i in 0..3 {
             let earth = p[i] - s.reference.p[i];
@@ -339,7 +359,7 @@ impl MetricsRecorder {
             self.violation = Some(s.t);
         }
         let tau = s.applied.to_array();
-        let commanded = tm.command.to_array();
+        let commanded = s.commanded.to_array();
         for (i, (tau_i, limit)) in tau.into_iter().zip(self.limits).enumerate() {
             self.iabs_tau[i] += self.h * tau_i.abs();
             max_abs(&mut self.max_tau[i], tau_i);
@@ -352,12 +372,18 @@ impl MetricsRecorder {
         }
         self.previous_applied = Some(tau);
         // f64::max skips NaN: the first finite gain replaces the initial NaN.
-        self.max_loop_gain[0] = self.max_loop_gain[0].max(tm.virtuals.loop_gain_psi);
-        self.max_loop_gain[1] = self.max_loop_gain[1].max(tm.virtuals.loop_gain_theta);
-        self.fallback += u64::from(tm.barrier_fallback);
+        for (max, channel) in self.max_loop_gain.iter_mut().zip(self.loop_gain) {
+            if let Some(j) = channel {
+                *max = max.max(s.channels[j]);
+            }
+        }
+        if let Some(j) = self.fallback_channel {
+            self.fallback += u64::from(s.channels[j] != 0.0);
+        }
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
-                self.eso[i].add(tm.d_hat[i] - s.lumped[i]);
+                let d_hat = self.d_hat[i].map_or(f64::NAN, |j| s.channels[j]);
+                self.eso[i].add(d_hat - s.lumped[i]);
                 self.dist[i].add(s.lumped[i]);
             }
         }
@@ -412,16 +438,21 @@ impl MetricsRecorder {
             rate_rms_tau_r: self.rate[2].value(),
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
-            max_loop_gain_psi: self.max_loop_gain[0],
-            max_loop_gain_theta: self.max_loop_gain[1],
+            max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
+            max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
             barrier_fallback_time: self.fallback as f64 * self.h,
         }
     }
 }
 
 impl Recorder for MetricsRecorder {
-    fn record(&mut self, sample: &Sample) -> std::io::Result<()> {
-        self.add(sample);
+    fn start(&mut self, layout: &Layout<'_>) -> std::io::Result<()> {
+        MetricsRecorder::start(self, layout);
+        Ok(())
+    }
+
+    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
+        self.add(frame);
         Ok(())
     }
 }

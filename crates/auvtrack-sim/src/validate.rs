@@ -1,12 +1,14 @@
 //! Physical and numerical rules a scenario must satisfy before it runs.
 
+use std::f64::consts::TAU;
+
 use auvtrack_core::barrier::BarrierBound;
-use auvtrack_core::control::InvalidParameter;
+use auvtrack_core::{InvalidParameter, Rule};
 use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::montecarlo::keypath::{Segment, path_text};
+use crate::keypath::{Segment, path_text};
 use crate::scenario::{Scenario, TrajectorySpec, controller_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
@@ -134,16 +136,71 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             // An omitted h0 is the step: a bad step is reported as such.
             continue;
         }
-        let problem = Problem::new(key, p.value, controller_reason(s, &p));
+        let problem = Problem::new(key, p.value, controller_reason(&p));
         if !problems.contains(&problem) {
             problems.push(problem);
         }
     }
+    angle_rules(s, problems);
     initial_state_rules(s, problems);
     trajectory_rules(s, problems);
     run_size_rules(s, problems);
     actuator_rules(s, problems);
     sensor_rules(s, problems);
+}
+
+/// Every key that holds an angle in radians, with its value.
+pub(crate) fn angle_keys(s: &Scenario) -> Vec<(String, f64)> {
+    let mut keys = vec![
+        ("initial.theta".to_string(), s.initial.theta),
+        ("initial.psi".to_string(), s.initial.psi),
+    ];
+    if let TrajectorySpec::Line(line) = &s.trajectory {
+        keys.push(("trajectory.heading".into(), line.heading));
+    }
+    for (ch, channel) in ["u", "v", "w", "q", "r"]
+        .iter()
+        .zip(s.disturbance.channels())
+    {
+        for (i, term) in channel.terms.iter().enumerate() {
+            keys.push((format!("disturbance.{ch}.terms[{i}].phase"), term.phase));
+        }
+    }
+    let c = &s.current;
+    keys.push(("current.direction.mean".into(), c.direction.mean));
+    keys.push(("current.direction.amplitude".into(), c.direction.amplitude));
+    for (name, variation) in [
+        ("speed", &c.speed),
+        ("direction", &c.direction),
+        ("vertical", &c.vertical),
+    ] {
+        keys.push((format!("current.{name}.phase"), variation.phase));
+    }
+    keys
+}
+
+/// Angles are in radians: a magnitude above 2π is almost surely a value in
+/// degrees, and is refused rather than run.
+fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    for (key, value) in angle_keys(s) {
+        if value.abs() > TAU {
+            let degrees = if value.abs() <= 360.0 {
+                format!(
+                    " (if {value} was meant in degrees, write {:.6})",
+                    value.to_radians()
+                )
+            } else {
+                String::new()
+            };
+            problems.push(Problem::new(
+                key,
+                value,
+                format!(
+                    "an angle in radians must lie in [−2π, 2π] = [−{TAU:.4}, {TAU:.4}]{degrees}"
+                ),
+            ));
+        }
+    }
 }
 
 fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
@@ -179,7 +236,7 @@ fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
                 problems.push(Problem::new(
                     format!("trajectory.{}", p.key),
                     p.value,
-                    p.reason,
+                    p.rule.to_string(),
                 ));
             }
         }
@@ -312,24 +369,70 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     }
 }
 
-/// The core's reason for a controller parameter, with the values a
-/// comparison rule compares against.
-fn controller_reason(s: &Scenario, p: &InvalidParameter) -> String {
-    let h = s.simulation.step;
-    let finite = p.value.is_finite();
-    match p.key {
-        key if finite && key.starts_with("observer.") && p.reason.contains("ω·h") => format!(
+/// The rule a controller parameter breaks, worded with the scenario's
+/// keys and the values a comparison rule compares against.
+fn controller_reason(p: &InvalidParameter) -> String {
+    match p.rule {
+        Rule::ObserverStable { h } => format!(
             "ω·h = {} × {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable",
             p.value,
             p.value * h
         ),
-        "barrier.kb0" if finite => format!(
-            "must be larger than controller.barrier.kb_inf = {}",
-            s.controller.barrier.kb_inf
-        ),
-        "td.h0" if finite && p.value > 0.0 => {
+        Rule::LargerThan { other, bound } => {
+            format!("must be larger than controller.{other} = {bound}")
+        }
+        Rule::AtLeastStep { h } => {
             format!("must be ≥ simulation.step = {h} (h0 < h makes fhan chatter)")
         }
-        _ => p.reason.to_string(),
+        rule => rule.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn angle_problems(s: &Scenario) -> Vec<Problem> {
+        let mut problems = Vec::new();
+        angle_rules(s, &mut problems);
+        problems
+    }
+
+    #[test]
+    fn angles_up_to_a_full_turn_pass_and_beyond_it_are_refused() {
+        let mut s = Scenario::default();
+        s.disturbance.u.terms[0].phase = TAU;
+        s.current.direction.mean = -TAU;
+        assert!(angle_problems(&s).is_empty(), "±2π itself is an angle");
+        s.disturbance.u.terms[0].phase = TAU * (1.0 + f64::EPSILON);
+        s.initial.psi = 45.0;
+        let problems = angle_problems(&s);
+        let keys: Vec<&str> = problems.iter().map(|p| p.key.as_str()).collect();
+        assert_eq!(keys, ["initial.psi", "disturbance.u.terms[0].phase"]);
+        assert!(problems[0].reason.contains("radians") && problems[0].reason.contains("0.785398"));
+    }
+
+    #[test]
+    fn every_angle_key_is_checked() {
+        let s = Scenario {
+            trajectory: TrajectorySpec::Line(auvtrack_core::StraightLine::default()),
+            ..Scenario::default()
+        };
+        let keys: Vec<String> = angle_keys(&s).into_iter().map(|(k, _)| k).collect();
+        for key in [
+            "initial.theta",
+            "initial.psi",
+            "trajectory.heading",
+            "current.direction.mean",
+            "current.direction.amplitude",
+            "current.speed.phase",
+            "current.direction.phase",
+            "current.vertical.phase",
+            "disturbance.u.terms[0].phase",
+        ] {
+            assert!(keys.iter().any(|k| k == key), "{key} missing from {keys:?}");
+        }
+        let terms: usize = s.disturbance.channels().iter().map(|c| c.terms.len()).sum();
+        assert_eq!(keys.len(), 8 + terms, "one per disturbance term");
     }
 }

@@ -46,8 +46,18 @@ fn paper_robust_keeps_the_paper_checks() {
     }
     assert!(m.max_norm_over_kb < 1.0 && !m.barrier_violated);
     let relaxed = scenario.controller.guidance.relaxed_loop_gain;
-    assert!(m.max_loop_gain_psi <= relaxed && m.max_loop_gain_theta <= relaxed);
+    assert!(m.max_loop_gain_psi.unwrap() <= relaxed);
+    assert!(m.max_loop_gain_theta.unwrap() <= relaxed);
     assert_eq!(m.barrier_fallback_time, 0.0);
+}
+
+/// The paper's law with the limiter present but never engaged (limits of
+/// 100): the law is the paper's, and the guidance channels are reported.
+fn paper_law_reporting_gains(mut scenario: Scenario) -> Scenario {
+    scenario.controller.guidance.derivative = AngleDerivative::Limited;
+    scenario.controller.guidance.max_loop_gain = 100.0;
+    scenario.controller.guidance.relaxed_loop_gain = 100.0;
+    scenario
 }
 
 /// The run of docs/model.md §13.3 on the nominal plant: the paper's law
@@ -62,14 +72,20 @@ fn robust_options_cure_a_loop_gain_runaway() {
     paper.initial.y = 0.89;
     paper.initial.z = -0.73;
     paper.initial.psi = 0.2;
-    let (outcome, m) = simulate(&paper, ControllerKind::Adrc);
-    assert_eq!(outcome.end, EndReason::PitchLimit, "{}", outcome.detail);
-    assert!(outcome.end_time < 1.0, "ended at {}", outcome.end_time);
-    assert!(
-        m.max_loop_gain_psi > 1.0,
-        "G_ψ peaked at {}",
-        m.max_loop_gain_psi
+    let (plain, _) = simulate(&paper, ControllerKind::Adrc);
+    let (outcome, m) = simulate(
+        &paper_law_reporting_gains(paper.clone()),
+        ControllerKind::Adrc,
     );
+    assert_eq!(outcome.end, EndReason::PitchLimit, "{}", outcome.detail);
+    assert_eq!(
+        (outcome.end, outcome.end_time),
+        (plain.end, plain.end_time),
+        "a limit that never engages changed the law"
+    );
+    assert!(outcome.end_time < 1.0, "ended at {}", outcome.end_time);
+    let peak = m.max_loop_gain_psi.unwrap();
+    assert!(peak > 1.0, "G_ψ peaked at {peak}");
 
     let robust = Scenario::load("paper-robust").unwrap();
     let mut cured = paper.clone();
@@ -77,7 +93,7 @@ fn robust_options_cure_a_loop_gain_runaway() {
     cured.controller.barrier.on_loss = robust.controller.barrier.on_loss;
     let (outcome, m) = simulate(&cured, ControllerKind::Adrc);
     assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
-    assert!(m.max_loop_gain_psi <= robust.controller.guidance.relaxed_loop_gain);
+    assert!(m.max_loop_gain_psi.unwrap() <= robust.controller.guidance.relaxed_loop_gain);
 }
 
 /// With a bound tighter than the steady error, `on_loss = "stop"` ends the
@@ -103,13 +119,16 @@ fn fallback_keeps_steering_and_still_counts_the_crossing() {
     assert!(m.barrier_fallback_time <= tight.simulation.duration);
 }
 
-/// The default options are the paper's law: the loop gains are recorded
-/// for both laws (the ADRC's below 1 in the paper run, the SMC's peak just
-/// above 1 in its transient) and no fallback time.
+/// With guidance options set, the loop gains are reported for both laws
+/// (the ADRC's below 1 in the paper run, the SMC's peak just above 1 in
+/// its transient); with the paper's options they are not (null).
 #[test]
-fn default_options_report_the_loop_gains() {
+fn loop_gains_reported_with_guidance_options() {
     let mut paper = Scenario::load("paper").unwrap();
     paper.simulation.duration = 30.0;
+    let (_, m) = simulate(&paper, ControllerKind::Adrc);
+    assert_eq!((m.max_loop_gain_psi, m.max_loop_gain_theta), (None, None));
+    let paper = paper_law_reporting_gains(paper);
     for kind in ControllerKind::BOTH {
         let (outcome, m) = simulate(&paper, kind);
         assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
@@ -120,22 +139,24 @@ fn default_options_report_the_loop_gains() {
         } else {
             1.1
         };
+        let peak = m.max_loop_gain_psi.unwrap();
         assert!(
-            m.max_loop_gain_psi > 0.95 * ratio && m.max_loop_gain_psi < limit,
-            "{kind:?}: max G_ψ {}",
-            m.max_loop_gain_psi
+            peak > 0.95 * ratio && peak < limit,
+            "{kind:?}: max G_ψ {peak}"
         );
-        assert!(m.max_loop_gain_theta.is_finite());
+        assert!(m.max_loop_gain_theta.unwrap().is_finite());
         assert_eq!(m.barrier_fallback_time, 0.0);
     }
 }
 
-/// The loop-gain columns are appended when guidance options are set and
-/// absent with the paper's law (whose CSV stays exactly spec O's).
+/// The guidance channels (loop gains, fallback flag) are recorded after
+/// spec O's columns when guidance options are set, and absent with the
+/// paper's law (whose CSV stays exactly spec O's).
 #[test]
-fn loop_gain_columns_only_with_guidance_options() {
+fn guidance_columns_only_with_guidance_options() {
     use auvtrack_core::Sample;
-    use auvtrack_sim::record::{CsvRecorder, LOOP_GAIN_COLUMNS};
+    use auvtrack_core::control::Telemetry;
+    use auvtrack_sim::record::CsvRecorder;
     let dir = std::env::temp_dir().join(format!("auvtrack-robust-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for name in ["paper", "paper-robust"] {
@@ -158,7 +179,7 @@ fn loop_gain_columns_only_with_guidance_options() {
         if name == "paper" {
             assert!(extra.is_empty(), "{extra:?}");
         } else {
-            assert_eq!(extra, LOOP_GAIN_COLUMNS);
+            assert_eq!(extra, Telemetry::GUIDANCE_CHANNELS);
             let row: Vec<f64> = text
                 .lines()
                 .nth(1)
@@ -167,7 +188,7 @@ fn loop_gain_columns_only_with_guidance_options() {
                 .map(|v| v.parse().unwrap())
                 .collect();
             assert_eq!(row.len(), header.len());
-            assert!(row[row.len() - 2..].iter().all(|g| g.is_finite()));
+            assert!(row[row.len() - 3..].iter().all(|g| g.is_finite()));
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();

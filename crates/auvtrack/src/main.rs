@@ -8,6 +8,7 @@ mod figures;
 mod mc;
 mod study;
 mod table;
+mod tune;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,6 +50,8 @@ enum Command {
     },
     /// Monte Carlo campaign over the draws of the scenario's montecarlo table, both controllers per run; `mc merge` combines shards.
     Mc(mc::McArgs),
+    /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
+    Tune(Box<tune::TuneArgs>),
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -70,7 +73,7 @@ struct OutputFlags {
     /// Print nothing but errors.
     #[arg(long)]
     quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run.
+    /// Replace the output folder even if it holds files that are not an auvtrack run, or a run of another scenario; write CSV traces estimated above 2 GB.
     #[arg(long)]
     force: bool,
 }
@@ -162,6 +165,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
+        Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(
@@ -172,6 +176,13 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 s.simulation.last_sample() + 1,
                 study::trajectory_kind(&s)
             );
+            let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
+            if estimate.too_large() {
+                println!(
+                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    auvtrack_sim::disk::TooLarge(estimate)
+                );
+            }
             Ok(0)
         }
         Command::Scenario {
@@ -186,14 +197,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
         Command::Scenario {
             action: ScenarioAction::Show { name },
         } => {
-            let (_, text) = BUILTIN.iter().find(|(n, _)| *n == name).ok_or_else(|| {
-                let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-                Failure::input(format!(
-                    "no built-in scenario `{name}` (built-in: {})",
-                    names.join(", ")
-                ))
-            })?;
-            print!("{text}");
+            print!("{}", Scenario::builtin_text(&name).map_err(Failure::input)?);
             Ok(0)
         }
     }

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::integrate::Sample;
+use auvtrack_core::Sample;
 use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, TraceRecorder, sha256_hex};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, MetricsRecorder, RunOutcome, Scenario};
@@ -120,7 +120,11 @@ pub fn run(
     options: &Options,
     interrupt: &AtomicBool,
 ) -> Result<u8, Failure> {
-    let out = OutputDir::prepare(out_path, options.force).map_err(Failure::input)?;
+    auvtrack_sim::disk::OutputEstimate::of(scenario, options.kinds.len() as u64)
+        .check(options.force)
+        .map_err(Failure::input)?;
+    let out =
+        OutputDir::prepare_for(out_path, &scenario.name, options.force).map_err(Failure::input)?;
     let resolved = scenario.to_toml();
     let io = |e: std::io::Error| Failure {
         code: 2,

@@ -8,6 +8,7 @@
 use alloc::vec::Vec;
 
 use crate::control::{InvalidParameter, check_rule};
+use crate::invalid::Rule;
 use crate::math::{sign, tanh};
 
 /// How the asin arguments σy and μ are kept inside (−σmax, σmax)
@@ -95,37 +96,43 @@ impl GuidanceOptions {
             self.soft_linear,
             self.asin_saturation != AsinSaturation::Soft
                 || (self.soft_linear > 0.0 && self.soft_linear < sigma_max),
-            "must lie strictly between 0 and gains.sigma_max",
+            Rule::BelowOther {
+                other: "gains.sigma_max",
+                bound: sigma_max,
+            },
         );
         check(
             "guidance.max_loop_gain",
             self.max_loop_gain,
             self.max_loop_gain > 0.0,
-            "must be positive",
+            Rule::Positive,
         );
         check(
             "guidance.relaxed_loop_gain",
             self.relaxed_loop_gain,
             self.relaxed_loop_gain >= self.max_loop_gain,
-            "must be ≥ guidance.max_loop_gain",
+            Rule::AtLeast {
+                other: "guidance.max_loop_gain",
+                bound: self.max_loop_gain,
+            },
         );
         check(
             "guidance.loop_gain_error",
             self.loop_gain_error,
             self.loop_gain_error > 0.0,
-            "must be positive",
+            Rule::Positive,
         );
         check(
             "guidance.loop_gain_angle",
             self.loop_gain_angle,
             self.loop_gain_angle > 0.0,
-            "must be positive",
+            Rule::Positive,
         );
         check(
             "guidance.angle_td_r",
             self.angle_td_r,
             self.angle_td_r > 0.0,
-            "must be positive",
+            Rule::Positive,
         );
         out
     }
