@@ -408,6 +408,11 @@ impl Tuner {
         })
     }
 
+    /// The scenario tuned.
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
     /// The settings.
     pub fn settings(&self) -> &TuneSettings {
         &self.settings
@@ -710,20 +715,45 @@ impl Tuner {
     }
 }
 
-/// Columns of [`HISTORY_CSV`] after `evaluation` and the tuned keys.
-pub const HISTORY_COLUMNS: [&str; 8] = [
-    "objective",
-    "failures",
-    "finished",
-    "runs",
-    "p90_rmse",
-    "mean_rmse",
-    "effort",
-    "invalid",
+/// Columns of [`HISTORY_CSV`] after `evaluation` and the tuned keys:
+/// name, unit, meaning.
+pub const HISTORY_DOCS: [(&str, &str, &str); 8] = [
+    (
+        "objective",
+        "-",
+        "J = failures + C/(1 + C) (see `objective_rule` in summary.json)",
+    ),
+    (
+        "failures",
+        "-",
+        "runs that ended early or whose true |e| reached kb(t)",
+    ),
+    ("finished", "-", "runs that reached their duration"),
+    ("runs", "-", "runs simulated"),
+    (
+        "p90_rmse",
+        "m",
+        "p90 of RMSE |e| over the runs that did not fail (t ≥ steady_after)",
+    ),
+    (
+        "mean_rmse",
+        "m",
+        "mean of RMSE |e| over the runs that did not fail",
+    ),
+    (
+        "effort",
+        "N·s + N·m·s",
+        "mean of iabs_tau_u + iabs_tau_q + iabs_tau_r over the runs that did not fail",
+    ),
+    (
+        "invalid",
+        "-",
+        "why the candidate made no valid scenario (it then fails every run); empty otherwise",
+    ),
 ];
 
 /// `history.csv`: `evaluation` (1, 2, …; 1 is the starting values), one
-/// column per tuned key, then [`HISTORY_COLUMNS`]. Numbers in the shortest
+/// column per tuned key, then the columns of [`HISTORY_DOCS`]. Numbers in the shortest
 /// form that reads back to the same value, NaN as an empty field.
 pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
     let number = |x: f64| {
@@ -736,7 +766,7 @@ pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
     let mut out = csv::Writer::from_writer(Vec::new());
     let header: Vec<&str> = std::iter::once("evaluation")
         .chain(keys.iter().map(|k| k.key.as_str()))
-        .chain(HISTORY_COLUMNS)
+        .chain(HISTORY_DOCS.iter().map(|(name, _, _)| *name))
         .collect();
     // Writing to memory cannot fail.
     let _ = out.write_record(&header);

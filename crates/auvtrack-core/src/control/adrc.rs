@@ -60,9 +60,14 @@ impl Controller for BacksteppingAdrc {
     /// (docs/model.md §12): the run cannot go on, unless the quadratic
     /// fallback steers on (§13.5).
     fn stop_request(&self) -> Option<StopRequest> {
+        let tm = &self.shared.telemetry;
         let stop = self.shared.config.barrier.on_loss == crate::barrier::BarrierFallback::Stop;
-        (stop && self.shared.telemetry.barrier.lost).then_some(StopRequest {
-            constraint: Cow::Borrowed("position error within the barrier kb(t)"),
+        (stop && tm.barrier.lost).then(|| StopRequest {
+            constraint: Cow::Owned(alloc::format!(
+                "its barrier was lost: the measured position error |e| = {:.4} m reached kb = {:.4} m",
+                tm.errors.norm_sq().sqrt(),
+                tm.barrier.kb
+            )),
         })
     }
 }

@@ -32,7 +32,7 @@ use crate::reference::{DesiredMotion, ReferencePoint};
 /// was lost (the ADRC's barrier, docs/model.md §12).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct StopRequest {
-    /// The constraint, in words (e.g. `"position error within the barrier kb(t)"`).
+    /// The constraint, in words (e.g. the ADRC's `"its barrier was lost: the measured position error |e| = 0.0803 m reached kb = 0.0688 m"`).
     pub constraint: Cow<'static, str>,
 }
 

@@ -341,8 +341,10 @@ impl TryFrom<Vec<Waypoint>> for WaypointPath {
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct WaypointList {
+    /// How the waypoints are joined: `bounded_hermite` (default) or `natural_spline`.
     #[serde(default)]
     interpolation: Interpolation,
+    /// The waypoints, in time order.
     waypoints: Vec<Waypoint>,
 }
 
