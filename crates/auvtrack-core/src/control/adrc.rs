@@ -65,7 +65,7 @@ impl Controller for BacksteppingAdrc {
         (stop && tm.barrier.lost).then(|| StopRequest {
             constraint: Cow::Owned(alloc::format!(
                 "its barrier was lost: the measured position error |e| = {:.4} m reached kb = {:.4} m",
-                tm.errors.norm_sq().sqrt(),
+                crate::math::sqrt(tm.errors.norm_sq()),
                 tm.barrier.kb
             )),
         })
