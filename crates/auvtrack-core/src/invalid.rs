@@ -40,6 +40,20 @@ pub enum Rule {
     },
     /// The horizontal speed must be positive and finite (ψd needs horizontal motion).
     HorizontalMotion,
+    /// The value must lie strictly between 0 and another parameter's.
+    BelowOther {
+        /// The other parameter's key (relative, like [`InvalidParameter::key`]).
+        other: &'static str,
+        /// Its value.
+        bound: f64,
+    },
+    /// The value must be ≥ another parameter's.
+    AtLeast {
+        /// The other parameter's key (relative, like [`InvalidParameter::key`]).
+        other: &'static str,
+        /// Its value.
+        bound: f64,
+    },
 }
 
 impl fmt::Display for Rule {
@@ -63,6 +77,10 @@ impl fmt::Display for Rule {
             Rule::AtLeastStep { .. } => {
                 write!(f, "must be ≥ the step h (smaller values make fhan chatter)")
             }
+            Rule::BelowOther { other, .. } => {
+                write!(f, "must lie strictly between 0 and {other}")
+            }
+            Rule::AtLeast { other, .. } => write!(f, "must be ≥ {other}"),
             Rule::HorizontalMotion => write!(
                 f,
                 "must be positive and finite (the desired yaw needs horizontal motion)"

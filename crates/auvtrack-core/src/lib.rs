@@ -51,7 +51,7 @@ pub mod remus100;
 pub mod schedule;
 pub mod td;
 
-pub use barrier::{BarrierBound, BarrierTerms};
+pub use barrier::{BarrierBound, BarrierFallback, BarrierTerms};
 pub use closed_loop::{ClosedLoop, Sample};
 pub use control::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc,

@@ -119,6 +119,14 @@ pub struct Metrics {
     /// state, as the controller saw it (the ADRC's barrier test); equals
     /// `max_norm_over_kb` without sensor noise, bias or delay.
     pub max_measured_norm_over_kb: f64,
+    /// max over the run of the yaw loop gain G_ψ = ∂r_d/∂r (`docs/model.md`
+    /// §13.3); `None` (written `null`) unless the controller reports the
+    /// `loop_gain_psi` channel (it does when guidance options are set)
+    pub max_loop_gain_psi: Option<f64>,
+    /// max over the run of the pitch loop gain G_θ = ∂q_d/∂q (as `max_loop_gain_psi`)
+    pub max_loop_gain_theta: Option<f64>,
+    /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
+    pub barrier_fallback_time: f64,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -157,7 +165,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 40] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 43] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -206,6 +214,15 @@ impl Metrics {
                 "max_measured_norm_over_kb",
                 N(self.max_measured_norm_over_kb),
             ),
+            (
+                "max_loop_gain_psi",
+                N(self.max_loop_gain_psi.unwrap_or(f64::NAN)),
+            ),
+            (
+                "max_loop_gain_theta",
+                N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
+            ),
+            ("barrier_fallback_time", N(self.barrier_fallback_time)),
         ]
     }
 
@@ -273,7 +290,7 @@ const fn metric(
 /// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
 /// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
 /// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
-pub const METRIC_DOCS: [MetricDoc; 40] = {
+pub const METRIC_DOCS: [MetricDoc; 43] = {
     use Window::{Observer, Steady, WholeRun};
     [
         metric("rmse_x", "m", Steady, "RMS of the true north error x − xd"),
@@ -446,6 +463,24 @@ pub const METRIC_DOCS: [MetricDoc; 40] = {
             WholeRun,
             "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay",
         ),
+        metric(
+            "max_loop_gain_psi",
+            "-",
+            WholeRun,
+            "largest yaw loop gain G_ψ = ∂r_d/∂r of the law in use (docs/model.md §13.3; ≥ 1 means the heading target runs away); null unless guidance options are set",
+        ),
+        metric(
+            "max_loop_gain_theta",
+            "-",
+            WholeRun,
+            "largest pitch loop gain G_θ = ∂q_d/∂q (as max_loop_gain_psi)",
+        ),
+        metric(
+            "barrier_fallback_time",
+            "s",
+            WholeRun,
+            "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated",
+        ),
     ]
 };
 
@@ -476,7 +511,20 @@ pub struct MetricsRecorder {
     /// Index of the controller's D̂ channels (`Du_hat` … `Dr_hat`) among its
     /// channels, learnt when the run starts.
     d_hat: [Option<usize>; 5],
+    /// max G_ψ, max G_θ (NaN before the first sample).
+    max_loop_gain: [f64; 2],
+    /// Index of the `loop_gain_psi`, `loop_gain_theta` channels, if any.
+    loop_gain: [Option<usize>; 2],
+    /// Samples in the barrier fallback.
+    fallback: u64,
+    /// Index of the `barrier_fallback` channel, if any.
+    fallback_channel: Option<usize>,
 }
+
+/// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
+const LOOP_GAIN_CHANNELS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
+/// The channel that is 1 while the barrier fallback is engaged (§13.5).
+const FALLBACK_CHANNEL: &str = "barrier_fallback";
 
 /// The channels holding the observer estimates D̂ the `eso_rmse_*` metrics compare with D.
 const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
@@ -517,12 +565,19 @@ impl MetricsRecorder {
             rate: [Rms::default(); 3],
             previous_applied: None,
             d_hat: [None; 5],
+            max_loop_gain: [f64::NAN; 2],
+            loop_gain: [None; 2],
+            fallback: 0,
+            fallback_channel: None,
         }
     }
 
     /// Learn where the controller's D̂ channels are.
     pub fn start(&mut self, layout: &Layout<'_>) {
-        self.d_hat = D_HAT_CHANNELS.map(|name| layout.channels.iter().position(|c| c == name));
+        let find = |name: &str| layout.channels.iter().position(|c| c == name);
+        self.d_hat = D_HAT_CHANNELS.map(find);
+        self.loop_gain = LOOP_GAIN_CHANNELS.map(find);
+        self.fallback_channel = find(FALLBACK_CHANNEL);
     }
 
     /// Add one sample. Errors and kb(t) are the loop's, from the true state.
@@ -574,6 +629,15 @@ impl MetricsRecorder {
             }
         }
         self.previous_applied = Some(tau);
+        // f64::max skips NaN: the first finite gain replaces the initial NaN.
+        for (max, channel) in self.max_loop_gain.iter_mut().zip(self.loop_gain) {
+            if let Some(j) = channel {
+                *max = max.max(s.channels[j]);
+            }
+        }
+        if let Some(j) = self.fallback_channel {
+            self.fallback += u64::from(s.channels[j] != 0.0);
+        }
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
                 let d_hat = self.d_hat[i].map_or(f64::NAN, |j| s.channels[j]);
@@ -633,6 +697,9 @@ impl MetricsRecorder {
             barrier_violated: self.violation.is_some(),
             barrier_violation_time: self.violation,
             max_measured_norm_over_kb: self.max_measured_ratio,
+            max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
+            max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
+            barrier_fallback_time: self.fallback as f64 * self.h,
         }
     }
 }

@@ -7,7 +7,7 @@
 
 use std::path::Path;
 
-use auvtrack_core::control::{BacksteppingConfig, InvalidParameter, SmcGains};
+use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
 use auvtrack_core::remus100::{
     NOMINAL_CRUISE_SPEED, Remus100, Remus100Plant, Remus100State, WaterCurrent,
 };
@@ -175,6 +175,8 @@ pub struct ControllerSection {
     pub barrier: BarrierBound,
     /// Sliding-mode switching gains and boundary layers (SMC only).
     pub smc: SmcGains,
+    /// Options of the kinematic steps shared by both laws (`docs/model.md` §13.1–13.4).
+    pub guidance: GuidanceOptions,
 }
 
 /// Which controllers a scenario runs.
@@ -407,6 +409,22 @@ impl Default for MetricWindows {
 pub const BUILTIN: &[(&str, &str)] = &[
     ("paper", include_str!("../../../scenarios/paper.toml")),
     ("paper-mc", include_str!("../../../scenarios/paper-mc.toml")),
+    (
+        "paper-robust",
+        include_str!("../../../scenarios/paper-robust.toml"),
+    ),
+    (
+        "paper-mc-robust",
+        include_str!("../../../scenarios/paper-mc-robust.toml"),
+    ),
+    (
+        "heading-mc",
+        include_str!("../../../scenarios/heading-mc.toml"),
+    ),
+    (
+        "heading-mc-robust",
+        include_str!("../../../scenarios/heading-mc-robust.toml"),
+    ),
     ("line", include_str!("../../../scenarios/line.toml")),
     (
         "waypoints",
@@ -614,6 +632,7 @@ impl Scenario {
             td: c.td,
             observer: c.observer,
             barrier: c.barrier,
+            guidance: c.guidance,
         }
     }
 

@@ -8,10 +8,14 @@
 
 mod adrc;
 pub mod backstepping;
+pub mod guidance;
 mod smc;
 
 pub use adrc::BacksteppingAdrc;
-pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
+pub use backstepping::{
+    KinematicInputs, VirtualControls, guided_virtual_controls, virtual_controls,
+};
+pub use guidance::{AngleDerivative, AsinSaturation, GuidanceOptions};
 pub use smc::{BacksteppingSmc, SmcGains};
 
 use alloc::borrow::Cow;
@@ -244,6 +248,8 @@ pub struct BacksteppingConfig {
     pub observer: ObserverBandwidths,
     /// Time-varying bound (used by the ADRC; reported by both).
     pub barrier: BarrierBound,
+    /// Options of the kinematic steps (`docs/model.md` §13.1–13.4).
+    pub guidance: GuidanceOptions,
 }
 
 impl BacksteppingConfig {
@@ -273,17 +279,7 @@ impl BacksteppingConfig {
         let g = &self.gains;
         let w = &self.observer;
         let mut out = Vec::new();
-        let mut check = |key, value: f64, ok: bool, rule| {
-            if !value.is_finite() {
-                out.push(InvalidParameter {
-                    key,
-                    value,
-                    rule: Rule::Finite,
-                });
-            } else if !ok {
-                out.push(InvalidParameter { key, value, rule });
-            }
-        };
+        let mut check = |key, value, ok, rule| check_rule(&mut out, key, value, ok, rule);
         let positive = [
             ("h", self.h),
             ("gains.k1", g.k1),
@@ -348,9 +344,29 @@ impl BacksteppingConfig {
             !(h0 > 0.0 && self.h > 0.0) || h0 >= self.h,
             Rule::AtLeastStep { h: self.h },
         );
+        out.extend(self.guidance.problems(g.sigma_max));
         // A non-finite value is reported once, under its first rule.
         out.dedup_by(|a, b| a.key == b.key && a.rule == b.rule);
         out
+    }
+}
+
+/// Record a broken rule: `value` not finite, or `ok` false with `rule`.
+pub(crate) fn check_rule(
+    out: &mut Vec<InvalidParameter>,
+    key: &'static str,
+    value: f64,
+    ok: bool,
+    rule: Rule,
+) {
+    if !value.is_finite() {
+        out.push(InvalidParameter {
+            key,
+            value,
+            rule: Rule::Finite,
+        });
+    } else if !ok {
+        out.push(InvalidParameter { key, value, rule });
     }
 }
 
@@ -373,6 +389,9 @@ pub struct Telemetry {
     pub filtered: [f64; 3],
     /// TD outputs v2 (derivatives) for (u_d, q_d, r_d).
     pub filtered_rates: [f64; 3],
+    /// The ADRC's kinematic steps used the quadratic fallback terms
+    /// (`docs/model.md` §13.5); always false for the SMC.
+    pub barrier_fallback: bool,
 }
 
 impl Telemetry {
@@ -405,6 +424,21 @@ impl Telemetry {
     /// [`Self::CHANNELS`] as owned names.
     pub fn channel_names() -> Vec<String> {
         Self::CHANNELS.iter().map(|c| c.to_string()).collect()
+    }
+
+    /// The channels of the guidance options (docs/model.md §13.3, §13.5),
+    /// after [`Self::CHANNELS`], in the order of [`Self::write_guidance_channels`].
+    pub const GUIDANCE_CHANNELS: [&'static str; 3] =
+        ["loop_gain_psi", "loop_gain_theta", "barrier_fallback"];
+
+    /// The values of [`Self::GUIDANCE_CHANNELS`] (the fallback flag as 0 or 1).
+    pub fn write_guidance_channels(&self, out: &mut [f64]) {
+        let v = &self.virtuals;
+        out[..3].copy_from_slice(&[
+            v.loop_gain_psi,
+            v.loop_gain_theta,
+            f64::from(u8::from(self.barrier_fallback)),
+        ]);
     }
 
     /// The values of [`Self::CHANNELS`]; `out` holds at least 20 values.
@@ -466,9 +500,12 @@ impl Telemetry {
                 dpsie_star: c[19],
                 theta_tilde: state.theta - c[16],
                 psi_tilde: crate::math::wrap(errors.psi_e - c[17]),
+                loop_gain_psi: f64::NAN,
+                loop_gain_theta: f64::NAN,
             },
             filtered: [c[10], c[11], c[12]],
             filtered_rates: [c[13], c[14], c[15]],
+            barrier_fallback: false,
         }
     }
 }
@@ -483,6 +520,10 @@ pub(crate) struct SharedState {
     pub observers: Option<crate::observer::RlesoBank>,
     pub last_nu: [f64; 5],
     pub last_drift: [f64; 5],
+    /// TDs on ψe*, θ* (`guidance.derivative = "td"`, `docs/model.md` §13.3).
+    pub angle_tds: [crate::td::TrackingDifferentiator; 2],
+    /// The barrier fallback was engaged at the last step (§13.5).
+    pub fallback: bool,
     pub telemetry: Telemetry,
 }
 
@@ -510,6 +551,8 @@ impl SharedState {
             observers: None,
             last_nu: [0.0; 5],
             last_drift: [0.0; 5],
+            angle_tds: [td(config.guidance.angle_td_r); 2],
+            fallback: false,
             telemetry: Telemetry::default(),
         })
     }
@@ -528,24 +571,40 @@ impl SharedState {
         // The body errors already hold sin θ: the drift reuses it.
         let drift = self.nominal.drift(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
-            Design::Adrc => (
-                BarrierTerms::blf(
+            Design::Adrc => {
+                let blf = BarrierTerms::blf(
                     &self.config.barrier,
                     t,
                     errors.norm_sq(),
                     self.config.gains.beta,
-                ),
-                drift[1] + d_hat[1],
-                drift[2] + d_hat[2],
-            ),
+                );
+                // §13.5: quadratic terms near the bound, with hysteresis.
+                self.fallback = self
+                    .config
+                    .barrier
+                    .on_loss
+                    .engaged(self.fallback, blf.ratio);
+                (
+                    if self.fallback {
+                        BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq())
+                    } else {
+                        blf
+                    },
+                    drift[1] + d_hat[1],
+                    drift[2] + d_hat[2],
+                )
+            }
             Design::Smc => (
                 BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq()),
                 drift[1],
                 drift[2],
             ),
         };
-        let virtuals = virtual_controls(
+        // §13.3: the Coriolis couplings of v̇̂, ŵ̇ to r, q.
+        let coupling = self.nominal.m11 * nu[0];
+        let virtuals = guided_virtual_controls(
             &self.config.gains,
+            &self.config.guidance,
             &KinematicInputs {
                 state: s,
                 desired: &desired,
@@ -553,7 +612,10 @@ impl SharedState {
                 barrier: &barrier,
                 dv_hat,
                 dw_hat,
+                dv_hat_dr: -coupling / self.nominal.m22,
+                dw_hat_dq: coupling / self.nominal.m33,
             },
+            Some(&mut self.angle_tds),
         );
         let targets = [virtuals.ud, virtuals.qd, virtuals.rd];
         let mut filtered = [0.0; 3];
@@ -572,6 +634,7 @@ impl SharedState {
             virtuals,
             filtered,
             filtered_rates,
+            barrier_fallback: self.fallback,
         };
     }
 
@@ -607,6 +670,31 @@ impl SharedState {
         };
         self.telemetry.command = command;
         command
+    }
+
+    /// Whether the guidance channels are reported: only with options other
+    /// than the paper's, so a default run records exactly the paper's columns.
+    pub fn reports_guidance(&self) -> bool {
+        self.config.guidance != GuidanceOptions::default()
+            || self.config.barrier.on_loss != crate::barrier::BarrierFallback::Stop
+    }
+
+    /// [`Controller::channel_names`] of both designs.
+    pub fn channel_names(&self) -> Vec<String> {
+        let mut names = Telemetry::channel_names();
+        if self.reports_guidance() {
+            names.extend(Telemetry::GUIDANCE_CHANNELS.iter().map(|c| c.to_string()));
+        }
+        names
+    }
+
+    /// [`Controller::channels`] of both designs.
+    pub fn channels(&self, out: &mut [f64]) {
+        self.telemetry.write_channels(out);
+        if self.reports_guidance() {
+            let n = Telemetry::CHANNELS.len();
+            self.telemetry.write_guidance_channels(&mut out[n..]);
+        }
     }
 
     /// Velocity errors (ũ, q̃, r̃) of the last step: the sliding variables of the SMC.

@@ -127,11 +127,11 @@ impl Controller for BacksteppingSmc {
     }
 
     fn channel_names(&self) -> Vec<String> {
-        Telemetry::channel_names()
+        self.shared.channel_names()
     }
 
     fn channels(&self, out: &mut [f64]) {
-        self.shared.telemetry.write_channels(out);
+        self.shared.channels(out);
     }
 }
 
