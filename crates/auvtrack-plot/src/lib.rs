@@ -117,11 +117,7 @@ pub fn write_figures_with(
             dir: dir.to_path_buf(),
         });
     }
-    font::register(dir)?;
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    crate::render::prepare_dir(dir)?;
     let figures = figures::all(runs, options);
     debug_assert!(
         figures

@@ -192,11 +192,7 @@ pub fn write_campaign_figures(
             dir: dir.to_path_buf(),
         });
     }
-    crate::font::register(dir)?;
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    crate::render::prepare_dir(dir)?;
     let names: Vec<&str> = series.iter().map(|s| s.label).collect();
     let rows: Vec<Vec<Plot>> = panels
         .chunks(2)

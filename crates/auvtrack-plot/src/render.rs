@@ -49,6 +49,16 @@ const DASH: (u32, u32) = (9, 5);
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
+/// Get `dir` ready for figures: the embedded font registered, the folder
+/// created if missing.
+pub(crate) fn prepare_dir(dir: &Path) -> Result<(), PlotError> {
+    crate::font::register(dir)?;
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })
+}
+
 /// Write every figure as PNG and SVG into `dir`; the paths in figure order,
 /// PNG before SVG. Figures are drawn concurrently, one thread each.
 pub(crate) fn write_all(dir: &Path, figures: &[Figure]) -> Result<Vec<PathBuf>, PlotError> {

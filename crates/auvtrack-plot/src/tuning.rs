@@ -38,11 +38,7 @@ pub fn write_tuning_figure(
             dir: dir.to_path_buf(),
         });
     }
-    crate::font::register(dir)?;
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    crate::render::prepare_dir(dir)?;
     let evaluation = |i: usize| (i + 1) as f64;
     let mut objective = Plot::time_series(
         "Best objective so far (failures + C/(1 + C))".to_string(),
