@@ -898,7 +898,8 @@ pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
          | {} | one row every {} samples (h = {} s) and the last sample; columns below |\n\
          | `metrics.json` | per controller, every metric below (`null`: no sample in its window) |\n\
          | `manifest.json` | version, scenario hash, `status`, per controller `end`, `detail`, `end_time`, `samples`; the file list |\n\
-         | `figures/` | the figures (absent with `--no-plots`) |\n\n",
+         | `figures/` | the figures (absent with `--no-plots`) |\n\
+         | `report.html` | the interactive report, one file that opens offline in a browser (absent with `--no-report` or `--no-plots`) |\n\n",
         scenario.name,
         scenario.description,
         csvs.join(", "),
@@ -931,7 +932,8 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
          | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; paired ADRC-vs-SMC win rates |\n\
          | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns below) |\n\
          | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
-         | `figures/` | the figures (absent with `--no-plots`) |\n\n",
+         | `figures/` | the figures (absent with `--no-plots`) |\n\
+         | `report.html` | the interactive report, one file that opens offline in a browser (absent with `--no-report` or `--no-plots`) |\n\n",
         scenario.name,
         listed.join(", "),
     );
