@@ -556,8 +556,8 @@ pub(crate) fn content(
                 paths: paths.clone(),
             },
             Chart::Plane {
-                title: "seen from above (x–y)".into(),
-                dims: [0, 1],
+                title: "seen from above (north up, east right)".into(),
+                dims: [1, 0],
                 paths: paths.clone(),
             },
             Chart::Plane {
