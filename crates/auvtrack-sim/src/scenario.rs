@@ -409,22 +409,6 @@ impl Default for MetricWindows {
 pub const BUILTIN: &[(&str, &str)] = &[
     ("paper", include_str!("../../../scenarios/paper.toml")),
     ("paper-mc", include_str!("../../../scenarios/paper-mc.toml")),
-    (
-        "paper-robust",
-        include_str!("../../../scenarios/paper-robust.toml"),
-    ),
-    (
-        "paper-mc-robust",
-        include_str!("../../../scenarios/paper-mc-robust.toml"),
-    ),
-    (
-        "heading-mc",
-        include_str!("../../../scenarios/heading-mc.toml"),
-    ),
-    (
-        "heading-mc-robust",
-        include_str!("../../../scenarios/heading-mc-robust.toml"),
-    ),
     ("line", include_str!("../../../scenarios/line.toml")),
     (
         "waypoints",
@@ -443,6 +427,22 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenarios/sensor-noise.toml"),
     ),
     ("current", include_str!("../../../scenarios/current.toml")),
+    (
+        "paper-robust",
+        include_str!("../../../scenarios/paper-robust.toml"),
+    ),
+    (
+        "paper-mc-robust",
+        include_str!("../../../scenarios/paper-mc-robust.toml"),
+    ),
+    (
+        "heading-mc",
+        include_str!("../../../scenarios/heading-mc.toml"),
+    ),
+    (
+        "heading-mc-robust",
+        include_str!("../../../scenarios/heading-mc-robust.toml"),
+    ),
     (
         "remus100-helix",
         include_str!("../../../scenarios/remus100-helix.toml"),
