@@ -12,6 +12,7 @@
 //! not a default workspace member, so `cargo test` needs no Python.
 
 mod blocks;
+mod controller;
 mod guard;
 mod mc;
 mod run;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<guard::ScenarioError>())?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<run::RunResult>()?;
+    m.add_class::<controller::PyReference>()?;
     m.add_class::<mc::McResult>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;

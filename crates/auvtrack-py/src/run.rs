@@ -8,8 +8,10 @@ use std::path::PathBuf;
 use auvtrack_core::State;
 use auvtrack_sim::ending::{EndDetail, NamedState};
 use auvtrack_sim::output::{Manifest, RunEntry, Status};
-use auvtrack_sim::record::{CsvRecorder, MANIFEST, OutputDir, sha256_hex};
-use auvtrack_sim::{ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, RunError};
+use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter, MANIFEST, OutputDir, sha256_hex};
+use auvtrack_sim::{
+    ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,
+};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -17,6 +19,9 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::guard::background;
 use crate::scenario::{PyScenario, scenario_error};
+
+/// The controller name of a run of a Python controller object.
+pub const PYTHON: &str = "python";
 
 /// Name of an end reason as the files write it (`finished`, `non_finite`, …).
 pub fn end_name(end: EndReason) -> String {
@@ -90,7 +95,8 @@ fn parse_table(text: &str) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
 #[derive(Clone, Debug)]
 pub struct RunResult {
     scenario: PyScenario,
-    kind: ControllerKind,
+    /// The controller's name: `adrc`, `smc`, `open_loop` or `python`.
+    name: String,
     end: EndReason,
     detail: String,
     end_time: f64,
@@ -99,8 +105,6 @@ pub struct RunResult {
     metrics: Vec<(&'static str, MetricValue)>,
     columns: Vec<String>,
     data: Vec<Vec<f64>>,
-    /// The CSV text the sim's recorder wrote.
-    csv: String,
     /// Time of the sample that ended the run \[s\].
     stop_time: f64,
     /// The true state then.
@@ -108,6 +112,51 @@ pub struct RunResult {
 }
 
 impl RunResult {
+    /// The result of a run that went as `outcome`, with its metrics and
+    /// recorded columns.
+    pub fn new(
+        scenario: &PyScenario,
+        name: &str,
+        outcome: &Outcome,
+        metrics: &MetricsRecorder,
+        columns: Columns,
+    ) -> Self {
+        let m: Metrics = metrics.metrics();
+        Self {
+            scenario: scenario.clone(),
+            name: name.to_string(),
+            end: outcome.end,
+            detail: outcome.detail.clone(),
+            end_time: outcome.end_time,
+            samples: outcome.samples,
+            wall_seconds: outcome.wall_seconds,
+            metrics: m.entries().to_vec(),
+            columns: columns.names,
+            data: columns.values,
+            stop_time: outcome.stop_time,
+            last_state: outcome.last_state.to_array(),
+        }
+    }
+
+    /// The run's CSV text, as `auvtrack run` writes it (the sim's
+    /// shortest round-trip numbers).
+    fn csv_text(&self) -> io::Result<String> {
+        let mut bytes = Vec::new();
+        {
+            let names: Vec<&str> = self.columns.iter().map(String::as_str).collect();
+            let mut w = CsvWriter::new(&mut bytes, &names)?;
+            let mut row = vec![0.0; self.columns.len()];
+            for i in 0..self.__len__() {
+                for (value, col) in row.iter_mut().zip(&self.data) {
+                    *value = col[i];
+                }
+                w.write_row(&row)?;
+            }
+            w.flush()?;
+        }
+        String::from_utf8(bytes).map_err(io::Error::other)
+    }
+
     fn column(&self, name: &str) -> Option<&[f64]> {
         self.columns
             .iter()
@@ -133,10 +182,11 @@ impl RunResult {
         let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
         let resolved = self.scenario.inner.to_toml();
         out.write("scenario.toml", &resolved).map_err(io_err)?;
-        let csv_name = format!("{}.csv", self.kind.name());
-        out.write(&csv_name, &self.csv).map_err(io_err)?;
+        let csv_name = format!("{}.csv", self.name);
+        out.write(&csv_name, &self.csv_text().map_err(io_err)?)
+            .map_err(io_err)?;
         let mut metrics = serde_json::Map::new();
-        metrics.insert(self.kind.name().into(), self.metrics_json());
+        metrics.insert(self.name.clone(), self.metrics_json());
         let text = serde_json::to_string_pretty(&metrics)
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
@@ -160,7 +210,7 @@ impl RunResult {
             sha256_hex(&resolved),
         );
         manifest.status = Status::of([self.end], false);
-        manifest.runs.insert(self.kind.name().into(), entry);
+        manifest.runs.insert(self.name.clone(), entry);
         manifest.files = vec![
             "scenario.toml".into(),
             "metrics.json".into(),
@@ -172,48 +222,41 @@ impl RunResult {
     }
 }
 
-/// Simulate `kind` on `scenario`, recording its CSV with the sim's
-/// recorder (one row every `simulation.decimation` samples and the last).
+/// Simulate `kind` on `scenario`, keeping its CSV columns in memory with
+/// the sim's recorder (one row every `simulation.decimation` samples and
+/// the last).
 fn simulate(
     scenario: &PyScenario,
     kind: ControllerKind,
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> Result<RunResult, RunError> {
     let sc = &scenario.inner;
-    let dir = tempfile::tempdir()?;
-    let path = dir.path().join(format!("{}.csv", kind.name()));
     let mut metrics = MetricsRecorder::for_scenario(sc);
-    let mut csv = CsvRecorder::for_scenario(&path, sc)?;
-    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut csv], interrupt)?;
-    drop(csv);
-    let text = std::fs::read_to_string(&path)?;
-    let (columns, data) = parse_table(&text)?;
-    let m: Metrics = metrics.metrics();
-    Ok(RunResult {
-        scenario: scenario.clone(),
-        kind,
-        end: outcome.end,
-        detail: outcome.detail.clone(),
-        end_time: outcome.end_time,
-        samples: outcome.samples,
-        wall_seconds: outcome.wall_seconds,
-        metrics: m.entries().to_vec(),
-        columns,
-        data,
-        csv: text,
-        stop_time: outcome.stop_time,
-        last_state: outcome.last_state.to_array(),
-    })
+    let mut columns = ColumnRecorder::for_scenario(sc);
+    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut columns], interrupt)?;
+    Ok(RunResult::new(
+        scenario,
+        kind.name(),
+        &outcome,
+        &metrics,
+        columns.columns,
+    ))
 }
 
-/// Run a scenario with a built-in controller on the Rust loop (plant,
-/// disturbances, current, actuators, sensors and metrics all in Rust; the
-/// GIL is released meanwhile, Ctrl-C raises `KeyboardInterrupt`).
+/// Run a scenario with a built-in controller, or one of your own, on the
+/// Rust loop (plant, disturbances, current, actuators, sensors and metrics
+/// all in Rust; the GIL is released while Rust works, Ctrl-C raises
+/// `KeyboardInterrupt`).
 ///
 /// scenario: a `Scenario`, a built-in name (`"paper"`) or a file path.
 /// controller: `"adrc"` (backstepping ADRC with the time-varying barrier),
-///   `"smc"` (backstepping sliding mode) or `"both"` (a dict of the two,
-///   run side by side on the identical plant and disturbance).
+///   `"smc"` (backstepping sliding mode), `"both"` (a dict of the two,
+///   run side by side on the identical plant and disturbance), or any
+///   object with `step(t, measured, reference) -> (tau_u, tau_q, tau_r)`
+///   [s, state array, `Reference` -> N, N m, N m], called once per
+///   control period at t_k = k h, and optionally `observe(applied)` and
+///   `telemetry() -> dict[str, float]` (see `Reference` and the README's
+///   "Your own controller"; its result's `controller` is "python").
 /// decimation: keep one row every `decimation` control periods (plus the
 ///   last); `None` takes the scenario's `simulation.decimation`.
 ///
@@ -232,26 +275,6 @@ pub fn run<'py>(
     decimation: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let mut sc = PyScenario::from_arg(scenario)?;
-    let which = match controller {
-        None => "adrc".to_string(),
-        Some(c) => c
-            .cast::<PyString>()
-            .map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "controller: expected \"adrc\", \"smc\" or \"both\", not {}",
-                    c.get_type().name().map_or("?".into(), |n| n.to_string())
-                ))
-            })?
-            .extract::<String>()?,
-    };
-    let kinds: Vec<ControllerKind> = match which.as_str() {
-        "both" => ControllerKind::BOTH.to_vec(),
-        name => vec![kind_from_name(name).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\" or \"open_loop\" for an open-loop scenario)"
-            ))
-        })?],
-    };
     if let Some(d) = decimation.filter(|d| !d.is_none()) {
         if d.is_instance_of::<pyo3::types::PyBool>() {
             return Err(PyTypeError::new_err(
@@ -269,6 +292,27 @@ pub fn run<'py>(
         })?;
         sc.inner.simulation.decimation = d;
     }
+    let which = match controller {
+        None => "adrc".to_string(),
+        Some(c) if c.is_instance_of::<PyString>() => c.extract::<String>()?,
+        Some(c) if c.hasattr(pyo3::intern!(py, "step"))? => {
+            return crate::controller::run_object(py, &sc, c).map(Bound::into_any);
+        }
+        Some(c) => {
+            return Err(PyTypeError::new_err(format!(
+                "controller: expected \"adrc\", \"smc\", \"both\" or an object with step(t, measured, reference), not {}",
+                c.get_type().name().map_or("?".into(), |n| n.to_string())
+            )));
+        }
+    };
+    let kinds: Vec<ControllerKind> = match which.as_str() {
+        "both" => ControllerKind::BOTH.to_vec(),
+        name => vec![kind_from_name(name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\" or \"open_loop\" for an open-loop scenario)"
+            ))
+        })?],
+    };
     let results = background(py, |interrupt| {
         std::thread::scope(|s| {
             let handles: Vec<_> = kinds
@@ -292,7 +336,7 @@ pub fn run<'py>(
     if which == "both" {
         let d = PyDict::new(py);
         for r in out {
-            d.set_item(r.kind.name(), Bound::new(py, r)?)?;
+            d.set_item(r.name.clone(), Bound::new(py, r)?)?;
         }
         Ok(d.into_any())
     } else {
@@ -410,10 +454,11 @@ impl RunResult {
         self.wall_seconds
     }
 
-    /// Which controller ran: "adrc" or "smc".
+    /// Which controller ran: "adrc", "smc", "open_loop", or "python" for
+    /// a controller object of your own.
     #[getter]
-    fn controller(&self) -> &'static str {
-        self.kind.name()
+    fn controller(&self) -> &str {
+        &self.name
     }
 
     /// The scenario that was run (with the decimation used).
@@ -436,7 +481,7 @@ impl RunResult {
         format!(
             "RunResult(scenario={:?}, controller={:?}, end={:?}, end_time={}, rows={})",
             self.scenario.inner.name,
-            self.kind.name(),
+            self.name,
             end_name(self.end),
             self.end_time,
             self.__len__()
@@ -451,14 +496,15 @@ impl RunResult {
         }
         let state = (
             self.scenario._state(),
-            self.kind.name(),
+            self.name.clone(),
             end_name(self.end),
             self.detail.clone(),
             self.end_time,
             self.samples,
             self.wall_seconds,
             metrics,
-            self.csv.clone(),
+            self.csv_text()
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
             self.stop_time,
             self.last_state.to_vec(),
         );
@@ -497,8 +543,11 @@ impl RunResult {
         let last_state: [f64; 10] = last_state
             .try_into()
             .map_err(|_| PyValueError::new_err("pickle: the last state has not 10 values"))?;
-        let kind = kind_from_name(&kind)
-            .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
+        if kind_from_name(&kind).is_none() && kind != PYTHON {
+            return Err(PyValueError::new_err(format!(
+                "unknown controller `{kind}`"
+            )));
+        }
         let mut values = Vec::new();
         for (name, template) in Metrics::default().entries() {
             let v = metrics
@@ -510,7 +559,7 @@ impl RunResult {
             parse_table(&csv).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
         Ok(Self {
             scenario: PyScenario::_from_state(scenario)?,
-            kind,
+            name: kind,
             end: end_from_name(&end)?,
             detail,
             end_time,
@@ -519,7 +568,6 @@ impl RunResult {
             metrics: values,
             columns,
             data,
-            csv,
             stop_time,
             last_state,
         })

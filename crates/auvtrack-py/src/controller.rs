@@ -1,0 +1,468 @@
+//! A controller written in Python on the `auvtrack-sim` loop
+//! (docs/model.md §15): [`PyController`] implements
+//! `auvtrack_core::Controller` by calling the object's `step`, `observe`
+//! and `telemetry` methods, and [`run_object`] runs it through the
+//! scenario's plant, disturbances, current, actuators, sensors and metrics.
+//!
+//! The GIL is held only while Python runs (one `step`, `observe` and
+//! `telemetry` call per control period); the Rust loop runs without it.
+//! Pending signals are checked every [`SIGNAL_EVERY`] periods, so Ctrl-C
+//! ends the run with `KeyboardInterrupt`.
+
+use std::io;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use auvtrack_core::remus100::Remus100State;
+use auvtrack_core::{BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State};
+use auvtrack_sim::record::ColumnRecorder;
+use auvtrack_sim::runner::{simulation_for, simulation_on};
+use auvtrack_sim::scenario::VehicleKind;
+use auvtrack_sim::{MetricsRecorder, Outcome};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString, PyTuple};
+
+use crate::run::{PYTHON, RunResult};
+use crate::scenario::PyScenario;
+
+/// Control periods between two looks for a pending signal (Ctrl-C).
+const SIGNAL_EVERY: u64 = 256;
+
+/// Columns the loop itself writes: a telemetry key may not take their names.
+const LOOP_COLUMNS: [&str; 21] = [
+    "t",
+    "xd",
+    "yd",
+    "zd",
+    "theta_d",
+    "psi_d",
+    "kb",
+    "tau_u",
+    "tau_q",
+    "tau_r",
+    "tau_u_cmd",
+    "tau_q_cmd",
+    "tau_r_cmd",
+    "xe",
+    "ye",
+    "ze",
+    "Du",
+    "Dv",
+    "Dw",
+    "Dq",
+    "Dr",
+];
+
+/// The reference a Python controller gets at each control period: the
+/// trajectory's position, velocity and acceleration, the desired attitude
+/// and speed derived from its tangent (docs/model.md §10) and the barrier
+/// bound kb(t) (docs/model.md §12). SI units. One object is updated in
+/// place every period: copy what you keep.
+#[pyclass(name = "Reference", module = "auvtrack._core", get_all)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PyReference {
+    /// Sample time t_k = k h \[s\].
+    pub t: f64,
+    /// Desired position x_d \[m\] (earth frame, x north).
+    pub xd: f64,
+    /// Desired position y_d \[m\].
+    pub yd: f64,
+    /// Desired depth z_d \[m\] (positive down).
+    pub zd: f64,
+    /// ẋ_d \[m/s\].
+    pub dxd: f64,
+    /// ẏ_d \[m/s\].
+    pub dyd: f64,
+    /// ż_d \[m/s\].
+    pub dzd: f64,
+    /// ẍ_d \[m/s²\].
+    pub ddxd: f64,
+    /// ÿ_d \[m/s²\].
+    pub ddyd: f64,
+    /// z̈_d \[m/s²\].
+    pub ddzd: f64,
+    /// Desired pitch θ_d = atan2(−ż_d, ρ_d) \[rad\].
+    pub theta_d: f64,
+    /// Desired yaw ψ_d = atan2(ẏ_d, ẋ_d), wrapped to \[−π, π) \[rad\]
+    /// (the recorded `psi_d` column is its continuous branch).
+    pub psi_d: f64,
+    /// Desired speed U_d = |ṗ_d| \[m/s\] (the reference's speed; the
+    /// `ud` column of the built-in runs is their virtual surge control).
+    pub ud: f64,
+    /// θ̇_d \[rad/s\].
+    pub dtheta_d: f64,
+    /// ψ̇_d \[rad/s\].
+    pub dpsi_d: f64,
+    /// U̇_d \[m/s²\].
+    pub dud: f64,
+    /// Horizontal speed ρ_d = sqrt(ẋ_d² + ẏ_d²) \[m/s\].
+    pub rho_d: f64,
+    /// The scenario's barrier bound kb(t) \[m\].
+    pub kb: f64,
+    /// k̇b(t) \[m/s\].
+    pub dkb: f64,
+}
+
+impl PyReference {
+    fn of(t: f64, rp: &ReferencePoint, barrier: &BarrierBound) -> Self {
+        let d = DesiredMotion::from_reference(rp);
+        let (kb, dkb, _) = barrier.evaluate(t);
+        Self {
+            t,
+            xd: rp.p[0],
+            yd: rp.p[1],
+            zd: rp.p[2],
+            dxd: rp.dp[0],
+            dyd: rp.dp[1],
+            dzd: rp.dp[2],
+            ddxd: rp.ddp[0],
+            ddyd: rp.ddp[1],
+            ddzd: rp.ddp[2],
+            theta_d: d.theta_d,
+            psi_d: d.psi_d,
+            ud: d.ud,
+            dtheta_d: d.dtheta_d,
+            dpsi_d: d.dpsi_d,
+            dud: d.dud,
+            rho_d: rp.horizontal_speed(),
+            kb,
+            dkb,
+        }
+    }
+}
+
+#[pymethods]
+impl PyReference {
+    fn __repr__(&self) -> String {
+        format!(
+            "Reference(t={}, xd={}, yd={}, zd={}, theta_d={}, psi_d={}, ud={})",
+            self.t, self.xd, self.yd, self.zd, self.theta_d, self.psi_d, self.ud
+        )
+    }
+}
+
+/// The Python objects of one run, owned outside the GIL-free loop (so
+/// that none is dropped without the GIL).
+struct Handles {
+    step: Py<PyAny>,
+    observe: Option<Py<PyAny>>,
+    telemetry: Option<Py<PyAny>>,
+    measured: Py<PyArray1<f64>>,
+    reference: Py<PyReference>,
+    /// Telemetry keys, as Python strings.
+    keys: Vec<Py<PyString>>,
+}
+
+/// A Python object as an `auvtrack_core::Controller`.
+struct PyController<'a> {
+    handles: &'a Handles,
+    /// For each entry of `measured`, the index in `State` of the sensed
+    /// value, or `None` for a state taken from the true full state.
+    map: Vec<Option<usize>>,
+    barrier: BarrierBound,
+    channel_names: Vec<String>,
+    channels: Vec<f64>,
+    /// Control periods stepped.
+    steps: u64,
+    /// Set to end the run (an exception, Ctrl-C).
+    interrupt: &'a AtomicBool,
+    /// The first Python exception of the run.
+    error: &'a Mutex<Option<PyErr>>,
+}
+
+impl PyController<'_> {
+    fn failed(&self) -> bool {
+        self.interrupt.load(Ordering::Relaxed)
+    }
+
+    /// Keep `err` (the first one) with the time of sample `t` noted, and
+    /// end the run.
+    fn fail(&self, py: Python<'_>, err: PyErr, method: &str, t: f64) {
+        let note = format!(
+            "in the controller's {method}() at t = {t} s (control period k = {})",
+            self.steps.saturating_sub(1)
+        );
+        let value = err.value(py);
+        if value.hasattr("add_note").unwrap_or(false) {
+            let _ = value.call_method1("add_note", (note,));
+        } else {
+            let _ = value.setattr("auvtrack_note", note);
+        }
+        if let Ok(mut slot) = self.error.lock() {
+            slot.get_or_insert(err);
+        }
+        self.interrupt.store(true, Ordering::Relaxed);
+    }
+
+    /// Call `step` and, if there is one, `telemetry`; the command.
+    fn call(
+        &mut self,
+        py: Python<'_>,
+        t: f64,
+        measured: &State,
+        full: &[f64],
+        reference: &ReferencePoint,
+    ) -> PyResult<Command> {
+        let h = self.handles;
+        let array = h.measured.bind(py);
+        {
+            // Safety: the array is ours (made for this run); no Rust view
+            // of it is alive, Python code does not run during this write.
+            let out = unsafe { array.as_slice_mut() }.map_err(PyErr::from)?;
+            let sensed = measured.to_array();
+            for ((o, m), f) in out.iter_mut().zip(&self.map).zip(full) {
+                *o = m.map_or(*f, |i| sensed[i]);
+            }
+        }
+        *h.reference.bind(py).borrow_mut() = PyReference::of(t, reference, &self.barrier);
+        let ret = h.step.bind(py).call1((t, array, h.reference.bind(py)))?;
+        let command = command_of(&ret).map_err(|e| {
+            let err = PyTypeError::new_err(format!(
+                "step() must return (tau_u, tau_q, tau_r) as 3 floats [N, N m, N m], not {}",
+                ret.repr().map_or("?".into(), |r| r.to_string())
+            ));
+            err.set_cause(py, Some(e));
+            err
+        })?;
+        if let Some(tel) = &h.telemetry {
+            let d = tel.bind(py).call0()?;
+            let d = d
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("telemetry() must return a dict[str, float]"))?;
+            for ((key, name), v) in h
+                .keys
+                .iter()
+                .zip(&self.channel_names)
+                .zip(&mut self.channels)
+            {
+                *v = match d.get_item(key.bind(py))? {
+                    Some(x) => x.extract()?,
+                    None => {
+                        return Err(PyValueError::new_err(format!(
+                            "telemetry() has no key `{name}` (the keys of its first call name the columns)"
+                        )));
+                    }
+                };
+            }
+        }
+        if self.steps % SIGNAL_EVERY == 0 {
+            py.check_signals()?;
+        }
+        Ok(command)
+    }
+}
+
+/// (tau_u, tau_q, tau_r) from what `step` returned: a tuple, or any
+/// sequence of three numbers.
+fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
+    let (tau_u, tau_q, tau_r) = match ret.cast::<PyTuple>() {
+        Ok(t) => t.extract::<(f64, f64, f64)>()?,
+        Err(_) => {
+            let v: Vec<f64> = ret.extract()?;
+            match v[..] {
+                [a, b, c] => (a, b, c),
+                _ => return Err(PyValueError::new_err(format!("{} values, not 3", v.len()))),
+            }
+        }
+    };
+    Ok(Command {
+        tau_u,
+        tau_q,
+        tau_r,
+    })
+}
+
+impl Controller for PyController<'_> {
+    fn name(&self) -> &str {
+        PYTHON
+    }
+
+    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
+        self.step_full(t, measured, &measured.to_array(), reference)
+    }
+
+    fn step_full(
+        &mut self,
+        t: f64,
+        measured: &State,
+        full: &[f64],
+        reference: &ReferencePoint,
+    ) -> Command {
+        const STOP: Command = Command {
+            tau_u: f64::NAN,
+            tau_q: f64::NAN,
+            tau_r: f64::NAN,
+        };
+        if self.failed() {
+            return STOP;
+        }
+        self.steps += 1;
+        Python::attach(|py| match self.call(py, t, measured, full, reference) {
+            Ok(c) => c,
+            Err(e) => {
+                self.fail(py, e, "step", t);
+                STOP
+            }
+        })
+    }
+
+    fn observe(&mut self, applied: &Command) {
+        let Some(observe) = &self.handles.observe else {
+            return;
+        };
+        if self.failed() || !applied.is_finite() {
+            return;
+        }
+        Python::attach(|py| {
+            if let Err(e) = observe
+                .bind(py)
+                .call1(((applied.tau_u, applied.tau_q, applied.tau_r),))
+            {
+                let t = self.handles.reference.bind(py).borrow().t;
+                self.fail(py, e, "observe", t);
+            }
+        });
+    }
+
+    fn channel_names(&self) -> Vec<String> {
+        self.channel_names.clone()
+    }
+
+    fn channels(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.channels);
+    }
+}
+
+/// An optional method of `obj`: `None` when it has no attribute `name`.
+fn method(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Option<Py<PyAny>>> {
+    match obj.getattr(name) {
+        Ok(m) if m.is_callable() => Ok(Some(m.unbind())),
+        Ok(_) => Err(PyTypeError::new_err(format!(
+            "controller.{name} is not a method"
+        ))),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyAttributeError>(obj.py()) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// The telemetry keys of the first `telemetry()` call (made before the
+/// run starts; its values are not recorded).
+fn telemetry_keys(
+    py: Python<'_>,
+    telemetry: &Py<PyAny>,
+    vehicle_columns: &[&str],
+) -> PyResult<Vec<String>> {
+    let d = telemetry.bind(py).call0()?;
+    let d = d
+        .cast::<PyDict>()
+        .map_err(|_| PyTypeError::new_err("telemetry() must return a dict[str, float]"))?;
+    let mut keys = Vec::with_capacity(d.len());
+    for key in d.keys() {
+        let key: String = key
+            .extract()
+            .map_err(|_| PyTypeError::new_err("telemetry() keys must be str"))?;
+        let plain = !key.is_empty() && !key.bytes().any(|b| b"\",\r\n ".contains(&b));
+        if !plain {
+            return Err(PyValueError::new_err(format!(
+                "telemetry() key `{key}`: a column name must be non-empty, without comma, quote, space or line break"
+            )));
+        }
+        if LOOP_COLUMNS.contains(&key.as_str())
+            || State::FIELDS.contains(&key.as_str())
+            || vehicle_columns.contains(&key.as_str())
+        {
+            return Err(PyValueError::new_err(format!(
+                "telemetry() key `{key}`: the loop records a column of that name; choose another"
+            )));
+        }
+        keys.push(key);
+    }
+    Ok(keys)
+}
+
+/// Run the Python controller `obj` through `scenario` (see `auvtrack.run`).
+pub fn run_object<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    obj: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, RunResult>> {
+    let sc = &scenario.inner;
+    let step = method(obj, "step")?
+        .ok_or_else(|| PyTypeError::new_err("controller: the object has no step() method"))?;
+    let observe = method(obj, "observe")?;
+    let telemetry = method(obj, "telemetry")?;
+    // The measured vector: the 5-DOF states, or REMUS 100's rigid-body
+    // twelve (its actuator states are not measured).
+    let (names, vehicle_columns): (&[&str], Vec<&str>) = match sc.vehicle.kind {
+        VehicleKind::Wl2 => (&State::FIELDS, Vec::new()),
+        VehicleKind::Remus100 => (
+            &Remus100State::FIELDS[..12],
+            Remus100State::FIELDS
+                .iter()
+                .chain(&auvtrack_core::remus100::INPUT_NAMES)
+                .copied()
+                .collect(),
+        ),
+    };
+    let channel_names = match &telemetry {
+        Some(t) => telemetry_keys(py, t, &vehicle_columns)?,
+        None => Vec::new(),
+    };
+    let map: Vec<Option<usize>> = names
+        .iter()
+        .map(|n| State::FIELDS.iter().position(|f| f == n))
+        .collect();
+    let handles = Handles {
+        step,
+        observe,
+        telemetry,
+        measured: PyArray1::<f64>::zeros(py, names.len(), false).unbind(),
+        reference: Py::new(py, PyReference::default())?,
+        keys: channel_names
+            .iter()
+            .map(|k| PyString::intern(py, k).unbind())
+            .collect(),
+    };
+    let interrupt = AtomicBool::new(false);
+    let error = Mutex::new(None);
+    let controller = PyController {
+        handles: &handles,
+        map,
+        barrier: sc.controller.barrier,
+        channels: vec![0.0; channel_names.len()],
+        channel_names,
+        steps: 0,
+        interrupt: &interrupt,
+        error: &error,
+    };
+    let mut metrics = MetricsRecorder::for_scenario(sc);
+    let mut columns = ColumnRecorder::for_scenario(sc);
+    let outcome = py.detach(|| {
+        catch_unwind(AssertUnwindSafe(|| -> io::Result<Outcome> {
+            let recorders: &mut [&mut dyn auvtrack_sim::Recorder] =
+                &mut [&mut metrics, &mut columns];
+            match sc.vehicle.kind {
+                VehicleKind::Wl2 => simulation_for(sc, controller).run(recorders, &interrupt),
+                VehicleKind::Remus100 => {
+                    simulation_on(sc, sc.remus100_plant(), sc.initial.remus100(), controller)
+                        .run(recorders, &interrupt)
+                }
+            }
+        }))
+    });
+    if let Some(err) = error.lock().ok().and_then(|mut e| e.take()) {
+        return Err(err);
+    }
+    let outcome = match outcome {
+        Ok(Ok(o)) => o,
+        Ok(Err(e)) => return Err(pyo3::exceptions::PyIOError::new_err(e.to_string())),
+        Err(payload) => return Err(crate::guard::internal_error(payload.as_ref())),
+    };
+    Bound::new(
+        py,
+        RunResult::new(scenario, PYTHON, &outcome, &metrics, columns.columns),
+    )
+}
