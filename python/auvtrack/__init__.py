@@ -10,6 +10,16 @@ runs in Rust; results come back as NumPy float64 arrays.
 >>> c = at.mc("paper-mc", runs=20, seed=1)
 >>> c.summary["controllers"]["adrc"]["finished"]
 
+Your own controller: any object with `step(t, measured, reference)`
+returning (tau_u, tau_q, tau_r), optionally `observe(applied)` and
+`telemetry()`, runs on the same plant, disturbances, actuators, sensors
+and metrics (see `help(auvtrack.run)` and `auvtrack.Reference`):
+
+>>> class Hold:
+...     def step(self, t, measured, reference):
+...         return (200.0 * (reference.ud - measured[5]), 0.0, 0.0)
+>>> at.run("paper", controller=Hold()).metrics["rmse_norm"]
+
 Units are SI throughout: m, rad, m/s, rad/s, N, N m, s.
 """
 
@@ -19,6 +29,7 @@ import copyreg as _copyreg
 
 from ._core import (
     McResult,
+    Reference,
     RunResult,
     Scenario,
     ScenarioError,
@@ -33,6 +44,7 @@ from ._core import (
 
 __all__ = [
     "McResult",
+    "Reference",
     "RunResult",
     "Scenario",
     "ScenarioError",

@@ -2,7 +2,7 @@
 docstrings of the objects themselves for units and meaning)."""
 
 import os
-from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Tuple, Union, overload
+from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -48,6 +48,77 @@ class Scenario:
         """A validated copy with numbers written at key paths."""
     def __eq__(self, other: object) -> bool: ...
 
+class Reference:
+    """The reference a controller of your own gets each control period
+    (SI units; one object updated in place every period: copy what you keep).
+    Position, velocity and acceleration of the trajectory in the earth
+    frame (x north, z down), the desired attitude and speed derived from
+    its tangent (docs/model.md §10) and the scenario's barrier kb(t)."""
+
+    t: float
+    """Sample time t_k = k h [s]."""
+    xd: float
+    """Desired x [m]."""
+    yd: float
+    """Desired y [m]."""
+    zd: float
+    """Desired depth z [m] (positive down)."""
+    dxd: float
+    """dx_d/dt [m/s]."""
+    dyd: float
+    """dy_d/dt [m/s]."""
+    dzd: float
+    """dz_d/dt [m/s]."""
+    ddxd: float
+    """d²x_d/dt² [m/s²]."""
+    ddyd: float
+    """d²y_d/dt² [m/s²]."""
+    ddzd: float
+    """d²z_d/dt² [m/s²]."""
+    theta_d: float
+    """Desired pitch atan2(-dz_d, rho_d) [rad]."""
+    psi_d: float
+    """Desired yaw atan2(dy_d, dx_d), wrapped to [-pi, pi) [rad] (the
+    recorded `psi_d` column is its continuous branch)."""
+    ud: float
+    """Desired speed U_d = |dp_d/dt| [m/s] (not the built-in runs' `ud`
+    column, which is their virtual surge control)."""
+    dtheta_d: float
+    """d theta_d/dt [rad/s]."""
+    dpsi_d: float
+    """d psi_d/dt [rad/s]."""
+    dud: float
+    """dU_d/dt [m/s²]."""
+    rho_d: float
+    """Horizontal speed sqrt(dx_d² + dy_d²) [m/s]."""
+    kb: float
+    """The scenario's barrier bound kb(t) [m] (docs/model.md §12)."""
+    dkb: float
+    """d kb/dt [m/s]."""
+
+class ControllerLike(Protocol):
+    """What `run(controller=...)` accepts besides a built-in name. Only
+    `step` is required; `observe` and `telemetry` are optional."""
+
+    def step(
+        self, t: float, measured: npt.NDArray[np.float64], reference: Reference
+    ) -> Sequence[float]:
+        """The command (tau_u [N], tau_q [N m], tau_r [N m]) for period k,
+        held over [t_k, t_k + h). Called once per control period, in order,
+        at t = k h. `measured`: the states in CSV order after the sensor
+        model (x y z theta psi u v w q r for the 5-DOF vehicle; x y z phi
+        theta psi u v w p q r for REMUS 100) [m, rad, m/s, rad/s]; one
+        array updated in place every period. An exception ends the run and
+        is re-raised with the sample time noted; a non-finite command ends
+        it with end = "non_finite"."""
+    # Optional:
+    # def observe(self, applied: Tuple[float, float, float]) -> None:
+    #     after each period, with what actuators.observer_input selects
+    #     (commanded, limited or applied) [N, N m, N m].
+    # def telemetry(self) -> Dict[str, float]:
+    #     called once before the run (its keys name the extra columns,
+    #     its values are not recorded) and after every step.
+
 class RunResult:
     """One controller's run: recorded columns (float64 arrays), metrics, end."""
 
@@ -85,7 +156,7 @@ class RunResult:
     def wall_seconds(self) -> float:
         """Wall time of the simulation loop [s]."""
     @property
-    def controller(self) -> Literal["adrc", "smc"]:
+    def controller(self) -> Literal["adrc", "smc", "open_loop", "python"]:
         """Which controller ran."""
     @property
     def scenario(self) -> Scenario:
@@ -130,6 +201,12 @@ class McResult:
 def run(
     scenario: ScenarioLike,
     controller: Literal["adrc", "smc"] = "adrc",
+    decimation: Optional[int] = None,
+) -> RunResult: ...
+@overload
+def run(
+    scenario: ScenarioLike,
+    controller: "ControllerLike",
     decimation: Optional[int] = None,
 ) -> RunResult: ...
 @overload

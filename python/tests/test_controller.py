@@ -4,6 +4,7 @@ the Rust loop."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -226,3 +227,19 @@ def test_run_without_gil_and_saves(tmp_path):
     r = at.run(short(), controller=Constant())
     out = r.save(tmp_path / "mine")
     assert (out / "python.csv").exists()
+
+
+def test_ctrl_c_and_other_threads_during_a_python_controller_run():
+    from test_robust import LONG, _interrupt_after, _progress_during
+
+    sc = at.Scenario.builtin("paper").with_values(LONG)
+    for how in ("interrupt_main", "pthread_kill"):
+        sent, timer = _interrupt_after(0.3, how)
+        with pytest.raises(KeyboardInterrupt):
+            at.run(sc, controller=Constant(), decimation=10000)
+        caught = time.perf_counter()
+        timer.join()
+        assert caught - sent["t"] < 0.5, f"{how}: {caught - sent['t']:.3f} s"
+    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 300.0})
+    during, wall = _progress_during(lambda: at.run(sc, controller=Constant(), decimation=100))
+    assert during > 1000, f"the other thread counted {during} in {wall:.2f} s"
