@@ -30,6 +30,7 @@ import copyreg as _copyreg
 from ._core import (
     McResult,
     Reference,
+    Remus100,
     RunResult,
     Scenario,
     ScenarioError,
@@ -45,6 +46,7 @@ from ._core import (
 __all__ = [
     "McResult",
     "Reference",
+    "Remus100",
     "RunResult",
     "Scenario",
     "ScenarioError",

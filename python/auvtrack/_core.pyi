@@ -254,4 +254,22 @@ class Rleso:
     @property
     def omega(self) -> float: ...
 
+class Remus100:
+    """The REMUS 100 AUV's equations of motion (docs/remus100.md §4)."""
+
+    def __init__(self) -> None: ...
+    def derivatives(
+        self,
+        eta: Sequence[float],
+        nu: Sequence[float],
+        u_actual: Sequence[float],
+        u_command: Sequence[float],
+        V_c: float = 0.0,
+        beta_c: float = 0.0,
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(eta_dot, nu_dot, u_actual_dot). eta = (x, y, z, phi, theta, psi)
+        [m, rad], nu = (u, v, w, p, q, r) [m/s, rad/s], u_actual and
+        u_command = (delta_r, delta_s, n) [rad, rad, rpm], a current of
+        V_c [m/s] toward beta_c [rad]."""
+
 def _internal_error() -> None: ...

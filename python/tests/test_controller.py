@@ -243,3 +243,19 @@ def test_ctrl_c_and_other_threads_during_a_python_controller_run():
     sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 300.0})
     during, wall = _progress_during(lambda: at.run(sc, controller=Constant(), decimation=100))
     assert during > 1000, f"the other thread counted {during} in {wall:.2f} s"
+
+
+def test_remus100_measures_its_twelve_rigid_body_states():
+    seen = {}
+
+    class Look:
+        def step(self, t, measured, reference):
+            if t == 0.0:
+                seen["m"] = measured.copy()
+            return (10.0, 0.0, 0.0)
+
+    r = at.run(short("remus100-helix"), controller=Look(), decimation=1)
+    names = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+    assert seen["m"].shape == (12,)
+    assert list(seen["m"]) == [r[n][0] for n in names]
+    assert r.end == "finished" and "tau_u_cmd" in r.columns

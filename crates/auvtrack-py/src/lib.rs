@@ -15,6 +15,7 @@ mod blocks;
 mod controller;
 mod guard;
 mod mc;
+mod remus;
 mod run;
 mod scenario;
 
@@ -50,6 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mc::McResult>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
+    m.add_class::<remus::PyRemus100>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;
