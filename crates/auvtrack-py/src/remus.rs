@@ -53,7 +53,8 @@ impl PyRemus100 {
     /// (eta_dot, nu_dot, u_actual_dot) at the given state, commands and
     /// current (see the class docstring for the layout and units).
     #[pyo3(signature = (eta, nu, u_actual, u_command, V_c = 0.0, beta_c = 0.0))]
-    #[allow(non_snake_case)]
+    // The signature is the Python interface (`V_c`, `beta_c` as the specification names them).
+    #[allow(non_snake_case, clippy::too_many_arguments)]
     fn derivatives<'py>(
         &self,
         py: Python<'py>,
