@@ -1,12 +1,12 @@
 //! Time-varying barrier Lyapunov function on the body-frame position error
-//! (spec G; Tee, Ren & Ge 2011 with a constant weight kc²).
+//! (docs/model.md §12; Tee, Ren & Ge 2011 with a constant weight kc²).
 
 use crate::math::{exp, sqrt};
 
-/// Below this margin kb² − eᵀe the constraint counts as lost (spec G.2).
+/// Below this margin kb² − eᵀe the constraint counts as lost (docs/model.md §12).
 pub const MIN_MARGIN: f64 = 1e-9;
 
-/// The shrinking bound kb(t) = (kb0 − kb∞) e^(−λt) + kb∞ (spec G.1).
+/// The shrinking bound kb(t) = (kb0 − kb∞) e^(−λt) + kb∞ (docs/model.md §12).
 /// `Default` is the paper scenario's bound (2.5 m → 0.05 m, λ = 0.3 1/s).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -14,10 +14,12 @@ pub const MIN_MARGIN: f64 = 1e-9;
 pub struct BarrierBound {
     /// kb(0) \[m\]
     pub kb0: f64,
-    /// kb(∞) \[m\]; also the BLF weight kc (spec N.2)
+    /// kb(∞) \[m\]; also the BLF weight kc (docs/model.md §16)
     pub kb_inf: f64,
     /// Decay rate λ \[1/s\]
     pub lambda: f64,
+    /// What the ADRC does when |e| approaches kb (`docs/model.md` §13.5).
+    pub on_loss: BarrierFallback,
 }
 
 impl Default for BarrierBound {
@@ -26,6 +28,7 @@ impl Default for BarrierBound {
             kb0: 2.5,
             kb_inf: 0.05,
             lambda: 0.3,
+            on_loss: BarrierFallback::Stop,
         }
     }
 }
@@ -43,7 +46,45 @@ impl BarrierBound {
     }
 }
 
-/// The barrier quantities the backstepping steps use at one instant (spec G.2).
+/// What the ADRC does when its position error approaches the barrier
+/// (`[controller.barrier] on_loss`, `docs/model.md` §13.5).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum BarrierFallback {
+    /// The paper's behaviour: the run ends when |e| reaches kb.
+    #[default]
+    Stop,
+    /// Switch the kinematic steps to the quadratic Lyapunov terms at
+    /// |e| ≥ [`FALLBACK_ENTER`]·kb, back to the BLF at |e| ≤ [`FALLBACK_LEAVE`]·kb.
+    Quadratic,
+}
+
+/// |e|/kb at which the `quadratic` fallback engages.
+pub const FALLBACK_ENTER: f64 = 0.9;
+/// |e|/kb at or below which the `quadratic` fallback returns to the BLF.
+pub const FALLBACK_LEAVE: f64 = 0.7;
+
+impl BarrierFallback {
+    /// Whether the kinematic steps use the quadratic terms at this sample,
+    /// given whether they did at the previous one (hysteresis between
+    /// [`FALLBACK_LEAVE`] and [`FALLBACK_ENTER`]).
+    #[inline]
+    pub fn engaged(self, was_engaged: bool, ratio: f64) -> bool {
+        match self {
+            Self::Stop => false,
+            Self::Quadratic => {
+                if was_engaged {
+                    ratio > FALLBACK_LEAVE
+                } else {
+                    ratio >= FALLBACK_ENTER
+                }
+            }
+        }
+    }
+}
+
+/// The barrier quantities the backstepping steps use at one instant (docs/model.md §12).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BarrierTerms {
     /// kb(t) \[m\]
@@ -81,7 +122,7 @@ impl BarrierTerms {
         }
     }
 
-    /// The ordinary quadratic Lyapunov function V1 = ½ eᵀe (spec J):
+    /// The ordinary quadratic Lyapunov function V1 = ½ eᵀe (docs/model.md §14):
     /// k̄ = k̄̇ = 0, W = 1. The bound is still evaluated so the ratio can be
     /// reported, but it does not influence the control.
     pub fn quadratic(bound: &BarrierBound, t: f64, e_norm_sq: f64) -> Self {
@@ -100,6 +141,16 @@ impl BarrierTerms {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fallback_hysteresis() {
+        let q = BarrierFallback::Quadratic;
+        assert!(!q.engaged(false, 0.89));
+        assert!(q.engaged(false, 0.9));
+        assert!(q.engaged(true, 0.8));
+        assert!(!q.engaged(true, 0.7));
+        assert!(!BarrierFallback::Stop.engaged(true, 2.0));
+    }
 
     #[test]
     fn bound_shape_and_derivatives() {

@@ -1,4 +1,4 @@
-//! Figures of a Monte Carlo campaign (issue 5), drawn by the same renderer
+//! Figures of a Monte Carlo campaign, drawn by the same renderer
 //! as the paper's figure set:
 //!
 //! | file (`.png` and `.svg`) | what it shows |
@@ -192,11 +192,7 @@ pub fn write_campaign_figures(
             dir: dir.to_path_buf(),
         });
     }
-    crate::font::register(dir)?;
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    crate::render::prepare_dir(dir)?;
     let names: Vec<&str> = series.iter().map(|s| s.label).collect();
     let rows: Vec<Vec<Plot>> = panels
         .chunks(2)

@@ -123,6 +123,7 @@ fn child(parent: &str, field: &str, meaning: &str) -> Option<&'static str> {
         ("ControllerSection", "observer") => "ObserverBandwidths",
         ("ControllerSection", "barrier") => "BarrierBound",
         ("ControllerSection", "smc") => "SmcGains",
+        ("ControllerSection", "guidance") => "GuidanceOptions",
         ("Actuators", _) => "ActuatorSpec",
         ("ActuatorSpec", "faults") => "Fault",
         ("Sensors", _) => "SensorSpec",

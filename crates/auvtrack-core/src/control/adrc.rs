@@ -1,5 +1,5 @@
 //! Backstepping active-disturbance-rejection controller with a time-varying
-//! barrier Lyapunov function on the position error (spec H).
+//! barrier Lyapunov function on the position error (docs/model.md §13).
 
 use alloc::borrow::Cow;
 use alloc::string::String;
@@ -12,7 +12,7 @@ use super::{
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
 
-/// Backstepping ADRC (spec H): kinematic steps 1–5 with the BLF weight W and
+/// Backstepping ADRC (docs/model.md §13): kinematic steps 1–5 with the BLF weight W and
 /// k̄, RLESO estimates D̂ compensated in step 6 and in the sway/heave
 /// accelerations of steps 2–3.
 #[derive(Clone, Copy, Debug)]
@@ -49,21 +49,23 @@ impl Controller for BacksteppingAdrc {
     }
 
     fn channel_names(&self) -> Vec<String> {
-        Telemetry::channel_names()
+        self.shared.channel_names()
     }
 
     fn channels(&self, out: &mut [f64]) {
-        self.shared.telemetry.write_channels(out);
+        self.shared.channels(out);
     }
 
     /// The BLF is undefined once the measured position error reaches kb(t)
-    /// (docs/model.md §12): the run cannot go on.
+    /// (docs/model.md §12): the run cannot go on, unless the quadratic
+    /// fallback steers on (§13.5).
     fn stop_request(&self) -> Option<StopRequest> {
         let tm = &self.shared.telemetry;
-        tm.barrier.lost.then(|| StopRequest {
+        let stop = self.shared.config.barrier.on_loss == crate::barrier::BarrierFallback::Stop;
+        (stop && tm.barrier.lost).then(|| StopRequest {
             constraint: Cow::Owned(alloc::format!(
                 "its barrier was lost: the measured position error |e| = {:.4} m reached kb = {:.4} m",
-                tm.errors.norm_sq().sqrt(),
+                crate::math::sqrt(tm.errors.norm_sq()),
                 tm.barrier.kb
             )),
         })

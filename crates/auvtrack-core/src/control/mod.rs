@@ -1,4 +1,4 @@
-//! Trajectory-tracking controllers (spec H and J).
+//! Trajectory-tracking controllers (docs/model.md §13, §14).
 //!
 //! Both controllers share the kinematic backstepping steps 1–5
 //! ([`backstepping`]) and the tracking differentiators; they differ in the
@@ -8,10 +8,14 @@
 
 mod adrc;
 pub mod backstepping;
+pub mod guidance;
 mod smc;
 
 pub use adrc::BacksteppingAdrc;
-pub use backstepping::{KinematicInputs, VirtualControls, virtual_controls};
+pub use backstepping::{
+    KinematicInputs, VirtualControls, guided_virtual_controls, virtual_controls,
+};
+pub use guidance::{AngleDerivative, AsinSaturation, GuidanceOptions};
 pub use smc::{BacksteppingSmc, SmcGains};
 
 use alloc::borrow::Cow;
@@ -123,7 +127,7 @@ pub trait BacksteppingTelemetry {
     fn telemetry(&self) -> &Telemetry;
 }
 
-/// Backstepping gains (spec H, K). `Default` is the paper scenario's set.
+/// Backstepping gains (docs/model.md §13, §15). `Default` is the paper scenario's set.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -167,7 +171,7 @@ impl Default for BacksteppingGains {
     }
 }
 
-/// Tracking-differentiator parameters (spec I): acceleration factors R1
+/// Tracking-differentiator parameters (docs/model.md §9): acceleration factors R1
 /// (u_d), R2 (q_d), R3 (r_d) and the filter factor h0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -194,7 +198,7 @@ impl Default for TdParams {
     }
 }
 
-/// RLESO bandwidths per channel (spec D). `Default`: 10 rad/s each.
+/// RLESO bandwidths per channel (docs/model.md §8). `Default`: 10 rad/s each.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -244,6 +248,8 @@ pub struct BacksteppingConfig {
     pub observer: ObserverBandwidths,
     /// Time-varying bound (used by the ADRC; reported by both).
     pub barrier: BarrierBound,
+    /// Options of the kinematic steps (`docs/model.md` §13.1–13.4).
+    pub guidance: GuidanceOptions,
 }
 
 impl BacksteppingConfig {
@@ -267,23 +273,13 @@ impl BacksteppingConfig {
     }
 
     /// Every broken rule: finite, positive gains, step, TD factors and
-    /// bandwidths; h0 ≥ h (spec N.3); ω h < 2 (forward-Euler RLESO); σmax in
+    /// bandwidths; h0 ≥ h (docs/model.md §16); ω h < 2 (forward-Euler RLESO); σmax in
     /// (0, 1); 0 < kb∞ < kb0; λ ≥ 0; β > 0.
     pub fn problems(&self) -> Vec<InvalidParameter> {
         let g = &self.gains;
         let w = &self.observer;
         let mut out = Vec::new();
-        let mut check = |key, value: f64, ok: bool, rule| {
-            if !value.is_finite() {
-                out.push(InvalidParameter {
-                    key,
-                    value,
-                    rule: Rule::Finite,
-                });
-            } else if !ok {
-                out.push(InvalidParameter { key, value, rule });
-            }
-        };
+        let mut check = |key, value, ok, rule| check_rule(&mut out, key, value, ok, rule);
         let positive = [
             ("h", self.h),
             ("gains.k1", g.k1),
@@ -348,9 +344,29 @@ impl BacksteppingConfig {
             !(h0 > 0.0 && self.h > 0.0) || h0 >= self.h,
             Rule::AtLeastStep { h: self.h },
         );
+        out.extend(self.guidance.problems(g.sigma_max));
         // A non-finite value is reported once, under its first rule.
         out.dedup_by(|a, b| a.key == b.key && a.rule == b.rule);
         out
+    }
+}
+
+/// Record a broken rule: `value` not finite, or `ok` false with `rule`.
+pub(crate) fn check_rule(
+    out: &mut Vec<InvalidParameter>,
+    key: &'static str,
+    value: f64,
+    ok: bool,
+    rule: Rule,
+) {
+    if !value.is_finite() {
+        out.push(InvalidParameter {
+            key,
+            value,
+            rule: Rule::Finite,
+        });
+    } else if !ok {
+        out.push(InvalidParameter { key, value, rule });
     }
 }
 
@@ -359,11 +375,11 @@ impl BacksteppingConfig {
 pub struct Telemetry {
     /// τ\[k\] as computed.
     pub command: Command,
-    /// Desired attitude and speed (spec E.2).
+    /// Desired attitude and speed (docs/model.md §10).
     pub desired: DesiredMotion,
-    /// Body-frame errors (spec F).
+    /// Body-frame errors (docs/model.md §11).
     pub errors: BodyErrors,
-    /// Barrier terms (spec G); for the SMC the quadratic-Lyapunov values.
+    /// Barrier terms (docs/model.md §12); for the SMC the quadratic-Lyapunov values.
     pub barrier: BarrierTerms,
     /// RLESO estimates D̂\[k\] (computed by both controllers, used by the ADRC only).
     pub d_hat: [f64; 5],
@@ -373,6 +389,9 @@ pub struct Telemetry {
     pub filtered: [f64; 3],
     /// TD outputs v2 (derivatives) for (u_d, q_d, r_d).
     pub filtered_rates: [f64; 3],
+    /// The ADRC's kinematic steps used the quadratic fallback terms
+    /// (`docs/model.md` §13.5); always false for the SMC.
+    pub barrier_fallback: bool,
 }
 
 impl Telemetry {
@@ -405,6 +424,21 @@ impl Telemetry {
     /// [`Self::CHANNELS`] as owned names.
     pub fn channel_names() -> Vec<String> {
         Self::CHANNELS.iter().map(|c| c.to_string()).collect()
+    }
+
+    /// The channels of the guidance options (docs/model.md §13.3, §13.5),
+    /// after [`Self::CHANNELS`], in the order of [`Self::write_guidance_channels`].
+    pub const GUIDANCE_CHANNELS: [&'static str; 3] =
+        ["loop_gain_psi", "loop_gain_theta", "barrier_fallback"];
+
+    /// The values of [`Self::GUIDANCE_CHANNELS`] (the fallback flag as 0 or 1).
+    pub fn write_guidance_channels(&self, out: &mut [f64]) {
+        let v = &self.virtuals;
+        out[..3].copy_from_slice(&[
+            v.loop_gain_psi,
+            v.loop_gain_theta,
+            f64::from(u8::from(self.barrier_fallback)),
+        ]);
     }
 
     /// The values of [`Self::CHANNELS`]; `out` holds at least 20 values.
@@ -466,9 +500,12 @@ impl Telemetry {
                 dpsie_star: c[19],
                 theta_tilde: state.theta - c[16],
                 psi_tilde: crate::math::wrap(errors.psi_e - c[17]),
+                loop_gain_psi: f64::NAN,
+                loop_gain_theta: f64::NAN,
             },
             filtered: [c[10], c[11], c[12]],
             filtered_rates: [c[13], c[14], c[15]],
+            barrier_fallback: false,
         }
     }
 }
@@ -483,15 +520,19 @@ pub(crate) struct SharedState {
     pub observers: Option<crate::observer::RlesoBank>,
     pub last_nu: [f64; 5],
     pub last_drift: [f64; 5],
+    /// TDs on ψe*, θ* (`guidance.derivative = "td"`, `docs/model.md` §13.3).
+    pub angle_tds: [crate::td::TrackingDifferentiator; 2],
+    /// The barrier fallback was engaged at the last step (§13.5).
+    pub fallback: bool,
     pub telemetry: Telemetry,
 }
 
 /// Which Lyapunov design the kinematic steps follow.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Design {
-    /// Time-varying BLF, D̂_v and D̂_w in the sway/heave accelerations (spec H).
+    /// Time-varying BLF, D̂_v and D̂_w in the sway/heave accelerations (docs/model.md §13).
     Adrc,
-    /// Quadratic Lyapunov function, nominal sway/heave accelerations (spec J).
+    /// Quadratic Lyapunov function, nominal sway/heave accelerations (docs/model.md §14).
     Smc,
 }
 
@@ -510,11 +551,13 @@ impl SharedState {
             observers: None,
             last_nu: [0.0; 5],
             last_drift: [0.0; 5],
+            angle_tds: [td(config.guidance.angle_td_r); 2],
+            fallback: false,
             telemetry: Telemetry::default(),
         })
     }
 
-    /// Steps 1–5 and the TD updates for sample k (spec K order): RLESO
+    /// Steps 1–5 and the TD updates for sample k (docs/model.md §15 order): RLESO
     /// output, E, F, G quantities, virtual controls, TDs. Leaves the
     /// telemetry filled except for the command.
     pub fn kinematic_step(&mut self, t: f64, s: &State, rp: &ReferencePoint, design: Design) {
@@ -528,24 +571,40 @@ impl SharedState {
         // The body errors already hold sin θ: the drift reuses it.
         let drift = self.nominal.drift(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
-            Design::Adrc => (
-                BarrierTerms::blf(
+            Design::Adrc => {
+                let blf = BarrierTerms::blf(
                     &self.config.barrier,
                     t,
                     errors.norm_sq(),
                     self.config.gains.beta,
-                ),
-                drift[1] + d_hat[1],
-                drift[2] + d_hat[2],
-            ),
+                );
+                // §13.5: quadratic terms near the bound, with hysteresis.
+                self.fallback = self
+                    .config
+                    .barrier
+                    .on_loss
+                    .engaged(self.fallback, blf.ratio);
+                (
+                    if self.fallback {
+                        BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq())
+                    } else {
+                        blf
+                    },
+                    drift[1] + d_hat[1],
+                    drift[2] + d_hat[2],
+                )
+            }
             Design::Smc => (
                 BarrierTerms::quadratic(&self.config.barrier, t, errors.norm_sq()),
                 drift[1],
                 drift[2],
             ),
         };
-        let virtuals = virtual_controls(
+        // §13.3: the Coriolis couplings of v̇̂, ŵ̇ to r, q.
+        let coupling = self.nominal.m11 * nu[0];
+        let virtuals = guided_virtual_controls(
             &self.config.gains,
+            &self.config.guidance,
             &KinematicInputs {
                 state: s,
                 desired: &desired,
@@ -553,7 +612,10 @@ impl SharedState {
                 barrier: &barrier,
                 dv_hat,
                 dw_hat,
+                dv_hat_dr: -coupling / self.nominal.m22,
+                dw_hat_dq: coupling / self.nominal.m33,
             },
+            Some(&mut self.angle_tds),
         );
         let targets = [virtuals.ud, virtuals.qd, virtuals.rd];
         let mut filtered = [0.0; 3];
@@ -572,10 +634,11 @@ impl SharedState {
             virtuals,
             filtered,
             filtered_rates,
+            barrier_fallback: self.fallback,
         };
     }
 
-    /// Step 6 (spec H, J): τ = m^n (v̇_dc − f^n − compensation − k ṽ − coupling)
+    /// Step 6 (docs/model.md §13, §14): τ = m^n (v̇_dc − f^n − compensation − k ṽ − coupling)
     /// for surge, pitch and yaw, where `compensation` is D̂ (ADRC) or the
     /// sliding-mode term (SMC), and the coupling terms W xe, θ̃, ψ̃/cθ cancel
     /// the cross products of the Lyapunov derivative.
@@ -609,6 +672,31 @@ impl SharedState {
         command
     }
 
+    /// Whether the guidance channels are reported: only with options other
+    /// than the paper's, so a default run records exactly the paper's columns.
+    pub fn reports_guidance(&self) -> bool {
+        self.config.guidance != GuidanceOptions::default()
+            || self.config.barrier.on_loss != crate::barrier::BarrierFallback::Stop
+    }
+
+    /// [`Controller::channel_names`] of both designs.
+    pub fn channel_names(&self) -> Vec<String> {
+        let mut names = Telemetry::channel_names();
+        if self.reports_guidance() {
+            names.extend(Telemetry::GUIDANCE_CHANNELS.iter().map(|c| c.to_string()));
+        }
+        names
+    }
+
+    /// [`Controller::channels`] of both designs.
+    pub fn channels(&self, out: &mut [f64]) {
+        self.telemetry.write_channels(out);
+        if self.reports_guidance() {
+            let n = Telemetry::CHANNELS.len();
+            self.telemetry.write_guidance_channels(&mut out[n..]);
+        }
+    }
+
     /// Velocity errors (ũ, q̃, r̃) of the last step: the sliding variables of the SMC.
     pub fn velocity_errors(&self, s: &State) -> [f64; 3] {
         let tm = &self.telemetry;
@@ -619,7 +707,7 @@ impl SharedState {
         ]
     }
 
-    /// Advance the RLESO bank with the applied input (spec D, K).
+    /// Advance the RLESO bank with the applied input (docs/model.md §8, §15).
     pub fn observe(&mut self, applied: &Command) {
         if let Some(bank) = self.observers.as_mut() {
             let b = self.nominal.input_gain();
