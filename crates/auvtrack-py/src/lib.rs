@@ -6,7 +6,10 @@
 //! metrics, statistics) and every file format is `auvtrack-sim`'s and
 //! `auvtrack-core`'s (docs/model.md); this crate converts arguments and
 //! results, releases the GIL while the Rust loop runs, turns Ctrl-C into
-//! `KeyboardInterrupt` and a Rust panic into a Python exception.
+//! `KeyboardInterrupt` and a Rust panic into a Python exception. A
+//! controller written in Python runs on the same loop as an
+//! `auvtrack_core::Controller` that calls into it (the `controller`
+//! module); `Remus100` exposes the REMUS 100 equations of motion.
 //!
 //! Built by maturin from `python/pyproject.toml` (`pip install ./python`);
 //! not a default workspace member, so `cargo test` needs no Python.
