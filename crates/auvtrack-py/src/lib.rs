@@ -6,14 +6,19 @@
 //! metrics, statistics) and every file format is `auvtrack-sim`'s and
 //! `auvtrack-core`'s (docs/model.md); this crate converts arguments and
 //! results, releases the GIL while the Rust loop runs, turns Ctrl-C into
-//! `KeyboardInterrupt` and a Rust panic into a Python exception.
+//! `KeyboardInterrupt` and a Rust panic into a Python exception. A
+//! controller written in Python runs on the same loop as an
+//! `auvtrack_core::Controller` that calls into it (the `controller`
+//! module); `Remus100` exposes the REMUS 100 equations of motion.
 //!
 //! Built by maturin from `python/pyproject.toml` (`pip install ./python`);
 //! not a default workspace member, so `cargo test` needs no Python.
 
 mod blocks;
+mod controller;
 mod guard;
 mod mc;
+mod remus;
 mod run;
 mod scenario;
 
@@ -45,9 +50,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<guard::ScenarioError>())?;
     m.add_class::<scenario::PyScenario>()?;
     m.add_class::<run::RunResult>()?;
+    m.add_class::<controller::PyReference>()?;
     m.add_class::<mc::McResult>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
+    m.add_class::<remus::PyRemus100>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;
