@@ -17,7 +17,7 @@ def test_version_and_builtins(root):
     cargo = (root / "Cargo.toml").read_text()
     assert f'version = "{at.__version__}"' in cargo
     names = at.builtin_scenarios()
-    assert names[:2] == ["paper", "paper-mc"] and "line" in names
+    assert names[:3] == ["paper", "paper-mc", "line"]
     assert set(names) == {p.stem for p in (root / "scenarios").glob("*.toml")} & set(names)
     for n in names:
         assert at.Scenario.builtin(n).name == n
