@@ -1,4 +1,4 @@
-//! Issue 4: actuator limits and faults, sensor imperfections, sampled-data
+//! Actuator limits and faults, sensor imperfections, sampled-data
 //! timing and ocean current — each off by default, each in the simulation
 //! layer, each checked against a property that can be derived by hand.
 
