@@ -10,10 +10,12 @@
 
 pub mod actuator;
 pub mod disk;
+mod distribution;
 pub mod ending;
 pub mod error;
 mod keypath;
 pub mod keys;
+mod load;
 mod locate;
 pub mod metrics;
 pub mod montecarlo;

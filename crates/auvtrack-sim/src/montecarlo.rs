@@ -49,12 +49,9 @@
 //!
 //! Statistics, files and merging are in the submodules re-exported here.
 
-mod distribution;
 mod files;
-use crate::keypath;
 mod stats;
 
-use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
@@ -71,14 +68,17 @@ use crate::metrics::{MetricValue, MetricsRecorder};
 use crate::record::{CsvRecorder, Recorder};
 use crate::runner::{ControllerKind, EndReason, RunError};
 use crate::scenario::Scenario;
+use crate::validate;
 
-pub use distribution::{Distribution, MIN_TRUNCATED_MASS, NormalSpec};
+pub use crate::distribution::{Distribution, MIN_TRUNCATED_MASS, NormalSpec};
+pub(crate) use crate::keypath::kind as value_kind;
+pub use crate::keypath::{KeyPath, PathError, Segment};
+pub use crate::scenario::MonteCarloSpec;
+pub use crate::validate::Parameter;
 pub use files::{
     ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, TRACES_DIR, merge,
     write_results,
 };
-pub(crate) use keypath::kind as value_kind;
-pub use keypath::{KeyPath, PathError, Segment};
 pub use stats::{
     ControllerSummary, Envelope, EnvelopePoint, PairedSummary, ParameterSummary, Stats, Summary,
     quantile,
@@ -88,32 +88,6 @@ pub use stats::{
 /// (rounded to a whole number of control periods).
 pub const ENVELOPE_STEP: f64 = 1.0;
 
-/// The `[montecarlo]` table: key path → distribution. Empty (and then not
-/// serialized) unless the scenario declares a campaign.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct MonteCarloSpec {
-    /// The varied values, by key path, in draw order.
-    pub parameters: BTreeMap<String, Distribution>,
-}
-
-impl MonteCarloSpec {
-    /// True when nothing is varied.
-    pub fn is_empty(&self) -> bool {
-        self.parameters.is_empty()
-    }
-}
-
-/// One varied scenario value.
-#[derive(Clone, Debug)]
-pub struct Parameter {
-    /// Its key path as written.
-    pub key: String,
-    /// Its distribution.
-    pub distribution: Distribution,
-    path: KeyPath,
-}
-
 /// A checked campaign: the base scenario and its parameters, ready to draw.
 #[derive(Clone, Debug)]
 pub struct Campaign {
@@ -122,128 +96,23 @@ pub struct Campaign {
     parameters: Vec<Parameter>,
 }
 
-/// The `Problem` key of a `[montecarlo]` entry.
-fn entry_key(key: &str) -> String {
-    format!("montecarlo.{key}")
-}
-
 impl Campaign {
     /// Check the scenario's `[montecarlo]` table against the scenario (see
     /// the module doc); every problem is collected, each naming its entry.
     /// An invalid base scenario gives its own problems.
     pub fn new(scenario: &Scenario) -> Result<Self, Vec<Problem>> {
-        let base = Scenario {
-            montecarlo: MonteCarloSpec::default(),
-            ..scenario.clone()
-        };
-        base.validate()?;
-        let tree = toml::Value::try_from(&base).map_err(|e| {
-            vec![Problem::new(
-                "montecarlo",
-                "?",
-                format!("the scenario cannot be represented as TOML: {e}"),
-            )]
-        })?;
-        let mut campaign = Self {
-            base,
-            tree,
-            parameters: Vec::new(),
-        };
-        let mut problems = Vec::new();
-        for (key, distribution) in &scenario.montecarlo.parameters {
-            match campaign.check(key, distribution) {
-                Ok(path) => campaign.parameters.push(Parameter {
-                    key: key.clone(),
-                    distribution: distribution.clone(),
-                    path,
-                }),
-                Err(reason) => problems.push(Problem::new(entry_key(key), distribution, reason)),
-            }
-        }
-        if problems.is_empty() {
-            Ok(campaign)
-        } else {
-            Err(problems)
-        }
-    }
-
-    /// The checks of one entry; the reason of the first that fails.
-    fn check(&self, key: &str, distribution: &Distribution) -> Result<KeyPath, String> {
-        if let Some(reason) = distribution.problem() {
-            return Err(reason);
-        }
-        let path = KeyPath::parse(key).map_err(|e| format!("the key {e}"))?;
-        if matches!(path.segments().first(), Some(Segment::Key(k)) if k == "montecarlo") {
-            return Err("a campaign cannot vary its own `[montecarlo]` table".into());
-        }
-        let integer = match path.get(&self.tree) {
-            Ok(Some(toml::Value::Integer(_))) => true,
-            Ok(Some(toml::Value::Float(_))) => false,
-            Ok(None) => {
-                if let Some(reason) = self.unknown_key(&path) {
-                    return Err(reason);
-                }
-                false
-            }
-            Ok(Some(other)) => {
-                return Err(format!(
-                    "`{key}` holds {}, not a number",
-                    keypath::kind(other)
-                ));
-            }
-            Err(e) => return Err(format!("`{key}`: {e}")),
-        };
-        if integer && !distribution.is_whole() {
-            return Err(format!(
-                "`{key}` is a whole number: declare it as `{{ choice = [...] }}` of whole numbers"
-            ));
-        }
-        for probe in distribution.probes() {
-            if let Err(problems) = self.scenario_with(&[(&path, probe)]) {
-                let what = if distribution.is_bounded() {
-                    "the support includes invalid values"
-                } else {
-                    "the support includes invalid values (an untruncated normal reaches any value: \
-                     bound it with `min`/`max`)"
-                };
-                // A problem of the entry's own key is its reason alone.
-                let broken: Vec<String> = problems
-                    .iter()
-                    .map(|p| {
-                        if p.key == key {
-                            p.reason.clone()
-                        } else {
-                            p.to_string()
-                        }
-                    })
-                    .collect();
-                return Err(format!(
-                    "{what}: with `{key}` = {probe}: {}",
-                    broken.join("; ")
-                ));
-            }
-        }
-        Ok(path)
-    }
-
-    /// Why `path`, absent from the serialized base scenario, is no scenario
-    /// key at all (`controller.gains.k9`), with the closest valid key; `None`
-    /// for an optional key left out (`controller.td.h0`).
-    fn unknown_key(&self, path: &KeyPath) -> Option<String> {
-        let mut tree = self.tree.clone();
-        path.set(&mut tree, 1.0).ok()?;
-        let err = Scenario::deserialize(tree).err()?;
-        let message = err.message().trim_end();
-        message.starts_with("unknown field").then(|| {
-            let hint = crate::error::did_you_mean(message).unwrap_or_else(|| message.to_string());
-            format!("`{path}` does not exist: {hint}")
+        let checked = validate::campaign(scenario)?;
+        Ok(Self {
+            base: checked.base,
+            tree: checked.tree,
+            parameters: checked.parameters,
         })
     }
 
     /// The base scenario with `values` written at their paths, read back
     /// and validated.
     fn scenario_with(&self, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
-        read_back(self.tree.clone(), values)
+        validate::read_back(self.tree.clone(), values)
     }
 
     /// The base scenario (without the `[montecarlo]` table).
@@ -322,40 +191,6 @@ impl Campaign {
     }
 }
 
-/// `tree` (a scenario as TOML) with `values` written at their paths, read
-/// back into a scenario and validated.
-fn read_back(mut tree: toml::Value, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
-    for (path, value) in values {
-        path.set(&mut tree, *value)
-            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
-    }
-    // Finiteness on the tree itself, which saves serializing the
-    // scenario again for `Scenario::validate` (most of a draw's cost).
-    let mut problems = Vec::new();
-    crate::validate::non_finite_in_tree(&tree, &mut problems);
-    if !problems.is_empty() {
-        return Err(problems);
-    }
-    let scenario = Scenario::deserialize(tree).map_err(|e| {
-        let key = match values {
-            [(path, _)] => path.as_str().to_string(),
-            _ => "montecarlo".to_string(),
-        };
-        let value = values
-            .iter()
-            .map(|(_, v)| v.to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
-        vec![Problem::new(
-            key,
-            value,
-            format!("is not a scenario key: {}", e.message().trim_end()),
-        )]
-    })?;
-    scenario.validate_finite()?;
-    Ok(scenario)
-}
-
 /// `scenario` with each `(key path, value)` written, read back and
 /// validated as a scenario file would be (its `[montecarlo]` table, if
 /// any, included): the way to change numbers of a scenario by key path.
@@ -377,7 +212,7 @@ pub fn scenario_with_values(
         paths.push((path, *value));
     }
     let assignments: Vec<(&KeyPath, f64)> = paths.iter().map(|(p, v)| (p, *v)).collect();
-    read_back(tree, &assignments)
+    validate::read_back(tree, &assignments)
 }
 
 /// The random stream of run `run` of a campaign seeded `seed`.

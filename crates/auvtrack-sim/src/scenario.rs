@@ -1,11 +1,13 @@
-//! Scenario files: the typed description of one study (every number of spec
-//! sections B, C, E, G, H/J and K), read from TOML and validated.
+//! Scenario files: the typed description of one study (every number of
+//! docs/model.md §5–§15 is a key). Reading one from TOML, a file or a
+//! built-in name is [`Scenario::from_toml`] / [`Scenario::load`]; its rules
+//! are [`Scenario::validate`].
 //!
 //! Every key is optional; an omitted key takes the paper scenario's value,
 //! so `Scenario::default()` *is* the paper scenario and an empty file is a
 //! valid scenario. Unknown keys are errors.
 
-use std::path::Path;
+use std::collections::BTreeMap;
 
 use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
 use auvtrack_core::remus100::{
@@ -19,8 +21,7 @@ use auvtrack_core::{
 use serde::{Deserialize, Serialize};
 
 use crate::actuator::Actuators;
-use crate::error::{Problem, ScenarioError};
-use crate::montecarlo::MonteCarloSpec;
+use crate::distribution::Distribution;
 use crate::sensor::Sensors;
 
 /// One complete study.
@@ -79,6 +80,22 @@ impl Default for Scenario {
             current: OceanCurrent::default(),
             montecarlo: MonteCarloSpec::default(),
         }
+    }
+}
+
+/// The `[montecarlo]` table: key path → distribution. Empty (and then not
+/// serialized) unless the scenario declares a campaign.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct MonteCarloSpec {
+    /// The varied values, by key path, in draw order.
+    pub parameters: BTreeMap<String, Distribution>,
+}
+
+impl MonteCarloSpec {
+    /// True when nothing is varied.
+    pub fn is_empty(&self) -> bool {
+        self.parameters.is_empty()
     }
 }
 
@@ -458,115 +475,6 @@ pub const BUILTIN: &[(&str, &str)] = &[
 ];
 
 impl Scenario {
-    /// Parse TOML text; `origin` names the source (file path or `builtin:NAME`) in errors.
-    ///
-    /// An omitted `name` or `description` is the paper's, as every other
-    /// key; [`Self::load`] names a file's scenario after the file instead.
-    ///
-    /// ```
-    /// use auvtrack_sim::Scenario;
-    ///
-    /// let s = Scenario::from_toml("[initial]\nz = 2.0\n", "deeper.toml").unwrap();
-    /// assert_eq!(s.initial.z, 2.0);
-    /// assert_eq!(s.initial.u, Scenario::default().initial.u, "other keys: the paper's");
-    /// ```
-    pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        Self::parse(text, origin, None)
-    }
-
-    /// [`Self::from_toml`] of the text of the scenario file `path`: a file
-    /// without `name` is named after its file stem (`stiff.toml` →
-    /// `stiff`), and one without `description` says that it derives from the
-    /// `paper` scenario, so that it never passes for the paper study (nor
-    /// overwrites `runs/paper/`).
-    ///
-    /// ```
-    /// use auvtrack_sim::Scenario;
-    ///
-    /// let s = Scenario::from_file_text("[controller.observer]\nu = 20.0\n", "studies/stiff.toml")
-    ///     .unwrap();
-    /// assert_eq!(s.name, "stiff");
-    /// assert!(s.description.contains("`paper`"), "{}", s.description);
-    /// ```
-    pub fn from_file_text(text: &str, path: &str) -> Result<Self, ScenarioError> {
-        Self::parse(text, path, Some(path))
-    }
-
-    /// Deserialize, name after `file` (when given) what the text leaves
-    /// unnamed, then validate.
-    fn parse(text: &str, origin: &str, file: Option<&str>) -> Result<Self, ScenarioError> {
-        let mut scenario: Scenario = crate::error::deserialize_toml(text, origin)
-            .map_err(|e| crate::locate::in_trajectory(text, e))?;
-        if let Some(file) = file {
-            scenario.name_after_file(text, file);
-        }
-        scenario
-            .validate()
-            .map_err(|problems| ScenarioError::Invalid {
-                origin: origin.to_string(),
-                problems,
-            })?;
-        Ok(scenario)
-    }
-
-    /// The defaults of a file's `name` and `description`, for the keys the
-    /// (already parsed) `text` does not set.
-    fn name_after_file(&mut self, text: &str, file: &str) {
-        let set: toml::Table = toml::from_str(text).unwrap_or_default();
-        let stem = Path::new(file)
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned());
-        if !set.contains_key("name") {
-            if let Some(stem) = &stem {
-                self.name.clone_from(stem);
-            }
-        }
-        if !set.contains_key("description") {
-            let shown = Path::new(file)
-                .file_name()
-                .map_or_else(|| file.to_string(), |n| n.to_string_lossy().into_owned());
-            self.description = format!(
-                "derived from the built-in `paper` scenario: the keys set in {shown} changed, every other key the paper's"
-            );
-        }
-    }
-
-    /// Load a scenario from a file path, or a built-in one by name (see
-    /// [`Self::from_file_text`] for the name of a file's scenario). A name
-    /// that is neither gives [`ScenarioError::NotFound`] with the closest
-    /// built-in name.
-    pub fn load(name_or_path: &str) -> Result<Self, ScenarioError> {
-        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == name_or_path) {
-            return Self::from_toml(text, &format!("builtin:{name}"));
-        }
-        let path = Path::new(name_or_path);
-        if !path.exists() {
-            return Err(ScenarioError::NotFound {
-                name: name_or_path.to_string(),
-                builtins: BUILTIN.iter().map(|(n, _)| (*n).to_string()).collect(),
-            });
-        }
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            origin: name_or_path.to_string(),
-            source,
-        })?;
-        Self::from_file_text(&text, name_or_path)
-    }
-
-    /// The TOML text of the built-in scenario `name` (what `auvtrack
-    /// scenario show` prints), or [`ScenarioError::NoBuiltin`] naming the
-    /// closest built-in name.
-    pub fn builtin_text(name: &str) -> Result<&'static str, ScenarioError> {
-        BUILTIN
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, text)| *text)
-            .ok_or_else(|| ScenarioError::NoBuiltin {
-                name: name.to_string(),
-                builtins: BUILTIN.iter().map(|(n, _)| (*n).to_string()).collect(),
-            })
-    }
-
     /// The fully resolved scenario as TOML (re-runnable).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serializes to TOML")
@@ -633,36 +541,6 @@ impl Scenario {
             observer: c.observer,
             barrier: c.barrier,
             guidance: c.guidance,
-        }
-    }
-
-    /// Every physical and numerical rule the scenario must satisfy before it
-    /// is run; all problems are collected, each with its key path.
-    pub fn validate(&self) -> Result<(), Vec<Problem>> {
-        let mut problems = Vec::new();
-        crate::validate::non_finite_numbers(self, &mut problems);
-        if problems.is_empty() {
-            self.validate_finite()
-        } else {
-            Err(problems)
-        }
-    }
-
-    /// The rules of [`Self::validate`] other than finiteness, for a
-    /// scenario already known to hold only finite numbers (a Monte Carlo
-    /// draw, checked on its TOML tree before it was read).
-    pub(crate) fn validate_finite(&self) -> Result<(), Vec<Problem>> {
-        let mut problems = Vec::new();
-        crate::validate::physical_rules(self, &mut problems);
-        if problems.is_empty() && !self.montecarlo.is_empty() {
-            if let Err(campaign) = crate::montecarlo::Campaign::new(self) {
-                problems.extend(campaign);
-            }
-        }
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(problems)
         }
     }
 }

@@ -1,4 +1,8 @@
-//! Physical and numerical rules a scenario must satisfy before it runs.
+//! Physical and numerical rules a scenario must satisfy before it runs
+//! ([`Scenario::validate`]), and the rules of its `[montecarlo]` table
+//! ([`campaign`]).
+
+mod campaign;
 
 use std::f64::consts::TAU;
 
@@ -13,6 +17,9 @@ use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, contr
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
 
+pub use campaign::Parameter;
+pub(crate) use campaign::{campaign, read_back};
+
 /// Samples of the reference checked for a vanishing horizontal speed.
 const SPEED_SAMPLES: u32 = 2000;
 /// Horizontal reference speed below which ψd counts as undefined \[m/s\].
@@ -23,6 +30,38 @@ const MAX_INITIAL_PITCH_DEG: f64 = 80.0;
 const MAX_SAMPLES: f64 = 1e9;
 /// Most plant RK4 steps per control period.
 const MAX_SUBSTEPS: u32 = 1000;
+
+impl Scenario {
+    /// Every physical and numerical rule the scenario must satisfy before it
+    /// is run; all problems are collected, each with its key path.
+    pub fn validate(&self) -> Result<(), Vec<Problem>> {
+        let mut problems = Vec::new();
+        non_finite_numbers(self, &mut problems);
+        if problems.is_empty() {
+            self.validate_finite()
+        } else {
+            Err(problems)
+        }
+    }
+
+    /// The rules of [`Self::validate`] other than finiteness, for a
+    /// scenario already known to hold only finite numbers (a Monte Carlo
+    /// draw, checked on its TOML tree before it was read).
+    pub(crate) fn validate_finite(&self) -> Result<(), Vec<Problem>> {
+        let mut problems = Vec::new();
+        physical_rules(self, &mut problems);
+        if problems.is_empty() && !self.montecarlo.is_empty() {
+            if let Err(campaign) = campaign(self) {
+                problems.extend(campaign);
+            }
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems)
+        }
+    }
+}
 
 /// Report every NaN or infinite number with its key path.
 pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {

@@ -1,0 +1,183 @@
+//! The rules of a scenario's `[montecarlo]` table, checked entry by entry
+//! against the scenario it varies (the list is in [`crate::montecarlo`]'s
+//! module doc), and the one way a drawn value enters a scenario: written
+//! into its TOML tree, read back and validated ([`read_back`]).
+
+use serde::Deserialize;
+
+use crate::distribution::Distribution;
+use crate::error::{Problem, did_you_mean};
+use crate::keypath::{self, KeyPath, Segment};
+use crate::scenario::{MonteCarloSpec, Scenario};
+
+/// One varied scenario value.
+#[derive(Clone, Debug)]
+pub struct Parameter {
+    /// Its key path as written.
+    pub key: String,
+    /// Its distribution.
+    pub distribution: Distribution,
+    pub(crate) path: KeyPath,
+}
+
+/// A `[montecarlo]` table found valid: the base scenario (without the
+/// table), the base as a TOML tree, and the entries in draw order.
+pub(crate) struct CheckedCampaign {
+    pub(crate) base: Scenario,
+    pub(crate) tree: toml::Value,
+    pub(crate) parameters: Vec<Parameter>,
+}
+
+/// Check `scenario`'s `[montecarlo]` table; every problem is collected,
+/// each naming its entry (`montecarlo.<key>`). An invalid base scenario
+/// gives its own problems.
+pub(crate) fn campaign(scenario: &Scenario) -> Result<CheckedCampaign, Vec<Problem>> {
+    let base = Scenario {
+        montecarlo: MonteCarloSpec::default(),
+        ..scenario.clone()
+    };
+    base.validate()?;
+    let tree = toml::Value::try_from(&base).map_err(|e| {
+        vec![Problem::new(
+            "montecarlo",
+            "?",
+            format!("the scenario cannot be represented as TOML: {e}"),
+        )]
+    })?;
+    let mut parameters = Vec::new();
+    let mut problems = Vec::new();
+    for (key, distribution) in &scenario.montecarlo.parameters {
+        match entry(&tree, key, distribution) {
+            Ok(path) => parameters.push(Parameter {
+                key: key.clone(),
+                distribution: distribution.clone(),
+                path,
+            }),
+            Err(reason) => problems.push(Problem::new(
+                format!("montecarlo.{key}"),
+                distribution,
+                reason,
+            )),
+        }
+    }
+    if problems.is_empty() {
+        Ok(CheckedCampaign {
+            base,
+            tree,
+            parameters,
+        })
+    } else {
+        Err(problems)
+    }
+}
+
+/// The checks of one entry against the base scenario's `tree`; the reason
+/// of the first that fails.
+fn entry(tree: &toml::Value, key: &str, distribution: &Distribution) -> Result<KeyPath, String> {
+    if let Some(reason) = distribution.problem() {
+        return Err(reason);
+    }
+    let path = KeyPath::parse(key).map_err(|e| format!("the key {e}"))?;
+    if matches!(path.segments().first(), Some(Segment::Key(k)) if k == "montecarlo") {
+        return Err("a campaign cannot vary its own `[montecarlo]` table".into());
+    }
+    let integer = match path.get(tree) {
+        Ok(Some(toml::Value::Integer(_))) => true,
+        Ok(Some(toml::Value::Float(_))) => false,
+        Ok(None) => {
+            if let Some(reason) = unknown_key(tree, &path) {
+                return Err(reason);
+            }
+            false
+        }
+        Ok(Some(other)) => {
+            return Err(format!(
+                "`{key}` holds {}, not a number",
+                keypath::kind(other)
+            ));
+        }
+        Err(e) => return Err(format!("`{key}`: {e}")),
+    };
+    if integer && !distribution.is_whole() {
+        return Err(format!(
+            "`{key}` is a whole number: declare it as `{{ choice = [...] }}` of whole numbers"
+        ));
+    }
+    for probe in distribution.probes() {
+        if let Err(problems) = read_back(tree.clone(), &[(&path, probe)]) {
+            let what = if distribution.is_bounded() {
+                "the support includes invalid values"
+            } else {
+                "the support includes invalid values (an untruncated normal reaches any value: \
+                 bound it with `min`/`max`)"
+            };
+            // A problem of the entry's own key is its reason alone.
+            let broken: Vec<String> = problems
+                .iter()
+                .map(|p| {
+                    if p.key == key {
+                        p.reason.clone()
+                    } else {
+                        p.to_string()
+                    }
+                })
+                .collect();
+            return Err(format!(
+                "{what}: with `{key}` = {probe}: {}",
+                broken.join("; ")
+            ));
+        }
+    }
+    Ok(path)
+}
+
+/// Why `path`, absent from the serialized base scenario `tree`, is no
+/// scenario key at all (`controller.gains.k9`), with the closest valid key;
+/// `None` for an optional key left out (`controller.td.h0`).
+fn unknown_key(tree: &toml::Value, path: &KeyPath) -> Option<String> {
+    let mut tree = tree.clone();
+    path.set(&mut tree, 1.0).ok()?;
+    let err = Scenario::deserialize(tree).err()?;
+    let message = err.message().trim_end();
+    message.starts_with("unknown field").then(|| {
+        let hint = did_you_mean(message).unwrap_or_else(|| message.to_string());
+        format!("`{path}` does not exist: {hint}")
+    })
+}
+
+/// `tree` (a scenario as TOML) with `values` written at their paths, read
+/// back into a scenario and validated.
+pub(crate) fn read_back(
+    mut tree: toml::Value,
+    values: &[(&KeyPath, f64)],
+) -> Result<Scenario, Vec<Problem>> {
+    for (path, value) in values {
+        path.set(&mut tree, *value)
+            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
+    }
+    // Finiteness on the tree itself, which saves serializing the
+    // scenario again for `Scenario::validate` (most of a draw's cost).
+    let mut problems = Vec::new();
+    super::non_finite_in_tree(&tree, &mut problems);
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let scenario = Scenario::deserialize(tree).map_err(|e| {
+        let key = match values {
+            [(path, _)] => path.as_str().to_string(),
+            _ => "montecarlo".to_string(),
+        };
+        let value = values
+            .iter()
+            .map(|(_, v)| v.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        vec![Problem::new(
+            key,
+            value,
+            format!("is not a scenario key: {}", e.message().trim_end()),
+        )]
+    })?;
+    scenario.validate_finite()?;
+    Ok(scenario)
+}
