@@ -36,24 +36,24 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "name",
         "-",
-        "short name, a folder name (no `/`); default output folder `runs/<name>`",
+        "short name (used for the default output folder `runs/<name>`); a folder name, no `/`",
     ),
     doc("description", "-", "one-line description"),
     // simulation
     doc(
         "simulation.step",
         "[s]",
-        "control period h (also the TD and RLESO step)",
+        "controller period h (also the TD and RLESO step)",
     ),
     doc(
         "simulation.duration",
         "[s]",
-        "simulated time T; samples k = 0 … round(T/h)",
+        "duration T; samples k = 0 … round(T/h)",
     ),
     doc(
         "simulation.substeps",
         "-",
-        "plant RK4 steps per control period (1 to 1000); the input is held",
+        "plant RK4 steps per control period (≥ 1); the input is held over the period; at most 1000",
     ),
     doc(
         "simulation.decimation",
@@ -63,7 +63,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "simulation.pitch_limit_deg",
         "[deg]",
-        "the run stops when |θ| reaches this angle",
+        "A run stops when |θ| reaches this angle (the kinematics are singular at 90°)",
     ),
     // model.nominal
     doc(
@@ -75,50 +75,50 @@ pub const KEYS: &[KeyDoc] = &[
     doc("model.nominal.m33", "[kg]", "heave inertia m − Z_ẇ"),
     doc("model.nominal.m55", "[kg·m²]", "pitch inertia I_y − M_q̇"),
     doc("model.nominal.m66", "[kg·m²]", "yaw inertia I_z − N_ṙ"),
-    doc("model.nominal.d11", "[kg/s]", "linear surge damping −X_u"),
-    doc("model.nominal.d22", "[kg/s]", "linear sway damping −Y_v"),
-    doc("model.nominal.d33", "[kg/s]", "linear heave damping −Z_w"),
+    doc("model.nominal.d11", "[kg/s]", "−X_u, linear surge damping"),
+    doc("model.nominal.d22", "[kg/s]", "−Y_v, linear sway damping"),
+    doc("model.nominal.d33", "[kg/s]", "−Z_w, linear heave damping"),
     doc(
         "model.nominal.d55",
         "[kg·m²/s]",
-        "linear pitch damping −M_q",
+        "−M_q, linear pitch damping",
     ),
-    doc("model.nominal.d66", "[kg·m²/s]", "linear yaw damping −N_r"),
+    doc("model.nominal.d66", "[kg·m²/s]", "−N_r, linear yaw damping"),
     doc(
         "model.nominal.du2",
         "[kg/m]",
-        "quadratic surge damping −X_u|u|",
+        "−X_u|u|, quadratic surge damping",
     ),
     doc(
         "model.nominal.dv2",
         "[kg/m]",
-        "quadratic sway damping −Y_v|v|",
+        "−Y_v|v|, quadratic sway damping",
     ),
     doc(
         "model.nominal.dw2",
         "[kg/m]",
-        "quadratic heave damping −Z_w|w|",
+        "−Z_w|w|, quadratic heave damping",
     ),
     doc(
         "model.nominal.dq2",
         "[kg·m²]",
-        "quadratic pitch damping −M_q|q|",
+        "−M_q|q|, quadratic pitch damping",
     ),
     doc(
         "model.nominal.dr2",
         "[kg·m²]",
-        "quadratic yaw damping −N_r|r|",
+        "−N_r|r|, quadratic yaw damping",
     ),
     doc(
         "model.nominal.gm",
         "[N·m]",
-        "pitch restoring coefficient ρ g ∇ GM_L (≥ 0)",
+        "ρ g ∇ GM_L, pitch restoring coefficient (≥ 0)",
     ),
     // model.true_factors
     doc(
         "model.true_factors.m11",
         "-",
-        "simulated plant m11 = factor × nominal m11",
+        "factor on m11: the simulated plant's m11 = factor × nominal m11",
     ),
     doc("model.true_factors.m22", "-", "factor on m22"),
     doc("model.true_factors.m33", "-", "factor on m33"),
@@ -159,7 +159,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "disturbance.<ch>.terms[i].kind",
         "-",
-        "`\"sin\"` or `\"cos\"`: amplitude · sin|cos(omega t + phase)",
+        "`sin` or `cos`: amplitude · sin|cos(omega t + phase), written `\"sin\"` or `\"cos\"`",
     ),
     // trajectory
     doc(
@@ -171,47 +171,47 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.omega",
         "[rad/s]",
-        "(helix) turn rate ω, positive turning from north to east",
+        "(helix) angular rate ω (positive: clockwise seen from above, i.e. turning from north to east)",
     ),
     doc(
         "trajectory.descent_rate",
         "[m/s]",
-        "(helix) depth rate, positive down",
+        "(helix) descent rate ż (positive: downwards)",
     ),
     doc(
         "trajectory.center",
         "[m]",
-        "(helix) centre [c_x, c_y, c_z]; c_z is the depth at t = 0",
+        "(helix) centre (c_x, c_y, c_z); c_z is the depth at t = 0, written [c_x, c_y, c_z]",
     ),
     doc(
         "trajectory.start",
         "[m]",
-        "(line) position [x, y, z] at t = 0",
+        "(line) position (x0, y0, z0) at t = 0, written [x0, y0, z0]",
     ),
     doc(
         "trajectory.heading",
         "[rad]",
-        "(line) course χ, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
+        "(line) horizontal course χ, measured from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "trajectory.speed",
         "[m/s]",
-        "(line) horizontal speed, must be positive",
+        "(line) horizontal speed V = ρd, must be positive",
     ),
     doc(
         "trajectory.depth_rate",
         "[m/s]",
-        "(line) depth rate, positive down",
+        "(line) depth rate ż (positive: downwards)",
     ),
     doc(
         "trajectory.interpolation",
         "-",
-        "(waypoints) `\"bounded_hermite\"` (default: C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
+        "(waypoints) how the waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
     ),
     doc(
         "trajectory.waypoints[i].t",
         "[s]",
-        "(waypoints) time of waypoint i; at least two, strictly increasing",
+        "(waypoints) time at which the reference passes the waypoint; at least two, strictly increasing",
     ),
     doc(
         "trajectory.waypoints[i].x",
@@ -232,12 +232,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "vehicle.kind",
         "-",
-        "`wl2` (the paper's 5-DOF model) or `remus100` (6-DOF REMUS 100 with propeller, rudder and stern planes, docs/remus100.md)",
+        "`wl2` (default) or `remus100`: the paper's 5-DOF model or the 6-DOF REMUS 100 with propeller, rudder and stern planes (docs/remus100.md)",
     ),
     doc(
         "vehicle.nominal_speed",
         "[m/s]",
-        "REMUS 100: design speed U0 of the controllers' nominal 5-DOF model (`Remus100::nominal_params`)",
+        "REMUS 100: the design speed U0 of the controllers' nominal 5-DOF model (`Remus100::nominal_params`, docs/remus100.md §7)",
     ),
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
@@ -245,86 +245,90 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "initial.theta",
         "[rad]",
-        "initial pitch, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)",
+        "pitch angle, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "initial.psi",
         "[rad]",
-        "initial yaw (unwrapped), from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
+        "yaw angle (unwrapped), from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc("initial.u", "[m/s]", "initial surge velocity"),
     doc("initial.v", "[m/s]", "initial sway velocity"),
     doc("initial.w", "[m/s]", "initial heave velocity"),
     doc("initial.q", "[rad/s]", "initial pitch rate"),
     doc("initial.r", "[rad/s]", "initial yaw rate"),
-    doc("initial.phi", "[rad]", "REMUS 100: initial roll"),
-    doc("initial.p", "[rad/s]", "REMUS 100: initial roll rate"),
+    doc("initial.phi", "[rad]", "roll angle (REMUS 100)"),
+    doc("initial.p", "[rad/s]", "roll rate (REMUS 100)"),
     doc(
         "initial.delta_r",
         "[rad]",
-        "REMUS 100: initial rudder state, within ±15°",
+        "rudder state (REMUS 100), within ±15°",
     ),
     doc(
         "initial.delta_s",
         "[rad]",
-        "REMUS 100: initial stern-plane state, within ±15°",
+        "stern-plane state (REMUS 100), within ±15°",
     ),
     doc(
         "initial.n",
         "[rpm]",
-        "REMUS 100: initial propeller state, within ±1525 rpm",
+        "propeller state (REMUS 100), within ±1525 rpm",
     ),
     doc(
         "controller.kind",
         "-",
-        "`backstepping` (the ADRC and the SMC) or `open_loop` (the schedule, no feedback; no barrier rule)",
+        "the backstepping ADRC/SMC pair (default) or an open-loop schedule: `backstepping` or `open_loop` (the schedule, no feedback; no barrier rule)",
     ),
     doc(
         "controller.schedule[i].t",
         "[s]",
-        "open loop: the row applies from the first sample at or after t (rows in time order)",
+        "open loop: time from which the row applies (from the first sample at or after t; rows in time order)",
     ),
     doc(
         "controller.schedule[i].tau_u",
         "[N]",
-        "open loop, WL-II: surge force of the row",
+        "open loop: surge force (WL-II) of the row",
     ),
     doc(
         "controller.schedule[i].tau_q",
         "[N·m]",
-        "open loop, WL-II: pitch moment of the row",
+        "open loop: pitch moment (WL-II) of the row",
     ),
     doc(
         "controller.schedule[i].tau_r",
         "[N·m]",
-        "open loop, WL-II: yaw moment of the row",
+        "open loop: yaw moment (WL-II) of the row",
     ),
     doc(
         "controller.schedule[i].delta_r",
         "[rad]",
-        "open loop, REMUS 100: rudder command of the row (bypasses the allocation)",
+        "open loop: rudder command (REMUS 100) of the row (bypasses the allocation)",
     ),
     doc(
         "controller.schedule[i].delta_s",
         "[rad]",
-        "open loop, REMUS 100: stern-plane command of the row",
+        "open loop: stern-plane command (REMUS 100) of the row",
     ),
     doc(
         "controller.schedule[i].n",
         "[rpm]",
-        "open loop, REMUS 100: propeller command of the row",
+        "open loop: propeller command (REMUS 100) of the row",
     ),
     // controller.gains
     doc(
         "controller.gains.k1",
         "[1/s]",
-        "x-error gain (surge virtual control)",
+        "x-channel (surge virtual control) gain",
     ),
-    doc("controller.gains.k2", "[1/s]", "y-error gain (desired yaw)"),
+    doc(
+        "controller.gains.k2",
+        "[1/s]",
+        "y-channel (desired yaw error) gain",
+    ),
     doc(
         "controller.gains.k3",
         "[1/s]",
-        "z-error gain (desired pitch)",
+        "z-channel (desired pitch) gain",
     ),
     doc("controller.gains.k4", "[1/s]", "pitch virtual-error gain"),
     doc("controller.gains.k5", "[1/s]", "yaw virtual-error gain"),
@@ -345,40 +349,48 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.td.r1",
         "[m/s³]",
-        "TD acceleration factor R1 (surge u_d)",
+        "TD acceleration factor: R1 for u_d (surge)",
     ),
     doc(
         "controller.td.r2",
         "[rad/s³]",
-        "TD acceleration factor R2 (pitch rate q_d)",
+        "TD acceleration factor: R2 for q_d (pitch rate)",
     ),
     doc(
         "controller.td.r3",
         "[rad/s³]",
-        "TD acceleration factor R3 (yaw rate r_d)",
+        "TD acceleration factor: R3 for r_d (yaw rate)",
     ),
     doc(
         "controller.td.h0",
         "[s]",
-        "TD filter factor h0, at least `simulation.step`",
+        "TD filter factor h0, ≥ h; left out (`None`): h0 = h, the controller step (`simulation.step`)",
     ),
     // controller.observer
     doc(
         "controller.observer.u",
         "[rad/s]",
-        "RLESO bandwidth, surge (ω·h < 2)",
+        "RLESO bandwidth of the surge channel, ω_u (ω·h < 2)",
     ),
-    doc("controller.observer.v", "[rad/s]", "RLESO bandwidth, sway"),
-    doc("controller.observer.w", "[rad/s]", "RLESO bandwidth, heave"),
+    doc(
+        "controller.observer.v",
+        "[rad/s]",
+        "RLESO bandwidth of the sway channel, ω_v",
+    ),
+    doc(
+        "controller.observer.w",
+        "[rad/s]",
+        "RLESO bandwidth of the heave channel, ω_w",
+    ),
     doc(
         "controller.observer.q",
         "[rad/s]",
-        "RLESO bandwidth, pitch rate",
+        "RLESO bandwidth of the pitch-rate channel, ω_q",
     ),
     doc(
         "controller.observer.r",
         "[rad/s]",
-        "RLESO bandwidth, yaw rate",
+        "RLESO bandwidth of the yaw-rate channel, ω_r",
     ),
     // controller.barrier
     doc(
@@ -389,7 +401,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.barrier.kb_inf",
         "[m]",
-        "final bound kb(∞), also the BLF weight kc",
+        "kb(∞); also the BLF weight kc (docs/model.md §16)",
     ),
     doc(
         "controller.barrier.lambda",
@@ -399,7 +411,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.barrier.on_loss",
         "-",
-        "(ADRC) `\"stop\"`: the run ends when |e| reaches kb; `\"quadratic\"`: quadratic Lyapunov terms from |e| ≥ 0.9 kb until |e| ≤ 0.7 kb, the run continues (docs/model.md §13.5)",
+        "what the ADRC does when |e| approaches kb (`docs/model.md` §13.5): `\"stop\"`: the run ends when |e| reaches kb; `\"quadratic\"`: quadratic Lyapunov terms from |e| ≥ 0.9 kb until |e| ≤ 0.7 kb, the run continues",
     ),
     // controller.smc
     doc(
@@ -436,78 +448,78 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.guidance.asin_saturation",
         "-",
-        "saturation of the asin arguments σy, μ: `\"clip\"` (the paper's), `\"tanh\"` or `\"soft\"` (identity up to soft_linear, tanh knee beyond; docs/model.md §13.1)",
+        "saturation of σy and μ (the asin arguments): `\"clip\"` (the paper's), `\"tanh\"` or `\"soft\"` (identity up to soft_linear, tanh knee beyond; docs/model.md §13.1)",
     ),
     doc(
         "controller.guidance.soft_linear",
         "-",
-        "end σ_l of the identity part of the `soft` saturation, in (0, gains.sigma_max)",
+        "σ_l: end of the identity part of the `soft` saturation, in (0, σmax) with σmax = `gains.sigma_max`",
     ),
     doc(
         "controller.guidance.lateral_kbar",
         "-",
-        "`true`: κ2 = k2 + k̄, κ3 = k3 + k̄ (the paper's); `false`: κ2 = k2, κ3 = k3 (§13.2)",
+        "whether k̄ is added to k2, k3 (κ2 = k2 + k̄, κ3 = k3 + k̄) as in the paper: `true` (the paper's) or `false` (κ2 = k2, κ3 = k3; §13.2)",
     ),
     doc(
         "controller.guidance.derivative",
         "-",
-        "ψ̇e*, θ̇*: `\"analytic\"` (the paper's), `\"td\"` (tracking differentiators on ψe*, θ*) or `\"limited\"` (analytic with the loop gains ∂r_d/∂r, ∂q_d/∂q held below a scheduled limit; §13.3–13.4)",
+        "source of ψ̇e*, θ̇*: `\"analytic\"` (the paper's), `\"td\"` (tracking differentiators on ψe*, θ*) or `\"limited\"` (analytic with the loop gains ∂r_d/∂r, ∂q_d/∂q held below a scheduled limit; §13.3–13.4)",
     ),
     doc(
         "controller.guidance.max_loop_gain",
         "-",
-        "(`limited`) loop-gain limit while |e| ≥ loop_gain_error, > 0",
+        "loop-gain limit G_max while the position error is large (`limited` only): while |e| ≥ loop_gain_error, > 0",
     ),
     doc(
         "controller.guidance.relaxed_loop_gain",
         "-",
-        "(`limited`) loop-gain limit at |e| = 0 and zero attitude error (linear in between), ≥ max_loop_gain",
+        "loop-gain limit at zero position error (`limited` only), ≥ `max_loop_gain`; at zero attitude error too, linear in between",
     ),
     doc(
         "controller.guidance.loop_gain_error",
         "[m]",
-        "(`limited`) |e| from which on the limit is max_loop_gain, > 0",
+        "|e| at and above which the limit is `max_loop_gain` (`limited` only), > 0",
     ),
     doc(
         "controller.guidance.loop_gain_angle",
         "[rad]",
-        "(`limited`) attitude error max(|θ̃|, |ψ̃|) from which on the limit is max_loop_gain, > 0",
+        "attitude error max(|θ̃|, |ψ̃|) at and above which the limit is `max_loop_gain` (`limited` only), > 0",
     ),
     doc(
         "controller.guidance.angle_td_r",
         "[rad/s²]",
-        "(`td`) speed factor R of the TDs on ψe*, θ* (their h0 is the controller's)",
+        "speed factor R of the two TDs on ψe*, θ* (`td` only; their h0 is the controller's)",
     ),
     // metrics
     doc(
         "metrics.steady_after",
         "[s]",
-        "tracking metrics \"after the transient\" use t ≥ this",
+        "tracking metrics \"after the transient\" use samples with t ≥ this",
     ),
     doc(
         "metrics.observer_after",
         "[s]",
-        "observer metrics use t ≥ this",
+        "observer metrics use samples with t ≥ this",
     ),
     doc(
         "actuators.observer_input",
         "-",
-        "input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded` or `applied`",
+        "which input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded` or `applied`",
     ),
     doc(
         "actuators.<input>.limit",
         "[N] (tau_u), [N·m] (tau_q, tau_r)",
-        "magnitude limit |τ| ≤ limit; <input> is tau_u, tau_q or tau_r",
+        "magnitude limit |τ| ≤ limit; omitted = none; <input> is tau_u, tau_q or tau_r",
     ),
     doc(
         "actuators.<input>.rate_limit",
         "[N/s] (tau_u), [N·m/s] (tau_q, tau_r)",
-        "rate limit |dτ/dt| ≤ rate_limit",
+        "rate limit |dτ/dt| ≤ rate_limit; omitted = none",
     ),
     doc(
         "actuators.<input>.time_constant",
         "[s]",
-        "first-order actuator lag T",
+        "first-order lag time constant T; omitted = none",
     ),
     doc(
         "actuators.<input>.faults[i].kind",
@@ -517,12 +529,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "actuators.<input>.faults[i].start",
         "[s]",
-        "time the fault begins",
+        "start time of the fault",
     ),
     doc(
         "actuators.<input>.faults[i].end",
         "[s]",
-        "time the fault ends (omitted: until the end of the run)",
+        "end time; omitted = until the end of the run",
     ),
     doc(
         "actuators.<input>.faults[i].factor",
@@ -537,28 +549,32 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "sensors.seed",
         "-",
-        "seed of the sensor-noise stream (ChaCha8)",
+        "seed of the noise stream (ChaCha8) of the sensors",
     ),
     doc(
         "sensors.<state>.sigma",
         "unit of the state",
-        "white-noise standard deviation; <state> is x, y, z, theta, psi, u, v, w, q or r",
+        "standard deviation of the white noise (unit of the state); <state> is x, y, z, theta, psi, u, v, w, q or r",
     ),
     doc(
         "sensors.<state>.bias",
         "unit of the state",
-        "constant measurement bias",
+        "constant bias (unit of the state) of the measurement",
     ),
     doc(
         "sensors.<state>.delay",
         "control periods",
-        "measurement delay",
+        "delay in control periods of the measurement",
     ),
-    doc("current.speed.mean", "[m/s]", "horizontal current speed V0"),
+    doc(
+        "current.speed.mean",
+        "[m/s]",
+        "horizontal current speed V0: the constant part",
+    ),
     doc(
         "current.speed.amplitude",
         "[m/s]",
-        "amplitude V1 of the speed variation",
+        "current speed: amplitude of the sinusoidal variation, V1",
     ),
     doc(
         "current.speed.omega",
@@ -573,12 +589,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.direction.mean",
         "[rad]",
-        "direction β0 the water flows towards, from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
+        "direction β0 the water flows towards, from north towards east: the constant part; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.amplitude",
         "[rad]",
-        "amplitude of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
+        "current direction: amplitude of the sinusoidal variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
     ),
     doc(
         "current.direction.omega",
@@ -593,12 +609,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.vertical.mean",
         "[m/s]",
-        "vertical current w0, positive down",
+        "vertical current w0, positive down: the constant part",
     ),
     doc(
         "current.vertical.amplitude",
         "[m/s]",
-        "amplitude of the vertical variation",
+        "vertical current: amplitude of the sinusoidal variation",
     ),
     doc(
         "current.vertical.omega",
@@ -619,12 +635,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "montecarlo.<key>.normal.mean",
         "unit of the key",
-        "mean of a normal distribution of the value at `<key>`",
+        "mean of the untruncated normal distribution of the value at `<key>`",
     ),
     doc(
         "montecarlo.<key>.normal.sd",
         "unit of the key",
-        "standard deviation of the normal (> 0)",
+        "standard deviation of the untruncated normal (> 0)",
     ),
     doc(
         "montecarlo.<key>.normal.min",

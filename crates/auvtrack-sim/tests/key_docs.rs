@@ -1,7 +1,9 @@
 //! The key reference (`auvtrack_sim::keys::KEYS`, rendered into the README)
 //! and the doc comments of the serde fields the keys deserialize into say
 //! the same: every documented key leads, through the scenario's types, to a
-//! documented field, and the field's doc states the key's unit.
+//! documented field, the field's doc states the key's unit, and the key's
+//! meaning contains the field doc's words (it may add context the field's
+//! type cannot know: which table or variant, which rule the value must keep).
 //!
 //! The field docs are read from the source files of `auvtrack-core` and
 //! `auvtrack-sim`. A field doc's unit is the text in its `\[…\]` (several
@@ -171,6 +173,36 @@ fn bracketed_units(text: &str) -> BTreeSet<String> {
     units
 }
 
+/// A field doc as the key reference must contain it: without its unit
+/// brackets and final full stop, whitespace collapsed, lower case.
+fn meaning_core(doc: &str) -> String {
+    let mut text = String::new();
+    let mut rest = doc;
+    while let Some(start) = rest.find("\\[") {
+        let Some(len) = rest[start..].find("\\]") else {
+            break;
+        };
+        let inner = &rest[start..start + len + 2];
+        text.push_str(&rest[..start]);
+        if !bracketed_units(inner).is_empty() {
+            text = text.trim_end().to_string();
+        } else {
+            text.push_str(&inner.replace('\\', ""));
+        }
+        rest = &rest[start + len + 2..];
+    }
+    text.push_str(rest);
+    normalized(text.trim().trim_end_matches('.'))
+}
+
+/// Whitespace collapsed to single spaces, lower case.
+fn normalized(text: &str) -> String {
+    text.split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .to_lowercase()
+}
+
 /// Where `keys` and the field docs `docs` disagree.
 fn disagreements(keys: &[KeyDoc], docs: &FieldDocs) -> Vec<String> {
     let mut problems = Vec::new();
@@ -229,12 +261,19 @@ fn disagreements(keys: &[KeyDoc], docs: &FieldDocs) -> Vec<String> {
                 key.key, key.unit
             ));
         }
+        let core = meaning_core(&leaf);
+        if !normalized(key.meaning).contains(&core) {
+            problems.push(format!(
+                "`{}`: the key reference's meaning {:?} does not say the field doc's {core:?}",
+                key.key, key.meaning
+            ));
+        }
     }
     problems
 }
 
 #[test]
-fn every_key_doc_states_the_unit_of_its_documented_field() {
+fn every_key_doc_states_the_unit_and_the_meaning_of_its_field() {
     let problems = disagreements(KEYS, &field_docs());
     assert!(
         problems.is_empty(),
@@ -245,44 +284,48 @@ fn every_key_doc_states_the_unit_of_its_documented_field() {
 }
 
 #[test]
-fn a_wrong_unit_or_a_stale_key_is_caught() {
+fn a_wrong_unit_a_stale_key_or_another_meaning_is_caught() {
     let docs = field_docs();
+    let key = |key, unit, meaning| KeyDoc { key, unit, meaning };
+    let step = "Controller period h (also the TD and RLESO step)";
     let wrong = [
-        KeyDoc {
-            key: "simulation.step",
-            unit: "[m]",
-            meaning: "",
-        },
-        KeyDoc {
-            key: "simulation.stepsize",
-            unit: "[s]",
-            meaning: "",
-        },
-        KeyDoc {
-            key: "current.speed.mean",
-            unit: "[rad]",
-            meaning: "",
-        },
-        KeyDoc {
-            key: "sensors.<state>.delay",
-            unit: "[s]",
-            meaning: "",
-        },
+        key("simulation.step", "[m]", step),
+        key("simulation.stepsize", "[s]", step),
+        key(
+            "current.speed.mean",
+            "[rad]",
+            "current speed: the constant part",
+        ),
+        key("sensors.<state>.delay", "[s]", "delay in control periods"),
+        key("simulation.step", "[s]", "simulated time T"),
+        key("simulation.step", "[s]", "controller period h"),
     ];
-    assert_eq!(
-        disagreements(&wrong, &docs).len(),
-        4,
-        "{:?}",
-        disagreements(&wrong, &docs)
-    );
-    let right = [KeyDoc {
-        key: "current.speed.mean",
-        unit: "[m/s]",
-        meaning: "",
-    }];
+    let found = disagreements(&wrong, &docs);
+    assert_eq!(found.len(), wrong.len(), "{found:#?}");
+    let right = [
+        key(
+            "current.speed.mean",
+            "[m/s]",
+            "Current speed: the CONSTANT part",
+        ),
+        key(
+            "simulation.step",
+            "[s]",
+            "period: controller  period h (also the TD and RLESO step), > 0",
+        ),
+    ];
     assert!(
         disagreements(&right, &docs).is_empty(),
-        "the unit is inherited from current.speed"
+        "the unit is inherited from current.speed; case, spacing and added context do not matter: {:?}",
+        disagreements(&right, &docs)
+    );
+    assert_eq!(
+        meaning_core("Duration T \\[s\\]; samples k = 0 … round(T/h)."),
+        "duration t; samples k = 0 … round(t/h)"
+    );
+    assert_eq!(
+        meaning_core("Remaining effectiveness in \\[0, 1\\]"),
+        "remaining effectiveness in [0, 1]"
     );
 }
 

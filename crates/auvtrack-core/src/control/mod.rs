@@ -183,7 +183,7 @@ pub struct TdParams {
     pub r2: f64,
     /// R3 for r_d \[rad/s³\]
     pub r3: f64,
-    /// Filter factor h0 \[s\]; `None` means h0 = h (the controller step). Must be ≥ h.
+    /// Filter factor h0 \[s\], ≥ h; left out (`None`): h0 = h, the controller step.
     pub h0: Option<f64>,
 }
 
