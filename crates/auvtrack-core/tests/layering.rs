@@ -118,24 +118,25 @@ fn crate_src(name: &str) -> PathBuf {
         .join("src")
 }
 
-#[test]
-fn core_modules_import_one_way() {
-    let graph = graph(&crate_src("auvtrack-core"));
+/// The import graph of crate `name`, checked to be found and acyclic.
+fn acyclic_graph(name: &str) -> Graph {
+    let graph = graph(&crate_src(name));
     assert!(
         edge_count(&graph) > 10,
         "the scan found the imports: {graph:?}"
     );
-    assert_eq!(cycle(&graph), None, "import cycle in auvtrack-core");
+    assert_eq!(cycle(&graph), None, "import cycle in {name}");
+    graph
+}
+
+#[test]
+fn core_modules_import_one_way() {
+    acyclic_graph("auvtrack-core");
 }
 
 #[test]
 fn sim_modules_import_one_way() {
-    let graph = graph(&crate_src("auvtrack-sim"));
-    assert!(
-        edge_count(&graph) > 10,
-        "the scan found the imports: {graph:?}"
-    );
-    assert_eq!(cycle(&graph), None, "import cycle in auvtrack-sim");
+    let graph = acyclic_graph("auvtrack-sim");
     // The layers the scenario stack is built in: key paths → scenario →
     // validation → runner → Monte Carlo; none reaches one above it.
     let order = ["keypath", "scenario", "validate", "runner", "montecarlo"];
