@@ -27,13 +27,24 @@ pub fn keep(k: u64, decimation: u32) -> bool {
 /// (`150.0`, `-0.19739555984988078`, `2.4e-5`; `NaN`, `inf`, `-inf`).
 ///
 /// Numbers never contain a separator, a quote or a line break, so no field
-/// is ever quoted and the writer appends the digits straight to its buffer
+/// is ever quoted and the writer puts the digits straight into its buffer
 /// (the general `csv` writer scans every byte of every field for characters
 /// to quote). Names must be plain too: [`CsvWriter::new`] refuses others.
+///
+/// Its cost is measured with callgrind on the paper run (the inclusive
+/// cost of `CsvRecorder::record`, which writes `adrc.csv`):
+///
+/// ```text
+/// valgrind --tool=callgrind --callgrind-out-file=/tmp/cg.out \
+///     target/release/auvtrack run paper --controller adrc --no-plots --quiet --out /tmp/x --force
+/// callgrind_annotate --inclusive=yes /tmp/cg.out | grep CsvRecorder
+/// ```
 pub struct CsvWriter<W: Write> {
     out: W,
-    /// Rows not yet written to `out`, written in blocks of about 64 KiB.
+    /// `buffer[..len]` holds the bytes not yet written to `out` (written in
+    /// blocks of about 64 KiB); the rest is room for one more row.
     buffer: Vec<u8>,
+    len: usize,
     columns: usize,
     digits: zmij::Buffer,
 }
@@ -56,7 +67,8 @@ impl<W: Write> CsvWriter<W> {
     /// written first. A name holding a comma, a quote, a space or a line
     /// break is refused (it would need quoting).
     pub fn new(out: W, names: &[&str]) -> io::Result<Self> {
-        let mut buffer = Vec::with_capacity(BLOCK + MAX_FIELD * names.len() + 1);
+        let room = MAX_FIELD * names.len() + 1;
+        let mut buffer = Vec::with_capacity(BLOCK + room);
         for (i, name) in names.iter().enumerate() {
             if name.is_empty() || name.bytes().any(|b| b"\",\r\n ".contains(&b)) {
                 return Err(io::Error::new(
@@ -72,9 +84,14 @@ impl<W: Write> CsvWriter<W> {
             buffer.extend_from_slice(name.as_bytes());
         }
         buffer.push(b'\n');
+        let len = buffer.len();
+        // Rows are written into room allocated once: no growth, and every
+        // field has at least `MAX_FIELD` bytes before the end.
+        buffer.resize(len.max(BLOCK) + room, 0);
         Ok(Self {
             out,
             buffer,
+            len,
             columns: names.len(),
             digits: zmij::Buffer::new(),
         })
@@ -97,29 +114,37 @@ impl<W: Write> CsvWriter<W> {
                 ),
             ));
         }
+        let mut at = self.len;
         for &value in row {
-            push_number(&mut self.buffer, &mut self.digits, value);
-            self.buffer.push(b',');
+            at += put_number(&mut self.buffer[at..], &mut self.digits, value);
+            self.buffer[at] = b',';
+            at += 1;
         }
-        if let Some(last) = self.buffer.last_mut() {
-            *last = b'\n';
+        if at > 0 {
+            self.buffer[at - 1] = b'\n';
         }
-        if self.buffer.len() >= BLOCK {
-            self.out.write_all(&self.buffer)?;
-            self.buffer.clear();
+        self.len = at;
+        if self.len >= BLOCK {
+            self.write_buffer()?;
         }
+        Ok(())
+    }
+
+    fn write_buffer(&mut self) -> io::Result<()> {
+        self.out.write_all(&self.buffer[..self.len])?;
+        self.len = 0;
         Ok(())
     }
 
     /// Write buffered rows to the file and flush it.
     pub fn flush(&mut self) -> io::Result<()> {
-        self.out.write_all(&self.buffer)?;
-        self.buffer.clear();
+        self.write_buffer()?;
         self.out.flush()
     }
 }
 
-/// Append the shortest decimal that reads back to `value` to `line`,
+/// Write the shortest decimal that reads back to `value` at the start of
+/// `room` (at least [`MAX_FIELD`] bytes) and return its length,
 /// spelled as the `ryu` crate spells it (the form of every CSV auvtrack
 /// has written): `1e300`, `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
 ///
@@ -128,30 +153,41 @@ impl<W: Write> CsvWriter<W> {
 /// zmij); it writes positive exponents (only numbers of magnitude ≥ 1e16
 /// get one) with a `+`, which is dropped here.
 #[inline]
-fn push_number(line: &mut Vec<u8>, digits: &mut zmij::Buffer, value: f64) {
-    if !value.is_finite() {
-        let text: &[u8] = if value.is_nan() {
-            b"NaN"
-        } else if value > 0.0 {
-            b"inf"
-        } else {
-            b"-inf"
-        };
-        line.extend_from_slice(text);
-        return;
-    }
-    let text = digits.format_finite(value).as_bytes();
+fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
+    // zmij spells NaN and the infinities as ryu does.
+    let text = digits.format(value).as_bytes();
     if value.abs() < 1e16 {
-        line.extend_from_slice(text);
-        return;
+        return put_text(room, text);
     }
     match text.iter().position(|&b| b == b'+') {
-        None => line.extend_from_slice(text),
+        None => put_text(room, text),
         Some(plus) => {
-            line.extend_from_slice(&text[..plus]);
-            line.extend_from_slice(&text[plus + 1..]);
+            let head = put_text(room, &text[..plus]);
+            head + put_text(&mut room[head..], &text[plus + 1..])
         }
     }
+}
+
+/// Copy `text` to the start of `room` and return its length.
+///
+/// Why not `copy_from_slice`: a copy of a length known only at run time is
+/// a call to `memcpy`, about 20 instructions for a number's 4 to 24 bytes.
+/// Two moves of a fixed size whose ranges overlap in the middle cover any
+/// length from 8 (or 16) to twice that without a call, and write nothing
+/// past the text. `copies_of_any_short_text_are_exact` checks every length.
+#[inline]
+fn put_text(room: &mut [u8], text: &[u8]) -> usize {
+    let n = text.len();
+    if n >= 16 {
+        room[..16].copy_from_slice(&text[..16]);
+        room[n - 16..n].copy_from_slice(&text[n - 16..]);
+    } else if n >= 8 {
+        room[..8].copy_from_slice(&text[..8]);
+        room[n - 8..n].copy_from_slice(&text[n - 8..]);
+    } else {
+        room[..n].copy_from_slice(text);
+    }
+    n
 }
 
 /// The axes a recorded quantity is expressed in (`docs/model.md` §1).
@@ -409,16 +445,37 @@ enum Slot {
     Input(usize),
 }
 
+/// The state and inputs of a frame as arrays, made once per row (not once
+/// per column: building the array costs about as much as the rest of a
+/// column's lookup).
+struct Indexed {
+    state: [f64; 10],
+    applied: [f64; 3],
+    commanded: [f64; 3],
+}
+
+impl Indexed {
+    fn of(f: &Frame) -> Self {
+        Self {
+            state: f.state.to_array(),
+            applied: f.applied.to_array(),
+            commanded: f.commanded.to_array(),
+        }
+    }
+}
+
 impl Slot {
-    fn value(self, f: &Frame) -> f64 {
+    /// The value of the slot in `f` (`ix` made from `f`), with the recorded
+    /// (continuous) ψd `psi_d`.
+    fn value(self, f: &Frame, ix: &Indexed, psi_d: f64) -> f64 {
         match self {
             Slot::Time => f.t,
-            Slot::State(i) => f.state.to_array()[i],
+            Slot::State(i) => ix.state[i],
             Slot::Reference(i) => f.reference.p[i],
             Slot::DesiredPitch => f.desired.theta_d,
-            Slot::DesiredYaw => f.desired.psi_d,
-            Slot::Applied(i) => f.applied.to_array()[i],
-            Slot::Commanded(i) => f.commanded.to_array()[i],
+            Slot::DesiredYaw => psi_d,
+            Slot::Applied(i) => ix.applied[i],
+            Slot::Commanded(i) => ix.commanded[i],
             Slot::Lumped(i) => f.lumped[i],
             Slot::Error(i) => f.errors.e[i],
             Slot::Kb => f.barrier.kb,
@@ -566,11 +623,9 @@ impl Rows {
 
     /// The row of `frame`, the latest frame followed.
     fn row(&mut self, frame: &Frame) -> &[f64] {
+        let ix = Indexed::of(frame);
         for (value, slot) in self.row.iter_mut().zip(&self.slots) {
-            *value = match slot {
-                Slot::DesiredYaw => self.psi_d,
-                other => other.value(frame),
-            };
+            *value = slot.value(frame, &ix, self.psi_d);
         }
         &self.row
     }
@@ -1237,6 +1292,41 @@ mod column_tests {
     }
 
     #[test]
+    fn copies_of_any_short_text_are_exact() {
+        let text: Vec<u8> = (b'a'..=b'z').collect();
+        for n in 0..=MAX_FIELD {
+            let mut room = [b'#'; MAX_FIELD + 8];
+            assert_eq!(put_text(&mut room, &text[..n]), n);
+            assert_eq!(room[..n], text[..n], "length {n}");
+            assert!(room[n..].iter().all(|&b| b == b'#'), "length {n}");
+        }
+    }
+
+    #[test]
+    fn rows_across_many_blocks_and_a_long_header_are_written_whole() {
+        // 3,000 rows of 40 numbers (about 20 blocks) under a header longer
+        // than a block.
+        let long: Vec<String> = (0..40)
+            .map(|i| format!("c{i}_{}", "x".repeat(2000)))
+            .collect();
+        let names: Vec<&str> = long.iter().map(String::as_str).collect();
+        let mut bits = 0x9e37_79b9_7f4a_7c15_u64;
+        let rows: Vec<Vec<f64>> = (0..3000)
+            .map(|_| {
+                (0..40)
+                    .map(|_| {
+                        bits ^= bits << 13;
+                        bits ^= bits >> 7;
+                        bits ^= bits << 17;
+                        f64::from_bits(bits)
+                    })
+                    .collect()
+            })
+            .collect();
+        assert_eq!(writer_text(&names, &rows), csv_crate_text(&names, &rows));
+    }
+
+    #[test]
     fn names_that_need_quoting_and_short_rows_are_refused() {
         for bad in ["a,b", "a\"", "a b", "", "x\n"] {
             assert!(CsvWriter::new(Vec::new(), &["t", bad]).is_err(), "{bad:?}");
@@ -1246,12 +1336,24 @@ mod column_tests {
         assert!(w.write_row(&[1.0, 2.0, 3.0]).is_err());
     }
 
+    /// Any bit pattern, and often the kinds a writer might treat apart:
+    /// subnormals, ±0, whole numbers, ±inf and NaN.
+    fn numbers() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            4 => any::<u64>().prop_map(f64::from_bits),
+            1 => (any::<bool>(), 0..1u64 << 52)
+                .prop_map(|(neg, m)| f64::from_bits(u64::from(neg) << 63 | m)),
+            1 => any::<i32>().prop_map(f64::from),
+            1 => prop::sample::select(vec![0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN]),
+        ]
+    }
+
     proptest::proptest! {
         #[test]
         fn any_numbers_are_written_as_the_csv_crate_writes_them(
-            bits in proptest::collection::vec(proptest::num::u64::ANY, 1..40)
+            row in proptest::collection::vec(numbers(), 1..40)
         ) {
-            let row: Vec<f64> = bits.iter().map(|b| f64::from_bits(*b)).collect();
             let names: Vec<String> = (0..row.len()).map(|i| format!("c{i}")).collect();
             let names: Vec<&str> = names.iter().map(String::as_str).collect();
             let rows = vec![row.clone(), row];
