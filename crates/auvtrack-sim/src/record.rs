@@ -154,8 +154,17 @@ impl<W: Write> CsvWriter<W> {
 /// get one) with a `+`, which is dropped here.
 #[inline]
 fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
-    // zmij spells NaN and the infinities as ryu does.
-    let text = digits.format(value).as_bytes();
+    if !value.is_finite() {
+        let text: &[u8] = if value.is_nan() {
+            b"NaN"
+        } else if value > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        };
+        return put_text(room, text);
+    }
+    let text = digits.format_finite(value).as_bytes();
     if value.abs() < 1e16 {
         return put_text(room, text);
     }
