@@ -9,7 +9,7 @@
 # To move to a new version: change the version below, run `fetch` (it stops at
 # the first checksum that differs and prints the new one), review the new
 # files and their licences, and update the sums and the paths in
-# crates/auvtrack-plot/src/report/html.rs.
+# crates/auvtrack-plot/src/report/mod.rs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 vendor=crates/auvtrack-plot/vendor
@@ -19,8 +19,6 @@ packages=(
   "uplot@1.6.32|4b8a8191e425658e3ea8c8c1314b0fc679c861ee3a1af2b20c7b16ba50b5133d|package/dist/uPlot.iife.min.js|UPLOT_JS"
   "uplot@1.6.32|4b8a8191e425658e3ea8c8c1314b0fc679c861ee3a1af2b20c7b16ba50b5133d|package/dist/uPlot.min.css|UPLOT_CSS"
   "uplot@1.6.32|4b8a8191e425658e3ea8c8c1314b0fc679c861ee3a1af2b20c7b16ba50b5133d|package/LICENSE|UPLOT_LICENSE"
-  "plotly.js-gl3d-dist-min@4.1.1|a2e13872f0102c1cf959955d5d62a534a2321e812ae34f120924b488a2cde057|package/plotly-gl3d.min.js|PLOTLY_JS"
-  "plotly.js-gl3d-dist-min@4.1.1|a2e13872f0102c1cf959955d5d62a534a2321e812ae34f120924b488a2cde057|package/LICENSE|PLOTLY_LICENSE"
 )
 
 if [ "${1:-}" = fetch ]; then

@@ -3,14 +3,14 @@
 For the reports of `paper`, `thruster-fault`, a 20-run `paper-mc` campaign, a
 two-folder comparison, a run that ends early and a scenario whose text is
 hostile markup, it checks: no console error and no uncaught exception; every
-chart the page describes exists and has drawn (uPlot: coloured pixels on its
-canvas; plotly 2-D: SVG paths; plotly 3-D: a non-blank WebGL view); the metrics
-table holds the values of metrics.json (summary.json for a campaign) to four
-significant digits; the page draws within 2 s; no script of the scenario ran.
+chart the page describes exists and has drawn (coloured pixels on its canvas:
+uPlot's, or the 3-D and plane views' own); the metrics table holds the values
+of metrics.json (summary.json for a campaign) to four significant digits; the
+3-D view rotates and reads out a point under the mouse; no script of the
+scenario ran. It prints each page's draw time against the 2 s target.
 Screenshots go to $AUVTRACK_BROWSER_OUT.
 """
 
-import io
 import json
 import math
 import os
@@ -19,7 +19,6 @@ import shutil
 import subprocess
 
 import pytest
-from PIL import Image
 from playwright.sync_api import sync_playwright
 
 BIN = os.path.abspath(os.environ["AUVTRACK_BIN"])
@@ -124,6 +123,24 @@ def open_report(browser, path, shot):
     return page, problems, requests
 
 
+def coloured_pixels(page, i):
+    """Pixels of chart i's canvas in a run or end colour (axes, grid and text are grey)."""
+    return page.evaluate(
+        """(i) => {
+          const c = document.querySelector('#chart-' + i + ' canvas');
+          if (!c || !c.width) return -1;
+          const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+          let n = 0;
+          for (let k = 0; k < d.length; k += 4) {
+            const [r, g, b, a] = [d[k], d[k + 1], d[k + 2], d[k + 3]];
+            if (a > 0 && Math.max(r, g, b) - Math.min(r, g, b) > 60) n++;
+          }
+          return n;
+        }""",
+        i,
+    )
+
+
 def check_drawn(page):
     """Every chart of the page's data exists and has drawn; returns the chart kinds."""
     specs = page.evaluate("JSON.parse(document.getElementById('report-data').textContent).charts")
@@ -132,40 +149,46 @@ def check_drawn(page):
         host = page.locator(f"#chart-{i}")
         assert host.count() == 1, f"chart {i} ({spec.get('title')}) has no element"
         kind = spec["kind"]
-        if kind in ("time", "xy"):
-            coloured = page.evaluate(
-                """(i) => {
-                  const c = document.querySelector('#chart-' + i + ' canvas');
-                  if (!c || !c.width) return -1;
-                  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-                  let n = 0;
-                  for (let k = 0; k < d.length; k += 4) {
-                    const [r, g, b, a] = [d[k], d[k + 1], d[k + 2], d[k + 3]];
-                    if (a > 0 && Math.max(r, g, b) - Math.min(r, g, b) > 60) n++;
-                  }
-                  return n;
-                }""",
-                i,
-            )
-            assert coloured > 100, f"uPlot chart {i} '{spec.get('title')}' drew {coloured} coloured pixels"
-        elif kind in ("plane", "scatter"):
-            selector = "path.js-line" if kind == "plane" else "path.point"
-            n = page.evaluate(
-                """([i, sel]) => Array.from(document.querySelectorAll('#chart-' + i + ' ' + sel))
-                     .filter(p => (p.getAttribute('d') || '').length > 5).length""",
-                [i, selector],
-            )
-            assert n > 0, f"plotly chart {i} ({kind}) has no drawn SVG paths"
-        elif kind == "path3d":
-            assert page.locator(f"#chart-{i} canvas").count() > 0, "no WebGL canvas"
-            image = Image.open(io.BytesIO(host.screenshot())).convert("RGB")
-            colours = image.getcolors(maxcolors=1 << 20) or []
-            # The paths are drawn in the run colours; axes, grid and text are grey.
-            coloured = sum(n for n, (r, g, b) in colours if max(r, g, b) - min(r, g, b) > 60)
-            assert coloured > 150, f"3-D view shows no paths ({coloured} coloured pixels)"
-        else:
+        if kind not in ("time", "xy", "scatter", "plane", "path3d"):
             pytest.fail(f"unknown chart kind {kind}")
+        coloured = coloured_pixels(page, i)
+        assert coloured > 100, f"{kind} chart {i} '{spec.get('title')}' drew {coloured} coloured pixels"
     return [s["kind"] for s in specs]
+
+
+def check_path_views(page, kinds):
+    """The 3-D view turns when dragged and zooms on the wheel; a plane view
+    reads out the point under the mouse."""
+    i = kinds.index("path3d")
+    canvas = page.locator(f"#chart-{i} canvas")
+    canvas.scroll_into_view_if_needed()
+    before = canvas.screenshot()
+    box = canvas.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 120, y + 40, steps=6)
+    page.mouse.up()
+    page.wait_for_timeout(100)
+    turned = canvas.screenshot()
+    assert turned != before, "dragging does not rotate the 3-D view"
+    page.mouse.wheel(0, -400)
+    page.wait_for_timeout(100)
+    assert canvas.screenshot() != turned, "the wheel does not zoom the 3-D view"
+    assert coloured_pixels(page, i) > 100, "the turned 3-D view shows no paths"
+    j = kinds.index("plane")
+    plane = page.locator(f"#chart-{j} canvas")
+    box = plane.bounding_box()
+    readout = page.locator(f"#chart-{j} .readout")
+    found = ""
+    # Sweep the mouse across the middle of the view until it meets a path.
+    for k in range(1, 80):
+        page.mouse.move(box["x"] + box["width"] * k / 80, box["y"] + box["height"] / 2)
+        page.wait_for_timeout(20)
+        found = readout.text_content().strip()
+        if found:
+            break
+    assert found.startswith(("ADRC: ", "SMC: ", "reference p_d: ")) and found.endswith(" m"), found
 
 
 def check_clean(problems, requests, page):
@@ -203,6 +226,8 @@ def test_paper(folders, browser):
     kinds = check_drawn(page)
     ms = check_clean(problems, requests, page)
     assert kinds.count("time") >= 30 and "path3d" in kinds and kinds.count("plane") == 2
+    check_path_views(page, kinds)
+    assert not problems, problems
     n = check_metrics(page, folders / "paper", [(0, "adrc"), (1, "smc")])
     size = (folders / "paper" / "report.html").stat().st_size
     assert size <= 3 * 1024 * 1024, f"paper report is {size} bytes"
@@ -248,9 +273,10 @@ def test_campaign(folders, browser):
         share = page.text_content(f'td[data-controller="{controller}"][data-share="finished"]')
         assert share == f"{significant(100 * stats['finished'] / stats['runs'])} %"
     # Choosing another parameter redraws the scatter.
+    scatter = kinds.index("scatter")
     page.select_option("select >> nth=0", index=0)
     page.wait_for_timeout(200)
-    assert page.locator("path.point").count() > 0
+    assert coloured_pixels(page, scatter) > 100, "the scatter is empty after choosing a parameter"
     assert not problems, problems
     print(f"paper-mc: {len(kinds)} charts in {ms} ms")
     page.close()
@@ -307,7 +333,7 @@ def test_hostile_scenario_text_stays_text(folders, browser):
     assert page.evaluate("window.__xss") is None, "a script of the scenario ran"
     assert page.evaluate("document.querySelectorAll('img').length") == 0
     assert page.evaluate("document.querySelectorAll('a[href^=\"javascript\"]').length") == 0
-    assert page.evaluate("document.scripts.length") == 4
+    assert page.evaluate("document.scripts.length") == 3
     assert HOSTILE_NAME in page.text_content("h1")
     assert HOSTILE_DESCRIPTION in page.text_content("#facts")
     assert HOSTILE_DESCRIPTION in page.text_content("#scenario-0")
@@ -320,7 +346,7 @@ def test_hostile_keys_stay_text(folders, browser):
     check_clean(problems, requests, page)
     assert page.evaluate("window.__xss") is None, "a script of the folder ran"
     assert page.evaluate("document.querySelectorAll('img').length") == 0
-    assert page.evaluate("document.scripts.length") == 4
+    assert page.evaluate("document.scripts.length") == 3
     assert HOSTILE_KEY in page.text_content("#metrics")
     titles = page.evaluate("Array.from(document.querySelectorAll('.u-title')).map(e => e.textContent)")
     assert HOSTILE_COLUMN in titles, "the column is shown as a panel titled with its name"

@@ -6,14 +6,14 @@
 //! It shows the facts of the figure set (docs/model.md §11 position errors
 //! and §12 barrier, §8 RLESO estimates, §9 TD outputs, §17 actuators and
 //! faults) with linked, zoomable time axes (uPlot), the rotatable 3-D path
-//! (plotly), the metrics and manifest tables (four significant digits), a
-//! campaign's statistics, and each resolved scenario as copyable TOML.
+//! and the plane views (drawn by `app.js` on a 2-D canvas), the metrics and
+//! manifest tables (four significant digits), a campaign's statistics, and
+//! each resolved scenario as copyable TOML.
 //!
-//! The page needs no network: uPlot and plotly are embedded (see
-//! `vendor/README.md`). Nothing from a folder can run in the reader's
+//! The page needs no network: uPlot is embedded (see `vendor/README.md`). Nothing from a folder can run in the reader's
 //! browser: text is HTML-escaped, the data is JSON with `<`, `>`, `&`
 //! escaped inside a non-executed `application/json` script element, and a
-//! Content-Security-Policy allows only the page's own three scripts (by
+//! Content-Security-Policy allows only the page's own two scripts (by
 //! SHA-256 hash). The same folders give the same bytes: the page holds
 //! no wall times and no time of writing.
 //!
@@ -48,8 +48,6 @@ pub const REPORT_FILE: &str = "report.html";
 
 const UPLOT_JS: &str = include_str!("../../vendor/uplot-1.6.32/uPlot.iife.min.js");
 const UPLOT_CSS: &str = include_str!("../../vendor/uplot-1.6.32/uPlot.min.css");
-const PLOTLY_JS: &str =
-    include_str!("../../vendor/plotly.js-gl3d-dist-min-4.1.1/plotly-gl3d.min.js");
 const APP_JS: &str = include_str!("app.js");
 const STYLE_CSS: &str = include_str!("style.css");
 
@@ -491,16 +489,16 @@ fn base64(bytes: &[u8]) -> String {
 
 /// The whole page.
 fn page(title: &str, nav: &str, body: &str, json: &str) -> String {
-    let scripts = [UPLOT_JS, PLOTLY_JS, APP_JS];
-    // Only these three inline scripts (by hash) may run; no eval, no
-    // network. plotly and uPlot add styles at run time, hence the inline
+    let scripts = [UPLOT_JS, APP_JS];
+    // Only these two inline scripts (by hash) may run; no eval, no
+    // network. uPlot and app.js set styles at run time, hence the inline
     // styles.
     let csp = format!(
-        "default-src 'none'; script-src {}; style-src 'unsafe-inline'; img-src data: blob:; font-src data:; worker-src blob:; connect-src 'none'; base-uri 'none'; form-action 'none'",
+        "default-src 'none'; script-src {}; style-src 'unsafe-inline'; connect-src 'none'; base-uri 'none'; form-action 'none'",
         scripts.map(csp_hash).join(" ")
     );
     let mut out = String::with_capacity(
-        body.len() + json.len() + UPLOT_JS.len() + PLOTLY_JS.len() + APP_JS.len() + 16_384,
+        body.len() + json.len() + UPLOT_JS.len() + APP_JS.len() + 16_384,
     );
     let _ = write!(
         out,
@@ -511,7 +509,7 @@ fn page(title: &str, nav: &str, body: &str, json: &str) -> String {
     );
     let _ = writeln!(
         out,
-        "<footer>Written by auvtrack {}. Drag across a time plot to zoom (all time axes follow), double-click to zoom out. Tables show the recorded values to four significant digits; plots show the data to four significant digits, and a trace of more than {} rows is drawn as {} buckets, each by its minimum and maximum (peaks kept, moved in time by under one bucket). Embedded: uPlot 1.6.32 and plotly.js-gl3d 4.1.1 (MIT licence); the page loads nothing from the network.</footer>",
+        "<footer>Written by auvtrack {}. Drag across a time plot to zoom (all time axes follow), double-click to zoom out. Tables show the recorded values to four significant digits; plots show the data to four significant digits, and a trace of more than {} rows is drawn as {} buckets, each by its minimum and maximum (peaks kept, moved in time by under one bucket). Embedded: uPlot 1.6.32 (MIT licence); the page loads nothing from the network.</footer>",
         env!("CARGO_PKG_VERSION"),
         data::MAX_ROWS,
         data::BUCKETS
@@ -544,7 +542,7 @@ mod tests {
 
     #[test]
     fn vendored_scripts_cannot_end_their_element() {
-        for s in [UPLOT_JS, PLOTLY_JS, APP_JS] {
+        for s in [UPLOT_JS, APP_JS] {
             assert!(!s.to_ascii_lowercase().contains("</script"));
         }
     }

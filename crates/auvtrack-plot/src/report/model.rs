@@ -1,6 +1,7 @@
 //! The charts of a report as plain data, serialised to the page's JSON and
-//! drawn by `app.js` (uPlot for time series and sorted metrics, plotly for
-//! the 3-D path, the plane views and the campaign scatter).
+//! drawn by `app.js` (uPlot for time series, sorted metrics and the
+//! campaign scatter; a 2-D canvas of its own for the 3-D path and the plane
+//! views).
 
 use std::fmt::Write as _;
 

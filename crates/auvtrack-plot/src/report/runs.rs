@@ -550,7 +550,7 @@ pub(crate) fn content(
     }
     paths.extend(references);
     if !paths.is_empty() {
-        out.push_str("<section id=\"trajectories\"><h2>Trajectories</h2>\n<p class=\"note\">Depth z is positive down. Drag to rotate the 3-D view, scroll to zoom; double-click a plane view to reset it.</p>\n<div class=\"grid3\">");
+        out.push_str("<section id=\"trajectories\"><h2>Trajectories</h2>\n<p class=\"note\">Depth z is positive down. Drag to rotate the 3-D view and scroll to zoom; drag a plane view to pan and scroll to zoom; double-click a view to reset it. Point at a path to read its coordinates.</p>\n<div class=\"grid3\">");
         for chart in [
             Chart::Path3d {
                 paths: paths.clone(),
@@ -566,7 +566,7 @@ pub(crate) fn content(
                 paths,
             },
         ] {
-            place(&mut out, charts, "chart plotly", chart);
+            place(&mut out, charts, "chart path", chart);
         }
         out.push_str("</div></section>\n");
     }
