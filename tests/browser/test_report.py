@@ -6,8 +6,10 @@ hostile markup, it checks: no console error and no uncaught exception; every
 chart the page describes exists and has drawn (coloured pixels on its canvas:
 uPlot's, or the 3-D and plane views' own); the metrics table holds the values
 of metrics.json (summary.json for a campaign) to four significant digits; the
-3-D view rotates and reads out a point under the mouse; no script of the
-scenario ran. It prints each page's draw time against the 2 s target.
+3-D view turns when dragged and zooms on the wheel, a plane view reads out
+the point under the mouse; no script of the scenario ran. It prints each
+page's draw time (navigation to every chart drawn) against the 2 s target,
+and when its first frame was on screen.
 Screenshots go to $AUVTRACK_BROWSER_OUT.
 """
 
@@ -15,6 +17,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 
@@ -176,19 +179,29 @@ def check_path_views(page, kinds):
     page.wait_for_timeout(100)
     assert canvas.screenshot() != turned, "the wheel does not zoom the 3-D view"
     assert coloured_pixels(page, i) > 100, "the turned 3-D view shows no paths"
+    # The view from above (north up, east right): sweeping the mouse from
+    # left to right across its middle meets the paths at growing east y.
     j = kinds.index("plane")
+    assert "north up, east right" in specs_title(page, j)
     plane = page.locator(f"#chart-{j} canvas")
     box = plane.bounding_box()
     readout = page.locator(f"#chart-{j} .readout")
-    found = ""
-    # Sweep the mouse across the middle of the view until it meets a path.
-    for k in range(1, 80):
-        page.mouse.move(box["x"] + box["width"] * k / 80, box["y"] + box["height"] / 2)
-        page.wait_for_timeout(20)
-        found = readout.text_content().strip()
-        if found:
-            break
-    assert found.startswith(("ADRC: ", "SMC: ", "reference p_d: ")) and found.endswith(" m"), found
+    found = []
+    for k in range(1, 100):
+        page.mouse.move(box["x"] + box["width"] * k / 100, box["y"] + box["height"] / 2)
+        page.wait_for_timeout(15)
+        text = readout.text_content().strip()
+        if text:
+            found.append(text)
+    assert found, "no readout anywhere across the x-y view"
+    for text in found:
+        assert text.startswith(("ADRC: ", "SMC: ", "reference p_d: ")) and text.endswith(" m"), text
+    east = [float(re.search(r"y = (\S+) m", t).group(1)) for t in found]
+    assert east[-1] > east[0] + 10, f"east y along the sweep: {east}"
+
+
+def specs_title(page, i):
+    return page.evaluate(f"JSON.parse(document.getElementById('report-data').textContent).charts[{i}].title")
 
 
 def check_clean(problems, requests, page):
@@ -197,7 +210,14 @@ def check_clean(problems, requests, page):
     ms = int(page.get_attribute("body", "data-drawn-ms"))
     assert ms <= DRAW_BROKEN_MS, f"drawn after {ms} ms: the page is broken"
     load = os.getloadavg()[0] / (os.cpu_count() or 1)
-    print(f"  opened and drawn in {ms} ms (target {DRAW_TARGET_MS} ms; load average per core {load:.1f})")
+    # The first frame on screen (after the screenshot, so it has been painted).
+    fcp = page.evaluate(
+        "Math.round((performance.getEntriesByName('first-contentful-paint')[0] || {startTime: -1}).startTime)"
+    )
+    print(
+        f"  opened and drawn in {ms} ms (target {DRAW_TARGET_MS} ms; first contentful paint {fcp} ms;"
+        f" load average per core {load:.1f})"
+    )
     return ms
 
 

@@ -205,8 +205,10 @@ fn scenario_text_is_inert_and_data_cannot_close_its_element() {
     run_folder(&dir, hostile, &[("adrc", "finished")], &columns, 20);
     let page = render(&[Input::new(&dir)]).unwrap();
     let lower = page.to_ascii_lowercase();
-    // The only <script> elements: the data block and the three embedded scripts.
-    assert_eq!(lower.matches("<script").count(), 4);
+    // The only <script> elements: the data block and the two embedded
+    // scripts (uPlot, app.js), the only ones the policy lets run.
+    assert_eq!(lower.matches("<script").count(), 3);
+    assert_eq!(lower.matches("'sha256-").count(), 2);
     assert!(!lower.contains("<img"), "markup is escaped");
     assert!(page.contains("&lt;img src=x onerror=window.__xss=4&gt;"));
     assert!(page.contains("&lt;/script&gt;&lt;script&gt;window.__xss = 1"));

@@ -570,6 +570,7 @@
   // Drawn: uPlot draws its charts in microtasks queued as they were made,
   // so this one runs after the last of them.
   Promise.resolve().then(function () {
+    performance.mark("auvtrack-drawn");
     var drawn = performance.now();
     window.auvtrackTimings.drawn = Math.round(drawn);
     document.body.setAttribute("data-drawn-ms", String(Math.round(drawn)));
