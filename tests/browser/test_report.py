@@ -98,6 +98,9 @@ def folders():
 @pytest.fixture(scope="session")
 def browser():
     with sync_playwright() as p:
+        # SwiftShader as the GL of the GPU process: the page is composited
+        # and its canvases drawn through the same GPU pipeline a desktop
+        # browser uses, here in software (the slower path; nothing skipped).
         b = p.chromium.launch(
             executable_path=CHROMIUM,
             args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],

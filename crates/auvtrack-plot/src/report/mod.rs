@@ -497,9 +497,8 @@ fn page(title: &str, nav: &str, body: &str, json: &str) -> String {
         "default-src 'none'; script-src {}; style-src 'unsafe-inline'; connect-src 'none'; base-uri 'none'; form-action 'none'",
         scripts.map(csp_hash).join(" ")
     );
-    let mut out = String::with_capacity(
-        body.len() + json.len() + UPLOT_JS.len() + APP_JS.len() + 16_384,
-    );
+    let mut out =
+        String::with_capacity(body.len() + json.len() + UPLOT_JS.len() + APP_JS.len() + 16_384);
     let _ = write!(
         out,
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta http-equiv=\"Content-Security-Policy\" content=\"{csp}\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<meta name=\"generator\" content=\"auvtrack {}\">\n<title>{}</title>\n<style>\n{UPLOT_CSS}\n{STYLE_CSS}</style>\n</head>\n<body>\n<h1>{}</h1>\n{nav}{body}",
