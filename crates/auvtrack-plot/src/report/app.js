@@ -162,14 +162,15 @@
   }
 
   // A canvas that fills its host's width; drawing is in CSS pixels.
-  function canvasView(host, height, draw, hover) {
+  // `gestures`: drag(dx, dy) in pixels, zoom(factor, [px, py]), reset().
+  function canvasView(host, height, draw, gestures) {
     var box = el("div", "pathview");
     var canvas = el("canvas");
     var readout = el("div", "readout", "\u00a0");
     box.appendChild(canvas);
     host.appendChild(box);
     host.appendChild(readout);
-    var v = { canvas: canvas, ctx: canvas.getContext("2d"), w: 0, h: height, queued: false, mouse: null };
+    var v = { canvas: canvas, ctx: canvas.getContext("2d"), w: 0, h: height, queued: false, mouse: null, drag: null };
     v.resize = function () {
       var dpr = window.devicePixelRatio || 1;
       v.w = Math.max(240, box.clientWidth);
@@ -204,6 +205,24 @@
       v.redraw();
     });
     canvas.addEventListener("mouseleave", function () { v.mouse = null; v.redraw(); });
+    canvas.addEventListener("pointerdown", function (e) {
+      v.drag = [e.clientX, e.clientY];
+      canvas.setPointerCapture(e.pointerId);
+    });
+    canvas.addEventListener("pointermove", function (e) {
+      if (!v.drag) { return; }
+      gestures.drag(e.clientX - v.drag[0], e.clientY - v.drag[1]);
+      v.drag = [e.clientX, e.clientY];
+      v.redraw();
+    });
+    canvas.addEventListener("pointerup", function () { v.drag = null; v.redraw(); });
+    canvas.addEventListener("wheel", function (e) {
+      e.preventDefault();
+      var r = canvas.getBoundingClientRect();
+      gestures.zoom(Math.exp(-0.0015 * e.deltaY), [e.clientX - r.left, e.clientY - r.top]);
+      v.redraw();
+    }, { passive: false });
+    canvas.addEventListener("dblclick", function () { gestures.reset(); v.redraw(); });
     pathViews.push(v);
     return v;
   }
@@ -326,32 +345,17 @@
       return strokePaths(ctx, paths, function (p, k) {
         var x = p.c[0][k], y = p.c[1][k], z = p.c[2][k];
         return finite(x) && finite(y) && finite(z) ? at([x, y, z]) : null;
-      }, drag ? null : v.mouse, describe3);
+      }, v.drag ? null : v.mouse, describe3);
     }
-    var drag = null;
-    var v = canvasView(host, 460, draw);
+    var v = canvasView(host, 460, draw, {
+      drag: function (dx, dy) {
+        cam.az -= 0.01 * dx;
+        cam.el = Math.max(-Math.PI / 2, Math.min(Math.PI / 2, cam.el + 0.01 * dy));
+      },
+      zoom: function (f) { cam.zoom = Math.max(0.2, Math.min(50, cam.zoom * f)); },
+      reset: function () { cam.az = HOME.az; cam.el = HOME.el; cam.zoom = HOME.zoom; }
+    });
     v.canvas.classList.add("rotatable");
-    v.canvas.addEventListener("pointerdown", function (e) {
-      drag = [e.clientX, e.clientY];
-      v.canvas.setPointerCapture(e.pointerId);
-    });
-    v.canvas.addEventListener("pointermove", function (e) {
-      if (!drag) { return; }
-      cam.az -= 0.01 * (e.clientX - drag[0]);
-      cam.el = Math.max(-Math.PI / 2, Math.min(Math.PI / 2, cam.el + 0.01 * (e.clientY - drag[1])));
-      drag = [e.clientX, e.clientY];
-      v.redraw();
-    });
-    v.canvas.addEventListener("pointerup", function () { drag = null; v.redraw(); });
-    v.canvas.addEventListener("wheel", function (e) {
-      e.preventDefault();
-      cam.zoom = Math.max(0.2, Math.min(50, cam.zoom * Math.exp(-0.0015 * e.deltaY)));
-      v.redraw();
-    }, { passive: false });
-    v.canvas.addEventListener("dblclick", function () {
-      cam.az = HOME.az; cam.el = HOME.el; cam.zoom = HOME.zoom;
-      v.redraw();
-    });
     v.resize();
     legend(host, paths);
   }
@@ -411,39 +415,26 @@
       var near = strokePaths(ctx, paths, function (p, k) {
         var a = p.c[dh][k], b = p.c[dv][k];
         return finite(a) && finite(b) ? at(v, a, b) : null;
-      }, drag ? null : v.mouse, function (p, k) {
+      }, v.drag ? null : v.mouse, function (p, k) {
         return KEYS[dh] + " = " + shortNumber(p.c[dh][k]) + " m, " + KEYS[dv] + " = " + shortNumber(p.c[dv][k]) + " m";
       });
       ctx.restore();
       return near;
     }
-    var drag = null;
-    var v = canvasView(host, 420, draw);
-    v.canvas.addEventListener("pointerdown", function (e) {
-      drag = [e.clientX, e.clientY];
-      v.canvas.setPointerCapture(e.pointerId);
-    });
-    v.canvas.addEventListener("pointermove", function (e) {
-      if (!drag) { return; }
-      cam.ch -= (e.clientX - drag[0]) / cam.k;
-      cam.cv -= down * (e.clientY - drag[1]) / cam.k;
-      drag = [e.clientX, e.clientY];
-      v.redraw();
-    });
-    v.canvas.addEventListener("pointerup", function () { drag = null; v.redraw(); });
-    v.canvas.addEventListener("wheel", function (e) {
-      e.preventDefault();
-      var r = v.canvas.getBoundingClientRect(), q = [e.clientX - r.left, e.clientY - r.top];
-      var before = inverse(v, q);
-      cam.k = Math.max(0.05 * home.k, Math.min(500 * home.k, cam.k * Math.exp(-0.0015 * e.deltaY)));
-      var after = inverse(v, q);
-      cam.ch += before[0] - after[0];
-      cam.cv += before[1] - after[1];
-      v.redraw();
-    }, { passive: false });
-    v.canvas.addEventListener("dblclick", function () {
-      cam = { ch: home.ch, cv: home.cv, k: home.k };
-      v.redraw();
+    var v = canvasView(host, 420, draw, {
+      drag: function (dx, dy) {
+        cam.ch -= dx / cam.k;
+        cam.cv -= down * dy / cam.k;
+      },
+      // About the point under the mouse: it stays where it is.
+      zoom: function (f, q) {
+        var before = inverse(v, q);
+        cam.k = Math.max(0.05 * home.k, Math.min(500 * home.k, cam.k * f));
+        var after = inverse(v, q);
+        cam.ch += before[0] - after[0];
+        cam.cv += before[1] - after[1];
+      },
+      reset: function () { cam = { ch: home.ch, cv: home.cv, k: home.k }; }
     });
     v.resize();
     legend(host, paths);
