@@ -23,7 +23,7 @@ if [ ! -x "$chromium" ]; then
 fi
 
 venv=target/browser-venv
-if ! "$venv/bin/python" -c "import playwright, pytest, PIL" 2>/dev/null ||
+if ! "$venv/bin/python" -c "import playwright, pytest" 2>/dev/null ||
    ! cmp -s tests/browser/requirements.txt "$venv/requirements.txt"; then
   rm -rf "$venv"
   python3 -m venv "$venv"
