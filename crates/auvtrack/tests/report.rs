@@ -59,6 +59,38 @@ fn run_writes_a_deterministic_report_listed_in_the_manifest() {
 }
 
 #[test]
+fn every_metric_of_metrics_json_has_a_label_and_a_window_in_the_report() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // Guidance options on, so that the loop-gain metrics have values.
+    let s = short(
+        dir,
+        "labels",
+        "[controller.guidance]\nderivative = \"limited\"\n",
+    );
+    run(dir, &s, "out", &["--controller", "adrc"]);
+    let page = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
+    let metrics = json(&dir.join("out/metrics.json"));
+    let adrc = metrics["adrc"].as_object().expect("metrics of the ADRC");
+    assert!(adrc.len() > 30, "{metrics}");
+    for name in adrc.keys() {
+        let row = format!("<tr><th title=\"{name}\">");
+        let at = page
+            .find(&row)
+            .unwrap_or_else(|| panic!("no table row for {name}"));
+        let rest = &page[at + row.len()..];
+        let label = &rest[..rest.find("</th>").unwrap()];
+        assert_ne!(label, name, "{name} is shown by its bare name");
+        let window = &rest[rest.find("<td class=\"window\">").unwrap() + 19..];
+        assert!(
+            !window.starts_with('<'),
+            "{name} has no window: {}",
+            &window[..40]
+        );
+    }
+}
+
+#[test]
 fn no_report_and_no_plots_turn_the_report_off() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();

@@ -749,6 +749,18 @@ pub(crate) const METRICS: &[(&str, &str, &str)] = &[
         "first barrier crossing [s]",
         "all",
     ),
+    (
+        "max_measured_norm_over_kb",
+        "max |e|/kb, e as measured",
+        "all",
+    ),
+    ("max_loop_gain_psi", "peak yaw loop gain ∂r_d/∂r", "all"),
+    ("max_loop_gain_theta", "peak pitch loop gain ∂q_d/∂q", "all"),
+    (
+        "barrier_fallback_time",
+        "time in the barrier fallback [s]",
+        "all",
+    ),
 ];
 
 /// The label of a metric, or its name.
