@@ -9,6 +9,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::control::{BacksteppingTelemetry, Controller, Telemetry};
+use crate::errors::Tracking;
 use crate::model::{Command, State, VehicleParams};
 use crate::plant::PlantModel;
 use crate::reference::{ReferencePoint, Trajectory};
@@ -239,15 +240,16 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
         &self.full
     }
 
-    /// The reference and the controller's command for the current sample
-    /// from the measurement `measured` (the true projection when sensors are ideal).
-    pub fn control(&mut self, measured: &State) -> (ReferencePoint, Command) {
+    /// The tracking of the measurement `measured` (the true projection
+    /// when sensors are ideal) against the current sample's reference, and
+    /// the controller's command computed from them.
+    pub fn control(&mut self, measured: &State) -> (Tracking, Command) {
         let t = self.time();
-        let reference = self.trajectory.sample(t);
+        let tracking = Tracking::new(measured, self.trajectory.sample(t));
         let command = self
             .controller
-            .step_full(t, measured, &self.full, &reference);
-        (reference, command)
+            .step_full(t, measured, &self.full, &tracking);
+        (tracking, command)
     }
 
     /// Apply `applied` over one control period: advance the controller's
@@ -282,7 +284,8 @@ where
     /// command applied as computed; the record of sample k.
     pub fn step(&mut self) -> Sample {
         let (k, t, state) = (self.k, self.time(), self.truth());
-        let (reference, command) = self.control(&state);
+        let (tracking, command) = self.control(&state);
+        let reference = tracking.reference;
         let telemetry: Telemetry = *self.controller.telemetry();
         let lumped = self.advance(&command, &command);
         Sample {

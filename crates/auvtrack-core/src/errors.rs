@@ -30,6 +30,34 @@ pub struct BodyErrors {
     pub cos_psi_e: f64,
 }
 
+/// One state against one reference sample: the reference, the desired
+/// motion it implies (docs/model.md §10) and the state's body-frame errors
+/// (§11). The loop computes it once per sample at the measured state and
+/// gives it to the controller ([`crate::Controller::step_full`]), which
+/// would otherwise compute the same quantities again.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tracking {
+    /// The reference sample p_d(t) and its derivatives.
+    pub reference: ReferencePoint,
+    /// ψd, θd, Ud and their rates.
+    pub desired: DesiredMotion,
+    /// The errors of the state the tracking was computed at.
+    pub errors: BodyErrors,
+}
+
+impl Tracking {
+    /// The tracking of `state` against `reference`.
+    pub fn new(state: &State, reference: ReferencePoint) -> Self {
+        let desired = DesiredMotion::from_reference(&reference);
+        let errors = BodyErrors::new(state, &reference, &desired);
+        Self {
+            reference,
+            desired,
+            errors,
+        }
+    }
+}
+
 impl BodyErrors {
     /// Errors of `state` with respect to the reference point and desired attitude.
     pub fn new(state: &State, rp: &ReferencePoint, dm: &DesiredMotion) -> Self {

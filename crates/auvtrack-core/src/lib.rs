@@ -62,7 +62,7 @@ pub use current::{OceanCurrent, SlowVariation};
 pub use disturbance::{
     ChannelDisturbance, DisturbanceClock, ExternalDisturbance, SinusoidKind, SinusoidTerm,
 };
-pub use errors::BodyErrors;
+pub use errors::{BodyErrors, Tracking};
 pub use integrate::{Stage, rk4_stages, rk4_step};
 pub use invalid::{InvalidParameter, Rule};
 pub use model::{Attitude, Channel, Command, State, TrueFactors, VehicleParams};

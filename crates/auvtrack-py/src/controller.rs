@@ -15,7 +15,9 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use auvtrack_core::remus100::Remus100State;
-use auvtrack_core::{BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State};
+use auvtrack_core::{
+    BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
+};
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::runner::{simulation_for, simulation_on};
 use auvtrack_sim::scenario::VehicleKind;
@@ -281,7 +283,8 @@ impl Controller for PyController<'_> {
     }
 
     fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        self.step_full(t, measured, &measured.to_array(), reference)
+        let tracking = Tracking::new(measured, *reference);
+        self.step_full(t, measured, &measured.to_array(), &tracking)
     }
 
     fn step_full(
@@ -289,8 +292,9 @@ impl Controller for PyController<'_> {
         t: f64,
         measured: &State,
         full: &[f64],
-        reference: &ReferencePoint,
+        tracking: &Tracking,
     ) -> Command {
+        let reference = &tracking.reference;
         const STOP: Command = Command {
             tau_u: f64::NAN,
             tau_q: f64::NAN,

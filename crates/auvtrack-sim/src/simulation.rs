@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use auvtrack_core::{
     BarrierBound, BarrierTerms, BodyErrors, ClosedLoop, Command, Controller, DesiredMotion,
-    PlantModel, ReferencePoint, State, Trajectory, VehicleParams,
+    PlantModel, ReferencePoint, State, Tracking, Trajectory, VehicleParams,
 };
 use serde::{Deserialize, Serialize};
 
@@ -281,7 +281,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             let (k, t) = (lp.k(), lp.time());
             let truth = lp.truth();
             let measured = self.sensors.as_mut().map_or(truth, |m| m.measure(&truth));
-            let (reference, commanded) = lp.control(&measured);
+            let (tracking, commanded) = lp.control(&measured);
             lp.controller.channels(&mut frame.channels);
             let stop_request = lp.controller.stop_request();
             let out = self.actuators.step(t, &commanded);
@@ -303,8 +303,16 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             lp.plant.write_input(&mut frame.inputs);
             frame.full.copy_from_slice(lp.full_state());
             frame.lumped = lp.advance(&out.applied, &observed);
-            let desired = DesiredMotion::from_reference(&reference);
-            let errors = BodyErrors::new(&truth, &reference, &desired);
+            // The loop's errors are the true state's: those the controller
+            // was given unless the sensors changed the state it measured.
+            let Tracking {
+                reference, desired, ..
+            } = tracking;
+            let errors = if same_bits(&measured, &truth) {
+                tracking.errors
+            } else {
+                BodyErrors::new(&truth, &reference, &desired)
+            };
             frame.k = k;
             frame.t = t;
             frame.state = truth;
@@ -392,6 +400,15 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
 
 /// `x` with `decimals` decimals, or in exponent form when it is too large
 /// for that to read well.
+/// Whether two states hold the same numbers bit for bit (so that anything
+/// computed from one holds for the other; `==` would equate −0 and +0).
+fn same_bits(a: &State, b: &State) -> bool {
+    a.to_array()
+        .iter()
+        .zip(b.to_array())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 fn number(x: f64, decimals: usize) -> String {
     if x.is_finite() && x.abs() >= 1e6 {
         format!("{x:.3e}")
@@ -433,6 +450,17 @@ pub fn describe_command(c: &Command) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn same_bits_tells_signed_zeros_and_nans_apart() {
+        let a = State::default();
+        let neg = State { x: -0.0, ..a };
+        assert!(same_bits(&a, &a));
+        assert!(a == neg && !same_bits(&a, &neg), "== equates the zeros");
+        let nan = State { u: f64::NAN, ..a };
+        assert!(same_bits(&nan, &nan) && nan != nan);
+        assert!(!same_bits(&a, &State { z: 1e-300, ..a }));
+    }
     use auvtrack_core::{Helix, StopRequest, paper};
 
     /// Holds 100 N of thrust, reports the time as a channel and asks to

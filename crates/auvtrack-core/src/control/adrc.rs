@@ -9,6 +9,7 @@ use super::{
     BacksteppingConfig, BacksteppingTelemetry, Controller, Design, InvalidParameter, SharedState,
     StopRequest, Telemetry,
 };
+use crate::errors::Tracking;
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
 
@@ -38,8 +39,18 @@ impl Controller for BacksteppingAdrc {
     }
 
     fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
+        self.step_full(t, measured, &[], &Tracking::new(measured, *reference))
+    }
+
+    fn step_full(
+        &mut self,
+        t: f64,
+        measured: &State,
+        _full: &[f64],
+        tracking: &Tracking,
+    ) -> Command {
         self.shared
-            .kinematic_step(t, measured, reference, Design::Adrc);
+            .kinematic_step(t, measured, tracking, Design::Adrc);
         let d = self.shared.telemetry.d_hat;
         self.shared.dynamic_law(measured, [d[0], d[3], d[4]])
     }

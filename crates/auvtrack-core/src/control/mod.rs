@@ -23,7 +23,7 @@ use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
 use crate::barrier::{BarrierBound, BarrierTerms};
-use crate::errors::BodyErrors;
+use crate::errors::{BodyErrors, Tracking};
 pub use crate::invalid::{InvalidParameter, Rule};
 use crate::model::{Command, State};
 use crate::reference::{DesiredMotion, ReferencePoint};
@@ -94,15 +94,17 @@ pub trait Controller {
     /// As [`Self::step`], also given the vehicle's full state vector (in
     /// the order of [`crate::PlantModel::state_names`]; the sensor models act on
     /// the ten-state projection only, the other components are the true
-    /// ones). The default ignores it.
+    /// ones) and the [`Tracking`] of the measured state against the
+    /// reference (which holds the reference). This is what the loop calls;
+    /// the default ignores the extras and calls [`Self::step`].
     fn step_full(
         &mut self,
         t: f64,
         measured: &State,
         _full: &[f64],
-        reference: &ReferencePoint,
+        tracking: &Tracking,
     ) -> Command {
-        self.step(t, measured, reference)
+        self.step(t, measured, &tracking.reference)
     }
     /// Advance the observers from sample k to k+1 with the applied input τ\[k\].
     fn observe(&mut self, applied: &Command);
@@ -560,14 +562,16 @@ impl SharedState {
     /// Steps 1–5 and the TD updates for sample k (docs/model.md §15 order): RLESO
     /// output, E, F, G quantities, virtual controls, TDs. Leaves the
     /// telemetry filled except for the command.
-    pub fn kinematic_step(&mut self, t: f64, s: &State, rp: &ReferencePoint, design: Design) {
+    /// `tracking` is that of `s` (docs/model.md §10–11).
+    pub fn kinematic_step(&mut self, t: f64, s: &State, tracking: &Tracking, design: Design) {
         let nu = s.nu();
         let bank = *self.observers.get_or_insert_with(|| {
             crate::observer::RlesoBank::new(self.config.observer.to_array(), &nu)
         });
         let d_hat = bank.estimate(&nu);
-        let desired = DesiredMotion::from_reference(rp);
-        let errors = BodyErrors::new(s, rp, &desired);
+        let Tracking {
+            desired, errors, ..
+        } = *tracking;
         // The body errors already hold sin θ: the drift reuses it.
         let drift = self.nominal.drift(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {

@@ -9,6 +9,7 @@ use super::{
     BacksteppingConfig, BacksteppingTelemetry, Controller, Design, InvalidParameter, Rule,
     SharedState, Telemetry,
 };
+use crate::errors::Tracking;
 use crate::math::sat;
 use crate::model::{Command, State, VehicleParams};
 use crate::reference::ReferencePoint;
@@ -110,8 +111,18 @@ impl Controller for BacksteppingSmc {
     }
 
     fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
+        self.step_full(t, measured, &[], &Tracking::new(measured, *reference))
+    }
+
+    fn step_full(
+        &mut self,
+        t: f64,
+        measured: &State,
+        _full: &[f64],
+        tracking: &Tracking,
+    ) -> Command {
         self.shared
-            .kinematic_step(t, measured, reference, Design::Smc);
+            .kinematic_step(t, measured, tracking, Design::Smc);
         let [su, sq, sr] = self.shared.velocity_errors(measured);
         let g = &self.smc;
         let switching = [
