@@ -468,9 +468,12 @@
     var ctrls = [], ends = [];
     spec.controller.forEach(function (c) { if (ctrls.indexOf(c) < 0) { ctrls.push(c); } });
     spec.end.forEach(function (e) { if (ends.indexOf(e) < 0) { ends.push(e); } });
+    // One legend entry per (controller, end) pair that occurs.
     var items = [];
     ctrls.forEach(function (c, ci) {
       ends.forEach(function (e) {
+        var occurs = spec.controller.some(function (ck, i) { return ck === c && spec.end[i] === e; });
+        if (!occurs) { return; }
         items.push({ label: c + ": " + e + (ci === 0 ? " (○)" : " (●)"), colour: END_COLOURS[e] || GREY, open: ci === 0, c: c, e: e });
       });
     });

@@ -326,7 +326,7 @@ pub(crate) fn content(
                 .map(|r| i.and_then(|i| r.get(i)).cloned().unwrap_or_default())
                 .collect()
         };
-        out.push_str("<h3>Which draws fail</h3>\n<p class=\"note\">Each point is one run of one controller (○ first controller, ● second), coloured by how it ended. Choose the parameter and the outcome.</p>\n");
+        out.push_str("<h3>Which draws fail</h3>\n<p class=\"note\">Each point is one run of one controller (○ or ●, as the legend says), coloured by how it ended. Choose the parameter and the outcome.</p>\n");
         place(
             &mut out,
             charts,
