@@ -258,11 +258,14 @@ pub enum Window {
     Observer,
 }
 
-/// Unit, window and meaning of one metric, for the outputs' README.
+/// Label, unit, window and meaning of one metric, for the outputs' README,
+/// the printed table and the report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MetricDoc {
     /// The metric's name (as in [`Metrics::entries`]).
     pub name: &'static str,
+    /// A short label for tables, with the unit in brackets (`RMSE |e| [m]`).
+    pub label: &'static str,
     /// SI unit, `-` for ratios, flags and counts.
     pub unit: &'static str,
     /// The samples it is computed over.
@@ -273,12 +276,14 @@ pub struct MetricDoc {
 
 const fn metric(
     name: &'static str,
+    label: &'static str,
     unit: &'static str,
     window: Window,
     meaning: &'static str,
 ) -> MetricDoc {
     MetricDoc {
         name,
+        label,
         unit,
         window,
         meaning,
@@ -293,196 +298,304 @@ const fn metric(
 pub const METRIC_DOCS: [MetricDoc; 43] = {
     use Window::{Observer, Steady, WholeRun};
     [
-        metric("rmse_x", "m", Steady, "RMS of the true north error x − xd"),
-        metric("rmse_y", "m", Steady, "RMS of the true east error y − yd"),
-        metric("rmse_z", "m", Steady, "RMS of the true depth error z − zd"),
+        metric(
+            "rmse_x",
+            "RMSE x − xd [m]",
+            "m",
+            Steady,
+            "RMS of the true north error x − xd",
+        ),
+        metric(
+            "rmse_y",
+            "RMSE y − yd [m]",
+            "m",
+            Steady,
+            "RMS of the true east error y − yd",
+        ),
+        metric(
+            "rmse_z",
+            "RMSE z − zd [m]",
+            "m",
+            Steady,
+            "RMS of the true depth error z − zd",
+        ),
         metric(
             "rmse_xe",
+            "RMSE xe [m]",
             "m",
             Steady,
             "RMS of the true body-frame error xe",
         ),
         metric(
             "rmse_ye",
+            "RMSE ye [m]",
             "m",
             Steady,
             "RMS of the true body-frame error ye",
         ),
         metric(
             "rmse_ze",
+            "RMSE ze [m]",
             "m",
             Steady,
             "RMS of the true body-frame error ze",
         ),
         metric(
             "rmse_norm",
+            "RMSE |e| [m]",
             "m",
             Steady,
             "RMS of the true position-error norm |e|",
         ),
         metric(
             "max_abs_x",
+            "max |x − xd| [m]",
             "m",
             WholeRun,
             "largest |x − xd| (true north error), transient included",
         ),
         metric(
             "max_abs_y",
+            "max |y − yd| [m]",
             "m",
             WholeRun,
             "largest |y − yd|, transient included",
         ),
         metric(
             "max_abs_z",
+            "max |z − zd| [m]",
             "m",
             WholeRun,
             "largest |z − zd|, transient included",
         ),
         metric(
             "max_abs_x_ss",
+            "max |x − xd| after transient [m]",
             "m",
             Steady,
             "largest |x − xd| after the transient",
         ),
         metric(
             "max_abs_y_ss",
+            "max |y − yd| after transient [m]",
             "m",
             Steady,
             "largest |y − yd| after the transient",
         ),
         metric(
             "max_abs_z_ss",
+            "max |z − zd| after transient [m]",
             "m",
             Steady,
             "largest |z − zd| after the transient",
         ),
         metric(
             "max_norm_over_kb",
+            "max |e|/kb",
             "-",
             WholeRun,
             "largest |e|/kb(t) of the true error (< 1 while the constraint holds)",
         ),
         metric(
             "max_axis_over_kb",
+            "max |e_i|/kb",
             "-",
             WholeRun,
             "largest |e_i|/kb(t) over the body axes, true error",
         ),
         metric(
             "iabs_tau_u",
+            "∫|τu| dt [N·s]",
             "N·s",
             WholeRun,
             "∫|τu| dt of the applied surge force (h Σ|τu|)",
         ),
         metric(
             "iabs_tau_q",
+            "∫|τq| dt [N·m·s]",
             "N·m·s",
             WholeRun,
             "∫|τq| dt of the applied pitch moment",
         ),
         metric(
             "iabs_tau_r",
+            "∫|τr| dt [N·m·s]",
             "N·m·s",
             WholeRun,
             "∫|τr| dt of the applied yaw moment",
         ),
-        metric("max_abs_tau_u", "N", WholeRun, "largest applied |τu|"),
-        metric("max_abs_tau_q", "N·m", WholeRun, "largest applied |τq|"),
-        metric("max_abs_tau_r", "N·m", WholeRun, "largest applied |τr|"),
+        metric(
+            "max_abs_tau_u",
+            "peak |τu| [N]",
+            "N",
+            WholeRun,
+            "largest applied |τu|",
+        ),
+        metric(
+            "max_abs_tau_q",
+            "peak |τq| [N·m]",
+            "N·m",
+            WholeRun,
+            "largest applied |τq|",
+        ),
+        metric(
+            "max_abs_tau_r",
+            "peak |τr| [N·m]",
+            "N·m",
+            WholeRun,
+            "largest applied |τr|",
+        ),
         metric(
             "eso_rmse_Du",
+            "RLESO RMSE D̂u − Du [m/s²]",
             "m/s²",
             Observer,
             "RMS of the estimation error D̂u − Du",
         ),
         metric(
             "Du_rms",
+            "RMS of Du [m/s²]",
             "m/s²",
             Observer,
             "RMS of the actual lumped disturbance Du",
         ),
-        metric("eso_rmse_Dv", "m/s²", Observer, "RMS of D̂v − Dv"),
-        metric("Dv_rms", "m/s²", Observer, "RMS of Dv"),
-        metric("eso_rmse_Dw", "m/s²", Observer, "RMS of D̂w − Dw"),
-        metric("Dw_rms", "m/s²", Observer, "RMS of Dw"),
-        metric("eso_rmse_Dq", "rad/s²", Observer, "RMS of D̂q − Dq"),
-        metric("Dq_rms", "rad/s²", Observer, "RMS of Dq"),
-        metric("eso_rmse_Dr", "rad/s²", Observer, "RMS of D̂r − Dr"),
-        metric("Dr_rms", "rad/s²", Observer, "RMS of Dr"),
+        metric(
+            "eso_rmse_Dv",
+            "RLESO RMSE D̂v − Dv [m/s²]",
+            "m/s²",
+            Observer,
+            "RMS of D̂v − Dv",
+        ),
+        metric("Dv_rms", "RMS of Dv [m/s²]", "m/s²", Observer, "RMS of Dv"),
+        metric(
+            "eso_rmse_Dw",
+            "RLESO RMSE D̂w − Dw [m/s²]",
+            "m/s²",
+            Observer,
+            "RMS of D̂w − Dw",
+        ),
+        metric("Dw_rms", "RMS of Dw [m/s²]", "m/s²", Observer, "RMS of Dw"),
+        metric(
+            "eso_rmse_Dq",
+            "RLESO RMSE D̂q − Dq [rad/s²]",
+            "rad/s²",
+            Observer,
+            "RMS of D̂q − Dq",
+        ),
+        metric(
+            "Dq_rms",
+            "RMS of Dq [rad/s²]",
+            "rad/s²",
+            Observer,
+            "RMS of Dq",
+        ),
+        metric(
+            "eso_rmse_Dr",
+            "RLESO RMSE D̂r − Dr [rad/s²]",
+            "rad/s²",
+            Observer,
+            "RMS of D̂r − Dr",
+        ),
+        metric(
+            "Dr_rms",
+            "RMS of Dr [rad/s²]",
+            "rad/s²",
+            Observer,
+            "RMS of Dr",
+        ),
         metric(
             "sat_time_tau_u",
+            "time τu at its limit [s]",
             "s",
             WholeRun,
             "time the commanded |τu| was at or beyond its limit (0 without a limit)",
         ),
         metric(
             "sat_time_tau_q",
+            "time τq at its limit [s]",
             "s",
             WholeRun,
             "time the commanded |τq| was at or beyond its limit",
         ),
         metric(
             "sat_time_tau_r",
+            "time τr at its limit [s]",
             "s",
             WholeRun,
             "time the commanded |τr| was at or beyond its limit",
         ),
         metric(
             "rate_rms_tau_u",
+            "RMS dτu/dt [N/s]",
             "N/s",
             WholeRun,
             "RMS of dτu/dt of the applied input (backward differences)",
         ),
         metric(
             "rate_rms_tau_q",
+            "RMS dτq/dt [N·m/s]",
             "N·m/s",
             WholeRun,
             "RMS of dτq/dt of the applied input",
         ),
         metric(
             "rate_rms_tau_r",
+            "RMS dτr/dt [N·m/s]",
             "N·m/s",
             WholeRun,
             "RMS of dτr/dt of the applied input",
         ),
         metric(
             "barrier_violated",
+            "barrier crossed (|e| ≥ kb)",
             "-",
             WholeRun,
             "whether the true |e| ≥ kb(t) at some sample",
         ),
         metric(
             "barrier_violation_time",
+            "first barrier crossing [s]",
             "s",
             WholeRun,
             "first time the true |e| ≥ kb(t), null if never",
         ),
         metric(
             "max_measured_norm_over_kb",
+            "max |e|/kb, measured error",
             "-",
             WholeRun,
             "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay",
         ),
         metric(
             "max_loop_gain_psi",
+            "peak yaw loop gain ∂r_d/∂r",
             "-",
             WholeRun,
             "largest yaw loop gain G_ψ = ∂r_d/∂r of the law in use (docs/model.md §13.3; ≥ 1 means the heading target runs away); null unless guidance options are set",
         ),
         metric(
             "max_loop_gain_theta",
+            "peak pitch loop gain ∂q_d/∂q",
             "-",
             WholeRun,
             "largest pitch loop gain G_θ = ∂q_d/∂q (as max_loop_gain_psi)",
         ),
         metric(
             "barrier_fallback_time",
+            "time in the barrier fallback [s]",
             "s",
             WholeRun,
             "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated",
         ),
     ]
 };
+
+impl MetricDoc {
+    /// The documentation of the metric `name`, if it is one.
+    pub fn of(name: &str) -> Option<&'static MetricDoc> {
+        METRIC_DOCS.iter().find(|d| d.name == name)
+    }
+}
 
 /// Accumulates [`Metrics`] over every sample of a run.
 #[derive(Clone, Debug)]
@@ -729,6 +842,26 @@ mod doc_tests {
             .collect();
         let documented: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
         assert_eq!(names, documented);
+    }
+
+    #[test]
+    fn labels_end_with_the_unit_and_are_distinct() {
+        for d in METRIC_DOCS {
+            let bracket = d
+                .label
+                .rsplit_once(" [")
+                .map(|(_, u)| u.trim_end_matches(']'));
+            match d.unit {
+                "-" => assert_eq!(bracket, None, "{}: {:?} has a unit", d.name, d.label),
+                unit => assert_eq!(bracket, Some(unit), "{}: {:?}", d.name, d.label),
+            }
+            assert_eq!(MetricDoc::of(d.name), Some(&d));
+        }
+        let mut labels: Vec<&str> = METRIC_DOCS.iter().map(|d| d.label).collect();
+        labels.sort_unstable();
+        labels.dedup();
+        assert_eq!(labels.len(), METRIC_DOCS.len(), "two metrics share a label");
+        assert_eq!(MetricDoc::of("rmse_w"), None);
     }
 
     /// A frame 0.1 m north of a reference moving north under kb = 1 m,

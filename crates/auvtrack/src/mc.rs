@@ -28,7 +28,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::Failure;
 use crate::cli::{McAction, McArgs, OutputFlags};
 use crate::figures;
-use crate::table::{ROWS, significant};
+use crate::table::{label, significant};
 
 /// Default output folder: `runs/<scenario name>` + this.
 const DEFAULT_SUFFIX: &str = "-mc";
@@ -164,13 +164,6 @@ fn metric_index(name: &str) -> Option<usize> {
         .entries()
         .iter()
         .position(|(n, _)| *n == name)
-}
-
-/// The readable label of a metric (the `run` table's), or its name.
-fn label(name: &str) -> &str {
-    ROWS.iter()
-        .find(|(n, _)| *n == name)
-        .map_or(name, |(_, l)| l)
 }
 
 /// Write the results, draw the figures, write the manifest, commit the

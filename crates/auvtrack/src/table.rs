@@ -1,33 +1,39 @@
 //! The compact comparison table printed by `auvtrack run`.
 
+use auvtrack_sim::metrics::MetricDoc;
 use auvtrack_sim::{Metrics, Scenario};
 
-/// The key metrics, with a readable label and unit.
-pub(crate) const ROWS: &[(&str, &str)] = &[
-    ("rmse_x", "RMSE x − xd [m]"),
-    ("rmse_y", "RMSE y − yd [m]"),
-    ("rmse_z", "RMSE z − zd [m]"),
-    ("rmse_norm", "RMSE |e| [m]"),
-    ("max_abs_x_ss", "max |x − xd| after transient [m]"),
-    ("max_abs_y_ss", "max |y − yd| after transient [m]"),
-    ("max_abs_z_ss", "max |z − zd| after transient [m]"),
-    ("max_norm_over_kb", "max |e|/kb"),
-    ("max_axis_over_kb", "max |e_i|/kb"),
-    (MEASURED_RATIO, "max |e|/kb, measured error"),
-    ("iabs_tau_u", "∫|τu| dt [N·s]"),
-    ("iabs_tau_q", "∫|τq| dt [N·m·s]"),
-    ("iabs_tau_r", "∫|τr| dt [N·m·s]"),
-    ("max_abs_tau_u", "peak |τu| [N]"),
-    ("max_abs_tau_q", "peak |τq| [N·m]"),
-    ("max_abs_tau_r", "peak |τr| [N·m]"),
-    ("eso_rmse_Du", "RLESO RMSE D̂u − Du [m/s²]"),
-    ("eso_rmse_Dq", "RLESO RMSE D̂q − Dq [rad/s²]"),
-    ("eso_rmse_Dr", "RLESO RMSE D̂r − Dr [rad/s²]"),
-    ("barrier_violated", "barrier crossed (|e| ≥ kb)"),
+/// The key metrics the table shows, by name (labels: [`label`]).
+pub(crate) const ROWS: &[&str] = &[
+    "rmse_x",
+    "rmse_y",
+    "rmse_z",
+    "rmse_norm",
+    "max_abs_x_ss",
+    "max_abs_y_ss",
+    "max_abs_z_ss",
+    "max_norm_over_kb",
+    "max_axis_over_kb",
+    MEASURED_RATIO,
+    "iabs_tau_u",
+    "iabs_tau_q",
+    "iabs_tau_r",
+    "max_abs_tau_u",
+    "max_abs_tau_q",
+    "max_abs_tau_r",
+    "eso_rmse_Du",
+    "eso_rmse_Dq",
+    "eso_rmse_Dr",
+    "barrier_violated",
 ];
 
 /// Shown only when sensors make the measured error differ from the true one.
 const MEASURED_RATIO: &str = "max_measured_norm_over_kb";
+
+/// The readable label of a metric (with its unit), or its name.
+pub(crate) fn label(name: &str) -> &str {
+    MetricDoc::of(name).map_or(name, |d| d.label)
+}
 
 fn format_value(name: &str, m: &Metrics) -> String {
     match m.get(name) {
@@ -67,17 +73,17 @@ pub fn print_comparison(scenario: &Scenario, runs: &[(&str, &Metrics)]) {
         scenario.simulation.step,
         scenario.metrics.observer_after
     );
-    let col = ROWS.iter().map(|(_, l)| width(l)).max().unwrap_or(0);
+    let col = ROWS.iter().map(|n| width(label(n))).max().unwrap_or(0);
     let mut header = pad("metric", col);
     for (label, _) in runs {
         header.push_str(&format!("  {label:>12}"));
     }
     println!("{header}");
-    for (name, label) in ROWS {
+    for name in ROWS {
         if *name == MEASURED_RATIO && scenario.sensors.is_ideal() {
             continue;
         }
-        let mut line = pad(label, col);
+        let mut line = pad(label(name), col);
         for (_, m) in runs {
             line.push_str(&format!("  {:>12}", format_value(name, m)));
         }

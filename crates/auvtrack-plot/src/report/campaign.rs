@@ -10,6 +10,8 @@ use super::data::Store;
 use super::format::{html, significant};
 use super::model::{Chart, Guide, Series, place};
 use super::read::Campaign;
+use auvtrack_sim::metrics::METRIC_DOCS;
+
 use super::runs::{controller_label, metric_label};
 
 /// The metrics drawn sorted (with a guide value).
@@ -121,9 +123,9 @@ pub(crate) fn content(
         .map(|m| m.keys().cloned().collect())
         .unwrap_or_default();
     let order = |n: &String| {
-        super::runs::METRICS
+        METRIC_DOCS
             .iter()
-            .position(|(m, _, _)| m == n)
+            .position(|d| d.name == n)
             .unwrap_or(usize::MAX)
     };
     let mut names = names;

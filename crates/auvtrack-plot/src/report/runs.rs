@@ -7,6 +7,7 @@
 use std::fmt::Write as _;
 
 use auvtrack_core::closed_loop::Sample;
+use auvtrack_sim::metrics::{METRIC_DOCS, MetricDoc, Window};
 use serde_json::Value;
 
 use super::data::{Axis, Decimation, Store};
@@ -703,79 +704,19 @@ fn common_limits(facts: &[Facts]) -> [Option<f64>; 3] {
     limits
 }
 
-/// The metrics with their label, unit and window (`steady`: t ≥
-/// steady_after, `observer`: t ≥ observer_after, `all`: the whole run).
-pub(crate) const METRICS: &[(&str, &str, &str)] = &[
-    ("rmse_x", "RMSE x − xd [m]", "steady"),
-    ("rmse_y", "RMSE y − yd [m]", "steady"),
-    ("rmse_z", "RMSE z − zd [m]", "steady"),
-    ("rmse_xe", "RMSE xe [m]", "steady"),
-    ("rmse_ye", "RMSE ye [m]", "steady"),
-    ("rmse_ze", "RMSE ze [m]", "steady"),
-    ("rmse_norm", "RMSE |e| [m]", "steady"),
-    ("max_abs_x", "max |x − xd| [m]", "all"),
-    ("max_abs_y", "max |y − yd| [m]", "all"),
-    ("max_abs_z", "max |z − zd| [m]", "all"),
-    ("max_abs_x_ss", "max |x − xd| after transient [m]", "steady"),
-    ("max_abs_y_ss", "max |y − yd| after transient [m]", "steady"),
-    ("max_abs_z_ss", "max |z − zd| after transient [m]", "steady"),
-    ("max_norm_over_kb", "max |e|/kb", "all"),
-    ("max_axis_over_kb", "max |e_i|/kb", "all"),
-    ("iabs_tau_u", "∫|τu| dt [N·s]", "all"),
-    ("iabs_tau_q", "∫|τq| dt [N·m·s]", "all"),
-    ("iabs_tau_r", "∫|τr| dt [N·m·s]", "all"),
-    ("max_abs_tau_u", "peak |τu| [N]", "all"),
-    ("max_abs_tau_q", "peak |τq| [N·m]", "all"),
-    ("max_abs_tau_r", "peak |τr| [N·m]", "all"),
-    ("eso_rmse_Du", "RLESO RMSE D̂u − Du [m/s²]", "observer"),
-    ("eso_rmse_Dv", "RLESO RMSE D̂v − Dv [m/s²]", "observer"),
-    ("eso_rmse_Dw", "RLESO RMSE D̂w − Dw [m/s²]", "observer"),
-    ("eso_rmse_Dq", "RLESO RMSE D̂q − Dq [rad/s²]", "observer"),
-    ("eso_rmse_Dr", "RLESO RMSE D̂r − Dr [rad/s²]", "observer"),
-    ("Du_rms", "RMS of Du [m/s²]", "observer"),
-    ("Dv_rms", "RMS of Dv [m/s²]", "observer"),
-    ("Dw_rms", "RMS of Dw [m/s²]", "observer"),
-    ("Dq_rms", "RMS of Dq [rad/s²]", "observer"),
-    ("Dr_rms", "RMS of Dr [rad/s²]", "observer"),
-    ("sat_time_tau_u", "time τu at its limit [s]", "all"),
-    ("sat_time_tau_q", "time τq at its limit [s]", "all"),
-    ("sat_time_tau_r", "time τr at its limit [s]", "all"),
-    ("rate_rms_tau_u", "RMS dτu/dt [N/s]", "all"),
-    ("rate_rms_tau_q", "RMS dτq/dt [N·m/s]", "all"),
-    ("rate_rms_tau_r", "RMS dτr/dt [N·m/s]", "all"),
-    ("barrier_violated", "barrier crossed (|e| ≥ kb)", "all"),
-    (
-        "barrier_violation_time",
-        "first barrier crossing [s]",
-        "all",
-    ),
-    (
-        "max_measured_norm_over_kb",
-        "max |e|/kb, e as measured",
-        "all",
-    ),
-    ("max_loop_gain_psi", "peak yaw loop gain ∂r_d/∂r", "all"),
-    ("max_loop_gain_theta", "peak pitch loop gain ∂q_d/∂q", "all"),
-    (
-        "barrier_fallback_time",
-        "time in the barrier fallback [s]",
-        "all",
-    ),
-];
-
-/// The label of a metric, or its name.
+/// The label of a metric (the metric catalogue's, docs/model.md §19), or its name.
 pub(crate) fn metric_label(name: &str) -> &str {
-    METRICS
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .map_or(name, |(_, l, _)| l)
+    MetricDoc::of(name).map_or(name, |d| d.label)
 }
 
-fn window_text(window: &str, fact: &Facts) -> String {
-    match window {
-        "steady" => format!("t ≥ {} s", fact.steady_after),
-        "observer" => format!("t ≥ {} s", fact.observer_after),
-        _ => "whole run".into(),
+/// The samples a metric is computed over, in words (empty for a metric
+/// the catalogue does not know).
+fn window_text(name: &str, fact: &Facts) -> String {
+    match MetricDoc::of(name).map(|d| d.window) {
+        Some(Window::Steady) => format!("t ≥ {} s", fact.steady_after),
+        Some(Window::Observer) => format!("t ≥ {} s", fact.observer_after),
+        Some(Window::WholeRun) => "whole run".into(),
+        None => String::new(),
     }
 }
 
@@ -831,7 +772,7 @@ pub(crate) fn metrics_table(runs: &[Run<'_>], facts: &[Facts]) -> String {
         }
     }
     out.push_str("</tr></thead><tbody>\n");
-    let mut names: Vec<&str> = METRICS.iter().map(|(n, _, _)| *n).collect();
+    let mut names: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
     let mut extra: Vec<&str> = runs
         .iter()
         .filter_map(|r| r.metrics)
@@ -849,16 +790,12 @@ pub(crate) fn metrics_table(runs: &[Run<'_>], facts: &[Facts]) -> String {
         {
             continue;
         }
-        let window = METRICS
-            .iter()
-            .find(|(n, _, _)| *n == name)
-            .map_or("", |(_, _, w)| w);
         let _ = write!(
             out,
             "<tr><th title=\"{}\">{}</th><td class=\"window\">{}</td>",
             html(name),
             html(metric_label(name)),
-            html(&window_text(window, &first))
+            html(&window_text(name, &first))
         );
         for (i, r) in runs.iter().enumerate() {
             out.push_str(&cell(r.metrics.and_then(|m| m.get(name)), i, name));
