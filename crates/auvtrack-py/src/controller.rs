@@ -255,6 +255,33 @@ impl PyController<'_> {
         }
         Ok(command)
     }
+
+    /// The Python controller's command, or NaN (which stops the run) once
+    /// it has failed.
+    fn command(
+        &mut self,
+        t: f64,
+        measured: &State,
+        full: &[f64],
+        reference: &ReferencePoint,
+    ) -> Command {
+        const STOP: Command = Command {
+            tau_u: f64::NAN,
+            tau_q: f64::NAN,
+            tau_r: f64::NAN,
+        };
+        if self.failed() {
+            return STOP;
+        }
+        self.steps += 1;
+        Python::attach(|py| match self.call(py, t, measured, full, reference) {
+            Ok(c) => c,
+            Err(e) => {
+                self.fail(py, e, "step", t);
+                STOP
+            }
+        })
+    }
 }
 
 /// (tau_u, tau_q, tau_r) from what `step` returned: a tuple, or any
@@ -283,8 +310,7 @@ impl Controller for PyController<'_> {
     }
 
     fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        let tracking = Tracking::new(measured, *reference);
-        self.step_full(t, measured, &measured.to_array(), &tracking)
+        self.command(t, measured, &measured.to_array(), reference)
     }
 
     fn step_full(
@@ -294,23 +320,7 @@ impl Controller for PyController<'_> {
         full: &[f64],
         tracking: &Tracking,
     ) -> Command {
-        let reference = &tracking.reference;
-        const STOP: Command = Command {
-            tau_u: f64::NAN,
-            tau_q: f64::NAN,
-            tau_r: f64::NAN,
-        };
-        if self.failed() {
-            return STOP;
-        }
-        self.steps += 1;
-        Python::attach(|py| match self.call(py, t, measured, full, reference) {
-            Ok(c) => c,
-            Err(e) => {
-                self.fail(py, e, "step", t);
-                STOP
-            }
-        })
+        self.command(t, measured, full, &tracking.reference)
     }
 
     fn observe(&mut self, applied: &Command) {
