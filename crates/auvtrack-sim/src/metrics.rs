@@ -2,7 +2,6 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
-use auvtrack_core::BodyErrors;
 use serde::Serialize;
 
 use crate::scenario::MetricWindows;
@@ -716,15 +715,8 @@ impl MetricsRecorder {
             self.norm.add(norm);
         }
         self.max_norm_ratio = self.max_norm_ratio.max(norm * inv_kb);
-        // The controller's view: the same error unless the sensors altered
-        // the state it measured.
-        let measured_norm = if s.measured == s.state {
-            norm
-        } else {
-            BodyErrors::new(&s.measured, &s.reference, &s.desired)
-                .norm_sq()
-                .sqrt()
-        };
+        // The controller's view: its error of the measured state.
+        let measured_norm = s.measured_errors.norm_sq().sqrt();
         self.max_measured_ratio = self.max_measured_ratio.max(measured_norm * inv_kb);
         if norm >= kb && self.violation.is_none() {
             self.violation = Some(s.t);
@@ -832,6 +824,7 @@ impl Recorder for MetricsRecorder {
 #[cfg(test)]
 mod doc_tests {
     use super::*;
+    use auvtrack_core::BodyErrors;
 
     #[test]
     fn every_metric_is_documented_in_entries_order() {
@@ -878,6 +871,7 @@ mod doc_tests {
         f.barrier.kb = 1.0;
         f.measured = f.state;
         f.measured.x = measured_x;
+        f.measured_errors = BodyErrors::new(&f.measured, &f.reference, &f.desired);
         f
     }
 

@@ -63,6 +63,9 @@ pub struct Frame {
     pub desired: DesiredMotion,
     /// Body-frame errors of the true state (docs/model.md §11).
     pub errors: BodyErrors,
+    /// Body-frame errors of the measured state, as the controller was given
+    /// them (the same as `errors` with ideal sensors).
+    pub measured_errors: BodyErrors,
     /// kb(t) and |e|/kb of the true error (docs/model.md §12; the
     /// quadratic-Lyapunov form, so the terms do not depend on the controller).
     pub barrier: BarrierTerms,
@@ -313,6 +316,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             } else {
                 BodyErrors::new(&truth, &reference, &desired)
             };
+            frame.measured_errors = tracking.errors;
             frame.k = k;
             frame.t = t;
             frame.state = truth;
