@@ -402,8 +402,6 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
     }
 }
 
-/// `x` with `decimals` decimals, or in exponent form when it is too large
-/// for that to read well.
 /// Whether two states hold the same numbers bit for bit (so that anything
 /// computed from one holds for the other; `==` would equate −0 and +0).
 fn same_bits(a: &State, b: &State) -> bool {
@@ -413,6 +411,8 @@ fn same_bits(a: &State, b: &State) -> bool {
         .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
+/// `x` with `decimals` decimals, or in exponent form when it is too large
+/// for that to read well.
 fn number(x: f64, decimals: usize) -> String {
     if x.is_finite() && x.abs() >= 1e6 {
         format!("{x:.3e}")
