@@ -9,8 +9,8 @@ use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignError, CampaignId, ControllerRecord, Envelope, Plan, RunRecord, Shard,
     Summary,
 };
-use auvtrack_sim::output::{CampaignPart, Manifest, Status};
-use auvtrack_sim::record::{MANIFEST, OutputDir, sha256_hex};
+use auvtrack_sim::output::{CampaignPart, Manifest, Status, seal};
+use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::{ControllerKind, Metrics, Scenario};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
@@ -57,8 +57,11 @@ impl McResult {
 
     /// Write the output folder of `auvtrack mc --no-plots`.
     fn write_folder(&self, target: &Path, force: bool) -> PyResult<PathBuf> {
-        let out =
-            OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let merged = !self.merged_from.is_empty();
+        let command = if merged { "mc merge" } else { "mc" };
+        let owner = Owner::new(command, &self.campaign.base().name, &self.source);
+        let out = OutputDir::prepare(target, owner, force)
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
         let io_err = |e: std::io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
         out.write("scenario.toml", &self.resolved).map_err(io_err)?;
         let (summary, _) =
@@ -76,14 +79,12 @@ impl McResult {
             montecarlo::RATIO_TRACES_CSV,
             montecarlo::ENVELOPE_CSV,
             montecarlo::SUMMARY_JSON,
-            MANIFEST,
         ]
         .map(String::from)
         .to_vec();
         let wall = self.wall_seconds.max(1e-9);
-        let merged = !self.merged_from.is_empty();
         let mut manifest = Manifest::new(
-            if merged { "mc merge" } else { "mc" },
+            command,
             self.campaign.base(),
             &self.source,
             self.id.scenario_sha256.clone(),
@@ -114,9 +115,9 @@ impl McResult {
             self.interrupted(),
         );
         manifest.files = files;
-        out.write(MANIFEST, &manifest.to_json()).map_err(io_err)?;
-
-        out.commit().map_err(io_err)
+        seal(out, manifest, None)
+            .map(|sealed| sealed.target)
+            .map_err(|e| PyIOError::new_err(e.to_string()))
     }
 
     fn interrupted(&self) -> bool {
@@ -205,6 +206,10 @@ pub fn mc(
         Some(j) => Some(usize::try_from(count_arg("jobs", j, 1)?).map_err(PyValueError::new_err)?),
     };
     let shard = shard_arg(shard)?;
+    montecarlo::check_runs(runs).map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
+    if let Some(j) = jobs {
+        montecarlo::check_jobs(j).map_err(|e| PyValueError::new_err(format!("jobs = {j}: {e}")))?;
+    }
     let scenario: &Scenario = &sc.inner;
     if scenario.montecarlo.is_empty() {
         return Err(ScenarioError::new_err(format!(

@@ -7,8 +7,9 @@ use std::path::PathBuf;
 
 use auvtrack_core::State;
 use auvtrack_sim::ending::{EndDetail, NamedState};
-use auvtrack_sim::output::{Manifest, RunEntry, Status};
-use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter, MANIFEST, OutputDir, sha256_hex};
+use auvtrack_sim::output::{Manifest, RunEntry, Status, seal};
+use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
+use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter};
 use auvtrack_sim::{
     ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,
 };
@@ -177,8 +178,9 @@ impl RunResult {
 
     /// Write the output folder of `auvtrack run --no-plots` for this run.
     fn write_folder(&self, target: &std::path::Path, force: bool) -> PyResult<PathBuf> {
-        let out =
-            OutputDir::prepare(target, force).map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let owner = Owner::new("run", &self.scenario.inner.name, &self.scenario.source);
+        let out = OutputDir::prepare(target, owner, force)
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
         let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
         let resolved = self.scenario.inner.to_toml();
         out.write("scenario.toml", &resolved).map_err(io_err)?;
@@ -211,14 +213,10 @@ impl RunResult {
         );
         manifest.status = Status::of([self.end], false);
         manifest.runs.insert(self.name.clone(), entry);
-        manifest.files = vec![
-            "scenario.toml".into(),
-            "metrics.json".into(),
-            csv_name,
-            MANIFEST.into(),
-        ];
-        out.write(MANIFEST, &manifest.to_json()).map_err(io_err)?;
-        out.commit().map_err(io_err)
+        manifest.files = vec!["scenario.toml".into(), "metrics.json".into(), csv_name];
+        seal(out, manifest, None)
+            .map(|sealed| sealed.target)
+            .map_err(|e| PyIOError::new_err(e.to_string()))
     }
 }
 

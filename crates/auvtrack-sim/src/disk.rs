@@ -1,6 +1,6 @@
 //! A guard for the disk: the size of the CSV files a run or a campaign
 //! would write, estimated before it starts, and refused above
-//! [`LIMIT_BYTES`] unless the user insists (`--force`).
+//! [`LIMIT_BYTES`] unless the user insists (`--allow-large`).
 //!
 //! The estimate of the traces is rows × columns × [`BYTES_PER_FIELD`] per
 //! controller (and, for a campaign, per kept run), with
@@ -17,7 +17,7 @@ use auvtrack_core::Sample;
 use crate::Scenario;
 use crate::record::COMMANDED_COLUMNS;
 
-/// Largest estimated output accepted without `--force` \[bytes\] (2 GB).
+/// Largest estimated output accepted without `--allow-large` \[bytes\] (2 GB).
 pub const LIMIT_BYTES: f64 = 2e9;
 
 /// Mean bytes of one CSV field with its separator: values are written at
@@ -104,9 +104,9 @@ impl OutputEstimate {
     }
 
     /// `Err` with the estimate and what to change when [`Self::too_large`]
-    /// and not `force`d.
-    pub fn check(self, force: bool) -> Result<(), TooLarge> {
-        if self.too_large() && !force {
+    /// and not `allowed`.
+    pub fn check(self, allowed: bool) -> Result<(), TooLarge> {
+        if self.too_large() && !allowed {
             Err(TooLarge(self))
         } else {
             Ok(())
@@ -143,7 +143,7 @@ impl fmt::Display for TooLarge {
         if e.tables_bytes > 0.0 {
             write!(f, ", run fewer runs per shard (--shard K/M)")?;
         }
-        write!(f, ", or pass --force to write them anyway")
+        write!(f, ", or pass --allow-large to write them anyway")
     }
 }
 

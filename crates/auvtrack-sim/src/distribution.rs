@@ -15,6 +15,8 @@ use rand::{Rng, RngExt};
 use rand_distr::{Distribution as _, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use crate::keypath::MAX_MAGNITUDE;
+
 /// Least probability a truncated normal must keep inside its bounds: the
 /// truncation is sampled by rejection, so this caps the expected number
 /// of normal draws per value at 1000.
@@ -120,14 +122,21 @@ impl Distribution {
 
     /// Values the scenario must accept for every value of the support to
     /// be valid: the ends of an interval, every choice, and for an open
-    /// end of a normal a point 10⁶ × (|mean| + sd) away from the mean.
+    /// end of a normal a point 10⁶ × (|mean| + sd) away from the mean, or
+    /// [`MAX_MAGNITUDE`] if that is nearer.
     /// Validity is checked at these points one parameter at a time.
     pub fn probes(&self) -> Vec<f64> {
         match self {
             Self::Uniform([lo, hi]) => vec![*lo, *hi],
             Self::Normal(n) => {
+                // No further than any key accepts (a draw out there is
+                // refused by the validation of its run).
                 let far = FAR * (n.mean.abs() + n.sd);
-                vec![n.min.unwrap_or(n.mean - far), n.max.unwrap_or(n.mean + far)]
+                let (lo, hi) = (
+                    (n.mean - far).max(-MAX_MAGNITUDE.max(-n.mean)),
+                    (n.mean + far).min(MAX_MAGNITUDE.max(n.mean)),
+                );
+                vec![n.min.unwrap_or(lo), n.max.unwrap_or(hi)]
             }
             Self::Choice(values) => {
                 let mut v = values.clone();

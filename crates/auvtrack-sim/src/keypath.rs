@@ -7,6 +7,29 @@
 
 use std::fmt;
 
+/// Largest magnitude of a real-valued key that is not a time: gains,
+/// masses, coefficients, biases, amplitudes, positions, limits, rates. Far
+/// above any vehicle's values, and far below where products of two such
+/// numbers overflow.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+/// Largest magnitude of a time key \[s\] (`simulation.duration` is bounded
+/// by the number of control periods instead).
+pub const MAX_TIME: f64 = 1e9;
+
+/// The magnitude limit of the real-valued key at `path`.
+pub(crate) fn magnitude_limit(path: &[Segment]) -> Option<f64> {
+    let last = path.iter().rev().find_map(|s| match s {
+        Segment::Key(k) => Some(k.as_str()),
+        Segment::Index(_) => None,
+    })?;
+    match last {
+        "duration" => None,
+        "t" | "step" | "h0" | "steady_after" | "observer_after" | "time_constant" | "start"
+        | "end" => Some(MAX_TIME),
+        _ => Some(MAX_MAGNITUDE),
+    }
+}
+
 /// One step of a [`KeyPath`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Segment {

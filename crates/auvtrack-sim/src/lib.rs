@@ -13,6 +13,7 @@ pub mod disk;
 mod distribution;
 pub mod ending;
 pub mod error;
+pub mod folder;
 mod keypath;
 pub mod keys;
 mod load;

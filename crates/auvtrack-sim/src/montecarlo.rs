@@ -286,6 +286,16 @@ impl Shard {
         run % self.count == self.index - 1
     }
 
+    /// How many of the run indices `0..runs` belong to the shard (no
+    /// allocation: checked against the limits before the indices are listed).
+    pub fn run_count(&self, runs: u64) -> u64 {
+        if runs < self.index {
+            0
+        } else {
+            (runs - self.index) / self.count + 1
+        }
+    }
+
     /// The shard's run indices among `0..runs`, ascending.
     pub fn runs(&self, runs: u64) -> Vec<u64> {
         (self.index - 1..runs)
@@ -341,6 +351,37 @@ pub struct CampaignId {
     pub runs: u64,
     /// Which share of the runs these results hold.
     pub shard: Shard,
+}
+
+/// Most runs a campaign may have (`--runs`, `runs=`): its tables and the
+/// list of its run indices are allocated from this count.
+pub const MAX_RUNS: u64 = 10_000_000;
+
+/// Most worker threads per core that `--jobs` / `jobs=` may ask for.
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// Check a count of runs against [`MAX_RUNS`]; the error is the rule broken.
+pub fn check_runs(runs: u64) -> Result<(), String> {
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(format!(
+            "must be between 1 and {MAX_RUNS} (a campaign's tables grow with its runs; split a larger study into campaigns of other seeds)"
+        ));
+    }
+    Ok(())
+}
+
+/// Check a number of worker threads against [`MAX_JOBS_PER_CORE`] × the
+/// cores of this machine (0, one per core, is always accepted); the error
+/// is the rule broken.
+pub fn check_jobs(jobs: usize) -> Result<(), String> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let max = MAX_JOBS_PER_CORE * cores;
+    if jobs > max {
+        return Err(format!(
+            "must be at most {max} worker threads ({MAX_JOBS_PER_CORE} per core, {cores} cores here; more only add switching)"
+        ));
+    }
+    Ok(())
 }
 
 /// How to run a campaign.
@@ -414,6 +455,9 @@ pub enum CampaignError {
         /// The failure.
         source: RunError,
     },
+    /// A count above its limit ([`MAX_RUNS`], [`MAX_JOBS_PER_CORE`]).
+    #[error("{0}")]
+    Limit(String),
     /// The thread pool could not be built.
     #[error("cannot start {jobs} worker threads: {message}")]
     Threads {
@@ -523,6 +567,10 @@ pub fn execute(
     interrupt: &AtomicBool,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Outcome, CampaignError> {
+    check_runs(plan.runs)
+        .map_err(|e| format!("runs {}: {e}", plan.runs))
+        .and_then(|()| check_jobs(plan.jobs).map_err(|e| format!("jobs {}: {e}", plan.jobs)))
+        .map_err(CampaignError::Limit)?;
     let indices = plan.shard.runs(plan.runs);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.jobs)
@@ -579,6 +627,28 @@ pub fn execute(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_shards_run_count_is_the_length_of_its_run_list() {
+        for count in 1..=5 {
+            for index in 1..=count {
+                let shard = Shard::new(index, count).unwrap();
+                for runs in 0..12 {
+                    assert_eq!(shard.run_count(runs), shard.runs(runs).len() as u64);
+                }
+            }
+        }
+        assert_eq!(Shard::WHOLE.run_count(u64::MAX), u64::MAX);
+    }
+
+    #[test]
+    fn counts_above_their_limits_are_refused_before_anything_is_allocated() {
+        assert!(check_runs(MAX_RUNS).is_ok() && check_runs(1).is_ok());
+        assert!(check_runs(0).is_err() && check_runs(MAX_RUNS + 1).is_err());
+        assert!(check_runs(u64::MAX).unwrap_err().contains("10000000"));
+        assert!(check_jobs(0).is_ok() && check_jobs(1).is_ok());
+        assert!(check_jobs(100_000).unwrap_err().contains("per core"));
+    }
+
     use super::*;
 
     fn campaign(table: &str) -> Result<Campaign, Vec<Problem>> {

@@ -22,9 +22,8 @@ use crate::montecarlo::{
     self, Campaign, CampaignId, ENVELOPE_CSV, Envelope, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
     SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
-use crate::record::{
-    ColumnRecorder, Columns, CsvRecorder, MANIFEST, OutputDir, sample_columns, sha256_hex,
-};
+use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
+use crate::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
 use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
 use crate::scenario::MetricWindows;
 use crate::tune::{self, TuneOutcome, Tuner, Validation};
@@ -33,8 +32,9 @@ use crate::{Metrics, MetricsRecorder, Scenario};
 /// Version of the output formats (columns, metrics, manifest and summary
 /// fields). Version 1 is every output written before the manifest carried
 /// a version; 2 records `psi_d` continuous, adds the metric
-/// `max_measured_norm_over_kb` and writes `detail` as structured data.
-pub const FORMAT_VERSION: u32 = 2;
+/// `max_measured_norm_over_kb` and writes `detail` as structured data; 3
+/// adds the manifest's `scenario_origin` and the `sha256` of every file.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The explanation written into each output folder.
 pub const README: &str = "README.md";
@@ -164,6 +164,9 @@ pub struct Manifest {
     pub scenario: String,
     /// The scenario as given (file path or built-in name).
     pub scenario_source: String,
+    /// What identifies the source when the folder is replaced: `file:` and
+    /// the canonical path, or `builtin:` and the name ([`folder::scenario_origin`]).
+    pub scenario_origin: String,
     /// SHA-256 of `scenario.toml`.
     pub scenario_sha256: String,
     /// The campaign (Monte Carlo only).
@@ -179,6 +182,9 @@ pub struct Manifest {
     pub runs: BTreeMap<String, RunEntry>,
     /// Every file of the folder, relative to it.
     pub files: Vec<String>,
+    /// SHA-256 of every file but `manifest.json` (checked before the
+    /// folder is replaced and when shards are merged).
+    pub sha256: BTreeMap<String, String>,
     /// Time spent drawing the figures \[s\], `null` without figures.
     pub figures_seconds: Option<f64>,
     /// Why the figures were not written.
@@ -205,12 +211,14 @@ impl Manifest {
             command,
             scenario: scenario.name.clone(),
             scenario_source: source.to_string(),
+            scenario_origin: folder::scenario_origin(source),
             scenario_sha256,
             campaign: None,
             tuning: None,
             status: Status::Finished,
             runs: BTreeMap::new(),
             files: Vec::new(),
+            sha256: BTreeMap::new(),
             figures_seconds: None,
             figures_error: None,
             report_error: None,
@@ -729,17 +737,22 @@ pub struct LastPage<'a> {
 /// A committed output folder.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sealed {
-    /// Where it is.
+    /// Where it is (`DIR.interrupted` for an interrupted re-run, which
+    /// keeps the earlier complete results in `DIR`).
     pub target: PathBuf,
     /// How its runs ended (the exit code: [`Status::exit_code`]).
     pub status: Status,
     /// Why its last page was not written, if it was asked for and failed.
     pub page_error: Option<String>,
+    /// What the user should be told about the folder (where interrupted
+    /// results went, leftovers of stopped processes), if anything.
+    pub note: Option<String>,
 }
 
-/// Add `manifest.json` to the file list, write it, and move the folder
-/// into place: the last step of every output folder.
-fn seal(
+/// Add `manifest.json` to the file list, write the last page, record the
+/// SHA-256 of every file, write the manifest and swap the folder into
+/// place: the last step of every output folder.
+pub fn seal(
     out: OutputDir,
     mut manifest: Manifest,
     last: Option<&LastPage<'_>>,
@@ -753,6 +766,7 @@ fn seal(
         manifest.files.push(page.file.into());
     }
     manifest.files.push(MANIFEST.into());
+    // The page reads the finished folder, its manifest included.
     out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
     let page_error = last.and_then(|page| {
         let error = (page.write)(&out.file(""), &path).err()?;
@@ -761,14 +775,19 @@ fn seal(
         manifest.report_error = Some(error.clone());
         Some(error)
     });
-    if page_error.is_some() {
-        out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
-    }
-    let target = out.commit().map_err(io)?;
+    manifest.sha256 = folder::hash_files(&out.file(""), &manifest.files).map_err(io)?;
+    out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
+    let notes = out.notes().join("; ");
+    let committed = out.commit(manifest.status == Status::Interrupted).map_err(io)?;
+    let note = [committed.note, (!notes.is_empty()).then_some(notes)]
+        .into_iter()
+        .flatten()
+        .reduce(|a, b| format!("{a}; {b}"));
     Ok(Sealed {
-        target,
+        target: committed.path,
         status: manifest.status,
         page_error,
+        note,
     })
 }
 

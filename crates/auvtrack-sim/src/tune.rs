@@ -64,6 +64,10 @@ use crate::scenario::Scenario;
 /// Initial CMA-ES step size in the unit cube.
 pub const SIGMA0: f64 = 0.3;
 
+/// Most evaluations a tuning may ask for (`--budget`): its history is
+/// allocated from this count.
+pub const MAX_BUDGET: usize = 1_000_000;
+
 /// One tuned key and its range.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TunedKey {
@@ -359,11 +363,18 @@ impl Tuner {
                 value
             });
         }
-        if settings.budget == 0 {
-            problems.push(Problem::new("--budget", 0, "must be at least 1 evaluation"));
+        if settings.budget == 0 || settings.budget > MAX_BUDGET {
+            problems.push(Problem::new(
+                "--budget",
+                settings.budget,
+                format!("must be between 1 and {MAX_BUDGET} evaluations"),
+            ));
         }
-        if settings.runs == 0 {
-            problems.push(Problem::new("--runs", 0, "must be at least 1"));
+        if let Err(e) = crate::montecarlo::check_runs(settings.runs) {
+            problems.push(Problem::new("--runs", settings.runs, e));
+        }
+        if let Err(e) = crate::montecarlo::check_jobs(settings.jobs) {
+            problems.push(Problem::new("--jobs", settings.jobs, e));
         }
         if !(settings.effort_weight.is_finite() && settings.effort_weight >= 0.0) {
             problems.push(Problem::new(

@@ -49,6 +49,9 @@ pub(crate) enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Replace an existing FILE that is not an auvtrack report (never a file of an output folder).
+        #[arg(long)]
+        force: bool,
     },
     /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
     Tune(Box<TuneArgs>),
@@ -76,9 +79,12 @@ pub(crate) struct OutputFlags {
     /// Print nothing but errors.
     #[arg(long)]
     pub quiet: bool,
-    /// Replace the output folder even if it holds files that are not an auvtrack run, or a run of another scenario; write CSV traces estimated above 2 GB.
+    /// Replace an output folder that holds another command's or scenario's results, or auvtrack files changed since (never files auvtrack did not write).
     #[arg(long)]
     pub force: bool,
+    /// Write outputs estimated above the 2 GB limit.
+    #[arg(long)]
+    pub allow_large: bool,
 }
 
 /// `auvtrack scenario …`.

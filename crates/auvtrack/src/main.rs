@@ -78,12 +78,18 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 plots: !flags.no_plots,
                 report: !flags.no_plots && !flags.no_report,
                 force: flags.force,
+                allow_large: flags.allow_large,
                 quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
-        Command::Report { dirs, out, quiet } => report::command(&dirs, &out, quiet),
+        Command::Report {
+            dirs,
+            out,
+            quiet,
+            force,
+        } => report::command(&dirs, &out, quiet, force),
         Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
@@ -98,7 +104,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
             if estimate.too_large() {
                 println!(
-                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    "note: `auvtrack run` refuses this scenario without --allow-large: {}",
                     auvtrack_sim::disk::TooLarge(estimate)
                 );
             }

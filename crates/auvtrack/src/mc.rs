@@ -21,7 +21,7 @@ use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignId, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
 use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage, Status};
-use auvtrack_sim::record::{OutputDir, sha256_hex};
+use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -51,6 +51,10 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let (Some(source), Some(runs), Some(seed)) = (args.scenario, args.runs, args.seed) else {
         return Err(Failure::input("mc needs SCENARIO, --runs and --seed"));
     };
+    montecarlo::check_runs(runs).map_err(|e| Failure::input(format!("--runs {runs}: {e}")))?;
+    if let Some(jobs) = args.jobs {
+        montecarlo::check_jobs(jobs).map_err(|e| Failure::input(format!("--jobs {jobs}: {e}")))?;
+    }
     let scenario = Scenario::load(&source).map_err(Failure::input)?;
     if scenario.montecarlo.is_empty() {
         return Err(Failure::input(format!(
@@ -72,21 +76,17 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         }
         PathBuf::from("runs").join(name)
     });
-    let kept = shard
-        .runs(runs)
-        .iter()
-        .filter(|&&i| i < args.keep_traces)
-        .count() as u64;
+    let kept = shard.run_count(runs.min(args.keep_traces));
     auvtrack_sim::disk::OutputEstimate::of(&scenario, 2 * kept)
         .with_campaign_tables(
             &scenario,
-            shard.runs(runs).len() as u64,
+            shard.run_count(runs),
             campaign.keys().len(),
         )
-        .check(args.flags.force)
+        .check(args.flags.allow_large)
         .map_err(Failure::input)?;
-    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)
-        .map_err(Failure::input)?;
+    let owner = Owner::new("mc", &scenario.name, &source);
+    let out = OutputDir::prepare(&out_path, owner, args.flags.force).map_err(Failure::input)?;
     let resolved = scenario.to_toml();
     let outputs = CampaignOutputs::start(out, "mc", &source, &resolved).map_err(Failure::input)?;
     let plan = Plan {
@@ -99,7 +99,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let threads = args.jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let planned = shard.runs(runs).len() as u64;
+    let planned = shard.run_count(runs);
     let bar = progress_bar(planned, args.flags.quiet);
     let started = Instant::now();
     let trace_root = outputs.file(TRACES_DIR);
@@ -209,6 +209,9 @@ fn finish(
         )
         .map_err(Failure::input)?;
     let (target, status) = (&sealed.target, sealed.status);
+    if let Some(note) = &sealed.note {
+        eprintln!("note: {note}");
+    }
     if status == Status::Interrupted {
         eprintln!(
             "interrupted: {} of {planned} runs completed and written to {}",
@@ -415,12 +418,28 @@ fn fmt(x: f64) -> String {
     }
 }
 
+/// `mc merge --out` one of its input shards would replace what it reads.
+fn refuse_output_among_inputs(out_path: &Path, shards: &[PathBuf]) -> Result<(), Failure> {
+    let Ok(out) = out_path.canonicalize() else {
+        return Ok(());
+    };
+    match shards.iter().find(|s| s.canonicalize().is_ok_and(|s| s == out)) {
+        Some(shard) => Err(Failure::input(format!(
+            "--out {}: is the input shard {}; merge into another folder",
+            out_path.display(),
+            shard.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Run `auvtrack mc merge`.
 fn merge(out_path: &Path, shards: &[PathBuf], flags: OutputFlags) -> Result<u8, Failure> {
     let started = Instant::now();
+    refuse_output_among_inputs(out_path, shards)?;
     let merged = montecarlo::merge(shards).map_err(Failure::input)?;
-    let out = OutputDir::prepare_for(out_path, &merged.scenario.name, flags.force)
-        .map_err(Failure::input)?;
+    let owner = Owner::new("mc merge", &merged.scenario.name, "mc merge");
+    let out = OutputDir::prepare(out_path, owner, flags.force).map_err(Failure::input)?;
     let outputs = CampaignOutputs::start(out, "mc merge", "mc merge", &merged.scenario_toml)
         .map_err(Failure::input)?;
     outputs

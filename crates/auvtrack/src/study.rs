@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
-use auvtrack_sim::record::OutputDir;
+use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 
@@ -21,8 +21,10 @@ pub struct Options {
     pub plots: bool,
     /// Write report.html.
     pub report: bool,
-    /// Replace a foreign output folder.
+    /// Replace another command's or scenario's output folder.
     pub force: bool,
+    /// Write outputs above the disk estimate's limit.
+    pub allow_large: bool,
     /// Print nothing but errors.
     pub quiet: bool,
 }
@@ -68,10 +70,10 @@ pub fn run(
     interrupt: &AtomicBool,
 ) -> Result<u8, Failure> {
     auvtrack_sim::disk::OutputEstimate::of(scenario, options.kinds.len() as u64)
-        .check(options.force)
+        .check(options.allow_large)
         .map_err(Failure::input)?;
-    let out =
-        OutputDir::prepare_for(out_path, &scenario.name, options.force).map_err(Failure::input)?;
+    let owner = Owner::new("run", &scenario.name, source);
+    let out = OutputDir::prepare(out_path, owner, options.force).map_err(Failure::input)?;
     let mut outputs = RunOutputs::start(out, scenario, source).map_err(failed)?;
     let runs = outputs
         .simulate(&options.kinds, options.plots, interrupt)
@@ -106,6 +108,9 @@ pub fn run(
         .map_err(failed)?;
     let target = &sealed.target;
 
+    if let Some(note) = &sealed.note {
+        eprintln!("note: {note}");
+    }
     for r in &runs {
         if r.outcome.end.is_early() {
             eprintln!("{}: run ended early — {}", r.kind.label(), r.outcome.detail);

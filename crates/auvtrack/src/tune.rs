@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
-use auvtrack_sim::record::OutputDir;
+use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
 use auvtrack_sim::{ControllerKind, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -66,8 +66,8 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let out_path = args
         .out
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-tune", scenario.name)));
-    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)
-        .map_err(Failure::input)?;
+    let owner = Owner::new("tune", &scenario.name, &args.scenario);
+    let out = OutputDir::prepare(&out_path, owner, args.flags.force).map_err(Failure::input)?;
     let bar = progress_bar(args.budget as u64, args.flags.quiet);
     let started = Instant::now();
     let outcome = tuner
@@ -117,6 +117,9 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         .finish(&tuner, part, interrupted, &drawn)
         .map_err(failed)?;
     let (target, status) = (&sealed.target, sealed.status);
+    if let Some(note) = &sealed.note {
+        eprintln!("note: {note}");
+    }
     if interrupted {
         eprintln!(
             "interrupted after {evaluations} of {} evaluations: the history and the best so far are written to {}",

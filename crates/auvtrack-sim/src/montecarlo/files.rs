@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 use super::stats::{end_name, metric_columns};
 use super::{Campaign, CampaignId, ControllerRecord, RunRecord, Shard, Summary, trace_folder};
 use crate::metrics::MetricValue;
-use crate::record::{MANIFEST, sha256_hex};
+use crate::folder::{MANIFEST, RecordedManifest, sha256_hex};
 use crate::runner::{ControllerKind, EndReason};
 use crate::scenario::Scenario;
 
@@ -233,6 +233,34 @@ fn csv_rows(path: &Path) -> Result<CsvTable, MergeError> {
 
 /// Read `runs.csv` and `ratio_traces.csv` of one results folder whose
 /// parameters are `keys`.
+/// Every file a shard's manifest lists must hold what auvtrack wrote:
+/// its SHA-256 is recorded in the manifest.
+fn verify_files(dir: &Path, manifest: &serde_json::Value) -> Result<(), MergeError> {
+    let recorded: RecordedManifest = serde_json::from_value(manifest.clone()).unwrap_or_default();
+    let manifest_path = dir.join(MANIFEST);
+    if recorded.sha256.is_none() {
+        return Err(MergeError::at(
+            &manifest_path,
+            "records no SHA-256 of its files (written by an auvtrack before output format 3), so its results cannot be verified: re-run this shard",
+        ));
+    }
+    if let Some((file, why)) = recorded.changed_files(dir).into_iter().next() {
+        return Err(MergeError::at(
+            &dir.join(&file),
+            format!("{why} (its SHA-256 differs from the manifest's): only unaltered shards merge"),
+        ));
+    }
+    for file in [RUNS_CSV, RATIO_TRACES_CSV, "scenario.toml"] {
+        if !recorded.files.iter().any(|f| f == file) {
+            return Err(MergeError::at(
+                &manifest_path,
+                format!("does not list `{file}`: not the output of `auvtrack mc`"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeError> {
     let path = dir.join(RUNS_CSV);
     let (header, rows) = csv_rows(&path)?;
@@ -285,6 +313,19 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
             serde_json::from_value(serde_json::Value::String(field(tail).to_string())).map_err(
                 |_| MergeError::at(&path, format!("line {line}: unknown end `{}`", field(tail))),
             )?;
+        if end == EndReason::Finished {
+            // The writer spells a missing value as an empty field; a
+            // finished run's metrics are never NaN or infinite.
+            for (m, (name, _)) in columns.iter().enumerate() {
+                let text = field(base + m);
+                if !text.is_empty() && !text.parse::<f64>().is_ok_and(f64::is_finite) && text != "true" && text != "false" {
+                    return Err(MergeError::at(
+                        &path,
+                        format!("line {line}: `{name}` = `{text}` is not finite in a finished run"),
+                    ));
+                }
+            }
+        }
         let record = ControllerRecord {
             kind,
             end,
@@ -367,6 +408,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
         let manifest_path = dir.join(MANIFEST);
         let manifest: serde_json::Value = serde_json::from_str(&read_text(&manifest_path)?)
             .map_err(|e| MergeError::at(&manifest_path, format!("not JSON: {e}")))?;
+        verify_files(dir, &manifest)?;
         let id: CampaignId =
             serde_json::from_value(manifest["campaign"].clone()).map_err(|_| {
                 MergeError::at(

@@ -158,7 +158,7 @@ pub(crate) fn read_back(
     // Finiteness on the tree itself, which saves serializing the
     // scenario again for `Scenario::validate` (most of a draw's cost).
     let mut problems = Vec::new();
-    super::non_finite_in_tree(&tree, &mut problems);
+    super::unusable_numbers_in_tree(&tree, &mut problems);
     if !problems.is_empty() {
         return Err(problems);
     }

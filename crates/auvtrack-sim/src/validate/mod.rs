@@ -12,7 +12,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::keypath::{Segment, path_text};
+use crate::keypath::{Segment, magnitude_limit, path_text};
 use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
@@ -36,7 +36,7 @@ impl Scenario {
     /// is run; all problems are collected, each with its key path.
     pub fn validate(&self) -> Result<(), Vec<Problem>> {
         let mut problems = Vec::new();
-        non_finite_numbers(self, &mut problems);
+        unusable_numbers(self, &mut problems);
         if problems.is_empty() {
             self.validate_finite()
         } else {
@@ -63,21 +63,32 @@ impl Scenario {
     }
 }
 
-/// Report every NaN or infinite number with its key path.
-pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
+/// Report every NaN or infinite number, and every number above its
+/// magnitude limit ([`crate::keypath::MAX_MAGNITUDE`], [`crate::keypath::MAX_TIME`]
+/// for times), with its key path.
+pub(crate) fn unusable_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
     match toml::Value::try_from(scenario) {
-        Ok(value) => non_finite_in_tree(&value, problems),
+        Ok(value) => unusable_numbers_in_tree(&value, problems),
         Err(e) => problems.push(Problem::new("", "?", format!("cannot be represented: {e}"))),
     }
 }
 
-/// [`non_finite_numbers`] of a scenario already held as a TOML tree (a
+/// [`unusable_numbers`] of a scenario already held as a TOML tree (a
 /// Monte Carlo draw is one, so it is not serialized again).
-pub(crate) fn non_finite_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
+pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
     fn walk(value: &toml::Value, steps: &mut Vec<Segment>, problems: &mut Vec<Problem>) {
         match value {
             toml::Value::Float(x) if !x.is_finite() => {
                 problems.push(Problem::new(path_text(steps), x, "must be a finite number"));
+            }
+            toml::Value::Float(x) => {
+                if let Some(limit) = magnitude_limit(steps).filter(|l| x.abs() > *l) {
+                    problems.push(Problem::new(
+                        path_text(steps),
+                        x,
+                        format!("must be at most {limit:e} in magnitude (auvtrack's limit for every key of this kind)"),
+                    ));
+                }
             }
             toml::Value::Table(table) => {
                 for (k, v) in table {
