@@ -16,6 +16,11 @@ pub const MAX_MAGNITUDE: f64 = 1e6;
 /// by the number of control periods instead).
 pub const MAX_TIME: f64 = 1e9;
 
+/// Most entries of any list or table of a scenario (waypoints, schedule
+/// rows, faults, disturbance terms, `[montecarlo]` keys, choices), so that
+/// validating and drawing stay fast.
+pub const MAX_LIST_LEN: usize = 10_000;
+
 /// The magnitude limit of the real-valued key at `path`.
 pub(crate) fn magnitude_limit(path: &[Segment]) -> Option<f64> {
     let last = path.iter().rev().find_map(|s| match s {

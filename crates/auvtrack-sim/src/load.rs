@@ -95,7 +95,7 @@ impl Scenario {
                 builtins: BUILTIN.iter().map(|(n, _)| (*n).to_string()).collect(),
             });
         }
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let text = read_scenario_file(path).map_err(|source| ScenarioError::Io {
             origin: name_or_path.to_string(),
             source,
         })?;
@@ -115,4 +115,43 @@ impl Scenario {
                 builtins: BUILTIN.iter().map(|(n, _)| (*n).to_string()).collect(),
             })
     }
+}
+
+/// Largest scenario file read \[bytes\] (16 MiB: a scenario of the
+/// largest lists accepted is far smaller).
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// The text of the scenario file at `path`: only a regular file (not a
+/// FIFO, a device or a folder, which could block or never end), of at
+/// most [`MAX_FILE_BYTES`], in UTF-8 (an error names the byte offset of
+/// the first invalid byte).
+pub fn read_scenario_file(path: &Path) -> std::io::Result<String> {
+    use std::io::{Error, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::other("not a regular file"));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(Error::other(format!(
+            "{} bytes: scenario files are read up to {MAX_FILE_BYTES} bytes (16 MiB)",
+            meta.len()
+        )));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(Error::other(format!(
+            "longer than {MAX_FILE_BYTES} bytes (16 MiB), the most a scenario file may have"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        Error::other(format!(
+            "not UTF-8 text: invalid byte 0x{:02x} at byte offset {at} (line {line})",
+            e.as_bytes()[at]
+        ))
+    })
 }

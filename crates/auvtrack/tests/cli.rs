@@ -158,24 +158,21 @@ fn default_run_prints_the_table_and_replaces_its_own_folder() {
 }
 
 #[test]
-fn foreign_output_folder_is_refused_without_force() {
+fn foreign_output_folder_is_refused_even_with_force() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("mine");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("notes.txt"), "keep me").unwrap();
-    let o = auvtrack(
-        &["run", "--out", "mine", "--no-plots", "--quiet"],
-        tmp.path(),
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
-    assert!(out.join("notes.txt").exists());
-    let o = auvtrack(
-        &["run", "--out", "mine", "--no-plots", "--quiet", "--force"],
-        tmp.path(),
-    );
-    assert_eq!(o.status.code(), Some(0));
-    assert!(!out.join("notes.txt").exists() && out.join("manifest.json").exists());
+    for force in [false, true] {
+        let mut args = vec!["run", "--out", "mine", "--no-plots", "--quiet"];
+        if force {
+            args.push("--force");
+        }
+        let o = auvtrack(&args, tmp.path());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("notes.txt"));
+        assert!(out.join("notes.txt").exists());
+    }
 }
 
 #[test]

@@ -260,7 +260,7 @@ fn a_run_that_would_fill_the_disk_is_refused() {
     assert!(
         message.contains("about 184.0 GB")
             && message.contains("`simulation.decimation`")
-            && message.contains("--force"),
+            && message.contains("--allow-large"),
         "{message}"
     );
     assert!(!tmp.path().join("runs").exists(), "nothing written");

@@ -12,7 +12,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::keypath::{Segment, magnitude_limit, path_text};
+use crate::keypath::{MAX_LIST_LEN, Segment, magnitude_limit, path_text};
 use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
@@ -28,6 +28,9 @@ const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 const MAX_INITIAL_PITCH_DEG: f64 = 80.0;
 /// Most control periods a run may have (duration / step).
 const MAX_SAMPLES: f64 = 1e9;
+/// Longest scenario name \[bytes\]: its output folders' names
+/// (`<name>-mc-shard-K-of-M`) must fit [`crate::folder::MAX_FOLDER_NAME`].
+pub const MAX_NAME_BYTES: usize = crate::folder::MAX_FOLDER_NAME - 32;
 /// Most plant RK4 steps per control period.
 const MAX_SUBSTEPS: u32 = 1000;
 
@@ -63,7 +66,8 @@ impl Scenario {
     }
 }
 
-/// Report every NaN or infinite number, and every number above its
+/// Report every list or table longer than [`MAX_LIST_LEN`], every NaN or
+/// infinite number, and every number above its
 /// magnitude limit ([`crate::keypath::MAX_MAGNITUDE`], [`crate::keypath::MAX_TIME`]
 /// for times), with its key path.
 pub(crate) fn unusable_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
@@ -71,6 +75,14 @@ pub(crate) fn unusable_numbers(scenario: &Scenario, problems: &mut Vec<Problem>)
         Ok(value) => unusable_numbers_in_tree(&value, problems),
         Err(e) => problems.push(Problem::new("", "?", format!("cannot be represented: {e}"))),
     }
+}
+
+fn too_long(steps: &[Segment], len: usize) -> Problem {
+    Problem::new(
+        path_text(steps),
+        format!("{len} entries"),
+        format!("may hold at most {MAX_LIST_LEN} entries"),
+    )
 }
 
 /// [`unusable_numbers`] of a scenario already held as a TOML tree (a
@@ -89,6 +101,12 @@ pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Pr
                         format!("must be at most {limit:e} in magnitude (auvtrack's limit for every key of this kind)"),
                     ));
                 }
+            }
+            toml::Value::Table(table) if table.len() > MAX_LIST_LEN => {
+                problems.push(too_long(steps, table.len()));
+            }
+            toml::Value::Array(items) if items.len() > MAX_LIST_LEN => {
+                problems.push(too_long(steps, items.len()));
             }
             toml::Value::Table(table) => {
                 for (k, v) in table {
@@ -641,6 +659,16 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "name",
             format!("{name:?}"),
             "must be a non-empty folder name without `/`, `\\` or control characters, and not `.` or `..` (the default output folder is runs/<name>)",
+        ));
+    }
+    if name.len() > MAX_NAME_BYTES {
+        problems.push(Problem::new(
+            "name",
+            format!("{:?}…", name.chars().take(40).collect::<String>()),
+            format!(
+                "is {} bytes long; at most {MAX_NAME_BYTES} bytes fit in the output folders named after it (runs/<name>-mc-shard-K-of-M and their staging folders)",
+                name.len()
+            ),
         ));
     }
 }
