@@ -174,10 +174,18 @@ impl Plot {
         self.x_label == TIME_LABEL
     }
 
-    /// Every finite (x, y) the plot shows, bands included.
+    /// Every finite (x, y) that sets the ranges: the lines and bands, the
+    /// single points only when there is no line data (the axes follow the
+    /// simulated data; a waypoint far beyond it is not drawn).
     fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+        let has_lines = self.lines.iter().any(|l| l.points.iter().any(finite));
         let lines = self.lines.iter().flat_map(|l| l.points.iter().copied());
-        let singles = self.points.iter().flat_map(|p| p.points.iter().copied());
+        let singles = self
+            .points
+            .iter()
+            .filter(move |_| !has_lines)
+            .flat_map(|p| p.points.iter().copied());
         let lines = lines.chain(singles);
         let bands = self
             .bands
@@ -435,8 +443,11 @@ pub(crate) struct SpacePlot {
 }
 
 impl SpacePlot {
-    /// The padded world ranges of x, y and z.
+    /// The padded world ranges of x, y and z: of the paths (the simulated
+    /// data), of the single points only when there is no path.
     pub fn ranges(&self) -> [(f64, f64); 3] {
+        let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
+        let has_lines = self.lines.iter().any(|l| l.points.iter().any(finite));
         core::array::from_fn(|axis| {
             let values = self
                 .lines
@@ -445,6 +456,7 @@ impl SpacePlot {
                 .chain(
                     self.points
                         .iter()
+                        .filter(|_| !has_lines)
                         .flat_map(|s| s.points.iter().map(|p| p[axis])),
                 );
             padded(values.filter(|v| v.is_finite()), MARGIN)

@@ -451,11 +451,13 @@ where
                 )
         }))?;
     }
+    let ((x0, x1), (y0, y1)) = (layout.x, layout.y);
     for set in &plot.points {
+        // Only the points inside the ranges (which follow the lines' data).
         let points = set
             .points
             .iter()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .filter(|&&(x, y)| (x0..=x1).contains(&x) && (y0..=y1).contains(&y))
             .copied();
         draw_points(&mut chart, set, points)?;
     }
@@ -564,11 +566,17 @@ fn draw_space<DB: DrawingBackend>(
     for line in &plot.lines {
         legend_entry(&mut chart, line)?;
     }
+    let inside = |p: &[f64; 3]| {
+        p.iter()
+            .zip([x, y, z])
+            .all(|(v, (lo, hi))| (lo..=hi).contains(v))
+    };
     for set in &plot.points {
+        // Only the points inside the ranges (which follow the paths' data).
         let points = set
             .points
             .iter()
-            .filter(|p| p.iter().all(|v| v.is_finite()))
+            .filter(|p| inside(p))
             .map(|&[px, py, pz]| (px, -pz, py));
         draw_points(&mut chart, set, points)?;
     }

@@ -823,7 +823,7 @@ fn simulate_one(
     let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
         .map_err(io)?;
     let mut metrics = MetricsRecorder::for_scenario(scenario);
-    let mut trace = ColumnRecorder::for_scenario(scenario);
+    let mut trace = ColumnRecorder::for_figures(scenario);
     let outcome = if keep_trace {
         crate::run(
             scenario,

@@ -753,6 +753,9 @@ pub struct ColumnRecorder {
     pub columns: Columns,
 }
 
+/// Most rows the figures of a run are drawn from ([`ColumnRecorder::for_figures`]).
+pub const MAX_FIGURE_ROWS: usize = 20_000;
+
 impl ColumnRecorder {
     /// Keep one row every `decimation` samples, with room for `expected`
     /// rows, with the commanded-input columns when `commanded`.
@@ -773,6 +776,20 @@ impl ColumnRecorder {
         let expected =
             (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize;
         Self::new(sim.decimation, expected, writes_commanded(scenario))
+    }
+
+    /// The recorder of the rows the figures are drawn from: the scenario's
+    /// decimation, coarsened so that at most [`MAX_FIGURE_ROWS`] rows are
+    /// kept (memory independent of the run's length; every scenario whose
+    /// CSV has fewer rows draws from exactly its CSV rows).
+    pub fn for_figures(scenario: &crate::Scenario) -> Self {
+        let sim = &scenario.simulation;
+        let rows = sim.last_sample() / u64::from(sim.decimation.max(1)) + 1;
+        let coarsen = rows.div_ceil(MAX_FIGURE_ROWS as u64).max(1);
+        let decimation = u64::from(sim.decimation.max(1)).saturating_mul(coarsen);
+        let decimation = u32::try_from(decimation).unwrap_or(u32::MAX);
+        let expected = (sim.last_sample() / u64::from(decimation) + 2) as usize;
+        Self::new(decimation, expected.min(MAX_FIGURE_ROWS + 2), writes_commanded(scenario))
     }
 
     fn keep_row(&mut self, frame: &Frame) {
@@ -888,6 +905,19 @@ impl Recorder for TraceRecorder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn figures_draw_from_a_bounded_number_of_rows() {
+        let mut s = crate::Scenario::default();
+        // The paper run: exactly the CSV's rows.
+        assert_eq!(ColumnRecorder::for_figures(&s).decimation, s.simulation.decimation);
+        s.simulation.duration = 1e5;
+        let r = ColumnRecorder::for_figures(&s);
+        let rows = s.simulation.last_sample() / u64::from(r.decimation) + 2;
+        assert!(rows <= MAX_FIGURE_ROWS as u64 + 2, "{rows} rows");
+        assert!(r.expected <= MAX_FIGURE_ROWS + 2);
+        assert_eq!(r.decimation % s.simulation.decimation, 0, "a multiple of the CSV's");
+    }
 
     #[test]
     fn decimation_keeps_every_nth_and_the_last() {

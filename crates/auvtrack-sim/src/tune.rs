@@ -230,6 +230,9 @@ pub enum TuneError {
     /// The thread pool or the optimiser could not be set up.
     #[error("{0}")]
     Setup(String),
+    /// Interrupted before the starting values were evaluated: nothing to write.
+    #[error("interrupted before the starting values were evaluated: nothing was written")]
+    Interrupted,
 }
 
 /// Everything a finished (or interrupted) tuning produced.
@@ -604,11 +607,7 @@ impl Tuner {
         };
         match self.evaluate(&self.start, seed, true, interrupt)? {
             Some(e) => record(e, &mut history, &mut best),
-            None => {
-                return Err(TuneError::Setup(
-                    "interrupted before the starting values were evaluated".into(),
-                ));
-            }
+            None => return Err(TuneError::Interrupted),
         }
         let dimension = keys.len();
         let mut population = 4 + (3.0 * (dimension as f64).ln()).floor() as usize;

@@ -55,6 +55,12 @@ fn main() -> ExitCode {
         eprintln!("interrupted: writing what was computed (interrupt again to stop at once)");
     });
     match dispatch(cli.command) {
+        // A signal that came after the runs ended, while the outputs were
+        // written: they are complete, and the exit code says it was sent.
+        Ok(code) if code != 130 && INTERRUPTED.load(Ordering::Relaxed) => {
+            eprintln!("interrupted while the outputs were written; they are complete");
+            ExitCode::from(130)
+        }
         Ok(code) => ExitCode::from(code),
         Err(f) => {
             eprintln!("error: {}", f.message);

@@ -80,7 +80,13 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
                 significant(best.p90_rmse)
             ));
         })
-        .map_err(Failure::input)?;
+        .map_err(|e| match e {
+            TuneError::Interrupted => Failure {
+                code: 130,
+                message: e.to_string(),
+            },
+            other => Failure::input(other),
+        })?;
     let tuning_seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let validation = if outcome.interrupted {

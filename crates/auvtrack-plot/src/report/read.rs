@@ -144,17 +144,136 @@ fn read_table(path: &Path) -> Result<Table, ReportError> {
     Ok(Table { header, rows })
 }
 
+/// Most rows of a trace read as recorded; a longer one is read as
+/// [`READ_BUCKETS`] buckets of consecutive rows, each as two rows holding
+/// every column's minimum and maximum in the order they occur (the time
+/// column: the bucket's first and last time), so the memory of a report
+/// does not grow with the run's length and every peak keeps its value.
+pub(crate) const READ_MAX_ROWS: usize = 200_000;
+/// Buckets of a trace longer than [`READ_MAX_ROWS`].
+pub(crate) const READ_BUCKETS: usize = 50_000;
+
+fn csv_reader(path: &Path) -> Result<csv::Reader<std::io::BufReader<std::fs::File>>, ReportError> {
+    let file = std::fs::File::open(path).map_err(|source| ReportError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(std::io::BufReader::new(file)))
+}
+
+/// Read a per-step CSV as numbers, streaming (see [`READ_MAX_ROWS`]).
 fn read_trace(path: &Path, controller: &str) -> Result<Trace, ReportError> {
-    let table = read_table(path)?;
-    if table.index("t").is_none() {
+    let mut reader = csv_reader(path)?;
+    let columns: Vec<String> = reader
+        .headers()
+        .map_err(|e| parse_error(path, e))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let Some(t) = columns.iter().position(|c| c == "t") else {
         return Err(parse_error(path, "no `t` column: not an auvtrack trace"));
+    };
+    let mut record = csv::StringRecord::new();
+    let mut rows = 0usize;
+    while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+        rows += 1;
     }
-    let data = (0..table.header.len()).map(|c| table.numbers(c)).collect();
+    let mut reader = csv_reader(path)?;
+    reader.headers().map_err(|e| parse_error(path, e))?;
+    let width = columns.len();
+    let cell = |record: &csv::StringRecord, c: usize| record.get(c).map_or(f64::NAN, number);
+    let data = if rows <= READ_MAX_ROWS {
+        let mut data = vec![Vec::with_capacity(rows); width];
+        while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+            for (c, series) in data.iter_mut().enumerate() {
+                series.push(cell(&record, c));
+            }
+        }
+        data
+    } else {
+        let mut data = vec![Vec::with_capacity(2 * READ_BUCKETS); width];
+        let mut bucket = Bucket::new(width);
+        let mut index = 0usize;
+        let mut b = 0usize;
+        while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+            while index >= (b + 1) * rows / READ_BUCKETS {
+                bucket.flush(&mut data, t);
+                b += 1;
+            }
+            bucket.add(index, (0..width).map(|c| cell(&record, c)));
+            index += 1;
+        }
+        bucket.flush(&mut data, t);
+        data
+    };
     Ok(Trace {
         controller: controller.to_string(),
-        columns: table.header,
+        columns,
         data,
     })
+}
+
+/// Per column of one bucket of rows: the first and last value and the
+/// finite minimum and maximum with their row indices.
+struct Bucket {
+    first: Vec<f64>,
+    last: Vec<f64>,
+    lo: Vec<Option<(usize, f64)>>,
+    hi: Vec<Option<(usize, f64)>>,
+    empty: bool,
+}
+
+impl Bucket {
+    fn new(width: usize) -> Self {
+        Self {
+            first: vec![f64::NAN; width],
+            last: vec![f64::NAN; width],
+            lo: vec![None; width],
+            hi: vec![None; width],
+            empty: true,
+        }
+    }
+
+    fn add(&mut self, index: usize, values: impl Iterator<Item = f64>) {
+        for (c, x) in values.enumerate() {
+            if self.empty {
+                self.first[c] = x;
+            }
+            self.last[c] = x;
+            if x.is_finite() {
+                if self.lo[c].is_none_or(|(_, l)| x < l) {
+                    self.lo[c] = Some((index, x));
+                }
+                if self.hi[c].is_none_or(|(_, h)| x > h) {
+                    self.hi[c] = Some((index, x));
+                }
+            }
+        }
+        self.empty = false;
+    }
+
+    /// Append the bucket's two rows to `data` (column `t`: first and last
+    /// time) and start an empty one.
+    fn flush(&mut self, data: &mut [Vec<f64>], t: usize) {
+        if self.empty {
+            return;
+        }
+        for (c, series) in data.iter_mut().enumerate() {
+            let pair = if c == t {
+                [self.first[c], self.last[c]]
+            } else {
+                match (self.lo[c], self.hi[c]) {
+                    (Some((i, l)), Some((j, h))) if i <= j => [l, h],
+                    (Some((_, l)), Some((_, h))) => [h, l],
+                    _ => [f64::NAN; 2],
+                }
+            };
+            series.extend(pair);
+        }
+        *self = Self::new(data.len());
+    }
 }
 
 /// Read one output folder. A folder without an auvtrack `manifest.json` is
@@ -272,5 +391,52 @@ mod tests {
         assert_eq!(controllers(&m), ["smc", "mine"]);
         let m: Value = serde_json::json!({"runs": {"adrc": {}, "smc": {}}});
         assert_eq!(controllers(&m), ["adrc", "smc"]);
+    }
+}
+
+#[cfg(test)]
+mod trace_tests {
+    use super::*;
+
+    fn write_csv(rows: usize) -> (tempfile::TempDir, std::path::PathBuf) {
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("adrc.csv");
+        let mut text = String::from("t,x,kb\n");
+        for i in 0..rows {
+            let t = i as f64 * 0.1;
+            // A spike in the middle of the run, a gap (empty cell) at row 7.
+            let x = if i == rows / 2 { 1e3 } else { (t * 0.37).sin() };
+            let kb = if i == 7 { String::new() } else { format!("{}", 1.0 + t) };
+            text.push_str(&format!("{t},{x},{kb}\n"));
+        }
+        std::fs::write(&path, text).unwrap();
+        (tmp, path)
+    }
+
+    #[test]
+    fn a_short_trace_is_read_as_recorded() {
+        let (_tmp, path) = write_csv(1000);
+        let trace = read_trace(&path, "adrc").unwrap();
+        assert_eq!(trace.columns, ["t", "x", "kb"]);
+        assert_eq!(trace.data[0].len(), 1000);
+        assert_eq!(trace.data[0][3], 0.30000000000000004);
+        assert!(trace.data[2][7].is_nan());
+        assert_eq!(trace.data[1][500], 1e3);
+    }
+
+    #[test]
+    fn a_long_trace_is_read_in_bounded_buckets_keeping_every_peak() {
+        let rows = READ_MAX_ROWS + 12_345;
+        let (_tmp, path) = write_csv(rows);
+        let trace = read_trace(&path, "adrc").unwrap();
+        assert_eq!(trace.data[0].len(), 2 * READ_BUCKETS);
+        let t = &trace.data[0];
+        assert_eq!(t[0], 0.0);
+        assert_eq!(*t.last().unwrap(), (rows - 1) as f64 * 0.1);
+        assert!(t.windows(2).all(|w| w[0] <= w[1]), "times stay in order");
+        let max = trace.data[1].iter().copied().fold(f64::MIN, f64::max);
+        assert_eq!(max, 1e3, "the spike keeps its value");
+        let last_kb = *trace.data[2].last().unwrap();
+        assert_eq!(last_kb, 1.0 + (rows - 1) as f64 * 0.1, "the last maximum");
     }
 }
