@@ -5,12 +5,12 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignError, CampaignId, ControllerRecord, Envelope, Plan, RunRecord, Shard,
     Summary,
 };
 use auvtrack_sim::output::{CampaignPart, Manifest, Status, seal};
-use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::{ControllerKind, Metrics, Scenario};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
@@ -206,7 +206,8 @@ pub fn mc(
         Some(j) => Some(usize::try_from(count_arg("jobs", j, 1)?).map_err(PyValueError::new_err)?),
     };
     let shard = shard_arg(shard)?;
-    montecarlo::check_runs(runs).map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
+    montecarlo::check_runs(runs)
+        .map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
     if let Some(j) = jobs {
         montecarlo::check_jobs(j).map_err(|e| PyValueError::new_err(format!("jobs = {j}: {e}")))?;
     }

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use auvtrack_core::State;
 use auvtrack_sim::ending::{EndDetail, NamedState};
-use auvtrack_sim::output::{Manifest, RunEntry, Status, seal};
 use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
+use auvtrack_sim::output::{Manifest, RunEntry, Status, seal};
 use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter};
 use auvtrack_sim::{
     ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,

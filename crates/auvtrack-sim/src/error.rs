@@ -27,9 +27,20 @@ impl Problem {
     ) -> Self {
         Self {
             key: key.into(),
-            value: value.to_string(),
+            value: capped(&value.to_string(), MAX_ECHO),
             reason: reason.into(),
         }
+    }
+}
+
+/// Most characters of a value echoed in a message.
+const MAX_ECHO: usize = 80;
+
+/// `text`, or its first `max` characters with `…` and its length when longer.
+pub(crate) fn capped(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text.to_string(),
+        Some((end, _)) => format!("{}… ({} bytes in all)", &text[..end], text.len()),
     }
 }
 
@@ -130,7 +141,11 @@ pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-/// The line holding `span` with a caret underline, `rustc`-style.
+/// Characters of a long source line shown on each side of an error's column.
+const SNIPPET_CONTEXT: usize = 60;
+
+/// The line holding `span` with a caret underline, `rustc`-style (a long
+/// line cut to [`SNIPPET_CONTEXT`] characters around the column).
 pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
     let (line, column) = line_column(text, span.start);
     let Some(source) = text.lines().nth(line - 1) else {
@@ -141,13 +156,23 @@ pub(crate) fn snippet(text: &str, span: &std::ops::Range<usize>) -> String {
         .take_while(|c| *c != '\n')
         .count()
         .max(1);
+    // A long line is shown around the column, with a bounded caret.
+    let skip = column.saturating_sub(1 + SNIPPET_CONTEXT);
+    let shown: String = source
+        .chars()
+        .skip(skip)
+        .take(2 * SNIPPET_CONTEXT)
+        .collect();
+    let more = source.chars().count() > skip + 2 * SNIPPET_CONTEXT;
     let gutter = line.to_string().len();
     format!(
-        "{:gutter$} |\n{line} | {source}\n{:gutter$} | {}{}",
+        "{:gutter$} |\n{line} | {}{shown}{}\n{:gutter$} | {}{}",
         "",
+        if skip > 0 { "…" } else { "" },
+        if more { "…" } else { "" },
         "",
-        " ".repeat(column - 1),
-        "^".repeat(width)
+        " ".repeat(column - 1 - skip + usize::from(skip > 0)),
+        "^".repeat(width.min(SNIPPET_CONTEXT))
     )
 }
 
@@ -203,7 +228,17 @@ fn unquoted_text(text: &str, span: &std::ops::Range<usize>) -> Option<String> {
 /// Rust ones (`expected f64` → `expected a number`, `expected struct
 /// SimulationSettings` → `expected a table`, …).
 pub(crate) fn humanize(message: &str) -> String {
-    const WORDS: [(&str, &str); 9] = [
+    const WORDS: [(&str, &str); 11] = [
+        // An externally tagged enum written as a table: the only one is a
+        // `[montecarlo]` distribution.
+        (
+            "wanted exactly 1 element, more than 1 element",
+            "give exactly one kind of distribution (`uniform = [lo, hi]`, `normal = { mean = …, sd = … }` or `choice = [a, b, …]`), not several",
+        ),
+        (
+            "wanted exactly 1 element, found 0 elements",
+            "give one kind of distribution (`uniform = [lo, hi]`, `normal = { mean = …, sd = … }` or `choice = [a, b, …]`)",
+        ),
         ("expected f64", "expected a number"),
         (
             "expected u32",

@@ -401,7 +401,11 @@ pub fn check_replaceable(
             found: manifest.scenario,
         });
     }
-    if let Some(found) = manifest.scenario_origin.as_ref().filter(|f| **f != owner.origin) {
+    if let Some(found) = manifest
+        .scenario_origin
+        .as_ref()
+        .filter(|f| **f != owner.origin)
+    {
         return Err(OutputError::OtherSource {
             path: target.to_path_buf(),
             scenario: owner.scenario.clone(),
@@ -644,8 +648,10 @@ fn leading_pid(text: &str) -> Option<u32> {
 /// Whether `dir` is a staging folder auvtrack made: its marker names the
 /// process of the folder's name and carries a nonce.
 fn is_own_staging(dir: &Path) -> bool {
-    let (Some(pid), Ok(text)) = (staging_pid(dir), fs::read_to_string(dir.join(STAGING_MARKER)))
-    else {
+    let (Some(pid), Ok(text)) = (
+        staging_pid(dir),
+        fs::read_to_string(dir.join(STAGING_MARKER)),
+    ) else {
         return false;
     };
     let mut lines = text.lines();
@@ -663,7 +669,9 @@ fn is_own_staging(dir: &Path) -> bool {
 fn remove_listed(dir: &Path) -> Option<String> {
     let Some(manifest) = RecordedManifest::read(dir) else {
         // An empty folder was replaced; anything else is kept.
-        return fs::remove_dir(dir).err().map(|_| "no manifest.json of auvtrack".into());
+        return fs::remove_dir(dir)
+            .err()
+            .map(|_| "no manifest.json of auvtrack".into());
     };
     for file in &manifest.files {
         if file != MANIFEST && safe_relative(file) {
@@ -821,7 +829,12 @@ mod tests {
 
     /// Commit an output of `owner` holding `files` (name, text) into `dir`,
     /// with a manifest as the writers make it: files listed and hashed.
-    fn write_output(dir: &Path, owner: &Owner, files: &[(&str, &str)], interrupted: bool) -> Committed {
+    fn write_output(
+        dir: &Path,
+        owner: &Owner,
+        files: &[(&str, &str)],
+        interrupted: bool,
+    ) -> Committed {
         let out = OutputDir::prepare(dir, owner.clone(), false).unwrap();
         let mut names = Vec::new();
         for (name, text) in files {
@@ -865,7 +878,10 @@ mod tests {
             assert!(matches!(e, OutputError::Foreign { .. }), "{e}");
             assert!(e.to_string().contains("thesis.tex"), "{e}");
         }
-        assert_eq!(fs::read_to_string(dir.join("thesis.tex")).unwrap(), "precious");
+        assert_eq!(
+            fs::read_to_string(dir.join("thesis.tex")).unwrap(),
+            "precious"
+        );
         assert_eq!(names(tmp.path()), ["thesis"], "no staging folder left");
     }
 
@@ -874,7 +890,12 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("out");
         let paper = owner("run", "paper");
-        write_output(&dir, &paper, &[("adrc.csv", "t\n0\n"), ("figures/a.png", "png")], false);
+        write_output(
+            &dir,
+            &paper,
+            &[("adrc.csv", "t\n0\n"), ("figures/a.png", "png")],
+            false,
+        );
         // Re-run: replaced as a whole, the old files gone.
         write_output(&dir, &paper, &[("smc.csv", "t\n1\n")], false);
         assert_eq!(names(&dir), ["manifest.json", "smc.csv"]);
@@ -883,7 +904,10 @@ mod tests {
         fs::write(dir.join("notes.txt"), "mine").unwrap();
         for force in [false, true] {
             let e = OutputDir::prepare(&dir, paper.clone(), force).unwrap_err();
-            assert!(matches!(&e, OutputError::ForeignFiles { files, .. } if files == &["notes.txt"]), "{e}");
+            assert!(
+                matches!(&e, OutputError::ForeignFiles { files, .. } if files == &["notes.txt"]),
+                "{e}"
+            );
         }
         fs::remove_file(dir.join("notes.txt")).unwrap();
         // An empty folder the user made inside counts too.
@@ -896,7 +920,12 @@ mod tests {
     fn another_command_scenario_source_or_changed_file_needs_force() {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("out");
-        write_output(&dir, &owner("mc", "paper-mc"), &[("runs.csv", "run\n")], false);
+        write_output(
+            &dir,
+            &owner("mc", "paper-mc"),
+            &[("runs.csv", "run\n")],
+            false,
+        );
         let e = OutputDir::prepare(&dir, owner("run", "paper-mc"), false).unwrap_err();
         assert!(matches!(e, OutputError::OtherCommand { .. }), "{e}");
         assert!(e.to_string().contains("auvtrack mc"), "{e}");
@@ -935,7 +964,11 @@ mod tests {
         let dir = tmp.path().join("out");
         fs::create_dir(&dir).unwrap();
         fs::write(dir.join("thesis.tex"), "precious").unwrap();
-        fs::write(dir.join(MANIFEST), r#"{"tool": "auvtrack", "command": "run", "scenario": "paper"}"#).unwrap();
+        fs::write(
+            dir.join(MANIFEST),
+            r#"{"tool": "auvtrack", "command": "run", "scenario": "paper"}"#,
+        )
+        .unwrap();
         for force in [false, true] {
             let e = OutputDir::prepare(&dir, owner("run", "paper"), force).unwrap_err();
             assert!(e.to_string().contains("thesis.tex"), "{e}");
@@ -959,12 +992,25 @@ mod tests {
         write_output(&dir, &paper, &[("adrc.csv", "complete")], false);
         let c = write_output(&dir, &paper, &[("adrc.csv", "partial")], true);
         assert_eq!(c.path, tmp.path().join("out.interrupted"));
-        assert!(c.note.unwrap().contains("keeps the earlier complete results"));
-        assert_eq!(fs::read_to_string(dir.join("adrc.csv")).unwrap(), "complete");
-        assert_eq!(fs::read_to_string(c.path.join("adrc.csv")).unwrap(), "partial");
+        assert!(
+            c.note
+                .unwrap()
+                .contains("keeps the earlier complete results")
+        );
+        assert_eq!(
+            fs::read_to_string(dir.join("adrc.csv")).unwrap(),
+            "complete"
+        );
+        assert_eq!(
+            fs::read_to_string(c.path.join("adrc.csv")).unwrap(),
+            "partial"
+        );
         // A second interruption replaces the interrupted one, not the complete one.
         let c = write_output(&dir, &paper, &[("adrc.csv", "partial 2")], true);
-        assert_eq!(fs::read_to_string(c.path.join("adrc.csv")).unwrap(), "partial 2");
+        assert_eq!(
+            fs::read_to_string(c.path.join("adrc.csv")).unwrap(),
+            "partial 2"
+        );
         // An interrupted folder itself is replaced in place.
         let fresh = tmp.path().join("fresh");
         write_output(&fresh, &paper, &[("adrc.csv", "partial")], true);
@@ -979,7 +1025,9 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dead = tmp.path().join(".out.partial-4000000000");
         let users = tmp.path().join(".out.partial-4000000001");
-        let alive = tmp.path().join(format!(".out.partial-{}", std::process::id() + 0));
+        let alive = tmp
+            .path()
+            .join(format!(".out.partial-{}", std::process::id()));
         let other = tmp.path().join(".other.partial-4000000000");
         for d in [&dead, &users, &other] {
             fs::create_dir(d).unwrap();
@@ -989,8 +1037,12 @@ mod tests {
         fs::write(other.join(STAGING_MARKER), staging_marker(4_000_000_000)).unwrap();
         // A marker naming another process does not count.
         fs::write(users.join(STAGING_MARKER), staging_marker(7)).unwrap();
-        let out = OutputDir::prepare(&tmp.path().join("out"), owner("run", "paper"), false).unwrap();
-        assert!(!dead.exists(), "no process 4000000000: its marked leftover goes");
+        let out =
+            OutputDir::prepare(&tmp.path().join("out"), owner("run", "paper"), false).unwrap();
+        assert!(
+            !dead.exists(),
+            "no process 4000000000: its marked leftover goes"
+        );
         assert!(users.exists(), "a folder without a matching marker stays");
         assert!(other.exists(), "another output's folder stays");
         assert!(alive.exists(), "this process's own staging folder");
@@ -1015,7 +1067,12 @@ mod tests {
         // A kill after the swap, before the earlier files were removed:
         // reported and kept.
         let left = tmp.path().join(".out.partial-4000000000");
-        write_output(&left.with_file_name("copy"), &owner("run", "copy"), &[("a.csv", "x")], false);
+        write_output(
+            &left.with_file_name("copy"),
+            &owner("run", "copy"),
+            &[("a.csv", "x")],
+            false,
+        );
         fs::rename(tmp.path().join("copy"), &left).unwrap();
         let out = OutputDir::prepare(&dir, paper, false).unwrap();
         assert!(out.notes()[0].contains("was kept"), "{:?}", out.notes());
@@ -1032,7 +1089,10 @@ mod tests {
         slow.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
         let e = slow.commit(false).unwrap_err();
         assert!(e.to_string().contains("another process wrote"), "{e}");
-        assert_eq!(fs::read_to_string(dir.join("adrc.csv")).unwrap(), "the other's");
+        assert_eq!(
+            fs::read_to_string(dir.join("adrc.csv")).unwrap(),
+            "the other's"
+        );
     }
 
     #[test]

@@ -17,12 +17,12 @@ use std::sync::atomic::AtomicBool;
 use serde::Serialize;
 
 use crate::ending::EndDetail;
+use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
 use crate::metrics::{METRIC_DOCS, Window};
 use crate::montecarlo::{
     self, Campaign, CampaignId, ENVELOPE_CSV, Envelope, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
     SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
-use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
 use crate::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
 use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
 use crate::scenario::MetricWindows;
@@ -778,7 +778,9 @@ pub fn seal(
     manifest.sha256 = folder::hash_files(&out.file(""), &manifest.files).map_err(io)?;
     out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
     let notes = out.notes().join("; ");
-    let committed = out.commit(manifest.status == Status::Interrupted).map_err(io)?;
+    let committed = out
+        .commit(manifest.status == Status::Interrupted)
+        .map_err(io)?;
     let note = [committed.note, (!notes.is_empty()).then_some(notes)]
         .into_iter()
         .flatten()

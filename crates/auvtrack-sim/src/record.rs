@@ -789,7 +789,11 @@ impl ColumnRecorder {
         let decimation = u64::from(sim.decimation.max(1)).saturating_mul(coarsen);
         let decimation = u32::try_from(decimation).unwrap_or(u32::MAX);
         let expected = (sim.last_sample() / u64::from(decimation) + 2) as usize;
-        Self::new(decimation, expected.min(MAX_FIGURE_ROWS + 2), writes_commanded(scenario))
+        Self::new(
+            decimation,
+            expected.min(MAX_FIGURE_ROWS + 2),
+            writes_commanded(scenario),
+        )
     }
 
     fn keep_row(&mut self, frame: &Frame) {
@@ -910,13 +914,20 @@ mod tests {
     fn figures_draw_from_a_bounded_number_of_rows() {
         let mut s = crate::Scenario::default();
         // The paper run: exactly the CSV's rows.
-        assert_eq!(ColumnRecorder::for_figures(&s).decimation, s.simulation.decimation);
+        assert_eq!(
+            ColumnRecorder::for_figures(&s).decimation,
+            s.simulation.decimation
+        );
         s.simulation.duration = 1e5;
         let r = ColumnRecorder::for_figures(&s);
         let rows = s.simulation.last_sample() / u64::from(r.decimation) + 2;
         assert!(rows <= MAX_FIGURE_ROWS as u64 + 2, "{rows} rows");
         assert!(r.expected <= MAX_FIGURE_ROWS + 2);
-        assert_eq!(r.decimation % s.simulation.decimation, 0, "a multiple of the CSV's");
+        assert_eq!(
+            r.decimation % s.simulation.decimation,
+            0,
+            "a multiple of the CSV's"
+        );
     }
 
     #[test]

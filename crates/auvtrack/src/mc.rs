@@ -17,11 +17,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignId, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
 use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage, Status};
-use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -78,11 +78,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     });
     let kept = shard.run_count(runs.min(args.keep_traces));
     auvtrack_sim::disk::OutputEstimate::of(&scenario, 2 * kept)
-        .with_campaign_tables(
-            &scenario,
-            shard.run_count(runs),
-            campaign.keys().len(),
-        )
+        .with_campaign_tables(&scenario, shard.run_count(runs), campaign.keys().len())
         .check(args.flags.allow_large)
         .map_err(Failure::input)?;
     let owner = Owner::new("mc", &scenario.name, &source);
@@ -423,7 +419,10 @@ fn refuse_output_among_inputs(out_path: &Path, shards: &[PathBuf]) -> Result<(),
     let Ok(out) = out_path.canonicalize() else {
         return Ok(());
     };
-    match shards.iter().find(|s| s.canonicalize().is_ok_and(|s| s == out)) {
+    match shards
+        .iter()
+        .find(|s| s.canonicalize().is_ok_and(|s| s == out))
+    {
         Some(shard) => Err(Failure::input(format!(
             "--out {}: is the input shard {}; merge into another folder",
             out_path.display(),

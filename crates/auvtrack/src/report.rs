@@ -76,7 +76,12 @@ fn is_report(path: &Path) -> bool {
 }
 
 /// Run `auvtrack report`.
-pub(crate) fn command(dirs: &[PathBuf], out: &Path, quiet: bool, force: bool) -> Result<u8, Failure> {
+pub(crate) fn command(
+    dirs: &[PathBuf],
+    out: &Path,
+    quiet: bool,
+    force: bool,
+) -> Result<u8, Failure> {
     check_report_path(out, force)?;
     let inputs: Vec<Input> = dirs.iter().map(|d| Input::new(d)).collect();
     let bytes = write_report(&inputs, out).map_err(Failure::input)?;

@@ -4,8 +4,8 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
 use auvtrack_sim::folder::{OutputDir, Owner};
+use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
 use auvtrack_sim::folder::{OutputDir, Owner};
+use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
 use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
 use auvtrack_sim::{ControllerKind, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};

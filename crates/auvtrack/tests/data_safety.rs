@@ -48,8 +48,14 @@ fn force_never_deletes_a_users_files() {
     fs::create_dir(tmp.path().join("thesis")).unwrap();
     fs::write(tmp.path().join("thesis/thesis.tex"), "precious").unwrap();
     let err = refused(&run(&[&scenario, "--out", "thesis", "--force"], tmp.path()));
-    assert!(err.contains("thesis.tex") && err.contains("never deletes"), "{err}");
-    assert_eq!(fs::read_to_string(tmp.path().join("thesis/thesis.tex")).unwrap(), "precious");
+    assert!(
+        err.contains("thesis.tex") && err.contains("never deletes"),
+        "{err}"
+    );
+    assert_eq!(
+        fs::read_to_string(tmp.path().join("thesis/thesis.tex")).unwrap(),
+        "precious"
+    );
 }
 
 #[test]
@@ -93,7 +99,18 @@ fn a_rerun_keeps_a_users_note_and_another_commands_folder() {
     .unwrap();
     let mc = mc.display().to_string();
     let o = auvtrack(
-        &["mc", &mc, "--runs", "2", "--seed", "1", "--out", "camp", "--no-plots", "--quiet"],
+        &[
+            "mc",
+            &mc,
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--out",
+            "camp",
+            "--no-plots",
+            "--quiet",
+        ],
         tmp.path(),
     );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -116,7 +133,10 @@ fn a_same_stem_scenario_from_another_file_does_not_replace_silently() {
     let o = run(&[&mine], tmp.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let err = refused(&run(&[other.to_str().unwrap()], tmp.path()));
-    assert!(err.contains("other/survey.toml") && err.contains("--force"), "{err}");
+    assert!(
+        err.contains("other/survey.toml") && err.contains("--force"),
+        "{err}"
+    );
     // Editing the same file and re-running stays easy.
     let o = run(&[&mine], tmp.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -137,13 +157,22 @@ fn report_never_overwrites_a_run_file_or_a_foreign_file() {
             args.push("--force");
         }
         let err = refused(&auvtrack(&args, tmp.path()));
-        assert!(err.contains("is a file of the auvtrack output folder"), "{err}");
+        assert!(
+            err.contains("is a file of the auvtrack output folder"),
+            "{err}"
+        );
     }
     assert_eq!(fs::read(tmp.path().join("out/adrc.csv")).unwrap(), csv);
     fs::write(tmp.path().join("notes.html"), "mine").unwrap();
-    let err = refused(&auvtrack(&["report", "out", "--out", "notes.html"], tmp.path()));
+    let err = refused(&auvtrack(
+        &["report", "out", "--out", "notes.html"],
+        tmp.path(),
+    ));
     assert!(err.contains("not an auvtrack report"), "{err}");
-    assert_eq!(fs::read_to_string(tmp.path().join("notes.html")).unwrap(), "mine");
+    assert_eq!(
+        fs::read_to_string(tmp.path().join("notes.html")).unwrap(),
+        "mine"
+    );
     // A report is replaced by a report; a foreign file only with --force.
     let ok = |args: &[&str]| {
         let o = auvtrack(args, tmp.path());
@@ -160,12 +189,20 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("long.toml");
     let windows = "[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n";
-    fs::write(&path, format!("name = \"long\"\n{windows}[simulation]\nduration = 2.0\n")).unwrap();
+    fs::write(
+        &path,
+        format!("name = \"long\"\n{windows}[simulation]\nduration = 2.0\n"),
+    )
+    .unwrap();
     let o = run(&["long.toml", "--out", "out"], tmp.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let complete = fs::read(tmp.path().join("out/adrc.csv")).unwrap();
     // The same scenario, made long, re-run and interrupted once simulating.
-    fs::write(&path, format!("name = \"long\"\n{windows}[simulation]\nduration = 1e5\n")).unwrap();
+    fs::write(
+        &path,
+        format!("name = \"long\"\n{windows}[simulation]\nduration = 1e5\n"),
+    )
+    .unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
         .args(["run", "long.toml", "--no-plots", "--quiet", "--out", "out"])
         .current_dir(tmp.path())
@@ -176,7 +213,10 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
     let staging = tmp.path().join(format!(".out.partial-{}", child.id()));
     let started = Instant::now();
     while !staging.join("adrc.csv").exists() {
-        assert!(started.elapsed() < Duration::from_secs(60), "the run did not start");
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
         std::thread::sleep(Duration::from_millis(10));
     }
     let sent = Command::new("kill")
@@ -187,7 +227,10 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
     let o = child.wait_with_output().unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(130), "{err}");
-    assert!(err.contains("out.interrupted") && err.contains("keeps the earlier complete results"), "{err}");
+    assert!(
+        err.contains("out.interrupted") && err.contains("keeps the earlier complete results"),
+        "{err}"
+    );
     assert_eq!(fs::read(tmp.path().join("out/adrc.csv")).unwrap(), complete);
     let partial = json(&tmp.path().join("out.interrupted/manifest.json"));
     assert_eq!(partial["status"], "interrupted");
@@ -204,7 +247,20 @@ fn shards(dir: &Path) -> String {
     .unwrap();
     for (shard, out) in [("1/2", "a"), ("2/2", "b")] {
         let o = auvtrack(
-            &["mc", "mc.toml", "--runs", "4", "--seed", "1", "--shard", shard, "--out", out, "--no-plots", "--quiet"],
+            &[
+                "mc",
+                "mc.toml",
+                "--runs",
+                "4",
+                "--seed",
+                "1",
+                "--shard",
+                shard,
+                "--out",
+                out,
+                "--no-plots",
+                "--quiet",
+            ],
             dir,
         );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -217,7 +273,19 @@ fn a_tampered_shard_is_refused_by_merge() {
     let tmp = tempfile::tempdir().unwrap();
     shards(tmp.path());
     let merge = |out: &str| {
-        auvtrack(&["mc", "merge", "--out", out, "a", "b", "--no-plots", "--quiet"], tmp.path())
+        auvtrack(
+            &[
+                "mc",
+                "merge",
+                "--out",
+                out,
+                "a",
+                "b",
+                "--no-plots",
+                "--quiet",
+            ],
+            tmp.path(),
+        )
     };
     let o = merge("merged");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -242,16 +310,48 @@ fn a_tampered_shard_is_refused_by_merge() {
 fn counts_and_threads_are_bounded_before_anything_is_allocated() {
     let tmp = tempfile::tempdir().unwrap();
     for runs in ["18446744073709551615", "10000000000", "1000000000"] {
-        let err = refused(&auvtrack(&["mc", "paper-mc", "--runs", runs, "--seed", "1", "--no-plots"], tmp.path()));
+        let err = refused(&auvtrack(
+            &[
+                "mc",
+                "paper-mc",
+                "--runs",
+                runs,
+                "--seed",
+                "1",
+                "--no-plots",
+            ],
+            tmp.path(),
+        ));
         assert!(err.contains("--runs"), "{err}");
     }
     let err = refused(&auvtrack(
-        &["mc", "paper-mc", "--runs", "2", "--seed", "1", "--jobs", "100000", "--no-plots"],
+        &[
+            "mc",
+            "paper-mc",
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--jobs",
+            "100000",
+            "--no-plots",
+        ],
         tmp.path(),
     ));
     assert!(err.contains("per core"), "{err}");
     let err = refused(&auvtrack(
-        &["tune", "paper-mc", "--param", "controller.gains.k1=0.1..1", "--runs", "2", "--seed", "1", "--budget", "1000000000"],
+        &[
+            "tune",
+            "paper-mc",
+            "--param",
+            "controller.gains.k1=0.1..1",
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--budget",
+            "1000000000",
+        ],
         tmp.path(),
     ));
     assert!(err.contains("--budget"), "{err}");
@@ -266,10 +366,19 @@ fn scenario_files_are_read_only_when_regular_and_small() {
     let err = refused(&auvtrack(&["validate", "/dev/zero"], tmp.path()));
     assert!(err.contains("not a regular file"), "{err}");
     let fifo = tmp.path().join("fifo");
-    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
     let err = refused(&auvtrack(&["validate", fifo.to_str().unwrap()], tmp.path()));
     assert!(err.contains("not a regular file"), "{err}");
-    assert!(started.elapsed() < Duration::from_secs(30), "no read blocks or grows");
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "no read blocks or grows"
+    );
     let big = tmp.path().join("big.toml");
     fs::write(&big, vec![b'#'; (16 << 20) + 1]).unwrap();
     let err = refused(&auvtrack(&["validate", big.to_str().unwrap()], tmp.path()));
@@ -277,7 +386,10 @@ fn scenario_files_are_read_only_when_regular_and_small() {
     let bad = tmp.path().join("bad.toml");
     fs::write(&bad, b"name = \"x\"\n# caf\xe9\n").unwrap();
     let err = refused(&auvtrack(&["validate", bad.to_str().unwrap()], tmp.path()));
-    assert!(err.contains("byte offset 16") && err.contains("line 2"), "{err}");
+    assert!(
+        err.contains("byte offset 16") && err.contains("line 2"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -285,17 +397,25 @@ fn long_lists_huge_numbers_and_unwritable_names_are_refused_by_validate() {
     let tmp = tempfile::tempdir().unwrap();
     let mut text = String::from("[trajectory]\nkind = \"waypoints\"\n");
     for i in 0..10_001 {
-        text.push_str(&format!("[[trajectory.waypoints]]\nt = {i}.0\nx = {i}.0\ny = 0.0\nz = 0.0\n"));
+        text.push_str(&format!(
+            "[[trajectory.waypoints]]\nt = {i}.0\nx = {i}.0\ny = 0.0\nz = 0.0\n"
+        ));
     }
     let many = tmp.path().join("many.toml");
     fs::write(&many, text).unwrap();
     let err = refused(&auvtrack(&["validate", many.to_str().unwrap()], tmp.path()));
-    assert!(err.contains("trajectory.waypoints") && err.contains("at most 10000"), "{err}");
+    assert!(
+        err.contains("trajectory.waypoints") && err.contains("at most 10000"),
+        "{err}"
+    );
 
     let huge = tmp.path().join("huge.toml");
     fs::write(&huge, "[controller.gains]\nk1 = 1e308\n").unwrap();
     let err = refused(&auvtrack(&["validate", huge.to_str().unwrap()], tmp.path()));
-    assert!(err.contains("controller.gains.k1") && err.contains("at most 1e6"), "{err}");
+    assert!(
+        err.contains("controller.gains.k1") && err.contains("at most 1e6"),
+        "{err}"
+    );
 
     let long = tmp.path().join("long.toml");
     fs::write(&long, format!("name = \"{}\"\n", "n".repeat(245))).unwrap();

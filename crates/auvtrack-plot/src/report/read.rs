@@ -177,7 +177,10 @@ fn read_trace(path: &Path, controller: &str) -> Result<Trace, ReportError> {
     };
     let mut record = csv::StringRecord::new();
     let mut rows = 0usize;
-    while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+    while reader
+        .read_record(&mut record)
+        .map_err(|e| parse_error(path, e))?
+    {
         rows += 1;
     }
     let mut reader = csv_reader(path)?;
@@ -186,7 +189,10 @@ fn read_trace(path: &Path, controller: &str) -> Result<Trace, ReportError> {
     let cell = |record: &csv::StringRecord, c: usize| record.get(c).map_or(f64::NAN, number);
     let data = if rows <= READ_MAX_ROWS {
         let mut data = vec![Vec::with_capacity(rows); width];
-        while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+        while reader
+            .read_record(&mut record)
+            .map_err(|e| parse_error(path, e))?
+        {
             for (c, series) in data.iter_mut().enumerate() {
                 series.push(cell(&record, c));
             }
@@ -197,7 +203,10 @@ fn read_trace(path: &Path, controller: &str) -> Result<Trace, ReportError> {
         let mut bucket = Bucket::new(width);
         let mut index = 0usize;
         let mut b = 0usize;
-        while reader.read_record(&mut record).map_err(|e| parse_error(path, e))? {
+        while reader
+            .read_record(&mut record)
+            .map_err(|e| parse_error(path, e))?
+        {
             while index >= (b + 1) * rows / READ_BUCKETS {
                 bucket.flush(&mut data, t);
                 b += 1;
@@ -406,7 +415,11 @@ mod trace_tests {
             let t = i as f64 * 0.1;
             // A spike in the middle of the run, a gap (empty cell) at row 7.
             let x = if i == rows / 2 { 1e3 } else { (t * 0.37).sin() };
-            let kb = if i == 7 { String::new() } else { format!("{}", 1.0 + t) };
+            let kb = if i == 7 {
+                String::new()
+            } else {
+                format!("{}", 1.0 + t)
+            };
             text.push_str(&format!("{t},{x},{kb}\n"));
         }
         std::fs::write(&path, text).unwrap();

@@ -20,8 +20,8 @@ use std::path::{Path, PathBuf};
 
 use super::stats::{end_name, metric_columns};
 use super::{Campaign, CampaignId, ControllerRecord, RunRecord, Shard, Summary, trace_folder};
-use crate::metrics::MetricValue;
 use crate::folder::{MANIFEST, RecordedManifest, sha256_hex};
+use crate::metrics::MetricValue;
 use crate::runner::{ControllerKind, EndReason};
 use crate::scenario::Scenario;
 
@@ -318,7 +318,11 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
             // finished run's metrics are never NaN or infinite.
             for (m, (name, _)) in columns.iter().enumerate() {
                 let text = field(base + m);
-                if !text.is_empty() && !text.parse::<f64>().is_ok_and(f64::is_finite) && text != "true" && text != "false" {
+                if !text.is_empty()
+                    && !text.parse::<f64>().is_ok_and(f64::is_finite)
+                    && text != "true"
+                    && text != "false"
+                {
                     return Err(MergeError::at(
                         &path,
                         format!("line {line}: `{name}` = `{text}` is not finite in a finished run"),

@@ -516,7 +516,10 @@ fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "initial",
             format!("({}, {}, {})", p[0], p[1], p[2]),
             format!(
-                "the initial position error |e(0)| = {err:.4} m must be strictly inside the barrier kb(0) = controller.barrier.kb0 = {} m (the BLF is undefined outside)",
+                "the initial position error |e(0)| = {err:.4} m to the reference's start p_d(0) = ({}, {}, {}) of [trajectory] must be strictly inside the barrier kb(0) = controller.barrier.kb0 = {} m (the BLF is undefined outside): move `initial` or the trajectory's start, or widen kb0",
+                rp.p[0],
+                rp.p[1],
+                rp.p[2],
                 bound.kb0
             ),
         ));
@@ -678,7 +681,7 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
 fn controller_reason(p: &InvalidParameter) -> String {
     match p.rule {
         Rule::ObserverStable { h } => format!(
-            "ω·h = {} × {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable",
+            "ω·h = {} × simulation.step {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable: lower this bandwidth or `simulation.step`",
             p.value,
             p.value * h
         ),

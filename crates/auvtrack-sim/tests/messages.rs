@@ -1,0 +1,51 @@
+//! Messages name the key a user must change, in the words of a scenario
+//! file: the step behind an unstable observer, the trajectory behind an
+//! initial error outside the barrier, a distribution given two kinds.
+
+use auvtrack_sim::Scenario;
+
+fn error(text: &str) -> String {
+    Scenario::from_toml(text, "test.toml")
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn a_step_too_long_for_the_observers_names_the_step() {
+    let e = error("[simulation]\nstep = 0.2\n");
+    assert!(
+        e.contains("controller.observer.u") && e.contains("`simulation.step`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_initial_error_outside_the_barrier_names_the_trajectory_too() {
+    let e = error("[trajectory]\nkind = \"helix\"\nradius = 40.0\n");
+    assert!(
+        e.contains("`initial`") && e.contains("[trajectory]") && e.contains("p_d(0)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_distribution_of_two_kinds_is_said_in_scenario_words() {
+    let e = error(
+        "[montecarlo]\n\"initial.x\" = { uniform = [0.1, 0.2], normal = { mean = 0.0, sd = 1.0 } }\n",
+    );
+    assert!(
+        e.contains("exactly one kind of distribution") && !e.contains("wanted exactly"),
+        "{e}"
+    );
+    let e = error("[montecarlo]\n\"initial.x\" = {}\n");
+    assert!(
+        !e.contains("wanted exactly") && !e.contains("0 elements"),
+        "{e}"
+    );
+}
+
+#[test]
+fn echoed_values_are_short() {
+    let e = error(&format!("name = \"{}\"\n", "/".repeat(1_000_000)));
+    assert!(e.len() < 2_000, "{} bytes of message", e.len());
+}
