@@ -123,7 +123,7 @@ impl Distribution {
     /// Values the scenario must accept for every value of the support to
     /// be valid: the ends of an interval, every choice, and for an open
     /// end of a normal a point 10⁶ × (|mean| + sd) away from the mean, or
-    /// [`MAX_MAGNITUDE`] if that is nearer.
+    /// the magnitude limit of keys (10⁶) if that is nearer.
     /// Validity is checked at these points one parameter at a time.
     pub fn probes(&self) -> Vec<f64> {
         match self {

@@ -1,10 +1,6 @@
-//! Recorders observe the simulation loop (they never steer it), the CSV
-//! writer and its column table (`docs/model.md` §2, §7, §10–§13), and the
-//! output folder that collects what they write.
-//!
-//! Outputs are written into a hidden staging folder next to the target and
-//! moved into place as a whole by [`OutputDir::commit`], so a folder never
-//! holds half-written files or a mix of two runs.
+//! Recorders observe the simulation loop (they never steer it): the CSV
+//! writer and its column table (`docs/model.md` §2, §7, §10–§13), the
+//! in-memory columns. The folders they write into are [`crate::folder`]'s.
 
 use std::fs::File;
 use std::io::{self, Write};
