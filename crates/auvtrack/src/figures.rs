@@ -23,7 +23,11 @@ pub(crate) fn draw<E: std::fmt::Display>(
     let result = if injected_failure() {
         Err("injected by AUVTRACK_TEST_FAIL_FIGURES".to_string())
     } else {
-        write().map_err(|e| e.to_string())
+        // A panic inside the plotting library costs the figures only.
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(write)) {
+            Ok(drawn) => drawn.map_err(|e| e.to_string()),
+            Err(_) => Err("the plotting library failed (panicked)".to_string()),
+        }
     };
     match result {
         Ok(written) => FigureReport {
