@@ -1,5 +1,5 @@
-//! The figure set of `docs/model.md` §M.1 built from recorded runs looked up
-//! by CSV column name (§O): which column goes into which panel. Every
+//! The figure set of `docs/model.md` §20 built from recorded runs looked up
+//! by CSV column name (§21): which column goes into which panel. Every
 //! time-series panel is made by [`comparison`] (one line per run and
 //! trace); the figures differ only in their tables of quantities. A run
 //! without a panel's columns is left out of that panel, a panel no run can
@@ -8,6 +8,7 @@
 
 use core::f64::consts::PI;
 
+use auvtrack_core::math::wrap;
 use plotters::style::RGBColor;
 
 use crate::FigureOptions;
@@ -16,7 +17,8 @@ use crate::figure::{
 };
 use crate::trace::Trace as Run;
 
-/// Start of the steady-state window \[s\] (§L: metrics over t ≥ 20 s).
+/// Start of the steady-state window \[s\] without a scenario's
+/// `metrics.steady_after` (the paper's 20 s, docs/model.md §19).
 const STEADY_FROM: f64 = 20.0;
 /// Length of the transient window drawn beside the whole run \[s\].
 pub(crate) const TRANSIENT: f64 = 10.0;
@@ -42,11 +44,6 @@ pub(crate) const EVENT: RGBColor = RGBColor(150, 75, 0);
 /// Body-frame position error columns, per axis.
 const AXES: [&str; 3] = ["xe", "ye", "ze"];
 
-/// Wrap an angle to [−π, π).
-fn wrap(a: f64) -> f64 {
-    (a + PI).rem_euclid(2.0 * PI) - PI
-}
-
 /// The whole set, in the order of [`crate::FIGURE_NAMES`], without the
 /// figures none of `runs` has columns for. `runs` is not empty.
 pub(crate) fn all(runs: &[Run], options: &FigureOptions) -> Vec<Figure> {
@@ -55,7 +52,7 @@ pub(crate) fn all(runs: &[Run], options: &FigureOptions) -> Vec<Figure> {
         Some(trajectory_plane(runs, View::Top, options)),
         Some(trajectory_plane(runs, View::Side, options)),
         position_errors(runs),
-        position_errors_steady(runs),
+        position_errors_steady(runs, options.steady_after.unwrap_or(STEADY_FROM)),
         velocity_errors(runs),
         controls(runs),
         disturbances(runs),
@@ -202,12 +199,12 @@ impl Window {
         to: f64::INFINITY,
     };
 
-    /// t ≥ 20 s, or the second half of the shortest run when a run ends
-    /// before 20 s.
-    fn steady(runs: &[Run]) -> Self {
+    /// t ≥ `steady_after` (the metrics' window), or the second half of the
+    /// shortest run when a run ends before it.
+    fn steady(runs: &[Run], steady_after: f64) -> Self {
         let (start, end) = span(runs);
-        let from = if end > STEADY_FROM {
-            STEADY_FROM
+        let from = if end > steady_after {
+            steady_after
         } else {
             0.5 * (start + end)
         };
@@ -675,8 +672,8 @@ fn position_errors(runs: &[Run]) -> Option<Figure> {
     ))
 }
 
-fn position_errors_steady(runs: &[Run]) -> Option<Figure> {
-    let window = Window::steady(runs);
+fn position_errors_steady(runs: &[Run], steady_after: f64) -> Option<Figure> {
+    let window = Window::steady(runs, steady_after);
     let rows: Vec<Vec<Plot>> = (0..3)
         .map(|axis| {
             [
@@ -704,7 +701,7 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
     let difference = |a: &'static str, b: &'static str| move || derived(&[a, b], |v| v[0] - v[1]);
     let in_degrees =
         |a: &'static str, b: &'static str| move || derived(&[a, b], |v| DEG * (v[0] - v[1]));
-    // ψe = ψ − ψd wrapped (docs/model.md §F), then ψe − ψe* wrapped.
+    // ψe = ψ − ψd wrapped (docs/model.md §1, §11), then ψe − ψe* wrapped.
     let psi_tilde = || {
         derived(&["psi", "psi_d", "psie_star"], |v| {
             DEG * wrap(wrap(v[0] - v[1]) - v[2])
@@ -947,13 +944,6 @@ mod tests {
 
     fn run(label: &str, names: &[&str], rows: &[Vec<f64>]) -> Run {
         Run::from_rows(label, names, rows).unwrap()
-    }
-
-    #[test]
-    fn wrap_maps_into_minus_pi_to_pi() {
-        assert!((wrap(2.0 * PI + 0.1) - 0.1).abs() < 1e-12);
-        assert!((wrap(-PI - 0.1) - (PI - 0.1)).abs() < 1e-12);
-        assert_eq!(wrap(0.0), 0.0);
     }
 
     #[test]

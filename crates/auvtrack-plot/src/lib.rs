@@ -1,14 +1,14 @@
 //! # auvtrack-plot
 //!
-//! The paper's figure set (`docs/model.md` §M.1) drawn from recorded runs
-//! given as named columns ([`Trace`]: the CSV column names of §O, e.g. `t`,
+//! The paper's figure set (`docs/model.md` §20) drawn from recorded runs
+//! given as named columns ([`Trace`]: the CSV column names of §21, e.g. `t`,
 //! `x`, `xe`, `kb`, `Du_hat`), as PNG and SVG files with an embedded DejaVu
 //! Sans font, so no system fonts or font libraries are needed. A figure or
 //! panel whose columns a run lacks (an open-loop run has no `kb`, D̂ or TD
 //! columns) leaves that run out; a figure no run can fill is not written.
 //! Extra columns are ignored unless a figure knows them.
 //!
-//! | file (`.png` and `.svg`) | what it shows (§M.1 item) | columns |
+//! | file (`.png` and `.svg`) | what it shows | columns |
 //! |---|---|---|
 //! | `trajectory_3d` | reference and each controller's path in 3-D, depth drawn downwards, waypoints, where a run ended early (1) | `x y z`, `xd yd zd` |
 //! | `trajectory_xy` | the same seen from above as a chart: north (x) up, east (y) right (1) | as above |
@@ -98,6 +98,9 @@ pub struct FigureOptions {
     pub events: Vec<(f64, String)>,
     /// Waypoints (world x, y, z \[m\], z down) drawn on the trajectory views.
     pub waypoints: Vec<[f64; 3]>,
+    /// Start of the steady-state window of `position_errors_steady` \[s\]:
+    /// the scenario's `metrics.steady_after`; `None` is the paper's 20 s.
+    pub steady_after: Option<f64>,
 }
 
 /// [`write_figures`] with [`FigureOptions`].

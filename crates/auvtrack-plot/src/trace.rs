@@ -1,5 +1,5 @@
 //! One recorded run as named columns (the CSV column names of the run
-//! outputs, `docs/model.md` §O): the figures look quantities up by name, so
+//! outputs, `docs/model.md` §21): the figures look quantities up by name, so
 //! any controller or vehicle can be drawn. A figure or panel whose columns a
 //! run lacks leaves that run out; extra columns are ignored unless a figure
 //! knows them.

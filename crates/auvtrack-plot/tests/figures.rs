@@ -241,6 +241,7 @@ fn an_early_end_and_the_events_are_marked_on_every_time_axis() {
             (110.0, "tau_r: bias +8".to_string()),
         ],
         waypoints: Vec::new(),
+        steady_after: None,
     };
     let dir = TempDir::new("early-end");
     write_figures_with(&dir.0, &runs, &options).expect("figures written");
@@ -267,6 +268,7 @@ fn waypoints_are_drawn_and_the_top_view_is_north_up() {
     let options = FigureOptions {
         events: Vec::new(),
         waypoints: vec![[0.0, 0.0, 0.0], [10.0, 5.0, 2.0], [20.0, -5.0, 4.0]],
+        steady_after: None,
     };
     let dir = TempDir::new("waypoints");
     write_figures_with(&dir.0, &[labelled("ADRC", adrc)], &options).expect("figures written");
@@ -323,4 +325,20 @@ fn controls_draw_the_adrc_over_the_smc_with_transient_panels() {
     }
     let disturbances = svg(&dir.0, "disturbances");
     assert!(disturbances.contains("estimation error |est. D_u − D_u|"));
+}
+
+#[test]
+fn the_steady_window_follows_the_scenarios_metric_window() {
+    let (adrc, _) = paper_runs();
+    let options = FigureOptions {
+        steady_after: Some(30.0),
+        ..FigureOptions::default()
+    };
+    let dir = TempDir::new("steady-window");
+    write_figures_with(&dir.0, &[labelled("ADRC", adrc)], &options).expect("figures written");
+    let text = svg(&dir.0, "position_errors_steady");
+    assert!(
+        text.contains("t ≥ 30 s"),
+        "the window starts at steady_after"
+    );
 }

@@ -900,8 +900,8 @@ ended it, `message` (a sentence), and `state`, the true state then as named numb
 
 const TRUE_VS_MEASURED: &str = "**True and measured.** Columns marked *true* are the simulated plant; *measured* \
 ones are computed by the controller from what its sensors gave (identical to the truth unless the scenario's \
-`[sensors]` add noise, bias or delay). So `xe, ye, ze` are the error the controller saw, while `x, y, z` are the \
-true position and `x − xd` … the true error. Metrics use the true error, except `max_measured_norm_over_kb`. \
+`[sensors]` add noise, bias or delay). So `xe, ye, ze` are the body-frame errors of the *true* state (computed by the loop for every \
+controller), while the controller's intermediates (`Du_hat`, `ud`, `theta_star` …) come from what it measured. Metrics use the true error, except `max_measured_norm_over_kb`. \
 The ADRC's barrier test, which ends a run with `barrier_lost`, uses the measured error.";
 
 /// The `README.md` of a single-run folder of `scenario` with `kinds`.

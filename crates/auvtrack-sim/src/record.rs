@@ -144,10 +144,10 @@ impl<W: Write> CsvWriter<W> {
 /// spelled as the `ryu` crate spells it (the form of every CSV auvtrack
 /// has written): `1e300`, `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
 ///
-/// zmij finds the same shortest digits as ryu at about half its cost
-/// (callgrind, paper run: ~315 instructions a number with ryu, ~170 with
-/// zmij); it writes positive exponents (only numbers of magnitude ≥ 1e16
-/// get one) with a `+`, which is dropped here.
+/// zmij finds the same shortest digits as ryu at a lower cost (the
+/// performance notes have the measurement); it writes positive exponents
+/// (only numbers of magnitude ≥ 1e16 get one) with a `+`, which is dropped
+/// here.
 #[inline]
 fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
     if !value.is_finite() {
@@ -176,8 +176,7 @@ fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
 /// Copy `text` to the start of `room` and return its length.
 ///
 /// Why not `copy_from_slice`: a copy of a length known only at run time is
-/// a call to `memcpy`, about 20 instructions for a number's 4 to 24 bytes.
-/// Two moves of a fixed size whose ranges overlap in the middle cover any
+/// a call to `memcpy`, dear for a number's 4 to 24 bytes. Two moves of a fixed size whose ranges overlap in the middle cover any
 /// length from 8 (or 16) to twice that without a call, and write nothing
 /// past the text. `copies_of_any_short_text_are_exact` checks every length.
 #[inline]

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use auvtrack_sim::output::FigureReport;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// Run `write`, which draws into `dir` inside the staging folder
 /// `staging`. On failure the partly written `dir` is removed, so the

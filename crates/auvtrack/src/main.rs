@@ -8,6 +8,7 @@
 //! output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
 mod cli;
+mod failure;
 mod figures;
 mod mc;
 mod report;
@@ -23,24 +24,10 @@ use auvtrack_sim::scenario::{BUILTIN, Scenario};
 use clap::Parser;
 
 use crate::cli::{Cli, Command, ScenarioAction};
+use crate::failure::Failure;
 
 /// Set by the Ctrl-C / SIGTERM handler; runs stop after their current sample.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// A failure with its exit code.
-struct Failure {
-    code: u8,
-    message: String,
-}
-
-impl Failure {
-    fn input(e: impl std::fmt::Display) -> Self {
-        Self {
-            code: 2,
-            message: e.to_string(),
-        }
-    }
-}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();

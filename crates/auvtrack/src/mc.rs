@@ -25,8 +25,8 @@ use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage,
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::Failure;
 use crate::cli::{McAction, McArgs, OutputFlags};
+use crate::failure::Failure;
 use crate::figures;
 use crate::table::{label, significant};
 

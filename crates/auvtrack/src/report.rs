@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use auvtrack_plot::report::{Input, REPORT_FILE, write_report};
 use auvtrack_sim::folder::RecordedManifest;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// Write `report.html` into the staging folder `staging` of the output
 /// folder `target`; on failure, the message to give once the other outputs

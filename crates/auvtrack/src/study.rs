@@ -9,7 +9,7 @@ use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 
-use crate::Failure;
+use crate::failure::Failure;
 use crate::figures;
 use crate::table::print_comparison;
 
@@ -78,8 +78,14 @@ pub fn run(
     let runs = outputs
         .simulate(&options.kinds, options.plots, interrupt)
         .map_err(failed)?;
-    let drawn = if options.plots {
-        let traces = runs.iter().map(plot_trace).collect::<Result<Vec<_>, _>>();
+    // A run that ended before its first sample has nothing to draw (its
+    // end is printed and in the manifest).
+    let drawable: Vec<&ControllerRun> = runs.iter().filter(|r| r.outcome.samples > 0).collect();
+    let drawn = if options.plots && !drawable.is_empty() {
+        let traces = drawable
+            .into_iter()
+            .map(plot_trace)
+            .collect::<Result<Vec<_>, _>>();
         let waypoints = match &scenario.trajectory {
             TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
             _ => Vec::new(),
@@ -92,6 +98,7 @@ pub fn run(
                 &auvtrack_plot::FigureOptions {
                     events: scenario.actuators.events(),
                     waypoints,
+                    steady_after: Some(scenario.metrics.steady_after),
                 },
             )
         })

@@ -18,8 +18,8 @@ use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner
 use auvtrack_sim::{ControllerKind, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::Failure;
 use crate::cli::{TuneArgs, Tuned};
+use crate::failure::Failure;
 use crate::figures;
 use crate::table::significant;
 

@@ -7,6 +7,8 @@
 use std::fmt::Write as _;
 
 use auvtrack_core::closed_loop::Sample;
+use auvtrack_core::math::wrap;
+use auvtrack_sim::ControllerKind;
 use auvtrack_sim::metrics::{METRIC_DOCS, MetricDoc, Window};
 use serde_json::Value;
 
@@ -43,22 +45,14 @@ impl Run<'_> {
 
 /// The controller's display name.
 pub(crate) fn controller_label(name: &str) -> String {
-    match name {
-        "adrc" => "ADRC".into(),
-        "smc" => "SMC".into(),
-        other => other.to_string(),
-    }
-}
-
-/// Wrap an angle to (−π, π].
-fn wrap(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let w = a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor();
-    if w <= -std::f64::consts::PI {
-        w + two_pi
-    } else {
-        w
-    }
+    [
+        ControllerKind::Adrc,
+        ControllerKind::Smc,
+        ControllerKind::OpenLoop,
+    ]
+    .into_iter()
+    .find(|k| k.name() == name)
+    .map_or_else(|| name.to_string(), |k| k.label().to_string())
 }
 
 /// A quantity computed from a trace's columns.
@@ -830,12 +824,10 @@ mod tests {
     }
 
     #[test]
-    fn wrap_lands_in_the_half_open_circle() {
-        let pi = std::f64::consts::PI;
-        assert!((wrap(3.0 * pi) - pi).abs() < 1e-12);
-        assert!((wrap(-pi) - pi).abs() < 1e-12);
-        assert!((wrap(0.5) - 0.5).abs() < 1e-15);
-        assert!((wrap(-7.0) - (-7.0 + 2.0 * pi)).abs() < 1e-12);
+    fn controllers_are_labelled_as_the_cli_labels_them() {
+        assert_eq!(controller_label("adrc"), "ADRC");
+        assert_eq!(controller_label("open_loop"), "open loop");
+        assert_eq!(controller_label("lqi"), "lqi");
     }
 
     #[test]
