@@ -11,6 +11,7 @@ mod cli;
 mod failure;
 mod figures;
 mod mc;
+mod progress;
 mod report;
 mod study;
 mod table;

@@ -28,6 +28,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::cli::{McAction, McArgs, OutputFlags};
 use crate::failure::Failure;
 use crate::figures;
+use crate::progress;
 use crate::table::{label, significant};
 
 /// Default output folder: `runs/<scenario name>` + this.
@@ -104,7 +105,10 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         &plan,
         (args.keep_traces > 0).then_some(trace_root.as_path()),
         interrupt,
-        &|| bar.inc(1),
+        &|| {
+            bar.inc(1);
+            progress::test_progress();
+        },
     );
     bar.finish_and_clear();
     // On an error nothing of the campaign is left behind (the staging

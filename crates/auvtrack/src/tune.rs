@@ -21,6 +21,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::cli::{TuneArgs, Tuned};
 use crate::failure::Failure;
 use crate::figures;
+use crate::progress;
 use crate::table::significant;
 
 /// Run `auvtrack tune`.
@@ -73,6 +74,7 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let outcome = tuner
         .run(interrupt, &mut |_, best| {
             bar.inc(1);
+            progress::test_progress();
             bar.set_message(format!(
                 "best J = {} ({} failed, p90 RMSE |e| {} m)",
                 significant(best.objective),

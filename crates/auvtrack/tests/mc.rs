@@ -10,7 +10,7 @@ mod support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use support::{auvtrack, json};
 
@@ -347,6 +347,7 @@ fn an_interrupted_campaign_keeps_its_finished_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let scenario = campaign(tmp.path());
     let out = tmp.path().join("stopped");
+    let progress = tmp.path().join("progress");
     let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
         .args([
             "mc",
@@ -363,24 +364,14 @@ fn an_interrupted_campaign_keeps_its_finished_runs() {
             "--out",
             out.to_str().unwrap(),
         ])
+        .env("AUVTRACK_TEST_PROGRESS", &progress)
         .current_dir(tmp.path())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the first run is being simulated (its kept trace appears
-    // in the staging folder), then let it go on a little and press Ctrl-C.
-    let staging = tmp.path().join(format!(".stopped.partial-{}", child.id()));
-    let first_trace = staging.join("traces/run-0/adrc.csv");
-    let started = Instant::now();
-    while !first_trace.exists() {
-        assert!(
-            started.elapsed() < Duration::from_secs(60),
-            "the campaign did not start"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    std::thread::sleep(Duration::from_millis(500));
+    // Press Ctrl-C once the first run has completed.
+    support::wait_for_progress(&progress, 1);
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -163,7 +163,9 @@ fn an_interrupted_tuning_keeps_its_history_and_best() {
     let tmp = tempfile::tempdir().unwrap();
     let file = scenario(tmp.path());
     let out = tmp.path().join("stopped");
+    let progress = tmp.path().join("progress");
     let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .env("AUVTRACK_TEST_PROGRESS", &progress)
         .args(["tune", file.to_str().unwrap(), "--runs", "3", "--seed", "1"])
         .args([
             "--param",
@@ -178,7 +180,8 @@ fn an_interrupted_tuning_keeps_its_history_and_best() {
         .spawn()
         .unwrap();
     let started = Instant::now();
-    std::thread::sleep(Duration::from_millis(1500));
+    // Press Ctrl-C once the first evaluation is made.
+    support::wait_for_progress(&progress, 1);
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -196,4 +199,57 @@ fn an_interrupted_tuning_keeps_its_history_and_best() {
     let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
     assert_eq!(history.lines().count() as u64, n + 1);
     assert!(out.join("best.toml").is_file());
+}
+
+#[cfg(unix)]
+#[test]
+fn a_tuning_interrupted_before_its_first_evaluation_exits_130_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Minutes per run in a debug build: no evaluation ends before the signal.
+    std::fs::write(
+        tmp.path().join("long.toml"),
+        "name = \"long\"\n[simulation]\nduration = 1e5\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("stopped");
+    let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .args(["tune", "long.toml", "--runs", "1", "--seed", "1"])
+        .args([
+            "--param",
+            "controller.gains.k1=0.1..1",
+            "--no-plots",
+            "--out",
+            "stopped",
+        ])
+        .current_dir(tmp.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The staging folder exists once the tuning has started.
+    let staging = tmp.path().join(format!(".stopped.partial-{}", child.id()));
+    let started = Instant::now();
+    while !staging.exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the tuning did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("before the starting values were evaluated"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !out.exists() && !staging.exists(),
+        "nothing written, nothing left"
+    );
 }

@@ -20,6 +20,21 @@ pub fn auvtrack_with_env(args: &[&str], cwd: &Path, env: &[(&str, &str)]) -> Out
         .expect("the binary runs")
 }
 
+/// Wait until the file `progress` (the `AUVTRACK_TEST_PROGRESS` of a
+/// debug build) records `n` completed runs or evaluations: an event, not a
+/// guessed time. Fails after a minute.
+pub fn wait_for_progress(progress: &Path, n: usize) {
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(progress).map_or(0, |t| t.lines().count()) < n {
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(60),
+            "no progress recorded in {}",
+            progress.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
 /// A JSON file's content.
 pub fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
