@@ -23,6 +23,7 @@ pub fn auvtrack_with_env(args: &[&str], cwd: &Path, env: &[(&str, &str)]) -> Out
 /// Wait until the file `progress` (the `AUVTRACK_TEST_PROGRESS` of a
 /// debug build) records `n` completed runs or evaluations: an event, not a
 /// guessed time. Fails after a minute.
+#[allow(dead_code)] // used by the campaign and tuning tests, not every test binary
 pub fn wait_for_progress(progress: &Path, n: usize) {
     let started = std::time::Instant::now();
     while std::fs::read_to_string(progress).map_or(0, |t| t.lines().count()) < n {
