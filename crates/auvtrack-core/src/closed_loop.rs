@@ -244,12 +244,22 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
     /// when sensors are ideal) against the current sample's reference, and
     /// the controller's command computed from them.
     pub fn control(&mut self, measured: &State) -> (Tracking, Command) {
-        let t = self.time();
-        let tracking = Tracking::new(measured, self.trajectory.sample(t));
-        let command = self
-            .controller
-            .step_full(t, measured, &self.full, &tracking);
+        let tracking = self.tracking(measured);
+        let command = self.command(measured, &tracking);
         (tracking, command)
+    }
+
+    /// The tracking of the measurement `measured` against the current
+    /// sample's reference (docs/model.md §10, §11).
+    pub fn tracking(&self, measured: &State) -> Tracking {
+        Tracking::new(measured, self.trajectory.sample(self.time()))
+    }
+
+    /// The controller's command for the current sample, from the
+    /// measurement `measured` and its `tracking` ([`Self::tracking`]).
+    pub fn command(&mut self, measured: &State, tracking: &Tracking) -> Command {
+        self.controller
+            .step_full(self.time(), measured, &self.full, tracking)
     }
 
     /// Apply `applied` over one control period: advance the controller's
