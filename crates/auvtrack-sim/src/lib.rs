@@ -32,7 +32,8 @@ mod validate;
 pub use error::{Problem, ScenarioError};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
 pub use runner::{
-    ControllerKind, EndReason, RunError, RunOutcome, run, simulation_for, simulation_on,
+    ControllerKind, EndReason, LoopController, RunError, RunOutcome, ScenarioSimulation, run,
+    scenario_simulation, simulation_for, simulation_on,
 };
 pub use scenario::Scenario;
-pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation};
+pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation, StepError, StepInput};

@@ -1,16 +1,28 @@
 //! A scenario's runs: the scenario-driven wrapper around the public loop
 //! of [`crate::simulation`] for the built-in controllers (docs/model.md §15).
+//!
+//! [`ScenarioSimulation`] is a scenario's simulation on its vehicle (WL-II
+//! or REMUS 100, chosen once here), run to its end or stepped one control
+//! period at a time with the controller's command, the caller's, or an
+//! offset added to the controller's (docs/model.md §15, §17);
+//! [`scenario_simulation`] sets one up for a built-in controller or none,
+//! [`run`] runs a built-in controller to the end.
 
+use std::io;
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::control::{BacksteppingAdrc, BacksteppingSmc};
-use auvtrack_core::{Controller, InvalidParameter, Plant, PlantModel, Schedule};
+use auvtrack_core::remus100::Remus100Plant;
+use auvtrack_core::{
+    BarrierTerms, BodyErrors, Command, Controller, DesiredMotion, InvalidParameter, Plant,
+    PlantModel, ReferencePoint, Schedule, State, StopRequest, Tracking,
+};
 use serde::Serialize;
 
 use crate::open_loop::OpenLoop;
 use crate::scenario::{Scenario, TrajectorySpec, VehicleKind, controller_key};
 pub use crate::simulation::EndReason;
-use crate::simulation::{Outcome, Recorder, Simulation};
+use crate::simulation::{Outcome, Recorder, Simulation, StepError, StepInput};
 
 /// Which controller a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -140,15 +152,243 @@ pub fn simulation_on<P: PlantModel, C: Controller>(
     .actuators(&scenario.actuators)
 }
 
-/// Run the scenario's controller `kind`, feeding every sample to the
-/// recorders. `interrupt`, when set by another thread, stops the run after
-/// the current sample (recorded as the last one).
-pub fn run(
+/// The controller of a [`ScenarioSimulation`]: a built-in one, none, or
+/// any other (one type for every choice, so that one stepped simulation
+/// type serves them all). It implements [`Controller`] by delegating.
+pub enum LoopController {
+    /// Backstepping ADRC (docs/model.md §13).
+    Adrc(BacksteppingAdrc),
+    /// Backstepping SMC (docs/model.md §14).
+    Smc(BacksteppingSmc),
+    /// The scenario's open-loop schedule.
+    OpenLoop(OpenLoop),
+    /// No controller: the caller commands every period (it commands zero
+    /// τ and has no channels; see [`Simulation::caller_commands`]).
+    External,
+    /// Any other controller (a user's type, a Python object).
+    Custom(Box<dyn Controller + Send>),
+}
+
+/// `$body` with `$c` bound to the controller inside a [`LoopController`]
+/// (`External` answers `$external`).
+macro_rules! each_controller {
+    ($self:expr, $c:ident => $body:expr, $external:expr) => {
+        match $self {
+            LoopController::Adrc($c) => $body,
+            LoopController::Smc($c) => $body,
+            LoopController::OpenLoop($c) => $body,
+            LoopController::Custom($c) => $body,
+            LoopController::External => $external,
+        }
+    };
+}
+
+impl Controller for LoopController {
+    fn name(&self) -> &str {
+        each_controller!(self, c => c.name(), "external")
+    }
+
+    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
+        each_controller!(self, c => c.step(t, measured, reference), Command::default())
+    }
+
+    fn step_full(
+        &mut self,
+        t: f64,
+        measured: &State,
+        full: &[f64],
+        tracking: &Tracking,
+    ) -> Command {
+        each_controller!(self, c => c.step_full(t, measured, full, tracking), Command::default())
+    }
+
+    fn observe(&mut self, applied: &Command) {
+        each_controller!(self, c => c.observe(applied), ())
+    }
+
+    fn channel_names(&self) -> Vec<String> {
+        each_controller!(self, c => c.channel_names(), Vec::new())
+    }
+
+    fn channels(&self, out: &mut [f64]) {
+        each_controller!(self, c => c.channels(out), ())
+    }
+
+    fn stop_request(&self) -> Option<StopRequest> {
+        each_controller!(self, c => c.stop_request(), None)
+    }
+}
+
+/// A scenario's simulation on its vehicle: [`Simulation`] over the
+/// vehicle's plant, with every method of the stepped simulation
+/// (docs/model.md §15). Build it with [`ScenarioSimulation::new`] (any
+/// controller) or [`scenario_simulation`] (a built-in one or none).
+pub enum ScenarioSimulation<C = LoopController> {
+    /// The 5-DOF WL-II plant (docs/model.md §2–§7).
+    Wl2(Simulation<Plant, C, TrajectorySpec>),
+    /// The REMUS 100 6-DOF plant (docs/remus100.md).
+    Remus100(Simulation<Remus100Plant, C, TrajectorySpec>),
+}
+
+/// `$body` with `$s` bound to the [`Simulation`] inside a [`ScenarioSimulation`].
+macro_rules! each_vehicle {
+    ($self:expr, $s:ident => $body:expr) => {
+        match $self {
+            ScenarioSimulation::Wl2($s) => $body,
+            ScenarioSimulation::Remus100($s) => $body,
+        }
+    };
+}
+
+impl<C: Controller> ScenarioSimulation<C> {
+    /// The scenario's simulation of `controller` on the scenario's vehicle
+    /// ([`simulation_on`] with its plant and initial state).
+    pub fn new(scenario: &Scenario, controller: C) -> Self {
+        match scenario.vehicle.kind {
+            VehicleKind::Wl2 => Self::Wl2(simulation_for(scenario, controller)),
+            VehicleKind::Remus100 => Self::Remus100(simulation_on(
+                scenario,
+                scenario.remus100_plant(),
+                scenario.initial.remus100(),
+                controller,
+            )),
+        }
+    }
+
+    /// The same simulation commanded by the caller every period
+    /// ([`Simulation::caller_commands`]).
+    pub fn caller_commands(self) -> Self {
+        match self {
+            Self::Wl2(s) => Self::Wl2(s.caller_commands()),
+            Self::Remus100(s) => Self::Remus100(s.caller_commands()),
+        }
+    }
+
+    /// [`Simulation::run`].
+    pub fn run(
+        &mut self,
+        recorders: &mut [&mut dyn Recorder],
+        interrupt: &AtomicBool,
+    ) -> io::Result<Outcome> {
+        each_vehicle!(self, s => s.run(recorders, interrupt))
+    }
+
+    /// [`Simulation::start`].
+    pub fn start(&mut self, recorders: &mut [&mut dyn Recorder]) -> io::Result<()> {
+        each_vehicle!(self, s => s.start(recorders))
+    }
+
+    /// [`Simulation::step`].
+    pub fn step(
+        &mut self,
+        input: StepInput,
+        recorders: &mut [&mut dyn Recorder],
+    ) -> Result<(), StepError> {
+        each_vehicle!(self, s => s.step(input, recorders))
+    }
+
+    /// [`Simulation::finish`].
+    pub fn finish(&mut self, recorders: &mut [&mut dyn Recorder]) -> io::Result<Outcome> {
+        each_vehicle!(self, s => s.finish(recorders))
+    }
+
+    /// Which vehicle.
+    pub fn vehicle(&self) -> VehicleKind {
+        match self {
+            Self::Wl2(_) => VehicleKind::Wl2,
+            Self::Remus100(_) => VehicleKind::Remus100,
+        }
+    }
+
+    /// [`Simulation::controller`].
+    pub fn controller(&self) -> &C {
+        each_vehicle!(self, s => s.controller())
+    }
+
+    /// [`Simulation::needs_commands`].
+    pub fn needs_commands(&self) -> bool {
+        each_vehicle!(self, s => s.needs_commands())
+    }
+
+    /// [`Simulation::time`] \[s\].
+    pub fn time(&self) -> f64 {
+        each_vehicle!(self, s => s.time())
+    }
+
+    /// [`Simulation::sample`].
+    pub fn sample(&self) -> u64 {
+        each_vehicle!(self, s => s.sample())
+    }
+
+    /// [`Simulation::h`] \[s\].
+    pub fn h(&self) -> f64 {
+        each_vehicle!(self, s => s.h())
+    }
+
+    /// [`Simulation::state`].
+    pub fn state(&self) -> &State {
+        each_vehicle!(self, s => s.state())
+    }
+
+    /// [`Simulation::full_state`] (WL-II: its ten states; REMUS 100: the
+    /// twelve rigid-body states, then its actuator states).
+    pub fn full_state(&self) -> &[f64] {
+        each_vehicle!(self, s => s.full_state())
+    }
+
+    /// [`Simulation::measured`].
+    pub fn measured(&self) -> &State {
+        each_vehicle!(self, s => s.measured())
+    }
+
+    /// [`Simulation::reference`].
+    pub fn reference(&self) -> &ReferencePoint {
+        each_vehicle!(self, s => s.reference())
+    }
+
+    /// [`Simulation::desired`].
+    pub fn desired(&self) -> &DesiredMotion {
+        each_vehicle!(self, s => s.desired())
+    }
+
+    /// [`Simulation::errors`].
+    pub fn errors(&self) -> &BodyErrors {
+        each_vehicle!(self, s => s.errors())
+    }
+
+    /// [`Simulation::measured_errors`].
+    pub fn measured_errors(&self) -> &BodyErrors {
+        each_vehicle!(self, s => s.measured_errors())
+    }
+
+    /// [`Simulation::barrier_terms`].
+    pub fn barrier_terms(&self) -> &BarrierTerms {
+        each_vehicle!(self, s => s.barrier_terms())
+    }
+
+    /// [`Simulation::is_done`].
+    pub fn is_done(&self) -> bool {
+        each_vehicle!(self, s => s.is_done())
+    }
+
+    /// [`Simulation::end`].
+    pub fn end(&self) -> Option<EndReason> {
+        each_vehicle!(self, s => s.end())
+    }
+
+    /// [`Simulation::end_detail`].
+    pub fn end_detail(&self) -> Option<&str> {
+        each_vehicle!(self, s => s.end_detail())
+    }
+}
+
+/// Check that the scenario runs the controller `kind` (an open-loop
+/// scenario only its schedule, a backstepping one only the ADRC and SMC)
+/// and build it from the scenario.
+pub fn builtin_controller(
     scenario: &Scenario,
     kind: ControllerKind,
-    recorders: &mut [&mut dyn Recorder],
-    interrupt: &AtomicBool,
-) -> Result<RunOutcome, RunError> {
+) -> Result<LoopController, RunError> {
     let open = scenario.is_open_loop();
     if open != (kind == ControllerKind::OpenLoop) {
         return Err(RunError::WrongController(if open {
@@ -164,39 +404,6 @@ pub fn run(
             )
         }));
     }
-    let outcome = match scenario.vehicle.kind {
-        VehicleKind::Wl2 => run_on(
-            scenario,
-            scenario.plant(),
-            scenario.initial.state(),
-            kind,
-            recorders,
-            interrupt,
-        )?,
-        VehicleKind::Remus100 => run_on(
-            scenario,
-            scenario.remus100_plant(),
-            scenario.initial.remus100(),
-            kind,
-            recorders,
-            interrupt,
-        )?,
-    };
-    Ok(RunOutcome {
-        controller: kind,
-        outcome,
-    })
-}
-
-/// [`run`] on one plant.
-fn run_on<P: PlantModel>(
-    scenario: &Scenario,
-    plant: P,
-    initial: P::State,
-    kind: ControllerKind,
-    recorders: &mut [&mut dyn Recorder],
-    interrupt: &AtomicBool,
-) -> Result<Outcome, RunError> {
     let config = scenario.controller_config();
     let invalid = |p: InvalidParameter| RunError::InvalidController {
         key: match p.key {
@@ -209,14 +416,11 @@ fn run_on<P: PlantModel>(
     let nominal = scenario.nominal_model().map_err(invalid)?;
     Ok(match kind {
         ControllerKind::Adrc => {
-            let controller = BacksteppingAdrc::new(nominal, config).map_err(invalid)?;
-            simulation_on(scenario, plant, initial, controller).run(recorders, interrupt)?
+            LoopController::Adrc(BacksteppingAdrc::new(nominal, config).map_err(invalid)?)
         }
-        ControllerKind::Smc => {
-            let controller =
-                BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?;
-            simulation_on(scenario, plant, initial, controller).run(recorders, interrupt)?
-        }
+        ControllerKind::Smc => LoopController::Smc(
+            BacksteppingSmc::new(nominal, config, scenario.controller.smc).map_err(invalid)?,
+        ),
         ControllerKind::OpenLoop => {
             // REMUS 100 takes its schedule's actuator commands in the plant.
             let schedule = match scenario.vehicle.kind {
@@ -230,8 +434,45 @@ fn run_on<P: PlantModel>(
                 ),
                 VehicleKind::Remus100 => Schedule::default(),
             };
-            simulation_on(scenario, plant, initial, OpenLoop::new(schedule))
-                .run(recorders, interrupt)?
+            LoopController::OpenLoop(OpenLoop::new(schedule))
         }
+    })
+}
+
+/// The scenario's simulation of the built-in controller `kind`
+/// ([`builtin_controller`]), or with `None` of no controller: the caller
+/// commands every period. Not started: call [`ScenarioSimulation::start`]
+/// with its recorders.
+pub fn scenario_simulation(
+    scenario: &Scenario,
+    kind: Option<ControllerKind>,
+) -> Result<ScenarioSimulation, RunError> {
+    Ok(match kind {
+        Some(kind) => ScenarioSimulation::new(scenario, builtin_controller(scenario, kind)?),
+        None => ScenarioSimulation::new(scenario, LoopController::External).caller_commands(),
+    })
+}
+
+/// Run the scenario's controller `kind`, feeding every sample to the
+/// recorders. `interrupt`, when set by another thread, stops the run after
+/// the current sample (recorded as the last one).
+pub fn run(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    recorders: &mut [&mut dyn Recorder],
+    interrupt: &AtomicBool,
+) -> Result<RunOutcome, RunError> {
+    // Each built-in controller's own loop (no dispatch per period).
+    let outcome = match builtin_controller(scenario, kind)? {
+        LoopController::Adrc(c) => ScenarioSimulation::new(scenario, c).run(recorders, interrupt),
+        LoopController::Smc(c) => ScenarioSimulation::new(scenario, c).run(recorders, interrupt),
+        LoopController::OpenLoop(c) => {
+            ScenarioSimulation::new(scenario, c).run(recorders, interrupt)
+        }
+        other => ScenarioSimulation::new(scenario, other).run(recorders, interrupt),
+    }?;
+    Ok(RunOutcome {
+        controller: kind,
+        outcome,
     })
 }

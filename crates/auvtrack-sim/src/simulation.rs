@@ -154,10 +154,67 @@ pub struct Outcome {
     pub wall_seconds: f64,
 }
 
-/// A closed-loop run being set up: plant, controller, reference and
-/// initial state, with the paper's defaults for everything else
-/// (ideal sensors and actuators, one plant step per period, the paper's
-/// nominal model for the logged D, kb(t) and pitch limit 85°).
+/// What drives one control period of a stepped simulation
+/// ([`Simulation::step`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepInput {
+    /// The controller's own command.
+    Controller,
+    /// This command instead of the controller's (an external controller).
+    /// The controller still runs: its channels are recorded, its observers
+    /// see what was applied and it may still stop the run.
+    Command(Command),
+    /// This offset added to the controller's command (residual control).
+    Offset(Command),
+}
+
+/// Why a period could not be stepped. The simulation is left as it was.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    /// The run has already ended.
+    #[error("the simulation has ended: it steps no further")]
+    Ended {
+        /// How it ended.
+        end: EndReason,
+    },
+    /// The simulation has no controller of its own
+    /// ([`Simulation::caller_commands`]): every period needs a
+    /// [`StepInput::Command`].
+    #[error("the simulation has no controller: give the command of every period")]
+    NoController,
+    /// A command or offset given for the period is not finite.
+    #[error("{what} ({}) is not finite", describe_command(value))]
+    NonFinite {
+        /// `"command"` or `"offset"`.
+        what: &'static str,
+        /// The value given.
+        value: Command,
+    },
+    /// A recorder failed.
+    #[error("writing the outputs failed: {0}")]
+    Io(#[from] io::Error),
+}
+
+/// Never set: the interrupt of a period stepped by [`Simulation::step`]
+/// (the caller owns that loop and stops it itself).
+static NEVER: AtomicBool = AtomicBool::new(false);
+
+/// A closed-loop run: plant, controller, reference and initial state,
+/// with the paper's defaults for everything else (ideal sensors and
+/// actuators, one plant step per period, the paper's nominal model for
+/// the logged D, kb(t) and pitch limit 85°), set up with the builder
+/// methods, then either [run](Self::run) to its end or stepped one control
+/// period at a time: [`start`](Self::start), [`step`](Self::step) until
+/// [`is_done`](Self::is_done), [`finish`](Self::finish).
+///
+/// The stepped simulation is at a *present* sample k: its true state,
+/// measurement, reference and errors at t = k h are known
+/// ([`state`](Self::state), [`measured`](Self::measured), …), its command
+/// is not yet. [`step`](Self::step) computes the command of sample k,
+/// applies it over \[t, t + h), records sample k and moves to sample k + 1
+/// (also when the run ends there, so after n steps the present sample is
+/// n). The recorders are the caller's, given to every call: give the same
+/// ones, in the same order, from `start` to `finish`.
 pub struct Simulation<P: PlantModel, C, T> {
     closed_loop: ClosedLoop<P, C, T>,
     barrier: BarrierBound,
@@ -166,6 +223,30 @@ pub struct Simulation<P: PlantModel, C, T> {
     sensors: Option<SensorModel>,
     actuators: ActuatorChain,
     observer_input: ObserverInput,
+    /// Whether every period needs the caller's command.
+    external: bool,
+    /// Two frames, written alternately: `frames[current]` is the present
+    /// sample's, the other one the last recorded, kept in place for
+    /// `finish` without copying each sample.
+    frames: [Frame; 2],
+    current: usize,
+    recorded: Option<usize>,
+    /// The tracking of the present sample's measurement (its reference,
+    /// desired motion and measured errors: in the frame once stepped).
+    tracking: Tracking,
+    started: Option<Instant>,
+    /// How the run ended, with the true state and time of the sample that
+    /// ended it.
+    end: Option<Ending>,
+    outcome: Option<Outcome>,
+}
+
+/// How a stepped run ended.
+struct Ending {
+    reason: EndReason,
+    detail: String,
+    state: State,
+    time: f64,
 }
 
 impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
@@ -187,6 +268,14 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             sensors: None,
             actuators: ActuatorChain::new(&Actuators::default(), h),
             observer_input: ObserverInput::default(),
+            external: false,
+            frames: [Frame::default(), Frame::default()],
+            current: 0,
+            recorded: None,
+            tracking: Tracking::default(),
+            started: None,
+            end: None,
+            outcome: None,
         }
     }
 
@@ -239,20 +328,51 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         }
     }
 
+    /// The controller's command is never applied: [`Self::step`] needs a
+    /// [`StepInput::Command`] for every period (a simulation driven by an
+    /// external controller; the controller only supplies its channels).
+    pub fn caller_commands(self) -> Self {
+        Self {
+            external: true,
+            ..self
+        }
+    }
+
     /// The controller (after a run: in its final state).
     pub fn controller(&self) -> &C {
         &self.closed_loop.controller
     }
 
+    /// Whether every period needs the caller's command ([`Self::caller_commands`]).
+    pub fn needs_commands(&self) -> bool {
+        self.external
+    }
+
     /// Run to the end, feeding every sample to the `recorders`.
     /// `interrupt`, when set by another thread, stops the run after the
     /// current sample (recorded as the last one). Errors are the recorders'.
+    ///
+    /// The same as [`Self::start`], [`Self::step`] with the controller's
+    /// command until the end, and [`Self::finish`].
     pub fn run(
         &mut self,
         recorders: &mut [&mut dyn Recorder],
         interrupt: &AtomicBool,
     ) -> io::Result<Outcome> {
-        let lp = &mut self.closed_loop;
+        self.start(recorders)?;
+        while self.end.is_none() {
+            self.period(StepInput::Controller, recorders, interrupt)?;
+        }
+        self.finish(recorders)
+    }
+
+    /// Start the run: hand the recorders the run's names ([`Layout`]) and
+    /// measure sample 0, the present sample. Does nothing once started.
+    pub fn start(&mut self, recorders: &mut [&mut dyn Recorder]) -> io::Result<()> {
+        if self.started.is_some() {
+            return Ok(());
+        }
+        let lp = &self.closed_loop;
         let state_names = lp.plant.state_names();
         let channel_names = lp.controller.channel_names();
         let input_names = lp.plant.input_names();
@@ -264,141 +384,322 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         for r in recorders.iter_mut() {
             r.start(&layout)?;
         }
-        let start = Instant::now();
-        let mut end = (EndReason::Finished, String::new());
-        // Two frames, written alternately: the last recorded one stays in
-        // place for `finish` without copying each sample.
         let blank = Frame {
             full: vec![0.0; state_names.len()],
             channels: vec![0.0; channel_names.len()],
             inputs: vec![0.0; input_names.len()],
             ..Frame::default()
         };
-        let mut frames = [blank.clone(), blank];
-        let mut current = 0;
-        let mut recorded: Option<usize> = None;
-        let mut last_state;
-        let mut stop_time;
-        loop {
-            let frame = &mut frames[current];
-            let (k, t) = (lp.k(), lp.time());
-            let truth = lp.truth();
-            let measured = self.sensors.as_mut().map_or(truth, |m| m.measure(&truth));
-            let (tracking, commanded) = lp.control(&measured);
-            lp.controller.channels(&mut frame.channels);
-            let stop_request = lp.controller.stop_request();
-            let out = self.actuators.step(t, &commanded);
-            // A plant with its own input stage (allocation, actuator
-            // models) says what was limited and applied, at the measured
-            // state (docs/model.md §17).
-            let state = *lp.state();
-            let (applied, observed) = match lp.plant.actuate(k, &state, &measured, &out.applied) {
-                None => (out.applied, out.observed(&commanded, self.observer_input)),
-                Some(a) => (
-                    a.applied,
-                    match self.observer_input {
-                        ObserverInput::Commanded => commanded,
-                        ObserverInput::Limited => a.limited,
-                        ObserverInput::Applied => a.applied,
-                    },
-                ),
-            };
-            lp.plant.write_input(&mut frame.inputs);
-            frame.full.copy_from_slice(lp.full_state());
-            frame.lumped = lp.advance(&out.applied, &observed);
-            // The loop's errors are the true state's: those the controller
-            // was given unless the sensors changed the state it measured.
-            let Tracking {
-                reference, desired, ..
-            } = tracking;
-            let errors = if same_bits(&measured, &truth) {
-                tracking.errors
-            } else {
-                BodyErrors::new(&truth, &reference, &desired)
-            };
-            frame.measured_errors = tracking.errors;
-            frame.k = k;
-            frame.t = t;
-            frame.state = truth;
-            frame.measured = measured;
-            frame.reference = reference;
-            frame.desired = desired;
-            frame.errors = errors;
-            frame.barrier = BarrierTerms::quadratic(&self.barrier, t, errors.norm_sq());
-            frame.commanded = commanded;
-            frame.applied = applied;
-            last_state = truth;
-            stop_time = t;
-            let finite = truth.is_finite()
-                && applied.is_finite()
-                && frame.channels.iter().all(|x| x.is_finite());
-            if !finite {
-                // A non-finite row is not written: the series ends with the previous sample.
-                end = (
-                    EndReason::NonFinite,
-                    format!(
-                        "non-finite state or control at t = {t:.2} s: {}; applied {}",
-                        describe_state(&truth),
-                        describe_command(&applied)
-                    ),
-                );
-                break;
+        self.frames = [blank.clone(), blank];
+        self.started = Some(Instant::now());
+        self.enter();
+        Ok(())
+    }
+
+    /// Advance one control period with `input` (see [`StepInput`];
+    /// starts the run first if [`Self::start`] was not called): the
+    /// present sample k is recorded and sample k + 1 becomes the present
+    /// one. Whether the run ended there: [`Self::end`].
+    ///
+    /// Refused, the simulation unchanged: after the end
+    /// ([`StepError::Ended`]); the controller's command of a simulation
+    /// without one ([`StepError::NoController`]); a command or offset
+    /// that is not finite ([`StepError::NonFinite`]).
+    pub fn step(
+        &mut self,
+        input: StepInput,
+        recorders: &mut [&mut dyn Recorder],
+    ) -> Result<(), StepError> {
+        if let Some(e) = &self.end {
+            return Err(StepError::Ended { end: e.reason });
+        }
+        match input {
+            StepInput::Command(value) if !value.is_finite() => {
+                return Err(StepError::NonFinite {
+                    what: "command",
+                    value,
+                });
             }
-            let frame = &frames[current];
+            StepInput::Offset(value) if !value.is_finite() => {
+                return Err(StepError::NonFinite {
+                    what: "offset",
+                    value,
+                });
+            }
+            StepInput::Controller | StepInput::Offset(_) if self.external => {
+                return Err(StepError::NoController);
+            }
+            _ => {}
+        }
+        self.start(recorders)?;
+        self.period(input, recorders, &NEVER)?;
+        Ok(())
+    }
+
+    /// End the run: a run still going ends here as
+    /// [`EndReason::Interrupted`] (its last recorded sample the one before
+    /// the present one); the recorders' `finish` is called with the last
+    /// recorded sample. The outcome of the run; calling it again returns
+    /// the same outcome without calling the recorders again.
+    pub fn finish(&mut self, recorders: &mut [&mut dyn Recorder]) -> io::Result<Outcome> {
+        if let Some(outcome) = &self.outcome {
+            return Ok(outcome.clone());
+        }
+        self.start(recorders)?;
+        let final_frame = self.recorded.map(|i| &self.frames[i]);
+        let ending = match self.end.take() {
+            Some(e) => e,
+            None => {
+                let present = &self.frames[self.current];
+                let (state, time) =
+                    final_frame.map_or((present.state, present.t), |f| (f.state, f.t));
+                Ending {
+                    reason: EndReason::Interrupted,
+                    detail: format!("stopped by the caller at t = {:.2} s", present.t),
+                    state,
+                    time,
+                }
+            }
+        };
+        for r in recorders.iter_mut() {
+            r.finish(final_frame)?;
+        }
+        let outcome = Outcome {
+            end: ending.reason,
+            detail: ending.detail.clone(),
+            end_time: final_frame.map_or(0.0, |f| f.t),
+            samples: final_frame.map_or(0, |f| f.k + 1),
+            last_state: ending.state,
+            stop_time: ending.time,
+            wall_seconds: self.started.map_or(0.0, |s| s.elapsed().as_secs_f64()),
+        };
+        self.end = Some(ending);
+        self.outcome = Some(outcome.clone());
+        Ok(outcome)
+    }
+
+    /// Make the closed loop's current sample the present one: measure it,
+    /// track the reference, write what is known of it into the present
+    /// frame (the tracking goes into the frame when the sample is stepped).
+    #[inline(always)]
+    fn enter(&mut self) {
+        let lp = &mut self.closed_loop;
+        let frame = &mut self.frames[self.current];
+        let truth = lp.truth();
+        let measured = self.sensors.as_mut().map_or(truth, |m| m.measure(&truth));
+        self.tracking = lp.tracking(&measured);
+        let tracking = &self.tracking;
+        // The loop's errors are the true state's: those the controller
+        // is given unless the sensors changed the state it measured.
+        let errors = if same_bits(&measured, &truth) {
+            tracking.errors
+        } else {
+            BodyErrors::new(&truth, &tracking.reference, &tracking.desired)
+        };
+        let t = lp.time();
+        frame.k = lp.k();
+        frame.t = t;
+        frame.state = truth;
+        frame.measured = measured;
+        frame.full.copy_from_slice(lp.full_state());
+        frame.errors = errors;
+        frame.barrier = BarrierTerms::quadratic(&self.barrier, t, errors.norm_sq());
+    }
+
+    /// One control period of a started run that has not ended (see
+    /// [`Self::step`]); `interrupt` ends it after the present sample.
+    #[inline(always)]
+    fn period(
+        &mut self,
+        input: StepInput,
+        recorders: &mut [&mut dyn Recorder],
+        interrupt: &AtomicBool,
+    ) -> io::Result<()> {
+        let lp = &mut self.closed_loop;
+        let current = self.current;
+        let frame = &mut self.frames[current];
+        let (k, t) = (frame.k, frame.t);
+        let own = lp.command(&frame.measured, &self.tracking);
+        let commanded = match input {
+            StepInput::Controller => own,
+            StepInput::Command(c) => c,
+            StepInput::Offset(d) => Command {
+                tau_u: own.tau_u + d.tau_u,
+                tau_q: own.tau_q + d.tau_q,
+                tau_r: own.tau_r + d.tau_r,
+            },
+        };
+        lp.controller.channels(&mut frame.channels);
+        let stop_request = lp.controller.stop_request();
+        let out = self.actuators.step(t, &commanded);
+        // A plant with its own input stage (allocation, actuator
+        // models) says what was limited and applied, at the measured
+        // state (docs/model.md §17).
+        let state = *lp.state();
+        let (applied, observed) = match lp.plant.actuate(k, &state, &frame.measured, &out.applied) {
+            None => (out.applied, out.observed(&commanded, self.observer_input)),
+            Some(a) => (
+                a.applied,
+                match self.observer_input {
+                    ObserverInput::Commanded => commanded,
+                    ObserverInput::Limited => a.limited,
+                    ObserverInput::Applied => a.applied,
+                },
+            ),
+        };
+        lp.plant.write_input(&mut frame.inputs);
+        frame.lumped = lp.advance(&out.applied, &observed);
+        frame.reference = self.tracking.reference;
+        frame.desired = self.tracking.desired;
+        frame.measured_errors = self.tracking.errors;
+        frame.commanded = commanded;
+        frame.applied = applied;
+        let finite = frame.state.is_finite()
+            && applied.is_finite()
+            && frame.channels.iter().all(|x| x.is_finite());
+        let end = if !finite {
+            // A non-finite row is not written: the series ends with the previous sample.
+            Some((
+                EndReason::NonFinite,
+                format!(
+                    "non-finite state or control at t = {t:.2} s: {}; applied {}",
+                    describe_state(&frame.state),
+                    describe_command(&applied)
+                ),
+            ))
+        } else {
+            let frame = &self.frames[current];
             for r in recorders.iter_mut() {
                 r.record(frame)?;
             }
-            recorded = Some(current);
+            self.recorded = Some(current);
+            self.current = 1 - current;
+            let truth = &frame.state;
             if truth.theta.abs() >= self.pitch_limit {
-                end = (
+                Some((
                     EndReason::PitchLimit,
                     format!(
                         "|θ| = {:.1}° reached the pitch limit {:.1}° at t = {t:.2} s: {}",
                         truth.theta.abs().to_degrees(),
                         self.pitch_limit.to_degrees(),
-                        describe_state(&truth)
+                        describe_state(truth)
                     ),
-                );
-                break;
-            }
-            if let Some(request) = stop_request {
-                end = (
+                ))
+            } else if let Some(request) = stop_request {
+                Some((
                     EndReason::BarrierLost,
                     format!(
                         "the controller stopped the run at t = {t:.2} s: {} (true |e| = {:.4} m, kb = {:.4} m): {}",
                         request.constraint,
                         frame.errors.norm_sq().sqrt(),
                         frame.barrier.kb,
-                        describe_state(&truth)
+                        describe_state(truth)
                     ),
-                );
-                break;
-            }
-            if interrupt.load(Ordering::Relaxed) {
-                end = (
+                ))
+            } else if interrupt.load(Ordering::Relaxed) {
+                Some((
                     EndReason::Interrupted,
                     format!("interrupted at t = {t:.2} s"),
-                );
-                break;
+                ))
+            } else if k == self.last_sample {
+                Some((EndReason::Finished, String::new()))
+            } else {
+                None
             }
-            if k == self.last_sample {
-                break;
-            }
-            current = 1 - current;
+        };
+        if let Some((reason, detail)) = end {
+            self.end = Some(Ending {
+                reason,
+                detail,
+                state: self.frames[current].state,
+                time: t,
+            });
         }
-        let final_frame = recorded.map(|i| &frames[i]);
-        for r in recorders.iter_mut() {
-            r.finish(final_frame)?;
-        }
-        Ok(Outcome {
-            end: end.0,
-            detail: end.1,
-            end_time: final_frame.map_or(0.0, |f| f.t),
-            samples: final_frame.map_or(0, |f| f.k + 1),
-            last_state,
-            stop_time,
-            wall_seconds: start.elapsed().as_secs_f64(),
-        })
+        self.enter();
+        Ok(())
+    }
+
+    /// Time of the present sample, t = k h \[s\].
+    pub fn time(&self) -> f64 {
+        self.present().t
+    }
+
+    /// Index k of the present sample.
+    pub fn sample(&self) -> u64 {
+        self.present().k
+    }
+
+    /// Control period h \[s\].
+    pub fn h(&self) -> f64 {
+        self.closed_loop.h()
+    }
+
+    /// Index of the run's last sample (duration / h).
+    pub fn last_sample(&self) -> u64 {
+        self.last_sample
+    }
+
+    /// True state (ten-state projection) of the present sample.
+    pub fn state(&self) -> &State {
+        &self.present().state
+    }
+
+    /// The vehicle's full true state vector of the present sample (names
+    /// [`PlantModel::state_names`]).
+    pub fn full_state(&self) -> &[f64] {
+        &self.present().full
+    }
+
+    /// What the sensors measured of the present sample's state
+    /// (docs/model.md §17; the true state with ideal sensors).
+    pub fn measured(&self) -> &State {
+        &self.present().measured
+    }
+
+    /// Reference of the present sample.
+    pub fn reference(&self) -> &ReferencePoint {
+        &self.tracking.reference
+    }
+
+    /// Desired attitude and speed of the present reference (docs/model.md §10).
+    pub fn desired(&self) -> &DesiredMotion {
+        &self.tracking.desired
+    }
+
+    /// Body-frame errors of the true state (docs/model.md §11): the
+    /// recorded `xe, ye, ze`.
+    pub fn errors(&self) -> &BodyErrors {
+        &self.present().errors
+    }
+
+    /// Body-frame errors of the measured state, as the controller is given them.
+    pub fn measured_errors(&self) -> &BodyErrors {
+        &self.tracking.errors
+    }
+
+    /// kb(t) and |e|/kb of the true error at the present sample
+    /// (docs/model.md §12).
+    pub fn barrier_terms(&self) -> &BarrierTerms {
+        &self.present().barrier
+    }
+
+    /// Whether the run has ended (no more [`Self::step`]).
+    pub fn is_done(&self) -> bool {
+        self.end.is_some()
+    }
+
+    /// How the run ended, once it has.
+    pub fn end(&self) -> Option<EndReason> {
+        self.end.as_ref().map(|e| e.reason)
+    }
+
+    /// What ended the run, in words (empty when it finished; `None` while it runs).
+    pub fn end_detail(&self) -> Option<&str> {
+        self.end.as_ref().map(|e| e.detail.as_str())
+    }
+
+    fn present(&self) -> &Frame {
+        &self.frames[self.current]
     }
 }
 
