@@ -35,6 +35,10 @@
 //! scenario's TOML tree, read back and validated; an invalid draw is an
 //! error naming the run, the drawn values and the broken rule. Every run
 //! of the shard is drawn and checked before the first simulation starts.
+//! Unless the table draws `sensors.seed`, run `i` measures with the sensor
+//! seed [`sensor_seed`]`(sensors.seed, S, i)`, so its noise realisation
+//! depends on both the campaign seed and the run. [`Scenario::draw`] gives
+//! run `i`'s scenario alone.
 //!
 //! # Execution
 //!
@@ -151,14 +155,14 @@ impl Campaign {
         match self.scenario_with(&assignments) {
             Ok(mut scenario) => {
                 // Each run gets its own sensor-noise realisation unless the
-                // campaign draws the seed itself: base seed + run index (the
-                // run's scenario.toml records it, so a kept run re-runs exactly).
+                // campaign draws the seed itself ([`sensor_seed`]; the run's
+                // scenario.toml records it, so a kept run re-runs exactly).
                 if !self
                     .parameters
                     .iter()
                     .any(|p| p.path.to_string() == "sensors.seed")
                 {
-                    scenario.sensors.seed = self.base.sensors.seed.wrapping_add(run);
+                    scenario.sensors.seed = sensor_seed(self.base.sensors.seed, seed, run);
                 }
                 Ok(Draw {
                     run,
@@ -213,6 +217,57 @@ pub fn scenario_with_values(
     }
     let assignments: Vec<(&KeyPath, f64)> = paths.iter().map(|(p, v)| (p, *v)).collect();
     validate::read_back(tree, &assignments)
+}
+
+/// The sensor-noise seed of run `run` of a campaign seeded `seed` whose
+/// scenario has `sensors.seed = base` (and does not draw it): SplitMix64's
+/// output function applied to `base`, then to its result XOR `seed`, then
+/// to that result XOR `run`, halved so that it stays a TOML integer
+/// (≤ 2⁶³ − 1). It depends on all three, so two runs, or one run of two
+/// campaign seeds, never share a noise realisation by construction.
+pub fn sensor_seed(base: u64, seed: u64, run: u64) -> u64 {
+    splitmix64(splitmix64(splitmix64(base) ^ seed) ^ run) >> 1
+}
+
+/// The output function of SplitMix64 (Steele, Lea and Flood 2014): a
+/// bijection of u64 that mixes every input bit into every output bit.
+fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Scenario {
+    /// Run `run` of a campaign of this scenario seeded `seed`: every value
+    /// its `[montecarlo]` table draws for that run and the run's sensor
+    /// seed ([`sensor_seed`], unless the table draws `sensors.seed`), so
+    /// that running the result alone gives row `run` of the campaign's
+    /// `runs.csv`. A scenario without a `[montecarlo]` table gives itself
+    /// with only the sensor seed of that run (another noise realisation
+    /// per seed and run; nothing else is random). The result has no
+    /// `[montecarlo]` table.
+    pub fn draw(&self, seed: u64, run: u64) -> Result<Scenario, ScenarioDrawError> {
+        let campaign = Campaign::new(self).map_err(ScenarioDrawError::Campaign)?;
+        campaign
+            .draw(seed, run)
+            .map(|d| d.scenario)
+            .map_err(|e| ScenarioDrawError::Draw(Box::new(e)))
+    }
+}
+
+/// Why [`Scenario::draw`] has no scenario.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum ScenarioDrawError {
+    /// The scenario's `[montecarlo]` table (or the scenario) is invalid.
+    #[error(
+        "the scenario cannot be drawn:\n{}",
+        .0.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
+    )]
+    Campaign(Vec<Problem>),
+    /// The values drawn for the run make an invalid scenario.
+    #[error("{0}")]
+    Draw(Box<DrawError>),
 }
 
 /// The random stream of run `run` of a campaign seeded `seed`.
@@ -653,7 +708,18 @@ mod tests {
             .map(|i| c.draw(1, i).unwrap().scenario.sensors.seed)
             .collect();
         let base = c.base().sensors.seed;
-        assert_eq!(seeds, vec![base, base + 1, base + 2]);
+        let expected: Vec<u64> = (0..3).map(|i| sensor_seed(base, 1, i)).collect();
+        assert_eq!(seeds, expected);
+        assert!(seeds[0] != seeds[1] && seeds[1] != seeds[2] && seeds[0] != seeds[2]);
+        let other_seed = c.draw(2, 0).unwrap().scenario.sensors.seed;
+        assert_ne!(
+            other_seed, seeds[0],
+            "the campaign seed changes the noise too"
+        );
+        assert!(
+            seeds.iter().all(|s| i64::try_from(*s).is_ok()),
+            "a TOML integer"
+        );
         let drawn = campaign("\"sensors.seed\" = { choice = [7, 9] }").unwrap();
         for i in 0..5 {
             let d = drawn.draw(1, i).unwrap();
