@@ -2,7 +2,8 @@
 //! (docs/model.md §15): [`PyController`] implements
 //! `auvtrack_core::Controller` by calling the object's `step`, `observe`
 //! and `telemetry` methods, and [`run_object`] runs it through the
-//! scenario's plant, disturbances, current, actuators, sensors and metrics.
+//! scenario's plant, disturbances, current, actuators, sensors and metrics
+//! (`auvtrack.Simulation` steps it).
 //!
 //! The GIL is held only while Python runs (one `step`, `observe` and
 //! `telemetry` call per control period); the Rust loop runs without it.
@@ -11,17 +12,16 @@
 
 use std::io;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use auvtrack_core::remus100::Remus100State;
 use auvtrack_core::{
     BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
 };
 use auvtrack_sim::record::ColumnRecorder;
-use auvtrack_sim::runner::{simulation_for, simulation_on};
 use auvtrack_sim::scenario::VehicleKind;
-use auvtrack_sim::{MetricsRecorder, Outcome};
+use auvtrack_sim::{MetricsRecorder, Outcome, ScenarioSimulation};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -109,7 +109,8 @@ pub struct PyReference {
 }
 
 impl PyReference {
-    fn of(t: f64, rp: &ReferencePoint, barrier: &BarrierBound) -> Self {
+    /// The reference of time `t`: the trajectory's sample `rp` and the bound kb(t).
+    pub fn of(t: f64, rp: &ReferencePoint, barrier: &BarrierBound) -> Self {
         let d = DesiredMotion::from_reference(rp);
         let (kb, dkb, _) = barrier.evaluate(t);
         Self {
@@ -146,8 +147,8 @@ impl PyReference {
     }
 }
 
-/// The Python objects of one run, owned outside the GIL-free loop (so
-/// that none is dropped without the GIL).
+/// The Python objects of one run (dropped with the GIL held: the run's
+/// simulation is handed back from the GIL-free loop).
 struct Handles {
     step: Py<PyAny>,
     observe: Option<Py<PyAny>>,
@@ -158,24 +159,74 @@ struct Handles {
     keys: Vec<Py<PyString>>,
 }
 
-/// A Python object as an `auvtrack_core::Controller`.
-struct PyController<'a> {
-    handles: &'a Handles,
-    /// For each entry of `measured`, the index in `State` of the sensed
-    /// value, or `None` for a state taken from the true full state.
+/// The state vector a Python controller measures and `Simulation` shows:
+/// the 5-DOF states, or REMUS 100's rigid-body twelve (its actuator states
+/// are not measured), in the CSV's order.
+#[derive(Clone, Debug)]
+pub struct MeasuredVector {
+    /// For each entry, the index in `State` of the sensed value, or `None`
+    /// for a state taken from the true full state.
     map: Vec<Option<usize>>,
+}
+
+impl MeasuredVector {
+    /// The names of the vector of a `vehicle`.
+    pub fn names(vehicle: VehicleKind) -> &'static [&'static str] {
+        match vehicle {
+            VehicleKind::Wl2 => &State::FIELDS,
+            VehicleKind::Remus100 => &Remus100State::FIELDS[..12],
+        }
+    }
+
+    /// The vector of a `vehicle`.
+    pub fn of(vehicle: VehicleKind) -> Self {
+        Self {
+            map: Self::names(vehicle)
+                .iter()
+                .map(|n| State::FIELDS.iter().position(|f| f == n))
+                .collect(),
+        }
+    }
+
+    /// Its length.
+    pub fn len(&self) -> usize {
+        self.map.len()
+    }
+
+    /// Write into `out` the measurement `measured` (of the ten-state
+    /// projection), the other entries from the true `full` state.
+    pub fn fill(&self, out: &mut [f64], measured: &State, full: &[f64]) {
+        let sensed = measured.to_array();
+        for ((o, m), f) in out.iter_mut().zip(&self.map).zip(full) {
+            *o = m.map_or(*f, |i| sensed[i]);
+        }
+    }
+}
+
+/// A Python object as an `auvtrack_core::Controller`.
+pub struct PyController {
+    handles: Handles,
+    measured: MeasuredVector,
     barrier: BarrierBound,
     channel_names: Vec<String>,
     channels: Vec<f64>,
     /// Control periods stepped.
     steps: u64,
     /// Set to end the run (an exception, Ctrl-C).
-    interrupt: &'a AtomicBool,
+    interrupt: Arc<AtomicBool>,
     /// The first Python exception of the run.
-    error: &'a Mutex<Option<PyErr>>,
+    error: Arc<Mutex<Option<PyErr>>>,
 }
 
-impl PyController<'_> {
+/// Where a [`PyController`] keeps the first Python exception of its run.
+pub type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
+
+/// The exception kept in `slot`, if any (taken out).
+pub fn take_error(slot: &ErrorSlot) -> Option<PyErr> {
+    slot.lock().ok().and_then(|mut e| e.take())
+}
+
+impl PyController {
     fn failed(&self) -> bool {
         self.interrupt.load(Ordering::Relaxed)
     }
@@ -208,16 +259,13 @@ impl PyController<'_> {
         full: &[f64],
         reference: &ReferencePoint,
     ) -> PyResult<Command> {
-        let h = self.handles;
+        let h = &self.handles;
         let array = h.measured.bind(py);
         {
             // Safety: the array is ours (made for this run); no Rust view
             // of it is alive, Python code does not run during this write.
             let out = unsafe { array.as_slice_mut() }.map_err(PyErr::from)?;
-            let sensed = measured.to_array();
-            for ((o, m), f) in out.iter_mut().zip(&self.map).zip(full) {
-                *o = m.map_or(*f, |i| sensed[i]);
-            }
+            self.measured.fill(out, measured, full);
         }
         *h.reference.bind(py).borrow_mut() = PyReference::of(t, reference, &self.barrier);
         let ret = h.step.bind(py).call1((t, array, h.reference.bind(py)))?;
@@ -304,7 +352,7 @@ fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
     })
 }
 
-impl Controller for PyController<'_> {
+impl Controller for PyController {
     fn name(&self) -> &str {
         PYTHON
     }
@@ -397,6 +445,61 @@ fn telemetry_keys(
     Ok(keys)
 }
 
+impl PyController {
+    /// The controller of the Python object `obj` for a run of `scenario`
+    /// (its first `telemetry()` call names the channels), and the slot
+    /// that will hold the first exception it raises.
+    pub fn new(
+        py: Python<'_>,
+        scenario: &auvtrack_sim::Scenario,
+        obj: &Bound<'_, PyAny>,
+    ) -> PyResult<(Self, ErrorSlot)> {
+        let step = method(obj, "step")?
+            .ok_or_else(|| PyTypeError::new_err("controller: the object has no step() method"))?;
+        let observe = method(obj, "observe")?;
+        let telemetry = method(obj, "telemetry")?;
+        let vehicle = scenario.vehicle.kind;
+        let vehicle_columns: Vec<&str> = match vehicle {
+            VehicleKind::Wl2 => Vec::new(),
+            VehicleKind::Remus100 => Remus100State::FIELDS
+                .iter()
+                .chain(&auvtrack_core::remus100::INPUT_NAMES)
+                .copied()
+                .collect(),
+        };
+        let channel_names = match &telemetry {
+            Some(t) => telemetry_keys(py, t, &vehicle_columns)?,
+            None => Vec::new(),
+        };
+        let measured = MeasuredVector::of(vehicle);
+        let handles = Handles {
+            step,
+            observe,
+            telemetry,
+            measured: PyArray1::<f64>::zeros(py, measured.len(), false).unbind(),
+            reference: Py::new(py, PyReference::default())?,
+            keys: channel_names
+                .iter()
+                .map(|k| PyString::intern(py, k).unbind())
+                .collect(),
+        };
+        let error = ErrorSlot::default();
+        Ok((
+            Self {
+                handles,
+                measured,
+                barrier: scenario.controller.barrier,
+                channels: vec![0.0; channel_names.len()],
+                channel_names,
+                steps: 0,
+                interrupt: Arc::default(),
+                error: Arc::clone(&error),
+            },
+            error,
+        ))
+    }
+}
+
 /// Run the Python controller `obj` through `scenario` (see `auvtrack.run`).
 pub fn run_object<'py>(
     py: Python<'py>,
@@ -404,70 +507,21 @@ pub fn run_object<'py>(
     obj: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, RunResult>> {
     let sc = &scenario.inner;
-    let step = method(obj, "step")?
-        .ok_or_else(|| PyTypeError::new_err("controller: the object has no step() method"))?;
-    let observe = method(obj, "observe")?;
-    let telemetry = method(obj, "telemetry")?;
-    // The measured vector: the 5-DOF states, or REMUS 100's rigid-body
-    // twelve (its actuator states are not measured).
-    let (names, vehicle_columns): (&[&str], Vec<&str>) = match sc.vehicle.kind {
-        VehicleKind::Wl2 => (&State::FIELDS, Vec::new()),
-        VehicleKind::Remus100 => (
-            &Remus100State::FIELDS[..12],
-            Remus100State::FIELDS
-                .iter()
-                .chain(&auvtrack_core::remus100::INPUT_NAMES)
-                .copied()
-                .collect(),
-        ),
-    };
-    let channel_names = match &telemetry {
-        Some(t) => telemetry_keys(py, t, &vehicle_columns)?,
-        None => Vec::new(),
-    };
-    let map: Vec<Option<usize>> = names
-        .iter()
-        .map(|n| State::FIELDS.iter().position(|f| f == n))
-        .collect();
-    let handles = Handles {
-        step,
-        observe,
-        telemetry,
-        measured: PyArray1::<f64>::zeros(py, names.len(), false).unbind(),
-        reference: Py::new(py, PyReference::default())?,
-        keys: channel_names
-            .iter()
-            .map(|k| PyString::intern(py, k).unbind())
-            .collect(),
-    };
-    let interrupt = AtomicBool::new(false);
-    let error = Mutex::new(None);
-    let controller = PyController {
-        handles: &handles,
-        map,
-        barrier: sc.controller.barrier,
-        channels: vec![0.0; channel_names.len()],
-        channel_names,
-        steps: 0,
-        interrupt: &interrupt,
-        error: &error,
-    };
+    let (controller, error) = PyController::new(py, sc, obj)?;
+    let interrupt = Arc::clone(&controller.interrupt);
     let mut metrics = MetricsRecorder::for_scenario(sc);
     let mut columns = ColumnRecorder::for_scenario(sc);
-    let outcome = py.detach(|| {
-        catch_unwind(AssertUnwindSafe(|| -> io::Result<Outcome> {
-            let recorders: &mut [&mut dyn auvtrack_sim::Recorder] =
-                &mut [&mut metrics, &mut columns];
-            match sc.vehicle.kind {
-                VehicleKind::Wl2 => simulation_for(sc, controller).run(recorders, &interrupt),
-                VehicleKind::Remus100 => {
-                    simulation_on(sc, sc.remus100_plant(), sc.initial.remus100(), controller)
-                        .run(recorders, &interrupt)
-                }
-            }
-        }))
+    let mut sim = ScenarioSimulation::new(sc, controller);
+    // The simulation (holding the Python objects) comes back to be
+    // dropped with the GIL held.
+    let (outcome, sim) = py.detach(|| {
+        let outcome = catch_unwind(AssertUnwindSafe(|| -> io::Result<Outcome> {
+            sim.run(&mut [&mut metrics, &mut columns], &interrupt)
+        }));
+        (outcome, sim)
     });
-    if let Some(err) = error.lock().ok().and_then(|mut e| e.take()) {
+    drop(sim);
+    if let Some(err) = take_error(&error) {
         return Err(err);
     }
     let outcome = match outcome {
