@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use auvtrack_sim::Problem;
-use auvtrack_sim::montecarlo::KeyPath;
+use auvtrack_sim::montecarlo::{KeyPath, ScenarioDrawError};
 use auvtrack_sim::scenario::{BUILTIN, Scenario};
 use pyo3::exceptions::{PyKeyError, PyTypeError};
 use pyo3::prelude::*;
@@ -22,6 +22,19 @@ const UNNAMED: &str = "scenario";
 /// The Python exception for a scenario error (the CLI's message).
 pub fn scenario_error(e: impl std::fmt::Display) -> PyErr {
     ScenarioError::new_err(e.to_string())
+}
+
+/// The Python exception for a scenario that cannot be drawn.
+pub fn draw_error(scenario: &PyScenario, e: ScenarioDrawError) -> PyErr {
+    match e {
+        ScenarioDrawError::Campaign(problems) => {
+            scenario_error(auvtrack_sim::ScenarioError::Invalid {
+                origin: scenario.source.clone(),
+                problems,
+            })
+        }
+        ScenarioDrawError::Draw(e) => scenario_error(e),
+    }
 }
 
 /// A validated scenario: every number of one study (vehicle model, plant
@@ -132,8 +145,10 @@ impl PyScenario {
     }
 
     /// Read and validate the scenario file at `path` (`str` or
-    /// `os.PathLike`). Raises `ScenarioError` naming the file, line, key,
-    /// value and rule.
+    /// `os.PathLike`), as the command line does: a file without `name` is
+    /// named after its file stem and, without `description`, described as
+    /// derived from `paper`. Raises `ScenarioError` naming the file, line,
+    /// key, value and rule.
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         let origin = path.display().to_string();
@@ -143,10 +158,33 @@ impl PyScenario {
                 source,
             })
         })?;
-        let inner = Scenario::from_toml(&text, &origin).map_err(scenario_error)?;
+        let inner = Scenario::from_file_text(&text, &origin).map_err(scenario_error)?;
         Ok(Self {
             inner,
             source: origin,
+        })
+    }
+
+    /// Run `run` of a campaign of this scenario seeded `seed` (as
+    /// `mc(scenario, seed=seed)` draws it): every value its `[montecarlo]`
+    /// table draws and the run's sensor-noise seed, which depends on both
+    /// `seed` and `run`; running it alone gives that run's row of the
+    /// campaign. A scenario without a `[montecarlo]` table gives itself with
+    /// that run's sensor seed only. Raises `ValueError` for a negative seed
+    /// or run, `ScenarioError` for a table or a draw that is invalid.
+    fn draw(&self, seed: i64, run: i64) -> PyResult<Self> {
+        let whole = |x: i64, what: &str| {
+            u64::try_from(x).map_err(|_| {
+                pyo3::exceptions::PyValueError::new_err(format!("draw(): {what} = {x} must be ≥ 0"))
+            })
+        };
+        let inner = self
+            .inner
+            .draw(whole(seed, "seed")?, whole(run, "run")?)
+            .map_err(|e| draw_error(self, e))?;
+        Ok(Self {
+            inner,
+            source: self.source.clone(),
         })
     }
 
