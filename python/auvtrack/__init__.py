@@ -20,6 +20,14 @@ and metrics (see `help(auvtrack.run)` and `auvtrack.Reference`):
 ...         return (200.0 * (reference.ud - measured[5]), 0.0, 0.0)
 >>> at.run("paper", controller=Hold()).metrics["rmse_norm"]
 
+Stepping a simulation one control period at a time (no controller: the
+command of each period is yours):
+
+>>> sim = at.Simulation("paper")
+>>> while not sim.done:
+...     sim.step(command=(200.0 * (1.0 - sim.measured[5]), 0.0, 0.0))
+>>> sim.result().metrics["rmse_norm"]
+
 Units are SI throughout: m, rad, m/s, rad/s, N, N m, s.
 """
 
@@ -34,6 +42,7 @@ from ._core import (
     RunResult,
     Scenario,
     ScenarioError,
+    Simulation,
     Rleso,
     TrackingDifferentiator,
     __version__,
@@ -50,6 +59,7 @@ __all__ = [
     "RunResult",
     "Scenario",
     "ScenarioError",
+    "Simulation",
     "Rleso",
     "TrackingDifferentiator",
     "__version__",

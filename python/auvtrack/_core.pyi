@@ -28,7 +28,8 @@ class Scenario:
         """The built-in scenario `name`; `ScenarioError` if there is none."""
     @staticmethod
     def from_file(path: Union[str, "os.PathLike[str]"]) -> Scenario:
-        """Read and validate a scenario TOML file; `ScenarioError` on error."""
+        """Read and validate a scenario TOML file as the CLI does (a file
+        without `name` is named after its stem); `ScenarioError` on error."""
     @staticmethod
     def from_toml(text: str) -> Scenario:
         """Parse and validate scenario TOML text (unnamed: "scenario")."""
@@ -46,6 +47,11 @@ class Scenario:
         """The value at a key path like "controller.gains.k1"; `KeyError` if absent."""
     def with_values(self, values: Mapping[str, float]) -> Scenario:
         """A validated copy with numbers written at key paths."""
+    def draw(self, seed: int, run: int) -> Scenario:
+        """Run `run` of a campaign seeded `seed`: its drawn values and its
+        sensor-noise seed (which depends on both); run alone it gives that
+        run's row. Without a [montecarlo] table: this scenario with that
+        sensor seed. `ValueError` for a negative seed or run."""
     def __eq__(self, other: object) -> bool: ...
 
 class Reference:
@@ -196,6 +202,67 @@ class McResult:
     def samples(self) -> int: ...
     def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
         """Write the output folder `auvtrack mc --no-plots` writes."""
+
+class Simulation:
+    """A scenario's simulation stepped one control period at a time (the
+    plant, sensors, actuators and metrics of `run`). Ready at construction,
+    at t = 0; after the n-th `step()`, `t == n * h` and `state` is the true
+    state at t_n, the CSV row at t_n."""
+
+    def __init__(
+        self,
+        scenario: ScenarioLike,
+        controller: Union[None, Literal["adrc", "smc", "open_loop"], "ControllerLike"] = None,
+    ) -> None:
+        """`controller=None`: no controller, every `step` needs a command."""
+    def reset(self, seed: Optional[int] = None, run: int = 0) -> None:
+        """Start again at t = 0: with `seed`, on `scenario.draw(seed, run)`;
+        without, on the scenario as given. `ValueError` for a negative seed
+        or run, or a run without a seed."""
+    def step(
+        self,
+        command: Optional[Sequence[float]] = None,
+        offset: Optional[Sequence[float]] = None,
+    ) -> None:
+        """One control period with the controller's command, `command`
+        (tau_u, tau_q, tau_r) [N, N m, N m] instead, or the controller's
+        plus `offset`. `ValueError` without a command and controller, for a
+        command or offset not 3 finite numbers; `RuntimeError` after the end."""
+    @property
+    def t(self) -> float:
+        """Time of the present sample [s]."""
+    @property
+    def h(self) -> float:
+        """Control period [s]."""
+    @property
+    def state(self) -> FloatArray:
+        """True state at t in CSV order (REMUS 100: x y z phi theta psi u v w p q r)."""
+    @property
+    def measured(self) -> FloatArray:
+        """What the controller measures at t (after the sensors), as `state`."""
+    @property
+    def reference(self) -> Reference:
+        """The reference at t."""
+    @property
+    def errors(self) -> FloatArray:
+        """True body-frame errors (xe, ye, ze) at t [m]."""
+    @property
+    def measured_errors(self) -> FloatArray:
+        """Body-frame errors of the measured state at t [m]."""
+    @property
+    def kb(self) -> float:
+        """Barrier bound kb(t) [m]."""
+    @property
+    def done(self) -> bool:
+        """Whether the run has ended."""
+    @property
+    def end(self) -> Optional[End]:
+        """How the run ended, `None` while it runs."""
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario simulated (the drawn one after `reset(seed=...)`)."""
+    def result(self) -> RunResult:
+        """The run's `RunResult` (ends a run still going: "interrupted")."""
 
 @overload
 def run(

@@ -21,6 +21,7 @@ mod mc;
 mod remus;
 mod run;
 mod scenario;
+mod simulation;
 
 use pyo3::prelude::*;
 
@@ -52,6 +53,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::RunResult>()?;
     m.add_class::<controller::PyReference>()?;
     m.add_class::<mc::McResult>()?;
+    m.add_class::<simulation::PySimulation>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
     m.add_class::<remus::PyRemus100>()?;

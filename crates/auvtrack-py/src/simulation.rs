@@ -1,0 +1,374 @@
+//! `auvtrack.Simulation`: a scenario's simulation stepped one control
+//! period at a time from Python (docs/model.md §15), with a built-in
+//! controller, a Python controller object, or none (the caller commands
+//! every period); `auvtrack_sim::ScenarioSimulation` underneath, with the
+//! recorders of `auvtrack.run`, so that its `result()` is the run's.
+
+use auvtrack_core::{BodyErrors, Command};
+use auvtrack_sim::record::ColumnRecorder;
+use auvtrack_sim::runner::{LoopController, scenario_simulation};
+use auvtrack_sim::{ControllerKind, MetricsRecorder, ScenarioSimulation, StepError, StepInput};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyString, PyTuple};
+
+use crate::controller::{ErrorSlot, MeasuredVector, PyController, PyReference, take_error};
+use crate::run::{PYTHON, RunResult, end_name, kind_from_name, run_error};
+use crate::scenario::{PyScenario, draw_error};
+
+/// Which controller a `Simulation` runs, kept to build it again on `reset`.
+enum Choice {
+    /// None: the caller commands every period.
+    External,
+    /// A built-in controller.
+    Builtin(ControllerKind),
+    /// A Python controller object (the same object after a reset).
+    Object(Py<PyAny>),
+}
+
+/// One run being stepped, with its recorders.
+struct Stepped {
+    /// The scenario simulated (nominal or drawn).
+    scenario: PyScenario,
+    sim: ScenarioSimulation,
+    metrics: MetricsRecorder,
+    columns: ColumnRecorder,
+    measured: MeasuredVector,
+    /// A Python controller's first exception.
+    error: Option<ErrorSlot>,
+    /// The result, once finished.
+    result: Option<Py<RunResult>>,
+}
+
+impl Stepped {
+    fn start(py: Python<'_>, scenario: PyScenario, choice: &Choice) -> PyResult<Self> {
+        let sc = &scenario.inner;
+        let (sim, error) = match choice {
+            Choice::External => (scenario_simulation(sc, None).map_err(run_error)?, None),
+            Choice::Builtin(kind) => (
+                scenario_simulation(sc, Some(*kind)).map_err(run_error)?,
+                None,
+            ),
+            Choice::Object(obj) => {
+                let (controller, error) = PyController::new(py, sc, obj.bind(py))?;
+                (
+                    ScenarioSimulation::new(sc, LoopController::Custom(Box::new(controller))),
+                    Some(error),
+                )
+            }
+        };
+        let mut run = Self {
+            measured: MeasuredVector::of(sim.vehicle()),
+            metrics: MetricsRecorder::for_scenario(sc),
+            columns: ColumnRecorder::for_scenario(sc),
+            sim,
+            error,
+            result: None,
+            scenario,
+        };
+        run.sim
+            .start(&mut [&mut run.metrics, &mut run.columns])
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
+        Ok(run)
+    }
+}
+
+/// A scenario's simulation stepped one control period at a time: the
+/// plant, disturbances, current, actuators, sensors and metrics of
+/// `auvtrack.run`, with the command of each period from its controller,
+/// from the caller, or the controller's plus an offset.
+///
+/// `Simulation(scenario, controller=None)`: `scenario` a `Scenario`, a
+/// built-in name or a file path; `controller` `None` (the caller gives
+/// every command), `"adrc"`, `"smc"`, `"open_loop"` (an open-loop
+/// scenario's schedule) or an object as `auvtrack.run` takes. Ready at
+/// construction, at t = 0. After the n-th `step()`, `t == n * h` and
+/// `state` is the true state at t_n (the CSV row at t_n). `result()` gives
+/// the `RunResult` of what was stepped.
+#[pyclass(name = "Simulation", module = "auvtrack._core", unsendable)]
+pub struct PySimulation {
+    /// The scenario as given (the nominal one).
+    scenario: PyScenario,
+    choice: Choice,
+    run: Stepped,
+}
+
+/// The command or offset `value` as (tau_u, tau_q, tau_r): 3 finite numbers.
+fn three(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Command> {
+    let wrong = || {
+        PyValueError::new_err(format!(
+            "step(): {what} must be 3 numbers (tau_u, tau_q, tau_r) [N, N m, N m], not {}",
+            value.repr().map_or("?".into(), |r| r.to_string())
+        ))
+    };
+    let (tau_u, tau_q, tau_r) = match value.cast::<PyTuple>() {
+        Ok(t) => t.extract::<(f64, f64, f64)>().map_err(|_| wrong())?,
+        Err(_) => {
+            if value.is_instance_of::<PyString>() {
+                return Err(wrong());
+            }
+            let v: Vec<f64> = value.extract().map_err(|_| wrong())?;
+            match v[..] {
+                [a, b, c] => (a, b, c),
+                _ => return Err(wrong()),
+            }
+        }
+    };
+    Ok(Command {
+        tau_u,
+        tau_q,
+        tau_r,
+    })
+}
+
+/// A non-negative whole number argument.
+fn index(value: i64, what: &str) -> PyResult<u64> {
+    u64::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("reset(): {what} = {value} must be ≥ 0")))
+}
+
+fn errors_array<'py>(py: Python<'py>, e: &BodyErrors) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, &e.e)
+}
+
+#[pymethods]
+impl PySimulation {
+    #[new]
+    #[pyo3(signature = (scenario, controller = None))]
+    fn new(
+        py: Python<'_>,
+        scenario: &Bound<'_, PyAny>,
+        controller: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let scenario = PyScenario::from_arg(scenario)?;
+        let choice = match controller {
+            None => Choice::External,
+            Some(c) if c.is_none() => Choice::External,
+            Some(c) if c.is_instance_of::<PyString>() => {
+                let name: String = c.extract()?;
+                Choice::Builtin(kind_from_name(&name).ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "controller: `{name}` is not a controller (None, \"adrc\", \"smc\", \"open_loop\" or an object with step(t, measured, reference))"
+                    ))
+                })?)
+            }
+            Some(c) if c.hasattr(pyo3::intern!(py, "step"))? => Choice::Object(c.clone().unbind()),
+            Some(c) => {
+                return Err(PyTypeError::new_err(format!(
+                    "controller: expected None, \"adrc\", \"smc\", \"open_loop\" or an object with step(t, measured, reference), not {}",
+                    c.get_type().name().map_or("?".into(), |n| n.to_string())
+                )));
+            }
+        };
+        let run = Stepped::start(py, scenario.clone(), &choice)?;
+        Ok(Self {
+            scenario,
+            choice,
+            run,
+        })
+    }
+
+    /// Start again at t = 0: with `seed`, simulating `Scenario.draw(seed,
+    /// run)` (run `run` of a campaign with that seed: its drawn values and
+    /// sensor-noise seed); without, the scenario as given. A Python
+    /// controller object is the same object (reset it yourself). Raises
+    /// `ValueError` for a negative seed or run, or a run without a seed.
+    #[pyo3(signature = (seed = None, run = 0))]
+    fn reset(&mut self, py: Python<'_>, seed: Option<i64>, run: i64) -> PyResult<()> {
+        let run = index(run, "run")?;
+        let scenario = match seed {
+            Some(seed) => {
+                let seed = index(seed, "seed")?;
+                PyScenario {
+                    inner: self
+                        .scenario
+                        .inner
+                        .draw(seed, run)
+                        .map_err(|e| draw_error(&self.scenario, e))?,
+                    source: self.scenario.source.clone(),
+                }
+            }
+            None if run != 0 => {
+                return Err(PyValueError::new_err(format!(
+                    "reset(): run = {run} needs a seed (reset(seed=..., run={run}))"
+                )));
+            }
+            None => self.scenario.clone(),
+        };
+        self.run = Stepped::start(py, scenario, &self.choice)?;
+        Ok(())
+    }
+
+    /// Advance one control period: apply the controller's command, or
+    /// `command` = (tau_u, tau_q, tau_r) [N, N m, N m] instead of it, or
+    /// the controller's plus `offset`; record the present sample; move to
+    /// the next one. Raises `ValueError` without a command on a simulation
+    /// without controller, for a command or offset that is not 3 finite
+    /// numbers, or an offset without controller; `RuntimeError` after the
+    /// end (see `done`, `end`); a Python controller's exception as it is.
+    #[pyo3(signature = (command = None, offset = None))]
+    fn step(
+        &mut self,
+        command: Option<&Bound<'_, PyAny>>,
+        offset: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let input = match (
+            command.filter(|c| !c.is_none()),
+            offset.filter(|o| !o.is_none()),
+        ) {
+            (None, None) => StepInput::Controller,
+            (Some(c), None) => StepInput::Command(three(c, "command")?),
+            (None, Some(o)) => StepInput::Offset(three(o, "offset")?),
+            (Some(_), Some(_)) => {
+                return Err(PyValueError::new_err(
+                    "step(): give a command or an offset, not both",
+                ));
+            }
+        };
+        let run = &mut self.run;
+        let stepped = run
+            .sim
+            .step(input, &mut [&mut run.metrics, &mut run.columns]);
+        if let Some(err) = run.error.as_ref().and_then(take_error) {
+            return Err(err);
+        }
+        stepped.map_err(|e| match e {
+            StepError::Ended { end } => PyRuntimeError::new_err(format!(
+                "step(): the simulation has ended (end = \"{}\" at t = {} s); reset() starts it again",
+                end_name(end),
+                run.sim.time()
+            )),
+            StepError::NoController => PyValueError::new_err(
+                "step(): the simulation has no controller: give command=(tau_u, tau_q, tau_r)",
+            ),
+            StepError::Io(e) => PyIOError::new_err(e.to_string()),
+            e => PyValueError::new_err(format!("step(): {e}")),
+        })
+    }
+
+    /// Time of the present sample, t = k h [s].
+    #[getter]
+    fn t(&self) -> f64 {
+        self.run.sim.time()
+    }
+
+    /// Control period h [s].
+    #[getter]
+    fn h(&self) -> f64 {
+        self.run.sim.h()
+    }
+
+    /// The true state at t, float64 array in the CSV's order (x y z theta
+    /// psi u v w q r; REMUS 100: x y z phi theta psi u v w p q r) [m, rad,
+    /// m/s, rad/s].
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.run.sim.full_state()[..self.run.measured.len()])
+    }
+
+    /// What the controller measures at t (after the scenario's sensors),
+    /// in the order of `state`.
+    #[getter]
+    fn measured<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let sim = &self.run.sim;
+        let out = PyArray1::zeros(py, self.run.measured.len(), false);
+        // Safety: the array was just made here; no other view of it exists.
+        if let Ok(slice) = unsafe { out.as_slice_mut() } {
+            self.run
+                .measured
+                .fill(slice, sim.measured(), sim.full_state());
+        }
+        out
+    }
+
+    /// The reference at t (a new `Reference`; kb(t) of the scenario).
+    #[getter]
+    fn reference(&self) -> PyReference {
+        let sim = &self.run.sim;
+        PyReference::of(
+            sim.time(),
+            sim.reference(),
+            &self.run.scenario.inner.controller.barrier,
+        )
+    }
+
+    /// The body-frame tracking errors of the true state at t (the CSV's
+    /// `xe, ye, ze`) [m].
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        errors_array(py, self.run.sim.errors())
+    }
+
+    /// The body-frame tracking errors of the measured state at t (what
+    /// the controller is given) [m].
+    #[getter]
+    fn measured_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        errors_array(py, self.run.sim.measured_errors())
+    }
+
+    /// The barrier bound kb(t) [m].
+    #[getter]
+    fn kb(&self) -> f64 {
+        self.run.sim.barrier_terms().kb
+    }
+
+    /// Whether the run has ended (`step()` raises `RuntimeError`).
+    #[getter]
+    fn done(&self) -> bool {
+        self.run.sim.is_done()
+    }
+
+    /// How the run ended ("finished", "non_finite", "pitch_limit",
+    /// "barrier_lost", "interrupted"), or `None` while it runs.
+    #[getter]
+    fn end(&self) -> Option<String> {
+        self.run.sim.end().map(end_name)
+    }
+
+    /// The scenario being simulated (the drawn one after `reset(seed=...)`).
+    #[getter]
+    fn scenario(&self) -> PyScenario {
+        self.run.scenario.clone()
+    }
+
+    /// The `RunResult` of the run: its recorded columns, metrics and end,
+    /// as `auvtrack.run` gives them. Ends a run still going (its end is
+    /// then "interrupted"; the last sample recorded is the one before t);
+    /// the same object on every call until `reset()`.
+    fn result(&mut self, py: Python<'_>) -> PyResult<Py<RunResult>> {
+        let run = &mut self.run;
+        if let Some(r) = &run.result {
+            return Ok(r.clone_ref(py));
+        }
+        let outcome = run
+            .sim
+            .finish(&mut [&mut run.metrics, &mut run.columns])
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
+        let name = match self.choice {
+            Choice::Builtin(kind) => kind.name(),
+            Choice::External | Choice::Object(_) => PYTHON,
+        };
+        let result = Py::new(
+            py,
+            RunResult::new(
+                &run.scenario,
+                name,
+                &outcome,
+                &run.metrics,
+                std::mem::take(&mut run.columns.columns),
+            ),
+        )?;
+        run.result = Some(result.clone_ref(py));
+        Ok(result)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(scenario={:?}, t={}, end={:?})",
+            self.run.scenario.inner.name,
+            self.run.sim.time(),
+            self.run.sim.end().map(end_name)
+        )
+    }
+}
