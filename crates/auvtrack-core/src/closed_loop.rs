@@ -242,10 +242,15 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
 
     /// The tracking of the measurement `measured` (the true projection
     /// when sensors are ideal) against the current sample's reference, and
-    /// the controller's command computed from them.
+    /// the controller's command computed from them: [`Self::tracking`]
+    /// then [`Self::command`] in one, the time computed once and the
+    /// tracking built in place (the two calls cost an extra copy of it).
     pub fn control(&mut self, measured: &State) -> (Tracking, Command) {
-        let tracking = self.tracking(measured);
-        let command = self.command(measured, &tracking);
+        let t = self.time();
+        let tracking = Tracking::new(measured, self.trajectory.sample(t));
+        let command = self
+            .controller
+            .step_full(t, measured, &self.full, &tracking);
         (tracking, command)
     }
 
