@@ -8,7 +8,7 @@ use auvtrack_core::{BodyErrors, Command};
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::runner::{LoopController, scenario_simulation};
 use auvtrack_sim::{ControllerKind, MetricsRecorder, ScenarioSimulation, StepError, StepInput};
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
@@ -85,7 +85,8 @@ impl Stepped {
 /// scenario's schedule) or an object as `auvtrack.run` takes. Ready at
 /// construction, at t = 0. After the n-th `step()`, `t == n * h` and
 /// `state` is the true state at t_n (the CSV row at t_n). `result()` gives
-/// the `RunResult` of what was stepped.
+/// the `RunResult` of what was stepped. A simulation is used from the
+/// thread that made it.
 #[pyclass(name = "Simulation", module = "auvtrack._core", unsendable)]
 pub struct PySimulation {
     /// The scenario as given (the nominal one).
@@ -272,14 +273,11 @@ impl PySimulation {
     #[getter]
     fn measured<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let sim = &self.run.sim;
-        let out = PyArray1::zeros(py, self.run.measured.len(), false);
-        // Safety: the array was just made here; no other view of it exists.
-        if let Ok(slice) = unsafe { out.as_slice_mut() } {
-            self.run
-                .measured
-                .fill(slice, sim.measured(), sim.full_state());
-        }
-        out
+        let mut out = vec![0.0; self.run.measured.len()];
+        self.run
+            .measured
+            .fill(&mut out, sim.measured(), sim.full_state());
+        PyArray1::from_vec(py, out)
     }
 
     /// The reference at t (a new `Reference`; kb(t) of the scenario).

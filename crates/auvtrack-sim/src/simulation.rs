@@ -16,6 +16,15 @@
 //! longer finite (that sample is not recorded), when |θ| reaches the pitch
 //! limit, when the controller asks to, or when `interrupt` is set; what was
 //! computed until then is kept and [`Outcome`] says when and why.
+//!
+//! A run is either run to its end ([`Simulation::run`]) or stepped one
+//! control period at a time by the caller ([`Simulation::step`]): with the
+//! controller's command, with the caller's (an external controller: a
+//! script, an RL agent, a co-simulation master) or with an offset added to
+//! the controller's (residual control), reading the true state, the
+//! measurement, the reference, the errors and kb(t) between two periods
+//! (docs/model.md §11, §12, §17). `run` is that loop with the controller's
+//! command, so both give the same samples bit for bit.
 
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -123,7 +132,8 @@ pub enum EndReason {
     /// The controller asked to stop: a constraint it relies on was lost
     /// (the ADRC's: the position error reached the barrier kb(t)).
     BarrierLost,
-    /// Stopped by the user (Ctrl-C / SIGTERM).
+    /// Stopped by the user (Ctrl-C / SIGTERM), or a stepped run finished
+    /// by its caller before its end ([`Simulation::finish`]).
     Interrupted,
 }
 
