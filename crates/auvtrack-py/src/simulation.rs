@@ -202,9 +202,10 @@ impl PySimulation {
     }
 
     /// Advance one control period: apply the controller's command, or
-    /// `command` = (tau_u, tau_q, tau_r) [N, N m, N m] instead of it, or
-    /// the controller's plus `offset`; record the present sample; move to
-    /// the next one. Raises `ValueError` without a command on a simulation
+    /// `command` = (tau_u, tau_q, tau_r) [N, N m, N m] instead of it (a
+    /// controller still runs: its telemetry is recorded, its observers see
+    /// the applied input, it may end the run), or the controller's plus
+    /// `offset`; record the present sample; move to the next one. Raises `ValueError` without a command on a simulation
     /// without controller, for a command or offset that is not 3 finite
     /// numbers, or an offset without controller; `RuntimeError` after the
     /// end (see `done`, `end`); a Python controller's exception as it is.

@@ -462,7 +462,8 @@ pub fn run(
     recorders: &mut [&mut dyn Recorder],
     interrupt: &AtomicBool,
 ) -> Result<RunOutcome, RunError> {
-    // Each built-in controller's own loop (no dispatch per period).
+    // Each built-in controller's own loop (no dispatch per period); any
+    // other controller through the enum.
     let outcome = match builtin_controller(scenario, kind)? {
         LoopController::Adrc(c) => ScenarioSimulation::new(scenario, c).run(recorders, interrupt),
         LoopController::Smc(c) => ScenarioSimulation::new(scenario, c).run(recorders, interrupt),
