@@ -363,7 +363,9 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
     /// current sample (recorded as the last one). Errors are the recorders'.
     ///
     /// The same as [`Self::start`], [`Self::step`] with the controller's
-    /// command until the end, and [`Self::finish`].
+    /// command until the end, and [`Self::finish`] (also for a simulation
+    /// that [`Self::caller_commands`]: `run` applies its controller's
+    /// command all the same).
     pub fn run(
         &mut self,
         recorders: &mut [&mut dyn Recorder],
