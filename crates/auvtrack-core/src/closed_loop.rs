@@ -242,7 +242,9 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
 
     /// The tracking of the measurement `measured` (the true projection
     /// when sensors are ideal) against the current sample's reference, and
-    /// the controller's command computed from them.
+    /// the controller's command computed from them: [`Self::tracking`]
+    /// then [`Self::command`] in one, the time computed once and the
+    /// tracking built in place (the two calls cost an extra copy of it).
     pub fn control(&mut self, measured: &State) -> (Tracking, Command) {
         let t = self.time();
         let tracking = Tracking::new(measured, self.trajectory.sample(t));
@@ -250,6 +252,19 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
             .controller
             .step_full(t, measured, &self.full, &tracking);
         (tracking, command)
+    }
+
+    /// The tracking of the measurement `measured` against the current
+    /// sample's reference (docs/model.md §10, §11).
+    pub fn tracking(&self, measured: &State) -> Tracking {
+        Tracking::new(measured, self.trajectory.sample(self.time()))
+    }
+
+    /// The controller's command for the current sample, from the
+    /// measurement `measured` and its `tracking` ([`Self::tracking`]).
+    pub fn command(&mut self, measured: &State, tracking: &Tracking) -> Command {
+        self.controller
+            .step_full(self.time(), measured, &self.full, tracking)
     }
 
     /// Apply `applied` over one control period: advance the controller's
