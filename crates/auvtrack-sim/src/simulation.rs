@@ -566,7 +566,10 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         frame.measured_errors = self.tracking.errors;
         frame.commanded = commanded;
         frame.applied = applied;
+        // A non-finite command ends the run whatever the actuators make of
+        // it (a limit would clip an infinite command to a finite one).
         let finite = frame.state.is_finite()
+            && commanded.is_finite()
             && applied.is_finite()
             && frame.channels.iter().all(|x| x.is_finite());
         let end = if !finite {
@@ -574,8 +577,9 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             Some((
                 EndReason::NonFinite,
                 format!(
-                    "non-finite state or control at t = {t:.2} s: {}; applied {}",
+                    "non-finite state or control at t = {t:.2} s: {}; commanded {}; applied {}",
                     describe_state(&frame.state),
+                    describe_command(&commanded),
                     describe_command(&applied)
                 ),
             ))
