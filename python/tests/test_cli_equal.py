@@ -77,7 +77,7 @@ def test_saved_run_folder_is_byte_identical_to_the_cli(paper_adrc, run_cli, tmp_
     paper_adrc.save(tmp_path / "py")
     (tmp_path / "foreign").mkdir()
     (tmp_path / "foreign" / "notes.txt").write_text("mine")
-    with pytest.raises(OSError, match="not an auvtrack run"):
+    with pytest.raises(OSError, match="not an auvtrack output"):
         paper_adrc.save(tmp_path / "foreign")
 
 

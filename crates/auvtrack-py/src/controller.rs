@@ -282,6 +282,19 @@ impl PyController {
             let d = d
                 .cast::<PyDict>()
                 .map_err(|_| PyTypeError::new_err("telemetry() must return a dict[str, float]"))?;
+            if d.len() != h.keys.len() {
+                // A key the first call did not have would be dropped.
+                let first: Vec<String> = self.channel_names.clone();
+                let extra = d
+                    .keys()
+                    .iter()
+                    .map(|k| k.str().map(|s| s.to_string()).unwrap_or_default())
+                    .find(|k| !first.contains(k))
+                    .unwrap_or_default();
+                return Err(PyValueError::new_err(format!(
+                    "telemetry() returned the key `{extra}`, which its first call did not have (the keys of the first call name the columns; return the same keys every time)"
+                )));
+            }
             for ((key, name), v) in h
                 .keys
                 .iter()
@@ -335,6 +348,13 @@ impl PyController {
 /// (tau_u, tau_q, tau_r) from what `step` returned: a tuple, or any
 /// sequence of three numbers.
 fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
+    // Text and bytes are sequences too, but never a command.
+    if ret.is_instance_of::<pyo3::types::PyBytes>()
+        || ret.is_instance_of::<pyo3::types::PyByteArray>()
+        || ret.is_instance_of::<pyo3::types::PyString>()
+    {
+        return Err(PyTypeError::new_err("bytes or text, not numbers"));
+    }
     let (tau_u, tau_q, tau_r) = match ret.cast::<PyTuple>() {
         Ok(t) => t.extract::<(f64, f64, f64)>()?,
         Err(_) => {
@@ -454,6 +474,12 @@ impl PyController {
         scenario: &auvtrack_sim::Scenario,
         obj: &Bound<'_, PyAny>,
     ) -> PyResult<(Self, ErrorSlot)> {
+        if scenario.is_open_loop() {
+            return Err(PyValueError::new_err(format!(
+                "scenario `{}` is open loop (controller.kind = \"open_loop\"): it runs its schedule, not a controller of yours (as `auvtrack run` refuses --controller for it)",
+                scenario.name
+            )));
+        }
         let step = method(obj, "step")?
             .ok_or_else(|| PyTypeError::new_err("controller: the object has no step() method"))?;
         let observe = method(obj, "observe")?;

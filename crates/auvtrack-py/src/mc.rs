@@ -268,6 +268,11 @@ pub fn mc(
 /// a folder written by `McResult.save` or `auvtrack mc --shard`.
 #[pyfunction]
 pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult> {
+    if shards.is_instance_of::<PyString>() || shards.hasattr("__fspath__")? {
+        return Err(PyTypeError::new_err(
+            "merge_mc: expected a list of McResult or folder paths, not one path (a str is not a list of folders)",
+        ));
+    }
     let items: Vec<Bound<'_, PyAny>> = shards
         .try_iter()
         .map_err(|_| PyTypeError::new_err("merge_mc: expected a list of McResult or folder paths"))?
@@ -293,9 +298,21 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
         }
     }
     let started = std::time::Instant::now();
-    let merged = py
-        .detach(|| montecarlo::merge(&dirs))
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let merged = py.detach(|| montecarlo::merge(&dirs)).map_err(|e| {
+        // An in-memory shard is named as the caller knows it, not by the
+        // temporary folder it was written to.
+        let mut message = e.to_string();
+        for (i, item) in items.iter().enumerate() {
+            if item.cast::<McResult>().is_ok() {
+                let dir = staging.path().join(format!("shard-{i}"));
+                message = message.replace(
+                    &dir.display().to_string(),
+                    &format!("item {i} (McResult of shard {})", names[i]),
+                );
+            }
+        }
+        PyValueError::new_err(message)
+    })?;
     Ok(McResult {
         planned: merged.id.runs,
         resolved: merged.scenario_toml,

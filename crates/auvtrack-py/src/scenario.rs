@@ -152,7 +152,7 @@ impl PyScenario {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Self> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|source| {
+        let text = auvtrack_sim::read_scenario_file(&path).map_err(|source| {
             scenario_error(auvtrack_sim::ScenarioError::Io {
                 origin: origin.clone(),
                 source,

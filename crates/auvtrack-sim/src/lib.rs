@@ -31,6 +31,7 @@ pub mod tune;
 mod validate;
 
 pub use error::{Problem, ScenarioError};
+pub use load::{MAX_FILE_BYTES, read_scenario_file};
 pub use metrics::{MetricValue, Metrics, MetricsRecorder};
 pub use runner::{
     ControllerKind, EndReason, LoopController, RunError, RunOutcome, ScenarioSimulation, run,
