@@ -95,3 +95,11 @@ def test_merge_mc_refuses_one_path_and_names_shards_as_the_caller_knows_them():
         at.merge_mc([a, b])
     assert "McResult of shard" in str(e.value)
     assert os.sep + "tmp" not in str(e.value) and "shard-1" not in str(e.value)
+
+
+def test_a_run_too_large_for_memory_raises_memory_error_before_it_starts():
+    huge = at.Scenario.builtin("paper").with_values({"simulation.duration": 5e6})
+    with pytest.raises(MemoryError, match="decimation"):
+        at.run(huge, controller="adrc", decimation=1)
+    with pytest.raises(MemoryError, match="decimation"):
+        at.Simulation(huge.with_values({"simulation.decimation": 1}), controller="adrc")

@@ -241,6 +241,18 @@ fn simulate(
     ))
 }
 
+/// Columns a run may record beyond the CSV's documented ones (a vehicle's
+/// states and inputs, a controller's telemetry), counted in the memory check.
+const EXTRA_COLUMNS: usize = 32;
+
+/// `MemoryError` before a run whose columns (both controllers') would not
+/// fit the in-memory limit, instead of an abort mid-run.
+pub(crate) fn check_memory(scenario: &auvtrack_sim::Scenario) -> PyResult<()> {
+    auvtrack_sim::disk::OutputEstimate::of(scenario, 2)
+        .check_memory(EXTRA_COLUMNS)
+        .map_err(pyo3::exceptions::PyMemoryError::new_err)
+}
+
 /// Run a scenario with a built-in controller, or one of your own, on the
 /// Rust loop (plant, disturbances, current, actuators, sensors and metrics
 /// all in Rust; the GIL is released while Rust works, Ctrl-C raises
@@ -290,6 +302,7 @@ pub fn run<'py>(
         })?;
         sc.inner.simulation.decimation = d;
     }
+    check_memory(&sc.inner)?;
     let which = match controller {
         None => "adrc".to_string(),
         Some(c) if c.is_instance_of::<PyString>() => c.extract::<String>()?,

@@ -44,6 +44,7 @@ struct Stepped {
 impl Stepped {
     fn start(py: Python<'_>, scenario: PyScenario, choice: &Choice) -> PyResult<Self> {
         let sc = &scenario.inner;
+        crate::run::check_memory(sc)?;
         let (sim, error) = match choice {
             Choice::External => (scenario_simulation(sc, None).map_err(run_error)?, None),
             Choice::Builtin(kind) => (

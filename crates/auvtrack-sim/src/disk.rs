@@ -20,6 +20,9 @@ use crate::record::COMMANDED_COLUMNS;
 /// Largest estimated output accepted without `--allow-large` \[bytes\] (2 GB).
 pub const LIMIT_BYTES: f64 = 2e9;
 
+/// Largest trace kept in memory (Python's in-memory runs) \[bytes\] (4 GB).
+pub const MEMORY_LIMIT_BYTES: f64 = 4e9;
+
 /// Mean bytes of one CSV field with its separator: values are written at
 /// full precision (shortest round-trip decimal), which averages 19.8
 /// bytes per field on the paper run's traces.
@@ -86,6 +89,31 @@ impl OutputEstimate {
             tables_bytes: 2.0 * runs as f64 * fields_per_run * BYTES_PER_FIELD,
             ..self
         }
+    }
+
+    /// Bytes of the traces kept in memory as `f64` columns (Python's
+    /// `RunResult`): rows × columns × 8 per file, plus a column for each of
+    /// `extra` channels (a user controller's telemetry, a vehicle's states).
+    pub fn memory_bytes(&self, extra: usize) -> f64 {
+        self.files as f64 * self.rows as f64 * (self.columns + extra) as f64 * 8.0
+    }
+
+    /// `Err` with the size and what to change when the traces kept in
+    /// memory ([`Self::memory_bytes`]) would exceed [`MEMORY_LIMIT_BYTES`]:
+    /// refused before the run rather than aborting the process mid-run.
+    pub fn check_memory(&self, extra: usize) -> Result<(), String> {
+        let bytes = self.memory_bytes(extra);
+        if bytes > MEMORY_LIMIT_BYTES {
+            return Err(format!(
+                "the run would keep {} rows × {} columns in memory ({:.1} GB, above the limit of {:.0} GB): raise the decimation (now {}) or shorten `simulation.duration`",
+                self.rows,
+                self.columns + extra,
+                bytes / 1e9,
+                MEMORY_LIMIT_BYTES / 1e9,
+                self.decimation
+            ));
+        }
+        Ok(())
     }
 
     /// Bytes of the CSV traces.

@@ -97,6 +97,20 @@ pub(crate) enum ScenarioAction {
         /// Built-in name.
         name: String,
     },
+    /// Write run I of the campaign seeded S (every drawn value and the run's sensor seed) as a plain scenario file: running it alone gives row I of that campaign.
+    Draw {
+        /// Scenario file path or built-in name (with a `[montecarlo]` table; without one, only the sensor seed is the run's).
+        scenario: String,
+        /// Campaign seed S.
+        #[arg(long)]
+        seed: u64,
+        /// Run index I.
+        #[arg(long)]
+        run: u64,
+        /// Write the scenario to FILE (refused if FILE exists) [default: print it].
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
 }
 
 /// `--controller` values.

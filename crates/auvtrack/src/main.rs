@@ -119,5 +119,41 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             print!("{}", Scenario::builtin_text(&name).map_err(Failure::input)?);
             Ok(0)
         }
+        Command::Scenario {
+            action:
+                ScenarioAction::Draw {
+                    scenario,
+                    seed,
+                    run,
+                    out,
+                },
+        } => draw(&scenario, seed, run, out.as_deref()),
     }
+}
+
+/// `auvtrack scenario draw`: run `run` of the campaign of `source` seeded
+/// `seed`, as a plain scenario file (printed, or written to `out`, which
+/// must not exist: nothing is replaced).
+fn draw(source: &str, seed: u64, run: u64, out: Option<&std::path::Path>) -> Result<u8, Failure> {
+    let scenario = Scenario::load(source).map_err(Failure::input)?;
+    let drawn = scenario.draw(seed, run).map_err(Failure::input)?;
+    let text = format!(
+        "# Run {run} of the campaign of `{}` seeded {seed} (auvtrack scenario draw).\n{}",
+        scenario.name,
+        drawn.to_toml()
+    );
+    match out {
+        None => print!("{text}"),
+        Some(path) => {
+            use std::io::Write;
+            let mut file = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(path)
+                .map_err(|e| Failure::input(format!("--out {}: {e}", path.display())))?;
+            file.write_all(text.as_bytes())
+                .map_err(|e| Failure::input(format!("--out {}: {e}", path.display())))?;
+        }
+    }
+    Ok(0)
 }
