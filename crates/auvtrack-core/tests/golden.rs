@@ -1,7 +1,20 @@
-//! Golden closed-loop test (docs/model.md §20 check 7): the paper scenario
-//! simulated for 150 s with each controller agrees with the NumPy reference
-//! run (`tests/data/*_ref.csv`, copied from `shared/reference/`, one row every
-//! 0.1 s) at every row: states within 1e-6, controls within 1e-3.
+//! Golden closed-loop test (docs/model.md §20 check 5): the paper scenario
+//! simulated for 150 s with each controller agrees with the reference run
+//! at every row, in every one of the 46 columns, to the precision the
+//! reference files are printed with (10 significant digits; see
+//! [`tolerance`]).
+//!
+//! The golden data, `tests/data/adrc_ref.csv` and `smc_ref.csv` (one row
+//! every 0.1 s, t = 0 … 150 s, the 46 columns of docs/model.md §21) and
+//! `tests/data/metrics.txt` (the run's metrics to 6 digits, read by
+//! `auvtrack-sim`'s `paper_scenario` test), are the output of the project's
+//! independent NumPy implementation of its specification of the paper
+//! study. Neither that program nor the specification is part of this
+//! repository (docs/model.md restates the specification); the files were
+//! copied in unchanged with the first version of the core. The largest
+//! deviations measured are half a unit of the 10th digit (e.g. 5.0e-9 m in
+//! x, y, z of about 10 m, 5.0e-10 in ψ, 5.0e-8 N in τu of a few hundred
+//! newtons): the two implementations agree to the files' print precision.
 
 use auvtrack_core::Controller;
 use auvtrack_core::Sample;
@@ -35,15 +48,15 @@ fn load(name: &str) -> Reference {
     Reference { rows }
 }
 
-fn tolerance(name: &str) -> f64 {
-    match name {
-        "tau_u" | "tau_q" | "tau_r" => 1e-3,
-        "x" | "y" | "z" | "theta" | "psi" | "u" | "v" | "w" | "q" | "r" => 1e-6,
-        // Intermediates (virtual controls, TD outputs, D̂, D, …): the issue
-        // bounds only states and controls; these are held to the state bound
-        // scaled by their typical magnitude.
-        _ => 1e-5,
-    }
+/// The reference files print every value to 10 significant digits, so a
+/// value that agrees to the last bit is within half a unit of the 10th digit
+/// of the printed one, ≤ 5e-10·|value|. Every column (states, controls and
+/// intermediates alike) is held to twice that plus 1e-11 absolute: beyond
+/// the print rounding the two implementations differ by at most 6.4e-12
+/// (in τr; about 1e-12 in the TD derivatives, whose values are ~1e-4),
+/// the rounding of their own arithmetic.
+fn tolerance(reference: f64) -> f64 {
+    1e-9 * reference.abs() + 1e-11
 }
 
 fn compare<C: Controller + auvtrack_core::BacksteppingTelemetry>(
@@ -73,7 +86,7 @@ fn compare<C: Controller + auvtrack_core::BacksteppingTelemetry>(
             let w = worst.entry(name).or_insert(0.0);
             *w = w.max(diff);
             assert!(
-                diff <= tolerance(name),
+                diff <= tolerance(row[name]),
                 "{file}: {name} at t = {:.1} s: ours {value}, reference {}, |diff| = {diff:e}",
                 s.t,
                 row[name]
