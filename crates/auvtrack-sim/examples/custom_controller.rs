@@ -1,6 +1,8 @@
 //! A controller written outside auvtrack, run through the public loop
 //! against the paper's plant and disturbances (docs/model.md §5, §6, §15),
-//! beside the built-in ADRC on the same helix:
+//! beside the built-in ADRC on the same helix, and prints the RMSE |e| of
+//! each over the window `auvtrack run` prints it for (t ≥
+//! `metrics.steady_after`, 20 s of the 150 s run):
 //!
 //! ```text
 //! cargo run -p auvtrack-sim --example custom_controller
@@ -17,10 +19,10 @@ use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::math::wrap;
 use auvtrack_core::{
-    BacksteppingAdrc, BacksteppingConfig, Command, Controller, Helix, ReferencePoint, State,
+    BacksteppingAdrc, BacksteppingConfig, Command, Controller, ReferencePoint, State,
     VehicleParams, paper,
 };
-use auvtrack_sim::{Frame, Recorder, Simulation};
+use auvtrack_sim::{MetricsRecorder, Scenario, simulation_for};
 
 /// PD depth-and-heading law with a look-ahead point.
 struct DepthHeadingPd {
@@ -71,54 +73,58 @@ impl Controller for DepthHeadingPd {
     }
 }
 
-/// Root mean square of the loop's true position-error norm |e| over a run.
-#[derive(Default)]
-struct RmsError {
-    sum_sq: f64,
-    n: u64,
-}
-
-impl Recorder for RmsError {
-    fn record(&mut self, frame: &Frame) -> std::io::Result<()> {
-        self.sum_sq += frame.errors.norm_sq();
-        self.n += 1;
-        Ok(())
-    }
-}
-
-impl RmsError {
-    fn value(&self) -> f64 {
-        (self.sum_sq / self.n as f64).sqrt()
-    }
-}
-
-/// The RMS |e| of `controller` in the paper's setting.
-fn rmse(controller: impl Controller) -> std::io::Result<f64> {
-    let mut rms = RmsError::default();
-    let outcome = Simulation::new(
-        paper::plant(),
-        controller,
-        Helix::default(),
-        State::paper_initial(),
-        paper::STEP,
-        paper::DURATION,
-    )
-    .run(&mut [&mut rms], &AtomicBool::new(false))?;
+/// The RMSE |e| of `controller` on the paper scenario, over the window the
+/// CLI's table uses for it (t ≥ `metrics.steady_after`), from the CLI's own
+/// metric recorder.
+fn rmse(scenario: &Scenario, controller: impl Controller) -> std::io::Result<f64> {
+    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    let outcome =
+        simulation_for(scenario, controller).run(&mut [&mut metrics], &AtomicBool::new(false))?;
     if outcome.end.is_early() {
         eprintln!("the run ended early: {}", outcome.detail);
     }
-    Ok(rms.value())
+    Ok(metrics.metrics().rmse_norm)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let nominal = VehicleParams::default();
+    let scenario = Scenario::default();
+    let nominal = scenario.model.nominal;
     let custom = DepthHeadingPd {
         model: nominal,
         look_ahead: 3.0,
         heading_error: 0.0,
     };
     let adrc = BacksteppingAdrc::new(nominal, BacksteppingConfig::paper(paper::STEP))?;
-    let (custom, adrc) = (rmse(custom)?, rmse(adrc)?);
-    println!("RMSE |e|: custom {custom:.4} m, ADRC {adrc:.4} m");
+    let (custom, adrc) = (rmse(&scenario, custom)?, rmse(&scenario, adrc)?);
+    println!(
+        "RMSE |e| over t ≥ {} s (metrics.steady_after, the window of `auvtrack run`'s table): custom {custom:.3e} m, ADRC {adrc:.3e} m",
+        scenario.metrics.steady_after
+    );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use auvtrack_sim::ControllerKind;
+
+    /// The ADRC's value is the one `auvtrack run paper` prints as RMSE |e|.
+    #[test]
+    fn the_adrc_rmse_is_the_clis() {
+        let scenario = Scenario::default();
+        let mut cli = MetricsRecorder::for_scenario(&scenario);
+        auvtrack_sim::run(
+            &scenario,
+            ControllerKind::Adrc,
+            &mut [&mut cli],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let adrc = BacksteppingAdrc::new(
+            scenario.model.nominal,
+            BacksteppingConfig::paper(paper::STEP),
+        )
+        .unwrap();
+        assert_eq!(rmse(&scenario, adrc).unwrap(), cli.metrics().rmse_norm);
+    }
 }
