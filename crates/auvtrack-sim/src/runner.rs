@@ -46,6 +46,13 @@ impl ControllerKind {
         }
     }
 
+    /// True when the control law uses its observers' estimates D̂: the
+    /// ADRC's only. The SMC runs the same RLESOs and logs D̂, but its law
+    /// does not use them (docs/model.md §14); an open-loop run has none.
+    pub fn uses_observers(self) -> bool {
+        self == Self::Adrc
+    }
+
     /// Display form: `ADRC`, `SMC`, `open loop`.
     pub fn label(self) -> &'static str {
         match self {

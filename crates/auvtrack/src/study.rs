@@ -112,8 +112,8 @@ pub fn run(
         }
     }
     if !options.quiet {
-        let table: Vec<(&str, &Metrics)> =
-            runs.iter().map(|r| (r.kind.label(), &r.metrics)).collect();
+        let table: Vec<(ControllerKind, &Metrics)> =
+            runs.iter().map(|r| (r.kind, &r.metrics)).collect();
         print_comparison(scenario, &table);
         println!("outputs written to {}", target.display());
     }

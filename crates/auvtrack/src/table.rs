@@ -1,7 +1,7 @@
 //! The compact comparison table printed by `auvtrack run`.
 
 use auvtrack_sim::metrics::MetricDoc;
-use auvtrack_sim::{Metrics, Scenario};
+use auvtrack_sim::{ControllerKind, Metrics, Scenario};
 
 /// The key metrics the table shows, by name (labels: [`label`]).
 pub(crate) const ROWS: &[&str] = &[
@@ -29,6 +29,13 @@ pub(crate) const ROWS: &[&str] = &[
 
 /// Shown only when sensors make the measured error differ from the true one.
 const MEASURED_RATIO: &str = "max_measured_norm_over_kb";
+
+/// The rows of the observers' estimation errors.
+const OBSERVER_ROW: &str = "eso_rmse_";
+
+/// Marks an observer row's value of a controller whose law does not use the
+/// estimates; the note under the table says so.
+const UNUSED: &str = "*";
 
 /// The readable label of a metric (with its unit), or its name.
 pub(crate) fn label(name: &str) -> &str {
@@ -63,11 +70,18 @@ fn pad(s: &str, to: usize) -> String {
     format!("{s}{}", " ".repeat(to.saturating_sub(width(s))))
 }
 
-/// Print one column per controller.
-pub fn print_comparison(scenario: &Scenario, runs: &[(&str, &Metrics)]) {
+/// Print one column per controller. The observer rows of a controller that
+/// runs the RLESOs without using them (the SMC) are marked [`UNUSED`] and
+/// explained under the table.
+pub fn print_comparison(scenario: &Scenario, runs: &[(ControllerKind, &Metrics)]) {
+    print!("{}", comparison(scenario, runs));
+}
+
+/// The text [`print_comparison`] prints.
+fn comparison(scenario: &Scenario, runs: &[(ControllerKind, &Metrics)]) -> String {
     let steady = scenario.metrics.steady_after;
-    println!(
-        "scenario `{}`: {} s at h = {} s; RMSE and \"after transient\" over t ≥ {steady} s, RLESO over t ≥ {} s",
+    let mut out = format!(
+        "scenario `{}`: {} s at h = {} s; RMSE and \"after transient\" over t ≥ {steady} s, RLESO over t ≥ {} s\n",
         scenario.name,
         scenario.simulation.duration,
         scenario.simulation.step,
@@ -75,20 +89,37 @@ pub fn print_comparison(scenario: &Scenario, runs: &[(&str, &Metrics)]) {
     );
     let col = ROWS.iter().map(|n| width(label(n))).max().unwrap_or(0);
     let mut header = pad("metric", col);
-    for (label, _) in runs {
-        header.push_str(&format!("  {label:>12}"));
+    for (kind, _) in runs {
+        header.push_str(&format!("  {:>12}", kind.label()));
     }
-    println!("{header}");
+    out.push_str(&header);
+    out.push('\n');
+    let mut unused = Vec::new();
     for name in ROWS {
         if *name == MEASURED_RATIO && scenario.sensors.is_ideal() {
             continue;
         }
         let mut line = pad(label(name), col);
-        for (_, m) in runs {
-            line.push_str(&format!("  {:>12}", format_value(name, m)));
+        for (kind, m) in runs {
+            let mut value = format_value(name, m);
+            if name.starts_with(OBSERVER_ROW) && !kind.uses_observers() && value != "—" {
+                value.push_str(UNUSED);
+                if !unused.contains(&kind.label()) {
+                    unused.push(kind.label());
+                }
+            }
+            line.push_str(&format!("  {value:>12}"));
         }
-        println!("{line}");
+        out.push_str(&line);
+        out.push('\n');
     }
+    if !unused.is_empty() {
+        out.push_str(&format!(
+            "{UNUSED} {}: the RLESOs run beside the law and are logged, but the law does not use their estimates D̂ (docs/model.md §14)\n",
+            unused.join(", ")
+        ));
+    }
+    out
 }
 
 #[cfg(test)]
@@ -98,5 +129,26 @@ mod tests {
     #[test]
     fn combining_marks_take_no_column() {
         assert_eq!(width("D̂u"), 2);
+    }
+
+    #[test]
+    fn the_smcs_observer_rows_say_it_does_not_use_them() {
+        let m = Metrics {
+            eso_rmse_du: 3.048e-4,
+            ..Metrics::default()
+        };
+        let text = comparison(
+            &Scenario::default(),
+            &[(ControllerKind::Adrc, &m), (ControllerKind::Smc, &m)],
+        );
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(label("eso_rmse_Du")))
+            .unwrap();
+        assert!(row.ends_with("3.048e-4     3.048e-4*"), "{row}");
+        assert!(
+            text.contains("* SMC: the RLESOs run beside the law and are logged, but the law does not use their estimates"),
+            "{text}"
+        );
     }
 }
