@@ -198,8 +198,19 @@ mod partial {
 
     impl<'de> serde::Deserialize<'de> for ExternalDisturbance {
         fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-            let given = Channels::deserialize(d)?;
-            let mut out = Self::default();
+            Self::deserialize_over(Self::default(), d)
+        }
+    }
+
+    impl ExternalDisturbance {
+        /// The channels and keys `d` gives, over `base`: what is not given
+        /// keeps `base`'s value (the paper's for [`serde::Deserialize`]).
+        pub fn deserialize_over<'de, D: serde::Deserializer<'de>>(
+            base: Self,
+            d: D,
+        ) -> Result<Self, D::Error> {
+            let given = <Channels as serde::Deserialize>::deserialize(d)?;
+            let mut out = base;
             let parts = [given.u, given.v, given.w, given.q, given.r];
             for (channel, part) in out.channels_mut().into_iter().zip(parts) {
                 let Some(part) = part else { continue };

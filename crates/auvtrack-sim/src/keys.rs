@@ -139,7 +139,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "disturbance.<ch>.offset",
         FORCE_OR_MOMENT,
-        "constant part of the channel's external force or moment",
+        "constant part of the channel's external force or moment; a REMUS 100 scenario takes none: what its file omits of `[disturbance]` is zero, and a non-zero value is refused",
     ),
     doc(
         "disturbance.<ch>.terms[i].amplitude",

@@ -3,11 +3,16 @@
 
 use std::path::Path;
 
+use auvtrack_core::ExternalDisturbance;
+
 use crate::error::ScenarioError;
-use crate::scenario::{BUILTIN, Scenario};
+use crate::scenario::{BUILTIN, Scenario, VehicleKind};
 
 impl Scenario {
     /// Parse TOML text; `origin` names the source (file path or `builtin:NAME`) in errors.
+    ///
+    /// The external disturbance a text leaves out is the paper's for the
+    /// WL-II vehicle, none for REMUS 100 (`vehicle.kind = "remus100"`).
     ///
     /// An omitted `name` or `description` is the paper's, as every other
     /// key; [`Self::load`] names a file's scenario after the file instead.
@@ -42,12 +47,24 @@ impl Scenario {
     }
 
     /// Deserialize, name after `file` (when given) what the text leaves
-    /// unnamed, then validate.
+    /// unnamed, give a REMUS 100 no external disturbance but what the text
+    /// sets, then validate.
     fn parse(text: &str, origin: &str, file: Option<&str>) -> Result<Self, ScenarioError> {
         let mut scenario: Scenario = crate::error::deserialize_toml(text, origin)
             .map_err(|e| crate::locate::in_trajectory(text, e))?;
+        let set: toml::Table = toml::from_str(text).unwrap_or_default();
         if let Some(file) = file {
-            scenario.name_after_file(text, file);
+            scenario.name_after_file(&set, file);
+        }
+        if scenario.vehicle.kind == VehicleKind::Remus100 {
+            scenario.disturbance = match set.get("disturbance") {
+                None => ExternalDisturbance::none(),
+                Some(given) => ExternalDisturbance::deserialize_over(
+                    ExternalDisturbance::none(),
+                    given.clone(),
+                )
+                .expect("the table deserialized over the paper's values"),
+            };
         }
         scenario
             .validate()
@@ -58,10 +75,9 @@ impl Scenario {
         Ok(scenario)
     }
 
-    /// The defaults of a file's `name` and `description`, for the keys the
-    /// (already parsed) `text` does not set.
-    fn name_after_file(&mut self, text: &str, file: &str) {
-        let set: toml::Table = toml::from_str(text).unwrap_or_default();
+    /// The defaults of a file's `name` and `description`, for the keys its
+    /// (already parsed) table `set` does not set.
+    fn name_after_file(&mut self, set: &toml::Table, file: &str) {
         let stem = Path::new(file)
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned());

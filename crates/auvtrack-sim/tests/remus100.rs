@@ -123,7 +123,7 @@ fn problems(toml: &str) -> Vec<(String, String)> {
     }
 }
 
-const REMUS: &str = "[vehicle]\nkind = \"remus100\"\n[disturbance]\nu = { offset = 0.0, terms = [] }\nv = { offset = 0.0, terms = [] }\nw = { offset = 0.0, terms = [] }\nq = { offset = 0.0, terms = [] }\nr = { offset = 0.0, terms = [] }\n";
+const REMUS: &str = "[vehicle]\nkind = \"remus100\"\n";
 
 fn has(problems: &[(String, String)], key: &str, words: &str) -> bool {
     problems
@@ -148,10 +148,35 @@ fn remus_refuses_what_it_does_not_model() {
     assert!(has(&p, "actuators.tau_r", "refused"), "{p:?}");
     assert!(has(&p, "initial.delta_r", "fin box"), "{p:?}");
     assert!(has(&p, "initial.n", "propeller box"), "{p:?}");
-    // The paper's disturbance (omitted table) and a changed [model] are refused.
-    let p = problems("[vehicle]\nkind = \"remus100\"\n[model.true_factors]\nm11 = 1.2\n");
-    assert!(has(&p, "disturbance.u", "no external forces"), "{p:?}");
+    // A changed [model] is refused.
+    let p = problems(&format!("{REMUS}[model.true_factors]\nm11 = 1.2\n"));
     assert!(has(&p, "model", "wl2"), "{p:?}");
+}
+
+#[test]
+fn a_remus_file_without_disturbance_has_none_and_a_forced_one_gets_one_message() {
+    let s = Scenario::from_toml(REMUS, "test.toml").unwrap();
+    assert_eq!(s.disturbance, auvtrack_core::ExternalDisturbance::none());
+    // A partial table is read over no disturbance, not over the paper's.
+    let s = Scenario::from_toml(
+        &format!("{REMUS}[disturbance.u]\nterms = []\n"),
+        "test.toml",
+    )
+    .unwrap();
+    assert_eq!(s.disturbance, auvtrack_core::ExternalDisturbance::none());
+    // A WL-II file without the table keeps the paper's.
+    let wl2 = Scenario::from_toml("", "test.toml").unwrap();
+    assert_eq!(
+        wl2.disturbance,
+        auvtrack_core::ExternalDisturbance::default()
+    );
+    let p = problems(&format!(
+        "{REMUS}[disturbance]\nu = {{ offset = 5.0 }}\nr = {{ terms = [{{ amplitude = 1.0, omega = 0.1, kind = \"sin\" }}] }}\n"
+    ));
+    assert_eq!(p.len(), 1, "one message: {p:?}");
+    assert!(has(&p, "disturbance", "channel u, r"), "{p:?}");
+    assert!(has(&p, "disturbance", "no external forces"), "{p:?}");
+    assert!(has(&p, "disturbance", "omit [disturbance]"), "{p:?}");
 }
 
 #[test]

@@ -267,20 +267,18 @@ fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         }
     }
     let d = &s.disturbance;
-    for (name, channel) in [
-        ("u", &d.u),
-        ("v", &d.v),
-        ("w", &d.w),
-        ("q", &d.q),
-        ("r", &d.r),
-    ] {
-        if channel.offset != 0.0 || channel.terms.iter().any(|t| t.amplitude != 0.0) {
-            problems.push(Problem::new(
-                format!("disturbance.{name}"),
-                "non-zero (the paper's when omitted)",
-                "REMUS 100 takes no external forces (its disturbances are the current and the model mismatch): set every channel to zero, e.g. u = { offset = 0.0, terms = [] } … r = { offset = 0.0, terms = [] } under [disturbance]",
-            ));
-        }
+    let forced: Vec<&str> = ["u", "v", "w", "q", "r"]
+        .into_iter()
+        .zip(d.channels())
+        .filter(|(_, c)| c.offset != 0.0 || c.terms.iter().any(|t| t.amplitude != 0.0))
+        .map(|(name, _)| name)
+        .collect();
+    if !forced.is_empty() {
+        problems.push(Problem::new(
+            "disturbance",
+            format!("non-zero in channel {}", forced.join(", ")),
+            "REMUS 100 takes no external forces (its disturbances are the current and the model mismatch): omit [disturbance], which is none for REMUS 100",
+        ));
     }
     if s.model != ModelSection::default() {
         problems.push(Problem::new(
