@@ -362,13 +362,14 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
                 break;
             }
             if let Some(request) = stop_request {
+                let true_norm = frame.errors.norm_sq().sqrt();
                 end = (
                     EndReason::BarrierLost,
                     format!(
-                        "the controller stopped the run at t = {t:.2} s: {} (true |e| = {:.4} m, kb = {:.4} m): {}",
+                        "the controller stopped the run at t = {t:.2} s: {} (true |e| = {true_norm:.4} m, kb = {:.4} m){}: {}",
                         request.constraint,
-                        frame.errors.norm_sq().sqrt(),
                         frame.barrier.kb,
+                        measurement_only(frame),
                         describe_state(&truth)
                     ),
                 );
@@ -418,6 +419,28 @@ fn number(x: f64, decimals: usize) -> String {
         format!("{x:.3e}")
     } else {
         format!("{x:.decimals$}")
+    }
+}
+
+/// The true |e| below this share of kb(t) is "well inside" the barrier.
+const WELL_INSIDE: f64 = 0.5;
+
+/// For a run stopped at the barrier: when the measured error reached kb(t)
+/// while the true one is well inside it ([`WELL_INSIDE`]), the sentence
+/// that says so and names the remedies; otherwise nothing.
+fn measurement_only(frame: &Frame) -> String {
+    let kb = frame.barrier.kb;
+    let measured = frame.measured_errors.norm_sq().sqrt();
+    let truth = frame.errors.norm_sq().sqrt();
+    if measured >= kb && truth < WELL_INSIDE * kb {
+        format!(
+            "; the true error is well inside the barrier ({:.0} % of kb): the measurement crossed it, not the vehicle. \
+             Remedies: `[controller.barrier] on_loss = \"quadratic\"` (steer on with the quadratic Lyapunov function instead of stopping), \
+             a wider `controller.barrier.kb_inf`, or less sensor noise (`sensors.<state>.sigma`)",
+            100.0 * truth / kb
+        )
+    } else {
+        String::new()
     }
 }
 

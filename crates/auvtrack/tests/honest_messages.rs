@@ -1,0 +1,70 @@
+//! What `auvtrack run` says about a run that went wrong for a reason the
+//! user can act on: the barrier crossed by noise rather than by the vehicle.
+
+mod support;
+
+use std::path::Path;
+use std::process::Output;
+
+use support::{auvtrack, json};
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// The ADRC's run stopped by noise: σ = 2 cm on each position against
+/// kb∞ = 5 cm (the measured |e| reaches kb(t) at t ≈ 16 s, the true |e| is
+/// about 2 % of it).
+const NOISY: &str = "[simulation]\nduration = 20.0\n[metrics]\nsteady_after = 10.0\n\
+    [sensors.x]\nsigma = 0.02\n[sensors.y]\nsigma = 0.02\n[sensors.z]\nsigma = 0.02\n\
+    [controller.barrier]\nkb_inf = 0.05\n";
+
+#[test]
+fn a_barrier_crossed_by_the_measurement_only_says_so_and_names_the_remedies() {
+    let tmp = tempfile::tempdir().unwrap();
+    let noisy = write(tmp.path(), "noisy.toml", NOISY);
+    let o = auvtrack(&["run", &noisy, "--no-plots", "--quiet"], tmp.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let manifest = json(&tmp.path().join("runs/noisy/manifest.json"));
+    assert_eq!(
+        manifest["runs"]["adrc"]["end"], "barrier_lost",
+        "{manifest}"
+    );
+    let message = manifest["runs"]["adrc"]["detail"]["message"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    for words in [
+        "the true error is well inside the barrier",
+        "the measurement crossed it, not the vehicle",
+        "`[controller.barrier] on_loss = \"quadratic\"`",
+        "a wider `controller.barrier.kb_inf`",
+        "`sensors.<state>.sigma`",
+    ] {
+        assert!(message.contains(words), "detail lacks {words:?}: {message}");
+        assert!(err.contains(words), "stderr lacks {words:?}: {err}");
+    }
+}
+
+#[test]
+fn a_barrier_crossed_by_the_vehicle_names_no_sensor_remedy() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Without sensors the measured error is the true one.
+    let tight = write(
+        tmp.path(),
+        "tight.toml",
+        "[simulation]\nduration = 5.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n\
+         [controller.barrier]\nkb0 = 1.75\nkb_inf = 0.001\nlambda = 5.0\n",
+    );
+    let o = auvtrack(&["run", &tight, "--no-plots", "--quiet"], tmp.path());
+    let err = stderr(&o);
+    assert!(err.contains("its barrier was lost"), "{err}");
+    assert!(!err.contains("well inside"), "{err}");
+}
