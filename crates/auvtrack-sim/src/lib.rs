@@ -21,6 +21,7 @@ pub mod metrics;
 pub mod montecarlo;
 pub mod open_loop;
 pub mod output;
+pub mod plausible;
 pub mod record;
 pub mod runner;
 pub mod scenario;

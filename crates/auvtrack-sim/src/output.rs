@@ -187,6 +187,10 @@ pub struct Manifest {
     /// Why the last page (the report) was not written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report_error: Option<String>,
+    /// What the runs did that the user should know of (single runs:
+    /// [`crate::plausible::unbounded_inputs`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 impl Manifest {
@@ -214,6 +218,7 @@ impl Manifest {
             figures_seconds: None,
             figures_error: None,
             report_error: None,
+            warnings: Vec::new(),
         }
     }
 
@@ -404,6 +409,10 @@ impl<'a> RunOutputs<'a> {
         manifest.runs = runs
             .iter()
             .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
+            .collect();
+        manifest.warnings = runs
+            .iter()
+            .flat_map(|r| crate::plausible::unbounded_inputs(self.scenario, r.kind, &r.metrics))
             .collect();
         manifest.files = self.files.clone();
         seal(self.out, manifest.with_figures(figures), last)

@@ -110,6 +110,9 @@ pub fn run(
         if r.outcome.end.is_early() {
             eprintln!("{}: run ended early — {}", r.kind.label(), r.outcome.detail);
         }
+        for warning in auvtrack_sim::plausible::unbounded_inputs(scenario, r.kind, &r.metrics) {
+            eprintln!("warning: {warning}");
+        }
     }
     if !options.quiet {
         let table: Vec<(ControllerKind, &Metrics)> =

@@ -1,5 +1,6 @@
 //! What `auvtrack run` says about a run that went wrong for a reason the
-//! user can act on: the barrier crossed by noise rather than by the vehicle.
+//! user can act on: the barrier crossed by noise rather than by the vehicle,
+//! commands no real vehicle could follow.
 
 mod support;
 
@@ -67,4 +68,53 @@ fn a_barrier_crossed_by_the_vehicle_names_no_sensor_remedy() {
     let err = stderr(&o);
     assert!(err.contains("its barrier was lost"), "{err}");
     assert!(!err.contains("well inside"), "{err}");
+}
+
+/// 30 m behind the helix start (kb0 widened to allow it), without actuator
+/// limits: the controllers command tens of kilonewtons.
+const FAR: &str = "[simulation]\nduration = 2.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n\
+    [initial]\nx = -30.0\n[controller.barrier]\nkb0 = 40.0\n";
+
+#[test]
+fn an_unbounded_command_past_the_vehicles_range_is_a_warning_naming_the_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let far = write(tmp.path(), "far.toml", FAR);
+    let o = auvtrack(&["run", &far, "--no-plots", "--quiet"], tmp.path());
+    let err = stderr(&o);
+    let manifest = json(&tmp.path().join("runs/far/manifest.json"));
+    let warnings: Vec<&str> = manifest["warnings"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no warnings in {manifest}"))
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    let adrc = warnings
+        .iter()
+        .find(|w| w.starts_with("ADRC: peak |τu| = "))
+        .unwrap_or_else(|| panic!("{warnings:?}"));
+    assert!(adrc.contains("beyond the 2000 N"), "{adrc}");
+    assert!(adrc.contains("`actuators.tau_u.limit`"), "{adrc}");
+    let peak = adrc_peak_tau_u(&tmp.path().join("runs/far/metrics.json"));
+    assert!(adrc.contains(&format!("{peak:.3e} N")), "{adrc} vs {peak}");
+    for w in &warnings {
+        assert!(err.contains(&format!("warning: {w}")), "{err}");
+    }
+    // With the surge input limited, its warning goes (the others stay).
+    let limited = write(
+        tmp.path(),
+        "limited.toml",
+        &format!("{FAR}[actuators.tau_u]\nlimit = 1500.0\n"),
+    );
+    let o = auvtrack(&["run", &limited, "--no-plots", "--quiet"], tmp.path());
+    assert!(!stderr(&o).contains("τu|"), "{}", stderr(&o));
+    // The paper run has none.
+    let o = auvtrack(&["run", "--no-plots", "--quiet"], tmp.path());
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let paper = json(&tmp.path().join("runs/paper/manifest.json"));
+    assert!(paper.get("warnings").is_none(), "{paper}");
+}
+
+/// The ADRC's peak |τu| in `metrics.json`.
+fn adrc_peak_tau_u(metrics: &Path) -> f64 {
+    json(metrics)["adrc"]["max_abs_tau_u"].as_f64().unwrap()
 }
