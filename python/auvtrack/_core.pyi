@@ -44,8 +44,8 @@ class Scenario:
         """The fully resolved scenario as nested dicts and lists."""
     def __getitem__(self, key: str) -> Any:
         """The value at a key path like "controller.gains.k1"; `KeyError` if absent."""
-    def with_values(self, values: Mapping[str, float]) -> Scenario:
-        """A validated copy with numbers written at key paths."""
+    def with_values(self, values: Mapping[str, Union[float, str]]) -> Scenario:
+        """A validated copy with numbers written at key paths (angles also as "30 deg")."""
     def __eq__(self, other: object) -> bool: ...
 
 class Reference:

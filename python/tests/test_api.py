@@ -54,11 +54,25 @@ def test_with_values_is_validated_like_a_file():
         sc.with_values({"simulation.substeps": 1.5})
     with pytest.raises(at.ScenarioError, match="out of range"):
         sc.with_values({"disturbance.u.terms[9].amplitude": 1.0})
-    with pytest.raises(TypeError, match="numbers"):
+    with pytest.raises(at.ScenarioError, match="name.*`x` is not a number"):
         sc.with_values({"name": "x"})
+    with pytest.raises(TypeError, match="numbers"):
+        sc.with_values({"initial.x": [1.0]})
     with pytest.raises(TypeError):
         sc.with_values([("initial.x", 0.1)])
     assert isinstance(at.ScenarioError("x"), ValueError)
+
+
+def test_with_values_takes_angles_with_their_unit():
+    sc = at.Scenario.builtin("paper")
+    assert sc.with_values({"initial.psi": "30 deg"})["initial.psi"] == math.radians(30)
+    assert sc.with_values({"initial.psi": "-5°", "initial.theta": "0.1 rad"})["initial.theta"] == 0.1
+    assert sc.with_values({"initial.psi": 0.25})["initial.psi"] == 0.25, "a plain number is radians"
+    assert "deg" not in sc.with_values({"initial.psi": "30 deg"}).to_toml()
+    with pytest.raises(at.ScenarioError, match=r'initial\.psi.*"30 deg", "30°" or "0\.5 rad"'):
+        sc.with_values({"initial.psi": "30 degrees"})
+    with pytest.raises(at.ScenarioError, match=r"initial\.x.*angle keys"):
+        sc.with_values({"initial.x": "3 deg"})
 
 
 BAD = {

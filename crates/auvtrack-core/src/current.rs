@@ -33,6 +33,10 @@ pub struct SlowVariation {
     /// Angular frequency \[rad/s\].
     pub omega: f64,
     /// Phase \[rad\].
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub phase: f64,
 }
 
@@ -66,6 +70,7 @@ pub struct OceanCurrent {
     /// Horizontal speed V(t) \[m/s\].
     pub speed: SlowVariation,
     /// Direction β(t) the water flows towards, from north towards east \[rad\].
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "angles::direction"))]
     pub direction: SlowVariation,
     /// Vertical velocity w_c(t) \[m/s\], positive down.
     pub vertical: SlowVariation,
@@ -88,6 +93,60 @@ impl OceanCurrent {
             [v * cb, v * sb, w],
             [dv * cb - v * sb * db, dv * sb + v * cb * db, dw],
         )
+    }
+}
+
+#[cfg(feature = "serde")]
+mod angles {
+    //! The direction's [`SlowVariation`]: its mean, amplitude and phase are
+    //! angles (omega is a rate).
+
+    use super::SlowVariation;
+
+    /// The keys of a direction table, each an angle but `omega`.
+    #[derive(serde::Deserialize)]
+    #[serde(default, deny_unknown_fields)]
+    struct Direction {
+        #[serde(deserialize_with = "crate::angle::deserialize")]
+        mean: f64,
+        #[serde(deserialize_with = "crate::angle::deserialize")]
+        amplitude: f64,
+        omega: f64,
+        #[serde(deserialize_with = "crate::angle::deserialize")]
+        phase: f64,
+    }
+
+    impl Default for Direction {
+        fn default() -> Self {
+            let SlowVariation {
+                mean,
+                amplitude,
+                omega,
+                phase,
+            } = SlowVariation::default();
+            Self {
+                mean,
+                amplitude,
+                omega,
+                phase,
+            }
+        }
+    }
+
+    /// `current.direction`: a [`SlowVariation`] of angles.
+    pub fn direction<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SlowVariation, D::Error> {
+        let Direction {
+            mean,
+            amplitude,
+            omega,
+            phase,
+        } = serde::Deserialize::deserialize(d)?;
+        Ok(SlowVariation {
+            mean,
+            amplitude,
+            omega,
+            phase,
+        })
     }
 }
 

@@ -28,7 +28,10 @@ pub struct SinusoidTerm {
     /// Angular frequency \[rad/s\]
     pub omega: f64,
     /// Phase \[rad\]
-    #[cfg_attr(feature = "serde", serde(default))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, deserialize_with = "crate::angle::deserialize")
+    )]
     pub phase: f64,
     /// `sin` or `cos`
     pub kind: SinusoidKind,

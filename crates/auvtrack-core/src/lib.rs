@@ -5,6 +5,7 @@
 //!
 //! | module | docs/model.md | what |
 //! |---|---|---|
+//! | [`angle`] | §1 | angles as scenario files write them: radians, or a string with its unit |
 //! | [`model`] | §2–§5, §7 | 5-DOF vehicle: parameters, state, attitude, drift `f_i`, gain `b_i`, lumped disturbance `D_i` |
 //! | [`disturbance`] | §6 | external time-varying forces/moments as data |
 //! | [`current`] | §4 | earth-frame ocean current acting through the relative velocity |
@@ -33,6 +34,7 @@
 
 extern crate alloc;
 
+pub mod angle;
 pub mod barrier;
 pub mod closed_loop;
 pub mod control;

@@ -197,10 +197,11 @@ impl PyScenario {
         }
     }
 
-    /// A copy with the numbers `values` (key path → int or float) written
-    /// at their key paths, read back and validated like a file. Raises
-    /// `ScenarioError` naming the key, the value and the rule; `TypeError`
-    /// for a value that is not a number.
+    /// A copy with the numbers `values` (key path → int or float; for an
+    /// angle key also a string with its unit, "30 deg", "30°", "0.5 rad")
+    /// written at their key paths, read back and validated like a file.
+    /// Raises `ScenarioError` naming the key, the value and the rule;
+    /// `TypeError` for a value that is neither a number nor a string.
     fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
         let mut tree = self.tree()?;
         let mut problems = Vec::new();
@@ -212,16 +213,26 @@ impl PyScenario {
                     k.get_type().name().map_or("?".into(), |n| n.to_string())
                 ))
             })?;
-            if v.is_instance_of::<PyBool>()
+            let value: f64 = if v.is_instance_of::<PyString>() {
+                let text: String = v.extract()?;
+                match auvtrack_sim::keys::number_text(&key, &text) {
+                    Ok(x) => x,
+                    Err(e) => {
+                        problems.push(Problem::new(&key, &text, e));
+                        continue;
+                    }
+                }
+            } else if v.is_instance_of::<PyBool>()
                 || !(v.is_instance_of::<PyInt>() || v.is_instance_of::<PyFloat>())
             {
                 return Err(PyTypeError::new_err(format!(
-                    "with_values: `{key}` = {}: values are numbers (int or float), not {}",
+                    "with_values: `{key}` = {}: values are numbers (int or float), or for an angle key a string with its unit (\"30 deg\"), not {}",
                     v.repr()?,
                     v.get_type().name()?
                 )));
-            }
-            let value: f64 = v.extract()?;
+            } else {
+                v.extract()?
+            };
             let path = match KeyPath::parse(&key) {
                 Ok(p) => p,
                 Err(e) => {

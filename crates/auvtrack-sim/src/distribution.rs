@@ -29,32 +29,90 @@ const MAX_REJECTIONS: u32 = 10_000_000;
 /// of `|mean| + sd`: "arbitrarily far" for any key with a range limit.
 const FAR: f64 = 1e6;
 
-/// A normal distribution, optionally truncated to `[min, max]`.
+/// A normal distribution, optionally truncated to `[min, max]`; its
+/// numbers are `f64` but as written ([`Written`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NormalSpec {
+#[serde(deny_unknown_fields, bound(deserialize = "N: Deserialize<'de>"))]
+pub struct NormalSpec<N = f64> {
     /// Mean of the untruncated normal.
-    pub mean: f64,
+    pub mean: N,
     /// Standard deviation of the untruncated normal (> 0).
-    pub sd: f64,
+    pub sd: N,
     /// Lower truncation bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<f64>,
+    pub min: Option<N>,
     /// Upper truncation bound.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<f64>,
+    pub max: Option<N>,
 }
 
-/// The distribution of one varied scenario value.
+/// The distribution of one varied scenario value; its numbers are `f64`
+/// but as written ([`Written`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
-pub enum Distribution {
+pub enum Distribution<N = f64> {
     /// Uniform on `[lo, hi]`, `lo < hi`.
-    Uniform([f64; 2]),
+    Uniform([N; 2]),
     /// Normal, optionally truncated.
-    Normal(NormalSpec),
+    Normal(NormalSpec<N>),
     /// One of the listed values, each with the same probability.
-    Choice(Vec<f64>),
+    Choice(Vec<N>),
+}
+
+/// A number of a `[montecarlo]` entry as a file writes it: a plain number,
+/// or a string with its unit (`"30 deg"`, for a key in radians).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Written {
+    /// A plain number, in the key's unit.
+    Number(f64),
+    /// A string, to be read with its unit.
+    Text(String),
+}
+
+impl<'de> Deserialize<'de> for Written {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Written;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(
+                    "a number (or, for an angle key, a string with its unit such as \"30 deg\")",
+                )
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Written, E> {
+                Ok(Written::Number(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Written, E> {
+                Ok(Written::Number(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Written, E> {
+                Ok(Written::Number(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Written, E> {
+                Ok(Written::Text(v.to_string()))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+impl<N> Distribution<N> {
+    /// The same distribution with every number mapped by `f`, or `f`'s
+    /// first error.
+    pub fn try_map<M, E>(self, mut f: impl FnMut(N) -> Result<M, E>) -> Result<Distribution<M>, E> {
+        Ok(match self {
+            Self::Uniform([lo, hi]) => Distribution::Uniform([f(lo)?, f(hi)?]),
+            Self::Normal(n) => Distribution::Normal(NormalSpec {
+                mean: f(n.mean)?,
+                sd: f(n.sd)?,
+                min: n.min.map(&mut f).transpose()?,
+                max: n.max.map(&mut f).transpose()?,
+            }),
+            Self::Choice(values) => {
+                Distribution::Choice(values.into_iter().map(f).collect::<Result<_, _>>()?)
+            }
+        })
+    }
 }
 
 /// Standard normal cumulative distribution function.

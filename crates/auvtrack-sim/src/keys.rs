@@ -11,6 +11,7 @@
 
 use auvtrack_core::StraightLine;
 
+use crate::keypath::{KeyPath, Segment};
 use crate::scenario::{Scenario, TrajectorySpec};
 
 /// Documentation of one leaf key (or key pattern) of a scenario file.
@@ -61,9 +62,14 @@ pub const KEYS: &[KeyDoc] = &[
         "write one CSV row every this many samples (≥ 1)",
     ),
     doc(
+        "simulation.pitch_limit",
+        "[rad]",
+        "A run stops when |θ| reaches this angle (the kinematics are singular at 90°); in (0, π/2)",
+    ),
+    doc(
         "simulation.pitch_limit_deg",
         "[deg]",
-        "A run stops when |θ| reaches this angle (the kinematics are singular at 90°)",
+        "the same limit in degrees, read into `pitch_limit` (which `scenario.toml` holds); give one of the two",
     ),
     // model.nominal
     doc(
@@ -659,6 +665,61 @@ pub const KEYS: &[KeyDoc] = &[
     ),
 ];
 
+/// The unit of angle keys: every key in [`KEYS`] with it also accepts a
+/// string with its unit (`"30 deg"`, `"30°"`, `"0.5 rad"`).
+pub const ANGLE_UNIT: &str = "[rad]";
+
+/// The entry of [`KEYS`] that documents the concrete key path `path`
+/// (`disturbance.u.terms[0].phase` → `disturbance.<ch>.terms[i].phase`),
+/// if any.
+pub fn doc_of(path: &str) -> Option<&'static KeyDoc> {
+    let path = KeyPath::parse(path).ok()?;
+    let mut pattern = String::new();
+    let mut parent: Option<&str> = None;
+    for segment in path.segments() {
+        match segment {
+            Segment::Key(k) => {
+                let shown = parent
+                    .and_then(repeated)
+                    .filter(|(_, members)| members.contains(&k.as_str()))
+                    .map_or(k.as_str(), |(ph, _)| ph);
+                if !pattern.is_empty() {
+                    pattern.push('.');
+                }
+                pattern.push_str(shown);
+                parent = if parent.is_none() { Some(k) } else { Some("") };
+            }
+            Segment::Index(_) => pattern.push_str("[i]"),
+        }
+    }
+    KEYS.iter().find(|doc| doc.key == pattern)
+}
+
+/// True when `path` is an angle key (unit [`ANGLE_UNIT`]).
+pub fn is_angle(path: &str) -> bool {
+    doc_of(path).is_some_and(|doc| doc.unit == ANGLE_UNIT)
+}
+
+/// The number `text` gives for the key `path`, as a command line or a
+/// Python call writes it: a plain number in the key's unit, or for an angle
+/// key also a string with its unit (radians).
+pub fn number_text(path: &str, text: &str) -> Result<f64, String> {
+    if let Ok(x) = text.trim().parse::<f64>() {
+        return Ok(x);
+    }
+    if is_angle(path) {
+        auvtrack_core::angle::parse(text).map_err(|e| format!("`{text}` is not an angle: {e}"))
+    } else {
+        Err(format!(
+            "`{text}` is not a number (a unit string is accepted for the angle keys, unit {ANGLE_UNIT}, only)"
+        ))
+    }
+}
+
+/// Keys a file may give that a scenario never serializes: each is read
+/// into another key (`simulation.pitch_limit_deg` into `pitch_limit`).
+pub const READ_ONLY: &[&str] = &["simulation.pitch_limit_deg"];
+
 /// Tables whose members share one layout, written with a placeholder in
 /// [`KEYS`]: (parent key, placeholder, member names in display order).
 const REPEATED: &[(&str, &str, &[&str])] = &[
@@ -752,6 +813,7 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
             Some("`0.0`")
         }
         "controller.kind" => Some("`\"backstepping\"`"),
+        k if READ_ONLY.contains(&k) => Some("none (read only)"),
         k if k.starts_with("controller.schedule[i].") => Some("no schedule"),
         "actuators.<input>.limit"
         | "actuators.<input>.rate_limit"
@@ -842,4 +904,44 @@ pub fn reference_markdown() -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn concrete_paths_find_their_entry_and_angles_take_units() {
+        assert_eq!(
+            doc_of("disturbance.q.terms[1].phase").map(|d| d.key),
+            Some("disturbance.<ch>.terms[i].phase")
+        );
+        assert_eq!(
+            doc_of("sensors.psi.sigma").map(|d| d.key),
+            Some("sensors.<state>.sigma")
+        );
+        assert!(doc_of("initial.nope").is_none());
+        for angle in [
+            "initial.psi",
+            "trajectory.heading",
+            "current.direction.mean",
+            "controller.schedule[0].delta_r",
+            "simulation.pitch_limit",
+        ] {
+            assert!(is_angle(angle), "{angle}");
+        }
+        for other in [
+            "initial.x",
+            "current.speed.mean",
+            "simulation.pitch_limit_deg",
+        ] {
+            assert!(!is_angle(other), "{other}");
+        }
+        assert_eq!(number_text("initial.psi", "0.25"), Ok(0.25));
+        assert_eq!(number_text("initial.psi", "90 deg"), Ok(90f64.to_radians()));
+        let bad = number_text("initial.psi", "90 degs").unwrap_err();
+        assert!(bad.contains("\"30 deg\", \"30°\" or \"0.5 rad\""), "{bad}");
+        let not_angle = number_text("initial.x", "3 deg").unwrap_err();
+        assert!(not_angle.contains("angle keys"), "{not_angle}");
+    }
 }

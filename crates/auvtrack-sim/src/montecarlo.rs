@@ -70,7 +70,7 @@ use crate::runner::{ControllerKind, EndReason, RunError};
 use crate::scenario::Scenario;
 use crate::validate;
 
-pub use crate::distribution::{Distribution, MIN_TRUNCATED_MASS, NormalSpec};
+pub use crate::distribution::{Distribution, MIN_TRUNCATED_MASS, NormalSpec, Written};
 pub(crate) use crate::keypath::kind as value_kind;
 pub use crate::keypath::{KeyPath, PathError, Segment};
 pub use crate::scenario::MonteCarloSpec;

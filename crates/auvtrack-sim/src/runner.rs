@@ -141,7 +141,7 @@ pub fn simulation_on<P: PlantModel, C: Controller>(
     )
     .nominal(scenario.nominal_model().unwrap_or(scenario.model.nominal))
     .substeps(sim.substeps)
-    .pitch_limit_deg(sim.pitch_limit_deg)
+    .pitch_limit(sim.pitch_limit)
     .barrier(scenario.controller.barrier)
     .sensors(&scenario.sensors)
     .actuators(&scenario.actuators)

@@ -7,7 +7,7 @@
 //! so `Scenario::default()` *is* the paper scenario and an empty file is a
 //! valid scenario. Unknown keys are errors.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
 use auvtrack_core::remus100::{
@@ -20,8 +20,10 @@ use auvtrack_core::{
 };
 use serde::{Deserialize, Serialize};
 
+use auvtrack_core::angle;
+
 use crate::actuator::Actuators;
-use crate::distribution::Distribution;
+use crate::distribution::{Distribution, Written};
 use crate::sensor::Sensors;
 
 /// One complete study.
@@ -85,11 +87,52 @@ impl Default for Scenario {
 
 /// The `[montecarlo]` table: key path → distribution. Empty (and then not
 /// serialized) unless the scenario declares a campaign.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+///
+/// A number may be written as a string with an angle unit (`"30 deg"`,
+/// `"30°"`, `"0.5 rad"`, read by [`angle::parse`]) and is held in radians;
+/// the keys so written are remembered, for the campaign's check that each
+/// is an angle key.
+#[derive(Clone, Debug, Default, Serialize)]
 #[serde(transparent)]
 pub struct MonteCarloSpec {
     /// The varied values, by key path, in draw order.
     pub parameters: BTreeMap<String, Distribution>,
+    /// The keys whose distribution was written with a unit string.
+    #[serde(skip)]
+    pub with_units: BTreeSet<String>,
+}
+
+/// Equal when the distributions are (however their numbers were written).
+impl PartialEq for MonteCarloSpec {
+    fn eq(&self, other: &Self) -> bool {
+        self.parameters == other.parameters
+    }
+}
+
+impl<'de> Deserialize<'de> for MonteCarloSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let written = BTreeMap::<String, Distribution<Written>>::deserialize(d)?;
+        let mut spec = Self::default();
+        for (key, distribution) in written {
+            let mut unit = false;
+            let resolved = distribution.try_map(|number| match number {
+                Written::Number(x) => Ok(x),
+                Written::Text(text) => {
+                    unit = true;
+                    angle::parse(&text).map_err(|e| {
+                        serde::de::Error::custom(format!(
+                            "\"{key}\": `{text}` is not an angle: {e}"
+                        ))
+                    })
+                }
+            })?;
+            if unit {
+                spec.with_units.insert(key.clone());
+            }
+            spec.parameters.insert(key, resolved);
+        }
+        Ok(spec)
+    }
 }
 
 impl MonteCarloSpec {
@@ -101,7 +144,7 @@ impl MonteCarloSpec {
 
 /// Time stepping and recording (docs/model.md §15).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(try_from = "SimulationText")]
 pub struct SimulationSettings {
     /// Controller period h \[s\] (also the TD and RLESO step).
     pub step: f64,
@@ -111,8 +154,61 @@ pub struct SimulationSettings {
     pub substeps: u32,
     /// Write one CSV row every this many samples (≥ 1).
     pub decimation: u32,
-    /// A run stops when |θ| reaches this angle \[deg\] (the kinematics are singular at 90°).
-    pub pitch_limit_deg: f64,
+    /// A run stops when |θ| reaches this angle \[rad\] (the kinematics are singular at 90°).
+    pub pitch_limit: f64,
+}
+
+/// The `[simulation]` table as a file writes it: the pitch limit in radians
+/// (`pitch_limit`) or in degrees (`pitch_limit_deg`), one of the two.
+#[derive(Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct SimulationText {
+    step: f64,
+    duration: f64,
+    substeps: u32,
+    decimation: u32,
+    #[serde(deserialize_with = "angle::deserialize_option")]
+    pitch_limit: Option<f64>,
+    /// The same limit in degrees \[deg\], read into `pitch_limit`.
+    pitch_limit_deg: Option<f64>,
+}
+
+impl Default for SimulationText {
+    fn default() -> Self {
+        let d = SimulationSettings::default();
+        Self {
+            step: d.step,
+            duration: d.duration,
+            substeps: d.substeps,
+            decimation: d.decimation,
+            pitch_limit: None,
+            pitch_limit_deg: None,
+        }
+    }
+}
+
+impl TryFrom<SimulationText> for SimulationSettings {
+    type Error = &'static str;
+
+    fn try_from(t: SimulationText) -> Result<Self, Self::Error> {
+        let pitch_limit = match (t.pitch_limit, t.pitch_limit_deg) {
+            (Some(_), Some(_)) => {
+                return Err(
+                    "give the pitch limit once: `pitch_limit` [rad] or `pitch_limit_deg` [deg], not both",
+                );
+            }
+            (Some(rad), None) => rad,
+            (None, Some(deg)) => deg.to_radians(),
+            (None, None) => SimulationSettings::default().pitch_limit,
+        };
+        Ok(Self {
+            step: t.step,
+            duration: t.duration,
+            substeps: t.substeps,
+            decimation: t.decimation,
+            pitch_limit,
+        })
+    }
 }
 
 impl Default for SimulationSettings {
@@ -122,7 +218,7 @@ impl Default for SimulationSettings {
             duration: 150.0,
             substeps: 1,
             decimation: 10,
-            pitch_limit_deg: 85.0,
+            pitch_limit: 85f64.to_radians(),
         }
     }
 }
@@ -231,10 +327,18 @@ pub struct ScheduleRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tau_r: Option<f64>,
     /// Rudder command \[rad\] (REMUS 100).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "angle::deserialize_option"
+    )]
     pub delta_r: Option<f64>,
     /// Stern-plane command \[rad\] (REMUS 100).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "angle::deserialize_option"
+    )]
     pub delta_s: Option<f64>,
     /// Propeller command \[rpm\] (REMUS 100).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -313,8 +417,10 @@ pub struct InitialState {
     /// Depth, positive down \[m\]
     pub z: f64,
     /// Pitch angle \[rad\]
+    #[serde(deserialize_with = "angle::deserialize")]
     pub theta: f64,
     /// Yaw angle \[rad\]
+    #[serde(deserialize_with = "angle::deserialize")]
     pub psi: f64,
     /// Surge velocity \[m/s\]
     pub u: f64,
@@ -327,16 +433,25 @@ pub struct InitialState {
     /// Yaw rate \[rad/s\]
     pub r: f64,
     /// Roll angle \[rad\] (REMUS 100).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(
+        skip_serializing_if = "is_zero",
+        deserialize_with = "angle::deserialize"
+    )]
     pub phi: f64,
     /// Roll rate \[rad/s\] (REMUS 100).
     #[serde(skip_serializing_if = "is_zero")]
     pub p: f64,
     /// Rudder state \[rad\] (REMUS 100).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(
+        skip_serializing_if = "is_zero",
+        deserialize_with = "angle::deserialize"
+    )]
     pub delta_r: f64,
     /// Stern-plane state \[rad\] (REMUS 100).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(
+        skip_serializing_if = "is_zero",
+        deserialize_with = "angle::deserialize"
+    )]
     pub delta_s: f64,
     /// Propeller state \[rpm\] (REMUS 100).
     #[serde(skip_serializing_if = "is_zero")]

@@ -213,10 +213,10 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         self
     }
 
-    /// Stop when |θ| reaches `degrees`.
-    pub fn pitch_limit_deg(self, degrees: f64) -> Self {
+    /// Stop when |θ| reaches `radians` (85° unless set).
+    pub fn pitch_limit(self, radians: f64) -> Self {
         Self {
-            pitch_limit: degrees.to_radians(),
+            pitch_limit: radians,
             ..self
         }
     }

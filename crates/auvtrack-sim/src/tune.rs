@@ -80,7 +80,8 @@ pub struct TunedKey {
 impl FromStr for TunedKey {
     type Err = String;
 
-    /// `KEY=LO..HI`, e.g. `controller.gains.k1=0.1..1.0`.
+    /// `KEY=LO..HI`, e.g. `controller.gains.k1=0.1..1.0`; the bounds of an
+    /// angle key may carry their unit (`initial.psi=-10 deg..10 deg`).
     fn from_str(text: &str) -> Result<Self, String> {
         let (key, range) = text.split_once('=').ok_or_else(|| {
             format!("`{text}`: expected KEY=LO..HI, e.g. controller.gains.k1=0.1..1.0")
@@ -88,15 +89,14 @@ impl FromStr for TunedKey {
         let (lo, hi) = range
             .split_once("..")
             .ok_or_else(|| format!("`{text}`: the range `{range}` is not LO..HI"))?;
-        let number = |s: &str| {
-            s.trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| format!("`{text}`: `{s}` is not a finite number"))
+        let key = key.trim();
+        let number = |s: &str| match crate::keys::number_text(key, s) {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(format!("`{text}`: `{s}` is not a finite number")),
+            Err(e) => Err(format!("`{text}`: {e}")),
         };
         Ok(Self {
-            key: key.trim().to_string(),
+            key: key.to_string(),
             lo: number(lo)?,
             hi: number(hi)?,
             log: false,
@@ -928,6 +928,18 @@ mod tests {
         for bad in ["k1", "k1=0.1", "k1=a..1", "k1=0..inf"] {
             assert!(bad.parse::<TunedKey>().is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn angle_ranges_may_carry_their_unit() {
+        let k: TunedKey = "initial.psi=-10 deg..0.2 rad".parse().unwrap();
+        assert_eq!((k.lo, k.hi), (-10f64.to_radians(), 0.2));
+        let bad = "initial.psi=-10 degs..10 deg"
+            .parse::<TunedKey>()
+            .unwrap_err();
+        assert!(bad.contains("\"30 deg\", \"30°\" or \"0.5 rad\""), "{bad}");
+        let not_angle = "initial.x=1 deg..2 deg".parse::<TunedKey>().unwrap_err();
+        assert!(not_angle.contains("angle keys"), "{not_angle}");
     }
 
     #[test]

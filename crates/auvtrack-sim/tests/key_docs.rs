@@ -60,7 +60,11 @@ fn field_docs() -> FieldDocs {
                     .iter()
                     .position(|w| *w == kw)
                     .and_then(|i| words.get(i + 1))
-                    .map(|n| n.trim_end_matches(['{', '<', '(', ';']).to_string())
+                    .map(|n| {
+                        // The name without its generic parameters (`NormalSpec<N = f64>`).
+                        let name = n.split('<').next().unwrap_or(n);
+                        name.trim_end_matches(['{', '(', ';']).to_string()
+                    })
             };
             if let Some(name) = type_after("struct") {
                 current = Some(name);
@@ -133,6 +137,12 @@ fn child(parent: &str, field: &str, meaning: &str) -> Option<&'static str> {
         ("Distribution", "normal") => "NormalSpec",
         _ => return None,
     })
+}
+
+/// The private type a table is read through, which holds its read-only
+/// keys (`auvtrack_sim::keys::READ_ONLY`).
+fn written_form(ty: &str) -> Option<&'static str> {
+    (ty == "SimulationSettings").then_some("SimulationText")
 }
 
 /// A placeholder's first member (the members share one type).
@@ -219,7 +229,9 @@ fn disagreements(keys: &[KeyDoc], docs: &FieldDocs) -> Vec<String> {
             if field.is_empty() {
                 continue; // montecarlo.<key>: any key path
             }
-            let doc = docs.get(&(ty.clone(), field.to_string()));
+            let doc = docs
+                .get(&(ty.clone(), field.to_string()))
+                .or_else(|| docs.get(&(written_form(&ty)?.to_string(), field.to_string())));
             if i + 1 == components.len() {
                 leaf = doc.cloned();
                 if leaf.is_none() {

@@ -21,7 +21,7 @@ use std::collections::BTreeSet;
 use auvtrack_core::{StraightLine, Waypoint, WaypointPath};
 use auvtrack_sim::Scenario;
 use auvtrack_sim::actuator::{ActuatorSpec, Fault};
-use auvtrack_sim::keys::{KEYS, leaf_keys, reference_markdown};
+use auvtrack_sim::keys::{KEYS, READ_ONLY, leaf_keys, reference_markdown};
 use auvtrack_sim::montecarlo::{Distribution, NormalSpec};
 use auvtrack_sim::scenario::{
     ControllerMode, ScheduleRow, TrajectorySpec, VehicleKind, VehicleSection,
@@ -144,7 +144,7 @@ fn every_serialized_key_is_documented_and_every_entry_is_used() {
     let stale: Vec<&str> = documented
         .iter()
         .copied()
-        .filter(|key| !used.contains(*key))
+        .filter(|key| !used.contains(*key) && !READ_ONLY.contains(key))
         .collect();
     assert!(
         stale.is_empty(),

@@ -62,6 +62,10 @@ pub struct GuidanceOptions {
     /// |e| \[m\] at and above which the limit is `max_loop_gain` (`limited` only).
     pub loop_gain_error: f64,
     /// max(|θ̃|, |ψ̃|) \[rad\] at and above which the limit is `max_loop_gain` (`limited` only).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub loop_gain_angle: f64,
     /// R of the two TDs on ψe*, θ* \[rad/s²\] (`td` only; their h0 is the controller's).
     pub angle_td_r: f64,

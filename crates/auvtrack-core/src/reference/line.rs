@@ -20,6 +20,10 @@ pub struct StraightLine {
     /// Position (x0, y0, z0) at t = 0 \[m\]
     pub start: [f64; 3],
     /// Horizontal course χ \[rad\], measured from north towards east
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub heading: f64,
     /// Horizontal speed V = ρd \[m/s\], must be positive
     pub speed: f64,

@@ -8,6 +8,7 @@ use serde::Deserialize;
 use crate::distribution::Distribution;
 use crate::error::{Problem, did_you_mean};
 use crate::keypath::{self, KeyPath, Segment};
+use crate::keys;
 use crate::scenario::{MonteCarloSpec, Scenario};
 
 /// One varied scenario value.
@@ -47,7 +48,8 @@ pub(crate) fn campaign(scenario: &Scenario) -> Result<CheckedCampaign, Vec<Probl
     let mut parameters = Vec::new();
     let mut problems = Vec::new();
     for (key, distribution) in &scenario.montecarlo.parameters {
-        match entry(&tree, key, distribution) {
+        let unit = scenario.montecarlo.with_units.contains(key);
+        match entry(&tree, key, distribution, unit) {
             Ok(path) => parameters.push(Parameter {
                 key: key.clone(),
                 distribution: distribution.clone(),
@@ -71,11 +73,23 @@ pub(crate) fn campaign(scenario: &Scenario) -> Result<CheckedCampaign, Vec<Probl
     }
 }
 
-/// The checks of one entry against the base scenario's `tree`; the reason
-/// of the first that fails.
-fn entry(tree: &toml::Value, key: &str, distribution: &Distribution) -> Result<KeyPath, String> {
+/// The checks of one entry against the base scenario's `tree` (`unit`: its
+/// numbers were written with a unit string); the reason of the first that
+/// fails.
+fn entry(
+    tree: &toml::Value,
+    key: &str,
+    distribution: &Distribution,
+    unit: bool,
+) -> Result<KeyPath, String> {
     if let Some(reason) = distribution.problem() {
         return Err(reason);
+    }
+    if unit && !keys::is_angle(key) {
+        return Err(format!(
+            "`{key}` is not an angle key: a unit string (\"30 deg\") is accepted for the keys in {} only; write plain numbers in the key's unit",
+            keys::ANGLE_UNIT
+        ));
     }
     let path = KeyPath::parse(key).map_err(|e| format!("the key {e}"))?;
     if matches!(path.segments().first(), Some(Segment::Key(k)) if k == "montecarlo") {

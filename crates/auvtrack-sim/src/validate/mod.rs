@@ -137,11 +137,12 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "must be at least 1",
         ));
     }
-    if sim.pitch_limit_deg.is_nan() || sim.pitch_limit_deg <= 0.0 || sim.pitch_limit_deg >= 90.0 {
+    let limit = sim.pitch_limit;
+    if limit.is_nan() || limit <= 0.0 || limit >= core::f64::consts::FRAC_PI_2 {
         problems.push(Problem::new(
-            "simulation.pitch_limit_deg",
-            sim.pitch_limit_deg,
-            "must lie in (0, 90) degrees",
+            "simulation.pitch_limit",
+            format!("{limit} rad ({}°)", limit.to_degrees()),
+            "must lie in (0, π/2) rad, i.e. (0°, 90°) (`pitch_limit_deg` is read into it)",
         ));
     }
     if sim.step > 0.0 && sim.duration > 0.0 && sim.step > sim.duration {
