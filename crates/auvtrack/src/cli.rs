@@ -224,3 +224,65 @@ pub(crate) enum Tuned {
     /// Backstepping SMC.
     Smc,
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::Cli;
+
+    /// The `auvtrack` command lines of the README's ```sh blocks that are
+    /// not marked `<!-- not run… -->` on the line before the fence (an
+    /// install, a cluster job, a synopsis); `cargo run --release --` is
+    /// `auvtrack`, continuation lines are joined, comments dropped.
+    fn readme_commands() -> Vec<String> {
+        let readme = include_str!("../../../README.md");
+        let mut commands = Vec::new();
+        let mut previous = "";
+        let mut lines = readme.lines();
+        while let Some(line) = lines.next() {
+            let marked = previous.trim_start().starts_with("<!-- not run");
+            previous = line;
+            if line.trim() != "```sh" {
+                continue;
+            }
+            let mut block = String::new();
+            for body in lines.by_ref() {
+                if body.trim() == "```" {
+                    break;
+                }
+                let code = body.split(" #").next().unwrap_or("").trim_end();
+                match code.strip_suffix('\\') {
+                    Some(cont) => block.push_str(cont),
+                    None => {
+                        block.push_str(code);
+                        block.push('\n');
+                    }
+                }
+            }
+            if marked {
+                continue;
+            }
+            for command in block.lines() {
+                let command = command.trim();
+                if let Some(args) = command.strip_prefix("cargo run --release --") {
+                    commands.push(format!("auvtrack {}", args.trim()));
+                } else if command.starts_with("auvtrack ") {
+                    commands.push(command.to_string());
+                }
+            }
+        }
+        commands
+    }
+
+    #[test]
+    fn the_readmes_commands_parse() {
+        let commands = readme_commands();
+        assert!(commands.len() >= 3, "{commands:?}");
+        for command in &commands {
+            if let Err(e) = Cli::try_parse_from(command.split_whitespace()) {
+                panic!("README: `{command}` does not parse: {e}");
+            }
+        }
+    }
+}
