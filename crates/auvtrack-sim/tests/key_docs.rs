@@ -45,13 +45,20 @@ fn field_docs() -> FieldDocs {
         let mut current: Option<String> = None;
         let mut in_enum = false;
         let mut doc: Vec<String> = Vec::new();
+        let mut in_attribute = false;
         for line in text.lines() {
             let t = line.trim();
             if let Some(d) = t.strip_prefix("///") {
                 doc.push(d.trim().to_string());
                 continue;
             }
+            if in_attribute {
+                in_attribute = !t.ends_with(']');
+                continue;
+            }
             if t.starts_with("#[") {
+                // An attribute rustfmt spread over several lines ends at `)]`.
+                in_attribute = !t.ends_with(']');
                 continue;
             }
             let words: Vec<&str> = t.split_whitespace().collect();
