@@ -338,7 +338,7 @@ impl McResult {
             if let auvtrack_sim::MetricValue::Flag(_) = template {
                 let v: Vec<bool> = rows
                     .iter()
-                    .map(|(_, c)| c.metrics[m].as_f64() != 0.0)
+                    .map(|(_, c)| c.metrics[m].as_f64() == 1.0)
                     .collect();
                 d.set_item(*name, v.into_pyarray(py))?;
             } else {

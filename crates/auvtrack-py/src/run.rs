@@ -49,7 +49,7 @@ pub fn kind_from_name(name: &str) -> Option<ControllerKind> {
 pub fn metric_to_py<'py>(py: Python<'py>, value: MetricValue) -> PyResult<Bound<'py, PyAny>> {
     Ok(match value {
         MetricValue::Number(x) => x.into_pyobject(py)?.into_any(),
-        MetricValue::Flag(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        MetricValue::Flag(b) => b.into_pyobject(py)?.into_any(),
         MetricValue::Time(t) => t.into_pyobject(py)?.into_any(),
     })
 }

@@ -110,8 +110,9 @@ pub struct Metrics {
     pub rate_rms_tau_q: f64,
     /// RMS of dτr/dt of the applied input \[N·m/s\]
     pub rate_rms_tau_r: f64,
-    /// Whether the true |e| ≥ kb(t) at any sample.
-    pub barrier_violated: bool,
+    /// Whether the true |e| ≥ kb(t) at any sample; `None` (written `null`)
+    /// for a run that tracks no reference (open loop).
+    pub barrier_violated: Option<bool>,
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
     pub barrier_violation_time: Option<f64>,
     /// max over samples of |e|/kb(t) with e computed from the *measured*
@@ -133,18 +134,18 @@ pub struct Metrics {
 pub enum MetricValue {
     /// A number (NaN when its window held no sample).
     Number(f64),
-    /// A yes/no outcome.
-    Flag(bool),
+    /// A yes/no outcome, `None` where it does not apply.
+    Flag(Option<bool>),
     /// A time that may not have happened.
     Time(Option<f64>),
 }
 
 impl MetricValue {
-    /// As a number: flags as 0/1, a missing time as NaN.
+    /// As a number: flags as 0/1, a missing flag or time as NaN.
     pub fn as_f64(&self) -> f64 {
         match *self {
             Self::Number(x) => x,
-            Self::Flag(b) => f64::from(u8::from(b)),
+            Self::Flag(b) => b.map_or(f64::NAN, |b| f64::from(u8::from(b))),
             Self::Time(t) => t.unwrap_or(f64::NAN),
         }
     }
@@ -153,7 +154,7 @@ impl MetricValue {
 impl Serialize for MetricValue {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
         match *self {
-            Self::Flag(b) => ser.serialize_bool(b),
+            Self::Flag(Some(b)) => ser.serialize_bool(b),
             Self::Number(x) | Self::Time(Some(x)) if x.is_finite() => ser.serialize_f64(x),
             _ => ser.serialize_none(),
         }
@@ -599,6 +600,9 @@ impl MetricDoc {
 /// Accumulates [`Metrics`] over every sample of a run.
 #[derive(Clone, Debug)]
 pub struct MetricsRecorder {
+    /// False for a run that tracks no reference (open loop): its tracking
+    /// metrics (errors, |e|/kb, the barrier) are NaN / `None`, written `null`.
+    tracking: bool,
     windows: MetricWindows,
     h: f64,
     /// 1/h, for the input rates (a multiplication per sample, not a division).
@@ -644,8 +648,11 @@ const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_h
 impl MetricsRecorder {
     /// The recorder for a run of `scenario` (its windows, step and actuator limits).
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
-        Self::new(scenario.metrics, scenario.simulation.step)
-            .with_limits(scenario.actuators.limits())
+        Self {
+            tracking: !scenario.is_open_loop(),
+            ..Self::new(scenario.metrics, scenario.simulation.step)
+                .with_limits(scenario.actuators.limits())
+        }
     }
 
     /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
@@ -656,6 +663,7 @@ impl MetricsRecorder {
     /// A recorder for samples spaced `h` apart, without actuator limits.
     pub fn new(windows: MetricWindows, h: f64) -> Self {
         Self {
+            tracking: true,
             windows,
             h,
             inv_h: 1.0 / h,
@@ -759,24 +767,26 @@ impl MetricsRecorder {
         let [mx, my, mz] = self.max_earth;
         let steady_seen = self.earth[0].n > 0;
         let ss = |x: f64| if steady_seen { x } else { f64::NAN };
+        // A tracking metric: NaN for a run without a reference.
+        let tr = |x: f64| if self.tracking { x } else { f64::NAN };
         let [eu, ev, ew, eq, er] = self.eso.map(|r| r.value());
         let [du, dv, dw, dq, dr] = self.dist.map(|r| r.value());
         Metrics {
-            rmse_x: ex,
-            rmse_y: ey,
-            rmse_z: ez,
-            rmse_xe: bx,
-            rmse_ye: by,
-            rmse_ze: bz,
-            rmse_norm: self.norm.value(),
-            max_abs_x: mx,
-            max_abs_y: my,
-            max_abs_z: mz,
-            max_abs_x_ss: ss(self.max_earth_ss[0]),
-            max_abs_y_ss: ss(self.max_earth_ss[1]),
-            max_abs_z_ss: ss(self.max_earth_ss[2]),
-            max_norm_over_kb: self.max_norm_ratio,
-            max_axis_over_kb: self.max_axis_ratio,
+            rmse_x: tr(ex),
+            rmse_y: tr(ey),
+            rmse_z: tr(ez),
+            rmse_xe: tr(bx),
+            rmse_ye: tr(by),
+            rmse_ze: tr(bz),
+            rmse_norm: tr(self.norm.value()),
+            max_abs_x: tr(mx),
+            max_abs_y: tr(my),
+            max_abs_z: tr(mz),
+            max_abs_x_ss: tr(ss(self.max_earth_ss[0])),
+            max_abs_y_ss: tr(ss(self.max_earth_ss[1])),
+            max_abs_z_ss: tr(ss(self.max_earth_ss[2])),
+            max_norm_over_kb: tr(self.max_norm_ratio),
+            max_axis_over_kb: tr(self.max_axis_ratio),
             iabs_tau_u: self.iabs_tau[0],
             iabs_tau_q: self.iabs_tau[1],
             iabs_tau_r: self.iabs_tau[2],
@@ -799,9 +809,9 @@ impl MetricsRecorder {
             rate_rms_tau_u: self.rate[0].value(),
             rate_rms_tau_q: self.rate[1].value(),
             rate_rms_tau_r: self.rate[2].value(),
-            barrier_violated: self.violation.is_some(),
-            barrier_violation_time: self.violation,
-            max_measured_norm_over_kb: self.max_measured_ratio,
+            barrier_violated: self.tracking.then_some(self.violation.is_some()),
+            barrier_violation_time: self.violation.filter(|_| self.tracking),
+            max_measured_norm_over_kb: tr(self.max_measured_ratio),
             max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
             max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
             barrier_fallback_time: self.fallback as f64 * self.h,

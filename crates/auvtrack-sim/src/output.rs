@@ -34,7 +34,7 @@ use crate::{Metrics, MetricsRecorder, Scenario};
 /// fields). Version 1 is every output written before the manifest carried
 /// a version; 2 records `psi_d` continuous, adds the metric
 /// `max_measured_norm_over_kb` and writes `detail` as structured data.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The explanation written into each output folder.
 pub const README: &str = "README.md";

@@ -496,8 +496,10 @@ impl Tuner {
                     }
                     let m = metrics.metrics();
                     let number = |name| m.get(name).map_or(f64::NAN, |v: MetricValue| v.as_f64());
-                    let crossed =
-                        matches!(m.get("barrier_violated"), Some(MetricValue::Flag(true)));
+                    let crossed = matches!(
+                        m.get("barrier_violated"),
+                        Some(MetricValue::Flag(Some(true)))
+                    );
                     Ok(Some(RunResult {
                         finished: outcome.end == EndReason::Finished,
                         failed: outcome.end.is_early() || crossed,

@@ -79,7 +79,7 @@ fn paper_run_reproduces_the_reference_metrics() {
         }
         assert_eq!(
             m.barrier_violated,
-            kind == ControllerKind::Smc,
+            Some(kind == ControllerKind::Smc),
             "only the SMC crosses kb(t)"
         );
     }

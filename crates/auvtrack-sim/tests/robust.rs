@@ -44,7 +44,7 @@ fn paper_robust_keeps_the_paper_checks() {
     ] {
         assert!(value <= 1e-3, "{name} = {value}");
     }
-    assert!(m.max_norm_over_kb < 1.0 && !m.barrier_violated);
+    assert!(m.max_norm_over_kb < 1.0 && m.barrier_violated == Some(false));
     let relaxed = scenario.controller.guidance.relaxed_loop_gain;
     assert!(m.max_loop_gain_psi.unwrap() <= relaxed);
     assert!(m.max_loop_gain_theta.unwrap() <= relaxed);
@@ -108,13 +108,13 @@ fn fallback_keeps_steering_and_still_counts_the_crossing() {
     tight.controller.barrier.lambda = 3.0;
     let (outcome, m) = simulate(&tight, ControllerKind::Adrc);
     assert_eq!(outcome.end, EndReason::BarrierLost, "{}", outcome.detail);
-    assert!(m.barrier_violated);
+    assert_eq!(m.barrier_violated, Some(true));
     assert_eq!(m.barrier_fallback_time, 0.0);
 
     tight.controller.barrier.on_loss = BarrierFallback::Quadratic;
     let (outcome, m) = simulate(&tight, ControllerKind::Adrc);
     assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
-    assert!(m.barrier_violated && m.barrier_violation_time.is_some());
+    assert!(m.barrier_violated == Some(true) && m.barrier_violation_time.is_some());
     assert!(m.barrier_fallback_time > 0.0);
     assert!(m.barrier_fallback_time <= tight.simulation.duration);
 }

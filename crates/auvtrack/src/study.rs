@@ -40,14 +40,27 @@ fn failed(e: WriteError) -> Failure {
     Failure::input(e)
 }
 
-/// The recorded run as the figures' named columns (the CSV's), marked
-/// with its early end.
+/// The CSV columns of the reference and of the errors from it. An open-loop
+/// run records them against the scenario's trajectory (the default helix
+/// unless set) but follows no reference: its figures leave them out, so
+/// they show its path and inputs only.
+const REFERENCE_COLUMNS: [&str; 9] = ["xd", "yd", "zd", "theta_d", "psi_d", "xe", "ye", "ze", "kb"];
+
+/// The recorded run as the figures' named columns (the CSV's; an open-loop
+/// run's without [`REFERENCE_COLUMNS`]), marked with its early end.
 fn plot_trace(run: &ControllerRun) -> Result<auvtrack_plot::Trace, auvtrack_plot::PlotError> {
-    let trace = auvtrack_plot::Trace::new(
-        run.kind.label(),
-        run.columns.names.clone(),
-        run.columns.values.clone(),
-    )?;
+    let drawn = |name: &String| {
+        run.kind != ControllerKind::OpenLoop || !REFERENCE_COLUMNS.contains(&name.as_str())
+    };
+    let (names, values) = run
+        .columns
+        .names
+        .iter()
+        .zip(&run.columns.values)
+        .filter(|(name, _)| drawn(name))
+        .map(|(name, values)| (name.clone(), values.clone()))
+        .unzip();
+    let trace = auvtrack_plot::Trace::new(run.kind.label(), names, values)?;
     let o = &run.outcome;
     let reason = match o.end {
         EndReason::Finished => return Ok(trace),

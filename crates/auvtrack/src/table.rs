@@ -30,6 +30,9 @@ pub(crate) const ROWS: &[&str] = &[
 /// Shown only when sensors make the measured error differ from the true one.
 const MEASURED_RATIO: &str = "max_measured_norm_over_kb";
 
+/// The cell of a metric without a value (NaN, `null`).
+const NONE: &str = "—";
+
 /// The rows of the observers' estimation errors.
 const OBSERVER_ROW: &str = "eso_rmse_";
 
@@ -44,7 +47,7 @@ pub(crate) fn label(name: &str) -> &str {
 
 fn format_value(name: &str, m: &Metrics) -> String {
     match m.get(name) {
-        Some(auvtrack_sim::MetricValue::Flag(b)) => {
+        Some(auvtrack_sim::MetricValue::Flag(Some(b))) => {
             if b {
                 "yes".into()
             } else {
@@ -52,7 +55,7 @@ fn format_value(name: &str, m: &Metrics) -> String {
             }
         }
         Some(v) if v.as_f64().is_finite() => significant(v.as_f64()),
-        _ => "—".into(),
+        _ => NONE.into(),
     }
 }
 
@@ -72,7 +75,8 @@ fn pad(s: &str, to: usize) -> String {
 
 /// Print one column per controller. The observer rows of a controller that
 /// runs the RLESOs without using them (the SMC) are marked [`UNUSED`] and
-/// explained under the table.
+/// explained under the table; a row without a value in any column (the
+/// tracking and observer rows of an open-loop run) is left out.
 pub fn print_comparison(scenario: &Scenario, runs: &[(ControllerKind, &Metrics)]) {
     print!("{}", comparison(scenario, runs));
 }
@@ -99,10 +103,13 @@ fn comparison(scenario: &Scenario, runs: &[(ControllerKind, &Metrics)]) -> Strin
         if *name == MEASURED_RATIO && scenario.sensors.is_ideal() {
             continue;
         }
+        if runs.iter().all(|(_, m)| format_value(name, m) == NONE) {
+            continue;
+        }
         let mut line = pad(label(name), col);
         for (kind, m) in runs {
             let mut value = format_value(name, m);
-            if name.starts_with(OBSERVER_ROW) && !kind.uses_observers() && value != "—" {
+            if name.starts_with(OBSERVER_ROW) && !kind.uses_observers() && value != NONE {
                 value.push_str(UNUSED);
                 if !unused.contains(&kind.label()) {
                     unused.push(kind.label());

@@ -1,6 +1,7 @@
 //! What `auvtrack run` says about a run that went wrong for a reason the
 //! user can act on: the barrier crossed by noise rather than by the vehicle,
-//! commands no real vehicle could follow.
+//! commands no real vehicle could follow, an open-loop run reported as a
+//! tracking run.
 
 mod support;
 
@@ -117,4 +118,50 @@ fn an_unbounded_command_past_the_vehicles_range_is_a_warning_naming_the_key() {
 /// The ADRC's peak |τu| in `metrics.json`.
 fn adrc_peak_tau_u(metrics: &Path) -> f64 {
     json(metrics)["adrc"]["max_abs_tau_u"].as_f64().unwrap()
+}
+
+#[test]
+fn an_open_loop_run_is_not_reported_as_a_tracking_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("step");
+    let o = auvtrack(
+        &[
+            "run",
+            "remus100-step",
+            "--out",
+            out.to_str().unwrap(),
+            "--no-report",
+        ],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    for absent in ["RMSE", "kb", "barrier", "after transient [m]", "RLESO RMSE"] {
+        assert!(
+            !table.lines().skip(2).any(|l| l.contains(absent)),
+            "row {absent:?} printed: {table}"
+        );
+    }
+    assert!(table.contains("peak |τu| [N]"), "{table}");
+    let metrics = &json(&out.join("metrics.json"))["open_loop"];
+    for name in [
+        "rmse_x",
+        "rmse_norm",
+        "max_abs_x",
+        "max_abs_z_ss",
+        "max_norm_over_kb",
+        "max_axis_over_kb",
+        "max_measured_norm_over_kb",
+        "barrier_violated",
+        "barrier_violation_time",
+    ] {
+        assert!(metrics[name].is_null(), "{name} = {}", metrics[name]);
+    }
+    assert!(metrics["max_abs_tau_u"].as_f64().unwrap() > 0.0);
+    assert_eq!(json(&out.join("manifest.json"))["format_version"], 3);
+    let figures = out.join("figures");
+    let path = std::fs::read_to_string(figures.join("trajectory_3d.svg")).unwrap();
+    assert!(path.contains("open loop"), "the run's path is drawn");
+    assert!(!path.contains("reference p_d"), "no reference is drawn");
+    assert!(!figures.join("position_errors.svg").exists());
 }

@@ -71,7 +71,7 @@ fn a_run_folder_explains_its_columns_and_metrics_and_is_versioned() {
     assert!(readme.contains("measured"), "true vs measured is explained");
 
     let manifest = json(&out.join("manifest.json"));
-    assert_eq!(manifest["format_version"], 2, "{manifest}");
+    assert_eq!(manifest["format_version"], 3, "{manifest}");
     assert_eq!(manifest["command"], "run");
     assert!(
         manifest["runs"]["adrc"]["detail"].is_null(),
@@ -190,7 +190,7 @@ fn a_campaign_folder_explains_itself_and_its_details_are_structured() {
         assert!(readme.contains(name), "{name}");
     }
     let manifest = json(&out.join("manifest.json"));
-    assert_eq!(manifest["format_version"], 2);
+    assert_eq!(manifest["format_version"], 3);
     assert_eq!(manifest["command"], "mc");
     assert!(manifest["campaign"]["seed"].is_number(), "{manifest}");
     let text = std::fs::read_to_string(out.join("runs.csv")).unwrap();

@@ -48,7 +48,9 @@ fn the_step_run_writes_open_loop_outputs() {
     assert!((last[1] - 257.66).abs() < 0.005 && (last[2] - 17.64).abs() < 0.005);
     assert!((last[3] + 39.55).abs() < 0.005);
     let m = json(&out.join("metrics.json"));
-    assert!(m["open_loop"]["rmse_norm"].is_f64(), "{m}");
+    // It tracks no reference: no tracking metrics, its inputs' metrics.
+    assert!(m["open_loop"]["rmse_norm"].is_null(), "{m}");
+    assert!(m["open_loop"]["iabs_tau_u"].is_f64(), "{m}");
     assert!(m.get("adrc").is_none());
     let manifest = json(&out.join("manifest.json"));
     assert_eq!(manifest["runs"]["open_loop"]["end"], "finished");

@@ -52,7 +52,7 @@ fn number(x: f64) -> String {
 fn metric_text(value: &MetricValue) -> String {
     match *value {
         MetricValue::Number(x) => number(x),
-        MetricValue::Flag(b) => b.to_string(),
+        MetricValue::Flag(b) => b.map_or_else(String::new, |b| b.to_string()),
         MetricValue::Time(t) => t.map_or_else(String::new, number),
     }
 }
@@ -264,8 +264,9 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
                 Ok(match kind {
                     MetricValue::Number(_) => MetricValue::Number(parse_f64(&path, line, text)?),
                     MetricValue::Flag(_) => MetricValue::Flag(match text {
-                        "true" => true,
-                        "false" => false,
+                        "true" => Some(true),
+                        "false" => Some(false),
+                        "" => None,
                         _ => {
                             return Err(MergeError::at(
                                 &path,

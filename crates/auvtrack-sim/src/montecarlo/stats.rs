@@ -300,7 +300,7 @@ impl Summary {
                     .map_or(0, |m| {
                         parts
                             .iter()
-                            .filter(|p| p.metrics[m] == MetricValue::Flag(true))
+                            .filter(|p| p.metrics[m] == MetricValue::Flag(Some(true)))
                             .count()
                     });
                 let metrics = columns
