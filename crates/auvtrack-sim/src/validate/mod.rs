@@ -446,7 +446,7 @@ fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         if value.abs() > TAU {
             let degrees = if value.abs() <= 360.0 {
                 format!(
-                    " (if {value} was meant in degrees, write {:.6})",
+                    " (if {value} was meant in degrees, write {:.6} or \"{value} deg\")",
                     value.to_radians()
                 )
             } else {
