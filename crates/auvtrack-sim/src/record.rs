@@ -1,14 +1,10 @@
-//! Recorders observe the simulation loop (they never steer it), the CSV
-//! writer and its column table (`docs/model.md` §2, §7, §10–§13), and the
-//! output folder that collects what they write.
-//!
-//! Outputs are written into a hidden staging folder next to the target and
-//! moved into place as a whole by [`OutputDir::commit`], so a folder never
-//! holds half-written files or a mix of two runs.
+//! Recorders observe the simulation loop (they never steer it): the CSV
+//! writer and its column table (`docs/model.md` §2, §7, §10–§13), the
+//! in-memory columns. The folders they write into are [`crate::folder`]'s.
 
-use std::fs::{self, File};
-use std::io::{self, BufWriter, Write};
-use std::path::{Component, Path, PathBuf};
+use std::fs::File;
+use std::io::{self, Write};
+use std::path::Path;
 
 use auvtrack_core::{Sample, State, Telemetry};
 
@@ -148,10 +144,10 @@ impl<W: Write> CsvWriter<W> {
 /// spelled as the `ryu` crate spells it (the form of every CSV auvtrack
 /// has written): `1e300`, `2.4e-5`, `-0.0`, `NaN`, `inf`, `-inf`.
 ///
-/// zmij finds the same shortest digits as ryu at about half its cost
-/// (callgrind, paper run: ~315 instructions a number with ryu, ~170 with
-/// zmij); it writes positive exponents (only numbers of magnitude ≥ 1e16
-/// get one) with a `+`, which is dropped here.
+/// zmij finds the same shortest digits as ryu at a lower cost (the
+/// performance notes have the measurement); it writes positive exponents
+/// (only numbers of magnitude ≥ 1e16 get one) with a `+`, which is dropped
+/// here.
 #[inline]
 fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
     if !value.is_finite() {
@@ -180,8 +176,7 @@ fn put_number(room: &mut [u8], digits: &mut zmij::Buffer, value: f64) -> usize {
 /// Copy `text` to the start of `room` and return its length.
 ///
 /// Why not `copy_from_slice`: a copy of a length known only at run time is
-/// a call to `memcpy`, about 20 instructions for a number's 4 to 24 bytes.
-/// Two moves of a fixed size whose ranges overlap in the middle cover any
+/// a call to `memcpy`, dear for a number's 4 to 24 bytes. Two moves of a fixed size whose ranges overlap in the middle cover any
 /// length from 8 (or 16) to twice that without a call, and write nothing
 /// past the text. `copies_of_any_short_text_are_exact` checks every length.
 #[inline]
@@ -753,6 +748,9 @@ pub struct ColumnRecorder {
     pub columns: Columns,
 }
 
+/// Most rows the figures of a run are drawn from ([`ColumnRecorder::for_figures`]).
+pub const MAX_FIGURE_ROWS: usize = 20_000;
+
 impl ColumnRecorder {
     /// Keep one row every `decimation` samples, with room for `expected`
     /// rows, with the commanded-input columns when `commanded`.
@@ -773,6 +771,24 @@ impl ColumnRecorder {
         let expected =
             (sim.last_sample() / u64::from(sim.decimation.max(1)) + 2).min(1 << 16) as usize;
         Self::new(sim.decimation, expected, writes_commanded(scenario))
+    }
+
+    /// The recorder of the rows the figures are drawn from: the scenario's
+    /// decimation, coarsened so that at most [`MAX_FIGURE_ROWS`] rows are
+    /// kept (memory independent of the run's length; every scenario whose
+    /// CSV has fewer rows draws from exactly its CSV rows).
+    pub fn for_figures(scenario: &crate::Scenario) -> Self {
+        let sim = &scenario.simulation;
+        let rows = sim.last_sample() / u64::from(sim.decimation.max(1)) + 1;
+        let coarsen = rows.div_ceil(MAX_FIGURE_ROWS as u64).max(1);
+        let decimation = u64::from(sim.decimation.max(1)).saturating_mul(coarsen);
+        let decimation = u32::try_from(decimation).unwrap_or(u32::MAX);
+        let expected = (sim.last_sample() / u64::from(decimation) + 2) as usize;
+        Self::new(
+            decimation,
+            expected.min(MAX_FIGURE_ROWS + 2),
+            writes_commanded(scenario),
+        )
     }
 
     fn keep_row(&mut self, frame: &Frame) {
@@ -885,271 +901,29 @@ impl Recorder for TraceRecorder {
     }
 }
 
-/// Why an output folder cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum OutputError {
-    /// The folder holds files that are not an earlier auvtrack run.
-    #[error("{}: the folder exists and holds files that are not an auvtrack run; choose another --out or pass --force to replace it", .0.display())]
-    Foreign(PathBuf),
-    /// The folder holds a run of a scenario with another name.
-    #[error("{}: holds a run of scenario `{found}`, not of `{scenario}`; choose another --out, or pass --force to replace it", path.display())]
-    OtherScenario {
-        /// The output folder.
-        path: PathBuf,
-        /// The scenario now being run.
-        scenario: String,
-        /// The scenario whose run the folder holds.
-        found: String,
-    },
-    /// The path exists but is not a folder.
-    #[error("{}: exists and is not a folder", .0.display())]
-    NotADirectory(PathBuf),
-    /// The path cannot name a folder to replace: empty, or ending in `.`,
-    /// `..` or a root.
-    #[error("`{}`: not the name of a folder to create or replace (give a path ending in a folder name, e.g. runs/my-study)", .0.display())]
-    NotAFolderName(PathBuf),
-    /// The folder holds the current directory: replacing it would delete it.
-    #[error("{}: holds the current directory, which replacing it would delete; choose another output folder", .0.display())]
-    HoldsWorkingDirectory(PathBuf),
-    /// A file stands where a folder on the way to the output folder must be.
-    #[error("{}: cannot create the output folder: {} is a file, not a folder", path.display(), file.display())]
-    BlockedByFile {
-        /// The output folder.
-        path: PathBuf,
-        /// The file on its way.
-        file: PathBuf,
-    },
-    /// The folder (or its parent) cannot be written.
-    #[error("{}: cannot write the output folder: {source}", path.display())]
-    Unwritable {
-        /// The path.
-        path: PathBuf,
-        /// The I/O error.
-        source: io::Error,
-    },
-}
-
-/// Name of the file that marks a folder as an auvtrack run.
-pub const MANIFEST: &str = "manifest.json";
-
-/// SHA-256 of `text` as lowercase hex: the `scenario_sha256` of manifests.
-pub fn sha256_hex(text: &str) -> String {
-    use sha2::{Digest, Sha256};
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
-/// Remove the staging folders `.NAME.partial-PID` in `parent` left by
-/// processes that no longer run (killed, or stopped by a second interrupt).
-/// Liveness is read from `/proc`, so this is done on Linux only; a folder
-/// whose PID is alive again (reused) is left alone, which errs on the safe
-/// side. Failures are ignored: the folders are hidden leftovers, and the run
-/// does not depend on them.
-fn remove_abandoned_staging(parent: &Path, name: &str) {
-    if !cfg!(target_os = "linux") {
-        return;
-    }
-    let prefix = format!(".{name}.partial-");
-    let Ok(entries) = fs::read_dir(parent) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let file_name = entry.file_name();
-        let Some(pid) = file_name
-            .to_str()
-            .and_then(|n| n.strip_prefix(&prefix))
-            .and_then(|p| p.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        let alive = Path::new("/proc").join(pid.to_string()).exists();
-        if !alive && entry.path().is_dir() {
-            let _ = fs::remove_dir_all(entry.path());
-        }
-    }
-}
-
-/// An output folder being written: files go to a staging folder until
-/// [`OutputDir::commit`] moves it into place. Dropped without a commit (an
-/// error while writing), it removes the staging folder.
-#[derive(Debug)]
-pub struct OutputDir {
-    target: PathBuf,
-    staging: PathBuf,
-    committed: bool,
-}
-
-impl OutputDir {
-    /// Check that `target` may be (re)placed and create the staging folder.
-    /// A folder holding an earlier auvtrack run (a manifest written by
-    /// auvtrack) is replaced; any other non-empty folder is refused unless
-    /// `force`. Fails before any simulation when the place is unwritable.
-    ///
-    /// Refused whatever `force` says: a path that does not end in a folder
-    /// name (empty, `.`, `..`, `/`), a folder holding the current directory,
-    /// and a path through a file.
-    pub fn prepare(target: &Path, force: bool) -> Result<Self, OutputError> {
-        if !matches!(target.components().next_back(), Some(Component::Normal(_))) {
-            return Err(OutputError::NotAFolderName(target.to_path_buf()));
-        }
-        if let Some(file) = target
-            .ancestors()
-            .skip(1)
-            .find(|a| !a.as_os_str().is_empty() && a.exists())
-            .filter(|a| !a.is_dir())
-        {
-            return Err(OutputError::BlockedByFile {
-                path: target.to_path_buf(),
-                file: file.to_path_buf(),
-            });
-        }
-        if let (Ok(dir), Ok(cwd)) = (target.canonicalize(), std::env::current_dir()) {
-            if cwd.canonicalize().unwrap_or(cwd).starts_with(&dir) {
-                return Err(OutputError::HoldsWorkingDirectory(target.to_path_buf()));
-            }
-        }
-        if target.exists() {
-            if !target.is_dir() {
-                return Err(OutputError::NotADirectory(target.to_path_buf()));
-            }
-            if !force && !is_auvtrack_run(target) && !is_empty_dir(target) {
-                return Err(OutputError::Foreign(target.to_path_buf()));
-            }
-        }
-        let unwritable = |source| OutputError::Unwritable {
-            path: target.to_path_buf(),
-            source,
-        };
-        let parent = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        fs::create_dir_all(&parent).map_err(unwritable)?;
-        let name = target
-            .file_name()
-            .map_or_else(|| "run".into(), |n| n.to_string_lossy().into_owned());
-        remove_abandoned_staging(&parent, &name);
-        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if staging.exists() {
-            fs::remove_dir_all(&staging).map_err(unwritable)?;
-        }
-        fs::create_dir_all(&staging).map_err(unwritable)?;
-        // Probe: a folder that exists but refuses files fails here, not after the run.
-        let probe = staging.join(".probe");
-        File::create(&probe)
-            .and_then(|_| fs::remove_file(&probe))
-            .map_err(unwritable)?;
-        Ok(Self {
-            target: target.to_path_buf(),
-            staging,
-            committed: false,
-        })
-    }
-
-    /// [`Self::prepare`] for the outputs of the scenario named `scenario`:
-    /// a folder holding a run of a scenario with another name is refused
-    /// unless `force` (a run of the same name is replaced, as by
-    /// [`Self::prepare`]).
-    pub fn prepare_for(target: &Path, scenario: &str, force: bool) -> Result<Self, OutputError> {
-        if let Some(found) = recorded_scenario(target).filter(|f| !force && f != scenario) {
-            return Err(OutputError::OtherScenario {
-                path: target.to_path_buf(),
-                scenario: scenario.to_string(),
-                found,
-            });
-        }
-        Self::prepare(target, force)
-    }
-
-    /// Path of `name` inside the staging folder.
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.staging.join(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
-    /// Write `text` to `name` in the staging folder.
-    pub fn write(&self, name: &str, text: &str) -> io::Result<()> {
-        let mut f = BufWriter::new(File::create(self.file(name))?);
-        f.write_all(text.as_bytes())?;
-        f.flush()
-    }
-
-    /// Replace the target by the staging folder. An earlier folder is first
-    /// renamed aside and removed only once the new one is in place, so the
-    /// target never holds a mix, and a failure leaves the old one.
-    pub fn commit(mut self) -> io::Result<PathBuf> {
-        let aside = self.target.with_file_name(format!(
-            ".{}.old-{}",
-            self.target
-                .file_name()
-                .map_or_else(|| "run".into(), |n| n.to_string_lossy()),
-            std::process::id()
-        ));
-        let had_old = fs::symlink_metadata(&self.target).is_ok();
-        if had_old {
-            if aside.exists() {
-                // Left by an earlier process with this id that died mid-commit.
-                fs::remove_dir_all(&aside)?;
-            }
-            fs::rename(&self.target, &aside)?;
-        }
-        if let Err(e) = fs::rename(&self.staging, &self.target) {
-            if had_old {
-                // Put the earlier outputs back; the error is what counts.
-                let _ = fs::rename(&aside, &self.target);
-            }
-            return Err(e);
-        }
-        self.committed = true;
-        if had_old {
-            // Symlinks are removed, not followed.
-            fs::remove_dir_all(&aside).or_else(|_| fs::remove_file(&aside))?;
-        }
-        Ok(self.target.clone())
-    }
-}
-
-impl Drop for OutputDir {
-    fn drop(&mut self) {
-        if !self.committed {
-            // Best effort: nothing half-written stays behind after an error.
-            let _ = fs::remove_dir_all(&self.staging);
-        }
-    }
-}
-
-fn is_empty_dir(dir: &Path) -> bool {
-    fs::read_dir(dir)
-        .map(|mut it| it.next().is_none())
-        .unwrap_or(false)
-}
-
-fn is_auvtrack_run(dir: &Path) -> bool {
-    fs::read_to_string(dir.join(MANIFEST))
-        .ok()
-        .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok())
-        .is_some_and(|v| v.get("tool").and_then(|t| t.as_str()) == Some("auvtrack"))
-}
-
-/// The `scenario` named in the manifest of the auvtrack run in `dir`, if
-/// it holds one.
-fn recorded_scenario(dir: &Path) -> Option<String> {
-    let text = fs::read_to_string(dir.join(MANIFEST)).ok()?;
-    let manifest: serde_json::Value = serde_json::from_str(&text).ok()?;
-    (manifest.get("tool")?.as_str()? == "auvtrack")
-        .then(|| manifest.get("scenario")?.as_str().map(str::to_string))
-        .flatten()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn figures_draw_from_a_bounded_number_of_rows() {
+        let mut s = crate::Scenario::default();
+        // The paper run: exactly the CSV's rows.
+        assert_eq!(
+            ColumnRecorder::for_figures(&s).decimation,
+            s.simulation.decimation
+        );
+        s.simulation.duration = 1e5;
+        let r = ColumnRecorder::for_figures(&s);
+        let rows = s.simulation.last_sample() / u64::from(r.decimation) + 2;
+        assert!(rows <= MAX_FIGURE_ROWS as u64 + 2, "{rows} rows");
+        assert!(r.expected <= MAX_FIGURE_ROWS + 2);
+        assert_eq!(
+            r.decimation % s.simulation.decimation,
+            0,
+            "a multiple of the CSV's"
+        );
+    }
 
     #[test]
     fn decimation_keeps_every_nth_and_the_last() {
@@ -1162,92 +936,6 @@ mod tests {
         trace.finish(Some(&frame)).unwrap();
         let kept: Vec<u64> = trace.samples.iter().map(|s| s.k).collect();
         assert_eq!(kept, vec![0, 10, 20, 23]);
-    }
-
-    #[test]
-    fn foreign_folder_is_refused_and_a_run_is_replaced() {
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("out");
-        fs::create_dir(&dir).unwrap();
-        fs::write(dir.join("thesis.tex"), "precious").unwrap();
-        assert!(matches!(
-            OutputDir::prepare(&dir, false),
-            Err(OutputError::Foreign(_))
-        ));
-        assert!(dir.join("thesis.tex").exists(), "nothing was touched");
-
-        let out = OutputDir::prepare(&dir, true).unwrap();
-        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
-        out.write("adrc.csv", "t\n0\n").unwrap();
-        out.commit().unwrap();
-        assert!(!dir.join("thesis.tex").exists() && dir.join("adrc.csv").exists());
-
-        // An earlier run is replaced as a whole, without --force.
-        let out = OutputDir::prepare(&dir, false).unwrap();
-        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
-        out.commit().unwrap();
-        assert!(
-            !dir.join("adrc.csv").exists(),
-            "old outputs do not mix with new ones"
-        );
-        let leftovers: Vec<_> = fs::read_dir(tmp.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(leftovers.len(), 1, "no staging folder left: {leftovers:?}");
-    }
-
-    #[cfg(target_os = "linux")]
-    #[test]
-    fn staging_folders_of_dead_processes_are_removed() {
-        let tmp = tempfile::tempdir().unwrap();
-        let dead = tmp.path().join(".out.partial-4000000000");
-        let alive = tmp.path().join(".out.partial-1");
-        let other = tmp.path().join(".other.partial-4000000000");
-        for d in [&dead, &alive, &other] {
-            fs::create_dir(d).unwrap();
-            fs::write(d.join("adrc.csv"), "t\n").unwrap();
-        }
-        let out = OutputDir::prepare(&tmp.path().join("out"), false).unwrap();
-        assert!(!dead.exists(), "no process 4000000000: its leftover goes");
-        assert!(alive.exists(), "process 1 runs: its folder stays");
-        assert!(other.exists(), "another output's folder stays");
-        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
-        out.commit().unwrap();
-    }
-
-    #[test]
-    fn an_abandoned_output_leaves_nothing_and_keeps_the_earlier_run() {
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path().join("out");
-        let out = OutputDir::prepare(&dir, false).unwrap();
-        out.write(MANIFEST, r#"{"tool": "auvtrack"}"#).unwrap();
-        out.write("first.csv", "t\n0\n").unwrap();
-        out.commit().unwrap();
-        {
-            // A run whose writing fails: the output is dropped uncommitted.
-            let out = OutputDir::prepare(&dir, false).unwrap();
-            out.write("second.csv", "t\n").unwrap();
-        }
-        assert!(dir.join("first.csv").exists() && !dir.join("second.csv").exists());
-        let names: Vec<_> = fs::read_dir(tmp.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(names, vec![std::ffi::OsString::from("out")]);
-    }
-
-    #[test]
-    fn paths_that_name_no_folder_are_refused_even_with_force() {
-        for path in ["", ".", "..", "/", "runs/.."] {
-            assert!(
-                matches!(
-                    OutputDir::prepare(Path::new(path), true),
-                    Err(OutputError::NotAFolderName(_))
-                ),
-                "{path:?}"
-            );
-        }
     }
 }
 

@@ -64,6 +64,10 @@ use crate::scenario::Scenario;
 /// Initial CMA-ES step size in the unit cube.
 pub const SIGMA0: f64 = 0.3;
 
+/// Most evaluations a tuning may ask for (`--budget`): its history is
+/// allocated from this count.
+pub const MAX_BUDGET: usize = 1_000_000;
+
 /// One tuned key and its range.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TunedKey {
@@ -226,6 +230,9 @@ pub enum TuneError {
     /// The thread pool or the optimiser could not be set up.
     #[error("{0}")]
     Setup(String),
+    /// Interrupted before the starting values were evaluated: nothing to write.
+    #[error("interrupted before the starting values were evaluated: nothing was written")]
+    Interrupted,
 }
 
 /// Everything a finished (or interrupted) tuning produced.
@@ -359,11 +366,18 @@ impl Tuner {
                 value
             });
         }
-        if settings.budget == 0 {
-            problems.push(Problem::new("--budget", 0, "must be at least 1 evaluation"));
+        if settings.budget == 0 || settings.budget > MAX_BUDGET {
+            problems.push(Problem::new(
+                "--budget",
+                settings.budget,
+                format!("must be between 1 and {MAX_BUDGET} evaluations"),
+            ));
         }
-        if settings.runs == 0 {
-            problems.push(Problem::new("--runs", 0, "must be at least 1"));
+        if let Err(e) = crate::montecarlo::check_runs(settings.runs) {
+            problems.push(Problem::new("--runs", settings.runs, e));
+        }
+        if let Err(e) = crate::montecarlo::check_jobs(settings.jobs) {
+            problems.push(Problem::new("--jobs", settings.jobs, e));
         }
         if !(settings.effort_weight.is_finite() && settings.effort_weight >= 0.0) {
             problems.push(Problem::new(
@@ -595,11 +609,7 @@ impl Tuner {
         };
         match self.evaluate(&self.start, seed, true, interrupt)? {
             Some(e) => record(e, &mut history, &mut best),
-            None => {
-                return Err(TuneError::Setup(
-                    "interrupted before the starting values were evaluated".into(),
-                ));
-            }
+            None => return Err(TuneError::Interrupted),
         }
         let dimension = keys.len();
         let mut population = 4 + (3.0 * (dimension as f64).ln()).floor() as usize;

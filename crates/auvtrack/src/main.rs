@@ -8,8 +8,10 @@
 //! output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
 mod cli;
+mod failure;
 mod figures;
 mod mc;
+mod progress;
 mod report;
 mod study;
 mod table;
@@ -23,24 +25,10 @@ use auvtrack_sim::scenario::{BUILTIN, Scenario};
 use clap::Parser;
 
 use crate::cli::{Cli, Command, ScenarioAction};
+use crate::failure::Failure;
 
 /// Set by the Ctrl-C / SIGTERM handler; runs stop after their current sample.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// A failure with its exit code.
-struct Failure {
-    code: u8,
-    message: String,
-}
-
-impl Failure {
-    fn input(e: impl std::fmt::Display) -> Self {
-        Self {
-            code: 2,
-            message: e.to_string(),
-        }
-    }
-}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -55,6 +43,12 @@ fn main() -> ExitCode {
         eprintln!("interrupted: writing what was computed (interrupt again to stop at once)");
     });
     match dispatch(cli.command) {
+        // A signal that came after the runs ended, while the outputs were
+        // written: they are complete, and the exit code says it was sent.
+        Ok(code) if code != 130 && INTERRUPTED.load(Ordering::Relaxed) => {
+            eprintln!("interrupted while the outputs were written; they are complete");
+            ExitCode::from(130)
+        }
         Ok(code) => ExitCode::from(code),
         Err(f) => {
             eprintln!("error: {}", f.message);
@@ -78,12 +72,18 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
                 plots: !flags.no_plots,
                 report: !flags.no_plots && !flags.no_report,
                 force: flags.force,
+                allow_large: flags.allow_large,
                 quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)
         }
         Command::Mc(args) => mc::dispatch(args, &INTERRUPTED),
-        Command::Report { dirs, out, quiet } => report::command(&dirs, &out, quiet),
+        Command::Report {
+            dirs,
+            out,
+            quiet,
+            force,
+        } => report::command(&dirs, &out, quiet, force),
         Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
@@ -98,7 +98,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let estimate = auvtrack_sim::disk::OutputEstimate::of(&s, 2);
             if estimate.too_large() {
                 println!(
-                    "note: `auvtrack run` refuses this scenario without --force: {}",
+                    "note: `auvtrack run` refuses this scenario without --allow-large: {}",
                     auvtrack_sim::disk::TooLarge(estimate)
                 );
             }

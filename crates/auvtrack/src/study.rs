@@ -4,12 +4,12 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
-use auvtrack_sim::record::OutputDir;
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 
-use crate::Failure;
+use crate::failure::Failure;
 use crate::figures;
 use crate::table::print_comparison;
 
@@ -21,8 +21,10 @@ pub struct Options {
     pub plots: bool,
     /// Write report.html.
     pub report: bool,
-    /// Replace a foreign output folder.
+    /// Replace another command's or scenario's output folder.
     pub force: bool,
+    /// Write outputs above the disk estimate's limit.
+    pub allow_large: bool,
     /// Print nothing but errors.
     pub quiet: bool,
 }
@@ -81,16 +83,22 @@ pub fn run(
     interrupt: &AtomicBool,
 ) -> Result<u8, Failure> {
     auvtrack_sim::disk::OutputEstimate::of(scenario, options.kinds.len() as u64)
-        .check(options.force)
+        .check(options.allow_large)
         .map_err(Failure::input)?;
-    let out =
-        OutputDir::prepare_for(out_path, &scenario.name, options.force).map_err(Failure::input)?;
+    let owner = Owner::new("run", &scenario.name, source);
+    let out = OutputDir::prepare(out_path, owner, options.force).map_err(Failure::input)?;
     let mut outputs = RunOutputs::start(out, scenario, source).map_err(failed)?;
     let runs = outputs
         .simulate(&options.kinds, options.plots, interrupt)
         .map_err(failed)?;
-    let drawn = if options.plots {
-        let traces = runs.iter().map(plot_trace).collect::<Result<Vec<_>, _>>();
+    // A run that ended before its first sample has nothing to draw (its
+    // end is printed and in the manifest).
+    let drawable: Vec<&ControllerRun> = runs.iter().filter(|r| r.outcome.samples > 0).collect();
+    let drawn = if options.plots && !drawable.is_empty() {
+        let traces = drawable
+            .into_iter()
+            .map(plot_trace)
+            .collect::<Result<Vec<_>, _>>();
         let waypoints = match &scenario.trajectory {
             TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
             _ => Vec::new(),
@@ -103,6 +111,7 @@ pub fn run(
                 &auvtrack_plot::FigureOptions {
                     events: scenario.actuators.events(),
                     waypoints,
+                    steady_after: Some(scenario.metrics.steady_after),
                 },
             )
         })
@@ -119,6 +128,9 @@ pub fn run(
         .map_err(failed)?;
     let target = &sealed.target;
 
+    if let Some(note) = &sealed.note {
+        eprintln!("note: {note}");
+    }
     for r in &runs {
         if r.outcome.end.is_early() {
             eprintln!("{}: run ended early — {}", r.kind.label(), r.outcome.detail);

@@ -12,15 +12,16 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
-use auvtrack_sim::record::OutputDir;
 use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
 use auvtrack_sim::{ControllerKind, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::Failure;
 use crate::cli::{TuneArgs, Tuned};
+use crate::failure::Failure;
 use crate::figures;
+use crate::progress;
 use crate::table::significant;
 
 /// Run `auvtrack tune`.
@@ -66,13 +67,14 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     let out_path = args
         .out
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-tune", scenario.name)));
-    let out = OutputDir::prepare_for(&out_path, &scenario.name, args.flags.force)
-        .map_err(Failure::input)?;
+    let owner = Owner::new("tune", &scenario.name, &args.scenario);
+    let out = OutputDir::prepare(&out_path, owner, args.flags.force).map_err(Failure::input)?;
     let bar = progress_bar(args.budget as u64, args.flags.quiet);
     let started = Instant::now();
     let outcome = tuner
         .run(interrupt, &mut |_, best| {
             bar.inc(1);
+            progress::test_progress();
             bar.set_message(format!(
                 "best J = {} ({} failed, p90 RMSE |e| {} m)",
                 significant(best.objective),
@@ -80,7 +82,13 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
                 significant(best.p90_rmse)
             ));
         })
-        .map_err(Failure::input)?;
+        .map_err(|e| match e {
+            TuneError::Interrupted => Failure {
+                code: 130,
+                message: e.to_string(),
+            },
+            other => Failure::input(other),
+        })?;
     let tuning_seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let validation = if outcome.interrupted {
@@ -117,6 +125,9 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         .finish(&tuner, part, interrupted, &drawn)
         .map_err(failed)?;
     let (target, status) = (&sealed.target, sealed.status);
+    if let Some(note) = &sealed.note {
+        eprintln!("note: {note}");
+    }
     if interrupted {
         eprintln!(
             "interrupted after {evaluations} of {} evaluations: the history and the best so far are written to {}",

@@ -158,7 +158,7 @@ fn an_open_loop_run_is_not_reported_as_a_tracking_run() {
         assert!(metrics[name].is_null(), "{name} = {}", metrics[name]);
     }
     assert!(metrics["max_abs_tau_u"].as_f64().unwrap() > 0.0);
-    assert_eq!(json(&out.join("manifest.json"))["format_version"], 3);
+    assert_eq!(json(&out.join("manifest.json"))["format_version"], 4);
     let figures = out.join("figures");
     let path = std::fs::read_to_string(figures.join("trajectory_3d.svg")).unwrap();
     assert!(path.contains("open loop"), "the run's path is drawn");

@@ -12,7 +12,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::keypath::{Segment, path_text};
+use crate::keypath::{MAX_LIST_LEN, Segment, magnitude_limit, path_text};
 use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
@@ -28,6 +28,9 @@ const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 const MAX_INITIAL_PITCH_DEG: f64 = 80.0;
 /// Most control periods a run may have (duration / step).
 const MAX_SAMPLES: f64 = 1e9;
+/// Longest scenario name \[bytes\]: its output folders' names
+/// (`<name>-mc-shard-K-of-M`) must fit [`crate::folder::MAX_FOLDER_NAME`].
+pub const MAX_NAME_BYTES: usize = crate::folder::MAX_FOLDER_NAME - 32;
 /// Most plant RK4 steps per control period.
 const MAX_SUBSTEPS: u32 = 1000;
 
@@ -36,7 +39,7 @@ impl Scenario {
     /// is run; all problems are collected, each with its key path.
     pub fn validate(&self) -> Result<(), Vec<Problem>> {
         let mut problems = Vec::new();
-        non_finite_numbers(self, &mut problems);
+        unusable_numbers(self, &mut problems);
         if problems.is_empty() {
             self.validate_finite()
         } else {
@@ -63,21 +66,47 @@ impl Scenario {
     }
 }
 
-/// Report every NaN or infinite number with its key path.
-pub(crate) fn non_finite_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
+/// Report every list or table longer than [`MAX_LIST_LEN`], every NaN or
+/// infinite number, and every number above its
+/// magnitude limit ([`crate::keypath::MAX_MAGNITUDE`], [`crate::keypath::MAX_TIME`]
+/// for times), with its key path.
+pub(crate) fn unusable_numbers(scenario: &Scenario, problems: &mut Vec<Problem>) {
     match toml::Value::try_from(scenario) {
-        Ok(value) => non_finite_in_tree(&value, problems),
+        Ok(value) => unusable_numbers_in_tree(&value, problems),
         Err(e) => problems.push(Problem::new("", "?", format!("cannot be represented: {e}"))),
     }
 }
 
-/// [`non_finite_numbers`] of a scenario already held as a TOML tree (a
+fn too_long(steps: &[Segment], len: usize) -> Problem {
+    Problem::new(
+        path_text(steps),
+        format!("{len} entries"),
+        format!("may hold at most {MAX_LIST_LEN} entries"),
+    )
+}
+
+/// [`unusable_numbers`] of a scenario already held as a TOML tree (a
 /// Monte Carlo draw is one, so it is not serialized again).
-pub(crate) fn non_finite_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
+pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
     fn walk(value: &toml::Value, steps: &mut Vec<Segment>, problems: &mut Vec<Problem>) {
         match value {
             toml::Value::Float(x) if !x.is_finite() => {
                 problems.push(Problem::new(path_text(steps), x, "must be a finite number"));
+            }
+            toml::Value::Float(x) => {
+                if let Some(limit) = magnitude_limit(steps).filter(|l| x.abs() > *l) {
+                    problems.push(Problem::new(
+                        path_text(steps),
+                        x,
+                        format!("must be at most {limit:e} in magnitude (auvtrack's limit for every key of this kind)"),
+                    ));
+                }
+            }
+            toml::Value::Table(table) if table.len() > MAX_LIST_LEN => {
+                problems.push(too_long(steps, table.len()));
+            }
+            toml::Value::Array(items) if items.len() > MAX_LIST_LEN => {
+                problems.push(too_long(steps, items.len()));
             }
             toml::Value::Table(table) => {
                 for (k, v) in table {
@@ -486,7 +515,10 @@ fn initial_state_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "initial",
             format!("({}, {}, {})", p[0], p[1], p[2]),
             format!(
-                "the initial position error |e(0)| = {err:.4} m must be strictly inside the barrier kb(0) = controller.barrier.kb0 = {} m (the BLF is undefined outside)",
+                "the initial position error |e(0)| = {err:.4} m to the reference's start p_d(0) = ({}, {}, {}) of [trajectory] must be strictly inside the barrier kb(0) = controller.barrier.kb0 = {} m (the BLF is undefined outside): move `initial` or the trajectory's start, or widen kb0",
+                rp.p[0],
+                rp.p[1],
+                rp.p[2],
                 bound.kb0
             ),
         ));
@@ -631,6 +663,16 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "must be a non-empty folder name without `/`, `\\` or control characters, and not `.` or `..` (the default output folder is runs/<name>)",
         ));
     }
+    if name.len() > MAX_NAME_BYTES {
+        problems.push(Problem::new(
+            "name",
+            format!("{:?}…", name.chars().take(40).collect::<String>()),
+            format!(
+                "is {} bytes long; at most {MAX_NAME_BYTES} bytes fit in the output folders named after it (runs/<name>-mc-shard-K-of-M and their staging folders)",
+                name.len()
+            ),
+        ));
+    }
 }
 
 /// The rule a controller parameter breaks, worded with the scenario's
@@ -638,7 +680,7 @@ fn run_size_rules(s: &Scenario, problems: &mut Vec<Problem>) {
 fn controller_reason(p: &InvalidParameter) -> String {
     match p.rule {
         Rule::ObserverStable { h } => format!(
-            "ω·h = {} × {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable",
+            "ω·h = {} × simulation.step {h} = {:.4} must be < 2, or the forward-Euler RLESO is unstable: lower this bandwidth or `simulation.step`",
             p.value,
             p.value * h
         ),
