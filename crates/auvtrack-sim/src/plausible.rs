@@ -6,7 +6,7 @@
 //! The plausible ranges, per vehicle:
 //!
 //! * **WL-II** (the 5-DOF vehicle of the paper study): |τu| ≤ 2 kN,
-//!   |τq| ≤ 500 N·m, |τr| ≤ 500 N·m, about three times the paper run's
+//!   |τq| ≤ 500 N·m, |τr| ≤ 500 N·m, 1.5 to 2.7 times the paper run's
 //!   largest peaks (735 N, 280 N·m, 338 N·m, the SMC's) and five to eight
 //!   times the `saturation` scenario's limits (400 N, 60 N·m, 80 N·m).
 //! * **REMUS 100**: its inputs are always bounded, by its own propeller and
