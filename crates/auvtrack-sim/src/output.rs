@@ -34,7 +34,7 @@ use crate::{Metrics, MetricsRecorder, Scenario};
 /// a version; 2 records `psi_d` continuous, adds the metric
 /// `max_measured_norm_over_kb` and writes `detail` as structured data; 3
 /// adds the manifest's `scenario_origin` and the `sha256` of every file.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// The explanation written into each output folder.
 pub const README: &str = "README.md";
@@ -193,6 +193,10 @@ pub struct Manifest {
     /// Why the last page (the report) was not written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report_error: Option<String>,
+    /// What the runs did that the user should know of (single runs:
+    /// [`crate::plausible::unbounded_inputs`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 impl Manifest {
@@ -222,6 +226,7 @@ impl Manifest {
             figures_seconds: None,
             figures_error: None,
             report_error: None,
+            warnings: Vec::new(),
         }
     }
 
@@ -412,6 +417,10 @@ impl<'a> RunOutputs<'a> {
         manifest.runs = runs
             .iter()
             .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
+            .collect();
+        manifest.warnings = runs
+            .iter()
+            .flat_map(|r| crate::plausible::unbounded_inputs(self.scenario, r.kind, &r.metrics))
             .collect();
         manifest.files = self.files.clone();
         seal(self.out, manifest.with_figures(figures), last)

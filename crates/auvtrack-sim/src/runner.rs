@@ -58,6 +58,13 @@ impl ControllerKind {
         }
     }
 
+    /// True when the control law uses its observers' estimates D̂: the
+    /// ADRC's only. The SMC runs the same RLESOs and logs D̂, but its law
+    /// does not use them (docs/model.md §14); an open-loop run has none.
+    pub fn uses_observers(self) -> bool {
+        self == Self::Adrc
+    }
+
     /// Display form: `ADRC`, `SMC`, `open loop`.
     pub fn label(self) -> &'static str {
         match self {
@@ -146,7 +153,7 @@ pub fn simulation_on<P: PlantModel, C: Controller>(
     )
     .nominal(scenario.nominal_model().unwrap_or(scenario.model.nominal))
     .substeps(sim.substeps)
-    .pitch_limit_deg(sim.pitch_limit_deg)
+    .pitch_limit(sim.pitch_limit)
     .barrier(scenario.controller.barrier)
     .sensors(&scenario.sensors)
     .actuators(&scenario.actuators)

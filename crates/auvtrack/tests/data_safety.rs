@@ -65,7 +65,7 @@ fn a_rerun_keeps_a_users_note_and_another_commands_folder() {
     let o = run(&[&scenario, "--out", "out"], tmp.path());
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let manifest = json(&tmp.path().join("out/manifest.json"));
-    assert_eq!(manifest["format_version"], 3);
+    assert_eq!(manifest["format_version"], 4);
     for file in manifest["files"].as_array().unwrap() {
         let file = file.as_str().unwrap();
         if file != "manifest.json" {

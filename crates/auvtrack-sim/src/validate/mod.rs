@@ -166,11 +166,12 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             "must be at least 1",
         ));
     }
-    if sim.pitch_limit_deg.is_nan() || sim.pitch_limit_deg <= 0.0 || sim.pitch_limit_deg >= 90.0 {
+    let limit = sim.pitch_limit;
+    if limit.is_nan() || limit <= 0.0 || limit >= core::f64::consts::FRAC_PI_2 {
         problems.push(Problem::new(
-            "simulation.pitch_limit_deg",
-            sim.pitch_limit_deg,
-            "must lie in (0, 90) degrees",
+            "simulation.pitch_limit",
+            format!("{limit} rad ({}°)", limit.to_degrees()),
+            "must lie in (0, π/2) rad, i.e. (0°, 90°) (`pitch_limit_deg` is read into it)",
         ));
     }
     if sim.step > 0.0 && sim.duration > 0.0 && sim.step > sim.duration {
@@ -296,20 +297,18 @@ fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         }
     }
     let d = &s.disturbance;
-    for (name, channel) in [
-        ("u", &d.u),
-        ("v", &d.v),
-        ("w", &d.w),
-        ("q", &d.q),
-        ("r", &d.r),
-    ] {
-        if channel.offset != 0.0 || channel.terms.iter().any(|t| t.amplitude != 0.0) {
-            problems.push(Problem::new(
-                format!("disturbance.{name}"),
-                "non-zero (the paper's when omitted)",
-                "REMUS 100 takes no external forces (its disturbances are the current and the model mismatch): set every channel to zero, e.g. u = { offset = 0.0, terms = [] } … r = { offset = 0.0, terms = [] } under [disturbance]",
-            ));
-        }
+    let forced: Vec<&str> = ["u", "v", "w", "q", "r"]
+        .into_iter()
+        .zip(d.channels())
+        .filter(|(_, c)| c.offset != 0.0 || c.terms.iter().any(|t| t.amplitude != 0.0))
+        .map(|(name, _)| name)
+        .collect();
+    if !forced.is_empty() {
+        problems.push(Problem::new(
+            "disturbance",
+            format!("non-zero in channel {}", forced.join(", ")),
+            "REMUS 100 takes no external forces (its disturbances are the current and the model mismatch): omit [disturbance], which is none for REMUS 100",
+        ));
     }
     if s.model != ModelSection::default() {
         problems.push(Problem::new(
@@ -476,7 +475,7 @@ fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         if value.abs() > TAU {
             let degrees = if value.abs() <= 360.0 {
                 format!(
-                    " (if {value} was meant in degrees, write {:.6})",
+                    " (if {value} was meant in degrees, write {:.6} or \"{value} deg\")",
                     value.to_radians()
                 )
             } else {
