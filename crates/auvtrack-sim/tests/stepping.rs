@@ -157,7 +157,7 @@ fn stepping_to_the_end_is_the_run_bit_for_bit() {
         (
             "paper",
             ControllerKind::Smc,
-            vec![("simulation.pitch_limit_deg", 0.5)],
+            vec![("simulation.pitch_limit", 0.5_f64.to_radians())],
         ),
     ];
     for (i, (name, kind, values)) in cases.iter().enumerate() {
