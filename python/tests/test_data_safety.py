@@ -41,7 +41,7 @@ def test_save_never_deletes_a_users_file_even_with_force(tmp_path):
     import json
 
     manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["format_version"] == 3
+    assert manifest["format_version"] == 4
     assert set(manifest["sha256"]) == set(manifest["files"]) - {"manifest.json"}
 
 
@@ -103,3 +103,11 @@ def test_a_run_too_large_for_memory_raises_memory_error_before_it_starts():
         at.run(huge, controller="adrc", decimation=1)
     with pytest.raises(MemoryError, match="decimation"):
         at.Simulation(huge.with_values({"simulation.decimation": 1}), controller="adrc")
+
+
+def test_numbers_beyond_what_a_key_takes_are_refused_not_saturated():
+    sc = at.Scenario.builtin("paper")
+    with pytest.raises(at.ScenarioError, match="sensors.seed.*whole number from"):
+        sc.with_values({"sensors.seed": 2**64})
+    with pytest.raises(at.ScenarioError, match="controller.gains.k1.*at most 1e6"):
+        sc.with_values({"controller.gains.k1": 2**1000})

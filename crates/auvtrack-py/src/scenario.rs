@@ -283,6 +283,15 @@ impl PyScenario {
                     problems.push(Problem::new(&key, value, "is a whole number"));
                     continue;
                 }
+                // A Python int beyond TOML's 64-bit integers would be saturated.
+                if v.is_instance_of::<PyInt>() && v.extract::<i64>().is_err() {
+                    problems.push(Problem::new(
+                        &key,
+                        v.str()?.to_string(),
+                        "is a whole number from -9223372036854775808 to 9223372036854775807 (a scenario file's integers)",
+                    ));
+                    continue;
+                }
             }
             if let Err(e) = path.set(&mut tree, value) {
                 problems.push(Problem::new(&key, value, e.to_string()));
