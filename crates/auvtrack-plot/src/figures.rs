@@ -11,11 +11,11 @@ use core::f64::consts::PI;
 use auvtrack_core::math::wrap;
 use plotters::style::RGBColor;
 
-use crate::FigureOptions;
 use crate::figure::{
     Band, Figure, LINE_WIDTH, Line, Marker, Panel, Plot, Points, Scale, Shape, SpacePlot,
 };
 use crate::trace::Trace as Run;
+use crate::{FigureOptions, InputLimit};
 
 /// Start of the steady-state window \[s\] without a scenario's
 /// `metrics.steady_after` (the paper's 20 s, docs/model.md §19).
@@ -54,10 +54,10 @@ pub(crate) fn all(runs: &[Run], options: &FigureOptions) -> Vec<Figure> {
         position_errors(runs),
         position_errors_steady(runs, options.steady_after.unwrap_or(STEADY_FROM)),
         velocity_errors(runs),
-        controls(runs),
+        controls(runs, &options.limits),
         disturbances(runs),
         td_outputs(runs),
-        roll_actuators(runs),
+        roll_actuators(runs, &options.limits),
     ]
     .into_iter()
     .flatten()
@@ -711,31 +711,31 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
     type Make = Box<dyn Fn() -> Quantity>;
     let table: [(&str, &str, &str, Make); 7] = [
         (
-            "surge error u − u_d,TD",
+            "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
             "u − u_d,TD [m/s]",
             "u − u_d,TD",
             Box::new(difference("u", "ud_td")),
         ),
         (
-            "pitch-rate error q − q_d,TD",
+            "pitch-rate error to the filtered virtual pitch rate (q − q_d,TD)",
             "q − q_d,TD [rad/s]",
             "q − q_d,TD",
             Box::new(difference("q", "qd_td")),
         ),
         (
-            "yaw-rate error r − r_d,TD",
+            "yaw-rate error to the filtered virtual yaw rate (r − r_d,TD)",
             "r − r_d,TD [rad/s]",
             "r − r_d,TD",
             Box::new(difference("r", "rd_td")),
         ),
         (
-            "virtual pitch error θ − θ*",
+            "pitch error to the virtual pitch angle (θ − θ*)",
             "θ − θ* [deg]",
             "θ − θ*",
             Box::new(in_degrees("theta", "theta_star")),
         ),
         (
-            "virtual yaw error ψe − ψe* (wrapped)",
+            "heading error to the virtual heading error (ψe − ψe*, wrapped)",
             "ψe − ψe* [deg]",
             "ψe − ψe*",
             Box::new(psi_tilde),
@@ -762,7 +762,7 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
     Some(figure(
         "velocity_errors",
         format!(
-            "Velocity errors (x_d,TD: TD output v1 of x_d), virtual-control and attitude errors: {}",
+            "Velocity errors to the virtual controls as the tracking differentiators filter them, and attitude errors to the virtual angles: {}",
             run_names(runs)
         ),
         (1800, height(&rows, 330)),
@@ -770,7 +770,49 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
     ))
 }
 
-fn controls(runs: &[Run]) -> Option<Figure> {
+/// Where `column` has limits: draw them (scaled by `scale` into the
+/// panel's unit) as dashed lines across the plot's time range, and every
+/// run after the first thicker below it, so a trace held at a limit under
+/// another stays visible.
+fn limit_and_outline(plot: &mut Plot, limits: &[InputLimit], column: &str, scale: f64) {
+    let Some(limit) = limits.iter().find(|l| l.column == column) else {
+        return;
+    };
+    for line in plot.lines.iter_mut().filter(|l| l.below) {
+        line.width = LINE_WIDTH + 3;
+    }
+    let (t0, t1) = plot
+        .lines
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| p.0))
+        .filter(|t| t.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(t), b.max(t))
+        });
+    if t0 > t1 {
+        return;
+    }
+    for (i, value) in [limit.lo, limit.hi].into_iter().enumerate() {
+        plot.lines.push(Line {
+            label: if i == 0 {
+                format!(
+                    "limits {} … {}",
+                    short(scale * limit.lo),
+                    short(scale * limit.hi)
+                )
+            } else {
+                String::new()
+            },
+            color: REFERENCE,
+            dashed: true,
+            width: 1,
+            below: true,
+            points: vec![(t0, scale * value), (t1, scale * value)],
+        });
+    }
+}
+
+fn controls(runs: &[Run], limits: &[InputLimit]) -> Option<Figure> {
     const INPUTS: [(&str, &str, &str, &str, &str); 3] = [
         ("surge force τu", "τu [N]", "τu", "tau_u", "tau_u_cmd"),
         ("pitch moment τq", "τq [N·m]", "τq", "tau_q", "tau_q_cmd"),
@@ -788,7 +830,10 @@ fn controls(runs: &[Run]) -> Option<Figure> {
                 } else {
                     title.to_string()
                 };
-                comparison(runs, window, &title, y_label, &traces)
+                comparison(runs, window, &title, y_label, &traces).map(|mut plot| {
+                    limit_and_outline(&mut plot, limits, applied, 1.0);
+                    plot
+                })
             })
         })
         .collect();
@@ -898,7 +943,7 @@ fn td_outputs(runs: &[Run]) -> Option<Figure> {
 
 /// Roll and the fin and propeller states of a vehicle that records them
 /// (`phi`, `p`, `delta_r`, `delta_s`, `n`, with commands `*_cmd` dashed).
-fn roll_actuators(runs: &[Run]) -> Option<Figure> {
+fn roll_actuators(runs: &[Run], limits: &[InputLimit]) -> Option<Figure> {
     const PANELS: [(&str, &str, &str, &str, f64); 5] = [
         ("roll angle φ", "φ [deg]", "phi", "", DEG),
         ("roll rate p", "p [deg/s]", "p", "", DEG),
@@ -922,7 +967,10 @@ fn roll_actuators(runs: &[Run]) -> Option<Figure> {
                     derived(&[command], move |v| scale * v[0]),
                 ));
             }
-            comparison(runs, Window::ALL, title, y_label, &traces)
+            comparison(runs, Window::ALL, title, y_label, &traces).map(|mut plot| {
+                limit_and_outline(&mut plot, limits, name, scale);
+                plot
+            })
         })
         .collect();
     let mut rows = Vec::new();

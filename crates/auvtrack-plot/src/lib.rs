@@ -101,6 +101,21 @@ pub struct FigureOptions {
     /// Start of the steady-state window of `position_errors_steady` \[s\]:
     /// the scenario's `metrics.steady_after`; `None` is the paper's 20 s.
     pub steady_after: Option<f64>,
+    /// Limits of the inputs, drawn as dashed lines on their panels of
+    /// `controls` and `roll_actuators` (whose axes then reach them).
+    pub limits: Vec<InputLimit>,
+}
+
+/// The range an input is held in by its actuator: `[lo, hi]` in the unit
+/// of its CSV column (N, N·m, rad, rpm).
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputLimit {
+    /// The CSV column of the applied input (`tau_u`, `delta_s`, `n`, …).
+    pub column: String,
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
 }
 
 /// [`write_figures`] with [`FigureOptions`].

@@ -3,7 +3,7 @@
 //!
 //! | file (`.png` and `.svg`) | what it shows |
 //! |---|---|
-//! | `tune_convergence` | the best objective so far against the evaluations (logarithmic when it spans decades), and each tuned key's value in the best candidate so far, as a fraction of its range |
+//! | `tune_convergence` | the best objective so far against the evaluations, as steps (logarithmic when it spans decades); the failed runs it is made of (its whole part); and each tuned key's value in the best candidate so far, as a fraction of its range |
 
 use std::path::{Path, PathBuf};
 
@@ -39,7 +39,6 @@ pub fn write_tuning_figure(
         });
     }
     crate::render::prepare_dir(dir)?;
-    let evaluation = |i: usize| (i + 1) as f64;
     let mut objective = Plot::time_series(
         "Best objective so far (failures + C/(1 + C))".to_string(),
         "objective J [-]".to_string(),
@@ -58,11 +57,23 @@ pub fn write_tuning_figure(
         dashed: false,
         width: LINE_WIDTH,
         below: false,
-        points: best
-            .iter()
-            .enumerate()
-            .map(|(i, &j)| (evaluation(i), j))
-            .collect(),
+        points: steps(best),
+    });
+    // J = failures + C/(1 + C) with C/(1 + C) < 1: its whole part counts
+    // the best candidate's failed runs.
+    let mut failures = Plot::time_series(
+        "Failed runs of the best candidate so far (the whole part of J)".to_string(),
+        "failed runs [-]".to_string(),
+    );
+    failures.x_label = "evaluations".to_string();
+    let failed: Vec<f64> = best.iter().map(|j| j.floor()).collect();
+    failures.lines.push(Line {
+        label: "failed runs".to_string(),
+        color: palette(1).0,
+        dashed: false,
+        width: LINE_WIDTH,
+        below: false,
+        points: steps(&failed),
     });
     let mut keys = Plot::time_series(
         "Tuned values of the best candidate so far".to_string(),
@@ -76,21 +87,30 @@ pub fn write_tuning_figure(
             dashed: k >= 8,
             width: LINE_WIDTH,
             below: false,
-            points: path
-                .fraction
-                .iter()
-                .enumerate()
-                .map(|(i, &f)| (evaluation(i), f))
-                .collect(),
+            points: steps(&path.fraction),
         });
     }
     let figures = [figure(
         TUNE_FIGURE_NAME,
         format!("Tuning convergence — {title}"),
-        (1600, 1100),
-        vec![vec![objective], vec![keys]],
+        (1600, 1400),
+        vec![vec![objective], vec![failures], vec![keys]],
     )];
     crate::render::write_all(dir, &figures)
+}
+
+/// A best-so-far series drawn as steps over evaluations 1, 2, …: each value
+/// holds until the evaluation that changes it.
+fn steps(values: &[f64]) -> Vec<(f64, f64)> {
+    let mut points = Vec::with_capacity(2 * values.len());
+    for (i, &v) in values.iter().enumerate() {
+        let x = (i + 1) as f64;
+        if let Some(&(_, previous)) = points.last() {
+            points.push((x, previous));
+        }
+        points.push((x, v));
+    }
+    points
 }
 
 /// Distinct colours for up to eight keys (then repeated, dashed).
@@ -112,6 +132,15 @@ fn key_color(k: usize) -> plotters::style::RGBColor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn best_so_far_is_drawn_as_steps() {
+        assert_eq!(
+            steps(&[3.0, 1.0, 1.0]),
+            vec![(1.0, 3.0), (2.0, 3.0), (2.0, 1.0), (3.0, 1.0), (3.0, 1.0)]
+        );
+        assert!(steps(&[]).is_empty());
+    }
 
     #[test]
     fn writes_png_and_svg_with_every_key() {

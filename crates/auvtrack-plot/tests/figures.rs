@@ -242,6 +242,7 @@ fn an_early_end_and_the_events_are_marked_on_every_time_axis() {
         ],
         waypoints: Vec::new(),
         steady_after: None,
+        limits: Vec::new(),
     };
     let dir = TempDir::new("early-end");
     write_figures_with(&dir.0, &runs, &options).expect("figures written");
@@ -269,6 +270,7 @@ fn waypoints_are_drawn_and_the_top_view_is_north_up() {
         events: Vec::new(),
         waypoints: vec![[0.0, 0.0, 0.0], [10.0, 5.0, 2.0], [20.0, -5.0, 4.0]],
         steady_after: None,
+        limits: Vec::new(),
     };
     let dir = TempDir::new("waypoints");
     write_figures_with(&dir.0, &[labelled("ADRC", adrc)], &options).expect("figures written");
@@ -340,5 +342,30 @@ fn the_steady_window_follows_the_scenarios_metric_window() {
     assert!(
         text.contains("t ≥ 30 s"),
         "the window starts at steady_after"
+    );
+}
+
+#[test]
+fn the_controls_draw_the_actuator_limits_and_keep_a_held_trace_visible() {
+    let (adrc, smc) = paper_runs();
+    let options = FigureOptions {
+        limits: vec![auvtrack_plot::InputLimit {
+            column: "tau_q".to_string(),
+            lo: -60.0,
+            hi: 60.0,
+        }],
+        ..FigureOptions::default()
+    };
+    let dir = TempDir::new("limits");
+    write_figures_with(
+        &dir.0,
+        &[labelled("ADRC", adrc), labelled("SMC", smc)],
+        &options,
+    )
+    .expect("figures written");
+    let text = svg(&dir.0, "controls");
+    assert!(
+        text.contains("limits -60 … 60"),
+        "the limit is drawn and named"
     );
 }

@@ -111,11 +111,11 @@ fn a_paper_shaped_run_gets_every_panel() {
     for expected in [
         "body-frame error xe with ±kb(t)",
         "barrier ratio |e|/kb(t)",
-        "surge error u − u_d,TD",
-        "virtual yaw error ψe − ψe* (wrapped)",
+        "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
+        "heading error to the virtual heading error (ψe − ψe*, wrapped)",
         "yaw moment τr: applied, commanded dashed",
         "pitch: D (solid) and RLESO D̂ (dashed)",
-        "estimation error D̂r − Dr",
+        "estimation error |D̂r − Dr| (log scale)",
         "TD v1 (dashed) against q_d",
         "TD v2 ≈ dr_d/dt",
     ] {
@@ -155,9 +155,9 @@ fn a_run_without_barrier_observer_or_td_columns_gets_the_panels_it_can_fill() {
     assert!(t.iter().any(|x| x == "x − xd (earth frame)"), "{t:?}");
     for absent in [
         "barrier ratio |e|/kb(t)",
-        "estimation error D̂u − Du",
+        "estimation error |D̂u − Du| (log scale)",
         "TD v2 ≈ du_d/dt",
-        "surge error u − u_d,TD",
+        "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
     ] {
         assert!(
             !t.iter().any(|x| x == absent),

@@ -29,6 +29,26 @@ const INPUTS: [(&str, &str, &str); 3] = [
     ("tau_r", "τr", "N·m"),
 ];
 
+/// The ranges the scenario's actuators hold the applied inputs in, as
+/// `(CSV column, lo, hi)` in the column's unit: the `[actuators]`
+/// magnitude limits of WL-II where set, the fin and propeller limits of
+/// REMUS 100 (docs/remus100.md §6: δr, δs ±15°, n ±1525 rpm) always.
+pub fn input_limits(scenario: &Scenario) -> Vec<(&'static str, f64, f64)> {
+    use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
+    match scenario.vehicle.kind {
+        VehicleKind::Wl2 => INPUTS
+            .iter()
+            .zip(scenario.actuators.limits())
+            .filter_map(|((column, _, _), limit)| limit.map(|l| (*column, -l, l)))
+            .collect(),
+        VehicleKind::Remus100 => vec![
+            ("delta_r", -DELTA_MAX, DELTA_MAX),
+            ("delta_s", -DELTA_MAX, DELTA_MAX),
+            ("n", -N_MAX, N_MAX),
+        ],
+    }
+}
+
 /// The warnings of one run of `kind`: for each input without a magnitude
 /// limit whose peak |τ| exceeds the vehicle's plausible range, a sentence
 /// with the controller, the peak, the range and the key that would bound it.

@@ -46,11 +46,13 @@ fn steady_allocations(name: &str, kind: ControllerKind) -> u64 {
     let mut metrics = MetricsRecorder::for_scenario(&scenario);
     let mut sim = scenario_simulation(&scenario, Some(kind)).unwrap();
     sim.start(&mut [&mut metrics]).unwrap();
-    sim.step(StepInput::Controller, &mut [&mut metrics]).unwrap();
+    sim.step(StepInput::Controller, &mut [&mut metrics])
+        .unwrap();
     ALLOCATIONS.store(0, Ordering::Relaxed);
     COUNTING.store(true, Ordering::Relaxed);
     while !sim.is_done() {
-        sim.step(StepInput::Controller, &mut [&mut metrics]).unwrap();
+        sim.step(StepInput::Controller, &mut [&mut metrics])
+            .unwrap();
     }
     COUNTING.store(false, Ordering::Relaxed);
     let n = ALLOCATIONS.load(Ordering::Relaxed);

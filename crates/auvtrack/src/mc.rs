@@ -34,15 +34,39 @@ use crate::table::{label, significant};
 /// Default output folder: `runs/<scenario name>` + this.
 const DEFAULT_SUFFIX: &str = "-mc";
 
-/// The metrics drawn in `mc_metrics` and printed, with a dashed guide value.
-const KEY_METRICS: [(&str, Option<(&str, f64)>); 6] = [
-    ("rmse_norm", None),
-    ("max_norm_over_kb", Some(("bound |e| = kb", 1.0))),
-    ("iabs_tau_q", None),
-    ("iabs_tau_r", None),
-    ("max_abs_tau_q", None),
-    ("max_abs_tau_r", None),
-];
+/// A metric drawn in `mc_metrics` and printed, with a dashed guide value.
+type KeyMetric = (&'static str, Option<(&'static str, f64)>);
+
+/// The metrics drawn in `mc_metrics` and printed: the tracking error, the
+/// barrier ratio, the effort in pitch and yaw, and per input either its
+/// peak or, where an actuator limit holds it (a peak there would only show
+/// the limit), the time it spent at the limit.
+fn key_metrics(scenario: &Scenario) -> Vec<KeyMetric> {
+    let limits = scenario.actuators.limits();
+    let mut metrics: Vec<KeyMetric> = vec![
+        ("rmse_norm", None),
+        ("max_norm_over_kb", Some(("bound |e| = kb", 1.0))),
+        ("iabs_tau_q", None),
+        ("iabs_tau_r", None),
+    ];
+    for (i, (peak, saturated)) in [
+        ("max_abs_tau_q", "sat_time_tau_q"),
+        ("max_abs_tau_r", "sat_time_tau_r"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        metrics.push((
+            if limits[i + 1].is_some() {
+                saturated
+            } else {
+                peak
+            },
+            None,
+        ));
+    }
+    metrics
+}
 
 /// Run `auvtrack mc`.
 pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
@@ -238,11 +262,12 @@ fn figures(
     records: &[RunRecord],
     envelope: &montecarlo::Envelope,
 ) -> Result<Vec<PathBuf>, auvtrack_plot::PlotError> {
-    let captions: Vec<String> = KEY_METRICS
+    let key = key_metrics(campaign.base());
+    let captions: Vec<String> = key
         .iter()
         .map(|(name, _)| format!("{} ({name})", label(name)))
         .collect();
-    let panels: Vec<auvtrack_plot::MetricPanel<'_>> = KEY_METRICS
+    let panels: Vec<auvtrack_plot::MetricPanel<'_>> = key
         .iter()
         .zip(&captions)
         .map(|((name, guide), caption)| auvtrack_plot::MetricPanel {
@@ -260,7 +285,7 @@ fn figures(
                 .map(|r| &r.controllers[c])
                 .filter(|p| p.end == EndReason::Finished)
                 .collect();
-            let metrics = KEY_METRICS
+            let metrics = key
                 .iter()
                 .map(|(name, _)| {
                     metric_index(name).map_or_else(Vec::new, |m| {
@@ -325,7 +350,8 @@ fn print_summary(
         sim.duration,
         sim.step,
     );
-    let col = KEY_METRICS
+    let key = key_metrics(campaign.base());
+    let col = key
         .iter()
         .map(|(n, _)| label(n).chars().count())
         .max()
@@ -377,7 +403,7 @@ fn print_summary(
     }
     println!("{line}");
     println!("median [p5, p95] over the finished runs:");
-    for (name, _) in KEY_METRICS {
+    for &(name, _) in &key {
         let mut line = pad(label(name));
         for (_, c) in &summary.controllers.0 {
             let cell = c.metrics.get(name).map_or("—".to_string(), |s| {
@@ -387,7 +413,7 @@ fn print_summary(
         }
         println!("{line}");
     }
-    let wins: Vec<String> = KEY_METRICS
+    let wins: Vec<String> = key
         .iter()
         .filter_map(|(name, _)| {
             summary

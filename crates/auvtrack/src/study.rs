@@ -48,6 +48,18 @@ fn failed(e: WriteError) -> Failure {
 /// they show its path and inputs only.
 const REFERENCE_COLUMNS: [&str; 9] = ["xd", "yd", "zd", "theta_d", "psi_d", "xe", "ye", "ze", "kb"];
 
+/// The input limits of the scenario ([`auvtrack_sim::plausible::input_limits`]) for the figures.
+fn input_limits(scenario: &Scenario) -> Vec<auvtrack_plot::InputLimit> {
+    auvtrack_sim::plausible::input_limits(scenario)
+        .into_iter()
+        .map(|(column, lo, hi)| auvtrack_plot::InputLimit {
+            column: column.to_string(),
+            lo,
+            hi,
+        })
+        .collect()
+}
+
 /// The recorded run as the figures' named columns (the CSV's; an open-loop
 /// run's without [`REFERENCE_COLUMNS`]), marked with its early end.
 fn plot_trace(run: &ControllerRun) -> Result<auvtrack_plot::Trace, auvtrack_plot::PlotError> {
@@ -112,6 +124,7 @@ pub fn run(
                     events: scenario.actuators.events(),
                     waypoints,
                     steady_after: Some(scenario.metrics.steady_after),
+                    limits: input_limits(scenario),
                 },
             )
         })

@@ -103,6 +103,8 @@ struct Panel {
     guides: Vec<Guide>,
     /// Draw ±kb(t) of each folder.
     band: bool,
+    /// Logarithmic y axis.
+    log: bool,
 }
 
 impl Panel {
@@ -116,6 +118,15 @@ impl Panel {
                 .collect(),
             guides: Vec::new(),
             band: false,
+            log: false,
+        }
+    }
+
+    /// A panel on a logarithmic y axis (magnitudes spanning decades).
+    fn log(title: &str, y: &str, traces: Vec<(&str, Derive, bool)>) -> Self {
+        Self {
+            log: true,
+            ..Self::new(title, y, traces)
         }
     }
 }
@@ -150,6 +161,12 @@ macro_rules! col {
 macro_rules! diff {
     ($a:literal, $b:literal) => {
         (|tr: &Trace| map2(tr, $a, $b, |x, y| x - y)) as Derive
+    };
+}
+
+macro_rules! abs_diff {
+    ($a:literal, $b:literal) => {
+        (|tr: &Trace| map2(tr, $a, $b, |x, y| (x - y).abs())) as Derive
     };
 }
 
@@ -218,22 +235,22 @@ fn sections(
 
     let velocity = vec![
         Panel::new(
-            "surge error u − u_d,TD",
+            "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
             "u − u_d,TD [m/s]",
             vec![("", diff!("u", "ud_td"), false)],
         ),
         Panel::new(
-            "pitch-rate error q − q_d,TD",
+            "pitch-rate error to the filtered virtual pitch rate (q − q_d,TD)",
             "q − q_d,TD [rad/s]",
             vec![("", diff!("q", "qd_td"), false)],
         ),
         Panel::new(
-            "yaw-rate error r − r_d,TD",
+            "yaw-rate error to the filtered virtual yaw rate (r − r_d,TD)",
             "r − r_d,TD [rad/s]",
             vec![("", diff!("r", "rd_td"), false)],
         ),
         Panel::new(
-            "virtual pitch error θ − θ*",
+            "pitch error to the virtual pitch angle (θ − θ*)",
             "θ − θ* [deg]",
             vec![(
                 "",
@@ -242,7 +259,7 @@ fn sections(
             )],
         ),
         Panel::new(
-            "virtual yaw error ψe − ψe* (wrapped)",
+            "heading error to the virtual heading error (ψe − ψe*, wrapped)",
             "ψe − ψe* [deg]",
             vec![("", psi_tilde, false)],
         ),
@@ -331,30 +348,30 @@ fn sections(
             "Dr [rad/s²]",
             vec![(" D", col!("Dr"), false), (" D̂", col!("Dr_hat"), true)],
         ),
-        Panel::new(
-            "estimation error D̂u − Du",
-            "D̂u − Du [m/s²]",
-            vec![("", diff!("Du_hat", "Du"), false)],
+        Panel::log(
+            "estimation error |D̂u − Du| (log scale)",
+            "|D̂u − Du| [m/s²]",
+            vec![("", abs_diff!("Du_hat", "Du"), false)],
         ),
-        Panel::new(
-            "estimation error D̂v − Dv",
-            "D̂v − Dv [m/s²]",
-            vec![("", diff!("Dv_hat", "Dv"), false)],
+        Panel::log(
+            "estimation error |D̂v − Dv| (log scale)",
+            "|D̂v − Dv| [m/s²]",
+            vec![("", abs_diff!("Dv_hat", "Dv"), false)],
         ),
-        Panel::new(
-            "estimation error D̂w − Dw",
-            "D̂w − Dw [m/s²]",
-            vec![("", diff!("Dw_hat", "Dw"), false)],
+        Panel::log(
+            "estimation error |D̂w − Dw| (log scale)",
+            "|D̂w − Dw| [m/s²]",
+            vec![("", abs_diff!("Dw_hat", "Dw"), false)],
         ),
-        Panel::new(
-            "estimation error D̂q − Dq",
-            "D̂q − Dq [rad/s²]",
-            vec![("", diff!("Dq_hat", "Dq"), false)],
+        Panel::log(
+            "estimation error |D̂q − Dq| (log scale)",
+            "|D̂q − Dq| [rad/s²]",
+            vec![("", abs_diff!("Dq_hat", "Dq"), false)],
         ),
-        Panel::new(
-            "estimation error D̂r − Dr",
-            "D̂r − Dr [rad/s²]",
-            vec![("", diff!("Dr_hat", "Dr"), false)],
+        Panel::log(
+            "estimation error |D̂r − Dr| (log scale)",
+            "|D̂r − Dr| [rad/s²]",
+            vec![("", abs_diff!("Dr_hat", "Dr"), false)],
         ),
     ];
 
@@ -573,7 +590,8 @@ pub(crate) fn content(
         let mut body = String::new();
         for panel in panels {
             let mut series = Vec::new();
-            for (i, r) in runs.iter().enumerate() {
+            // The first run drawn last, on top (as in the figures).
+            for (i, r) in runs.iter().enumerate().rev() {
                 for (suffix, derive, dash) in &panel.traces {
                     if let Some(values) = derive(r.trace) {
                         series.push(Series {
@@ -625,7 +643,7 @@ pub(crate) fn content(
                     axis: axis_index,
                     series,
                     guides: panel.guides,
-                    log: false,
+                    log: panel.log,
                 },
             );
         }
