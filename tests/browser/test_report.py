@@ -233,6 +233,8 @@ def check_metrics(page, folder, runs):
     table = {(int(r), m): (v, t) for r, m, v, t in cells}
     for index, controller in runs:
         for name, value in metrics[controller].items():
+            if value is None and (index, name) not in table:
+                continue  # a metric no run of the page has a value of is left out
             raw, text = table[(index, name)]
             if isinstance(value, bool):
                 assert raw == str(value).lower() and text == ("yes" if value else "no"), name

@@ -796,10 +796,13 @@ pub(crate) fn metrics_table(runs: &[Run<'_>], facts: &[Facts]) -> String {
     names.extend(extra);
     let first = facts.first().cloned().unwrap_or_default();
     for name in names {
-        if !runs
-            .iter()
-            .any(|r| r.metrics.is_some_and(|m| m.contains_key(name)))
-        {
+        // A metric no run has a value of (e.g. the tracking metrics of an
+        // open-loop run, which has no reference) is left out.
+        if !runs.iter().any(|r| {
+            r.metrics
+                .and_then(|m| m.get(name))
+                .is_some_and(|v| !v.is_null())
+        }) {
             continue;
         }
         let _ = write!(
