@@ -236,3 +236,8 @@ def test_help_teaches():
     for obj in [at.run, at.mc, at.merge_mc, at.Scenario, at.Scenario.with_values, at.RunResult.save, at.McResult]:
         assert obj.__doc__ and len(obj.__doc__) > 40, obj
     assert "decimation" in at.run.__doc__ and "KeyboardInterrupt" in at.run.__doc__
+
+
+def test_an_unknown_key_in_with_values_gets_did_you_mean():
+    with pytest.raises(at.ScenarioError, match="did you mean `k1`"):
+        at.Scenario.builtin("paper").with_values({"controller.gains.kk1": 1.0})

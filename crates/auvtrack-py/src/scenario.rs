@@ -320,11 +320,13 @@ impl PyScenario {
             };
             scenario_error(auvtrack_sim::ScenarioError::Invalid {
                 origin: origin.clone(),
-                problems: vec![Problem::new(
-                    key,
-                    value,
-                    format!("is not a scenario key: {}", e.message().trim_end()),
-                )],
+                problems: vec![Problem::new(key, value, {
+                    let message = e.message().trim_end();
+                    match auvtrack_sim::error::did_you_mean(message) {
+                        Some(hint) => format!("is not a scenario key: {message}; {hint}"),
+                        None => format!("is not a scenario key: {message}"),
+                    }
+                })],
             })
         })?;
         inner.validate().map_err(|problems| {

@@ -200,7 +200,7 @@ fn suggestion(name: &str, builtins: &[String]) -> String {
 /// For serde's "unknown field `x`, expected one of `a`, `b`" message: the
 /// closest expected name; likewise for "unknown variant `x`, expected …"
 /// (a misspelt `kind`).
-pub(crate) fn did_you_mean(message: &str) -> Option<String> {
+pub fn did_you_mean(message: &str) -> Option<String> {
     let (rest, what) = if let Some(rest) = message.strip_prefix("unknown field `") {
         (rest, "valid keys here")
     } else {

@@ -324,7 +324,9 @@ impl Tuner {
                         "holds {}, not a number",
                         crate::montecarlo::value_kind(other)
                     )),
-                    Ok(None) => Err("is not a scenario key (or has no value to start from)".into()),
+                    Ok(None) => Err(crate::validate::unknown_key(&tree, &path).unwrap_or_else(
+                        || "is not a scenario key (or has no value to start from)".into(),
+                    )),
                     Err(e) => Err(e.to_string()),
                 });
             let value = match value {

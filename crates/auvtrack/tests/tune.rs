@@ -126,10 +126,14 @@ fn same_seed_and_budget_give_identical_files_on_any_jobs() {
 fn bad_requests_are_input_errors_naming_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let file = scenario(tmp.path());
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (
             &["--param", "controller.gains.k9=0.1..1"],
             "controller.gains.k9",
+        ),
+        (
+            &["--param", "controller.gains.kk1=0.1..1"],
+            "did you mean `k1`?",
         ),
         (&["--param", "controller.gains.k1=1..0.5"], "LO < HI"),
         (&["--param", "controller.gains.k1=-1..1"], "invalid values"),

@@ -148,7 +148,7 @@ fn entry(
 /// Why `path`, absent from the serialized base scenario `tree`, is no
 /// scenario key at all (`controller.gains.k9`), with the closest valid key;
 /// `None` for an optional key left out (`controller.td.h0`).
-fn unknown_key(tree: &toml::Value, path: &KeyPath) -> Option<String> {
+pub(crate) fn unknown_key(tree: &toml::Value, path: &KeyPath) -> Option<String> {
     let mut tree = tree.clone();
     path.set(&mut tree, 1.0).ok()?;
     let err = Scenario::deserialize(tree).err()?;

@@ -18,7 +18,7 @@ use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
 
 pub use campaign::Parameter;
-pub(crate) use campaign::{campaign, read_back};
+pub(crate) use campaign::{campaign, read_back, unknown_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
 const SPEED_SAMPLES: u32 = 2000;
