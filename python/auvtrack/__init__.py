@@ -36,6 +36,7 @@ from __future__ import annotations
 import copyreg as _copyreg
 
 from ._core import (
+    BuiltinController,
     McResult,
     Reference,
     Remus100,
@@ -53,6 +54,7 @@ from ._core import (
 )
 
 __all__ = [
+    "BuiltinController",
     "McResult",
     "Reference",
     "Remus100",

@@ -203,6 +203,29 @@ class McResult:
     def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
         """Write the output folder `auvtrack mc --no-plots` writes."""
 
+class BuiltinController:
+    """A built-in control law of a scenario as a controller object:
+    `BuiltinController("adrc" | "smc", scenario)` with the `step`, `observe`
+    and `telemetry` of a controller of your own, to wrap, modify or run
+    beside one. Run by `run(scenario, controller=...)` it computes the
+    built-in run's commands; it cannot stop a run when the barrier is lost.
+
+    Parameters
+    ----------
+    kind : str
+        "adrc" or "smc".
+    scenario : Scenario or str or os.PathLike
+        Its gains, barrier, observers and nominal model are the law's.
+    """
+    def __init__(self, kind: str, scenario: Union[Scenario, str, "os.PathLike[str]"]) -> None: ...
+    def step(self, t: float, measured: FloatArray, reference: Reference) -> Tuple[float, float, float]:
+        """The command (tau_u, tau_q, tau_r) [N, N m, N m] at t [s] for the
+        measured state (CSV state order) and the reference."""
+    def observe(self, applied: Tuple[float, float, float]) -> None:
+        """Advance the observers with the applied (tau_u, tau_q, tau_r) [N, N m, N m]."""
+    def telemetry(self) -> Dict[str, float]:
+        """The law's channels of its last step by name (Du_hat …, ud …, theta_star …)."""
+
 class Simulation:
     """A scenario's simulation stepped one control period at a time (the
     plant, sensors, actuators and metrics of `run`). Ready at construction,

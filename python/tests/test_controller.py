@@ -259,3 +259,20 @@ def test_remus100_measures_its_twelve_rigid_body_states():
     assert seen["m"].shape == (12,)
     assert list(seen["m"]) == [r[n][0] for n in names]
     assert r.end == "finished" and "tau_u_cmd" in r.columns
+
+
+def test_the_builtin_laws_as_python_controllers_give_the_builtin_runs():
+    sc = at.Scenario.builtin("paper").with_values(
+        {"simulation.duration": 30.0, "metrics.steady_after": 10.0}
+    )
+    for kind in ("adrc", "smc"):
+        builtin = at.run(sc, controller=kind)
+        wrapped = at.run(sc, controller=at.BuiltinController(kind, sc))
+        for name in ("x", "y", "z", "theta", "psi", "u", "tau_u", "tau_q", "tau_r", "Du_hat", "theta_star"):
+            assert np.array_equal(builtin[name], wrapped[name]), f"{kind} {name}"
+        assert wrapped.metrics["rmse_norm"] == builtin.metrics["rmse_norm"]
+    with pytest.raises(ValueError, match="adrc"):
+        at.BuiltinController("lqr", sc)
+    law = at.BuiltinController("adrc", sc)
+    with pytest.raises(ValueError, match="10"):
+        law.step(0.0, np.zeros(3), at.Simulation(sc).reference)

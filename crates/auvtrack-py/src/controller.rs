@@ -193,6 +193,18 @@ impl MeasuredVector {
         self.map.len()
     }
 
+    /// The ten-state projection of a vector of this vehicle (the inverse
+    /// of [`Self::fill`] on the measured states).
+    pub fn project(&self, values: &[f64]) -> State {
+        let mut state = [0.0; 10];
+        for (value, m) in values.iter().zip(&self.map) {
+            if let Some(i) = m {
+                state[*i] = *value;
+            }
+        }
+        State::from_array(state)
+    }
+
     /// Write into `out` the measurement `measured` (of the ten-state
     /// projection), the other entries from the true `full` state.
     pub fn fill(&self, out: &mut [f64], measured: &State, full: &[f64]) {

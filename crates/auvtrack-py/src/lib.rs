@@ -15,6 +15,7 @@
 //! not a default workspace member, so `cargo test` needs no Python.
 
 mod blocks;
+mod builtin;
 mod controller;
 mod guard;
 mod mc;
@@ -54,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyReference>()?;
     m.add_class::<mc::McResult>()?;
     m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<builtin::PyBuiltinController>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
     m.add_class::<remus::PyRemus100>()?;
