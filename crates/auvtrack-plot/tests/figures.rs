@@ -369,3 +369,28 @@ fn the_controls_draw_the_actuator_limits_and_keep_a_held_trace_visible() {
         "the limit is drawn and named"
     );
 }
+
+#[test]
+fn the_axes_follow_the_simulated_data_not_a_far_waypoint() {
+    let (adrc, _) = paper_runs();
+    let options = FigureOptions {
+        waypoints: vec![[0.0, 0.0, 0.0], [-9.0e5, 0.0, 0.0]],
+        ..FigureOptions::default()
+    };
+    let dir = TempDir::new("far-waypoint");
+    write_figures_with(&dir.0, &[labelled("ADRC", adrc)], &options).expect("figures written");
+    for name in ["trajectory_3d", "trajectory_xy", "trajectory_xz"] {
+        let text = svg(&dir.0, name);
+        // No tick label of five or more digits: the paths span tens of metres.
+        let big_label = text.split('>').any(|chunk| {
+            let label = chunk
+                .split('<')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .trim_start_matches('-');
+            label.len() >= 5 && label.chars().all(|c| c.is_ascii_digit())
+        });
+        assert!(!big_label, "{name}: an axis reaches the far waypoint");
+    }
+}

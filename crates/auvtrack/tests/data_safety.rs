@@ -423,3 +423,66 @@ fn long_lists_huge_numbers_and_unwritable_names_are_refused_by_validate() {
     assert!(err.contains("`name`") || err.contains("name"), "{err}");
     assert!(err.contains("bytes"), "{err}");
 }
+
+#[test]
+fn a_non_finite_metric_in_a_finished_row_is_refused_even_with_consistent_hashes() {
+    let tmp = tempfile::tempdir().unwrap();
+    shards(tmp.path());
+    let runs = tmp.path().join("b/runs.csv");
+    let text = fs::read_to_string(&runs).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let header: Vec<String> = lines[0].split(',').map(String::from).collect();
+    let rmse = header.iter().position(|h| h == "rmse_norm").unwrap();
+    let mut fields: Vec<String> = lines[1].split(',').map(String::from).collect();
+    assert!(lines[1].contains(",finished,"), "{}", lines[1]);
+    fields[rmse] = "inf".into();
+    lines[1] = fields.join(",");
+    fs::write(&runs, lines.join("\n") + "\n").unwrap();
+    // Someone who also rewrites the recorded hash.
+    let sum = Command::new("sha256sum").arg(&runs).output().unwrap();
+    let sum = String::from_utf8_lossy(&sum.stdout)
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_string();
+    let manifest_path = tmp.path().join("b/manifest.json");
+    let mut manifest = json(&manifest_path);
+    manifest["sha256"]["runs.csv"] = serde_json::Value::String(sum);
+    fs::write(&manifest_path, manifest.to_string()).unwrap();
+    let o = auvtrack(
+        &[
+            "mc",
+            "merge",
+            "--out",
+            "m",
+            "a",
+            "b",
+            "--no-plots",
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    let err = refused(&o);
+    assert!(
+        err.contains("rmse_norm") && err.contains("not finite in a finished run"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_early_end_at_t_0_exits_1_and_names_no_staging_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    fs::write(
+        tmp.path().join("t0.toml"),
+        "name = \"t0\"\n[simulation]\npitch_limit_deg = 10.0\n[initial]\ntheta = 0.5\n",
+    )
+    .unwrap();
+    let o = auvtrack(&["run", "t0.toml", "--quiet"], tmp.path());
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("t = 0.00 s") && !err.contains(".partial-"),
+        "{err}"
+    );
+    assert!(tmp.path().join("runs/t0/manifest.json").exists());
+}
