@@ -264,6 +264,24 @@ impl<C: Controller> ScenarioSimulation<C> {
         }
     }
 
+    /// The same simulation without an end at the duration
+    /// ([`Simulation::open_ended`]).
+    pub fn open_ended(self) -> Self {
+        match self {
+            Self::Wl2(s) => Self::Wl2(s.open_ended()),
+            Self::Remus100(s) => Self::Remus100(s.open_ended()),
+        }
+    }
+
+    /// The REMUS 100 plant, to command its actuators between two periods
+    /// ([`Remus100Plant::hold`]); `None` for WL-II.
+    pub fn remus100_plant_mut(&mut self) -> Option<&mut Remus100Plant> {
+        match self {
+            Self::Wl2(_) => None,
+            Self::Remus100(s) => Some(s.plant_mut()),
+        }
+    }
+
     /// [`Simulation::run`].
     pub fn run(
         &mut self,

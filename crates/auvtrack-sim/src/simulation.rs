@@ -338,6 +338,17 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         }
     }
 
+    /// Never end at the duration: the run goes on past its last sample
+    /// until a stop rule ends it or the caller finishes it (a co-simulation
+    /// master stepping past the scenario's duration). [`Self::run`] of an
+    /// open-ended simulation needs an `interrupt` to end.
+    pub fn open_ended(self) -> Self {
+        Self {
+            last_sample: u64::MAX,
+            ..self
+        }
+    }
+
     /// The controller's command is never applied: [`Self::step`] needs a
     /// [`StepInput::Command`] for every period (a simulation driven by an
     /// external controller; the controller only supplies its channels).
@@ -351,6 +362,12 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
     /// The controller (after a run: in its final state).
     pub fn controller(&self) -> &C {
         &self.closed_loop.controller
+    }
+
+    /// The plant, to change its inputs between two periods (e.g.
+    /// [`auvtrack_core::remus100::Remus100Plant::hold`]).
+    pub fn plant_mut(&mut self) -> &mut P {
+        &mut self.closed_loop.plant
     }
 
     /// Whether every period needs the caller's command ([`Self::caller_commands`]).
@@ -650,7 +667,8 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         self.closed_loop.h()
     }
 
-    /// Index of the run's last sample (duration / h).
+    /// Index of the run's last sample (duration / h; `u64::MAX` when
+    /// [`Self::open_ended`]).
     pub fn last_sample(&self) -> u64 {
         self.last_sample
     }

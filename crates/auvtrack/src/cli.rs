@@ -55,6 +55,24 @@ pub(crate) enum Command {
     },
     /// Tune numeric scenario keys (gains, guidance options) with CMA-ES to minimise a campaign objective on common random numbers; validates on fresh draws.
     Tune(Box<TuneArgs>),
+    /// Write an FMI 2.0 co-simulation FMU of a scenario: its closed loop, its controller or its plant (docs/fmu.md).
+    Fmu {
+        /// Scenario file path or built-in name (see `auvtrack scenario list`).
+        #[arg(default_value = "paper")]
+        scenario: String,
+        /// Which part of the closed loop the FMU is.
+        #[arg(long, value_enum)]
+        part: FmuPart,
+        /// The controller of the closed-loop and controller parts.
+        #[arg(long, value_enum, default_value_t = Law::Adrc)]
+        controller: Law,
+        /// The .fmu file to write (replaced if it exists).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Check a scenario file without running it.
     Validate {
         /// Scenario file path or built-in name.
@@ -97,6 +115,47 @@ pub(crate) enum ScenarioAction {
         /// Built-in name.
         name: String,
     },
+}
+
+/// `auvtrack fmu --part` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum FmuPart {
+    /// The whole simulation: no inputs; outputs the true state, reference, errors, kb, applied inputs, end_code.
+    ClosedLoop,
+    /// The built-in controller: inputs the measured state, outputs its command.
+    Controller,
+    /// The vehicle with disturbances, current and actuators: inputs the command, outputs the true state.
+    Plant,
+}
+
+impl FmuPart {
+    /// The part.
+    pub fn part(self) -> auvtrack_fmu::Part {
+        match self {
+            Self::ClosedLoop => auvtrack_fmu::Part::ClosedLoop,
+            Self::Controller => auvtrack_fmu::Part::Controller,
+            Self::Plant => auvtrack_fmu::Part::Plant,
+        }
+    }
+}
+
+/// `auvtrack fmu --controller` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Law {
+    /// Backstepping ADRC with the time-varying BLF.
+    Adrc,
+    /// Backstepping sliding-mode comparator.
+    Smc,
+}
+
+impl Law {
+    /// The controller.
+    pub fn kind(self) -> ControllerKind {
+        match self {
+            Self::Adrc => ControllerKind::Adrc,
+            Self::Smc => ControllerKind::Smc,
+        }
+    }
 }
 
 /// `--controller` values.

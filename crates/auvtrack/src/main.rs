@@ -10,6 +10,7 @@
 mod cli;
 mod failure;
 mod figures;
+mod fmu;
 mod mc;
 mod progress;
 mod report;
@@ -85,6 +86,13 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             force,
         } => report::command(&dirs, &out, quiet, force),
         Command::Tune(args) => tune::dispatch(*args, &INTERRUPTED),
+        Command::Fmu {
+            scenario,
+            part,
+            controller,
+            out,
+            quiet,
+        } => fmu::command(&scenario, part.part(), controller.kind(), &out, quiet),
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(

@@ -60,6 +60,14 @@ impl Remus100Plant {
         }
     }
 
+    /// Drive the vehicle open loop from now on with the commands
+    /// (δ_r, δ_s, n) held until the next call: the schedule of
+    /// [`Self::open_loop`] becomes this one row (a caller commanding the
+    /// actuators period by period, e.g. a co-simulation master).
+    pub fn hold(&mut self, commands: [f64; 3]) {
+        self.schedule = Some(Schedule::new(alloc::vec![(0.0, commands)]));
+    }
+
     /// The vehicle model.
     pub fn vehicle(&self) -> &Remus100 {
         &self.vehicle

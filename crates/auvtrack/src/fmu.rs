@@ -1,0 +1,110 @@
+//! `auvtrack fmu`: an FMI 2.0 co-simulation FMU of a scenario, written as
+//! a zip archive of `modelDescription.xml`, the shared library of
+//! `auvtrack-fmu` under `binaries/<platform>/` and the scenario under
+//! `resources/` (docs/fmu.md).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use auvtrack_fmu::{Fmu, MODEL_IDENTIFIER, PART_RESOURCE, Part, SCENARIO_RESOURCE};
+use auvtrack_sim::{ControllerKind, Scenario};
+use zip::write::SimpleFileOptions;
+
+use crate::failure::Failure;
+
+/// The environment variable naming the FMU library to pack instead of
+/// the one beside the executable.
+const LIBRARY_VARIABLE: &str = "AUVTRACK_FMU_LIBRARY";
+
+/// Write the FMU of `part` of `scenario` with `controller` to `out`.
+pub fn command(
+    scenario: &str,
+    part: Part,
+    controller: ControllerKind,
+    out: &Path,
+    quiet: bool,
+) -> Result<u8, Failure> {
+    let loaded = Scenario::load(scenario).map_err(Failure::input)?;
+    let fmu = Fmu::new(loaded, part, controller).map_err(Failure::input)?;
+    let (platform, library) = library()?;
+    let binary = std::fs::read(&library).map_err(|e| {
+        Failure::input(format!(
+            "cannot read the FMU library {}: {e}",
+            library.display()
+        ))
+    })?;
+    let archive = archive(&fmu, platform, &binary)
+        .map_err(|e| Failure::input(format!("cannot build the FMU archive: {e}")))?;
+    std::fs::write(out, archive)
+        .map_err(|e| Failure::input(format!("cannot write {}: {e}", out.display())))?;
+    if !quiet {
+        println!(
+            "wrote {} ({} FMU of scenario `{}`, FMI 2.0 co-simulation, {platform}, h = {} s)",
+            out.display(),
+            part.name(),
+            fmu.scenario.name,
+            fmu.scenario.simulation.step
+        );
+    }
+    Ok(0)
+}
+
+/// The FMI platform folder of this build and the path of the FMU
+/// library: `$AUVTRACK_FMU_LIBRARY`, else the one beside the executable
+/// (`cargo build` puts both in `target/<profile>/`).
+fn library() -> Result<(&'static str, PathBuf), Failure> {
+    use std::env::consts::{ARCH, DLL_PREFIX, DLL_SUFFIX, OS};
+    let platform = match (OS, ARCH) {
+        ("linux", "x86_64") => "linux64",
+        ("windows", "x86_64") => "win64",
+        ("macos", _) => "darwin64",
+        _ => {
+            return Err(Failure::input(format!(
+                "FMI 2.0 names no platform folder for {OS} on {ARCH}"
+            )));
+        }
+    };
+    let file = format!("{DLL_PREFIX}{MODEL_IDENTIFIER}{DLL_SUFFIX}");
+    let path = match std::env::var_os(LIBRARY_VARIABLE) {
+        Some(p) => PathBuf::from(p),
+        None => std::env::current_exe()
+            .map_err(|e| Failure::input(format!("cannot locate the auvtrack executable: {e}")))?
+            .with_file_name(&file),
+    };
+    if !path.is_file() {
+        return Err(Failure::input(format!(
+            "the FMU library {} is missing: build it with `cargo build --release` (it goes beside target/release/auvtrack), or install it beside the installed auvtrack (docs/fmu.md), or name it in {LIBRARY_VARIABLE}",
+            path.display()
+        )));
+    }
+    Ok((platform, path))
+}
+
+/// The `.fmu` archive of `fmu` with the library `binary` for `platform`.
+fn archive(fmu: &Fmu, platform: &str, binary: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
+    let suffix = std::env::consts::DLL_SUFFIX;
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let (description, scenario, part) = (
+        auvtrack_fmu::model_description(fmu),
+        fmu.scenario_resource(),
+        fmu.part_resource(),
+    );
+    let files: [(String, &[u8]); 4] = [
+        ("modelDescription.xml".to_string(), description.as_bytes()),
+        (
+            format!("binaries/{platform}/{MODEL_IDENTIFIER}{suffix}"),
+            binary,
+        ),
+        (
+            format!("resources/{SCENARIO_RESOURCE}"),
+            scenario.as_bytes(),
+        ),
+        (format!("resources/{PART_RESOURCE}"), part.as_bytes()),
+    ];
+    for (name, bytes) in files {
+        zip.start_file(name, options)?;
+        zip.write_all(bytes)?;
+    }
+    Ok(zip.finish()?.into_inner())
+}
