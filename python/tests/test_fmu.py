@@ -347,3 +347,24 @@ def test_split_parts_refuse_a_sensor_model(cli):
         text=True,
     )
     assert p.returncode == 2 and "[sensors]" in p.stderr, p.stderr
+
+
+def test_the_example_co_simulates_the_controller_and_the_plant(fmus, root, tmp_path):
+    import subprocess
+    import sys
+
+    p = subprocess.run(
+        [
+            sys.executable,
+            str(root / "examples" / "fmu" / "cosimulate.py"),
+            str(fmus("remus100-helix", "controller")),
+            str(fmus("remus100-helix", "plant")),
+            "20",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines()[0].startswith("t =    0.0 s: x =   -1.000 m")
+    assert p.stdout.splitlines()[-1].startswith("t =   20.0 s")

@@ -845,3 +845,22 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 ) -> Fmi2Status {
     unsupported(c, "fmi2GetStringStatus", "fmi2DoStep is synchronous")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris_of_every_form_name_the_folder() {
+        let want = PathBuf::from("/tmp/a b/resources");
+        for uri in [
+            "file:///tmp/a%20b/resources",
+            "file://localhost/tmp/a%20b/resources",
+            "file:/tmp/a%20b/resources",
+        ] {
+            assert_eq!(folder_of_uri(uri), Some(want.clone()), "{uri}");
+        }
+        assert_eq!(folder_of_uri("http://host/x"), None);
+        assert_eq!(folder_of_uri("file:///bad%2"), None);
+    }
+}

@@ -478,3 +478,50 @@ fn command_doc(name: &str) -> (String, String) {
             (unit(d.unit), format!("commanded {}", d.meaning))
         })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fmu(name: &str, part: Part, controller: ControllerKind) -> Fmu {
+        Fmu::new(Scenario::load(name).unwrap(), part, controller).unwrap()
+    }
+
+    #[test]
+    fn variables_are_parameters_then_inputs_then_outputs_with_units() {
+        for part in Part::ALL {
+            let f = fmu("paper", part, ControllerKind::Smc);
+            let vars = f.variables();
+            let order: Vec<Causality> = vars.iter().map(Variable::causality).collect();
+            let mut sorted = order.clone();
+            sorted.sort_by_key(|c| *c as u8);
+            assert_eq!(order, sorted, "{}", part.name());
+            for v in &vars {
+                assert!(!v.description.is_empty(), "{} has a description", v.name);
+                if v.name != "end_code" && !v.name.starts_with("controller.smc.") {
+                    assert!(!v.unit.is_empty(), "{} has a unit", v.name);
+                }
+                if v.causality() != Causality::Output {
+                    assert!(v.start.is_some_and(f64::is_finite), "{}", v.name);
+                }
+            }
+        }
+        let plant = fmu("paper", Part::Plant, ControllerKind::Adrc).variables();
+        assert!(plant.iter().all(|v| v.causality() != Causality::Parameter));
+        let k1 = &fmu("paper", Part::Controller, ControllerKind::Adrc).variables()[0];
+        assert_eq!(
+            (k1.name.as_str(), k1.start),
+            ("controller.gains.k1", Some(0.3))
+        );
+    }
+
+    #[test]
+    fn the_resources_read_back_to_the_same_fmu() {
+        let f = fmu("remus100-helix", Part::ClosedLoop, ControllerKind::Smc);
+        let back = Fmu::from_resources(&f.part_resource(), &f.scenario_resource()).unwrap();
+        assert_eq!(back.guid(), f.guid());
+        assert_eq!(back.variables(), f.variables());
+        let other = fmu("remus100-helix", Part::ClosedLoop, ControllerKind::Adrc);
+        assert_ne!(other.guid(), f.guid());
+    }
+}
