@@ -863,4 +863,29 @@ mod tests {
         assert_eq!(folder_of_uri("http://host/x"), None);
         assert_eq!(folder_of_uri("file:///bad%2"), None);
     }
+
+    #[test]
+    fn a_panic_is_fatal_and_stops_at_the_boundary() {
+        let fmu = Fmu::new(
+            auvtrack_sim::Scenario::load("paper").unwrap(),
+            crate::Part::ClosedLoop,
+            auvtrack_sim::ControllerKind::Adrc,
+        )
+        .unwrap();
+        let c = Box::into_raw(Box::new(Component {
+            instance: Instance::new(fmu),
+            name: CString::new("test").unwrap(),
+            logger: None,
+            environment: std::ptr::null_mut(),
+            logging: true,
+        }))
+        .cast::<c_void>();
+        assert_eq!(with(c, |_| panic!("a bug")), Status::Fatal as Fmi2Status);
+        assert_eq!(
+            with(std::ptr::null_mut(), |_| Status::Ok),
+            Status::Error as Fmi2Status
+        );
+        // SAFETY: the component boxed above, freed once.
+        unsafe { fmi2FreeInstance(c) };
+    }
 }

@@ -237,17 +237,12 @@ impl Instance {
         match self.variables[i].role {
             Role::Parameter(_) | Role::Input(_) => Ok(self.values[i]),
             Role::Output(output) => {
-                self.require(
-                    call,
-                    &[Mode::Initialization, Mode::Stepping, Mode::Terminated],
-                )
-                .map_err(|s| {
+                if self.mode == Mode::Instantiated {
                     let name = self.variables[i].name.clone();
-                    self.error(format!(
-                        "the output `{name}` is known from initialization mode on"
-                    ));
-                    s
-                })?;
+                    return Err(self.error(format!(
+                        "{call} of the output `{name}` is not allowed in state Instantiated: outputs are known from initialization mode on"
+                    )));
+                }
                 Ok(self.ensure_running()?.output(output))
             }
         }

@@ -41,11 +41,11 @@ pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
         Part::ClosedLoop => match builtin_controller(scenario, fmu.controller)
             .map_err(|e| fail(&e))?
         {
-            LoopController::Adrc(c) => Stepped::new(ScenarioSimulation::new(scenario, c), false),
-            LoopController::Smc(c) => Stepped::new(ScenarioSimulation::new(scenario, c), false),
-            other => Stepped::new(ScenarioSimulation::new(scenario, other), false),
+            LoopController::Adrc(c) => Stepped::boxed(ScenarioSimulation::new(scenario, c), false),
+            LoopController::Smc(c) => Stepped::boxed(ScenarioSimulation::new(scenario, c), false),
+            other => Stepped::boxed(ScenarioSimulation::new(scenario, other), false),
         },
-        Part::Plant => Stepped::new(
+        Part::Plant => Stepped::boxed(
             scenario_simulation(scenario, None).map_err(|e| fail(&e))?,
             true,
         ),
@@ -119,7 +119,7 @@ struct Stepped<C: Controller> {
 }
 
 impl<C: Controller + 'static> Stepped<C> {
-    fn new(sim: ScenarioSimulation<C>, commanded: bool) -> Result<Box<dyn Running>, String> {
+    fn boxed(sim: ScenarioSimulation<C>, commanded: bool) -> Result<Box<dyn Running>, String> {
         let mut part = Self {
             sim: sim.open_ended(),
             last: Last::default(),
