@@ -28,25 +28,26 @@ pub trait Running {
     /// The value of `output` at the present communication point.
     fn output(&mut self, output: Output) -> f64;
 
-    /// Step `periods` control periods with the inputs held. Returns how
-    /// the run ended in words when it ended in these periods.
+    /// Step `periods` control periods with the inputs held. Returns an
+    /// event to log, if one happened in these periods: the end of the run
+    /// (closed loop, plant), the controller's first request to stop
+    /// (controller).
     fn step(&mut self, periods: u64) -> Result<Option<String>, String>;
 }
 
 /// The running part of `fmu`.
 pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
     let scenario = &fmu.scenario;
-    let fail = |e: &dyn std::fmt::Display| e.to_string();
     match fmu.part {
         Part::ClosedLoop => match builtin_controller(scenario, fmu.controller)
-            .map_err(|e| fail(&e))?
+            .map_err(|e| e.to_string())?
         {
             LoopController::Adrc(c) => Stepped::boxed(ScenarioSimulation::new(scenario, c), false),
             LoopController::Smc(c) => Stepped::boxed(ScenarioSimulation::new(scenario, c), false),
             other => Stepped::boxed(ScenarioSimulation::new(scenario, other), false),
         },
         Part::Plant => Stepped::boxed(
-            scenario_simulation(scenario, None).map_err(|e| fail(&e))?,
+            scenario_simulation(scenario, None).map_err(|e| e.to_string())?,
             true,
         ),
         Part::Controller => {
@@ -65,7 +66,7 @@ pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
                     stop_told: false,
                 })
             }
-            match builtin_controller(scenario, fmu.controller).map_err(|e| fail(&e))? {
+            match builtin_controller(scenario, fmu.controller).map_err(|e| e.to_string())? {
                 LoopController::Adrc(c) => Ok(law(c, fmu)),
                 LoopController::Smc(c) => Ok(law(c, fmu)),
                 _ => Err(format!(
