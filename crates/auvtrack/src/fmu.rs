@@ -3,6 +3,7 @@
 //! `auvtrack-fmu` under `binaries/<platform>/` and the scenario under
 //! `resources/` (docs/fmu.md).
 
+use std::borrow::Cow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -26,13 +27,7 @@ pub fn command(
 ) -> Result<u8, Failure> {
     let loaded = Scenario::load(scenario).map_err(Failure::input)?;
     let fmu = Fmu::new(loaded, part, controller).map_err(Failure::input)?;
-    let (platform, library) = library()?;
-    let binary = std::fs::read(&library).map_err(|e| {
-        Failure::input(format!(
-            "cannot read the FMU library {}: {e}",
-            library.display()
-        ))
-    })?;
+    let (platform, binary) = library()?;
     let archive = archive(&fmu, platform, &binary)
         .map_err(|e| Failure::input(format!("cannot build the FMU archive: {e}")))?;
     std::fs::write(out, archive)
@@ -49,10 +44,17 @@ pub fn command(
     Ok(0)
 }
 
-/// The FMI platform folder of this build and the path of the FMU
-/// library: `$AUVTRACK_FMU_LIBRARY`, else the one beside the executable
-/// (`cargo build` puts both in `target/<profile>/`).
-fn library() -> Result<(&'static str, PathBuf), Failure> {
+/// The FMU library of a release build, embedded (crates/auvtrack/build.rs).
+#[cfg(embedded_fmu)]
+const EMBEDDED: Option<&[u8]> = Some(include_bytes!(env!("AUVTRACK_FMU_EMBEDDED")));
+#[cfg(not(embedded_fmu))]
+const EMBEDDED: Option<&[u8]> = None;
+
+/// The FMI platform folder of this build and the FMU library:
+/// `$AUVTRACK_FMU_LIBRARY`, else the one embedded in a release build, else
+/// the one beside the executable (`cargo build` puts both in
+/// `target/<profile>/`).
+fn library() -> Result<(&'static str, Cow<'static, [u8]>), Failure> {
     use std::env::consts::{ARCH, DLL_PREFIX, DLL_SUFFIX, OS};
     let platform = match (OS, ARCH) {
         ("linux", "x86_64") => "linux64",
@@ -64,20 +66,26 @@ fn library() -> Result<(&'static str, PathBuf), Failure> {
             )));
         }
     };
-    let file = format!("{DLL_PREFIX}{MODEL_IDENTIFIER}{DLL_SUFFIX}");
-    let path = match std::env::var_os(LIBRARY_VARIABLE) {
-        Some(p) => PathBuf::from(p),
-        None => std::env::current_exe()
+    let path = match (std::env::var_os(LIBRARY_VARIABLE), EMBEDDED) {
+        (Some(p), _) => PathBuf::from(p),
+        (None, Some(bytes)) => return Ok((platform, Cow::Borrowed(bytes))),
+        (None, None) => std::env::current_exe()
             .map_err(|e| Failure::input(format!("cannot locate the auvtrack executable: {e}")))?
-            .with_file_name(&file),
+            .with_file_name(format!("{DLL_PREFIX}{MODEL_IDENTIFIER}{DLL_SUFFIX}")),
     };
     if !path.is_file() {
         return Err(Failure::input(format!(
-            "the FMU library {} is missing: build it with `cargo build --release` (it goes beside target/release/auvtrack), or install it beside the installed auvtrack (docs/fmu.md), or name it in {LIBRARY_VARIABLE}",
+            "the FMU library {} is missing: build it with `cargo build` (it goes beside target/<profile>/auvtrack), or name it in {LIBRARY_VARIABLE} (docs/fmu.md)",
             path.display()
         )));
     }
-    Ok((platform, path))
+    let binary = std::fs::read(&path).map_err(|e| {
+        Failure::input(format!(
+            "cannot read the FMU library {}: {e}",
+            path.display()
+        ))
+    })?;
+    Ok((platform, Cow::Owned(binary)))
 }
 
 /// The `.fmu` archive of `fmu` with the library `binary` for `platform`.
