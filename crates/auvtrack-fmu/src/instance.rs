@@ -88,11 +88,6 @@ impl Instance {
         std::mem::take(&mut self.messages)
     }
 
-    /// Where the instance is.
-    pub fn mode(&self) -> Mode {
-        self.mode
-    }
-
     /// The FMU's time, `periods` h \[s\].
     pub fn time(&self) -> f64 {
         self.periods as f64 * self.fmu.scenario.simulation.step

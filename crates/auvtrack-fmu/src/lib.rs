@@ -14,7 +14,7 @@ mod parts;
 mod variables;
 
 pub use description::model_description;
-pub use instance::{Instance, Message, Mode, Status};
+pub use instance::{Instance, Message, Status};
 pub use variables::{
     Causality, END_CODE_DESCRIPTION, Fmu, MODEL_IDENTIFIER, Output, PART_RESOURCE, Part, Role,
     SCENARIO_RESOURCE, Variable, end_code,
