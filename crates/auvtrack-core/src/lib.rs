@@ -67,7 +67,7 @@ pub use integrate::{Stage, rk4_stages, rk4_step};
 pub use invalid::{InvalidParameter, Rule};
 pub use model::{Attitude, Channel, Command, State, TrueFactors, VehicleParams};
 pub use observer::{Rleso, RlesoBank};
-pub use plant::{Actuation, Plant, PlantModel, PlantStep};
+pub use plant::{Actuation, Plant, PlantInputs, PlantModel, PlantStep};
 pub use reference::{
     DesiredMotion, Helix, ReferencePoint, StraightLine, Trajectory, Waypoint, WaypointError,
     WaypointPath,

@@ -125,6 +125,39 @@ pub trait PlantModel {
     /// Write the input vector of the last [`Self::actuate`] (as many values
     /// as [`Self::input_names`]).
     fn write_input(&self, _out: &mut [f64]) {}
+
+    /// Hold the caller's `inputs` (the plant's own input vector, in the
+    /// order of [`Self::input_names`]) over the next period instead of what
+    /// its input stage makes of the 5-DOF command ([`PlantInputs`]): asked
+    /// just before [`Self::actuate`] of that sample. Returns whether the
+    /// plant takes them; the default, for a plant without an input vector
+    /// of three entries (the WL-II plant), takes none.
+    fn hold_inputs(&mut self, _inputs: PlantInputs) -> bool {
+        false
+    }
+}
+
+/// The caller's inputs of a plant with its own input stage for one period
+/// ([`PlantModel::hold_inputs`]), in the order of
+/// [`PlantModel::input_names`] (REMUS 100: δ_r, δ_s \[rad\], n \[rpm\]).
+/// They pass the plant's own limits as its allocated commands would.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PlantInputs {
+    /// These inputs instead of the allocated ones (actuator-level commands:
+    /// the allocation is bypassed).
+    Replace([f64; 3]),
+    /// This offset added to the allocated inputs (residual control at the
+    /// actuator level: after the allocation, before the limits).
+    Offset([f64; 3]),
+}
+
+impl PlantInputs {
+    /// The three values given.
+    pub fn values(&self) -> &[f64; 3] {
+        match self {
+            Self::Replace(v) | Self::Offset(v) => v,
+        }
+    }
 }
 
 /// What a plant's own input stage ([`PlantModel::actuate`]) made of a

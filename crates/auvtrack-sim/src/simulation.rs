@@ -23,8 +23,11 @@
 //! script, an RL agent, a co-simulation master) or with an offset added to
 //! the controller's (residual control), reading the true state, the
 //! measurement, the reference, the errors and kb(t) between two periods
-//! (docs/model.md §11, §12, §17). `run` is that loop with the controller's
-//! command, so both give the same samples bit for bit.
+//! (docs/model.md §11, §12, §17). A plant with its own input stage (REMUS
+//! 100's allocation) also takes the caller's actuator-level inputs for a
+//! period, in place of or added to the allocated ones ([`PlantInputs`]).
+//! `run` is that loop with the controller's command, so both give the same
+//! samples bit for bit.
 
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,7 +35,7 @@ use std::time::Instant;
 
 use auvtrack_core::{
     BarrierBound, BarrierTerms, BodyErrors, ClosedLoop, Command, Controller, DesiredMotion,
-    PlantModel, ReferencePoint, State, Tracking, Trajectory, VehicleParams,
+    PlantInputs, PlantModel, ReferencePoint, State, Tracking, Trajectory, VehicleParams,
 };
 use serde::{Deserialize, Serialize};
 
@@ -176,6 +179,12 @@ pub enum StepInput {
     Command(Command),
     /// This offset added to the controller's command (residual control).
     Offset(Command),
+    /// The plant's own inputs for the period (actuator-level commands, or
+    /// an offset to the allocated ones: [`PlantModel::hold_inputs`]); the
+    /// controller's command is computed and recorded as with
+    /// [`StepInput::Controller`], and it still may stop the run. Only for a
+    /// plant that takes them (REMUS 100: δ_r, δ_s \[rad\], n \[rpm\]).
+    Inputs(PlantInputs),
 }
 
 /// Why a period could not be stepped. The simulation is left as it was.
@@ -199,6 +208,15 @@ pub enum StepError {
         what: &'static str,
         /// The value given.
         value: Command,
+    },
+    /// Plant inputs given to a plant that takes none ([`StepInput::Inputs`]).
+    #[error("the vehicle takes no actuator-level inputs: command it with (τu, τq, τr)")]
+    NoPlantInputs,
+    /// Plant inputs given for the period are not finite.
+    #[error("the plant inputs {value:?} are not finite")]
+    NonFiniteInputs {
+        /// The values given.
+        value: [f64; 3],
     },
     /// A recorder failed.
     #[error("writing the outputs failed: {0}")]
@@ -416,7 +434,10 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
     /// Refused, the simulation unchanged: after the end
     /// ([`StepError::Ended`]); the controller's command of a simulation
     /// without one ([`StepError::NoController`]); a command or offset
-    /// that is not finite ([`StepError::NonFinite`]).
+    /// that is not finite ([`StepError::NonFinite`]); plant inputs that
+    /// are not finite ([`StepError::NonFiniteInputs`]), or for a plant
+    /// that takes none ([`StepError::NoPlantInputs`]); an input offset
+    /// without a controller ([`StepError::NoController`]).
     pub fn step(
         &mut self,
         input: StepInput,
@@ -438,12 +459,26 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
                     value,
                 });
             }
-            StepInput::Controller | StepInput::Offset(_) if self.external => {
+            StepInput::Inputs(inputs) if !inputs.values().iter().all(|x| x.is_finite()) => {
+                return Err(StepError::NonFiniteInputs {
+                    value: *inputs.values(),
+                });
+            }
+            StepInput::Controller
+            | StepInput::Offset(_)
+            | StepInput::Inputs(PlantInputs::Offset(_))
+                if self.external =>
+            {
                 return Err(StepError::NoController);
             }
             _ => {}
         }
         self.start(recorders)?;
+        if let StepInput::Inputs(inputs) = input {
+            if !self.closed_loop.plant.hold_inputs(inputs) {
+                return Err(StepError::NoPlantInputs);
+            }
+        }
         self.period(input, recorders, &NEVER)?;
         Ok(())
     }
@@ -533,7 +568,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let (k, t) = (frame.k, frame.t);
         let own = lp.command(&frame.measured, &self.tracking);
         let commanded = match input {
-            StepInput::Controller => own,
+            StepInput::Controller | StepInput::Inputs(_) => own,
             StepInput::Command(c) => c,
             StepInput::Offset(d) => Command {
                 tau_u: own.tau_u + d.tau_u,

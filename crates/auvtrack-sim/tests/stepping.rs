@@ -4,7 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::Command;
+use auvtrack_core::{Command, PlantInputs};
 use auvtrack_sim::montecarlo::{Campaign, Plan, Shard, execute, scenario_with_values};
 use auvtrack_sim::record::{ColumnRecorder, Columns, CsvRecorder};
 use auvtrack_sim::runner::{builtin_controller, scenario_simulation};
@@ -286,6 +286,63 @@ fn an_offset_adds_to_the_controller_command() {
 }
 
 #[test]
+fn actuator_level_inputs_replay_an_open_loop_schedule_bit_for_bit() {
+    let s = short("remus100-step", 60.0, &[]);
+    let rows: Vec<(f64, [f64; 3])> = s
+        .controller
+        .schedule
+        .iter()
+        .map(|row| (row.t, row.actuators()))
+        .collect();
+    let at = |k: u64| {
+        let t = k as f64 * s.simulation.step;
+        rows.iter()
+            .rev()
+            .find(|(t0, _)| t >= *t0)
+            .map_or([0.0; 3], |r| r.1)
+    };
+    let replay = record(&s, "inputs-replay", |recorders| {
+        let mut sim = scenario_simulation(&s, None).unwrap();
+        step_to_end(&mut sim, recorders, |k| {
+            StepInput::Inputs(PlantInputs::Replace(at(k)))
+        })
+    });
+    assert_same(
+        &ran(&s, ControllerKind::OpenLoop, "inputs-run"),
+        &replay,
+        "replayed schedule",
+    );
+}
+
+#[test]
+fn an_input_offset_adds_to_the_allocated_inputs() {
+    let s = short("remus100-helix", 2.0, &[]);
+    let zero = record(&s, "input-offset0", |recorders| {
+        let mut sim = scenario_simulation(&s, Some(ControllerKind::Adrc)).unwrap();
+        step_to_end(&mut sim, recorders, |_| {
+            StepInput::Inputs(PlantInputs::Offset([0.0; 3]))
+        })
+    });
+    assert_same(
+        &ran(&s, ControllerKind::Adrc, "input-offset-run"),
+        &zero,
+        "zero input offset",
+    );
+    let mut columns = ColumnRecorder::for_scenario(&s);
+    let mut sim = scenario_simulation(&s, Some(ControllerKind::Adrc)).unwrap();
+    let recorders: &mut [&mut dyn Recorder] = &mut [&mut columns];
+    sim.start(recorders).unwrap();
+    let push = PlantInputs::Offset([0.01, -0.02, -100.0]);
+    sim.step(StepInput::Inputs(push), recorders).unwrap();
+    sim.finish(recorders).unwrap();
+    for (i, name) in ["delta_r_cmd", "delta_s_cmd", "n_cmd"].iter().enumerate() {
+        let own = zero.columns.get(name).unwrap()[0];
+        let got = columns.columns.get(name).unwrap()[0];
+        assert_eq!(got, own + push.values()[i], "{name}");
+    }
+}
+
+#[test]
 fn refused_steps_leave_the_simulation_unchanged() {
     let s = short("paper", 0.05, &[]);
     let mut metrics = MetricsRecorder::for_scenario(&s);
@@ -315,7 +372,21 @@ fn refused_steps_leave_the_simulation_unchanged() {
         "{e}"
     );
     assert!(e.to_string().contains("τq = NaN"), "{e}");
+    let inputs = StepInput::Inputs(PlantInputs::Replace([0.0; 3]));
+    let e = external.step(inputs, recorders).unwrap_err();
+    assert!(matches!(e, StepError::NoPlantInputs), "{e}");
     assert_eq!((*external.state(), external.time()), before);
+    let remus = short("remus100-helix", 0.05, &[]);
+    let mut sim = scenario_simulation(&remus, None).unwrap();
+    let mut remus_metrics = MetricsRecorder::for_scenario(&remus);
+    let remus_recorders: &mut [&mut dyn Recorder] = &mut [&mut remus_metrics];
+    let nan = StepInput::Inputs(PlantInputs::Replace([0.0, f64::NAN, 0.0]));
+    let e = sim.step(nan, remus_recorders).unwrap_err();
+    assert!(matches!(e, StepError::NonFiniteInputs { .. }), "{e}");
+    let offset = StepInput::Inputs(PlantInputs::Offset([0.0; 3]));
+    let e = sim.step(offset, remus_recorders).unwrap_err();
+    assert!(matches!(e, StepError::NoController), "{e}");
+    assert_eq!(sim.sample(), 0);
     // An early finish: the caller stopped it.
     let outcome = external.finish(recorders).unwrap();
     assert_eq!(outcome.end, EndReason::Interrupted);

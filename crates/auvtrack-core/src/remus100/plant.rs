@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 
 use super::dynamics::{FlowSpeeds, Remus100, Remus100State, WaterCurrent};
 use crate::model::{Command, State};
-use crate::plant::{Actuation, PlantModel, PlantStep};
+use crate::plant::{Actuation, PlantInputs, PlantModel, PlantStep};
 use crate::schedule::Schedule;
 
 /// Names of [`Remus100Plant`]'s input vector, the commands (δ_r, δ_s, n)
@@ -25,7 +25,8 @@ pub const INPUT_NAMES: [&str; 3] = ["delta_r_cmd", "delta_s_cmd", "n_cmd"];
 /// a schedule and ignores the 5-DOF command. The generalized forces it
 /// reports are those of the allocated commands (`limited`) and of the
 /// actuator states at the period's start (`applied`), both at the measured
-/// speed (§6.3).
+/// speed (§6.3). A caller may hold its own commands for a period instead,
+/// or add an offset to the allocated ones ([`PlantModel::hold_inputs`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remus100Plant {
     vehicle: Remus100,
@@ -33,6 +34,8 @@ pub struct Remus100Plant {
     h: f64,
     substeps: u32,
     schedule: Option<Schedule<[f64; 3]>>,
+    /// The caller's inputs for the next [`PlantModel::actuate`].
+    held: Option<PlantInputs>,
     /// The commands of the last [`PlantModel::actuate`] and its sample.
     command: [f64; 3],
     prepared: Option<u64>,
@@ -70,12 +73,21 @@ impl Remus100Plant {
         &self.current
     }
 
-    /// The commands for sample `k` from `command` at the `measured` velocity.
+    /// The commands for sample `k` from `command` at the `measured`
+    /// velocity, or the caller's held inputs.
     fn commands(&self, k: u64, measured: &State, command: &Command) -> ([f64; 3], FlowSpeeds) {
         let speeds = FlowSpeeds::from_velocity(measured.u, measured.v, measured.w);
-        let u = match &self.schedule {
+        let own = || match &self.schedule {
             Some(s) => s.at(k as f64 * self.h).unwrap_or([0.0; 3]),
             None => self.vehicle.allocate(command, &speeds),
+        };
+        let u = match self.held {
+            None => own(),
+            Some(PlantInputs::Replace(u)) => u,
+            Some(PlantInputs::Offset(d)) => {
+                let a = own();
+                [a[0] + d[0], a[1] + d[1], a[2] + d[2]]
+            }
         };
         (u, speeds)
     }
@@ -113,6 +125,7 @@ impl PlantModel for Remus100Plant {
         command: &Command,
     ) -> Option<Actuation> {
         let (u, speeds) = self.commands(k, measured, command);
+        self.held = None;
         self.command = u;
         self.prepared = Some(k);
         Some(Actuation {
@@ -127,6 +140,11 @@ impl PlantModel for Remus100Plant {
 
     fn write_input(&self, out: &mut [f64]) {
         out.copy_from_slice(&self.command);
+    }
+
+    fn hold_inputs(&mut self, inputs: PlantInputs) -> bool {
+        self.held = Some(inputs);
+        true
     }
 
     /// `substeps` RK4 steps over the period with the commands of this
@@ -147,6 +165,7 @@ impl PlantModel for Remus100Plant {
             self.command = u;
             u
         };
+        self.held = None;
         self.prepared = None;
         let accelerations = self
             .vehicle
