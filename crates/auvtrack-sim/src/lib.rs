@@ -27,6 +27,7 @@ pub mod runner;
 pub mod scenario;
 pub mod sensor;
 pub mod simulation;
+pub mod tracking_env;
 pub mod tune;
 mod validate;
 
