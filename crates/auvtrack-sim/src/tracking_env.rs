@@ -386,7 +386,7 @@ impl TrackingEnv {
         let ratio = ep.sim.barrier_terms().ratio;
         let end = ep.sim.end();
         let failed = match end {
-            None => !(ratio < 1.0),
+            None => ratio >= 1.0 || ratio.is_nan(),
             Some(reason) => reason != EndReason::Finished,
         };
         let truncated = !failed && end.is_some();
