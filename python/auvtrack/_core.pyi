@@ -223,11 +223,17 @@ class Simulation:
         self,
         command: Optional[Sequence[float]] = None,
         offset: Optional[Sequence[float]] = None,
+        *,
+        inputs: Optional[Sequence[float]] = None,
+        input_offset: Optional[Sequence[float]] = None,
     ) -> None:
         """One control period with the controller's command, `command`
         (tau_u, tau_q, tau_r) [N, N m, N m] instead, or the controller's
-        plus `offset`. `ValueError` without a command and controller, for a
-        command or offset not 3 finite numbers; `RuntimeError` after the end."""
+        plus `offset`; for REMUS 100, `inputs` (delta_r, delta_s, n) [rad,
+        rad, rpm] as its actuator-level commands (the allocation bypassed)
+        or `input_offset` added to the allocated ones. At most one of the
+        four. `ValueError` without a command and controller, for a value not
+        3 finite numbers, inputs for WL-II; `RuntimeError` after the end."""
     @property
     def t(self) -> float:
         """Time of the present sample [s]."""
@@ -340,3 +346,61 @@ class Remus100:
         V_c [m/s] toward beta_c [rad]."""
 
 def _internal_error() -> None: ...
+
+class _TrackingEnv:
+    """The engine of `auvtrack.gym.TrackingEnv` (use that class)."""
+
+    def __init__(
+        self,
+        scenario: ScenarioLike,
+        *,
+        base: Optional[Literal["adrc", "smc"]] = None,
+        residual_scale: Optional[Sequence[float]] = None,
+        w_tracking: float = 1.0,
+        w_effort: float = 0.1,
+        w_terminal: float = 100.0,
+        float64: bool = False,
+        clip_actions: bool = False,
+    ) -> None: ...
+    def describe(self) -> Dict[str, Any]:
+        """Observation names, units, scales, docs and bound; action names; vehicle."""
+    def reset(self, seed: Optional[int] = None) -> npt.NDArray[Any]:
+        """Start an episode; its first observation."""
+    def step(self, action: Any) -> Tuple[npt.NDArray[Any], float, bool, bool]:
+        """(observation, reward, terminated, truncated)."""
+    def observation(self) -> npt.NDArray[Any]: ...
+    def raw(self) -> Tuple[FloatArray, float]:
+        """The raw observation values and t [s]."""
+    def metrics(self) -> Optional[Dict[str, Union[float, bool, None]]]:
+        """The ended episode's metrics (metrics.json names), else None."""
+    def end(self) -> Optional[End]: ...
+    def state(self) -> Optional[FloatArray]:
+        """The true state (x y z theta psi u v w q r) of the present sample."""
+
+class _TrackingVectorEnv:
+    """The engine of `auvtrack.gym.TrackingVectorEnv` (use that class)."""
+
+    def __init__(
+        self,
+        scenario: ScenarioLike,
+        num_envs: int,
+        *,
+        base: Optional[Literal["adrc", "smc"]] = None,
+        residual_scale: Optional[Sequence[float]] = None,
+        w_tracking: float = 1.0,
+        w_effort: float = 0.1,
+        w_terminal: float = 100.0,
+        float64: bool = False,
+        clip_actions: bool = False,
+    ) -> None: ...
+    def describe(self) -> Dict[str, Any]: ...
+    def reset(self, seed: Optional[int] = None) -> npt.NDArray[Any]:
+        """Reset every env (env i with seed + i); the observations."""
+    def step(
+        self, actions: Any
+    ) -> Tuple[npt.NDArray[Any], FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_], bool]:
+        """(observations, rewards, terminated, truncated, whether an episode ended)."""
+    def raw(self) -> FloatArray:
+        """The raw observation values, one row per env."""
+    def ended(self) -> Tuple[Dict[str, npt.NDArray[Any]], npt.NDArray[np.object_], npt.NDArray[np.bool_]]:
+        """(metrics, end, mask) of the envs whose episode has ended, in Gymnasium's info layout."""

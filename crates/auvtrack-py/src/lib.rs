@@ -17,6 +17,7 @@
 mod blocks;
 mod controller;
 mod guard;
+mod gym;
 mod mc;
 mod remus;
 mod run;
@@ -54,6 +55,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::PyReference>()?;
     m.add_class::<mc::McResult>()?;
     m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<gym::PyTrackingEnv>()?;
+    m.add_class::<gym::PyTrackingVectorEnv>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
     m.add_class::<remus::PyRemus100>()?;

@@ -4,7 +4,7 @@
 //! every period); `auvtrack_sim::ScenarioSimulation` underneath, with the
 //! recorders of `auvtrack.run`, so that its `result()` is the run's.
 
-use auvtrack_core::{BodyErrors, Command};
+use auvtrack_core::{BodyErrors, Command, PlantInputs};
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::runner::{LoopController, scenario_simulation};
 use auvtrack_sim::{ControllerKind, MetricsRecorder, ScenarioSimulation, StepError, StepInput};
@@ -95,15 +95,25 @@ pub struct PySimulation {
     run: Stepped,
 }
 
-/// The command or offset `value` as (tau_u, tau_q, tau_r): 3 finite numbers.
+/// The command or offset `value` as (tau_u, tau_q, tau_r).
 fn three(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Command> {
+    let [tau_u, tau_q, tau_r] = numbers(value, what, "(tau_u, tau_q, tau_r) [N, N m, N m]")?;
+    Ok(Command {
+        tau_u,
+        tau_q,
+        tau_r,
+    })
+}
+
+/// The argument `what` as 3 numbers, named `meaning` in the error.
+fn numbers(value: &Bound<'_, PyAny>, what: &str, meaning: &str) -> PyResult<[f64; 3]> {
     let wrong = || {
         PyValueError::new_err(format!(
-            "step(): {what} must be 3 numbers (tau_u, tau_q, tau_r) [N, N m, N m], not {}",
+            "step(): {what} must be 3 numbers {meaning}, not {}",
             value.repr().map_or("?".into(), |r| r.to_string())
         ))
     };
-    let (tau_u, tau_q, tau_r) = match value.cast::<PyTuple>() {
+    let (a, b, c) = match value.cast::<PyTuple>() {
         Ok(t) => t.extract::<(f64, f64, f64)>().map_err(|_| wrong())?,
         Err(_) => {
             if value.is_instance_of::<PyString>() {
@@ -116,12 +126,11 @@ fn three(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Command> {
             }
         }
     };
-    Ok(Command {
-        tau_u,
-        tau_q,
-        tau_r,
-    })
+    Ok([a, b, c])
 }
+
+/// What REMUS 100's actuator-level inputs are, for the errors.
+const INPUTS: &str = "(delta_r, delta_s, n) [rad, rad, rpm]";
 
 /// A non-negative whole number argument.
 fn index(value: i64, what: &str) -> PyResult<u64> {
@@ -205,28 +214,44 @@ impl PySimulation {
     /// `command` = (tau_u, tau_q, tau_r) [N, N m, N m] instead of it (a
     /// controller still runs: its telemetry is recorded, its observers see
     /// the applied input, it may end the run), or the controller's plus
-    /// `offset`; record the present sample; move to the next one. Raises `ValueError` without a command on a simulation
-    /// without controller, for a command or offset that is not 3 finite
-    /// numbers, or an offset without controller; `RuntimeError` after the
-    /// end (see `done`, `end`); a Python controller's exception as it is.
-    #[pyo3(signature = (command = None, offset = None))]
+    /// `offset`; for REMUS 100, `inputs` = (delta_r, delta_s, n) [rad,
+    /// rad, rpm] are its actuator-level commands for the period (the
+    /// allocation bypassed; through its actuator lags and limits) and
+    /// `input_offset` is added to the allocated ones; record the present
+    /// sample; move to the next one. At most one of the four. Raises
+    /// `ValueError` without a command on a simulation without controller,
+    /// for a value that is not 3 finite numbers, an offset without
+    /// controller, inputs for a vehicle that takes none (WL-II);
+    /// `RuntimeError` after the end (see `done`, `end`); a Python
+    /// controller's exception as it is.
+    #[pyo3(signature = (command = None, offset = None, *, inputs = None, input_offset = None))]
     fn step(
         &mut self,
         command: Option<&Bound<'_, PyAny>>,
         offset: Option<&Bound<'_, PyAny>>,
+        inputs: Option<&Bound<'_, PyAny>>,
+        input_offset: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let input = match (
-            command.filter(|c| !c.is_none()),
-            offset.filter(|o| !o.is_none()),
-        ) {
-            (None, None) => StepInput::Controller,
-            (Some(c), None) => StepInput::Command(three(c, "command")?),
-            (None, Some(o)) => StepInput::Offset(three(o, "offset")?),
-            (Some(_), Some(_)) => {
-                return Err(PyValueError::new_err(
-                    "step(): give a command or an offset, not both",
-                ));
-            }
+        let given = |v: Option<&Bound<'_, PyAny>>| v.is_some_and(|v| !v.is_none());
+        let count = [command, offset, inputs, input_offset]
+            .into_iter()
+            .filter(|v| given(*v))
+            .count();
+        if count > 1 {
+            return Err(PyValueError::new_err(
+                "step(): give at most one of command, offset, inputs and input_offset (not both of any two)",
+            ));
+        }
+        let input = if let Some(c) = command.filter(|v| !v.is_none()) {
+            StepInput::Command(three(c, "command")?)
+        } else if let Some(o) = offset.filter(|v| !v.is_none()) {
+            StepInput::Offset(three(o, "offset")?)
+        } else if let Some(u) = inputs.filter(|v| !v.is_none()) {
+            StepInput::Inputs(PlantInputs::Replace(numbers(u, "inputs", INPUTS)?))
+        } else if let Some(d) = input_offset.filter(|v| !v.is_none()) {
+            StepInput::Inputs(PlantInputs::Offset(numbers(d, "input_offset", INPUTS)?))
+        } else {
+            StepInput::Controller
         };
         let run = &mut self.run;
         let stepped = run
@@ -242,7 +267,7 @@ impl PySimulation {
                 run.sim.time()
             )),
             StepError::NoController => PyValueError::new_err(
-                "step(): the simulation has no controller: give command=(tau_u, tau_q, tau_r)",
+                "step(): the simulation has no controller: give command=(tau_u, tau_q, tau_r) (REMUS 100: or inputs=(delta_r, delta_s, n))",
             ),
             StepError::Io(e) => PyIOError::new_err(e.to_string()),
             e => PyValueError::new_err(format!("step(): {e}")),

@@ -305,6 +305,9 @@ struct Episode {
     metrics: MetricsRecorder,
     /// How its simulation went, once the episode has ended.
     outcome: Option<Outcome>,
+    /// Why the episode ended (the true error reaching kb(t) is
+    /// [`EndReason::BarrierLost`] whatever the simulation's end).
+    end: Option<EndReason>,
 }
 
 /// What one step of an environment gave.
@@ -369,6 +372,7 @@ impl TrackingEnv {
             sim,
             metrics,
             outcome: None,
+            end: None,
         });
         Ok(())
     }
@@ -395,6 +399,7 @@ impl TrackingEnv {
                 .sim
                 .finish(&mut [&mut ep.metrics])
                 .map_err(|e| EnvError::Step(StepError::Io(e)))?;
+            ep.end = Some(end.unwrap_or(EndReason::BarrierLost));
             ep.outcome = Some(outcome);
         }
         let w = &task.weights;
@@ -483,6 +488,12 @@ impl TrackingEnv {
     /// episode failed on ρ ≥ 1 alone ends its simulation as interrupted).
     pub fn outcome(&self) -> Option<&Outcome> {
         self.episode.as_ref().and_then(|e| e.outcome.as_ref())
+    }
+
+    /// Why the episode ended, once it has: the simulation's end, or
+    /// [`EndReason::BarrierLost`] when the true error reached kb(t) first.
+    pub fn end(&self) -> Option<EndReason> {
+        self.episode.as_ref().and_then(|e| e.end)
     }
 
     /// The episode's simulation (between two steps).
