@@ -145,8 +145,11 @@ fn unknown_key(tree: &toml::Value, path: &KeyPath) -> Option<String> {
     })
 }
 
-/// `tree` (a scenario as TOML) with `values` written at their paths, read
-/// back into a scenario and validated.
+/// `tree` (a validated scenario as TOML) with `values` written at their
+/// paths, read back into a scenario and validated. The trajectory's rules,
+/// which sample the reference over the whole run (most of a draw's
+/// validation), are checked again only when a value sets a trajectory key
+/// or the duration.
 pub(crate) fn read_back(
     mut tree: toml::Value,
     values: &[(&KeyPath, f64)],
@@ -178,6 +181,10 @@ pub(crate) fn read_back(
             format!("is not a scenario key: {}", e.message().trim_end()),
         )]
     })?;
-    scenario.validate_finite()?;
+    let trajectory = values.iter().any(|(path, _)| {
+        let key = path.as_str();
+        key.starts_with("trajectory.") || key == "simulation.duration"
+    });
+    scenario.validate_finite(trajectory)?;
     Ok(scenario)
 }

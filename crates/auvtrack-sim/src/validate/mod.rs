@@ -41,7 +41,7 @@ impl Scenario {
         let mut problems = Vec::new();
         unusable_numbers(self, &mut problems);
         if problems.is_empty() {
-            self.validate_finite()
+            self.validate_finite(true)
         } else {
             Err(problems)
         }
@@ -49,10 +49,12 @@ impl Scenario {
 
     /// The rules of [`Self::validate`] other than finiteness, for a
     /// scenario already known to hold only finite numbers (a Monte Carlo
-    /// draw, checked on its TOML tree before it was read).
-    pub(crate) fn validate_finite(&self) -> Result<(), Vec<Problem>> {
+    /// draw, checked on its TOML tree before it was read); the trajectory's
+    /// rules only with `trajectory` (a draw that keeps a checked scenario's
+    /// trajectory and duration keeps their verdict).
+    pub(crate) fn validate_finite(&self, trajectory: bool) -> Result<(), Vec<Problem>> {
         let mut problems = Vec::new();
-        physical_rules(self, &mut problems);
+        physical_rules(self, trajectory, &mut problems);
         if problems.is_empty() && !self.montecarlo.is_empty() {
             if let Err(campaign) = campaign(self) {
                 problems.extend(campaign);
@@ -129,7 +131,7 @@ pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Pr
 }
 
 /// All rules other than finiteness (which is checked first).
-pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+pub(crate) fn physical_rules(s: &Scenario, trajectory: bool, problems: &mut Vec<Problem>) {
     let sim = &s.simulation;
     let mut positive = |key: &str, value: f64| {
         if value <= 0.0 {
@@ -213,7 +215,9 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     }
     angle_rules(s, problems);
     initial_state_rules(s, problems);
-    trajectory_rules(s, problems);
+    if trajectory {
+        trajectory_rules(s, problems);
+    }
     run_size_rules(s, problems);
     actuator_rules(s, problems);
     sensor_rules(s, problems);
@@ -698,6 +702,20 @@ fn controller_reason(p: &InvalidParameter) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_draw_of_a_trajectory_key_or_the_duration_checks_the_trajectory_again() {
+        let base = Scenario::load("paper").unwrap();
+        let tree = toml::Value::try_from(&base).unwrap();
+        let omega = crate::keypath::KeyPath::parse("trajectory.omega").unwrap();
+        let problems = campaign::read_back(tree.clone(), &[(&omega, 0.0)]).unwrap_err();
+        assert!(
+            problems.iter().any(|p| p.key == "trajectory"),
+            "{problems:?}"
+        );
+        let gain = crate::keypath::KeyPath::parse("controller.gains.k1").unwrap();
+        assert!(campaign::read_back(tree, &[(&gain, 0.5)]).is_ok());
+    }
 
     fn angle_problems(s: &Scenario) -> Vec<Problem> {
         let mut problems = Vec::new();
