@@ -15,10 +15,10 @@ same seed for every perturbation), and moves theta along the rank-weighted
 sum of the eps (OpenAI-style ES). The mean return of theta on the training
 draws is printed every iteration.
 
-Then the learned policy, the ADRC and the SMC are run on held-out draws
-(runs 0 … K-1 of a campaign with another seed: one env reset with that
-seed, then reset() for the next run) and compared on the campaign's
-metrics, whichever wins.
+Then the learned policy is run on held-out draws (runs 0 … K-1 of a
+campaign with another seed: one env reset with that seed, then reset() for
+the next run) and compared with the ADRC and the SMC of that campaign
+(`at.mc`, the same draws) on the campaign's metrics, whichever wins.
 
     python examples/python/rl/train_es.py [--quick] [--scenario paper-mc]
         [--base none|adrc|smc] [--iterations 40] [--pairs 4] [--draws 8]
@@ -38,11 +38,9 @@ import auvtrack.gym as ag
 
 def shorter(name: str, duration: float) -> at.Scenario:
     sc = at.Scenario.builtin(name)
+    windows = ("metrics.steady_after", "metrics.observer_after")
     return sc.with_values(
-        {
-            "simulation.duration": duration,
-            "metrics.steady_after": min(sc["metrics.steady_after"], duration / 2),
-        }
+        {"simulation.duration": duration, **{k: min(sc[k], duration / 2) for k in windows}}
     )
 
 
@@ -62,34 +60,46 @@ def returns(envs: ag.TrackingVectorEnv, seed: int, params: np.ndarray) -> np.nda
     return total
 
 
-def evaluate(scenario, seed, runs, base, theta=None):
-    """Runs 0 … runs-1 of the campaign seeded `seed` with the policy theta
-    (None: zero actions, the base law itself); per run (return, metrics, end)."""
+def evaluate(scenario, seed, runs, base, theta):
+    """Runs 0 … runs-1 of the campaign seeded `seed` with the policy theta:
+    per run (end, metrics), the metrics under the campaign's names."""
     env = ag.TrackingEnv(scenario, base=base)
+    h = scenario["simulation.step"]
     out = []
     for run in range(runs):
         obs, _ = env.reset(seed=seed) if run == 0 else env.reset()
-        total, done = 0.0, False
+        done, steps = False, 0
         while not done:
-            if theta is None:
-                a = np.zeros(3, np.float32)
-            else:
-                a = np.clip(theta[:, :-1] @ obs + theta[:, -1], -1.0, 1.0).astype(np.float32)
-            obs, r, term, trunc, info = env.step(a)
-            total += r
-            done = term or trunc
-        out.append((total, info["metrics"], info["end"]))
+            a = np.clip(theta[:, :-1] @ obs + theta[:, -1], -1.0, 1.0).astype(np.float32)
+            obs, _, term, trunc, info = env.step(a)
+            done, steps = term or trunc, steps + 1
+        out.append((info["end"], {**info["metrics"], "end_time": (steps - 1) * h}))
     return out
 
 
+def campaign(scenario, seed, runs, controller):
+    """The same runs of the built-in `controller` from the campaign itself."""
+    r = at.mc(scenario, runs=runs, seed=seed).runs
+    rows = np.flatnonzero(r["controller"] == controller)
+    names = ("rmse_norm", "max_norm_over_kb", "barrier_violated", "end_time")
+    return [(r["end"][i], {k: r[k][i] for k in names}) for i in rows]
+
+
 def summary(label, rows):
-    finished = sum(end == "finished" for _, _, end in rows)
-    rmse = np.median([m["rmse_norm"] for _, m, _ in rows])
-    ratio = np.median([m["max_norm_over_kb"] for _, m, _ in rows])
-    ret = np.mean([r for r, _, _ in rows])
+    """`finished`: reached the duration; `violated`: |e| reached kb (an
+    episode ends there; the SMC's own runs go on); the medians over the
+    finished runs."""
+    done = [m for end, m in rows if end == "finished"]
+    violated = sum(bool(m["barrier_violated"]) or end == "barrier_lost" for end, m in rows)
+
+    def median(key, scale=1.0):
+        return f"{np.median([m[key] for m in done]) * scale:8.3f}" if done else "       -"
+
+    ended = np.mean([m["end_time"] for _, m in rows])
     print(
-        f"{label:22s} finished {finished:3d}/{len(rows)}  median rmse_norm {rmse * 1000:8.2f} mm"
-        f"  median max |e|/kb {ratio:6.3f}  mean return {ret:10.1f}"
+        f"{label:16s} finished {len(done):3d}/{len(rows)}  |e| reached kb {violated:3d}"
+        f"  mean end time {ended:6.2f} s"
+        f"  median rmse_norm {median('rmse_norm', 1000)} mm  median max |e|/kb {median('max_norm_over_kb')}"
     )
 
 
@@ -143,8 +153,8 @@ def main() -> None:
 
     print(f"\nheld-out draws: runs 0-{args.eval_runs - 1} of campaign seed {args.eval_seed}")
     summary("learned policy", evaluate(scenario, args.eval_seed, args.eval_runs, base, theta))
-    summary("ADRC", evaluate(scenario, args.eval_seed, args.eval_runs, "adrc"))
-    summary("SMC", evaluate(scenario, args.eval_seed, args.eval_runs, "smc"))
+    for controller in ("adrc", "smc"):
+        summary(controller.upper(), campaign(scenario, args.eval_seed, args.eval_runs, controller))
     print(f"\n{time.perf_counter() - started:.1f} s in all")
 
 
