@@ -114,8 +114,11 @@ impl Campaign {
     }
 
     /// The base scenario with `values` written at their paths, read back
-    /// and validated.
+    /// and validated (without values: the validated base itself).
     fn scenario_with(&self, values: &[(&KeyPath, f64)]) -> Result<Scenario, Vec<Problem>> {
+        if values.is_empty() {
+            return Ok(self.base.clone());
+        }
         validate::read_back(self.tree.clone(), values)
     }
 
@@ -682,6 +685,15 @@ pub fn execute(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_campaign_without_parameters_draws_its_base_as_read_back() {
+        let paper = Scenario::load("paper").unwrap();
+        let campaign = Campaign::new(&paper).unwrap();
+        assert!(campaign.parameters().is_empty());
+        let read_back = validate::read_back(campaign.tree.clone(), &[]).unwrap();
+        assert_eq!(campaign.scenario_with(&[]).unwrap(), read_back);
+    }
+
     #[test]
     fn a_shards_run_count_is_the_length_of_its_run_list() {
         for count in 1..=5 {
