@@ -363,7 +363,8 @@ class _TrackingEnv:
         clip_actions: bool = False,
     ) -> None: ...
     def describe(self) -> Dict[str, Any]:
-        """Observation names, units, scales, docs and bound; action names; vehicle."""
+        """Observation names, units, scales, docs and bound; action names;
+        metric names; vehicle."""
     def reset(self, seed: Optional[int] = None) -> npt.NDArray[Any]:
         """Start an episode; its first observation."""
     def step(self, action: Any) -> Tuple[npt.NDArray[Any], float, bool, bool]:
@@ -402,5 +403,6 @@ class _TrackingVectorEnv:
         """(observations, rewards, terminated, truncated, whether an episode ended)."""
     def raw(self) -> FloatArray:
         """The raw observation values, one row per env."""
-    def ended(self) -> Tuple[Dict[str, npt.NDArray[Any]], npt.NDArray[np.object_], npt.NDArray[np.bool_]]:
-        """(metrics, end, mask) of the envs whose episode has ended, in Gymnasium's info layout."""
+    def ended(self) -> Tuple[FloatArray, List[int], npt.NDArray[np.object_], npt.NDArray[np.bool_]]:
+        """(table, flag columns, end, mask) of the envs whose episode has ended:
+        table[i, k] is metric k (describe()["metric_names"]) of env i."""

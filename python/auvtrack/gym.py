@@ -28,7 +28,7 @@ roll, roll rate and the three actuator states.
 Action in [-1, 1]^3: direct mode, WL-II (tau_u, tau_q, tau_r) = a * range
 (``action_range``: the scenario's actuator limits where set, else 800 N,
 150 N m, 200 N m) and REMUS 100 delta_r = a0 * 15 deg, delta_s = a1 * 15
-deg, n = (a1 + 1) / 2 * 1525 rpm (the allocation bypassed); residual mode
+deg, n = (a2 + 1) / 2 * 1525 rpm (the allocation bypassed); residual mode
 (``base="adrc"`` or ``"smc"``) adds a * ``residual_scale`` (default WL-II
 80 N, 15 N m, 20 N m; REMUS 100 2 deg, 2 deg, 100 rpm) to the built-in
 law's command, for REMUS 100 to its allocated inputs before the limits.
@@ -88,6 +88,7 @@ class _Spaces:
         self.observation_scales = tuple(d["observation_scales"])
         self.observation_bound = d["observation_bound"]
         self.action_names = tuple(d["action_names"])
+        self._metric_names = tuple(d["metric_names"])
         bound = self.observation_bound
         n = len(self.observation_names)
         return (
@@ -226,9 +227,19 @@ class TrackingVectorEnv(_Spaces, VectorEnv):
         obs, rewards, terminated, truncated, ended = self._engine.step(actions)
         infos = self._infos()
         if ended:
-            metrics, end, mask = self._engine.ended()
-            infos.update(metrics=metrics, _metrics=mask, end=end, _end=mask.copy())
+            infos.update(self._ended())
         return obs, rewards, terminated, truncated, infos
+
+    def _ended(self):
+        """The ended episodes' metrics and ends in Gymnasium's vector-info
+        layout (one read-only mask array under every `_name` key)."""
+        table, flags, end, mask = self._engine.ended()
+        mask.flags.writeable = False
+        metrics = {}
+        for k, name in enumerate(self._metric_names):
+            metrics[name] = table[:, k].astype(bool) if k in flags else table[:, k]
+            metrics["_" + name] = mask
+        return {"metrics": metrics, "_metrics": mask, "end": end, "_end": mask}
 
 
 if ENV_ID not in gymnasium.registry:

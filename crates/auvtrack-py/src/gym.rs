@@ -6,6 +6,7 @@
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+use auvtrack_sim::metrics::METRIC_DOCS;
 use auvtrack_sim::tracking_env::{
     EnvConfig, EnvError, OBSERVATION_BOUND, RewardWeights, TrackingEnv, TrackingEnvs, action_names,
     observation_components,
@@ -195,6 +196,8 @@ fn describe<'py>(py: Python<'py>, env: &TrackingEnv) -> PyResult<Bound<'py, PyDi
     d.set_item("observation_docs", docs)?;
     d.set_item("action_names", action_names(env.vehicle()).to_vec())?;
     d.set_item("observation_bound", OBSERVATION_BOUND)?;
+    let metric_names: Vec<&str> = METRIC_DOCS.iter().map(|m| m.name).collect();
+    d.set_item("metric_names", metric_names)?;
     d.set_item("vehicle", format!("{:?}", env.vehicle()).to_lowercase())?;
     Ok(d)
 }
@@ -418,46 +421,48 @@ impl PyTrackingVectorEnv {
             .call_method1("reshape", ((self.envs.envs().len(), width),))
     }
 
-    /// The ended episodes' metrics and ends in Gymnasium's vector-info
-    /// layout: (metrics, end, mask) with metrics {name: array over the envs,
-    /// "_name": mask} (float64, NaN where `metrics.json` writes null, or
-    /// bool), end an object array of the end names (None elsewhere) and
+    /// The ended episodes' metrics and ends: (table, flags, end, mask)
+    /// with table[i, k] metric k (`describe()["metric_names"]`) of env i
+    /// (float64: NaN where `metrics.json` writes null and for an env whose
+    /// episode has not ended; flags as 0/1), flags the columns that are
+    /// flags, end an object array of the end names (None elsewhere) and
     /// mask true for the envs whose episode has ended.
     #[allow(clippy::type_complexity)]
     fn ended<'py>(
         &self,
         py: Python<'py>,
     ) -> PyResult<(
-        Bound<'py, PyDict>,
+        Bound<'py, PyAny>,
+        Vec<usize>,
         Bound<'py, PyAny>,
         Bound<'py, PyArray1<bool>>,
     )> {
         let envs = self.envs.envs();
-        let all: Vec<Option<_>> = envs
-            .iter()
-            .map(|e| e.metrics().map(|m| m.entries()))
-            .collect();
-        let mask: Vec<bool> = all.iter().map(Option::is_some).collect();
-        let d = PyDict::new(py);
-        if let Some(template) = all.iter().flatten().next() {
-            for (k, (name, value)) in template.iter().enumerate() {
-                let column = all.iter().map(|m| m.as_ref().map(|m| m[k].1));
-                if let MetricValue::Flag(_) = value {
-                    let v: Vec<bool> = column
-                        .map(|v| matches!(v, Some(MetricValue::Flag(true))))
+        let width = METRIC_DOCS.len();
+        let mut table = vec![f64::NAN; envs.len() * width];
+        let mut mask = vec![false; envs.len()];
+        let mut flags = Vec::new();
+        for ((env, row), ended) in envs.iter().zip(table.chunks_mut(width)).zip(&mut mask) {
+            if let Some(m) = env.metrics() {
+                let entries = m.entries();
+                if flags.is_empty() {
+                    flags = (0..width)
+                        .filter(|&k| matches!(entries[k].1, MetricValue::Flag(_)))
                         .collect();
-                    d.set_item(*name, PyArray1::from_vec(py, v))?;
-                } else {
-                    let v: Vec<f64> = column.map(|v| v.map_or(f64::NAN, |v| v.as_f64())).collect();
-                    d.set_item(*name, PyArray1::from_vec(py, v))?;
                 }
-                d.set_item(format!("_{name}"), PyArray1::from_slice(py, &mask))?;
+                for (x, (_, v)) in row.iter_mut().zip(entries) {
+                    *x = v.as_f64();
+                }
+                *ended = true;
             }
         }
+        let table = PyArray1::from_vec(py, table)
+            .into_any()
+            .call_method1("reshape", ((envs.len(), width),))?;
         let ends: Vec<Option<String>> = envs.iter().map(|e| e.end().map(end_name)).collect();
         let end = py
             .import("numpy")?
             .call_method1("array", (ends, "object"))?;
-        Ok((d, end, PyArray1::from_vec(py, mask)))
+        Ok((table, flags, end, PyArray1::from_vec(py, mask)))
     }
 }
