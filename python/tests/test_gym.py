@@ -8,6 +8,7 @@ import math
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,6 +81,19 @@ def test_spaces_and_names_per_vehicle():
         expected = np.clip(raw[name] / scale, -env.observation_bound, env.observation_bound)
         assert o == np.float32(expected), name
     assert raw["kb"] > 0 and raw["xe_over_kb"] == pytest.approx(raw["xe"] / raw["kb"])
+    vec = ag.TrackingVectorEnv("paper", num_envs=2, info_level="full")
+    _, infos = vec.reset(seed=0)
+    assert infos["raw"]["kb"].tolist() == [raw["kb"]] * 2
+
+
+def test_a_scenario_is_a_name_a_file_path_or_a_scenario():
+    path = Path(__file__).resolve().parents[2] / "scenarios" / "paper.toml"
+    observations = [
+        ag.TrackingEnv(sc).reset(seed=4)[0]
+        for sc in ["paper", str(path), path, at.Scenario.builtin("paper")]
+    ]
+    for o in observations[1:]:
+        assert np.array_equal(o, observations[0])
 
 
 def test_import_without_gymnasium_names_the_extra():
