@@ -86,6 +86,7 @@ class _Spaces:
         self.observation_names = tuple(d["observation_names"])
         self.observation_units = tuple(d["observation_units"])
         self.observation_scales = tuple(d["observation_scales"])
+        self.observation_docs = tuple(d["observation_docs"])
         self.observation_bound = d["observation_bound"]
         self.action_names = tuple(d["action_names"])
         self._metric_names = tuple(d["metric_names"])

@@ -73,6 +73,7 @@ def test_spaces_and_names_per_vehicle():
         "n",
     )
     assert wl2.observation_space.shape == (len(wl2.observation_names),)
+    assert len(wl2.observation_docs) == len(wl2.observation_units) == len(wl2.observation_names)
     env = ag.TrackingEnv("paper", info_level="full")
     obs, info = env.reset(seed=0)
     raw = info["raw"]
