@@ -21,7 +21,7 @@ the next run) and compared with the ADRC and the SMC of that campaign
 (`at.mc`, the same draws) on the campaign's metrics, whichever wins.
 
     python examples/python/rl/train_es.py [--quick] [--scenario paper-mc]
-        [--base none|adrc|smc] [--iterations 40] [--pairs 4] [--draws 8]
+        [--base none|adrc|smc] [--iterations 150] [--pairs 8] [--draws 8]
         [--duration 60] [--eval-runs 20]
 """
 
@@ -107,8 +107,8 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", default="paper-mc")
     p.add_argument("--base", default="none", help='"none" (direct mode), "adrc" or "smc"')
-    p.add_argument("--iterations", type=int, default=40)
-    p.add_argument("--pairs", type=int, default=4, help="antithetic pairs per iteration")
+    p.add_argument("--iterations", type=int, default=150)
+    p.add_argument("--pairs", type=int, default=8, help="antithetic pairs per iteration")
     p.add_argument("--draws", type=int, default=8, help="training draws per evaluation")
     p.add_argument("--duration", type=float, default=60.0, help="episode length [s]")
     p.add_argument("--eval-runs", type=int, default=20)
