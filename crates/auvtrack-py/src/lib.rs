@@ -18,6 +18,7 @@ mod blocks;
 mod builtin;
 mod controller;
 mod guard;
+mod gym;
 mod mc;
 mod remus;
 mod run;
@@ -56,6 +57,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mc::McResult>()?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<builtin::PyBuiltinController>()?;
+    m.add_class::<gym::PyTrackingEnv>()?;
+    m.add_class::<gym::PyTrackingVectorEnv>()?;
     m.add_class::<blocks::PyTrackingDifferentiator>()?;
     m.add_class::<blocks::PyRleso>()?;
     m.add_class::<remus::PyRemus100>()?;
