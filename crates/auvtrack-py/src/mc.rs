@@ -115,7 +115,7 @@ impl McResult {
             self.interrupted(),
         );
         manifest.files = files;
-        seal(out, manifest, None)
+        seal(out, manifest)
             .map(|sealed| sealed.target)
             .map_err(|e| PyIOError::new_err(e.to_string()))
     }

@@ -214,7 +214,7 @@ impl RunResult {
         manifest.status = Status::of([self.end], false);
         manifest.runs.insert(self.name.clone(), entry);
         manifest.files = vec!["scenario.toml".into(), "metrics.json".into(), csv_name];
-        seal(out, manifest, None)
+        seal(out, manifest)
             .map(|sealed| sealed.target)
             .map_err(|e| PyIOError::new_err(e.to_string()))
     }

@@ -526,6 +526,61 @@ impl OutputDir {
         Ok(this)
     }
 
+    /// A marked staging folder beside the committed folder `target`, for
+    /// files added to it afterwards (figures, the report: drawn after the
+    /// data are committed, so that a failure while drawing never costs
+    /// them); see [`Self::add_to_target`].
+    pub fn beside(target: &Path) -> io::Result<Self> {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .ok_or_else(|| io::Error::other("not a folder name"))?;
+        let parent = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let pid = std::process::id();
+        let staging = (1..)
+            .map(|n| match n {
+                1 => parent.join(format!(".{name}.partial-{pid}")),
+                _ => parent.join(format!(".{name}.partial-{pid}-{n}")),
+            })
+            .find(|p| fs::symlink_metadata(p).is_err())
+            .expect("a free staging name");
+        fs::create_dir(&staging)?;
+        fs::write(staging.join(STAGING_MARKER), staging_marker(pid))?;
+        let manifest = fs::read_to_string(target.join(MANIFEST)).ok();
+        Ok(Self {
+            target: target.to_path_buf(),
+            staging,
+            owner: Owner::new("", "", ""),
+            force: false,
+            replaced: manifest,
+            committed: false,
+            notes: Vec::new(),
+        })
+    }
+
+    /// Add the staging folder's `manifest.json` and then its `entries`
+    /// (names of files or folders directly in it) to the committed target
+    /// made by this process: the manifest first (it lists the entries, and
+    /// a listed file that is missing is allowed, so a stop in between
+    /// leaves a valid folder), replacing the target's; each entry must not
+    /// exist there. Refused when the target's manifest is no longer the one
+    /// this process wrote (another process replaced the folder meanwhile).
+    pub fn add_to_target(mut self, entries: &[&str]) -> io::Result<()> {
+        if fs::read_to_string(self.target.join(MANIFEST)).ok() != self.replaced {
+            return Err(concurrent(&self.target));
+        }
+        fs::rename(self.staging.join(MANIFEST), self.target.join(MANIFEST))?;
+        for entry in entries {
+            rename_new(&self.staging.join(entry), &self.target.join(entry))?;
+        }
+        self.committed = true;
+        let _ = fs::remove_file(self.staging.join(STAGING_MARKER));
+        fs::remove_dir(&self.staging)
+    }
+
     /// Path of `name` inside the staging folder.
     pub fn file(&self, name: &str) -> PathBuf {
         self.staging.join(name)

@@ -3,8 +3,8 @@
 //! writer ([`RunOutputs`]: per-step CSVs, `metrics.json`, `scenario.toml`,
 //! `README.md`, `manifest.json`) and the `README.md` that explains each
 //! folder's files, columns and metrics. The Monte Carlo result files are
-//! [`crate::montecarlo`]'s; figures are drawn by the caller into the
-//! staging folder before [`RunOutputs::finish`].
+//! [`crate::montecarlo`]'s. The data are committed first; figures and the
+//! report are added to the committed folder after ([`Sealed::add_pages`]).
 //!
 //! The formats are versioned: [`FORMAT_VERSION`] is written into every
 //! manifest and `CHANGELOG.md` at the repository root says what each
@@ -303,8 +303,8 @@ pub struct ControllerRun {
 
 /// The output folder of `auvtrack run` being written: `scenario.toml`
 /// first, then the per-step CSVs, `metrics.json` and `README.md`
-/// ([`RunOutputs::simulate`]), figures by the caller, and last
-/// `manifest.json` and the commit ([`RunOutputs::finish`]).
+/// ([`RunOutputs::simulate`]), then
+/// `manifest.json` and the commit, figures and the report added after ([`RunOutputs::finish`]).
 #[derive(Debug)]
 pub struct RunOutputs<'a> {
     out: OutputDir,
@@ -398,15 +398,10 @@ impl<'a> RunOutputs<'a> {
         Ok(runs)
     }
 
-    /// Write `manifest.json` (with the figures drawn, if any) and move the
-    /// folder into place; returns the folder and the status (whose
-    /// [`Status::exit_code`] the command returns).
-    pub fn finish(
-        self,
-        runs: &[ControllerRun],
-        figures: &FigureReport,
-        last: Option<&LastPage<'_>>,
-    ) -> Result<Sealed, WriteError> {
+    /// Write `manifest.json` and move the folder into place (figures and
+    /// the report are added to it then: [`Sealed::add_pages`]); returns the
+    /// folder and the status (whose [`Status::exit_code`] the command returns).
+    pub fn finish(self, runs: &[ControllerRun]) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new(
             "run",
             self.scenario,
@@ -423,7 +418,7 @@ impl<'a> RunOutputs<'a> {
             .flat_map(|r| crate::plausible::unbounded_inputs(self.scenario, r.kind, &r.metrics))
             .collect();
         manifest.files = self.files.clone();
-        seal(self.out, manifest.with_figures(figures), last)
+        seal(self.out, manifest)
     }
 }
 
@@ -447,8 +442,8 @@ pub struct CampaignRun {
 /// The output folder of `auvtrack mc` or `auvtrack mc merge` being
 /// written: `scenario.toml` first ([`CampaignOutputs::start`]), the kept
 /// traces, then the result files and `README.md`
-/// ([`CampaignOutputs::results`]), figures by the caller, and last
-/// `manifest.json` and the commit ([`CampaignOutputs::finish`]).
+/// ([`CampaignOutputs::results`]), then
+/// `manifest.json` and the commit, figures and the report added after ([`CampaignOutputs::finish`]).
 #[derive(Debug)]
 pub struct CampaignOutputs {
     out: OutputDir,
@@ -540,7 +535,6 @@ impl CampaignOutputs {
     /// Write `manifest.json` and move the folder into place; returns the
     /// folder and the status (whose [`Status::exit_code`] the command
     /// returns). `interrupted`: the campaign was stopped.
-    #[allow(clippy::too_many_arguments)]
     pub fn finish(
         self,
         campaign: &Campaign,
@@ -549,8 +543,6 @@ impl CampaignOutputs {
         summary: &Summary,
         run: CampaignRun,
         interrupted: bool,
-        figures: &FigureReport,
-        last: Option<&LastPage<'_>>,
     ) -> Result<Sealed, WriteError> {
         let staging = self.file("");
         let kept = self.file(TRACES_DIR);
@@ -590,16 +582,15 @@ impl CampaignOutputs {
             interrupted,
         );
         manifest.files = self.files.clone();
-        let mut manifest = manifest.with_figures(figures);
         manifest.files.extend(traces);
-        seal(self.out, manifest, last)
+        seal(self.out, manifest)
     }
 }
 
 /// The output folder of `auvtrack tune` being written: `scenario.toml`
 /// (the base scenario), `best.toml`, `history.csv`, `summary.json` and
-/// `README.md` ([`TuningOutputs::write`]), figures by the caller, and last
-/// `manifest.json` and the commit ([`TuningOutputs::finish`]).
+/// `README.md` ([`TuningOutputs::write`]), then
+/// `manifest.json` and the commit, figures and the report added after ([`TuningOutputs::finish`]).
 #[derive(Debug)]
 pub struct TuningOutputs {
     out: OutputDir,
@@ -676,13 +667,12 @@ impl TuningOutputs {
         tuner: &Tuner,
         part: TuningPart,
         interrupted: bool,
-        figures: &FigureReport,
     ) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new("tune", tuner.base(), &self.source, self.sha256);
         manifest.tuning = Some(part);
         manifest.status = Status::of([], interrupted);
         manifest.files = self.files;
-        seal(self.out, manifest.with_figures(figures), None)
+        seal(self.out, manifest)
     }
 }
 
@@ -730,16 +720,15 @@ pub fn tuning_readme(tuner: &Tuner) -> String {
     text
 }
 
-/// A page written last, from the folder's finished files, the manifest
-/// included (the interactive report): its file name and how to write it
-/// given the staging folder and the folder's final path. A failure is a
-/// message: the folder is committed without the page, and the manifest
-/// says why (`report_error`).
+/// A page written from a committed folder's files, its manifest included
+/// (the interactive report): its file name and how to write it. A failure
+/// is a message: the folder stays without the page, and the manifest says
+/// why (`report_error`).
 pub struct LastPage<'a> {
     /// The page's file name in the folder.
     pub file: &'static str,
-    /// Write the page into the staging folder (first argument) of the
-    /// folder that will be at the second.
+    /// Write the page, from the committed folder (first argument), into
+    /// the folder of added files (second argument).
     pub write: &'a dyn Fn(&Path, &Path) -> Result<(), String>,
 }
 
@@ -756,34 +745,21 @@ pub struct Sealed {
     /// What the user should be told about the folder (where interrupted
     /// results went, leftovers of stopped processes), if anything.
     pub note: Option<String>,
+    /// Its manifest as written.
+    pub manifest: Manifest,
 }
 
-/// Add `manifest.json` to the file list, write the last page, record the
-/// SHA-256 of every file, write the manifest and swap the folder into
-/// place: the last step of every output folder.
-pub fn seal(
-    out: OutputDir,
-    mut manifest: Manifest,
-    last: Option<&LastPage<'_>>,
-) -> Result<Sealed, WriteError> {
+/// Add `manifest.json` to the file list, record the SHA-256 of every file,
+/// write the manifest and swap the folder into place: the data of every
+/// output folder are committed so, before any figure is drawn
+/// ([`Sealed::add_pages`]).
+pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError> {
     let path = out.target().to_path_buf();
     let io = |source| WriteError::Io {
         path: path.clone(),
         source,
     };
-    if let Some(page) = last {
-        manifest.files.push(page.file.into());
-    }
     manifest.files.push(MANIFEST.into());
-    // The page reads the finished folder, its manifest included.
-    out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
-    let page_error = last.and_then(|page| {
-        let error = (page.write)(&out.file(""), &path).err()?;
-        let _ = std::fs::remove_file(out.file(page.file));
-        manifest.files.retain(|f| f != page.file);
-        manifest.report_error = Some(error.clone());
-        Some(error)
-    });
     manifest.sha256 = folder::hash_files(&out.file(""), &manifest.files).map_err(io)?;
     out.write(MANIFEST, &manifest.to_json()).map_err(io)?;
     let notes = out.notes().join("; ");
@@ -797,9 +773,63 @@ pub fn seal(
     Ok(Sealed {
         target: committed.path,
         status: manifest.status,
-        page_error,
+        page_error: None,
         note,
+        manifest,
     })
+}
+
+impl Sealed {
+    /// Add the figures and the last page to the committed folder: `draw`
+    /// draws the figures into the folder it is given (under `figures/`)
+    /// and says what it wrote; the page is written from the committed
+    /// folder. Both go to a staging folder beside it first; then the
+    /// manifest listing them (with their SHA-256) replaces the folder's,
+    /// and they are moved in. A failure or a stop while drawing leaves the
+    /// committed data as they are. Returns what drawing gave.
+    pub fn add_pages(
+        &mut self,
+        draw: impl FnOnce(&Path) -> FigureReport,
+        last: Option<&LastPage<'_>>,
+    ) -> Result<FigureReport, WriteError> {
+        let path = self.target.clone();
+        let io = |source| WriteError::Io {
+            path: path.clone(),
+            source,
+        };
+        let pages = OutputDir::beside(&self.target).map_err(io)?;
+        let figures = draw(&pages.file(""));
+        let mut manifest = self.manifest.clone();
+        manifest.files.retain(|f| f != MANIFEST);
+        let mut manifest = manifest.with_figures(&figures);
+        let mut added: Vec<String> = figures.files.clone();
+        let mut entries: Vec<&str> = Vec::new();
+        if !figures.files.is_empty() {
+            entries.push("figures");
+        }
+        if let Some(page) = last {
+            match (page.write)(&self.target, &pages.file("")) {
+                Ok(()) => {
+                    manifest.files.push(page.file.into());
+                    added.push(page.file.into());
+                    entries.push(page.file);
+                }
+                Err(error) => {
+                    let _ = std::fs::remove_file(pages.file(page.file));
+                    manifest.report_error = Some(error.clone());
+                    self.page_error = Some(error);
+                }
+            }
+        }
+        manifest.files.push(MANIFEST.into());
+        manifest
+            .sha256
+            .extend(folder::hash_files(&pages.file(""), &added).map_err(io)?);
+        pages.write(MANIFEST, &manifest.to_json()).map_err(io)?;
+        pages.add_to_target(&entries).map_err(io)?;
+        self.manifest = manifest;
+        Ok(figures)
+    }
 }
 
 /// Every file below `dir`, sorted.

@@ -1,5 +1,5 @@
-//! Figures are drawn last, after every computed output is in the staging
-//! folder. If drawing them fails (a full disk, a font that cannot be read),
+//! Figures are drawn last, after every computed output is committed (a
+//! process that dies while drawing loses no data). If drawing them fails (a full disk, a font that cannot be read),
 //! the computed outputs are still committed, the manifest records why there
 //! are no figures, and the command then fails with exit code 2 naming the
 //! folder: nothing computed is lost to a figure.
@@ -20,6 +20,11 @@ pub(crate) fn draw<E: std::fmt::Display>(
     write: impl FnOnce() -> Result<Vec<PathBuf>, E>,
 ) -> FigureReport {
     let started = Instant::now();
+    if cfg!(debug_assertions) && std::env::var_os("AUVTRACK_TEST_ABORT_FIGURES").is_some() {
+        // Test hook (debug builds): the process dies while drawing, as an
+        // out-of-memory abort or a kill would end it.
+        std::process::abort();
+    }
     let result = if injected_failure() {
         Err("injected by AUVTRACK_TEST_FAIL_FIGURES".to_string())
     } else {

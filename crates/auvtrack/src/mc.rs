@@ -204,34 +204,31 @@ fn finish(
     let (summary, envelope) = outputs
         .results(campaign, id, records)
         .map_err(Failure::input)?;
-    let drawn = if !flags.no_plots && !records.is_empty() {
-        let dir = outputs.file("figures");
-        figures::draw(&outputs.file(""), &dir, || {
-            figures(&dir, campaign, records, &envelope)
-        })
-    } else {
-        FigureReport::default()
-    };
     let planned = run.runs_planned;
     let speed = (run.wall_seconds, run.runs_per_second);
-    let write_report = |staging: &Path, target: &Path| crate::report::into_folder(staging, target);
+    let mut sealed = outputs
+        .finish(campaign, id, records, &summary, run, interrupted)
+        .map_err(Failure::input)?;
+    let write_report = |folder: &Path, pages: &Path| crate::report::into_folder(folder, pages);
     let page = LastPage {
         file: auvtrack_plot::report::REPORT_FILE,
         write: &write_report,
     };
     let report = !flags.no_plots && !flags.no_report;
-    let sealed = outputs
-        .finish(
-            campaign,
-            id,
-            records,
-            &summary,
-            run,
-            interrupted,
-            &drawn,
-            report.then_some(&page),
-        )
-        .map_err(Failure::input)?;
+    let drawn = if flags.no_plots {
+        FigureReport::default()
+    } else {
+        let draw = |pages: &Path| {
+            if records.is_empty() {
+                return FigureReport::default();
+            }
+            let dir = pages.join("figures");
+            figures::draw(pages, &dir, || figures(&dir, campaign, records, &envelope))
+        };
+        sealed
+            .add_pages(draw, report.then_some(&page))
+            .map_err(Failure::input)?
+    };
     let (target, status) = (&sealed.target, sealed.status);
     if let Some(note) = &sealed.note {
         eprintln!("note: {note}");

@@ -1,6 +1,6 @@
 //! `auvtrack report DIR [DIR…] --out FILE`, and the `report.html` that
 //! `run` and `mc` write into their output folder (built by
-//! `auvtrack_plot::report` from the files already in the staging folder).
+//! `auvtrack_plot::report` from the committed folder's files).
 
 use std::path::{Path, PathBuf};
 
@@ -9,15 +9,12 @@ use auvtrack_sim::folder::RecordedManifest;
 
 use crate::failure::Failure;
 
-/// Write `report.html` into the staging folder `staging` of the output
-/// folder `target`; on failure, the message to give once the other outputs
-/// are committed.
-pub(crate) fn into_folder(staging: &Path, target: &Path) -> Result<(), String> {
-    let input = Input {
-        dir: staging.to_path_buf(),
-        shown: target.display().to_string(),
-    };
-    write_report(&[input], &staging.join(REPORT_FILE))
+/// Write the `report.html` of the committed output folder `folder` into
+/// `pages` (the staging folder of the files added to it); on failure, the
+/// message to give (the other outputs are committed).
+pub(crate) fn into_folder(folder: &Path, pages: &Path) -> Result<(), String> {
+    let target = folder;
+    write_report(&[Input::new(folder)], &pages.join(REPORT_FILE))
         .map(|_| ())
         .map_err(|e| {
             format!(

@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_sim::folder::{OutputDir, Owner};
-use auvtrack_sim::output::{ControllerRun, LastPage, RunOutputs, WriteError};
+use auvtrack_sim::output::{ControllerRun, FigureReport, LastPage, RunOutputs, WriteError};
 use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
 
@@ -103,42 +103,48 @@ pub fn run(
     let runs = outputs
         .simulate(&options.kinds, options.plots, interrupt)
         .map_err(failed)?;
+    let mut sealed = outputs.finish(&runs).map_err(failed)?;
     // A run that ended before its first sample has nothing to draw (its
     // end is printed and in the manifest).
     let drawable: Vec<&ControllerRun> = runs.iter().filter(|r| r.outcome.samples > 0).collect();
-    let drawn = if options.plots && !drawable.is_empty() {
-        let traces = drawable
-            .into_iter()
-            .map(plot_trace)
-            .collect::<Result<Vec<_>, _>>();
-        let waypoints = match &scenario.trajectory {
-            TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
-            _ => Vec::new(),
-        };
-        let dir = outputs.file("figures");
-        figures::draw(&outputs.file(""), &dir, || {
-            auvtrack_plot::write_figures_with(
-                &dir,
-                &traces?,
-                &auvtrack_plot::FigureOptions {
-                    events: scenario.actuators.events(),
-                    waypoints,
-                    steady_after: Some(scenario.metrics.steady_after),
-                    limits: input_limits(scenario),
-                },
-            )
-        })
-    } else {
-        Default::default()
-    };
-    let write_report = |staging: &Path, target: &Path| crate::report::into_folder(staging, target);
+    let write_report = |folder: &Path, pages: &Path| crate::report::into_folder(folder, pages);
     let page = LastPage {
         file: auvtrack_plot::report::REPORT_FILE,
         write: &write_report,
     };
-    let sealed = outputs
-        .finish(&runs, &drawn, options.report.then_some(&page))
-        .map_err(failed)?;
+    let drawn = if options.plots {
+        let waypoints: Vec<[f64; 3]> = match &scenario.trajectory {
+            TrajectorySpec::Waypoints(w) => w.waypoints().iter().map(|p| [p.x, p.y, p.z]).collect(),
+            _ => Vec::new(),
+        };
+        let draw = |pages: &Path| {
+            if drawable.is_empty() {
+                return FigureReport::default();
+            }
+            let dir = pages.join("figures");
+            figures::draw(pages, &dir, || {
+                let traces = drawable
+                    .iter()
+                    .map(|r| plot_trace(r))
+                    .collect::<Result<Vec<_>, _>>()?;
+                auvtrack_plot::write_figures_with(
+                    &dir,
+                    &traces,
+                    &auvtrack_plot::FigureOptions {
+                        events: scenario.actuators.events(),
+                        waypoints: waypoints.clone(),
+                        steady_after: Some(scenario.metrics.steady_after),
+                        limits: input_limits(scenario),
+                    },
+                )
+            })
+        };
+        sealed
+            .add_pages(draw, options.report.then_some(&page))
+            .map_err(failed)?
+    } else {
+        FigureReport::default()
+    };
     let target = &sealed.target;
 
     if let Some(note) = &sealed.note {

@@ -105,12 +105,6 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     };
     let outputs = TuningOutputs::write(out, &args.scenario, &tuner, &outcome, validation.as_ref())
         .map_err(failed)?;
-    let drawn = if args.flags.no_plots {
-        FigureReport::default()
-    } else {
-        let dir = outputs.file("figures");
-        figures::draw(&outputs.file(""), &dir, || figure(&dir, &tuner, &outcome))
-    };
     let evaluations = outcome.history.len();
     let part = TuningPart {
         seed: args.seed,
@@ -121,9 +115,16 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         wall_seconds: started.elapsed().as_secs_f64(),
         evaluations_per_second: evaluations as f64 / tuning_seconds.max(1e-9),
     };
-    let sealed = outputs
-        .finish(&tuner, part, interrupted, &drawn)
-        .map_err(failed)?;
+    let mut sealed = outputs.finish(&tuner, part, interrupted).map_err(failed)?;
+    let drawn = if args.flags.no_plots {
+        FigureReport::default()
+    } else {
+        let draw = |pages: &std::path::Path| {
+            let dir = pages.join("figures");
+            figures::draw(pages, &dir, || figure(&dir, &tuner, &outcome))
+        };
+        sealed.add_pages(draw, None).map_err(failed)?
+    };
     let (target, status) = (&sealed.target, sealed.status);
     if let Some(note) = &sealed.note {
         eprintln!("note: {note}");

@@ -486,3 +486,30 @@ fn an_early_end_at_t_0_exits_1_and_names_no_staging_folder() {
     );
     assert!(tmp.path().join("runs/t0/manifest.json").exists());
 }
+
+#[test]
+fn a_process_that_dies_while_drawing_keeps_its_committed_data() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = short(tmp.path(), "s.toml", "s");
+    let o = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .args(["run", &scenario, "--out", "out", "--quiet"])
+        .env("AUVTRACK_TEST_ABORT_FIGURES", "1")
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(!o.status.success(), "the process was aborted");
+    let out = tmp.path().join("out");
+    let manifest = json(&out.join("manifest.json"));
+    assert_eq!(manifest["status"], "finished");
+    assert!(out.join("adrc.csv").exists() && out.join("metrics.json").exists());
+    assert!(!out.join("figures").exists() && !out.join("report.html").exists());
+    // The folder is a valid output: the next run replaces it, with figures.
+    let o = auvtrack(&["run", &scenario, "--out", "out", "--quiet"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.join("figures/controls.png").exists() && out.join("report.html").exists());
+    let manifest = json(&out.join("manifest.json"));
+    assert!(
+        manifest["sha256"]["report.html"].is_string()
+            && manifest["sha256"]["figures/controls.png"].is_string()
+    );
+}

@@ -73,7 +73,10 @@ fn every_metric_of_metrics_json_has_a_label_and_a_window_in_the_report() {
     let metrics = json(&dir.join("out/metrics.json"));
     let adrc = metrics["adrc"].as_object().expect("metrics of the ADRC");
     assert!(adrc.len() > 30, "{metrics}");
-    for name in adrc.keys() {
+    for (name, value) in adrc {
+        if value.is_null() {
+            continue; // a metric no run has a value of is left out of the table
+        }
         let row = format!("<tr><th title=\"{name}\">");
         let at = page
             .find(&row)
