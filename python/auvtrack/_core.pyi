@@ -1,65 +1,202 @@
-"""Type stubs of the Rust extension module `auvtrack._core` (see the
-docstrings of the objects themselves for units and meaning)."""
+"""Type stubs of the Rust extension module `auvtrack._core`.
+
+The docstrings here (numpydoc style, with units) are the API reference:
+the book's Python API page is generated from them
+(scripts/gen-python-api.py), and CI checks these stubs against the built
+module with mypy's stubtest. Units are SI: m, rad, m/s, rad/s, N, N m, s.
+"""
 
 import os
-from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, Union, overload
+from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "__version__",
+    "ScenarioError",
+    "Scenario",
+    "RunResult",
+    "Reference",
+    "McResult",
+    "Simulation",
+    "TrackingDifferentiator",
+    "Rleso",
+    "Remus100",
+    "builtin_scenarios",
+    "run",
+    "mc",
+    "merge_mc",
+    "_internal_error",
+]
 
 ScenarioLike = Union["Scenario", str, "os.PathLike[str]"]
 End = Literal["finished", "non_finite", "pitch_limit", "barrier_lost", "interrupted"]
 FloatArray = npt.NDArray[np.float64]
 
 class ScenarioError(ValueError):
-    """A scenario that cannot be used (unknown key, wrong type, broken rule);
-    the message is the command line's: source, key path, value, rule."""
+    """A scenario that cannot be used: an unknown key, a wrong type or a
+    broken rule. A `ValueError`.
+
+    The message is the command line's: the source, the key path, the value
+    and the rule (and "did you mean" for a misspelt key).
+    """
 
 def builtin_scenarios() -> List[str]:
-    """Names of the built-in scenarios, `paper` first."""
+    """The names of the built-in scenarios.
 
+    Returns
+    -------
+    list of str
+        `paper` first; each is accepted wherever a scenario is
+        (`Scenario.builtin`, `run`, `mc`, `Simulation`).
+    """
+
+@final
 class Scenario:
-    """A validated scenario (every number of one study)."""
+    """A validated scenario: every number of one study, in SI units.
+
+    Build one with `Scenario.builtin`, `Scenario.from_file` or
+    `Scenario.from_toml`; derive copies with `with_values` and `draw`.
+    Scenarios compare equal when their resolved contents are equal, and
+    pickle.
+    """
 
     @staticmethod
     def builtin(name: str) -> Scenario:
-        """The built-in scenario `name`; `ScenarioError` if there is none."""
+        """The built-in scenario `name`.
+
+        Parameters
+        ----------
+        name : str
+            A name of `builtin_scenarios()`, e.g. "paper".
+
+        Raises
+        ------
+        ScenarioError
+            If there is no built-in scenario of that name.
+        """
     @staticmethod
     def from_file(path: Union[str, "os.PathLike[str]"]) -> Scenario:
-        """Read and validate a scenario TOML file as the CLI does (a file
-        without `name` is named after its stem); `ScenarioError` on error."""
+        """Read and validate a scenario TOML file as the command line does.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file (a regular UTF-8 file of at most 16 MiB). A file
+            without `name` is named after its stem.
+
+        Raises
+        ------
+        ScenarioError
+            If the file cannot be read or breaks a rule.
+        """
     @staticmethod
     def from_toml(text: str) -> Scenario:
-        """Parse and validate scenario TOML text (unnamed: "scenario")."""
+        """Parse and validate scenario TOML text.
+
+        Parameters
+        ----------
+        text : str
+            The TOML; omitted keys take the `paper` scenario's values, and
+            a text without `name` is named "scenario".
+
+        Raises
+        ------
+        ScenarioError
+            If the text breaks a rule.
+        """
     @property
     def name(self) -> str:
-        """The scenario's name."""
+        """The scenario's name (the default output folder `runs/<name>`)."""
     @property
     def description(self) -> str:
-        """The one-line description."""
+        """The scenario's one-line description."""
     def to_toml(self) -> str:
-        """The fully resolved scenario as TOML."""
+        """The fully resolved scenario as TOML (angles in radians), as
+        `scenario.toml` of an output folder holds it."""
     def to_dict(self) -> Dict[str, Any]:
-        """The fully resolved scenario as nested dicts and lists."""
-    def __getitem__(self, key: str) -> Any:
-        """The value at a key path like "controller.gains.k1"; `KeyError` if absent."""
-    def with_values(self, values: Mapping[str, Union[float, str]]) -> Scenario:
-        """A validated copy with numbers written at key paths (angles also as "30 deg")."""
-    def draw(self, seed: int, run: int) -> Scenario:
-        """Run `run` of a campaign seeded `seed`: its drawn values and its
-        sensor-noise seed (which depends on both); run alone it gives that
-        run's row. Without a [montecarlo] table: this scenario with that
-        sensor seed. `ValueError` for a negative seed or run."""
-    def __eq__(self, other: object) -> bool: ...
+        """The fully resolved scenario as nested dicts and lists (SI units)."""
+    def __getitem__(self, key: str, /) -> Any:
+        """The value at a key path.
 
+        Parameters
+        ----------
+        key : str
+            A key path as in a `[montecarlo]` table, e.g.
+            "controller.gains.k1" or "disturbance.u.terms[0].amplitude".
+
+        Returns
+        -------
+        Any
+            The value in the key's SI unit (see the book's key reference).
+
+        Raises
+        ------
+        KeyError
+            If the scenario has no such key.
+        """
+    def with_values(self, values: Mapping[str, Union[float, str]]) -> Scenario:
+        """A validated copy with new values at key paths.
+
+        Parameters
+        ----------
+        values : mapping of str to float or str
+            Key path to value, in the key's SI unit; an angle key also
+            takes a string with its unit ("30 deg", "0.5 rad").
+
+        Returns
+        -------
+        Scenario
+            The copy, validated like a scenario file.
+
+        Raises
+        ------
+        ScenarioError
+            For an unknown key, a wrong type or a broken rule.
+        """
+    def draw(self, seed: int, run: int) -> Scenario:
+        """Run `run` of a campaign seeded `seed`, as a plain scenario.
+
+        Parameters
+        ----------
+        seed : int
+            The campaign seed S (≥ 0).
+        run : int
+            The run index I (≥ 0).
+
+        Returns
+        -------
+        Scenario
+            This scenario with run I's drawn values and its sensor-noise
+            seed (which depends on both); run alone it gives row I of the
+            campaign's `runs.csv`. Without a `[montecarlo]` table: this
+            scenario with that sensor seed.
+
+        Raises
+        ------
+        ValueError
+            For a negative seed or run.
+        """
+    def __eq__(self, other: object, /) -> bool:
+        """Whether the two resolved scenarios are equal."""
+    def _state(self) -> Any:
+        """The state `pickle` stores (private)."""
+    @staticmethod
+    def _from_state(state: Any) -> Scenario:
+        """Rebuild from `_state()` (private)."""
+
+@final
 class Reference:
-    """The reference a controller of your own gets each control period
-    (SI units; one object updated in place every period: copy what you keep).
+    """The reference a controller of your own gets each control period.
+
     Position, velocity and acceleration of the trajectory in the earth
-    frame (x north, z down), the desired attitude and speed derived from
-    its tangent (docs/model.md §10) and the scenario's barrier kb(t)."""
+    frame (x north, y east, z down) [m, m/s, m/s²], the desired attitude
+    [rad] and speed [m/s] derived from its tangent (docs/model.md §10) and
+    the scenario's barrier kb(t) [m]. One object, updated in place every
+    period: copy what you keep.
+    """
 
     t: float
     """Sample time t_k = k h [s]."""
@@ -103,20 +240,41 @@ class Reference:
     """d kb/dt [m/s]."""
 
 class ControllerLike(Protocol):
-    """What `run(controller=...)` accepts besides a built-in name. Only
-    `step` is required; `observe` and `telemetry` are optional."""
+    """What `run(controller=...)` and `Simulation` accept besides a name.
+
+    Only `step` is required. Optional methods: `observe(applied)`, called
+    after each period with the (tau_u, tau_q, tau_r) [N, N m, N m] that
+    `actuators.observer_input` selects; `telemetry() -> dict[str, float]`,
+    called once before the run (its keys name extra CSV columns) and after
+    every `step`.
+    """
 
     def step(
         self, t: float, measured: npt.NDArray[np.float64], reference: Reference
     ) -> Sequence[float]:
-        """The command (tau_u [N], tau_q [N m], tau_r [N m]) for period k,
-        held over [t_k, t_k + h). Called once per control period, in order,
-        at t = k h. `measured`: the states in CSV order after the sensor
-        model (x y z theta psi u v w q r for the 5-DOF vehicle; x y z phi
-        theta psi u v w p q r for REMUS 100) [m, rad, m/s, rad/s]; one
-        array updated in place every period. An exception ends the run and
-        is re-raised with the sample time noted; a non-finite command ends
-        it with end = "non_finite"."""
+        """The command for control period k, held over [t_k, t_k + h).
+
+        Called once per control period, in order, at t = k h.
+
+        Parameters
+        ----------
+        t : float
+            The sample time t_k [s].
+        measured : numpy.ndarray of float64
+            The states in CSV order after the sensor model (x y z theta psi
+            u v w q r for the 5-DOF vehicle; x y z phi theta psi u v w p q r
+            for REMUS 100) [m, rad, m/s, rad/s]; one array updated in place
+            every period.
+        reference : Reference
+            The reference at t_k.
+
+        Returns
+        -------
+        sequence of float
+            (tau_u [N], tau_q [N m], tau_r [N m]). A non-finite command
+            ends the run with end = "non_finite"; an exception ends it and
+            is re-raised with the sample time noted.
+        """
     # Optional:
     # def observe(self, applied: Tuple[float, float, float]) -> None:
     #     after each period, with what actuators.observer_input selects
@@ -125,42 +283,51 @@ class ControllerLike(Protocol):
     #     called once before the run (its keys name the extra columns,
     #     its values are not recorded) and after every step.
 
+@final
 class RunResult:
-    """One controller's run: recorded columns (float64 arrays), metrics, end."""
+    """One controller's run: its recorded columns, metrics and end.
+
+    `r["x"]` and `r.t` are float64 NumPy arrays in SI units (m, rad, m/s,
+    rad/s, N, N m, s); one row every `decimation` control periods plus the
+    last sample, the floats of the command line's CSV. Pickles.
+    """
 
     @property
     def columns(self) -> List[str]:
-        """Column names in the CSV's order."""
-    def __getitem__(self, name: str) -> FloatArray:
-        """The column `name` (float64, SI units)."""
-    def __contains__(self, name: str) -> bool: ...
+        """The column names, in the CSV's order (see the book's CSV column reference)."""
+    def __getitem__(self, name: str, /) -> FloatArray:
+        """The column `name` (float64 array, SI units); `KeyError` if absent."""
+    def __contains__(self, name: str, /) -> bool:
+        """Whether the run recorded the column `name`."""
     def __len__(self) -> int:
-        """Recorded rows."""
+        """The number of recorded rows."""
     @property
     def t(self) -> FloatArray:
-        """Sample times of the recorded rows [s]."""
+        """The sample times of the recorded rows [s]."""
     def to_dict(self) -> Dict[str, FloatArray]:
-        """Every column as {name: array}."""
+        """Every column as {name: float64 array} (SI units)."""
     def to_pandas(self) -> Any:
-        """The columns as a pandas DataFrame (needs pandas)."""
+        """The columns as a pandas DataFrame, one column per name (needs pandas)."""
     @property
     def metrics(self) -> Dict[str, Union[float, bool, None]]:
-        """The metrics.json names and values."""
+        """The metrics of `metrics.json`: name to value in the metric's unit
+        (see the book's metric reference); `None` where a window is empty."""
     @property
     def end(self) -> End:
-        """How the run ended."""
+        """How the run ended: "finished", "non_finite", "pitch_limit",
+        "barrier_lost" or "interrupted"."""
     @property
     def detail(self) -> str:
         """What ended the run, in words (empty when finished)."""
     @property
     def end_time(self) -> float:
-        """Time of the last recorded sample [s]."""
+        """The time of the last simulated sample [s]."""
     @property
     def samples(self) -> int:
-        """Control periods simulated."""
+        """The number of control periods simulated."""
     @property
     def wall_seconds(self) -> float:
-        """Wall time of the simulation loop [s]."""
+        """The wall time of the simulation loop [s]."""
     @property
     def controller(self) -> Literal["adrc", "smc", "open_loop", "python"]:
         """Which controller ran."""
@@ -168,81 +335,179 @@ class RunResult:
     def scenario(self) -> Scenario:
         """The scenario that was run."""
     def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
-        """Write the output folder `auvtrack run --no-plots` writes."""
+        """Write the output folder `auvtrack run --no-plots` writes.
 
+        Parameters
+        ----------
+        dir : str or os.PathLike
+            The folder; it follows the command line's data-safety rules.
+        force : bool
+            Replace a folder of another command or scenario (never files
+            auvtrack did not write), as `--force`.
+
+        Returns
+        -------
+        os.PathLike
+            The folder written.
+        """
+    def _state(self) -> Any:
+        """The state `pickle` stores (private)."""
+    @staticmethod
+    def _from_state(state: Any) -> RunResult:
+        """Rebuild from `_state()` (private)."""
+
+@final
 class McResult:
-    """The results of a Monte Carlo campaign or of one shard of it."""
+    """The results of a Monte Carlo campaign, or of one shard of it.
+
+    The rows of `runs.csv` and `summary.json` of `auvtrack mc`, in memory.
+    Pickles, so shards can be computed in other processes and merged with
+    `merge_mc`.
+    """
 
     @property
     def runs(self) -> Dict[str, npt.NDArray[Any]]:
-        """The runs.csv columns as arrays."""
+        """The `runs.csv` columns as arrays: run, controller, the drawn
+        values (SI units), every metric, end, end_time [s], detail."""
     def to_pandas(self) -> Any:
-        """runs.csv as a pandas DataFrame (needs pandas)."""
+        """`runs.csv` as a pandas DataFrame (needs pandas)."""
     @property
     def summary(self) -> Dict[str, Any]:
-        """summary.json as a dict."""
+        """`summary.json` as a dict (statistics per controller and metric)."""
     @property
     def summary_json(self) -> str:
-        """summary.json exactly as the command line writes it."""
+        """`summary.json` exactly as the command line writes it."""
     @property
     def envelope(self) -> Dict[str, npt.NDArray[Any]]:
-        """envelope.csv columns as arrays."""
+        """The `envelope.csv` columns as arrays: t [s], and per controller
+        the runs still going and p5, median, p95 of |e|/kb(t) [-]."""
     @property
     def scenario(self) -> Scenario:
         """The campaign's scenario."""
     @property
-    def seed(self) -> int: ...
+    def seed(self) -> int:
+        """The campaign seed S."""
     @property
-    def shard(self) -> Tuple[int, int]: ...
+    def shard(self) -> Tuple[int, int]:
+        """(k, m): shard k of m; (1, 1) for a whole campaign."""
     @property
-    def runs_completed(self) -> int: ...
+    def runs_completed(self) -> int:
+        """The number of runs completed (fewer than asked if interrupted)."""
     @property
-    def wall_seconds(self) -> float: ...
+    def wall_seconds(self) -> float:
+        """The wall time of the campaign [s]."""
     @property
-    def samples(self) -> int: ...
+    def samples(self) -> int:
+        """The control periods simulated, over every run and controller."""
     def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
-        """Write the output folder `auvtrack mc --no-plots` writes."""
+        """Write the output folder `auvtrack mc --no-plots` writes.
 
+        Parameters
+        ----------
+        dir : str or os.PathLike
+            The folder; it follows the command line's data-safety rules.
+        force : bool
+            Replace a folder of another command or scenario, as `--force`.
+
+        Returns
+        -------
+        os.PathLike
+            The folder written.
+        """
+    def _state(self) -> Any:
+        """The state `pickle` stores (private)."""
+    @staticmethod
+    def _from_state(state: Any) -> McResult:
+        """Rebuild from `_state()` (private)."""
+
+@final
 class Simulation:
-    """A scenario's simulation stepped one control period at a time (the
-    plant, sensors, actuators and metrics of `run`). Ready at construction,
-    at t = 0; after the n-th `step()`, `t == n * h` and `state` is the true
-    state at t_n, the CSV row at t_n."""
+    """A scenario's simulation, stepped one control period at a time.
 
-    def __init__(
-        self,
+    The plant, sensors, actuators and metrics of `run`. Ready at
+    construction, at t = 0; after the n-th `step()`, `t == n * h` [s] and
+    `state` is the true state at t_n, the CSV row at t_n. Stepped to its
+    end with a built-in controller it gives `run`'s columns and metrics
+    bit for bit.
+    """
+
+    def __new__(
+        cls,
         scenario: ScenarioLike,
         controller: Union[None, Literal["adrc", "smc", "open_loop"], "ControllerLike"] = None,
-    ) -> None:
-        """`controller=None`: no controller, every `step` needs a command."""
+    ) -> Simulation:
+        """Set the simulation up at t = 0.
+
+        Parameters
+        ----------
+        scenario : Scenario, str or os.PathLike
+            A `Scenario`, a built-in name or a file path.
+        controller : {None, "adrc", "smc", "open_loop"} or ControllerLike
+            A built-in controller, an object of your own, or `None`: no
+            controller, every `step` needs a command.
+
+        Raises
+        ------
+        ScenarioError
+            For a bad scenario.
+        """
     def reset(self, seed: Optional[int] = None, run: int = 0) -> None:
-        """Start again at t = 0: with `seed`, on `scenario.draw(seed, run)`;
-        without, on the scenario as given. `ValueError` for a negative seed
-        or run, or a run without a seed."""
+        """Start again at t = 0.
+
+        Parameters
+        ----------
+        seed : int, optional
+            With a seed, restart on `scenario.draw(seed, run)`; without,
+            on the scenario as given.
+        run : int
+            The campaign run index (needs `seed`).
+
+        Raises
+        ------
+        ValueError
+            For a negative seed or run, or a run without a seed.
+        """
     def step(
         self,
         command: Optional[Sequence[float]] = None,
         offset: Optional[Sequence[float]] = None,
     ) -> None:
-        """One control period with the controller's command, `command`
-        (tau_u, tau_q, tau_r) [N, N m, N m] instead, or the controller's
-        plus `offset`. `ValueError` without a command and controller, for a
-        command or offset not 3 finite numbers; `RuntimeError` after the end."""
+        """Advance one control period h.
+
+        Parameters
+        ----------
+        command : sequence of 3 float, optional
+            (tau_u [N], tau_q [N m], tau_r [N m]) instead of the
+            controller's command (REMUS 100: forces and moments, allocated
+            to its fins and propeller).
+        offset : sequence of 3 float, optional
+            Added to the controller's command [N, N m, N m].
+
+        Raises
+        ------
+        ValueError
+            Without a command and a controller, or for a command or offset
+            that is not 3 finite numbers.
+        RuntimeError
+            After the run has ended.
+        """
     @property
     def t(self) -> float:
-        """Time of the present sample [s]."""
+        """The time of the present sample [s]."""
     @property
     def h(self) -> float:
-        """Control period [s]."""
+        """The control period h [s]."""
     @property
     def state(self) -> FloatArray:
-        """True state at t in CSV order (REMUS 100: x y z phi theta psi u v w p q r)."""
+        """The true state at t in CSV order: x y z theta psi u v w q r
+        (REMUS 100: x y z phi theta psi u v w p q r) [m, rad, m/s, rad/s]."""
     @property
     def measured(self) -> FloatArray:
-        """What the controller measures at t (after the sensors), as `state`."""
+        """What the controller measures at t (after the sensors), ordered
+        and in units as `state`."""
     @property
     def reference(self) -> Reference:
-        """The reference at t."""
+        """The reference at t (SI units; see `Reference`)."""
     @property
     def errors(self) -> FloatArray:
         """True body-frame errors (xe, ye, ze) at t [m]."""
@@ -254,22 +519,62 @@ class Simulation:
         """Barrier bound kb(t) [m]."""
     @property
     def done(self) -> bool:
-        """Whether the run has ended."""
+        """Whether the run has ended (its duration reached, or an early end)."""
     @property
     def end(self) -> Optional[End]:
-        """How the run ended, `None` while it runs."""
+        """How the run ended (as `RunResult.end`); `None` while it runs."""
     @property
     def scenario(self) -> Scenario:
         """The scenario simulated (the drawn one after `reset(seed=...)`)."""
     def result(self) -> RunResult:
-        """The run's `RunResult` (ends a run still going: "interrupted")."""
+        """The run's `RunResult`, as `run` gives it.
+
+        Returns
+        -------
+        RunResult
+            Ends a run still going, as "interrupted".
+        """
 
 @overload
 def run(
     scenario: ScenarioLike,
     controller: Literal["adrc", "smc"] = "adrc",
     decimation: Optional[int] = None,
-) -> RunResult: ...
+) -> RunResult:
+    """Run a scenario with a built-in controller, or one of your own.
+
+    Plant, disturbances, current, actuators, sensors and metrics run on the
+    Rust loop; the GIL is released while Rust works, and Ctrl-C raises
+    `KeyboardInterrupt`.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or os.PathLike
+        A `Scenario`, a built-in name ("paper") or a file path.
+    controller : {"adrc", "smc", "both"} or ControllerLike
+        "adrc" (backstepping ADRC with the time-varying barrier), "smc"
+        (backstepping sliding mode), "both" (the two side by side on the
+        identical plant and disturbance), or an object with
+        `step(t, measured, reference) -> (tau_u, tau_q, tau_r)` [N, N m,
+        N m] (see `ControllerLike`; its result's `controller` is "python").
+    decimation : int, optional
+        Keep one row every `decimation` control periods (plus the last);
+        `None` takes the scenario's `simulation.decimation`.
+
+    Returns
+    -------
+    RunResult or dict of str to RunResult
+        For "both": {"adrc": ..., "smc": ...}.
+
+    Raises
+    ------
+    ScenarioError
+        For a bad scenario.
+    TypeError
+        For wrong argument types.
+    ValueError
+        For a bad controller name or decimation.
+    """
 @overload
 def run(
     scenario: ScenarioLike,
@@ -289,42 +594,188 @@ def mc(
     jobs: Optional[int] = None,
     shard: Optional[Union[Tuple[int, int], str]] = None,
 ) -> McResult:
-    """Run a Monte Carlo campaign (both controllers per draw)."""
+    """Run a Monte Carlo campaign: both controllers on each draw.
+
+    The rows of `auvtrack mc`'s `runs.csv`, whatever `jobs` and shards.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or os.PathLike
+        A scenario with a `[montecarlo]` table (a `Scenario`, a built-in
+        name such as "paper-mc", or a file path).
+    runs : int
+        N, the runs of the whole campaign (indices 0 … N − 1).
+    seed : int
+        The campaign seed S (≥ 0).
+    jobs : int, optional
+        Worker threads (`None`: one per core); the results do not depend
+        on it.
+    shard : (int, int) or str, optional
+        (k, m) or "k/m": only the run indices i with i mod m = k − 1;
+        combine the shards with `merge_mc`.
+
+    Returns
+    -------
+    McResult
+
+    Raises
+    ------
+    ScenarioError
+        For a scenario without a `[montecarlo]` table or with an invalid one.
+    TypeError, ValueError
+        For bad arguments.
+    """
 
 def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
-    """Combine shards exactly as `auvtrack mc merge` does."""
+    """Combine the shards of one campaign exactly as `auvtrack mc merge` does.
 
+    Parameters
+    ----------
+    shards : iterable of McResult, str or os.PathLike
+        The shards, as results or as output folders of `auvtrack mc
+        --shard`; every run index exactly once.
+
+    Returns
+    -------
+    McResult
+        The unsharded campaign's result, `summary_json` byte for byte.
+
+    Raises
+    ------
+    TypeError
+        For an item that is neither a result nor a folder path.
+    ValueError
+        For shards of different campaigns, or a missing or repeated run.
+    """
+
+@final
 class TrackingDifferentiator:
-    """Han's discrete tracking differentiator (v1 tracks the input, v2 its derivative)."""
+    """Han's discrete tracking differentiator.
 
-    def __init__(self, r: float, h: float, h0: Optional[float] = None) -> None: ...
+    `v1` tracks the input signal and `v2` is its derivative. The first
+    input starts it on the signal with zero slope. The built-in ADRC
+    filters u_d, q_d and r_d with this type (`controller.td`).
+    """
+
+    def __new__(cls, r: float, h: float, h0: Optional[float] = None) -> TrackingDifferentiator:
+        """A differentiator at rest.
+
+        Parameters
+        ----------
+        r : float
+            The acceleration bound R [unit/s²] (> 0).
+        h : float
+            The step [s] (> 0): one `update` per step.
+        h0 : float, optional
+            The filter factor [s], ≥ h; `None` means h0 = h.
+
+        Raises
+        ------
+        ValueError
+            For a non-positive value, or h0 < h.
+        """
     def update(self, v: float) -> Tuple[float, float]:
-        """Feed one sample; the updated (v1, v2)."""
+        """Feed one input sample.
+
+        Parameters
+        ----------
+        v : float
+            The input [unit].
+
+        Returns
+        -------
+        (float, float)
+            The updated (v1 [unit], v2 [unit/s]).
+        """
     def update_many(self, v: FloatArray) -> Tuple[FloatArray, FloatArray]:
-        """Feed a sequence; (v1, v2) after each sample."""
-    def output(self) -> Tuple[float, float]: ...
-    @property
-    def r(self) -> float: ...
-    @property
-    def h(self) -> float: ...
-    @property
-    def h0(self) -> float: ...
+        """Feed a whole sequence, one sample per step.
 
+        Parameters
+        ----------
+        v : numpy.ndarray of float64
+            The input samples [unit].
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            v1 [unit] and v2 [unit/s] after each sample.
+        """
+    def output(self) -> Tuple[float, float]:
+        """The present (v1 [unit], v2 [unit/s]), without feeding a sample."""
+    @property
+    def r(self) -> float:
+        """The acceleration bound R [unit/s²]."""
+    @property
+    def h(self) -> float:
+        """The step h [s]."""
+    @property
+    def h0(self) -> float:
+        """The filter factor h0 [s]."""
+
+@final
 class Rleso:
-    """Reduced-order linear extended state observer of one velocity channel."""
+    """A reduced-order linear extended state observer of one velocity channel.
 
-    def __init__(self, omega: float, nu0: float = 0.0) -> None: ...
+    For a measured velocity ν with ν̇ = known + D it estimates the total
+    disturbance D, discretised with forward Euler (omega · h < 2). The
+    built-in ADRC runs one per channel (`controller.observer`).
+    """
+
+    def __new__(cls, omega: float, nu0: float = 0.0) -> Rleso:
+        """An observer started at the velocity `nu0` with D̂ = 0.
+
+        Parameters
+        ----------
+        omega : float
+            The bandwidth ω [rad/s] (> 0).
+        nu0 : float
+            The initial velocity [m/s or rad/s].
+
+        Raises
+        ------
+        ValueError
+            For a non-positive omega or a non-finite nu0.
+        """
     def estimate(self, nu: float) -> float:
-        """The disturbance estimate for the measured velocity."""
+        """The disturbance estimate D̂.
+
+        Parameters
+        ----------
+        nu : float
+            The measured velocity [m/s or rad/s].
+
+        Returns
+        -------
+        float
+            D̂ [m/s² or rad/s²].
+        """
     def update(self, h: float, nu: float, known: float) -> None:
-        """One observer step of h seconds."""
+        """One observer step.
+
+        Parameters
+        ----------
+        h : float
+            The step [s].
+        nu : float
+            The step's measured velocity [m/s or rad/s].
+        known : float
+            The model-explained acceleration f + b τ with the applied
+            input [m/s² or rad/s²].
+        """
     @property
-    def omega(self) -> float: ...
+    def omega(self) -> float:
+        """The bandwidth ω [rad/s]."""
 
+@final
 class Remus100:
-    """The REMUS 100 AUV's equations of motion (docs/remus100.md §4)."""
+    """The REMUS 100 AUV's equations of motion (docs/remus100.md §4).
 
-    def __init__(self) -> None: ...
+    Fossen's 6-DOF model with a propeller [rpm], a rudder and stern planes
+    [rad], their limits and first-order lags.
+    """
+
+    def __new__(cls) -> Remus100:
+        """The vehicle with the parameters of docs/remus100.md."""
     def derivatives(
         self,
         eta: Sequence[float],
@@ -334,9 +785,28 @@ class Remus100:
         V_c: float = 0.0,
         beta_c: float = 0.0,
     ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        """(eta_dot, nu_dot, u_actual_dot). eta = (x, y, z, phi, theta, psi)
-        [m, rad], nu = (u, v, w, p, q, r) [m/s, rad/s], u_actual and
-        u_command = (delta_r, delta_s, n) [rad, rad, rpm], a current of
-        V_c [m/s] toward beta_c [rad]."""
+        """The time derivatives of the state.
+
+        Parameters
+        ----------
+        eta : sequence of 6 float
+            (x, y, z, phi, theta, psi) [m, m, m, rad, rad, rad].
+        nu : sequence of 6 float
+            (u, v, w, p, q, r) [m/s, m/s, m/s, rad/s, rad/s, rad/s].
+        u_actual : sequence of 3 float
+            The actuator states (delta_r, delta_s, n) [rad, rad, rpm].
+        u_command : sequence of 3 float
+            The commands (delta_r, delta_s, n) [rad, rad, rpm].
+        V_c : float
+            The current's speed [m/s].
+        beta_c : float
+            The direction the current flows toward, from north to east [rad].
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+            eta_dot [m/s, rad/s], nu_dot [m/s², rad/s²] and u_actual_dot
+            [rad/s, rad/s, rpm/s].
+        """
 
 def _internal_error() -> None: ...

@@ -265,7 +265,7 @@ pub(crate) fn check_memory(scenario: &auvtrack_sim::Scenario) -> PyResult<()> {
 ///   object with `step(t, measured, reference) -> (tau_u, tau_q, tau_r)`
 ///   [s, state array, `Reference` -> N, N m, N m], called once per
 ///   control period at t_k = k h, and optionally `observe(applied)` and
-///   `telemetry() -> dict[str, float]` (see `Reference` and the README's
+///   `telemetry() -> dict[str, float]` (see `Reference` and the book's Python chapter,
 ///   "Your own controller"; its result's `controller` is "python").
 /// decimation: keep one row every `decimation` control periods (plus the
 ///   last); `None` takes the scenario's `simulation.decimation`.
