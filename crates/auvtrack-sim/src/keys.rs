@@ -1,13 +1,13 @@
 //! The reference of every scenario key: [`KEYS`] documents each leaf key
 //! (unit and meaning), [`leaf_keys`] lists the leaf keys a scenario really
-//! serializes to, and [`reference_markdown`] renders the table of the README
+//! serializes to, and [`reference_markdown`] renders the key table of the book
 //! with the defaults read from the serialized defaults.
 //!
 //! Keys that repeat are written as patterns: `disturbance.<ch>.…` stands for
 //! the five channels `u`, `v`, `w`, `q`, `r`, and `[i]` for any index of a
 //! list of tables (`terms[i]`, `waypoints[i]`). The test `tests/keys.rs`
 //! checks that [`KEYS`] and the serialized scenarios name the same keys and
-//! that the README holds the current table.
+//! that the book (`docs/book/src/reference/scenario-keys.md`) holds the current table.
 
 use auvtrack_core::StraightLine;
 
@@ -869,13 +869,26 @@ fn member_index(key: &str, member: Option<&str>) -> Option<usize> {
     members.iter().position(|m| Some(*m) == member)
 }
 
-/// A table cell: `|` escaped so it does not end the cell.
+/// A table cell: `|` escaped so it does not end the cell, and `<` outside
+/// code spans written `&lt;`, so a placeholder such as `<state>` is text,
+/// not an HTML tag.
 fn cell(text: &str) -> String {
-    text.replace('|', "\\|")
+    let mut out = String::with_capacity(text.len());
+    for (i, part) in text.replace('|', "\\|").split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        if i % 2 == 0 {
+            out.push_str(&part.replace('<', "&lt;"));
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
 }
 
 /// The Markdown table `| key | unit | default | meaning |` of every entry of
-/// [`KEYS`], as held in the README between `<!-- keys:begin -->` and
+/// [`KEYS`], as held in the book's key reference between `<!-- keys:begin -->` and
 /// `<!-- keys:end -->`.
 ///
 /// Defaults are read from the serialized [`Scenario::default()`], and for the

@@ -14,7 +14,7 @@
 //! ```
 //!
 //! Keys are [`KeyPath`]s into the scenario as it serializes (the keys of
-//! the README's key reference, with `[i]` replaced by an index). The forms
+//! the book's key reference, with `[i]` replaced by an index). The forms
 //! of [`Distribution`] are `uniform`, `normal` (optionally truncated by
 //! `min`/`max`) and `choice`. [`Campaign::new`] checks, naming the key:
 //! the distribution's own numbers; that the path exists and holds a number

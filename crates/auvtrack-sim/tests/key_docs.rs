@@ -1,4 +1,4 @@
-//! The key reference (`auvtrack_sim::keys::KEYS`, rendered into the README)
+//! The key reference (`auvtrack_sim::keys::KEYS`, rendered into the book)
 //! and the doc comments of the serde fields the keys deserialize into say
 //! the same: every documented key leads, through the scenario's types, to a
 //! documented field, the field's doc states the key's unit, and the key's

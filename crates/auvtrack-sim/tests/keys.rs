@@ -4,10 +4,11 @@
 //!   straight-line and a waypoint scenario) has an entry in
 //!   `auvtrack_sim::keys::KEYS`, and every entry is such a key, so a new
 //!   field without documentation fails, and so does a stale entry;
-//! * the README's key table (the lines between `<!-- keys:begin -->` and
+//! * the book's key table (`docs/book/src/reference/scenario-keys.md`, the
+//!   lines between `<!-- keys:begin -->` and
 //!   `<!-- keys:end -->`) is exactly `auvtrack_sim::keys::reference_markdown()`.
 //!
-//! After changing a key, its unit, meaning or default, regenerate the README
+//! After changing a key, its unit, meaning or default, regenerate the book's
 //! table with
 //!
 //! ```sh
@@ -27,7 +28,10 @@ use auvtrack_sim::scenario::{
     ControllerMode, ScheduleRow, TrajectorySpec, VehicleKind, VehicleSection,
 };
 
-const README: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
+const PAGE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../docs/book/src/reference/scenario-keys.md"
+);
 const BEGIN: &str = "<!-- keys:begin -->\n";
 const END: &str = "<!-- keys:end -->";
 const BLESS: &str = "AUVTRACK_BLESS";
@@ -201,30 +205,30 @@ fn markdown_defaults_come_from_the_serialized_defaults() {
     assert_eq!(table.lines().count(), KEYS.len() + 2);
 }
 
-/// The README's generated section: (text before it, the section, text after it).
-fn split_readme(readme: &str) -> (&str, &str, &str) {
-    let start = readme
+/// The page's generated section: (text before it, the section, text after it).
+fn split_page(page: &str) -> (&str, &str, &str) {
+    let start = page
         .find(BEGIN)
-        .unwrap_or_else(|| panic!("{README} has no line `{}`", BEGIN.trim_end()))
+        .unwrap_or_else(|| panic!("{PAGE} has no line `{}`", BEGIN.trim_end()))
         + BEGIN.len();
-    let len = readme[start..]
+    let len = page[start..]
         .find(END)
-        .unwrap_or_else(|| panic!("{README} has no `{END}` after `{}`", BEGIN.trim_end()));
+        .unwrap_or_else(|| panic!("{PAGE} has no `{END}` after `{}`", BEGIN.trim_end()));
     (
-        &readme[..start],
-        &readme[start..start + len],
-        &readme[start + len..],
+        &page[..start],
+        &page[start..start + len],
+        &page[start + len..],
     )
 }
 
 #[test]
-fn readme_key_table_is_current() {
+fn book_key_table_is_current() {
     let expected = reference_markdown();
-    let readme = std::fs::read_to_string(README).unwrap();
-    let (before, section, after) = split_readme(&readme);
+    let page = std::fs::read_to_string(PAGE).unwrap();
+    let (before, section, after) = split_page(&page);
     if std::env::var_os(BLESS).is_some_and(|v| v == "1") {
         if section != expected {
-            std::fs::write(README, format!("{before}{expected}{after}")).unwrap();
+            std::fs::write(PAGE, format!("{before}{expected}{after}")).unwrap();
         }
         return;
     }
@@ -235,10 +239,10 @@ fn readme_key_table_is_current() {
             .position(|(have, want)| have != want)
             .unwrap_or(section.lines().count().min(expected.lines().count()));
         panic!(
-            "the key table in README.md (between `<!-- keys:begin -->` and `<!-- keys:end -->`) \
+            "the key table in docs/book/src/reference/scenario-keys.md (between `<!-- keys:begin -->` and `<!-- keys:end -->`) \
              is out of date; regenerate it with\n\n    \
              {BLESS}=1 cargo test -p auvtrack-sim --test keys\n\n\
-             first difference, table line {}:\n  README:    {}\n  generated: {}",
+             first difference, table line {}:\n  book:      {}\n  generated: {}",
             first_difference + 1,
             section
                 .lines()
