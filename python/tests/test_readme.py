@@ -1,11 +1,13 @@
-"""The README's Python snippets run.
+"""The Python snippets of the README and of the book run.
 
 Every ```python block of README.md runs, in file order, in one namespace
 (as a reader pastes them into one session), in a scratch working
-directory. A block whose fence is preceded, on the line before, by an HTML
+directory; so do the blocks of each book page (docs/book/src), one
+session per page. A block whose fence is preceded, on the line before, by an HTML
 comment starting with `<!-- not run` (for example `<!-- not run: installs
 -->`) is skipped; the same marker keeps a ```sh block out of the Rust test
-that parses the README's `auvtrack` commands (`crates/auvtrack/src/cli.rs`).
+that parses the README's and the book's `auvtrack` commands
+(`crates/auvtrack/src/cli.rs`).
 """
 
 from __future__ import annotations
@@ -42,14 +44,40 @@ def test_the_marker_skips_a_block():
     assert python_blocks(text) == [(1, "x = 1\n")]
 
 
-def test_every_readme_python_block_runs(root: pathlib.Path, tmp_path, monkeypatch):
-    readme = (root / "README.md").read_text(encoding="utf-8")
-    blocks = python_blocks(readme)
-    assert len(blocks) >= 2, "the README's Python blocks were not found"
+def run_blocks(page: pathlib.Path, name: str, tmp_path, monkeypatch) -> int:
+    """Run the page's blocks in one namespace; the number of blocks run."""
+    blocks = python_blocks(page.read_text(encoding="utf-8"))
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "readme"}
     for line, code in blocks:
         try:
-            exec(compile(code, f"README.md:{line}", "exec"), namespace)
+            exec(compile(code, f"{name}:{line}", "exec"), namespace)
         except Exception as e:  # the failing block's line, then the error
-            pytest.fail(f"README.md line {line}: the Python block raised {type(e).__name__}: {e}")
+            pytest.fail(f"{name} line {line}: the Python block raised {type(e).__name__}: {e}")
+    return len(blocks)
+
+
+def test_every_readme_python_block_runs(root: pathlib.Path, tmp_path, monkeypatch):
+    ran = run_blocks(root / "README.md", "README.md", tmp_path, monkeypatch)
+    assert ran >= 1, "the README's Python example was not found"
+
+
+def book_pages() -> list[pathlib.Path]:
+    here = pathlib.Path(__file__).resolve().parents[2] / "docs" / "book" / "src"
+    # The generated reference pages hold signatures, not examples.
+    return sorted(
+        p
+        for p in here.rglob("*.md")
+        if "reference" not in p.parts and python_blocks(p.read_text(encoding="utf-8"))
+    )
+
+
+@pytest.mark.parametrize("page", book_pages(), ids=lambda p: p.name)
+def test_every_book_python_block_runs(page: pathlib.Path, root: pathlib.Path, tmp_path, monkeypatch):
+    name = str(page.relative_to(root))
+    run_blocks(page, name, tmp_path, monkeypatch)
+
+
+def test_the_book_has_python_blocks():
+    names = {p.name for p in book_pages()}
+    assert "python.md" in names, names

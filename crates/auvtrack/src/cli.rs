@@ -251,12 +251,37 @@ mod tests {
 
     use super::Cli;
 
-    /// The `auvtrack` command lines of the README's ```sh blocks that are
+    /// The Markdown pages whose ```sh blocks hold `auvtrack` commands:
+    /// README.md and every page of the book (`docs/book/src`).
+    fn documentation() -> Vec<(std::path::PathBuf, String)> {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut pages = vec![root.join("README.md")];
+        let mut folders = vec![root.join("docs/book/src")];
+        while let Some(folder) = folders.pop() {
+            for entry in std::fs::read_dir(&folder).unwrap() {
+                let path = entry.unwrap().path();
+                if path.is_dir() {
+                    folders.push(path);
+                } else if path.extension().is_some_and(|e| e == "md") {
+                    pages.push(path);
+                }
+            }
+        }
+        pages.sort();
+        pages
+            .into_iter()
+            .map(|p| {
+                let text = std::fs::read_to_string(&p).unwrap();
+                (p, text)
+            })
+            .collect()
+    }
+
+    /// The `auvtrack` command lines of a page's ```sh blocks that are
     /// not marked `<!-- not run… -->` on the line before the fence (an
     /// install, a cluster job, a synopsis); `cargo run --release --` is
     /// `auvtrack`, continuation lines are joined, comments dropped.
-    fn readme_commands() -> Vec<String> {
-        let readme = include_str!("../../../README.md");
+    fn page_commands(readme: &str) -> Vec<String> {
         let mut commands = Vec::new();
         let mut previous = "";
         let mut lines = readme.lines();
@@ -296,13 +321,26 @@ mod tests {
     }
 
     #[test]
-    fn the_readmes_commands_parse() {
-        let commands = readme_commands();
-        assert!(commands.len() >= 3, "{commands:?}");
-        for command in &commands {
-            if let Err(e) = Cli::try_parse_from(command.split_whitespace()) {
-                panic!("README: `{command}` does not parse: {e}");
+    fn the_readmes_and_the_books_commands_parse() {
+        let mut total = 0;
+        for (page, text) in documentation() {
+            let commands = page_commands(&text);
+            if page.ends_with("README.md") {
+                assert!(
+                    commands.contains(&"auvtrack run".to_string()),
+                    "README.md lost `cargo run --release -- run`: {commands:?}"
+                );
+            }
+            total += commands.len();
+            for command in &commands {
+                if let Err(e) = Cli::try_parse_from(command.split_whitespace()) {
+                    panic!("{}: `{command}` does not parse: {e}", page.display());
+                }
             }
         }
+        assert!(
+            total >= 6,
+            "only {total} commands found: the scan is broken"
+        );
     }
 }

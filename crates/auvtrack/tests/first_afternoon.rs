@@ -410,16 +410,24 @@ fn a_box_path_stays_near_its_box_by_default() {
 }
 
 #[test]
-fn the_readme_installs_the_program_and_names_the_shard_folders() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+fn the_readme_installs_the_program_and_the_book_names_the_shard_folders() {
+    let page = |file: &str| {
+        std::fs::read_to_string(format!("{}/../../{file}", env!("CARGO_MANIFEST_DIR")))
+            .unwrap_or_else(|e| panic!("{file}: {e}"))
+    };
+    let readme = page("README.md");
     for needle in [
         "cargo install --path crates/auvtrack",
         "cargo run --release --",
-        "runs/<name>-mc-shard-K-of-M",
     ] {
         assert!(readme.contains(needle), "README.md lacks `{needle}`");
     }
+    let mc = page("docs/book/src/montecarlo.md");
+    let needle = "runs/<name>-mc-shard-K-of-M";
+    assert!(
+        mc.contains(needle),
+        "docs/book/src/montecarlo.md lacks `{needle}`"
+    );
     // What `cargo install --path crates/auvtrack` puts on the PATH.
     assert!(env!("CARGO_BIN_EXE_auvtrack").ends_with("auvtrack"));
 }

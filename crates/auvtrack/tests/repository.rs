@@ -1,5 +1,5 @@
 //! The repository's own files: the licence texts the manifests promise, the
-//! citation file, and README claims that the tests and files back.
+//! citation file, and README and book claims that the tests and files back.
 
 use std::path::{Path, PathBuf};
 
@@ -42,55 +42,88 @@ fn the_citation_file_names_the_paper_the_remus_sources_and_auvtrack() {
     }
 }
 
-/// The README's claim about the golden test is the tolerance the test uses,
-/// and it names no document the repository does not hold.
+/// The README's and the book's claim about the golden test is the tolerance
+/// the test uses, and they name no document the repository does not hold.
 #[test]
-fn the_readme_states_what_the_golden_test_checks() {
-    let readme = read("README.md");
+fn the_readme_and_the_book_state_what_the_golden_test_checks() {
     let golden = read("crates/auvtrack-core/tests/golden.rs");
     assert!(golden.contains("1e-9 * reference.abs() + 1e-11"));
-    assert!(
-        readme.contains("within 1e-9 × |value| + 1e-11"),
-        "README states another golden tolerance"
-    );
-    for data in ["adrc_ref.csv", "smc_ref.csv", "metrics.txt"] {
+    for page in ["README.md", "docs/book/src/introduction.md"] {
+        let text = read(page);
         assert!(
-            root()
-                .join("crates/auvtrack-core/tests/data")
-                .join(data)
-                .exists(),
-            "{data}"
+            text.contains("within 1e-9 × |value| + 1e-11"),
+            "{page} states another golden tolerance"
         );
-        assert!(readme.contains(data), "README does not name {data}");
-    }
-    for absent in ["spec M.", "~1e-9"] {
-        assert!(!readme.contains(absent), "README cites {absent:?}");
+        for data in ["adrc_ref.csv", "smc_ref.csv", "metrics.txt"] {
+            assert!(
+                root()
+                    .join("crates/auvtrack-core/tests/data")
+                    .join(data)
+                    .exists(),
+                "{data}"
+            );
+            assert!(text.contains(data), "{page} does not name {data}");
+        }
+        for absent in ["spec M.", "~1e-9"] {
+            assert!(!text.contains(absent), "{page} cites {absent:?}");
+        }
+        assert!(
+            text.contains("*not available*"),
+            "{page} lost the note that the paper's numbers were not available"
+        );
     }
 }
 
-/// Every repository file the README names in backticks exists.
+/// README.md and every page of the book (`docs/book/src`).
+fn documentation() -> Vec<(String, String)> {
+    let mut pages = vec!["README.md".to_string()];
+    let mut folders = vec!["docs/book/src".to_string()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(root().join(&folder)).unwrap() {
+            let entry = entry.unwrap();
+            let name = format!("{folder}/{}", entry.file_name().to_string_lossy());
+            if entry.path().is_dir() {
+                folders.push(name);
+            } else if name.ends_with(".md") {
+                pages.push(name);
+            }
+        }
+    }
+    pages.sort();
+    pages
+        .into_iter()
+        .map(|p| {
+            let text = read(&p);
+            (p, text)
+        })
+        .collect()
+}
+
+/// Every repository file the README and the book name in backticks exists.
 #[test]
-fn every_file_the_readme_names_exists() {
-    let readme = read("README.md");
+fn every_file_the_readme_and_the_book_name_exists() {
     let mut named = 0;
-    for span in readme.split('`').skip(1).step_by(2) {
-        let looks_like_file = [
-            "crates/",
-            "docs/",
-            "scripts/",
-            "python/",
-            "tests/",
-            "scenarios/",
-        ]
-        .iter()
-        .any(|p| span.starts_with(p))
-            && !span.contains(' ')
-            && !span.contains('*')
-            && !span.contains('<');
-        if looks_like_file {
-            named += 1;
-            let path = span.trim_end_matches('/');
-            assert!(root().join(path).exists(), "README names `{span}`, absent");
+    for (page, text) in documentation() {
+        for span in text.split('`').skip(1).step_by(2) {
+            let looks_like_file = [
+                "crates/",
+                "docs/",
+                "scripts/",
+                "python/",
+                "tests/",
+                "scenarios/",
+                "examples/",
+            ]
+            .iter()
+            .any(|p| span.starts_with(p))
+                && !span.contains(' ')
+                && !span.contains('*')
+                && !span.contains('<');
+            if looks_like_file {
+                named += 1;
+                let path = span.trim_end_matches('/');
+                assert!(root().join(path).exists(), "{page} names `{span}`, absent");
+            }
         }
     }
     assert!(named > 10, "only {named} files found: the scan is broken");
