@@ -6,8 +6,9 @@
 //! with or without the `std` feature. Why not the platform's: the numbers
 //! are then the same on every platform and C library, and on the paper run
 //! they are also cheaper than glibc's, whose calls go through the PLT and
-//! save and restore the rounding mode (callgrind, `examples/paper_run
-//! adrc`: 72.9 M instructions against 77.3 M). `sqrt` and `floor` are exact
+//! save and restore the rounding mode (measured with callgrind on
+//! `examples/paper_run adrc`; the counts are in the book's performance
+//! chapter). `sqrt` and `floor` are exact
 //! operations, identical from either source; with `std` they are the `f64`
 //! methods (one instruction for `sqrt`).
 
