@@ -6,13 +6,18 @@
 # that the commands still work (its numbers are not the book's).
 #
 #   bash scripts/results.sh [--quick]
+#   AUVTRACK=target/debug/auvtrack bash scripts/results.sh --quick   # a built binary
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=0
 if [ "${1:-}" = "--quick" ]; then quick=1; fi
 out="${OUT:-runs/results}"
-cargo build --release -p auvtrack
-at=target/release/auvtrack
+if [ -n "${AUVTRACK:-}" ]; then
+  at="$AUVTRACK"
+else
+  cargo build --release -p auvtrack
+  at=target/release/auvtrack
+fi
 mc_runs=1000; remus_runs=500; tune_runs=50; budget=1000; remus_budget=300
 if [ "$quick" = 1 ]; then mc_runs=20; remus_runs=10; tune_runs=5; budget=8; remus_budget=8; fi
 ok() { "$@" || [ $? -eq 1 ]; }  # exit 1: some run ended early, files complete
