@@ -5,7 +5,9 @@
 //! `v_c(t) = (V(t) cos β(t), V(t) sin β(t), w_c(t))` (NED, β the direction the
 //! water flows towards, from north to east), with
 //! `V(t) = V0 + V1 sin(ω_V t + φ_V)`, `β(t) = β0 + β1 sin(ω_β t + φ_β)`,
-//! `w_c(t) = w0 + w1 sin(ω_w t + φ_w)`. In the body frame
+//! `w_c(t) = w0 + w1 sin(ω_w t + φ_w)`, each optionally moving from its
+//! constant part towards a target from a time t0 on, first order with a
+//! time constant τ ([`FirstOrderChange`]). In the body frame
 //! `ν_c = Rᵀ(θ, ψ) v_c` (linear part; the current does not rotate).
 //!
 //! Following the common relative-velocity form (Fossen, *Handbook of Marine
@@ -19,9 +21,26 @@
 //! which is exact for a constant current and a fair approximation for the
 //! slow variations modelled here.
 
-use crate::math::{cos, sin};
+use crate::math::{cos, exp, sin};
 
-/// One slowly varying scalar: `mean + amplitude sin(omega t + phase)`.
+/// A first-order change of a [`SlowVariation`]'s constant part: from time
+/// `t0` on, the constant part moves from `mean` towards `target` as
+/// `(target − mean)(1 − exp(−(t − t0)/time_constant))` (the discretized
+/// first-order filter of Fossen's MSS mission, in continuous time).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct FirstOrderChange {
+    /// Time the change starts \[s\].
+    pub t0: f64,
+    /// Value the constant part tends to (unit of the variation).
+    pub target: f64,
+    /// Time constant τ \[s\] (> 0).
+    pub time_constant: f64,
+}
+
+/// One slowly varying scalar: `mean + amplitude sin(omega t + phase)`,
+/// plus an optional [`FirstOrderChange`] of the constant part.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
@@ -34,6 +53,9 @@ pub struct SlowVariation {
     pub omega: f64,
     /// Phase \[rad\].
     pub phase: f64,
+    /// First-order change of the constant part (none by default).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub change: Option<FirstOrderChange>,
 }
 
 impl SlowVariation {
@@ -44,6 +66,7 @@ impl SlowVariation {
             amplitude: 0.0,
             omega: 0.0,
             phase: 0.0,
+            change: None,
         }
     }
 
@@ -51,10 +74,26 @@ impl SlowVariation {
     #[inline]
     pub fn evaluate(&self, t: f64) -> (f64, f64) {
         let arg = self.omega * t + self.phase;
-        (
+        let (value, rate) = (
             self.mean + self.amplitude * sin(arg),
             self.amplitude * self.omega * cos(arg),
-        )
+        );
+        match self.change {
+            Some(c) if t > c.t0 => {
+                let step = c.target - self.mean;
+                let decay = exp(-(t - c.t0) / c.time_constant);
+                (
+                    value + step * (1.0 - decay),
+                    rate + step * decay / c.time_constant,
+                )
+            }
+            _ => (value, rate),
+        }
+    }
+
+    /// True when the value never changes (no sinusoid, no change).
+    pub fn is_constant(&self) -> bool {
+        self.amplitude == 0.0 && self.change.is_none()
     }
 }
 
@@ -74,7 +113,9 @@ pub struct OceanCurrent {
 impl OceanCurrent {
     /// True when the current is identically zero (the plant then skips it).
     pub fn is_zero(&self) -> bool {
-        let zero = |v: &SlowVariation| v.mean == 0.0 && v.amplitude == 0.0;
+        let zero = |v: &SlowVariation| {
+            v.mean == 0.0 && v.amplitude == 0.0 && v.change.is_none_or(|c| c.target == 0.0)
+        };
         zero(&self.speed) && zero(&self.vertical)
     }
 
@@ -103,12 +144,18 @@ mod tests {
                 amplitude: 0.1,
                 omega: 0.2,
                 phase: 0.0,
+                change: Some(FirstOrderChange {
+                    t0: 2.0,
+                    target: 0.65,
+                    time_constant: 20.0,
+                }),
             },
             direction: SlowVariation {
                 mean: core::f64::consts::FRAC_PI_2,
                 amplitude: 0.3,
                 omega: 0.1,
                 phase: 0.4,
+                change: None,
             },
             vertical: SlowVariation::constant(0.02),
         };
@@ -131,5 +178,31 @@ mod tests {
             }
         }
         assert!(OceanCurrent::default().is_zero() && !c.is_zero());
+    }
+
+    #[test]
+    fn a_first_order_change_moves_the_constant_part_to_its_target() {
+        let v = SlowVariation {
+            change: Some(FirstOrderChange {
+                t0: 500.0,
+                target: 0.65,
+                time_constant: 20.0,
+            }),
+            ..SlowVariation::constant(0.5)
+        };
+        assert_eq!(v.evaluate(500.0), (0.5, 0.0));
+        // One time constant later: 1 − 1/e of the way, at the rate 0.15/(20 e).
+        let (x, dx) = v.evaluate(520.0);
+        let e = core::f64::consts::E;
+        assert!((x - (0.5 + 0.15 * (1.0 - 1.0 / e))).abs() < 1e-15);
+        assert!((dx - 0.15 / (20.0 * e)).abs() < 1e-15);
+        assert!((v.evaluate(1e6).0 - 0.65).abs() < 1e-15);
+        // Continuous at t0, and the rate is the derivative.
+        let h = 1e-6;
+        for t in [500.0 + 2.0 * h, 510.0, 600.0] {
+            let fd = (v.evaluate(t + h).0 - v.evaluate(t - h).0) / (2.0 * h);
+            assert!((fd - v.evaluate(t).1).abs() < 1e-8, "t = {t}");
+        }
+        assert!(!v.is_constant() && SlowVariation::constant(0.5).is_constant());
     }
 }

@@ -11,7 +11,7 @@
 //! operations, identical from either source; with `std` they are the `f64`
 //! methods (one instruction for `sqrt`).
 
-pub use libm::{asin, atan2, cos, exp, log, sin, tan, tanh};
+pub use libm::{asin, atan, atan2, cos, exp, log, sin, tan, tanh};
 
 /// (sin x, cos x) in one call.
 #[inline]

@@ -168,7 +168,7 @@ fn valid_inputs() -> impl Strategy<Value = (Remus100State, [f64; 3], WaterCurren
                 u_actual: [a.0, a.1, a.2],
             },
             [c.0, c.1, c.2],
-            WaterCurrent { speed, direction },
+            WaterCurrent::constant(speed, direction),
         )
     })
 }

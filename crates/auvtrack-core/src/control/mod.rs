@@ -7,6 +7,7 @@
 //! dynamic step 6.
 
 mod adrc;
+pub mod alos;
 pub mod backstepping;
 pub mod guidance;
 mod smc;

@@ -11,15 +11,39 @@ use crate::math::{atan2, exp, sin_cos, sqrt};
 use crate::model::State;
 use core::f64::consts::PI;
 
-/// A constant ocean current in NED: speed V_c \[m/s\] and the direction
-/// β_c \[rad\] the water moves toward, from north, positive toward east
-/// (`docs/remus100.md` §4.1).
+/// The ocean current at one instant (`docs/remus100.md` §4.1): horizontal
+/// speed V_c \[m/s\] towards the direction β_c \[rad\] (from north,
+/// positive towards east), the vertical current w_c \[m/s\] (positive
+/// down, MSS's `w_c`, added to the body heave velocity), and the rates
+/// V̇_c, β̇_c, ẇ_c of a current that changes in time (zero for a constant one).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WaterCurrent {
     /// Speed V_c \[m/s\].
     pub speed: f64,
     /// Direction β_c \[rad\].
     pub direction: f64,
+    /// Vertical current w_c \[m/s\].
+    pub vertical: f64,
+    /// V̇_c \[m/s²\].
+    pub speed_rate: f64,
+    /// β̇_c \[rad/s\].
+    pub direction_rate: f64,
+    /// ẇ_c \[m/s²\].
+    pub vertical_rate: f64,
+}
+
+impl WaterCurrent {
+    /// The constant horizontal current of speed `speed` towards `direction`.
+    pub const fn constant(speed: f64, direction: f64) -> Self {
+        Self {
+            speed,
+            direction,
+            vertical: 0.0,
+            speed_rate: 0.0,
+            direction_rate: 0.0,
+            vertical_rate: 0.0,
+        }
+    }
 }
 
 /// The derivatives f returns: (η̇, ν̇, u̇_actual) in the layouts of
@@ -340,11 +364,9 @@ impl Remus100 {
         (y, n)
     }
 
-    /// The right-hand side f of `docs/remus100.md` §4, evaluated in the
-    /// order of §4: `eta` = (x, y, z, φ, θ, ψ), `nu` = (u, v, w, p, q, r),
-    /// `u_actual` = (δ_r, δ_s, n) the actuator states, `u_command` the
-    /// commands in the same layout, and the constant current of speed `v_c`
-    /// toward direction `beta_c`.
+    /// The right-hand side f of `docs/remus100.md` §4 in the constant
+    /// horizontal current of speed `v_c` toward direction `beta_c`
+    /// ([`Self::derivatives_in`] with [`WaterCurrent::constant`]).
     pub fn derivatives(
         &self,
         eta: &[f64; 6],
@@ -354,15 +376,44 @@ impl Remus100 {
         v_c: f64,
         beta_c: f64,
     ) -> Derivatives {
+        self.derivatives_in(
+            eta,
+            nu,
+            u_actual,
+            u_command,
+            &WaterCurrent::constant(v_c, beta_c),
+        )
+    }
+
+    /// The right-hand side f of `docs/remus100.md` §4, evaluated in the
+    /// order of §4: `eta` = (x, y, z, φ, θ, ψ), `nu` = (u, v, w, p, q, r),
+    /// `u_actual` = (δ_r, δ_s, n) the actuator states, `u_command` the
+    /// commands in the same layout, in the `current` of this instant.
+    pub fn derivatives_in(
+        &self,
+        eta: &[f64; 6],
+        nu: &[f64; 6],
+        u_actual: &[f64; 3],
+        u_command: &[f64; 3],
+        current: &WaterCurrent,
+    ) -> Derivatives {
         let c = &self.c;
         let [_, _, _, phi, theta, psi] = *eta;
         let [u, v, w, p, q, r] = *nu;
 
-        // 1. Current in the body frame, by yaw only (§4.1).
-        let (s_rel, c_rel) = sin_cos(beta_c - psi);
+        // 1. Current in the body frame, horizontal part by yaw only, w_c
+        // on heave (§4.1); its derivative with r for ψ̇ and the current's
+        // own rates.
+        let v_c = current.speed;
+        let (s_rel, c_rel) = sin_cos(current.direction - psi);
         let (u_c, v_cb) = (v_c * c_rel, v_c * s_rel);
-        let nu_r = [u - u_c, v - v_cb, w, p, q, r];
-        let dnu_c = [r * v_cb, -r * u_c];
+        let nu_r = [u - u_c, v - v_cb, w - current.vertical, p, q, r];
+        let (dv, db) = (current.speed_rate, current.direction_rate);
+        let dnu_c = [
+            r * v_cb + (dv * c_rel - v_cb * db),
+            -r * u_c + (dv * s_rel + u_c * db),
+            current.vertical_rate,
+        ];
 
         // 2. Speeds and angle of attack (§4.2).
         let [u_r, v_r, w_r, ..] = nu_r;
@@ -394,7 +445,7 @@ impl Remus100 {
         let nu_dot = [
             dnu_c[0] + mi[0][0] * rhs[0] + mi[0][4] * rhs[4],
             dnu_c[1] + mi[1][1] * rhs[1] + mi[1][3] * rhs[3],
-            mi[2][2] * rhs[2],
+            dnu_c[2] + mi[2][2] * rhs[2],
             mi[3][1] * rhs[1] + mi[3][3] * rhs[3],
             mi[4][0] * rhs[0] + mi[4][4] * rhs[4],
             mi[5][5] * rhs[5],
@@ -436,14 +487,7 @@ impl Remus100 {
         u_command: &[f64; 3],
         current: &WaterCurrent,
     ) -> Derivatives {
-        self.derivatives(
-            &state.eta,
-            &state.nu,
-            &state.u_actual,
-            u_command,
-            current.speed,
-            current.direction,
-        )
+        self.derivatives_in(&state.eta, &state.nu, &state.u_actual, u_command, current)
     }
 
     /// One RK4 step of length `h` with `u_command` held over the step, the
@@ -458,16 +502,29 @@ impl Remus100 {
         current: &WaterCurrent,
         h: f64,
     ) -> Remus100State {
+        self.rk4_step_at(state, u_command, |_| *current, 0.0, h)
+    }
+
+    /// [`Self::rk4_step`] from time `t` in a current that changes in time:
+    /// `current_at(τ)` is evaluated at each RK4 stage time τ.
+    pub fn rk4_step_at(
+        &self,
+        state: &Remus100State,
+        u_command: &[f64; 3],
+        current_at: impl Fn(f64) -> WaterCurrent,
+        t: f64,
+        h: f64,
+    ) -> Remus100State {
         let start = Remus100State {
             u_actual: Self::saturate(&state.u_actual),
             ..*state
         };
         let x = rk4_step(
-            |_, x: &[f64; 15]| {
-                self.state_derivative(&Remus100State::from_array(x), u_command, current)
+            |tau, x: &[f64; 15]| {
+                self.state_derivative(&Remus100State::from_array(x), u_command, &current_at(tau))
                     .to_array()
             },
-            0.0,
+            t,
             &start.to_array(),
             h,
         );

@@ -10,6 +10,7 @@
 //! | [`Remus100::allocate`], [`Remus100::generalized_forces`] | §6 | (τu, τq, τr) → (δ_r, δ_s, n) at the measured speed, and back |
 //! | [`Remus100::nominal_params`] | §7 | the controllers' nominal 5-DOF [`crate::VehicleParams`] |
 //! | [`Remus100Plant`] | §10 | the vehicle as a [`crate::PlantModel`], allocation as its input stage |
+//! | [`PathAutopilot`] | §11 | 3-D ALOS guidance with the PID pitch, integral-SMC heading and propeller-ramp autopilots |
 //!
 //! Conventions (§1): η = (x, y, z, φ, θ, ψ) NED with zyx Euler angles,
 //! ν = (u, v, w, p, q, r) body frame, actuators (δ_r, δ_s, n) in
@@ -18,12 +19,14 @@
 //! arrays and never allocates.
 
 mod allocation;
+mod autopilot;
 pub mod constants;
 mod dynamics;
 mod nominal;
 mod plant;
 
 pub use allocation::ALLOCATED_RPM;
+pub use autopilot::{PathAutopilot, PathAutopilotConfig, PathTelemetry, PitchGains};
 pub use nominal::NOMINAL_CRUISE_SPEED;
 pub use plant::{INPUT_NAMES, Remus100Plant};
 

@@ -5,7 +5,9 @@
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
+use super::autopilot::PathAutopilot;
 use super::dynamics::{FlowSpeeds, Remus100, Remus100State, WaterCurrent};
+use crate::current::OceanCurrent;
 use crate::model::{Command, State};
 use crate::plant::{Actuation, PlantModel, PlantStep};
 use crate::schedule::Schedule;
@@ -14,37 +16,59 @@ use crate::schedule::Schedule;
 /// held over a period \[rad, rad, rpm\].
 pub const INPUT_NAMES: [&str; 3] = ["delta_r_cmd", "delta_s_cmd", "n_cmd"];
 
-/// The REMUS 100 vehicle in a constant current, integrated by
-/// [`Remus100::rk4_step`] (command held, actuator states clipped at each
-/// step start, `docs/remus100.md` §5).
+/// Where the plant's actuator commands come from.
+#[derive(Clone, Debug, Default, PartialEq)]
+enum InputSource {
+    /// The 5-DOF command, allocated (§6).
+    #[default]
+    Allocation,
+    /// An open-loop schedule.
+    Schedule(Schedule<[f64; 3]>),
+    /// The path-following autopilot (§11).
+    Autopilot(PathAutopilot),
+}
+
+/// The REMUS 100 vehicle in an ocean current, integrated by
+/// [`Remus100::rk4_step_at`] (command held, actuator states clipped at
+/// each step start, the current evaluated at each RK4 stage time,
+/// `docs/remus100.md` §5).
 ///
 /// Its input stage ([`PlantModel::actuate`]) allocates the 5-DOF laws'
 /// (τu, τq, τr) to (δ_r, δ_s, n) at the **measured** velocity the loop
 /// hands it (`FlowSpeeds::from_velocity(u, v, w)` of the measurement, §6),
 /// or, for an open-loop run ([`Self::open_loop`]), takes the commands from
-/// a schedule and ignores the 5-DOF command. The generalized forces it
-/// reports are those of the allocated commands (`limited`) and of the
-/// actuator states at the period's start (`applied`), both at the measured
-/// speed (§6.3).
+/// a schedule, or, for a path-following run ([`Self::autopilot`]), from
+/// the ALOS autopilot fed the measurement; the last two ignore the 5-DOF
+/// command. The generalized forces it reports are those of the commands
+/// (`limited`) and of the actuator states at the period's start
+/// (`applied`), both at the measured speed (§6.3).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remus100Plant {
     vehicle: Remus100,
-    current: WaterCurrent,
+    current: OceanCurrent,
+    /// The current when it does not change in time.
+    steady: Option<WaterCurrent>,
     h: f64,
     substeps: u32,
-    schedule: Option<Schedule<[f64; 3]>>,
+    input: InputSource,
     /// The commands of the last [`PlantModel::actuate`] and its sample.
     command: [f64; 3],
     prepared: Option<u64>,
 }
 
 impl Remus100Plant {
-    /// The vehicle in the constant current `current`, its inputs allocated
+    /// The vehicle in `current` (its horizontal speed and direction and its
+    /// vertical part, each possibly varying in time), its inputs allocated
     /// from the 5-DOF command.
-    pub fn new(current: WaterCurrent) -> Self {
+    pub fn new(current: OceanCurrent) -> Self {
+        let steady = [&current.speed, &current.direction, &current.vertical]
+            .iter()
+            .all(|v| v.is_constant())
+            .then(|| sample(&current, 0.0));
         Self {
             vehicle: Remus100::new(),
             current,
+            steady,
             substeps: 1,
             ..Self::default()
         }
@@ -55,8 +79,26 @@ impl Remus100Plant {
     /// 5-DOF command is ignored.
     pub fn open_loop(self, schedule: Schedule<[f64; 3]>) -> Self {
         Self {
-            schedule: Some(schedule),
+            input: InputSource::Schedule(schedule),
             ..self
+        }
+    }
+
+    /// The same vehicle flown by the path-following `autopilot` (§11): its
+    /// commands for the measured state each sample; the 5-DOF command is
+    /// ignored.
+    pub fn autopilot(self, autopilot: PathAutopilot) -> Self {
+        Self {
+            input: InputSource::Autopilot(autopilot),
+            ..self
+        }
+    }
+
+    /// The autopilot flying the vehicle, if any.
+    pub fn path_autopilot(&self) -> Option<&PathAutopilot> {
+        match &self.input {
+            InputSource::Autopilot(a) => Some(a),
+            _ => None,
         }
     }
 
@@ -66,18 +108,39 @@ impl Remus100Plant {
     }
 
     /// The current.
-    pub fn current(&self) -> &WaterCurrent {
+    pub fn current(&self) -> &OceanCurrent {
         &self.current
     }
 
-    /// The commands for sample `k` from `command` at the `measured` velocity.
-    fn commands(&self, k: u64, measured: &State, command: &Command) -> ([f64; 3], FlowSpeeds) {
+    /// The current at time `t`.
+    pub fn current_at(&self, t: f64) -> WaterCurrent {
+        self.steady.unwrap_or_else(|| sample(&self.current, t))
+    }
+
+    /// The commands for sample `k` from `command` at the `measured` state.
+    fn commands(&mut self, k: u64, measured: &State, command: &Command) -> ([f64; 3], FlowSpeeds) {
         let speeds = FlowSpeeds::from_velocity(measured.u, measured.v, measured.w);
-        let u = match &self.schedule {
-            Some(s) => s.at(k as f64 * self.h).unwrap_or([0.0; 3]),
-            None => self.vehicle.allocate(command, &speeds),
+        let u = match &mut self.input {
+            InputSource::Schedule(s) => s.at(k as f64 * self.h).unwrap_or([0.0; 3]),
+            InputSource::Allocation => self.vehicle.allocate(command, &speeds),
+            InputSource::Autopilot(a) => a.step(measured, self.h),
         };
         (u, speeds)
+    }
+}
+
+/// The current's speed, direction and vertical part and their rates at `t`.
+fn sample(current: &OceanCurrent, t: f64) -> WaterCurrent {
+    let (speed, speed_rate) = current.speed.evaluate(t);
+    let (direction, direction_rate) = current.direction.evaluate(t);
+    let (vertical, vertical_rate) = current.vertical.evaluate(t);
+    WaterCurrent {
+        speed,
+        direction,
+        vertical,
+        speed_rate,
+        direction_rate,
+        vertical_rate,
     }
 }
 
@@ -148,14 +211,18 @@ impl PlantModel for Remus100Plant {
             u
         };
         self.prepared = None;
+        let t = k as f64 * self.h;
         let accelerations = self
             .vehicle
-            .state_derivative(state, &u, &self.current)
+            .state_derivative(state, &u, &self.current_at(t))
             .five_dof_nu_dot();
         let hp = self.h / f64::from(self.substeps);
         let mut x = *state;
-        for _ in 0..self.substeps {
-            x = self.vehicle.rk4_step(&x, &u, &self.current, hp);
+        for i in 0..self.substeps {
+            let ti = t + f64::from(i) * hp;
+            x = self
+                .vehicle
+                .rk4_step_at(&x, &u, |tau| self.current_at(tau), ti, hp);
         }
         PlantStep {
             next: x,
@@ -180,7 +247,7 @@ mod tests {
             (50.005, [5.0 * deg, 0.0, 1525.0]),
             (100.005, [0.0, 0.0, 1525.0]),
         ];
-        let mut plant = Remus100Plant::new(WaterCurrent::default()).open_loop(Schedule::new(rows));
+        let mut plant = Remus100Plant::new(OceanCurrent::default()).open_loop(Schedule::new(rows));
         plant.start(0.01, 1);
         let vehicle = Remus100::new();
         let (mut a, mut b) = (Remus100State::default(), Remus100State::default());
@@ -196,7 +263,7 @@ mod tests {
 
     #[test]
     fn the_input_stage_allocates_at_the_measured_speed() {
-        let mut plant = Remus100Plant::new(WaterCurrent::default());
+        let mut plant = Remus100Plant::new(OceanCurrent::default());
         plant.start(0.01, 1);
         let state = Remus100State {
             nu: [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],

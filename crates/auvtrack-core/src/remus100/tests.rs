@@ -476,6 +476,45 @@ fn drifting_with_the_current_is_force_free() {
     );
 }
 
+/// Drifting with a current that changes in time (speed, direction and the
+/// vertical current w_c): ν_r = 0, so the only acceleration is the current's
+/// own, d/dt (V cos(β − ψ), V sin(β − ψ), w_c) at ψ̇ = 0, and f equals its
+/// finite difference along the current's time history.
+#[test]
+fn drifting_with_a_changing_current_accelerates_with_it() {
+    let vehicle = Remus100::new();
+    let psi = 0.3;
+    let at = |t: f64| WaterCurrent {
+        speed: 0.5 + 0.01 * t,
+        direction: 2.6 + 0.02 * t,
+        vertical: 0.1 - 0.003 * t,
+        speed_rate: 0.01,
+        direction_rate: 0.02,
+        vertical_rate: -0.003,
+    };
+    let body = |c: &WaterCurrent| {
+        [
+            c.speed * (c.direction - psi).cos(),
+            c.speed * (c.direction - psi).sin(),
+            c.vertical,
+        ]
+    };
+    let t = 4.0;
+    let [u, v, w] = body(&at(t));
+    let d = vehicle.derivatives_in(
+        &[0.0, 0.0, 10.0, 0.0, 0.0, psi],
+        &[u, v, w, 0.0, 0.0, 0.0],
+        &[0.0; 3],
+        &[0.0; 3],
+        &at(t),
+    );
+    let h = 1e-5;
+    let (p, m) = (body(&at(t + h)), body(&at(t - h)));
+    let fd: Vec<f64> = (0..3).map(|i| (p[i] - m[i]) / (2.0 * h)).collect();
+    close_inf(&d.nu_dot[..3], &fd, 1e-9, "changing drift");
+    close_inf(&d.nu_dot[3..], &[0.0; 3], 1e-15, "no moment");
+}
+
 /// The fin and propeller signs of `docs/remus100.md` §1 on the whole model,
 /// at 1.5 m/s straight and level: δ_r > 0 → ṙ > 0; δ_s > 0 → q̇ < 0 (nose
 /// down); forward rpm accelerates and heels to starboard (ṗ > 0).
