@@ -2,9 +2,11 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
+use auvtrack_core::control::alos::SegmentPath;
 use serde::Serialize;
 
-use crate::scenario::MetricWindows;
+use crate::runner::ControllerKind;
+use crate::scenario::{MetricWindows, TrajectorySpec};
 use crate::simulation::{Frame, Layout, Recorder};
 
 /// Root mean square from a running sum of squares (NaN for an empty window).
@@ -126,6 +128,13 @@ pub struct Metrics {
     pub max_loop_gain_theta: Option<f64>,
     /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
     pub barrier_fallback_time: f64,
+    /// RMS of the cross-track error y_e to the active segment of the
+    /// waypoint path over t ≥ steady_after \[m\] (NaN without a waypoint path)
+    pub path_cross_rms: f64,
+    /// RMS of the vertical-track error z_e to the active segment \[m\]
+    pub path_vertical_rms: f64,
+    /// max sqrt(y_e² + z_e²) over t ≥ steady_after \[m\]
+    pub path_max: f64,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -164,7 +173,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 43] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 46] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -222,6 +231,9 @@ impl Metrics {
                 N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
             ),
             ("barrier_fallback_time", N(self.barrier_fallback_time)),
+            ("path_cross_rms", N(self.path_cross_rms)),
+            ("path_vertical_rms", N(self.path_vertical_rms)),
+            ("path_max", N(self.path_max)),
         ]
     }
 
@@ -294,7 +306,7 @@ const fn metric(
 /// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
 /// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
 /// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
-pub const METRIC_DOCS: [MetricDoc; 43] = {
+pub const METRIC_DOCS: [MetricDoc; 46] = {
     use Window::{Observer, Steady, WholeRun};
     [
         metric(
@@ -586,6 +598,27 @@ pub const METRIC_DOCS: [MetricDoc; 43] = {
             WholeRun,
             "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated",
         ),
+        metric(
+            "path_cross_rms",
+            "RMS cross-track error [m]",
+            "m",
+            Steady,
+            "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition, docs/remus100.md §11); null without a waypoint path",
+        ),
+        metric(
+            "path_vertical_rms",
+            "RMS vertical-track error [m]",
+            "m",
+            Steady,
+            "RMS of the vertical-track error z_e to the active segment; null without a waypoint path",
+        ),
+        metric(
+            "path_max",
+            "max path error [m]",
+            "m",
+            Steady,
+            "largest sqrt(y_e² + z_e²) to the active segment; null without a waypoint path",
+        ),
     ]
 };
 
@@ -631,6 +664,13 @@ pub struct MetricsRecorder {
     fallback: u64,
     /// Index of the `barrier_fallback` channel, if any.
     fallback_channel: Option<usize>,
+    /// The waypoint path's segments with their active one, if the run is on one.
+    path: Option<SegmentPath>,
+    /// RMS of y_e, z_e and the largest sqrt(y_e² + z_e²) (steady window).
+    path_errors: [Rms; 2],
+    path_max: f64,
+    /// A path-following run has no p_d(t): its tracking metrics are null.
+    path_following: bool,
 }
 
 /// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
@@ -642,10 +682,35 @@ const FALLBACK_CHANNEL: &str = "barrier_fallback";
 const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
 
 impl MetricsRecorder {
-    /// The recorder for a run of `scenario` (its windows, step and actuator limits).
+    /// The recorder for a run of `scenario` (its windows, step and actuator
+    /// limits, and its waypoint path for the path metrics) by a trajectory
+    /// tracker.
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
-        Self::new(scenario.metrics, scenario.simulation.step)
-            .with_limits(scenario.actuators.limits())
+        let path = match &scenario.trajectory {
+            TrajectorySpec::Waypoints(w) => {
+                let radius = scenario
+                    .controller
+                    .alos
+                    .unwrap_or_default()
+                    .switching_radius;
+                SegmentPath::new(w.waypoints().iter().map(|p| p.position()).collect(), radius).ok()
+            }
+            _ => None,
+        };
+        Self {
+            path,
+            ..Self::new(scenario.metrics, scenario.simulation.step)
+                .with_limits(scenario.actuators.limits())
+        }
+    }
+
+    /// The recorder for the run of `kind` on `scenario`
+    /// ([`Self::for_scenario`]; a path follower's tracking metrics are null).
+    pub fn for_run(scenario: &crate::Scenario, kind: ControllerKind) -> Self {
+        Self {
+            path_following: kind == ControllerKind::Alos,
+            ..Self::for_scenario(scenario)
+        }
     }
 
     /// Count time at these magnitude limits (τu, τq, τr) in `sat_time_*`.
@@ -681,6 +746,10 @@ impl MetricsRecorder {
             loop_gain: [None; 2],
             fallback: 0,
             fallback_channel: None,
+            path: None,
+            path_errors: [Rms::default(); 2],
+            path_max: f64::NAN,
+            path_following: false,
         }
     }
 
@@ -743,6 +812,15 @@ impl MetricsRecorder {
         if let Some(j) = self.fallback_channel {
             self.fallback += u64::from(s.channels[j] != 0.0);
         }
+        if let Some(path) = &mut self.path {
+            // Every sample moves the active segment on; the steady ones count.
+            let e = path.update(p);
+            if steady {
+                self.path_errors[0].add(e.cross);
+                self.path_errors[1].add(e.vertical);
+                self.path_max = self.path_max.max(e.cross.hypot(e.vertical));
+            }
+        }
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
                 let d_hat = self.d_hat[i].map_or(f64::NAN, |j| s.channels[j]);
@@ -761,7 +839,7 @@ impl MetricsRecorder {
         let ss = |x: f64| if steady_seen { x } else { f64::NAN };
         let [eu, ev, ew, eq, er] = self.eso.map(|r| r.value());
         let [du, dv, dw, dq, dr] = self.dist.map(|r| r.value());
-        Metrics {
+        let metrics = Metrics {
             rmse_x: ex,
             rmse_y: ey,
             rmse_z: ez,
@@ -805,6 +883,45 @@ impl MetricsRecorder {
             max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
             max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
             barrier_fallback_time: self.fallback as f64 * self.h,
+            path_cross_rms: self.path_errors[0].value(),
+            path_vertical_rms: self.path_errors[1].value(),
+            path_max: self.path_max,
+        };
+        if self.path_following {
+            Metrics {
+                barrier_violated: false,
+                barrier_violation_time: None,
+                ..metrics.without_tracking()
+            }
+        } else {
+            metrics
+        }
+    }
+}
+
+impl Metrics {
+    /// These metrics with every one measured against p_d(t) set to NaN
+    /// (a path follower has no p_d(t)).
+    fn without_tracking(self) -> Self {
+        let n = f64::NAN;
+        Self {
+            rmse_x: n,
+            rmse_y: n,
+            rmse_z: n,
+            rmse_xe: n,
+            rmse_ye: n,
+            rmse_ze: n,
+            rmse_norm: n,
+            max_abs_x: n,
+            max_abs_y: n,
+            max_abs_z: n,
+            max_abs_x_ss: n,
+            max_abs_y_ss: n,
+            max_abs_z_ss: n,
+            max_norm_over_kb: n,
+            max_axis_over_kb: n,
+            max_measured_norm_over_kb: n,
+            ..self
         }
     }
 }

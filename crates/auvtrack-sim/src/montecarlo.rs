@@ -560,7 +560,7 @@ fn simulate(
         std::fs::write(dir.join("scenario.toml"), scenario.to_toml())?;
     }
     for kind in ControllerKind::BOTH {
-        let mut metrics = MetricsRecorder::for_scenario(scenario);
+        let mut metrics = MetricsRecorder::for_run(scenario, kind);
         let mut ratio = RatioRecorder {
             stride,
             values: Vec::with_capacity((sim.last_sample() / stride + 1) as usize),

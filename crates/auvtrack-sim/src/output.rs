@@ -824,7 +824,7 @@ fn simulate_one(
     };
     let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
         .map_err(io)?;
-    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    let mut metrics = MetricsRecorder::for_run(scenario, kind);
     let mut trace = ColumnRecorder::for_figures(scenario);
     let outcome = if keep_trace {
         crate::run(

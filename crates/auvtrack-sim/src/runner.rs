@@ -34,38 +34,72 @@ pub enum ControllerKind {
     Smc,
     /// The scenario's open-loop schedule (`controller.kind = "open_loop"`).
     OpenLoop,
+    /// REMUS 100's ALOS path following with its autopilots
+    /// (`[controller.alos]`, docs/remus100.md §11).
+    Alos,
 }
 
 impl ControllerKind {
     /// Both, in the order they are reported.
     pub const BOTH: [ControllerKind; 2] = [ControllerKind::Adrc, ControllerKind::Smc];
 
-    /// The runs a scenario has: its open-loop schedule, or the ADRC and the SMC.
+    /// The path follower and both trajectory trackers, in the order they
+    /// are reported.
+    pub const WITH_PATH_FOLLOWING: [ControllerKind; 3] = [
+        ControllerKind::Alos,
+        ControllerKind::Adrc,
+        ControllerKind::Smc,
+    ];
+
+    /// The runs a scenario has: its open-loop schedule; the ALOS, the ADRC
+    /// and the SMC when it has `[controller.alos]`; or the ADRC and the SMC.
     pub fn of(scenario: &Scenario) -> &'static [ControllerKind] {
         if scenario.is_open_loop() {
             &[ControllerKind::OpenLoop]
+        } else if scenario.controller.alos.is_some() {
+            &Self::WITH_PATH_FOLLOWING
         } else {
             &Self::BOTH
         }
     }
 
-    /// File-name form: `adrc`, `smc`, `open_loop`.
+    /// File-name form: `adrc`, `smc`, `open_loop`, `alos`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Adrc => "adrc",
             Self::Smc => "smc",
             Self::OpenLoop => "open_loop",
+            Self::Alos => "alos",
         }
     }
 
-    /// Display form: `ADRC`, `SMC`, `open loop`.
+    /// Display form: `ADRC`, `SMC`, `open loop`, `ALOS`.
     pub fn label(self) -> &'static str {
         match self {
             Self::Adrc => "ADRC",
             Self::Smc => "SMC",
             Self::OpenLoop => "open loop",
+            Self::Alos => "ALOS",
         }
     }
+}
+
+/// The loop's controller of a path-following run: the REMUS plant's input
+/// stage flies the vehicle ([`Remus100Plant::autopilot`]), so this commands
+/// τ = 0, which the plant ignores, and has no observers.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PathFollowing;
+
+impl Controller for PathFollowing {
+    fn name(&self) -> &str {
+        "alos"
+    }
+
+    fn step(&mut self, _t: f64, _measured: &State, _reference: &ReferencePoint) -> Command {
+        Command::default()
+    }
+
+    fn observe(&mut self, _applied: &Command) {}
 }
 
 /// The result of one run of a built-in controller: which one, and how
@@ -162,6 +196,8 @@ pub enum LoopController {
     Smc(BacksteppingSmc),
     /// The scenario's open-loop schedule.
     OpenLoop(OpenLoop),
+    /// The ALOS autopilot in the REMUS plant's input stage.
+    PathFollowing(PathFollowing),
     /// No controller: the caller commands every period (it commands zero
     /// τ and has no channels; see [`Simulation::caller_commands`]).
     External,
@@ -177,6 +213,7 @@ macro_rules! each_controller {
             LoopController::Adrc($c) => $body,
             LoopController::Smc($c) => $body,
             LoopController::OpenLoop($c) => $body,
+            LoopController::PathFollowing($c) => $body,
             LoopController::Custom($c) => $body,
             LoopController::External => $external,
         }
@@ -246,13 +283,44 @@ impl<C: Controller> ScenarioSimulation<C> {
     pub fn new(scenario: &Scenario, controller: C) -> Self {
         match scenario.vehicle.kind {
             VehicleKind::Wl2 => Self::Wl2(simulation_for(scenario, controller)),
-            VehicleKind::Remus100 => Self::Remus100(simulation_on(
-                scenario,
-                scenario.remus100_plant(),
-                scenario.initial.remus100(),
-                controller,
-            )),
+            VehicleKind::Remus100 => {
+                Self::on_remus100(scenario, scenario.remus100_plant(), controller)
+            }
         }
+    }
+
+    /// The scenario's simulation of `controller` on `plant`.
+    fn on_remus100(scenario: &Scenario, plant: Remus100Plant, controller: C) -> Self {
+        Self::Remus100(simulation_on(
+            scenario,
+            plant,
+            scenario.initial.remus100(),
+            controller,
+        ))
+    }
+
+    /// The simulation of the built-in controller `kind` (built by
+    /// [`builtin_controller`] as `controller`): a path-following run flies
+    /// REMUS 100 with the scenario's ALOS autopilot in the plant's input
+    /// stage, every other run is [`Self::new`].
+    fn builtin(scenario: &Scenario, kind: ControllerKind, controller: C) -> Result<Self, RunError> {
+        if kind != ControllerKind::Alos {
+            return Ok(Self::new(scenario, controller));
+        }
+        let autopilot = scenario
+            .path_autopilot()
+            .ok_or_else(|| {
+                RunError::WrongController(format!(
+                    "scenario `{}` has no [controller.alos] on a REMUS 100 waypoint path: it does not run the ALOS",
+                    scenario.name
+                ))
+            })?
+            .map_err(invalid_controller)?;
+        Ok(Self::on_remus100(
+            scenario,
+            scenario.remus100_plant().autopilot(autopilot),
+            controller,
+        ))
     }
 
     /// The same simulation commanded by the caller every period
@@ -382,9 +450,21 @@ impl<C: Controller> ScenarioSimulation<C> {
     }
 }
 
+/// The [`RunError`] of an invalid controller parameter, named by its scenario key.
+fn invalid_controller(p: InvalidParameter) -> RunError {
+    RunError::InvalidController {
+        key: match p.key {
+            "nominal_speed" => "vehicle.nominal_speed".to_string(),
+            _ => controller_key(&p),
+        },
+        value: p.value,
+        reason: p.rule.to_string(),
+    }
+}
+
 /// Check that the scenario runs the controller `kind` (an open-loop
-/// scenario only its schedule, a backstepping one only the ADRC and SMC)
-/// and build it from the scenario.
+/// scenario only its schedule, a backstepping one the ADRC and SMC, and
+/// the ALOS when it has `[controller.alos]`) and build it from the scenario.
 pub fn builtin_controller(
     scenario: &Scenario,
     kind: ControllerKind,
@@ -405,14 +485,7 @@ pub fn builtin_controller(
         }));
     }
     let config = scenario.controller_config();
-    let invalid = |p: InvalidParameter| RunError::InvalidController {
-        key: match p.key {
-            "nominal_speed" => "vehicle.nominal_speed".to_string(),
-            _ => controller_key(&p),
-        },
-        value: p.value,
-        reason: p.rule.to_string(),
-    };
+    let invalid = invalid_controller;
     let nominal = scenario.nominal_model().map_err(invalid)?;
     Ok(match kind {
         ControllerKind::Adrc => {
@@ -436,6 +509,15 @@ pub fn builtin_controller(
             };
             LoopController::OpenLoop(OpenLoop::new(schedule))
         }
+        ControllerKind::Alos => {
+            if !ControllerKind::of(scenario).contains(&kind) {
+                return Err(RunError::WrongController(format!(
+                    "scenario `{}` has no [controller.alos]: it runs the ADRC and the SMC",
+                    scenario.name
+                )));
+            }
+            LoopController::PathFollowing(PathFollowing)
+        }
     })
 }
 
@@ -448,7 +530,9 @@ pub fn scenario_simulation(
     kind: Option<ControllerKind>,
 ) -> Result<ScenarioSimulation, RunError> {
     Ok(match kind {
-        Some(kind) => ScenarioSimulation::new(scenario, builtin_controller(scenario, kind)?),
+        Some(kind) => {
+            ScenarioSimulation::builtin(scenario, kind, builtin_controller(scenario, kind)?)?
+        }
         None => ScenarioSimulation::new(scenario, LoopController::External).caller_commands(),
     })
 }
@@ -470,7 +554,7 @@ pub fn run(
         LoopController::OpenLoop(c) => {
             ScenarioSimulation::new(scenario, c).run(recorders, interrupt)
         }
-        other => ScenarioSimulation::new(scenario, other).run(recorders, interrupt),
+        other => ScenarioSimulation::builtin(scenario, kind, other)?.run(recorders, interrupt),
     }?;
     Ok(RunOutcome {
         controller: kind,

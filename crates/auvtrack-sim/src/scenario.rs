@@ -11,7 +11,8 @@ use std::collections::BTreeMap;
 
 use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
 use auvtrack_core::remus100::{
-    NOMINAL_CRUISE_SPEED, Remus100, Remus100Plant, Remus100State, WaterCurrent,
+    NOMINAL_CRUISE_SPEED, PathAutopilot, PathAutopilotConfig, Remus100, Remus100Plant,
+    Remus100State,
 };
 use auvtrack_core::{
     BacksteppingGains, BarrierBound, Command, ExternalDisturbance, Helix, ObserverBandwidths,
@@ -194,6 +195,10 @@ pub struct ControllerSection {
     pub smc: SmcGains,
     /// Options of the kinematic steps shared by both laws (`docs/model.md` §13.1–13.4).
     pub guidance: GuidanceOptions,
+    /// The ALOS path-following autopilot (REMUS 100 on a waypoint path,
+    /// `docs/remus100.md` §11): when present the scenario also runs it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alos: Option<PathAutopilotConfig>,
 }
 
 /// Which controllers a scenario runs.
@@ -489,15 +494,11 @@ impl Scenario {
         .with_current(self.current)
     }
 
-    /// The simulated REMUS 100 (`vehicle.kind = "remus100"`): the constant
-    /// current (V_c, β_c) = the means of `current.speed`, `current.direction`
-    /// (docs/remus100.md §10), driven open loop by the schedule when
-    /// `controller.kind = "open_loop"`.
+    /// The simulated REMUS 100 (`vehicle.kind = "remus100"`) in the
+    /// scenario's current (docs/remus100.md §10), driven open loop by the
+    /// schedule when `controller.kind = "open_loop"`.
     pub fn remus100_plant(&self) -> Remus100Plant {
-        let plant = Remus100Plant::new(WaterCurrent {
-            speed: self.current.speed.mean,
-            direction: self.current.direction.mean,
-        });
+        let plant = Remus100Plant::new(self.current);
         if self.is_open_loop() {
             plant.open_loop(Schedule::new(
                 self.controller
@@ -509,6 +510,26 @@ impl Scenario {
         } else {
             plant
         }
+    }
+
+    /// The ALOS autopilot of `[controller.alos]` over the trajectory's
+    /// waypoints, starting at the initial heading and propeller speed;
+    /// `None` without that table or without a waypoint path. Errors name
+    /// the key relative to `controller` (`alos.look_ahead_h`; see
+    /// [`controller_key`]).
+    pub fn path_autopilot(&self) -> Option<Result<PathAutopilot, InvalidParameter>> {
+        let config = self.controller.alos?;
+        let TrajectorySpec::Waypoints(path) = &self.trajectory else {
+            return None;
+        };
+        let points = path.waypoints().iter().map(|w| w.position()).collect();
+        Some(PathAutopilot::new(
+            config,
+            points,
+            Remus100::new().constants(),
+            self.initial.psi,
+            self.initial.n,
+        ))
     }
 
     /// True for `controller.kind = "open_loop"`.
@@ -550,6 +571,7 @@ impl Scenario {
 pub(crate) fn controller_key(p: &InvalidParameter) -> String {
     match p.key {
         "h" => "simulation.step".to_string(),
+        "waypoints" => "trajectory.waypoints".to_string(),
         key => format!("controller.{key}"),
     }
 }

@@ -41,6 +41,14 @@ fn an_infinite_command_clipped_by_a_limit_ends_the_run() {
     let mut sim = ScenarioSimulation::new(&s, LoopController::Custom(Box::new(Runaway)));
     let outcome = sim.run(&mut [], &AtomicBool::new(false)).unwrap();
     assert_eq!(outcome.end, EndReason::NonFinite, "{}", outcome.detail);
-    assert!(outcome.detail.contains("commanded τu = inf N"), "{}", outcome.detail);
-    assert!((outcome.stop_time - 0.5).abs() < 1e-9, "{}", outcome.stop_time);
+    assert!(
+        outcome.detail.contains("commanded τu = inf N"),
+        "{}",
+        outcome.detail
+    );
+    assert!(
+        (outcome.stop_time - 0.5).abs() < 1e-9,
+        "{}",
+        outcome.stop_time
+    );
 }

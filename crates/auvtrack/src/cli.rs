@@ -31,7 +31,7 @@ pub(crate) enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Which controller(s) to simulate.
-        #[arg(long, value_enum, default_value_t = Which::Both)]
+        #[arg(long, value_enum, default_value_t = Which::All)]
         controller: Which,
         #[command(flatten)]
         flags: OutputFlags,
@@ -108,19 +108,26 @@ pub(crate) enum Which {
     Smc,
     /// Both, on the identical plant, disturbance and initial state.
     Both,
+    /// REMUS 100's ALOS path following (scenarios with `[controller.alos]`).
+    Alos,
+    /// Every controller the scenario runs (ALOS, ADRC and SMC with
+    /// `[controller.alos]`, else ADRC and SMC, or the open-loop schedule).
+    All,
 }
 
 impl Which {
     /// The runs of `scenario` this choice asks for, in report order: an
-    /// open-loop scenario runs its schedule only (`both`, the default,
-    /// means that) and refuses `adrc`/`smc`; the error is the message.
+    /// open-loop scenario runs its schedule only (`all`, the default, and
+    /// `both` mean that) and refuses the others; `alos` needs
+    /// `[controller.alos]`; the error is the message.
     pub fn kinds(self, scenario: &Scenario) -> Result<Vec<ControllerKind>, String> {
+        let name = self.to_possible_value().map(|v| v.get_name().to_string());
+        let name = name.unwrap_or_default();
         if scenario.is_open_loop() {
             return match self {
-                Which::Both => Ok(ControllerKind::of(scenario).to_vec()),
-                Which::Adrc | Which::Smc => Err(format!(
-                    "--controller {}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
-                    if self == Which::Adrc { "adrc" } else { "smc" },
+                Which::Both | Which::All => Ok(ControllerKind::of(scenario).to_vec()),
+                Which::Adrc | Which::Smc | Which::Alos => Err(format!(
+                    "--controller {name}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
                     scenario.name
                 )),
             };
@@ -129,6 +136,16 @@ impl Which {
             Which::Adrc => vec![ControllerKind::Adrc],
             Which::Smc => vec![ControllerKind::Smc],
             Which::Both => ControllerKind::BOTH.to_vec(),
+            Which::All => ControllerKind::of(scenario).to_vec(),
+            Which::Alos => {
+                if !ControllerKind::of(scenario).contains(&ControllerKind::Alos) {
+                    return Err(format!(
+                        "--controller alos: scenario `{}` has no [controller.alos] (REMUS 100 on a waypoint path); use adrc, smc, both or all",
+                        scenario.name
+                    ));
+                }
+                vec![ControllerKind::Alos]
+            }
         })
     }
 }

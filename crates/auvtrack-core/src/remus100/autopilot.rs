@@ -90,115 +90,116 @@ impl Default for PathAutopilotConfig {
 
 impl PathAutopilotConfig {
     /// The first key whose value breaks its rule (keys relative to the
-    /// table, as [`InvalidParameter::key`] is).
+    /// scenario's `[controller]` table, `alos.look_ahead_h`, as
+    /// [`crate::BacksteppingConfig::problems`] names its keys).
     pub fn problem(&self) -> Option<InvalidParameter> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
         let non_negative = |v: f64| v >= 0.0 && v.is_finite();
         let checks: [(&'static str, f64, bool, Rule); 19] = [
             (
-                "look_ahead_h",
+                "alos.look_ahead_h",
                 self.look_ahead_h,
                 positive(self.look_ahead_h),
                 Rule::PositiveFinite,
             ),
             (
-                "look_ahead_v",
+                "alos.look_ahead_v",
                 self.look_ahead_v,
                 positive(self.look_ahead_v),
                 Rule::PositiveFinite,
             ),
             (
-                "gamma_h",
+                "alos.gamma_h",
                 self.gamma_h,
                 non_negative(self.gamma_h),
                 Rule::NonNegativeFinite,
             ),
             (
-                "gamma_v",
+                "alos.gamma_v",
                 self.gamma_v,
                 non_negative(self.gamma_v),
                 Rule::NonNegativeFinite,
             ),
             (
-                "crab_limit",
+                "alos.crab_limit",
                 self.crab_limit,
                 positive(self.crab_limit),
                 Rule::PositiveFinite,
             ),
             (
-                "switching_radius",
+                "alos.switching_radius",
                 self.switching_radius,
                 positive(self.switching_radius),
                 Rule::PositiveFinite,
             ),
             (
-                "observer_gain",
+                "alos.observer_gain",
                 self.observer_gain,
                 positive(self.observer_gain),
                 Rule::PositiveFinite,
             ),
             (
-                "yaw_rate_limit",
+                "alos.yaw_rate_limit",
                 self.yaw_rate_limit,
                 positive(self.yaw_rate_limit),
                 Rule::PositiveFinite,
             ),
             (
-                "pitch_frequency",
+                "alos.pitch_frequency",
                 self.pitch_frequency,
                 positive(self.pitch_frequency),
                 Rule::PositiveFinite,
             ),
             (
-                "pitch_damping",
+                "alos.pitch_damping",
                 self.pitch_damping,
                 non_negative(self.pitch_damping),
                 Rule::NonNegativeFinite,
             ),
             (
-                "heading_lambda",
+                "alos.heading_lambda",
                 self.heading_lambda,
                 positive(self.heading_lambda),
                 Rule::PositiveFinite,
             ),
             (
-                "heading_k_d",
+                "alos.heading_k_d",
                 self.heading_k_d,
                 non_negative(self.heading_k_d),
                 Rule::NonNegativeFinite,
             ),
             (
-                "heading_k_sigma",
+                "alos.heading_k_sigma",
                 self.heading_k_sigma,
                 non_negative(self.heading_k_sigma),
                 Rule::NonNegativeFinite,
             ),
             (
-                "heading_boundary",
+                "alos.heading_boundary",
                 self.heading_boundary,
                 positive(self.heading_boundary),
                 Rule::PositiveFinite,
             ),
             (
-                "nomoto_gain",
+                "alos.nomoto_gain",
                 self.nomoto_gain,
                 positive(self.nomoto_gain),
                 Rule::PositiveFinite,
             ),
             (
-                "nomoto_time_constant",
+                "alos.nomoto_time_constant",
                 self.nomoto_time_constant,
                 positive(self.nomoto_time_constant),
                 Rule::PositiveFinite,
             ),
             (
-                "fin_limit",
+                "alos.fin_limit",
                 self.fin_limit,
                 positive(self.fin_limit),
                 Rule::PositiveFinite,
             ),
             (
-                "rpm",
+                "alos.rpm",
                 self.rpm,
                 non_negative(self.rpm) && self.rpm <= N_MAX,
                 Rule::BelowOther {
@@ -207,7 +208,7 @@ impl PathAutopilotConfig {
                 },
             ),
             (
-                "rpm_rate",
+                "alos.rpm_rate",
                 self.rpm_rate,
                 positive(self.rpm_rate),
                 Rule::PositiveFinite,
@@ -468,12 +469,12 @@ mod tests {
             look_ahead_h: 0.0,
             ..PathAutopilotConfig::default()
         };
-        assert_eq!(bad.problem().unwrap().key, "look_ahead_h");
+        assert_eq!(bad.problem().unwrap().key, "alos.look_ahead_h");
         let bad = PathAutopilotConfig {
             rpm: 2000.0,
             ..PathAutopilotConfig::default()
         };
-        assert_eq!(bad.problem().unwrap().key, "rpm");
+        assert_eq!(bad.problem().unwrap().key, "alos.rpm");
         assert!(PathAutopilotConfig::default().problem().is_none());
         let c = Remus100::new();
         let e = PathAutopilot::new(

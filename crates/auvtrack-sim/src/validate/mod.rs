@@ -200,6 +200,7 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         .problems()
         .into_iter()
         .chain(s.controller.smc.problems())
+        .chain(s.controller.alos.and_then(|a| a.problem()))
     {
         let key = controller_key(&p);
         if key == "controller.td.h0" && s.controller.td.h0.is_none() {
@@ -219,10 +220,70 @@ pub(crate) fn physical_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     sensor_rules(s, problems);
     vehicle_rules(s, problems);
     schedule_rules(s, problems);
+    current_rules(s, problems);
+    path_following_rules(s, problems);
 }
 
-/// The keys of one vehicle are refused for the other; REMUS 100 takes a
-/// constant horizontal current, its own actuators and nominal model
+/// A first-order change of the current needs a time constant > 0 and a
+/// start time ≥ 0.
+fn current_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let c = &s.current;
+    for (name, variation) in [
+        ("speed", &c.speed),
+        ("direction", &c.direction),
+        ("vertical", &c.vertical),
+    ] {
+        let Some(change) = variation.change else {
+            continue;
+        };
+        if !(change.time_constant > 0.0) {
+            problems.push(Problem::new(
+                format!("current.{name}.change.time_constant"),
+                change.time_constant,
+                "must be positive",
+            ));
+        }
+        if !(change.t0 >= 0.0) {
+            problems.push(Problem::new(
+                format!("current.{name}.change.t0"),
+                change.t0,
+                "must be ≥ 0",
+            ));
+        }
+    }
+}
+
+/// `[controller.alos]` flies REMUS 100 along a waypoint path
+/// (docs/remus100.md §11); its own rules are checked with the controller's.
+fn path_following_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    if s.controller.alos.is_none() {
+        return;
+    }
+    if s.vehicle.kind != VehicleKind::Remus100 {
+        problems.push(Problem::new(
+            "controller.alos",
+            "present",
+            "the ALOS autopilot commands REMUS 100's fins and propeller: it needs vehicle.kind = \"remus100\"",
+        ));
+    }
+    if !matches!(s.trajectory, TrajectorySpec::Waypoints(_)) {
+        problems.push(Problem::new(
+            "controller.alos",
+            "present",
+            "the ALOS autopilot follows the waypoints of trajectory.kind = \"waypoints\" (at least 2)",
+        ));
+    }
+    if s.is_open_loop() {
+        problems.push(Problem::new(
+            "controller.alos",
+            "present",
+            "an open-loop scenario runs only its schedule: omit [controller.alos]",
+        ));
+    }
+}
+
+/// The keys of one vehicle are refused for the other; REMUS 100 takes its
+/// own actuators and nominal model
 /// (docs/remus100.md §10), and its actuator states start inside their box.
 fn vehicle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     let i = &s.initial;
@@ -257,28 +318,7 @@ fn vehicle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
 }
 
 fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
-    let only_mean = "REMUS 100 takes a constant current (docs/remus100.md §4.1): must be 0";
     let c = &s.current;
-    for (key, value) in [
-        ("current.speed.amplitude", c.speed.amplitude),
-        ("current.direction.amplitude", c.direction.amplitude),
-    ] {
-        if value != 0.0 {
-            problems.push(Problem::new(key, value, only_mean));
-        }
-    }
-    for (key, value) in [
-        ("current.vertical.mean", c.vertical.mean),
-        ("current.vertical.amplitude", c.vertical.amplitude),
-    ] {
-        if value != 0.0 {
-            problems.push(Problem::new(
-                key,
-                value,
-                "REMUS 100 takes a horizontal current only (docs/remus100.md §4.1): must be 0",
-            ));
-        }
-    }
     if c.speed.mean < 0.0 {
         problems.push(Problem::new(
             "current.speed.mean",
@@ -459,6 +499,9 @@ pub(crate) fn angle_keys(s: &Scenario) -> Vec<(String, f64)> {
     let c = &s.current;
     keys.push(("current.direction.mean".into(), c.direction.mean));
     keys.push(("current.direction.amplitude".into(), c.direction.amplitude));
+    if let Some(change) = c.direction.change {
+        keys.push(("current.direction.change.target".into(), change.target));
+    }
     for (name, variation) in [
         ("speed", &c.speed),
         ("direction", &c.direction),
