@@ -12,9 +12,8 @@
 
 use std::ops::Range;
 
-use auvtrack_core::reference::Interpolation;
-use auvtrack_core::{Helix, StraightLine, Waypoint, WaypointError, WaypointPath};
-use serde::Deserialize;
+use auvtrack_core::reference::WaypointSpec;
+use auvtrack_core::{Helix, StraightLine, WaypointError, WaypointPath};
 use serde::de::DeserializeOwned;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue, ValueDeserializer};
@@ -30,16 +29,6 @@ struct Located {
     path: String,
     span: Range<usize>,
     message: String,
-}
-
-/// The waypoint table as written: `{ interpolation, waypoints = [{ t, x, y, z }, …] }`
-/// (the serialized form of [`WaypointPath`], before the spline checks it).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WaypointTable {
-    #[serde(default)]
-    interpolation: Interpolation,
-    waypoints: Vec<Waypoint>,
 }
 
 /// A scenario error of `text` with the key path and position inside the
@@ -115,9 +104,9 @@ fn locate(text: &str) -> Option<Located> {
     match kind {
         "helix" => deserialize::<Helix>(body).err(),
         "line" => deserialize::<StraightLine>(body).err(),
-        "waypoints" => match deserialize::<WaypointTable>(body) {
+        "waypoints" => match deserialize::<WaypointSpec>(body) {
             Err(located) => Some(located),
-            Ok(table) => waypoint_rule(table, entries.get("waypoints")?),
+            Ok(spec) => waypoint_rule(spec, entries),
         },
         _ => None,
     }
@@ -137,18 +126,31 @@ fn deserialize<T: DeserializeOwned>(value: Spanned<DeValue<'_>>) -> Result<T, Lo
     })
 }
 
-/// Why the spline rejects a well-typed waypoint `list`, located at the
-/// waypoint (and field) the rejection names.
-fn waypoint_rule(table: WaypointTable, list: &Spanned<DeValue<'_>>) -> Option<Located> {
-    let err = WaypointPath::with_interpolation(table.waypoints, table.interpolation).err()?;
-    let (path, span) =
-        match err {
-            WaypointError::TooFew { .. } => ("waypoints".to_string(), list.span()),
-            WaypointError::NotFinite { index, field, .. } => waypoint_field(list, index, field)
-                .unwrap_or_else(|| ("waypoints".into(), list.span())),
-            WaypointError::TimeNotIncreasing { index, .. } => waypoint_field(list, index, "t")
-                .unwrap_or_else(|| ("waypoints".into(), list.span())),
-        };
+/// Why the path rejects a well-typed waypoint table (`entries`), located
+/// at the key (the waypoint and field) the rejection names.
+fn waypoint_rule(spec: WaypointSpec, entries: &toml::de::DeTable<'_>) -> Option<Located> {
+    let err = WaypointPath::try_from(spec).err()?;
+    let list = entries.get("waypoints")?;
+    let key = |name: &str| {
+        entries
+            .get(name)
+            .map(|v| (name.to_string(), v.span()))
+            .unwrap_or_else(|| ("waypoints".into(), list.span()))
+    };
+    let at = |index: usize, field: &str| {
+        waypoint_field(list, index, field).unwrap_or_else(|| ("waypoints".into(), list.span()))
+    };
+    let (path, span) = match err {
+        WaypointError::TooFew { .. } => ("waypoints".to_string(), list.span()),
+        WaypointError::NotFinite { index, field, .. } => at(index, field),
+        WaypointError::TimeNotIncreasing { index, .. }
+        | WaypointError::TimedWithSpeed { index } => at(index, "t"),
+        WaypointError::Untimed { index } | WaypointError::Coincident { index } => at(index, "x"),
+        WaypointError::SpeedNotPositive { .. } => key("speed"),
+        WaypointError::CornerRadiusNegative { .. } | WaypointError::CornerRadiusWithoutSpeed => {
+            key("corner_radius")
+        }
+    };
     Some(Located {
         path,
         span,

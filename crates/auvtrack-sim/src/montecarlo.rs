@@ -84,8 +84,8 @@ pub use files::{
     write_results,
 };
 pub use stats::{
-    ControllerSummary, Envelope, EnvelopePoint, PairedSummary, ParameterSummary, Stats, Summary,
-    quantile,
+    ControllerSummary, Envelope, EnvelopePoint, PATH_METRICS, PairedSummary, ParameterSummary,
+    PathPair, Stats, Summary, quantile,
 };
 
 /// Spacing of the |e|/kb(t) samples kept per run for the envelope \[s\]
@@ -479,7 +479,8 @@ pub struct RunRecord {
     pub run: u64,
     /// The drawn values in draw order.
     pub values: Vec<f64>,
-    /// The controllers in the order of [`ControllerKind::BOTH`].
+    /// The controllers in the order of [`ControllerKind::of`] the scenario
+    /// (the ADRC and the SMC first).
     pub controllers: Vec<ControllerRecord>,
 }
 
@@ -543,7 +544,7 @@ pub fn trace_folder(run: u64) -> String {
     format!("run-{run}")
 }
 
-/// Simulate both controllers on one draw. `None` when interrupted.
+/// Simulate the scenario's controllers on one draw. `None` when interrupted.
 fn simulate(
     campaign: &Campaign,
     draw: &Draw,
@@ -553,13 +554,14 @@ fn simulate(
     let scenario = &draw.scenario;
     let sim = &scenario.simulation;
     let stride = campaign.envelope_stride();
-    let mut controllers = Vec::with_capacity(ControllerKind::BOTH.len());
+    let kinds = ControllerKind::of(scenario);
+    let mut controllers = Vec::with_capacity(kinds.len());
     let mut samples = 0;
     if let Some(dir) = trace_dir {
         std::fs::create_dir_all(dir)?;
         std::fs::write(dir.join("scenario.toml"), scenario.to_toml())?;
     }
-    for kind in ControllerKind::BOTH {
+    for &kind in kinds {
         let mut metrics = MetricsRecorder::for_run(scenario, kind);
         let mut ratio = RatioRecorder {
             stride,

@@ -43,16 +43,24 @@ impl ControllerKind {
     /// Both, in the order they are reported.
     pub const BOTH: [ControllerKind; 2] = [ControllerKind::Adrc, ControllerKind::Smc];
 
-    /// The path follower and both trajectory trackers, in the order they
+    /// Both trajectory trackers and the path follower, in the order they
     /// are reported.
     pub const WITH_PATH_FOLLOWING: [ControllerKind; 3] = [
-        ControllerKind::Alos,
         ControllerKind::Adrc,
         ControllerKind::Smc,
+        ControllerKind::Alos,
     ];
 
-    /// The runs a scenario has: its open-loop schedule; the ALOS, the ADRC
-    /// and the SMC when it has `[controller.alos]`; or the ADRC and the SMC.
+    /// Every kind.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Adrc,
+        ControllerKind::Smc,
+        ControllerKind::OpenLoop,
+        ControllerKind::Alos,
+    ];
+
+    /// The runs a scenario has: its open-loop schedule; the ADRC, the SMC
+    /// and the ALOS when it has `[controller.alos]`; or the ADRC and the SMC.
     pub fn of(scenario: &Scenario) -> &'static [ControllerKind] {
         if scenario.is_open_loop() {
             &[ControllerKind::OpenLoop]

@@ -477,6 +477,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "remus100-mc",
         include_str!("../../../scenarios/remus100-mc.toml"),
     ),
+    (
+        "remus100-mission",
+        include_str!("../../../scenarios/remus100-mission.toml"),
+    ),
+    (
+        "remus100-mission-mc",
+        include_str!("../../../scenarios/remus100-mission-mc.toml"),
+    ),
 ];
 
 impl Scenario {

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 
 use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::montecarlo::{
-    self, Campaign, CampaignId, Plan, RunRecord, Shard, Summary, TRACES_DIR,
+    self, Campaign, CampaignId, PATH_METRICS, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
 use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage, Status};
 use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
@@ -316,12 +316,16 @@ fn print_summary(
         String::new()
     };
     println!(
-        "campaign `{}`: {} of {} runs{shard} (seed {}), {} parameters drawn, both controllers, {} s each at h = {} s{speed}",
+        "campaign `{}`: {} of {} runs{shard} (seed {}), {} parameters drawn, {}, {} s each at h = {} s{speed}",
         campaign.base().name,
         summary.completed,
         id.runs,
         id.seed,
         campaign.parameters().len(),
+        match summary.controllers.0.len() {
+            2 => "both controllers".to_string(),
+            n => format!("{n} controllers"),
+        },
         sim.duration,
         sim.step,
     );
@@ -377,7 +381,16 @@ fn print_summary(
     }
     println!("{line}");
     println!("median [p5, p95] over the finished runs:");
-    for (name, _) in KEY_METRICS {
+    let path_rows = if summary.path_following.is_empty() {
+        &[][..]
+    } else {
+        &PATH_METRICS[..]
+    };
+    for name in KEY_METRICS
+        .iter()
+        .map(|(n, _)| *n)
+        .chain(path_rows.iter().copied())
+    {
         let mut line = pad(label(name));
         for (_, c) in &summary.controllers.0 {
             let cell = c.metrics.get(name).map_or("—".to_string(), |s| {
@@ -408,6 +421,24 @@ fn print_summary(
         p.neither_finished,
         wins.join(", ")
     );
+    for pair in &summary.path_following {
+        let wins: Vec<String> = PATH_METRICS
+            .iter()
+            .filter_map(|name| {
+                pair.follower_win_rate
+                    .get(name)
+                    .filter(|w| w.is_finite())
+                    .map(|w| format!("{name} {:.0} %", 100.0 * w))
+            })
+            .collect();
+        println!(
+            "{} better than {} on the same draw ({} both finished): {}",
+            pair.follower.to_uppercase(),
+            pair.tracker.to_uppercase(),
+            pair.both_finished,
+            wins.join(", ")
+        );
+    }
 }
 
 fn fmt(x: f64) -> String {

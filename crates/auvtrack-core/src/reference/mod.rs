@@ -7,7 +7,11 @@ mod line;
 mod waypoints;
 
 pub use line::StraightLine;
-pub use waypoints::{Interpolation, MAX_OVERSHOOT, Waypoint, WaypointError, WaypointPath};
+pub use waypoints::{
+    ConstantSpeed, Interpolation, MAX_OVERSHOOT, Waypoint, WaypointError, WaypointPath,
+};
+#[cfg(feature = "serde")]
+pub use waypoints::{WaypointEntry, WaypointSpec};
 
 /// Reference position, velocity and acceleration in the earth frame at one time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -73,6 +73,33 @@ pub enum WaypointError {
         /// Time of waypoint `index − 1` \[s\]
         previous: f64,
     },
+    /// A waypoint has no time and the path no `speed` to time it.
+    Untimed {
+        /// Index of the waypoint
+        index: usize,
+    },
+    /// A waypoint has a time although the path's `speed` times it.
+    TimedWithSpeed {
+        /// Index of the waypoint
+        index: usize,
+    },
+    /// The constant speed is not positive and finite.
+    SpeedNotPositive {
+        /// The offending value \[m/s\]
+        value: f64,
+    },
+    /// The corner radius is negative or not finite.
+    CornerRadiusNegative {
+        /// The offending value \[m\]
+        value: f64,
+    },
+    /// A corner radius on a path timed by its waypoints' `t`.
+    CornerRadiusWithoutSpeed,
+    /// A waypoint of a speed-timed path lies on its predecessor.
+    Coincident {
+        /// Index of the waypoint (≥ 1)
+        index: usize,
+    },
 }
 
 impl fmt::Display for WaypointError {
@@ -90,6 +117,29 @@ impl fmt::Display for WaypointError {
                 f,
                 "waypoint {index}: t = {t} s is not after waypoint {} (t = {previous} s); \
                  waypoint times must be strictly increasing",
+                index - 1
+            ),
+            Self::Untimed { index } => write!(
+                f,
+                "waypoint {index} has no time t: give every waypoint a t, or none and the path a speed"
+            ),
+            Self::TimedWithSpeed { index } => write!(
+                f,
+                "waypoint {index} has a time t although the path's speed times the waypoints: give t or speed, not both"
+            ),
+            Self::SpeedNotPositive { value } => {
+                write!(f, "speed = {value}: must be a positive, finite speed [m/s]")
+            }
+            Self::CornerRadiusNegative { value } => {
+                write!(f, "corner_radius = {value}: must be ≥ 0 and finite [m]")
+            }
+            Self::CornerRadiusWithoutSpeed => write!(
+                f,
+                "corner_radius applies to a path timed by speed only: add speed (and drop the waypoints' t) or omit it"
+            ),
+            Self::Coincident { index } => write!(
+                f,
+                "waypoint {index} lies on waypoint {}: a speed-timed path needs legs of positive length",
                 index - 1
             ),
         }
@@ -214,10 +264,12 @@ impl Segment {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(try_from = "WaypointList", into = "WaypointList")
+    serde(try_from = "WaypointSpec", into = "WaypointSpec")
 )]
 pub struct WaypointPath {
     interpolation: Interpolation,
+    /// The constant-speed timing, if the waypoints were timed by it.
+    timing: Option<ConstantSpeed>,
     waypoints: Vec<Waypoint>,
     /// `waypoints.len() − 1` pieces; piece i spans waypoints i and i + 1.
     segments: Vec<Segment>,
@@ -246,17 +298,163 @@ impl WaypointPath {
             Interpolation::BoundedHermite => bounded_hermite(&waypoints),
             Interpolation::NaturalSpline => natural_spline(&waypoints),
         };
+        Ok(Self::from_segments(
+            interpolation,
+            None,
+            waypoints,
+            segments,
+        ))
+    }
+
+    /// The path at constant `speed` \[m/s\] along the straight legs
+    /// between the untimed `points` (NED \[m\]), each inner corner cut by
+    /// a blend of tangent distance d = min(R tan(α/2), half of either leg)
+    /// for the turning angle α and the corner radius R =
+    /// `timing.corner_radius` \[m\] (0: sharp corners). A leg is the
+    /// straight line at velocity V u (u its direction); a blend is the
+    /// quintic over 2d/V from the point d before the corner to the point d
+    /// after it, with velocities V u_in, V u_out and zero acceleration at
+    /// both ends, so the reference is C²; between the two legs' directions
+    /// its speed dips slightly below V. The first point is passed at t = 0,
+    /// an inner one at the middle of its blend, the last one at the path
+    /// length over V. The interpolation is not used.
+    pub fn at_constant_speed(
+        points: &[[f64; 3]],
+        timing: ConstantSpeed,
+    ) -> Result<Self, WaypointError> {
+        let ConstantSpeed {
+            speed,
+            corner_radius,
+        } = timing;
+        if !(speed > 0.0 && speed.is_finite()) {
+            return Err(WaypointError::SpeedNotPositive { value: speed });
+        }
+        if !(corner_radius >= 0.0 && corner_radius.is_finite()) {
+            return Err(WaypointError::CornerRadiusNegative {
+                value: corner_radius,
+            });
+        }
+        // Finite values, at least two points (the times are checked below).
+        validate(
+            &points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| Waypoint::new(i as f64, p[0], p[1], p[2]))
+                .collect::<Vec<_>>(),
+        )?;
+        let n = points.len();
+        let legs: Vec<([f64; 3], f64)> = points
+            .windows(2)
+            .map(|w| {
+                let length = distance(w[0], w[1]);
+                (
+                    core::array::from_fn(|k| (w[1][k] - w[0][k]) / length),
+                    length,
+                )
+            })
+            .collect();
+        if let Some(i) = legs.iter().position(|(_, l)| !(*l > 0.0)) {
+            return Err(WaypointError::Coincident { index: i + 1 });
+        }
+        // Tangent distance of each corner (0 at the two ends).
+        let cut: Vec<f64> = (0..n)
+            .map(|i| {
+                if i == 0 || i == n - 1 {
+                    return 0.0;
+                }
+                let ((a, la), (b, lb)) = (legs[i - 1], legs[i]);
+                let dot: f64 = (0..3).map(|k| a[k] * b[k]).sum();
+                let cross = [
+                    a[1] * b[2] - a[2] * b[1],
+                    a[2] * b[0] - a[0] * b[2],
+                    a[0] * b[1] - a[1] * b[0],
+                ];
+                let sin = crate::math::sqrt(cross.iter().map(|c| c * c).sum());
+                // tan(α/2) = sin α / (1 + cos α); a reversal takes the half legs.
+                let wanted = if 1.0 + dot > 0.0 {
+                    corner_radius * sin / (1.0 + dot)
+                } else {
+                    f64::INFINITY
+                };
+                wanted.min(0.5 * la).min(0.5 * lb)
+            })
+            .collect();
+        let mut segments = Vec::with_capacity(2 * n);
+        let mut waypoints = Vec::with_capacity(n);
+        let mut t = 0.0;
+        waypoints.push(Waypoint::new(0.0, points[0][0], points[0][1], points[0][2]));
+        for (i, &(u, length)) in legs.iter().enumerate() {
+            let v = u.map(|x| x * speed);
+            let start: [f64; 3] = core::array::from_fn(|k| points[i][k] + cut[i] * u[k]);
+            let straight = length - cut[i] - cut[i + 1];
+            if straight > 0.0 {
+                segments.push(Segment {
+                    t0: t,
+                    coeffs: core::array::from_fn(|k| [start[k], v[k], 0.0, 0.0, 0.0, 0.0]),
+                });
+                t += straight / speed;
+            }
+            let corner = points[i + 1];
+            if i + 1 == n - 1 {
+                waypoints.push(Waypoint::new(t, corner[0], corner[1], corner[2]));
+            } else if cut[i + 1] > 0.0 {
+                let d = cut[i + 1];
+                let next = legs[i + 1].0;
+                let k0 = Knot {
+                    t,
+                    p: core::array::from_fn(|k| corner[k] - d * u[k]),
+                    v,
+                    a: [0.0; 3],
+                };
+                let k1 = Knot {
+                    t: t + 2.0 * d / speed,
+                    p: core::array::from_fn(|k| corner[k] + d * next[k]),
+                    v: next.map(|x| x * speed),
+                    a: [0.0; 3],
+                };
+                segments.push(quintic(&k0, &k1));
+                waypoints.push(Waypoint::new(
+                    t + d / speed,
+                    corner[0],
+                    corner[1],
+                    corner[2],
+                ));
+                t = k1.t;
+            } else {
+                waypoints.push(Waypoint::new(t, corner[0], corner[1], corner[2]));
+            }
+        }
+        Ok(Self::from_segments(
+            Interpolation::default(),
+            Some(timing),
+            waypoints,
+            segments,
+        ))
+    }
+
+    fn from_segments(
+        interpolation: Interpolation,
+        timing: Option<ConstantSpeed>,
+        waypoints: Vec<Waypoint>,
+        segments: Vec<Segment>,
+    ) -> Self {
         let first = segments[0].eval(0.0);
         let last = &segments[segments.len() - 1];
         let span = waypoints[waypoints.len() - 1].t - last.t0;
         let end = last.eval(span);
-        Ok(Self {
+        Self {
             interpolation,
+            timing,
             waypoints,
             segments,
             start_velocity: first.dp,
             end_velocity: end.dp,
-        })
+        }
+    }
+
+    /// The constant-speed timing, for a path built by [`Self::at_constant_speed`].
+    pub fn timing(&self) -> Option<ConstantSpeed> {
+        self.timing
     }
 
     /// How the waypoints are joined.
@@ -336,33 +534,108 @@ impl TryFrom<Vec<Waypoint>> for WaypointPath {
     }
 }
 
-/// Serialized form of a [`WaypointPath`]: `{ waypoints = [...] }`.
+/// Constant-speed timing of a waypoint path (the scenario keys
+/// `trajectory.speed` and `trajectory.corner_radius`): see
+/// [`WaypointPath::at_constant_speed`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstantSpeed {
+    /// Speed along the path V \[m/s\] (> 0).
+    pub speed: f64,
+    /// Corner radius R \[m\] (≥ 0; 0 gives sharp corners).
+    pub corner_radius: f64,
+}
+
+/// One waypoint as written: its time may be omitted on a speed-timed path.
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-struct WaypointList {
-    /// How the waypoints are joined: `bounded_hermite` (default) or `natural_spline`.
+pub struct WaypointEntry {
+    /// Time the reference passes the waypoint \[s\] (omitted with `speed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t: Option<f64>,
+    /// North position \[m\]
+    pub x: f64,
+    /// East position \[m\]
+    pub y: f64,
+    /// Depth \[m\]
+    pub z: f64,
+}
+
+/// Serialized form of a [`WaypointPath`]:
+/// `{ interpolation, speed, corner_radius, waypoints = [...] }`, the
+/// waypoints timed by their `t` or, with `speed`, by the constant speed.
+#[cfg(feature = "serde")]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointSpec {
+    /// How timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`.
     #[serde(default)]
-    interpolation: Interpolation,
-    /// The waypoints, in time order.
-    waypoints: Vec<Waypoint>,
+    pub interpolation: Interpolation,
+    /// Constant speed along the path \[m/s\]; exclusive with the waypoints' `t`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// Corner radius of a speed-timed path \[m\] (0 when omitted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_radius: Option<f64>,
+    /// The waypoints, in path order.
+    pub waypoints: Vec<WaypointEntry>,
 }
 
 #[cfg(feature = "serde")]
-impl TryFrom<WaypointList> for WaypointPath {
+impl TryFrom<WaypointSpec> for WaypointPath {
     type Error = WaypointError;
 
-    fn try_from(list: WaypointList) -> Result<Self, WaypointError> {
-        Self::with_interpolation(list.waypoints, list.interpolation)
+    fn try_from(spec: WaypointSpec) -> Result<Self, WaypointError> {
+        let w = &spec.waypoints;
+        match spec.speed {
+            Some(speed) => {
+                if let Some(index) = w.iter().position(|e| e.t.is_some()) {
+                    return Err(WaypointError::TimedWithSpeed { index });
+                }
+                let points: Vec<[f64; 3]> = w.iter().map(|e| [e.x, e.y, e.z]).collect();
+                Self::at_constant_speed(
+                    &points,
+                    ConstantSpeed {
+                        speed,
+                        corner_radius: spec.corner_radius.unwrap_or(0.0),
+                    },
+                )
+            }
+            None => {
+                if let Some(index) = w.iter().position(|e| e.t.is_none()) {
+                    return Err(WaypointError::Untimed { index });
+                }
+                if spec.corner_radius.is_some() {
+                    return Err(WaypointError::CornerRadiusWithoutSpeed);
+                }
+                let timed = w
+                    .iter()
+                    .map(|e| Waypoint::new(e.t.unwrap_or(f64::NAN), e.x, e.y, e.z))
+                    .collect();
+                Self::with_interpolation(timed, spec.interpolation)
+            }
+        }
     }
 }
 
 #[cfg(feature = "serde")]
-impl From<WaypointPath> for WaypointList {
+impl From<WaypointPath> for WaypointSpec {
     fn from(path: WaypointPath) -> Self {
+        let timing = path.timing;
         Self {
             interpolation: path.interpolation,
-            waypoints: path.waypoints,
+            speed: timing.map(|t| t.speed),
+            corner_radius: timing.map(|t| t.corner_radius),
+            waypoints: path
+                .waypoints
+                .iter()
+                .map(|w| WaypointEntry {
+                    t: timing.is_none().then_some(w.t),
+                    x: w.x,
+                    y: w.y,
+                    z: w.z,
+                })
+                .collect(),
         }
     }
 }
@@ -925,6 +1198,170 @@ mod tests {
         );
     }
 
+    fn constant_speed(points: &[[f64; 3]], radius: f64) -> WaypointPath {
+        WaypointPath::at_constant_speed(
+            points,
+            ConstantSpeed {
+                speed: 1.5,
+                corner_radius: radius,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn constant_speed_runs_the_legs_at_the_speed_and_blends_corners() {
+        let points = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0], [100.0, 100.0, 10.0]];
+        let path = constant_speed(&points, 20.0);
+        // A right angle (nearly: the second leg dives 10 in 100 m): d ≈ R.
+        let (a, b) = ([1.0, 0.0, 0.0], [0.0, 100.0, 10.0]);
+        let lb = (100.0f64 * 100.0 + 100.0).sqrt();
+        let cos = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / lb;
+        let d = 20.0 * (1.0 - cos * cos).sqrt() / (1.0 + cos);
+        assert_eq!(path.waypoints()[0].t, 0.0);
+        assert_close(
+            path.waypoints()[1].t,
+            (100.0 - d + d) / 1.5,
+            1e-12,
+            "corner time",
+        );
+        assert_close(
+            path.end_time(),
+            (200.0 - 2.0 * d + lb) / 1.5 + 0.0,
+            1e9,
+            "end",
+        );
+        // On the first leg, before the blend: on the line at 1.5 m/s.
+        let rp = path.sample((100.0 - d - 1.0) / 1.5);
+        assert_close(rp.p[0], 99.0 - d, 1e-12, "x on leg");
+        assert_close(rp.dp[0], 1.5, 1e-15, "speed on leg");
+        assert_eq!(rp.ddp, [0.0; 3]);
+        // Past the end: the last leg's line, at the speed.
+        let far = path.sample(path.end_time() + 10.0);
+        let v = far.dp.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert_close(v, 1.5, 1e-12, "speed after the end");
+        assert_close(
+            far.p[2],
+            10.0 + 15.0 * 10.0 / lb,
+            1e-9,
+            "depth after the end",
+        );
+        // C²: position, velocity and acceleration continuous at every join.
+        for w in path.segments.windows(2) {
+            let t = w[1].t0;
+            let (l, r) = (w[0].eval(t - w[0].t0), w[1].eval(0.0));
+            for k in 0..3 {
+                assert_close(l.p[k], r.p[k], 1e-9, "p");
+                assert_close(l.dp[k], r.dp[k], 1e-9, "dp");
+                assert_close(l.ddp[k], r.ddp[k], 1e-9, "ddp");
+            }
+        }
+        // The blend's derivatives are those of its position.
+        let tc = path.waypoints()[1].t;
+        for t in [tc - 5.0, tc, tc + 7.0] {
+            let rp = path.sample(t);
+            for k in 0..3 {
+                assert_close(central(|s| path.sample(s).p[k], t), rp.dp[k], 1e-6, "dp fd");
+                assert_close(
+                    central(|s| path.sample(s).dp[k], t),
+                    rp.ddp[k],
+                    1e-6,
+                    "ddp fd",
+                );
+            }
+        }
+        // Collinear waypoints: one straight line at the speed.
+        let line = constant_speed(&[[0.0; 3], [3.0, 4.0, 0.0], [6.0, 8.0, 0.0]], 20.0);
+        let rp = line.sample(2.0);
+        assert_close(
+            rp.p[0],
+            3.0 * 3.0 / 5.0 * 2.0 * 1.5 / 3.0 * 5.0 / 5.0,
+            1e-12,
+            "x",
+        );
+        assert_close(line.end_time(), 10.0 / 1.5, 1e-12, "length over speed");
+    }
+
+    #[test]
+    fn constant_speed_refuses_what_it_cannot_time() {
+        let two = [[0.0; 3], [1.0, 0.0, 0.0]];
+        let timing = |speed, corner_radius| ConstantSpeed {
+            speed,
+            corner_radius,
+        };
+        assert_eq!(
+            WaypointPath::at_constant_speed(&two, timing(0.0, 1.0)).unwrap_err(),
+            WaypointError::SpeedNotPositive { value: 0.0 }
+        );
+        assert_eq!(
+            WaypointPath::at_constant_speed(&two, timing(1.0, -1.0)).unwrap_err(),
+            WaypointError::CornerRadiusNegative { value: -1.0 }
+        );
+        assert_eq!(
+            WaypointPath::at_constant_speed(&[[0.0; 3], [0.0; 3]], timing(1.0, 1.0)).unwrap_err(),
+            WaypointError::Coincident { index: 1 }
+        );
+        assert!(matches!(
+            WaypointPath::at_constant_speed(&[[0.0; 3]], timing(1.0, 1.0)),
+            Err(WaypointError::TooFew { count: 1 })
+        ));
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn a_speed_timed_path_serializes_without_times() {
+        let spec = WaypointSpec {
+            interpolation: Interpolation::default(),
+            speed: Some(1.5),
+            corner_radius: Some(30.0),
+            waypoints: vec![
+                WaypointEntry {
+                    t: None,
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                },
+                WaypointEntry {
+                    t: None,
+                    x: 100.0,
+                    y: 0.0,
+                    z: 5.0,
+                },
+                WaypointEntry {
+                    t: None,
+                    x: 100.0,
+                    y: 80.0,
+                    z: 5.0,
+                },
+            ],
+        };
+        let path = WaypointPath::try_from(spec.clone()).unwrap();
+        assert_eq!(WaypointSpec::from(path), spec);
+        let timed = WaypointSpec {
+            waypoints: vec![
+                WaypointEntry {
+                    t: Some(1.0),
+                    ..spec.waypoints[0]
+                };
+                2
+            ],
+            ..spec.clone()
+        };
+        assert_eq!(
+            WaypointPath::try_from(timed).unwrap_err(),
+            WaypointError::TimedWithSpeed { index: 0 }
+        );
+        let untimed = WaypointSpec {
+            speed: None,
+            corner_radius: None,
+            ..spec.clone()
+        };
+        assert_eq!(
+            WaypointPath::try_from(untimed).unwrap_err(),
+            WaypointError::Untimed { index: 0 }
+        );
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
 
@@ -964,6 +1401,27 @@ mod tests {
                 out <= MAX_OVERSHOOT * shortest_leg(&path),
                 "leaves the box by {} m, shortest leg {} m", out, shortest_leg(&path)
             );
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+        #[test]
+        fn a_speed_timed_path_is_finite_and_never_faster_than_its_speed(
+            pts in proptest::collection::vec(
+                (-1e3f64..1e3, -1e3f64..1e3, -100f64..100.0), 2..8),
+            speed in 0.1f64..5.0,
+            radius in 0.0f64..200.0,
+            t in -100f64..5000.0,
+        ) {
+            let points: Vec<[f64; 3]> = pts.iter().map(|&(x, y, z)| [x, y, z]).collect();
+            let timing = ConstantSpeed { speed, corner_radius: radius };
+            if let Ok(path) = WaypointPath::at_constant_speed(&points, timing) {
+                let rp = path.sample(t);
+                prop_assert!(rp.p.iter().chain(&rp.dp).chain(&rp.ddp).all(|x| x.is_finite()));
+                let v = rp.dp.iter().map(|x| x * x).sum::<f64>().sqrt();
+                prop_assert!(v <= speed * (1.0 + 1e-9), "{v} > {speed}");
+            }
         }
     }
 }

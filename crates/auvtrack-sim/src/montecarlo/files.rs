@@ -205,7 +205,7 @@ fn parse_run(path: &Path, line: u64, text: &str) -> Result<u64, MergeError> {
 }
 
 fn parse_kind(path: &Path, line: u64, text: &str) -> Result<ControllerKind, MergeError> {
-    ControllerKind::BOTH
+    ControllerKind::ALL
         .into_iter()
         .find(|k| k.name() == text)
         .ok_or_else(|| MergeError::at(path, format!("line {line}: unknown controller `{text}`")))
@@ -347,13 +347,17 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
             }),
         }
     }
+    let first: Vec<ControllerKind> = records
+        .first()
+        .map(|r| r.controllers.iter().map(|c| c.kind).collect())
+        .unwrap_or_default();
     for r in &records {
         let kinds: Vec<ControllerKind> = r.controllers.iter().map(|c| c.kind).collect();
-        if kinds != ControllerKind::BOTH {
+        if !kinds.starts_with(&ControllerKind::BOTH) || kinds != first {
             return Err(MergeError::at(
                 &path,
                 format!(
-                    "run {} does not have one row per controller (adrc, smc)",
+                    "run {} does not have one row per controller (adrc, smc, and alos if the scenario runs it)",
                     r.run
                 ),
             ));

@@ -206,6 +206,17 @@ pub(crate) fn adrc_score(adrc: Option<f64>, smc: Option<f64>) -> Option<f64> {
 /// Per metric column `m` in `metrics`, the mean ADRC score over `records`
 /// (NaN without a counted run); `both_only` counts the runs both finished only.
 fn win_rates(records: &[RunRecord], metrics: &[(usize, String)], both_only: bool) -> Ordered<f64> {
+    pair_win_rates(records, metrics, both_only, (0, 1))
+}
+
+/// [`win_rates`] of controller `pair.0` over controller `pair.1` (indices
+/// into each record's controllers).
+fn pair_win_rates(
+    records: &[RunRecord],
+    metrics: &[(usize, String)],
+    both_only: bool,
+    (a, b): (usize, usize),
+) -> Ordered<f64> {
     let finished = |r: &RunRecord, c: usize| r.controllers[c].end == EndReason::Finished;
     Ordered(
         metrics
@@ -216,8 +227,8 @@ fn win_rates(records: &[RunRecord], metrics: &[(usize, String)], both_only: bool
                 };
                 let scores: Vec<f64> = records
                     .iter()
-                    .filter(|r| !both_only || (finished(r, 0) && finished(r, 1)))
-                    .filter_map(|r| adrc_score(value(r, 0), value(r, 1)))
+                    .filter(|r| !both_only || (finished(r, a) && finished(r, b)))
+                    .filter_map(|r| adrc_score(value(r, a), value(r, b)))
                     .collect();
                 let rate = scores.iter().sum::<f64>() / scores.len() as f64;
                 (name.clone(), rate)
@@ -247,7 +258,31 @@ pub struct Summary {
     pub controllers: Ordered<ControllerSummary>,
     /// ADRC vs SMC on the same draws.
     pub paired: PairedSummary,
+    /// The path follower (ALOS) against each trajectory tracker on the same
+    /// draws, on the path metrics (empty, and then not written, for a
+    /// campaign without `[controller.alos]`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub path_following: Vec<PathPair>,
 }
+
+/// The path follower against one trajectory tracker on the path metrics.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PathPair {
+    /// The path follower (`alos`).
+    pub follower: String,
+    /// The trajectory tracker (`adrc`, `smc`).
+    pub tracker: String,
+    /// Runs both finished.
+    pub both_finished: usize,
+    /// Per path metric, the share of the runs at least one finished that
+    /// the follower wins (the rule of `adrc_win_rate`).
+    pub follower_win_rate: Ordered<f64>,
+    /// The same over the runs both finished.
+    pub follower_win_rate_both_finished: Ordered<f64>,
+}
+
+/// The metrics the path follower is compared on.
+pub const PATH_METRICS: [&str; 3] = ["path_cross_rms", "path_vertical_rms", "path_max"];
 
 /// The name under which serde writes an end reason (`finished`, …).
 pub(crate) fn end_name(end: EndReason) -> String {
@@ -281,7 +316,8 @@ impl Summary {
                 drawn: Stats::of(records.iter().map(|r| r.values[i])),
             })
             .collect();
-        let controllers = ControllerKind::BOTH
+        let kinds = ControllerKind::of(campaign.base());
+        let controllers = kinds
             .iter()
             .enumerate()
             .map(|(c, kind)| {
@@ -339,6 +375,38 @@ impl Summary {
                 .count()
         };
         let neither = count(false, false);
+        let path_metrics: Vec<(usize, String)> = columns
+            .iter()
+            .enumerate()
+            .filter(|(_, (name, _))| PATH_METRICS.contains(name))
+            .map(|(m, (name, _))| (m, (*name).to_string()))
+            .collect();
+        let follower = kinds.iter().position(|k| *k == ControllerKind::Alos);
+        let path_following = follower
+            .map(|f| {
+                [0, 1]
+                    .map(|t| PathPair {
+                        follower: kinds[f].name().to_string(),
+                        tracker: kinds[t].name().to_string(),
+                        both_finished: records
+                            .iter()
+                            .filter(|r| {
+                                [f, t]
+                                    .iter()
+                                    .all(|&c| r.controllers[c].end == EndReason::Finished)
+                            })
+                            .count(),
+                        follower_win_rate: pair_win_rates(records, &path_metrics, false, (f, t)),
+                        follower_win_rate_both_finished: pair_win_rates(
+                            records,
+                            &path_metrics,
+                            true,
+                            (f, t),
+                        ),
+                    })
+                    .to_vec()
+            })
+            .unwrap_or_default();
         Self {
             scenario: campaign.base().name.clone(),
             scenario_sha256: id.scenario_sha256.clone(),
@@ -358,6 +426,7 @@ impl Summary {
                 adrc_win_rate: win_rates(records, &compared, false),
                 adrc_win_rate_both_finished: win_rates(records, &compared, true),
             },
+            path_following,
         }
     }
 }
