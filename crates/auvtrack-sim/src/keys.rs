@@ -196,7 +196,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.speed",
         "[m/s]",
-        "(line) horizontal speed V = ρd, must be positive",
+        "(line) horizontal speed V = ρd, must be positive; (waypoints) constant speed along the path that times the waypoints, exclusive with their `t` (> 0): straight legs at V, each corner blended by a C² quintic (docs/remus100.md §12), `interpolation` then does not apply; none by default (timed by `t`)",
     ),
     doc(
         "trajectory.depth_rate",
@@ -206,22 +206,17 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.interpolation",
         "-",
-        "(waypoints) how the waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
-    ),
-    doc(
-        "trajectory.speed",
-        "[m/s]",
-        "(waypoints) constant speed V that times the waypoints (> 0; then no waypoint has a `t`): straight legs at V, each corner blended by a C² quintic (docs/remus100.md §12); `interpolation` does not apply",
+        "(waypoints) how timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
     ),
     doc(
         "trajectory.corner_radius",
         "[m]",
-        "(waypoints, with `speed`) corner radius R: each corner is cut at the tangent distance min(R tan(α/2), half of either leg) for the turning angle α (≥ 0; 0 gives sharp corners)",
+        "(waypoints, with `speed`) corner radius of a speed-timed path (0 when omitted): each corner is cut at the tangent distance min(R tan(α/2), half of either leg) for the turning angle α (≥ 0; 0 gives sharp corners)",
     ),
     doc(
         "trajectory.waypoints[i].t",
         "[s]",
-        "(waypoints) time at which the reference passes the waypoint; at least two, strictly increasing; omitted when `speed` times the path",
+        "(waypoints) time the reference passes the waypoint (omitted with `speed`); at least two, strictly increasing",
     ),
     doc(
         "trajectory.waypoints[i].x",
@@ -504,37 +499,37 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.alos.look_ahead_h",
         "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) horizontal look-ahead distance Δ_h of ψ_ref = π_h − β̂ − atan(y_e/Δ_h) (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) horizontal look-ahead distance Δ_h (> 0); ψ_ref = π_h − β̂ − atan(y_e/Δ_h)",
     ),
     doc(
         "controller.alos.look_ahead_v",
         "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) vertical look-ahead distance Δ_v of θ_ref = π_v + α̂ + atan(z_e/Δ_v) (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) vertical look-ahead distance Δ_v (> 0); θ_ref = π_v + α̂ + atan(z_e/Δ_v)",
     ),
     doc(
         "controller.alos.gamma_h",
         "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_h of the horizontal crab-angle estimate β̂ (≥ 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_h of the horizontal crab-angle estimate (≥ 0)",
     ),
     doc(
         "controller.alos.gamma_v",
         "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_v of the vertical crab-angle estimate α̂ (≥ 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_v of the vertical crab-angle estimate (≥ 0)",
     ),
     doc(
         "controller.alos.crab_limit",
         "[rad]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) bound M_θ beyond which α̂, β̂ stop growing (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) bound M_θ of the crab-angle estimates (> 0)",
     ),
     doc(
         "controller.alos.switching_radius",
         "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) the next waypoint becomes active inside a sphere of this radius around it (> 0); also the switching of the path metrics",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) radius of the sphere around the next waypoint that makes it active (> 0); also the switching of the path metrics",
     ),
     doc(
         "controller.alos.observer_gain",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) LOS observer gain K_f of the desired yaw and pitch (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) lOS observer gain K_f (> 0)",
     ),
     doc(
         "controller.alos.yaw_rate_limit",
@@ -544,47 +539,47 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.alos.pitch_frequency",
         "[rad/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch PID pole placement: natural frequency ω_θ, K_p = M55 ω², K_d = 2 ζ ω M55, K_i = K_p ω/10 (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop natural frequency ω_θ (> 0); K_p = M55 ω², K_d = 2 ζ ω M55, K_i = K_p ω/10",
     ),
     doc(
         "controller.alos.pitch_damping",
         "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch PID pole placement: damping ratio ζ_θ (≥ 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop damping ratio ζ_θ (≥ 0)",
     ),
     doc(
         "controller.alos.heading_lambda",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading integral SMC: sliding-surface constant λ (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) sliding-surface constant λ of the heading autopilot (> 0)",
     ),
     doc(
         "controller.alos.heading_k_d",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading autopilot: PID gain K_d on the sliding variable σ (≥ 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading PID gain K_d on the sliding variable (≥ 0)",
     ),
     doc(
         "controller.alos.heading_k_sigma",
         "[rad/s²]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading autopilot: sliding-mode gain K_σ (≥ 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading sliding-mode gain K_σ (≥ 0)",
     ),
     doc(
         "controller.alos.heading_boundary",
         "[rad/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading autopilot: boundary-layer thickness φ_b (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) boundary-layer thickness φ_b of the heading autopilot (> 0)",
     ),
     doc(
         "controller.alos.nomoto_gain",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto gain K of the heading model ṙ + r/T = (K/T) δ_r (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) nomoto gain K (yaw rate per rudder angle) (> 0); the heading model ṙ + r/T = (K/T) δ_r",
     ),
     doc(
         "controller.alos.nomoto_time_constant",
         "[s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto time constant T (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) nomoto time constant T (> 0)",
     ),
     doc(
         "controller.alos.fin_limit",
         "[rad]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit of the autopilots' rudder and stern-plane commands (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit of the rudder and stern-plane commands (> 0)",
     ),
     doc(
         "controller.alos.rpm",
@@ -594,7 +589,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.alos.rpm_rate",
         "[rpm/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) rate at which the propeller command ramps to n_d (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) rate at which the propeller command moves towards n_d (> 0)",
     ),
     // metrics
     doc(
@@ -735,12 +730,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.speed.change.t0",
         "[s]",
-        "first-order change of the speed's constant part: start time t0 (≥ 0)",
+        "first-order change of the speed's constant part: time the change starts, t0 (≥ 0)",
     ),
     doc(
         "current.speed.change.target",
         "[m/s]",
-        "first-order change: the value the constant part tends to, mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
     ),
     doc(
         "current.speed.change.time_constant",
@@ -750,12 +745,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.direction.change.t0",
         "[s]",
-        "first-order change of the direction's constant part: start time t0 (≥ 0)",
+        "first-order change of the direction's constant part: time the change starts, t0 (≥ 0)",
     ),
     doc(
         "current.direction.change.target",
         "[rad]",
-        "first-order change: the value the constant part tends to, mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
     ),
     doc(
         "current.direction.change.time_constant",
@@ -765,12 +760,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "current.vertical.change.t0",
         "[s]",
-        "first-order change of the vertical's constant part: start time t0 (≥ 0)",
+        "first-order change of the vertical's constant part: time the change starts, t0 (≥ 0)",
     ),
     doc(
         "current.vertical.change.target",
         "[m/s]",
-        "first-order change: the value the constant part tends to, mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
     ),
     doc(
         "current.vertical.change.time_constant",
@@ -909,7 +904,7 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
         | "actuators.<input>.time_constant" => Some("none"),
         k if k.starts_with("actuators.<input>.faults[i].") => Some("no faults"),
         k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
-        "trajectory.speed" | "trajectory.corner_radius" => Some("none (timed by `t`)"),
+        "trajectory.corner_radius" => Some("none (timed by `t`)"),
         k if k.starts_with("current.") && k.contains(".change.") => Some("no change"),
         "trajectory.interpolation" => Some("`\"bounded_hermite\"`"),
         k if k.starts_with("montecarlo.") => Some("no campaign"),

@@ -129,12 +129,13 @@ pub struct Metrics {
     /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
     pub barrier_fallback_time: f64,
     /// RMS of the cross-track error y_e to the active segment of the
-    /// waypoint path over t ≥ steady_after \[m\] (NaN without a waypoint path)
-    pub path_cross_rms: f64,
+    /// waypoint path over t ≥ steady_after \[m\]; `None` (written `null`)
+    /// without a waypoint path
+    pub path_cross_rms: Option<f64>,
     /// RMS of the vertical-track error z_e to the active segment \[m\]
-    pub path_vertical_rms: f64,
+    pub path_vertical_rms: Option<f64>,
     /// max sqrt(y_e² + z_e²) over t ≥ steady_after \[m\]
-    pub path_max: f64,
+    pub path_max: Option<f64>,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -231,9 +232,12 @@ impl Metrics {
                 N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
             ),
             ("barrier_fallback_time", N(self.barrier_fallback_time)),
-            ("path_cross_rms", N(self.path_cross_rms)),
-            ("path_vertical_rms", N(self.path_vertical_rms)),
-            ("path_max", N(self.path_max)),
+            ("path_cross_rms", N(self.path_cross_rms.unwrap_or(f64::NAN))),
+            (
+                "path_vertical_rms",
+                N(self.path_vertical_rms.unwrap_or(f64::NAN)),
+            ),
+            ("path_max", N(self.path_max.unwrap_or(f64::NAN))),
         ]
     }
 
@@ -603,7 +607,7 @@ pub const METRIC_DOCS: [MetricDoc; 46] = {
             "RMS cross-track error [m]",
             "m",
             Steady,
-            "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition, docs/remus100.md §11); null without a waypoint path",
+            "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition; the next segment becomes active inside the switching sphere or once past the segment's end, docs/remus100.md §11); null without a waypoint path",
         ),
         metric(
             "path_vertical_rms",
@@ -693,7 +697,9 @@ impl MetricsRecorder {
                     .alos
                     .unwrap_or_default()
                     .switching_radius;
-                SegmentPath::new(w.waypoints().iter().map(|p| p.position()).collect(), radius).ok()
+                SegmentPath::new(w.waypoints().iter().map(|p| p.position()).collect(), radius)
+                    .ok()
+                    .map(SegmentPath::switching_past_the_end)
             }
             _ => None,
         };
@@ -883,9 +889,9 @@ impl MetricsRecorder {
             max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
             max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
             barrier_fallback_time: self.fallback as f64 * self.h,
-            path_cross_rms: self.path_errors[0].value(),
-            path_vertical_rms: self.path_errors[1].value(),
-            path_max: self.path_max,
+            path_cross_rms: self.path.as_ref().map(|_| self.path_errors[0].value()),
+            path_vertical_rms: self.path.as_ref().map(|_| self.path_errors[1].value()),
+            path_max: self.path.as_ref().map(|_| self.path_max),
         };
         if self.path_following {
             Metrics {

@@ -116,8 +116,14 @@ fn samples() -> Vec<(&'static str, Scenario)> {
         delta_s: Some(0.1),
         n: Some(1000.0),
     }];
+    let mut mission = Scenario::load("remus100-mission").unwrap();
+    mission.current.vertical.change = mission.current.speed.change;
     vec![
         ("paper", Scenario::default()),
+        (
+            "remus100-mission (ALOS, speed-timed path, current changes)",
+            mission,
+        ),
         ("remus100 open loop (every REMUS and schedule key)", remus),
         ("line", line),
         ("waypoints", waypoints),

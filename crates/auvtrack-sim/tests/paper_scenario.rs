@@ -125,8 +125,13 @@ fn every_builtin_scenario_is_valid_and_finishes() {
                     m.max_norm_over_kb
                 );
                 // Centimetre-level sensor noise limits the sensor-noise scenario to ~6 mm.
+                // The path-following mission is a comparison, not a showcase:
+                // at MSS's 0.05 s step in its unknown 0.5-0.65 m/s current the
+                // ADRC stays metres off (docs/remus100.md §13); it must finish
+                // inside its (loose) bound only.
+                let comparison = ControllerKind::of(&scenario).contains(&ControllerKind::Alos);
                 assert!(
-                    m.rmse_norm < 1e-2,
+                    comparison || m.rmse_norm < 1e-2,
                     "{name}: ADRC converges (RMSE |e| = {})",
                     m.rmse_norm
                 );

@@ -64,7 +64,9 @@ fn with_every_effect_off_the_runner_reproduces_the_core_loop_bit_for_bit() {
         for s in &samples {
             let reference = match kind {
                 ControllerKind::Adrc => core_adrc.step(),
-                ControllerKind::Smc | ControllerKind::OpenLoop => core_smc.step(),
+                ControllerKind::Smc | ControllerKind::OpenLoop | ControllerKind::Alos => {
+                    core_smc.step()
+                }
             };
             assert_eq!(s.row(), reference.row(), "{} at t = {}", kind.name(), s.t);
         }

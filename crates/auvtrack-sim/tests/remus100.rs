@@ -137,14 +137,8 @@ fn remus_refuses_what_it_does_not_model() {
     let p = problems(&format!(
         "{REMUS}[current.speed]\nmean = 0.2\namplitude = 0.05\n[current.vertical]\nmean = 0.01\n[actuators.tau_r]\nlimit = 1.0\n[initial]\ndelta_r = 0.5\nn = 2000.0\n"
     ));
-    assert!(
-        has(&p, "current.speed.amplitude", "constant current"),
-        "{p:?}"
-    );
-    assert!(
-        has(&p, "current.vertical.mean", "horizontal current"),
-        "{p:?}"
-    );
+    // REMUS takes the whole current model: time-varying terms and w_c.
+    assert!(!p.iter().any(|(k, _)| k.starts_with("current.")), "{p:?}");
     assert!(has(&p, "actuators.tau_r", "refused"), "{p:?}");
     assert!(has(&p, "initial.delta_r", "fin box"), "{p:?}");
     assert!(has(&p, "initial.n", "propeller box"), "{p:?}");

@@ -54,6 +54,8 @@ pub struct SegmentPath {
     points: Vec<[f64; 3]>,
     switching_radius: f64,
     active: usize,
+    /// Also switch once the along-track error passes the segment's end.
+    past_the_end: bool,
 }
 
 impl SegmentPath {
@@ -82,7 +84,20 @@ impl SegmentPath {
             points,
             switching_radius,
             active: 0,
+            past_the_end: false,
         })
+    }
+
+    /// The same path that also makes the next waypoint active once the
+    /// along-track error passes the end of the segment, so that a vehicle
+    /// that misses the switching sphere (a trajectory tracker cutting a
+    /// corner) is still measured against the segment it is on. `ALOS3D.m`
+    /// switches inside the sphere only.
+    pub fn switching_past_the_end(self) -> Self {
+        Self {
+            past_the_end: true,
+            ..self
+        }
     }
 
     /// The waypoints.
@@ -111,14 +126,19 @@ impl SegmentPath {
         let from = self.points[k];
         let to = self.next_point(k);
         let errors = track_errors(from, to, p, k);
-        let d = [to[0] - p[0], to[1] - p[1], to[2] - p[2]];
-        if k + 1 < self.points.len()
-            && sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) < self.switching_radius
-        {
+        let inside = distance(p, to) < self.switching_radius;
+        let passed = self.past_the_end && errors.along >= distance(from, to);
+        if k + 1 < self.points.len() && (inside || passed) {
             self.active = k + 1;
         }
         errors
     }
+}
+
+/// Euclidean distance of two points.
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
 
 /// (π_h, π_v) of the segment `from` → `to` and the errors
@@ -373,6 +393,21 @@ mod tests {
         let e = path.update([103.0, 300.0, 2.0]);
         assert_eq!(e.segment, 2);
         assert!((e.cross + 3.0).abs() < 1e-6 && (e.vertical - 2.0).abs() < 1e-12);
+        // Missing the sphere: ALOS3D's rule keeps segment 0; past its end the
+        // metrics' rule moves on.
+        let points = vec![[0.0; 3], [100.0, 0.0, 0.0], [100.0, 100.0, 0.0]];
+        let mut mss = SegmentPath::new(points.clone(), 5.0).unwrap();
+        let mut metric = SegmentPath::new(points, 5.0)
+            .unwrap()
+            .switching_past_the_end();
+        for p in [[99.0, 10.0, 0.0], [101.0, 10.0, 0.0], [101.0, 20.0, 0.0]] {
+            mss.update(p);
+            metric.update(p);
+        }
+        assert_eq!(mss.update([101.0, 30.0, 0.0]).segment, 0);
+        let e = metric.update([101.0, 30.0, 0.0]);
+        assert_eq!(e.segment, 1);
+        assert!((e.cross + 1.0).abs() < 1e-12);
         assert!(SegmentPath::new(vec![[0.0; 3]], 5.0).is_err());
         assert!(SegmentPath::new(vec![[0.0; 3], [1.0, 0.0, 0.0]], 0.0).is_err());
     }
