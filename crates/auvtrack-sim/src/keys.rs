@@ -529,7 +529,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.alos.observer_gain",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) lOS observer gain K_f (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) LOS observer gain K_f (> 0)",
     ),
     doc(
         "controller.alos.yaw_rate_limit",
@@ -569,12 +569,12 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "controller.alos.nomoto_gain",
         "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) nomoto gain K (yaw rate per rudder angle) (> 0); the heading model ṙ + r/T = (K/T) δ_r",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto gain K (yaw rate per rudder angle) (> 0); the heading model ṙ + r/T = (K/T) δ_r",
     ),
     doc(
         "controller.alos.nomoto_time_constant",
         "[s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) nomoto time constant T (> 0)",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto time constant T (> 0)",
     ),
     doc(
         "controller.alos.fin_limit",
