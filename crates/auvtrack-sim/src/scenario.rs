@@ -523,8 +523,7 @@ impl Scenario {
     /// The ALOS autopilot of `[controller.alos]` over the trajectory's
     /// waypoints, starting at the initial heading and propeller speed;
     /// `None` without that table or without a waypoint path. Errors name
-    /// the key relative to `controller` (`alos.look_ahead_h`; see
-    /// [`controller_key`]).
+    /// the key relative to `controller` (`alos.look_ahead_h`).
     pub fn path_autopilot(&self) -> Option<Result<PathAutopilot, InvalidParameter>> {
         let config = self.controller.alos?;
         let TrajectorySpec::Waypoints(path) = &self.trajectory else {

@@ -353,7 +353,7 @@ impl WaypointPath {
                 )
             })
             .collect();
-        if let Some(i) = legs.iter().position(|(_, l)| !(*l > 0.0)) {
+        if let Some(i) = legs.iter().position(|(_, l)| *l <= 0.0) {
             return Err(WaypointError::Coincident { index: i + 1 });
         }
         // Tangent distance of each corner (0 at the two ends).

@@ -2,6 +2,7 @@
 //! [`Remus100Plant`] implements [`PlantModel`] with the RK4 step of §5 and
 //! the control allocation of §6 as the plant's own input stage.
 
+use alloc::boxed::Box;
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
@@ -25,7 +26,7 @@ enum InputSource {
     /// An open-loop schedule.
     Schedule(Schedule<[f64; 3]>),
     /// The path-following autopilot (§11).
-    Autopilot(PathAutopilot),
+    Autopilot(Box<PathAutopilot>),
 }
 
 /// The REMUS 100 vehicle in an ocean current, integrated by
@@ -45,7 +46,7 @@ enum InputSource {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remus100Plant {
     vehicle: Remus100,
-    current: OceanCurrent,
+    current: Box<OceanCurrent>,
     /// The current when it does not change in time.
     steady: Option<WaterCurrent>,
     h: f64,
@@ -67,7 +68,7 @@ impl Remus100Plant {
             .then(|| sample(&current, 0.0));
         Self {
             vehicle: Remus100::new(),
-            current,
+            current: Box::new(current),
             steady,
             substeps: 1,
             ..Self::default()
@@ -89,7 +90,7 @@ impl Remus100Plant {
     /// ignored.
     pub fn autopilot(self, autopilot: PathAutopilot) -> Self {
         Self {
-            input: InputSource::Autopilot(autopilot),
+            input: InputSource::Autopilot(Box::new(autopilot)),
             ..self
         }
     }

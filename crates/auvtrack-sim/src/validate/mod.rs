@@ -236,14 +236,14 @@ fn current_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         let Some(change) = variation.change else {
             continue;
         };
-        if !(change.time_constant > 0.0) {
+        if change.time_constant.is_nan() || change.time_constant <= 0.0 {
             problems.push(Problem::new(
                 format!("current.{name}.change.time_constant"),
                 change.time_constant,
                 "must be positive",
             ));
         }
-        if !(change.t0 >= 0.0) {
+        if change.t0.is_nan() || change.t0 < 0.0 {
             problems.push(Problem::new(
                 format!("current.{name}.change.t0"),
                 change.t0,
