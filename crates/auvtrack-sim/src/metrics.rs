@@ -3,6 +3,7 @@
 //! `metrics.txt`.
 
 use auvtrack_core::control::alos::SegmentPath;
+use auvtrack_core::remus100::constants::DELTA_MAX;
 use serde::Serialize;
 
 use crate::runner::ControllerKind;
@@ -106,6 +107,10 @@ pub struct Metrics {
     pub sat_time_tau_q: f64,
     /// Time the yaw command spent at or beyond its magnitude limit \[s\]
     pub sat_time_tau_r: f64,
+    /// Time REMUS 100's rudder command was at its ±15° stop \[s\] (0 for WL-II)
+    pub sat_time_delta_r: f64,
+    /// Time REMUS 100's stern-plane command was at its ±15° stop \[s\]
+    pub sat_time_delta_s: f64,
     /// RMS of dτu/dt of the applied input (backward differences) \[N/s\]
     pub rate_rms_tau_u: f64,
     /// RMS of dτq/dt of the applied input \[N·m/s\]
@@ -174,7 +179,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 46] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 48] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -211,6 +216,8 @@ impl Metrics {
             ("sat_time_tau_u", N(self.sat_time_tau_u)),
             ("sat_time_tau_q", N(self.sat_time_tau_q)),
             ("sat_time_tau_r", N(self.sat_time_tau_r)),
+            ("sat_time_delta_r", N(self.sat_time_delta_r)),
+            ("sat_time_delta_s", N(self.sat_time_delta_s)),
             ("rate_rms_tau_u", N(self.rate_rms_tau_u)),
             ("rate_rms_tau_q", N(self.rate_rms_tau_q)),
             ("rate_rms_tau_r", N(self.rate_rms_tau_r)),
@@ -310,7 +317,7 @@ const fn metric(
 /// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
 /// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
 /// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
-pub const METRIC_DOCS: [MetricDoc; 46] = {
+pub const METRIC_DOCS: [MetricDoc; 48] = {
     use Window::{Observer, Steady, WholeRun};
     [
         metric(
@@ -540,6 +547,20 @@ pub const METRIC_DOCS: [MetricDoc; 46] = {
             "time the commanded |τr| was at or beyond its limit",
         ),
         metric(
+            "sat_time_delta_r",
+            "time rudder at its stop [s]",
+            "s",
+            WholeRun,
+            "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's); 0 for WL-II",
+        ),
+        metric(
+            "sat_time_delta_s",
+            "time stern plane at its stop [s]",
+            "s",
+            WholeRun,
+            "time REMUS 100's stern-plane command was at its ±15° stop; 0 for WL-II",
+        ),
+        metric(
             "rate_rms_tau_u",
             "RMS dτu/dt [N/s]",
             "N/s",
@@ -668,6 +689,10 @@ pub struct MetricsRecorder {
     fallback: u64,
     /// Index of the `barrier_fallback` channel, if any.
     fallback_channel: Option<usize>,
+    /// Index of the plant inputs `delta_r_cmd`, `delta_s_cmd`, if any.
+    fin_inputs: [Option<usize>; 2],
+    /// Samples with the rudder, stern-plane command at the fin stop.
+    fin_saturated: [u64; 2],
     /// The waypoint path's segments with their active one, if the run is on one.
     path: Option<SegmentPath>,
     /// RMS of y_e, z_e and the largest sqrt(y_e² + z_e²) (steady window).
@@ -679,6 +704,8 @@ pub struct MetricsRecorder {
 
 /// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
 const LOOP_GAIN_CHANNELS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
+/// REMUS 100's fin commands among the plant inputs (docs/remus100.md §10).
+const FIN_INPUTS: [&str; 2] = ["delta_r_cmd", "delta_s_cmd"];
 /// The channel that is 1 while the barrier fallback is engaged (§13.5).
 const FALLBACK_CHANNEL: &str = "barrier_fallback";
 
@@ -752,6 +779,8 @@ impl MetricsRecorder {
             loop_gain: [None; 2],
             fallback: 0,
             fallback_channel: None,
+            fin_inputs: [None; 2],
+            fin_saturated: [0; 2],
             path: None,
             path_errors: [Rms::default(); 2],
             path_max: f64::NAN,
@@ -765,6 +794,7 @@ impl MetricsRecorder {
         self.d_hat = D_HAT_CHANNELS.map(find);
         self.loop_gain = LOOP_GAIN_CHANNELS.map(find);
         self.fallback_channel = find(FALLBACK_CHANNEL);
+        self.fin_inputs = FIN_INPUTS.map(|name| layout.inputs.iter().position(|c| c == name));
     }
 
     /// Add one sample. Errors and kb(t) are the loop's, from the true state.
@@ -817,6 +847,11 @@ impl MetricsRecorder {
         }
         if let Some(j) = self.fallback_channel {
             self.fallback += u64::from(s.channels[j] != 0.0);
+        }
+        for (count, input) in self.fin_saturated.iter_mut().zip(self.fin_inputs) {
+            if let Some(j) = input {
+                *count += u64::from(s.inputs[j].abs() >= DELTA_MAX);
+            }
         }
         if let Some(path) = &mut self.path {
             // Every sample moves the active segment on; the steady ones count.
@@ -880,6 +915,8 @@ impl MetricsRecorder {
             sat_time_tau_u: self.saturated[0] as f64 * self.h,
             sat_time_tau_q: self.saturated[1] as f64 * self.h,
             sat_time_tau_r: self.saturated[2] as f64 * self.h,
+            sat_time_delta_r: self.fin_saturated[0] as f64 * self.h,
+            sat_time_delta_s: self.fin_saturated[1] as f64 * self.h,
             rate_rms_tau_u: self.rate[0].value(),
             rate_rms_tau_q: self.rate[1].value(),
             rate_rms_tau_r: self.rate[2].value(),

@@ -615,7 +615,7 @@ impl TuningOutputs {
         };
         let base = tuner.base().to_toml();
         let best = tuner
-            .tuned_scenario(&outcome.best().values)
+            .tuned_scenario(tune::written_values(outcome, validation))
             .map_err(|problems| {
                 let rules: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
                 WriteError::Invalid(rules.join("; "))

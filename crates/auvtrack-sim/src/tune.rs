@@ -30,7 +30,10 @@
 //! where C ≥ 0 is the cost of the runs that did not fail: with
 //! [`Objective::RobustRmse`] the p90 over those runs of RMSE |e| (m), with
 //! [`Objective::MeanRmse`] their mean; plus W times their mean ∫(|τu| + |τq| + |τr|) dt
-//! (`--effort-weight W`, the sum of the three `iabs_tau_*` metrics). The
+//! (`--effort-weight W`, the sum of the three `iabs_tau_*` metrics), plus
+//! W_s times their mean time at an actuator limit (`--saturation-weight
+//! W_s`, the sum of the `sat_time_*` metrics: the generic actuators' limits
+//! and REMUS 100's fin stops, in seconds per run). The
 //! fraction C/(1 + C) lies in [0, 1), so one more failure always weighs
 //! more than any finished cost; a candidate none of whose runs finished has
 //! C = ∞ and J = F + 1.
@@ -46,6 +49,18 @@
 //! number, until the budget is used. Evaluations are deterministic and
 //! each candidate's runs are combined in run order, so the same scenario,
 //! seed and budget give the same result with any number of threads.
+//!
+//! # Choosing and checking the answer
+//! The search's best value of J is optimistic: it was picked among many
+//! candidates on the same N draws. So the [`SELECTED`] candidates with the
+//! smallest J (distinct values, valid) are simulated again on N fresh draws
+//! (seed S + 2), and the one with the smallest sum of its two objectives is
+//! chosen. The chosen and the starting values are then validated on
+//! max(200, N) draws of seed S + 1 at the full duration (1 nominal run
+//! without `[montecarlo]`); `best.toml` holds the chosen values only if
+//! they do at least as well there — J no larger and no fewer runs finished —
+//! else it holds the starting values, and the summary and the table say that
+//! no candidate beat them.
 
 use std::fmt;
 use std::str::FromStr;
@@ -67,6 +82,12 @@ pub const SIGMA0: f64 = 0.3;
 /// Most evaluations a tuning may ask for (`--budget`): its history is
 /// allocated from this count.
 pub const MAX_BUDGET: usize = 1_000_000;
+
+/// Candidates re-evaluated on fresh draws before one is chosen.
+pub const SELECTED: usize = 4;
+
+/// Fewest validation draws (campaign scenarios).
+pub const VALIDATION_RUNS: u64 = 200;
 
 /// One tuned key and its range.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -177,7 +198,7 @@ pub struct TuneSettings {
     pub keys: Vec<TunedKey>,
     /// Draws per candidate, N (1 when the scenario has no `[montecarlo]` table).
     pub runs: u64,
-    /// Tuning seed S; the validation uses S + 1.
+    /// Tuning seed S; the validation uses S + 1, the re-evaluation S + 2.
     pub seed: u64,
     /// Evaluations in all, the starting values' included.
     pub budget: usize,
@@ -187,6 +208,8 @@ pub struct TuneSettings {
     pub objective: Objective,
     /// Weight W of the mean control effort.
     pub effort_weight: f64,
+    /// Weight W_s of the mean time at an actuator limit per run \[1/s\].
+    pub saturation_weight: f64,
     /// Worker threads; 0 for one per core.
     pub jobs: usize,
     /// Simulated time of the tuning runs \[s\] (`None`: the scenario's);
@@ -213,6 +236,9 @@ pub struct Evaluation {
     pub mean_rmse: f64,
     /// Mean ∫(|τu| + |τq| + |τr|) dt over the runs that did not fail.
     pub effort: f64,
+    /// Mean time at an actuator limit (the `sat_time_*` metrics summed) over
+    /// the runs that did not fail \[s\].
+    pub saturation: f64,
     /// Why the candidate could not be simulated (it then fails every run).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub invalid: Option<String>,
@@ -379,12 +405,13 @@ impl Tuner {
         if let Err(e) = crate::montecarlo::check_jobs(settings.jobs) {
             problems.push(Problem::new("--jobs", settings.jobs, e));
         }
-        if !(settings.effort_weight.is_finite() && settings.effort_weight >= 0.0) {
-            problems.push(Problem::new(
-                "--effort-weight",
-                settings.effort_weight,
-                "must be a finite number ≥ 0",
-            ));
+        for (flag, weight) in [
+            ("--effort-weight", settings.effort_weight),
+            ("--saturation-weight", settings.saturation_weight),
+        ] {
+            if !(weight.is_finite() && weight >= 0.0) {
+                problems.push(Problem::new(flag, weight, "must be a finite number ≥ 0"));
+            }
         }
         if let Some(d) = settings.duration {
             if let Err(broken) = scenario_with_values(base, &[("simulation.duration", d)]) {
@@ -476,23 +503,48 @@ impl Tuner {
         tuning: bool,
         interrupt: &AtomicBool,
     ) -> Result<Option<Evaluation>, TuneError> {
+        self.evaluate_on(values, seed, self.runs, tuning, interrupt)
+    }
+
+    /// `values` on runs 0 … `runs` − 1 of seed `seed` at the scenario's
+    /// full duration (a check on draws of one's choosing). `None` when
+    /// interrupted.
+    pub fn evaluate_runs(
+        &self,
+        values: &[f64],
+        seed: u64,
+        runs: u64,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Evaluation>, TuneError> {
+        self.evaluate_on(values, seed, runs, false, interrupt)
+    }
+
+    /// [`Self::evaluate`] on runs 0 … `runs` − 1.
+    fn evaluate_on(
+        &self,
+        values: &[f64],
+        seed: u64,
+        runs: u64,
+        tuning: bool,
+        interrupt: &AtomicBool,
+    ) -> Result<Option<Evaluation>, TuneError> {
         let scenario = match self.candidate(values, tuning) {
             Ok(s) => s,
             Err(problems) => {
                 let why: Vec<String> = problems.iter().map(Problem::to_string).collect();
-                return Ok(Some(self.invalid(values, why.join("; "))));
+                return Ok(Some(self.invalid(values, runs, why.join("; "))));
             }
         };
         let campaign = match Campaign::new(&scenario) {
             Ok(c) => c,
             Err(problems) => {
                 let why: Vec<String> = problems.iter().map(Problem::to_string).collect();
-                return Ok(Some(self.invalid(values, why.join("; "))));
+                return Ok(Some(self.invalid(values, runs, why.join("; "))));
             }
         };
         let kind = self.settings.controller;
         let results: Vec<Result<Option<RunResult>, TuneError>> = self.pool.install(|| {
-            (0..self.runs)
+            (0..runs)
                 .into_par_iter()
                 .map(|run| {
                     if interrupt.load(Ordering::Relaxed) {
@@ -517,6 +569,7 @@ impl Tuner {
                         failed: outcome.end.is_early() || crossed,
                         rmse: number("rmse_norm"),
                         effort: number("iabs_tau_u") + number("iabs_tau_q") + number("iabs_tau_r"),
+                        saturation: SATURATION_METRICS.iter().map(|n| number(n)).sum(),
                     }))
                 })
                 .collect()
@@ -532,8 +585,8 @@ impl Tuner {
     }
 
     /// A candidate that cannot be simulated: it fails every run.
-    fn invalid(&self, values: &[f64], why: String) -> Evaluation {
-        let mut e = self.combine(values, &vec![RunResult::FAILED; self.runs as usize]);
+    fn invalid(&self, values: &[f64], runs: u64, why: String) -> Evaluation {
+        let mut e = self.combine(values, &vec![RunResult::FAILED; runs as usize]);
         e.invalid = Some(why);
         e
     }
@@ -547,6 +600,7 @@ impl Tuner {
         let n = kept.len() as f64;
         let mean_rmse = rmse.iter().sum::<f64>() / n;
         let effort = kept.iter().map(|r| r.effort).sum::<f64>() / n;
+        let saturation = kept.iter().map(|r| r.saturation).sum::<f64>() / n;
         let p90_rmse = quantile(&rmse, 0.9);
         let tracking = match self.settings.objective {
             Objective::RobustRmse => p90_rmse,
@@ -555,7 +609,9 @@ impl Tuner {
         let cost = if kept.is_empty() {
             f64::INFINITY
         } else {
-            let weighted = tracking + self.settings.effort_weight * effort;
+            let weighted = tracking
+                + self.settings.effort_weight * effort
+                + self.settings.saturation_weight * saturation;
             // A finished run with a non-finite metric counts as the worst cost.
             if weighted.is_nan() {
                 f64::INFINITY
@@ -577,6 +633,7 @@ impl Tuner {
             p90_rmse,
             mean_rmse,
             effort,
+            saturation,
             invalid: None,
         }
     }
@@ -684,50 +741,151 @@ pub const SUMMARY_JSON: &str = "summary.json";
 /// The full scenario with the best values, named `<name>-tuned`.
 pub const BEST_TOML: &str = "best.toml";
 
-/// The best and the starting values re-evaluated on fresh draws.
+/// One of the best candidates simulated again on fresh draws.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Reevaluation {
+    /// Its evaluation number in the history (1 is the starting values).
+    pub evaluation: usize,
+    /// Its objective on the tuning draws.
+    pub tuning_objective: f64,
+    /// Its result on the fresh draws.
+    pub fresh: Evaluation,
+}
+
+/// Which values `best.toml` holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Written {
+    /// The chosen candidate: it did at least as well as the start on the
+    /// validation draws.
+    Chosen,
+    /// The starting values: no candidate beat them on the validation draws.
+    Start,
+}
+
+/// The choice among the best candidates and its check on unseen draws.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Validation {
+    /// Seed of the re-evaluation draws, S + 2.
+    pub reevaluation_seed: u64,
+    /// The best candidates on the tuning draws, simulated again on runs
+    /// 0 … N − 1 of the re-evaluation seed.
+    pub reevaluated: Vec<Reevaluation>,
+    /// Evaluation number of the chosen candidate: the smallest sum of its
+    /// tuning and re-evaluation objectives.
+    pub chosen_evaluation: usize,
     /// The validation seed, S + 1.
     pub seed: u64,
-    /// Runs per candidate.
+    /// Validation runs: max(200, N) for a campaign, 1 without one.
     pub runs: u64,
     /// Simulated time of each run \[s\] (the scenario's full duration).
     pub duration: f64,
-    /// The starting values.
+    /// The starting values on the validation draws.
     pub start: Evaluation,
-    /// The best values.
+    /// The chosen values on the validation draws.
     pub best: Evaluation,
+    /// What `best.toml` holds.
+    pub written: Written,
+}
+
+impl Validation {
+    /// The values `best.toml` holds.
+    pub fn written_values(&self) -> &[f64] {
+        match self.written {
+            Written::Chosen => &self.best.values,
+            Written::Start => &self.start.values,
+        }
+    }
 }
 
 impl Tuner {
-    /// Re-evaluate the best and the starting values of `outcome` on runs
-    /// 0 … N − 1 of seed S + 1 at the scenario's full duration. `None`
-    /// when interrupted.
+    /// Choose among the [`SELECTED`] best candidates of `outcome` by
+    /// re-evaluating them on fresh draws (seed S + 2), then validate the
+    /// chosen and the starting values on max(200, N) draws of seed S + 1
+    /// at the scenario's full duration (see the module doc). `None` when
+    /// interrupted.
     pub fn validate(
         &self,
         outcome: &TuneOutcome,
         interrupt: &AtomicBool,
     ) -> Result<Option<Validation>, TuneError> {
+        let reevaluation_seed = self.settings.seed.wrapping_add(2);
+        let mut order: Vec<usize> = (0..outcome.history.len())
+            .filter(|&i| outcome.history[i].invalid.is_none())
+            .collect();
+        order.sort_by(|&a, &b| {
+            outcome.history[a]
+                .objective
+                .total_cmp(&outcome.history[b].objective)
+                .then(a.cmp(&b))
+        });
+        let mut picked: Vec<usize> = Vec::with_capacity(SELECTED);
+        for i in order {
+            if picked.len() == SELECTED {
+                break;
+            }
+            if !picked
+                .iter()
+                .any(|&j| outcome.history[j].values == outcome.history[i].values)
+            {
+                picked.push(i);
+            }
+        }
+        let mut reevaluated = Vec::with_capacity(picked.len());
+        for &i in &picked {
+            let e = &outcome.history[i];
+            let Some(fresh) = self.evaluate(&e.values, reevaluation_seed, true, interrupt)? else {
+                return Ok(None);
+            };
+            reevaluated.push(Reevaluation {
+                evaluation: i + 1,
+                tuning_objective: e.objective,
+                fresh,
+            });
+        }
+        let chosen = reevaluated
+            .iter()
+            .min_by(|a, b| {
+                (a.tuning_objective + a.fresh.objective)
+                    .total_cmp(&(b.tuning_objective + b.fresh.objective))
+                    .then(a.evaluation.cmp(&b.evaluation))
+            })
+            .map_or(1, |r| r.evaluation);
         let seed = self.settings.seed.wrapping_add(1);
-        let Some(start) = self.evaluate(&outcome.start().values, seed, false, interrupt)? else {
+        let runs = if self.base.montecarlo.is_empty() {
+            1
+        } else {
+            self.runs.max(VALIDATION_RUNS)
+        };
+        let values = |evaluation: usize| &outcome.history[evaluation - 1].values;
+        let Some(start) = self.evaluate_on(values(1), seed, runs, false, interrupt)? else {
             return Ok(None);
         };
-        let Some(best) = self.evaluate(&outcome.best().values, seed, false, interrupt)? else {
+        let Some(best) = self.evaluate_on(values(chosen), seed, runs, false, interrupt)? else {
             return Ok(None);
+        };
+        let written = if best.objective <= start.objective && best.finished >= start.finished {
+            Written::Chosen
+        } else {
+            Written::Start
         };
         Ok(Some(Validation {
+            reevaluation_seed,
+            reevaluated,
+            chosen_evaluation: chosen,
             seed,
-            runs: self.runs,
+            runs,
             duration: self.base.simulation.duration,
             start,
             best,
+            written,
         }))
     }
 }
 
 /// Columns of [`HISTORY_CSV`] after `evaluation` and the tuned keys:
 /// name, unit, meaning.
-pub const HISTORY_DOCS: [(&str, &str, &str); 8] = [
+pub const HISTORY_DOCS: [(&str, &str, &str); 9] = [
     (
         "objective",
         "-",
@@ -754,6 +912,11 @@ pub const HISTORY_DOCS: [(&str, &str, &str); 8] = [
         "effort",
         "N·s + N·m·s",
         "mean of iabs_tau_u + iabs_tau_q + iabs_tau_r over the runs that did not fail",
+    ),
+    (
+        "saturation",
+        "s",
+        "mean time at an actuator limit (sat_time_* summed) over the runs that did not fail",
     ),
     (
         "invalid",
@@ -791,6 +954,7 @@ pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
             number(e.p90_rmse),
             number(e.mean_rmse),
             number(e.effort),
+            number(e.saturation),
             e.invalid.clone().unwrap_or_default(),
         ]);
         let _ = out.write_record(&row);
@@ -805,6 +969,7 @@ struct SummaryFile<'a> {
     objective: &'static str,
     objective_rule: &'static str,
     effort_weight: f64,
+    saturation_weight: f64,
     seed: u64,
     runs: u64,
     budget: usize,
@@ -818,6 +983,8 @@ struct SummaryFile<'a> {
     best_evaluation: usize,
     #[serde(skip_serializing_if = "Option::is_none")]
     validation: Option<&'a Validation>,
+    /// What `best.toml` holds, in words.
+    best_toml: &'static str,
 }
 
 #[derive(Serialize)]
@@ -838,13 +1005,25 @@ struct KeySummary<'a> {
     log: bool,
     start: f64,
     best: f64,
+    /// The value `best.toml` holds.
+    written: f64,
 }
 
 /// What [`Objective`] J means, written into `summary.json`.
 const OBJECTIVE_RULE: &str = "J = failures + C/(1 + C); a run fails when it ends early or its \
     true |e| reached kb; C = p90 (robust-rmse) or mean (mean-rmse) of RMSE |e| [m] over the runs \
-    that did not fail, plus effort_weight times their mean of iabs_tau_u + iabs_tau_q + iabs_tau_r; \
+    that did not fail, plus effort_weight times their mean of iabs_tau_u + iabs_tau_q + iabs_tau_r, \
+    plus saturation_weight times their mean time at an actuator limit [s]; \
     C = infinity (J = failures + 1) when every run failed";
+
+/// The values `best.toml` holds: the validation's choice, or without a
+/// validation (an interrupted tuning) the best so far.
+pub fn written_values<'a>(
+    outcome: &'a TuneOutcome,
+    validation: Option<&'a Validation>,
+) -> &'a [f64] {
+    validation.map_or(&outcome.best().values, Validation::written_values)
+}
 
 /// `summary.json` of a tuning (pretty-printed, stable key order).
 pub fn summary_json(
@@ -860,6 +1039,7 @@ pub fn summary_json(
         objective: tuner.settings.objective.name(),
         objective_rule: OBJECTIVE_RULE,
         effort_weight: tuner.settings.effort_weight,
+        saturation_weight: tuner.settings.saturation_weight,
         seed: tuner.settings.seed,
         runs: tuner.runs,
         budget: tuner.settings.budget,
@@ -887,12 +1067,22 @@ pub fn summary_json(
                 log: k.log,
                 start: outcome.start().values[i],
                 best: outcome.best().values[i],
+                written: written_values(outcome, validation)[i],
             })
             .collect(),
         start: outcome.start(),
         best: outcome.best(),
         best_evaluation: outcome.best + 1,
         validation,
+        best_toml: match validation.map(|v| v.written) {
+            Some(Written::Chosen) => {
+                "the chosen candidate: at least as good as the starting values on the validation draws"
+            }
+            Some(Written::Start) => {
+                "the starting values: no candidate beat them on the validation draws"
+            }
+            None => "the best candidate so far (not validated: the tuning was interrupted)",
+        },
     };
     let mut text = serde_json::to_string_pretty(&summary).unwrap_or_default();
     text.push('\n');
@@ -906,6 +1096,7 @@ struct RunResult {
     failed: bool,
     rmse: f64,
     effort: f64,
+    saturation: f64,
 }
 
 impl RunResult {
@@ -914,8 +1105,18 @@ impl RunResult {
         failed: true,
         rmse: f64::NAN,
         effort: f64::NAN,
+        saturation: f64::NAN,
     };
 }
+
+/// The metrics whose sum is a run's time at an actuator limit \[s\].
+const SATURATION_METRICS: [&str; 5] = [
+    "sat_time_tau_u",
+    "sat_time_tau_q",
+    "sat_time_tau_r",
+    "sat_time_delta_r",
+    "sat_time_delta_s",
+];
 
 #[cfg(test)]
 mod tests {
@@ -969,6 +1170,7 @@ mod tests {
                 controller: ControllerKind::Adrc,
                 objective: Objective::RobustRmse,
                 effort_weight: 0.0,
+                saturation_weight: 0.0,
                 jobs: 1,
                 duration: None,
             },
@@ -1018,6 +1220,7 @@ mod tests {
                 controller: ControllerKind::Adrc,
                 objective: Objective::RobustRmse,
                 effort_weight: 0.0,
+                saturation_weight: 0.0,
                 jobs: 1,
                 duration: None,
             },
@@ -1026,6 +1229,27 @@ mod tests {
         .to_string();
         assert!(
             err.contains("logarithmic") && err.contains("initial.x"),
+            "{err}"
+        );
+        let err = Tuner::new(
+            &scenario,
+            TuneSettings {
+                keys: vec!["controller.gains.k1=0.1..1".parse().unwrap()],
+                runs: 1,
+                seed: 1,
+                budget: 1,
+                controller: ControllerKind::Adrc,
+                objective: Objective::RobustRmse,
+                effort_weight: 0.0,
+                saturation_weight: -1.0,
+                jobs: 1,
+                duration: None,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("--saturation-weight") && err.contains("≥ 0"),
             "{err}"
         );
     }
@@ -1042,6 +1266,7 @@ mod tests {
             failed: false,
             rmse,
             effort: 1.0,
+            saturation: 0.0,
         };
         let good = t.combine(&[0.3], &[ok(0.001), ok(0.002), ok(0.003), ok(1e6)]);
         let one_failed = t.combine(&[0.3], &[ok(1e-9), ok(1e-9), ok(1e-9), RunResult::FAILED]);
@@ -1053,6 +1278,27 @@ mod tests {
         assert!((good.p90_rmse - expected).abs() < 1e-6);
         let none = t.combine(&[0.3], &[RunResult::FAILED; 4]);
         assert_eq!(none.objective, 5.0);
+    }
+
+    #[test]
+    fn time_at_a_limit_is_a_cost_with_its_weight() {
+        let mut t = tuner(
+            "controller.gains.k1=0.1..1",
+            "[montecarlo]\n\"initial.psi\" = { uniform = [-0.1, 0.1] }",
+        )
+        .unwrap();
+        let run = |saturation| RunResult {
+            finished: true,
+            failed: false,
+            rmse: 0.5,
+            effort: 0.0,
+            saturation,
+        };
+        t.settings.saturation_weight = 0.1;
+        let e = t.combine(&[0.3], &[run(2.0), run(4.0)]);
+        // C = p90 RMSE 0.5 + 0.1 × mean 3 s = 0.8, J = 0.8/1.8.
+        assert_eq!(e.saturation, 3.0);
+        assert!((e.objective - 0.8 / 1.8).abs() < 1e-15, "{}", e.objective);
     }
 
     #[test]

@@ -211,7 +211,7 @@ pub(crate) struct TuneArgs {
     /// Draws N per candidate: every candidate is simulated on runs 0 … N − 1 of the campaign seed S.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub runs: u64,
-    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1.
+    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1, the re-evaluation of the best candidates S + 2.
     #[arg(long)]
     pub seed: u64,
     /// Evaluations in all (the starting values' included); the tuner uses all of them.
@@ -226,6 +226,14 @@ pub(crate) struct TuneArgs {
     /// Add W × mean ∫(|τu| + |τq| + |τr|) dt of the runs that did not fail to the cost.
     #[arg(long, value_name = "W", default_value_t = 0.0)]
     pub effort_weight: f64,
+    /// Add W × mean time at an actuator limit per run (seconds: the sat_time_* metrics, REMUS 100's fin stops included) of the runs that did not fail to the cost; < 0 is refused.
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub saturation_weight: f64,
     /// Worker threads [default: one per core].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub jobs: Option<usize>,

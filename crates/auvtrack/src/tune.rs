@@ -14,7 +14,9 @@ use std::time::{Duration, Instant};
 
 use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
-use auvtrack_sim::tune::{Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation};
+use auvtrack_sim::tune::{
+    Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation, Written,
+};
 use auvtrack_sim::{ControllerKind, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -49,6 +51,7 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         },
         objective: args.objective,
         effort_weight: args.effort_weight,
+        saturation_weight: args.saturation_weight,
         jobs: args.jobs.unwrap_or(0),
         duration: args.duration,
     };
@@ -212,13 +215,16 @@ fn print_table(
         outcome.best + 1,
         n as f64 / seconds.max(1e-9),
     );
-    println!("{:<36} {:>12} {:>12}   range", "key", "start", "best");
+    let chosen = validation.map_or(&outcome.history[outcome.best], |v| {
+        &outcome.history[v.chosen_evaluation - 1]
+    });
+    println!("{:<36} {:>12} {:>12}   range", "key", "start", "chosen");
     for (i, k) in s.keys.iter().enumerate() {
         println!(
             "{:<36} {:>12} {:>12}   {}..{}{}",
             k.key,
             significant(outcome.start().values[i]),
-            significant(outcome.best().values[i]),
+            significant(chosen.values[i]),
             k.lo,
             k.hi,
             if k.log { " (log)" } else { "" }
@@ -226,11 +232,18 @@ fn print_table(
     }
     let mut columns: Vec<(String, &Evaluation)> = vec![
         (format!("start, seed {}", s.seed), outcome.start()),
-        (format!("best, seed {}", s.seed), outcome.best()),
+        (format!("chosen, seed {}", s.seed), chosen),
     ];
     if let Some(v) = validation {
+        if let Some(r) = v
+            .reevaluated
+            .iter()
+            .find(|r| r.evaluation == v.chosen_evaluation)
+        {
+            columns.push((format!("chosen, seed {}", v.reevaluation_seed), &r.fresh));
+        }
         columns.push((format!("start, seed {}", v.seed), &v.start));
-        columns.push((format!("best, seed {}", v.seed), &v.best));
+        columns.push((format!("chosen, seed {}", v.seed), &v.best));
     }
     print!("{:<24}", "");
     for (title, _) in &columns {
@@ -254,16 +267,26 @@ fn print_table(
     }
     if let Some(v) = validation {
         println!(
-            "validation: runs 0 … {} of seed {} at the full {} s, not seen while tuning",
+            "chosen: evaluation {} of the {} best re-run on runs 0 … {} of seed {} (smallest sum of the two J); validation: runs 0 … {} of seed {} at the full {} s, not seen while tuning",
+            v.chosen_evaluation,
+            v.reevaluated.len(),
+            tuner.runs() - 1,
+            v.reevaluation_seed,
             v.runs - 1,
             v.seed,
             v.duration
         );
-        if v.best.finished < v.start.finished {
-            println!(
-                "warning: on the validation draws the tuned values finish fewer runs ({}) than the starting values ({}): over-fitted to the tuning draws; try more --runs",
-                v.best.finished, v.start.finished
-            );
+        match v.written {
+            Written::Chosen => println!("best.toml holds the chosen values"),
+            Written::Start => println!(
+                "no candidate beat the starting values on the validation draws (chosen: {}/{} finished, J = {}; start: {}/{}, J = {}): best.toml holds the starting values",
+                v.best.finished,
+                v.best.runs,
+                significant(v.best.objective),
+                v.start.finished,
+                v.start.runs,
+                significant(v.start.objective)
+            ),
         }
     }
 }
