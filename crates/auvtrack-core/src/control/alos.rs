@@ -100,11 +100,6 @@ impl SegmentPath {
         }
     }
 
-    /// The waypoints.
-    pub fn points(&self) -> &[[f64; 3]] {
-        &self.points
-    }
-
     /// The segment's far end for active waypoint `k`: waypoint k + 1, or
     /// past the last waypoint the continuation of the last bearing.
     fn next_point(&self, k: usize) -> [f64; 3] {

@@ -452,11 +452,6 @@ impl WaypointPath {
         }
     }
 
-    /// The constant-speed timing, for a path built by [`Self::at_constant_speed`].
-    pub fn timing(&self) -> Option<ConstantSpeed> {
-        self.timing
-    }
-
     /// How the waypoints are joined.
     pub fn interpolation(&self) -> Interpolation {
         self.interpolation

@@ -10,7 +10,7 @@
 use alloc::vec::Vec;
 
 use super::constants::{DELTA_MAX, DerivedConstants, N_MAX};
-use crate::control::alos::{Alos3d, AlosGains, AlosOutput, LosObserver, SegmentPath};
+use crate::control::alos::{Alos3d, AlosGains, LosObserver, SegmentPath};
 use crate::invalid::{InvalidParameter, Rule};
 use crate::math::wrap;
 use crate::model::State;
@@ -256,19 +256,6 @@ impl PitchGains {
     }
 }
 
-/// What the last [`PathAutopilot::step`] computed.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PathTelemetry {
-    /// The guidance output (LOS angles, track errors, crab-angle estimates).
-    pub guidance: AlosOutput,
-    /// Desired yaw ψ_d and rate r_d the heading autopilot used \[rad, rad/s\].
-    pub heading: LosObserver,
-    /// Desired pitch θ_d and rate q_d the pitch autopilot used \[rad, rad/s\].
-    pub pitch: LosObserver,
-    /// The commands (δ_r, δ_s, n) \[rad, rad, rpm\].
-    pub command: [f64; 3],
-}
-
 /// ALOS guidance with the pitch, heading and propeller autopilots of
 /// `SIMremus100.m`'s 3-D ALOS case (`docs/remus100.md` §11). Each step, in
 /// MSS's order:
@@ -295,7 +282,6 @@ pub struct PathAutopilot {
     heading_integral: f64,
     pitch_integral: f64,
     rpm: f64,
-    last: PathTelemetry,
 }
 
 impl PathAutopilot {
@@ -329,7 +315,6 @@ impl PathAutopilot {
             heading_integral: 0.0,
             pitch_integral: 0.0,
             rpm: rpm0,
-            last: PathTelemetry::default(),
             config,
         })
     }
@@ -337,11 +322,6 @@ impl PathAutopilot {
     /// The pitch gains in use.
     pub fn pitch_gains(&self) -> PitchGains {
         self.pitch_gains
-    }
-
-    /// What the last step computed.
-    pub fn telemetry(&self) -> &PathTelemetry {
-        &self.last
     }
 
     /// The commands (δ_r, δ_s, n) for the measured state, with step `h` \[s\].
@@ -381,18 +361,11 @@ impl PathAutopilot {
         self.heading_integral += h * e_psi;
         self.pitch_integral += h * wrap(measured.theta - self.pitch.angle);
 
-        let command = [
+        [
             delta_r.clamp(-c.fin_limit, c.fin_limit),
             delta_s.clamp(-c.fin_limit, c.fin_limit),
             self.rpm,
-        ];
-        self.last = PathTelemetry {
-            guidance: out,
-            heading,
-            pitch,
-            command,
-        };
-        command
+        ]
     }
 }
 

@@ -26,7 +26,7 @@ mod nominal;
 mod plant;
 
 pub use allocation::ALLOCATED_RPM;
-pub use autopilot::{PathAutopilot, PathAutopilotConfig, PathTelemetry, PitchGains};
+pub use autopilot::{PathAutopilot, PathAutopilotConfig, PitchGains};
 pub use nominal::NOMINAL_CRUISE_SPEED;
 pub use plant::{INPUT_NAMES, Remus100Plant};
 

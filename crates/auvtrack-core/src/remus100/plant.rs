@@ -95,14 +95,6 @@ impl Remus100Plant {
         }
     }
 
-    /// The autopilot flying the vehicle, if any.
-    pub fn path_autopilot(&self) -> Option<&PathAutopilot> {
-        match &self.input {
-            InputSource::Autopilot(a) => Some(a),
-            _ => None,
-        }
-    }
-
     /// The vehicle model.
     pub fn vehicle(&self) -> &Remus100 {
         &self.vehicle
