@@ -88,7 +88,8 @@ fn refusals_exit_with_2() {
         err.contains("`actuators.tau_u`") && err.contains("refused"),
         "{err}"
     );
-    assert!(err.contains("`current.speed.amplitude` = 0.1"), "{err}");
+    // REMUS 100 takes the whole current model: a time-varying current is not refused.
+    assert!(!err.contains("current.speed.amplitude"), "{err}");
     let o = auvtrack(
         &["mc", "remus100-step", "--runs", "2", "--seed", "1"],
         dir.path(),

@@ -67,7 +67,7 @@ fn a_tuning_writes_complete_rerunnable_outputs() {
     let mut lines = history.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "evaluation,controller.gains.k1,controller.gains.k6,objective,failures,finished,runs,p90_rmse,mean_rmse,effort,invalid"
+        "evaluation,controller.gains.k1,controller.gains.k6,objective,failures,finished,runs,p90_rmse,mean_rmse,effort,saturation,invalid"
     );
     assert_eq!(lines.count(), 9, "the whole budget is used");
     let summary = json(&out.join("summary.json"));
@@ -81,11 +81,15 @@ fn a_tuning_writes_complete_rerunnable_outputs() {
     let best = summary["best"]["objective"].as_f64().unwrap();
     let start = summary["start"]["objective"].as_f64().unwrap();
     assert!(best <= start, "best {best} vs start {start}");
-    // best.toml holds the best values, keeps the campaign and re-runs.
+    // best.toml holds the written values (the chosen ones, or the start
+    // when no candidate beat it on the validation draws), keeps the
+    // campaign and re-runs.
     let text = std::fs::read_to_string(out.join("best.toml")).unwrap();
     assert!(text.contains("name = \"short-mc-tuned\""), "{text}");
     assert!(text.contains("[montecarlo"), "{text}");
-    let k1 = summary["keys"][0]["best"].as_f64().unwrap();
+    let written = &summary["validation"]["written"];
+    assert!(written == "chosen" || written == "start", "{written}");
+    let k1 = summary["keys"][0]["written"].as_f64().unwrap();
     assert!(
         text.contains(&format!("k1 = {k1:?}")),
         "k1 = {k1} not in best.toml"
@@ -126,7 +130,7 @@ fn same_seed_and_budget_give_identical_files_on_any_jobs() {
 fn bad_requests_are_input_errors_naming_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let file = scenario(tmp.path());
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
         (
             &["--param", "controller.gains.k9=0.1..1"],
             "controller.gains.k9",
@@ -146,6 +150,15 @@ fn bad_requests_are_input_errors_naming_the_key() {
                 "controller.gains.k2",
             ],
             "--log-scale controller.gains.k2",
+        ),
+        (
+            &[
+                "--param",
+                "controller.gains.k1=0.1..1",
+                "--saturation-weight",
+                "-1",
+            ],
+            "--saturation-weight",
         ),
     ];
     for (extra, needle) in cases {
