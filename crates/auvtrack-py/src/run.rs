@@ -38,12 +38,9 @@ pub fn end_from_name(name: &str) -> PyResult<EndReason> {
         .map_err(|_| PyValueError::new_err(format!("unknown end reason `{name}`")))
 }
 
-/// The controller called `name` (`adrc`, `smc`, `open_loop`).
+/// The controller called `name` (`adrc`, `smc`, `open_loop`, `alos`).
 pub fn kind_from_name(name: &str) -> Option<ControllerKind> {
-    ControllerKind::BOTH
-        .into_iter()
-        .chain([ControllerKind::OpenLoop])
-        .find(|k| k.name() == name)
+    ControllerKind::ALL.into_iter().find(|k| k.name() == name)
 }
 
 /// A metric value as a Python object: float, bool, or float / None for a time.
@@ -229,7 +226,7 @@ fn simulate(
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> Result<RunResult, RunError> {
     let sc = &scenario.inner;
-    let mut metrics = MetricsRecorder::for_scenario(sc);
+    let mut metrics = MetricsRecorder::for_run(sc, kind);
     let mut columns = ColumnRecorder::for_scenario(sc);
     let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut columns], interrupt)?;
     Ok(RunResult::new(
@@ -307,7 +304,7 @@ pub fn run<'py>(
         "both" => ControllerKind::BOTH.to_vec(),
         name => vec![kind_from_name(name).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\" or \"open_loop\" for an open-loop scenario)"
+                "controller: `{name}` is not a controller (\"adrc\", \"smc\", \"both\", \"alos\" for a scenario with [controller.alos], or \"open_loop\" for an open-loop scenario)"
             ))
         })?],
     };
