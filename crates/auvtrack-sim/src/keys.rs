@@ -202,7 +202,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.speed",
         "[m/s]",
-        "(line) horizontal speed V = ρd, must be positive",
+        "(line) horizontal speed V = ρd, must be positive; (waypoints) constant speed along the path that times the waypoints, exclusive with their `t` (> 0): straight legs at V, each corner blended by a C² quintic (docs/remus100.md §12), `interpolation` then does not apply; none by default (timed by `t`)",
     ),
     doc(
         "trajectory.depth_rate",
@@ -212,12 +212,17 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "trajectory.interpolation",
         "-",
-        "(waypoints) how the waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
+        "(waypoints) how timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
+    ),
+    doc(
+        "trajectory.corner_radius",
+        "[m]",
+        "(waypoints, with `speed`) corner radius of a speed-timed path (0 when omitted): each corner is cut at the tangent distance min(R tan(α/2), half of either leg) for the turning angle α (≥ 0; 0 gives sharp corners)",
     ),
     doc(
         "trajectory.waypoints[i].t",
         "[s]",
-        "(waypoints) time at which the reference passes the waypoint; at least two, strictly increasing",
+        "(waypoints) time the reference passes the waypoint (omitted with `speed`); at least two, strictly increasing",
     ),
     doc(
         "trajectory.waypoints[i].x",
@@ -496,6 +501,102 @@ pub const KEYS: &[KeyDoc] = &[
         "[rad/s²]",
         "speed factor R of the two TDs on ψe*, θ* (`td` only; their h0 is the controller's)",
     ),
+    // controller.alos
+    doc(
+        "controller.alos.look_ahead_h",
+        "[m]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) horizontal look-ahead distance Δ_h (> 0); ψ_ref = π_h − β̂ − atan(y_e/Δ_h)",
+    ),
+    doc(
+        "controller.alos.look_ahead_v",
+        "[m]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) vertical look-ahead distance Δ_v (> 0); θ_ref = π_v + α̂ + atan(z_e/Δ_v)",
+    ),
+    doc(
+        "controller.alos.gamma_h",
+        "-",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_h of the horizontal crab-angle estimate (≥ 0)",
+    ),
+    doc(
+        "controller.alos.gamma_v",
+        "-",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_v of the vertical crab-angle estimate (≥ 0)",
+    ),
+    doc(
+        "controller.alos.crab_limit",
+        "[rad]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) bound M_θ of the crab-angle estimates (> 0)",
+    ),
+    doc(
+        "controller.alos.switching_radius",
+        "[m]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) radius of the sphere around the next waypoint that makes it active (> 0); also the switching of the path metrics",
+    ),
+    doc(
+        "controller.alos.observer_gain",
+        "[1/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) LOS observer gain K_f (> 0)",
+    ),
+    doc(
+        "controller.alos.yaw_rate_limit",
+        "[rad/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit on the desired yaw rate r_d (> 0)",
+    ),
+    doc(
+        "controller.alos.pitch_frequency",
+        "[rad/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop natural frequency ω_θ (> 0); K_p = M55 ω², K_d = 2 ζ ω M55, K_i = K_p ω/10",
+    ),
+    doc(
+        "controller.alos.pitch_damping",
+        "-",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop damping ratio ζ_θ (≥ 0)",
+    ),
+    doc(
+        "controller.alos.heading_lambda",
+        "[1/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) sliding-surface constant λ of the heading autopilot (> 0)",
+    ),
+    doc(
+        "controller.alos.heading_k_d",
+        "[1/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading PID gain K_d on the sliding variable (≥ 0)",
+    ),
+    doc(
+        "controller.alos.heading_k_sigma",
+        "[rad/s²]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading sliding-mode gain K_σ (≥ 0)",
+    ),
+    doc(
+        "controller.alos.heading_boundary",
+        "[rad/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) boundary-layer thickness φ_b of the heading autopilot (> 0)",
+    ),
+    doc(
+        "controller.alos.nomoto_gain",
+        "[1/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto gain K (yaw rate per rudder angle) (> 0); the heading model ṙ + r/T = (K/T) δ_r",
+    ),
+    doc(
+        "controller.alos.nomoto_time_constant",
+        "[s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto time constant T (> 0)",
+    ),
+    doc(
+        "controller.alos.fin_limit",
+        "[rad]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit of the rudder and stern-plane commands (> 0)",
+    ),
+    doc(
+        "controller.alos.rpm",
+        "[rpm]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) commanded propeller speed n_d (0 … 1525)",
+    ),
+    doc(
+        "controller.alos.rpm_rate",
+        "[rpm/s]",
+        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) rate at which the propeller command moves towards n_d (> 0)",
+    ),
     // metrics
     doc(
         "metrics.steady_after",
@@ -631,6 +732,51 @@ pub const KEYS: &[KeyDoc] = &[
         "current.vertical.phase",
         "[rad]",
         "phase of the vertical variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
+    ),
+    doc(
+        "current.speed.change.t0",
+        "[s]",
+        "first-order change of the speed's constant part: time the change starts, t0 (≥ 0)",
+    ),
+    doc(
+        "current.speed.change.target",
+        "[m/s]",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+    ),
+    doc(
+        "current.speed.change.time_constant",
+        "[s]",
+        "first-order change: time constant τ (> 0)",
+    ),
+    doc(
+        "current.direction.change.t0",
+        "[s]",
+        "first-order change of the direction's constant part: time the change starts, t0 (≥ 0)",
+    ),
+    doc(
+        "current.direction.change.target",
+        "[rad]",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+    ),
+    doc(
+        "current.direction.change.time_constant",
+        "[s]",
+        "first-order change: time constant τ (> 0)",
+    ),
+    doc(
+        "current.vertical.change.t0",
+        "[s]",
+        "first-order change of the vertical's constant part: time the change starts, t0 (≥ 0)",
+    ),
+    doc(
+        "current.vertical.change.target",
+        "[m/s]",
+        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
+    ),
+    doc(
+        "current.vertical.change.time_constant",
+        "[s]",
+        "first-order change: time constant τ (> 0)",
     ),
     // montecarlo; <key> is a quoted key path such as "model.true_factors.m11"
     doc(
@@ -820,6 +966,8 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
         | "actuators.<input>.time_constant" => Some("none"),
         k if k.starts_with("actuators.<input>.faults[i].") => Some("no faults"),
         k if k.starts_with("trajectory.waypoints[i].") => Some("required"),
+        "trajectory.corner_radius" => Some("none (timed by `t`)"),
+        k if k.starts_with("current.") && k.contains(".change.") => Some("no change"),
         "trajectory.interpolation" => Some("`\"bounded_hermite\"`"),
         k if k.starts_with("montecarlo.") => Some("no campaign"),
         _ => None,
@@ -905,7 +1053,14 @@ pub fn reference_markdown() -> String {
         trajectory: TrajectorySpec::Line(StraightLine::default()),
         ..Scenario::default()
     };
-    let sources = [leaves(&Scenario::default()), leaves(&line)];
+    let alos = Scenario {
+        controller: crate::scenario::ControllerSection {
+            alos: Some(Default::default()),
+            ..Default::default()
+        },
+        ..Scenario::default()
+    };
+    let sources = [leaves(&Scenario::default()), leaves(&line), leaves(&alos)];
     let mut out = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
     for entry in KEYS {
         out.push_str(&format!(

@@ -2,9 +2,12 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
+use auvtrack_core::control::alos::SegmentPath;
+use auvtrack_core::remus100::constants::DELTA_MAX;
 use serde::Serialize;
 
-use crate::scenario::MetricWindows;
+use crate::runner::ControllerKind;
+use crate::scenario::{MetricWindows, TrajectorySpec};
 use crate::simulation::{Frame, Layout, Recorder};
 
 /// Root mean square from a running sum of squares (NaN for an empty window).
@@ -104,6 +107,10 @@ pub struct Metrics {
     pub sat_time_tau_q: f64,
     /// Time the yaw command spent at or beyond its magnitude limit \[s\]
     pub sat_time_tau_r: f64,
+    /// Time REMUS 100's rudder command was at its ±15° stop \[s\] (0 for WL-II)
+    pub sat_time_delta_r: f64,
+    /// Time REMUS 100's stern-plane command was at its ±15° stop \[s\]
+    pub sat_time_delta_s: f64,
     /// RMS of dτu/dt of the applied input (backward differences) \[N/s\]
     pub rate_rms_tau_u: f64,
     /// RMS of dτq/dt of the applied input \[N·m/s\]
@@ -127,6 +134,14 @@ pub struct Metrics {
     pub max_loop_gain_theta: Option<f64>,
     /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
     pub barrier_fallback_time: f64,
+    /// RMS of the cross-track error y_e to the active segment of the
+    /// waypoint path over t ≥ steady_after \[m\]; `None` (written `null`)
+    /// without a waypoint path
+    pub path_cross_rms: Option<f64>,
+    /// RMS of the vertical-track error z_e to the active segment \[m\]
+    pub path_vertical_rms: Option<f64>,
+    /// max sqrt(y_e² + z_e²) over t ≥ steady_after \[m\]
+    pub path_max: Option<f64>,
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -165,7 +180,7 @@ impl Metrics {
     /// Every metric under its published name (the names of the reference
     /// `metrics.txt` and of the issues), in a fixed order. This list is the
     /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 43] {
+    pub fn entries(&self) -> [(&'static str, MetricValue); 48] {
         use MetricValue::Number as N;
         [
             ("rmse_x", N(self.rmse_x)),
@@ -202,6 +217,8 @@ impl Metrics {
             ("sat_time_tau_u", N(self.sat_time_tau_u)),
             ("sat_time_tau_q", N(self.sat_time_tau_q)),
             ("sat_time_tau_r", N(self.sat_time_tau_r)),
+            ("sat_time_delta_r", N(self.sat_time_delta_r)),
+            ("sat_time_delta_s", N(self.sat_time_delta_s)),
             ("rate_rms_tau_u", N(self.rate_rms_tau_u)),
             ("rate_rms_tau_q", N(self.rate_rms_tau_q)),
             ("rate_rms_tau_r", N(self.rate_rms_tau_r)),
@@ -223,6 +240,12 @@ impl Metrics {
                 N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
             ),
             ("barrier_fallback_time", N(self.barrier_fallback_time)),
+            ("path_cross_rms", N(self.path_cross_rms.unwrap_or(f64::NAN))),
+            (
+                "path_vertical_rms",
+                N(self.path_vertical_rms.unwrap_or(f64::NAN)),
+            ),
+            ("path_max", N(self.path_max.unwrap_or(f64::NAN))),
         ]
     }
 
@@ -295,7 +318,7 @@ const fn metric(
 /// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
 /// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
 /// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
-pub const METRIC_DOCS: [MetricDoc; 43] = {
+pub const METRIC_DOCS: [MetricDoc; 48] = {
     use Window::{Observer, Steady, WholeRun};
     [
         metric(
@@ -525,6 +548,20 @@ pub const METRIC_DOCS: [MetricDoc; 43] = {
             "time the commanded |τr| was at or beyond its limit",
         ),
         metric(
+            "sat_time_delta_r",
+            "time rudder at its stop [s]",
+            "s",
+            WholeRun,
+            "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's); 0 for WL-II",
+        ),
+        metric(
+            "sat_time_delta_s",
+            "time stern plane at its stop [s]",
+            "s",
+            WholeRun,
+            "time REMUS 100's stern-plane command was at its ±15° stop; 0 for WL-II",
+        ),
+        metric(
             "rate_rms_tau_u",
             "RMS dτu/dt [N/s]",
             "N/s",
@@ -587,6 +624,27 @@ pub const METRIC_DOCS: [MetricDoc; 43] = {
             WholeRun,
             "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated",
         ),
+        metric(
+            "path_cross_rms",
+            "RMS cross-track error [m]",
+            "m",
+            Steady,
+            "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition; the next segment becomes active inside the switching sphere or once past the segment's end, docs/remus100.md §11); null without a waypoint path",
+        ),
+        metric(
+            "path_vertical_rms",
+            "RMS vertical-track error [m]",
+            "m",
+            Steady,
+            "RMS of the vertical-track error z_e to the active segment; null without a waypoint path",
+        ),
+        metric(
+            "path_max",
+            "max path error [m]",
+            "m",
+            Steady,
+            "largest sqrt(y_e² + z_e²) to the active segment; null without a waypoint path",
+        ),
     ]
 };
 
@@ -600,7 +658,7 @@ impl MetricDoc {
 /// Accumulates [`Metrics`] over every sample of a run.
 #[derive(Clone, Debug)]
 pub struct MetricsRecorder {
-    /// False for a run that tracks no reference (open loop): its tracking
+    /// False for a run that tracks no reference (open loop, a path follower): its tracking
     /// metrics (errors, |e|/kb, the barrier) are NaN / `None`, written `null`.
     tracking: bool,
     windows: MetricWindows,
@@ -635,10 +693,21 @@ pub struct MetricsRecorder {
     fallback: u64,
     /// Index of the `barrier_fallback` channel, if any.
     fallback_channel: Option<usize>,
+    /// Index of the plant inputs `delta_r_cmd`, `delta_s_cmd`, if any.
+    fin_inputs: [Option<usize>; 2],
+    /// Samples with the rudder, stern-plane command at the fin stop.
+    fin_saturated: [u64; 2],
+    /// The waypoint path's segments with their active one, if the run is on one.
+    path: Option<SegmentPath>,
+    /// RMS of y_e, z_e and the largest sqrt(y_e² + z_e²) (steady window).
+    path_errors: [Rms; 2],
+    path_max: f64,
 }
 
 /// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
 const LOOP_GAIN_CHANNELS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
+/// REMUS 100's fin commands among the plant inputs (docs/remus100.md §10).
+const FIN_INPUTS: [&str; 2] = ["delta_r_cmd", "delta_s_cmd"];
 /// The channel that is 1 while the barrier fallback is engaged (§13.5).
 const FALLBACK_CHANNEL: &str = "barrier_fallback";
 
@@ -646,12 +715,37 @@ const FALLBACK_CHANNEL: &str = "barrier_fallback";
 const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
 
 impl MetricsRecorder {
-    /// The recorder for a run of `scenario` (its windows, step and actuator limits).
+    /// The recorder for a run of `scenario` (its windows, step and actuator
+    /// limits, and its waypoint path for the path metrics) by a trajectory
+    /// tracker.
     pub fn for_scenario(scenario: &crate::Scenario) -> Self {
+        let path = match &scenario.trajectory {
+            TrajectorySpec::Waypoints(w) => {
+                let radius = scenario
+                    .controller
+                    .alos
+                    .unwrap_or_default()
+                    .switching_radius;
+                SegmentPath::new(w.waypoints().iter().map(|p| p.position()).collect(), radius)
+                    .ok()
+                    .map(SegmentPath::switching_past_the_end)
+            }
+            _ => None,
+        };
         Self {
             tracking: !scenario.is_open_loop(),
+            path,
             ..Self::new(scenario.metrics, scenario.simulation.step)
                 .with_limits(scenario.actuators.limits())
+        }
+    }
+
+    /// The recorder for the run of `kind` on `scenario`
+    /// ([`Self::for_scenario`]; a path follower's tracking metrics are null).
+    pub fn for_run(scenario: &crate::Scenario, kind: ControllerKind) -> Self {
+        Self {
+            tracking: kind != ControllerKind::Alos && !scenario.is_open_loop(),
+            ..Self::for_scenario(scenario)
         }
     }
 
@@ -689,6 +783,11 @@ impl MetricsRecorder {
             loop_gain: [None; 2],
             fallback: 0,
             fallback_channel: None,
+            fin_inputs: [None; 2],
+            fin_saturated: [0; 2],
+            path: None,
+            path_errors: [Rms::default(); 2],
+            path_max: f64::NAN,
         }
     }
 
@@ -698,6 +797,7 @@ impl MetricsRecorder {
         self.d_hat = D_HAT_CHANNELS.map(find);
         self.loop_gain = LOOP_GAIN_CHANNELS.map(find);
         self.fallback_channel = find(FALLBACK_CHANNEL);
+        self.fin_inputs = FIN_INPUTS.map(|name| layout.inputs.iter().position(|c| c == name));
     }
 
     /// Add one sample. Errors and kb(t) are the loop's, from the true state.
@@ -750,6 +850,20 @@ impl MetricsRecorder {
         }
         if let Some(j) = self.fallback_channel {
             self.fallback += u64::from(s.channels[j] != 0.0);
+        }
+        for (count, input) in self.fin_saturated.iter_mut().zip(self.fin_inputs) {
+            if let Some(j) = input {
+                *count += u64::from(s.inputs[j].abs() >= DELTA_MAX);
+            }
+        }
+        if let Some(path) = &mut self.path {
+            // Every sample moves the active segment on; the steady ones count.
+            let e = path.update(p);
+            if steady {
+                self.path_errors[0].add(e.cross);
+                self.path_errors[1].add(e.vertical);
+                self.path_max = self.path_max.max(e.cross.hypot(e.vertical));
+            }
         }
         if s.t >= self.windows.observer_after {
             for i in 0..5 {
@@ -806,6 +920,8 @@ impl MetricsRecorder {
             sat_time_tau_u: self.saturated[0] as f64 * self.h,
             sat_time_tau_q: self.saturated[1] as f64 * self.h,
             sat_time_tau_r: self.saturated[2] as f64 * self.h,
+            sat_time_delta_r: self.fin_saturated[0] as f64 * self.h,
+            sat_time_delta_s: self.fin_saturated[1] as f64 * self.h,
             rate_rms_tau_u: self.rate[0].value(),
             rate_rms_tau_q: self.rate[1].value(),
             rate_rms_tau_r: self.rate[2].value(),
@@ -815,6 +931,9 @@ impl MetricsRecorder {
             max_loop_gain_psi: self.loop_gain[0].map(|_| self.max_loop_gain[0]),
             max_loop_gain_theta: self.loop_gain[1].map(|_| self.max_loop_gain[1]),
             barrier_fallback_time: self.fallback as f64 * self.h,
+            path_cross_rms: self.path.as_ref().map(|_| self.path_errors[0].value()),
+            path_vertical_rms: self.path.as_ref().map(|_| self.path_errors[1].value()),
+            path_max: self.path.as_ref().map(|_| self.path_max),
         }
     }
 }

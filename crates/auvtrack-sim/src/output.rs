@@ -615,7 +615,7 @@ impl TuningOutputs {
         };
         let base = tuner.base().to_toml();
         let best = tuner
-            .tuned_scenario(&outcome.best().values)
+            .tuned_scenario(tune::written_values(outcome, validation))
             .map_err(|problems| {
                 let rules: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
                 WriteError::Invalid(rules.join("; "))
@@ -863,7 +863,7 @@ fn simulate_one(
     };
     let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
         .map_err(io)?;
-    let mut metrics = MetricsRecorder::for_scenario(scenario);
+    let mut metrics = MetricsRecorder::for_run(scenario, kind);
     let mut trace = ColumnRecorder::for_figures(scenario);
     let outcome = if keep_trace {
         crate::run(

@@ -31,7 +31,7 @@ pub(crate) enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Which controller(s) to simulate.
-        #[arg(long, value_enum, default_value_t = Which::Both)]
+        #[arg(long, value_enum, default_value_t = Which::All)]
         controller: Which,
         #[command(flatten)]
         flags: OutputFlags,
@@ -181,19 +181,26 @@ pub(crate) enum Which {
     Smc,
     /// Both, on the identical plant, disturbance and initial state.
     Both,
+    /// REMUS 100's ALOS path following (scenarios with `[controller.alos]`).
+    Alos,
+    /// Every controller the scenario runs (ALOS, ADRC and SMC with
+    /// `[controller.alos]`, else ADRC and SMC, or the open-loop schedule).
+    All,
 }
 
 impl Which {
     /// The runs of `scenario` this choice asks for, in report order: an
-    /// open-loop scenario runs its schedule only (`both`, the default,
-    /// means that) and refuses `adrc`/`smc`; the error is the message.
+    /// open-loop scenario runs its schedule only (`all`, the default, and
+    /// `both` mean that) and refuses the others; `alos` needs
+    /// `[controller.alos]`; the error is the message.
     pub fn kinds(self, scenario: &Scenario) -> Result<Vec<ControllerKind>, String> {
+        let name = self.to_possible_value().map(|v| v.get_name().to_string());
+        let name = name.unwrap_or_default();
         if scenario.is_open_loop() {
             return match self {
-                Which::Both => Ok(ControllerKind::of(scenario).to_vec()),
-                Which::Adrc | Which::Smc => Err(format!(
-                    "--controller {}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
-                    if self == Which::Adrc { "adrc" } else { "smc" },
+                Which::Both | Which::All => Ok(ControllerKind::of(scenario).to_vec()),
+                Which::Adrc | Which::Smc | Which::Alos => Err(format!(
+                    "--controller {name}: scenario `{}` is open loop (controller.kind = \"open_loop\") and runs its schedule only; omit --controller",
                     scenario.name
                 )),
             };
@@ -202,6 +209,16 @@ impl Which {
             Which::Adrc => vec![ControllerKind::Adrc],
             Which::Smc => vec![ControllerKind::Smc],
             Which::Both => ControllerKind::BOTH.to_vec(),
+            Which::All => ControllerKind::of(scenario).to_vec(),
+            Which::Alos => {
+                if !ControllerKind::of(scenario).contains(&ControllerKind::Alos) {
+                    return Err(format!(
+                        "--controller alos: scenario `{}` has no [controller.alos] (REMUS 100 on a waypoint path); use adrc, smc, both or all",
+                        scenario.name
+                    ));
+                }
+                vec![ControllerKind::Alos]
+            }
         })
     }
 }
@@ -267,7 +284,7 @@ pub(crate) struct TuneArgs {
     /// Draws N per candidate: every candidate is simulated on runs 0 … N − 1 of the campaign seed S.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub runs: u64,
-    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1.
+    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1, the re-evaluation of the best candidates S + 2.
     #[arg(long)]
     pub seed: u64,
     /// Evaluations in all (the starting values' included); the tuner uses all of them.
@@ -282,6 +299,14 @@ pub(crate) struct TuneArgs {
     /// Add W × mean ∫(|τu| + |τq| + |τr|) dt of the runs that did not fail to the cost.
     #[arg(long, value_name = "W", default_value_t = 0.0)]
     pub effort_weight: f64,
+    /// Add W × mean time at an actuator limit per run (seconds: the sat_time_* metrics, REMUS 100's fin stops included) of the runs that did not fail to the cost; < 0 is refused.
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub saturation_weight: f64,
     /// Worker threads [default: one per core].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub jobs: Option<usize>,
