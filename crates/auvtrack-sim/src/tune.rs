@@ -350,9 +350,10 @@ impl Tuner {
                         "holds {}, not a number",
                         crate::montecarlo::value_kind(other)
                     )),
-                    Ok(None) => Err(crate::validate::unknown_key(&tree, &path).unwrap_or_else(
-                        || "is not a scenario key (or has no value to start from)".into(),
-                    )),
+                    Ok(None) => Err(match crate::validate::unknown_key(&tree, &path) {
+                        Some(hint) => format!("is not a scenario key: {hint}"),
+                        None => "is not a scenario key (or has no value to start from)".into(),
+                    }),
                     Err(e) => Err(e.to_string()),
                 });
             let value = match value {

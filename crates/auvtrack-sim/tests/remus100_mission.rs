@@ -31,7 +31,7 @@ fn the_mission_runs_the_path_follower_and_both_trackers() {
     assert_eq!(end, EndReason::Finished);
     // No p_d(t): the tracking metrics are null; the path metrics are not.
     assert!(alos.rmse_norm.is_nan() && alos.max_norm_over_kb.is_nan());
-    assert!(!alos.barrier_violated && alos.barrier_violation_time.is_none());
+    assert!(alos.barrier_violated.is_none() && alos.barrier_violation_time.is_none());
     let path = |x: Option<f64>| x.expect("a waypoint path has path metrics");
     assert!(path(alos.path_cross_rms) < 0.5, "{:?}", alos.path_cross_rms);
     assert!(

@@ -118,7 +118,9 @@ fn every_file_the_readme_and_the_book_name_exists() {
             .any(|p| span.starts_with(p))
                 && !span.contains(' ')
                 && !span.contains('*')
-                && !span.contains('<');
+                && !span.contains('<')
+                // The built book is made by `mdbook build`, not kept.
+                && !span.starts_with("docs/book/book/");
             if looks_like_file {
                 named += 1;
                 let path = span.trim_end_matches('/');

@@ -130,7 +130,7 @@ fn same_seed_and_budget_give_identical_files_on_any_jobs() {
 fn bad_requests_are_input_errors_naming_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let file = scenario(tmp.path());
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["--param", "controller.gains.k9=0.1..1"],
             "controller.gains.k9",
