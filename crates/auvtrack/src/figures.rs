@@ -25,6 +25,17 @@ pub(crate) fn draw<E: std::fmt::Display>(
         // out-of-memory abort or a kill would end it.
         std::process::abort();
     }
+    if let Some(go) =
+        std::env::var_os("AUVTRACK_TEST_PAUSE_FIGURES").filter(|_| cfg!(debug_assertions))
+    {
+        // Test hook (debug builds): drawing waits for the file `go`, so a
+        // test can signal the process while it writes its outputs.
+        let ready = std::path::PathBuf::from(&go).with_extension("drawing");
+        let _ = std::fs::write(&ready, "");
+        while !std::path::Path::new(&go).exists() {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
     let result = if injected_failure() {
         Err("injected by AUVTRACK_TEST_FAIL_FIGURES".to_string())
     } else {

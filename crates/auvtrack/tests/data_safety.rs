@@ -513,3 +513,51 @@ fn a_process_that_dies_while_drawing_keeps_its_committed_data() {
             && manifest["sha256"]["figures/controls.png"].is_string()
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn a_signal_while_the_outputs_are_written_is_reported_as_an_interruption() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = short(tmp.path(), "s.toml", "s");
+    let go = tmp.path().join("go");
+    let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .args(["run", &scenario, "--out", "out", "--quiet", "--no-report"])
+        .env("AUVTRACK_TEST_PAUSE_FIGURES", &go)
+        .current_dir(tmp.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Signal once the process is drawing (its runs have ended).
+    let drawing = go.with_extension("drawing");
+    let started = Instant::now();
+    while !drawing.exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "drawing did not start"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    // The handler only sets a flag (on its own thread): give it a moment
+    // before the drawing goes on (not a timing assertion).
+    std::thread::sleep(Duration::from_millis(500));
+    fs::write(&go, "").unwrap();
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("interrupted while the outputs were written; they are complete"),
+        "{err}"
+    );
+    assert_eq!(
+        json(&tmp.path().join("out/manifest.json"))["status"],
+        "finished"
+    );
+}
