@@ -11,7 +11,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::controller::{MeasuredVector, PyReference};
+use crate::controller::{MeasuredVector, PyReference, is_loop_column};
 use crate::scenario::PyScenario;
 
 /// A built-in control law of a scenario as a Python controller:
@@ -34,6 +34,9 @@ pub struct PyBuiltinController {
     measured: MeasuredVector,
     names: Vec<String>,
     channels: Vec<f64>,
+    /// The channels `telemetry` returns: those the loop does not record
+    /// itself (`theta_d`, `psi_d` are its reference columns).
+    shown: Vec<usize>,
 }
 
 #[pymethods]
@@ -57,7 +60,11 @@ impl PyBuiltinController {
         let law = builtin_controller(&sc.inner, kind)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let names = law.channel_names();
+        let shown = (0..names.len())
+            .filter(|&i| !is_loop_column(&names[i]))
+            .collect();
         Ok(Self {
+            shown,
             channels: vec![0.0; names.len()],
             names,
             vehicle: sc.inner.vehicle.kind,
@@ -107,11 +114,12 @@ impl PyBuiltinController {
     }
 
     /// The law's channels of its last step by name (`Du_hat` … [m/s²,
-    /// rad/s²], `ud`, `qd`, `rd` …, `theta_star` … [rad]).
+    /// rad/s²], `ud`, `qd`, `rd` …, `theta_star` … [rad]), but for those
+    /// the loop records itself for any controller (`theta_d`, `psi_d`).
     fn telemetry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in self.names.iter().zip(&self.channels) {
-            d.set_item(name, value)?;
+        for &i in &self.shown {
+            d.set_item(&self.names[i], self.channels[i])?;
         }
         Ok(d)
     }

@@ -58,6 +58,12 @@ const LOOP_COLUMNS: [&str; 21] = [
     "Dr",
 ];
 
+/// Whether the loop records a column `name` itself for a controller of
+/// one's own (so a telemetry key may not take it).
+pub fn is_loop_column(name: &str) -> bool {
+    LOOP_COLUMNS.contains(&name) || State::FIELDS.contains(&name)
+}
+
 /// The reference a Python controller gets at each control period: the
 /// trajectory's position, velocity and acceleration, the desired attitude
 /// and speed derived from its tangent (docs/model.md §10) and the barrier
@@ -464,10 +470,7 @@ fn telemetry_keys(
                 "telemetry() key `{key}`: a column name must be non-empty, without comma, quote, space or line break"
             )));
         }
-        if LOOP_COLUMNS.contains(&key.as_str())
-            || State::FIELDS.contains(&key.as_str())
-            || vehicle_columns.contains(&key.as_str())
-        {
+        if is_loop_column(&key) || vehicle_columns.contains(&key.as_str()) {
             return Err(PyValueError::new_err(format!(
                 "telemetry() key `{key}`: the loop records a column of that name; choose another"
             )));
