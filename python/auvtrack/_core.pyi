@@ -30,6 +30,8 @@ __all__ = [
     "mc",
     "merge_mc",
     "_internal_error",
+    "_TrackingEnv",
+    "_TrackingVectorEnv",
 ]
 
 ScenarioLike = Union["Scenario", str, "os.PathLike[str]"]
@@ -871,11 +873,12 @@ class Remus100:
 
 def _internal_error() -> None: ...
 
+@final
 class _TrackingEnv:
     """The engine of `auvtrack.gym.TrackingEnv` (use that class)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: ScenarioLike,
         *,
         base: Optional[Literal["adrc", "smc"]] = None,
@@ -885,7 +888,7 @@ class _TrackingEnv:
         w_terminal: float = 100.0,
         float64: bool = False,
         clip_actions: bool = False,
-    ) -> None: ...
+    ) -> _TrackingEnv: ...
     def describe(self) -> Dict[str, Any]:
         """Observation names, units, scales, docs and bound; action names;
         metric names; vehicle."""
@@ -902,11 +905,12 @@ class _TrackingEnv:
     def state(self) -> Optional[FloatArray]:
         """The true state (x y z theta psi u v w q r) of the present sample."""
 
+@final
 class _TrackingVectorEnv:
     """The engine of `auvtrack.gym.TrackingVectorEnv` (use that class)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scenario: ScenarioLike,
         num_envs: int,
         *,
@@ -917,7 +921,7 @@ class _TrackingVectorEnv:
         w_terminal: float = 100.0,
         float64: bool = False,
         clip_actions: bool = False,
-    ) -> None: ...
+    ) -> _TrackingVectorEnv: ...
     def describe(self) -> Dict[str, Any]: ...
     def reset(self, seed: Optional[int] = None) -> npt.NDArray[Any]:
         """Reset every env (env i with seed + i); the observations."""
