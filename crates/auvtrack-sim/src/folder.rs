@@ -497,16 +497,7 @@ impl OutputDir {
         let notes = tidy_leftovers(&parent, &name, target);
         check_replaceable(target, &owner, force)?;
         let replaced = fs::read_to_string(target.join(MANIFEST)).ok();
-        // `.NAME.partial-PID`, or `-2`, `-3` … for further outputs of this
-        // process into the same folder at once.
-        let pid = std::process::id();
-        let staging = (1..)
-            .map(|n| match n {
-                1 => parent.join(format!(".{name}.partial-{pid}")),
-                _ => parent.join(format!(".{name}.partial-{pid}-{n}")),
-            })
-            .find(|p| fs::symlink_metadata(p).is_err())
-            .expect("a free staging name");
+        let staging = free_staging_path(&parent, &name);
         fs::create_dir(&staging).map_err(unwritable)?;
         let this = Self {
             target: target.to_path_buf(),
@@ -539,16 +530,12 @@ impl OutputDir {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let pid = std::process::id();
-        let staging = (1..)
-            .map(|n| match n {
-                1 => parent.join(format!(".{name}.partial-{pid}")),
-                _ => parent.join(format!(".{name}.partial-{pid}-{n}")),
-            })
-            .find(|p| fs::symlink_metadata(p).is_err())
-            .expect("a free staging name");
+        let staging = free_staging_path(&parent, &name);
         fs::create_dir(&staging)?;
-        fs::write(staging.join(STAGING_MARKER), staging_marker(pid))?;
+        fs::write(
+            staging.join(STAGING_MARKER),
+            staging_marker(std::process::id()),
+        )?;
         let manifest = fs::read_to_string(target.join(MANIFEST)).ok();
         Ok(Self {
             target: target.to_path_buf(),
@@ -687,6 +674,20 @@ fn staging_marker(pid: u32) -> String {
         .build_hasher()
         .finish();
     format!("auvtrack staging folder\npid {pid}\nnonce {nonce:016x}\n")
+}
+
+/// A free staging folder path for the folder `name` in `parent`:
+/// `.NAME.partial-PID`, or `-2`, `-3` … for further outputs of this process
+/// into the same folder at once.
+fn free_staging_path(parent: &Path, name: &str) -> PathBuf {
+    let pid = std::process::id();
+    (1..)
+        .map(|n| match n {
+            1 => parent.join(format!(".{name}.partial-{pid}")),
+            _ => parent.join(format!(".{name}.partial-{pid}-{n}")),
+        })
+        .find(|p| fs::symlink_metadata(p).is_err())
+        .expect("a free staging name")
 }
 
 /// The process id of a staging folder name `.NAME.partial-PID[-N]`.
