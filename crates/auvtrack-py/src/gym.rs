@@ -25,8 +25,13 @@ use crate::scenario::PyScenario;
 fn config(
     base: Option<&str>,
     residual_scale: Option<Vec<f64>>,
-    weights: RewardWeights,
+    [tracking, effort, terminal]: [f64; 3],
 ) -> PyResult<EnvConfig> {
+    let weights = RewardWeights {
+        tracking,
+        effort,
+        terminal,
+    };
     let base = match base {
         None => None,
         Some(name) => match kind_from_name(name) {
@@ -229,11 +234,7 @@ impl PyTrackingEnv {
     ) -> PyResult<Self> {
         let py = scenario.py();
         let scenario = PyScenario::from_arg(scenario)?;
-        let weights = RewardWeights {
-            tracking: w_tracking,
-            effort: w_effort,
-            terminal: w_terminal,
-        };
+        let weights = [w_tracking, w_effort, w_terminal];
         let config = config(base, residual_scale, weights)?;
         let env = TrackingEnv::new(&scenario.inner, &config).map_err(|e| env_error(py, e))?;
         let width = observation_components(env.vehicle()).len();
@@ -338,11 +339,7 @@ impl PyTrackingVectorEnv {
     ) -> PyResult<Self> {
         let py = scenario.py();
         let scenario = PyScenario::from_arg(scenario)?;
-        let weights = RewardWeights {
-            tracking: w_tracking,
-            effort: w_effort,
-            terminal: w_terminal,
-        };
+        let weights = [w_tracking, w_effort, w_terminal];
         let config = config(base, residual_scale, weights)?;
         let n = usize::try_from(num_envs).map_err(|_| {
             PyValueError::new_err(format!(
