@@ -925,6 +925,8 @@ class _TrackingVectorEnv:
     def describe(self) -> Dict[str, Any]: ...
     def reset(self, seed: Optional[int] = None) -> npt.NDArray[Any]:
         """Reset every env (env i with seed + i); the observations."""
+    def reset_each(self, seeds: Sequence[Optional[int]]) -> npt.NDArray[Any]:
+        """Reset env i with seeds[i] (None: its next episode); the observations."""
     def step(
         self, actions: Any
     ) -> Tuple[npt.NDArray[Any], FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.bool_], bool]:

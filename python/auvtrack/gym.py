@@ -15,7 +15,8 @@ Importing this module registers ``auvtrack/Tracking-v0``:
 ``reset(seed=s)`` gives ``Scenario.draw(s, 0)``, the j-th ``reset()`` after
 it without a seed ``Scenario.draw(s, j)``; before any seeded reset the
 stream starts at seed 0. Env i of a ``TrackingVectorEnv`` reset with seed s
-is a ``TrackingEnv`` reset with seed s + i.
+is a ``TrackingEnv`` reset with seed s + i; reset with a list of seeds, one
+per env (int or None), env i is a ``TrackingEnv`` reset with ``seed[i]``.
 
 Observation: ``observation_names`` (units ``observation_units``), each
 raw value divided by its ``observation_scales`` entry and clipped to
@@ -217,12 +218,30 @@ class TrackingVectorEnv(_Spaces, VectorEnv):
         return {"raw": {n: raw[:, i] for i, n in enumerate(self.observation_names)}}
 
     def reset(self, *, seed=None, options=None):
-        if seed is not None and not isinstance(seed, (int, np.integer)):
+        """Reset every env: with one int s, env i with seed s + i; with a
+        list of ``num_envs`` seeds (int or None), env i with ``seed[i]``
+        (None: its next episode, as a single env's ``reset()``); with
+        None, each env with its next episode."""
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            return self._engine.reset(None if seed is None else int(seed)), self._infos()
+        try:
+            seeds = list(seed)
+        except TypeError:
             raise ValueError(
-                f"reset(): seed must be one int (env i gets seed + i) or None, not {seed!r}"
+                f"reset(): seed must be an int (env i gets seed + i), a list of "
+                f"{self.num_envs} seeds (int or None) or None, not {seed!r}"
+            ) from None
+        for i, s in enumerate(seeds):
+            if s is not None and not isinstance(s, (int, np.integer)):
+                raise ValueError(f"reset(): seed[{i}] = {s!r} must be an int or None")
+        if len(seeds) != self.num_envs:
+            raise ValueError(
+                f"reset(): {len(seeds)} seeds for {self.num_envs} environments: "
+                "give one per environment"
             )
-        super().reset(seed=seed)
-        return self._engine.reset(None if seed is None else int(seed)), self._infos()
+        seeds = [None if s is None else int(s) for s in seeds]
+        return self._engine.reset_each(seeds), self._infos()
 
     def step(self, actions):
         obs, rewards, terminated, truncated, ended = self._engine.step(actions)

@@ -204,6 +204,28 @@ def test_vector_env_is_n_single_envs_across_an_autoreset():
         assert autoresets >= n, autoresets
 
 
+def test_vector_reset_takes_one_seed_per_env():
+    # Gymnasium's vector reset takes a list of seeds: env i is then a single
+    # env reset with seed[i], None continuing that env's own stream.
+    sc = short("paper-mc", 0.2)
+    vec = ag.TrackingVectorEnv(sc, num_envs=3)
+    singles = [ag.TrackingEnv(sc) for _ in range(3)]
+    for seeds in [[3, None, 5], [None, 7, None], (np.int64(2), None, None)]:
+        obs, _ = vec.reset(seed=seeds)
+        for env, s, got in zip(singles, seeds, obs):
+            o, _ = env.reset(seed=None if s is None else int(s))
+            assert np.array_equal(bits(got), bits(o))
+    assert not np.array_equal(bits(obs[1]), bits(obs[2])), "other streams, other draws"
+    with pytest.raises(ValueError, match="2 seeds for 3 environments"):
+        vec.reset(seed=[1, 2])
+    with pytest.raises(ValueError, match=r"seed\[1\] = 'a'"):
+        vec.reset(seed=[1, "a", 2])
+    with pytest.raises(ValueError, match="must be ≥ 0"):
+        vec.reset(seed=[1, -2, 2])
+    with pytest.raises(ValueError, match="a list of 3 seeds"):
+        vec.reset(seed=1.5)
+
+
 def test_bad_actions_are_refused_with_the_reason():
     env = ag.TrackingEnv("paper")
     env.reset(seed=0)

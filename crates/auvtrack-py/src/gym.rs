@@ -319,6 +319,13 @@ impl PyTrackingVectorEnv {
         let n = self.envs.envs().len();
         vector(py, values, self.float64).call_method1("reshape", ((n, self.width),))
     }
+
+    /// Every environment's observation, one row each.
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let mut obs = vec![0.0; self.envs.envs().len() * self.width];
+        self.envs.observe(&mut obs);
+        self.batch(py, obs)
+    }
 }
 
 #[pymethods]
@@ -367,9 +374,23 @@ impl PyTrackingVectorEnv {
         let seed = self::seed(seed)?;
         let envs = &mut self.envs;
         detached(py, || envs.reset(seed))?.map_err(|e| env_error(py, e))?;
-        let mut obs = vec![0.0; self.envs.envs().len() * self.width];
-        self.envs.observe(&mut obs);
-        self.batch(py, obs)
+        self.observations(py)
+    }
+
+    /// Reset env i with `seeds[i]` (None: its next episode); the
+    /// observations.
+    fn reset_each<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Vec<Option<i64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let seeds = seeds
+            .into_iter()
+            .map(self::seed)
+            .collect::<PyResult<Vec<_>>>()?;
+        let envs = &mut self.envs;
+        detached(py, || envs.reset_each(&seeds))?.map_err(|e| env_error(py, e))?;
+        self.observations(py)
     }
 
     /// Step every environment (one that ended at the step before is reset

@@ -531,10 +531,30 @@ impl TrackingEnvs {
     /// Reset every environment: env i with `seed + i`, or each with its
     /// next episode.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        self.reset_with(|i| seed.map(|s| s.wrapping_add(i as u64)))
+    }
+
+    /// Reset env i with `seeds[i]` ([`TrackingEnv::reset`]: `None` is its
+    /// next episode); one seed per environment.
+    pub fn reset_each(&mut self, seeds: &[Option<u64>]) -> Result<(), EnvError> {
+        if seeds.len() != self.envs.len() {
+            return Err(EnvError::Config(format!(
+                "reset(): {} seeds for {} environments: give one per environment",
+                seeds.len(),
+                self.envs.len()
+            )));
+        }
+        self.reset_with(|i| seeds[i])
+    }
+
+    fn reset_with(
+        &mut self,
+        seed_of: impl Fn(usize) -> Option<u64> + Sync,
+    ) -> Result<(), EnvError> {
         self.envs
             .par_iter_mut()
             .enumerate()
-            .try_for_each(|(i, env)| env.reset(seed.map(|s| s.wrapping_add(i as u64))))
+            .try_for_each(|(i, env)| env.reset(seed_of(i)))
     }
 
     /// Step every environment with its row of `actions`; write each one's
