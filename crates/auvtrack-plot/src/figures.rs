@@ -442,9 +442,26 @@ fn path(run: &Run, names: [&'static str; 3]) -> Option<Vec<[f64; 3]>> {
     )
 }
 
-/// The reference path (from the longest run that has it) and each run's
-/// path, world (x, y, z) points; the reference is last so it is drawn on top.
-fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
+/// Each run's path and the reference path (from the longest run that has
+/// it; an open-loop run has none), world (x, y, z) points; the reference is
+/// last so it is drawn on top.
+struct Paths {
+    lines: Vec<Line<[f64; 3]>>,
+    with_reference: bool,
+}
+
+impl Paths {
+    /// What the lines are, for a panel's subtitle.
+    fn what(&self) -> &'static str {
+        if self.with_reference {
+            "reference (dashed) and vehicle paths"
+        } else {
+            "vehicle paths"
+        }
+    }
+}
+
+fn paths(runs: &[Run]) -> Paths {
     let mut lines: Vec<Line<[f64; 3]>> = runs
         .iter()
         .enumerate()
@@ -462,6 +479,7 @@ fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
     let reference = longest_first(runs)
         .into_iter()
         .find_map(|r| path(r, ["xd", "yd", "zd"]));
+    let with_reference = reference.is_some();
     if let Some(points) = reference {
         lines.push(Line {
             label: "reference p_d".to_string(),
@@ -472,7 +490,10 @@ fn paths(runs: &[Run]) -> Vec<Line<[f64; 3]>> {
             points,
         });
     }
-    lines
+    Paths {
+        lines,
+        with_reference,
+    }
 }
 
 /// The waypoints, and where each run that ended early ended.
@@ -501,14 +522,20 @@ fn path_points(runs: &[Run], options: &FigureOptions) -> Vec<Points<[f64; 3]>> {
 }
 
 fn trajectory_3d(runs: &[Run], options: &FigureOptions) -> Figure {
+    let paths = paths(runs);
+    let what = if paths.with_reference {
+        "3-D trajectory tracking"
+    } else {
+        "3-D trajectory"
+    };
     let space = SpacePlot {
-        title: "reference and vehicle paths (depth z positive down)".to_string(),
-        lines: paths(runs),
+        title: format!("{} (depth z positive down)", paths.what()),
+        lines: paths.lines,
         points: path_points(runs, options),
     };
     Figure {
         name: "trajectory_3d",
-        title: format!("3-D trajectory tracking: {}", run_names(runs)),
+        title: format!("{what}: {}", run_names(runs)),
         size: (1600, 1200),
         notes: Vec::new(),
         rows: if space.lines.is_empty() {
@@ -553,7 +580,10 @@ fn trajectory_plane(runs: &[Run], view: View, options: &FigureOptions) -> Figure
             "depth z [m]",
         ),
     };
-    let lines: Vec<Line<(f64, f64)>> = paths(runs)
+    let paths = paths(runs);
+    let subtitle = format!("{}, equal scales on both axes", paths.what());
+    let lines: Vec<Line<(f64, f64)>> = paths
+        .lines
         .into_iter()
         .map(|line| Line {
             label: line.label,
@@ -573,10 +603,7 @@ fn trajectory_plane(runs: &[Run], view: View, options: &FigureOptions) -> Figure
             points: set.points.iter().map(|&p| view.project(p)).collect(),
         })
         .collect();
-    let mut plot = Plot::time_series(
-        "reference (dashed) and vehicle paths, equal scales on both axes".to_string(),
-        y_label.to_string(),
-    );
+    let mut plot = Plot::time_series(subtitle, y_label.to_string());
     plot.x_label = x_label.to_string();
     plot.tight_x = false;
     plot.equal_aspect = true;
@@ -1021,7 +1048,10 @@ mod tests {
         let long = run("B", &names, &rows);
         let runs = [short_run, long];
         assert_eq!(kb(&runs, Window::ALL).map(|k| k.len()), Some(10));
-        let reference = paths(&runs).pop().expect("reference");
+        let paths = paths(&runs);
+        assert!(paths.with_reference);
+        let reference = paths.lines.last().expect("reference");
+        assert!(reference.dashed);
         assert_eq!(reference.points.len(), 10);
     }
 
@@ -1046,5 +1076,15 @@ mod tests {
                 "controls"
             ]
         );
+        // A run without a reference is not called a tracking run, and its
+        // path panels do not announce a reference line.
+        for f in &figures[..3] {
+            let panel = match &f.rows[0][0] {
+                Panel::Plane(p) => &p.title,
+                Panel::Space(s) => &s.title,
+            };
+            assert!(!f.title.contains("tracking"), "{}", f.title);
+            assert!(panel.starts_with("vehicle paths"), "{panel}");
+        }
     }
 }
