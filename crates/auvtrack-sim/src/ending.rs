@@ -5,7 +5,8 @@
 use auvtrack_core::State;
 use serde::Serialize;
 
-use crate::runner::{EndReason, RunOutcome};
+use crate::runner::EndReason;
+use crate::simulation::Outcome;
 
 /// The state at the end of a run under its names (`x`, `y`, `z`, `theta`,
 /// `psi`, `u`, `v`, `w`, `q`, `r`; SI units, angles in rad, velocities in
@@ -41,7 +42,7 @@ pub struct EndDetail {
 
 impl EndDetail {
     /// The detail of `outcome`, `None` if it reached its duration.
-    pub fn of(outcome: &RunOutcome) -> Option<Self> {
+    pub fn of(outcome: &Outcome) -> Option<Self> {
         outcome.end.is_early().then(|| Self {
             reason: outcome.end,
             time: outcome.stop_time,
@@ -60,18 +61,15 @@ impl EndDetail {
 mod tests {
     use super::*;
 
-    fn outcome(end: EndReason, state: State) -> RunOutcome {
-        RunOutcome {
-            controller: crate::ControllerKind::Adrc,
-            outcome: crate::simulation::Outcome {
-                end,
-                detail: "|θ| = 85.0° reached the pitch limit 85.0° at t = 0.50 s".into(),
-                end_time: 0.5,
-                samples: 51,
-                last_state: state,
-                stop_time: 0.5,
-                wall_seconds: 0.0,
-            },
+    fn outcome(end: EndReason, state: State) -> Outcome {
+        Outcome {
+            end,
+            detail: "|θ| = 85.0° reached the pitch limit 85.0° at t = 0.50 s".into(),
+            end_time: 0.5,
+            samples: 51,
+            last_state: state,
+            stop_time: 0.5,
+            wall_seconds: 0.0,
         }
     }
 

@@ -67,10 +67,12 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use auvtrack_core::Controller;
+
 use crate::error::Problem;
 use crate::metrics::{MetricValue, MetricsRecorder};
 use crate::record::{CsvRecorder, Recorder};
-use crate::runner::{ControllerKind, EndReason, RunError};
+use crate::runner::{ControllerKind, EndReason, LoopController, RunError, ScenarioSimulation};
 use crate::scenario::Scenario;
 use crate::validate;
 
@@ -92,12 +94,94 @@ pub use stats::{
 /// (rounded to a whole number of control periods).
 pub const ENVELOPE_STEP: f64 = 1.0;
 
-/// A checked campaign: the base scenario and its parameters, ready to draw.
+/// One controller of a campaign's lineup: a built-in law, or a user's
+/// controller under its label (the `controller` column of `runs.csv`, the
+/// key of `summary.json`'s `controllers`).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum Entrant {
+    /// A built-in controller.
+    Builtin(ControllerKind),
+    /// A user's controller, built per run by a [`ControllerFactory`].
+    User(String),
+}
+
+impl Entrant {
+    /// File-name form: the built-in's name or the user's label.
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Builtin(kind) => kind.name(),
+            Self::User(label) => label,
+        }
+    }
+
+    /// Display form: `ADRC`, `SMC`, … or the user's label.
+    pub fn label(&self) -> &str {
+        match self {
+            Self::Builtin(kind) => kind.label(),
+            Self::User(label) => label,
+        }
+    }
+
+    /// The entrant a `runs.csv` row names: a built-in by its name, else a
+    /// user's label ([`check_label`]).
+    pub fn parse(name: &str) -> Result<Self, String> {
+        match ControllerKind::ALL.into_iter().find(|k| k.name() == name) {
+            Some(kind) => Ok(Self::Builtin(kind)),
+            None => check_label(name).map(|()| Self::User(name.to_string())),
+        }
+    }
+
+    /// True for the ALOS path follower (which has no |e|/kb envelope).
+    pub fn is_path_follower(&self) -> bool {
+        *self == Self::Builtin(ControllerKind::Alos)
+    }
+}
+
+/// Check a user controller's label: it names files and columns, so it is
+/// 1–64 ASCII letters, digits, `_` or `-`, and not a built-in's name.
+pub fn check_label(label: &str) -> Result<(), String> {
+    let plain = !label.is_empty()
+        && label.len() <= 64
+        && label
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-');
+    if !plain {
+        return Err(format!(
+            "controller label `{label}`: use 1–64 ASCII letters, digits, `_` or `-` (it names files and columns)"
+        ));
+    }
+    if ControllerKind::ALL.iter().any(|k| k.name() == label) {
+        return Err(format!(
+            "controller label `{label}` is a built-in controller's name: choose another"
+        ));
+    }
+    Ok(())
+}
+
+/// Builds a fresh controller for each run of a campaign from its draw (a
+/// user's controller in [`execute_with`]). Called from the worker threads.
+pub trait ControllerFactory: Sync {
+    /// The controller of run `draw.run`, built for `draw.scenario`.
+    fn build(&self, draw: &Draw) -> Result<Box<dyn Controller + Send>, RunError>;
+}
+
+impl<F> ControllerFactory for F
+where
+    F: Fn(&Draw) -> Result<Box<dyn Controller + Send>, RunError> + Sync,
+{
+    fn build(&self, draw: &Draw) -> Result<Box<dyn Controller + Send>, RunError> {
+        self(draw)
+    }
+}
+
+/// A checked campaign: the base scenario and its parameters, ready to
+/// draw, and the lineup of controllers each run simulates.
 #[derive(Clone, Debug)]
 pub struct Campaign {
     base: Scenario,
     tree: toml::Value,
     parameters: Vec<Parameter>,
+    lineup: Vec<Entrant>,
 }
 
 impl Campaign {
@@ -106,11 +190,54 @@ impl Campaign {
     /// An invalid base scenario gives its own problems.
     pub fn new(scenario: &Scenario) -> Result<Self, Vec<Problem>> {
         let checked = validate::campaign(scenario)?;
+        let lineup = ControllerKind::of(&checked.base)
+            .iter()
+            .map(|&kind| Entrant::Builtin(kind))
+            .collect();
         Ok(Self {
             base: checked.base,
             tree: checked.tree,
             parameters: checked.parameters,
+            lineup,
         })
+    }
+
+    /// The same campaign with another lineup (e.g. a user's controller
+    /// and the ADRC): each run simulates these, in this order; the first
+    /// two are the pair of `summary.json`'s `paired`. Refused: an empty or
+    /// repeated lineup, a built-in the scenario does not run, a bad label.
+    pub fn with_lineup(self, lineup: Vec<Entrant>) -> Result<Self, String> {
+        if lineup.is_empty() {
+            return Err("a campaign needs at least one controller".into());
+        }
+        let runs = ControllerKind::of(&self.base);
+        for (i, entrant) in lineup.iter().enumerate() {
+            if lineup[..i].contains(entrant) {
+                return Err(format!(
+                    "controller `{}` appears twice in the campaign",
+                    entrant.name()
+                ));
+            }
+            match entrant {
+                Entrant::Builtin(kind) if !runs.contains(kind) => {
+                    return Err(format!(
+                        "scenario `{}` does not run the built-in controller `{}` (it runs {})",
+                        self.base.name,
+                        kind.name(),
+                        runs.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
+                    ));
+                }
+                Entrant::User(label) => check_label(label)?,
+                Entrant::Builtin(_) => {}
+            }
+        }
+        Ok(Self { lineup, ..self })
+    }
+
+    /// The controllers each run simulates, in order (the scenario's
+    /// built-in ones unless [`Self::with_lineup`] set others).
+    pub fn lineup(&self) -> &[Entrant] {
+        &self.lineup
     }
 
     /// The base scenario with `values` written at their paths, read back
@@ -461,7 +588,7 @@ pub struct Plan {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerRecord {
     /// Which controller.
-    pub kind: ControllerKind,
+    pub controller: Entrant,
     /// How the run ended.
     pub end: EndReason,
     /// How it ended early, as the one-line JSON of [`crate::ending::EndDetail`]
@@ -482,8 +609,8 @@ pub struct RunRecord {
     pub run: u64,
     /// The drawn values in draw order.
     pub values: Vec<f64>,
-    /// The controllers in the order of [`ControllerKind::of`] the scenario
-    /// (the ADRC and the SMC first).
+    /// The controllers in the order of the campaign's
+    /// [`Campaign::lineup`] (by default the ADRC and the SMC first).
     pub controllers: Vec<ControllerRecord>,
 }
 
@@ -517,6 +644,9 @@ pub enum CampaignError {
     /// A count above its limit ([`MAX_RUNS`], [`MAX_JOBS_PER_CORE`]).
     #[error("{0}")]
     Limit(String),
+    /// The factories given do not match the lineup's user controllers.
+    #[error("{0}")]
+    Lineup(String),
     /// The thread pool could not be built.
     #[error("cannot start {jobs} worker threads: {message}")]
     Threads {
@@ -547,9 +677,11 @@ pub fn trace_folder(run: u64) -> String {
     format!("run-{run}")
 }
 
-/// Simulate the scenario's controllers on one draw. `None` when interrupted.
+/// Simulate the campaign's lineup on one draw; the i-th user controller
+/// of the lineup is built by `factories[i]`. `None` when interrupted.
 fn simulate(
     campaign: &Campaign,
+    factories: &[&dyn ControllerFactory],
     draw: &Draw,
     trace_dir: Option<&Path>,
     interrupt: &AtomicBool,
@@ -557,32 +689,45 @@ fn simulate(
     let scenario = &draw.scenario;
     let sim = &scenario.simulation;
     let stride = campaign.envelope_stride();
-    let kinds = ControllerKind::of(scenario);
-    let mut controllers = Vec::with_capacity(kinds.len());
+    let mut controllers = Vec::with_capacity(campaign.lineup.len());
     let mut samples = 0;
     if let Some(dir) = trace_dir {
         std::fs::create_dir_all(dir)?;
         std::fs::write(dir.join("scenario.toml"), scenario.to_toml())?;
     }
-    for &kind in kinds {
-        let mut metrics = MetricsRecorder::for_run(scenario, kind);
+    let mut users = factories.iter();
+    for entrant in &campaign.lineup {
+        let mut metrics = match entrant {
+            Entrant::Builtin(kind) => MetricsRecorder::for_run(scenario, *kind),
+            Entrant::User(_) => MetricsRecorder::for_scenario(scenario),
+        };
         let mut ratio = RatioRecorder {
             stride,
             values: Vec::with_capacity((sim.last_sample() / stride + 1) as usize),
         };
-        let outcome = match trace_dir {
-            Some(dir) => {
-                let path = dir.join(format!("{}.csv", kind.name()));
-                let mut csv = CsvRecorder::for_scenario(&path, scenario)?;
-                crate::run(
-                    scenario,
-                    kind,
-                    &mut [&mut metrics, &mut ratio, &mut csv],
-                    interrupt,
-                )?
-            }
-            None => crate::run(scenario, kind, &mut [&mut metrics, &mut ratio], interrupt)?,
+        let mut csv = match trace_dir {
+            Some(dir) => Some(CsvRecorder::for_scenario(
+                &dir.join(format!("{}.csv", entrant.name())),
+                scenario,
+            )?),
+            None => None,
         };
+        let mut recorders: Vec<&mut dyn Recorder> = vec![&mut metrics, &mut ratio];
+        if let Some(csv) = csv.as_mut() {
+            recorders.push(csv);
+        }
+        let outcome = match entrant {
+            Entrant::Builtin(kind) => crate::run(scenario, *kind, &mut recorders, interrupt)?.outcome,
+            Entrant::User(label) => {
+                let factory = users.next().ok_or_else(|| {
+                    RunError::WrongController(format!("no factory for controller `{label}`"))
+                })?;
+                let controller = factory.build(draw)?;
+                ScenarioSimulation::new(scenario, LoopController::Custom(controller))
+                    .run(&mut recorders, interrupt)?
+            }
+        };
+        drop(recorders);
         if outcome.end == EndReason::Interrupted {
             if let Some(dir) = trace_dir {
                 // A dropped run leaves no partial traces behind.
@@ -592,7 +737,7 @@ fn simulate(
         }
         samples += outcome.samples;
         controllers.push(ControllerRecord {
-            kind,
+            controller: entrant.clone(),
             end: outcome.end,
             detail: crate::ending::EndDetail::of(&outcome)
                 .map_or_else(String::new, |d| d.to_json()),
@@ -616,12 +761,26 @@ fn simulate(
     )))
 }
 
-/// Run the shard of the campaign (see the module doc). `trace_root` is the
-/// folder that receives the kept per-step traces (`run-<i>/adrc.csv`,
-/// `smc.csv` and the drawn `scenario.toml`); `progress` is called once per
-/// completed run, from the worker threads.
+/// Run the shard of the campaign's built-in lineup (see the module doc):
+/// [`execute_with`] without user controllers.
 pub fn execute(
     campaign: &Campaign,
+    plan: &Plan,
+    trace_root: Option<&Path>,
+    interrupt: &AtomicBool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Outcome, CampaignError> {
+    execute_with(campaign, &[], plan, trace_root, interrupt, progress)
+}
+
+/// Run the shard of the campaign (see the module doc), the i-th user
+/// controller of its lineup built per run by `factories[i]`. `trace_root`
+/// is the folder that receives the kept per-step traces (`run-<i>/`, one
+/// `<controller>.csv` each and the drawn `scenario.toml`); `progress` is
+/// called once per completed run, from the worker threads.
+pub fn execute_with(
+    campaign: &Campaign,
+    factories: &[&dyn ControllerFactory],
     plan: &Plan,
     trace_root: Option<&Path>,
     interrupt: &AtomicBool,
@@ -631,6 +790,17 @@ pub fn execute(
         .map_err(|e| format!("runs {}: {e}", plan.runs))
         .and_then(|()| check_jobs(plan.jobs).map_err(|e| format!("jobs {}: {e}", plan.jobs)))
         .map_err(CampaignError::Limit)?;
+    let users = campaign
+        .lineup
+        .iter()
+        .filter(|e| matches!(e, Entrant::User(_)))
+        .count();
+    if users != factories.len() {
+        return Err(CampaignError::Lineup(format!(
+            "the lineup has {users} user controller(s) but {} factories were given",
+            factories.len()
+        )));
+    }
     let indices = plan.shard.runs(plan.runs);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(plan.jobs)
@@ -660,7 +830,7 @@ pub fn execute(
                 let dir = trace_root
                     .filter(|_| run < plan.keep_traces)
                     .map(|root| root.join(trace_folder(run)));
-                let done = simulate(campaign, &draw, dir.as_deref(), interrupt)
+                let done = simulate(campaign, factories, &draw, dir.as_deref(), interrupt)
                     .map_err(|source| CampaignError::Run { run, source })?;
                 if done.is_some() {
                     progress();

@@ -22,7 +22,7 @@ use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignId, PATH_METRICS, Plan, RunRecord, Shard, Summary, TRACES_DIR,
 };
 use auvtrack_sim::output::{CampaignOutputs, CampaignRun, FigureReport, LastPage, Status};
-use auvtrack_sim::{ControllerKind, EndReason, Metrics, Scenario};
+use auvtrack_sim::{EndReason, Metrics, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::cli::{McAction, McArgs, OutputFlags};
@@ -273,10 +273,12 @@ fn figures(
             guide: *guide,
         })
         .collect();
-    let series: Vec<auvtrack_plot::CampaignSeries<'_>> = ControllerKind::BOTH
+    let series: Vec<auvtrack_plot::CampaignSeries<'_>> = campaign
+        .lineup()
         .iter()
         .enumerate()
-        .map(|(c, kind)| {
+        .filter(|(_, entrant)| !entrant.is_path_follower())
+        .map(|(c, entrant)| {
             let finished: Vec<_> = records
                 .iter()
                 .map(|r| &r.controllers[c])
@@ -293,7 +295,7 @@ fn figures(
             let points = envelope
                 .controllers
                 .iter()
-                .find(|(k, _)| k == kind)
+                .find(|(k, _)| k == entrant)
                 .map_or(&[][..], |(_, p)| p.as_slice());
             let envelope = envelope
                 .t
@@ -309,7 +311,7 @@ fn figures(
                 })
                 .collect();
             auvtrack_plot::CampaignSeries {
-                label: kind.label(),
+                label: entrant.label(),
                 metrics,
                 ended_early: records.len() - finished.len(),
                 envelope,
@@ -419,27 +421,27 @@ fn print_summary(
         }
         println!("{line}");
     }
-    let wins: Vec<String> = key
-        .iter()
-        .filter_map(|(name, _)| {
-            summary
-                .paired
-                .adrc_win_rate
-                .get(name)
-                .filter(|w| w.is_finite())
-                .map(|w| format!("{name} {:.0} %", 100.0 * w))
-        })
-        .collect();
-    let p = &summary.paired;
-    println!(
-        "ADRC better than SMC on the same draw ({} runs compared: {} both finished, {} only ADRC, {} only SMC; a run a controller did not finish is lost by it, {} neither finished not counted): {}",
-        p.compared,
-        p.both_finished,
-        p.only_adrc_finished,
-        p.only_smc_finished,
-        p.neither_finished,
-        wins.join(", ")
-    );
+    if let Some(p) = &summary.paired {
+        let wins: Vec<String> = key
+            .iter()
+            .filter_map(|(name, _)| {
+                p.win_rate
+                    .get(name)
+                    .filter(|w| w.is_finite())
+                    .map(|w| format!("{name} {:.0} %", 100.0 * w))
+            })
+            .collect();
+        let (a, b) = (p.first.to_uppercase(), p.second.to_uppercase());
+        println!(
+            "{a} better than {b} on the same draw ({} runs compared: {} both finished, {} only {a}, {} only {b}; a run a controller did not finish is lost by it, {} neither finished not counted): {}",
+            p.compared,
+            p.both_finished,
+            p.only_first_finished,
+            p.only_second_finished,
+            p.neither_finished,
+            wins.join(", ")
+        );
+    }
     for pair in &summary.path_following {
         let wins: Vec<String> = PATH_METRICS
             .iter()

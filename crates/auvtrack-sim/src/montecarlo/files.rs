@@ -19,10 +19,12 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use super::stats::{end_name, metric_columns};
-use super::{Campaign, CampaignId, ControllerRecord, RunRecord, Shard, Summary, trace_folder};
+use super::{
+    Campaign, CampaignId, ControllerRecord, Entrant, RunRecord, Shard, Summary, trace_folder,
+};
 use crate::folder::{MANIFEST, RecordedManifest, sha256_hex};
 use crate::metrics::MetricValue;
-use crate::runner::{ControllerKind, EndReason};
+use crate::runner::EndReason;
 use crate::scenario::Scenario;
 
 use super::stats::Envelope;
@@ -74,7 +76,7 @@ fn write_runs(path: &Path, keys: &[String], records: &[RunRecord]) -> io::Result
     w.write_record(&header)?;
     for r in records {
         for c in &r.controllers {
-            let mut row = vec![r.run.to_string(), c.kind.name().to_string()];
+            let mut row = vec![r.run.to_string(), c.controller.name().to_string()];
             row.extend(r.values.iter().map(|v| number(*v)));
             row.extend(c.metrics.iter().map(metric_text));
             row.push(end_name(c.end));
@@ -93,7 +95,7 @@ fn write_ratio_traces(path: &Path, times: &[f64], records: &[RunRecord]) -> io::
     w.write_record(&header)?;
     for r in records {
         for c in &r.controllers {
-            let mut row = vec![r.run.to_string(), c.kind.name().to_string()];
+            let mut row = vec![r.run.to_string(), c.controller.name().to_string()];
             row.extend(
                 (0..times.len()).map(|j| c.ratio.get(j).map_or_else(String::new, |v| number(*v))),
             );
@@ -106,9 +108,9 @@ fn write_ratio_traces(path: &Path, times: &[f64], records: &[RunRecord]) -> io::
 fn write_envelope(path: &Path, envelope: &Envelope) -> io::Result<()> {
     let mut w = csv_writer(path)?;
     let mut header = vec!["t".to_string()];
-    for (kind, _) in &envelope.controllers {
+    for (entrant, _) in &envelope.controllers {
         for q in ["n", "p5", "median", "p95"] {
-            header.push(format!("{}_{q}", kind.name()));
+            header.push(format!("{}_{q}", entrant.name()));
         }
     }
     w.write_record(&header)?;
@@ -140,7 +142,7 @@ pub fn write_results(
     let times = campaign.envelope_times();
     write_runs(&dir.join(RUNS_CSV), &campaign.keys(), records)?;
     write_ratio_traces(&dir.join(RATIO_TRACES_CSV), &times, records)?;
-    let envelope = Envelope::compute(times, records);
+    let envelope = Envelope::compute(times, campaign.lineup(), records);
     write_envelope(&dir.join(ENVELOPE_CSV), &envelope)?;
     let summary = Summary::compute(campaign, id, records);
     let mut f = BufWriter::new(fs::File::create(dir.join(SUMMARY_JSON))?);
@@ -204,11 +206,8 @@ fn parse_run(path: &Path, line: u64, text: &str) -> Result<u64, MergeError> {
         .map_err(|_| MergeError::at(path, format!("line {line}: `{text}` is not a run index")))
 }
 
-fn parse_kind(path: &Path, line: u64, text: &str) -> Result<ControllerKind, MergeError> {
-    ControllerKind::ALL
-        .into_iter()
-        .find(|k| k.name() == text)
-        .ok_or_else(|| MergeError::at(path, format!("line {line}: unknown controller `{text}`")))
+fn parse_entrant(path: &Path, line: u64, text: &str) -> Result<Entrant, MergeError> {
+    Entrant::parse(text).map_err(|e| MergeError::at(path, format!("line {line}: {e}")))
 }
 
 /// A CSV file's header and its rows with their line numbers.
@@ -279,7 +278,7 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
     for (line, row) in rows {
         let field = |i: usize| row.get(i).unwrap_or("");
         let run = parse_run(&path, line, field(0))?;
-        let kind = parse_kind(&path, line, field(1))?;
+        let controller = parse_entrant(&path, line, field(1))?;
         let values = (0..keys.len())
             .map(|i| parse_f64(&path, line, field(2 + i)))
             .collect::<Result<Vec<_>, _>>()?;
@@ -332,7 +331,7 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
             }
         }
         let record = ControllerRecord {
-            kind,
+            controller,
             end,
             detail: field(tail + 2).to_string(),
             end_time: parse_f64(&path, line, field(tail + 1))?,
@@ -348,47 +347,54 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
             }),
         }
     }
-    let first: Vec<ControllerKind> = records
-        .first()
-        .map(|r| r.controllers.iter().map(|c| c.kind).collect())
-        .unwrap_or_default();
+    let first = records.first().map(lineup_of).unwrap_or_default();
     for r in &records {
-        let kinds: Vec<ControllerKind> = r.controllers.iter().map(|c| c.kind).collect();
-        if !kinds.starts_with(&ControllerKind::BOTH) || kinds != first {
+        if lineup_of(r) != first {
             return Err(MergeError::at(
                 &path,
                 format!(
-                    "run {} does not have one row per controller (adrc, smc, and alos if the scenario runs it)",
-                    r.run
+                    "run {} does not have one row per controller of the campaign ({})",
+                    r.run,
+                    first.iter().map(Entrant::name).collect::<Vec<_>>().join(", ")
                 ),
             ));
         }
     }
     let path = dir.join(RATIO_TRACES_CSV);
     let (_, rows) = csv_rows(&path)?;
-    let mut traces: BTreeMap<(u64, &'static str), Vec<f64>> = BTreeMap::new();
+    let mut traces: BTreeMap<(u64, String), Vec<f64>> = BTreeMap::new();
     for (line, row) in rows {
         let run = parse_run(&path, line, row.get(0).unwrap_or(""))?;
-        let kind = parse_kind(&path, line, row.get(1).unwrap_or(""))?;
+        let controller = parse_entrant(&path, line, row.get(1).unwrap_or(""))?;
         let values = row
             .iter()
             .skip(2)
             .take_while(|f| !f.is_empty())
             .map(|f| parse_f64(&path, line, f))
             .collect::<Result<Vec<_>, _>>()?;
-        traces.insert((run, kind.name()), values);
+        traces.insert((run, controller.name().to_string()), values);
     }
     for r in &mut records {
         for c in &mut r.controllers {
-            c.ratio = traces.remove(&(r.run, c.kind.name())).ok_or_else(|| {
+            let key = (r.run, c.controller.name().to_string());
+            c.ratio = traces.remove(&key).ok_or_else(|| {
                 MergeError::at(
                     &path,
-                    format!("no |e|/kb trace of run {} ({})", r.run, c.kind.name()),
+                    format!("no |e|/kb trace of run {} ({})", r.run, key.1),
                 )
             })?;
         }
     }
     Ok(records)
+}
+
+/// The controllers of a run, in order.
+fn lineup_of(record: &RunRecord) -> Vec<Entrant> {
+    record
+        .controllers
+        .iter()
+        .map(|c| c.controller.clone())
+        .collect()
 }
 
 /// A human list of run indices, shortened.
@@ -465,7 +471,19 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
                 ),
             ));
         }
-        for r in read_records(dir, &campaign.keys())? {
+        let shard_records = read_records(dir, &campaign.keys())?;
+        if let (Some(r), Some(r0)) = (shard_records.first(), records.first()) {
+            if lineup_of(r) != lineup_of(r0) {
+                return Err(MergeError::at(
+                    dir,
+                    format!(
+                        "runs other controllers than {}: only shards of one campaign merge",
+                        first_dir.display()
+                    ),
+                ));
+            }
+        }
+        for r in shard_records {
             if r.run >= id0.runs {
                 return Err(MergeError::at(
                     dir,
@@ -522,6 +540,12 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
     }
     records.sort_by_key(|r| r.run);
     traces.sort();
+    let campaign = match records.first() {
+        Some(r) => campaign
+            .with_lineup(lineup_of(r))
+            .map_err(|e| MergeError::at(first_dir, e))?,
+        None => campaign,
+    };
     Ok(Merged {
         scenario_toml,
         scenario,

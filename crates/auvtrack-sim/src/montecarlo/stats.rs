@@ -29,9 +29,9 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 use serde::ser::SerializeMap;
 
-use super::{Campaign, CampaignId, RunRecord};
+use super::{Campaign, CampaignId, Entrant, RunRecord};
 use crate::metrics::{MetricValue, Metrics};
-use crate::runner::{ControllerKind, EndReason};
+use crate::runner::EndReason;
 
 /// The rules above in one line, written into `summary.json`.
 const RULES: &str = "metric statistics over the finished runs' finite values; sd with n − 1; \
@@ -162,28 +162,54 @@ pub struct ControllerSummary {
     pub metrics: Ordered<Stats>,
 }
 
-/// The paired comparison of the first two controllers (ADRC vs SMC).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// The paired comparison of the first two controllers of the lineup (by
+/// default the ADRC vs the SMC). Written with the controllers' names in
+/// its keys: `only_<first>_finished`, `only_<second>_finished`,
+/// `<first>_win_rate`, `<first>_win_rate_both_finished`.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PairedSummary {
+    /// The first controller's name (`adrc`).
+    pub first: String,
+    /// The second controller's name (`smc`).
+    pub second: String,
     /// Runs.
     pub runs: usize,
     /// Runs both controllers finished.
     pub both_finished: usize,
-    /// Runs only the ADRC finished (won by the ADRC on every metric).
-    pub only_adrc_finished: usize,
-    /// Runs only the SMC finished (lost by the ADRC on every metric).
-    pub only_smc_finished: usize,
+    /// Runs only the first finished (won by it on every metric).
+    pub only_first_finished: usize,
+    /// Runs only the second finished (lost by the first on every metric).
+    pub only_second_finished: usize,
     /// Runs neither controller finished (not compared).
     pub neither_finished: usize,
-    /// Runs compared by `adrc_win_rate`: at least one controller finished.
+    /// Runs compared by `win_rate`: at least one controller finished.
     pub compared: usize,
-    /// Per metric, the share of the compared runs the ADRC wins: the
+    /// Per metric, the share of the compared runs the first wins: the
     /// smaller value when both finished (ties count 1/2), else the one
     /// that finished.
-    pub adrc_win_rate: Ordered<f64>,
-    /// Per metric, the share of the runs both finished where the ADRC's
+    pub win_rate: Ordered<f64>,
+    /// Per metric, the share of the runs both finished where the first's
     /// value is the smaller (ties count 1/2).
-    pub adrc_win_rate_both_finished: Ordered<f64>,
+    pub win_rate_both_finished: Ordered<f64>,
+}
+
+impl Serialize for PairedSummary {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let (a, b) = (&self.first, &self.second);
+        let mut map = ser.serialize_map(Some(8))?;
+        map.serialize_entry("runs", &self.runs)?;
+        map.serialize_entry("both_finished", &self.both_finished)?;
+        map.serialize_entry(&format!("only_{a}_finished"), &self.only_first_finished)?;
+        map.serialize_entry(&format!("only_{b}_finished"), &self.only_second_finished)?;
+        map.serialize_entry("neither_finished", &self.neither_finished)?;
+        map.serialize_entry("compared", &self.compared)?;
+        map.serialize_entry(&format!("{a}_win_rate"), &self.win_rate)?;
+        map.serialize_entry(
+            &format!("{a}_win_rate_both_finished"),
+            &self.win_rate_both_finished,
+        )?;
+        map.end()
+    }
 }
 
 /// The ADRC's score on one run: 1 won, ½ tie, 0 lost; `None` when neither
@@ -254,10 +280,12 @@ pub struct Summary {
     pub rules: &'static str,
     /// The drawn values, per parameter in draw order.
     pub parameters: Vec<ParameterSummary>,
-    /// Per controller (`adrc`, `smc`).
+    /// Per controller (`adrc`, `smc`, or the campaign's lineup).
     pub controllers: Ordered<ControllerSummary>,
-    /// ADRC vs SMC on the same draws.
-    pub paired: PairedSummary,
+    /// The first two controllers on the same draws (ADRC vs SMC by
+    /// default; not written for a campaign of one controller).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paired: Option<PairedSummary>,
     /// The path follower (ALOS) against each trajectory tracker on the same
     /// draws, on the path metrics (empty, and then not written, for a
     /// campaign without `[controller.alos]`).
@@ -316,11 +344,11 @@ impl Summary {
                 drawn: Stats::of(records.iter().map(|r| r.values[i])),
             })
             .collect();
-        let kinds = ControllerKind::of(campaign.base());
-        let controllers = kinds
+        let lineup = campaign.lineup();
+        let controllers = lineup
             .iter()
             .enumerate()
-            .map(|(c, kind)| {
+            .map(|(c, entrant)| {
                 let parts: Vec<_> = records.iter().map(|r| &r.controllers[c]).collect();
                 let finished: Vec<_> = parts
                     .iter()
@@ -356,7 +384,7 @@ impl Summary {
                     barrier_violation_rate: violated as f64 / parts.len() as f64,
                     metrics: Ordered(metrics),
                 };
-                (kind.name().to_string(), summary)
+                (entrant.name().to_string(), summary)
             })
             .collect();
         let compared: Vec<(usize, String)> = columns
@@ -374,20 +402,36 @@ impl Summary {
                 })
                 .count()
         };
-        let neither = count(false, false);
+        let paired = (lineup.len() >= 2).then(|| {
+            let neither = count(false, false);
+            PairedSummary {
+                first: lineup[0].name().to_string(),
+                second: lineup[1].name().to_string(),
+                runs: records.len(),
+                both_finished: count(true, true),
+                only_first_finished: count(true, false),
+                only_second_finished: count(false, true),
+                neither_finished: neither,
+                compared: records.len() - neither,
+                win_rate: win_rates(records, &compared, false),
+                win_rate_both_finished: win_rates(records, &compared, true),
+            }
+        });
         let path_metrics: Vec<(usize, String)> = columns
             .iter()
             .enumerate()
             .filter(|(_, (name, _))| PATH_METRICS.contains(name))
             .map(|(m, (name, _))| (m, (*name).to_string()))
             .collect();
-        let follower = kinds.iter().position(|k| *k == ControllerKind::Alos);
+        let follower = lineup.iter().position(Entrant::is_path_follower);
         let path_following = follower
             .map(|f| {
-                [0, 1]
+                (0..lineup.len())
+                    .filter(|&t| t != f)
+                    .take(2)
                     .map(|t| PathPair {
-                        follower: kinds[f].name().to_string(),
-                        tracker: kinds[t].name().to_string(),
+                        follower: lineup[f].name().to_string(),
+                        tracker: lineup[t].name().to_string(),
                         both_finished: records
                             .iter()
                             .filter(|r| {
@@ -404,7 +448,7 @@ impl Summary {
                             (f, t),
                         ),
                     })
-                    .to_vec()
+                    .collect()
             })
             .unwrap_or_default();
         Self {
@@ -416,16 +460,7 @@ impl Summary {
             rules: RULES,
             parameters,
             controllers: Ordered(controllers),
-            paired: PairedSummary {
-                runs: records.len(),
-                both_finished: count(true, true),
-                only_adrc_finished: count(true, false),
-                only_smc_finished: count(false, true),
-                neither_finished: neither,
-                compared: records.len() - neither,
-                adrc_win_rate: win_rates(records, &compared, false),
-                adrc_win_rate_both_finished: win_rates(records, &compared, true),
-            },
+            paired,
             path_following,
         }
     }
@@ -449,17 +484,20 @@ pub struct EnvelopePoint {
 pub struct Envelope {
     /// The times \[s\].
     pub t: Vec<f64>,
-    /// Per controller (order of [`ControllerKind::BOTH`]), one point per time.
-    pub controllers: Vec<(ControllerKind, Vec<EnvelopePoint>)>,
+    /// Per trajectory tracker of the lineup (not the path follower), one
+    /// point per time.
+    pub controllers: Vec<(Entrant, Vec<EnvelopePoint>)>,
 }
 
 impl Envelope {
-    /// The envelope of `records` at `times` (the campaign's envelope times).
-    pub fn compute(times: Vec<f64>, records: &[RunRecord]) -> Self {
-        let controllers = ControllerKind::BOTH
+    /// The envelope of `records` of a campaign with `lineup` at `times`
+    /// (the campaign's envelope times).
+    pub fn compute(times: Vec<f64>, lineup: &[Entrant], records: &[RunRecord]) -> Self {
+        let controllers = lineup
             .iter()
             .enumerate()
-            .map(|(c, kind)| {
+            .filter(|(_, entrant)| !entrant.is_path_follower())
+            .map(|(c, entrant)| {
                 let points = (0..times.len())
                     .map(|j| {
                         let mut values: Vec<f64> = records
@@ -476,7 +514,7 @@ impl Envelope {
                         }
                     })
                     .collect();
-                (*kind, points)
+                (entrant.clone(), points)
             })
             .collect();
         Self {
@@ -520,7 +558,7 @@ mod tests {
             let mut metrics = vec![MetricValue::Number(0.0); metric_columns().len()];
             metrics[0] = MetricValue::Number(value.unwrap_or(1e-12));
             super::super::ControllerRecord {
-                kind: ControllerKind::Adrc,
+                controller: Entrant::Builtin(crate::ControllerKind::Adrc),
                 end: if value.is_some() {
                     EndReason::Finished
                 } else {
