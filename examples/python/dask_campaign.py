@@ -1,9 +1,13 @@
-"""A Monte Carlo campaign as shards on a dask.distributed cluster, merged
-exactly as `auvtrack mc merge` does.
+"""A Monte Carlo campaign of your own controller as shards on a
+dask.distributed cluster, merged exactly as `auvtrack mc merge` does.
 
     pip install ./python "dask[distributed]"
     python examples/python/dask_campaign.py [scenario] [runs] [shards]
     # e.g. python examples/python/dask_campaign.py paper-mc 200 8
+
+The controller is a factory `factory(draw) -> controller` (here
+`adrc_factory`, the built-in ADRC as a Python controller: put your own
+law there), run beside the built-in ADRC on every draw (`compare=["adrc"]`).
 
 Shard k of m runs the campaign indices i with i mod m = k - 1 (each run
 draws from the seed's stream at its own index, so a shard's runs are the
@@ -12,22 +16,31 @@ the same summary, byte for byte. Here the cluster is a `LocalCluster` (one
 single-threaded worker process per core); on a real cluster pass its
 scheduler address instead (`campaign(..., address="tcp://host:8786")`):
 the code is the same. Scenarios and results pickle, so they travel to the
-workers and back; each worker needs the `auvtrack` package installed.
+workers and back (dask pickles the factory with cloudpickle, so it may
+even be a lambda); each worker needs the `auvtrack` package installed.
 """
 
 from __future__ import annotations
 
 import sys
 import time
-from typing import Optional
+from typing import Any, Callable, Optional, Sequence
 
 import auvtrack as at
 
 
+def adrc_factory(draw: at.Scenario) -> at.BuiltinController:
+    """A fresh controller for one run, built from its draw (`draw.seed`,
+    `draw.run` say which): replace it with your own controller."""
+    return at.BuiltinController("adrc", draw)
+
+
 def campaign(scenario, runs: int, seed: int, shards: int, address: Optional[str] = None,
-             workers: Optional[int] = None) -> at.McResult:
+             workers: Optional[int] = None, controller: Optional[Callable[[at.Scenario], Any]] = None,
+             compare: Optional[Sequence[str]] = None) -> at.McResult:
     """Run `runs` draws of `scenario` (a Scenario, built-in name or path)
-    with `seed`, as `shards` dask tasks, and merge them."""
+    with `seed`, as `shards` dask tasks, and merge them; `controller` and
+    `compare` as in `at.mc`."""
     from dask.distributed import Client, LocalCluster
 
     sc = scenario if isinstance(scenario, at.Scenario) else at.Scenario.builtin(scenario) \
@@ -39,9 +52,10 @@ def campaign(scenario, runs: int, seed: int, shards: int, address: Optional[str]
         address = cluster
     try:
         with Client(address) as client:
-            # at.mc pickles by reference (auvtrack._core.mc): the workers import it.
+            # at.mc pickles by reference (auvtrack.mc): the workers import it.
             futures = [
-                client.submit(at.mc, sc, runs=runs, seed=seed, jobs=1, shard=(k, shards), pure=False)
+                client.submit(at.mc, sc, runs=runs, seed=seed, jobs=1, shard=(k, shards),
+                              controller=controller, compare=compare, pure=False)
                 for k in range(1, shards + 1)
             ]
             parts = client.gather(futures)
@@ -53,7 +67,8 @@ def campaign(scenario, runs: int, seed: int, shards: int, address: Optional[str]
 
 def main(scenario: str = "paper-mc", runs: str = "40", shards: str = "4") -> None:
     t0 = time.perf_counter()
-    merged = campaign(scenario, int(runs), seed=1, shards=int(shards))
+    merged = campaign(scenario, int(runs), seed=1, shards=int(shards), controller=adrc_factory,
+                      compare=["adrc"])
     wall = time.perf_counter() - t0
     s = merged.summary["controllers"]
     print(f"{scenario}: {merged.runs_completed} runs in {int(shards)} shards, {wall:.1f} s wall")

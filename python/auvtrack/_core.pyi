@@ -7,7 +7,7 @@ module with mypy's stubtest. Units are SI: m, rad, m/s, rad/s, N, N m, s.
 """
 
 import os
-from typing import Any, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, Union, final, overload
+from typing import Any, Callable, Dict, Iterable, List, Literal, Mapping, Optional, Protocol, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -29,6 +29,8 @@ __all__ = [
     "run",
     "mc",
     "merge_mc",
+    "tune",
+    "_join_shards",
     "_internal_error",
     "_TrackingEnv",
     "_TrackingVectorEnv",
@@ -182,6 +184,14 @@ class Scenario:
         ValueError
             For a negative seed or run.
         """
+    @property
+    def seed(self) -> Optional[int]:
+        """The campaign seed S of a scenario made by `draw(S, I)` (the
+        draw a campaign's controller factory receives); `None` otherwise."""
+    @property
+    def run(self) -> Optional[int]:
+        """The run index I of a scenario made by `draw(S, I)`; `None`
+        otherwise."""
     def __eq__(self, other: object, /) -> bool:
         """Whether the two resolved scenarios are equal."""
     def _state(self) -> Any:
@@ -616,9 +626,11 @@ def run(
     controller : {"adrc", "smc", "both"} or ControllerLike
         "adrc" (backstepping ADRC with the time-varying barrier), "smc"
         (backstepping sliding mode), "both" (the two side by side on the
-        identical plant and disturbance), or an object with
+        identical plant and disturbance), an object with
         `step(t, measured, reference) -> (tau_u, tau_q, tau_r)` [N, N m,
-        N m] (see `ControllerLike`; its result's `controller` is "python").
+        N m] (see `ControllerLike`), or a plain function of the same three
+        arguments (`ControllerFunction`, called as `step`); the result's
+        `controller` of either is "python".
     decimation : int, optional
         Keep one row every `decimation` control periods (plus the last);
         `None` takes the scenario's `simulation.decimation`.
@@ -640,7 +652,7 @@ def run(
 @overload
 def run(
     scenario: ScenarioLike,
-    controller: "ControllerLike",
+    controller: Union["ControllerLike", ControllerFunction],
     decimation: Optional[int] = None,
 ) -> RunResult: ...
 @overload
@@ -649,16 +661,29 @@ def run(
     controller: Literal["both"],
     decimation: Optional[int] = None,
 ) -> Dict[str, RunResult]: ...
+ControllerFunction = Callable[[float, npt.NDArray[np.float64], Reference], Sequence[float]]
+"""A controller as a plain function `f(t, measured, reference) -> (tau_u,
+tau_q, tau_r)`: the `step` method of `ControllerLike` without an object
+(no `observe`, no `telemetry`)."""
+
+ControllerFactory = Callable[..., Union["ControllerLike", ControllerFunction]]
+"""A campaign's controller: `factory(draw) -> controller`, called once per
+run with the drawn `Scenario` (`draw.seed`, `draw.run`), returning what
+`run(controller=...)` takes; `tune` calls `factory(draw, **params)`."""
+
 def mc(
     scenario: ScenarioLike,
     runs: int,
     seed: int,
     jobs: Optional[int] = None,
     shard: Optional[Union[Tuple[int, int], str]] = None,
+    controller: Optional[ControllerFactory] = None,
+    compare: Optional[Sequence[str]] = None,
+    label: Optional[str] = None,
 ) -> McResult:
-    """Run a Monte Carlo campaign: both controllers on each draw.
-
-    The rows of `auvtrack mc`'s `runs.csv`, whatever `jobs` and shards.
+    """Run a Monte Carlo campaign in this process (the engine of
+    `auvtrack.mc`, which adds worker processes for `jobs > 1` with a
+    controller factory: call that one).
 
     Parameters
     ----------
@@ -670,11 +695,18 @@ def mc(
     seed : int
         The campaign seed S (≥ 0).
     jobs : int, optional
-        Worker threads (`None`: one per core); the results do not depend
-        on it.
+        Worker threads (`None`: one per core) without a controller
+        factory; with one, only `None` or 1.
     shard : (int, int) or str, optional
         (k, m) or "k/m": only the run indices i with i mod m = k − 1;
         combine the shards with `merge_mc`.
+    controller : ControllerFactory, optional
+        Your controller, built per run by `factory(draw)`.
+    compare : list of str, optional
+        Built-in controllers run beside it on the same draws ("adrc",
+        "smc"; "alos" for a scenario with `[controller.alos]`).
+    label : str, optional
+        Your controller's name in the results ("python" by default).
 
     Returns
     -------
@@ -687,6 +719,66 @@ def mc(
     TypeError, ValueError
         For bad arguments.
     """
+
+def tune(
+    scenario: ScenarioLike,
+    factory: ControllerFactory,
+    params: Mapping[str, Union[Tuple[float, float], Tuple[float, float, Literal["log"]]]],
+    runs: int,
+    seed: int,
+    budget: int,
+    objective: Literal["robust-rmse", "mean-rmse"] = "robust-rmse",
+    effort_weight: float = 0.0,
+    saturation_weight: float = 0.0,
+    duration: Optional[float] = None,
+    label: Optional[str] = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """Tune the parameters of your own controller with `auvtrack tune`'s rules.
+
+    CMA-ES over the ranges of `params`, every candidate simulated on the
+    same draws (runs 0 … N − 1 of `seed`: common random numbers), the
+    objective J = failures + C/(1 + C), the best candidates re-evaluated on
+    fresh draws (seed + 2) and the chosen one validated against the start
+    on max(200, N) draws of seed + 1 — the CLI tuner's code
+    (`auvtrack_sim::tune::Tuner`), with the controller built per run by
+    `factory(draw, **params)`.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or os.PathLike
+        Its `[montecarlo]` table supplies the draws (without one, a
+        candidate is one nominal run).
+    factory : callable
+        `factory(draw, **params) -> controller`: the drawn `Scenario`
+        (`draw.seed`, `draw.run`) and the candidate's values by name.
+    params : dict of str to (lo, hi) or (lo, hi, "log")
+        The ranges searched; the search starts in their middle (the
+        geometric middle on a log scale).
+    runs, seed, budget : int
+        Draws per candidate N, tuning seed S, evaluations in all.
+    objective, effort_weight, saturation_weight, duration
+        As `auvtrack tune`'s `--objective`, `--effort-weight`,
+        `--saturation-weight`, `--duration`.
+    label : str, optional
+        The controller's name in `summary.json` ("python" by default).
+    out : str or os.PathLike, optional
+        Write the files of `auvtrack tune` there (`best.toml` is the
+        scenario: the values found are in `summary.json`'s `keys`).
+    force : bool
+        Replace an existing output folder of auvtrack.
+
+    Returns
+    -------
+    dict
+        `values` ({name: value} chosen), `start` ({name: value}),
+        `summary` (`summary.json`), `folder` (path written or None).
+    """
+
+def _join_shards(parts: List[McResult], whole: Tuple[int, int], jobs: int, wall_seconds: float) -> McResult:
+    """The shards of one campaign run by worker processes as the result
+    of shard `whole` (private: `auvtrack.mc` uses it)."""
 
 def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
     """Combine the shards of one campaign exactly as `auvtrack mc merge` does.

@@ -489,16 +489,37 @@ impl PyController {
         scenario: &auvtrack_sim::Scenario,
         obj: &Bound<'_, PyAny>,
     ) -> PyResult<(Self, ErrorSlot)> {
+        let error = ErrorSlot::default();
+        let controller = Self::sharing(py, scenario, obj, Arc::default(), Arc::clone(&error))?;
+        Ok((controller, error))
+    }
+
+    /// [`Self::new`] with the flag that ends the run and the slot for the
+    /// first exception given (a campaign shares one of each among its
+    /// runs, so that a failing controller stops the whole campaign).
+    pub fn sharing(
+        py: Python<'_>,
+        scenario: &auvtrack_sim::Scenario,
+        obj: &Bound<'_, PyAny>,
+        interrupt: Arc<AtomicBool>,
+        error: ErrorSlot,
+    ) -> PyResult<Self> {
         if scenario.is_open_loop() {
             return Err(PyValueError::new_err(format!(
                 "scenario `{}` is open loop (controller.kind = \"open_loop\"): it runs its schedule, not a controller of yours (as `auvtrack run` refuses --controller for it)",
                 scenario.name
             )));
         }
-        let step = method(obj, "step")?
-            .ok_or_else(|| PyTypeError::new_err("controller: the object has no step() method"))?;
-        let observe = method(obj, "observe")?;
-        let telemetry = method(obj, "telemetry")?;
+        // An object with step(); else a plain function, called as step().
+        let (step, observe, telemetry) = match method(obj, "step")? {
+            Some(step) => (step, method(obj, "observe")?, method(obj, "telemetry")?),
+            None if obj.is_callable() => (obj.clone().unbind(), None, None),
+            None => {
+                return Err(PyTypeError::new_err(
+                    "controller: the object has no step() method and is not a function f(t, measured, reference)",
+                ));
+            }
+        };
         let vehicle = scenario.vehicle.kind;
         let vehicle_columns: Vec<&str> = match vehicle {
             VehicleKind::Wl2 => Vec::new(),
@@ -524,20 +545,16 @@ impl PyController {
                 .map(|k| PyString::intern(py, k).unbind())
                 .collect(),
         };
-        let error = ErrorSlot::default();
-        Ok((
-            Self {
-                handles,
-                measured,
-                barrier: scenario.controller.barrier,
-                channels: vec![0.0; channel_names.len()],
-                channel_names,
-                steps: 0,
-                interrupt: Arc::default(),
-                error: Arc::clone(&error),
-            },
+        Ok(Self {
+            handles,
+            measured,
+            barrier: scenario.controller.barrier,
+            channels: vec![0.0; channel_names.len()],
+            channel_names,
+            steps: 0,
+            interrupt,
             error,
-        ))
+        })
     }
 }
 

@@ -54,10 +54,19 @@ where
     T: Send,
     F: FnOnce(&AtomicBool) -> T + Send,
 {
-    let interrupt = AtomicBool::new(false);
+    background_with(py, &AtomicBool::new(false), work)
+}
+
+/// [`background`] with the caller's `interrupt` flag (which the work may
+/// also set itself, e.g. a campaign whose controller failed).
+pub fn background_with<T, F>(py: Python<'_>, interrupt: &AtomicBool, work: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce(&AtomicBool) -> T + Send,
+{
     std::thread::scope(|scope| {
         let (tx, mut rx) = mpsc::channel();
-        let flag = &interrupt;
+        let flag = interrupt;
         let worker = scope.spawn(move || {
             let result = catch_unwind(AssertUnwindSafe(|| work(flag)));
             // The receiver outlives the worker (both are in this scope).

@@ -24,6 +24,7 @@ mod remus;
 mod run;
 mod scenario;
 mod simulation;
+mod tune;
 
 use pyo3::prelude::*;
 
@@ -66,6 +67,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;
     m.add_function(wrap_pyfunction!(mc::merge_mc, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::_join_shards, m)?)?;
+    m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     m.add_function(wrap_pyfunction!(_internal_error, m)?)?;
     Ok(())
 }

@@ -3,22 +3,24 @@
 //! statistics, files and the merge of shards are all its own).
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::montecarlo::{
-    self, Campaign, CampaignError, CampaignId, ControllerRecord, Envelope, Plan, RunRecord, Shard,
-    Summary,
+    self, Campaign, CampaignError, CampaignId, ControllerFactory, ControllerRecord, Draw, Entrant,
+    Envelope, Plan, RunRecord, Shard, Summary,
 };
-use auvtrack_sim::output::{CampaignPart, Manifest, Status, seal};
-use auvtrack_sim::{ControllerKind, Metrics, Scenario};
+use auvtrack_sim::output::{CampaignOutputs, CampaignRun, WriteError};
+use auvtrack_sim::{Metrics, RunError, Scenario};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
-use crate::guard::{ScenarioError, background};
-use crate::run::{end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py};
+use crate::controller::{ErrorSlot, PyController, take_error};
+use crate::guard::{ScenarioError, background, background_with};
+use crate::run::{PYTHON, end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py};
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The results of a campaign (or of one shard of it): per run and
@@ -55,69 +57,41 @@ impl McResult {
             .map_err(internal)
     }
 
-    /// Write the output folder of `auvtrack mc --no-plots`.
+    /// Write the output folder of `auvtrack mc --no-plots` (the CLI's
+    /// `CampaignOutputs`: the same files, README and manifest).
     fn write_folder(&self, target: &Path, force: bool) -> PyResult<PathBuf> {
         let merged = !self.merged_from.is_empty();
         let command = if merged { "mc merge" } else { "mc" };
         let owner = Owner::new(command, &self.campaign.base().name, &self.source);
+        let io = |e: WriteError| PyIOError::new_err(e.to_string());
         let out = OutputDir::prepare(target, owner, force)
             .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        let io_err = |e: std::io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
-        out.write("scenario.toml", &self.resolved).map_err(io_err)?;
-        let (summary, _) =
-            montecarlo::write_results(&out.file(""), &self.campaign, &self.id, &self.records)
-                .map_err(io_err)?;
-        let diverged = summary
-            .controllers
-            .0
-            .iter()
-            .map(|(name, c)| (name.clone(), c.diverged))
-            .collect();
-        let files = [
-            "scenario.toml",
-            montecarlo::RUNS_CSV,
-            montecarlo::RATIO_TRACES_CSV,
-            montecarlo::ENVELOPE_CSV,
-            montecarlo::SUMMARY_JSON,
-        ]
-        .map(String::from)
-        .to_vec();
+        let mut outputs =
+            CampaignOutputs::start(out, command, &self.source, &self.resolved).map_err(io)?;
+        let (summary, _) = outputs
+            .results(&self.campaign, &self.id, &self.records)
+            .map_err(io)?;
         let wall = self.wall_seconds.max(1e-9);
-        let mut manifest = Manifest::new(
-            command,
-            self.campaign.base(),
-            &self.source,
-            self.id.scenario_sha256.clone(),
-        );
-        manifest.campaign = Some(CampaignPart {
-            campaign: self.id.clone(),
+        let rate = |n: f64| if merged { 0.0 } else { n / wall };
+        let run = CampaignRun {
             runs_planned: self.planned,
-            runs_completed: self.records.len(),
-            diverged,
             jobs: self.jobs,
             wall_seconds: self.wall_seconds,
-            runs_per_second: if merged {
-                0.0
-            } else {
-                self.records.len() as f64 / wall
-            },
-            steps_per_second: if merged {
-                0.0
-            } else {
-                self.samples as f64 / wall
-            },
+            runs_per_second: rate(self.records.len() as f64),
+            steps_per_second: rate(self.samples as f64),
             merged_from: self.merged_from.clone(),
-        });
-        manifest.status = Status::of(
-            self.records
-                .iter()
-                .flat_map(|r| r.controllers.iter().map(|c| c.end)),
-            self.interrupted(),
-        );
-        manifest.files = files;
-        seal(out, manifest)
+        };
+        outputs
+            .finish(
+                &self.campaign,
+                &self.id,
+                &self.records,
+                &summary,
+                run,
+                self.interrupted(),
+            )
             .map(|sealed| sealed.target)
-            .map_err(|e| PyIOError::new_err(e.to_string()))
+            .map_err(io)
     }
 
     fn interrupted(&self) -> bool {
@@ -170,26 +144,143 @@ fn count_arg(name: &str, arg: &Bound<'_, PyAny>, min: u64) -> PyResult<u64> {
         .ok_or_else(|| PyValueError::new_err(format!("{name} = {v}: needs a whole number ≥ {min}")))
 }
 
+/// A Python controller factory as a campaign's [`ControllerFactory`]:
+/// `factory(draw, **params)` per run, the drawn `Scenario` carrying its
+/// `seed` and `run`; its controller runs as `auvtrack.run` runs one. The
+/// runs share one stop flag and one slot for the first exception, so a
+/// factory or controller that raises ends the campaign with it.
+pub struct PyFactory {
+    factory: Py<PyAny>,
+    params: Option<Py<PyDict>>,
+    source: String,
+    seed: u64,
+    stop: Arc<AtomicBool>,
+    error: ErrorSlot,
+}
+
+impl PyFactory {
+    /// The factory `factory` of a campaign of `source` seeded `seed`,
+    /// called with the keyword arguments `params` (a tuning candidate).
+    pub fn new(factory: Py<PyAny>, params: Option<Py<PyDict>>, source: &str, seed: u64) -> Self {
+        Self {
+            factory,
+            params,
+            source: source.to_string(),
+            seed,
+            stop: Arc::default(),
+            error: ErrorSlot::default(),
+        }
+    }
+
+    /// The flag a failing controller sets (hand it to the campaign as its
+    /// interrupt).
+    pub fn stop(&self) -> &AtomicBool {
+        &self.stop
+    }
+
+    /// The first exception raised by the factory or a controller it built.
+    pub fn take_error(&self) -> Option<PyErr> {
+        take_error(&self.error)
+    }
+
+    fn call(&self, py: Python<'_>, draw: &Draw) -> PyResult<PyController> {
+        let scenario = PyScenario {
+            inner: draw.scenario.clone(),
+            source: self.source.clone(),
+            drawn: Some((self.seed, draw.run)),
+        };
+        let params = self.params.as_ref().map(|p| p.bind(py));
+        let obj = self.factory.bind(py).call((scenario,), params)?;
+        PyController::sharing(
+            py,
+            &draw.scenario,
+            &obj,
+            Arc::clone(&self.stop),
+            Arc::clone(&self.error),
+        )
+    }
+}
+
+impl ControllerFactory for PyFactory {
+    fn build(&self, draw: &Draw) -> Result<Box<dyn auvtrack_core::Controller + Send>, RunError> {
+        Python::attach(|py| match self.call(py, draw) {
+            Ok(c) => Ok(Box::new(c) as Box<dyn auvtrack_core::Controller + Send>),
+            Err(e) => {
+                let note = format!("in the controller factory, building run {}", draw.run);
+                let value = e.value(py);
+                if value.hasattr("add_note").unwrap_or(false) {
+                    let _ = value.call_method1("add_note", (note,));
+                }
+                if let Ok(mut slot) = self.error.lock() {
+                    slot.get_or_insert(e);
+                }
+                self.stop.store(true, Ordering::Relaxed);
+                Err(RunError::WrongController(
+                    "the controller factory raised".into(),
+                ))
+            }
+        })
+    }
+}
+
+/// The lineup of `at.mc`: the user's controller under `label` (if a
+/// factory is given), then the built-ins of `compare`; without either the
+/// scenario's built-in lineup.
+fn lineup_arg(
+    campaign: Campaign,
+    user: bool,
+    compare: Option<&Bound<'_, PyAny>>,
+    label: Option<String>,
+) -> PyResult<Campaign> {
+    let compare: Option<Vec<String>> = match compare.filter(|c| !c.is_none()) {
+        None => None,
+        Some(c) if c.is_instance_of::<PyString>() => {
+            return Err(PyTypeError::new_err(
+                "compare: expected a list of built-in controller names, e.g. [\"adrc\"], not one str",
+            ));
+        }
+        Some(c) => Some(c.extract().map_err(|_| {
+            PyTypeError::new_err(
+                "compare: expected a list of built-in controller names, e.g. [\"adrc\"]",
+            )
+        })?),
+    };
+    if !user && label.is_some() {
+        return Err(PyValueError::new_err(
+            "label: names the controller of a factory (controller=); none was given",
+        ));
+    }
+    if !user && compare.is_none() {
+        return Ok(campaign);
+    }
+    let mut lineup = Vec::new();
+    if user {
+        lineup.push(Entrant::User(label.unwrap_or_else(|| PYTHON.to_string())));
+    }
+    for name in compare.unwrap_or_default() {
+        let kind = kind_from_name(&name).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "compare: `{name}` is not a built-in controller (\"adrc\", \"smc\", \"alos\")"
+            ))
+        })?;
+        lineup.push(Entrant::Builtin(kind));
+    }
+    campaign
+        .with_lineup(lineup)
+        .map_err(|e| PyValueError::new_err(format!("controller/compare: {e}")))
+}
+
 /// Run a Monte Carlo campaign over the draws of the scenario's
 /// `[montecarlo]` table: run i draws from the ChaCha8 stream (seed, i) and
-/// simulates both controllers on the same draw — the same numbers as
-/// `auvtrack mc SCENARIO --runs N --seed S`. The GIL is released while it
-/// runs; Ctrl-C raises `KeyboardInterrupt`.
+/// simulates every controller of the campaign on the same draw — the same
+/// numbers as `auvtrack mc SCENARIO --runs N --seed S`. The GIL is
+/// released while it runs; Ctrl-C raises `KeyboardInterrupt`.
 ///
-/// scenario: a `Scenario`, a built-in name (`"paper-mc"`) or a file path,
-///   with a `[montecarlo]` table.
-/// runs: N, the runs of the whole campaign (indices 0 … N − 1).
-/// seed: the campaign seed S (a whole number ≥ 0).
-/// jobs: worker threads (`None`: one per core); the results do not depend
-///   on it.
-/// shard: `(k, m)` runs only the indices i with i mod m = k − 1; combine the
-///   shards with `merge_mc`.
-///
-/// Returns an `McResult`. Raises `ScenarioError` for a scenario without a
-/// `[montecarlo]` table or with an invalid one, `TypeError` / `ValueError`
-/// for bad arguments.
+/// This is the in-process engine behind `auvtrack.mc` (which adds worker
+/// processes for `jobs > 1` with a controller factory); see its help.
 #[pyfunction]
-#[pyo3(signature = (scenario, runs, seed, jobs = None, shard = None))]
+#[pyo3(signature = (scenario, runs, seed, jobs = None, shard = None, controller = None, compare = None, label = None))]
+#[allow(clippy::too_many_arguments)]
 pub fn mc(
     py: Python<'_>,
     scenario: &Bound<'_, PyAny>,
@@ -197,6 +288,28 @@ pub fn mc(
     seed: &Bound<'_, PyAny>,
     jobs: Option<&Bound<'_, PyAny>>,
     shard: Option<&Bound<'_, PyAny>>,
+    controller: Option<&Bound<'_, PyAny>>,
+    compare: Option<&Bound<'_, PyAny>>,
+    label: Option<String>,
+) -> PyResult<McResult> {
+    campaign_of(
+        py, scenario, runs, seed, jobs, shard, controller, None, compare, label,
+    )
+}
+
+/// [`mc`] with the factory's keyword arguments `params` (a tuning candidate).
+#[allow(clippy::too_many_arguments)]
+pub fn campaign_of(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyAny>,
+    runs: &Bound<'_, PyAny>,
+    seed: &Bound<'_, PyAny>,
+    jobs: Option<&Bound<'_, PyAny>>,
+    shard: Option<&Bound<'_, PyAny>>,
+    controller: Option<&Bound<'_, PyAny>>,
+    params: Option<Py<PyDict>>,
+    compare: Option<&Bound<'_, PyAny>>,
+    label: Option<String>,
 ) -> PyResult<McResult> {
     let sc = PyScenario::from_arg(scenario)?;
     let runs = count_arg("runs", runs, 1)?;
@@ -211,6 +324,20 @@ pub fn mc(
     if let Some(j) = jobs {
         montecarlo::check_jobs(j).map_err(|e| PyValueError::new_err(format!("jobs = {j}: {e}")))?;
     }
+    let controller = controller.filter(|c| !c.is_none());
+    if let Some(c) = controller {
+        if !c.is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "controller: in a campaign, a factory f(draw) -> controller (called once per run with the drawn Scenario), not {}",
+                c.get_type().name().map_or("?".into(), |n| n.to_string())
+            )));
+        }
+        if jobs.is_some_and(|j| j > 1) {
+            return Err(PyValueError::new_err(
+                "jobs > 1 with a controller factory runs worker processes: call auvtrack.mc, not auvtrack._core.mc",
+            ));
+        }
+    }
     let scenario: &Scenario = &sc.inner;
     if scenario.montecarlo.is_empty() {
         return Err(ScenarioError::new_err(format!(
@@ -224,6 +351,7 @@ pub fn mc(
             problems,
         })
     })?;
+    let campaign = lineup_arg(campaign, controller.is_some(), compare, label)?;
     let resolved = scenario.to_toml();
     let plan = Plan {
         seed,
@@ -235,10 +363,31 @@ pub fn mc(
     let threads = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
+    let factory = controller.map(|c| PyFactory::new(c.clone().unbind(), params, &sc.source, seed));
     let started = std::time::Instant::now();
-    let outcome = background(py, |interrupt: &AtomicBool| {
-        montecarlo::execute(&campaign, &plan, None, interrupt, &|| {})
-    })?;
+    let outcome = match &factory {
+        None => background(py, |interrupt: &AtomicBool| {
+            montecarlo::execute(&campaign, &plan, None, interrupt, &|| {})
+        })?,
+        Some(f) => {
+            // Python controllers hold the GIL while they step: one thread.
+            let plan = Plan { jobs: 1, ..plan };
+            let outcome = background_with(py, f.stop(), |stop: &AtomicBool| {
+                montecarlo::execute_with(
+                    &campaign,
+                    &[f as &dyn ControllerFactory],
+                    &plan,
+                    None,
+                    stop,
+                    &|| {},
+                )
+            })?;
+            if let Some(err) = f.take_error() {
+                return Err(err);
+            }
+            outcome
+        }
+    };
     let outcome = outcome.map_err(|e| match e {
         CampaignError::Draw(_) => scenario_error(e),
         other => PyRuntimeError::new_err(other.to_string()),
@@ -255,7 +404,7 @@ pub fn mc(
         source: sc.source.clone(),
         records: outcome.records,
         planned: outcome.planned,
-        jobs: Some(threads),
+        jobs: Some(if factory.is_some() { 1 } else { threads }),
         wall_seconds: started.elapsed().as_secs_f64(),
         samples: outcome.samples,
         merged_from: Vec::new(),
@@ -327,6 +476,63 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
     })
 }
 
+/// The shards `parts` of one campaign run by `auvtrack.mc`'s worker
+/// processes, as the result of shard `whole` run in one process: the
+/// same records in run order, so the same summary and files bit for bit.
+#[pyfunction]
+pub fn _join_shards(
+    parts: Vec<Bound<'_, PyAny>>,
+    whole: (u64, u64),
+    jobs: usize,
+    wall_seconds: f64,
+) -> PyResult<McResult> {
+    let parts: Vec<McResult> = parts
+        .iter()
+        .map(|p| p.cast::<McResult>().map(|r| r.get().clone()))
+        .collect::<Result<_, _>>()
+        .map_err(|_| PyTypeError::new_err("_join_shards: expected McResult shards"))?;
+    let shard = Shard::new(whole.0, whole.1).map_err(PyValueError::new_err)?;
+    let Some(first) = parts.first() else {
+        return Err(PyValueError::new_err("_join_shards: no shards"));
+    };
+    let same = |p: &McResult| {
+        p.id.scenario_sha256 == first.id.scenario_sha256
+            && p.id.seed == first.id.seed
+            && p.id.runs == first.id.runs
+            && p.campaign.lineup() == first.campaign.lineup()
+    };
+    if !parts.iter().all(same) {
+        return Err(PyValueError::new_err(
+            "_join_shards: the shards come from different campaigns",
+        ));
+    }
+    let mut records: Vec<RunRecord> = parts.iter().flat_map(|p| p.records.clone()).collect();
+    records.sort_by_key(|r| r.run);
+    let expected = shard.runs(first.id.runs);
+    let held: Vec<u64> = records.iter().map(|r| r.run).collect();
+    let planned: u64 = parts.iter().map(|p| p.planned).sum();
+    if planned != expected.len() as u64 || held.iter().any(|r| !shard.contains(*r)) {
+        return Err(PyValueError::new_err(format!(
+            "_join_shards: the shards do not partition shard {shard}"
+        )));
+    }
+    Ok(McResult {
+        campaign: first.campaign.clone(),
+        id: CampaignId {
+            shard,
+            ..first.id.clone()
+        },
+        resolved: first.resolved.clone(),
+        source: first.source.clone(),
+        records,
+        planned,
+        jobs: Some(jobs),
+        wall_seconds,
+        samples: parts.iter().map(|p| p.samples).sum(),
+        merged_from: Vec::new(),
+    })
+}
+
 #[pymethods]
 impl McResult {
     /// The `runs.csv` columns as `{name: NumPy array}`, one entry per run
@@ -349,7 +555,7 @@ impl McResult {
             str_array(
                 py,
                 rows.iter()
-                    .map(|(_, c)| c.kind.name().to_string())
+                    .map(|(_, c)| c.controller.name().to_string())
                     .collect(),
             )?,
         )?;
@@ -412,11 +618,15 @@ impl McResult {
     /// `<c>_p95` of |e|/kb(t) (float64).
     #[getter]
     fn envelope<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let env = Envelope::compute(self.campaign.envelope_times(), &self.records);
+        let env = Envelope::compute(
+            self.campaign.envelope_times(),
+            self.campaign.lineup(),
+            &self.records,
+        );
         let d = PyDict::new(py);
         d.set_item("t", env.t.clone().into_pyarray(py))?;
-        for (kind, points) in &env.controllers {
-            let k = kind.name();
+        for (entrant, points) in &env.controllers {
+            let k = entrant.name();
             let n: Vec<i64> = points.iter().map(|p| p.n as i64).collect();
             d.set_item(format!("{k}_n"), n.into_pyarray(py))?;
             let col = |f: fn(&montecarlo::EnvelopePoint) -> f64| -> Vec<f64> {
@@ -497,7 +707,7 @@ impl McResult {
                     metrics.append(metric_to_py(py, *m)?)?;
                 }
                 controllers.append((
-                    c.kind.name(),
+                    c.controller.name(),
                     end_name(c.end),
                     c.detail.clone(),
                     c.end_time,
@@ -508,7 +718,9 @@ impl McResult {
             records.append((r.run, r.values.clone(), controllers))?;
         }
         let id = serde_json::to_string(&self.id).map_err(internal)?;
+        let lineup: Vec<&str> = self.campaign.lineup().iter().map(Entrant::name).collect();
         (
+            lineup,
             self.resolved.clone(),
             self.source.clone(),
             id,
@@ -526,7 +738,19 @@ impl McResult {
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         #[allow(clippy::type_complexity)]
-        let (resolved, source, id, records, planned, jobs, wall_seconds, samples, merged_from): (
+        let (
+            lineup,
+            resolved,
+            source,
+            id,
+            records,
+            planned,
+            jobs,
+            wall_seconds,
+            samples,
+            merged_from,
+        ): (
+            Vec<String>,
             String,
             String,
             String,
@@ -538,12 +762,20 @@ impl McResult {
             Vec<String>,
         ) = state.extract()?;
         let scenario = Scenario::from_toml(&resolved, "pickle").map_err(scenario_error)?;
-        let campaign = Campaign::new(&scenario).map_err(|problems| {
-            scenario_error(auvtrack_sim::ScenarioError::Invalid {
-                origin: "pickle".into(),
-                problems,
-            })
-        })?;
+        let lineup = lineup
+            .iter()
+            .map(|name| Entrant::parse(name))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(PyValueError::new_err)?;
+        let campaign = Campaign::new(&scenario)
+            .map_err(|problems| {
+                scenario_error(auvtrack_sim::ScenarioError::Invalid {
+                    origin: "pickle".into(),
+                    problems,
+                })
+            })?
+            .with_lineup(lineup)
+            .map_err(PyValueError::new_err)?;
         let id: CampaignId = serde_json::from_str(&id).map_err(internal)?;
         let templates = Metrics::default().entries();
         let mut out = Vec::with_capacity(records.len());
@@ -558,8 +790,7 @@ impl McResult {
                     Vec<Bound<'_, PyAny>>,
                     Vec<f64>,
                 ) = c.extract()?;
-                let kind: ControllerKind = kind_from_name(&kind)
-                    .ok_or_else(|| PyValueError::new_err(format!("unknown controller `{kind}`")))?;
+                let controller = Entrant::parse(&kind).map_err(PyValueError::new_err)?;
                 if metrics.len() != templates.len() {
                     return Err(PyValueError::new_err("pickle: wrong number of metrics"));
                 }
@@ -569,7 +800,7 @@ impl McResult {
                     .map(|((_, t), v)| metric_from_py(*t, v))
                     .collect::<PyResult<Vec<_>>>()?;
                 cs.push(ControllerRecord {
-                    kind,
+                    controller,
                     end: end_from_name(&end)?,
                     detail,
                     end_time,

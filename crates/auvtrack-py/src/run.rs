@@ -303,12 +303,12 @@ pub fn run<'py>(
     let which = match controller {
         None => "adrc".to_string(),
         Some(c) if c.is_instance_of::<PyString>() => c.extract::<String>()?,
-        Some(c) if c.hasattr(pyo3::intern!(py, "step"))? => {
+        Some(c) if c.hasattr(pyo3::intern!(py, "step"))? || c.is_callable() => {
             return crate::controller::run_object(py, &sc, c).map(Bound::into_any);
         }
         Some(c) => {
             return Err(PyTypeError::new_err(format!(
-                "controller: expected \"adrc\", \"smc\", \"both\" or an object with step(t, measured, reference), not {}",
+                "controller: expected \"adrc\", \"smc\", \"both\", an object with step(t, measured, reference) or a function f(t, measured, reference), not {}",
                 c.get_type().name().map_or("?".into(), |n| n.to_string())
             )));
         }

@@ -54,6 +54,8 @@ pub struct PyScenario {
     /// Where it came from (built-in name, file path, `<toml text>`), as the
     /// manifests' `scenario_source`.
     pub source: String,
+    /// `(seed, run)` of a scenario made by `draw`.
+    pub drawn: Option<(u64, u64)>,
 }
 
 impl PyScenario {
@@ -66,7 +68,11 @@ impl PyScenario {
         if !named {
             inner.name = UNNAMED.to_string();
         }
-        Ok(Self { inner, source })
+        Ok(Self {
+            inner,
+            source,
+            drawn: None,
+        })
     }
 
     /// A scenario argument: a `Scenario`, a built-in name or a file path
@@ -90,6 +96,7 @@ impl PyScenario {
         Ok(Self {
             inner,
             source: name,
+            drawn: None,
         })
     }
 
@@ -162,6 +169,7 @@ impl PyScenario {
         Ok(Self {
             inner,
             source: origin,
+            drawn: None,
         })
     }
 
@@ -178,14 +186,30 @@ impl PyScenario {
                 pyo3::exceptions::PyValueError::new_err(format!("draw(): {what} = {x} must be ≥ 0"))
             })
         };
+        let (seed, run) = (whole(seed, "seed")?, whole(run, "run")?);
         let inner = self
             .inner
-            .draw(whole(seed, "seed")?, whole(run, "run")?)
+            .draw(seed, run)
             .map_err(|e| draw_error(self, e))?;
         Ok(Self {
             inner,
             source: self.source.clone(),
+            drawn: Some((seed, run)),
         })
+    }
+
+    /// The campaign seed of a scenario made by `draw(seed, run)` (or
+    /// handed to a campaign's controller factory); `None` otherwise.
+    #[getter]
+    fn seed(&self) -> Option<u64> {
+        self.drawn.map(|(seed, _)| seed)
+    }
+
+    /// The run index of a scenario made by `draw(seed, run)`; `None`
+    /// otherwise.
+    #[getter]
+    fn run(&self) -> Option<u64> {
+        self.drawn.map(|(_, run)| run)
     }
 
     /// Parse and validate scenario TOML text (every key optional: an
@@ -338,6 +362,7 @@ impl PyScenario {
         Ok(Self {
             inner,
             source: self.source.clone(),
+            drawn: None,
         })
     }
 
@@ -362,6 +387,10 @@ impl PyScenario {
     pub fn _from_state(state: (String, String)) -> PyResult<Self> {
         let (source, text) = state;
         let inner = Scenario::from_toml(&text, "pickle").map_err(scenario_error)?;
-        Ok(Self { inner, source })
+        Ok(Self {
+            inner,
+            source,
+            drawn: None,
+        })
     }
 }

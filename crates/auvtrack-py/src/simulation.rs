@@ -164,7 +164,9 @@ impl PySimulation {
                     ))
                 })?)
             }
-            Some(c) if c.hasattr(pyo3::intern!(py, "step"))? => Choice::Object(c.clone().unbind()),
+            Some(c) if c.hasattr(pyo3::intern!(py, "step"))? || c.is_callable() => {
+                Choice::Object(c.clone().unbind())
+            }
             Some(c) => {
                 return Err(PyTypeError::new_err(format!(
                     "controller: expected None, \"adrc\", \"smc\", \"open_loop\" or an object with step(t, measured, reference), not {}",
@@ -198,6 +200,7 @@ impl PySimulation {
                         .draw(seed, run)
                         .map_err(|e| draw_error(&self.scenario, e))?,
                     source: self.scenario.source.clone(),
+                    drawn: Some((seed, run)),
                 }
             }
             None if run != 0 => {

@@ -717,7 +717,9 @@ fn simulate(
             recorders.push(csv);
         }
         let outcome = match entrant {
-            Entrant::Builtin(kind) => crate::run(scenario, *kind, &mut recorders, interrupt)?.outcome,
+            Entrant::Builtin(kind) => {
+                crate::run(scenario, *kind, &mut recorders, interrupt)?.outcome
+            }
             Entrant::User(label) => {
                 let factory = users.next().ok_or_else(|| {
                     RunError::WrongController(format!("no factory for controller `{label}`"))

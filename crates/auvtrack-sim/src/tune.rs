@@ -64,7 +64,10 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+use auvtrack_core::Controller;
 
 use cmaes::{CMAESOptions, DVector};
 use rayon::prelude::*;
@@ -72,8 +75,8 @@ use serde::Serialize;
 
 use crate::error::Problem;
 use crate::metrics::{MetricValue, MetricsRecorder};
-use crate::montecarlo::{Campaign, KeyPath, quantile, scenario_with_values};
-use crate::runner::{ControllerKind, EndReason, RunError};
+use crate::montecarlo::{Campaign, Draw, KeyPath, quantile, scenario_with_values};
+use crate::runner::{ControllerKind, EndReason, LoopController, RunError, ScenarioSimulation};
 use crate::scenario::Scenario;
 
 /// Initial CMA-ES step size in the unit cube.
@@ -286,6 +289,25 @@ impl TuneOutcome {
     }
 }
 
+/// Builds the controller of a tuning candidate for one run: a user's
+/// controller whose parameters (the tuned keys, named as the factory
+/// takes them) have `values`, for run `draw.run` of campaign seed `seed`.
+pub trait CandidateFactory: Send + Sync {
+    /// The candidate's controller for the drawn scenario.
+    fn build(
+        &self,
+        values: &[f64],
+        seed: u64,
+        draw: &Draw,
+    ) -> Result<Box<dyn Controller + Send>, RunError>;
+}
+
+/// A user's controller being tuned: its label and its factory.
+struct UserController {
+    label: String,
+    factory: Arc<dyn CandidateFactory>,
+}
+
 /// A checked tuning problem: the base scenario, the keys and the settings.
 pub struct Tuner {
     base: Scenario,
@@ -293,6 +315,8 @@ pub struct Tuner {
     start: Vec<f64>,
     runs: u64,
     pool: rayon::ThreadPool,
+    /// Tuning the parameters of a user's controller instead of scenario keys.
+    user: Option<UserController>,
 }
 
 impl fmt::Debug for Tuner {
@@ -305,6 +329,98 @@ impl fmt::Debug for Tuner {
     }
 }
 
+/// The starting values of tuned scenario keys (the base scenario's,
+/// clamped into their ranges), every problem with a key pushed to `problems`.
+fn scenario_starts(
+    base: &Scenario,
+    settings: &TuneSettings,
+    problems: &mut Vec<Problem>,
+) -> Result<Vec<f64>, TuneError> {
+    let tree = toml::Value::try_from(base).map_err(|e| TuneError::Setup(e.to_string()))?;
+    let mut start = Vec::with_capacity(settings.keys.len());
+    if settings.keys.is_empty() {
+        problems.push(Problem::new(
+            "--param",
+            "none",
+            "give at least one key to tune: --param KEY=LO..HI",
+        ));
+    }
+    for (i, key) in settings.keys.iter().enumerate() {
+        let at = format!("--param {}", key.key);
+        let range = format!("{}..{}", key.lo, key.hi);
+        if settings.keys[..i].iter().any(|k| k.key == key.key) {
+            problems.push(Problem::new(at, range, "is given twice"));
+            start.push(f64::NAN);
+            continue;
+        }
+        if base.montecarlo.parameters.contains_key(&key.key) {
+            problems.push(Problem::new(
+                at,
+                range,
+                "is drawn by the scenario's [montecarlo] table: tune it or draw it, not both",
+            ));
+            start.push(f64::NAN);
+            continue;
+        }
+        let value = KeyPath::parse(&key.key)
+            .map_err(|e| format!("the key {e}"))
+            .and_then(|path| match path.get(&tree) {
+                Ok(Some(toml::Value::Float(x))) => Ok(*x),
+                Ok(Some(toml::Value::Integer(_))) => {
+                    Err("is a whole number: only real-valued keys can be tuned".to_string())
+                }
+                Ok(Some(other)) => Err(format!(
+                    "holds {}, not a number",
+                    crate::montecarlo::value_kind(other)
+                )),
+                Ok(None) => Err(match crate::validate::unknown_key(&tree, &path) {
+                    Some(hint) => format!("is not a scenario key: {hint}"),
+                    None => "is not a scenario key (or has no value to start from)".into(),
+                }),
+                Err(e) => Err(e.to_string()),
+            });
+        let value = match value {
+            Ok(v) => v,
+            Err(reason) => {
+                problems.push(Problem::new(at, range, reason));
+                start.push(f64::NAN);
+                continue;
+            }
+        };
+        if key.lo >= key.hi {
+            problems.push(Problem::new(at, range, "needs LO < HI"));
+        } else if key.log && key.lo <= 0.0 {
+            problems.push(Problem::new(
+                at,
+                range,
+                "a logarithmic scale needs LO > 0 (the range includes 0 or negative values)",
+            ));
+        } else {
+            for end in [key.lo, key.hi] {
+                if let Err(broken) = scenario_with_values(base, &[(key.key.as_str(), end)]) {
+                    let rules: Vec<String> = broken.iter().map(Problem::to_string).collect();
+                    problems.push(Problem::new(
+                        at.clone(),
+                        range.clone(),
+                        format!(
+                            "the range includes invalid values: with `{}` = {end}, {}",
+                            key.key,
+                            rules.join("; ")
+                        ),
+                    ));
+                    break;
+                }
+            }
+        }
+        start.push(if key.lo < key.hi {
+            value.clamp(key.lo, key.hi)
+        } else {
+            value
+        });
+    }
+    Ok(start)
+}
+
 impl Tuner {
     /// Check the request against the scenario: every key exists and holds
     /// a real number, is not drawn by the `[montecarlo]` table, LO < HI,
@@ -313,88 +429,57 @@ impl Tuner {
     /// campaigns check their distributions. Every problem is reported.
     pub fn new(base: &Scenario, settings: TuneSettings) -> Result<Self, TuneError> {
         let mut problems = Vec::new();
-        let tree = toml::Value::try_from(base).map_err(|e| TuneError::Setup(e.to_string()))?;
-        let mut start = Vec::with_capacity(settings.keys.len());
+        let start = scenario_starts(base, &settings, &mut problems)?;
+        Self::checked(base, settings, start, problems, None)
+    }
+
+    /// Tune the parameters of a user's controller, labelled `label`: each
+    /// candidate's runs are simulated with the controllers `factory` builds
+    /// from the candidate's values (the keys name its parameters, not
+    /// scenario keys: the scenario is the base one for every candidate).
+    /// The search starts in the middle of each range (the geometric middle
+    /// on a log scale); the rules are [`Self::new`]'s otherwise.
+    pub fn with_factory(
+        base: &Scenario,
+        settings: TuneSettings,
+        label: &str,
+        factory: Arc<dyn CandidateFactory>,
+    ) -> Result<Self, TuneError> {
+        let mut problems = Vec::new();
         if settings.keys.is_empty() {
             problems.push(Problem::new(
-                "--param",
+                "params",
                 "none",
-                "give at least one key to tune: --param KEY=LO..HI",
+                "give at least one parameter to tune: params={\"name\": (lo, hi)}",
             ));
         }
         for (i, key) in settings.keys.iter().enumerate() {
-            let at = format!("--param {}", key.key);
             let range = format!("{}..{}", key.lo, key.hi);
+            let at = format!("params.{}", key.key);
             if settings.keys[..i].iter().any(|k| k.key == key.key) {
                 problems.push(Problem::new(at, range, "is given twice"));
-                start.push(f64::NAN);
-                continue;
-            }
-            if base.montecarlo.parameters.contains_key(&key.key) {
-                problems.push(Problem::new(
-                    at,
-                    range,
-                    "is drawn by the scenario's [montecarlo] table: tune it or draw it, not both",
-                ));
-                start.push(f64::NAN);
-                continue;
-            }
-            let value = KeyPath::parse(&key.key)
-                .map_err(|e| format!("the key {e}"))
-                .and_then(|path| match path.get(&tree) {
-                    Ok(Some(toml::Value::Float(x))) => Ok(*x),
-                    Ok(Some(toml::Value::Integer(_))) => {
-                        Err("is a whole number: only real-valued keys can be tuned".to_string())
-                    }
-                    Ok(Some(other)) => Err(format!(
-                        "holds {}, not a number",
-                        crate::montecarlo::value_kind(other)
-                    )),
-                    Ok(None) => Err(match crate::validate::unknown_key(&tree, &path) {
-                        Some(hint) => format!("is not a scenario key: {hint}"),
-                        None => "is not a scenario key (or has no value to start from)".into(),
-                    }),
-                    Err(e) => Err(e.to_string()),
-                });
-            let value = match value {
-                Ok(v) => v,
-                Err(reason) => {
-                    problems.push(Problem::new(at, range, reason));
-                    start.push(f64::NAN);
-                    continue;
-                }
-            };
-            if key.lo >= key.hi {
-                problems.push(Problem::new(at, range, "needs LO < HI"));
+            } else if !(key.lo.is_finite() && key.hi.is_finite()) || key.lo >= key.hi {
+                problems.push(Problem::new(at, range, "needs finite LO < HI"));
             } else if key.log && key.lo <= 0.0 {
-                problems.push(Problem::new(
-                    at,
-                    range,
-                    "a logarithmic scale needs LO > 0 (the range includes 0 or negative values)",
-                ));
-            } else {
-                for end in [key.lo, key.hi] {
-                    if let Err(broken) = scenario_with_values(base, &[(key.key.as_str(), end)]) {
-                        let rules: Vec<String> = broken.iter().map(Problem::to_string).collect();
-                        problems.push(Problem::new(
-                            at.clone(),
-                            range.clone(),
-                            format!(
-                                "the range includes invalid values: with `{}` = {end}, {}",
-                                key.key,
-                                rules.join("; ")
-                            ),
-                        ));
-                        break;
-                    }
-                }
+                problems.push(Problem::new(at, range, "a logarithmic scale needs LO > 0"));
             }
-            start.push(if key.lo < key.hi {
-                value.clamp(key.lo, key.hi)
-            } else {
-                value
-            });
         }
+        let start = settings.keys.iter().map(|k| k.value(0.5)).collect();
+        let user = UserController {
+            label: label.to_string(),
+            factory,
+        };
+        Self::checked(base, settings, start, problems, Some(user))
+    }
+
+    /// The checks common to both kinds of tuning, then the tuner.
+    fn checked(
+        base: &Scenario,
+        settings: TuneSettings,
+        start: Vec<f64>,
+        mut problems: Vec<Problem>,
+        user: Option<UserController>,
+    ) -> Result<Self, TuneError> {
         if settings.budget == 0 || settings.budget > MAX_BUDGET {
             problems.push(Problem::new(
                 "--budget",
@@ -449,6 +534,7 @@ impl Tuner {
             start,
             runs,
             pool,
+            user,
         })
     }
 
@@ -460,6 +546,13 @@ impl Tuner {
     /// The settings.
     pub fn settings(&self) -> &TuneSettings {
         &self.settings
+    }
+
+    /// The name of the controller tuned: the built-in's, or the user's label.
+    pub fn controller_name(&self) -> &str {
+        self.user
+            .as_ref()
+            .map_or(self.settings.controller.name(), |u| u.label.as_str())
     }
 
     /// Draws per candidate (1 without a `[montecarlo]` table).
@@ -474,10 +567,15 @@ impl Tuner {
 
     /// The base scenario with `values` at the tuned keys (and the tuning
     /// duration when `tuning`), validated.
+    /// (A user's controller's parameters are not scenario keys: its
+    /// candidates are the base scenario.)
     pub fn candidate(&self, values: &[f64], tuning: bool) -> Result<Scenario, Vec<Problem>> {
-        let mut assignments: Vec<(&str, f64)> = self
-            .settings
-            .keys
+        let keys = if self.user.is_some() {
+            &[][..]
+        } else {
+            &self.settings.keys[..]
+        };
+        let mut assignments: Vec<(&str, f64)> = keys
             .iter()
             .map(|k| k.key.as_str())
             .zip(values.iter().copied())
@@ -559,7 +657,21 @@ impl Tuner {
                         Err(_) => return Ok(Some(RunResult::FAILED)),
                     };
                     let mut metrics = MetricsRecorder::for_scenario(&draw.scenario);
-                    let outcome = crate::run(&draw.scenario, kind, &mut [&mut metrics], interrupt)?;
+                    let outcome = match &self.user {
+                        None => {
+                            crate::run(&draw.scenario, kind, &mut [&mut metrics], interrupt)?
+                                .outcome
+                        }
+                        Some(user) => {
+                            let controller = user.factory.build(values, seed, &draw)?;
+                            ScenarioSimulation::new(
+                                &draw.scenario,
+                                LoopController::Custom(controller),
+                            )
+                            .run(&mut [&mut metrics], interrupt)
+                            .map_err(RunError::Io)?
+                        }
+                    };
                     if outcome.end == EndReason::Interrupted {
                         return Ok(None);
                     }
@@ -970,7 +1082,7 @@ pub fn history_csv(keys: &[TunedKey], history: &[Evaluation]) -> String {
 #[derive(Serialize)]
 struct SummaryFile<'a> {
     scenario: &'a str,
-    controller: &'static str,
+    controller: &'a str,
     objective: &'static str,
     objective_rule: &'static str,
     effort_weight: f64,
@@ -1040,7 +1152,7 @@ pub fn summary_json(
     let dimension = keys.len() as f64;
     let summary = SummaryFile {
         scenario: &tuner.base.name,
-        controller: tuner.settings.controller.name(),
+        controller: tuner.controller_name(),
         objective: tuner.settings.objective.name(),
         objective_rule: OBJECTIVE_RULE,
         effort_weight: tuner.settings.effort_weight,

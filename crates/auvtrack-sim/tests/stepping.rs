@@ -5,7 +5,7 @@
 use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::{Command, PlantInputs};
-use auvtrack_sim::montecarlo::{Campaign, Plan, Shard, execute, scenario_with_values};
+use auvtrack_sim::montecarlo::{Campaign, Entrant, Plan, Shard, execute, scenario_with_values};
 use auvtrack_sim::record::{ColumnRecorder, Columns, CsvRecorder};
 use auvtrack_sim::runner::{builtin_controller, scenario_simulation};
 use auvtrack_sim::{
@@ -459,9 +459,12 @@ fn a_draw_run_alone_is_its_campaign_row() {
             assert!(drawn.montecarlo.is_empty());
             sensor_seeds.push(drawn.sensors.seed);
             for c in &row.controllers {
+                let Entrant::Builtin(kind) = c.controller else {
+                    panic!("a built-in campaign runs built-in controllers")
+                };
                 let mut metrics = MetricsRecorder::for_scenario(&drawn);
                 let alone =
-                    auvtrack_sim::run(&drawn, c.kind, &mut [&mut metrics], &AtomicBool::new(false))
+                    auvtrack_sim::run(&drawn, kind, &mut [&mut metrics], &AtomicBool::new(false))
                         .unwrap();
                 assert_eq!(alone.end, c.end, "{name} run {}", row.run);
                 assert_eq!(alone.end_time, c.end_time);
@@ -472,7 +475,7 @@ fn a_draw_run_alone_is_its_campaign_row() {
                     .map(|(_, v)| v.as_f64().to_bits())
                     .collect();
                 let theirs: Vec<u64> = c.metrics.iter().map(|v| v.as_f64().to_bits()).collect();
-                assert_eq!(bits, theirs, "{name} run {} {}", row.run, c.kind.name());
+                assert_eq!(bits, theirs, "{name} run {} {}", row.run, kind.name());
             }
         }
         sensor_seeds.dedup();

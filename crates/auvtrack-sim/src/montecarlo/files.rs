@@ -355,7 +355,11 @@ fn read_records(dir: &Path, keys: &[String]) -> Result<Vec<RunRecord>, MergeErro
                 format!(
                     "run {} does not have one row per controller of the campaign ({})",
                     r.run,
-                    first.iter().map(Entrant::name).collect::<Vec<_>>().join(", ")
+                    first
+                        .iter()
+                        .map(Entrant::name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             ));
         }
