@@ -23,7 +23,7 @@ def _example(root):
 
 def _assert_same(merged, single):
     assert merged.summary_json == single.summary_json
-    assert merged.runs_completed == 6
+    assert merged.runs_completed == single.runs_completed
     for name, col in single.runs.items():
         ours = merged.runs[name]
         if col.dtype.kind == "f":

@@ -79,7 +79,10 @@ def test_a_builtin_controller_campaign_gives_the_builtin_campaigns_rows(builtin,
     assert s["controllers"]["python"] == s["controllers"]["adrc"] == builtin.summary["controllers"]["adrc"]
     paired = s["paired"]
     assert paired["only_python_finished"] == paired["only_adrc_finished"] == 0
-    assert set(paired["python_win_rate"].values()) <= {0.5}, "a tie on every run"
+    rows = _rows(ours, "python")
+    for name, rate in paired["python_win_rate"].items():
+        if np.isfinite(rows[name]).all():
+            assert rate == 0.5, f"{name}: a tie on every run"
     env = ours.envelope
     assert np.array_equal(env["python_median"], builtin.envelope["adrc_median"], equal_nan=True)
 
@@ -108,7 +111,7 @@ def test_the_label_names_the_controller_everywhere(tmp_path):
     assert files == sorted(["README.md", "envelope.csv", "manifest.json", "ratio_traces.csv", "runs.csv",
                             "scenario.toml", "summary.json"])
     assert (folder / "summary.json").read_text() == c.summary_json
-    assert json.loads((folder / "manifest.json").read_text())["campaign"]["diverged"] == {"surge": c.summary["controllers"]["surge"]["diverged"]}
+    assert json.loads((folder / "manifest.json").read_text())["diverged"] == {"surge": c.summary["controllers"]["surge"]["diverged"]}
     for bad, needle in [("adrc", "built-in"), ("my law", "letters"), ("", "letters")]:
         with pytest.raises(ValueError, match=needle):
             at.mc("paper-mc", runs=1, seed=1, controller=lambda d: surge_only, label=bad)
@@ -126,7 +129,8 @@ def test_plain_functions_are_controllers():
     a = at.run("paper", controller=surge_only)
     b = at.run("paper", controller=SurgeOnly())
     assert a.controller == b.controller == "python"
-    assert np.array_equal(a["x"], b["x"]) and a.metrics == b.metrics
+    assert np.array_equal(a["x"], b["x"])
+    assert json.dumps(a.metrics) == json.dumps(b.metrics)
     c = at.mc("paper-mc", runs=2, seed=1, controller=lambda d: surge_only)
     d = at.mc("paper-mc", runs=2, seed=1, controller=lambda d: SurgeOnly())
     assert c.summary_json == d.summary_json

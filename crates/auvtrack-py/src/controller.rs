@@ -11,6 +11,7 @@
 //! ends the run with `KeyboardInterrupt`.
 
 use std::io;
+use std::mem::ManuallyDrop;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -223,7 +224,8 @@ impl MeasuredVector {
 
 /// A Python object as an `auvtrack_core::Controller`.
 pub struct PyController {
-    handles: Handles,
+    /// Dropped with the GIL held, on the dropping thread (see `Drop`).
+    handles: ManuallyDrop<Handles>,
     measured: MeasuredVector,
     barrier: BarrierBound,
     channel_names: Vec<String>,
@@ -436,6 +438,19 @@ impl Controller for PyController {
     }
 }
 
+impl Drop for PyController {
+    /// Release the Python objects now, with the GIL, on this thread: a
+    /// campaign drops its controllers on the worker thread that built
+    /// them, and an object that must stay on its thread (e.g. a
+    /// `BuiltinController`) is then freed where it was made.
+    fn drop(&mut self) {
+        Python::attach(|_| {
+            // Safety: dropped exactly once, here; never used after.
+            unsafe { ManuallyDrop::drop(&mut self.handles) }
+        });
+    }
+}
+
 /// An optional method of `obj`: `None` when it has no attribute `name`.
 fn method(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Option<Py<PyAny>>> {
     match obj.getattr(name) {
@@ -546,7 +561,7 @@ impl PyController {
                 .collect(),
         };
         Ok(Self {
-            handles,
+            handles: ManuallyDrop::new(handles),
             measured,
             barrier: scenario.controller.barrier,
             channels: vec![0.0; channel_names.len()],

@@ -12,6 +12,7 @@ use auvtrack_sim::montecarlo::{
     Envelope, Plan, RunRecord, Shard, Summary,
 };
 use auvtrack_sim::output::{CampaignOutputs, CampaignRun, WriteError};
+use auvtrack_sim::tune::CandidateFactory;
 use auvtrack_sim::{Metrics, RunError, Scenario};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
@@ -144,14 +145,16 @@ fn count_arg(name: &str, arg: &Bound<'_, PyAny>, min: u64) -> PyResult<u64> {
         .ok_or_else(|| PyValueError::new_err(format!("{name} = {v}: needs a whole number ≥ {min}")))
 }
 
-/// A Python controller factory as a campaign's [`ControllerFactory`]:
-/// `factory(draw, **params)` per run, the drawn `Scenario` carrying its
-/// `seed` and `run`; its controller runs as `auvtrack.run` runs one. The
-/// runs share one stop flag and one slot for the first exception, so a
-/// factory or controller that raises ends the campaign with it.
+/// A Python controller factory as a campaign's [`ControllerFactory`]
+/// (`factory(draw)` per run) and as the tuner's [`CandidateFactory`]
+/// (`factory(draw, **params)` with a candidate's values named `names`):
+/// the drawn `Scenario` carries its `seed` and `run`; its controller runs
+/// as `auvtrack.run` runs one. The runs share one stop flag and one slot
+/// for the first exception, so a factory or controller that raises ends
+/// the campaign or the tuning with it.
 pub struct PyFactory {
     factory: Py<PyAny>,
-    params: Option<Py<PyDict>>,
+    names: Vec<String>,
     source: String,
     seed: u64,
     stop: Arc<AtomicBool>,
@@ -159,12 +162,12 @@ pub struct PyFactory {
 }
 
 impl PyFactory {
-    /// The factory `factory` of a campaign of `source` seeded `seed`,
-    /// called with the keyword arguments `params` (a tuning candidate).
-    pub fn new(factory: Py<PyAny>, params: Option<Py<PyDict>>, source: &str, seed: u64) -> Self {
+    /// The factory `factory` of a campaign of `source` seeded `seed`
+    /// (of a tuning: whose parameters are `names`).
+    pub fn new(factory: Py<PyAny>, names: Vec<String>, source: &str, seed: u64) -> Self {
         Self {
             factory,
-            params,
+            names,
             source: source.to_string(),
             seed,
             stop: Arc::default(),
@@ -183,14 +186,23 @@ impl PyFactory {
         take_error(&self.error)
     }
 
-    fn call(&self, py: Python<'_>, draw: &Draw) -> PyResult<PyController> {
+    fn call(
+        &self,
+        py: Python<'_>,
+        values: &[f64],
+        seed: u64,
+        draw: &Draw,
+    ) -> PyResult<PyController> {
         let scenario = PyScenario {
             inner: draw.scenario.clone(),
             source: self.source.clone(),
-            drawn: Some((self.seed, draw.run)),
+            drawn: Some((seed, draw.run)),
         };
-        let params = self.params.as_ref().map(|p| p.bind(py));
-        let obj = self.factory.bind(py).call((scenario,), params)?;
+        let kwargs = PyDict::new(py);
+        for (name, value) in self.names.iter().zip(values) {
+            kwargs.set_item(name, value)?;
+        }
+        let obj = self.factory.bind(py).call((scenario,), Some(&kwargs))?;
         PyController::sharing(
             py,
             &draw.scenario,
@@ -199,11 +211,16 @@ impl PyFactory {
             Arc::clone(&self.error),
         )
     }
-}
 
-impl ControllerFactory for PyFactory {
-    fn build(&self, draw: &Draw) -> Result<Box<dyn auvtrack_core::Controller + Send>, RunError> {
-        Python::attach(|py| match self.call(py, draw) {
+    /// The controller of run `draw.run` of seed `seed` with parameters
+    /// `values`; an exception is kept and stops the work.
+    fn controller(
+        &self,
+        values: &[f64],
+        seed: u64,
+        draw: &Draw,
+    ) -> Result<Box<dyn auvtrack_core::Controller + Send>, RunError> {
+        Python::attach(|py| match self.call(py, values, seed, draw) {
             Ok(c) => Ok(Box::new(c) as Box<dyn auvtrack_core::Controller + Send>),
             Err(e) => {
                 let note = format!("in the controller factory, building run {}", draw.run);
@@ -220,6 +237,23 @@ impl ControllerFactory for PyFactory {
                 ))
             }
         })
+    }
+}
+
+impl ControllerFactory for PyFactory {
+    fn build(&self, draw: &Draw) -> Result<Box<dyn auvtrack_core::Controller + Send>, RunError> {
+        self.controller(&[], self.seed, draw)
+    }
+}
+
+impl CandidateFactory for PyFactory {
+    fn build(
+        &self,
+        values: &[f64],
+        seed: u64,
+        draw: &Draw,
+    ) -> Result<Box<dyn auvtrack_core::Controller + Send>, RunError> {
+        self.controller(values, seed, draw)
     }
 }
 
@@ -292,25 +326,6 @@ pub fn mc(
     compare: Option<&Bound<'_, PyAny>>,
     label: Option<String>,
 ) -> PyResult<McResult> {
-    campaign_of(
-        py, scenario, runs, seed, jobs, shard, controller, None, compare, label,
-    )
-}
-
-/// [`mc`] with the factory's keyword arguments `params` (a tuning candidate).
-#[allow(clippy::too_many_arguments)]
-pub fn campaign_of(
-    py: Python<'_>,
-    scenario: &Bound<'_, PyAny>,
-    runs: &Bound<'_, PyAny>,
-    seed: &Bound<'_, PyAny>,
-    jobs: Option<&Bound<'_, PyAny>>,
-    shard: Option<&Bound<'_, PyAny>>,
-    controller: Option<&Bound<'_, PyAny>>,
-    params: Option<Py<PyDict>>,
-    compare: Option<&Bound<'_, PyAny>>,
-    label: Option<String>,
-) -> PyResult<McResult> {
     let sc = PyScenario::from_arg(scenario)?;
     let runs = count_arg("runs", runs, 1)?;
     let seed = count_arg("seed", seed, 0)?;
@@ -363,7 +378,8 @@ pub fn campaign_of(
     let threads = jobs.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
-    let factory = controller.map(|c| PyFactory::new(c.clone().unbind(), params, &sc.source, seed));
+    let factory =
+        controller.map(|c| PyFactory::new(c.clone().unbind(), Vec::new(), &sc.source, seed));
     let started = std::time::Instant::now();
     let outcome = match &factory {
         None => background(py, |interrupt: &AtomicBool| {

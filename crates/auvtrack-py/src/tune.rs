@@ -5,86 +5,23 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::Controller;
 use auvtrack_sim::ControllerKind;
-use auvtrack_sim::RunError;
 use auvtrack_sim::folder::{OutputDir, Owner};
-use auvtrack_sim::montecarlo::{Draw, check_label};
+use auvtrack_sim::montecarlo::check_label;
 use auvtrack_sim::output::{TuningOutputs, TuningPart};
 use auvtrack_sim::tune::{
-    CandidateFactory, Objective, TuneError, TuneSettings, TunedKey, Tuner, summary_json,
-    written_values,
+    Objective, TuneError, TuneSettings, TunedKey, Tuner, summary_json, written_values,
 };
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::controller::{ErrorSlot, PyController, take_error};
 use crate::guard::background_with;
+use crate::mc::PyFactory;
 use crate::run::PYTHON;
 use crate::scenario::{PyScenario, scenario_error};
-
-/// A Python factory as the tuner's [`CandidateFactory`]: the candidate's
-/// values become the keyword arguments of `factory(draw, **params)`.
-struct PyCandidates {
-    factory: Py<PyAny>,
-    names: Vec<String>,
-    source: String,
-    stop: Arc<AtomicBool>,
-    error: ErrorSlot,
-}
-
-impl PyCandidates {
-    fn call(
-        &self,
-        py: Python<'_>,
-        values: &[f64],
-        seed: u64,
-        draw: &Draw,
-    ) -> PyResult<PyController> {
-        let kwargs = PyDict::new(py);
-        for (name, value) in self.names.iter().zip(values) {
-            kwargs.set_item(name, value)?;
-        }
-        let scenario = PyScenario {
-            inner: draw.scenario.clone(),
-            source: self.source.clone(),
-            drawn: Some((seed, draw.run)),
-        };
-        let obj = self.factory.bind(py).call((scenario,), Some(&kwargs))?;
-        PyController::sharing(
-            py,
-            &draw.scenario,
-            &obj,
-            Arc::clone(&self.stop),
-            Arc::clone(&self.error),
-        )
-    }
-}
-
-impl CandidateFactory for PyCandidates {
-    fn build(
-        &self,
-        values: &[f64],
-        seed: u64,
-        draw: &Draw,
-    ) -> Result<Box<dyn Controller + Send>, RunError> {
-        Python::attach(|py| match self.call(py, values, seed, draw) {
-            Ok(c) => Ok(Box::new(c) as Box<dyn Controller + Send>),
-            Err(e) => {
-                if let Ok(mut slot) = self.error.lock() {
-                    slot.get_or_insert(e);
-                }
-                self.stop.store(true, Ordering::Relaxed);
-                Err(RunError::WrongController(
-                    "the controller factory raised".into(),
-                ))
-            }
-        })
-    }
-}
 
 /// The ranges of `params`: `{name: (lo, hi)}` or `(lo, hi, "log")`.
 fn ranges(params: &Bound<'_, PyDict>) -> PyResult<Vec<TunedKey>> {
@@ -185,13 +122,12 @@ pub fn tune<'py>(
         jobs: 1,
         duration,
     };
-    let candidates = Arc::new(PyCandidates {
-        factory: factory.clone().unbind(),
-        names: names.clone(),
-        source: sc.source.clone(),
-        stop: Arc::default(),
-        error: ErrorSlot::default(),
-    });
+    let candidates = Arc::new(PyFactory::new(
+        factory.clone().unbind(),
+        names.clone(),
+        &sc.source,
+        seed,
+    ));
     let tuner = Tuner::with_factory(&sc.inner, settings, &label, candidates.clone()).map_err(
         |e| match e {
             TuneError::Invalid(_) => scenario_error(format!("cannot tune:\n{e}")),
@@ -206,7 +142,7 @@ pub fn tune<'py>(
         None => None,
     };
     let started = std::time::Instant::now();
-    let result = background_with(py, &candidates.stop, |stop: &AtomicBool| {
+    let result = background_with(py, candidates.stop(), |stop: &AtomicBool| {
         let outcome = tuner.run(stop, &mut |_, _| {})?;
         let validation = if outcome.interrupted {
             None
@@ -215,7 +151,7 @@ pub fn tune<'py>(
         };
         Ok::<_, TuneError>((outcome, validation))
     })?;
-    if let Some(err) = take_error(&candidates.error) {
+    if let Some(err) = candidates.take_error() {
         return Err(err);
     }
     let (outcome, validation) = result.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;

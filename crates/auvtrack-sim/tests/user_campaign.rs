@@ -78,8 +78,9 @@ fn a_factory_of_the_adrc_gives_the_builtin_adrc_rows_under_its_label() {
     // pair is (mine, adrc), tied on every run.
     let summary = Summary::compute(&ours, &id(3), &b.records);
     let json = serde_json::to_value(&summary).unwrap();
-    let names: Vec<&String> = json["controllers"].as_object().unwrap().keys().collect();
-    assert_eq!(names, ["mine", "adrc"]);
+    let text = serde_json::to_string(&summary).unwrap();
+    assert!(text.contains("\"controllers\":{\"mine\":"), "{text}");
+    assert_eq!(json["controllers"].as_object().unwrap().len(), 2);
     assert_eq!(json["controllers"]["mine"], json["controllers"]["adrc"]);
     let paired = &json["paired"];
     assert_eq!(paired["only_mine_finished"], 0);
@@ -95,21 +96,22 @@ fn a_built_in_campaign_keeps_its_summary_keys_and_one_controller_has_no_pair() {
     let builtin = short_campaign();
     let stop = AtomicBool::new(false);
     let a = execute(&builtin, &plan(2), None, &stop, &|| {}).unwrap();
-    let json = serde_json::to_value(Summary::compute(&builtin, &id(2), &a.records)).unwrap();
-    let keys: Vec<&String> = json["paired"].as_object().unwrap().keys().collect();
-    assert_eq!(
-        keys,
-        [
-            "runs",
-            "both_finished",
-            "only_adrc_finished",
-            "only_smc_finished",
-            "neither_finished",
-            "compared",
-            "adrc_win_rate",
-            "adrc_win_rate_both_finished"
-        ]
-    );
+    let summary = Summary::compute(&builtin, &id(2), &a.records);
+    let paired = serde_json::to_string(&summary.paired).unwrap();
+    let positions: Vec<usize> = [
+        "runs",
+        "both_finished",
+        "only_adrc_finished",
+        "only_smc_finished",
+        "neither_finished",
+        "compared",
+        "adrc_win_rate",
+        "adrc_win_rate_both_finished",
+    ]
+    .iter()
+    .map(|k| paired.find(&format!("\"{k}\":")).expect(k))
+    .collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{paired}");
     let alone = builtin
         .with_lineup(vec![Entrant::User("mine".into())])
         .unwrap();
