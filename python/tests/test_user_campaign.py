@@ -131,6 +131,11 @@ def test_plain_functions_are_controllers():
     assert a.controller == b.controller == "python"
     assert np.array_equal(a["x"], b["x"])
     assert json.dumps(a.metrics) == json.dumps(b.metrics)
+    stepped = [at.Simulation("paper", controller=ctl) for ctl in (surge_only, SurgeOnly())]
+    for sim in stepped:
+        for _ in range(50):
+            sim.step()
+    assert np.array_equal(stepped[0].state, stepped[1].state)
     c = at.mc("paper-mc", runs=2, seed=1, controller=lambda d: surge_only)
     d = at.mc("paper-mc", runs=2, seed=1, controller=lambda d: SurgeOnly())
     assert c.summary_json == d.summary_json

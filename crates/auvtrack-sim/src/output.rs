@@ -20,8 +20,8 @@ use crate::ending::EndDetail;
 use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
 use crate::metrics::{METRIC_DOCS, Window};
 use crate::montecarlo::{
-    self, Campaign, CampaignId, ENVELOPE_CSV, Envelope, RATIO_TRACES_CSV, RUNS_CSV, RunRecord,
-    SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
+    self, Campaign, CampaignId, ENVELOPE_CSV, Entrant, Envelope, RATIO_TRACES_CSV, RUNS_CSV,
+    RunRecord, SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
 use crate::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
 use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
@@ -517,7 +517,10 @@ impl CampaignOutputs {
         let (summary, envelope) =
             montecarlo::write_results(&self.file(""), campaign, id, records).map_err(self.io())?;
         self.out
-            .write(README, &campaign_readme(campaign.base(), &campaign.keys()))
+            .write(
+                README,
+                &campaign_readme(campaign.base(), &campaign.keys(), campaign.lineup()),
+            )
             .map_err(self.io())?;
         self.files.extend(
             [
@@ -978,9 +981,17 @@ pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
 }
 
 /// The `README.md` of a Monte Carlo results folder of `scenario`, whose
-/// drawn parameters are `keys` (draw order).
-pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
+/// drawn parameters are `keys` (draw order) and controllers `lineup`.
+pub fn campaign_readme(scenario: &Scenario, keys: &[String], lineup: &[Entrant]) -> String {
     let listed: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+    let paired = match lineup {
+        [a, b, ..] => format!(
+            "paired {}-vs-{} win rates",
+            a.name().to_uppercase(),
+            b.name().to_uppercase()
+        ),
+        _ => "no paired comparison (one controller)".to_string(),
+    };
     let mut out = format!(
         "# auvtrack Monte Carlo campaign of scenario `{}`\n\n\
          Output format version {FORMAT_VERSION} (see CHANGELOG.md of auvtrack for what each version changed).\n\n\
@@ -989,13 +1000,14 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String]) -> String {
          | `runs.csv` | one row per run and controller: `run`, `controller`, the drawn values ({}), every metric below, `end`, `end_time` [s], `detail` |\n\
          | `ratio_traces.csv` | per run and controller: \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t) of the error the controller computed from the *measured* state (the true one without sensor imperfections); empty after the run ended |\n\
          | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the \\|e\\|/kb of `ratio_traces.csv` (measured error) |\n\
-         | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; paired ADRC-vs-SMC win rates |\n\
+         | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; {} |\n\
          | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns below) |\n\
          | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
          | `figures/` | the figures (absent with `--no-plots`) |\n\
          | `report.html` | the interactive report, one file that opens offline in a browser (absent with `--no-report` or `--no-plots`) |\n\n",
         scenario.name,
         listed.join(", "),
+        paired,
     );
     out.push_str("## Metrics (`runs.csv` columns)\n\n");
     out.push_str(&metrics_table(&scenario.metrics));
