@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import copyreg as _copyreg
 import multiprocessing as _multiprocessing
+import os as _os
 import pickle as _pickle
 import time as _time
 from typing import Any, Callable, Optional, Sequence, Tuple, Union
@@ -183,6 +184,12 @@ def mc(
         )
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs = {jobs!r}: worker processes, a whole number >= 1")
+    cores = _os.cpu_count() or 1
+    if jobs > 4 * cores:
+        raise ValueError(
+            f"jobs = {jobs}: must be at most {4 * cores} worker processes (4 per core, {cores} cores here; "
+            "more only add switching)"
+        )
     try:
         _pickle.dumps(controller)
     except Exception as e:

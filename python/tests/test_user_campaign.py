@@ -180,6 +180,12 @@ def test_jobs_2_of_a_shard_is_that_shard():
     assert two.summary_json == one.summary_json
 
 
+def test_worker_process_counts_are_checked():
+    for jobs in (0, -1, 100_000):
+        with pytest.raises(ValueError, match="worker processes"):
+            at.mc("paper-mc", runs=2, seed=1, jobs=jobs, controller=adrc_factory)
+
+
 def test_a_factory_that_does_not_pickle_is_refused_for_worker_processes():
     with pytest.raises(TypeError, match="cannot be pickled.*module level"):
         at.mc("paper-mc", runs=2, seed=1, jobs=2, controller=lambda d: surge_only)
