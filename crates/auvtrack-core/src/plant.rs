@@ -162,11 +162,14 @@ impl PlantInputs {
 
 /// What a plant's own input stage ([`PlantModel::actuate`]) made of a
 /// 5-DOF command, as generalized forces at the measured state: the meanings
-/// `limited` and `applied` of the observer input (docs/model.md §17).
+/// `limited`, `lagged` and `applied` of the observer input (docs/model.md §17).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Actuation {
     /// The forces the plant's commands (after its limits) produce.
     pub limited: Command,
+    /// The forces of the commands passed through the controller's model of
+    /// the actuator lags (no actuator state read, `docs/remus100.md` §6.4).
+    pub lagged: Command,
     /// The forces the plant's actuator states (after their lags) produce.
     pub applied: Command,
 }

@@ -6,7 +6,7 @@
 
 use std::io;
 
-use auvtrack_core::remus100::{FlowSpeeds, Remus100};
+use auvtrack_core::remus100::{ActuatorLagModel, FlowSpeeds, Remus100};
 use auvtrack_core::{
     BodyErrors, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking, Trajectory,
 };
@@ -63,6 +63,12 @@ pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
                     measured: scenario.initial.state().to_array(),
                     observer_input: scenario.actuators.observer_input,
                     remus: (scenario.vehicle.kind == VehicleKind::Remus100).then(Remus100::new),
+                    lag: (scenario.vehicle.kind == VehicleKind::Remus100).then(|| {
+                        ActuatorLagModel::new(
+                            scenario.simulation.step,
+                            &scenario.initial.remus100().u_actual,
+                        )
+                    }),
                     stop_told: false,
                 })
             }
@@ -236,6 +242,9 @@ struct ControlLaw<C> {
     measured: [f64; 10],
     observer_input: ObserverInput,
     remus: Option<Remus100>,
+    /// REMUS 100: the model of its actuator lags fed the commands
+    /// (`observer_input = "lagged"`, `docs/remus100.md` §6.4).
+    lag: Option<ActuatorLagModel>,
     stop_told: bool,
 }
 
@@ -260,12 +269,13 @@ impl<C: Controller + Clone> ControlLaw<C> {
                 Some(vehicle) => {
                     let speeds = FlowSpeeds::from_velocity(measured.u, measured.v, measured.w);
                     let u = vehicle.allocate(&out.applied, &speeds);
-                    let observed = match self.observer_input {
-                        ObserverInput::Commanded => commanded,
-                        // `Applied` is refused for the split parts ([`Fmu::new`]).
-                        ObserverInput::Limited | ObserverInput::Applied => {
-                            vehicle.generalized_forces(&u, &speeds)
+                    let observed = match (self.observer_input, &self.lag) {
+                        (ObserverInput::Commanded, _) => commanded,
+                        (ObserverInput::Lagged, Some(lag)) => {
+                            vehicle.generalized_forces(&lag.state(), &speeds)
                         }
+                        // `Applied` is refused for the split parts ([`Fmu::new`]).
+                        _ => vehicle.generalized_forces(&u, &speeds),
                     };
                     (law, chain, u, observed)
                 }
@@ -291,10 +301,13 @@ impl<C: Controller + Clone> Running for ControlLaw<C> {
         let mut told = None;
         for _ in 0..periods {
             self.evaluate();
-            let Some((mut law, chain, _, observed)) = self.pending.take() else {
+            let Some((mut law, chain, commands, observed)) = self.pending.take() else {
                 continue;
             };
             law.observe(&observed);
+            if let Some(lag) = self.lag.as_mut() {
+                lag.advance(&commands);
+            }
             if let (Some(request), false) = (law.stop_request(), self.stop_told) {
                 self.stop_told = true;
                 told = Some(format!(

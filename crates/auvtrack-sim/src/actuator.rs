@@ -27,7 +27,10 @@
 //! cannot know (lag, loss of effectiveness, stuck, bias) are absorbed by D̂ —
 //! the disturbance-rejection idea. `commanded` feeds the raw command (then
 //! saturation, too, lands in D̂, and the ADRC's compensation winds up
-//! against the limit); `applied` is an oracle that knows every fault.
+//! against the limit); `lagged` feeds the limited command through the lag
+//! the controller knows from the actuator's datasheet (step 2, no faults;
+//! REMUS 100: its fins' and propeller's lags, `docs/remus100.md` §6.4);
+//! `applied` is an oracle that knows every fault.
 
 use serde::{Deserialize, Serialize};
 
@@ -132,6 +135,10 @@ pub enum ObserverInput {
     /// The command after the magnitude and rate limits (default).
     #[default]
     Limited,
+    /// The limited command through the model of the actuator lags the
+    /// controller knows (the `[actuators.tau_*] time_constant`s; for REMUS
+    /// 100 the fins' and propeller's, `docs/remus100.md` §6.4), no faults.
+    Lagged,
     /// What the plant receives, faults included (an oracle).
     Applied,
 }
@@ -192,6 +199,8 @@ impl Actuators {
 pub struct ActuatorOutput {
     /// After the magnitude and rate limits.
     pub limited: Command,
+    /// After the limits and the lag, before the faults.
+    pub lagged: Command,
     /// What the plant receives.
     pub applied: Command,
 }
@@ -202,6 +211,7 @@ impl ActuatorOutput {
         match which {
             ObserverInput::Commanded => *commanded,
             ObserverInput::Limited => self.limited,
+            ObserverInput::Lagged => self.lagged,
             ObserverInput::Applied => self.applied,
         }
     }
@@ -269,6 +279,7 @@ impl ActuatorChain {
         };
         ActuatorOutput {
             limited: cmd(limited),
+            lagged: cmd(lagged),
             applied: cmd(applied),
         }
     }
@@ -379,14 +390,44 @@ mod tests {
         assert_eq!(at(&mut chain, 4.0), 110.0);
     }
 
+    /// `lagged` is the lag's output before the faults: with a 50 % loss of
+    /// effectiveness from t = 0 the applied value is half of it; the chain
+    /// starts on its first command (0), then moves towards the clipped 10
+    /// as y[k] = 10 (1 − ρ^k) with ρ = e^(−h/T).
+    #[test]
+    fn lagged_is_the_lag_output_without_the_faults() {
+        let (h, tc) = (0.01, 0.5);
+        let mut chain = surge(ActuatorSpec {
+            limit: Some(10.0),
+            time_constant: Some(tc),
+            faults: vec![Fault::LossOfEffectiveness {
+                start: 0.0,
+                end: None,
+                factor: 0.5,
+            }],
+            ..ActuatorSpec::default()
+        });
+        assert_eq!(chain.step(0.0, &cmd(0.0)).lagged, cmd(0.0));
+        let rho: f64 = (-h / tc).exp();
+        for k in 1..100 {
+            let out = chain.step(k as f64 * h, &cmd(25.0));
+            let want = 10.0 * (1.0 - rho.powi(k));
+            assert!((out.lagged.tau_u - want).abs() < 1e-12, "k={k}");
+            assert_eq!(out.applied.tau_u, 0.5 * out.lagged.tau_u);
+            assert_eq!(out.limited.tau_u, 10.0);
+        }
+    }
+
     #[test]
     fn observer_feed_choices() {
         let out = ActuatorOutput {
             limited: cmd(1.0),
+            lagged: cmd(1.5),
             applied: cmd(2.0),
         };
         assert_eq!(out.observed(&cmd(3.0), ObserverInput::Commanded), cmd(3.0));
         assert_eq!(out.observed(&cmd(3.0), ObserverInput::Limited), cmd(1.0));
+        assert_eq!(out.observed(&cmd(3.0), ObserverInput::Lagged), cmd(1.5));
         assert_eq!(out.observed(&cmd(3.0), ObserverInput::Applied), cmd(2.0));
     }
 }

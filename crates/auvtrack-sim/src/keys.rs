@@ -611,7 +611,7 @@ pub const KEYS: &[KeyDoc] = &[
     doc(
         "actuators.observer_input",
         "-",
-        "which input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded` or `applied`",
+        "which input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded`, `lagged` (the limited command through the actuator lags the controller knows: the `time_constant`s here, for REMUS 100 its fin and propeller lags; no faults; docs/remus100.md §6.4) or `applied` (the actuators' output, faults included; REMUS 100: the actuator states)",
     ),
     doc(
         "actuators.<input>.limit",

@@ -607,6 +607,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
                 match self.observer_input {
                     ObserverInput::Commanded => commanded,
                     ObserverInput::Limited => a.limited,
+                    ObserverInput::Lagged => a.lagged,
                     ObserverInput::Applied => a.applied,
                 },
             ),

@@ -3,9 +3,9 @@
 //! the thrust and fin-force laws of §4.4 and §4.10 within the allocation
 //! limits; and the forward map, the τ that given actuator values produce.
 
-use super::constants::{DELTA_MAX, N_MAX, T_PROP, WAKE_FACTOR};
+use super::constants::{DELTA_MAX, N_MAX, T_DELTA, T_N, T_PROP, WAKE_FACTOR};
 use super::dynamics::{FlowSpeeds, Remus100};
-use crate::math::sqrt;
+use crate::math::{exp, sqrt};
 use crate::model::Command;
 
 /// The propeller speeds the allocator commands \[rpm\]: forward only,
@@ -87,6 +87,45 @@ impl Remus100 {
     }
 }
 
+/// The controller's model of the three actuator lags (`docs/remus100.md`
+/// §6.4): T δ̇ + δ = δ_c for the rudder and the stern plane (T = 0.1 s) and
+/// the propeller (T = 1 s), each command held over the control period h,
+/// discretised exactly (zero-order hold):
+/// x[k+1] = c[k] + e^(−h/T) (x[k] − c[k]), with c the command clipped to
+/// the model's box (±15°, ±1525 rpm). It knows only the vehicle's datasheet
+/// (the time constants and limits), not the actuators' states: what
+/// `actuators.observer_input = "lagged"` feeds the observers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorLagModel {
+    state: [f64; 3],
+    decay: [f64; 3],
+}
+
+impl ActuatorLagModel {
+    /// The model for control period `h` \[s\], starting at the actuator
+    /// values `initial` = (δ_r, δ_s, n) (clipped to the box).
+    pub fn new(h: f64, initial: &[f64; 3]) -> Self {
+        let fin = exp(-h / T_DELTA);
+        Self {
+            state: Remus100::saturate(initial),
+            decay: [fin, fin, exp(-h / T_N)],
+        }
+    }
+
+    /// The modelled actuator values at the present sample.
+    pub fn state(&self) -> [f64; 3] {
+        self.state
+    }
+
+    /// Advance one period with `command` held over it.
+    pub fn advance(&mut self, command: &[f64; 3]) {
+        let c = Remus100::saturate(command);
+        for i in 0..3 {
+            self.state[i] = c[i] + self.decay[i] * (self.state[i] - c[i]);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,6 +133,40 @@ mod tests {
 
     fn rel_close(got: f64, want: f64, scale: f64) -> bool {
         (got - want).abs() <= 1e-12 * scale.max(1.0)
+    }
+
+    /// From rest under a constant command c inside the box the model is
+    /// c (1 − e^(−k h / T)) at sample k, per actuator; a command beyond the
+    /// box drives it towards the limit instead.
+    #[test]
+    fn the_lag_model_is_the_exact_first_order_response() {
+        let h = 0.01;
+        let c = [0.1, -0.2, 1000.0];
+        let mut m = ActuatorLagModel::new(h, &[0.0; 3]);
+        for k in 0..=300 {
+            let t = k as f64 * h;
+            let want = [
+                c[0] * (1.0 - (-t / 0.1).exp()),
+                c[1] * (1.0 - (-t / 0.1).exp()),
+                c[2] * (1.0 - (-t / 1.0).exp()),
+            ];
+            for i in 0..3 {
+                assert!(
+                    (m.state()[i] - want[i]).abs() <= 1e-12 * c[i].abs(),
+                    "k={k}, actuator {i}: {} vs {}",
+                    m.state()[i],
+                    want[i]
+                );
+            }
+            m.advance(&c);
+        }
+        let mut beyond = ActuatorLagModel::new(h, &[1.0, 0.0, 9000.0]);
+        assert_eq!(beyond.state(), [DELTA_MAX, 0.0, N_MAX]);
+        for _ in 0..2000 {
+            beyond.advance(&[1.0, -1.0, 9000.0]);
+        }
+        assert_eq!(beyond.state()[0], DELTA_MAX);
+        assert!((beyond.state()[1] + DELTA_MAX).abs() < 1e-12);
     }
 
     #[test]

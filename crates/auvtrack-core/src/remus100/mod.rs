@@ -25,7 +25,7 @@ mod dynamics;
 mod nominal;
 mod plant;
 
-pub use allocation::ALLOCATED_RPM;
+pub use allocation::{ALLOCATED_RPM, ActuatorLagModel};
 pub use autopilot::{PathAutopilot, PathAutopilotConfig, PitchGains};
 pub use nominal::NOMINAL_CRUISE_SPEED;
 pub use plant::{INPUT_NAMES, Remus100Plant};

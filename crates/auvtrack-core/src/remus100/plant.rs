@@ -6,6 +6,7 @@ use alloc::boxed::Box;
 use alloc::string::{String, ToString};
 use alloc::vec::Vec;
 
+use super::allocation::ActuatorLagModel;
 use super::autopilot::PathAutopilot;
 use super::dynamics::{FlowSpeeds, Remus100, Remus100State, WaterCurrent};
 use crate::current::OceanCurrent;
@@ -41,8 +42,9 @@ enum InputSource {
 /// a schedule, or, for a path-following run ([`Self::autopilot`]), from
 /// the ALOS autopilot fed the measurement; the last two ignore the 5-DOF
 /// command. The generalized forces it reports are those of the commands
-/// (`limited`) and of the actuator states at the period's start
-/// (`applied`), both at the measured speed (§6.3). A caller may hold its own commands for a period instead,
+/// (`limited`), of the commands through its model of the actuator lags
+/// (`lagged`, §6.4) and of the actuator states at the period's start
+/// (`applied`), all at the measured speed (§6.3). A caller may hold its own commands for a period instead,
 /// or add an offset to the ones of its input stage ([`PlantModel::hold_inputs`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Remus100Plant {
@@ -58,6 +60,9 @@ pub struct Remus100Plant {
     /// The commands of the last [`PlantModel::actuate`] and its sample.
     command: [f64; 3],
     prepared: Option<u64>,
+    /// The model of the actuator lags fed the commands (§6.4), from the
+    /// first [`PlantModel::actuate`] of a run.
+    lag: Option<ActuatorLagModel>,
 }
 
 impl Remus100Plant {
@@ -180,6 +185,7 @@ impl PlantModel for Remus100Plant {
         self.h = h;
         self.substeps = substeps.max(1);
         self.prepared = None;
+        self.lag = None;
     }
 
     fn actuate(
@@ -193,8 +199,15 @@ impl PlantModel for Remus100Plant {
         self.held = None;
         self.command = u;
         self.prepared = Some(k);
+        let h = self.h;
+        let lag = self
+            .lag
+            .get_or_insert_with(|| ActuatorLagModel::new(h, &state.u_actual));
+        let lagged = self.vehicle.generalized_forces(&lag.state(), &speeds);
+        lag.advance(&u);
         Some(Actuation {
             limited: self.vehicle.generalized_forces(&u, &speeds),
+            lagged,
             applied: self.vehicle.generalized_forces(&state.u_actual, &speeds),
         })
     }
@@ -279,6 +292,47 @@ mod tests {
             a = plant.step(k, &a, &Command::default()).next;
             b = vehicle.rk4_step(&b, &step_input(t), &WaterCurrent::default(), 0.01);
             assert_eq!(a, b, "k = {k}");
+        }
+    }
+
+    /// Driven by commands inside the box, the lag model's actuator values
+    /// follow the plant's RK4-integrated ones (the exact response e^(−h/T)
+    /// against RK4's fourth-order series of it: 1e-7 relative per fin
+    /// step, about 1e-6 of a fin's travel), so `lagged` and `applied` agree;
+    /// at the first sample both are the initial actuator state's forces
+    /// exactly.
+    #[test]
+    fn the_lagged_forces_follow_the_actuator_states() {
+        let deg = core::f64::consts::PI / 180.0;
+        let rows = vec![
+            (0.0, [5.0 * deg, -10.0 * deg, 1200.0]),
+            (2.0, [-12.0 * deg, 4.0 * deg, 800.0]),
+        ];
+        let mut plant = Remus100Plant::new(OceanCurrent::default()).open_loop(Schedule::new(rows));
+        plant.start(0.01, 1);
+        let mut x = Remus100State {
+            nu: [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+            u_actual: [1.0 * deg, 0.0, 300.0],
+            ..Remus100State::default()
+        };
+        for k in 0..600u64 {
+            let measured = plant.project(&x);
+            let a = plant.actuate(k, &x, &measured, &Command::default()).unwrap();
+            if k == 0 {
+                assert_eq!(a.lagged, a.applied);
+            }
+            for (lagged, applied) in [
+                (a.lagged.tau_u, a.applied.tau_u),
+                (a.lagged.tau_q, a.applied.tau_q),
+                (a.lagged.tau_r, a.applied.tau_r),
+            ] {
+                // Relative, or absolute in N·m near a fin's zero crossing.
+                assert!(
+                    (lagged - applied).abs() <= 1e-5 * applied.abs().max(1.0),
+                    "k = {k}: {lagged} vs {applied}"
+                );
+            }
+            x = plant.step(k, &x, &Command::default()).next;
         }
     }
 
