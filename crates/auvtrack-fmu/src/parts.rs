@@ -323,3 +323,61 @@ impl<C: Controller + Clone> Running for ControlLaw<C> {
         Ok(told)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicBool;
+
+    use auvtrack_sim::Scenario;
+
+    /// The measured states and the plant's commands of each sample.
+    #[derive(Default)]
+    struct Samples(Vec<([f64; 10], Vec<f64>)>);
+
+    impl Recorder for Samples {
+        fn start(&mut self, _layout: &Layout<'_>) -> io::Result<()> {
+            Ok(())
+        }
+        fn record(&mut self, frame: &Frame) -> io::Result<()> {
+            self.0
+                .push((frame.measured.to_array(), frame.inputs.clone()));
+            Ok(())
+        }
+    }
+
+    /// Fed the closed loop's measurements, the controller part of a REMUS
+    /// scenario whose observers take the lagged commands
+    /// (`remus100-helix`) commands what the closed loop commanded, bit for
+    /// bit: its own lag model advances as the plant's does.
+    #[test]
+    fn the_controller_part_runs_the_lag_model_of_the_loop() {
+        let mut scenario = Scenario::load("remus100-helix").unwrap();
+        assert_eq!(scenario.actuators.observer_input, ObserverInput::Lagged);
+        scenario.simulation.duration = 5.0;
+        let mut samples = Samples::default();
+        auvtrack_sim::run(
+            &scenario,
+            ControllerKind::Adrc,
+            &mut [&mut samples],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let fmu = Fmu::new(scenario, Part::Controller, ControllerKind::Adrc).unwrap();
+        let mut part = start(&fmu).unwrap();
+        assert!(samples.0.len() > 400);
+        for (k, (measured, commands)) in samples.0.iter().enumerate() {
+            for (i, &x) in measured.iter().enumerate() {
+                part.set_input(i, x);
+            }
+            for (j, &want) in commands.iter().enumerate() {
+                assert_eq!(
+                    part.output(Output::Command(j)),
+                    want,
+                    "k = {k}, command {j}"
+                );
+            }
+            part.step(1).unwrap();
+        }
+    }
+}

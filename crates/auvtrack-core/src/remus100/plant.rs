@@ -317,7 +317,9 @@ mod tests {
         };
         for k in 0..600u64 {
             let measured = plant.project(&x);
-            let a = plant.actuate(k, &x, &measured, &Command::default()).unwrap();
+            let a = plant
+                .actuate(k, &x, &measured, &Command::default())
+                .unwrap();
             if k == 0 {
                 assert_eq!(a.lagged, a.applied);
             }
