@@ -120,8 +120,8 @@ impl ActuatorLagModel {
     /// Advance one period with `command` held over it.
     pub fn advance(&mut self, command: &[f64; 3]) {
         let c = Remus100::saturate(command);
-        for i in 0..3 {
-            self.state[i] = c[i] + self.decay[i] * (self.state[i] - c[i]);
+        for ((x, c), rho) in self.state.iter_mut().zip(c).zip(self.decay) {
+            *x = c + rho * (*x - c);
         }
     }
 }
