@@ -6,7 +6,7 @@
 
 use std::io;
 
-use auvtrack_core::remus100::{FlowSpeeds, Remus100};
+use auvtrack_core::remus100::{ActuatorLagModel, FlowSpeeds, Remus100};
 use auvtrack_core::{
     BodyErrors, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking, Trajectory,
 };
@@ -63,6 +63,12 @@ pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
                     measured: scenario.initial.state().to_array(),
                     observer_input: scenario.actuators.observer_input,
                     remus: (scenario.vehicle.kind == VehicleKind::Remus100).then(Remus100::new),
+                    lag: (scenario.vehicle.kind == VehicleKind::Remus100).then(|| {
+                        ActuatorLagModel::new(
+                            scenario.simulation.step,
+                            &scenario.initial.remus100().u_actual,
+                        )
+                    }),
                     stop_told: false,
                 })
             }
@@ -236,6 +242,9 @@ struct ControlLaw<C> {
     measured: [f64; 10],
     observer_input: ObserverInput,
     remus: Option<Remus100>,
+    /// REMUS 100: the model of its actuator lags fed the commands
+    /// (`observer_input = "lagged"`, `docs/remus100.md` §6.4).
+    lag: Option<ActuatorLagModel>,
     stop_told: bool,
 }
 
@@ -260,12 +269,13 @@ impl<C: Controller + Clone> ControlLaw<C> {
                 Some(vehicle) => {
                     let speeds = FlowSpeeds::from_velocity(measured.u, measured.v, measured.w);
                     let u = vehicle.allocate(&out.applied, &speeds);
-                    let observed = match self.observer_input {
-                        ObserverInput::Commanded => commanded,
-                        // `Applied` is refused for the split parts ([`Fmu::new`]).
-                        ObserverInput::Limited | ObserverInput::Applied => {
-                            vehicle.generalized_forces(&u, &speeds)
+                    let observed = match (self.observer_input, &self.lag) {
+                        (ObserverInput::Commanded, _) => commanded,
+                        (ObserverInput::Lagged, Some(lag)) => {
+                            vehicle.generalized_forces(&lag.state(), &speeds)
                         }
+                        // `Applied` is refused for the split parts ([`Fmu::new`]).
+                        _ => vehicle.generalized_forces(&u, &speeds),
                     };
                     (law, chain, u, observed)
                 }
@@ -291,10 +301,13 @@ impl<C: Controller + Clone> Running for ControlLaw<C> {
         let mut told = None;
         for _ in 0..periods {
             self.evaluate();
-            let Some((mut law, chain, _, observed)) = self.pending.take() else {
+            let Some((mut law, chain, commands, observed)) = self.pending.take() else {
                 continue;
             };
             law.observe(&observed);
+            if let Some(lag) = self.lag.as_mut() {
+                lag.advance(&commands);
+            }
             if let (Some(request), false) = (law.stop_request(), self.stop_told) {
                 self.stop_told = true;
                 told = Some(format!(
@@ -308,5 +321,63 @@ impl<C: Controller + Clone> Running for ControlLaw<C> {
             self.k += 1;
         }
         Ok(told)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicBool;
+
+    use auvtrack_sim::Scenario;
+
+    /// The measured states and the plant's commands of each sample.
+    #[derive(Default)]
+    struct Samples(Vec<([f64; 10], Vec<f64>)>);
+
+    impl Recorder for Samples {
+        fn start(&mut self, _layout: &Layout<'_>) -> io::Result<()> {
+            Ok(())
+        }
+        fn record(&mut self, frame: &Frame) -> io::Result<()> {
+            self.0
+                .push((frame.measured.to_array(), frame.inputs.clone()));
+            Ok(())
+        }
+    }
+
+    /// Fed the closed loop's measurements, the controller part of a REMUS
+    /// scenario whose observers take the lagged commands
+    /// (`remus100-helix`) commands what the closed loop commanded, bit for
+    /// bit: its own lag model advances as the plant's does.
+    #[test]
+    fn the_controller_part_runs_the_lag_model_of_the_loop() {
+        let mut scenario = Scenario::load("remus100-helix").unwrap();
+        assert_eq!(scenario.actuators.observer_input, ObserverInput::Lagged);
+        scenario.simulation.duration = 5.0;
+        let mut samples = Samples::default();
+        auvtrack_sim::run(
+            &scenario,
+            ControllerKind::Adrc,
+            &mut [&mut samples],
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+        let fmu = Fmu::new(scenario, Part::Controller, ControllerKind::Adrc).unwrap();
+        let mut part = start(&fmu).unwrap();
+        assert!(samples.0.len() > 400);
+        for (k, (measured, commands)) in samples.0.iter().enumerate() {
+            for (i, &x) in measured.iter().enumerate() {
+                part.set_input(i, x);
+            }
+            for (j, &want) in commands.iter().enumerate() {
+                assert_eq!(
+                    part.output(Output::Command(j)),
+                    want,
+                    "k = {k}, command {j}"
+                );
+            }
+            part.step(1).unwrap();
+        }
     }
 }
