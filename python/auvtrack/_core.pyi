@@ -235,6 +235,12 @@ class Reference:
     """d psi_d/dt [rad/s]."""
     dud: float
     """dU_d/dt [m/s²]."""
+    ddtheta_d: float
+    """d² theta_d/dt² [rad/s²]: the time derivative of the expression
+    that gives `dtheta_d`, with the trajectory's third derivative
+    (docs/model.md §10)."""
+    ddpsi_d: float
+    """d² psi_d/dt² [rad/s²]."""
     rho_d: float
     """Horizontal speed sqrt(dx_d² + dy_d²) [m/s]."""
     kb: float

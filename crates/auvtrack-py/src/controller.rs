@@ -15,12 +15,13 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
+use auvtrack_core::Trajectory;
 use auvtrack_core::remus100::Remus100State;
 use auvtrack_core::{
     BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
 };
 use auvtrack_sim::record::ColumnRecorder;
-use auvtrack_sim::scenario::VehicleKind;
+use auvtrack_sim::scenario::{TrajectorySpec, VehicleKind};
 use auvtrack_sim::{MetricsRecorder, Outcome, ScenarioSimulation};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -106,6 +107,10 @@ pub struct PyReference {
     pub dpsi_d: f64,
     /// U̇_d \[m/s²\].
     pub dud: f64,
+    /// θ̈_d \[rad/s²\] (`DesiredMotion::second_derivatives`).
+    pub ddtheta_d: f64,
+    /// ψ̈_d \[rad/s²\].
+    pub ddpsi_d: f64,
     /// Horizontal speed ρ_d = sqrt(ẋ_d² + ẏ_d²) \[m/s\].
     pub rho_d: f64,
     /// The scenario's barrier bound kb(t) \[m\].
@@ -115,9 +120,11 @@ pub struct PyReference {
 }
 
 impl PyReference {
-    /// The reference of time `t`: the trajectory's sample `rp` and the bound kb(t).
-    pub fn of(t: f64, rp: &ReferencePoint, barrier: &BarrierBound) -> Self {
+    /// The reference of time `t`: the trajectory's sample `rp`, its third
+    /// derivative `jerk` and the bound kb(t).
+    pub fn of(t: f64, rp: &ReferencePoint, jerk: &[f64; 3], barrier: &BarrierBound) -> Self {
         let d = DesiredMotion::from_reference(rp);
+        let (ddtheta_d, ddpsi_d) = DesiredMotion::second_derivatives(rp, jerk);
         let (kb, dkb, _) = barrier.evaluate(t);
         Self {
             t,
@@ -136,6 +143,8 @@ impl PyReference {
             dtheta_d: d.dtheta_d,
             dpsi_d: d.dpsi_d,
             dud: d.dud,
+            ddtheta_d,
+            ddpsi_d,
             rho_d: rp.horizontal_speed(),
             kb,
             dkb,
@@ -226,6 +235,8 @@ pub struct PyController {
     handles: Handles,
     measured: MeasuredVector,
     barrier: BarrierBound,
+    /// The scenario's trajectory, for the reference's third derivative.
+    trajectory: TrajectorySpec,
     channel_names: Vec<String>,
     channels: Vec<f64>,
     /// Control periods stepped.
@@ -285,7 +296,8 @@ impl PyController {
             let out = unsafe { array.as_slice_mut() }.map_err(PyErr::from)?;
             self.measured.fill(out, measured, full);
         }
-        *h.reference.bind(py).borrow_mut() = PyReference::of(t, reference, &self.barrier);
+        *h.reference.bind(py).borrow_mut() =
+            PyReference::of(t, reference, &self.trajectory.jerk(t), &self.barrier);
         let ret = h.step.bind(py).call1((t, array, h.reference.bind(py)))?;
         let command = command_of(&ret).map_err(|e| {
             let err = PyTypeError::new_err(format!(
@@ -530,6 +542,7 @@ impl PyController {
                 handles,
                 measured,
                 barrier: scenario.controller.barrier,
+                trajectory: scenario.trajectory.clone(),
                 channels: vec![0.0; channel_names.len()],
                 channel_names,
                 steps: 0,

@@ -4,7 +4,7 @@
 //! every period); `auvtrack_sim::ScenarioSimulation` underneath, with the
 //! recorders of `auvtrack.run`, so that its `result()` is the run's.
 
-use auvtrack_core::{BodyErrors, Command, PlantInputs};
+use auvtrack_core::{BodyErrors, Command, PlantInputs, Trajectory};
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::runner::{LoopController, scenario_simulation};
 use auvtrack_sim::{ControllerKind, MetricsRecorder, ScenarioSimulation, StepError, StepInput};
@@ -311,10 +311,12 @@ impl PySimulation {
     #[getter]
     fn reference(&self) -> PyReference {
         let sim = &self.run.sim;
+        let scenario = &self.run.scenario.inner;
         PyReference::of(
             sim.time(),
             sim.reference(),
-            &self.run.scenario.inner.controller.barrier,
+            &scenario.trajectory.jerk(sim.time()),
+            &scenario.controller.barrier,
         )
     }
 

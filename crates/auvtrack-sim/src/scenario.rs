@@ -267,6 +267,14 @@ impl Trajectory for TrajectorySpec {
             Self::Waypoints(w) => w.sample(t),
         }
     }
+
+    fn jerk(&self, t: f64) -> [f64; 3] {
+        match self {
+            Self::Helix(h) => h.jerk(t),
+            Self::Line(l) => l.jerk(t),
+            Self::Waypoints(w) => w.jerk(t),
+        }
+    }
 }
 
 /// Controller parameters (docs/model.md §8, §12, §13, §9, §14, §15).

@@ -96,6 +96,10 @@ impl Trajectory for StraightLine {
             ddp: [0.0; 3],
         }
     }
+
+    fn jerk(&self, _t: f64) -> [f64; 3] {
+        [0.0; 3]
+    }
 }
 
 #[cfg(test)]
@@ -123,6 +127,7 @@ mod tests {
             for i in 0..3 {
                 assert!((central(|s| line.sample(s).p[i], t) - rp.dp[i]).abs() < 1e-8);
                 assert!((central(|s| line.sample(s).dp[i], t) - rp.ddp[i]).abs() < 1e-8);
+                assert_eq!(line.jerk(t)[i], 0.0);
             }
         }
     }

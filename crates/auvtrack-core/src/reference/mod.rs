@@ -31,8 +31,8 @@ impl ReferencePoint {
     }
 }
 
-/// A reference trajectory with analytic first and second derivatives
-/// (docs/model.md §10).
+/// A reference trajectory with analytic first, second and third
+/// derivatives (docs/model.md §10).
 ///
 /// # Example
 ///
@@ -52,6 +52,10 @@ impl ReferencePoint {
 ///             ddp: [-0.1 * c, -0.1 * s, 0.0],
 ///         }
 ///     }
+///     fn jerk(&self, t: f64) -> [f64; 3] {
+///         let (s, c) = (0.1 * t).sin_cos();
+///         [0.01 * s, -0.01 * c, 0.0]
+///     }
 /// }
 ///
 /// let rp = Circle.sample(0.0);
@@ -61,6 +65,11 @@ impl ReferencePoint {
 pub trait Trajectory {
     /// Position, velocity and acceleration at time `t`.
     fn sample(&self, t: f64) -> ReferencePoint;
+
+    /// The third derivative d³p_d/dt³ at time `t` \[m/s³\]: what the
+    /// second derivatives of the desired attitude need
+    /// ([`DesiredMotion::second_derivatives`]).
+    fn jerk(&self, t: f64) -> [f64; 3];
 }
 
 /// Descending helix (docs/model.md §10):
@@ -106,6 +115,12 @@ impl Trajectory for Helix {
             ddp: [-r * w * w * s, r * w * w * c, 0.0],
         }
     }
+
+    fn jerk(&self, t: f64) -> [f64; 3] {
+        let (s, c) = sin_cos(self.omega * t);
+        let w3 = self.radius * self.omega * self.omega * self.omega;
+        [-w3 * c, -w3 * s, 0.0]
+    }
 }
 
 /// Desired yaw, pitch and speed from the reference tangent, with their time
@@ -141,23 +156,137 @@ impl DesiredMotion {
     /// runner reports as divergence).
     pub fn from_reference(rp: &ReferencePoint) -> Self {
         let [dx, dy, dz] = rp.dp;
-        let [ddx, ddy, ddz] = rp.ddp;
-        let rho2 = dx * dx + dy * dy;
-        let rho = sqrt(rho2);
-        let ud2 = rho2 + dz * dz;
-        let ud = sqrt(ud2);
-        let horizontal_dot = dx * ddx + dy * ddy;
+        let rate = TangentRates::of(rp.dp, rp.ddp);
         Self {
             psi_d: wrap(atan2(dy, dx)),
-            theta_d: atan2(-dz, rho),
+            theta_d: atan2(-dz, rate.rho),
+            ud: rate.ud,
+            dpsi_d: rate.dpsi_d,
+            dtheta_d: rate.dtheta_d,
+            dud: rate.dud,
+            sin_psi_d: dy / rate.rho,
+            cos_psi_d: dx / rate.rho,
+            sin_theta_d: -dz / rate.ud,
+            cos_theta_d: rate.rho / rate.ud,
+        }
+    }
+
+    /// (θ̈d, ψ̈d) \[rad/s²\] at the reference sample `rp` with the
+    /// trajectory's third derivative `jerk` ([`Trajectory::jerk`]): the
+    /// time derivatives of the very expressions that give θ̇d and ψ̇d in
+    /// [`Self::from_reference`], taken by forward-mode differentiation
+    /// (dual numbers carrying (ṗd, p̈d) → (p̈d, p⃛d)), so there is no second
+    /// hand-written form of the §10 equations.
+    pub fn second_derivatives(rp: &ReferencePoint, jerk: &[f64; 3]) -> (f64, f64) {
+        let dual = |v: [f64; 3], d: [f64; 3]| core::array::from_fn(|i| Dual { v: v[i], d: d[i] });
+        let rate = TangentRates::of(dual(rp.dp, rp.ddp), dual(rp.ddp, *jerk));
+        (rate.dtheta_d.d, rate.dpsi_d.d)
+    }
+}
+
+/// The arithmetic the rate expressions of docs/model.md §10 use, for
+/// `f64` and for [`Dual`].
+trait Scalar:
+    Copy
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Div<Output = Self>
+{
+    fn root(self) -> Self;
+}
+
+impl Scalar for f64 {
+    #[inline]
+    fn root(self) -> Self {
+        sqrt(self)
+    }
+}
+
+/// A dual number v + d ε (ε² = 0): the value and its time derivative.
+#[derive(Clone, Copy, Debug)]
+struct Dual {
+    v: f64,
+    d: f64,
+}
+
+impl core::ops::Add for Dual {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
+    }
+}
+
+impl core::ops::Sub for Dual {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
+    }
+}
+
+impl core::ops::Mul for Dual {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+}
+
+impl core::ops::Div for Dual {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        Self {
+            v: self.v / o.v,
+            d: (self.d * o.v - self.v * o.d) / (o.v * o.v),
+        }
+    }
+}
+
+impl Scalar for Dual {
+    fn root(self) -> Self {
+        let v = sqrt(self.v);
+        Self {
+            v,
+            d: self.d / (2.0 * v),
+        }
+    }
+}
+
+/// ρd, Ud and the rates ψ̇d, θ̇d, U̇d of docs/model.md §10 from the tangent
+/// ṗd and its derivative p̈d: written once, evaluated on `f64` for the
+/// rates and on [`Dual`] for their derivatives.
+struct TangentRates<N> {
+    rho: N,
+    ud: N,
+    dpsi_d: N,
+    dtheta_d: N,
+    dud: N,
+}
+
+impl<N: Scalar> TangentRates<N> {
+    #[inline]
+    fn of(dp: [N; 3], ddp: [N; 3]) -> Self {
+        let [dx, dy, dz] = dp;
+        let [ddx, ddy, ddz] = ddp;
+        let rho2 = dx * dx + dy * dy;
+        let rho = rho2.root();
+        let ud2 = rho2 + dz * dz;
+        let ud = ud2.root();
+        let horizontal_dot = dx * ddx + dy * ddy;
+        Self {
+            rho,
             ud,
             dpsi_d: (dx * ddy - dy * ddx) / rho2,
             dtheta_d: (dz * horizontal_dot / rho - ddz * rho) / ud2,
             dud: (horizontal_dot + dz * ddz) / ud,
-            sin_psi_d: dy / rho,
-            cos_psi_d: dx / rho,
-            sin_theta_d: -dz / ud,
-            cos_theta_d: rho / ud,
         }
     }
 }
@@ -189,6 +318,13 @@ pub(crate) mod tests {
                 ],
             }
         }
+        fn jerk(&self, t: f64) -> [f64; 3] {
+            [
+                -0.0192 * (0.4 * t).cos(),
+                0.016 * (0.2 * t).sin(),
+                0.027 * (0.3 * t).cos(),
+            ]
+        }
     }
 
     fn central<F: Fn(f64) -> f64>(f: F, t: f64) -> f64 {
@@ -218,6 +354,7 @@ pub(crate) mod tests {
                 for i in 0..3 {
                     assert!((central(|s| traj.sample(s).p[i], t) - rp.dp[i]).abs() < 1e-8);
                     assert!((central(|s| traj.sample(s).dp[i], t) - rp.ddp[i]).abs() < 1e-8);
+                    assert!((central(|s| traj.sample(s).ddp[i], t) - traj.jerk(t)[i]).abs() < 1e-8);
                 }
             }
         }
@@ -233,6 +370,42 @@ pub(crate) mod tests {
             // ψd is wrapped: differentiate its unwrapped difference.
             let dpsi = (crate::math::wrap(at(t + 1e-5).psi_d - at(t - 1e-5).psi_d)) / 2e-5;
             assert!((dpsi - dm.dpsi_d).abs() < 1e-7);
+        }
+    }
+
+    #[test]
+    fn desired_second_derivatives_match_finite_differences() {
+        let rates = |s: f64| DesiredMotion::from_reference(&Wavy.sample(s));
+        for t in [0.3, 2.0, 5.5, 11.0] {
+            let (ddtheta, ddpsi) =
+                DesiredMotion::second_derivatives(&Wavy.sample(t), &Wavy.jerk(t));
+            let (fd_theta, fd_psi) = (
+                central(|s| rates(s).dtheta_d, t),
+                central(|s| rates(s).dpsi_d, t),
+            );
+            assert!(
+                (ddtheta - fd_theta).abs() < 1e-8,
+                "θ̈d {ddtheta} vs {fd_theta}"
+            );
+            assert!((ddpsi - fd_psi).abs() < 1e-8, "ψ̈d {ddpsi} vs {fd_psi}");
+            assert!(
+                ddtheta.abs() > 1e-4 && ddpsi.abs() > 1e-4,
+                "a case that can fail"
+            );
+        }
+    }
+
+    #[test]
+    fn the_paper_helix_has_constant_desired_rates() {
+        // Constant turn rate ω and descent rate: θd and ψ̇d = ω are constant,
+        // so both second derivatives vanish (hand result).
+        let h = Helix::default();
+        for t in [0.0, 7.0, 40.0] {
+            let (ddtheta, ddpsi) = DesiredMotion::second_derivatives(&h.sample(t), &h.jerk(t));
+            assert!(
+                ddtheta.abs() < 1e-15 && ddpsi.abs() < 1e-15,
+                "{ddtheta} {ddpsi}"
+            );
         }
     }
 }

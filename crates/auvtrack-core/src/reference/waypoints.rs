@@ -208,6 +208,17 @@ impl Segment {
         }
         rp
     }
+
+    fn jerk(&self, s: f64) -> [f64; 3] {
+        self.coeffs
+            .map(|[_, _, _, c3, c4, c5]| 6.0 * c3 + s * (24.0 * c4 + s * 60.0 * c5))
+    }
+
+    /// The piece that holds `t` (inside the waypoint times).
+    fn holding(segments: &[Segment], t: f64) -> &Segment {
+        let i = segments.partition_point(|s| s.t0 <= t).saturating_sub(1);
+        &segments[i]
+    }
 }
 
 /// Reference through timed waypoints (t_i, x_i, y_i, z_i), passing
@@ -512,12 +523,24 @@ impl Trajectory for WaypointPath {
         if t < first.t || t.is_nan() {
             return line_from(first, self.start_velocity, t);
         }
-        let i = self
-            .segments
-            .partition_point(|s| s.t0 <= t)
-            .saturating_sub(1);
-        let segment = &self.segments[i];
+        let segment = Segment::holding(&self.segments, t);
         segment.eval(t - segment.t0)
+    }
+
+    /// Zero on the straight continuations (and at NaN: NaN).
+    fn jerk(&self, t: f64) -> [f64; 3] {
+        let (first, end) = (
+            &self.waypoints[0],
+            &self.waypoints[self.waypoints.len() - 1],
+        );
+        if t.is_nan() {
+            return [f64::NAN; 3];
+        }
+        if t >= end.t || t < first.t {
+            return [0.0; 3];
+        }
+        let segment = Segment::holding(&self.segments, t);
+        segment.jerk(t - segment.t0)
     }
 }
 
@@ -913,6 +936,8 @@ mod tests {
                 for i in 0..3 {
                     assert_close(central(|s| path.sample(s).p[i], t), rp.dp[i], 1e-8, "dp");
                     assert_close(central(|s| path.sample(s).dp[i], t), rp.ddp[i], 1e-8, "ddp");
+                    let jerk = central(|s| path.sample(s).ddp[i], t);
+                    assert_close(jerk, path.jerk(t)[i], 1e-8, "jerk");
                 }
             }
         }
