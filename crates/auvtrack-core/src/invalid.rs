@@ -47,6 +47,9 @@ pub enum Rule {
         /// Its value.
         bound: f64,
     },
+    /// An angle that must be finite and below π/2 in size (the
+    /// kinematics of docs/model.md §3 are singular at θ = ±π/2).
+    BelowRightAngle,
     /// The value must be ≥ another parameter's.
     AtLeast {
         /// The other parameter's key (relative, like [`InvalidParameter::key`]).
@@ -81,6 +84,10 @@ impl fmt::Display for Rule {
                 write!(f, "must lie strictly between 0 and {other}")
             }
             Rule::AtLeast { other, .. } => write!(f, "must be ≥ {other}"),
+            Rule::BelowRightAngle => write!(
+                f,
+                "must be finite and below π/2 in size (the kinematics are singular at ±π/2)"
+            ),
             Rule::HorizontalMotion => write!(
                 f,
                 "must be positive and finite (the desired yaw needs horizontal motion)"

@@ -17,6 +17,7 @@
 //! | [`observer`] | §8 | reduced-order linear ESOs (one per velocity channel) |
 //! | [`control`] | §13, §14 | the [`Controller`] trait, backstepping ADRC with the time-varying BLF, backstepping SMC |
 //! | [`invalid`] | §16 | an ill-posed parameter and the rule it breaks |
+//! | [`linear`] | §22 | trim (steady runs) and linearisation of the 5-DOF and REMUS 100 models |
 //! | [`integrate`] | §15 | fixed-step RK4 |
 //! | [`closed_loop`] | §15 | one control period of the closed loop |
 //! | [`paper`] | §5, §6, §10, §15 | the paper scenario assembled from the defaults |
@@ -43,6 +44,7 @@ pub mod disturbance;
 pub mod errors;
 pub mod integrate;
 pub mod invalid;
+pub mod linear;
 pub mod math;
 pub mod model;
 pub mod observer;
