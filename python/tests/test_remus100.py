@@ -82,3 +82,13 @@ def test_remus100_step_equals_the_cli(run_cli, tmp_path):
     assert round(end["z"], 2) == -39.55 and round(end["u"], 5) == 2.55364
     assert round(math.degrees(end["phi"]), 3) == 1.019
     assert round(math.degrees(end["psi"]), 1) == 366.3
+
+
+def test_a_torpedo_of_ones_own_from_scenario_keys():
+    sc = at.Scenario.builtin("torpedo-large-helix")
+    assert sc["vehicle.torpedo.length"] == 2.0 and sc["vehicle.torpedo.kt_0"] == 0.4566
+    with pytest.raises(at.ScenarioError, match=r"vehicle\.torpedo\.fin_x.*behind the centre"):
+        at.Scenario.from_toml('[vehicle]\nkind = "remus100"\n[vehicle.torpedo]\nfin_x = 0.5\n')
+    # Trim and linearisation use the scenario's vehicle, not REMUS 100.
+    big, remus = at.trim(sc, speed=1.5), at.trim("remus100-helix", speed=1.5)
+    assert abs(big.inputs[2] - remus.inputs[2]) > 1.0, (big.inputs, remus.inputs)

@@ -50,6 +50,12 @@ pub enum Rule {
     /// An angle that must be finite and below π/2 in size (the
     /// kinematics of docs/model.md §3 are singular at θ = ±π/2).
     BelowRightAngle,
+    /// A fin position behind the body origin and on the hull:
+    /// −L/2 ≤ x < 0.
+    FinsBehind {
+        /// Half the hull length L/2 \[m\].
+        half_length: f64,
+    },
     /// The value must be ≥ another parameter's.
     AtLeast {
         /// The other parameter's key (relative, like [`InvalidParameter::key`]).
@@ -84,6 +90,10 @@ impl fmt::Display for Rule {
                 write!(f, "must lie strictly between 0 and {other}")
             }
             Rule::AtLeast { other, .. } => write!(f, "must be ≥ {other}"),
+            Rule::FinsBehind { half_length } => write!(
+                f,
+                "must lie behind the centre and on the hull: −{half_length} ≤ fin_x < 0 (−length/2 … 0)"
+            ),
             Rule::BelowRightAngle => write!(
                 f,
                 "must be finite and below π/2 in size (the kinematics are singular at ±π/2)"

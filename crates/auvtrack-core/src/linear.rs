@@ -635,7 +635,7 @@ impl LinearModel for Remus100 {
 
     /// Straight at `speed` with the fins centred and the propeller speed
     /// that balances the surge force there (found by bisection on
-    /// (0, n_max]: u̇ grows with n).
+    /// (0, rpm_limit]: u̇ grows with n).
     fn trim_guess(&self, speed: f64) -> (Vec<f64>, Vec<f64>) {
         let mut x = vec![0.0; 15];
         x[6] = speed;
@@ -645,7 +645,7 @@ impl LinearModel for Remus100 {
             LinearModel::derivatives(self, &x, &[0.0, 0.0, n], &mut dx);
             dx[6]
         };
-        let (mut lo, mut hi) = (0.0, crate::remus100::constants::N_MAX);
+        let (mut lo, mut hi) = (0.0, self.params().rpm_limit);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
             if surge(mid) < 0.0 { lo = mid } else { hi = mid }

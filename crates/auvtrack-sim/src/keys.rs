@@ -250,6 +250,131 @@ pub const KEYS: &[KeyDoc] = &[
         "[m/s]",
         "REMUS 100: the design speed U0 of the controllers' nominal 5-DOF model (`Remus100::nominal_params`, docs/remus100.md §7)",
     ),
+    doc(
+        "vehicle.torpedo.length",
+        "[m]",
+        "hull length L (REMUS-type vehicle) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.diameter",
+        "[m]",
+        "hull diameter (< length: a prolate spheroid) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.z_g",
+        "[m]",
+        "centre of gravity below the body origin z_g (> 0: stable in roll and pitch) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.cd_hull",
+        "-",
+        "hull drag coefficient on the frontal area (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.fin_x",
+        "[m]",
+        "x of the rudder and stern planes (behind the origin: < 0, on the hull: ≥ −L/2); the fins must lie behind the centre (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.fin_area",
+        "[m²]",
+        "area of one fin (two fins make the rudder, two the stern plane) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.cl_delta_r",
+        "[1/rad]",
+        "rudder lift slope (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.cl_delta_s",
+        "[1/rad]",
+        "stern-plane lift slope (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.t_surge",
+        "[s]",
+        "surge linear-damping time constant (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.t_sway",
+        "[s]",
+        "sway (and heave) linear-damping time constant (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.t_yaw",
+        "[s]",
+        "yaw linear-damping time constant (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.zeta_roll",
+        "-",
+        "relative damping ratio of roll (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.zeta_pitch",
+        "-",
+        "relative damping ratio of pitch (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.fin_limit",
+        "[rad]",
+        "fin amplitude limit (< π/2) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.rpm_limit",
+        "[rpm]",
+        "propeller speed limit (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.fin_time_constant",
+        "[s]",
+        "fin actuator time constant (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.rpm_time_constant",
+        "[s]",
+        "propeller actuator time constant (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.prop_diameter",
+        "[m]",
+        "propeller diameter (< diameter) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.thrust_deduction",
+        "-",
+        "thrust-deduction number t, 0 ≤ t < 1 (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.wake_factor",
+        "-",
+        "advance-speed factor 1 − w (V_a = factor · U) (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.ja_max",
+        "-",
+        "advance number at which `kt_max` and `kq_max` hold (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.kt_0",
+        "-",
+        "thrust coefficient at J = 0 (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.kt_max",
+        "-",
+        "thrust coefficient at J = `ja_max` (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.kq_0",
+        "-",
+        "torque coefficient at J = 0 (docs/remus100.md §2.1)",
+    ),
+    doc(
+        "vehicle.torpedo.kq_max",
+        "-",
+        "torque coefficient at J = `ja_max` (docs/remus100.md §2.1)",
+    ),
     doc("initial.x", "[m]", "initial north position"),
     doc("initial.y", "[m]", "initial east position"),
     doc("initial.z", "[m]", "initial depth, positive down"),
@@ -955,6 +1080,7 @@ fn unserialized_default(key: &str) -> Option<&'static str> {
         "controller.td.h0" => Some("= `simulation.step`"),
         "vehicle.kind" => Some("`\"wl2\"`"),
         "vehicle.nominal_speed" => Some("`1.5`"),
+        k if k.starts_with("vehicle.torpedo.") => Some("REMUS 100's (docs/remus100.md §2.1)"),
         "initial.phi" | "initial.p" | "initial.delta_r" | "initial.delta_s" | "initial.n" => {
             Some("`0.0`")
         }

@@ -695,6 +695,8 @@ pub struct MetricsRecorder {
     fallback_channel: Option<usize>,
     /// Index of the plant inputs `delta_r_cmd`, `delta_s_cmd`, if any.
     fin_inputs: [Option<usize>; 2],
+    /// The fin limit the `sat_time_delta_*` count against \[rad\].
+    fin_limit: f64,
     /// Samples with the rudder, stern-plane command at the fin stop.
     fin_saturated: [u64; 2],
     /// The waypoint path's segments with their active one, if the run is on one.
@@ -735,6 +737,7 @@ impl MetricsRecorder {
         Self {
             tracking: !scenario.is_open_loop(),
             path,
+            fin_limit: scenario.vehicle.torpedo.fin_limit,
             ..Self::new(scenario.metrics, scenario.simulation.step)
                 .with_limits(scenario.actuators.limits())
         }
@@ -784,6 +787,7 @@ impl MetricsRecorder {
             fallback: 0,
             fallback_channel: None,
             fin_inputs: [None; 2],
+            fin_limit: DELTA_MAX,
             fin_saturated: [0; 2],
             path: None,
             path_errors: [Rms::default(); 2],
@@ -853,7 +857,7 @@ impl MetricsRecorder {
         }
         for (count, input) in self.fin_saturated.iter_mut().zip(self.fin_inputs) {
             if let Some(j) = input {
-                *count += u64::from(s.inputs[j].abs() >= DELTA_MAX);
+                *count += u64::from(s.inputs[j].abs() >= self.fin_limit);
             }
         }
         if let Some(path) = &mut self.path {

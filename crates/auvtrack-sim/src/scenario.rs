@@ -10,6 +10,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
+use auvtrack_core::remus100::constants::TorpedoParams;
 use auvtrack_core::remus100::{
     NOMINAL_CRUISE_SPEED, PathAutopilot, PathAutopilotConfig, Remus100, Remus100Plant,
     Remus100State,
@@ -395,6 +396,15 @@ pub struct VehicleSection {
     /// REMUS 100: the design speed U0 of the controllers' nominal 5-DOF
     /// model (`Remus100::nominal_params`, docs/remus100.md §7) \[m/s\].
     pub nominal_speed: f64,
+    /// `kind = "remus100"`: the torpedo vehicle's physical parameters
+    /// (`[vehicle.torpedo]`, docs/remus100.md §2.1); REMUS 100's by
+    /// default, written to the resolved scenario only when changed.
+    #[serde(skip_serializing_if = "is_remus100")]
+    pub torpedo: TorpedoParams,
+}
+
+fn is_remus100(p: &TorpedoParams) -> bool {
+    *p == TorpedoParams::default()
 }
 
 impl Default for VehicleSection {
@@ -402,6 +412,7 @@ impl Default for VehicleSection {
         Self {
             kind: VehicleKind::Wl2,
             nominal_speed: NOMINAL_CRUISE_SPEED,
+            torpedo: TorpedoParams::default(),
         }
     }
 }
@@ -608,6 +619,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "remus100-mission-mc",
         include_str!("../../../scenarios/remus100-mission-mc.toml"),
     ),
+    (
+        "torpedo-large-helix",
+        include_str!("../../../scenarios/torpedo-large-helix.toml"),
+    ),
 ];
 
 impl Scenario {
@@ -629,7 +644,7 @@ impl Scenario {
     /// scenario's current (docs/remus100.md §10), driven open loop by the
     /// schedule when `controller.kind = "open_loop"`.
     pub fn remus100_plant(&self) -> Remus100Plant {
-        let plant = Remus100Plant::new(self.current);
+        let plant = Remus100Plant::new(self.current).with_vehicle(self.remus100());
         if self.is_open_loop() {
             plant.open_loop(Schedule::new(
                 self.controller
@@ -656,10 +671,16 @@ impl Scenario {
         Some(PathAutopilot::new(
             config,
             points,
-            Remus100::new().constants(),
+            self.remus100().constants(),
             self.initial.psi,
             self.initial.n,
         ))
+    }
+
+    /// The torpedo vehicle of `[vehicle.torpedo]` (REMUS 100 by default;
+    /// its parameters are checked when the scenario is validated).
+    pub fn remus100(&self) -> Remus100 {
+        Remus100::of(&self.vehicle.torpedo)
     }
 
     /// True for `controller.kind = "open_loop"`.
@@ -673,7 +694,8 @@ impl Scenario {
     pub fn nominal_model(&self) -> Result<VehicleParams, InvalidParameter> {
         match self.vehicle.kind {
             VehicleKind::Wl2 => Ok(self.model.nominal),
-            VehicleKind::Remus100 => Remus100::new()
+            VehicleKind::Remus100 => self
+                .remus100()
                 .nominal_params(self.vehicle.nominal_speed)
                 .map_err(|p| InvalidParameter {
                     key: "nominal_speed",

@@ -119,6 +119,7 @@ fn child(parent: &str, field: &str, meaning: &str) -> Option<&'static str> {
         ("Scenario", "trajectory") if meaning.starts_with("(waypoints") => "WaypointSpec",
         ("Scenario", "initial") => "InitialState",
         ("Scenario", "vehicle") => "VehicleSection",
+        ("VehicleSection", "torpedo") => "TorpedoParams",
         ("ControllerSection", "schedule") => "ScheduleRow",
         ("Scenario", "controller") => "ControllerSection",
         ("Scenario", "metrics") => "MetricWindows",

@@ -19,6 +19,7 @@
 
 use std::collections::BTreeSet;
 
+use auvtrack_core::remus100::constants::TorpedoParams;
 use auvtrack_core::{StraightLine, Waypoint, WaypointPath};
 use auvtrack_sim::Scenario;
 use auvtrack_sim::actuator::{ActuatorSpec, Fault};
@@ -102,6 +103,10 @@ fn samples() -> Vec<(&'static str, Scenario)> {
         vehicle: VehicleSection {
             kind: VehicleKind::Remus100,
             nominal_speed: 1.2,
+            torpedo: TorpedoParams {
+                length: 2.0,
+                ..TorpedoParams::default()
+            },
         },
         ..Scenario::default()
     };

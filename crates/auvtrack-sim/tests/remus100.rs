@@ -269,3 +269,130 @@ fn the_paper_scenario_file_is_unchanged() {
         assert!(!text.contains(key), "`{key}` in\n{text}");
     }
 }
+
+/// REMUS 100's physical parameters (docs/remus100.md §2), written out as
+/// `[vehicle.torpedo]` keys (fin_limit = 15° = 0.2617993877991494 rad).
+const REMUS_TORPEDO: &str = "
+[vehicle.torpedo]
+length = 1.6
+diameter = 0.19
+z_g = 0.02
+cd_hull = 0.42
+fin_x = -0.8
+fin_area = 0.00665
+cl_delta_r = 0.5
+cl_delta_s = 0.7
+t_surge = 20.0
+t_sway = 20.0
+t_yaw = 1.0
+zeta_roll = 0.3
+zeta_pitch = 0.8
+fin_limit = 0.2617993877991494
+rpm_limit = 1525.0
+fin_time_constant = 0.1
+rpm_time_constant = 1.0
+prop_diameter = 0.14
+thrust_deduction = 0.1
+wake_factor = 0.944
+ja_max = 0.6632
+kt_0 = 0.4566
+kt_max = 0.1798
+kq_0 = 0.07
+kq_max = 0.0312
+";
+
+/// Every full state and input of a run of `scenario` with `kind`.
+fn trace(scenario: &Scenario, kind: ControllerKind) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let mut full = Full::default();
+    run(scenario, kind, &mut [&mut full], &AtomicBool::new(false)).unwrap();
+    full.rows
+}
+
+#[test]
+fn the_torpedo_keys_with_remus_values_reproduce_remus100_helix_bit_for_bit() {
+    let text = include_str!("../../../scenarios/remus100-helix.toml");
+    // The keys go into the [vehicle] table of the file.
+    let written = text.replacen(
+        "nominal_speed = 1.5",
+        &format!("nominal_speed = 1.5\n{REMUS_TORPEDO}"),
+        1,
+    );
+    assert_ne!(written, text);
+    let explicit = Scenario::from_toml(&written, "explicit.toml").unwrap();
+    let builtin = builtin("remus100-helix");
+    assert_eq!(explicit.vehicle, builtin.vehicle);
+    for kind in ControllerKind::BOTH {
+        let (a, b) = (trace(&explicit, kind), trace(&builtin, kind));
+        assert_eq!(a.len(), b.len());
+        for ((sa, ia), (sb, ib)) in a.iter().zip(&b) {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(sa), bits(sb), "{kind:?}");
+            assert_eq!(bits(ia), bits(ib), "{kind:?}");
+        }
+    }
+}
+
+#[test]
+fn bad_torpedo_geometry_is_refused_with_the_key_named() {
+    for (table, key, words) in [
+        ("length = -1.0", "vehicle.torpedo.length", "positive"),
+        ("diameter = 0.0", "vehicle.torpedo.diameter", "positive"),
+        ("diameter = 2.0", "vehicle.torpedo.diameter", "length"),
+        ("fin_x = 0.3", "vehicle.torpedo.fin_x", "behind the centre"),
+        ("fin_x = -0.9", "vehicle.torpedo.fin_x", "on the hull"),
+        ("fin_area = -0.01", "vehicle.torpedo.fin_area", "positive"),
+        (
+            "prop_diameter = 0.3",
+            "vehicle.torpedo.prop_diameter",
+            "diameter",
+        ),
+        ("fin_limit = 2.0", "vehicle.torpedo.fin_limit", "π/2"),
+        (
+            "thrust_deduction = 1.0",
+            "vehicle.torpedo.thrust_deduction",
+            "between 0 and 1",
+        ),
+        (
+            "rpm_time_constant = 0.0",
+            "vehicle.torpedo.rpm_time_constant",
+            "positive",
+        ),
+    ] {
+        let p = problems(&format!("{REMUS}[vehicle.torpedo]\n{table}\n"));
+        assert!(has(&p, key, words), "{table}: {p:?}");
+    }
+    // An unknown key says so; the WL-II takes none of them.
+    assert!(
+        Scenario::from_toml(
+            &format!("{REMUS}[vehicle.torpedo]\nlenght = 2.0\n"),
+            "t.toml"
+        )
+        .is_err()
+    );
+    let p = problems("[vehicle.torpedo]\nlength = 2.0\n");
+    assert!(has(&p, "vehicle.torpedo", "remus100"), "{p:?}");
+}
+
+#[test]
+fn the_larger_torpedo_flies_its_helix() {
+    let scenario = builtin("torpedo-large-helix");
+    assert_eq!(scenario.vehicle.torpedo.length, 2.0);
+    // The mass follows the displaced volume: 1.25³ times REMUS 100's.
+    let (big, remus) = (scenario.remus100(), Remus100::new());
+    let ratio = big.constants().m / remus.constants().m;
+    assert!((ratio - 1.953125).abs() < 1e-12, "{ratio}");
+    let mut metrics = auvtrack_sim::MetricsRecorder::for_scenario(&scenario);
+    let outcome = run(
+        &scenario,
+        ControllerKind::Adrc,
+        &mut [&mut metrics],
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(outcome.end, EndReason::Finished, "{}", outcome.detail);
+    assert!(
+        metrics.metrics().rmse_norm < 0.5,
+        "{}",
+        metrics.metrics().rmse_norm
+    );
+}

@@ -3,30 +3,38 @@
 //! the thrust and fin-force laws of §4.4 and §4.10 within the allocation
 //! limits; and the forward map, the τ that given actuator values produce.
 
-use super::constants::{DELTA_MAX, N_MAX, T_PROP, WAKE_FACTOR};
+use super::constants::N_MAX;
 use super::dynamics::{FlowSpeeds, Remus100};
 use crate::math::sqrt;
 use crate::model::Command;
 
-/// The propeller speeds the allocator commands \[rpm\]: forward only,
-/// 0 to 1525 (the model itself accepts ±1525).
+/// The propeller speeds the allocator commands for REMUS 100 \[rpm\]:
+/// forward only, 0 to 1525 (the model itself accepts ±1525); another
+/// vehicle's are 0 to its `rpm_limit` ([`Remus100::allocated_rpm`]).
 pub const ALLOCATED_RPM: (f64, f64) = (0.0, N_MAX);
 
 /// The fin angle that makes `demand` with `authority` (force or moment per
-/// radian, ≥ 0), clipped to ±15°. A demand at or beyond the limit, and any
-/// non-zero demand without authority, gives the limit with its sign; zero
-/// demand gives 0. No division by a zero authority happens.
+/// radian, ≥ 0), clipped to ±`limit` (REMUS 100: 15°). A demand at or
+/// beyond the limit, and any non-zero demand without authority, gives the
+/// limit with its sign; zero demand gives 0. No division by a zero
+/// authority happens.
 #[inline]
-fn fin_angle(demand: f64, authority: f64) -> f64 {
-    if demand.abs() >= authority * DELTA_MAX {
-        crate::math::sign(demand) * DELTA_MAX
+fn fin_angle(demand: f64, authority: f64, limit: f64) -> f64 {
+    if demand.abs() >= authority * limit {
+        crate::math::sign(demand) * limit
     } else {
         demand / authority
     }
 }
 
 impl Remus100 {
-    /// The rpm in [`ALLOCATED_RPM`] whose open-water thrust X_prop at ground
+    /// The propeller speeds the allocator commands \[rpm\]: 0 to the
+    /// vehicle's `rpm_limit` ([`ALLOCATED_RPM`] for REMUS 100).
+    pub fn allocated_rpm(&self) -> (f64, f64) {
+        (0.0, self.params().rpm_limit)
+    }
+
+    /// The rpm in [`Self::allocated_rpm`] whose open-water thrust X_prop at ground
     /// speed `ground_speed` is `thrust` \[N\] (`docs/remus100.md` §6.1).
     ///
     /// The forward law X(n_s) = cT2 n_s² + cTV V_a n_s (n_s > 0) is a
@@ -37,7 +45,7 @@ impl Remus100 {
     /// is n_v, above the limit 1525 rpm.
     pub fn rpm_for_thrust(&self, thrust: f64, ground_speed: f64) -> f64 {
         let c = self.constants();
-        let b = c.c_tv * WAKE_FACTOR * ground_speed;
+        let b = c.c_tv * c.params.wake_factor * ground_speed;
         let a = c.c_t2;
         let discriminant = b * b + 4.0 * a * thrust;
         let n_s = if discriminant <= 0.0 {
@@ -45,7 +53,8 @@ impl Remus100 {
         } else {
             (-b + sqrt(discriminant)) / (2.0 * a)
         };
-        (60.0 * n_s).clamp(ALLOCATED_RPM.0, ALLOCATED_RPM.1)
+        let (lo, hi) = self.allocated_rpm();
+        (60.0 * n_s).clamp(lo, hi)
     }
 
     /// Allocate the 5-DOF command `tau` = (τu, τq, τr) to the REMUS
@@ -61,10 +70,11 @@ impl Remus100 {
         let rudder = c.k_r * speeds.horizontal_sq;
         let stern = c.k_s * speeds.vertical_sq;
         // τr = x_r Y_r = −x_r k_r U_rh² δ_r; τq = −x_s Z_s = x_s k_s U_rv² δ_s.
-        let delta_r = fin_angle(tau.tau_r, -c.x_fin * rudder);
-        let delta_s = fin_angle(-tau.tau_q, -c.x_fin * stern);
+        let limit = c.params.fin_limit;
+        let delta_r = fin_angle(tau.tau_r, -c.x_fin * rudder, limit);
+        let delta_s = fin_angle(-tau.tau_q, -c.x_fin * stern, limit);
         let fin_drag = -rudder * delta_r * delta_r - stern * delta_s * delta_s;
-        let thrust = (tau.tau_u - fin_drag) / (1.0 - T_PROP);
+        let thrust = (tau.tau_u - fin_drag) / (1.0 - c.params.thrust_deduction);
         [delta_r, delta_s, self.rpm_for_thrust(thrust, speeds.ground)]
     }
 
@@ -77,7 +87,7 @@ impl Remus100 {
     /// `limited` is this map of the allocated commands, `applied` this map
     /// of the actuator states.
     pub fn generalized_forces(&self, actuators: &[f64; 3], speeds: &FlowSpeeds) -> Command {
-        let forces = self.actuator_forces(&Self::saturate(actuators), speeds);
+        let forces = self.actuator_forces(&self.saturate(actuators), speeds);
         let tau = self.control_vector(&forces);
         Command {
             tau_u: tau[0],
@@ -90,6 +100,7 @@ impl Remus100 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::remus100::constants::{DELTA_MAX, T_PROP, WAKE_FACTOR};
     use proptest::prelude::*;
 
     fn rel_close(got: f64, want: f64, scale: f64) -> bool {

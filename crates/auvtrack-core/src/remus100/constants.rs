@@ -4,6 +4,7 @@
 //! coefficients, the propeller and fin coefficients), computed once by
 //! [`DerivedConstants::new`].
 
+use crate::invalid::InvalidParameter;
 use crate::math::{log, sqrt};
 use core::f64::consts::PI;
 
@@ -69,6 +70,192 @@ pub const E_OSW: f64 = 0.7;
 /// Number of cross-flow strip intervals; the rule samples `N_STRIP + 1` points.
 pub const N_STRIP: usize = 20;
 
+/// The physical parameters of a torpedo-shaped AUV that the model's
+/// coefficients derive from (`docs/remus100.md` §2, §2.1): the free keys
+/// of `[vehicle.torpedo]` in a scenario. `Default` is REMUS 100 (the
+/// constants above). Everything else is derived by
+/// [`DerivedConstants::of`]: the mass is that of the displaced prolate
+/// spheroid (neutral buoyancy), the inertias, Lamb's added mass, the
+/// damping from the time constants and damping ratios, the hull lift and
+/// cross-flow from the diameter and length, the fin and propeller
+/// coefficients; water density, gravity, the roll added-inertia fraction,
+/// the Oswald factor and the 21-point strip rule stay fixed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct TorpedoParams {
+    /// Hull length L \[m\].
+    pub length: f64,
+    /// Hull diameter \[m\].
+    pub diameter: f64,
+    /// Centre of gravity below the body origin z_g \[m\] (> 0: stable in roll and pitch).
+    pub z_g: f64,
+    /// Hull drag coefficient on the frontal area.
+    pub cd_hull: f64,
+    /// x of the rudder and stern planes \[m\] (behind the origin: < 0, on the hull: ≥ −L/2).
+    pub fin_x: f64,
+    /// Area of one fin \[m²\] (two fins make the rudder, two the stern plane).
+    pub fin_area: f64,
+    /// Rudder lift slope \[1/rad\].
+    pub cl_delta_r: f64,
+    /// Stern-plane lift slope \[1/rad\].
+    pub cl_delta_s: f64,
+    /// Surge linear-damping time constant \[s\].
+    pub t_surge: f64,
+    /// Sway (and heave) linear-damping time constant \[s\].
+    pub t_sway: f64,
+    /// Yaw linear-damping time constant \[s\].
+    pub t_yaw: f64,
+    /// Relative damping ratio of roll.
+    pub zeta_roll: f64,
+    /// Relative damping ratio of pitch.
+    pub zeta_pitch: f64,
+    /// Fin amplitude limit \[rad\].
+    pub fin_limit: f64,
+    /// Propeller speed limit \[rpm\].
+    pub rpm_limit: f64,
+    /// Fin actuator time constant \[s\].
+    pub fin_time_constant: f64,
+    /// Propeller actuator time constant \[s\].
+    pub rpm_time_constant: f64,
+    /// Propeller diameter \[m\].
+    pub prop_diameter: f64,
+    /// Thrust-deduction number t.
+    pub thrust_deduction: f64,
+    /// Advance-speed factor 1 − w (V_a = factor · U).
+    pub wake_factor: f64,
+    /// Advance number at which `kt_max` and `kq_max` hold.
+    pub ja_max: f64,
+    /// Thrust coefficient at J = 0.
+    pub kt_0: f64,
+    /// Thrust coefficient at J = `ja_max`.
+    pub kt_max: f64,
+    /// Torque coefficient at J = 0.
+    pub kq_0: f64,
+    /// Torque coefficient at J = `ja_max`.
+    pub kq_max: f64,
+}
+
+impl Default for TorpedoParams {
+    fn default() -> Self {
+        Self {
+            length: LENGTH,
+            diameter: DIAMETER,
+            z_g: Z_G,
+            cd_hull: CD_HULL,
+            fin_x: -LENGTH / 2.0,
+            fin_area: S_FIN,
+            cl_delta_r: CL_DELTA_R,
+            cl_delta_s: CL_DELTA_S,
+            t_surge: T_SURGE,
+            t_sway: T_SWAY,
+            t_yaw: T_YAW,
+            zeta_roll: ZETA_ROLL,
+            zeta_pitch: ZETA_PITCH,
+            fin_limit: DELTA_MAX,
+            rpm_limit: N_MAX,
+            fin_time_constant: T_DELTA,
+            rpm_time_constant: T_N,
+            prop_diameter: D_PROP,
+            thrust_deduction: T_PROP,
+            wake_factor: WAKE_FACTOR,
+            ja_max: JA_MAX,
+            kt_0: KT_0,
+            kt_max: KT_MAX,
+            kq_0: KQ_0,
+            kq_max: KQ_MAX,
+        }
+    }
+}
+
+impl TorpedoParams {
+    /// The rules of a buildable vehicle (`docs/remus100.md` §2.1); the
+    /// error names the key (relative to `vehicle.torpedo`).
+    pub fn validate(&self) -> Result<(), InvalidParameter> {
+        use crate::invalid::Rule;
+        let bad = |key, value, rule| Err(InvalidParameter { key, value, rule });
+        let positive = [
+            ("length", self.length),
+            ("diameter", self.diameter),
+            ("fin_area", self.fin_area),
+            ("cd_hull", self.cd_hull),
+            ("cl_delta_r", self.cl_delta_r),
+            ("cl_delta_s", self.cl_delta_s),
+            ("t_surge", self.t_surge),
+            ("t_sway", self.t_sway),
+            ("t_yaw", self.t_yaw),
+            ("zeta_roll", self.zeta_roll),
+            ("zeta_pitch", self.zeta_pitch),
+            ("fin_limit", self.fin_limit),
+            ("rpm_limit", self.rpm_limit),
+            ("fin_time_constant", self.fin_time_constant),
+            ("rpm_time_constant", self.rpm_time_constant),
+            ("prop_diameter", self.prop_diameter),
+            ("wake_factor", self.wake_factor),
+            ("ja_max", self.ja_max),
+            ("kt_0", self.kt_0),
+            ("kq_0", self.kq_0),
+            ("z_g", self.z_g),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(key, value, Rule::PositiveFinite);
+            }
+        }
+        for (key, value) in [
+            ("kt_max", self.kt_max),
+            ("kq_max", self.kq_max),
+            ("thrust_deduction", self.thrust_deduction),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(key, value, Rule::NonNegativeFinite);
+            }
+        }
+        // A prolate spheroid: longer than wide (the eccentricity is real and > 0).
+        if self.diameter >= self.length {
+            return bad(
+                "diameter",
+                self.diameter,
+                Rule::BelowOther {
+                    other: "length",
+                    bound: self.length,
+                },
+            );
+        }
+        // Fins behind the origin (the centre) and on the hull.
+        if !(self.fin_x.is_finite() && self.fin_x < 0.0 && self.fin_x >= -self.length / 2.0) {
+            return bad(
+                "fin_x",
+                self.fin_x,
+                Rule::FinsBehind {
+                    half_length: self.length / 2.0,
+                },
+            );
+        }
+        if self.fin_limit >= core::f64::consts::FRAC_PI_2 {
+            return bad("fin_limit", self.fin_limit, Rule::BelowRightAngle);
+        }
+        if self.thrust_deduction >= 1.0 {
+            return bad(
+                "thrust_deduction",
+                self.thrust_deduction,
+                Rule::OpenUnitInterval,
+            );
+        }
+        if self.prop_diameter >= self.diameter {
+            return bad(
+                "prop_diameter",
+                self.prop_diameter,
+                Rule::BelowOther {
+                    other: "diameter",
+                    bound: self.diameter,
+                },
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Hoerner's table of the 2-D cross-flow drag coefficient: (B/2T, C_D)
 /// pairs (`docs/remus100.md` §4.8).
 const HOERNER: [(f64, f64); 20] = [
@@ -121,6 +308,8 @@ pub fn hoerner_cd_2d(ratio: f64) -> f64 {
 /// literals. Matrices are 0-based (the document's `M[1,5]` is `mass[0][4]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DerivedConstants {
+    /// The physical parameters these derive from.
+    pub params: TorpedoParams,
     /// Semi-major axis a = L/2 \[m\].
     pub a: f64,
     /// Semi-minor axis b = diameter/2 \[m\].
@@ -174,7 +363,7 @@ pub struct DerivedConstants {
     pub d66: f64,
     /// Rudder area (two fins) \[m²\]; the stern plane has the same.
     pub a_fin: f64,
-    /// x-position of the rudder and of the stern plane, −a \[m\].
+    /// x-position of the rudder and of the stern plane \[m\] (REMUS 100: −a).
     pub x_fin: f64,
     /// ½ ρ A_r CL_δr \[kg/m\].
     pub k_r: f64,
@@ -211,12 +400,20 @@ impl Default for DerivedConstants {
 }
 
 impl DerivedConstants {
-    /// Evaluate every formula of `docs/remus100.md` §2–§3.
+    /// Evaluate every formula of `docs/remus100.md` §2–§3 for REMUS 100.
     pub fn new() -> Self {
-        let a = LENGTH / 2.0;
-        let b = DIAMETER / 2.0;
-        let s = 0.7 * LENGTH * DIAMETER;
-        let cd_0 = CD_HULL * PI * b * b / s;
+        Self::of(&TorpedoParams::default())
+    }
+
+    /// Evaluate every formula of `docs/remus100.md` §2–§3 for the vehicle
+    /// `p` (validated by [`TorpedoParams::validate`]; with invalid values
+    /// the constants may be non-finite).
+    pub fn of(p: &TorpedoParams) -> Self {
+        let (length, diameter) = (p.length, p.diameter);
+        let a = length / 2.0;
+        let b = diameter / 2.0;
+        let s = 0.7 * length * diameter;
+        let cd_0 = p.cd_hull * PI * b * b / s;
         let m = 4.0 / 3.0 * PI * RHO * a * b * b;
         let i_x = 2.0 / 5.0 * m * b * b;
         let i_y = 1.0 / 5.0 * m * (a * a + b * b);
@@ -243,9 +440,9 @@ impl DerivedConstants {
         ];
 
         // M = M_RB + M_A (docs/remus100.md §3).
-        let mzg = m * Z_G;
+        let mzg = m * p.z_g;
         let mut mass = [[0.0; 6]; 6];
-        let rigid_diagonal = [m, m, m, i_x + mzg * Z_G, i_y + mzg * Z_G, i_y];
+        let rigid_diagonal = [m, m, m, i_x + mzg * p.z_g, i_y + mzg * p.z_g, i_y];
         for i in 0..6 {
             mass[i][i] = rigid_diagonal[i] + added_mass[i];
         }
@@ -268,18 +465,20 @@ impl DerivedConstants {
         mass_inv[2][2] = 1.0 / mass[2][2];
         mass_inv[5][5] = 1.0 / mass[5][5];
 
-        let z_g_w = Z_G * weight;
+        let z_g_w = p.z_g * weight;
         let w_roll = sqrt(z_g_w / mass[3][3]);
         let w_pitch = sqrt(z_g_w / mass[4][4]);
 
-        let a_fin = 2.0 * S_FIN;
-        let aspect_ratio = DIAMETER * DIAMETER / s;
-        let cd_2d = hoerner_cd_2d(DIAMETER / (2.0 * DIAMETER));
-        let dx = LENGTH / N_STRIP as f64;
-        let d4 = D_PROP * D_PROP * D_PROP * D_PROP;
+        let a_fin = 2.0 * p.fin_area;
+        let aspect_ratio = diameter * diameter / s;
+        let cd_2d = hoerner_cd_2d(diameter / (2.0 * diameter));
+        let dx = length / N_STRIP as f64;
+        let d_prop = p.prop_diameter;
+        let d4 = d_prop * d_prop * d_prop * d_prop;
         let rho_d4 = RHO * d4;
-        let rho_d5 = rho_d4 * D_PROP;
+        let rho_d5 = rho_d4 * d_prop;
         Self {
+            params: *p,
             a,
             b,
             s,
@@ -299,28 +498,28 @@ impl DerivedConstants {
             mass_inv,
             w_roll,
             w_pitch,
-            d11_0: mass[0][0] / T_SURGE,
-            d22_0: mass[1][1] / T_SWAY,
-            d33: mass[2][2] / T_HEAVE,
-            d44: mass[3][3] * 2.0 * ZETA_ROLL * w_roll,
-            d55: mass[4][4] * 2.0 * ZETA_PITCH * w_pitch,
-            d66: mass[5][5] / T_YAW,
+            d11_0: mass[0][0] / p.t_surge,
+            d22_0: mass[1][1] / p.t_sway,
+            d33: mass[2][2] / p.t_sway,
+            d44: mass[3][3] * 2.0 * p.zeta_roll * w_roll,
+            d55: mass[4][4] * 2.0 * p.zeta_pitch * w_pitch,
+            d66: mass[5][5] / p.t_yaw,
             a_fin,
-            x_fin: -a,
-            k_r: 0.5 * RHO * a_fin * CL_DELTA_R,
-            k_s: 0.5 * RHO * a_fin * CL_DELTA_S,
+            x_fin: p.fin_x,
+            k_r: 0.5 * RHO * a_fin * p.cl_delta_r,
+            k_s: 0.5 * RHO * a_fin * p.cl_delta_s,
             aspect_ratio,
             cl_alpha: PI * aspect_ratio
                 / (1.0 + sqrt(1.0 + (aspect_ratio / 2.0) * (aspect_ratio / 2.0))),
             induced_drag_denominator: PI * E_OSW * aspect_ratio,
             cd_2d,
             dx,
-            crossflow_factor: 0.5 * RHO * DIAMETER * cd_2d * dx,
+            crossflow_factor: 0.5 * RHO * diameter * cd_2d * dx,
             z_g_w,
-            c_t2: rho_d4 * KT_0,
-            c_tv: rho_d4 * (KT_MAX - KT_0) / JA_MAX / D_PROP,
-            c_q2: rho_d5 * KQ_0,
-            c_qv: rho_d5 * (KQ_MAX - KQ_0) / JA_MAX / D_PROP,
+            c_t2: rho_d4 * p.kt_0,
+            c_tv: rho_d4 * (p.kt_max - p.kt_0) / p.ja_max / d_prop,
+            c_q2: rho_d5 * p.kq_0,
+            c_qv: rho_d5 * (p.kq_max - p.kq_0) / p.ja_max / d_prop,
         }
     }
 }

@@ -1,12 +1,9 @@
 //! The REMUS 100 right-hand side f (`docs/remus100.md` §4) and its RK4 step
 //! (§5).
 
-use super::constants::{D_PROP, JA_MAX, LENGTH};
-use super::constants::{
-    DELTA_MAX, DerivedConstants, KQ_0, KQ_MAX, KT_0, KT_MAX, N_MAX, N_STRIP, RHO, T_DELTA, T_N,
-    T_PROP, WAKE_FACTOR,
-};
+use super::constants::{DerivedConstants, N_MAX, N_STRIP, RHO, TorpedoParams};
 use crate::integrate::rk4_step;
+use crate::invalid::InvalidParameter;
 use crate::math::{atan2, exp, sin_cos, sqrt};
 use crate::model::State;
 use core::f64::consts::PI;
@@ -209,20 +206,42 @@ impl Remus100 {
         }
     }
 
+    /// A torpedo AUV of the physical parameters `params`
+    /// (`docs/remus100.md` §2.1), refused with the key named when they
+    /// break a rule of [`TorpedoParams::validate`].
+    pub fn with_params(params: &TorpedoParams) -> Result<Self, InvalidParameter> {
+        params.validate()?;
+        Ok(Self::of(params))
+    }
+
+    /// The vehicle of `params` without checking them (for parameters
+    /// validated already; invalid ones give non-finite constants).
+    pub fn of(params: &TorpedoParams) -> Self {
+        Self {
+            c: DerivedConstants::of(params),
+        }
+    }
+
+    /// Its physical parameters.
+    pub fn params(&self) -> &TorpedoParams {
+        &self.c.params
+    }
+
     /// Its derived constants.
     pub fn constants(&self) -> &DerivedConstants {
         &self.c
     }
 
     /// Amplitude saturation of the actuator states (`docs/remus100.md`
-    /// §4.3): each clipped to its box, ±15° for the fins and ±1525 rpm for
-    /// the propeller.
+    /// §4.3): each clipped to its box, ±`fin_limit` for the fins and
+    /// ±`rpm_limit` for the propeller (REMUS 100: ±15°, ±1525 rpm).
     #[inline]
-    pub fn saturate(u_actual: &[f64; 3]) -> [f64; 3] {
+    pub fn saturate(&self, u_actual: &[f64; 3]) -> [f64; 3] {
+        let p = &self.c.params;
         [
-            clip(u_actual[0], DELTA_MAX),
-            clip(u_actual[1], DELTA_MAX),
-            clip(u_actual[2], N_MAX),
+            clip(u_actual[0], p.fin_limit),
+            clip(u_actual[1], p.fin_limit),
+            clip(u_actual[2], p.rpm_limit),
         ]
     }
 
@@ -230,21 +249,23 @@ impl Remus100 {
     /// saturated) and ground speed `ground_speed` (`docs/remus100.md` §4.4).
     #[inline]
     pub fn propeller(&self, n: f64, ground_speed: f64) -> (f64, f64) {
+        let p = &self.c.params;
+        let d_prop = p.prop_diameter;
         let n_s = n / 60.0;
-        let rho_d4 = RHO * D_PROP * D_PROP * D_PROP * D_PROP;
-        let rho_d5 = rho_d4 * D_PROP;
+        let rho_d4 = RHO * d_prop * d_prop * d_prop * d_prop;
+        let rho_d5 = rho_d4 * d_prop;
         if n_s > 0.0 {
-            let v_a = WAKE_FACTOR * ground_speed;
-            let advance = v_a / D_PROP * n_s.abs();
+            let v_a = p.wake_factor * ground_speed;
+            let advance = v_a / d_prop * n_s.abs();
             (
-                rho_d4 * (KT_0 * n_s.abs() * n_s + (KT_MAX - KT_0) / JA_MAX * advance),
-                rho_d5 * (KQ_0 * n_s.abs() * n_s + (KQ_MAX - KQ_0) / JA_MAX * advance),
+                rho_d4 * (p.kt_0 * n_s.abs() * n_s + (p.kt_max - p.kt_0) / p.ja_max * advance),
+                rho_d5 * (p.kq_0 * n_s.abs() * n_s + (p.kq_max - p.kq_0) / p.ja_max * advance),
             )
         } else {
             // Reverse branch, n = 0 included: no advance-speed term.
             (
-                rho_d4 * KT_0 * n_s.abs() * n_s,
-                rho_d5 * KQ_0 * n_s.abs() * n_s,
+                rho_d4 * p.kt_0 * n_s.abs() * n_s,
+                rho_d5 * p.kq_0 * n_s.abs() * n_s,
             )
         }
     }
@@ -272,7 +293,7 @@ impl Remus100 {
     #[inline]
     pub fn control_vector(&self, f: &ActuatorForces) -> [f64; 6] {
         [
-            (1.0 - T_PROP) * f.thrust + f.x_r + f.x_s,
+            (1.0 - self.c.params.thrust_deduction) * f.thrust + f.x_r + f.x_s,
             f.y_r,
             f.z_s,
             f.torque / 10.0,
@@ -287,7 +308,7 @@ impl Remus100 {
     fn coriolis(&self, nu_r: &[f64; 6]) -> [f64; 6] {
         let c = &self.c;
         let [u, v, w, p, q, r] = *nu_r;
-        let (m, zg) = (c.m, super::constants::Z_G);
+        let (m, zg) = (c.m, c.params.z_g);
         let mzg = m * zg;
         // C_RB ν = [ω × p1; v × p1 + ω × p2] with [p1; p2] = M_RB ν.
         let p1 = [m * (u + zg * q), m * (v - zg * p), m * w];
@@ -353,7 +374,7 @@ impl Remus100 {
     pub fn cross_flow(&self, v_r: f64, r: f64) -> (f64, f64) {
         let c = &self.c;
         let (mut y, mut n) = (0.0, 0.0);
-        let mut x = -LENGTH / 2.0;
+        let mut x = -c.params.length / 2.0;
         for _ in 0..=N_STRIP {
             let flow = v_r + x * r;
             let u_cf = flow.abs() * flow;
@@ -426,7 +447,7 @@ impl Remus100 {
         let u_rel = sqrt(u_r * u_r + v_r * v_r + w_r * w_r);
 
         // 3. Saturated actuator states (§4.3), used from here on.
-        let sat = Self::saturate(u_actual);
+        let sat = self.saturate(u_actual);
 
         // 4–10. Forces (§4.4–§4.10).
         let tau = self.control_vector(&self.actuator_forces(&sat, &speeds));
@@ -453,9 +474,9 @@ impl Remus100 {
 
         // 12. Actuator lags, driven by the saturated states (§4.12).
         let u_actual_dot = [
-            (u_command[0] - sat[0]) / T_DELTA,
-            (u_command[1] - sat[1]) / T_DELTA,
-            (u_command[2] - sat[2]) / T_N,
+            (u_command[0] - sat[0]) / c.params.fin_time_constant,
+            (u_command[1] - sat[1]) / c.params.fin_time_constant,
+            (u_command[2] - sat[2]) / c.params.rpm_time_constant,
         ];
 
         // 13. Kinematics with the ground velocity ν (§4.13).
@@ -516,7 +537,7 @@ impl Remus100 {
         h: f64,
     ) -> Remus100State {
         let start = Remus100State {
-            u_actual: Self::saturate(&state.u_actual),
+            u_actual: self.saturate(&state.u_actual),
             ..*state
         };
         let x = rk4_step(

@@ -3,7 +3,7 @@
 //! mass matrix and whose dampings are the REMUS hydrodynamic forces
 //! linearised at straight, level flight at a design cruise speed U0.
 
-use super::constants::{LENGTH, N_STRIP, RHO};
+use super::constants::{N_STRIP, RHO};
 use super::dynamics::Remus100;
 use crate::invalid::InvalidParameter;
 use crate::math::exp;
@@ -48,7 +48,7 @@ impl Remus100 {
         let drag_quadratic = 0.5 * RHO * c.s * c.cd_0;
         let cubes: f64 = (0..=N_STRIP)
             .map(|i| {
-                let x = -LENGTH / 2.0 + i as f64 * c.dx;
+                let x = -c.params.length / 2.0 + i as f64 * c.dx;
                 (x * x * x).abs()
             })
             .sum();

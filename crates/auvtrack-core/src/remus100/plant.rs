@@ -78,6 +78,12 @@ impl Remus100Plant {
         }
     }
 
+    /// Another torpedo vehicle (e.g. [`Remus100::with_params`]) in place
+    /// of REMUS 100.
+    pub fn with_vehicle(self, vehicle: Remus100) -> Self {
+        Self { vehicle, ..self }
+    }
+
     /// The same vehicle driven open loop: the commands (δ_r, δ_s, n) of
     /// `schedule` at each sample time k h (zero before its first row); the
     /// 5-DOF command is ignored.

@@ -15,7 +15,7 @@ use crate::error::Problem;
 use crate::keypath::{MAX_LIST_LEN, Segment, magnitude_limit, path_text};
 use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
-use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
+use auvtrack_core::remus100::constants::TorpedoParams;
 
 pub use campaign::Parameter;
 pub(crate) use campaign::{campaign, read_back, unknown_key};
@@ -317,12 +317,27 @@ fn vehicle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
                     "applies to vehicle.kind = \"remus100\" only (the WL-II controllers use model.nominal); omit it",
                 ));
             }
+            if s.vehicle.torpedo != TorpedoParams::default() {
+                problems.push(Problem::new(
+                    "vehicle.torpedo",
+                    "not the default",
+                    "applies to vehicle.kind = \"remus100\" only (the torpedo vehicle's physical parameters); omit [vehicle.torpedo]",
+                ));
+            }
         }
         VehicleKind::Remus100 => remus100_rules(s, problems),
     }
 }
 
 fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
+    let torpedo = &s.vehicle.torpedo;
+    if let Err(p) = torpedo.validate() {
+        problems.push(Problem::new(
+            format!("vehicle.torpedo.{}", p.key),
+            p.value,
+            p.rule.to_string(),
+        ));
+    }
     let c = &s.current;
     if c.speed.mean < 0.0 {
         problems.push(Problem::new(
@@ -374,19 +389,25 @@ fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         ("initial.delta_r", i.delta_r),
         ("initial.delta_s", i.delta_s),
     ] {
-        if value.abs() > DELTA_MAX {
+        if value.abs() > torpedo.fin_limit {
             problems.push(Problem::new(
                 key,
                 value,
-                format!("must lie in the fin box ±{DELTA_MAX} rad (±15°)"),
+                format!(
+                    "must lie in the fin box ±{} rad (vehicle.torpedo.fin_limit)",
+                    torpedo.fin_limit
+                ),
             ));
         }
     }
-    if i.n.abs() > N_MAX {
+    if i.n.abs() > torpedo.rpm_limit {
         problems.push(Problem::new(
             "initial.n",
             i.n,
-            format!("must lie in the propeller box ±{N_MAX} rpm"),
+            format!(
+                "must lie in the propeller box ±{} rpm (vehicle.torpedo.rpm_limit)",
+                torpedo.rpm_limit
+            ),
         ));
     }
     if i.phi.abs() >= core::f64::consts::FRAC_PI_2 {
