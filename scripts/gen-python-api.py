@@ -19,6 +19,8 @@ import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 STUBS = ROOT / "python" / "auvtrack" / "_core.pyi"
+# Pure-Python modules whose public functions and classes the page adds.
+MODULES = [ROOT / "python" / "auvtrack" / "linear.py"]
 SECTIONS = {"Parameters", "Returns", "Raises", "Attributes", "Yields", "Other Parameters"}
 
 HEADER = (
@@ -26,7 +28,8 @@ HEADER = (
     "regenerate with `AUVTRACK_WRITE_BOOK=1 cargo test -p auvtrack --test book`. -->\n\n"
     "# Python API\n\n"
     "Every public name of `auvtrack` (the extension module `auvtrack._core`, re-exported by the "
-    "package), rendered from the stubs `python/auvtrack/_core.pyi`: their signatures and numpydoc "
+    "package), rendered from the stubs `python/auvtrack/_core.pyi` and the pure-Python "
+    "`python/auvtrack/linear.py`: their signatures and numpydoc "
     "docstrings. Units are SI (m, rad, m/s, rad/s, N, N·m, s) unless a docstring says otherwise. "
     "CI checks the stubs against the built module (`python -m mypy.stubtest auvtrack._core`). "
     "A guide with examples is in [Python](../python.md).\n"
@@ -127,11 +130,12 @@ def main() -> int:
     if aliases:
         parts.append("\n## Types\n\n```python\n" + "\n".join(
             f"{a.targets[0].id} = {ast.unparse(a.value)}" for a in aliases) + "\n```\n")
-    top: list[ast.stmt] = [n for n in tree.body if isinstance(n, ast.FunctionDef)]
+    body = tree.body + [n for m in MODULES for n in ast.parse(m.read_text(encoding="utf-8")).body]
+    top: list[ast.stmt] = [n for n in body if isinstance(n, ast.FunctionDef)]
     if top:
         parts.append("\n## Functions\n")
         parts.extend("\n" + p if p else "" for p in functions(top, None, "###"))
-    for node in tree.body:
+    for node in body:
         if isinstance(node, ast.ClassDef) and public(node.name):
             bases = ", ".join(ast.unparse(b) for b in node.bases)
             parts.append(f"\n## `{node.name}`\n\n```python\nclass {node.name}({bases})\n```\n" if bases

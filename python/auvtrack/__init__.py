@@ -52,10 +52,12 @@ from ._core import (
     merge_mc,
     run,
 )
+from .linear import Linearization, Trim, linearize, trim
 
 __all__ = [
     "BuiltinController",
     "McResult",
+    "Linearization",
     "Reference",
     "Remus100",
     "RunResult",
@@ -64,11 +66,14 @@ __all__ = [
     "Simulation",
     "Rleso",
     "TrackingDifferentiator",
+    "Trim",
     "__version__",
     "builtin_scenarios",
+    "linearize",
     "mc",
     "merge_mc",
     "run",
+    "trim",
 ]
 
 

@@ -30,6 +30,8 @@ __all__ = [
     "mc",
     "merge_mc",
     "_internal_error",
+    "_trim",
+    "_linearize",
     "_TrackingEnv",
     "_TrackingVectorEnv",
 ]
@@ -878,6 +880,22 @@ class Remus100:
         """
 
 def _internal_error() -> None: ...
+def _trim(
+    scenario_or_vehicle: object,
+    speed: float,
+    pitch: Optional[float] = None,
+    depth_rate: Optional[float] = None,
+    turn_rate: float = 0.0,
+    model: str = "true",
+) -> Tuple[FloatArray, FloatArray, List[str], List[str]]:
+    """Private: see `auvtrack.trim`."""
+def _linearize(
+    scenario_or_vehicle: object,
+    state: Sequence[float],
+    inputs: Sequence[float],
+    model: str = "true",
+) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, List[str], List[str], List[str]]:
+    """Private: see `auvtrack.linearize`."""
 
 @final
 class _TrackingEnv:

@@ -19,6 +19,7 @@ mod builtin;
 mod controller;
 mod guard;
 mod gym;
+mod linear;
 mod mc;
 mod remus;
 mod run;
@@ -66,6 +67,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;
     m.add_function(wrap_pyfunction!(mc::merge_mc, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::_trim, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::_linearize, m)?)?;
     m.add_function(wrap_pyfunction!(_internal_error, m)?)?;
     Ok(())
 }

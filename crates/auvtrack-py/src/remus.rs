@@ -38,7 +38,7 @@ fn vector<const N: usize>(name: &str, value: &Bound<'_, PyAny>) -> PyResult<[f64
 #[pyclass(name = "Remus100", module = "auvtrack._core", frozen)]
 #[derive(Clone, Debug, Default)]
 pub struct PyRemus100 {
-    inner: Remus100,
+    pub(crate) inner: Remus100,
 }
 
 #[pymethods]
