@@ -3,9 +3,8 @@
 //! `Remus100` object. The named tuples `Trim` and `Linearization` are
 //! made in `python/auvtrack/linear.py` from the plain tuples returned here.
 
-use auvtrack_core::VehicleParams;
 use auvtrack_core::linear::{LinearModel, TrimCondition, Vertical, linearize, trim};
-use auvtrack_core::remus100::{NOMINAL_CRUISE_SPEED, Remus100};
+use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_sim::scenario::VehicleKind;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -15,60 +14,44 @@ use crate::remus::PyRemus100;
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The model a `scenario_or_vehicle` and `model` name.
-enum Model {
-    FiveDof(VehicleParams),
-    Remus(Remus100),
-}
-
-impl Model {
-    fn of(arg: &Bound<'_, PyAny>, model: &str) -> PyResult<Self> {
-        let nominal = match model {
-            "true" => false,
-            "nominal" => true,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "model: expected \"true\" or \"nominal\", not {other:?}"
-                )));
-            }
-        };
-        if let Ok(remus) = arg.cast::<PyRemus100>() {
-            let vehicle = remus.get().inner;
-            return Ok(if nominal {
-                Self::FiveDof(
-                    vehicle
-                        .nominal_params(NOMINAL_CRUISE_SPEED)
-                        .map_err(scenario_error)?,
-                )
-            } else {
-                Self::Remus(vehicle)
-            });
+fn model_of(arg: &Bound<'_, PyAny>, model: &str) -> PyResult<Box<dyn LinearModel>> {
+    let nominal = match model {
+        "true" => false,
+        "nominal" => true,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "model: expected \"true\" or \"nominal\", not {other:?}"
+            )));
         }
-        let scenario = PyScenario::from_arg(arg).map_err(|e| {
-            if e.is_instance_of::<PyTypeError>(arg.py()) {
-                PyTypeError::new_err(format!(
-                    "scenario_or_vehicle: expected a Scenario, a built-in scenario name, a file path or a Remus100, not {}",
-                    arg.get_type().name().map_or("?".into(), |n| n.to_string())
-                ))
-            } else {
-                e
-            }
-        })?;
-        let s = &scenario.inner;
-        Ok(match (s.vehicle.kind, nominal) {
-            (_, true) => Self::FiveDof(s.nominal_model().map_err(scenario_error)?),
-            (VehicleKind::Wl2, false) => {
-                Self::FiveDof(s.model.nominal.scaled(&s.model.true_factors))
-            }
-            (VehicleKind::Remus100, false) => Self::Remus(s.remus100()),
-        })
+    };
+    if let Ok(remus) = arg.cast::<PyRemus100>() {
+        let vehicle = remus.get().inner;
+        return Ok(if nominal {
+            Box::new(
+                vehicle
+                    .nominal_params(NOMINAL_CRUISE_SPEED)
+                    .map_err(scenario_error)?,
+            )
+        } else {
+            Box::new(vehicle)
+        });
     }
-
-    fn get(&self) -> &dyn LinearModel {
-        match self {
-            Self::FiveDof(p) => p,
-            Self::Remus(r) => r,
+    let scenario = PyScenario::from_arg(arg).map_err(|e| {
+        if e.is_instance_of::<PyTypeError>(arg.py()) {
+            PyTypeError::new_err(format!(
+                "scenario_or_vehicle: expected a Scenario, a built-in scenario name, a file path or a Remus100, not {}",
+                arg.get_type().name().map_or("?".into(), |n| n.to_string())
+            ))
+        } else {
+            e
         }
-    }
+    })?;
+    let s = &scenario.inner;
+    Ok(match (s.vehicle.kind, nominal) {
+        (_, true) => Box::new(s.nominal_model().map_err(scenario_error)?),
+        (VehicleKind::Wl2, false) => Box::new(s.model.nominal.scaled(&s.model.true_factors)),
+        (VehicleKind::Remus100, false) => Box::new(s.remus100()),
+    })
 }
 
 fn names(list: &[&str]) -> Vec<String> {
@@ -104,8 +87,8 @@ pub fn _trim<'py>(
         (Some(p), None) => Vertical::Pitch(p),
         (None, d) => Vertical::DepthRate(d.unwrap_or(0.0)),
     };
-    let m = Model::of(scenario_or_vehicle, model)?;
-    let lm = m.get();
+    let m = model_of(scenario_or_vehicle, model)?;
+    let lm = &*m;
     let condition = TrimCondition {
         speed,
         vertical,
@@ -141,8 +124,8 @@ pub fn _linearize<'py>(
     inputs: Vec<f64>,
     model: &str,
 ) -> PyResult<LinearTuple<'py>> {
-    let m = Model::of(scenario_or_vehicle, model)?;
-    let lm = m.get();
+    let m = model_of(scenario_or_vehicle, model)?;
+    let lm = &*m;
     let (sn, inn) = (lm.state_names(), lm.input_names());
     let lin = linearize(lm, &state, &inputs).ok_or_else(|| {
         PyValueError::new_err(format!(
@@ -157,7 +140,7 @@ pub fn _linearize<'py>(
     })?;
     let (n, mm, p) = lin.dims;
     let matrix = |v: Vec<f64>, rows: usize, cols: usize| -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(v.into_pyarray(py).reshape([rows, cols])?)
+        v.into_pyarray(py).reshape([rows, cols])
     };
     Ok((
         matrix(lin.a, n, n)?,

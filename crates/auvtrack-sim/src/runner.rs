@@ -277,9 +277,11 @@ impl Controller for LoopController {
 /// controller) or [`scenario_simulation`] (a built-in one or none).
 pub enum ScenarioSimulation<C = LoopController> {
     /// The 5-DOF WL-II plant (docs/model.md §2–§7).
-    Wl2(Simulation<Plant, C, TrajectorySpec>),
-    /// The REMUS 100 6-DOF plant (docs/remus100.md).
-    Remus100(Simulation<Remus100Plant, C, TrajectorySpec>),
+    Wl2(Box<Simulation<Plant, C, TrajectorySpec>>),
+    /// The REMUS 100 6-DOF plant (docs/remus100.md), or another torpedo
+    /// vehicle of `[vehicle.torpedo]`. (Both boxed: the two simulations
+    /// differ in size by hundreds of bytes.)
+    Remus100(Box<Simulation<Remus100Plant, C, TrajectorySpec>>),
 }
 
 /// `$body` with `$s` bound to the [`Simulation`] inside a [`ScenarioSimulation`].
@@ -297,7 +299,7 @@ impl<C: Controller> ScenarioSimulation<C> {
     /// ([`simulation_on`] with its plant and initial state).
     pub fn new(scenario: &Scenario, controller: C) -> Self {
         match scenario.vehicle.kind {
-            VehicleKind::Wl2 => Self::Wl2(simulation_for(scenario, controller)),
+            VehicleKind::Wl2 => Self::Wl2(Box::new(simulation_for(scenario, controller))),
             VehicleKind::Remus100 => {
                 Self::on_remus100(scenario, scenario.remus100_plant(), controller)
             }
@@ -306,12 +308,12 @@ impl<C: Controller> ScenarioSimulation<C> {
 
     /// The scenario's simulation of `controller` on `plant`.
     fn on_remus100(scenario: &Scenario, plant: Remus100Plant, controller: C) -> Self {
-        Self::Remus100(simulation_on(
+        Self::Remus100(Box::new(simulation_on(
             scenario,
             plant,
             scenario.initial.remus100(),
             controller,
-        ))
+        )))
     }
 
     /// The simulation of the built-in controller `kind` (built by
@@ -342,8 +344,8 @@ impl<C: Controller> ScenarioSimulation<C> {
     /// ([`Simulation::caller_commands`]).
     pub fn caller_commands(self) -> Self {
         match self {
-            Self::Wl2(s) => Self::Wl2(s.caller_commands()),
-            Self::Remus100(s) => Self::Remus100(s.caller_commands()),
+            Self::Wl2(s) => Self::Wl2(Box::new(s.caller_commands())),
+            Self::Remus100(s) => Self::Remus100(Box::new(s.caller_commands())),
         }
     }
 
@@ -351,8 +353,8 @@ impl<C: Controller> ScenarioSimulation<C> {
     /// ([`Simulation::open_ended`]).
     pub fn open_ended(self) -> Self {
         match self {
-            Self::Wl2(s) => Self::Wl2(s.open_ended()),
-            Self::Remus100(s) => Self::Remus100(s.open_ended()),
+            Self::Wl2(s) => Self::Wl2(Box::new(s.open_ended())),
+            Self::Remus100(s) => Self::Remus100(Box::new(s.open_ended())),
         }
     }
 
