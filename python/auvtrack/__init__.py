@@ -67,10 +67,12 @@ from ._core import (
     run,
     tune,
 )
+from .linear import Linearization, Trim, linearize, trim
 
 __all__ = [
     "BuiltinController",
     "McResult",
+    "Linearization",
     "Reference",
     "Remus100",
     "RunResult",
@@ -79,11 +81,14 @@ __all__ = [
     "Simulation",
     "Rleso",
     "TrackingDifferentiator",
+    "Trim",
     "__version__",
     "builtin_scenarios",
+    "linearize",
     "mc",
     "merge_mc",
     "run",
+    "trim",
     "tune",
 ]
 

@@ -32,6 +32,8 @@ __all__ = [
     "tune",
     "_join_shards",
     "_internal_error",
+    "_trim",
+    "_linearize",
     "_TrackingEnv",
     "_TrackingVectorEnv",
 ]
@@ -245,6 +247,12 @@ class Reference:
     """d psi_d/dt [rad/s]."""
     dud: float
     """dU_d/dt [m/s²]."""
+    ddtheta_d: float
+    """d² theta_d/dt² [rad/s²]: the time derivative of the expression
+    that gives `dtheta_d`, with the trajectory's third derivative
+    (docs/model.md §10)."""
+    ddpsi_d: float
+    """d² psi_d/dt² [rad/s²]."""
     rho_d: float
     """Horizontal speed sqrt(dx_d² + dy_d²) [m/s]."""
     kb: float
@@ -964,6 +972,22 @@ class Remus100:
         """
 
 def _internal_error() -> None: ...
+def _trim(
+    scenario_or_vehicle: object,
+    speed: float,
+    pitch: Optional[float] = None,
+    depth_rate: Optional[float] = None,
+    turn_rate: float = 0.0,
+    model: str = "true",
+) -> Tuple[FloatArray, FloatArray, List[str], List[str]]:
+    """Private: see `auvtrack.trim`."""
+def _linearize(
+    scenario_or_vehicle: object,
+    state: Sequence[float],
+    inputs: Sequence[float],
+    model: str = "true",
+) -> Tuple[FloatArray, FloatArray, FloatArray, FloatArray, List[str], List[str], List[str]]:
+    """Private: see `auvtrack.linearize`."""
 
 @final
 class _TrackingEnv:

@@ -62,9 +62,11 @@ pub fn start(fmu: &Fmu) -> Result<Box<dyn Running>, String> {
                     k: 0,
                     measured: scenario.initial.state().to_array(),
                     observer_input: scenario.actuators.observer_input,
-                    remus: (scenario.vehicle.kind == VehicleKind::Remus100).then(Remus100::new),
+                    remus: (scenario.vehicle.kind == VehicleKind::Remus100)
+                        .then(|| scenario.remus100()),
                     lag: (scenario.vehicle.kind == VehicleKind::Remus100).then(|| {
                         ActuatorLagModel::new(
+                            &scenario.remus100(),
                             scenario.simulation.step,
                             &scenario.initial.remus100().u_actual,
                         )
@@ -305,8 +307,8 @@ impl<C: Controller + Clone> Running for ControlLaw<C> {
                 continue;
             };
             law.observe(&observed);
-            if let Some(lag) = self.lag.as_mut() {
-                lag.advance(&commands);
+            if let (Some(lag), Some(vehicle)) = (self.lag.as_mut(), &self.remus) {
+                lag.advance(vehicle, &commands);
             }
             if let (Some(request), false) = (law.stop_request(), self.stop_told) {
                 self.stop_told = true;

@@ -19,6 +19,7 @@ mod builtin;
 mod controller;
 mod guard;
 mod gym;
+mod linear;
 mod mc;
 mod remus;
 mod run;
@@ -69,6 +70,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mc::merge_mc, m)?)?;
     m.add_function(wrap_pyfunction!(mc::_join_shards, m)?)?;
     m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::_trim, m)?)?;
+    m.add_function(wrap_pyfunction!(linear::_linearize, m)?)?;
     m.add_function(wrap_pyfunction!(_internal_error, m)?)?;
     Ok(())
 }

@@ -3,30 +3,38 @@
 //! the thrust and fin-force laws of §4.4 and §4.10 within the allocation
 //! limits; and the forward map, the τ that given actuator values produce.
 
-use super::constants::{DELTA_MAX, N_MAX, T_DELTA, T_N, T_PROP, WAKE_FACTOR};
+use super::constants::N_MAX;
 use super::dynamics::{FlowSpeeds, Remus100};
 use crate::math::{exp, sqrt};
 use crate::model::Command;
 
-/// The propeller speeds the allocator commands \[rpm\]: forward only,
-/// 0 to 1525 (the model itself accepts ±1525).
+/// The propeller speeds the allocator commands for REMUS 100 \[rpm\]:
+/// forward only, 0 to 1525 (the model itself accepts ±1525); another
+/// vehicle's are 0 to its `rpm_limit` ([`Remus100::allocated_rpm`]).
 pub const ALLOCATED_RPM: (f64, f64) = (0.0, N_MAX);
 
 /// The fin angle that makes `demand` with `authority` (force or moment per
-/// radian, ≥ 0), clipped to ±15°. A demand at or beyond the limit, and any
-/// non-zero demand without authority, gives the limit with its sign; zero
-/// demand gives 0. No division by a zero authority happens.
+/// radian, ≥ 0), clipped to ±`limit` (REMUS 100: 15°). A demand at or
+/// beyond the limit, and any non-zero demand without authority, gives the
+/// limit with its sign; zero demand gives 0. No division by a zero
+/// authority happens.
 #[inline]
-fn fin_angle(demand: f64, authority: f64) -> f64 {
-    if demand.abs() >= authority * DELTA_MAX {
-        crate::math::sign(demand) * DELTA_MAX
+fn fin_angle(demand: f64, authority: f64, limit: f64) -> f64 {
+    if demand.abs() >= authority * limit {
+        crate::math::sign(demand) * limit
     } else {
         demand / authority
     }
 }
 
 impl Remus100 {
-    /// The rpm in [`ALLOCATED_RPM`] whose open-water thrust X_prop at ground
+    /// The propeller speeds the allocator commands \[rpm\]: 0 to the
+    /// vehicle's `rpm_limit` ([`ALLOCATED_RPM`] for REMUS 100).
+    pub fn allocated_rpm(&self) -> (f64, f64) {
+        (0.0, self.params().rpm_limit)
+    }
+
+    /// The rpm in [`Self::allocated_rpm`] whose open-water thrust X_prop at ground
     /// speed `ground_speed` is `thrust` \[N\] (`docs/remus100.md` §6.1).
     ///
     /// The forward law X(n_s) = cT2 n_s² + cTV V_a n_s (n_s > 0) is a
@@ -37,7 +45,7 @@ impl Remus100 {
     /// is n_v, above the limit 1525 rpm.
     pub fn rpm_for_thrust(&self, thrust: f64, ground_speed: f64) -> f64 {
         let c = self.constants();
-        let b = c.c_tv * WAKE_FACTOR * ground_speed;
+        let b = c.c_tv * c.params.wake_factor * ground_speed;
         let a = c.c_t2;
         let discriminant = b * b + 4.0 * a * thrust;
         let n_s = if discriminant <= 0.0 {
@@ -45,7 +53,8 @@ impl Remus100 {
         } else {
             (-b + sqrt(discriminant)) / (2.0 * a)
         };
-        (60.0 * n_s).clamp(ALLOCATED_RPM.0, ALLOCATED_RPM.1)
+        let (lo, hi) = self.allocated_rpm();
+        (60.0 * n_s).clamp(lo, hi)
     }
 
     /// Allocate the 5-DOF command `tau` = (τu, τq, τr) to the REMUS
@@ -61,10 +70,11 @@ impl Remus100 {
         let rudder = c.k_r * speeds.horizontal_sq;
         let stern = c.k_s * speeds.vertical_sq;
         // τr = x_r Y_r = −x_r k_r U_rh² δ_r; τq = −x_s Z_s = x_s k_s U_rv² δ_s.
-        let delta_r = fin_angle(tau.tau_r, -c.x_fin * rudder);
-        let delta_s = fin_angle(-tau.tau_q, -c.x_fin * stern);
+        let limit = c.params.fin_limit;
+        let delta_r = fin_angle(tau.tau_r, -c.x_fin * rudder, limit);
+        let delta_s = fin_angle(-tau.tau_q, -c.x_fin * stern, limit);
         let fin_drag = -rudder * delta_r * delta_r - stern * delta_s * delta_s;
-        let thrust = (tau.tau_u - fin_drag) / (1.0 - T_PROP);
+        let thrust = (tau.tau_u - fin_drag) / (1.0 - c.params.thrust_deduction);
         [delta_r, delta_s, self.rpm_for_thrust(thrust, speeds.ground)]
     }
 
@@ -77,7 +87,7 @@ impl Remus100 {
     /// `limited` is this map of the allocated commands, `applied` this map
     /// of the actuator states.
     pub fn generalized_forces(&self, actuators: &[f64; 3], speeds: &FlowSpeeds) -> Command {
-        let forces = self.actuator_forces(&Self::saturate(actuators), speeds);
+        let forces = self.actuator_forces(&self.saturate(actuators), speeds);
         let tau = self.control_vector(&forces);
         Command {
             tau_u: tau[0],
@@ -92,9 +102,9 @@ impl Remus100 {
 /// the propeller (T = 1 s), each command held over the control period h,
 /// discretised exactly (zero-order hold):
 /// x[k+1] = c[k] + e^(−h/T) (x[k] − c[k]), with c the command clipped to
-/// the model's box (±15°, ±1525 rpm). It knows only the vehicle's datasheet
-/// (the time constants and limits), not the actuators' states: what
-/// `actuators.observer_input = "lagged"` feeds the observers.
+/// the vehicle's box (REMUS 100: ±15°, ±1525 rpm). It knows only the
+/// vehicle's datasheet (the time constants and limits), not the actuators'
+/// states: what `actuators.observer_input = "lagged"` feeds the observers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorLagModel {
     state: [f64; 3],
@@ -102,13 +112,15 @@ pub struct ActuatorLagModel {
 }
 
 impl ActuatorLagModel {
-    /// The model for control period `h` \[s\], starting at the actuator
-    /// values `initial` = (δ_r, δ_s, n) (clipped to the box).
-    pub fn new(h: f64, initial: &[f64; 3]) -> Self {
-        let fin = exp(-h / T_DELTA);
+    /// The model of `vehicle`'s lags for control period `h` \[s\],
+    /// starting at the actuator values `initial` = (δ_r, δ_s, n) (clipped to
+    /// the box).
+    pub fn new(vehicle: &Remus100, h: f64, initial: &[f64; 3]) -> Self {
+        let p = vehicle.params();
+        let fin = exp(-h / p.fin_time_constant);
         Self {
-            state: Remus100::saturate(initial),
-            decay: [fin, fin, exp(-h / T_N)],
+            state: vehicle.saturate(initial),
+            decay: [fin, fin, exp(-h / p.rpm_time_constant)],
         }
     }
 
@@ -117,9 +129,10 @@ impl ActuatorLagModel {
         self.state
     }
 
-    /// Advance one period with `command` held over it.
-    pub fn advance(&mut self, command: &[f64; 3]) {
-        let c = Remus100::saturate(command);
+    /// Advance one period with `command` held over it (`vehicle` is the
+    /// one the model was made for: its box).
+    pub fn advance(&mut self, vehicle: &Remus100, command: &[f64; 3]) {
+        let c = vehicle.saturate(command);
         for ((x, c), rho) in self.state.iter_mut().zip(c).zip(self.decay) {
             *x = c + rho * (*x - c);
         }
@@ -129,6 +142,7 @@ impl ActuatorLagModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::remus100::constants::{DELTA_MAX, T_PROP, WAKE_FACTOR};
     use proptest::prelude::*;
 
     fn rel_close(got: f64, want: f64, scale: f64) -> bool {
@@ -142,7 +156,8 @@ mod tests {
     fn the_lag_model_is_the_exact_first_order_response() {
         let h = 0.01;
         let c = [0.1, -0.2, 1000.0];
-        let mut m = ActuatorLagModel::new(h, &[0.0; 3]);
+        let v = Remus100::new();
+        let mut m = ActuatorLagModel::new(&v, h, &[0.0; 3]);
         for k in 0..=300 {
             let t = k as f64 * h;
             let want = [
@@ -158,12 +173,12 @@ mod tests {
                     want[i]
                 );
             }
-            m.advance(&c);
+            m.advance(&v, &c);
         }
-        let mut beyond = ActuatorLagModel::new(h, &[1.0, 0.0, 9000.0]);
+        let mut beyond = ActuatorLagModel::new(&v, h, &[1.0, 0.0, 9000.0]);
         assert_eq!(beyond.state(), [DELTA_MAX, 0.0, N_MAX]);
         for _ in 0..2000 {
-            beyond.advance(&[1.0, -1.0, 9000.0]);
+            beyond.advance(&v, &[1.0, -1.0, 9000.0]);
         }
         assert_eq!(beyond.state()[0], DELTA_MAX);
         assert!((beyond.state()[1] + DELTA_MAX).abs() < 1e-12);

@@ -83,6 +83,12 @@ impl Remus100Plant {
         }
     }
 
+    /// Another torpedo vehicle (e.g. [`Remus100::with_params`]) in place
+    /// of REMUS 100.
+    pub fn with_vehicle(self, vehicle: Remus100) -> Self {
+        Self { vehicle, ..self }
+    }
+
     /// The same vehicle driven open loop: the commands (δ_r, δ_s, n) of
     /// `schedule` at each sample time k h (zero before its first row); the
     /// 5-DOF command is ignored.
@@ -202,9 +208,9 @@ impl PlantModel for Remus100Plant {
         let h = self.h;
         let lag = self
             .lag
-            .get_or_insert_with(|| ActuatorLagModel::new(h, &state.u_actual));
+            .get_or_insert_with(|| ActuatorLagModel::new(&self.vehicle, h, &state.u_actual));
         let lagged = self.vehicle.generalized_forces(&lag.state(), &speeds);
-        lag.advance(&u);
+        lag.advance(&self.vehicle, &u);
         Some(Actuation {
             limited: self.vehicle.generalized_forces(&u, &speeds),
             lagged,
