@@ -50,6 +50,12 @@ fn main() {
         .arg(&folder)
         .env_remove("CARGO_TARGET_DIR")
         .env_remove("CARGO_BUILD_TARGET_DIR")
+        // The FMU's library without whole-program LTO: a second fat-LTO
+        // build of the core and its dependencies cost more CPU time than
+        // the CLI's own (issue 27, the book's performance page); the loop
+        // it runs is the same code, at the same floating-point results.
+        .env("CARGO_PROFILE_RELEASE_LTO", "false")
+        .env("CARGO_PROFILE_RELEASE_CODEGEN_UNITS", "16")
         .status();
     let (prefix, suffix) = match env::var("CARGO_CFG_TARGET_OS").as_deref() {
         Ok("windows") => ("", ".dll"),
