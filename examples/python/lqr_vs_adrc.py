@@ -2,7 +2,7 @@
 linearisation, run beside the built-in backstepping ADRC.
 
     pip install ./python control
-    python examples/python/lqr_vs_adrc.py [--draws N]
+    python examples/python/lqr_vs_adrc.py [--runs N] [--jobs J]
 
 The design, step by step (docs/model.md §22):
   1. `at.trim(sc, speed=1, model="nominal")`: straight-and-level cruise of
@@ -18,9 +18,10 @@ The design, step by step (docs/model.md §22):
      the steady run the reference asks for (`at.trim` with its speed,
      depth rate and turn rate).
 
-`at.mc` takes no controller of one's own on this branch, so the comparison
-runs `at.run` over the first draws of the `paper-mc` campaign
-(`Scenario.draw(seed, run)`), the same draws for both controllers.
+The comparison is a `paper-mc` campaign of both controllers on the same
+draws: `at.mc(controller=factory, compare=["adrc"])`, the factory building
+each run's LQR from its drawn scenario (one gain for all: it is designed on
+the nominal model, which the draws do not change).
 """
 
 from __future__ import annotations
@@ -81,32 +82,43 @@ class Lqr:
         return (float(tau[0]), float(tau[1]), float(tau[2]))
 
 
-def compare(draws: int = 4, seed: int = 1) -> dict:
-    """RMSE |e| [m] and end of the LQR and the ADRC on draws 0..draws-1."""
+class LqrFactory:
+    """factory(draw) -> the LQR of that draw (a module-level class, so that
+    it pickles for worker processes)."""
+
+    def __init__(self, gain: np.ndarray):
+        self.gain = gain
+
+    def __call__(self, draw: at.Scenario) -> Lqr:
+        return Lqr(draw, self.gain)
+
+
+def compare(runs: int = 4, seed: int = 1, jobs=None) -> at.McResult:
+    """The campaign of the LQR (label "lqr") beside the ADRC on `runs`
+    draws of `paper-mc`."""
     campaign = at.Scenario.builtin("paper-mc")
-    gain = design(campaign)
-    rows = {"lqr": [], "adrc": []}
-    for i in range(draws):
-        sc = campaign.draw(seed, i)
-        for label, controller in (("lqr", Lqr(sc, gain)), ("adrc", "adrc")):
-            res = at.run(sc, controller=controller)
-            rows[label].append((res.end, res.metrics["rmse_norm"]))
-    return rows
+    return at.mc(campaign, runs=runs, seed=seed, jobs=jobs, label="lqr",
+                 controller=LqrFactory(design(campaign)), compare=["adrc"])
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--draws", type=int, default=4)
+    p.add_argument("--runs", type=int, default=20)
+    p.add_argument("--jobs", type=int, default=None)
     args = p.parse_args()
     if control is None:
         raise SystemExit("this example needs python-control: pip install control")
     k = design(at.Scenario.builtin("paper-mc"))
     print("LQR gain K (rows tau_u, tau_q, tau_r; columns x y z theta psi u v w q r):")
     print(np.array2string(k, precision=3, suppress_small=True))
-    rows = compare(args.draws)
-    for i in range(args.draws):
-        (le, lr), (ae, ar) = rows["lqr"][i], rows["adrc"][i]
-        print(f"draw {i}: LQR end={le:9s} rmse |e| = {lr:.4g} m   ADRC end={ae:9s} rmse |e| = {ar:.4g} m")
+    c = compare(args.runs, jobs=args.jobs)
+    runs = c.runs
+    for name in ("lqr", "adrc"):
+        mine = runs["controller"] == name
+        done = mine & (runs["end"] == "finished")
+        rmse = np.median(runs["rmse_norm"][done]) if done.any() else float("nan")
+        print(f"{name:4s}: {int(done.sum())} of {int(mine.sum())} runs finished, "
+              f"median RMSE |e| of those {rmse:.4g} m")
 
 
 if __name__ == "__main__":

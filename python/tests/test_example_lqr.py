@@ -24,7 +24,10 @@ def test_the_lqr_example_designs_a_stabilising_gain_and_tracks(root):
     lin = at.linearize(sc, t.state, t.inputs, model="nominal")
     # The closed loop of the design model is stable.
     assert np.max(np.linalg.eigvals(lin.A - lin.B @ k).real) < 0.0
-    rows = example.compare(draws=2)
-    for end, rmse in rows["lqr"]:
-        assert end == "finished" and rmse < 0.5, (end, rmse)
-    assert len(rows["adrc"]) == 2
+    c = example.compare(runs=2)
+    runs = c.runs
+    lqr = runs["controller"] == "lqr"
+    assert list(runs["controller"]) == ["lqr", "adrc"] * 2
+    assert all(runs["end"][lqr] == "finished"), runs["end"]
+    assert np.all(runs["rmse_norm"][lqr] < 0.5), runs["rmse_norm"][lqr]
+    assert "lqr" in c.summary["controllers"] and "adrc" in c.summary["controllers"]
