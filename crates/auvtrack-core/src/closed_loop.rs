@@ -10,7 +10,7 @@ use alloc::vec::Vec;
 
 use crate::control::{BacksteppingTelemetry, Controller, Telemetry};
 use crate::errors::Tracking;
-use crate::model::{Command, State, VehicleParams};
+use crate::model::{Attitude, Command, State, VehicleParams};
 use crate::plant::PlantModel;
 use crate::reference::{ReferencePoint, Trajectory};
 
@@ -160,6 +160,9 @@ pub struct ClosedLoop<P: PlantModel, C, T> {
     substeps: u32,
     k: u64,
     state: P::State,
+    /// The sines and cosines of the true projection's θ and ψ at sample k,
+    /// computed once for the tracking, the plant step and the logged D.
+    attitude: Attitude,
     /// The full state vector of `state`, given to [`Controller::step_full`].
     full: Vec<f64>,
 }
@@ -177,6 +180,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
     ) -> Self {
         let mut full = vec![0.0; plant.state_names().len()];
         plant.write_state(&initial, &mut full);
+        let truth = plant.project(&initial);
         let mut lp = Self {
             plant,
             nominal,
@@ -186,6 +190,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
             substeps: 1,
             k: 0,
             state: initial,
+            attitude: Attitude::of(truth.theta, truth.psi),
             full,
         };
         lp.plant.start(h, 1);
@@ -240,24 +245,24 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
         &self.full
     }
 
-    /// The tracking of the measurement `measured` (the true projection
-    /// when sensors are ideal) against the current sample's reference, and
-    /// the controller's command computed from them: [`Self::tracking`]
-    /// then [`Self::command`] in one, the time computed once and the
-    /// tracking built in place (the two calls cost an extra copy of it).
-    pub fn control(&mut self, measured: &State) -> (Tracking, Command) {
-        let t = self.time();
-        let tracking = Tracking::new(measured, self.trajectory.sample(t));
-        let command = self
-            .controller
-            .step_full(t, measured, &self.full, &tracking);
-        (tracking, command)
+    /// The sines and cosines of the true projection's θ and ψ
+    /// ([`Attitude::of`] of [`Self::truth`]), computed once per sample.
+    pub fn attitude(&self) -> &Attitude {
+        &self.attitude
     }
 
     /// The tracking of the measurement `measured` against the current
     /// sample's reference (docs/model.md §10, §11).
     pub fn tracking(&self, measured: &State) -> Tracking {
-        Tracking::new(measured, self.trajectory.sample(self.time()))
+        self.tracking_with(measured, &Attitude::of(measured.theta, measured.psi))
+    }
+
+    /// [`Self::tracking`] given the sines and cosines of the measurement's
+    /// θ and ψ: [`Self::attitude`] when the measurement is the true
+    /// projection (ideal sensors), so they are not computed again.
+    #[inline]
+    pub fn tracking_with(&self, measured: &State, attitude: &Attitude) -> Tracking {
+        Tracking::with_attitude(measured, attitude, self.trajectory.sample(self.time()))
     }
 
     /// The controller's command for the current sample, from the
@@ -275,15 +280,19 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
     pub fn advance(&mut self, applied: &Command, observed: &Command) -> [f64; 5] {
         self.controller.observe(observed);
         let truth = self.plant.project(&self.state);
-        let step = self.plant.step(self.k, &self.state, applied);
+        let step = self
+            .plant
+            .step_with(self.k, &self.state, &self.attitude, applied);
         let lumped = self.nominal.lumped_residual(
             &truth.nu(),
-            crate::math::sin(truth.theta),
+            self.attitude.sin_theta,
             &step.accelerations,
             observed,
         );
         self.state = step.next;
         self.plant.write_state(&self.state, &mut self.full);
+        let next = self.plant.project(&self.state);
+        self.attitude = Attitude::of(next.theta, next.psi);
         self.k += 1;
         lumped
     }
@@ -299,7 +308,8 @@ where
     /// command applied as computed; the record of sample k.
     pub fn step(&mut self) -> Sample {
         let (k, t, state) = (self.k, self.time(), self.truth());
-        let (tracking, command) = self.control(&state);
+        let tracking = self.tracking_with(&state, &self.attitude);
+        let command = self.command(&state, &tracking);
         let reference = tracking.reference;
         let telemetry: Telemetry = *self.controller.telemetry();
         let lumped = self.advance(&command, &command);

@@ -48,8 +48,15 @@ pub struct Tracking {
 impl Tracking {
     /// The tracking of `state` against `reference`.
     pub fn new(state: &State, reference: ReferencePoint) -> Self {
+        Self::with_attitude(state, &Attitude::of(state.theta, state.psi), reference)
+    }
+
+    /// [`Self::new`] given the sines and cosines of the state's θ and ψ
+    /// (`attitude`, as [`Attitude::of`] makes them), which the loop already
+    /// has for the true state.
+    pub fn with_attitude(state: &State, attitude: &Attitude, reference: ReferencePoint) -> Self {
         let desired = DesiredMotion::from_reference(&reference);
-        let errors = BodyErrors::new(state, &reference, &desired);
+        let errors = BodyErrors::with_attitude(state, attitude, &reference, &desired);
         Self {
             reference,
             desired,
@@ -61,7 +68,19 @@ impl Tracking {
 impl BodyErrors {
     /// Errors of `state` with respect to the reference point and desired attitude.
     pub fn new(state: &State, rp: &ReferencePoint, dm: &DesiredMotion) -> Self {
-        let attitude = Attitude::of(state.theta, state.psi);
+        Self::with_attitude(state, &Attitude::of(state.theta, state.psi), rp, dm)
+    }
+
+    /// [`Self::new`] given the sines and cosines of the state's θ and ψ
+    /// (`attitude`, as [`Attitude::of`] makes them).
+    #[inline]
+    pub fn with_attitude(
+        state: &State,
+        attitude: &Attitude,
+        rp: &ReferencePoint,
+        dm: &DesiredMotion,
+    ) -> Self {
+        let attitude = *attitude;
         let d = [state.x - rp.p[0], state.y - rp.p[1], state.z - rp.p[2]];
         let e = attitude.earth_to_body(&d);
         let theta_e = state.theta - dm.theta_d;

@@ -122,6 +122,22 @@ pub fn sat(x: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// The loop takes sin θ for the logged D from the attitude's
+    /// `sin_cos`, where it used `sin`: the two must agree bit for bit,
+    /// also between sincos's tiny-argument bound 2⁻²⁷·√2 and sin's 2⁻²⁶
+    /// (sincos evaluates its kernel there, sin returns x, and the kernel's
+    /// x³/6 is below half an ulp of x), and past π/4 where both reduce
+    /// the argument.
+    #[test]
+    fn sin_cos_gives_the_bits_of_sin() {
+        let tiny = (-30..=-24).map(|e| 2f64.powi(e) * 1.1);
+        let grid = (-4000..=4000).map(|i| f64::from(i) * 0.00173);
+        for x in tiny.clone().chain(tiny.map(|x| -x)).chain(grid) {
+            assert_eq!(sin_cos(x).0.to_bits(), sin(x).to_bits(), "x = {x:e}");
+        }
+        assert_eq!(sin_cos(-0.0).0.to_bits(), sin(-0.0).to_bits());
+    }
+
     #[test]
     fn wrap_maps_into_half_open_interval() {
         assert_eq!(wrap(0.0), 0.0);

@@ -96,6 +96,20 @@ pub trait PlantModel {
     /// the period.
     fn step(&mut self, k: u64, state: &Self::State, command: &Command) -> PlantStep<Self::State>;
 
+    /// [`Self::step`] given also the sines and cosines of the projection's
+    /// θ and ψ at sample `k` (`attitude`, as [`Attitude::of`] makes them),
+    /// which the loop has already computed: a plant that needs them starts
+    /// from these instead of computing them again. The default ignores them.
+    fn step_with(
+        &mut self,
+        k: u64,
+        state: &Self::State,
+        _attitude: &Attitude,
+        command: &Command,
+    ) -> PlantStep<Self::State> {
+        self.step(k, state, command)
+    }
+
     /// The plant's own input stage for sample `k` (docs/model.md §15), run
     /// by the loop just before [`Self::step`] of the same sample: a plant
     /// whose real inputs are not the 5-DOF (τu, τq, τr) — a propeller and
@@ -178,6 +192,9 @@ pub struct Plant {
     params: VehicleParams,
     disturbance: ExternalDisturbance,
     current: OceanCurrent,
+    /// `current.is_zero()`, known when the plant is made (the
+    /// accelerations then skip the current at every stage).
+    still_water: bool,
     /// Control period h \[s\] and RK4 steps per period, from [`PlantModel::start`].
     h: f64,
     substeps: u32,
@@ -193,6 +210,7 @@ impl Plant {
             params,
             disturbance,
             current: OceanCurrent::default(),
+            still_water: OceanCurrent::default().is_zero(),
             h: 0.0,
             substeps: 1,
             clock: None,
@@ -201,7 +219,11 @@ impl Plant {
 
     /// The same plant in the ocean current `current`.
     pub fn with_current(self, current: OceanCurrent) -> Self {
-        Self { current, ..self }
+        Self {
+            still_water: current.is_zero(),
+            current,
+            ..self
+        }
     }
 
     /// True coefficients.
@@ -239,7 +261,7 @@ impl Plant {
     ) -> [f64; 5] {
         let tau = command.per_channel();
         let nu = state.nu();
-        if self.current.is_zero() {
+        if self.still_water {
             return self.params.accelerations(&nu, att.sin_theta, &tau, tau_d);
         }
         let (vc, dvc) = self.current.earth_velocity(t);
@@ -360,6 +382,18 @@ impl PlantModel for Plant {
     /// τd at the stage times (docs/model.md §15). The first stage of each
     /// sub-step uses the exact attitude, the later ones `stage_attitude` (docs/model.md §16).
     fn step(&mut self, k: u64, state: &State, command: &Command) -> PlantStep<State> {
+        self.step_with(k, state, &Attitude::of(state.theta, state.psi), command)
+    }
+
+    /// [`PlantModel::step`] from the attitude of `state` the loop gives: the
+    /// first stage's, when the period is one sub-step.
+    fn step_with(
+        &mut self,
+        k: u64,
+        state: &State,
+        attitude: &Attitude,
+        command: &Command,
+    ) -> PlantStep<State> {
         let n = self.substeps;
         let hp = self.h / f64::from(n);
         let t = k as f64 * self.h;
@@ -375,7 +409,11 @@ impl PlantModel for Plant {
             clock.tick();
             let d1 = *clock.value();
             let from = (x.theta, x.psi);
-            let base = Attitude::of(x.theta, x.psi);
+            let base = if i == 0 {
+                *attitude
+            } else {
+                Attitude::of(x.theta, x.psi)
+            };
             let plant = &*self;
             let next = rk4_stages(
                 |stage, xx| {

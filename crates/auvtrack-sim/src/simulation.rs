@@ -551,14 +551,21 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let frame = &mut self.frames[self.current];
         let truth = lp.truth();
         let measured = self.sensors.as_mut().map_or(truth, |m| m.measure(&truth));
-        self.tracking = lp.tracking(&measured);
-        let tracking = &self.tracking;
         // The loop's errors are the true state's: those the controller
-        // is given unless the sensors changed the state it measured.
+        // is given unless the sensors changed the state it measured. The
+        // true attitude is the loop's, computed once per sample.
         let errors = if same_bits(&measured, &truth) {
-            tracking.errors
+            self.tracking = lp.tracking_with(&measured, lp.attitude());
+            self.tracking.errors
         } else {
-            BodyErrors::new(&truth, &tracking.reference, &tracking.desired)
+            self.tracking = lp.tracking(&measured);
+            let tracking = &self.tracking;
+            BodyErrors::with_attitude(
+                &truth,
+                lp.attitude(),
+                &tracking.reference,
+                &tracking.desired,
+            )
         };
         let t = lp.time();
         frame.k = lp.k();

@@ -527,6 +527,8 @@ pub(crate) struct SharedState {
     pub angle_tds: [crate::td::TrackingDifferentiator; 2],
     /// The barrier fallback was engaged at the last step (§13.5).
     pub fallback: bool,
+    /// [`Self::reports_guidance`], decided once from the configuration.
+    guidance_channels: bool,
     pub telemetry: Telemetry,
 }
 
@@ -556,6 +558,8 @@ impl SharedState {
             last_drift: [0.0; 5],
             angle_tds: [td(config.guidance.angle_td_r); 2],
             fallback: false,
+            guidance_channels: config.guidance != GuidanceOptions::default()
+                || config.barrier.on_loss != crate::barrier::BarrierFallback::Stop,
             telemetry: Telemetry::default(),
         })
     }
@@ -566,13 +570,14 @@ impl SharedState {
     /// `tracking` is that of `s` (docs/model.md §10–11).
     pub fn kinematic_step(&mut self, t: f64, s: &State, tracking: &Tracking, design: Design) {
         let nu = s.nu();
-        let bank = *self.observers.get_or_insert_with(|| {
-            crate::observer::RlesoBank::new(self.config.observer.to_array(), &nu)
-        });
-        let d_hat = bank.estimate(&nu);
+        let bandwidths = self.config.observer.to_array();
+        let d_hat = self
+            .observers
+            .get_or_insert_with(|| crate::observer::RlesoBank::new(bandwidths, &nu))
+            .estimate(&nu);
         let Tracking {
             desired, errors, ..
-        } = *tracking;
+        } = tracking;
         // The body errors already hold sin θ: the drift reuses it.
         let drift = self.nominal.drift(&nu, errors.attitude.sin_theta);
         let (barrier, dv_hat, dw_hat) = match design {
@@ -612,8 +617,8 @@ impl SharedState {
             &self.config.guidance,
             &KinematicInputs {
                 state: s,
-                desired: &desired,
-                errors: &errors,
+                desired,
+                errors,
                 barrier: &barrier,
                 dv_hat,
                 dw_hat,
@@ -632,8 +637,8 @@ impl SharedState {
         self.last_drift = drift;
         self.telemetry = Telemetry {
             command: Command::default(),
-            desired,
-            errors,
+            desired: *desired,
+            errors: *errors,
             barrier,
             d_hat,
             virtuals,
@@ -680,8 +685,7 @@ impl SharedState {
     /// Whether the guidance channels are reported: only with options other
     /// than the paper's, so a default run records exactly the paper's columns.
     pub fn reports_guidance(&self) -> bool {
-        self.config.guidance != GuidanceOptions::default()
-            || self.config.barrier.on_loss != crate::barrier::BarrierFallback::Stop
+        self.guidance_channels
     }
 
     /// [`Controller::channel_names`] of both designs.
