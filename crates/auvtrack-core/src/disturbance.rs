@@ -310,6 +310,8 @@ impl DisturbanceClock {
             value: [0.0; 5],
         };
         if clock.source.is_none() {
+            // Unused slots turn by 0 (sin 0, cos 1).
+            clock.turns[MAX_ARGS..].fill(1.0);
             for (i, &(omega, _)) in clock.args.iter().enumerate() {
                 (clock.turns[i], clock.turns[MAX_ARGS + i]) = sin_cos(omega * delta);
             }
@@ -344,14 +346,12 @@ impl DisturbanceClock {
             if self.j % RESYNC_EVERY == 0 {
                 self.phasors = self.phasors_at(self.time());
             } else {
-                // Only the slots of the distinct arguments: the others are never read.
                 let (sin, cos) = self.phasors.split_at_mut(MAX_ARGS);
                 let (ts, tc) = self.turns.split_at(MAX_ARGS);
-                let slots = sin.iter_mut().zip(cos.iter_mut()).zip(ts.iter().zip(tc));
-                for ((sin, cos), (ts, tc)) in slots.take(self.args.len()) {
-                    let (s, c) = (*sin, *cos);
-                    *sin = s * tc + c * ts;
-                    *cos = c * tc - s * ts;
+                for i in 0..MAX_ARGS {
+                    let (s, c) = (sin[i], cos[i]);
+                    sin[i] = s * tc[i] + c * ts[i];
+                    cos[i] = c * tc[i] - s * ts[i];
                 }
             }
         }

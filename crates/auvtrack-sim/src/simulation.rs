@@ -34,8 +34,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use auvtrack_core::{
-    BarrierBound, BarrierTerms, BodyErrors, ClosedLoop, Command, Controller, DesiredMotion,
-    PlantInputs, PlantModel, ReferencePoint, State, Tracking, Trajectory, VehicleParams,
+    Attitude, BarrierBound, BarrierTerms, BodyErrors, ClosedLoop, Command, Controller,
+    DesiredMotion, PlantInputs, PlantModel, ReferencePoint, State, Tracking, Trajectory,
+    VehicleParams,
 };
 use serde::{Deserialize, Serialize};
 
@@ -554,12 +555,17 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         // The loop's errors are the true state's: those the controller
         // is given unless the sensors changed the state it measured. The
         // true attitude is the loop's, computed once per sample.
-        let errors = if same_bits(&measured, &truth) {
-            self.tracking = lp.tracking_with(&measured, lp.attitude());
-            self.tracking.errors
+        let same = same_bits(&measured, &truth);
+        let attitude = if same {
+            *lp.attitude()
         } else {
-            self.tracking = lp.tracking(&measured);
-            let tracking = &self.tracking;
+            Attitude::of(measured.theta, measured.psi)
+        };
+        self.tracking = lp.tracking_with(&measured, &attitude);
+        let tracking = &self.tracking;
+        let errors = if same {
+            tracking.errors
+        } else {
             BodyErrors::with_attitude(
                 &truth,
                 lp.attitude(),
