@@ -69,7 +69,7 @@ mod parts {
     use super::*;
 
     /// `Controller::step` only (RLESO output, steps 1–6, TDs): what
-    /// `ClosedLoop::control` costs without the reference sample.
+    /// `ClosedLoop::command` costs without the tracking.
     #[divan::bench]
     fn adrc_controller(bencher: Bencher) {
         controller_step(bencher, paper::adrc_loop());
