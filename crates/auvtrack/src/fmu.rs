@@ -66,7 +66,8 @@ fn library() -> Result<(&'static str, Cow<'static, [u8]>), Failure> {
             )));
         }
     };
-    let path = match (std::env::var_os(LIBRARY_VARIABLE), EMBEDDED) {
+    let named = std::env::var_os(LIBRARY_VARIABLE).filter(|p| !p.is_empty());
+    let path = match (named, EMBEDDED) {
         (Some(p), _) => PathBuf::from(p),
         (None, Some(bytes)) => return Ok((platform, Cow::Borrowed(bytes))),
         (None, None) => std::env::current_exe()
