@@ -91,6 +91,7 @@ class _Spaces:
         self.observation_bound = d["observation_bound"]
         self.action_names = tuple(d["action_names"])
         self._metric_names = tuple(d["metric_names"])
+        self._masked_metric_names = tuple("_" + n for n in self._metric_names)
         bound = self.observation_bound
         n = len(self.observation_names)
         return (
@@ -255,10 +256,11 @@ class TrackingVectorEnv(_Spaces, VectorEnv):
         layout (one read-only mask array under every `_name` key)."""
         table, flags, end, mask = self._engine.ended()
         mask.flags.writeable = False
-        metrics = {}
-        for k, name in enumerate(self._metric_names):
-            metrics[name] = table[:, k].astype(bool) if k in flags else table[:, k]
-            metrics["_" + name] = mask
+        metrics = dict(zip(self._metric_names, table.T))
+        for k in flags:
+            name = self._metric_names[k]
+            metrics[name] = metrics[name].astype(bool)
+        metrics.update(dict.fromkeys(self._masked_metric_names, mask))
         return {"metrics": metrics, "_metrics": mask, "end": end, "_end": mask}
 
 

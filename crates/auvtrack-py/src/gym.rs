@@ -15,7 +15,7 @@ use auvtrack_sim::{ControllerKind, MetricValue};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 
 use crate::guard::internal_error;
 use crate::run::{end_name, kind_from_name, metric_to_py};
@@ -477,10 +477,16 @@ impl PyTrackingVectorEnv {
         let table = PyArray1::from_vec(py, table)
             .into_any()
             .call_method1("reshape", ((envs.len(), width),))?;
-        let ends: Vec<Option<String>> = envs.iter().map(|e| e.end().map(end_name)).collect();
-        let end = py
-            .import("numpy")?
-            .call_method1("array", (ends, "object"))?;
+        // An object array made in place (a list of 256 objects through
+        // numpy.array cost more than the rest of this call).
+        let end = PyArray1::from_iter(
+            py,
+            envs.iter().map(|e| match e.end() {
+                Some(end) => PyString::intern(py, &end_name(end)).into_any().unbind(),
+                None => py.None(),
+            }),
+        )
+        .into_any();
         Ok((table, flags, end, PyArray1::from_vec(py, mask)))
     }
 }
