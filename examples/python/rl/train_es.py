@@ -7,8 +7,9 @@ is WL-II's (tau_u, tau_q, tau_r) over the env's ranges; zero thrust loses
 the barrier within a second); with `--base adrc` it learns a residual
 correction on the ADRC (the action times the env's residual scale is added
 to its command; REMUS 100: to the allocated fin angles and propeller speed),
-starting at the ADRC itself, e.g. `--scenario remus100-mc --base adrc`,
-whose draws the ADRC still loses now and then. Each iteration evaluates antithetic
+starting at the ADRC itself, e.g. `--scenario remus100-mc --base adrc`
+(where the ADRC finishes 99.8 % of 1000 draws: little is left to win but
+RMSE). Each iteration evaluates antithetic
 perturbations theta +- sigma eps on the same draws of the campaign
 (common random numbers: a vector env of `--draws` vehicles reset with the
 same seed for every perturbation), and moves theta along the rank-weighted
