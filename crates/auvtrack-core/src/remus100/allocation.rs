@@ -101,7 +101,7 @@ impl Remus100 {
 /// §6.4): T δ̇ + δ = δ_c for the rudder and the stern plane (T = 0.1 s) and
 /// the propeller (T = 1 s), each command held over the control period h,
 /// discretised exactly (zero-order hold):
-/// x[k+1] = c[k] + e^(−h/T) (x[k] − c[k]), with c the command clipped to
+/// `x[k+1] = c[k] + e^(−h/T) (x[k] − c[k])`, with c the command clipped to
 /// the vehicle's box (REMUS 100: ±15°, ±1525 rpm). It knows only the
 /// vehicle's datasheet (the time constants and limits), not the actuators'
 /// states: what `actuators.observer_input = "lagged"` feeds the observers.
