@@ -236,11 +236,6 @@ class TrackingVectorEnv(_Spaces, VectorEnv):
         for i, s in enumerate(seeds):
             if s is not None and not isinstance(s, (int, np.integer)):
                 raise ValueError(f"reset(): seed[{i}] = {s!r} must be an int or None")
-        if len(seeds) != self.num_envs:
-            raise ValueError(
-                f"reset(): {len(seeds)} seeds for {self.num_envs} environments: "
-                "give one per environment"
-            )
         seeds = [None if s is None else int(s) for s in seeds]
         return self._engine.reset_each(seeds), self._infos()
 
