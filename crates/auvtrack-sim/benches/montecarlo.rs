@@ -1,7 +1,8 @@
 //! Cost of a Monte Carlo campaign (`cargo bench -p auvtrack-sim --bench montecarlo`).
 //!
 //! * `draw`: drawing one run of the built-in `paper-mc` campaign (38
-//!   parameters written into the scenario tree, read back and validated):
+//!   parameters written into the sections of the scenario's tree they lie
+//!   in, those read back and the scenario validated):
 //!   the per-run overhead of the campaign engine.
 //! * `campaign::paper_mc_runs`: a small `paper-mc` campaign (both
 //!   controllers, 150 s each, metrics and |e|/kb samples only) on one

@@ -99,6 +99,9 @@ pub enum PathError {
         /// What it holds.
         found: &'static str,
     },
+    /// A fractional or non-finite value for an integer key.
+    #[error("is a whole number")]
+    NotWhole,
 }
 
 /// What a TOML value is, in words.
@@ -216,12 +219,19 @@ impl KeyPath {
             let at_end = n == last;
             node = match (segment, node) {
                 (Segment::Key(k), toml::Value::Table(t)) => {
+                    // An existing key is looked up without allocating its
+                    // name (a campaign writes every parameter of every draw).
+                    let present = t.contains_key(k);
                     if at_end {
-                        let slot = t.entry(k.clone()).or_insert(toml::Value::Float(value));
+                        let slot = if present {
+                            t.get_mut(k).expect("the key is present")
+                        } else {
+                            t.entry(k.clone()).or_insert(toml::Value::Float(value))
+                        };
                         return write_number(slot, value);
                     }
                     let next_is_index = matches!(self.segments[n + 1], Segment::Index(_));
-                    if next_is_index && !t.contains_key(k) {
+                    if next_is_index && !present {
                         return Err(PathError::OutOfRange {
                             at: self.prefix(n + 1),
                             len: 0,
@@ -231,8 +241,12 @@ impl KeyPath {
                             },
                         });
                     }
-                    t.entry(k.clone())
-                        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    if present {
+                        t.get_mut(k).expect("the key is present")
+                    } else {
+                        t.entry(k.clone())
+                            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    }
                 }
                 (Segment::Index(i), toml::Value::Array(a)) => {
                     let len = a.len();
@@ -267,6 +281,9 @@ impl KeyPath {
 fn write_number(slot: &mut toml::Value, value: f64) -> Result<(), PathError> {
     match slot {
         toml::Value::Float(x) => *x = value,
+        toml::Value::Integer(_) if value.fract() != 0.0 || !value.is_finite() => {
+            return Err(PathError::NotWhole);
+        }
         toml::Value::Integer(i) => *i = value as i64,
         other => return Err(PathError::NotANumber { found: kind(other) }),
     }

@@ -31,8 +31,10 @@
 //! the parameters in the lexicographic (byte) order of their key paths,
 //! which is the order of the `runs.csv` columns. A run's values thus depend
 //! on (S, i) and the `[montecarlo]` table only, never on the thread count
-//! or the shard split. The drawn values are written into the base
-//! scenario's TOML tree, read back and validated; an invalid draw is an
+//! or the shard split. The drawn values are written into the sections of
+//! the base scenario's TOML tree they lie in, those sections read back
+//! (the others stay the base's: the same scenario as reading the whole
+//! tree back) and the scenario validated; an invalid draw is an
 //! error naming the run, the drawn values and the broken rule. Every run
 //! of the shard is drawn and checked before the first simulation starts.
 //! Unless the table draws `sensors.seed`, run `i` measures with the sensor
@@ -246,7 +248,7 @@ impl Campaign {
         if values.is_empty() {
             return Ok(self.base.clone());
         }
-        validate::read_back(self.tree.clone(), values)
+        validate::read_back(&self.base, &self.tree, values)
     }
 
     /// The base scenario (without the `[montecarlo]` table).
@@ -346,7 +348,7 @@ pub fn scenario_with_values(
         paths.push((path, *value));
     }
     let assignments: Vec<(&KeyPath, f64)> = paths.iter().map(|(p, v)| (p, *v)).collect();
-    validate::read_back(tree, &assignments)
+    validate::read_back_any(tree, &assignments)
 }
 
 /// The sensor-noise seed of run `run` of a campaign seeded `seed` whose
@@ -864,8 +866,68 @@ mod tests {
         let paper = Scenario::load("paper").unwrap();
         let campaign = Campaign::new(&paper).unwrap();
         assert!(campaign.parameters().is_empty());
-        let read_back = validate::read_back(campaign.tree.clone(), &[]).unwrap();
+        let read_back = validate::read_back_any(campaign.tree.clone(), &[]).unwrap();
         assert_eq!(campaign.scenario_with(&[]).unwrap(), read_back);
+    }
+
+    /// A draw reads back only the sections it writes into: every section
+    /// of every built-in scenario must read back into itself, so that the
+    /// others may stay as they are.
+    #[test]
+    fn every_section_of_every_builtin_reads_back_into_itself() {
+        for (name, _) in crate::scenario::BUILTIN {
+            let scenario = Scenario {
+                montecarlo: MonteCarloSpec::default(),
+                ..Scenario::load(name).unwrap()
+            };
+            let toml::Value::Table(sections) = toml::Value::try_from(&scenario).unwrap() else {
+                panic!("a scenario serializes to a table")
+            };
+            // The vehicle section is not written when it is the default.
+            assert_eq!(
+                sections.contains_key("vehicle"),
+                !scenario.vehicle.is_default()
+            );
+            let mut rebuilt = Scenario::default();
+            for (key, section) in sections {
+                rebuilt.replace_section(&key, section).unwrap();
+            }
+            assert_eq!(rebuilt, scenario, "{name}");
+        }
+        let mut paper = Scenario::default();
+        let refused = paper
+            .replace_section("montecarlo", toml::Value::Table(toml::Table::new()))
+            .unwrap_err();
+        assert!(refused.contains("`montecarlo`"), "{refused}");
+    }
+
+    /// The draws of every built-in campaign equal reading the whole edited
+    /// tree back (the rule before draws read back only their sections).
+    #[test]
+    fn draws_equal_reading_the_whole_edited_tree() {
+        for (name, _) in crate::scenario::BUILTIN {
+            let scenario = Scenario::load(name).unwrap();
+            if scenario.montecarlo.is_empty() {
+                continue;
+            }
+            let campaign = Campaign::new(&scenario).unwrap();
+            for run in 0..8 {
+                let values = campaign.values(3, run);
+                let assignments: Vec<(&KeyPath, f64)> = campaign
+                    .parameters
+                    .iter()
+                    .zip(&values)
+                    .map(|(p, v)| (&p.path, *v))
+                    .collect();
+                let whole = validate::read_back_any(campaign.tree.clone(), &assignments);
+                let drawn = campaign.scenario_with(&assignments);
+                match (drawn, whole) {
+                    (Ok(drawn), Ok(whole)) => assert_eq!(drawn, whole, "{name} run {run}"),
+                    (Err(a), Err(b)) => assert_eq!(a, b, "{name} run {run}"),
+                    (a, b) => panic!("{name} run {run}: {a:?} against {b:?}"),
+                }
+            }
+        }
     }
 
     #[test]

@@ -418,7 +418,7 @@ impl Default for VehicleSection {
 }
 
 impl VehicleSection {
-    fn is_default(&self) -> bool {
+    pub(crate) fn is_default(&self) -> bool {
         *self == Self::default()
     }
 }
@@ -626,6 +626,41 @@ pub const BUILTIN: &[(&str, &str)] = &[
 ];
 
 impl Scenario {
+    /// Replace the top-level section `key` (`model`, `disturbance`, …, or
+    /// `name`/`description`) with `section` read as that section: a Monte
+    /// Carlo draw reads back only the sections its values are written into
+    /// ([`crate::montecarlo`]). `montecarlo` and unknown keys are refused.
+    pub(crate) fn replace_section(
+        &mut self,
+        key: &str,
+        section: toml::Value,
+    ) -> Result<(), String> {
+        fn read<T: serde::de::DeserializeOwned>(section: toml::Value) -> Result<T, String> {
+            T::deserialize(section).map_err(|e| e.message().trim_end().to_string())
+        }
+        match key {
+            "name" => self.name = read(section)?,
+            "description" => self.description = read(section)?,
+            "simulation" => self.simulation = read(section)?,
+            "model" => self.model = read(section)?,
+            "disturbance" => self.disturbance = read(section)?,
+            "trajectory" => self.trajectory = read(section)?,
+            "vehicle" => self.vehicle = read(section)?,
+            "initial" => self.initial = read(section)?,
+            "controller" => self.controller = read(section)?,
+            "metrics" => self.metrics = read(section)?,
+            "actuators" => self.actuators = read(section)?,
+            "sensors" => self.sensors = read(section)?,
+            "current" => self.current = read(section)?,
+            _ => {
+                return Err(format!(
+                    "`{key}` is not a section a drawn value can be written into"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The fully resolved scenario as TOML (re-runnable).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serializes to TOML")

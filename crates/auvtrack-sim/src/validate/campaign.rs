@@ -49,7 +49,7 @@ pub(crate) fn campaign(scenario: &Scenario) -> Result<CheckedCampaign, Vec<Probl
     let mut problems = Vec::new();
     for (key, distribution) in &scenario.montecarlo.parameters {
         let unit = scenario.montecarlo.with_units.contains(key);
-        match entry(&tree, key, distribution, unit) {
+        match entry(&base, &tree, key, distribution, unit) {
             Ok(path) => parameters.push(Parameter {
                 key: key.clone(),
                 distribution: distribution.clone(),
@@ -73,10 +73,11 @@ pub(crate) fn campaign(scenario: &Scenario) -> Result<CheckedCampaign, Vec<Probl
     }
 }
 
-/// The checks of one entry against the base scenario's `tree` (`unit`: its
+/// The checks of one entry against the base scenario (`tree`: it as TOML; `unit`: its
 /// numbers were written with a unit string); the reason of the first that
 /// fails.
 fn entry(
+    base: &Scenario,
     tree: &toml::Value,
     key: &str,
     distribution: &Distribution,
@@ -118,7 +119,7 @@ fn entry(
         ));
     }
     for probe in distribution.probes() {
-        if let Err(problems) = read_back(tree.clone(), &[(&path, probe)]) {
+        if let Err(problems) = read_back(base, tree, &[(&path, probe)]) {
             let what = if distribution.is_bounded() {
                 "the support includes invalid values"
             } else {
@@ -159,46 +160,115 @@ pub(crate) fn unknown_key(tree: &toml::Value, path: &KeyPath) -> Option<String> 
     })
 }
 
-/// `tree` (a validated scenario as TOML) with `values` written at their
-/// paths, read back into a scenario and validated. The trajectory's rules,
-/// which sample the reference over the whole run (most of a draw's
-/// validation), are checked again only when a value sets a trajectory key
-/// or the duration.
+/// The validated scenario `base` (`tree`: it as TOML) with `values`
+/// written at their paths: the top-level sections the paths lead into are
+/// taken from `tree`, edited, read back into `base`'s sections
+/// ([`Scenario::replace_section`]) and the result validated; the other
+/// sections stay `base`'s (what reading the whole edited tree gives, at a
+/// fraction of a draw's cost). Only the written real numbers are checked
+/// for finiteness and magnitude (an integer key takes whole numbers only,
+/// [`KeyPath::set`]; the rest was checked with `base`). The trajectory's
+/// rules, which sample the reference over the whole run, are checked again
+/// only when a value sets a trajectory key or the duration.
 pub(crate) fn read_back(
+    base: &Scenario,
+    tree: &toml::Value,
+    values: &[(&KeyPath, f64)],
+) -> Result<Scenario, Vec<Problem>> {
+    let mut sections = toml::Table::new();
+    for (path, value) in values {
+        let Some(Segment::Key(key)) = path.segments().first() else {
+            return Err(vec![Problem::new(
+                path.as_str(),
+                value,
+                "is not a scenario key: a key path starts with a section's name",
+            )]);
+        };
+        if !sections.contains_key(key) {
+            let section = tree
+                .get(key)
+                .cloned()
+                .unwrap_or_else(|| toml::Value::Table(toml::Table::new()));
+            sections.insert(key.clone(), section);
+        }
+    }
+    let mut edited = toml::Value::Table(sections);
+    write(&mut edited, values)?;
+    // A value refused by its kind of key counts for a real number only (an
+    // integer key's whole numbers have no magnitude limit).
+    let problems: Vec<Problem> = values
+        .iter()
+        .filter_map(|(path, value)| super::unusable_number(path.segments(), *value))
+        .zip(values)
+        .filter(|(_, (path, _))| matches!(path.get(&edited), Ok(Some(toml::Value::Float(_)))))
+        .map(|(problem, _)| problem)
+        .collect();
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let mut scenario = base.clone();
+    let toml::Value::Table(sections) = edited else {
+        unreachable!("the edited sections are a table")
+    };
+    for (key, section) in sections {
+        scenario
+            .replace_section(&key, section)
+            .map_err(|reason| not_a_key(values, &reason))?;
+    }
+    scenario.validate_finite(touches_trajectory(values))?;
+    Ok(scenario)
+}
+
+/// `tree` (any scenario as TOML, validated or not) with `values` written at
+/// their paths and read back whole: every number of the edited tree is
+/// checked for finiteness and magnitude, then the rules of [`read_back`].
+pub(crate) fn read_back_any(
     mut tree: toml::Value,
     values: &[(&KeyPath, f64)],
 ) -> Result<Scenario, Vec<Problem>> {
-    for (path, value) in values {
-        path.set(&mut tree, *value)
-            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
-    }
-    // Finiteness on the tree itself, which saves serializing the
-    // scenario again for `Scenario::validate` (most of a draw's cost).
+    write(&mut tree, values)?;
     let mut problems = Vec::new();
     super::unusable_numbers_in_tree(&tree, &mut problems);
     if !problems.is_empty() {
         return Err(problems);
     }
-    let scenario = Scenario::deserialize(tree).map_err(|e| {
-        let key = match values {
-            [(path, _)] => path.as_str().to_string(),
-            _ => "montecarlo".to_string(),
-        };
-        let value = values
-            .iter()
-            .map(|(_, v)| v.to_string())
-            .collect::<Vec<_>>()
-            .join(", ");
-        vec![Problem::new(
-            key,
-            value,
-            format!("is not a scenario key: {}", e.message().trim_end()),
-        )]
-    })?;
-    let trajectory = values.iter().any(|(path, _)| {
+    let scenario =
+        Scenario::deserialize(tree).map_err(|e| not_a_key(values, e.message().trim_end()))?;
+    scenario.validate_finite(touches_trajectory(values))?;
+    Ok(scenario)
+}
+
+fn write(tree: &mut toml::Value, values: &[(&KeyPath, f64)]) -> Result<(), Vec<Problem>> {
+    for (path, value) in values {
+        path.set(tree, *value)
+            .map_err(|e| vec![Problem::new(path.as_str(), value, e.to_string())])?;
+    }
+    Ok(())
+}
+
+/// A value that sets a trajectory key or the duration (the trajectory's
+/// rules are checked again).
+fn touches_trajectory(values: &[(&KeyPath, f64)]) -> bool {
+    values.iter().any(|(path, _)| {
         let key = path.as_str();
         key.starts_with("trajectory.") || key == "simulation.duration"
-    });
-    scenario.validate_finite(trajectory)?;
-    Ok(scenario)
+    })
+}
+
+/// The problem of `values` that do not read back as a scenario.
+fn not_a_key(values: &[(&KeyPath, f64)], reason: &str) -> Vec<Problem> {
+    let key = match values {
+        [(path, _)] => path.as_str().to_string(),
+        _ => "montecarlo".to_string(),
+    };
+    let value = values
+        .iter()
+        .map(|(_, v)| v.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    vec![Problem::new(
+        key,
+        value,
+        format!("is not a scenario key: {reason}"),
+    )]
 }

@@ -5,6 +5,7 @@
 mod campaign;
 
 use std::f64::consts::TAU;
+use std::fmt;
 
 use auvtrack_core::barrier::BarrierBound;
 use auvtrack_core::{InvalidParameter, Rule};
@@ -18,7 +19,7 @@ use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::TorpedoParams;
 
 pub use campaign::Parameter;
-pub(crate) use campaign::{campaign, read_back, unknown_key};
+pub(crate) use campaign::{campaign, read_back, read_back_any, unknown_key};
 
 /// Samples of the reference checked for a vanishing horizontal speed.
 const SPEED_SAMPLES: u32 = 2000;
@@ -92,18 +93,7 @@ fn too_long(steps: &[Segment], len: usize) -> Problem {
 pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Problem>) {
     fn walk(value: &toml::Value, steps: &mut Vec<Segment>, problems: &mut Vec<Problem>) {
         match value {
-            toml::Value::Float(x) if !x.is_finite() => {
-                problems.push(Problem::new(path_text(steps), x, "must be a finite number"));
-            }
-            toml::Value::Float(x) => {
-                if let Some(limit) = magnitude_limit(steps).filter(|l| x.abs() > *l) {
-                    problems.push(Problem::new(
-                        path_text(steps),
-                        x,
-                        format!("must be at most {limit:e} in magnitude (auvtrack's limit for every key of this kind)"),
-                    ));
-                }
-            }
+            toml::Value::Float(x) => problems.extend(unusable_number(steps, *x)),
             toml::Value::Table(table) if table.len() > MAX_LIST_LEN => {
                 problems.push(too_long(steps, table.len()));
             }
@@ -130,26 +120,44 @@ pub(crate) fn unusable_numbers_in_tree(tree: &toml::Value, problems: &mut Vec<Pr
     walk(tree, &mut Vec::new(), problems);
 }
 
+/// Why the number `x` at `steps` is unusable: NaN or infinite, or above
+/// the magnitude limit of its kind of key ([`magnitude_limit`]).
+pub(crate) fn unusable_number(steps: &[Segment], x: f64) -> Option<Problem> {
+    if !x.is_finite() {
+        return Some(Problem::new(path_text(steps), x, "must be a finite number"));
+    }
+    let limit = magnitude_limit(steps).filter(|l| x.abs() > *l)?;
+    Some(Problem::new(
+        path_text(steps),
+        x,
+        format!(
+            "must be at most {limit:e} in magnitude (auvtrack's limit for every key of this kind)"
+        ),
+    ))
+}
+
 /// All rules other than finiteness (which is checked first).
 pub(crate) fn physical_rules(s: &Scenario, trajectory: bool, problems: &mut Vec<Problem>) {
     let sim = &s.simulation;
-    let mut positive = |key: &str, value: f64| {
+    // The key is formatted only for a problem (a campaign validates every
+    // draw, nearly always valid).
+    let mut positive = |key: fmt::Arguments, value: f64| {
         if value <= 0.0 {
-            problems.push(Problem::new(key, value, "must be positive"));
+            problems.push(Problem::new(key.to_string(), value, "must be positive"));
         }
     };
-    positive("simulation.step", sim.step);
-    positive("simulation.duration", sim.duration);
+    positive(format_args!("simulation.step"), sim.step);
+    positive(format_args!("simulation.duration"), sim.duration);
     for (name, value) in VehicleParams::FIELDS.iter().zip(s.model.nominal.to_array()) {
         if *name != "gm" {
-            positive(&format!("model.nominal.{name}"), value);
+            positive(format_args!("model.nominal.{name}"), value);
         }
     }
     for (name, value) in TrueFactors::FIELDS
         .iter()
         .zip(s.model.true_factors.to_array())
     {
-        positive(&format!("model.true_factors.{name}"), value);
+        positive(format_args!("model.true_factors.{name}"), value);
     }
     if s.model.nominal.gm < 0.0 {
         problems.push(Problem::new(
@@ -771,13 +779,51 @@ mod tests {
         let base = Scenario::load("paper").unwrap();
         let tree = toml::Value::try_from(&base).unwrap();
         let omega = crate::keypath::KeyPath::parse("trajectory.omega").unwrap();
-        let problems = campaign::read_back(tree.clone(), &[(&omega, 0.0)]).unwrap_err();
+        let problems = campaign::read_back(&base, &tree, &[(&omega, 0.0)]).unwrap_err();
         assert!(
             problems.iter().any(|p| p.key == "trajectory"),
             "{problems:?}"
         );
         let gain = crate::keypath::KeyPath::parse("controller.gains.k1").unwrap();
-        assert!(campaign::read_back(tree, &[(&gain, 0.5)]).is_ok());
+        assert!(campaign::read_back(&base, &tree, &[(&gain, 0.5)]).is_ok());
+    }
+
+    /// A draw reads back only the sections it writes into and checks only
+    /// the numbers it writes: on a validated scenario that must give, refuse
+    /// and accept exactly what reading and checking the whole edited tree
+    /// does, naming the same key and reason.
+    #[test]
+    fn a_draw_of_the_written_sections_equals_reading_the_whole_tree() {
+        use crate::keypath::KeyPath;
+        let checked = campaign(&Scenario::load("paper-mc").unwrap()).unwrap();
+        let (base, tree) = (checked.base, checked.tree);
+        let keys = [
+            "controller.gains.k1",
+            "model.true_factors.m11",
+            "disturbance.u.terms[0].amplitude",
+            "initial.x",
+            "metrics.steady_after",
+            "sensors.seed",
+        ];
+        let values = [0.7, -3.0, 2e6, -1.5e9, 5e8, f64::NAN, f64::INFINITY];
+        let mut refused = 0;
+        for key in keys {
+            let path = KeyPath::parse(key).unwrap();
+            for value in values {
+                let written = campaign::read_back(&base, &tree, &[(&path, value)]);
+                let whole = campaign::read_back_any(tree.clone(), &[(&path, value)]);
+                match (&written, &whole) {
+                    (Ok(a), Ok(b)) => assert_eq!(a, b, "{key} = {value}"),
+                    (Err(a), Err(b)) => {
+                        assert_eq!(a[0], b[0], "{key} = {value}");
+                        refused += 1;
+                    }
+                    _ => panic!("{key} = {value}: {written:?} against {whole:?}"),
+                }
+            }
+        }
+        // NaN, ∞, 2e6 and more are refused for every key: the cases differ.
+        assert!(refused >= 3 * keys.len(), "{refused}");
     }
 
     fn angle_problems(s: &Scenario) -> Vec<Problem> {
