@@ -409,5 +409,13 @@ mod tests {
             path("disturbance.u.terms[0].kind").set(&mut t, 1.0),
             Err(PathError::NotANumber { found: "a string" })
         );
+        // An integer key takes whole numbers only, never truncated.
+        for bad in [4.5, f64::NAN, f64::INFINITY] {
+            assert_eq!(
+                path("simulation.substeps").set(&mut t, bad),
+                Err(PathError::NotWhole)
+            );
+        }
+        assert_eq!(t["simulation"]["substeps"].as_integer(), Some(4));
     }
 }
