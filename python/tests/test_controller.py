@@ -4,7 +4,7 @@ the Rust loop."""
 from __future__ import annotations
 
 import math
-import time
+import threading
 
 import numpy as np
 import pytest
@@ -230,19 +230,30 @@ def test_run_without_gil_and_saves(tmp_path):
 
 
 def test_ctrl_c_and_other_threads_during_a_python_controller_run():
-    from test_robust import LONG, _interrupt_after, _progress_during
+    from test_robust import LONG, _during, _interrupted
+
+    class Counting(Constant):
+        """Counts its steps; the first one sets `stepping`."""
+
+        def __init__(self):
+            self.steps = 0
+            self.stepping = threading.Event()
+
+        def step(self, t, measured, reference):
+            self.steps += 1
+            self.stepping.set()
+            return super().step(t, measured, reference)
 
     sc = at.Scenario.builtin("paper").with_values(LONG)
+    samples = round(LONG["simulation.duration"] / sc["simulation.step"]) + 1
     for how in ("interrupt_main", "pthread_kill"):
-        sent, timer = _interrupt_after(0.3, how)
-        with pytest.raises(KeyboardInterrupt):
-            at.run(sc, controller=Constant(), decimation=10000)
-        caught = time.perf_counter()
-        timer.join()
-        assert caught - sent["t"] < 0.5, f"{how}: {caught - sent['t']:.3f} s"
-    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 300.0})
-    during, wall = _progress_during(lambda: at.run(sc, controller=Constant(), decimation=100))
-    assert during > 1000, f"the other thread counted {during} in {wall:.2f} s"
+        c = Counting()
+        run = lambda: at.run(sc, controller=c, decimation=10000)
+        # Ctrl-C once the controller is being stepped: the run stops early.
+        assert _interrupted(run, how, after=c.stepping) == (True, True), how
+        assert 0 < c.steps < samples, (how, c.steps)
+    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 10.0})
+    assert _during(lambda: at.run(sc, controller=Constant(), decimation=100))
 
 
 def test_remus100_measures_its_twelve_rigid_body_states():

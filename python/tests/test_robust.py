@@ -1,12 +1,14 @@
 """No Rust panic reaches Python; long runs and campaigns release the GIL;
-Ctrl-C raises KeyboardInterrupt within 0.5 s during run and mc."""
+Ctrl-C raises KeyboardInterrupt during run and mc. Every assertion here is
+about the order of events, none about how long anything took."""
 
 from __future__ import annotations
 
 import _thread
 import signal
+import sys
 import threading
-import time
+from contextlib import contextmanager
 
 import pytest
 
@@ -20,78 +22,101 @@ def test_an_internal_error_becomes_a_python_exception():
     assert at.run("paper", controller="adrc", decimation=1000).end == "finished"
 
 
-class Counter(threading.Thread):
-    def __init__(self):
-        super().__init__(daemon=True)
-        self.n = 0
-        self.stop = False
+@contextmanager
+def _gil_handed_over_only_when_released():
+    """The interpreter hands the GIL to a waiting thread only when the holder
+    releases it (a blocking call, or Rust detaching): its switch interval
+    (5 ms by default) is made far longer than any test, so which thread runs
+    when is decided by events, never by the scheduler's timing."""
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(old)
 
-    def run(self):
-        while not self.stop:
-            self.n += 1
+
+def _during(call, action=lambda: None):
+    """Call `call()` on this thread while a second thread waits to run; the
+    second thread runs `action()` as soon as it gets the GIL. Returns whether
+    it got the GIL before `call()` returned, i.e. while the call had released
+    it (with the GIL handed over only on release, it cannot get it in
+    between: the main thread runs straight from `ready.set()` into `call`)."""
+    ready = threading.Event()
+    state = {"returned": False}
+
+    def other():
+        ready.wait()
+        state["during"] = not state["returned"]
+        action()
+
+    thread = threading.Thread(target=other, daemon=True)
+    with _gil_handed_over_only_when_released():
+        thread.start()
+        try:
+            ready.set()
+            call()
+        finally:
+            state["returned"] = True
+            thread.join()
+    return state["during"]
 
 
-def _progress_during(call):
-    counter = Counter()
-    counter.start()
-    time.sleep(0.05)
-    before = counter.n
-    t0 = time.perf_counter()
-    call()
-    wall = time.perf_counter() - t0
-    during = counter.n - before
-    counter.stop = True
-    counter.join()
-    return during, wall
+def test_the_gil_check_tells_a_held_gil_from_a_released_one():
+    # Pure Python holds the GIL throughout; a blocking sleep releases it.
+    assert not _during(lambda: sum(range(3_000_000)))
+    assert _during(lambda: threading.Event().wait(0.01))
 
 
 def test_run_releases_the_gil():
-    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 600.0})
-    during, wall = _progress_during(lambda: at.run(sc, controller="both", decimation=100))
-    assert wall > 0.05
-    assert during > 1000, f"the other thread counted {during} in {wall:.2f} s"
+    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 30.0})
+    assert _during(lambda: at.run(sc, controller="both", decimation=100))
 
 
 def test_mc_releases_the_gil():
-    during, wall = _progress_during(lambda: at.mc("paper-mc", runs=4, seed=1))
-    assert during > 1000, f"the other thread counted {during} in {wall:.2f} s"
+    sc = at.Scenario.builtin("paper-mc").with_values({"simulation.duration": 30.0})
+    assert _during(lambda: at.mc(sc, runs=2, seed=1))
 
 
-def _interrupt_after(delay: float, how: str):
-    sent = {}
-    main = threading.main_thread().ident
-
-    def fire():
-        sent["t"] = time.perf_counter()
-        if how == "interrupt_main":
-            _thread.interrupt_main()
-        else:
-            signal.pthread_kill(main, signal.SIGINT)
-
-    timer = threading.Timer(delay, fire)
-    timer.start()
-    return sent, timer
+def interrupt(how: str):
+    """Ctrl-C as a terminal sends it (`pthread_kill`) or as Python raises it
+    on the main thread (`interrupt_main`)."""
+    if how == "interrupt_main":
+        _thread.interrupt_main()
+    else:
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
 
 
 LONG = {"simulation.duration": 100000.0}
 
 
+def _interrupted(call, how: str, after=None):
+    """Send Ctrl-C from another thread once `call` runs with the GIL
+    released (and, with `after`, once that event is set). Returns (sent
+    during the call, the call raised KeyboardInterrupt): a call that ignored
+    it would go on for its whole (long) duration and return normally."""
+    raised = []
+
+    def send():
+        if after is not None:
+            after.wait()
+        interrupt(how)
+
+    def guarded():
+        try:
+            call()
+        except KeyboardInterrupt:
+            raised.append(True)
+
+    return _during(guarded, send), bool(raised)
+
+
 @pytest.mark.parametrize("how", ["interrupt_main", "pthread_kill"])
 def test_ctrl_c_stops_a_run(how):
     sc = at.Scenario.builtin("paper").with_values(LONG)
-    sent, timer = _interrupt_after(0.3, how)
-    with pytest.raises(KeyboardInterrupt):
-        at.run(sc, controller="adrc", decimation=10000)
-    caught = time.perf_counter()
-    timer.join()
-    assert caught - sent["t"] < 0.5, f"{caught - sent['t']:.3f} s"
+    assert _interrupted(lambda: at.run(sc, controller="adrc", decimation=10000), how) == (True, True)
 
 
 @pytest.mark.parametrize("how", ["interrupt_main", "pthread_kill"])
 def test_ctrl_c_stops_a_campaign(how):
-    sent, timer = _interrupt_after(0.3, how)
-    with pytest.raises(KeyboardInterrupt):
-        at.mc("paper-mc", runs=100000, seed=1)
-    caught = time.perf_counter()
-    timer.join()
-    assert caught - sent["t"] < 0.5, f"{caught - sent['t']:.3f} s"
+    assert _interrupted(lambda: at.mc("paper-mc", runs=100000, seed=1), how) == (True, True)

@@ -5,12 +5,13 @@
 //! starting on their input with zero slope), so a failure here points at one
 //! step of the controller rather than at an accumulated drift.
 //!
-//! Spec K prints the values with seven decimals (ψ̇e* = 0.0021087 has only
-//! five significant digits, so its rounding alone is a relative error of
-//! 1.2e-5). The expected values below therefore carry the ten significant
-//! digits of the t = 0 row of the reference runs (`tests/data/adrc_ref.csv`,
-//! `shared/reference/smc_ref.csv`), and `spec_k_prints_these_values` checks
-//! that they round to the numbers printed in docs/model.md §15.
+//! docs/model.md §15 prints the values with seven decimals (ψ̇e* = 0.0021087
+//! has only five significant digits, so its rounding alone is a relative
+//! error of 1.2e-5). The expected values below therefore carry the ten
+//! significant digits of the t = 0 row of the reference runs
+//! (`tests/data/adrc_ref.csv`, `tests/data/smc_ref.csv`), and
+//! `spec_k_prints_these_values` checks that they round to the numbers
+//! printed in docs/model.md §15.
 
 use auvtrack_core::paper;
 

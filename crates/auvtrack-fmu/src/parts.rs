@@ -14,8 +14,8 @@ use auvtrack_sim::actuator::{ActuatorChain, ObserverInput};
 use auvtrack_sim::runner::builtin_controller;
 use auvtrack_sim::scenario::{TrajectorySpec, VehicleKind};
 use auvtrack_sim::{
-    ControllerKind, EndReason, Frame, Layout, LoopController, Recorder, ScenarioSimulation,
-    StepInput, scenario_simulation,
+    ControllerKind, Frame, Layout, LoopController, Recorder, ScenarioSimulation, StepInput,
+    scenario_simulation,
 };
 
 use crate::variables::{Fmu, Output, Part};
@@ -208,21 +208,10 @@ impl<C: Controller> Running for Stepped<C> {
                 .map_err(|e| e.to_string())?;
             if let Some(end) = self.sim.end() {
                 let detail = self.sim.end_detail().unwrap_or_default();
-                return Ok(Some(format!("the run ended ({}): {detail}", end_name(end))));
+                return Ok(Some(format!("the run ended ({end}): {detail}")));
             }
         }
         Ok(None)
-    }
-}
-
-/// `non_finite`, `pitch_limit`, … as in `metrics.json`.
-fn end_name(end: EndReason) -> &'static str {
-    match end {
-        EndReason::Finished => "finished",
-        EndReason::NonFinite => "non_finite",
-        EndReason::PitchLimit => "pitch_limit",
-        EndReason::BarrierLost => "barrier_lost",
-        EndReason::Interrupted => "interrupted",
     }
 }
 

@@ -11,14 +11,14 @@ use auvtrack_sim::tracking_env::{
     EnvConfig, EnvError, OBSERVATION_BOUND, RewardWeights, TrackingEnv, TrackingEnvs, action_names,
     observation_components,
 };
-use auvtrack_sim::{ControllerKind, MetricValue};
+use auvtrack_sim::{ControllerKind, EndReason, MetricValue};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::guard::internal_error;
-use crate::run::{end_name, kind_from_name, metric_to_py};
+use crate::run::{kind_from_name, metric_to_py};
 use crate::scenario::PyScenario;
 
 /// The configuration from the keyword arguments; refused with the reason.
@@ -292,8 +292,8 @@ impl PyTrackingEnv {
 
     /// How the episode ended ("finished", "barrier_lost" also when the
     /// true error reached kb first, "pitch_limit", "non_finite"), once it has.
-    fn end(&self) -> Option<String> {
-        self.env.end().map(end_name)
+    fn end(&self) -> Option<&'static str> {
+        self.env.end().map(EndReason::as_str)
     }
 
     /// The true state of the present sample (the ten states x y z θ ψ u v w q r).
@@ -482,7 +482,7 @@ impl PyTrackingVectorEnv {
         let end = PyArray1::from_iter(
             py,
             envs.iter().map(|e| match e.end() {
-                Some(end) => PyString::intern(py, &end_name(end)).into_any().unbind(),
+                Some(end) => PyString::intern(py, end.as_str()).into_any().unbind(),
                 None => py.None(),
             }),
         )

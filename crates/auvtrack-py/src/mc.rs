@@ -21,7 +21,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::controller::{ErrorSlot, PyController, take_error};
 use crate::guard::{ScenarioError, background, background_with};
-use crate::run::{PYTHON, end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py};
+use crate::run::{PYTHON, end_from_name, kind_from_name, metric_from_py, metric_to_py};
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The results of a campaign (or of one shard of it): per run and
@@ -593,7 +593,12 @@ impl McResult {
         }
         d.set_item(
             "end",
-            str_array(py, rows.iter().map(|(_, c)| end_name(c.end)).collect())?,
+            str_array(
+                py,
+                rows.iter()
+                    .map(|(_, c)| c.end.as_str().to_string())
+                    .collect(),
+            )?,
         )?;
         let t: Vec<f64> = rows.iter().map(|(_, c)| c.end_time).collect();
         d.set_item("end_time", t.into_pyarray(py))?;
@@ -724,7 +729,7 @@ impl McResult {
                 }
                 controllers.append((
                     c.controller.name(),
-                    end_name(c.end),
+                    c.end.as_str(),
                     c.detail.clone(),
                     c.end_time,
                     metrics,

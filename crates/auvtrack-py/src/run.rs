@@ -24,18 +24,10 @@ use crate::scenario::{PyScenario, scenario_error};
 /// The controller name of a run of a Python controller object.
 pub const PYTHON: &str = "python";
 
-/// Name of an end reason as the files write it (`finished`, `non_finite`, …).
-pub fn end_name(end: EndReason) -> String {
-    match serde_json::to_value(end) {
-        Ok(serde_json::Value::String(s)) => s,
-        _ => format!("{end:?}"),
-    }
-}
-
-/// The end reason called `name`.
+/// The end reason called `name` (`ValueError` naming the known ones).
 pub fn end_from_name(name: &str) -> PyResult<EndReason> {
-    serde_json::from_value(serde_json::Value::String(name.to_string()))
-        .map_err(|_| PyValueError::new_err(format!("unknown end reason `{name}`")))
+    name.parse()
+        .map_err(|e: auvtrack_sim::UnknownEndReason| PyValueError::new_err(e.to_string()))
 }
 
 /// The controller called `name` (`adrc`, `smc`, `open_loop`, `alos`).
@@ -434,8 +426,8 @@ impl RunResult {
     /// How the run ended: "finished", "non_finite", "pitch_limit",
     /// "barrier_lost" or "interrupted".
     #[getter]
-    fn end(&self) -> String {
-        end_name(self.end)
+    fn end(&self) -> &'static str {
+        self.end.as_str()
     }
 
     /// What ended the run, in words (empty when finished).
@@ -490,7 +482,7 @@ impl RunResult {
             "RunResult(scenario={:?}, controller={:?}, end={:?}, end_time={}, rows={})",
             self.scenario.inner.name,
             self.name,
-            end_name(self.end),
+            self.end.as_str(),
             self.end_time,
             self.__len__()
         )
@@ -505,7 +497,7 @@ impl RunResult {
         let state = (
             self.scenario._state(),
             self.name.clone(),
-            end_name(self.end),
+            self.end.as_str(),
             self.detail.clone(),
             self.end_time,
             self.samples,

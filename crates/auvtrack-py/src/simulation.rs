@@ -7,14 +7,16 @@
 use auvtrack_core::{BodyErrors, Command, PlantInputs, Trajectory};
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::runner::{LoopController, scenario_simulation};
-use auvtrack_sim::{ControllerKind, MetricsRecorder, ScenarioSimulation, StepError, StepInput};
+use auvtrack_sim::{
+    ControllerKind, EndReason, MetricsRecorder, ScenarioSimulation, StepError, StepInput,
+};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 
 use crate::controller::{ErrorSlot, MeasuredVector, PyController, PyReference, take_error};
-use crate::run::{PYTHON, RunResult, end_name, kind_from_name, run_error};
+use crate::run::{PYTHON, RunResult, kind_from_name, run_error};
 use crate::scenario::{PyScenario, draw_error};
 
 /// Which controller a `Simulation` runs, kept to build it again on `reset`.
@@ -267,7 +269,7 @@ impl PySimulation {
         stepped.map_err(|e| match e {
             StepError::Ended { end } => PyRuntimeError::new_err(format!(
                 "step(): the simulation has ended (end = \"{}\" at t = {} s); reset() starts it again",
-                end_name(end),
+                end.as_str(),
                 run.sim.time()
             )),
             StepError::NoController => PyValueError::new_err(
@@ -352,8 +354,8 @@ impl PySimulation {
     /// How the run ended ("finished", "non_finite", "pitch_limit",
     /// "barrier_lost", "interrupted"), or `None` while it runs.
     #[getter]
-    fn end(&self) -> Option<String> {
-        self.run.sim.end().map(end_name)
+    fn end(&self) -> Option<&'static str> {
+        self.run.sim.end().map(EndReason::as_str)
     }
 
     /// The scenario being simulated (the drawn one after `reset(seed=...)`).
@@ -398,7 +400,7 @@ impl PySimulation {
             "Simulation(scenario={:?}, t={}, end={:?})",
             self.run.scenario.inner.name,
             self.run.sim.time(),
-            self.run.sim.end().map(end_name)
+            self.run.sim.end().map(EndReason::as_str)
         )
     }
 }

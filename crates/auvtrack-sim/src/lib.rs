@@ -40,4 +40,6 @@ pub use runner::{
     scenario_simulation, simulation_for, simulation_on,
 };
 pub use scenario::Scenario;
-pub use simulation::{Frame, Layout, Outcome, Recorder, Simulation, StepError, StepInput};
+pub use simulation::{
+    Frame, Layout, Outcome, Recorder, Simulation, StepError, StepInput, UnknownEndReason,
+};

@@ -29,7 +29,9 @@
 //! `run` is that loop with the controller's command, so both give the same
 //! samples bit for bit.
 
+use std::fmt;
 use std::io;
+use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -123,9 +125,11 @@ pub trait Recorder {
     }
 }
 
-/// How a run ended.
+/// How a run ended. Its name in every file, column, message and Python
+/// value is [`Self::as_str`] (serde writes and reads that name too);
+/// [`str::parse`] reads it back.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(into = "&'static str", try_from = "String")]
 pub enum EndReason {
     /// Reached the duration.
     Finished,
@@ -142,9 +146,79 @@ pub enum EndReason {
 }
 
 impl EndReason {
+    /// Every end reason, in declaration order.
+    pub const ALL: [Self; 5] = [
+        Self::Finished,
+        Self::NonFinite,
+        Self::PitchLimit,
+        Self::BarrierLost,
+        Self::Interrupted,
+    ];
+
     /// True unless the run reached its duration.
     pub fn is_early(self) -> bool {
         self != Self::Finished
+    }
+
+    /// The end reason's name: `finished`, `non_finite`, `pitch_limit`,
+    /// `barrier_lost` or `interrupted` (`metrics.json`'s `end`, the `end`
+    /// column of `runs.csv`, the Python `end` values).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::Finished => "finished",
+            Self::NonFinite => "non_finite",
+            Self::PitchLimit => "pitch_limit",
+            Self::BarrierLost => "barrier_lost",
+            Self::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl fmt::Display for EndReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl From<EndReason> for &'static str {
+    fn from(end: EndReason) -> Self {
+        end.as_str()
+    }
+}
+
+/// A name that is no [`EndReason`]'s.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownEndReason(pub String);
+
+impl fmt::Display for UnknownEndReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown end reason `{}` (one of ", self.0)?;
+        for (i, end) in EndReason::ALL.into_iter().enumerate() {
+            let sep = if i == 0 { "" } else { ", " };
+            write!(f, "{sep}{end}")?;
+        }
+        f.write_str(")")
+    }
+}
+
+impl std::error::Error for UnknownEndReason {}
+
+impl FromStr for EndReason {
+    type Err = UnknownEndReason;
+
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|end| end.as_str() == name)
+            .ok_or_else(|| UnknownEndReason(name.to_string()))
+    }
+}
+
+impl TryFrom<String> for EndReason {
+    type Error = UnknownEndReason;
+
+    fn try_from(name: String) -> Result<Self, Self::Error> {
+        name.parse()
     }
 }
 
@@ -861,6 +935,34 @@ pub fn describe_command(c: &Command) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_end_reason_reads_back_from_its_name_in_serde_and_by_parse() {
+        let names: Vec<&str> = EndReason::ALL.iter().map(|e| e.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "finished",
+                "non_finite",
+                "pitch_limit",
+                "barrier_lost",
+                "interrupted"
+            ]
+        );
+        for end in EndReason::ALL {
+            let json = serde_json::to_value(end).unwrap();
+            assert_eq!(json, serde_json::Value::String(end.as_str().into()));
+            assert_eq!(serde_json::from_value::<EndReason>(json).unwrap(), end);
+            assert_eq!(end.as_str().parse::<EndReason>(), Ok(end));
+            assert_eq!(end.to_string(), end.as_str());
+        }
+        let unknown = "barrier".parse::<EndReason>().unwrap_err();
+        assert_eq!(
+            unknown.to_string(),
+            "unknown end reason `barrier` (one of finished, non_finite, pitch_limit, barrier_lost, interrupted)"
+        );
+        assert!(serde_json::from_str::<EndReason>("\"Finished\"").is_err());
+    }
 
     #[test]
     fn same_bits_tells_signed_zeros_and_nans_apart() {

@@ -18,7 +18,7 @@ use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::stats::{end_name, metric_columns};
+use super::stats::metric_columns;
 use super::{
     Campaign, CampaignId, ControllerRecord, Entrant, RunRecord, Shard, Summary, trace_folder,
 };
@@ -79,7 +79,7 @@ fn write_runs(path: &Path, keys: &[String], records: &[RunRecord]) -> io::Result
             let mut row = vec![r.run.to_string(), c.controller.name().to_string()];
             row.extend(r.values.iter().map(|v| number(*v)));
             row.extend(c.metrics.iter().map(metric_text));
-            row.push(end_name(c.end));
+            row.push(c.end.as_str().to_string());
             row.push(number(c.end_time));
             row.push(c.detail.clone());
             w.write_record(&row)?;

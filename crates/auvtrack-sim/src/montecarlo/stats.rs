@@ -312,14 +312,6 @@ pub struct PathPair {
 /// The metrics the path follower is compared on.
 pub const PATH_METRICS: [&str; 3] = ["path_cross_rms", "path_vertical_rms", "path_max"];
 
-/// The name under which serde writes an end reason (`finished`, …).
-pub(crate) fn end_name(end: EndReason) -> String {
-    match serde_json::to_value(end) {
-        Ok(serde_json::Value::String(s)) => s,
-        _ => format!("{end:?}"),
-    }
-}
-
 /// Metric names and kinds in the order of [`Metrics::entries`].
 pub(crate) fn metric_columns() -> Vec<(&'static str, MetricValue)> {
     Metrics::default().entries().to_vec()
@@ -356,7 +348,7 @@ impl Summary {
                     .collect();
                 let mut ends = BTreeMap::new();
                 for p in &parts {
-                    *ends.entry(end_name(p.end)).or_insert(0) += 1;
+                    *ends.entry(p.end.as_str().to_string()).or_insert(0) += 1;
                 }
                 let violated = columns
                     .iter()
