@@ -30,6 +30,7 @@ pub mod sensor;
 pub mod simulation;
 pub mod tracking_env;
 pub mod tune;
+pub mod user_plant;
 mod validate;
 
 pub use error::{Problem, ScenarioError};

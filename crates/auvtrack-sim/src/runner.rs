@@ -23,6 +23,7 @@ use crate::open_loop::OpenLoop;
 use crate::scenario::{Scenario, TrajectorySpec, VehicleKind, controller_key};
 pub use crate::simulation::EndReason;
 use crate::simulation::{Outcome, Recorder, Simulation, StepError, StepInput};
+use crate::user_plant::{UserPlant, UserState};
 
 /// Which controller a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -282,6 +283,9 @@ pub enum ScenarioSimulation<C = LoopController> {
     /// vehicle of `[vehicle.torpedo]`. (Both boxed: the two simulations
     /// differ in size by hundreds of bytes.)
     Remus100(Box<Simulation<Remus100Plant, C, TrajectorySpec>>),
+    /// A vehicle model of the user's own ([`UserPlant`]) on a WL-II
+    /// scenario: the controllers are designed from `model.nominal`.
+    User(Box<Simulation<UserPlant, C, TrajectorySpec>>),
 }
 
 /// `$body` with `$s` bound to the [`Simulation`] inside a [`ScenarioSimulation`].
@@ -290,6 +294,7 @@ macro_rules! each_vehicle {
         match $self {
             ScenarioSimulation::Wl2($s) => $body,
             ScenarioSimulation::Remus100($s) => $body,
+            ScenarioSimulation::User($s) => $body,
         }
     };
 }
@@ -304,6 +309,27 @@ impl<C: Controller> ScenarioSimulation<C> {
                 Self::on_remus100(scenario, scenario.remus100_plant(), controller)
             }
         }
+    }
+
+    /// The scenario's simulation of `controller` on a vehicle model of the
+    /// user's own, from `initial`. Refused for a REMUS 100 scenario (the
+    /// controllers of a model of one's own are designed from the 5-DOF
+    /// `model.nominal`).
+    pub fn with_plant(
+        scenario: &Scenario,
+        plant: UserPlant,
+        initial: UserState,
+        controller: C,
+    ) -> Result<Self, RunError> {
+        if scenario.vehicle.kind != VehicleKind::Wl2 {
+            return Err(RunError::WrongController(format!(
+                "scenario `{}` simulates REMUS 100: a vehicle model of your own takes a 5-DOF scenario (vehicle.kind = \"wl2\"), whose model.nominal the controllers are designed from",
+                scenario.name
+            )));
+        }
+        Ok(Self::User(Box::new(simulation_on(
+            scenario, plant, initial, controller,
+        ))))
     }
 
     /// The scenario's simulation of `controller` on `plant`.
@@ -346,6 +372,7 @@ impl<C: Controller> ScenarioSimulation<C> {
         match self {
             Self::Wl2(s) => Self::Wl2(Box::new(s.caller_commands())),
             Self::Remus100(s) => Self::Remus100(Box::new(s.caller_commands())),
+            Self::User(s) => Self::User(Box::new(s.caller_commands())),
         }
     }
 
@@ -355,6 +382,7 @@ impl<C: Controller> ScenarioSimulation<C> {
         match self {
             Self::Wl2(s) => Self::Wl2(Box::new(s.open_ended())),
             Self::Remus100(s) => Self::Remus100(Box::new(s.open_ended())),
+            Self::User(s) => Self::User(Box::new(s.open_ended())),
         }
     }
 
@@ -362,8 +390,17 @@ impl<C: Controller> ScenarioSimulation<C> {
     /// ([`Remus100Plant::hold`]); `None` for WL-II.
     pub fn remus100_plant_mut(&mut self) -> Option<&mut Remus100Plant> {
         match self {
-            Self::Wl2(_) => None,
             Self::Remus100(s) => Some(s.plant_mut()),
+            Self::Wl2(_) | Self::User(_) => None,
+        }
+    }
+
+    /// The user's vehicle model, to read its error after a run; `None` for
+    /// the built-in plants.
+    pub fn user_plant(&self) -> Option<&UserPlant> {
+        match self {
+            Self::User(s) => Some(s.plant()),
+            Self::Wl2(_) | Self::Remus100(_) => None,
         }
     }
 
@@ -395,10 +432,11 @@ impl<C: Controller> ScenarioSimulation<C> {
         each_vehicle!(self, s => s.finish(recorders))
     }
 
-    /// Which vehicle.
+    /// Which vehicle the controllers see: WL-II's 5-DOF view for a model
+    /// of the user's own too.
     pub fn vehicle(&self) -> VehicleKind {
         match self {
-            Self::Wl2(_) => VehicleKind::Wl2,
+            Self::Wl2(_) | Self::User(_) => VehicleKind::Wl2,
             Self::Remus100(_) => VehicleKind::Remus100,
         }
     }

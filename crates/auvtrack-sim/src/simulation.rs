@@ -457,6 +457,11 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         &self.closed_loop.controller
     }
 
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.closed_loop.plant
+    }
+
     /// The plant, to change its inputs between two periods (e.g.
     /// [`auvtrack_core::remus100::Remus100Plant::hold`]).
     pub fn plant_mut(&mut self) -> &mut P {
