@@ -304,6 +304,37 @@ class ControllerLike(Protocol):
     #     called once before the run (its keys name the extra columns,
     #     its values are not recorded) and after every step.
 
+class PlantLike(Protocol):
+    """A vehicle model of your own, for `run(..., plant=...)`.
+
+    `state_names` must hold the ten states `x y z theta psi u v w q r`
+    (the controllers, the sensors and the metrics read them) and may add
+    others (at most 64 states). Optional attributes: `input_names`, which
+    must be ("tau_u", "tau_q", "tau_r") (the model is driven by the body
+    forces after the scenario's actuator models; its own actuator inputs are
+    not supported yet), and `initial_state` (one value per state; without it
+    the scenario's `[initial]` ten states and zero elsewhere). The model
+    runs on a 5-DOF scenario (`vehicle.kind = "wl2"`, whose `model.nominal`
+    the built-in controllers are designed from); the scenario's
+    `[disturbance]` and `[current]` act on the built-in plant only, so the
+    model adds its own.
+    """
+
+    state_names: Sequence[str]
+
+    def derivatives(
+        self, t: float, state: npt.NDArray[np.float64], inputs: Tuple[float, float, float]
+    ) -> Sequence[float]:
+        """d state / dt at time `t` [s] under the held `inputs` (tau_u [N],
+        tau_q [N m], tau_r [N m]).
+
+        Called at every RK4 stage (t, t + h/2 twice, t + h of each of the
+        `simulation.substeps` steps per control period), so it must depend
+        on its arguments only. `state` is one float64 array updated in
+        place at every call: copy what you keep. An exception ends the run
+        and is re-raised with the time noted.
+        """
+
 @final
 class RunResult:
     """One controller's run: its recorded columns, metrics and end.
@@ -620,6 +651,8 @@ def run(
     scenario: ScenarioLike,
     controller: Literal["adrc", "smc"] = "adrc",
     decimation: Optional[int] = None,
+    *,
+    plant: Optional[PlantLike] = None,
 ) -> RunResult:
     """Run a scenario with a built-in controller, or one of your own.
 
@@ -642,6 +675,10 @@ def run(
     decimation : int, optional
         Keep one row every `decimation` control periods (plus the last);
         `None` takes the scenario's `simulation.decimation`.
+    plant : PlantLike, optional
+        A vehicle model of your own in place of the scenario's plant,
+        integrated by the loop's RK4 with the scenario's reference,
+        sensors, actuators, barrier and metrics (see `PlantLike`).
 
     Returns
     -------
@@ -662,12 +699,16 @@ def run(
     scenario: ScenarioLike,
     controller: Union["ControllerLike", ControllerFunction],
     decimation: Optional[int] = None,
+    *,
+    plant: Optional[PlantLike] = None,
 ) -> RunResult: ...
 @overload
 def run(
     scenario: ScenarioLike,
     controller: Literal["both"],
     decimation: Optional[int] = None,
+    *,
+    plant: Optional[PlantLike] = None,
 ) -> Dict[str, RunResult]: ...
 ControllerFunction = Callable[[float, npt.NDArray[np.float64], Reference], Sequence[float]]
 """A controller as a plain function `f(t, measured, reference) -> (tau_u,

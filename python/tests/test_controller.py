@@ -4,7 +4,6 @@ the Rust loop."""
 from __future__ import annotations
 
 import math
-import threading
 
 import numpy as np
 import pytest
@@ -229,31 +228,30 @@ def test_run_without_gil_and_saves(tmp_path):
     assert (out / "python.csv").exists()
 
 
-def test_ctrl_c_and_other_threads_during_a_python_controller_run():
-    from test_robust import LONG, _during, _interrupted
+def test_ctrl_c_during_a_python_controller_run_stops_it():
+    from test_robust import LONG, interrupt
 
-    class Counting(Constant):
-        """Counts its steps; the first one sets `stepping`."""
+    class Interrupting(Constant):
+        """Sends Ctrl-C from its own `step` at period `at_step`."""
 
-        def __init__(self):
-            self.steps = 0
-            self.stepping = threading.Event()
+        def __init__(self, how, at_step):
+            super().__init__()
+            self.how, self.at_step, self.steps = how, at_step, 0
 
         def step(self, t, measured, reference):
             self.steps += 1
-            self.stepping.set()
+            if self.steps == self.at_step:
+                interrupt(self.how)
             return super().step(t, measured, reference)
 
     sc = at.Scenario.builtin("paper").with_values(LONG)
     samples = round(LONG["simulation.duration"] / sc["simulation.step"]) + 1
     for how in ("interrupt_main", "pthread_kill"):
-        c = Counting()
-        run = lambda: at.run(sc, controller=c, decimation=10000)
-        # Ctrl-C once the controller is being stepped: the run stops early.
-        assert _interrupted(run, how, after=c.stepping) == (True, True), how
-        assert 0 < c.steps < samples, (how, c.steps)
-    sc = at.Scenario.builtin("paper").with_values({"simulation.duration": 10.0})
-    assert _during(lambda: at.run(sc, controller=Constant(), decimation=100))
+        c = Interrupting(how, 100)
+        with pytest.raises(KeyboardInterrupt):
+            at.run(sc, controller=c, decimation=10000)
+        # Stopped after the signal, long before the run's end.
+        assert 100 <= c.steps < samples, (how, c.steps)
 
 
 def test_remus100_measures_its_twelve_rigid_body_states():

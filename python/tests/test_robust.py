@@ -36,9 +36,10 @@ def _gil_handed_over_only_when_released():
         sys.setswitchinterval(old)
 
 
-def _during(call, action=lambda: None):
+def _during(call, action=lambda running: None):
     """Call `call()` on this thread while a second thread waits to run; the
-    second thread runs `action()` as soon as it gets the GIL. Returns whether
+    second thread runs `action(running)` as soon as it gets the GIL
+    (`running()`: whether `call` has not returned yet). Returns whether
     it got the GIL before `call()` returned, i.e. while the call had released
     it (with the GIL handed over only on release, it cannot get it in
     between: the main thread runs straight from `ready.set()` into `call`)."""
@@ -48,7 +49,7 @@ def _during(call, action=lambda: None):
     def other():
         ready.wait()
         state["during"] = not state["returned"]
-        action()
+        action(lambda: not state["returned"])
 
     thread = threading.Thread(target=other, daemon=True)
     with _gil_handed_over_only_when_released():
@@ -90,17 +91,16 @@ def interrupt(how: str):
 LONG = {"simulation.duration": 100000.0}
 
 
-def _interrupted(call, how: str, after=None):
+def _interrupted(call, how: str):
     """Send Ctrl-C from another thread once `call` runs with the GIL
-    released (and, with `after`, once that event is set). Returns (sent
-    during the call, the call raised KeyboardInterrupt): a call that ignored
-    it would go on for its whole (long) duration and return normally."""
+    released. Returns (sent during the call, the call raised
+    KeyboardInterrupt): a call that ignored it would go on for its whole
+    (long) duration and return normally."""
     raised = []
 
-    def send():
-        if after is not None:
-            after.wait()
-        interrupt(how)
+    def send(running):
+        if running():
+            interrupt(how)
 
     def guarded():
         try:

@@ -29,6 +29,8 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
+use crate::guard::{ErrorSlot, take_error};
+use crate::plant::PlantObject;
 use crate::run::{PYTHON, RunResult};
 use crate::scenario::PyScenario;
 
@@ -247,14 +249,6 @@ pub struct PyController {
     interrupt: Arc<AtomicBool>,
     /// The first Python exception of the run.
     error: Arc<Mutex<Option<PyErr>>>,
-}
-
-/// Where a [`PyController`] keeps the first Python exception of its run.
-pub type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
-
-/// The exception kept in `slot`, if any (taken out).
-pub fn take_error(slot: &ErrorSlot) -> Option<PyErr> {
-    slot.lock().ok().and_then(|mut e| e.take())
 }
 
 impl PyController {
@@ -591,13 +585,19 @@ pub fn run_object<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
     obj: &Bound<'py, PyAny>,
+    plant: Option<PlantObject>,
 ) -> PyResult<Bound<'py, RunResult>> {
     let sc = &scenario.inner;
     let (controller, error) = PyController::new(py, sc, obj)?;
     let interrupt = Arc::clone(&controller.interrupt);
     let mut metrics = MetricsRecorder::for_scenario(sc);
     let mut columns = ColumnRecorder::for_scenario(sc);
-    let mut sim = ScenarioSimulation::new(sc, controller);
+    let plant_error = plant.as_ref().map(|p| Arc::clone(&p.error));
+    let mut sim = match plant {
+        None => ScenarioSimulation::new(sc, controller),
+        Some(p) => ScenarioSimulation::with_plant(sc, p.plant, p.initial, controller)
+            .map_err(crate::run::run_error)?,
+    };
     // The simulation (holding the Python objects) comes back to be
     // dropped with the GIL held.
     let (outcome, sim) = py.detach(|| {
@@ -608,6 +608,9 @@ pub fn run_object<'py>(
     });
     drop(sim);
     if let Some(err) = take_error(&error) {
+        return Err(err);
+    }
+    if let Some(err) = plant_error.as_ref().and_then(take_error) {
         return Err(err);
     }
     let outcome = match outcome {

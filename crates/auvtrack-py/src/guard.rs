@@ -118,3 +118,12 @@ pub fn pandas(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
         }
     })
 }
+
+/// Where Python code called from a run (a controller's methods, a plant's
+/// derivatives) keeps the run's first exception, to raise it afterwards.
+pub type ErrorSlot = std::sync::Arc<std::sync::Mutex<Option<PyErr>>>;
+
+/// The exception kept in `slot`, if any (taken out).
+pub fn take_error(slot: &ErrorSlot) -> Option<PyErr> {
+    slot.lock().ok().and_then(|mut e| e.take())
+}

@@ -21,6 +21,7 @@ mod guard;
 mod gym;
 mod linear;
 mod mc;
+mod plant;
 mod remus;
 mod run;
 mod scenario;

@@ -11,7 +11,8 @@ use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
 use auvtrack_sim::output::{Manifest, RunEntry, Status, seal};
 use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter};
 use auvtrack_sim::{
-    ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,
+    ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, Recorder, RunError,
+    ScenarioSimulation,
 };
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
@@ -19,6 +20,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::guard::background;
+use crate::plant::PlantObject;
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The controller name of a run of a Python controller object.
@@ -215,12 +217,21 @@ impl RunResult {
 fn simulate(
     scenario: &PyScenario,
     kind: ControllerKind,
+    plant: Option<PlantObject>,
     interrupt: &std::sync::atomic::AtomicBool,
 ) -> Result<RunResult, RunError> {
     let sc = &scenario.inner;
     let mut metrics = MetricsRecorder::for_run(sc, kind);
     let mut columns = ColumnRecorder::for_scenario(sc);
-    let outcome = auvtrack_sim::run(sc, kind, &mut [&mut metrics, &mut columns], interrupt)?;
+    let recorders: &mut [&mut dyn Recorder] = &mut [&mut metrics, &mut columns];
+    let outcome = match plant {
+        None => auvtrack_sim::run(sc, kind, recorders, interrupt)?.outcome,
+        Some(p) => {
+            let controller = auvtrack_sim::runner::builtin_controller(sc, kind)?;
+            ScenarioSimulation::with_plant(sc, p.plant, p.initial, controller)?
+                .run(recorders, interrupt)?
+        }
+    };
     Ok(RunResult::new(
         scenario,
         kind.name(),
@@ -264,15 +275,17 @@ pub(crate) fn check_memory(scenario: &auvtrack_sim::Scenario) -> PyResult<()> {
 /// argument types, `ValueError` for a bad controller name or decimation.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario, controller = None, decimation = None),
-    text_signature = "(scenario, controller='adrc', decimation=None)"
+    signature = (scenario, controller = None, decimation = None, *, plant = None),
+    text_signature = "(scenario, controller='adrc', decimation=None, *, plant=None)"
 )]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     controller: Option<&Bound<'py, PyAny>>,
     decimation: Option<&Bound<'py, PyAny>>,
+    plant: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let plant = plant.filter(|p| !p.is_none());
     let mut sc = PyScenario::from_arg(scenario)?;
     if let Some(d) = decimation.filter(|d| !d.is_none()) {
         if d.is_instance_of::<pyo3::types::PyBool>() {
@@ -296,7 +309,10 @@ pub fn run<'py>(
         None => "adrc".to_string(),
         Some(c) if c.is_instance_of::<PyString>() => c.extract::<String>()?,
         Some(c) if c.hasattr(pyo3::intern!(py, "step"))? || c.is_callable() => {
-            return crate::controller::run_object(py, &sc, c).map(Bound::into_any);
+            let plant = plant
+                .map(|p| PlantObject::new(py, p, &sc.inner))
+                .transpose()?;
+            return crate::controller::run_object(py, &sc, c, plant).map(Bound::into_any);
         }
         Some(c) => {
             return Err(PyTypeError::new_err(format!(
@@ -313,18 +329,41 @@ pub fn run<'py>(
             ))
         })?],
     };
-    let results = background(py, |interrupt| {
-        std::thread::scope(|s| {
-            let handles: Vec<_> = kinds
-                .iter()
-                .map(|&kind| {
-                    let sc = &sc;
-                    s.spawn(move || simulate(sc, kind, interrupt))
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join()).collect::<Vec<_>>()
-        })
-    })?;
+    let results = match plant {
+        // A plant of one's own: one run after the other on this thread
+        // (whose Python thread state makes the model's calls cheap), the
+        // GIL released between them; the model looks for Ctrl-C.
+        Some(plant) => {
+            let mut results = Vec::with_capacity(kinds.len());
+            for &kind in &kinds {
+                let p = PlantObject::new(py, plant, &sc.inner)?;
+                let error = std::sync::Arc::clone(&p.error);
+                let never = std::sync::atomic::AtomicBool::new(false);
+                let result = py.detach(|| {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        simulate(&sc, kind, Some(p), &never)
+                    }))
+                });
+                if let Some(err) = crate::guard::take_error(&error) {
+                    return Err(err);
+                }
+                results.push(result);
+            }
+            results
+        }
+        None => background(py, |interrupt| {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = kinds
+                    .iter()
+                    .map(|&kind| {
+                        let sc = &sc;
+                        s.spawn(move || simulate(sc, kind, None, interrupt))
+                    })
+                    .collect();
+                handles.into_iter().map(|h| h.join()).collect::<Vec<_>>()
+            })
+        })?,
+    };
     let mut out = Vec::with_capacity(results.len());
     for r in results {
         match r {

@@ -1,0 +1,203 @@
+"""A vehicle model written in Python in the Rust loop (`run(..., plant=)`):
+the 5-DOF model of docs/model.md §3–§6, written here from that page with
+NumPy, reproduces the built-in plant's runs; bad models are refused by name;
+an exception in the model ends the run and is re-raised."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import auvtrack as at
+
+FIELDS = ["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"]
+
+
+class FiveDof:
+    """docs/model.md §3 (kinematics with φ = 0), §4 (dynamics), §5 (the true
+    plant = nominal × factors) and §6 (the sinusoidal disturbance)."""
+
+    state_names = FIELDS
+    input_names = ("tau_u", "tau_q", "tau_r")
+
+    def __init__(self, scenario: at.Scenario):
+        d = scenario.to_dict()
+        nominal, factors = d["model"]["nominal"], d["model"]["true_factors"]
+        self.p = {k: nominal[k] * factors[k] for k in nominal}
+        self.disturbance = [d["disturbance"][c] for c in "uvwqr"]
+
+    def tau_d(self, t):
+        out = []
+        for channel in self.disturbance:
+            value = channel["offset"]
+            for term in channel["terms"]:
+                f = math.sin if term["kind"] == "sin" else math.cos
+                value += term["amplitude"] * f(term["omega"] * t + term["phase"])
+            out.append(value)
+        return out
+
+    def derivatives(self, t, state, inputs):
+        x, y, z, th, ps, u, v, w, q, r = state
+        p = self.p
+        st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ps), math.cos(ps)
+        tu, tq, tr = inputs
+        du, dv, dw, dq, dr = self.tau_d(t)
+        return [
+            u * cp * ct - v * sp + w * cp * st,
+            u * sp * ct + v * cp + w * sp * st,
+            -u * st + w * ct,
+            q,
+            r / ct,
+            (p["m22"] * v * r - p["m33"] * w * q - p["d11"] * u - p["du2"] * abs(u) * u) / p["m11"]
+            + (tu + du) / p["m11"],
+            (-p["m11"] * u * r - p["d22"] * v - p["dv2"] * abs(v) * v) / p["m22"] + dv / p["m22"],
+            (p["m11"] * u * q - p["d33"] * w - p["dw2"] * abs(w) * w) / p["m33"] + dw / p["m33"],
+            ((p["m33"] - p["m11"]) * u * w - p["d55"] * q - p["dq2"] * abs(q) * q - p["gm"] * st)
+            / p["m55"]
+            + (tq + dq) / p["m55"],
+            ((p["m11"] - p["m22"]) * u * v - p["d66"] * r - p["dr2"] * abs(r) * r) / p["m66"]
+            + (tr + dr) / p["m66"],
+        ]
+
+
+def short(name="paper", duration=40.0, **values):
+    windows = {"metrics.steady_after": 0.0, "metrics.observer_after": 0.0}
+    return at.Scenario.builtin(name).with_values(
+        {"simulation.duration": duration, **windows, **values}
+    )
+
+
+def worst(a: at.RunResult, b: at.RunResult) -> float:
+    return max(
+        float(np.max(np.abs(a[c] - b[c]) / np.maximum(np.abs(a[c]), 1.0))) for c in FIELDS
+    )
+
+
+def test_the_five_dof_model_in_python_reproduces_the_built_in_adrc_run():
+    sc = at.Scenario.builtin("paper")
+    ours = at.run(sc, "adrc", decimation=1)
+    theirs = at.run(sc, "adrc", decimation=1, plant=FiveDof(sc))
+    assert theirs.end == ours.end == "finished"
+    assert len(theirs) == len(ours)
+    assert worst(ours, theirs) < 1e-9
+    for metric in ["rmse_norm", "max_abs_z", "max_norm_over_kb", "iabs_tau_u"]:
+        assert theirs.metrics[metric] == pytest.approx(ours.metrics[metric], rel=1e-9)
+
+
+def test_both_controllers_and_a_python_controller_run_on_a_python_plant():
+    sc = short(**{"simulation.substeps": 2})
+    both = at.run(sc, "both", plant=FiveDof(sc))
+    reference = at.run(sc, "both")
+    for name in ["adrc", "smc"]:
+        assert worst(both[name], reference[name]) < 1e-9, name
+
+    def hold(t, measured, reference):
+        return (50.0, 0.0, 0.0)
+
+    mine = at.run(sc, hold, plant=FiveDof(sc))
+    assert worst(mine, at.run(sc, hold)) < 1e-9
+
+
+class Extra(FiveDof):
+    """The 5-DOF model with an eleventh state (distance run through the
+    water) and its own initial state."""
+
+    state_names = FIELDS + ["s"]
+
+    def __init__(self, scenario):
+        super().__init__(scenario)
+        self.initial_state = [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 5.0]
+
+    def derivatives(self, t, state, inputs):
+        return super().derivatives(t, state[:10], inputs) + [state[5]]
+
+
+def test_a_model_with_more_states_and_its_own_initial_state():
+    sc = short(duration=10.0)
+    r = at.run(sc, "adrc", decimation=1, plant=Extra(sc))
+    assert r.end == "finished"
+    assert r["u"][0] == 1.0 and r["x"][0] == 0.0
+
+
+class Broken(FiveDof):
+    def derivatives(self, t, state, inputs):
+        if t >= 2.0:
+            raise ZeroDivisionError("the model failed")
+        return super().derivatives(t, state, inputs)
+
+
+def test_an_exception_in_the_model_is_raised_with_the_time_noted():
+    sc = short(duration=10.0)
+    for controller in ["adrc", lambda t, m, r: (0.0, 0.0, 0.0)]:
+        with pytest.raises(ZeroDivisionError, match="the model failed") as caught:
+            at.run(sc, controller, plant=Broken(sc))
+        notes = " ".join(getattr(caught.value, "__notes__", []))
+        assert "derivatives() at t = 2" in notes, notes
+
+
+class Named(FiveDof):
+    def __init__(self, scenario, **attributes):
+        super().__init__(scenario)
+        for k, v in attributes.items():
+            setattr(self, k, v)
+
+
+@pytest.mark.parametrize(
+    "attributes, error, words",
+    [
+        ({"state_names": FIELDS[:-1]}, ValueError, "`r` is missing"),
+        ({"state_names": FIELDS + ["u"]}, ValueError, "`u` is named twice"),
+        ({"state_names": "xyz"}, TypeError, "state_names"),
+        ({"state_names": 3}, TypeError, "state_names"),
+        ({"input_names": ("delta_r", "delta_s", "n")}, ValueError, "tau_u"),
+        ({"initial_state": [0.0] * 9}, ValueError, "9 values for 10 states"),
+        ({"initial_state": [math.nan] + [0.0] * 9}, ValueError, "`x`"),
+    ],
+)
+def test_bad_models_are_refused_by_name(attributes, error, words):
+    sc = short(duration=5.0)
+    with pytest.raises(error, match=words):
+        at.run(sc, "adrc", plant=Named(sc, **attributes))
+
+
+def test_a_model_returning_the_wrong_number_of_derivatives_ends_the_run():
+    class Short(FiveDof):
+        def derivatives(self, t, state, inputs):
+            return super().derivatives(t, state, inputs)[:9]
+
+    sc = short(duration=5.0)
+    with pytest.raises(ValueError, match="9 values for 10 states"):
+        at.run(sc, "adrc", plant=Short(sc))
+    with pytest.raises(TypeError, match="plant"):
+        at.run(sc, "adrc", plant=object())
+
+
+def test_a_model_of_ones_own_needs_a_five_dof_scenario():
+    sc = at.Scenario.builtin("remus100-helix")
+    with pytest.raises(ValueError, match='vehicle.kind = "wl2"'):
+        at.run(sc, "adrc", plant=FiveDof(at.Scenario.builtin("paper")))
+
+
+@pytest.mark.parametrize("how", ["interrupt_main", "pthread_kill"])
+def test_ctrl_c_stops_a_run_on_a_python_plant(how):
+    from test_robust import LONG, interrupt
+
+    class Interrupting(FiveDof):
+        """Sends Ctrl-C from its own `derivatives` at call `at_call`."""
+
+        calls = 0
+
+        def derivatives(self, t, state, inputs):
+            self.calls += 1
+            if self.calls == 400:
+                interrupt(how)
+            return super().derivatives(t, state, inputs)
+
+    sc = at.Scenario.builtin("paper").with_values(LONG)
+    plant = Interrupting(sc)
+    with pytest.raises(KeyboardInterrupt):
+        at.run(sc, "adrc", decimation=10000, plant=plant)
+    periods = round(LONG["simulation.duration"] / sc["simulation.step"])
+    assert 400 <= plant.calls < 4 * periods, plant.calls
