@@ -267,7 +267,10 @@ class ControllerLike(Protocol):
     after each period with the (tau_u, tau_q, tau_r) [N, N m, N m] that
     `actuators.observer_input` selects; `telemetry() -> dict[str, float]`,
     called once before the run (its keys name extra CSV columns) and after
-    every `step`.
+    every `step`. Optional attribute `output`: "tau" (the default) or, for
+    REMUS 100, "inputs": then `step` returns the vehicle's own inputs
+    (delta_r [rad], delta_s [rad], n [rpm]), applied through its lags and
+    limits with the control allocation bypassed.
     """
 
     def step(

@@ -92,3 +92,54 @@ def test_a_torpedo_of_ones_own_from_scenario_keys():
     # Trim and linearisation use the scenario's vehicle, not REMUS 100.
     big, remus = at.trim(sc, speed=1.5), at.trim("remus100-helix", speed=1.5)
     assert abs(big.inputs[2] - remus.inputs[2]) > 1.0, (big.inputs, remus.inputs)
+
+
+class Schedule:
+    """An actuator-level controller (`output = "inputs"`): the rows of an
+    open-loop schedule, (delta_r, delta_s, n) of the last row at or before t."""
+
+    output = "inputs"
+
+    def __init__(self, rows):
+        self.rows = rows
+
+    def step(self, t, measured, reference):
+        row = [r for r in self.rows if t >= r["t"]][-1]
+        return (row["delta_r"], row["delta_s"], row["n"])
+
+
+def closed_loop(open_loop: at.Scenario) -> at.Scenario:
+    """The same vehicle, start and duration with a controller instead of the schedule."""
+    text = open_loop.to_toml()
+    head, rest = text.split('[controller]\nkind = "open_loop"\n', 1)
+    rest = rest[rest.index("[controller.gains]") :]
+    return at.Scenario.from_toml(head + "[controller]\n" + rest)
+
+
+def test_an_actuator_level_python_controller_replays_remus100_step_bit_for_bit():
+    sc = at.Scenario.builtin("remus100-step").with_values({"simulation.duration": 60.0})
+    ref = at.run(sc, "open_loop", decimation=1)
+    mine = at.run(closed_loop(sc), Schedule(sc["controller.schedule"]), decimation=1)
+    assert mine.end == ref.end == "finished"
+    plant = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+    for name in plant + ["delta_r", "delta_s", "n", "delta_r_cmd", "delta_s_cmd", "n_cmd"]:
+        assert np.array_equal(mine[name], ref[name]), name
+    # The allocation is bypassed: the forces applied are the schedule's.
+    for name in ["tau_u", "tau_q", "tau_r"]:
+        assert np.array_equal(mine[name], ref[name]), name
+
+
+def test_actuator_level_output_is_refused_where_it_cannot_apply():
+    class Inputs(Schedule):
+        def __init__(self):
+            super().__init__([{"t": 0.0, "delta_r": 0.0, "delta_s": 0.0, "n": 0.0}])
+
+    with pytest.raises(ValueError, match="only REMUS 100"):
+        at.run("paper", Inputs())
+    bad = Inputs()
+    bad.output = "fins"
+    with pytest.raises(ValueError, match='"tau".*"inputs"'):
+        at.run("remus100-helix", bad)
+    bad.output = 3
+    with pytest.raises(TypeError, match="controller.output"):
+        at.run("remus100-helix", bad)

@@ -245,6 +245,10 @@ pub struct PyController {
     channels: Vec<f64>,
     /// Control periods stepped.
     steps: u64,
+    /// Whether `step` returns the vehicle's own inputs (its `output =
+    /// "inputs"`), and those of the last step.
+    commands_inputs: bool,
+    inputs: Option<[f64; 3]>,
     /// Set to end the run (an exception, Ctrl-C).
     interrupt: Arc<AtomicBool>,
     /// The first Python exception of the run.
@@ -295,14 +299,31 @@ impl PyController {
         *h.reference.bind(py).borrow_mut() =
             PyReference::of(t, reference, &self.trajectory.jerk(t), &self.barrier);
         let ret = h.step.bind(py).call1((t, array, h.reference.bind(py)))?;
-        let command = command_of(&ret).map_err(|e| {
+        let values = three_numbers(&ret).map_err(|e| {
+            let what = if self.commands_inputs {
+                "(delta_r, delta_s, n) as 3 floats [rad, rad, rpm] (its output is \"inputs\")"
+            } else {
+                "(tau_u, tau_q, tau_r) as 3 floats [N, N m, N m]"
+            };
             let err = PyTypeError::new_err(format!(
-                "step() must return (tau_u, tau_q, tau_r) as 3 floats [N, N m, N m], not {}",
+                "step() must return {what}, not {}",
                 ret.repr().map_or("?".into(), |r| r.to_string())
             ));
             err.set_cause(py, Some(e));
             err
         })?;
+        // An actuator-level controller's τ is zero (recorded as such).
+        let command = if self.commands_inputs {
+            self.inputs = Some(values);
+            Command::default()
+        } else {
+            let [tau_u, tau_q, tau_r] = values;
+            Command {
+                tau_u,
+                tau_q,
+                tau_r,
+            }
+        };
         if let Some(tel) = &h.telemetry {
             let d = tel.bind(py).call0()?;
             let d = d
@@ -358,6 +379,7 @@ impl PyController {
             tau_r: f64::NAN,
         };
         if self.failed() {
+            self.inputs = self.commands_inputs.then_some([f64::NAN; 3]);
             return STOP;
         }
         self.steps += 1;
@@ -365,15 +387,15 @@ impl PyController {
             Ok(c) => c,
             Err(e) => {
                 self.fail(py, e, "step", t);
+                self.inputs = self.commands_inputs.then_some([f64::NAN; 3]);
                 STOP
             }
         })
     }
 }
 
-/// (tau_u, tau_q, tau_r) from what `step` returned: a tuple, or any
-/// sequence of three numbers.
-fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
+/// The three numbers `step` returned: a tuple, or any sequence of three.
+fn three_numbers(ret: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
     // Text and bytes are sequences too, but never a command.
     if ret.is_instance_of::<pyo3::types::PyBytes>()
         || ret.is_instance_of::<pyo3::types::PyByteArray>()
@@ -381,7 +403,7 @@ fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
     {
         return Err(PyTypeError::new_err("bytes or text, not numbers"));
     }
-    let (tau_u, tau_q, tau_r) = match ret.cast::<PyTuple>() {
+    let (a, b, c) = match ret.cast::<PyTuple>() {
         Ok(t) => t.extract::<(f64, f64, f64)>()?,
         Err(_) => {
             let v: Vec<f64> = ret.extract()?;
@@ -391,11 +413,7 @@ fn command_of(ret: &Bound<'_, PyAny>) -> PyResult<Command> {
             }
         }
     };
-    Ok(Command {
-        tau_u,
-        tau_q,
-        tau_r,
-    })
+    Ok([a, b, c])
 }
 
 impl Controller for PyController {
@@ -441,6 +459,35 @@ impl Controller for PyController {
 
     fn channels(&self, out: &mut [f64]) {
         out.copy_from_slice(&self.channels);
+    }
+
+    fn plant_inputs(&self) -> Option<[f64; 3]> {
+        self.inputs
+    }
+}
+
+/// Whether the controller object `obj` declares `output = "inputs"` (its
+/// `step` returns the vehicle's own inputs, REMUS 100 only) rather than
+/// `"tau"` (the default: the body forces).
+fn commands_inputs(obj: &Bound<'_, PyAny>, vehicle: VehicleKind) -> PyResult<bool> {
+    let output: String = match obj.getattr("output") {
+        Ok(v) => v.extract().map_err(|_| {
+            PyTypeError::new_err("controller.output: expected \"tau\" or \"inputs\"")
+        })?,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyAttributeError>(obj.py()) => {
+            return Ok(false);
+        }
+        Err(e) => return Err(e),
+    };
+    match (output.as_str(), vehicle) {
+        ("tau", _) => Ok(false),
+        ("inputs", VehicleKind::Remus100) => Ok(true),
+        ("inputs", VehicleKind::Wl2) => Err(PyValueError::new_err(
+            "controller.output = \"inputs\": only REMUS 100 has actuator-level inputs (delta_r, delta_s, n); the 5-DOF vehicle takes tau",
+        )),
+        (other, _) => Err(PyValueError::new_err(format!(
+            "controller.output = {other:?}: expected \"tau\" (step returns tau_u, tau_q, tau_r) or \"inputs\" (REMUS 100: delta_r, delta_s, n)"
+        ))),
     }
 }
 
@@ -542,6 +589,7 @@ impl PyController {
             }
         };
         let vehicle = scenario.vehicle.kind;
+        let commands_inputs = commands_inputs(obj, vehicle)?;
         let vehicle_columns: Vec<&str> = match vehicle {
             VehicleKind::Wl2 => Vec::new(),
             VehicleKind::Remus100 => Remus100State::FIELDS
@@ -574,6 +622,8 @@ impl PyController {
             channels: vec![0.0; channel_names.len()],
             channel_names,
             steps: 0,
+            commands_inputs,
+            inputs: None,
             interrupt,
             error,
         })

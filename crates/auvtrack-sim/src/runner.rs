@@ -270,6 +270,10 @@ impl Controller for LoopController {
     fn stop_request(&self) -> Option<StopRequest> {
         each_controller!(self, c => c.stop_request(), None)
     }
+
+    fn plant_inputs(&self) -> Option<[f64; 3]> {
+        each_controller!(self, c => c.plant_inputs(), None)
+    }
 }
 
 /// A scenario's simulation on its vehicle: [`Simulation`] over the

@@ -676,6 +676,14 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         let frame = &mut self.frames[current];
         let (k, t) = (frame.k, frame.t);
         let own = lp.command(&frame.measured, &self.tracking);
+        // A controller commanding the plant's own inputs (the caller's,
+        // when given, come first).
+        if let (Some(inputs), false) = (
+            lp.controller.plant_inputs(),
+            matches!(input, StepInput::Inputs(_)),
+        ) {
+            lp.plant.hold_inputs(PlantInputs::Replace(inputs));
+        }
         let commanded = match input {
             StepInput::Controller | StepInput::Inputs(_) => own,
             StepInput::Command(c) => c,

@@ -396,3 +396,67 @@ fn the_larger_torpedo_flies_its_helix() {
         metrics.metrics().rmse_norm
     );
 }
+
+/// An actuator-level controller ([`Controller::plant_inputs`]): the
+/// (δ_r, δ_s, n) of the last schedule row at or before t, τ = 0.
+struct Replay {
+    rows: Vec<(f64, [f64; 3])>,
+    now: [f64; 3],
+}
+
+impl auvtrack_core::Controller for Replay {
+    fn name(&self) -> &str {
+        "replay"
+    }
+    fn step(
+        &mut self,
+        t: f64,
+        _measured: &auvtrack_core::State,
+        _reference: &auvtrack_core::ReferencePoint,
+    ) -> auvtrack_core::Command {
+        self.now = self.rows.iter().rev().find(|(t0, _)| t >= *t0).unwrap().1;
+        auvtrack_core::Command::default()
+    }
+    fn observe(&mut self, _applied: &auvtrack_core::Command) {}
+    fn plant_inputs(&self) -> Option<[f64; 3]> {
+        Some(self.now)
+    }
+}
+
+#[test]
+fn an_actuator_level_controller_replays_the_step_schedule_bit_for_bit() {
+    let open_loop = builtin("remus100-step");
+    let mut reference = Full::default();
+    run(
+        &open_loop,
+        ControllerKind::OpenLoop,
+        &mut [&mut reference],
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    let rows = open_loop
+        .controller
+        .schedule
+        .iter()
+        .map(|row| (row.t, row.actuators()))
+        .collect();
+    let mut closed = open_loop.clone();
+    closed.controller.kind = auvtrack_sim::scenario::ControllerMode::Backstepping;
+    closed.controller.schedule.clear();
+    let controller = Replay {
+        rows,
+        now: [0.0; 3],
+    };
+    let mut replayed = Full::default();
+    let outcome = auvtrack_sim::ScenarioSimulation::new(&closed, controller)
+        .run(&mut [&mut replayed], &AtomicBool::new(false))
+        .unwrap();
+    assert_eq!(outcome.end, EndReason::Finished);
+    assert_eq!(reference.names, replayed.names);
+    assert_eq!(reference.rows.len(), replayed.rows.len());
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for ((sa, ia), (sb, ib)) in reference.rows.iter().zip(&replayed.rows) {
+        assert_eq!(bits(sa), bits(sb));
+        assert_eq!(bits(ia), bits(ib));
+    }
+}

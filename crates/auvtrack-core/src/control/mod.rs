@@ -121,6 +121,15 @@ pub trait Controller {
     fn stop_request(&self) -> Option<StopRequest> {
         None
     }
+    /// The vehicle's own inputs the last [`Self::step`] commands, for a
+    /// controller that commands at the actuator level (REMUS 100:
+    /// (δ_r, δ_s) \[rad\] and n \[rpm\], through the vehicle's lags and
+    /// limits, the control allocation bypassed: the plant's
+    /// [`crate::PlantModel::hold_inputs`]); its τ from `step` is then only
+    /// recorded. The default, `None`, commands τ.
+    fn plant_inputs(&self) -> Option<[f64; 3]> {
+        None
+    }
 }
 
 /// A backstepping controller's intermediates of its last step, in their
