@@ -1,7 +1,7 @@
 //! A controller written in Python on the `auvtrack-sim` loop
 //! (docs/model.md §15): [`PyController`] implements
 //! `auvtrack_core::Controller` by calling the object's `step`, `observe`
-//! and `telemetry` methods, and [`run_object`] runs it through the
+//! and `telemetry` methods; `crate::run::run_object` runs it through the
 //! scenario's plant, disturbances, current, actuators, sensors and metrics
 //! (`auvtrack.Simulation` steps it).
 //!
@@ -10,9 +10,7 @@
 //! Pending signals are checked every [`SIGNAL_EVERY`] periods, so Ctrl-C
 //! ends the run with `KeyboardInterrupt`.
 
-use std::io;
 use std::mem::ManuallyDrop;
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -21,18 +19,16 @@ use auvtrack_core::remus100::Remus100State;
 use auvtrack_core::{
     BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
 };
-use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::scenario::{TrajectorySpec, VehicleKind};
-use auvtrack_sim::{MetricsRecorder, Outcome, ScenarioSimulation};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
-use crate::guard::{ErrorSlot, take_error};
-use crate::plant::PlantObject;
-use crate::run::{PYTHON, RunResult};
-use crate::scenario::PyScenario;
+use crate::guard::ErrorSlot;
+
+/// The controller name of a run of a Python controller object.
+pub const PYTHON: &str = "python";
 
 /// Control periods between two looks for a pending signal (Ctrl-C).
 const SIGNAL_EVERY: u64 = 256;
@@ -256,6 +252,11 @@ pub struct PyController {
 }
 
 impl PyController {
+    /// The flag that ends the controller's run (an exception, Ctrl-C).
+    pub fn interrupt(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.interrupt)
+    }
+
     fn failed(&self) -> bool {
         self.interrupt.load(Ordering::Relaxed)
     }
@@ -628,48 +629,4 @@ impl PyController {
             error,
         })
     }
-}
-
-/// Run the Python controller `obj` through `scenario` (see `auvtrack.run`).
-pub fn run_object<'py>(
-    py: Python<'py>,
-    scenario: &PyScenario,
-    obj: &Bound<'py, PyAny>,
-    plant: Option<PlantObject>,
-) -> PyResult<Bound<'py, RunResult>> {
-    let sc = &scenario.inner;
-    let (controller, error) = PyController::new(py, sc, obj)?;
-    let interrupt = Arc::clone(&controller.interrupt);
-    let mut metrics = MetricsRecorder::for_scenario(sc);
-    let mut columns = ColumnRecorder::for_scenario(sc);
-    let plant_error = plant.as_ref().map(|p| Arc::clone(&p.error));
-    let mut sim = match plant {
-        None => ScenarioSimulation::new(sc, controller),
-        Some(p) => ScenarioSimulation::with_plant(sc, p.plant, p.initial, controller)
-            .map_err(crate::run::run_error)?,
-    };
-    // The simulation (holding the Python objects) comes back to be
-    // dropped with the GIL held.
-    let (outcome, sim) = py.detach(|| {
-        let outcome = catch_unwind(AssertUnwindSafe(|| -> io::Result<Outcome> {
-            sim.run(&mut [&mut metrics, &mut columns], &interrupt)
-        }));
-        (outcome, sim)
-    });
-    drop(sim);
-    if let Some(err) = take_error(&error) {
-        return Err(err);
-    }
-    if let Some(err) = plant_error.as_ref().and_then(take_error) {
-        return Err(err);
-    }
-    let outcome = match outcome {
-        Ok(Ok(o)) => o,
-        Ok(Err(e)) => return Err(pyo3::exceptions::PyIOError::new_err(e.to_string())),
-        Err(payload) => return Err(crate::guard::internal_error(payload.as_ref())),
-    };
-    Bound::new(
-        py,
-        RunResult::new(scenario, PYTHON, &outcome, &metrics, columns.columns),
-    )
 }

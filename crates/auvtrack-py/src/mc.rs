@@ -19,10 +19,11 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
+use crate::controller::PYTHON;
 use crate::controller::PyController;
 use crate::guard::{ErrorSlot, take_error};
 use crate::guard::{ScenarioError, background, background_with};
-use crate::run::{PYTHON, end_from_name, kind_from_name, metric_from_py, metric_to_py};
+use crate::run::{end_from_name, kind_from_name, metric_from_py, metric_to_py};
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The results of a campaign (or of one shard of it): per run and

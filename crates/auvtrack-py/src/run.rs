@@ -3,7 +3,9 @@
 //! float64 arrays, its metrics, and the CLI's output folder on `save`.
 
 use std::io;
+use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use auvtrack_core::State;
 use auvtrack_sim::ending::{EndDetail, NamedState};
@@ -19,12 +21,10 @@ use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyVal
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::guard::background;
+use crate::controller::{PYTHON, PyController};
+use crate::guard::{background, take_error};
 use crate::plant::PlantObject;
 use crate::scenario::{PyScenario, scenario_error};
-
-/// The controller name of a run of a Python controller object.
-pub const PYTHON: &str = "python";
 
 /// The end reason called `name` (`ValueError` naming the known ones).
 pub fn end_from_name(name: &str) -> PyResult<EndReason> {
@@ -312,7 +312,7 @@ pub fn run<'py>(
             let plant = plant
                 .map(|p| PlantObject::new(py, p, &sc.inner))
                 .transpose()?;
-            return crate::controller::run_object(py, &sc, c, plant).map(Bound::into_any);
+            return run_object(py, &sc, c, plant).map(Bound::into_any);
         }
         Some(c) => {
             return Err(PyTypeError::new_err(format!(
@@ -611,4 +611,48 @@ impl RunResult {
             last_state,
         })
     }
+}
+
+/// Run the Python controller `obj` through `scenario` (see `auvtrack.run`).
+pub fn run_object<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    obj: &Bound<'py, PyAny>,
+    plant: Option<PlantObject>,
+) -> PyResult<Bound<'py, RunResult>> {
+    let sc = &scenario.inner;
+    let (controller, error) = PyController::new(py, sc, obj)?;
+    let interrupt = controller.interrupt();
+    let mut metrics = MetricsRecorder::for_scenario(sc);
+    let mut columns = ColumnRecorder::for_scenario(sc);
+    let plant_error = plant.as_ref().map(|p| Arc::clone(&p.error));
+    let mut sim = match plant {
+        None => ScenarioSimulation::new(sc, controller),
+        Some(p) => ScenarioSimulation::with_plant(sc, p.plant, p.initial, controller)
+            .map_err(crate::run::run_error)?,
+    };
+    // The simulation (holding the Python objects) comes back to be
+    // dropped with the GIL held.
+    let (outcome, sim) = py.detach(|| {
+        let outcome = catch_unwind(AssertUnwindSafe(|| -> io::Result<Outcome> {
+            sim.run(&mut [&mut metrics, &mut columns], &interrupt)
+        }));
+        (outcome, sim)
+    });
+    drop(sim);
+    if let Some(err) = take_error(&error) {
+        return Err(err);
+    }
+    if let Some(err) = plant_error.as_ref().and_then(take_error) {
+        return Err(err);
+    }
+    let outcome = match outcome {
+        Ok(Ok(o)) => o,
+        Ok(Err(e)) => return Err(pyo3::exceptions::PyIOError::new_err(e.to_string())),
+        Err(payload) => return Err(crate::guard::internal_error(payload.as_ref())),
+    };
+    Bound::new(
+        py,
+        RunResult::new(scenario, PYTHON, &outcome, &metrics, columns.columns),
+    )
 }

@@ -15,9 +15,10 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 
+use crate::controller::PYTHON;
 use crate::controller::{MeasuredVector, PyController, PyReference};
 use crate::guard::{ErrorSlot, take_error};
-use crate::run::{PYTHON, RunResult, kind_from_name, run_error};
+use crate::run::{RunResult, kind_from_name, run_error};
 use crate::scenario::{PyScenario, draw_error};
 
 /// Which controller a `Simulation` runs, kept to build it again on `reset`.

@@ -18,9 +18,9 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::controller::PYTHON;
 use crate::guard::background_with;
 use crate::mc::PyFactory;
-use crate::run::PYTHON;
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The ranges of `params`: `{name: (lo, hi)}` or `(lo, hi, "log")`.
