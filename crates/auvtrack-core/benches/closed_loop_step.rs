@@ -11,8 +11,8 @@
 //!   (building the loop is not timed).
 
 use auvtrack_core::{
-    BacksteppingTelemetry, ClosedLoop, Command, Controller, Helix, Plant, PlantModel, Trajectory,
-    paper,
+    BacksteppingTelemetry, ClosedLoop, Command, Controller, Helix, Plant, PlantModel, Tracking,
+    Trajectory, paper,
 };
 use divan::{Bencher, black_box};
 
@@ -92,7 +92,9 @@ mod parts {
         bencher
             .with_inputs(|| template.controller.clone())
             .bench_local_refs(|c| {
-                black_box(c).step(black_box(t), black_box(&state), black_box(&reference))
+                // The tracking is made inside, as the loop makes it per period.
+                let tracking = Tracking::new(black_box(&state), black_box(reference));
+                black_box(c).step(black_box(t), &state, &[], &tracking)
             });
     }
 

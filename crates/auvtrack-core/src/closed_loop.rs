@@ -163,7 +163,7 @@ pub struct ClosedLoop<P: PlantModel, C, T> {
     /// The sines and cosines of the true projection's θ and ψ at sample k,
     /// computed once for the tracking, the plant step and the logged D.
     attitude: Attitude,
-    /// The full state vector of `state`, given to [`Controller::step_full`].
+    /// The full state vector of `state`, given to [`Controller::step`].
     full: Vec<f64>,
 }
 
@@ -269,7 +269,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
     /// measurement `measured` and its `tracking` ([`Self::tracking`]).
     pub fn command(&mut self, measured: &State, tracking: &Tracking) -> Command {
         self.controller
-            .step_full(self.time(), measured, &self.full, tracking)
+            .step(self.time(), measured, &self.full, tracking)
     }
 
     /// Apply `applied` over one control period: advance the controller's

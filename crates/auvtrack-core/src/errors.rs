@@ -33,7 +33,7 @@ pub struct BodyErrors {
 /// One state against one reference sample: the reference, the desired
 /// motion it implies (docs/model.md §10) and the state's body-frame errors
 /// (§11). The loop computes it once per sample at the measured state and
-/// gives it to the controller ([`crate::Controller::step_full`]), which
+/// gives it to the controller ([`crate::Controller::step`]), which
 /// would otherwise compute the same quantities again.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Tracking {

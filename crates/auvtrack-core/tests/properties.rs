@@ -17,8 +17,8 @@ use auvtrack_core::{
     BacksteppingAdrc, BacksteppingConfig, BacksteppingGains, BacksteppingSmc, BarrierBound,
     BarrierFallback, BarrierTerms, BodyErrors, Command, Controller, DesiredMotion,
     ExternalDisturbance, Helix, ObserverBandwidths, Plant, ReferencePoint, SmcGains, State,
-    TdParams, Telemetry, TrackingDifferentiator, Trajectory, TrueFactors, VehicleParams, fhan,
-    rk4_step,
+    TdParams, Telemetry, Tracking, TrackingDifferentiator, Trajectory, TrueFactors, VehicleParams,
+    fhan, rk4_step,
 };
 use core::f64::consts::PI;
 use proptest::prelude::*;
@@ -360,7 +360,7 @@ fn run_controller<C: Controller + auvtrack_core::BacksteppingTelemetry>(
             }
         };
         let s = place(o, &rp, scale);
-        let c = controller.step(o.t, &s, &rp);
+        let c = controller.step(o.t, &s, &s.to_array(), &Tracking::new(&s, rp));
         let tm = *controller.telemetry();
         prop_assert!(
             c.is_finite(),

@@ -248,7 +248,7 @@ impl<C: Controller + Clone> ControlLaw<C> {
             let tracking = Tracking::new(&measured, self.trajectory.sample(t));
             let mut law = self.committed.clone();
             let mut chain = self.chain.clone();
-            let commanded = law.step_full(t, &measured, &[], &tracking);
+            let commanded = law.step(t, &measured, &[], &tracking);
             let out = chain.step(t, &commanded);
             match &self.remus {
                 None => (

@@ -3,7 +3,7 @@
 //! beside a controller of one's own. The law is the Rust one the CLI runs
 //! (`auvtrack_sim::runner::builtin_controller`); this type only converts.
 
-use auvtrack_core::{Command, Controller, ReferencePoint};
+use auvtrack_core::{Command, Controller, ReferencePoint, Tracking};
 use auvtrack_sim::runner::{LoopController, builtin_controller};
 use auvtrack_sim::scenario::VehicleKind;
 use numpy::PyReadonlyArray1;
@@ -98,7 +98,9 @@ impl PyBuiltinController {
             dp: [r.dxd, r.dyd, r.dzd],
             ddp: [r.ddxd, r.ddyd, r.ddzd],
         };
-        let c = self.law.step(t, &state, &point);
+        let c = self
+            .law
+            .step(t, &state, values, &Tracking::new(&state, point));
         self.law.channels(&mut self.channels);
         Ok((c.tau_u, c.tau_q, c.tau_r))
     }

@@ -422,17 +422,7 @@ impl Controller for PyController {
         PYTHON
     }
 
-    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        self.command(t, measured, &measured.to_array(), reference)
-    }
-
-    fn step_full(
-        &mut self,
-        t: f64,
-        measured: &State,
-        full: &[f64],
-        tracking: &Tracking,
-    ) -> Command {
+    fn step(&mut self, t: f64, measured: &State, full: &[f64], tracking: &Tracking) -> Command {
         self.command(t, measured, full, &tracking.reference)
     }
 

@@ -19,8 +19,8 @@ use std::sync::atomic::AtomicBool;
 
 use auvtrack_core::math::wrap;
 use auvtrack_core::{
-    BacksteppingAdrc, BacksteppingConfig, Command, Controller, ReferencePoint, State,
-    VehicleParams, paper,
+    BacksteppingAdrc, BacksteppingConfig, Command, Controller, State, Tracking, VehicleParams,
+    paper,
 };
 use auvtrack_sim::{MetricsRecorder, Scenario, simulation_for};
 
@@ -39,7 +39,8 @@ impl Controller for DepthHeadingPd {
         "depth-heading-pd"
     }
 
-    fn step(&mut self, _t: f64, s: &State, rp: &ReferencePoint) -> Command {
+    fn step(&mut self, _t: f64, s: &State, _full: &[f64], tracking: &Tracking) -> Command {
+        let rp = &tracking.reference;
         let m = &self.model;
         let ahead = |i: usize| rp.p[i] + self.look_ahead * rp.dp[i];
         // Heading: towards the look-ahead point.

@@ -4,7 +4,7 @@
 //! ([`auvtrack_core::remus100::Remus100Plant::open_loop`]) and this
 //! controller's schedule is empty (it commands τ = 0, which the plant ignores).
 
-use auvtrack_core::{Command, Controller, ReferencePoint, Schedule, State};
+use auvtrack_core::{Command, Controller, Schedule, State, Tracking};
 
 /// Commands the schedule's row for the sample time t (zero before the first row).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -24,7 +24,7 @@ impl Controller for OpenLoop {
         "open_loop"
     }
 
-    fn step(&mut self, t: f64, _measured: &State, _reference: &ReferencePoint) -> Command {
+    fn step(&mut self, t: f64, _measured: &State, _full: &[f64], _tracking: &Tracking) -> Command {
         self.schedule.at(t).unwrap_or_default()
     }
 
@@ -42,8 +42,9 @@ mod tests {
             ..Command::default()
         };
         let mut c = OpenLoop::new(Schedule::new(vec![(1.0, up)]));
-        let (s, r) = (State::default(), ReferencePoint::default());
-        assert_eq!(c.step(0.99, &s, &r), Command::default());
-        assert_eq!(c.step(1.0, &s, &r), up);
+        let s = State::default();
+        let r = Tracking::new(&s, auvtrack_core::ReferencePoint::default());
+        assert_eq!(c.step(0.99, &s, &[], &r), Command::default());
+        assert_eq!(c.step(1.0, &s, &[], &r), up);
     }
 }

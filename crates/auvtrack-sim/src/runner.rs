@@ -111,7 +111,7 @@ impl Controller for PathFollowing {
         "alos"
     }
 
-    fn step(&mut self, _t: f64, _measured: &State, _reference: &ReferencePoint) -> Command {
+    fn step(&mut self, _t: f64, _measured: &State, _full: &[f64], _tracking: &Tracking) -> Command {
         Command::default()
     }
 
@@ -241,18 +241,8 @@ impl Controller for LoopController {
         each_controller!(self, c => c.name(), "external")
     }
 
-    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        each_controller!(self, c => c.step(t, measured, reference), Command::default())
-    }
-
-    fn step_full(
-        &mut self,
-        t: f64,
-        measured: &State,
-        full: &[f64],
-        tracking: &Tracking,
-    ) -> Command {
-        each_controller!(self, c => c.step_full(t, measured, full, tracking), Command::default())
+    fn step(&mut self, t: f64, measured: &State, full: &[f64], tracking: &Tracking) -> Command {
+        each_controller!(self, c => c.step(t, measured, full, tracking), Command::default())
     }
 
     fn observe(&mut self, applied: &Command) {

@@ -1000,7 +1000,7 @@ mod tests {
         fn name(&self) -> &str {
             "thrust"
         }
-        fn step(&mut self, t: f64, _: &State, _: &ReferencePoint) -> Command {
+        fn step(&mut self, t: f64, _: &State, _: &[f64], _: &Tracking) -> Command {
             self.t = t;
             Command {
                 tau_u: 100.0,

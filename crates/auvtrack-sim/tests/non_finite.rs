@@ -4,7 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use auvtrack_core::{Command, Controller, ReferencePoint, State};
+use auvtrack_core::{Command, Controller, State, Tracking};
 use auvtrack_sim::montecarlo::scenario_with_values;
 use auvtrack_sim::runner::LoopController;
 use auvtrack_sim::{EndReason, Scenario, ScenarioSimulation};
@@ -16,7 +16,7 @@ impl Controller for Runaway {
     fn name(&self) -> &str {
         "runaway"
     }
-    fn step(&mut self, t: f64, _: &State, _: &ReferencePoint) -> Command {
+    fn step(&mut self, t: f64, _: &State, _: &[f64], _: &Tracking) -> Command {
         Command {
             tau_u: if t >= 0.5 { f64::INFINITY } else { 100.0 },
             ..Command::default()

@@ -412,7 +412,8 @@ impl auvtrack_core::Controller for Replay {
         &mut self,
         t: f64,
         _measured: &auvtrack_core::State,
-        _reference: &auvtrack_core::ReferencePoint,
+        _full: &[f64],
+        _tracking: &auvtrack_core::Tracking,
     ) -> auvtrack_core::Command {
         self.now = self.rows.iter().rev().find(|(t0, _)| t >= *t0).unwrap().1;
         auvtrack_core::Command::default()

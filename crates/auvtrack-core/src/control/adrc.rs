@@ -11,7 +11,6 @@ use super::{
 };
 use crate::errors::Tracking;
 use crate::model::{Command, State, VehicleParams};
-use crate::reference::ReferencePoint;
 
 /// Backstepping ADRC (docs/model.md §13): kinematic steps 1–5 with the BLF weight W and
 /// k̄, RLESO estimates D̂ compensated in step 6 and in the sway/heave
@@ -38,17 +37,7 @@ impl Controller for BacksteppingAdrc {
         "adrc"
     }
 
-    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        self.step_full(t, measured, &[], &Tracking::new(measured, *reference))
-    }
-
-    fn step_full(
-        &mut self,
-        t: f64,
-        measured: &State,
-        _full: &[f64],
-        tracking: &Tracking,
-    ) -> Command {
+    fn step(&mut self, t: f64, measured: &State, _full: &[f64], tracking: &Tracking) -> Command {
         self.shared
             .kinematic_step(t, measured, tracking, Design::Adrc);
         let d = self.shared.telemetry.d_hat;

@@ -27,7 +27,7 @@ use crate::barrier::{BarrierBound, BarrierTerms};
 use crate::errors::{BodyErrors, Tracking};
 pub use crate::invalid::{InvalidParameter, Rule};
 use crate::model::{Command, State};
-use crate::reference::{DesiredMotion, ReferencePoint};
+use crate::reference::DesiredMotion;
 
 /// A request from a controller to end the run: a constraint it relies on
 /// was lost (the ADRC's barrier, docs/model.md §12).
@@ -53,7 +53,7 @@ pub struct StopRequest {
 /// A proportional surge-speed law with one recorded channel:
 ///
 /// ```
-/// use auvtrack_core::{Command, Controller, ReferencePoint, State};
+/// use auvtrack_core::{Command, Controller, ReferencePoint, State, Tracking};
 ///
 /// struct SpeedHold {
 ///     gain: f64,
@@ -65,7 +65,7 @@ pub struct StopRequest {
 ///     fn name(&self) -> &str {
 ///         "speed-hold"
 ///     }
-///     fn step(&mut self, _t: f64, measured: &State, _reference: &ReferencePoint) -> Command {
+///     fn step(&mut self, _t: f64, measured: &State, _full: &[f64], _tracking: &Tracking) -> Command {
 ///         self.error = self.target - measured.u;
 ///         Command { tau_u: self.gain * self.error, ..Command::default() }
 ///     }
@@ -80,7 +80,8 @@ pub struct StopRequest {
 ///
 /// let mut law = SpeedHold { gain: 100.0, target: 1.0, error: 0.0 };
 /// let slow = State { u: 0.5, ..State::default() };
-/// let command = law.step(0.0, &slow, &ReferencePoint::default());
+/// let tracking = Tracking::new(&slow, ReferencePoint::default());
+/// let command = law.step(0.0, &slow, &slow.to_array(), &tracking);
 /// assert_eq!(command.tau_u, 50.0);
 /// let mut recorded = [0.0];
 /// law.channels(&mut recorded);
@@ -90,23 +91,16 @@ pub struct StopRequest {
 pub trait Controller {
     /// Short name (`"adrc"`, `"smc"`).
     fn name(&self) -> &str;
-    /// Compute τ\[k\] from the measured state at time `t` and the reference.
-    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command;
-    /// As [`Self::step`], also given the vehicle's full state vector (in
-    /// the order of [`crate::PlantModel::state_names`]; the sensor models act on
-    /// the ten-state projection only, the other components are the true
-    /// ones) and the [`Tracking`] of the measured state against the
-    /// reference (which holds the reference). This is what the loop calls;
-    /// the default ignores the extras and calls [`Self::step`].
-    fn step_full(
-        &mut self,
-        t: f64,
-        measured: &State,
-        _full: &[f64],
-        tracking: &Tracking,
-    ) -> Command {
-        self.step(t, measured, &tracking.reference)
-    }
+    /// Compute τ\[k\] at time `t` = k h from the measured state, the
+    /// vehicle's full state vector `full` (in the order of
+    /// [`crate::PlantModel::state_names`]; the sensor models act on the
+    /// ten-state projection only, the other components are the true ones)
+    /// and the [`Tracking`] of the measurement against the reference
+    /// (`tracking.reference` is the reference point, `tracking.desired` the
+    /// desired attitude and speed, `tracking.errors` the body-frame errors:
+    /// docs/model.md §10, §11). Called once per control period, in order;
+    /// [`Tracking::new`] makes the last argument from a reference point.
+    fn step(&mut self, t: f64, measured: &State, full: &[f64], tracking: &Tracking) -> Command;
     /// Advance the observers from sample k to k+1 with the applied input τ\[k\].
     fn observe(&mut self, applied: &Command);
     /// Names of the channels [`Self::channels`] writes, asked once when a

@@ -12,7 +12,6 @@ use super::{
 use crate::errors::Tracking;
 use crate::math::sat;
 use crate::model::{Command, State, VehicleParams};
-use crate::reference::ReferencePoint;
 
 /// Switching gains η and boundary-layer widths Φ of the sliding-mode terms
 /// (docs/model.md §14). `Default` is the paper scenario's set.
@@ -110,17 +109,7 @@ impl Controller for BacksteppingSmc {
         "smc"
     }
 
-    fn step(&mut self, t: f64, measured: &State, reference: &ReferencePoint) -> Command {
-        self.step_full(t, measured, &[], &Tracking::new(measured, *reference))
-    }
-
-    fn step_full(
-        &mut self,
-        t: f64,
-        measured: &State,
-        _full: &[f64],
-        tracking: &Tracking,
-    ) -> Command {
+    fn step(&mut self, t: f64, measured: &State, _full: &[f64], tracking: &Tracking) -> Command {
         self.shared
             .kinematic_step(t, measured, tracking, Design::Smc);
         let [su, sq, sr] = self.shared.velocity_errors(measured);
