@@ -539,6 +539,8 @@ class Simulation:
         cls,
         scenario: ScenarioLike,
         controller: Union[None, Literal["adrc", "smc", "open_loop"], "ControllerLike"] = None,
+        *,
+        plant: Optional[PlantLike] = None,
     ) -> Simulation:
         """Set the simulation up at t = 0.
 
@@ -549,6 +551,9 @@ class Simulation:
         controller : {None, "adrc", "smc", "open_loop"} or ControllerLike
             A built-in controller, an object of your own, or `None`: no
             controller, every `step` needs a command.
+        plant : PlantLike, optional
+            A vehicle model of your own in place of the scenario's plant
+            (as `run(..., plant=...)`; the same object after a reset).
 
         Raises
         ------

@@ -201,3 +201,24 @@ def test_ctrl_c_stops_a_run_on_a_python_plant(how):
         at.run(sc, "adrc", decimation=10000, plant=plant)
     periods = round(LONG["simulation.duration"] / sc["simulation.step"])
     assert 400 <= plant.calls < 4 * periods, plant.calls
+
+
+def test_a_python_plant_steps_in_a_simulation_as_it_runs():
+    sc = short(duration=20.0, **{"simulation.decimation": 1})
+    ran = at.run(sc, "adrc", plant=FiveDof(sc))
+    sim = at.Simulation(sc, "adrc", plant=FiveDof(sc))
+    while not sim.done:
+        sim.step()
+    stepped = sim.result()
+    for c in FIELDS:
+        assert np.array_equal(stepped[c], ran[c]), c
+    # The caller's commands on a model without a controller, and a reset.
+    sim = at.Simulation(sc, plant=FiveDof(sc))
+    sim.step(command=(100.0, 0.0, 0.0))
+    assert sim.state[5] > sc["initial.u"]
+    sim.reset()
+    assert sim.t == 0.0 and sim.state[5] == sc["initial.u"]
+    broken = at.Simulation(sc, "adrc", plant=Broken(sc))
+    with pytest.raises(ZeroDivisionError, match="the model failed"):
+        while not broken.done:
+            broken.step()

@@ -4,9 +4,11 @@
 //! every period); `auvtrack_sim::ScenarioSimulation` underneath, with the
 //! recorders of `auvtrack.run`, so that its `result()` is the run's.
 
+use std::sync::Arc;
+
 use auvtrack_core::{BodyErrors, Command, PlantInputs, Trajectory};
 use auvtrack_sim::record::ColumnRecorder;
-use auvtrack_sim::runner::{LoopController, scenario_simulation};
+use auvtrack_sim::runner::{LoopController, builtin_controller, scenario_simulation};
 use auvtrack_sim::{
     ControllerKind, EndReason, MetricsRecorder, ScenarioSimulation, StepError, StepInput,
 };
@@ -18,6 +20,7 @@ use pyo3::types::{PyString, PyTuple};
 use crate::controller::PYTHON;
 use crate::controller::{MeasuredVector, PyController, PyReference};
 use crate::guard::{ErrorSlot, take_error};
+use crate::plant::PlantObject;
 use crate::run::{RunResult, kind_from_name, run_error};
 use crate::scenario::{PyScenario, draw_error};
 
@@ -39,36 +42,61 @@ struct Stepped {
     metrics: MetricsRecorder,
     columns: ColumnRecorder,
     measured: MeasuredVector,
-    /// A Python controller's first exception.
-    error: Option<ErrorSlot>,
+    /// Where a Python controller's and a Python plant's first exceptions go.
+    errors: Vec<ErrorSlot>,
     /// The result, once finished.
     result: Option<Py<RunResult>>,
 }
 
 impl Stepped {
-    fn start(py: Python<'_>, scenario: PyScenario, choice: &Choice) -> PyResult<Self> {
+    fn start(
+        py: Python<'_>,
+        scenario: PyScenario,
+        choice: &Choice,
+        plant: Option<&Py<PyAny>>,
+    ) -> PyResult<Self> {
         let sc = &scenario.inner;
         crate::run::check_memory(sc)?;
-        let (sim, error) = match choice {
-            Choice::External => (scenario_simulation(sc, None).map_err(run_error)?, None),
-            Choice::Builtin(kind) => (
+        let mut errors = Vec::new();
+        let (sim, error) = match (choice, plant) {
+            (Choice::External, None) => (scenario_simulation(sc, None).map_err(run_error)?, None),
+            (Choice::Builtin(kind), None) => (
                 scenario_simulation(sc, Some(*kind)).map_err(run_error)?,
                 None,
             ),
-            Choice::Object(obj) => {
+            (Choice::Object(obj), None) => {
                 let (controller, error) = PyController::new(py, sc, obj.bind(py))?;
                 (
                     ScenarioSimulation::new(sc, LoopController::Custom(Box::new(controller))),
                     Some(error),
                 )
             }
+            (choice, Some(plant)) => {
+                let p = PlantObject::new(py, plant.bind(py), sc)?;
+                errors.push(Arc::clone(&p.error));
+                let (controller, error) = match choice {
+                    Choice::External => (LoopController::External, None),
+                    Choice::Builtin(kind) => {
+                        (builtin_controller(sc, *kind).map_err(run_error)?, None)
+                    }
+                    Choice::Object(obj) => {
+                        let (c, error) = PyController::new(py, sc, obj.bind(py))?;
+                        (LoopController::Custom(Box::new(c)), Some(error))
+                    }
+                };
+                let external = matches!(controller, LoopController::External);
+                let sim = ScenarioSimulation::with_plant(sc, p.plant, p.initial, controller)
+                    .map_err(run_error)?;
+                (if external { sim.caller_commands() } else { sim }, error)
+            }
         };
+        errors.extend(error);
         let mut run = Self {
             measured: MeasuredVector::of(sim.vehicle()),
             metrics: MetricsRecorder::for_scenario(sc),
             columns: ColumnRecorder::for_scenario(sc),
             sim,
-            error,
+            errors,
             result: None,
             scenario,
         };
@@ -97,6 +125,8 @@ pub struct PySimulation {
     /// The scenario as given (the nominal one).
     scenario: PyScenario,
     choice: Choice,
+    /// A vehicle model of the caller's own (the same object after a reset).
+    plant: Option<Py<PyAny>>,
     run: Stepped,
 }
 
@@ -150,12 +180,14 @@ fn errors_array<'py>(py: Python<'py>, e: &BodyErrors) -> Bound<'py, PyArray1<f64
 #[pymethods]
 impl PySimulation {
     #[new]
-    #[pyo3(signature = (scenario, controller = None))]
+    #[pyo3(signature = (scenario, controller = None, *, plant = None))]
     fn new(
         py: Python<'_>,
         scenario: &Bound<'_, PyAny>,
         controller: Option<&Bound<'_, PyAny>>,
+        plant: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let plant = plant.filter(|p| !p.is_none()).map(|p| p.clone().unbind());
         let scenario = PyScenario::from_arg(scenario)?;
         let choice = match controller {
             None => Choice::External,
@@ -178,10 +210,11 @@ impl PySimulation {
                 )));
             }
         };
-        let run = Stepped::start(py, scenario.clone(), &choice)?;
+        let run = Stepped::start(py, scenario.clone(), &choice, plant.as_ref())?;
         Ok(Self {
             scenario,
             choice,
+            plant,
             run,
         })
     }
@@ -214,7 +247,7 @@ impl PySimulation {
             }
             None => self.scenario.clone(),
         };
-        self.run = Stepped::start(py, scenario, &self.choice)?;
+        self.run = Stepped::start(py, scenario, &self.choice, self.plant.as_ref())?;
         Ok(())
     }
 
@@ -265,7 +298,7 @@ impl PySimulation {
         let stepped = run
             .sim
             .step(input, &mut [&mut run.metrics, &mut run.columns]);
-        if let Some(err) = run.error.as_ref().and_then(take_error) {
+        if let Some(err) = run.errors.iter().find_map(take_error) {
             return Err(err);
         }
         stepped.map_err(|e| match e {
