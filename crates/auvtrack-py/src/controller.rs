@@ -593,6 +593,7 @@ pub fn run_object<'py>(
     obj: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, RunResult>> {
     let sc = &scenario.inner;
+    let label = user_label(obj)?;
     let (controller, error) = PyController::new(py, sc, obj)?;
     let interrupt = Arc::clone(&controller.interrupt);
     let mut metrics = MetricsRecorder::for_scenario(sc);
@@ -617,6 +618,25 @@ pub fn run_object<'py>(
     };
     Bound::new(
         py,
-        RunResult::new(scenario, PYTHON, &outcome, &metrics, columns.columns),
+        RunResult::new(scenario, &label, &outcome, &metrics, columns.columns),
     )
+}
+
+/// The label of a run of the controller object `obj`: its `name`
+/// attribute (1–64 ASCII letters, digits, `_` or `-`, not a built-in's
+/// name: it names the CSV and the report's column), else `python`.
+pub fn user_label(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    if !obj.hasattr(pyo3::intern!(obj.py(), "name"))? {
+        return Ok(PYTHON.to_string());
+    }
+    let name = obj.getattr(pyo3::intern!(obj.py(), "name"))?;
+    let label: String = name.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "controller.name: expected a str, the run's label, not {}",
+            name.get_type().name().map_or("?".into(), |n| n.to_string())
+        ))
+    })?;
+    auvtrack_sim::montecarlo::check_label(&label)
+        .map_err(|e| PyValueError::new_err(format!("controller.name: {e}")))?;
+    Ok(label)
 }

@@ -6,14 +6,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
+use auvtrack_sim::folder::sha256_hex;
 use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignError, CampaignId, ControllerFactory, ControllerRecord, Draw, Entrant,
     Envelope, Plan, RunRecord, Shard, Summary,
 };
-use auvtrack_sim::output::{CampaignOutputs, CampaignRun, WriteError};
 use auvtrack_sim::tune::CandidateFactory;
 use auvtrack_sim::{Metrics, RunError, Scenario};
+use auvtrack_study::campaign::{self as written, Results};
+use auvtrack_study::output::CampaignRun;
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -58,20 +59,11 @@ impl McResult {
             .map_err(internal)
     }
 
-    /// Write the output folder of `auvtrack mc --no-plots` (the CLI's
-    /// `CampaignOutputs`: the same files, README and manifest).
-    fn write_folder(&self, target: &Path, force: bool) -> PyResult<PathBuf> {
+    /// Write the output folder of `auvtrack mc` (`auvtrack_study::campaign`:
+    /// the same files, README, manifest, figures and report).
+    fn write_folder(&self, target: &Path, options: written::Options) -> PyResult<PathBuf> {
         let merged = !self.merged_from.is_empty();
         let command = if merged { "mc merge" } else { "mc" };
-        let owner = Owner::new(command, &self.campaign.base().name, &self.source);
-        let io = |e: WriteError| PyIOError::new_err(e.to_string());
-        let out = OutputDir::prepare(target, owner, force)
-            .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        let mut outputs =
-            CampaignOutputs::start(out, command, &self.source, &self.resolved).map_err(io)?;
-        let (summary, _) = outputs
-            .results(&self.campaign, &self.id, &self.records)
-            .map_err(io)?;
         let wall = self.wall_seconds.max(1e-9);
         let rate = |n: f64| if merged { 0.0 } else { n / wall };
         let run = CampaignRun {
@@ -82,23 +74,40 @@ impl McResult {
             steps_per_second: rate(self.samples as f64),
             merged_from: self.merged_from.clone(),
         };
-        outputs
-            .finish(
-                &self.campaign,
-                &self.id,
-                &self.records,
-                &summary,
-                run,
-                self.interrupted(),
-            )
-            .map(|sealed| sealed.target)
-            .map_err(io)
+        let results = Results {
+            campaign: &self.campaign,
+            id: &self.id,
+            records: &self.records,
+            interrupted: self.interrupted(),
+        };
+        let done = written::save(
+            target,
+            command,
+            &self.source,
+            &self.resolved,
+            results,
+            run,
+            options,
+        )
+        .map_err(|e| PyIOError::new_err(e.to_string()))?;
+        match done.failure() {
+            Some(message) => Err(PyIOError::new_err(message)),
+            None => Ok(done.folder.target),
+        }
     }
 
     fn interrupted(&self) -> bool {
         (self.records.len() as u64) < self.planned
     }
 }
+
+/// The folder of an in-memory shard that `merge_mc` merges: its data.
+const DATA_ONLY: written::Options = written::Options {
+    plots: false,
+    report: false,
+    force: false,
+    allow_large: false,
+};
 
 /// A column of strings as a NumPy array (dtype `str`).
 fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
@@ -448,7 +457,7 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
     for (i, item) in items.iter().enumerate() {
         if let Ok(r) = item.cast::<McResult>() {
             let dir = staging.path().join(format!("shard-{i}"));
-            r.get().write_folder(&dir, false)?;
+            r.get().write_folder(&dir, DATA_ONLY)?;
             names.push(format!("{}", r.get().id.shard));
             dirs.push(dir);
         } else if item.is_instance_of::<PyString>() || item.hasattr("__fspath__")? {
@@ -691,14 +700,33 @@ impl McResult {
         self.samples
     }
 
-    /// Write the output folder `auvtrack mc --no-plots` writes
-    /// (`scenario.toml`, `runs.csv`, `ratio_traces.csv`, `envelope.csv`,
-    /// `summary.json`, `manifest.json`); a shard's folder merges with
-    /// `auvtrack mc merge`. Returns the path.
-    #[pyo3(signature = (dir, force = false))]
-    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<PathBuf> {
+    /// Write the output folder `auvtrack mc` writes (`scenario.toml`,
+    /// `runs.csv`, `ratio_traces.csv`, `envelope.csv`, `summary.json`,
+    /// `README.md`, `manifest.json`, `figures/`, `report.html`): the same
+    /// files with the same bytes, but for the manifest's timings and the
+    /// folder's path in the report. `plots=False` and `report=False` are
+    /// the CLI's `--no-plots` and `--no-report` (no report without
+    /// figures). A shard's folder merges with `auvtrack mc merge`. An
+    /// earlier auvtrack campaign there is replaced; a folder with other
+    /// files is refused unless `force`. Returns the path; raises `OSError`
+    /// when the figures or the report fail (the data are written then).
+    #[pyo3(signature = (dir, plots = true, report = true, force = false))]
+    fn save(
+        &self,
+        py: Python<'_>,
+        dir: PathBuf,
+        plots: bool,
+        report: bool,
+        force: bool,
+    ) -> PyResult<PathBuf> {
+        let options = written::Options {
+            plots,
+            report: plots && report,
+            force,
+            allow_large: false,
+        };
         let this = self.clone();
-        py.detach(move || this.write_folder(&dir, force))
+        py.detach(move || this.write_folder(&dir, options))
     }
 
     fn __repr__(&self) -> String {

@@ -6,13 +6,12 @@ use std::io;
 use std::path::PathBuf;
 
 use auvtrack_core::State;
-use auvtrack_sim::ending::{EndDetail, NamedState};
-use auvtrack_sim::folder::{OutputDir, Owner, sha256_hex};
-use auvtrack_sim::output::{Manifest, RunEntry, Status, seal};
-use auvtrack_sim::record::{ColumnRecorder, Columns, CsvWriter};
+use auvtrack_sim::montecarlo::Entrant;
+use auvtrack_sim::record::{ColumnRecorder, Columns};
 use auvtrack_sim::{
     ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,
 };
+use auvtrack_study::{ControllerRun, study};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -93,20 +92,11 @@ fn parse_table(text: &str) -> io::Result<(Vec<String>, Vec<Vec<f64>>)> {
 #[derive(Clone, Debug)]
 pub struct RunResult {
     scenario: PyScenario,
-    /// The controller's name: `adrc`, `smc`, `open_loop` or `python`.
-    name: String,
-    end: EndReason,
-    detail: String,
-    end_time: f64,
-    samples: u64,
-    wall_seconds: f64,
-    metrics: Vec<(&'static str, MetricValue)>,
-    columns: Vec<String>,
-    data: Vec<Vec<f64>>,
-    /// Time of the sample that ended the run \[s\].
-    stop_time: f64,
-    /// The true state then.
-    last_state: [f64; 10],
+    /// The controller: a built-in, or a user's under its label.
+    controller: Entrant,
+    outcome: Outcome,
+    metrics: Metrics,
+    columns: Columns,
 }
 
 impl RunResult {
@@ -119,20 +109,12 @@ impl RunResult {
         metrics: &MetricsRecorder,
         columns: Columns,
     ) -> Self {
-        let m: Metrics = metrics.metrics();
         Self {
             scenario: scenario.clone(),
-            name: name.to_string(),
-            end: outcome.end,
-            detail: outcome.detail.clone(),
-            end_time: outcome.end_time,
-            samples: outcome.samples,
-            wall_seconds: outcome.wall_seconds,
-            metrics: m.entries().to_vec(),
-            columns: columns.names,
-            data: columns.values,
-            stop_time: outcome.stop_time,
-            last_state: outcome.last_state.to_array(),
+            controller: entrant(name),
+            outcome: outcome.clone(),
+            metrics: metrics.metrics(),
+            columns,
         }
     }
 
@@ -140,81 +122,37 @@ impl RunResult {
     /// shortest round-trip numbers).
     fn csv_text(&self) -> io::Result<String> {
         let mut bytes = Vec::new();
-        {
-            let names: Vec<&str> = self.columns.iter().map(String::as_str).collect();
-            let mut w = CsvWriter::new(&mut bytes, &names)?;
-            let mut row = vec![0.0; self.columns.len()];
-            for i in 0..self.__len__() {
-                for (value, col) in row.iter_mut().zip(&self.data) {
-                    *value = col[i];
-                }
-                w.write_row(&row)?;
-            }
-            w.flush()?;
-        }
+        self.columns.write_csv(&mut bytes)?;
         String::from_utf8(bytes).map_err(io::Error::other)
     }
 
     fn column(&self, name: &str) -> Option<&[f64]> {
-        self.columns
-            .iter()
-            .position(|c| c == name)
-            .map(|i| self.data[i].as_slice())
+        self.columns.get(name)
     }
 
-    fn metrics_json(&self) -> serde_json::Value {
-        let mut map = serde_json::Map::new();
-        for (name, value) in &self.metrics {
-            map.insert(
-                (*name).to_string(),
-                serde_json::to_value(value).unwrap_or(serde_json::Value::Null),
-            );
-        }
-        serde_json::Value::Object(map)
-    }
-
-    /// Write the output folder of `auvtrack run --no-plots` for this run.
-    fn write_folder(&self, target: &std::path::Path, force: bool) -> PyResult<PathBuf> {
-        let owner = Owner::new("run", &self.scenario.inner.name, &self.scenario.source);
-        let out = OutputDir::prepare(target, owner, force)
-            .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        let io_err = |e: io::Error| PyIOError::new_err(format!("{}: {e}", target.display()));
-        let resolved = self.scenario.inner.to_toml();
-        out.write("scenario.toml", &resolved).map_err(io_err)?;
-        let csv_name = format!("{}.csv", self.name);
-        out.write(&csv_name, &self.csv_text().map_err(io_err)?)
-            .map_err(io_err)?;
-        let mut metrics = serde_json::Map::new();
-        metrics.insert(self.name.clone(), self.metrics_json());
-        let text = serde_json::to_string_pretty(&metrics)
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        out.write("metrics.json", &(text + "\n")).map_err(io_err)?;
-        let entry = RunEntry {
-            end: self.end,
-            detail: self.end.is_early().then(|| EndDetail {
-                reason: self.end,
-                time: self.stop_time,
-                message: self.detail.clone(),
-                state: NamedState(State::from_array(self.last_state)),
-            }),
-            end_time: self.end_time,
-            samples: self.samples,
-            wall_seconds: self.wall_seconds,
-            steps_per_second: self.samples as f64 / self.wall_seconds.max(1e-9),
+    /// Write the output folder `auvtrack run` writes for this run (with
+    /// `plots` and `report` as its `--no-plots` and `--no-report` clear them).
+    fn write_folder(&self, target: &std::path::Path, options: study::Options) -> PyResult<PathBuf> {
+        let run = ControllerRun {
+            controller: self.controller.clone(),
+            outcome: self.outcome.clone(),
+            metrics: self.metrics,
+            columns: self.columns.clone(),
         };
-        let mut manifest = Manifest::new(
-            "run",
-            &self.scenario.inner,
-            &self.scenario.source,
-            sha256_hex(&resolved),
-        );
-        manifest.status = Status::of([self.end], false);
-        manifest.runs.insert(self.name.clone(), entry);
-        manifest.files = vec!["scenario.toml".into(), "metrics.json".into(), csv_name];
-        seal(out, manifest)
-            .map(|sealed| sealed.target)
-            .map_err(|e| PyIOError::new_err(e.to_string()))
+        let sc = &self.scenario;
+        let done = study::save(&sc.inner, &sc.source, target, vec![run], options)
+            .map_err(|e| PyIOError::new_err(e.to_string()))?;
+        match done.failure() {
+            Some(message) => Err(PyIOError::new_err(message)),
+            None => Ok(done.folder.target),
+        }
     }
+}
+
+/// The controller a run's name stands for: a built-in by its name, else a
+/// user's label.
+fn entrant(name: &str) -> Entrant {
+    kind_from_name(name).map_or_else(|| Entrant::User(name.to_string()), Entrant::Builtin)
 }
 
 /// Simulate `kind` on `scenario`, keeping its CSV columns in memory with
@@ -344,7 +282,7 @@ pub fn run<'py>(
     if which == "both" {
         let d = PyDict::new(py);
         for r in out {
-            d.set_item(r.name.clone(), Bound::new(py, r)?)?;
+            d.set_item(r.controller.name().to_string(), Bound::new(py, r)?)?;
         }
         Ok(d.into_any())
     } else {
@@ -370,7 +308,7 @@ impl RunResult {
     /// `theta`, `psi`, `u`, `v`, `w`, `q`, `r`, `xd`, …).
     #[getter]
     fn columns(&self) -> Vec<String> {
-        self.columns.clone()
+        self.columns.names.clone()
     }
 
     /// The column `name` as a new float64 NumPy array. `KeyError` if the
@@ -390,7 +328,7 @@ impl RunResult {
     }
 
     fn __len__(&self) -> usize {
-        self.data.first().map_or(0, Vec::len)
+        self.columns.rows()
     }
 
     /// Sample times t = k·h of the recorded rows [s] (float64 array).
@@ -402,7 +340,7 @@ impl RunResult {
     /// Every column as `{name: float64 array}`, in the CSV's order.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, col) in self.columns.iter().zip(&self.data) {
+        for (name, col) in self.columns.names.iter().zip(&self.columns.values) {
             d.set_item(name, col.clone().into_pyarray(py))?;
         }
         Ok(d)
@@ -414,7 +352,7 @@ impl RunResult {
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pd = crate::guard::pandas(py)?;
         let kwargs = PyDict::new(py);
-        kwargs.set_item("columns", self.columns.clone())?;
+        kwargs.set_item("columns", self.columns.names.clone())?;
         pd.call_method("DataFrame", (self.to_dict(py)?,), Some(&kwargs))
     }
 
@@ -425,8 +363,8 @@ impl RunResult {
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (name, value) in &self.metrics {
-            d.set_item(*name, metric_to_py(py, *value)?)?;
+        for (name, value) in self.metrics.entries() {
+            d.set_item(name, metric_to_py(py, value)?)?;
         }
         Ok(d)
     }
@@ -435,38 +373,39 @@ impl RunResult {
     /// "barrier_lost" or "interrupted".
     #[getter]
     fn end(&self) -> String {
-        end_name(self.end)
+        end_name(self.outcome.end)
     }
 
     /// What ended the run, in words (empty when finished).
     #[getter]
     fn detail(&self) -> &str {
-        &self.detail
+        &self.outcome.detail
     }
 
     /// Time of the last recorded sample [s].
     #[getter]
     fn end_time(&self) -> f64 {
-        self.end_time
+        self.outcome.end_time
     }
 
     /// Control periods simulated (samples k = 0 … samples − 1).
     #[getter]
     fn samples(&self) -> u64 {
-        self.samples
+        self.outcome.samples
     }
 
     /// Wall time of the simulation loop [s].
     #[getter]
     fn wall_seconds(&self) -> f64 {
-        self.wall_seconds
+        self.outcome.wall_seconds
     }
 
-    /// Which controller ran: "adrc", "smc", "open_loop", or "python" for
-    /// a controller object of your own.
+    /// Which controller ran: "adrc", "smc", "open_loop", or for a
+    /// controller object of your own its `name` attribute ("python"
+    /// without one).
     #[getter]
     fn controller(&self) -> &str {
-        &self.name
+        self.controller.name()
     }
 
     /// The scenario that was run (with the decimation used).
@@ -475,46 +414,62 @@ impl RunResult {
         self.scenario.clone()
     }
 
-    /// Write the output folder `auvtrack run --no-plots` writes
-    /// (`scenario.toml`, `<controller>.csv`, `metrics.json`,
-    /// `manifest.json`), replacing an earlier auvtrack run there; a
-    /// folder with other files is refused unless `force`. Returns the path.
-    #[pyo3(signature = (dir, force = false))]
-    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<PathBuf> {
+    /// Write the output folder `auvtrack run` writes for this run
+    /// (`scenario.toml`, `<controller>.csv`, `metrics.json`, `README.md`,
+    /// `manifest.json`, `figures/`, `report.html`): the same files with
+    /// the same bytes, but for the manifest's timings and the folder's path
+    /// in the report. `plots=False` and `report=False` are the CLI's
+    /// `--no-plots` and `--no-report` (no report without figures). An
+    /// earlier auvtrack run there is replaced; a folder with other files is
+    /// refused unless `force`. Returns the path; raises `OSError` when the
+    /// figures or the report fail (the data are written then).
+    #[pyo3(signature = (dir, plots = true, report = true, force = false))]
+    fn save(
+        &self,
+        py: Python<'_>,
+        dir: PathBuf,
+        plots: bool,
+        report: bool,
+        force: bool,
+    ) -> PyResult<PathBuf> {
+        let options = study::Options {
+            plots,
+            report: plots && report,
+            force,
+            allow_large: false,
+        };
         let this = self.clone();
-        py.detach(move || this.write_folder(&dir, force))
+        py.detach(move || this.write_folder(&dir, options))
     }
 
     fn __repr__(&self) -> String {
         format!(
             "RunResult(scenario={:?}, controller={:?}, end={:?}, end_time={}, rows={})",
             self.scenario.inner.name,
-            self.name,
-            end_name(self.end),
-            self.end_time,
+            self.controller.name(),
+            end_name(self.outcome.end),
+            self.outcome.end_time,
             self.__len__()
         )
     }
 
     /// Pickle support.
     fn _state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let metrics = PyDict::new(py);
-        for (name, value) in &self.metrics {
-            metrics.set_item(*name, metric_to_py(py, *value)?)?;
-        }
+        let metrics = self.metrics(py)?;
+        let o = &self.outcome;
         let state = (
             self.scenario._state(),
-            self.name.clone(),
-            end_name(self.end),
-            self.detail.clone(),
-            self.end_time,
-            self.samples,
-            self.wall_seconds,
+            self.controller.name().to_string(),
+            end_name(o.end),
+            o.detail.clone(),
+            o.end_time,
+            o.samples,
+            o.wall_seconds,
             metrics,
             self.csv_text()
                 .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-            self.stop_time,
-            self.last_state.to_vec(),
+            o.stop_time,
+            o.last_state.to_array().to_vec(),
         );
         Ok(state.into_pyobject(py)?.into_any())
     }
@@ -551,11 +506,8 @@ impl RunResult {
         let last_state: [f64; 10] = last_state
             .try_into()
             .map_err(|_| PyValueError::new_err("pickle: the last state has not 10 values"))?;
-        if kind_from_name(&kind).is_none() && kind != PYTHON {
-            return Err(PyValueError::new_err(format!(
-                "unknown controller `{kind}`"
-            )));
-        }
+        let controller =
+            Entrant::parse(&kind).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
         let mut values = Vec::new();
         for (name, template) in Metrics::default().entries() {
             let v = metrics
@@ -563,21 +515,27 @@ impl RunResult {
                 .ok_or_else(|| PyValueError::new_err(format!("pickle: metric `{name}` missing")))?;
             values.push((name, metric_from_py(template, &v)?));
         }
-        let (columns, data) =
+        let metrics = Metrics::from_entries(&values)
+            .map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
+        let (names, data) =
             parse_table(&csv).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
         Ok(Self {
             scenario: PyScenario::_from_state(scenario)?,
-            name: kind,
-            end: end_from_name(&end)?,
-            detail,
-            end_time,
-            samples,
-            wall_seconds,
-            metrics: values,
-            columns,
-            data,
-            stop_time,
-            last_state,
+            controller,
+            outcome: Outcome {
+                end: end_from_name(&end)?,
+                detail,
+                end_time,
+                samples,
+                last_state: State::from_array(last_state),
+                stop_time,
+                wall_seconds,
+            },
+            metrics,
+            columns: Columns {
+                names,
+                values: data,
+            },
         })
     }
 }

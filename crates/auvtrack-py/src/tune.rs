@@ -10,10 +10,11 @@ use std::sync::atomic::AtomicBool;
 use auvtrack_sim::ControllerKind;
 use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::montecarlo::check_label;
-use auvtrack_sim::output::{TuningOutputs, TuningPart};
 use auvtrack_sim::tune::{
     Objective, TuneError, TuneSettings, TunedKey, Tuner, summary_json, written_values,
 };
+use auvtrack_study::output::TuningPart;
+use auvtrack_study::tuning::{self, Found};
 use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -163,10 +164,6 @@ pub fn tune<'py>(
     let summary = summary_json(&tuner, &outcome, validation.as_ref());
     let folder = match target {
         Some(dir) => {
-            let io = |e: auvtrack_sim::output::WriteError| PyIOError::new_err(e.to_string());
-            let outputs =
-                TuningOutputs::write(dir, &sc.source, &tuner, &outcome, validation.as_ref())
-                    .map_err(io)?;
             let evaluations = outcome.history.len();
             let wall = started.elapsed().as_secs_f64();
             let part = TuningPart {
@@ -178,7 +175,15 @@ pub fn tune<'py>(
                 wall_seconds: wall,
                 evaluations_per_second: evaluations as f64 / wall.max(1e-9),
             };
-            Some(outputs.finish(&tuner, part, false).map_err(io)?.target)
+            let found = Found {
+                tuner: &tuner,
+                outcome: &outcome,
+                validation: validation.as_ref(),
+                interrupted: false,
+            };
+            let done = tuning::write(dir, &sc.source, found, part, false)
+                .map_err(|e| PyIOError::new_err(e.to_string()))?;
+            Some(done.folder.target)
         }
         None => None,
     };

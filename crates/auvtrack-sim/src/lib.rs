@@ -21,7 +21,6 @@ mod locate;
 pub mod metrics;
 pub mod montecarlo;
 pub mod open_loop;
-pub mod output;
 pub mod plausible;
 pub mod record;
 pub mod runner;

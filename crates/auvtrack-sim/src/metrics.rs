@@ -249,6 +249,78 @@ impl Metrics {
         ]
     }
 
+    /// The metrics whose [`Self::entries`] are `values` (every metric once,
+    /// of its kind; a value read back from `metrics.json` or a pickle).
+    pub fn from_entries(values: &[(&str, MetricValue)]) -> Result<Self, String> {
+        use MetricValue::Number as N;
+        let mut m = Self::default();
+        for &(name, value) in values {
+            match (name, value) {
+                ("rmse_x", N(x)) => m.rmse_x = x,
+                ("rmse_y", N(x)) => m.rmse_y = x,
+                ("rmse_z", N(x)) => m.rmse_z = x,
+                ("rmse_xe", N(x)) => m.rmse_xe = x,
+                ("rmse_ye", N(x)) => m.rmse_ye = x,
+                ("rmse_ze", N(x)) => m.rmse_ze = x,
+                ("rmse_norm", N(x)) => m.rmse_norm = x,
+                ("max_abs_x", N(x)) => m.max_abs_x = x,
+                ("max_abs_y", N(x)) => m.max_abs_y = x,
+                ("max_abs_z", N(x)) => m.max_abs_z = x,
+                ("max_abs_x_ss", N(x)) => m.max_abs_x_ss = x,
+                ("max_abs_y_ss", N(x)) => m.max_abs_y_ss = x,
+                ("max_abs_z_ss", N(x)) => m.max_abs_z_ss = x,
+                ("max_norm_over_kb", N(x)) => m.max_norm_over_kb = x,
+                ("max_axis_over_kb", N(x)) => m.max_axis_over_kb = x,
+                ("iabs_tau_u", N(x)) => m.iabs_tau_u = x,
+                ("iabs_tau_q", N(x)) => m.iabs_tau_q = x,
+                ("iabs_tau_r", N(x)) => m.iabs_tau_r = x,
+                ("max_abs_tau_u", N(x)) => m.max_abs_tau_u = x,
+                ("max_abs_tau_q", N(x)) => m.max_abs_tau_q = x,
+                ("max_abs_tau_r", N(x)) => m.max_abs_tau_r = x,
+                ("eso_rmse_Du", N(x)) => m.eso_rmse_du = x,
+                ("Du_rms", N(x)) => m.du_rms = x,
+                ("eso_rmse_Dv", N(x)) => m.eso_rmse_dv = x,
+                ("Dv_rms", N(x)) => m.dv_rms = x,
+                ("eso_rmse_Dw", N(x)) => m.eso_rmse_dw = x,
+                ("Dw_rms", N(x)) => m.dw_rms = x,
+                ("eso_rmse_Dq", N(x)) => m.eso_rmse_dq = x,
+                ("Dq_rms", N(x)) => m.dq_rms = x,
+                ("eso_rmse_Dr", N(x)) => m.eso_rmse_dr = x,
+                ("Dr_rms", N(x)) => m.dr_rms = x,
+                ("sat_time_tau_u", N(x)) => m.sat_time_tau_u = x,
+                ("sat_time_tau_q", N(x)) => m.sat_time_tau_q = x,
+                ("sat_time_tau_r", N(x)) => m.sat_time_tau_r = x,
+                ("sat_time_delta_r", N(x)) => m.sat_time_delta_r = x,
+                ("sat_time_delta_s", N(x)) => m.sat_time_delta_s = x,
+                ("rate_rms_tau_u", N(x)) => m.rate_rms_tau_u = x,
+                ("rate_rms_tau_q", N(x)) => m.rate_rms_tau_q = x,
+                ("rate_rms_tau_r", N(x)) => m.rate_rms_tau_r = x,
+                ("barrier_violated", MetricValue::Flag(b)) => m.barrier_violated = b,
+                ("barrier_violation_time", MetricValue::Time(t)) => m.barrier_violation_time = t,
+                ("max_measured_norm_over_kb", N(x)) => m.max_measured_norm_over_kb = x,
+                ("max_loop_gain_psi", N(x)) => m.max_loop_gain_psi = (!x.is_nan()).then_some(x),
+                ("max_loop_gain_theta", N(x)) => m.max_loop_gain_theta = (!x.is_nan()).then_some(x),
+                ("barrier_fallback_time", N(x)) => m.barrier_fallback_time = x,
+                ("path_cross_rms", N(x)) => m.path_cross_rms = (!x.is_nan()).then_some(x),
+                ("path_vertical_rms", N(x)) => m.path_vertical_rms = (!x.is_nan()).then_some(x),
+                ("path_max", N(x)) => m.path_max = (!x.is_nan()).then_some(x),
+                _ => {
+                    return Err(format!(
+                        "metric `{name}`: unknown, or not a value of its kind"
+                    ));
+                }
+            }
+        }
+        if values.len() != m.entries().len() {
+            return Err(format!(
+                "{} metric values, not the {} metrics",
+                values.len(),
+                m.entries().len()
+            ));
+        }
+        Ok(m)
+    }
+
     /// The value of the metric called `name`.
     pub fn get(&self, name: &str) -> Option<MetricValue> {
         self.entries()
@@ -1028,5 +1100,43 @@ mod doc_tests {
         let got = ideal.metrics();
         assert_eq!(got.max_measured_norm_over_kb, got.max_norm_over_kb);
         assert!((got.max_norm_over_kb - 0.1).abs() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every metric a different value of its kind.
+    fn distinct() -> Vec<(&'static str, MetricValue)> {
+        Metrics::default()
+            .entries()
+            .iter()
+            .enumerate()
+            .map(|(i, (name, template))| {
+                let x = i as f64 + 0.5;
+                let value = match template {
+                    MetricValue::Number(_) => MetricValue::Number(x),
+                    MetricValue::Flag(_) => MetricValue::Flag(Some(i % 2 == 0)),
+                    MetricValue::Time(_) => MetricValue::Time(Some(x)),
+                };
+                (*name, value)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn entries_read_back_into_the_same_metrics() {
+        let values = distinct();
+        let m = Metrics::from_entries(&values).unwrap();
+        assert_eq!(m.entries().to_vec(), values);
+        assert_eq!(m.rmse_x, 0.5);
+        assert_eq!(m.path_max, Some(47.5));
+        let missing = Metrics::from_entries(&values[1..]).unwrap_err();
+        assert!(missing.contains("47 metric values"), "{missing}");
+        let mut wrong = values.clone();
+        wrong[0].1 = MetricValue::Flag(Some(true));
+        let wrong = Metrics::from_entries(&wrong).unwrap_err();
+        assert!(wrong.contains("metric `rmse_x`"), "{wrong}");
     }
 }

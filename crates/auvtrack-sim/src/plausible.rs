@@ -16,7 +16,6 @@
 //!   about (the `[actuators.tau_*]` tables are refused for it).
 
 use crate::metrics::Metrics;
-use crate::runner::ControllerKind;
 use crate::scenario::{Scenario, VehicleKind};
 
 /// The plausible peak |τu| \[N\], |τq| \[N·m\], |τr| \[N·m\] of the WL-II vehicle.
@@ -49,14 +48,11 @@ pub fn input_limits(scenario: &Scenario) -> Vec<(&'static str, f64, f64)> {
     }
 }
 
-/// The warnings of one run of `kind`: for each input without a magnitude
-/// limit whose peak |τ| exceeds the vehicle's plausible range, a sentence
-/// with the controller, the peak, the range and the key that would bound it.
-pub fn unbounded_inputs(
-    scenario: &Scenario,
-    kind: ControllerKind,
-    metrics: &Metrics,
-) -> Vec<String> {
+/// The warnings of one run of the controller labelled `label` (`ADRC`, or
+/// a user's label): for each input without a magnitude limit whose peak |τ|
+/// exceeds the vehicle's plausible range, a sentence with the controller,
+/// the peak, the range and the key that would bound it.
+pub fn unbounded_inputs(scenario: &Scenario, label: &str, metrics: &Metrics) -> Vec<String> {
     if scenario.vehicle.kind != VehicleKind::Wl2 {
         return Vec::new();
     }
@@ -73,8 +69,7 @@ pub fn unbounded_inputs(
         .filter(|((_, peak), (limit, plausible))| limit.is_none() && *peak > *plausible)
         .map(|(((key, symbol, unit), peak), (_, plausible))| {
             format!(
-                "{}: peak |{symbol}| = {peak:.3e} {unit}, beyond the {plausible} {unit} a WL-II vehicle could plausibly produce, and no actuator limit bounds it: set `actuators.{key}.limit` [{unit}] to model one",
-                kind.label()
+                "{label}: peak |{symbol}| = {peak:.3e} {unit}, beyond the {plausible} {unit} a WL-II vehicle could plausibly produce, and no actuator limit bounds it: set `actuators.{key}.limit` [{unit}] to model one"
             )
         })
         .collect()
@@ -83,6 +78,7 @@ pub fn unbounded_inputs(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::runner::ControllerKind;
 
     #[test]
     fn only_an_unbounded_input_past_its_range_is_flagged() {
@@ -93,15 +89,15 @@ mod tests {
             max_abs_tau_r: 900.0,
             ..Metrics::default()
         };
-        let w = unbounded_inputs(&s, ControllerKind::Adrc, &m);
+        let w = unbounded_inputs(&s, ControllerKind::Adrc.label(), &m);
         assert_eq!(w.len(), 2, "{w:?}");
         assert!(w[0].starts_with("ADRC: peak |τu| = 2.980e6 N"), "{}", w[0]);
         assert!(w[0].contains("`actuators.tau_u.limit`"), "{}", w[0]);
         assert!(w[1].contains("`actuators.tau_r.limit`"), "{}", w[1]);
         s.actuators.tau_u.limit = Some(400.0);
-        let w = unbounded_inputs(&s, ControllerKind::Smc, &m);
+        let w = unbounded_inputs(&s, ControllerKind::Smc.label(), &m);
         assert_eq!(w.len(), 1, "a limited input is not flagged: {w:?}");
         s.vehicle.kind = VehicleKind::Remus100;
-        assert!(unbounded_inputs(&s, ControllerKind::Smc, &m).is_empty());
+        assert!(unbounded_inputs(&s, ControllerKind::Smc.label(), &m).is_empty());
     }
 }

@@ -734,6 +734,43 @@ impl Columns {
         let i = self.names.iter().position(|n| n == name)?;
         Some(&self.values[i])
     }
+
+    /// Rows held.
+    pub fn rows(&self) -> usize {
+        self.values.first().map_or(0, Vec::len)
+    }
+
+    /// Of the CSV rows of a run of `scenario` (these columns), the rows
+    /// [`ColumnRecorder::for_figures`] keeps: every
+    /// `figure_coarsening`-th and the last (the sample the run ended on).
+    pub fn figure_rows(&self, scenario: &crate::Scenario) -> Self {
+        let every = usize::try_from(figure_coarsening(scenario)).unwrap_or(usize::MAX);
+        let last = self.rows().saturating_sub(1);
+        let kept = |i: &usize| i % every == 0 || *i == last;
+        Self {
+            names: self.names.clone(),
+            values: self
+                .values
+                .iter()
+                .map(|col| (0..col.len()).filter(kept).map(|i| col[i]).collect())
+                .collect(),
+        }
+    }
+
+    /// Write the columns into `out` as [`CsvRecorder`] writes a run's CSV
+    /// (the same header and numbers: the file of the same rows).
+    pub fn write_csv<W: Write>(&self, out: W) -> io::Result<()> {
+        let names: Vec<&str> = self.names.iter().map(String::as_str).collect();
+        let mut w = CsvWriter::new(out, &names)?;
+        let mut row = vec![0.0; names.len()];
+        for i in 0..self.rows() {
+            for (value, col) in row.iter_mut().zip(&self.values) {
+                *value = col[i];
+            }
+            w.write_row(&row)?;
+        }
+        w.flush()
+    }
 }
 
 /// Keeps a run's CSV columns in memory ([`Columns`]), one row every
@@ -750,6 +787,14 @@ pub struct ColumnRecorder {
 
 /// Most rows the figures of a run are drawn from ([`ColumnRecorder::for_figures`]).
 pub const MAX_FIGURE_ROWS: usize = 20_000;
+
+/// How many of a run's CSV rows make one row of its figures: 1 unless the
+/// CSV has more than [`MAX_FIGURE_ROWS`] rows.
+fn figure_coarsening(scenario: &crate::Scenario) -> u64 {
+    let sim = &scenario.simulation;
+    let rows = sim.last_sample() / u64::from(sim.decimation.max(1)) + 1;
+    rows.div_ceil(MAX_FIGURE_ROWS as u64).max(1)
+}
 
 impl ColumnRecorder {
     /// Keep one row every `decimation` samples, with room for `expected`
@@ -779,9 +824,8 @@ impl ColumnRecorder {
     /// CSV has fewer rows draws from exactly its CSV rows).
     pub fn for_figures(scenario: &crate::Scenario) -> Self {
         let sim = &scenario.simulation;
-        let rows = sim.last_sample() / u64::from(sim.decimation.max(1)) + 1;
-        let coarsen = rows.div_ceil(MAX_FIGURE_ROWS as u64).max(1);
-        let decimation = u64::from(sim.decimation.max(1)).saturating_mul(coarsen);
+        let decimation =
+            u64::from(sim.decimation.max(1)).saturating_mul(figure_coarsening(scenario));
         let decimation = u32::try_from(decimation).unwrap_or(u32::MAX);
         let expected = (sim.last_sample() / u64::from(decimation) + 2) as usize;
         Self::new(

@@ -1,15 +1,14 @@
 //! `auvtrack`: the command-line program. It parses the command line
-//! ([`cli`]) and dispatches; the outputs are written by
-//! `auvtrack_sim::output` and `auvtrack_sim::montecarlo`.
+//! ([`cli`]), calls the workflows of `auvtrack_study`, which write the
+//! output folders, and prints what they did.
 //!
-//! Exit codes ([`auvtrack_sim::output::Status::exit_code`]): 0 all runs
+//! Exit codes ([`auvtrack_study::Status::exit_code`]): 0 all runs
 //! finished; 1 a run ended early (divergence, pitch limit, barrier lost —
 //! everything computed is still written); 2 bad input (scenario, flags,
 //! output folder); 130 interrupted by Ctrl-C / SIGTERM.
 
 mod cli;
 mod failure;
-mod figures;
 mod fmu;
 mod mc;
 mod progress;
@@ -70,10 +69,12 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
                 kinds: controller.kinds(&loaded).map_err(Failure::input)?,
-                plots: !flags.no_plots,
-                report: !flags.no_plots && !flags.no_report,
-                force: flags.force,
-                allow_large: flags.allow_large,
+                folder: auvtrack_study::study::Options {
+                    plots: !flags.no_plots,
+                    report: !flags.no_plots && !flags.no_report,
+                    force: flags.force,
+                    allow_large: flags.allow_large,
+                },
                 quiet: flags.quiet,
             };
             study::run(&loaded, &scenario, &out, &options, &INTERRUPTED)

@@ -1,28 +1,14 @@
-//! `auvtrack report DIR [DIR…] --out FILE`, and the `report.html` that
-//! `run` and `mc` write into their output folder (built by
-//! `auvtrack_plot::report` from the committed folder's files).
+//! `auvtrack report DIR [DIR…] --out FILE` (built by
+//! `auvtrack_plot::report` from the folders' files; the `report.html` that
+//! `run` and `mc` write into their output folder is
+//! `auvtrack_study::report`'s).
 
 use std::path::{Path, PathBuf};
 
-use auvtrack_plot::report::{Input, REPORT_FILE, write_report};
+use auvtrack_plot::report::{Input, write_report};
 use auvtrack_sim::folder::RecordedManifest;
 
 use crate::failure::Failure;
-
-/// Write the `report.html` of the committed output folder `folder` into
-/// `pages` (the staging folder of the files added to it); on failure, the
-/// message to give (the other outputs are committed).
-pub(crate) fn into_folder(folder: &Path, pages: &Path) -> Result<(), String> {
-    let target = folder;
-    write_report(&[Input::new(folder)], &pages.join(REPORT_FILE))
-        .map(|_| ())
-        .map_err(|e| {
-            format!(
-                "writing {REPORT_FILE} failed: {e}; every other output was written to {}",
-                target.display()
-            )
-        })
-}
 
 /// Whether the report may be written to `out`: never over a file of an
 /// auvtrack output folder (one its folder's manifest lists), nor over

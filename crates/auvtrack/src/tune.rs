@@ -1,8 +1,8 @@
 //! `auvtrack tune SCENARIO --param KEY=LO..HI … --runs N --seed S`: gains
 //! tuned for robustness over a campaign (the search, objective and files
-//! are `auvtrack_sim::tune`'s; this module parses the command line, shows
-//! progress, validates on fresh draws, draws the figure, writes the
-//! manifest and prints the table).
+//! are `auvtrack_sim::tune`'s, the folder `auvtrack_study::tuning`'s; this
+//! module parses the command line, shows progress, validates on fresh
+//! draws and prints the table).
 //!
 //! Exit codes: 0 done; 2 bad input; 130 interrupted (the history, the best
 //! candidate so far and the summary are written; no validation).
@@ -13,16 +13,16 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use auvtrack_sim::folder::{OutputDir, Owner};
-use auvtrack_sim::output::{FigureReport, TuningOutputs, TuningPart, WriteError};
 use auvtrack_sim::tune::{
     Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation, Written,
 };
 use auvtrack_sim::{ControllerKind, Scenario};
+use auvtrack_study::output::TuningPart;
+use auvtrack_study::tuning::{self, Found};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::cli::{TuneArgs, Tuned};
 use crate::failure::Failure;
-use crate::figures;
 use crate::progress;
 use crate::table::significant;
 
@@ -102,12 +102,6 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
             .map_err(Failure::input)?
     };
     let interrupted = outcome.interrupted || validation.is_none();
-    let failed = |e: WriteError| Failure {
-        code: 2,
-        message: e.to_string(),
-    };
-    let outputs = TuningOutputs::write(out, &args.scenario, &tuner, &outcome, validation.as_ref())
-        .map_err(failed)?;
     let evaluations = outcome.history.len();
     let part = TuningPart {
         seed: args.seed,
@@ -118,18 +112,16 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         wall_seconds: started.elapsed().as_secs_f64(),
         evaluations_per_second: evaluations as f64 / tuning_seconds.max(1e-9),
     };
-    let mut sealed = outputs.finish(&tuner, part, interrupted).map_err(failed)?;
-    let drawn = if args.flags.no_plots {
-        FigureReport::default()
-    } else {
-        let draw = |pages: &std::path::Path| {
-            let dir = pages.join("figures");
-            figures::draw(pages, &dir, || figure(&dir, &tuner, &outcome))
-        };
-        sealed.add_pages(draw, None).map_err(failed)?
+    let found = Found {
+        tuner: &tuner,
+        outcome: &outcome,
+        validation: validation.as_ref(),
+        interrupted,
     };
-    let (target, status) = (&sealed.target, sealed.status);
-    if let Some(note) = &sealed.note {
+    let done = tuning::write(out, &args.scenario, found, part, !args.flags.no_plots)
+        .map_err(Failure::input)?;
+    let (target, status) = (&done.folder.target, done.folder.status);
+    if let Some(note) = &done.folder.note {
         eprintln!("note: {note}");
     }
     if interrupted {
@@ -143,8 +135,8 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         print_table(&tuner, &outcome, validation.as_ref(), tuning_seconds);
         println!("outputs written to {}", target.display());
     }
-    if let Some(failure) = figures::failure(&drawn, target) {
-        return Err(failure);
+    if let Some(message) = done.failure() {
+        return Err(Failure { code: 2, message });
     }
     Ok(status.exit_code())
 }
@@ -162,41 +154,6 @@ fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
     }
     bar.enable_steady_tick(Duration::from_millis(250));
     bar
-}
-
-/// The convergence figure: best objective so far and each key's best-so-far value.
-fn figure(
-    dir: &std::path::Path,
-    tuner: &Tuner,
-    outcome: &TuneOutcome,
-) -> Result<Vec<PathBuf>, auvtrack_plot::PlotError> {
-    let mut best = Vec::with_capacity(outcome.history.len());
-    let mut best_values: Vec<&[f64]> = Vec::with_capacity(outcome.history.len());
-    let mut incumbent = &outcome.history[0];
-    for e in &outcome.history {
-        if e.objective < incumbent.objective {
-            incumbent = e;
-        }
-        best.push(incumbent.objective);
-        best_values.push(&incumbent.values);
-    }
-    let keys = &tuner.settings().keys;
-    let paths: Vec<auvtrack_plot::TunedPath<'_>> = keys
-        .iter()
-        .enumerate()
-        .map(|(i, k)| auvtrack_plot::TunedPath {
-            key: &k.key,
-            fraction: best_values.iter().map(|v| k.coordinate(v[i])).collect(),
-        })
-        .collect();
-    let title = format!(
-        "{}, {}, {} evaluations × {} runs",
-        tuner.settings().controller.label(),
-        tuner.settings().objective.name(),
-        outcome.history.len(),
-        tuner.runs()
-    );
-    auvtrack_plot::write_tuning_figure(dir, &title, &best, &paths)
 }
 
 fn print_table(

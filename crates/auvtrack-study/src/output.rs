@@ -1,10 +1,11 @@
-//! The output folders of `auvtrack run` and `auvtrack mc`: the one
-//! [`Manifest`] type with its [`Status`] and exit-code rule, the single-run
-//! writer ([`RunOutputs`]: per-step CSVs, `metrics.json`, `scenario.toml`,
-//! `README.md`, `manifest.json`) and the `README.md` that explains each
-//! folder's files, columns and metrics. The Monte Carlo result files are
-//! [`crate::montecarlo`]'s. The data are committed first; figures and the
-//! report are added to the committed folder after ([`Sealed::add_pages`]).
+//! The output folders of `auvtrack run`, `mc`, `mc merge` and `tune`: the
+//! one [`Manifest`] type with its [`Status`] and exit-code rule, the
+//! single-run writer ([`RunOutputs`]: per-step CSVs, `metrics.json`,
+//! `scenario.toml`, `README.md`, `manifest.json`), the campaign and tuning
+//! writers, and the `README.md` that explains each folder's files, columns
+//! and metrics. The Monte Carlo result files are
+//! `auvtrack_sim::montecarlo`'s. The data are committed first; figures and
+//! the report are added to the committed folder after ([`Sealed::add_pages`]).
 //!
 //! The formats are versioned: [`FORMAT_VERSION`] is written into every
 //! manifest and `CHANGELOG.md` at the repository root says what each
@@ -16,18 +17,21 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use crate::ending::EndDetail;
-use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
-use crate::metrics::{METRIC_DOCS, Window};
-use crate::montecarlo::{
-    self, Campaign, CampaignId, ENVELOPE_CSV, Entrant, Envelope, RATIO_TRACES_CSV, RUNS_CSV,
-    RunRecord, SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
+use auvtrack_plot::report::REPORT_FILE;
+use auvtrack_sim::disk::TooLarge;
+use auvtrack_sim::ending::EndDetail;
+use auvtrack_sim::folder::{self, MANIFEST, OutputDir, OutputError, sha256_hex};
+use auvtrack_sim::metrics::{METRIC_DOCS, Window};
+use auvtrack_sim::montecarlo::{
+    self, Campaign, CampaignError, CampaignId, ENVELOPE_CSV, Entrant, Envelope, MergeError,
+    RATIO_TRACES_CSV, RUNS_CSV, RunRecord, SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
-use crate::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
-use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
-use crate::scenario::MetricWindows;
-use crate::tune::{self, TuneOutcome, Tuner, Validation};
-use crate::{Metrics, MetricsRecorder, Scenario};
+use auvtrack_sim::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
+use auvtrack_sim::scenario::MetricWindows;
+use auvtrack_sim::tune::{self, TuneOutcome, Tuner, Validation};
+use auvtrack_sim::{
+    ControllerKind, EndReason, Metrics, MetricsRecorder, Outcome, RunError, Scenario,
+};
 
 /// Version of the output formats (columns, metrics, manifest and summary
 /// fields). Version 1 is every output written before the manifest carried
@@ -100,7 +104,7 @@ pub struct RunEntry {
 
 impl RunEntry {
     /// The entry of `outcome`.
-    pub fn of(outcome: &RunOutcome) -> Self {
+    pub fn of(outcome: &Outcome) -> Self {
         Self {
             end: outcome.end,
             detail: EndDetail::of(outcome),
@@ -268,9 +272,25 @@ pub struct TuningPart {
     pub evaluations_per_second: f64,
 }
 
-/// Writing an output folder failed.
+/// Writing an output folder failed (every variant is bad input or an
+/// unwritable place: the CLI's exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
+    /// The output folder may not be written (see `OutputDir::prepare`).
+    #[error(transparent)]
+    Folder(#[from] OutputError),
+    /// The outputs would be larger than the disk estimate allows.
+    #[error(transparent)]
+    TooLarge(#[from] TooLarge),
+    /// The campaign could not run (a draw failed, a recorder could not write).
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+    /// The shards do not merge.
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    /// The request itself is refused (the sentence says why).
+    #[error("{0}")]
+    Refused(String),
     /// The tuned values make no valid scenario (cannot happen for values a
     /// tuning evaluated as valid).
     #[error("the best candidate is not a valid scenario: {0}")]
@@ -291,14 +311,35 @@ pub enum WriteError {
 /// One controller's results of a single run.
 #[derive(Clone, Debug)]
 pub struct ControllerRun {
-    /// Which controller.
-    pub kind: ControllerKind,
+    /// Which controller: a built-in, or a user's under its label.
+    pub controller: Entrant,
     /// How the run ended.
-    pub outcome: RunOutcome,
+    pub outcome: Outcome,
     /// Its metrics.
     pub metrics: Metrics,
     /// The recorded columns (the CSV's), kept for figures (empty unless asked for).
     pub columns: Columns,
+}
+
+impl ControllerRun {
+    /// The built-in controller that ran, `None` for a user's.
+    pub fn kind(&self) -> Option<ControllerKind> {
+        match self.controller {
+            Entrant::Builtin(kind) => Some(kind),
+            Entrant::User(_) => None,
+        }
+    }
+
+    /// What the run did that the user should know of
+    /// ([`auvtrack_sim::plausible::unbounded_inputs`]).
+    pub fn warnings(&self, scenario: &Scenario) -> Vec<String> {
+        auvtrack_sim::plausible::unbounded_inputs(scenario, self.controller.label(), &self.metrics)
+    }
+}
+
+/// The per-step CSV of a run of `controller`: `<name>.csv`.
+pub fn csv_name(controller: &Entrant) -> String {
+    format!("{}.csv", controller.name())
 }
 
 /// The output folder of `auvtrack run` being written: `scenario.toml`
@@ -350,6 +391,11 @@ impl<'a> RunOutputs<'a> {
         self.out.file(name)
     }
 
+    /// The scenario whose outputs these are.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.scenario
+    }
+
     /// Where the outputs will be once committed.
     pub fn target(&self) -> &Path {
         self.out.target()
@@ -379,10 +425,30 @@ impl<'a> RunOutputs<'a> {
                 .collect()
         });
         let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        self.write_tables(&runs)?;
+        Ok(runs)
+    }
+
+    /// Write `<controller>.csv` of each of `runs`, finished elsewhere with
+    /// their columns recorded as the CSV records them (a run of
+    /// `auvtrack.run`), then `metrics.json` and `README.md`: the files
+    /// [`Self::simulate`] writes for the same runs.
+    pub fn record(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
+        for r in runs {
+            let path = self.out.file(&csv_name(&r.controller));
+            std::fs::File::create(&path)
+                .and_then(|file| r.columns.write_csv(file))
+                .map_err(self.io())?;
+        }
+        self.write_tables(runs)
+    }
+
+    /// `metrics.json` and `README.md` of `runs`, whose CSVs are written.
+    fn write_tables(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
         let mut metrics = serde_json::Map::new();
-        for r in &runs {
+        for r in runs {
             metrics.insert(
-                r.kind.name().into(),
+                r.controller.name().into(),
                 serde_json::to_value(r.metrics).expect("metrics serialize"),
             );
         }
@@ -390,12 +456,13 @@ impl<'a> RunOutputs<'a> {
             "metrics.json",
             &(serde_json::to_string_pretty(&metrics).expect("json") + "\n"),
         )?;
-        self.write(README, &run_readme(scenario, kinds))?;
+        let lineup: Vec<Entrant> = runs.iter().map(|r| r.controller.clone()).collect();
+        self.write(README, &run_readme(self.scenario, &lineup))?;
         self.files.push("metrics.json".into());
         self.files.push(README.into());
         self.files
-            .extend(runs.iter().map(|r| format!("{}.csv", r.kind.name())));
-        Ok(runs)
+            .extend(runs.iter().map(|r| csv_name(&r.controller)));
+        Ok(())
     }
 
     /// Write `manifest.json` and move the folder into place (figures and
@@ -411,11 +478,11 @@ impl<'a> RunOutputs<'a> {
         manifest.status = Status::of(runs.iter().map(|r| r.outcome.end), false);
         manifest.runs = runs
             .iter()
-            .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
+            .map(|r| (r.controller.name().to_string(), RunEntry::of(&r.outcome)))
             .collect();
         manifest.warnings = runs
             .iter()
-            .flat_map(|r| crate::plausible::unbounded_inputs(self.scenario, r.kind, &r.metrics))
+            .flat_map(|r| r.warnings(self.scenario))
             .collect();
         manifest.files = self.files.clone();
         seal(self.out, manifest)
@@ -723,18 +790,6 @@ pub fn tuning_readme(tuner: &Tuner) -> String {
     text
 }
 
-/// A page written from a committed folder's files, its manifest included
-/// (the interactive report): its file name and how to write it. A failure
-/// is a message: the folder stays without the page, and the manifest says
-/// why (`report_error`).
-pub struct LastPage<'a> {
-    /// The page's file name in the folder.
-    pub file: &'static str,
-    /// Write the page, from the committed folder (first argument), into
-    /// the folder of added files (second argument).
-    pub write: &'a dyn Fn(&Path, &Path) -> Result<(), String>,
-}
-
 /// A committed output folder.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sealed {
@@ -743,7 +798,7 @@ pub struct Sealed {
     pub target: PathBuf,
     /// How its runs ended (the exit code: [`Status::exit_code`]).
     pub status: Status,
-    /// Why its last page was not written, if it was asked for and failed.
+    /// Why its report was not written, if it was asked for and failed.
     pub page_error: Option<String>,
     /// What the user should be told about the folder (where interrupted
     /// results went, leftovers of stopped processes), if anything.
@@ -783,17 +838,17 @@ pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError
 }
 
 impl Sealed {
-    /// Add the figures and the last page to the committed folder: `draw`
-    /// draws the figures into the folder it is given (under `figures/`)
-    /// and says what it wrote; the page is written from the committed
-    /// folder. Both go to a staging folder beside it first; then the
+    /// Add the figures and, when `report`, `report.html` to the committed
+    /// folder: `draw` draws the figures into the folder it is given (under
+    /// `figures/`) and says what it wrote; the report is written from the
+    /// committed folder. Both go to a staging folder beside it first; then the
     /// manifest listing them (with their SHA-256) replaces the folder's,
     /// and they are moved in. A failure or a stop while drawing leaves the
     /// committed data as they are. Returns what drawing gave.
     pub fn add_pages(
         &mut self,
         draw: impl FnOnce(&Path) -> FigureReport,
-        last: Option<&LastPage<'_>>,
+        report: bool,
     ) -> Result<FigureReport, WriteError> {
         let path = self.target.clone();
         let io = |source| WriteError::Io {
@@ -810,15 +865,16 @@ impl Sealed {
         if !figures.files.is_empty() {
             entries.push("figures");
         }
-        if let Some(page) = last {
-            match (page.write)(&self.target, &pages.file("")) {
+        if report {
+            let page = REPORT_FILE;
+            match crate::report::into_folder(&self.target, &pages.file("")) {
                 Ok(()) => {
-                    manifest.files.push(page.file.into());
-                    added.push(page.file.into());
-                    entries.push(page.file);
+                    manifest.files.push(page.into());
+                    added.push(page.into());
+                    entries.push(page);
                 }
                 Err(error) => {
-                    let _ = std::fs::remove_file(pages.file(page.file));
+                    let _ = std::fs::remove_file(pages.file(page));
                     manifest.report_error = Some(error.clone());
                     self.page_error = Some(error);
                 }
@@ -864,23 +920,24 @@ fn simulate_one(
         path: out.target().to_path_buf(),
         source,
     };
-    let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
-        .map_err(io)?;
+    let controller = Entrant::Builtin(kind);
+    let mut csv =
+        CsvRecorder::for_scenario(&out.file(&csv_name(&controller)), scenario).map_err(io)?;
     let mut metrics = MetricsRecorder::for_run(scenario, kind);
     let mut trace = ColumnRecorder::for_figures(scenario);
     let outcome = if keep_trace {
-        crate::run(
+        auvtrack_sim::run(
             scenario,
             kind,
             &mut [&mut csv, &mut metrics, &mut trace],
             interrupt,
         )
     } else {
-        crate::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
+        auvtrack_sim::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
     }?;
     Ok(ControllerRun {
-        kind,
-        outcome,
+        controller,
+        outcome: outcome.outcome,
         metrics: metrics.metrics(),
         columns: trace.columns,
     })
@@ -946,12 +1003,12 @@ ones are computed by the controller from what its sensors gave (identical to the
 controller), while the controller's intermediates (`Du_hat`, `ud`, `theta_star` …) come from what it measured. Metrics use the true error, except `max_measured_norm_over_kb`. \
 The ADRC's barrier test, which ends a run with `barrier_lost`, uses the measured error.";
 
-/// The `README.md` of a single-run folder of `scenario` with `kinds`.
-pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
+/// The `README.md` of a single-run folder of `scenario` with `lineup`.
+pub fn run_readme(scenario: &Scenario, lineup: &[Entrant]) -> String {
     let sim = &scenario.simulation;
-    let csvs: Vec<String> = kinds
+    let csvs: Vec<String> = lineup
         .iter()
-        .map(|k| format!("`{}.csv`", k.name()))
+        .map(|c| format!("`{}`", csv_name(c)))
         .collect();
     let mut out = format!(
         "# auvtrack run of scenario `{}`\n\n{}\n\n\
@@ -1043,7 +1100,8 @@ mod tests {
     #[test]
     fn readme_lists_every_column_and_metric() {
         let mut s = Scenario::default();
-        let text = run_readme(&s, &ControllerKind::BOTH);
+        let both = ControllerKind::BOTH.map(Entrant::Builtin);
+        let text = run_readme(&s, &both);
         for c in sample_columns(false) {
             assert!(text.contains(&format!("| `{}` |", c.name)), "{}", c.name);
         }
@@ -1053,7 +1111,7 @@ mod tests {
         }
         assert!(text.contains("t ≥ steady_after = 20 s"));
         s.actuators.tau_u.limit = Some(100.0);
-        assert!(run_readme(&s, &ControllerKind::BOTH).contains("| `tau_u_cmd` |"));
+        assert!(run_readme(&s, &both).contains("| `tau_u_cmd` |"));
     }
 
     #[test]

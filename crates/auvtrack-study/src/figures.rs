@@ -1,20 +1,19 @@
 //! Figures are drawn last, after every computed output is committed (a
-//! process that dies while drawing loses no data). If drawing them fails (a full disk, a font that cannot be read),
-//! the computed outputs are still committed, the manifest records why there
-//! are no figures, and the command then fails with exit code 2 naming the
-//! folder: nothing computed is lost to a figure.
+//! process that dies while drawing loses no data). If drawing them fails (a
+//! full disk, a font that cannot be read), the computed outputs are still
+//! committed, the manifest records why there are no figures, and the
+//! workflow reports the failure naming the folder ([`failure`]): nothing
+//! computed is lost to a figure.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use auvtrack_sim::output::FigureReport;
-
-use crate::failure::Failure;
+use crate::output::{FigureReport, Sealed};
 
 /// Run `write`, which draws into `dir` inside the staging folder
 /// `staging`. On failure the partly written `dir` is removed, so the
 /// folder holds only complete figures or none.
-pub(crate) fn draw<E: std::fmt::Display>(
+pub fn draw<E: std::fmt::Display>(
     staging: &Path,
     dir: &Path,
     write: impl FnOnce() -> Result<Vec<PathBuf>, E>,
@@ -65,16 +64,30 @@ pub(crate) fn draw<E: std::fmt::Display>(
     }
 }
 
-/// The failure to report once the other outputs are committed to
-/// `target`, if the figures failed.
-pub(crate) fn failure(figures: &FigureReport, target: &Path) -> Option<Failure> {
-    figures.error.as_ref().map(|e| Failure {
-        code: 2,
-        message: format!(
-            "writing the figures failed: {e}; every other output was written to {}",
-            target.display()
-        ),
-    })
+/// Draw with `write` into `figures/` of the folder given to a
+/// [`Sealed::add_pages`] call (`pages`).
+pub fn into_pages<E: std::fmt::Display>(
+    pages: &Path,
+    write: impl FnOnce(&Path) -> Result<Vec<PathBuf>, E>,
+) -> FigureReport {
+    let dir = pages.join("figures");
+    draw(pages, &dir, || write(&dir))
+}
+
+/// What to tell once the data are committed to `folder`, if its figures
+/// (`figures`) or its report failed: the figures' failure first (the
+/// command then fails with exit code 2).
+pub fn failure(figures: &FigureReport, folder: &Sealed) -> Option<String> {
+    figures
+        .error
+        .as_ref()
+        .map(|e| {
+            format!(
+                "writing the figures failed: {e}; every other output was written to {}",
+                folder.target.display()
+            )
+        })
+        .or_else(|| folder.page_error.clone())
 }
 
 /// Test hook: debug builds (the ones `cargo test` runs) fail the figures on
