@@ -350,18 +350,34 @@ class RunResult:
     def wall_seconds(self) -> float:
         """The wall time of the simulation loop [s]."""
     @property
-    def controller(self) -> Literal["adrc", "smc", "open_loop", "python"]:
-        """Which controller ran."""
+    def controller(self) -> str:
+        """Which controller ran: "adrc", "smc", "open_loop", "alos", or for
+        a controller object of your own its `name` attribute ("python"
+        without one)."""
     @property
     def scenario(self) -> Scenario:
         """The scenario that was run."""
-    def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
-        """Write the output folder `auvtrack run --no-plots` writes.
+    def save(
+        self,
+        dir: Union[str, "os.PathLike[str]"],
+        plots: bool = True,
+        report: bool = True,
+        force: bool = False,
+    ) -> "os.PathLike[str]":
+        """Write the output folder `auvtrack run` writes for this run: the
+        same files with the same bytes (`<controller>.csv`, `metrics.json`,
+        `scenario.toml`, `README.md`, `manifest.json`, `figures/`,
+        `report.html`), but for the manifest's timings and the folder's
+        path shown in the report.
 
         Parameters
         ----------
         dir : str or os.PathLike
             The folder; it follows the command line's data-safety rules.
+        plots : bool
+            Draw the figures; False is `--no-plots` (and no report).
+        report : bool
+            Write `report.html`; False is `--no-report`.
         force : bool
             Replace a folder of another command or scenario (never files
             auvtrack did not write), as `--force`.
@@ -370,6 +386,12 @@ class RunResult:
         -------
         os.PathLike
             The folder written.
+
+        Raises
+        ------
+        OSError
+            The folder may not be written, or the figures or the report
+            failed (the data are written then).
         """
     def _state(self) -> Any:
         """The state `pickle` stores (private)."""
@@ -420,13 +442,28 @@ class McResult:
     @property
     def samples(self) -> int:
         """The control periods simulated, over every run and controller."""
-    def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> "os.PathLike[str]":
-        """Write the output folder `auvtrack mc --no-plots` writes.
+    def save(
+        self,
+        dir: Union[str, "os.PathLike[str]"],
+        plots: bool = True,
+        report: bool = True,
+        force: bool = False,
+    ) -> "os.PathLike[str]":
+        """Write the output folder `auvtrack mc` writes for these results:
+        the same files with the same bytes (`runs.csv`, `ratio_traces.csv`,
+        `envelope.csv`, `summary.json`, `scenario.toml`, `README.md`,
+        `manifest.json`, `figures/`, `report.html`), but for the manifest's
+        timings and the folder's path shown in the report. A shard's folder
+        merges with `auvtrack mc merge`.
 
         Parameters
         ----------
         dir : str or os.PathLike
             The folder; it follows the command line's data-safety rules.
+        plots : bool
+            Draw the figures; False is `--no-plots` (and no report).
+        report : bool
+            Write `report.html`; False is `--no-report`.
         force : bool
             Replace a folder of another command or scenario, as `--force`.
 
@@ -434,6 +471,12 @@ class McResult:
         -------
         os.PathLike
             The folder written.
+
+        Raises
+        ------
+        OSError
+            The folder may not be written, or the figures or the report
+            failed (the data are written then).
         """
     def _state(self) -> Any:
         """The state `pickle` stores (private)."""

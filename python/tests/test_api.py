@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import pathlib
 import pickle
+import re
 import subprocess
 
 import numpy as np
 import pytest
 
 import auvtrack as at
+from conftest import read_csv
 
 
 def test_version_and_builtins(root):
@@ -241,3 +245,144 @@ def test_help_teaches():
 def test_an_unknown_key_in_with_values_gets_did_you_mean():
     with pytest.raises(at.ScenarioError, match="did you mean `k1`"):
         at.Scenario.builtin("paper").with_values({"controller.gains.kk1": 1.0})
+
+
+# --- Saved folders are the command line's -----------------------------------
+
+#: The manifest's timing fields: the only ones two writes of the same
+#: results may differ in (with the hash of report.html, which shows the folder).
+RUN_TIMINGS = ("wall_seconds", "steps_per_second")
+CAMPAIGN_TIMINGS = ("wall_seconds", "runs_per_second", "steps_per_second")
+#: The row of report.html that shows the folder's path.
+FOLDER_ROW = re.compile(r"<tr><th>folder</th><td>[^<]*</td></tr>")
+
+
+def _files(dir: pathlib.Path) -> list:
+    return sorted(str(p.relative_to(dir)) for p in dir.rglob("*") if p.is_file())
+
+
+def _masked_manifest(dir: pathlib.Path) -> dict:
+    """manifest.json without its timings; the hash it records of
+    report.html checked against the file and taken out."""
+    m = json.loads((dir / "manifest.json").read_text())
+    for entry in m.get("runs", {}).values():
+        for key in RUN_TIMINGS:
+            del entry[key]
+    if "campaign" in m:
+        for key in CAMPAIGN_TIMINGS:
+            del m[key]
+    del m["figures_seconds"]
+    if "report.html" in m["sha256"]:
+        digest = hashlib.sha256((dir / "report.html").read_bytes()).hexdigest()
+        assert m["sha256"].pop("report.html") == digest
+    return m
+
+
+def _masked_report(dir: pathlib.Path) -> str:
+    text = (dir / "report.html").read_text()
+    assert len(FOLDER_ROW.findall(text)) == 1, "the report shows its folder once"
+    return FOLDER_ROW.sub("<tr><th>folder</th><td>FOLDER</td></tr>", text)
+
+
+def assert_same_folder(ours: pathlib.Path, theirs: pathlib.Path) -> None:
+    """The same files with the same bytes, but for the manifest's timings
+    and the folder's path shown in report.html."""
+    files = _files(ours)
+    assert files == _files(theirs)
+    for name in files:
+        if name == "manifest.json":
+            assert _masked_manifest(ours) == _masked_manifest(theirs)
+        elif name == "report.html":
+            assert _masked_report(ours) == _masked_report(theirs)
+        else:
+            assert (ours / name).read_bytes() == (theirs / name).read_bytes(), name
+
+
+def _short_paper(tmp_path: pathlib.Path) -> pathlib.Path:
+    """The paper scenario cut to 30 s, as a file (its metric windows inside)."""
+    path = tmp_path / "short.toml"
+    path.write_text('name = "paper-short"\n\n[simulation]\nduration = 30.0\n')
+    return path
+
+
+@pytest.mark.parametrize(
+    "flags,options",
+    [([], {}), (["--no-report"], {"report": False}), (["--no-plots"], {"plots": False})],
+)
+def test_a_saved_study_is_the_folder_of_auvtrack_run(run_cli, tmp_path, flags, options):
+    scenario = str(_short_paper(tmp_path))
+    run_cli("run", scenario, "--controller", "adrc", "--quiet", "--out", "cli", *flags)
+    ours = at.run(scenario, controller="adrc").save(tmp_path / "py", **options)
+    files = _files(ours)
+    assert ("figures/trajectory_3d.png" in files) == ("plots" not in options)
+    assert ("report.html" in files) == (not options)
+    assert "README.md" in files and "adrc.csv" in files
+    assert_same_folder(ours, tmp_path / "cli")
+
+
+def test_a_pickled_result_saves_the_same_folder(tmp_path):
+    r = at.run(str(_short_paper(tmp_path)), controller="smc")
+    a = r.save(tmp_path / "a", plots=False)
+    b = pickle.loads(pickle.dumps(r)).save(tmp_path / "b", plots=False)
+    assert _files(a) == _files(b)
+    for name in _files(a):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+class _Named:
+    """The built-in ADRC behind a controller object of one's own, named."""
+
+    def __init__(self, scenario, name):
+        self.inner = at.BuiltinController("adrc", scenario)
+        self.name = name
+
+    def step(self, t, measured, reference):
+        return self.inner.step(t, measured, reference)
+
+    def observe(self, applied):
+        self.inner.observe(applied)
+
+
+def test_a_user_controllers_folder_opens_in_the_report_beside_a_builtin_run(run_cli, tmp_path):
+    path = _short_paper(tmp_path)
+    sc = at.Scenario.from_file(path)
+    r = at.run(path, controller=_Named(sc, "mine"))
+    assert r.controller == "mine"
+    out = r.save(tmp_path / "mine")
+    files = _files(out)
+    assert "mine.csv" in files and "report.html" in files and "figures/trajectory_3d.png" in files
+    assert "`mine.csv`" in (out / "README.md").read_text()
+    assert list(json.loads((out / "metrics.json").read_text())) == ["mine"]
+    run_cli("run", str(path), "--controller", "adrc", "--quiet", "--out", "builtin")
+    p = run_cli("report", str(out), "builtin", "--out", "compare.html")
+    assert p.returncode == 0, p.stderr
+    page = (tmp_path / "compare.html").read_text()
+    assert "mine" in page and "ADRC" in page
+    # The wrapped ADRC is the built-in one: the same recorded numbers (in
+    # the columns the loop records for both; the built-in's own channels
+    # are its telemetry).
+    header, rows = read_csv(tmp_path / "builtin" / "adrc.csv")
+    ours_header, ours_rows = read_csv(out / "mine.csv")
+    assert set(ours_header) <= set(header) and {"x", "tau_q", "xe"} <= set(ours_header)
+    assert len(ours_rows) == len(rows)
+    for j, name in enumerate(ours_header):
+        i = header.index(name)
+        assert [r[j] for r in ours_rows] == [r[i] for r in rows], name
+
+
+def test_a_user_controllers_name_is_checked(tmp_path):
+    sc = at.Scenario.from_file(_short_paper(tmp_path))
+    with pytest.raises(ValueError, match="built-in controller's name"):
+        at.run(sc, controller=_Named(sc, "adrc"))
+    with pytest.raises(ValueError, match="controller.name"):
+        at.run(sc, controller=_Named(sc, "my controller"))
+    with pytest.raises(TypeError, match="controller.name: expected a str"):
+        at.run(sc, controller=_Named(sc, 3))
+
+
+def test_a_saved_campaign_is_the_folder_of_auvtrack_mc(run_cli, tmp_path):
+    run_cli("mc", "paper-mc", "--runs", "4", "--seed", "7", "--quiet", "--out", "cli")
+    ours = at.mc("paper-mc", runs=4, seed=7).save(tmp_path / "py")
+    files = _files(ours)
+    assert {"figures/mc_metrics.png", "figures/mc_envelope.svg", "report.html", "README.md"} <= set(files)
+    assert_same_folder(ours, tmp_path / "cli")

@@ -64,7 +64,7 @@ def test_both_gives_a_dict_equal_to_single_runs(paper_adrc, cli_paper):
 
 def test_saved_run_folder_is_byte_identical_to_the_cli(paper_adrc, run_cli, tmp_path):
     run_cli("run", "paper", "--controller", "adrc", "--no-plots", "--quiet", "--out", "cli1")
-    out = paper_adrc.save(tmp_path / "py")
+    out = paper_adrc.save(tmp_path / "py", plots=False)
     for name in ["adrc.csv", "metrics.json", "scenario.toml"]:
         assert (out / name).read_bytes() == (tmp_path / "cli1" / name).read_bytes(), name
     manifest = json.loads((out / "manifest.json").read_text())
@@ -74,7 +74,7 @@ def test_saved_run_folder_is_byte_identical_to_the_cli(paper_adrc, run_cli, tmp_
     assert set(manifest) <= set(cli_manifest) and manifest["command"] == "run"
     assert manifest["runs"]["adrc"]["end"] == "finished"
     # Saving again replaces an earlier run; a foreign folder is refused.
-    paper_adrc.save(tmp_path / "py")
+    paper_adrc.save(tmp_path / "py", plots=False)
     (tmp_path / "foreign").mkdir()
     (tmp_path / "foreign" / "notes.txt").write_text("mine")
     with pytest.raises(OSError, match="not an auvtrack output"):
@@ -133,7 +133,7 @@ def test_shards_merge_like_the_cli(campaign, run_cli, tmp_path):
     merged = at.merge_mc(shards)
     assert merged.summary_json == campaign.summary_json
     # The saved shard folders merge with the CLI, byte-identically.
-    dirs = [str(s.save(tmp_path / f"s{k}")) for k, s in enumerate(shards)]
+    dirs = [str(s.save(tmp_path / f"s{k}", plots=False)) for k, s in enumerate(shards)]
     run_cli("mc", "merge", "--out", "merged", "--no-plots", "--quiet", *dirs)
     assert (tmp_path / "merged" / "summary.json").read_text() == campaign.summary_json
     assert at.merge_mc(dirs).summary_json == campaign.summary_json
@@ -150,7 +150,7 @@ def test_shards_merge_like_the_cli(campaign, run_cli, tmp_path):
 
 def test_saved_campaign_folder_matches_the_cli(campaign, run_cli, tmp_path):
     run_cli("mc", "paper-mc", "--runs", str(MC_RUNS), "--seed", "7", "--no-plots", "--quiet", "--out", "mc")
-    out = campaign.save(tmp_path / "py")
+    out = campaign.save(tmp_path / "py", plots=False)
     for name in ["runs.csv", "ratio_traces.csv", "envelope.csv", "summary.json", "scenario.toml"]:
         assert (out / name).read_bytes() == (tmp_path / "mc" / name).read_bytes(), name
     ours = json.loads((out / "manifest.json").read_text())

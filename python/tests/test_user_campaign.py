@@ -106,7 +106,7 @@ def test_the_label_names_the_controller_everywhere(tmp_path):
     assert list(c.runs["controller"]) == ["surge", "surge"]
     assert list(c.summary["controllers"]) == ["surge"] and "paired" not in c.summary
     assert "surge_median" in c.envelope
-    folder = c.save(tmp_path / "mc")
+    folder = c.save(tmp_path / "mc", plots=False)
     files = sorted(p.name for p in folder.iterdir())
     assert files == sorted(["README.md", "envelope.csv", "manifest.json", "ratio_traces.csv", "runs.csv",
                             "scenario.toml", "summary.json"])

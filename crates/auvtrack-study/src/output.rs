@@ -198,7 +198,7 @@ pub struct Manifest {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report_error: Option<String>,
     /// What the runs did that the user should know of (single runs:
-    /// [`crate::plausible::unbounded_inputs`]).
+    /// [`auvtrack_sim::plausible::unbounded_inputs`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
 }

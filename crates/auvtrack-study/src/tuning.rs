@@ -1,4 +1,4 @@
-//! A tuning's output folder, in one call ([`write`]): `scenario.toml`,
+//! A tuning's output folder, in one call ([`write()`]): `scenario.toml`,
 //! `best.toml`, `history.csv`, `summary.json`, `README.md`, then
 //! `manifest.json` and the convergence figure.
 

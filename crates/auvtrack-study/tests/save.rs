@@ -96,7 +96,10 @@ fn a_saved_study_holds_the_files_of_the_run() {
     assert_eq!(saved.failure(), None);
     let (ran, saved) = (masked_files(&run_dir), masked_files(&saved_dir));
     assert!(ran.contains_key("figures/trajectory_3d.png") && ran.contains_key("README.md"));
-    assert_eq!(ran.keys().collect::<Vec<_>>(), saved.keys().collect::<Vec<_>>());
+    assert_eq!(
+        ran.keys().collect::<Vec<_>>(),
+        saved.keys().collect::<Vec<_>>()
+    );
     for (name, bytes) in &ran {
         assert!(bytes == &saved[name], "{name} differs");
     }
