@@ -13,6 +13,7 @@ use auvtrack_sim::montecarlo::{
 };
 use auvtrack_sim::tune::CandidateFactory;
 use auvtrack_sim::{Metrics, RunError, Scenario};
+use auvtrack_study::Options;
 use auvtrack_study::campaign::{self as written, Results};
 use auvtrack_study::output::CampaignRun;
 use numpy::IntoPyArray;
@@ -22,7 +23,9 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::controller::{ErrorSlot, PyController, take_error};
 use crate::guard::{ScenarioError, background, background_with};
-use crate::run::{PYTHON, end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py};
+use crate::run::{
+    PYTHON, end_from_name, end_name, kind_from_name, metric_from_py, metric_to_py, saved,
+};
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The results of a campaign (or of one shard of it): per run and
@@ -61,7 +64,7 @@ impl McResult {
 
     /// Write the output folder of `auvtrack mc` (`auvtrack_study::campaign`:
     /// the same files, README, manifest, figures and report).
-    fn write_folder(&self, target: &Path, options: written::Options) -> PyResult<PathBuf> {
+    fn write_folder(&self, target: &Path, options: Options) -> PyResult<PathBuf> {
         let merged = !self.merged_from.is_empty();
         let command = if merged { "mc merge" } else { "mc" };
         let wall = self.wall_seconds.max(1e-9);
@@ -80,7 +83,7 @@ impl McResult {
             records: &self.records,
             interrupted: self.interrupted(),
         };
-        let done = written::save(
+        let written = written::save(
             target,
             command,
             &self.source,
@@ -88,12 +91,8 @@ impl McResult {
             results,
             run,
             options,
-        )
-        .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        match done.failure() {
-            Some(message) => Err(PyIOError::new_err(message)),
-            None => Ok(done.folder.target),
-        }
+        );
+        saved(written.map(|c| c.folder))
     }
 
     fn interrupted(&self) -> bool {
@@ -102,7 +101,7 @@ impl McResult {
 }
 
 /// The folder of an in-memory shard that `merge_mc` merges: its data.
-const DATA_ONLY: written::Options = written::Options {
+const DATA_ONLY: Options = Options {
     plots: false,
     report: false,
     force: false,
@@ -719,12 +718,7 @@ impl McResult {
         report: bool,
         force: bool,
     ) -> PyResult<PathBuf> {
-        let options = written::Options {
-            plots,
-            report: plots && report,
-            force,
-            allow_large: false,
-        };
+        let options = Options::saved(plots, report, force);
         let this = self.clone();
         py.detach(move || this.write_folder(&dir, options))
     }

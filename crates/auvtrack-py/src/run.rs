@@ -11,7 +11,7 @@ use auvtrack_sim::record::{ColumnRecorder, Columns};
 use auvtrack_sim::{
     ControllerKind, EndReason, MetricValue, Metrics, MetricsRecorder, Outcome, RunError,
 };
-use auvtrack_study::{ControllerRun, study};
+use auvtrack_study::{ControllerRun, Options, Sealed, WriteError, study};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -132,7 +132,7 @@ impl RunResult {
 
     /// Write the output folder `auvtrack run` writes for this run (with
     /// `plots` and `report` as its `--no-plots` and `--no-report` clear them).
-    fn write_folder(&self, target: &std::path::Path, options: study::Options) -> PyResult<PathBuf> {
+    fn write_folder(&self, target: &std::path::Path, options: Options) -> PyResult<PathBuf> {
         let run = ControllerRun {
             controller: self.controller.clone(),
             outcome: self.outcome.clone(),
@@ -140,12 +140,17 @@ impl RunResult {
             columns: self.columns.clone(),
         };
         let sc = &self.scenario;
-        let done = study::save(&sc.inner, &sc.source, target, vec![run], options)
-            .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        match done.failure() {
-            Some(message) => Err(PyIOError::new_err(message)),
-            None => Ok(done.folder.target),
-        }
+        saved(study::save(&sc.inner, &sc.source, target, vec![run], options).map(|s| s.folder))
+    }
+}
+
+/// The path of a folder `save` wrote; `OSError` when it could not be
+/// written, or when its figures or report failed (its data are written).
+pub fn saved(written: Result<Sealed, WriteError>) -> PyResult<PathBuf> {
+    let folder = written.map_err(|e| PyIOError::new_err(e.to_string()))?;
+    match folder.failure() {
+        Some(message) => Err(PyIOError::new_err(message)),
+        None => Ok(folder.target),
     }
 }
 
@@ -432,12 +437,7 @@ impl RunResult {
         report: bool,
         force: bool,
     ) -> PyResult<PathBuf> {
-        let options = study::Options {
-            plots,
-            report: plots && report,
-            force,
-            allow_large: false,
-        };
+        let options = Options::saved(plots, report, force);
         let this = self.clone();
         py.detach(move || this.write_folder(&dir, options))
     }

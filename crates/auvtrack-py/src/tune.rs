@@ -183,7 +183,7 @@ pub fn tune<'py>(
             };
             let done = tuning::write(dir, &sc.source, found, part, false)
                 .map_err(|e| PyIOError::new_err(e.to_string()))?;
-            Some(done.folder.target)
+            Some(done.target)
         }
         None => None,
     };

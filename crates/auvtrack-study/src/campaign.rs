@@ -15,20 +15,7 @@ use auvtrack_sim::montecarlo::{self, Campaign, CampaignId, Plan, RunRecord, Summ
 use auvtrack_sim::{EndReason, Metrics, Scenario};
 
 use crate::figures;
-use crate::output::{CampaignOutputs, CampaignRun, FigureReport, Sealed, WriteError};
-
-/// How a campaign's folder is written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Options {
-    /// Draw the figures (`--no-plots` clears it).
-    pub plots: bool,
-    /// Write `report.html` (needs the figures; `--no-report` clears it).
-    pub report: bool,
-    /// Replace another command's or scenario's output folder.
-    pub force: bool,
-    /// Write outputs above the disk estimate's limit ([`run`] only).
-    pub allow_large: bool,
-}
+use crate::output::{CampaignOutputs, CampaignRun, FigureReport, Options, Sealed, WriteError};
 
 /// A written campaign: what it computed and its committed folder.
 #[derive(Debug)]
@@ -43,18 +30,8 @@ pub struct CampaignFolder {
     pub completed: usize,
     /// How the results were made (the manifest's timings).
     pub run: CampaignRun,
-    /// The committed folder.
+    /// The committed folder, with its figures and report.
     pub folder: Sealed,
-    /// What drawing the figures gave.
-    pub figures: FigureReport,
-}
-
-impl CampaignFolder {
-    /// Why the figures or the report were not written, if they were asked
-    /// for and failed (every other output is committed).
-    pub fn failure(&self) -> Option<String> {
-        figures::failure(&self.figures, &self.folder)
-    }
 }
 
 /// Results of a campaign to write.
@@ -230,17 +207,15 @@ fn finish(
     } = results;
     let (summary, envelope) = outputs.results(campaign, id, records)?;
     let mut folder = outputs.finish(campaign, id, records, &summary, run.clone(), interrupted)?;
-    let figures = if options.plots {
+    if options.plots {
         let draw = |pages: &Path| {
             if records.is_empty() {
                 return FigureReport::default();
             }
             figures::into_pages(pages, |dir| figures(dir, campaign, records, &envelope))
         };
-        folder.add_pages(draw, options.report)?
-    } else {
-        FigureReport::default()
-    };
+        folder.add_pages(draw, options.report)?;
+    }
     Ok(CampaignFolder {
         campaign: campaign.clone(),
         id: id.clone(),
@@ -248,7 +223,6 @@ fn finish(
         completed: records.len(),
         run,
         folder,
-        figures,
     })
 }
 

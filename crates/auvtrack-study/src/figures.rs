@@ -2,13 +2,13 @@
 //! process that dies while drawing loses no data). If drawing them fails (a
 //! full disk, a font that cannot be read), the computed outputs are still
 //! committed, the manifest records why there are no figures, and the
-//! workflow reports the failure naming the folder ([`failure`]): nothing
-//! computed is lost to a figure.
+//! workflow reports the failure naming the folder
+//! ([`crate::output::Sealed::failure`]): nothing computed is lost to a figure.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::output::{FigureReport, Sealed};
+use crate::output::FigureReport;
 
 /// Run `write`, which draws into `dir` inside the staging folder
 /// `staging`. On failure the partly written `dir` is removed, so the
@@ -65,29 +65,13 @@ pub fn draw<E: std::fmt::Display>(
 }
 
 /// Draw with `write` into `figures/` of the folder given to a
-/// [`Sealed::add_pages`] call (`pages`).
+/// [`crate::output::Sealed::add_pages`] call (`pages`).
 pub fn into_pages<E: std::fmt::Display>(
     pages: &Path,
     write: impl FnOnce(&Path) -> Result<Vec<PathBuf>, E>,
 ) -> FigureReport {
     let dir = pages.join("figures");
     draw(pages, &dir, || write(&dir))
-}
-
-/// What to tell once the data are committed to `folder`, if its figures
-/// (`figures`) or its report failed: the figures' failure first (the
-/// command then fails with exit code 2).
-pub fn failure(figures: &FigureReport, folder: &Sealed) -> Option<String> {
-    figures
-        .error
-        .as_ref()
-        .map(|e| {
-            format!(
-                "writing the figures failed: {e}; every other output was written to {}",
-                folder.target.display()
-            )
-        })
-        .or_else(|| folder.page_error.clone())
 }
 
 /// Test hook: debug builds (the ones `cargo test` runs) fail the figures on

@@ -19,4 +19,4 @@ pub mod report;
 pub mod study;
 pub mod tuning;
 
-pub use output::{ControllerRun, FigureReport, Manifest, Sealed, Status, WriteError};
+pub use output::{ControllerRun, FigureReport, Manifest, Options, Sealed, Status, WriteError};

@@ -141,6 +141,34 @@ pub struct CampaignPart {
     pub merged_from: Vec<String>,
 }
 
+/// How an output folder is written (the CLI's flags).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Draw the figures (`--no-plots` clears it).
+    pub plots: bool,
+    /// Write `report.html` (needs the figures; `--no-report` clears it).
+    pub report: bool,
+    /// Replace another command's or scenario's output folder.
+    pub force: bool,
+    /// Write outputs above the disk estimate's limit (where a workflow
+    /// computes them: `auvtrack run` and `auvtrack mc`).
+    pub allow_large: bool,
+}
+
+impl Options {
+    /// The folder with its figures and report, or as `--no-plots` and
+    /// `--no-report` leave it (no report without figures), replacing only
+    /// auvtrack output of the same command and scenario unless `force`.
+    pub fn saved(plots: bool, report: bool, force: bool) -> Self {
+        Self {
+            plots,
+            report: plots && report,
+            force,
+            allow_large: false,
+        }
+    }
+}
+
 /// What drawing the figures gave (the caller draws them).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct FigureReport {
@@ -800,6 +828,8 @@ pub struct Sealed {
     pub status: Status,
     /// Why its report was not written, if it was asked for and failed.
     pub page_error: Option<String>,
+    /// What drawing its figures gave (nothing before [`Sealed::add_pages`]).
+    pub figures: FigureReport,
     /// What the user should be told about the folder (where interrupted
     /// results went, leftovers of stopped processes), if anything.
     pub note: Option<String>,
@@ -832,6 +862,7 @@ pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError
         target: committed.path,
         status: manifest.status,
         page_error: None,
+        figures: FigureReport::default(),
         note,
         manifest,
     })
@@ -844,12 +875,12 @@ impl Sealed {
     /// committed folder. Both go to a staging folder beside it first; then the
     /// manifest listing them (with their SHA-256) replaces the folder's,
     /// and they are moved in. A failure or a stop while drawing leaves the
-    /// committed data as they are. Returns what drawing gave.
+    /// committed data as they are; [`Self::failure`] says what failed.
     pub fn add_pages(
         &mut self,
         draw: impl FnOnce(&Path) -> FigureReport,
         report: bool,
-    ) -> Result<FigureReport, WriteError> {
+    ) -> Result<(), WriteError> {
         let path = self.target.clone();
         let io = |source| WriteError::Io {
             path: path.clone(),
@@ -887,7 +918,24 @@ impl Sealed {
         pages.write(MANIFEST, &manifest.to_json()).map_err(io)?;
         pages.add_to_target(&entries).map_err(io)?;
         self.manifest = manifest;
-        Ok(figures)
+        self.figures = figures;
+        Ok(())
+    }
+
+    /// What to tell once the data are committed, if the figures or the
+    /// report failed: the figures' failure first (the command then fails
+    /// with exit code 2; every other output is written).
+    pub fn failure(&self) -> Option<String> {
+        self.figures
+            .error
+            .as_ref()
+            .map(|e| {
+                format!(
+                    "writing the figures failed: {e}; every other output was written to {}",
+                    self.target.display()
+                )
+            })
+            .or_else(|| self.page_error.clone())
     }
 }
 

@@ -13,38 +13,15 @@ use auvtrack_sim::scenario::TrajectorySpec;
 use auvtrack_sim::{ControllerKind, EndReason, Scenario};
 
 use crate::figures;
-use crate::output::{ControllerRun, FigureReport, RunOutputs, Sealed, WriteError};
-
-/// How a study's folder is written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Options {
-    /// Draw the figures (`--no-plots` clears it).
-    pub plots: bool,
-    /// Write `report.html` (needs the figures; `--no-report` clears it).
-    pub report: bool,
-    /// Replace another command's or scenario's output folder.
-    pub force: bool,
-    /// Write outputs above the disk estimate's limit ([`run`] only).
-    pub allow_large: bool,
-}
+use crate::output::{ControllerRun, FigureReport, Options, RunOutputs, Sealed, WriteError};
 
 /// A written study: its runs and its committed folder.
 #[derive(Debug)]
 pub struct Study {
     /// Each controller's run, in the order asked for.
     pub runs: Vec<ControllerRun>,
-    /// The committed folder.
+    /// The committed folder, with its figures and report.
     pub folder: Sealed,
-    /// What drawing the figures gave.
-    pub figures: FigureReport,
-}
-
-impl Study {
-    /// Why the figures or the report were not written, if they were asked
-    /// for and failed (every other output is committed).
-    pub fn failure(&self) -> Option<String> {
-        figures::failure(&self.figures, &self.folder)
-    }
 }
 
 /// `auvtrack run`: simulate `kinds` on `scenario` (given as `source`)
@@ -103,7 +80,7 @@ fn finish(
 ) -> Result<Study, WriteError> {
     let scenario = outputs.scenario();
     let mut folder = outputs.finish(&runs)?;
-    let figures = if options.plots {
+    if options.plots {
         // A run that ended before its first sample has nothing to draw (its
         // end is in the manifest).
         let drawable: Vec<&ControllerRun> = runs.iter().filter(|r| r.outcome.samples > 0).collect();
@@ -113,15 +90,9 @@ fn finish(
             }
             figures::into_pages(pages, |dir| draw_runs(dir, scenario, &drawable))
         };
-        folder.add_pages(draw, options.report)?
-    } else {
-        FigureReport::default()
-    };
-    Ok(Study {
-        runs,
-        folder,
-        figures,
-    })
+        folder.add_pages(draw, options.report)?;
+    }
+    Ok(Study { runs, folder })
 }
 
 /// The CSV columns of the reference and of the errors from it. An open-loop

@@ -8,24 +8,7 @@ use auvtrack_sim::folder::OutputDir;
 use auvtrack_sim::tune::{TuneOutcome, Tuner, Validation};
 
 use crate::figures;
-use crate::output::{FigureReport, Sealed, TuningOutputs, TuningPart, WriteError};
-
-/// A written tuning: its committed folder.
-#[derive(Debug)]
-pub struct TuningFolder {
-    /// The committed folder.
-    pub folder: Sealed,
-    /// What drawing the figure gave.
-    pub figures: FigureReport,
-}
-
-impl TuningFolder {
-    /// Why the figure was not written, if it was asked for and failed
-    /// (every other output is committed).
-    pub fn failure(&self) -> Option<String> {
-        figures::failure(&self.figures, &self.folder)
-    }
-}
+use crate::output::{Sealed, TuningOutputs, TuningPart, WriteError};
 
 /// What a tuning found, to write.
 #[derive(Clone, Copy, Debug)]
@@ -42,14 +25,15 @@ pub struct Found<'a> {
 
 /// `auvtrack tune`: write what a tuning `found` (the scenario given as
 /// `source`) into `out`, prepared before the search, with the
-/// convergence figure when `plots`.
+/// convergence figure when `plots`; returns the committed folder
+/// ([`Sealed::failure`]: whether the figure failed).
 pub fn write(
     out: OutputDir,
     source: &str,
     found: Found<'_>,
     part: TuningPart,
     plots: bool,
-) -> Result<TuningFolder, WriteError> {
+) -> Result<Sealed, WriteError> {
     let Found {
         tuner,
         outcome,
@@ -58,13 +42,11 @@ pub fn write(
     } = found;
     let outputs = TuningOutputs::write(out, source, tuner, outcome, validation)?;
     let mut folder = outputs.finish(tuner, part, interrupted)?;
-    let figures = if plots {
+    if plots {
         let draw = |pages: &Path| figures::into_pages(pages, |dir| figure(dir, tuner, outcome));
-        folder.add_pages(draw, false)?
-    } else {
-        FigureReport::default()
-    };
-    Ok(TuningFolder { folder, figures })
+        folder.add_pages(draw, false)?;
+    }
+    Ok(folder)
 }
 
 /// The convergence figure: best objective so far and each key's best-so-far value.

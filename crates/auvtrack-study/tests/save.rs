@@ -10,8 +10,8 @@ use std::sync::atomic::AtomicBool;
 use auvtrack_sim::montecarlo::Entrant;
 use auvtrack_sim::record::ColumnRecorder;
 use auvtrack_sim::{ControllerKind, MetricsRecorder, Scenario};
-use auvtrack_study::ControllerRun;
-use auvtrack_study::study::{self, Options};
+use auvtrack_study::study;
+use auvtrack_study::{ControllerRun, Options};
 
 const ALL: Options = Options {
     plots: true,
@@ -89,11 +89,11 @@ fn a_saved_study_holds_the_files_of_the_run() {
     let kinds = ControllerKind::BOTH;
     let run_dir = tmp.path().join("run");
     let ran = study::run(&scenario, "paper", &run_dir, &kinds, ALL, &never).unwrap();
-    assert_eq!(ran.failure(), None);
+    assert_eq!(ran.folder.failure(), None);
     let runs = kinds.iter().map(|&k| simulate(&scenario, k)).collect();
     let saved_dir = tmp.path().join("saved");
     let saved = study::save(&scenario, "paper", &saved_dir, runs, ALL).unwrap();
-    assert_eq!(saved.failure(), None);
+    assert_eq!(saved.folder.failure(), None);
     let (ran, saved) = (masked_files(&run_dir), masked_files(&saved_dir));
     assert!(ran.contains_key("figures/trajectory_3d.png") && ran.contains_key("README.md"));
     assert_eq!(

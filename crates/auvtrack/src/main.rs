@@ -69,7 +69,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
                 kinds: controller.kinds(&loaded).map_err(Failure::input)?,
-                folder: auvtrack_study::study::Options {
+                folder: auvtrack_study::Options {
                     plots: !flags.no_plots,
                     report: !flags.no_plots && !flags.no_report,
                     force: flags.force,

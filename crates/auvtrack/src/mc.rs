@@ -32,8 +32,8 @@ use crate::table::{label, significant};
 const DEFAULT_SUFFIX: &str = "-mc";
 
 /// How the campaign's folder is written, from the command's flags.
-fn folder_options(flags: OutputFlags) -> written::Options {
-    written::Options {
+fn folder_options(flags: OutputFlags) -> auvtrack_study::Options {
+    auvtrack_study::Options {
         plots: !flags.no_plots,
         report: !flags.no_plots && !flags.no_report,
         force: flags.force,
@@ -141,7 +141,7 @@ fn report(done: &CampaignFolder, quiet: bool) -> Result<u8, Failure> {
         print_summary(&done.campaign, &done.id, &done.summary, speed);
         println!("outputs written to {}", target.display());
     }
-    if let Some(message) = done.failure() {
+    if let Some(message) = done.folder.failure() {
         return Err(Failure { code: 2, message });
     }
     Ok(status.exit_code())

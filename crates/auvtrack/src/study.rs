@@ -17,7 +17,7 @@ pub struct Options {
     /// Controllers to simulate, in report order.
     pub kinds: Vec<ControllerKind>,
     /// How the folder is written.
-    pub folder: study::Options,
+    pub folder: auvtrack_study::Options,
     /// Print nothing but errors.
     pub quiet: bool,
 }
@@ -72,7 +72,7 @@ pub fn run(
         print_comparison(scenario, &table);
         println!("outputs written to {}", done.folder.target.display());
     }
-    if let Some(message) = done.failure() {
+    if let Some(message) = done.folder.failure() {
         return Err(Failure { code: 2, message });
     }
     Ok(done.folder.status.exit_code())

@@ -120,8 +120,8 @@ pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     };
     let done = tuning::write(out, &args.scenario, found, part, !args.flags.no_plots)
         .map_err(Failure::input)?;
-    let (target, status) = (&done.folder.target, done.folder.status);
-    if let Some(note) = &done.folder.note {
+    let (target, status) = (&done.target, done.status);
+    if let Some(note) = &done.note {
         eprintln!("note: {note}");
     }
     if interrupted {
