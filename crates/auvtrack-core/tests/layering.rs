@@ -1,5 +1,5 @@
-//! One-way layering of the top-level modules of `auvtrack-core` and
-//! `auvtrack-sim`: the graph of `crate::` paths between them (unit tests
+//! One-way layering of the top-level modules of `auvtrack-core`,
+//! `auvtrack-sim` and `auvtrack-study`: the graph of `crate::` paths between them (unit tests
 //! and comments excepted) has no cycle, of two modules or of more. Both
 //! crates are scanned here, from their source folders, so the rule and its
 //! scanner exist once.
@@ -146,6 +146,34 @@ fn sim_modules_import_one_way() {
                 !graph[*lower].contains(*upper),
                 "{lower} imports {upper}, a layer above it"
             );
+        }
+    }
+}
+
+#[test]
+fn study_modules_import_one_way() {
+    let graph = graph(&crate_src("auvtrack-study"));
+    assert!(
+        edge_count(&graph) >= 8,
+        "the scan found the imports: {graph:?}"
+    );
+    assert_eq!(cycle(&graph), None, "import cycle in auvtrack-study");
+    // The report page, below the folders, below the figures, below the
+    // workflows; no workflow imports another.
+    let layers: [&[&str]; 4] = [
+        &["report"],
+        &["output"],
+        &["figures"],
+        &["study", "campaign", "tuning"],
+    ];
+    for (i, lower) in layers.iter().enumerate() {
+        for module in *lower {
+            for upper in layers[i..].iter().flat_map(|l| l.iter()) {
+                assert!(
+                    module == upper || !graph[*module].contains(*upper),
+                    "{module} imports {upper}, a layer not below it"
+                );
+            }
         }
     }
 }
