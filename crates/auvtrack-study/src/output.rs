@@ -1,6 +1,6 @@
 //! The output folders of `auvtrack run`, `mc`, `mc merge` and `tune`: the
 //! one [`Manifest`] type with its [`Status`] and exit-code rule, the
-//! single-run writer ([`RunOutputs`]: per-step CSVs, `metrics.json`,
+//! single-run writer (`RunOutputs`: per-step CSVs, `metrics.json`,
 //! `scenario.toml`, `README.md`, `manifest.json`), the campaign and tuning
 //! writers, and the `README.md` that explains each folder's files, columns
 //! and metrics. The Monte Carlo result files are
@@ -375,7 +375,7 @@ pub fn csv_name(controller: &Entrant) -> String {
 /// ([`RunOutputs::simulate`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`RunOutputs::finish`]).
 #[derive(Debug)]
-pub struct RunOutputs<'a> {
+pub(crate) struct RunOutputs<'a> {
     out: OutputDir,
     scenario: &'a Scenario,
     source: &'a str,
@@ -386,7 +386,7 @@ pub struct RunOutputs<'a> {
 impl<'a> RunOutputs<'a> {
     /// Start writing the outputs of `scenario` (given as `source`) into
     /// `out`: writes `scenario.toml`, the resolved scenario.
-    pub fn start(
+    pub(crate) fn start(
         out: OutputDir,
         scenario: &'a Scenario,
         source: &'a str,
@@ -414,25 +414,15 @@ impl<'a> RunOutputs<'a> {
         self.out.write(name, text).map_err(self.io())
     }
 
-    /// Path of `name` in the staging folder (figures go to `figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.out.file(name)
-    }
-
     /// The scenario whose outputs these are.
-    pub fn scenario(&self) -> &'a Scenario {
+    pub(crate) fn scenario(&self) -> &'a Scenario {
         self.scenario
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
     }
 
     /// Simulate `kinds` (in parallel, one thread each) writing
     /// `<kind>.csv`, then `metrics.json` and `README.md`; keep the
     /// decimated samples when `keep_traces` (for figures).
-    pub fn simulate(
+    pub(crate) fn simulate(
         &mut self,
         kinds: &[ControllerKind],
         keep_traces: bool,
@@ -461,7 +451,7 @@ impl<'a> RunOutputs<'a> {
     /// their columns recorded as the CSV records them (a run of
     /// `auvtrack.run`), then `metrics.json` and `README.md`: the files
     /// [`Self::simulate`] writes for the same runs.
-    pub fn record(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
+    pub(crate) fn record(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
         for r in runs {
             let path = self.out.file(&csv_name(&r.controller));
             std::fs::File::create(&path)
@@ -496,7 +486,7 @@ impl<'a> RunOutputs<'a> {
     /// Write `manifest.json` and move the folder into place (figures and
     /// the report are added to it then: [`Sealed::add_pages`]); returns the
     /// folder and the status (whose [`Status::exit_code`] the command returns).
-    pub fn finish(self, runs: &[ControllerRun]) -> Result<Sealed, WriteError> {
+    pub(crate) fn finish(self, runs: &[ControllerRun]) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new(
             "run",
             self.scenario,
@@ -540,7 +530,7 @@ pub struct CampaignRun {
 /// ([`CampaignOutputs::results`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`CampaignOutputs::finish`]).
 #[derive(Debug)]
-pub struct CampaignOutputs {
+pub(crate) struct CampaignOutputs {
     out: OutputDir,
     command: &'static str,
     source: String,
@@ -550,7 +540,7 @@ pub struct CampaignOutputs {
 impl CampaignOutputs {
     /// Start writing the outputs of `command` (`mc`, `mc merge`) into
     /// `out`: writes `scenario.toml`, the resolved scenario text.
-    pub fn start(
+    pub(crate) fn start(
         out: OutputDir,
         command: &'static str,
         source: &str,
@@ -576,18 +566,13 @@ impl CampaignOutputs {
     }
 
     /// Path of `name` in the staging folder (`traces/`, `figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
+    pub(crate) fn file(&self, name: &str) -> PathBuf {
         self.out.file(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
     }
 
     /// Copy kept trace folders `(run, folder)` of shard outputs into
     /// `traces/run-<i>/` (for `mc merge`).
-    pub fn copy_traces(&self, traces: &[(u64, PathBuf)]) -> Result<(), WriteError> {
+    pub(crate) fn copy_traces(&self, traces: &[(u64, PathBuf)]) -> Result<(), WriteError> {
         for (run, folder) in traces {
             let dest = self.file(TRACES_DIR).join(trace_folder(*run));
             std::fs::create_dir_all(&dest).map_err(self.io())?;
@@ -603,7 +588,7 @@ impl CampaignOutputs {
     /// Write `runs.csv`, `ratio_traces.csv`, `envelope.csv`,
     /// `summary.json` and `README.md` of `records`; returns the summary
     /// and the envelope for figures and printing.
-    pub fn results(
+    pub(crate) fn results(
         &mut self,
         campaign: &Campaign,
         id: &CampaignId,
@@ -633,7 +618,7 @@ impl CampaignOutputs {
     /// Write `manifest.json` and move the folder into place; returns the
     /// folder and the status (whose [`Status::exit_code`] the command
     /// returns). `interrupted`: the campaign was stopped.
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         campaign: &Campaign,
         id: &CampaignId,
@@ -690,7 +675,7 @@ impl CampaignOutputs {
 /// `README.md` ([`TuningOutputs::write`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`TuningOutputs::finish`]).
 #[derive(Debug)]
-pub struct TuningOutputs {
+pub(crate) struct TuningOutputs {
     out: OutputDir,
     source: String,
     files: Vec<String>,
@@ -700,7 +685,7 @@ pub struct TuningOutputs {
 impl TuningOutputs {
     /// Write the results of `outcome` (and its `validation`, if it was
     /// made) of `tuner`, whose scenario was given as `source`, into `out`.
-    pub fn write(
+    pub(crate) fn write(
         out: OutputDir,
         source: &str,
         tuner: &Tuner,
@@ -748,19 +733,9 @@ impl TuningOutputs {
         })
     }
 
-    /// Path of `name` in the staging folder (`figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.out.file(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
-    }
-
     /// Write `manifest.json` and move the folder into place; returns the
     /// folder and the status (finished, or interrupted).
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         tuner: &Tuner,
         part: TuningPart,
@@ -841,7 +816,7 @@ pub struct Sealed {
 /// write the manifest and swap the folder into place: the data of every
 /// output folder are committed so, before any figure is drawn
 /// ([`Sealed::add_pages`]).
-pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError> {
+pub(crate) fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError> {
     let path = out.target().to_path_buf();
     let io = |source| WriteError::Io {
         path: path.clone(),
