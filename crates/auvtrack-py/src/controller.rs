@@ -620,3 +620,22 @@ impl PyController {
         })
     }
 }
+
+/// The label of a run of the controller object `obj`: its `name`
+/// attribute (1–64 ASCII letters, digits, `_` or `-`, not a built-in's
+/// name: it names the CSV and the report's column), else `python`.
+pub fn user_label(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    if !obj.hasattr(pyo3::intern!(obj.py(), "name"))? {
+        return Ok(PYTHON.to_string());
+    }
+    let name = obj.getattr(pyo3::intern!(obj.py(), "name"))?;
+    let label: String = name.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "controller.name: expected a str, the run's label, not {}",
+            name.get_type().name().map_or("?".into(), |n| n.to_string())
+        ))
+    })?;
+    auvtrack_sim::montecarlo::check_label(&label)
+        .map_err(|e| PyValueError::new_err(format!("controller.name: {e}")))?;
+    Ok(label)
+}

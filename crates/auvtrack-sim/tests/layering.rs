@@ -2,9 +2,10 @@
 //! `crate::` paths between each crate's top-level modules (unit tests and
 //! comments excepted; grouped imports `use crate::{a::X, b}` included) has
 //! no cycle, of two modules or of more, and `auvtrack-sim`'s scenario stack
-//! is built in its layers. The crates are found under `crates/`, so a new
-//! one is covered without a change here; that no crate imports one above
-//! it is Cargo's own rule (a dependency cycle does not build).
+//! and `auvtrack-study`'s workflows are built in their layers. The crates
+//! are found under `crates/`, so a new one is covered without a change
+//! here; that no crate imports one above it is Cargo's own rule (a
+//! dependency cycle does not build).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -186,7 +187,13 @@ fn crates() -> Vec<(String, PathBuf)> {
 fn every_crates_modules_import_one_way() {
     let crates = crates();
     let names: Vec<&str> = crates.iter().map(|(n, _)| n.as_str()).collect();
-    for expected in ["auvtrack", "auvtrack-core", "auvtrack-sim", "auvtrack-py"] {
+    for expected in [
+        "auvtrack",
+        "auvtrack-core",
+        "auvtrack-sim",
+        "auvtrack-study",
+        "auvtrack-py",
+    ] {
         assert!(names.contains(&expected), "{names:?}");
     }
     for (name, src) in &crates {
@@ -216,6 +223,37 @@ fn sim_modules_are_built_in_layers() {
                 !graph[*lower].contains(*upper),
                 "{lower} imports {upper}, a layer above it"
             );
+        }
+    }
+}
+
+#[test]
+fn study_modules_are_built_in_layers() {
+    let (_, src) = crates()
+        .into_iter()
+        .find(|(n, _)| n == "auvtrack-study")
+        .unwrap();
+    let graph = graph(&src);
+    assert!(
+        edge_count(&graph) >= 8,
+        "the scan found the imports: {graph:?}"
+    );
+    // The report page, below the folders, below the figures, below the
+    // workflows; no workflow imports another.
+    let layers: [&[&str]; 4] = [
+        &["report"],
+        &["output"],
+        &["figures"],
+        &["study", "campaign", "tuning"],
+    ];
+    for (i, lower) in layers.iter().enumerate() {
+        for module in *lower {
+            for upper in layers[i..].iter().flat_map(|l| l.iter()) {
+                assert!(
+                    module == upper || !graph[*module].contains(*upper),
+                    "{module} imports {upper}, a layer not below it"
+                );
+            }
         }
     }
 }

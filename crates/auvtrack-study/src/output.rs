@@ -1,10 +1,11 @@
-//! The output folders of `auvtrack run` and `auvtrack mc`: the one
-//! [`Manifest`] type with its [`Status`] and exit-code rule, the single-run
-//! writer ([`RunOutputs`]: per-step CSVs, `metrics.json`, `scenario.toml`,
-//! `README.md`, `manifest.json`) and the `README.md` that explains each
-//! folder's files, columns and metrics. The Monte Carlo result files are
-//! [`crate::montecarlo`]'s. The data are committed first; figures and the
-//! report are added to the committed folder after ([`Sealed::add_pages`]).
+//! The output folders of `auvtrack run`, `mc`, `mc merge` and `tune`: the
+//! one [`Manifest`] type with its [`Status`] and exit-code rule, the
+//! single-run writer (`RunOutputs`: per-step CSVs, `metrics.json`,
+//! `scenario.toml`, `README.md`, `manifest.json`), the campaign and tuning
+//! writers, and the `README.md` that explains each folder's files, columns
+//! and metrics. The Monte Carlo result files are
+//! `auvtrack_sim::montecarlo`'s. The data are committed first; figures and
+//! the report are added to the committed folder after ([`Sealed::add_pages`]).
 //!
 //! The formats are versioned: [`FORMAT_VERSION`] is written into every
 //! manifest and `CHANGELOG.md` at the repository root says what each
@@ -16,18 +17,21 @@ use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use crate::ending::EndDetail;
-use crate::folder::{self, MANIFEST, OutputDir, sha256_hex};
-use crate::metrics::{METRIC_DOCS, Window};
-use crate::montecarlo::{
-    self, Campaign, CampaignId, ENVELOPE_CSV, Entrant, Envelope, RATIO_TRACES_CSV, RUNS_CSV,
-    RunRecord, SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
+use auvtrack_plot::report::REPORT_FILE;
+use auvtrack_sim::disk::TooLarge;
+use auvtrack_sim::ending::EndDetail;
+use auvtrack_sim::folder::{self, MANIFEST, OutputDir, OutputError, sha256_hex};
+use auvtrack_sim::metrics::{METRIC_DOCS, Window};
+use auvtrack_sim::montecarlo::{
+    self, Campaign, CampaignError, CampaignId, ENVELOPE_CSV, Entrant, Envelope, MergeError,
+    RATIO_TRACES_CSV, RUNS_CSV, RunRecord, SUMMARY_JSON, Summary, TRACES_DIR, trace_folder,
 };
-use crate::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
-use crate::runner::{ControllerKind, EndReason, RunError, RunOutcome};
-use crate::scenario::MetricWindows;
-use crate::tune::{self, TuneOutcome, Tuner, Validation};
-use crate::{Metrics, MetricsRecorder, Scenario};
+use auvtrack_sim::record::{ColumnRecorder, Columns, CsvRecorder, sample_columns};
+use auvtrack_sim::scenario::MetricWindows;
+use auvtrack_sim::tune::{self, TuneOutcome, Tuner, Validation};
+use auvtrack_sim::{
+    ControllerKind, EndReason, Metrics, MetricsRecorder, Outcome, RunError, Scenario,
+};
 
 /// Version of the output formats (columns, metrics, manifest and summary
 /// fields). Version 1 is every output written before the manifest carried
@@ -100,7 +104,7 @@ pub struct RunEntry {
 
 impl RunEntry {
     /// The entry of `outcome`.
-    pub fn of(outcome: &RunOutcome) -> Self {
+    pub fn of(outcome: &Outcome) -> Self {
         Self {
             end: outcome.end,
             detail: EndDetail::of(outcome),
@@ -135,6 +139,34 @@ pub struct CampaignPart {
     /// The shard folders of `mc merge`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub merged_from: Vec<String>,
+}
+
+/// How an output folder is written (the CLI's flags).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    /// Draw the figures (`--no-plots` clears it).
+    pub plots: bool,
+    /// Write `report.html` (needs the figures; `--no-report` clears it).
+    pub report: bool,
+    /// Replace another command's or scenario's output folder.
+    pub force: bool,
+    /// Write outputs above the disk estimate's limit (where a workflow
+    /// computes them: `auvtrack run` and `auvtrack mc`).
+    pub allow_large: bool,
+}
+
+impl Options {
+    /// The folder with its figures and report, or as `--no-plots` and
+    /// `--no-report` leave it (no report without figures), replacing only
+    /// auvtrack output of the same command and scenario unless `force`.
+    pub fn saved(plots: bool, report: bool, force: bool) -> Self {
+        Self {
+            plots,
+            report: plots && report,
+            force,
+            allow_large: false,
+        }
+    }
 }
 
 /// What drawing the figures gave (the caller draws them).
@@ -194,7 +226,7 @@ pub struct Manifest {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report_error: Option<String>,
     /// What the runs did that the user should know of (single runs:
-    /// [`crate::plausible::unbounded_inputs`]).
+    /// [`auvtrack_sim::plausible::unbounded_inputs`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
 }
@@ -268,9 +300,25 @@ pub struct TuningPart {
     pub evaluations_per_second: f64,
 }
 
-/// Writing an output folder failed.
+/// Writing an output folder failed (every variant is bad input or an
+/// unwritable place: the CLI's exit code 2).
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
+    /// The output folder may not be written (see `OutputDir::prepare`).
+    #[error(transparent)]
+    Folder(#[from] OutputError),
+    /// The outputs would be larger than the disk estimate allows.
+    #[error(transparent)]
+    TooLarge(#[from] TooLarge),
+    /// The campaign could not run (a draw failed, a recorder could not write).
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+    /// The shards do not merge.
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    /// The request itself is refused (the sentence says why).
+    #[error("{0}")]
+    Refused(String),
     /// The tuned values make no valid scenario (cannot happen for values a
     /// tuning evaluated as valid).
     #[error("the best candidate is not a valid scenario: {0}")]
@@ -291,14 +339,35 @@ pub enum WriteError {
 /// One controller's results of a single run.
 #[derive(Clone, Debug)]
 pub struct ControllerRun {
-    /// Which controller.
-    pub kind: ControllerKind,
+    /// Which controller: a built-in, or a user's under its label.
+    pub controller: Entrant,
     /// How the run ended.
-    pub outcome: RunOutcome,
+    pub outcome: Outcome,
     /// Its metrics.
     pub metrics: Metrics,
     /// The recorded columns (the CSV's), kept for figures (empty unless asked for).
     pub columns: Columns,
+}
+
+impl ControllerRun {
+    /// The built-in controller that ran, `None` for a user's.
+    pub fn kind(&self) -> Option<ControllerKind> {
+        match self.controller {
+            Entrant::Builtin(kind) => Some(kind),
+            Entrant::User(_) => None,
+        }
+    }
+
+    /// What the run did that the user should know of
+    /// ([`auvtrack_sim::plausible::unbounded_inputs`]).
+    pub fn warnings(&self, scenario: &Scenario) -> Vec<String> {
+        auvtrack_sim::plausible::unbounded_inputs(scenario, self.controller.label(), &self.metrics)
+    }
+}
+
+/// The per-step CSV of a run of `controller`: `<name>.csv`.
+pub fn csv_name(controller: &Entrant) -> String {
+    format!("{}.csv", controller.name())
 }
 
 /// The output folder of `auvtrack run` being written: `scenario.toml`
@@ -306,7 +375,7 @@ pub struct ControllerRun {
 /// ([`RunOutputs::simulate`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`RunOutputs::finish`]).
 #[derive(Debug)]
-pub struct RunOutputs<'a> {
+pub(crate) struct RunOutputs<'a> {
     out: OutputDir,
     scenario: &'a Scenario,
     source: &'a str,
@@ -317,7 +386,7 @@ pub struct RunOutputs<'a> {
 impl<'a> RunOutputs<'a> {
     /// Start writing the outputs of `scenario` (given as `source`) into
     /// `out`: writes `scenario.toml`, the resolved scenario.
-    pub fn start(
+    pub(crate) fn start(
         out: OutputDir,
         scenario: &'a Scenario,
         source: &'a str,
@@ -345,20 +414,15 @@ impl<'a> RunOutputs<'a> {
         self.out.write(name, text).map_err(self.io())
     }
 
-    /// Path of `name` in the staging folder (figures go to `figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.out.file(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
+    /// The scenario whose outputs these are.
+    pub(crate) fn scenario(&self) -> &'a Scenario {
+        self.scenario
     }
 
     /// Simulate `kinds` (in parallel, one thread each) writing
     /// `<kind>.csv`, then `metrics.json` and `README.md`; keep the
     /// decimated samples when `keep_traces` (for figures).
-    pub fn simulate(
+    pub(crate) fn simulate(
         &mut self,
         kinds: &[ControllerKind],
         keep_traces: bool,
@@ -379,10 +443,30 @@ impl<'a> RunOutputs<'a> {
                 .collect()
         });
         let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        self.write_tables(&runs)?;
+        Ok(runs)
+    }
+
+    /// Write `<controller>.csv` of each of `runs`, finished elsewhere with
+    /// their columns recorded as the CSV records them (a run of
+    /// `auvtrack.run`), then `metrics.json` and `README.md`: the files
+    /// [`Self::simulate`] writes for the same runs.
+    pub(crate) fn record(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
+        for r in runs {
+            let path = self.out.file(&csv_name(&r.controller));
+            std::fs::File::create(&path)
+                .and_then(|file| r.columns.write_csv(file))
+                .map_err(self.io())?;
+        }
+        self.write_tables(runs)
+    }
+
+    /// `metrics.json` and `README.md` of `runs`, whose CSVs are written.
+    fn write_tables(&mut self, runs: &[ControllerRun]) -> Result<(), WriteError> {
         let mut metrics = serde_json::Map::new();
-        for r in &runs {
+        for r in runs {
             metrics.insert(
-                r.kind.name().into(),
+                r.controller.name().into(),
                 serde_json::to_value(r.metrics).expect("metrics serialize"),
             );
         }
@@ -390,18 +474,19 @@ impl<'a> RunOutputs<'a> {
             "metrics.json",
             &(serde_json::to_string_pretty(&metrics).expect("json") + "\n"),
         )?;
-        self.write(README, &run_readme(scenario, kinds))?;
+        let lineup: Vec<Entrant> = runs.iter().map(|r| r.controller.clone()).collect();
+        self.write(README, &run_readme(self.scenario, &lineup))?;
         self.files.push("metrics.json".into());
         self.files.push(README.into());
         self.files
-            .extend(runs.iter().map(|r| format!("{}.csv", r.kind.name())));
-        Ok(runs)
+            .extend(runs.iter().map(|r| csv_name(&r.controller)));
+        Ok(())
     }
 
     /// Write `manifest.json` and move the folder into place (figures and
     /// the report are added to it then: [`Sealed::add_pages`]); returns the
     /// folder and the status (whose [`Status::exit_code`] the command returns).
-    pub fn finish(self, runs: &[ControllerRun]) -> Result<Sealed, WriteError> {
+    pub(crate) fn finish(self, runs: &[ControllerRun]) -> Result<Sealed, WriteError> {
         let mut manifest = Manifest::new(
             "run",
             self.scenario,
@@ -411,11 +496,11 @@ impl<'a> RunOutputs<'a> {
         manifest.status = Status::of(runs.iter().map(|r| r.outcome.end), false);
         manifest.runs = runs
             .iter()
-            .map(|r| (r.kind.name().to_string(), RunEntry::of(&r.outcome)))
+            .map(|r| (r.controller.name().to_string(), RunEntry::of(&r.outcome)))
             .collect();
         manifest.warnings = runs
             .iter()
-            .flat_map(|r| crate::plausible::unbounded_inputs(self.scenario, r.kind, &r.metrics))
+            .flat_map(|r| r.warnings(self.scenario))
             .collect();
         manifest.files = self.files.clone();
         seal(self.out, manifest)
@@ -445,7 +530,7 @@ pub struct CampaignRun {
 /// ([`CampaignOutputs::results`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`CampaignOutputs::finish`]).
 #[derive(Debug)]
-pub struct CampaignOutputs {
+pub(crate) struct CampaignOutputs {
     out: OutputDir,
     command: &'static str,
     source: String,
@@ -455,7 +540,7 @@ pub struct CampaignOutputs {
 impl CampaignOutputs {
     /// Start writing the outputs of `command` (`mc`, `mc merge`) into
     /// `out`: writes `scenario.toml`, the resolved scenario text.
-    pub fn start(
+    pub(crate) fn start(
         out: OutputDir,
         command: &'static str,
         source: &str,
@@ -481,18 +566,13 @@ impl CampaignOutputs {
     }
 
     /// Path of `name` in the staging folder (`traces/`, `figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
+    pub(crate) fn file(&self, name: &str) -> PathBuf {
         self.out.file(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
     }
 
     /// Copy kept trace folders `(run, folder)` of shard outputs into
     /// `traces/run-<i>/` (for `mc merge`).
-    pub fn copy_traces(&self, traces: &[(u64, PathBuf)]) -> Result<(), WriteError> {
+    pub(crate) fn copy_traces(&self, traces: &[(u64, PathBuf)]) -> Result<(), WriteError> {
         for (run, folder) in traces {
             let dest = self.file(TRACES_DIR).join(trace_folder(*run));
             std::fs::create_dir_all(&dest).map_err(self.io())?;
@@ -508,7 +588,7 @@ impl CampaignOutputs {
     /// Write `runs.csv`, `ratio_traces.csv`, `envelope.csv`,
     /// `summary.json` and `README.md` of `records`; returns the summary
     /// and the envelope for figures and printing.
-    pub fn results(
+    pub(crate) fn results(
         &mut self,
         campaign: &Campaign,
         id: &CampaignId,
@@ -538,7 +618,7 @@ impl CampaignOutputs {
     /// Write `manifest.json` and move the folder into place; returns the
     /// folder and the status (whose [`Status::exit_code`] the command
     /// returns). `interrupted`: the campaign was stopped.
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         campaign: &Campaign,
         id: &CampaignId,
@@ -595,7 +675,7 @@ impl CampaignOutputs {
 /// `README.md` ([`TuningOutputs::write`]), then
 /// `manifest.json` and the commit, figures and the report added after ([`TuningOutputs::finish`]).
 #[derive(Debug)]
-pub struct TuningOutputs {
+pub(crate) struct TuningOutputs {
     out: OutputDir,
     source: String,
     files: Vec<String>,
@@ -605,7 +685,7 @@ pub struct TuningOutputs {
 impl TuningOutputs {
     /// Write the results of `outcome` (and its `validation`, if it was
     /// made) of `tuner`, whose scenario was given as `source`, into `out`.
-    pub fn write(
+    pub(crate) fn write(
         out: OutputDir,
         source: &str,
         tuner: &Tuner,
@@ -653,19 +733,9 @@ impl TuningOutputs {
         })
     }
 
-    /// Path of `name` in the staging folder (`figures/`).
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.out.file(name)
-    }
-
-    /// Where the outputs will be once committed.
-    pub fn target(&self) -> &Path {
-        self.out.target()
-    }
-
     /// Write `manifest.json` and move the folder into place; returns the
     /// folder and the status (finished, or interrupted).
-    pub fn finish(
+    pub(crate) fn finish(
         self,
         tuner: &Tuner,
         part: TuningPart,
@@ -723,18 +793,6 @@ pub fn tuning_readme(tuner: &Tuner) -> String {
     text
 }
 
-/// A page written from a committed folder's files, its manifest included
-/// (the interactive report): its file name and how to write it. A failure
-/// is a message: the folder stays without the page, and the manifest says
-/// why (`report_error`).
-pub struct LastPage<'a> {
-    /// The page's file name in the folder.
-    pub file: &'static str,
-    /// Write the page, from the committed folder (first argument), into
-    /// the folder of added files (second argument).
-    pub write: &'a dyn Fn(&Path, &Path) -> Result<(), String>,
-}
-
 /// A committed output folder.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sealed {
@@ -743,8 +801,10 @@ pub struct Sealed {
     pub target: PathBuf,
     /// How its runs ended (the exit code: [`Status::exit_code`]).
     pub status: Status,
-    /// Why its last page was not written, if it was asked for and failed.
+    /// Why its report was not written, if it was asked for and failed.
     pub page_error: Option<String>,
+    /// What drawing its figures gave (nothing before [`Sealed::add_pages`]).
+    pub figures: FigureReport,
     /// What the user should be told about the folder (where interrupted
     /// results went, leftovers of stopped processes), if anything.
     pub note: Option<String>,
@@ -756,7 +816,7 @@ pub struct Sealed {
 /// write the manifest and swap the folder into place: the data of every
 /// output folder are committed so, before any figure is drawn
 /// ([`Sealed::add_pages`]).
-pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError> {
+pub(crate) fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError> {
     let path = out.target().to_path_buf();
     let io = |source| WriteError::Io {
         path: path.clone(),
@@ -777,24 +837,25 @@ pub fn seal(out: OutputDir, mut manifest: Manifest) -> Result<Sealed, WriteError
         target: committed.path,
         status: manifest.status,
         page_error: None,
+        figures: FigureReport::default(),
         note,
         manifest,
     })
 }
 
 impl Sealed {
-    /// Add the figures and the last page to the committed folder: `draw`
-    /// draws the figures into the folder it is given (under `figures/`)
-    /// and says what it wrote; the page is written from the committed
-    /// folder. Both go to a staging folder beside it first; then the
+    /// Add the figures and, when `report`, `report.html` to the committed
+    /// folder: `draw` draws the figures into the folder it is given (under
+    /// `figures/`) and says what it wrote; the report is written from the
+    /// committed folder. Both go to a staging folder beside it first; then the
     /// manifest listing them (with their SHA-256) replaces the folder's,
     /// and they are moved in. A failure or a stop while drawing leaves the
-    /// committed data as they are. Returns what drawing gave.
+    /// committed data as they are; [`Self::failure`] says what failed.
     pub fn add_pages(
         &mut self,
         draw: impl FnOnce(&Path) -> FigureReport,
-        last: Option<&LastPage<'_>>,
-    ) -> Result<FigureReport, WriteError> {
+        report: bool,
+    ) -> Result<(), WriteError> {
         let path = self.target.clone();
         let io = |source| WriteError::Io {
             path: path.clone(),
@@ -810,15 +871,16 @@ impl Sealed {
         if !figures.files.is_empty() {
             entries.push("figures");
         }
-        if let Some(page) = last {
-            match (page.write)(&self.target, &pages.file("")) {
+        if report {
+            let page = REPORT_FILE;
+            match crate::report::into_folder(&self.target, &pages.file("")) {
                 Ok(()) => {
-                    manifest.files.push(page.file.into());
-                    added.push(page.file.into());
-                    entries.push(page.file);
+                    manifest.files.push(page.into());
+                    added.push(page.into());
+                    entries.push(page);
                 }
                 Err(error) => {
-                    let _ = std::fs::remove_file(pages.file(page.file));
+                    let _ = std::fs::remove_file(pages.file(page));
                     manifest.report_error = Some(error.clone());
                     self.page_error = Some(error);
                 }
@@ -831,7 +893,24 @@ impl Sealed {
         pages.write(MANIFEST, &manifest.to_json()).map_err(io)?;
         pages.add_to_target(&entries).map_err(io)?;
         self.manifest = manifest;
-        Ok(figures)
+        self.figures = figures;
+        Ok(())
+    }
+
+    /// What to tell once the data are committed, if the figures or the
+    /// report failed: the figures' failure first (the command then fails
+    /// with exit code 2; every other output is written).
+    pub fn failure(&self) -> Option<String> {
+        self.figures
+            .error
+            .as_ref()
+            .map(|e| {
+                format!(
+                    "writing the figures failed: {e}; every other output was written to {}",
+                    self.target.display()
+                )
+            })
+            .or_else(|| self.page_error.clone())
     }
 }
 
@@ -864,23 +943,24 @@ fn simulate_one(
         path: out.target().to_path_buf(),
         source,
     };
-    let mut csv = CsvRecorder::for_scenario(&out.file(&format!("{}.csv", kind.name())), scenario)
-        .map_err(io)?;
+    let controller = Entrant::Builtin(kind);
+    let mut csv =
+        CsvRecorder::for_scenario(&out.file(&csv_name(&controller)), scenario).map_err(io)?;
     let mut metrics = MetricsRecorder::for_run(scenario, kind);
     let mut trace = ColumnRecorder::for_figures(scenario);
     let outcome = if keep_trace {
-        crate::run(
+        auvtrack_sim::run(
             scenario,
             kind,
             &mut [&mut csv, &mut metrics, &mut trace],
             interrupt,
         )
     } else {
-        crate::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
+        auvtrack_sim::run(scenario, kind, &mut [&mut csv, &mut metrics], interrupt)
     }?;
     Ok(ControllerRun {
-        kind,
-        outcome,
+        controller,
+        outcome: outcome.outcome,
         metrics: metrics.metrics(),
         columns: trace.columns,
     })
@@ -946,12 +1026,12 @@ ones are computed by the controller from what its sensors gave (identical to the
 controller), while the controller's intermediates (`Du_hat`, `ud`, `theta_star` …) come from what it measured. Metrics use the true error, except `max_measured_norm_over_kb`. \
 The ADRC's barrier test, which ends a run with `barrier_lost`, uses the measured error.";
 
-/// The `README.md` of a single-run folder of `scenario` with `kinds`.
-pub fn run_readme(scenario: &Scenario, kinds: &[ControllerKind]) -> String {
+/// The `README.md` of a single-run folder of `scenario` with `lineup`.
+pub fn run_readme(scenario: &Scenario, lineup: &[Entrant]) -> String {
     let sim = &scenario.simulation;
-    let csvs: Vec<String> = kinds
+    let csvs: Vec<String> = lineup
         .iter()
-        .map(|k| format!("`{}.csv`", k.name()))
+        .map(|c| format!("`{}`", csv_name(c)))
         .collect();
     let mut out = format!(
         "# auvtrack run of scenario `{}`\n\n{}\n\n\
@@ -1043,7 +1123,8 @@ mod tests {
     #[test]
     fn readme_lists_every_column_and_metric() {
         let mut s = Scenario::default();
-        let text = run_readme(&s, &ControllerKind::BOTH);
+        let both = ControllerKind::BOTH.map(Entrant::Builtin);
+        let text = run_readme(&s, &both);
         for c in sample_columns(false) {
             assert!(text.contains(&format!("| `{}` |", c.name)), "{}", c.name);
         }
@@ -1053,7 +1134,7 @@ mod tests {
         }
         assert!(text.contains("t ≥ steady_after = 20 s"));
         s.actuators.tau_u.limit = Some(100.0);
-        assert!(run_readme(&s, &ControllerKind::BOTH).contains("| `tau_u_cmd` |"));
+        assert!(run_readme(&s, &both).contains("| `tau_u_cmd` |"));
     }
 
     #[test]
