@@ -386,3 +386,24 @@ def test_a_saved_campaign_is_the_folder_of_auvtrack_mc(run_cli, tmp_path):
     files = _files(ours)
     assert {"figures/mc_metrics.png", "figures/mc_envelope.svg", "report.html", "README.md"} <= set(files)
     assert_same_folder(ours, tmp_path / "cli")
+
+
+def test_an_unnamed_controller_is_labelled_by_its_class_or_function_name(tmp_path):
+    sc = at.Scenario.from_file(_short_paper(tmp_path))
+
+    class Pid_Depth2:
+        def step(self, t, measured, reference):
+            return (0.0, 0.0, 0.0)
+
+    def my_law(t, measured, reference):
+        return (0.0, 0.0, 0.0)
+
+    assert at.run(sc, controller=Pid_Depth2()).controller == "Pid_Depth2"
+    assert at.run(sc, controller=my_law).controller == "my_law"
+    assert at.run(sc, controller=lambda t, m, r: (0.0, 0.0, 0.0)).controller == "lambda"
+    # A class with a built-in's name falls back to "python".
+    adrc = type("adrc", (Pid_Depth2,), {})
+    assert at.run(sc, controller=adrc()).controller == "python"
+    sim = at.Simulation(sc, my_law)
+    sim.step()
+    assert sim.result().controller == "my_law"

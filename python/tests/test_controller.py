@@ -41,7 +41,8 @@ def test_replay_of_an_adrc_run_reproduces_its_states_bit_for_bit():
     assert adrc.end == "finished" and "tau_u_cmd" not in adrc.columns, "ideal actuators"
     replay = Replay(adrc)
     r = at.run(sc, controller=replay, decimation=1)
-    assert r.end == "finished" and r.controller == "python"
+    # Without a `name` attribute, the run is labelled by the class name.
+    assert r.end == "finished" and r.controller == "Replay"
     assert len(r) == len(adrc) == replay.k
     for name in ["t", *STATES, "xd", "yd", "zd", "theta_d", "psi_d", *TAUS, "xe", "ye", "ze", "kb"]:
         assert np.array_equal(r[name], adrc[name]), name
@@ -171,7 +172,7 @@ def test_telemetry_columns_appear():
     assert list(r["k_seen"][:4]) == [1.0, 2.0, 3.0, 4.0], "after each step"
     assert np.array_equal(r["depth_error"], r["zd"] - r["z"])
     r2 = pickle_roundtrip(r)
-    assert np.array_equal(r2["depth_error"], r["depth_error"]) and r2.controller == "python"
+    assert np.array_equal(r2["depth_error"], r["depth_error"]) and r2.controller == "Tel"
 
     class Clash(Tel):
         def telemetry(self):
@@ -225,7 +226,7 @@ def test_observe_gets_what_observer_input_selects():
 def test_run_without_gil_and_saves(tmp_path):
     r = at.run(short(), controller=Constant())
     out = r.save(tmp_path / "mine")
-    assert (out / "python.csv").exists()
+    assert (out / "Constant.csv").exists()
 
 
 def test_ctrl_c_during_a_python_controller_run_stops_it():

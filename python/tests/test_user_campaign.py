@@ -128,7 +128,8 @@ def test_shards_of_a_user_campaign_merge_through_their_folders(tmp_path):
 def test_plain_functions_are_controllers():
     a = at.run("paper", controller=surge_only)
     b = at.run("paper", controller=SurgeOnly())
-    assert a.controller == b.controller == "python"
+    # Labelled by the function's name and the class's name.
+    assert (a.controller, b.controller) == ("surge_only", "SurgeOnly")
     assert np.array_equal(a["x"], b["x"])
     assert json.dumps(a.metrics) == json.dumps(b.metrics)
     stepped = [at.Simulation("paper", controller=ctl) for ctl in (surge_only, SurgeOnly())]

@@ -621,14 +621,31 @@ impl PyController {
     }
 }
 
-/// The label of a run of the controller object `obj`: its `name`
-/// attribute (1–64 ASCII letters, digits, `_` or `-`, not a built-in's
-/// name: it names the CSV and the report's column), else `python`.
+/// The label of a run of the controller object `obj` (it names the CSV
+/// and the report's column): its `name` attribute (1–64 ASCII letters,
+/// digits, `_` or `-`, not a built-in's name; anything else is refused),
+/// else its class name (a plain function: its `__name__`) sanitised into a
+/// file stem ([`file_stem`]), else `python`.
 pub fn user_label(obj: &Bound<'_, PyAny>) -> PyResult<String> {
-    if !obj.hasattr(pyo3::intern!(obj.py(), "name"))? {
-        return Ok(PYTHON.to_string());
+    let py = obj.py();
+    if !obj.hasattr(pyo3::intern!(py, "name"))? {
+        let class = if obj.is_instance_of::<pyo3::types::PyFunction>() {
+            obj.getattr(pyo3::intern!(py, "__name__"))
+                .and_then(|n| n.extract::<String>())
+                .unwrap_or_default()
+        } else {
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        };
+        let stem = file_stem(&class);
+        return Ok(match auvtrack_sim::montecarlo::check_label(&stem) {
+            Ok(()) => stem,
+            Err(_) => PYTHON.to_string(),
+        });
     }
-    let name = obj.getattr(pyo3::intern!(obj.py(), "name"))?;
+    let name = obj.getattr(pyo3::intern!(py, "name"))?;
     let label: String = name.extract().map_err(|_| {
         PyTypeError::new_err(format!(
             "controller.name: expected a str, the run's label, not {}",
@@ -638,4 +655,23 @@ pub fn user_label(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     auvtrack_sim::montecarlo::check_label(&label)
         .map_err(|e| PyValueError::new_err(format!("controller.name: {e}")))?;
     Ok(label)
+}
+
+/// `name` as a label: every character but ASCII letters, digits, `_` and
+/// `-` becomes `_`, runs of `_` are one, none at either end, at most 64
+/// bytes (`<lambda>` → `lambda`, `Pid Depth` → `Pid_Depth`).
+fn file_stem(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        let c = if c.is_ascii_alphanumeric() || c == '-' {
+            c
+        } else {
+            '_'
+        };
+        if !(c == '_' && out.ends_with('_')) {
+            out.push(c);
+        }
+    }
+    let trimmed = out.trim_matches('_');
+    trimmed[..trimmed.len().min(64)].to_string()
 }

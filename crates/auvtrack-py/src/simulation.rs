@@ -17,8 +17,7 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 
-use crate::controller::PYTHON;
-use crate::controller::{MeasuredVector, PyController, PyReference};
+use crate::controller::{MeasuredVector, PYTHON, PyController, PyReference, user_label};
 use crate::guard::{ErrorSlot, take_error};
 use crate::plant::PlantObject;
 use crate::run::{RunResult, kind_from_name, run_error};
@@ -412,15 +411,16 @@ impl PySimulation {
             .sim
             .finish(&mut [&mut run.metrics, &mut run.columns])
             .map_err(|e| PyIOError::new_err(e.to_string()))?;
-        let name = match self.choice {
-            Choice::Builtin(kind) => kind.name(),
-            Choice::External | Choice::Object(_) => PYTHON,
+        let name = match &self.choice {
+            Choice::Builtin(kind) => kind.name().to_string(),
+            Choice::External => PYTHON.to_string(),
+            Choice::Object(obj) => user_label(obj.bind(py))?,
         };
         let result = Py::new(
             py,
             RunResult::new(
                 &run.scenario,
-                name,
+                &name,
                 &outcome,
                 &run.metrics,
                 std::mem::take(&mut run.columns.columns),
