@@ -267,10 +267,11 @@ class ControllerLike(Protocol):
     after each period with the (tau_u, tau_q, tau_r) [N, N m, N m] that
     `actuators.observer_input` selects; `telemetry() -> dict[str, float]`,
     called once before the run (its keys name extra CSV columns) and after
-    every `step`. Optional attribute `output`: "tau" (the default) or, for
-    REMUS 100, "inputs": then `step` returns the vehicle's own inputs
-    (delta_r [rad], delta_s [rad], n [rpm]), applied through its lags and
-    limits with the control allocation bypassed.
+    every `step`. Optional attribute `output`: "tau" (the default) or
+    "inputs": then `step` returns the vehicle's own inputs, for REMUS 100
+    (delta_r [rad], delta_s [rad], n [rpm]) through its lags and limits with
+    the control allocation bypassed, for a vehicle model of your own those
+    of its `input_names`.
     """
 
     def step(
@@ -312,11 +313,14 @@ class PlantLike(Protocol):
 
     `state_names` must hold the ten states `x y z theta psi u v w q r`
     (the controllers, the sensors and the metrics read them) and may add
-    others (at most 64 states). Optional attributes: `input_names`, which
-    must be ("tau_u", "tau_q", "tau_r") (the model is driven by the body
-    forces after the scenario's actuator models; its own actuator inputs are
-    not supported yet), and `initial_state` (one value per state; without it
-    the scenario's `[initial]` ten states and zero elsewhere). The model
+    others (at most 64 states; no name of a column the loop records).
+    Optional attributes: `input_names`, ("tau_u", "tau_q", "tau_r") by
+    default (the body forces after the scenario's actuator models), or three
+    names of the model's own inputs (recorded as columns of those names:
+    given every period by a controller with `output = "inputs"` or by
+    `Simulation.step(inputs=...)`; a built-in controller is refused), and
+    `initial_state` (one value per state; without it the scenario's
+    `[initial]` ten states and zero elsewhere). The model
     runs on a 5-DOF scenario (`vehicle.kind = "wl2"`, whose `model.nominal`
     the built-in controllers are designed from); the scenario's
     `[disturbance]` and `[current]` act on the built-in plant only, so the
@@ -329,7 +333,7 @@ class PlantLike(Protocol):
         self, t: float, state: npt.NDArray[np.float64], inputs: Tuple[float, float, float]
     ) -> Sequence[float]:
         """d state / dt at time `t` [s] under the held `inputs` (tau_u [N],
-        tau_q [N m], tau_r [N m]).
+        tau_q [N m], tau_r [N m], or the model's own three).
 
         Called at every RK4 stage (t, t + h/2 twice, t + h of each of the
         `simulation.substeps` steps per control period), so it must depend

@@ -151,7 +151,10 @@ class Named(FiveDof):
         ({"state_names": FIELDS + ["u"]}, ValueError, "`u` is named twice"),
         ({"state_names": "xyz"}, TypeError, "state_names"),
         ({"state_names": 3}, TypeError, "state_names"),
-        ({"input_names": ("delta_r", "delta_s", "n")}, ValueError, "tau_u"),
+        ({"input_names": ("a", "b")}, ValueError, "input_names: a model's own inputs are three"),
+        ({"input_names": ("a", "a", "b")}, ValueError, "`a` is given twice"),
+        ({"input_names": ("kb", "b", "c")}, ValueError, "`kb` is a column the loop records"),
+        ({"state_names": FIELDS + ["tau_u"]}, ValueError, "`tau_u` is a column the loop records"),
         ({"initial_state": [0.0] * 9}, ValueError, "9 values for 10 states"),
         ({"initial_state": [math.nan] + [0.0] * 9}, ValueError, "`x`"),
     ],
@@ -222,3 +225,66 @@ def test_a_python_plant_steps_in_a_simulation_as_it_runs():
     with pytest.raises(ZeroDivisionError, match="the model failed"):
         while not broken.done:
             broken.step()
+
+
+class Thrusters(FiveDof):
+    """The 5-DOF model driven by inputs of its own: a surge thruster's force
+    and two moments, named as the model names them (τ in disguise)."""
+
+    input_names = ("thrust", "pitch_moment", "yaw_moment")
+
+
+class ActuatorLevel:
+    """An actuator-level controller: the built-in ADRC's τ as the model's
+    own inputs. The loop cannot tell the observers what forces the model's
+    inputs made (it gives zero), so this one feeds them its own command."""
+
+    output = "inputs"
+
+    def __init__(self, scenario):
+        self.adrc = at.BuiltinController("adrc", scenario)
+
+    def step(self, t, measured, reference):
+        self.command = self.adrc.step(t, measured, reference)
+        return self.command
+
+    def observe(self, applied):
+        assert applied == (0.0, 0.0, 0.0)
+        self.adrc.observe(self.command)
+
+
+def test_a_model_with_inputs_of_its_own_takes_them_from_the_controller_or_the_caller():
+    sc = short(duration=20.0, **{"simulation.decimation": 1})
+    # Open loop: the same held commands through tau and through own inputs.
+    commands = [(80.0 + 10.0 * math.sin(0.3 * k), 2.0, -1.0) for k in range(2001)]
+    by_tau = at.Simulation(sc, plant=FiveDof(sc))
+    own = at.Simulation(sc, plant=Thrusters(sc))
+    for c in commands:
+        if by_tau.done:
+            break
+        by_tau.step(command=c)
+        own.step(inputs=c)
+    a, b = by_tau.result(), own.result()
+    for name in FIELDS:
+        assert np.array_equal(a[name], b[name]), name
+    assert np.array_equal(b["thrust"], a["tau_u"]) and not np.any(b["tau_u"])
+    with pytest.raises(ValueError, match="give inputs="):
+        at.Simulation(sc, plant=Thrusters(sc)).step(command=(1.0, 0.0, 0.0))
+    # A controller at the actuator level drives it in run and Simulation.
+    r = at.run(sc, ActuatorLevel(sc), plant=Thrusters(sc))
+    assert r.end == "finished" and "thrust" in r.columns
+    assert worst(r, at.run(sc, "adrc", plant=FiveDof(sc))) < 1e-9
+    sim = at.Simulation(sc, ActuatorLevel(sc), plant=Thrusters(sc))
+    while not sim.done:
+        sim.step()
+    assert np.array_equal(sim.result()["x"], r["x"])
+    # A built-in controller (tau) or a tau controller is refused, by name.
+    with pytest.raises(ValueError, match="controller `adrc` commands tau"):
+        at.run(sc, "adrc", plant=Thrusters(sc))
+    with pytest.raises(ValueError, match="controller `smc` commands tau"):
+        at.Simulation(sc, "smc", plant=Thrusters(sc))
+    with pytest.raises(ValueError, match='declares output = "inputs"'):
+        at.run(sc, lambda t, m, ref: (0.0, 0.0, 0.0), plant=Thrusters(sc))
+    # And a controller of inputs on a tau vehicle.
+    with pytest.raises(ValueError, match="takes tau only"):
+        at.run(sc, ActuatorLevel(sc), plant=FiveDof(sc))

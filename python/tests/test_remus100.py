@@ -134,7 +134,7 @@ def test_actuator_level_output_is_refused_where_it_cannot_apply():
         def __init__(self):
             super().__init__([{"t": 0.0, "delta_r": 0.0, "delta_s": 0.0, "n": 0.0}])
 
-    with pytest.raises(ValueError, match="only REMUS 100"):
+    with pytest.raises(ValueError, match="takes tau only"):
         at.run("paper", Inputs())
     bad = Inputs()
     bad.output = "fins"

@@ -302,7 +302,7 @@ impl PyController {
         let ret = h.step.bind(py).call1((t, array, h.reference.bind(py)))?;
         let values = three_numbers(&ret).map_err(|e| {
             let what = if self.commands_inputs {
-                "(delta_r, delta_s, n) as 3 floats [rad, rad, rpm] (its output is \"inputs\")"
+                "the vehicle's 3 inputs as floats (its output is \"inputs\")"
             } else {
                 "(tau_u, tau_q, tau_r) as 3 floats [N, N m, N m]"
             };
@@ -458,9 +458,9 @@ impl Controller for PyController {
 }
 
 /// Whether the controller object `obj` declares `output = "inputs"` (its
-/// `step` returns the vehicle's own inputs, REMUS 100 only) rather than
-/// `"tau"` (the default: the body forces).
-fn commands_inputs(obj: &Bound<'_, PyAny>, vehicle: VehicleKind) -> PyResult<bool> {
+/// `step` returns the vehicle's own inputs) rather than `"tau"` (the
+/// default: the body forces); other values are refused.
+fn declares_inputs(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
     let output: String = match obj.getattr("output") {
         Ok(v) => v.extract().map_err(|_| {
             PyTypeError::new_err("controller.output: expected \"tau\" or \"inputs\"")
@@ -470,15 +470,46 @@ fn commands_inputs(obj: &Bound<'_, PyAny>, vehicle: VehicleKind) -> PyResult<boo
         }
         Err(e) => return Err(e),
     };
-    match (output.as_str(), vehicle) {
-        ("tau", _) => Ok(false),
-        ("inputs", VehicleKind::Remus100) => Ok(true),
-        ("inputs", VehicleKind::Wl2) => Err(PyValueError::new_err(
-            "controller.output = \"inputs\": only REMUS 100 has actuator-level inputs (delta_r, delta_s, n); the 5-DOF vehicle takes tau",
-        )),
-        (other, _) => Err(PyValueError::new_err(format!(
-            "controller.output = {other:?}: expected \"tau\" (step returns tau_u, tau_q, tau_r) or \"inputs\" (REMUS 100: delta_r, delta_s, n)"
+    match output.as_str() {
+        "tau" => Ok(false),
+        "inputs" => Ok(true),
+        other => Err(PyValueError::new_err(format!(
+            "controller.output = {other:?}: expected \"tau\" (step returns tau_u, tau_q, tau_r) or \"inputs\" (the vehicle's own: REMUS 100's delta_r, delta_s, n, or a vehicle model's input_names)"
         ))),
+    }
+}
+
+/// What a run's vehicle takes from a controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VehicleInputs {
+    /// τ only (the 5-DOF vehicle, a model of one's own driven by τ).
+    Tau,
+    /// τ (allocated) or its own inputs (REMUS 100).
+    Either,
+    /// Its own inputs only (a model of one's own with `input_names`).
+    Own,
+}
+
+impl VehicleInputs {
+    /// What the scenario's own vehicle takes.
+    pub fn of(scenario: &auvtrack_sim::Scenario) -> Self {
+        match scenario.vehicle.kind {
+            VehicleKind::Wl2 => Self::Tau,
+            VehicleKind::Remus100 => Self::Either,
+        }
+    }
+
+    /// `declared` (a controller's `output = "inputs"`) checked against the vehicle.
+    fn check(self, declared: bool) -> PyResult<()> {
+        match (self, declared) {
+            (Self::Tau, true) => Err(PyValueError::new_err(
+                "controller.output = \"inputs\": this vehicle takes tau only (REMUS 100 and a vehicle model with input_names of its own have inputs of their own)",
+            )),
+            (Self::Own, false) => Err(PyValueError::new_err(
+                "the vehicle model takes inputs of its own (its input_names): its controller declares output = \"inputs\" and returns them from step",
+            )),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -548,8 +579,25 @@ impl PyController {
         scenario: &auvtrack_sim::Scenario,
         obj: &Bound<'_, PyAny>,
     ) -> PyResult<(Self, ErrorSlot)> {
+        Self::for_vehicle(py, scenario, obj, VehicleInputs::of(scenario))
+    }
+
+    /// [`Self::new`] for a vehicle that takes `inputs` (a model of one's own).
+    pub fn for_vehicle(
+        py: Python<'_>,
+        scenario: &auvtrack_sim::Scenario,
+        obj: &Bound<'_, PyAny>,
+        inputs: VehicleInputs,
+    ) -> PyResult<(Self, ErrorSlot)> {
         let error = ErrorSlot::default();
-        let controller = Self::sharing(py, scenario, obj, Arc::default(), Arc::clone(&error))?;
+        let controller = Self::build(
+            py,
+            scenario,
+            obj,
+            Arc::default(),
+            Arc::clone(&error),
+            inputs,
+        )?;
         Ok((controller, error))
     }
 
@@ -562,6 +610,24 @@ impl PyController {
         obj: &Bound<'_, PyAny>,
         interrupt: Arc<AtomicBool>,
         error: ErrorSlot,
+    ) -> PyResult<Self> {
+        Self::build(
+            py,
+            scenario,
+            obj,
+            interrupt,
+            error,
+            VehicleInputs::of(scenario),
+        )
+    }
+
+    fn build(
+        py: Python<'_>,
+        scenario: &auvtrack_sim::Scenario,
+        obj: &Bound<'_, PyAny>,
+        interrupt: Arc<AtomicBool>,
+        error: ErrorSlot,
+        inputs: VehicleInputs,
     ) -> PyResult<Self> {
         if scenario.is_open_loop() {
             return Err(PyValueError::new_err(format!(
@@ -580,7 +646,8 @@ impl PyController {
             }
         };
         let vehicle = scenario.vehicle.kind;
-        let commands_inputs = commands_inputs(obj, vehicle)?;
+        let commands_inputs = declares_inputs(obj)?;
+        inputs.check(commands_inputs)?;
         let vehicle_columns: Vec<&str> = match vehicle {
             VehicleKind::Wl2 => Vec::new(),
             VehicleKind::Remus100 => Remus100State::FIELDS

@@ -6,22 +6,23 @@
 //!
 //! The object: `state_names` (a sequence of names holding at least the ten
 //! states `x y z theta psi u v w q r`), optionally `input_names` (the body
-//! forces `("tau_u", "tau_q", "tau_r")`, the only inputs a model of one's
-//! own takes so far) and `initial_state` (one value per state; without it
-//! the scenario's `[initial]` ten states and zero elsewhere), and
+//! forces `("tau_u", "tau_q", "tau_r")`, the default, or three names of
+//! its own inputs, which an actuator-level controller or the caller gives
+//! every period) and `initial_state` (one value per state; without it the
+//! scenario's `[initial]` ten states and zero elsewhere), and
 //! `derivatives(t, state, inputs) -> dstate` (t \[s\], the state as a
-//! float64 array updated in place at every call, the inputs as a tuple
-//! (τu \[N\], τq, τr \[N m\]); one finite number per state back).
+//! float64 array updated in place at every call, the inputs as a tuple of
+//! three; one finite number per state back).
 
 use std::sync::Arc;
 
-use auvtrack_core::Command;
 use auvtrack_sim::Scenario;
 use auvtrack_sim::user_plant::{UserPlant, UserState, VehicleDynamics};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
+use crate::controller::VehicleInputs;
 use crate::guard::ErrorSlot;
 
 /// The inputs a model of one's own takes.
@@ -45,7 +46,7 @@ impl PyDynamics {
         py: Python<'_>,
         t: f64,
         state: &[f64],
-        tau: &Command,
+        inputs: &[f64; 3],
         out: &mut [f64],
     ) -> PyResult<()> {
         self.calls += 1;
@@ -58,7 +59,7 @@ impl PyDynamics {
             // of it is alive and no Python code runs during this write.
             unsafe { array.as_slice_mut() }?.copy_from_slice(state);
         }
-        let inputs = (tau.tau_u, tau.tau_q, tau.tau_r);
+        let inputs = (inputs[0], inputs[1], inputs[2]);
         let back = self
             .obj
             .bind(py)
@@ -87,11 +88,11 @@ impl VehicleDynamics for PyDynamics {
         &mut self,
         t: f64,
         state: &[f64],
-        tau: &Command,
+        inputs: &[f64; 3],
         out: &mut [f64],
     ) -> Result<(), String> {
         Python::attach(|py| {
-            self.call(py, t, state, tau, out).map_err(|err| {
+            self.call(py, t, state, inputs, out).map_err(|err| {
                 let text = err.to_string();
                 let note = format!("in the plant's derivatives() at t = {t} s");
                 // (Ctrl-C too: the run ends and the KeyboardInterrupt is raised.)
@@ -105,6 +106,17 @@ impl VehicleDynamics for PyDynamics {
                 text
             })
         })
+    }
+}
+
+impl PlantObject {
+    /// What the model takes from a controller.
+    pub fn inputs(&self) -> VehicleInputs {
+        if self.plant.takes_own_inputs() {
+            VehicleInputs::Own
+        } else {
+            VehicleInputs::Tau
+        }
     }
 }
 
@@ -131,16 +143,15 @@ impl PlantObject {
             .getattr("state_names")
             .and_then(|n| n.extract())
             .map_err(|_| PyTypeError::new_err("plant.state_names: expected a sequence of str"))?;
-        if let Ok(inputs) = obj.getattr("input_names") {
-            let inputs: Vec<String> = inputs.extract().map_err(|_| {
-                PyTypeError::new_err("plant.input_names: expected a sequence of str")
-            })?;
-            if inputs != TAU_NAMES {
-                return Err(PyValueError::new_err(format!(
-                    "plant.input_names = {inputs:?}: a model of your own takes the body forces {TAU_NAMES:?} (its own actuator inputs are not supported yet)"
-                )));
+        let own_inputs = match obj.getattr("input_names") {
+            Ok(inputs) => {
+                let inputs: Vec<String> = inputs.extract().map_err(|_| {
+                    PyTypeError::new_err("plant.input_names: expected a sequence of str")
+                })?;
+                (inputs != TAU_NAMES).then_some(inputs)
             }
-        }
+            Err(_) => None,
+        };
         let error = ErrorSlot::default();
         let n = names.len();
         let dynamics = PyDynamics {
@@ -149,8 +160,17 @@ impl PlantObject {
             error: Arc::clone(&error),
             calls: 0,
         };
-        let plant = UserPlant::new(Box::new(dynamics), names)
-            .map_err(|e| PyValueError::new_err(format!("plant: {e}")))?;
+        let refused = |e: auvtrack_sim::user_plant::UserPlantError| {
+            PyValueError::new_err(format!("plant: {e}"))
+        };
+        let mut plant = UserPlant::new(Box::new(dynamics), names).map_err(refused)?;
+        if let Some(inputs) = own_inputs {
+            plant = plant.with_inputs(inputs).map_err(|e| {
+                PyValueError::new_err(format!(
+                    "plant.input_names: {e} (or {TAU_NAMES:?}, the body forces)"
+                ))
+            })?;
+        }
         let initial = match obj.getattr("initial_state") {
             Ok(values) if !values.is_none() => {
                 let values: Vec<f64> = values.extract().map_err(|_| {

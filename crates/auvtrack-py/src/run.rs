@@ -20,7 +20,7 @@ use pyo3::exceptions::{PyIOError, PyKeyError, PyRuntimeError, PyTypeError, PyVal
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::controller::{PyController, user_label};
+use crate::controller::{PyController, VehicleInputs, user_label};
 use crate::guard::{background, take_error};
 use crate::plant::PlantObject;
 use crate::scenario::{PyScenario, scenario_error};
@@ -280,6 +280,9 @@ pub fn run<'py>(
             let mut results = Vec::with_capacity(kinds.len());
             for &kind in &kinds {
                 let p = PlantObject::new(py, plant, &sc.inner)?;
+                if p.plant.takes_own_inputs() {
+                    return Err(own_inputs_refused(kind));
+                }
                 let error = std::sync::Arc::clone(&p.error);
                 let never = std::sync::atomic::AtomicBool::new(false);
                 let result = py.detach(|| {
@@ -580,7 +583,10 @@ pub fn run_object<'py>(
 ) -> PyResult<Bound<'py, RunResult>> {
     let sc = &scenario.inner;
     let label = user_label(obj)?;
-    let (controller, error) = PyController::new(py, sc, obj)?;
+    let inputs = plant
+        .as_ref()
+        .map_or_else(|| VehicleInputs::of(sc), PlantObject::inputs);
+    let (controller, error) = PyController::for_vehicle(py, sc, obj, inputs)?;
     let interrupt = controller.interrupt();
     let mut metrics = MetricsRecorder::for_scenario(sc);
     let mut columns = ColumnRecorder::for_scenario(sc);
@@ -615,4 +621,12 @@ pub fn run_object<'py>(
         py,
         RunResult::new(scenario, &label, &outcome, &metrics, columns.columns),
     )
+}
+
+/// The error for a built-in controller on a vehicle model with inputs of its own.
+pub fn own_inputs_refused(kind: ControllerKind) -> PyErr {
+    PyValueError::new_err(format!(
+        "controller `{}` commands tau, but the vehicle model takes inputs of its own (its input_names): run it with a controller that declares output = \"inputs\", or step it with Simulation.step(inputs=...)",
+        kind.name()
+    ))
 }

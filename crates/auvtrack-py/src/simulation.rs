@@ -20,7 +20,7 @@ use pyo3::types::{PyString, PyTuple};
 use crate::controller::{MeasuredVector, PYTHON, PyController, PyReference, user_label};
 use crate::guard::{ErrorSlot, take_error};
 use crate::plant::PlantObject;
-use crate::run::{RunResult, kind_from_name, run_error};
+use crate::run::{RunResult, kind_from_name, own_inputs_refused, run_error};
 use crate::scenario::{PyScenario, draw_error};
 
 /// Which controller a `Simulation` runs, kept to build it again on `reset`.
@@ -43,6 +43,9 @@ struct Stepped {
     measured: MeasuredVector,
     /// Where a Python controller's and a Python plant's first exceptions go.
     errors: Vec<ErrorSlot>,
+    /// Every step needs `inputs=` (a vehicle model with inputs of its own
+    /// and no controller).
+    needs_inputs: bool,
     /// The result, once finished.
     result: Option<Py<RunResult>>,
 }
@@ -57,6 +60,7 @@ impl Stepped {
         let sc = &scenario.inner;
         crate::run::check_memory(sc)?;
         let mut errors = Vec::new();
+        let mut needs_inputs = false;
         let (sim, error) = match (choice, plant) {
             (Choice::External, None) => (scenario_simulation(sc, None).map_err(run_error)?, None),
             (Choice::Builtin(kind), None) => (
@@ -73,13 +77,18 @@ impl Stepped {
             (choice, Some(plant)) => {
                 let p = PlantObject::new(py, plant.bind(py), sc)?;
                 errors.push(Arc::clone(&p.error));
+                needs_inputs = p.plant.takes_own_inputs() && matches!(choice, Choice::External);
                 let (controller, error) = match choice {
                     Choice::External => (LoopController::External, None),
+                    Choice::Builtin(kind) if p.plant.takes_own_inputs() => {
+                        return Err(own_inputs_refused(*kind));
+                    }
                     Choice::Builtin(kind) => {
                         (builtin_controller(sc, *kind).map_err(run_error)?, None)
                     }
                     Choice::Object(obj) => {
-                        let (c, error) = PyController::new(py, sc, obj.bind(py))?;
+                        let (c, error) =
+                            PyController::for_vehicle(py, sc, obj.bind(py), p.inputs())?;
                         (LoopController::Custom(Box::new(c)), Some(error))
                     }
                 };
@@ -96,6 +105,7 @@ impl Stepped {
             columns: ColumnRecorder::for_scenario(sc),
             sim,
             errors,
+            needs_inputs,
             result: None,
             scenario,
         };
@@ -294,6 +304,11 @@ impl PySimulation {
             StepInput::Controller
         };
         let run = &mut self.run;
+        if run.needs_inputs && !matches!(input, StepInput::Inputs(PlantInputs::Replace(_))) {
+            return Err(PyValueError::new_err(
+                "step(): the vehicle model takes inputs of its own (its input_names) and the simulation has no controller: give inputs=(...) every period",
+            ));
+        }
         let stepped = run
             .sim
             .step(input, &mut [&mut run.metrics, &mut run.columns]);

@@ -1,9 +1,11 @@
 //! A vehicle model of the user's own in the simulation loop: any state
 //! vector whose names include the ten states the 5-DOF laws and the
 //! metrics read (`x y z theta psi u v w q r`), driven by the body forces
-//! τ = (τu, τq, τr) and integrated with the loop's classical RK4
-//! (docs/model.md §15: the input held over the period, `substeps` steps
-//! per period, the stage times t, t + h/2, t + h/2, t + h).
+//! τ = (τu, τq, τr) or by three inputs of its own ([`UserPlant::with_inputs`]:
+//! an actuator-level controller's, [`auvtrack_core::Controller::plant_inputs`],
+//! or the caller's, `StepInput::Inputs`), integrated with the loop's
+//! classical RK4 (docs/model.md §15: the input held over the period,
+//! `substeps` steps per period, the stage times t, t + h/2, t + h/2, t + h).
 //!
 //! The model itself is a [`VehicleDynamics`]: the right-hand side
 //! ẋ = f(t, x, τ). Everything else of the scenario applies as to the
@@ -14,21 +16,24 @@
 //! built-in plants only).
 
 use auvtrack_core::integrate::rk4_step;
-use auvtrack_core::{Command, PlantModel, PlantStep, State};
+use auvtrack_core::{Actuation, Command, PlantInputs, PlantModel, PlantStep, State};
+
+use crate::record::sample_columns;
 
 /// Most states a user's model may have.
 pub const MAX_STATES: usize = 64;
 
 /// The right-hand side of a user's vehicle model.
 pub trait VehicleDynamics: Send {
-    /// ẋ = f(t, x, τ): write the derivative of `state` at time `t` \[s\]
-    /// under the body forces `tau` into `out` (as long as `state`). An
-    /// error ends the run as non-finite; its text is the model's to keep.
+    /// ẋ = f(t, x, u): write the derivative of `state` at time `t` \[s\]
+    /// under the held `inputs` (τu \[N\], τq, τr \[N·m\], or the model's own
+    /// three) into `out` (as long as `state`). An error ends the run as
+    /// non-finite; its text is the model's to keep.
     fn derivatives(
         &mut self,
         t: f64,
         state: &[f64],
-        tau: &Command,
+        inputs: &[f64; 3],
         out: &mut [f64],
     ) -> Result<(), String>;
 }
@@ -64,6 +69,12 @@ pub enum UserPlantError {
     /// The initial state has the wrong length or a non-finite value.
     #[error("the initial state {0}")]
     Initial(String),
+    /// A state or input name is a column the loop records itself.
+    #[error("`{0}` is a column the loop records itself (choose another name)")]
+    LoopColumn(String),
+    /// Not three input names, or a name given twice or also a state's.
+    #[error("a model's own inputs are three distinct names, none a state's: {0}")]
+    Inputs(String),
 }
 
 /// A [`PlantModel`] over a user's [`VehicleDynamics`].
@@ -77,6 +88,11 @@ pub struct UserPlant {
     nu: [usize; 5],
     h: f64,
     substeps: u32,
+    /// The names of the model's own inputs, when it takes them instead of τ.
+    inputs: Option<[String; 3]>,
+    /// Own inputs held for the next period, and those of the last one.
+    held: Option<[f64; 3]>,
+    last: [f64; 3],
     /// The first error of the model, with the time it was asked at.
     error: Option<(f64, String)>,
 }
@@ -103,6 +119,9 @@ impl UserPlant {
                 .position(|n| n == field)
                 .ok_or(UserPlantError::Missing(field))?;
         }
+        if let Some(name) = names.iter().find(|n| is_loop_column(n)) {
+            return Err(UserPlantError::LoopColumn(name.clone()));
+        }
         let nu = [ten[5], ten[6], ten[7], ten[8], ten[9]];
         Ok(Self {
             dynamics,
@@ -111,8 +130,42 @@ impl UserPlant {
             nu,
             h: 0.0,
             substeps: 1,
+            inputs: None,
+            held: None,
+            last: [0.0; 3],
             error: None,
         })
+    }
+
+    /// The same model driven by three inputs of its own, named `names` (its
+    /// recorded input columns), instead of τ: every period needs them, from
+    /// an actuator-level controller or the caller ([`PlantModel::hold_inputs`]);
+    /// the body forces it produces are not known to the loop (its τ columns
+    /// and the observers' input are zero).
+    pub fn with_inputs(self, names: Vec<String>) -> Result<Self, UserPlantError> {
+        let three: [String; 3] = names
+            .clone()
+            .try_into()
+            .map_err(|_| UserPlantError::Inputs(format!("{} names given", names.len())))?;
+        for (i, name) in three.iter().enumerate() {
+            if three[..i].contains(name) || self.names.contains(name) {
+                return Err(UserPlantError::Inputs(format!(
+                    "`{name}` is given twice or is a state's name"
+                )));
+            }
+            if is_loop_column(name) {
+                return Err(UserPlantError::LoopColumn(name.clone()));
+            }
+        }
+        Ok(Self {
+            inputs: Some(three),
+            ..self
+        })
+    }
+
+    /// Whether the model takes inputs of its own instead of τ.
+    pub fn takes_own_inputs(&self) -> bool {
+        self.inputs.is_some()
     }
 
     /// The state vector `values` (one per state name, finite).
@@ -156,13 +209,18 @@ impl UserPlant {
         self.error.as_ref()
     }
 
-    /// f(t, x, τ) on the full-size vector: NaN everywhere once the model
+    /// f(t, x, u) on the full-size vector: NaN everywhere once the model
     /// failed (the loop then ends the run as non-finite).
-    fn derivative(&mut self, t: f64, x: &[f64; MAX_STATES], tau: &Command) -> [f64; MAX_STATES] {
+    fn derivative(
+        &mut self,
+        t: f64,
+        x: &[f64; MAX_STATES],
+        inputs: &[f64; 3],
+    ) -> [f64; MAX_STATES] {
         let n = self.names.len();
         let mut out = [0.0; MAX_STATES];
         if self.error.is_none() {
-            if let Err(e) = self.dynamics.derivatives(t, &x[..n], tau, &mut out[..n]) {
+            if let Err(e) = self.dynamics.derivatives(t, &x[..n], inputs, &mut out[..n]) {
                 self.error = Some((t, e));
             }
         }
@@ -197,12 +255,28 @@ impl PlantModel for UserPlant {
     fn step(&mut self, k: u64, state: &UserState, command: &Command) -> PlantStep<UserState> {
         let dt = self.h / f64::from(self.substeps);
         let t0 = k as f64 * self.h;
-        let start = self.derivative(t0, &state.values, command);
+        let inputs = match (&self.inputs, self.held.take()) {
+            (None, _) => command.to_array(),
+            (Some(_), Some(held)) => held,
+            (Some(names), None) => {
+                if self.error.is_none() {
+                    self.error = Some((
+                        t0,
+                        format!(
+                            "no inputs ({}) were given for the period: a model with inputs of its own needs them every period, from an actuator-level controller or the caller",
+                            names.join(", ")
+                        ),
+                    ));
+                }
+                [f64::NAN; 3]
+            }
+        };
+        let start = self.derivative(t0, &state.values, &inputs);
         let accelerations = self.nu.map(|i| start[i]);
         let mut x = state.values;
         for j in 0..self.substeps {
             let t = t0 + f64::from(j) * dt;
-            x = rk4_step(|t, x| self.derivative(t, x, command), t, &x, dt);
+            x = rk4_step(|t, x| self.derivative(t, x, &inputs), t, &x, dt);
         }
         PlantStep {
             next: UserState {
@@ -212,6 +286,54 @@ impl PlantModel for UserPlant {
             accelerations,
         }
     }
+
+    /// A model with inputs of its own has its own input stage: the loop's
+    /// τ does not reach it, and the forces it produces are not known.
+    fn actuate(
+        &mut self,
+        _k: u64,
+        _state: &UserState,
+        _measured: &State,
+        _command: &Command,
+    ) -> Option<Actuation> {
+        self.inputs.as_ref()?;
+        // Recorded as this period's inputs (the loop writes them before
+        // the step that uses them).
+        self.last = self.held.unwrap_or([f64::NAN; 3]);
+        Some(Actuation {
+            limited: Command::default(),
+            lagged: Command::default(),
+            applied: Command::default(),
+        })
+    }
+
+    fn input_names(&self) -> Vec<String> {
+        self.inputs.as_ref().map_or_else(Vec::new, |n| n.to_vec())
+    }
+
+    fn write_input(&self, out: &mut [f64]) {
+        if self.inputs.is_some() {
+            out.copy_from_slice(&self.last);
+        }
+    }
+
+    /// Takes the caller's or an actuator-level controller's inputs for the
+    /// next period when the model has its own (not an offset: there is no
+    /// allocation to add it to).
+    fn hold_inputs(&mut self, inputs: PlantInputs) -> bool {
+        match (&self.inputs, inputs) {
+            (Some(_), PlantInputs::Replace(values)) => {
+                self.held = Some(values);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// Whether `name` is a column the loop records itself.
+fn is_loop_column(name: &str) -> bool {
+    !State::FIELDS.contains(&name) && sample_columns(true).iter().any(|c| c.name == name)
 }
 
 #[cfg(test)]
@@ -226,12 +348,12 @@ mod tests {
             &mut self,
             _t: f64,
             state: &[f64],
-            tau: &Command,
+            inputs: &[f64; 3],
             out: &mut [f64],
         ) -> Result<(), String> {
             out.fill(0.0);
             out[0] = state[5];
-            out[5] = tau.tau_u / self.0;
+            out[5] = inputs[0] / self.0;
             Ok(())
         }
     }
@@ -305,6 +427,65 @@ mod tests {
     }
 
     #[test]
+    fn a_model_with_its_own_inputs_integrates_the_held_ones_and_needs_them_every_period() {
+        let own = || vec!["thrust".to_string(), "fin".into(), "rudder".into()];
+        let mut plant = UserPlant::new(Box::new(Mass(2.0)), names(&[]))
+            .unwrap()
+            .with_inputs(own())
+            .unwrap();
+        assert_eq!(plant.input_names(), own());
+        plant.start(0.1, 1);
+        let state = plant.state(&[0.0; 10]).unwrap();
+        let ignored = Command {
+            tau_u: 1e6,
+            ..Command::default()
+        };
+        assert!(!plant.hold_inputs(PlantInputs::Offset([1.0; 3])));
+        assert!(plant.hold_inputs(PlantInputs::Replace([4.0, 0.0, 0.0])));
+        let forces = plant
+            .actuate(0, &state, &State::default(), &ignored)
+            .unwrap();
+        assert_eq!(forces.applied, Command::default());
+        let mut recorded = [0.0; 3];
+        plant.write_input(&mut recorded);
+        assert_eq!(recorded, [4.0, 0.0, 0.0]);
+        // τ does not reach the model: u̇ = 4 / 2 from the held thrust.
+        let step = plant.step(0, &state, &ignored);
+        assert_eq!(step.accelerations[0], 2.0);
+        // A period without inputs ends the run, saying why.
+        let next = plant.step(1, &step.next, &ignored);
+        assert!(next.next.values().iter().all(|v| v.is_nan()));
+        let (t, why) = plant.error().unwrap();
+        assert!(*t == 0.1 && why.contains("thrust, fin, rudder"), "{why}");
+    }
+
+    #[test]
+    fn input_and_state_names_may_not_clash_with_each_other_or_the_loops_columns() {
+        let plant = || UserPlant::new(Box::new(Mass(1.0)), names(&["battery"])).unwrap();
+        let three = |a: &str| vec![a.to_string(), "b".into(), "c".into()];
+        assert!(matches!(
+            plant().with_inputs(three("b")),
+            Err(UserPlantError::Inputs(_))
+        ));
+        assert!(matches!(
+            plant().with_inputs(three("battery")),
+            Err(UserPlantError::Inputs(_))
+        ));
+        assert!(matches!(
+            plant().with_inputs(vec!["a".into()]),
+            Err(UserPlantError::Inputs(_))
+        ));
+        assert_eq!(
+            plant().with_inputs(three("tau_u")).err(),
+            Some(UserPlantError::LoopColumn("tau_u".into()))
+        );
+        assert_eq!(
+            UserPlant::new(Box::new(Mass(1.0)), names(&["kb"])).err(),
+            Some(UserPlantError::LoopColumn("kb".into()))
+        );
+    }
+
+    #[test]
     fn a_failing_model_gives_non_finite_states_and_keeps_its_first_error() {
         struct Fails;
         impl VehicleDynamics for Fails {
@@ -312,7 +493,7 @@ mod tests {
                 &mut self,
                 t: f64,
                 _: &[f64],
-                _: &Command,
+                _: &[f64; 3],
                 _: &mut [f64],
             ) -> Result<(), String> {
                 Err(format!("no model at t = {t}"))

@@ -20,13 +20,19 @@ impl VehicleDynamics for FiveDof {
         &mut self,
         t: f64,
         state: &[f64],
-        tau: &Command,
+        inputs: &[f64; 3],
         out: &mut [f64],
     ) -> Result<(), String> {
         let s = State::from_array(state.try_into().map_err(|_| "ten states")?);
         let att = Attitude::of(s.theta, s.psi);
         let tau_d = self.0.external_disturbance(t);
-        out.copy_from_slice(&self.0.derivatives(t, &s, &att, tau, &tau_d));
+        let [tau_u, tau_q, tau_r] = *inputs;
+        let tau = Command {
+            tau_u,
+            tau_q,
+            tau_r,
+        };
+        out.copy_from_slice(&self.0.derivatives(t, &s, &att, &tau, &tau_d));
         Ok(())
     }
 }
