@@ -288,3 +288,22 @@ def test_a_model_with_inputs_of_its_own_takes_them_from_the_controller_or_the_ca
     # And a controller of inputs on a tau vehicle.
     with pytest.raises(ValueError, match="takes tau only"):
         at.run(sc, ActuatorLevel(sc), plant=FiveDof(sc))
+
+
+def test_a_saved_run_on_a_python_plant_says_so(tmp_path):
+    import json
+    import pickle
+
+    sc = short(duration=30.0)
+    r = at.run(sc, "adrc", plant=FiveDof(sc))
+    out = r.save(tmp_path / "mine", plots=False)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["runs"]["adrc"]["plant"] == "FiveDof"
+    readme = (out / "README.md").read_text()
+    assert "## Vehicle" in readme and "`FiveDof`, not the scenario's plant" in readme
+    again = pickle.loads(pickle.dumps(r)).save(tmp_path / "again", plots=False)
+    assert json.loads((again / "manifest.json").read_text())["runs"]["adrc"]["plant"] == "FiveDof"
+    # The scenario's own plant: no such entry.
+    plain = at.run(sc, "adrc").save(tmp_path / "plain", plots=False)
+    assert "plant" not in json.loads((plain / "manifest.json").read_text())["runs"]["adrc"]
+    assert "## Vehicle" not in (plain / "README.md").read_text()

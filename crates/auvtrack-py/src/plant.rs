@@ -122,6 +122,8 @@ impl PlantObject {
 
 /// A Python vehicle model made ready for a run of `scenario`.
 pub struct PlantObject {
+    /// The model's name (its class's), for the saved folder.
+    pub name: String,
     /// The plant.
     pub plant: UserPlant,
     /// Its state at t = 0.
@@ -182,7 +184,12 @@ impl PlantObject {
             }
             _ => plant.state_from(&scenario.initial.state()),
         };
+        let name = obj
+            .get_type()
+            .name()
+            .map_or_else(|_| "python".to_string(), |n| n.to_string());
         Ok(Self {
+            name,
             plant,
             initial,
             error,

@@ -91,9 +91,17 @@ pub struct RunResult {
     outcome: Outcome,
     metrics: Metrics,
     columns: Columns,
+    /// The vehicle model of the user's own it simulated (its name), if any.
+    plant: Option<String>,
 }
 
 impl RunResult {
+    /// The same result, of a run on the vehicle model `plant` of the
+    /// user's own (named in the saved folder's manifest and README).
+    pub fn on_plant(self, plant: Option<String>) -> Self {
+        Self { plant, ..self }
+    }
+
     /// The result of a run that went as `outcome`, with its metrics and
     /// recorded columns.
     pub fn new(
@@ -109,6 +117,7 @@ impl RunResult {
             outcome: outcome.clone(),
             metrics: metrics.metrics(),
             columns,
+            plant: None,
         }
     }
 
@@ -132,6 +141,7 @@ impl RunResult {
             outcome: self.outcome.clone(),
             metrics: self.metrics,
             columns: self.columns.clone(),
+            plant: self.plant.clone(),
         };
         let sc = &self.scenario;
         saved(study::save(&sc.inner, &sc.source, target, vec![run], options).map(|s| s.folder))
@@ -167,6 +177,7 @@ fn simulate(
     let mut metrics = MetricsRecorder::for_run(sc, kind);
     let mut columns = ColumnRecorder::for_scenario(sc);
     let recorders: &mut [&mut dyn Recorder] = &mut [&mut metrics, &mut columns];
+    let plant_name = plant.as_ref().map(|p| p.name.clone());
     let outcome = match plant {
         None => auvtrack_sim::run(sc, kind, recorders, interrupt)?.outcome,
         Some(p) => {
@@ -175,13 +186,10 @@ fn simulate(
                 .run(recorders, interrupt)?
         }
     };
-    Ok(RunResult::new(
-        scenario,
-        kind.name(),
-        &outcome,
-        &metrics,
-        columns.columns,
-    ))
+    Ok(
+        RunResult::new(scenario, kind.name(), &outcome, &metrics, columns.columns)
+            .on_plant(plant_name),
+    )
 }
 
 /// Columns a run may record beyond the CSV's documented ones (a vehicle's
@@ -504,6 +512,7 @@ impl RunResult {
                 .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
             o.stop_time,
             o.last_state.to_array().to_vec(),
+            self.plant.clone(),
         );
         Ok(state.into_pyobject(py)?.into_any())
     }
@@ -524,6 +533,7 @@ impl RunResult {
             csv,
             stop_time,
             last_state,
+            plant,
         ): (
             (String, String),
             String,
@@ -536,6 +546,7 @@ impl RunResult {
             String,
             f64,
             Vec<f64>,
+            Option<String>,
         ) = state.extract()?;
         let last_state: [f64; 10] = last_state
             .try_into()
@@ -570,6 +581,7 @@ impl RunResult {
                 names,
                 values: data,
             },
+            plant,
         })
     }
 }
@@ -591,6 +603,7 @@ pub fn run_object<'py>(
     let mut metrics = MetricsRecorder::for_scenario(sc);
     let mut columns = ColumnRecorder::for_scenario(sc);
     let plant_error = plant.as_ref().map(|p| Arc::clone(&p.error));
+    let plant_name = plant.as_ref().map(|p| p.name.clone());
     let mut sim = match plant {
         None => ScenarioSimulation::new(sc, controller),
         Some(p) => {
@@ -619,7 +632,7 @@ pub fn run_object<'py>(
     };
     Bound::new(
         py,
-        RunResult::new(scenario, &label, &outcome, &metrics, columns.columns),
+        RunResult::new(scenario, &label, &outcome, &metrics, columns.columns).on_plant(plant_name),
     )
 }
 

@@ -46,6 +46,8 @@ struct Stepped {
     /// Every step needs `inputs=` (a vehicle model with inputs of its own
     /// and no controller).
     needs_inputs: bool,
+    /// The name of the vehicle model of the caller's own, if any.
+    plant: Option<String>,
     /// The result, once finished.
     result: Option<Py<RunResult>>,
 }
@@ -61,6 +63,7 @@ impl Stepped {
         crate::run::check_memory(sc)?;
         let mut errors = Vec::new();
         let mut needs_inputs = false;
+        let mut plant_name = None;
         let (sim, error) = match (choice, plant) {
             (Choice::External, None) => (scenario_simulation(sc, None).map_err(run_error)?, None),
             (Choice::Builtin(kind), None) => (
@@ -78,6 +81,7 @@ impl Stepped {
                 let p = PlantObject::new(py, plant.bind(py), sc)?;
                 errors.push(Arc::clone(&p.error));
                 needs_inputs = p.plant.takes_own_inputs() && matches!(choice, Choice::External);
+                plant_name = Some(p.name.clone());
                 let (controller, error) = match choice {
                     Choice::External => (LoopController::External, None),
                     Choice::Builtin(kind) if p.plant.takes_own_inputs() => {
@@ -106,6 +110,7 @@ impl Stepped {
             sim,
             errors,
             needs_inputs,
+            plant: plant_name,
             result: None,
             scenario,
         };
@@ -439,7 +444,8 @@ impl PySimulation {
                 &outcome,
                 &run.metrics,
                 std::mem::take(&mut run.columns.columns),
-            ),
+            )
+            .on_plant(run.plant.clone()),
         )?;
         run.result = Some(result.clone_ref(py));
         Ok(result)

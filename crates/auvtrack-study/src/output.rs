@@ -100,6 +100,10 @@ pub struct RunEntry {
     pub wall_seconds: f64,
     /// Samples per wall-clock second.
     pub steps_per_second: f64,
+    /// The vehicle model of the user's own the run simulated instead of
+    /// the scenario's plant (its name); absent for the scenario's plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant: Option<String>,
 }
 
 impl RunEntry {
@@ -112,6 +116,7 @@ impl RunEntry {
             samples: outcome.samples,
             wall_seconds: outcome.wall_seconds,
             steps_per_second: outcome.samples as f64 / outcome.wall_seconds.max(1e-9),
+            plant: None,
         }
     }
 }
@@ -347,6 +352,10 @@ pub struct ControllerRun {
     pub metrics: Metrics,
     /// The recorded columns (the CSV's), kept for figures (empty unless asked for).
     pub columns: Columns,
+    /// The vehicle model of the user's own simulated instead of the
+    /// scenario's plant (its name, for the manifest and the README);
+    /// `None` for the scenario's plant.
+    pub plant: Option<String>,
 }
 
 impl ControllerRun {
@@ -475,7 +484,13 @@ impl<'a> RunOutputs<'a> {
             &(serde_json::to_string_pretty(&metrics).expect("json") + "\n"),
         )?;
         let lineup: Vec<Entrant> = runs.iter().map(|r| r.controller.clone()).collect();
-        self.write(README, &run_readme(self.scenario, &lineup))?;
+        let mut readme = run_readme(self.scenario, &lineup);
+        for r in runs {
+            if let Some(plant) = &r.plant {
+                readme.push_str(&plant_note(r.controller.name(), plant));
+            }
+        }
+        self.write(README, &readme)?;
         self.files.push("metrics.json".into());
         self.files.push(README.into());
         self.files
@@ -496,7 +511,13 @@ impl<'a> RunOutputs<'a> {
         manifest.status = Status::of(runs.iter().map(|r| r.outcome.end), false);
         manifest.runs = runs
             .iter()
-            .map(|r| (r.controller.name().to_string(), RunEntry::of(&r.outcome)))
+            .map(|r| {
+                let entry = RunEntry {
+                    plant: r.plant.clone(),
+                    ..RunEntry::of(&r.outcome)
+                };
+                (r.controller.name().to_string(), entry)
+            })
             .collect();
         manifest.warnings = runs
             .iter()
@@ -963,6 +984,7 @@ fn simulate_one(
         outcome: outcome.outcome,
         metrics: metrics.metrics(),
         columns: trace.columns,
+        plant: None,
     })
 }
 
@@ -1058,6 +1080,16 @@ pub fn run_readme(scenario: &Scenario, lineup: &[Entrant]) -> String {
     );
     out.push_str(&format!("## Manifest\n\n{DETAIL_TEXT}\n"));
     out
+}
+
+/// The README's word that the run of `controller` simulated the vehicle
+/// model `plant` of the user's own.
+fn plant_note(controller: &str, plant: &str) -> String {
+    format!(
+        "\n## Vehicle\n\nThe run of `{controller}` simulated a vehicle model of the user's own, \
+         `{plant}`, not the scenario's plant: `scenario.toml`'s `[model]` true plant, \
+         `[disturbance]` and `[current]` did not act on it (its manifest entry names it as `plant`).\n"
+    )
 }
 
 /// The `README.md` of a Monte Carlo results folder of `scenario`, whose

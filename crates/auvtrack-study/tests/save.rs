@@ -39,6 +39,7 @@ fn simulate(scenario: &Scenario, kind: ControllerKind) -> ControllerRun {
         outcome: outcome.outcome,
         metrics: metrics.metrics(),
         columns: columns.columns,
+        plant: None,
     }
 }
 
