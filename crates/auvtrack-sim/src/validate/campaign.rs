@@ -198,10 +198,10 @@ pub(crate) fn read_back(
     // integer key's whole numbers have no magnitude limit).
     let problems: Vec<Problem> = values
         .iter()
-        .filter_map(|(path, value)| super::unusable_number(path.segments(), *value))
-        .zip(values)
-        .filter(|(_, (path, _))| matches!(path.get(&edited), Ok(Some(toml::Value::Float(_)))))
-        .map(|(problem, _)| problem)
+        .filter_map(|(path, value)| {
+            let problem = super::unusable_number(path.segments(), *value)?;
+            matches!(path.get(&edited), Ok(Some(toml::Value::Float(_)))).then_some(problem)
+        })
         .collect();
     if !problems.is_empty() {
         return Err(problems);

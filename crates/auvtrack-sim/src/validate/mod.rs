@@ -824,6 +824,16 @@ mod tests {
         }
         // NaN, ∞, 2e6 and more are refused for every key: the cases differ.
         assert!(refused >= 3 * keys.len(), "{refused}");
+        // Several values at once: each refusal is judged by its own key
+        // (an integer key written first does not excuse a number beyond
+        // the magnitude limit after it, which no other rule catches).
+        let seed = KeyPath::parse("sensors.seed").unwrap();
+        let offset = KeyPath::parse("disturbance.u.offset").unwrap();
+        let both = [(&seed, 3.0), (&offset, 2e6)];
+        let written = campaign::read_back(&base, &tree, &both).unwrap_err();
+        let whole = campaign::read_back_any(tree.clone(), &both).unwrap_err();
+        assert_eq!(written, whole);
+        assert_eq!(written[0].key, "disturbance.u.offset", "{written:?}");
     }
 
     fn angle_problems(s: &Scenario) -> Vec<Problem> {
