@@ -202,38 +202,48 @@ fn every_crates_modules_import_one_way() {
     }
     // The scan finds the imports of the two large crates.
     for name in ["auvtrack-core", "auvtrack-sim"] {
-        let (_, src) = crates.iter().find(|(n, _)| n == name).unwrap();
-        assert!(edge_count(&graph(src)) > 10, "{name}");
+        assert!(edge_count(&graph_of(name)) > 10, "{name}");
     }
 }
 
-#[test]
-fn sim_modules_are_built_in_layers() {
-    let (_, src) = crates()
-        .into_iter()
-        .find(|(n, _)| n == "auvtrack-sim")
-        .unwrap();
-    let graph = graph(&src);
-    // The layers the scenario stack is built in: key paths → scenario →
-    // validation → runner → Monte Carlo; none reaches one above it.
-    let order = ["keypath", "scenario", "validate", "runner", "montecarlo"];
-    for (i, lower) in order.iter().enumerate() {
-        for upper in &order[i + 1..] {
-            assert!(
-                !graph[*lower].contains(*upper),
-                "{lower} imports {upper}, a layer above it"
-            );
+/// The import graph of the workspace crate `name`.
+fn graph_of(name: &str) -> Graph {
+    let (_, src) = crates().into_iter().find(|(n, _)| n == name).unwrap();
+    graph(&src)
+}
+
+/// Check that no module of `layers` (lowest first) imports a module of its
+/// own layer or of one above it.
+fn assert_layers(graph: &Graph, layers: &[&[&str]]) {
+    for (i, lower) in layers.iter().enumerate() {
+        for module in *lower {
+            for upper in layers[i..].iter().flat_map(|l| l.iter()) {
+                assert!(
+                    module == upper || !graph[*module].contains(*upper),
+                    "{module} imports {upper}, a layer not below it"
+                );
+            }
         }
     }
 }
 
 #[test]
+fn sim_modules_are_built_in_layers() {
+    // The layers the scenario stack is built in: key paths → scenario →
+    // validation → runner → Monte Carlo; none reaches one above it.
+    let layers: [&[&str]; 5] = [
+        &["keypath"],
+        &["scenario"],
+        &["validate"],
+        &["runner"],
+        &["montecarlo"],
+    ];
+    assert_layers(&graph_of("auvtrack-sim"), &layers);
+}
+
+#[test]
 fn study_modules_are_built_in_layers() {
-    let (_, src) = crates()
-        .into_iter()
-        .find(|(n, _)| n == "auvtrack-study")
-        .unwrap();
-    let graph = graph(&src);
+    let graph = graph_of("auvtrack-study");
     assert!(
         edge_count(&graph) >= 8,
         "the scan found the imports: {graph:?}"
@@ -246,16 +256,7 @@ fn study_modules_are_built_in_layers() {
         &["figures"],
         &["study", "campaign", "tuning"],
     ];
-    for (i, lower) in layers.iter().enumerate() {
-        for module in *lower {
-            for upper in layers[i..].iter().flat_map(|l| l.iter()) {
-                assert!(
-                    module == upper || !graph[*module].contains(*upper),
-                    "{module} imports {upper}, a layer not below it"
-                );
-            }
-        }
-    }
+    assert_layers(&graph, &layers);
 }
 
 #[test]
