@@ -25,7 +25,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 
-use crate::guard::ErrorSlot;
+use crate::guard::{ErrorSlot, keep_noted};
 
 /// The controller name of a run of a Python controller object.
 pub const PYTHON: &str = "python";
@@ -268,15 +268,7 @@ impl PyController {
             "in the controller's {method}() at t = {t} s (control period k = {})",
             self.steps.saturating_sub(1)
         );
-        let value = err.value(py);
-        if value.hasattr("add_note").unwrap_or(false) {
-            let _ = value.call_method1("add_note", (note,));
-        } else {
-            let _ = value.setattr("auvtrack_note", note);
-        }
-        if let Ok(mut slot) = self.error.lock() {
-            slot.get_or_insert(err);
-        }
+        keep_noted(py, &self.error, err, note);
         self.interrupt.store(true, Ordering::Relaxed);
     }
 

@@ -127,3 +127,18 @@ pub type ErrorSlot = std::sync::Arc<std::sync::Mutex<Option<PyErr>>>;
 pub fn take_error(slot: &ErrorSlot) -> Option<PyErr> {
     slot.lock().ok().and_then(|mut e| e.take())
 }
+
+/// Keep `err` in `slot` if it is the run's first exception, with `note`
+/// (where it happened) added to it: `add_note` (Python ≥ 3.11), else the
+/// attribute `auvtrack_note`.
+pub fn keep_noted(py: Python<'_>, slot: &ErrorSlot, err: PyErr, note: String) {
+    let value = err.value(py);
+    if value.hasattr("add_note").unwrap_or(false) {
+        let _ = value.call_method1("add_note", (note,));
+    } else {
+        let _ = value.setattr("auvtrack_note", note);
+    }
+    if let Ok(mut kept) = slot.lock() {
+        kept.get_or_insert(err);
+    }
+}

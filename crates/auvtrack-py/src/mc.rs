@@ -23,7 +23,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::controller::PYTHON;
 use crate::controller::PyController;
-use crate::guard::{ErrorSlot, take_error};
+use crate::guard::{ErrorSlot, keep_noted, take_error};
 use crate::guard::{ScenarioError, background, background_with};
 use crate::run::{end_from_name, kind_from_name, metric_from_py, metric_to_py, saved};
 use crate::scenario::{PyScenario, scenario_error};
@@ -232,13 +232,7 @@ impl PyFactory {
             Ok(c) => Ok(Box::new(c) as Box<dyn auvtrack_core::Controller + Send>),
             Err(e) => {
                 let note = format!("in the controller factory, building run {}", draw.run);
-                let value = e.value(py);
-                if value.hasattr("add_note").unwrap_or(false) {
-                    let _ = value.call_method1("add_note", (note,));
-                }
-                if let Ok(mut slot) = self.error.lock() {
-                    slot.get_or_insert(e);
-                }
+                keep_noted(py, &self.error, e, note);
                 self.stop.store(true, Ordering::Relaxed);
                 Err(RunError::WrongController(
                     "the controller factory raised".into(),

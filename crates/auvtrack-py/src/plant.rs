@@ -23,7 +23,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::controller::VehicleInputs;
-use crate::guard::ErrorSlot;
+use crate::guard::{ErrorSlot, keep_noted};
 
 /// The inputs a model of one's own takes.
 const TAU_NAMES: [&str; 3] = ["tau_u", "tau_q", "tau_r"];
@@ -93,30 +93,13 @@ impl VehicleDynamics for PyDynamics {
     ) -> Result<(), String> {
         Python::attach(|py| {
             self.call(py, t, state, inputs, out).map_err(|err| {
+                // (Ctrl-C too: the run ends and the KeyboardInterrupt is raised.)
                 let text = err.to_string();
                 let note = format!("in the plant's derivatives() at t = {t} s");
-                // (Ctrl-C too: the run ends and the KeyboardInterrupt is raised.)
-                let value = err.value(py);
-                if value.hasattr("add_note").unwrap_or(false) {
-                    let _ = value.call_method1("add_note", (note,));
-                }
-                if let Ok(mut slot) = self.error.lock() {
-                    slot.get_or_insert(err);
-                }
+                keep_noted(py, &self.error, err, note);
                 text
             })
         })
-    }
-}
-
-impl PlantObject {
-    /// What the model takes from a controller.
-    pub fn inputs(&self) -> VehicleInputs {
-        if self.plant.takes_own_inputs() {
-            VehicleInputs::Own
-        } else {
-            VehicleInputs::Tau
-        }
     }
 }
 
@@ -194,5 +177,14 @@ impl PlantObject {
             initial,
             error,
         })
+    }
+
+    /// What the model takes from a controller.
+    pub fn inputs(&self) -> VehicleInputs {
+        if self.plant.takes_own_inputs() {
+            VehicleInputs::Own
+        } else {
+            VehicleInputs::Tau
+        }
     }
 }
