@@ -291,14 +291,12 @@ pub fn run<'py>(
                 if p.plant.takes_own_inputs() {
                     return Err(own_inputs_refused(kind));
                 }
-                let error = std::sync::Arc::clone(&p.error);
+                let error = Arc::clone(&p.error);
                 let never = std::sync::atomic::AtomicBool::new(false);
                 let result = py.detach(|| {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        simulate(&sc, kind, Some(p), &never)
-                    }))
+                    catch_unwind(AssertUnwindSafe(|| simulate(&sc, kind, Some(p), &never)))
                 });
-                if let Some(err) = crate::guard::take_error(&error) {
+                if let Some(err) = take_error(&error) {
                     return Err(err);
                 }
                 results.push(result);
