@@ -38,6 +38,7 @@ extern crate alloc;
 pub mod angle;
 pub mod barrier;
 pub mod closed_loop;
+pub mod columns;
 pub mod control;
 pub mod current;
 pub mod disturbance;

@@ -330,13 +330,14 @@ fn solve_trim<M: LinearModel + ?Sized>(
             .position(|n| *n == name)
             .ok_or(TrimError::MissingState(name))
     };
+    use crate::columns::{PSI, THETA, U, X, Y, Z};
     let (ix, iy, iz, itheta, ipsi, iu) = (
-        index("x")?,
-        index("y")?,
-        index("z")?,
-        index("theta")?,
-        index("psi")?,
-        index("u")?,
+        index(X.name)?,
+        index(Y.name)?,
+        index(Z.name)?,
+        index(THETA.name)?,
+        index(PSI.name)?,
+        index(U.name)?,
     );
     let (n, m) = (names.len(), model.input_names().len());
     for i in [ix, iy, iz, ipsi] {
@@ -503,7 +504,7 @@ fn solve(a: &mut [f64], mut rhs: Vec<f64>, k: usize) -> Option<Vec<f64>> {
 }
 
 /// Inputs of the 5-DOF model.
-pub const TAU_NAMES: [&str; 3] = ["tau_u", "tau_q", "tau_r"];
+pub const TAU_NAMES: [&str; 3] = crate::columns::names(crate::columns::APPLIED);
 
 impl LinearModel for VehicleParams {
     fn state_names(&self) -> &'static [&'static str] {
@@ -611,7 +612,7 @@ impl LinearModel for VehicleParams {
 }
 
 /// The actuator commands of REMUS 100, its inputs here.
-pub const REMUS100_INPUTS: [&str; 3] = ["delta_r", "delta_s", "n"];
+pub const REMUS100_INPUTS: [&str; 3] = crate::columns::names(crate::columns::REMUS100_INPUTS);
 
 impl LinearModel for Remus100 {
     fn state_names(&self) -> &'static [&'static str] {

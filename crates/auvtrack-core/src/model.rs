@@ -276,7 +276,7 @@ pub struct State {
 
 impl State {
     /// Names of the ten states in array order.
-    pub const FIELDS: [&'static str; 10] = ["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"];
+    pub const FIELDS: [&'static str; 10] = crate::columns::names(crate::columns::STATE);
 
     /// The paper scenario's initial state (docs/model.md §15): offset 1 m on each axis,
     /// level, heading north, 0.3 m/s surge.

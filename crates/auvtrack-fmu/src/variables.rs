@@ -4,12 +4,13 @@
 //! running instance read the same table, so that they agree by construction.
 
 use auvtrack_core::State;
+use auvtrack_core::columns::{self, Column};
+use auvtrack_core::linear::TAU_NAMES;
 use auvtrack_core::remus100::INPUT_NAMES;
 use auvtrack_sim::ControllerKind;
 use auvtrack_sim::actuator::ObserverInput;
 use auvtrack_sim::keys::KEYS;
 use auvtrack_sim::montecarlo::KeyPath;
-use auvtrack_sim::record::{COMMANDED_COLUMNS, SAMPLE_COLUMNS};
 use auvtrack_sim::scenario::{Scenario, VehicleKind};
 use sha2::{Digest, Sha256};
 
@@ -323,7 +324,7 @@ impl Fmu {
     /// τ for WL-II, the actuator commands for REMUS 100.
     pub fn command_names(&self) -> [&'static str; 3] {
         match self.scenario.vehicle.kind {
-            VehicleKind::Wl2 => ["tau_u", "tau_q", "tau_r"],
+            VehicleKind::Wl2 => TAU_NAMES,
             VehicleKind::Remus100 => INPUT_NAMES,
         }
     }
@@ -399,17 +400,10 @@ impl Fmu {
             out.push(output(name, Output::Full(i)));
         }
         if self.part == Part::ClosedLoop {
-            for (i, name) in ["xd", "yd", "zd"].into_iter().enumerate() {
-                out.push(output(name, Output::Reference(i)));
-            }
-            out.push(output("theta_d", Output::DesiredPitch));
-            out.push(output("psi_d", Output::DesiredYaw));
-            for (i, name) in ["xe", "ye", "ze"].into_iter().enumerate() {
-                out.push(output(name, Output::Error(i)));
-            }
-            out.push(output("kb", Output::Kb));
-            for (i, name) in ["tau_u", "tau_q", "tau_r"].into_iter().enumerate() {
-                out.push(output(name, Output::Applied(i)));
+            for (group, slot) in LOOP_OUTPUTS {
+                for (i, c) in group.iter().enumerate() {
+                    out.push(output(c.name, slot(i)));
+                }
             }
             if self.scenario.vehicle.kind == VehicleKind::Remus100 {
                 for (i, name) in INPUT_NAMES.into_iter().enumerate() {
@@ -446,11 +440,24 @@ fn unit(text: &str) -> String {
     }
 }
 
+/// Columns and the output of the i-th of them.
+type OutputGroup = (&'static [Column], fn(usize) -> Output);
+
+/// The closed loop's outputs after the states, in order.
+const LOOP_OUTPUTS: [OutputGroup; 6] = [
+    (&columns::REFERENCE, Output::Reference),
+    (&[columns::THETA_D], |_| Output::DesiredPitch),
+    (&[columns::PSI_D], |_| Output::DesiredYaw),
+    (&columns::ERRORS, Output::Error),
+    (&[columns::KB], |_| Output::Kb),
+    (&columns::APPLIED, Output::Applied),
+];
+
 /// Unit and meaning of the CSV column `name`: the column table, or for a
 /// REMUS 100 state beyond the ten (φ, p, the actuator states) its
 /// `initial.` key.
 fn column_doc(name: &str) -> (String, String) {
-    if let Some(c) = SAMPLE_COLUMNS.iter().find(|c| c.name == name) {
+    if let Some(c) = columns::SAMPLE.iter().find(|c| c.name == name) {
         return (unit(c.unit), c.meaning.to_string());
     }
     let key = format!("initial.{name}");
@@ -465,7 +472,7 @@ fn column_doc(name: &str) -> (String, String) {
 /// schedule's actuator keys for REMUS 100's `*_cmd`.
 fn command_doc(name: &str) -> (String, String) {
     let commanded = format!("{name}_cmd");
-    if let Some(c) = COMMANDED_COLUMNS.iter().find(|c| c.name == commanded) {
+    if let Some(c) = columns::COMMANDED.iter().find(|c| c.name == commanded) {
         return (unit(c.unit), c.meaning.to_string());
     }
     let key = format!(

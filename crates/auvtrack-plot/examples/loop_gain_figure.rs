@@ -9,6 +9,7 @@
 use std::error::Error;
 use std::fs;
 
+use auvtrack_core::columns;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -25,7 +26,7 @@ fn read(path: &str, until: f64) -> Result<Vec<(f64, f64)>, Box<dyn Error>> {
             .position(|h| *h == name)
             .ok_or_else(|| format!("{path}: no column `{name}`"))
     };
-    let (t_col, g_col) = (col("t")?, col("loop_gain_psi")?);
+    let (t_col, g_col) = (col("t")?, col(columns::LOOP_GAIN_PSI.name)?);
     let mut out = Vec::new();
     for line in lines {
         let fields: Vec<&str> = line.split(',').collect();

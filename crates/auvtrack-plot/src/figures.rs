@@ -6,6 +6,7 @@
 //! fill is left out of its figure, and a figure without panels is not
 //! written.
 
+use auvtrack_core::columns;
 use core::f64::consts::PI;
 
 use auvtrack_core::math::wrap;
@@ -42,7 +43,7 @@ pub(crate) const BOUND: RGBColor = RGBColor(80, 80, 80);
 pub(crate) const EVENT: RGBColor = RGBColor(150, 75, 0);
 
 /// Body-frame position error columns, per axis.
-const AXES: [&str; 3] = ["xe", "ye", "ze"];
+const AXES: [&str; 3] = [columns::XE.name, columns::YE.name, columns::ZE.name];
 
 /// The whole set, in the order of [`crate::FIGURE_NAMES`], without the
 /// figures none of `runs` has columns for. `runs` is not empty.
@@ -399,7 +400,7 @@ fn longest_first(runs: &[Run]) -> Vec<&Run> {
 fn kb(runs: &[Run], window: Window) -> Option<Vec<(f64, f64)>> {
     longest_first(runs)
         .into_iter()
-        .find_map(|r| window.over_time(r, &col("kb")))
+        .find_map(|r| window.over_time(r, &col(columns::KB.name)))
 }
 
 /// The band ±kb(t).
@@ -472,13 +473,13 @@ fn paths(runs: &[Run]) -> Paths {
                 dashed: false,
                 width: LINE_WIDTH,
                 below: false,
-                points: path(run, ["x", "y", "z"])?,
+                points: path(run, [columns::X.name, columns::Y.name, columns::Z.name])?,
             })
         })
         .collect();
     let reference = longest_first(runs)
         .into_iter()
-        .find_map(|r| path(r, ["xd", "yd", "zd"]));
+        .find_map(|r| path(r, [columns::XD.name, columns::YD.name, columns::ZD.name]));
     let with_reference = reference.is_some();
     if let Some(points) = reference {
         lines.push(Line {
@@ -508,7 +509,8 @@ fn path_points(runs: &[Run], options: &FigureOptions) -> Vec<Points<[f64; 3]>> {
         });
     }
     for (i, run) in runs.iter().enumerate() {
-        let last = path(run, ["x", "y", "z"]).and_then(|p| p.last().copied());
+        let last = path(run, [columns::X.name, columns::Y.name, columns::Z.name])
+            .and_then(|p| p.last().copied());
         if let (Some(end), Some(last)) = (run.end(), last) {
             points.push(Points {
                 label: format!("{} ended at t = {} s", run.label(), short(end.t)),
@@ -669,9 +671,15 @@ fn magnitude_panel(runs: &[Run], window: Window, axis: usize) -> Option<Plot> {
 
 fn position_errors(runs: &[Run]) -> Option<Figure> {
     let window = Window::ALL;
-    let ratio = derived(&["xe", "ye", "ze", "kb"], |v| {
-        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / v[3]
-    });
+    let ratio = derived(
+        &[
+            columns::XE.name,
+            columns::YE.name,
+            columns::ZE.name,
+            columns::KB.name,
+        ],
+        |v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() / v[3],
+    );
     let constraint = single(
         runs,
         window,
@@ -730,36 +738,45 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
         |a: &'static str, b: &'static str| move || derived(&[a, b], |v| DEG * (v[0] - v[1]));
     // ψe = ψ − ψd wrapped (docs/model.md §1, §11), then ψe − ψe* wrapped.
     let psi_tilde = || {
-        derived(&["psi", "psi_d", "psie_star"], |v| {
-            DEG * wrap(wrap(v[0] - v[1]) - v[2])
+        derived(
+            &[
+                columns::PSI.name,
+                columns::PSI_D.name,
+                columns::PSIE_STAR.name,
+            ],
+            |v| DEG * wrap(wrap(v[0] - v[1]) - v[2]),
+        )
+    };
+    let psi_e = || {
+        derived(&[columns::PSI.name, columns::PSI_D.name], |v| {
+            DEG * wrap(v[0] - v[1])
         })
     };
-    let psi_e = || derived(&["psi", "psi_d"], |v| DEG * wrap(v[0] - v[1]));
     type Make = Box<dyn Fn() -> Quantity>;
     let table: [(&str, &str, &str, Make); 7] = [
         (
             "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
             "u − u_d,TD [m/s]",
             "u − u_d,TD",
-            Box::new(difference("u", "ud_td")),
+            Box::new(difference(columns::U.name, columns::UD_TD.name)),
         ),
         (
             "pitch-rate error to the filtered virtual pitch rate (q − q_d,TD)",
             "q − q_d,TD [rad/s]",
             "q − q_d,TD",
-            Box::new(difference("q", "qd_td")),
+            Box::new(difference(columns::Q.name, columns::QD_TD.name)),
         ),
         (
             "yaw-rate error to the filtered virtual yaw rate (r − r_d,TD)",
             "r − r_d,TD [rad/s]",
             "r − r_d,TD",
-            Box::new(difference("r", "rd_td")),
+            Box::new(difference(columns::R.name, columns::RD_TD.name)),
         ),
         (
             "pitch error to the virtual pitch angle (θ − θ*)",
             "θ − θ* [deg]",
             "θ − θ*",
-            Box::new(in_degrees("theta", "theta_star")),
+            Box::new(in_degrees(columns::THETA.name, columns::THETA_STAR.name)),
         ),
         (
             "heading error to the virtual heading error (ψe − ψe*, wrapped)",
@@ -771,7 +788,7 @@ fn velocity_errors(runs: &[Run]) -> Option<Figure> {
             "pitch error θ − θd",
             "θ − θd [deg]",
             "θ − θd",
-            Box::new(in_degrees("theta", "theta_d")),
+            Box::new(in_degrees(columns::THETA.name, columns::THETA_D.name)),
         ),
         (
             "yaw error ψ − ψd (wrapped)",
@@ -841,11 +858,31 @@ fn limit_and_outline(plot: &mut Plot, limits: &[InputLimit], column: &str, scale
 
 fn controls(runs: &[Run], limits: &[InputLimit]) -> Option<Figure> {
     const INPUTS: [(&str, &str, &str, &str, &str); 3] = [
-        ("surge force τu", "τu [N]", "τu", "tau_u", "tau_u_cmd"),
-        ("pitch moment τq", "τq [N·m]", "τq", "tau_q", "tau_q_cmd"),
-        ("yaw moment τr", "τr [N·m]", "τr", "tau_r", "tau_r_cmd"),
+        (
+            "surge force τu",
+            "τu [N]",
+            "τu",
+            columns::TAU_U.name,
+            columns::TAU_U_CMD.name,
+        ),
+        (
+            "pitch moment τq",
+            "τq [N·m]",
+            "τq",
+            columns::TAU_Q.name,
+            columns::TAU_Q_CMD.name,
+        ),
+        (
+            "yaw moment τr",
+            "τr [N·m]",
+            "τr",
+            columns::TAU_R.name,
+            columns::TAU_R_CMD.name,
+        ),
     ];
-    let commanded = runs.iter().any(|r| r.column("tau_u_cmd").is_some());
+    let commanded = runs
+        .iter()
+        .any(|r| r.column(columns::TAU_U_CMD.name).is_some());
     let rows: Vec<Vec<Plot>> = INPUTS
         .iter()
         .map(|&(title, y_label, symbol, applied, ordered)| {
@@ -877,11 +914,17 @@ fn controls(runs: &[Run], limits: &[InputLimit]) -> Option<Figure> {
 
 fn disturbances(runs: &[Run]) -> Option<Figure> {
     const CHANNELS: [(&str, &str, &str, &str, &str); 5] = [
-        ("u", "surge", "m/s²", "Du", "Du_hat"),
-        ("v", "sway", "m/s²", "Dv", "Dv_hat"),
-        ("w", "heave", "m/s²", "Dw", "Dw_hat"),
-        ("q", "pitch", "rad/s²", "Dq", "Dq_hat"),
-        ("r", "yaw", "rad/s²", "Dr", "Dr_hat"),
+        ("u", "surge", "m/s²", columns::DU.name, columns::DU_HAT.name),
+        ("v", "sway", "m/s²", columns::DV.name, columns::DV_HAT.name),
+        ("w", "heave", "m/s²", columns::DW.name, columns::DW_HAT.name),
+        (
+            "q",
+            "pitch",
+            "rad/s²",
+            columns::DQ.name,
+            columns::DQ_HAT.name,
+        ),
+        ("r", "yaw", "rad/s²", columns::DR.name, columns::DR_HAT.name),
     ];
     let rows: Vec<Vec<Plot>> = CHANNELS
         .iter()
@@ -926,9 +969,30 @@ fn disturbances(runs: &[Run]) -> Option<Figure> {
 
 fn td_outputs(runs: &[Run]) -> Option<Figure> {
     const CHANNELS: [(&str, &str, &str, &str, &str, &str); 3] = [
-        ("u_d", "m/s", "m/s²", "ud", "ud_td", "dud_td"),
-        ("q_d", "rad/s", "rad/s²", "qd", "qd_td", "dqd_td"),
-        ("r_d", "rad/s", "rad/s²", "rd", "rd_td", "drd_td"),
+        (
+            "u_d",
+            "m/s",
+            "m/s²",
+            columns::UD.name,
+            columns::UD_TD.name,
+            columns::DUD_TD.name,
+        ),
+        (
+            "q_d",
+            "rad/s",
+            "rad/s²",
+            columns::QD.name,
+            columns::QD_TD.name,
+            columns::DQD_TD.name,
+        ),
+        (
+            "r_d",
+            "rad/s",
+            "rad/s²",
+            columns::RD.name,
+            columns::RD_TD.name,
+            columns::DRD_TD.name,
+        ),
     ];
     let rows: Vec<Vec<Plot>> = CHANNELS
         .iter()
@@ -972,17 +1036,29 @@ fn td_outputs(runs: &[Run]) -> Option<Figure> {
 /// (`phi`, `p`, `delta_r`, `delta_s`, `n`, with commands `*_cmd` dashed).
 fn roll_actuators(runs: &[Run], limits: &[InputLimit]) -> Option<Figure> {
     const PANELS: [(&str, &str, &str, &str, f64); 5] = [
-        ("roll angle φ", "φ [deg]", "phi", "", DEG),
-        ("roll rate p", "p [deg/s]", "p", "", DEG),
-        ("rudder angle δr", "δr [deg]", "delta_r", "delta_r_cmd", DEG),
+        ("roll angle φ", "φ [deg]", columns::PHI.name, "", DEG),
+        ("roll rate p", "p [deg/s]", columns::P.name, "", DEG),
+        (
+            "rudder angle δr",
+            "δr [deg]",
+            columns::DELTA_R.name,
+            columns::DELTA_R_CMD.name,
+            DEG,
+        ),
         (
             "stern-plane angle δs",
             "δs [deg]",
-            "delta_s",
-            "delta_s_cmd",
+            columns::DELTA_S.name,
+            columns::DELTA_S_CMD.name,
             DEG,
         ),
-        ("propeller speed n", "n [rpm]", "n", "n_cmd", 1.0),
+        (
+            "propeller speed n",
+            "n [rpm]",
+            columns::N.name,
+            columns::N_CMD.name,
+            1.0,
+        ),
     ];
     let panels: Vec<Plot> = PANELS
         .iter()

@@ -11,7 +11,9 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::controller::{MeasuredVector, PyReference, is_loop_column};
+use auvtrack_sim::record::loop_writes;
+
+use crate::controller::{MeasuredVector, PyReference};
 use crate::scenario::PyScenario;
 
 /// A built-in control law of a scenario as a Python controller:
@@ -61,7 +63,7 @@ impl PyBuiltinController {
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let names = law.channel_names();
         let shown = (0..names.len())
-            .filter(|&i| !is_loop_column(&names[i]))
+            .filter(|&i| !loop_writes(&names[i]))
             .collect();
         Ok(Self {
             shown,

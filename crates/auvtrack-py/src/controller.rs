@@ -19,6 +19,7 @@ use auvtrack_core::remus100::Remus100State;
 use auvtrack_core::{
     BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
 };
+use auvtrack_sim::record::loop_writes;
 use auvtrack_sim::scenario::{TrajectorySpec, VehicleKind};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -32,37 +33,6 @@ pub const PYTHON: &str = "python";
 
 /// Control periods between two looks for a pending signal (Ctrl-C).
 const SIGNAL_EVERY: u64 = 256;
-
-/// Columns the loop itself writes: a telemetry key may not take their names.
-const LOOP_COLUMNS: [&str; 21] = [
-    "t",
-    "xd",
-    "yd",
-    "zd",
-    "theta_d",
-    "psi_d",
-    "kb",
-    "tau_u",
-    "tau_q",
-    "tau_r",
-    "tau_u_cmd",
-    "tau_q_cmd",
-    "tau_r_cmd",
-    "xe",
-    "ye",
-    "ze",
-    "Du",
-    "Dv",
-    "Dw",
-    "Dq",
-    "Dr",
-];
-
-/// Whether the loop records a column `name` itself for a controller of
-/// one's own (so a telemetry key may not take it).
-pub fn is_loop_column(name: &str) -> bool {
-    LOOP_COLUMNS.contains(&name) || State::FIELDS.contains(&name)
-}
 
 /// The reference a Python controller gets at each control period: the
 /// trajectory's position, velocity and acceleration, the desired attitude
@@ -552,7 +522,7 @@ fn telemetry_keys(
                 "telemetry() key `{key}`: a column name must be non-empty, without comma, quote, space or line break"
             )));
         }
-        if is_loop_column(&key) || vehicle_columns.contains(&key.as_str()) {
+        if loop_writes(&key) || vehicle_columns.contains(&key.as_str()) {
             return Err(PyValueError::new_err(format!(
                 "telemetry() key `{key}`: the loop records a column of that name; choose another"
             )));

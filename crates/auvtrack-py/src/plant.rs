@@ -6,7 +6,7 @@
 //!
 //! The object: `state_names` (a sequence of names holding at least the ten
 //! states `x y z theta psi u v w q r`), optionally `input_names` (the body
-//! forces `("tau_u", "tau_q", "tau_r")`, the default, or three names of
+//! forces τ (`tau_u`, `tau_q`, `tau_r`), the default, or three names of
 //! its own inputs, which an actuator-level controller or the caller gives
 //! every period) and `initial_state` (one value per state; without it the
 //! scenario's `[initial]` ten states and zero elsewhere), and
@@ -25,8 +25,7 @@ use pyo3::prelude::*;
 use crate::controller::VehicleInputs;
 use crate::guard::{ErrorSlot, keep_noted};
 
-/// The inputs a model of one's own takes.
-const TAU_NAMES: [&str; 3] = ["tau_u", "tau_q", "tau_r"];
+use auvtrack_core::linear::TAU_NAMES;
 
 /// Calls of `derivatives` between two looks for a pending signal (Ctrl-C).
 const SIGNAL_EVERY: u64 = 1024;

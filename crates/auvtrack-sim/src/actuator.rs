@@ -160,11 +160,8 @@ pub struct Actuators {
 impl Actuators {
     /// The three specs in input order (τu, τq, τr) with their names.
     pub fn inputs(&self) -> [(&'static str, &ActuatorSpec); 3] {
-        [
-            ("tau_u", &self.tau_u),
-            ("tau_q", &self.tau_q),
-            ("tau_r", &self.tau_r),
-        ]
+        let [u, q, r] = auvtrack_core::linear::TAU_NAMES;
+        [(u, &self.tau_u), (q, &self.tau_q), (r, &self.tau_r)]
     }
 
     /// True when every actuator is ideal (the paper scenario).

@@ -15,7 +15,7 @@ use std::fmt;
 use auvtrack_core::Sample;
 
 use crate::Scenario;
-use crate::record::COMMANDED_COLUMNS;
+use auvtrack_core::columns;
 
 /// Largest estimated output accepted without `--allow-large` \[bytes\] (2 GB).
 pub const LIMIT_BYTES: f64 = 2e9;
@@ -61,7 +61,7 @@ impl OutputEstimate {
             + if scenario.actuators.is_ideal() {
                 0
             } else {
-                COMMANDED_COLUMNS.len()
+                columns::COMMANDED.len()
             };
         Self {
             files,

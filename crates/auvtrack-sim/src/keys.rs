@@ -995,12 +995,8 @@ pub const READ_ONLY: &[&str] = &["simulation.pitch_limit_deg"];
 /// [`KEYS`]: (parent key, placeholder, member names in display order).
 const REPEATED: &[(&str, &str, &[&str])] = &[
     ("disturbance", "<ch>", &["u", "v", "w", "q", "r"]),
-    ("actuators", "<input>", &["tau_u", "tau_q", "tau_r"]),
-    (
-        "sensors",
-        "<state>",
-        &["x", "y", "z", "theta", "psi", "u", "v", "w", "q", "r"],
-    ),
+    ("actuators", "<input>", &auvtrack_core::linear::TAU_NAMES),
+    ("sensors", "<state>", &auvtrack_core::State::FIELDS),
 ];
 
 /// Placeholder of the key path a `[montecarlo]` entry varies.

@@ -2,6 +2,7 @@
 //! step, not only the recorded rows), under the names of the reference
 //! `metrics.txt`.
 
+use auvtrack_core::columns;
 use auvtrack_core::control::alos::SegmentPath;
 use auvtrack_core::remus100::constants::DELTA_MAX;
 use serde::Serialize;
@@ -35,113 +36,242 @@ fn max_abs(acc: &mut f64, x: f64) {
     *acc = acc.max(x.abs());
 }
 
-/// Metrics of one run (docs/model.md §19). A window without samples gives NaN, written
-/// as `null` in JSON.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Metrics {
+/// The metric table: each entry `field: Kind = "name", "label", "unit",
+/// Window, "meaning";` (after the field's doc comment) defines the
+/// [`Metrics`] field, its place in [`Metrics::entries`] (and so in
+/// `metrics.json`), how [`Metrics::from_entries`] reads it back, and its
+/// [`MetricDoc`]: adding a metric is one entry here and its computation in
+/// [`MetricsRecorder::metrics`]. Kinds: `Num` (f64, NaN for an empty
+/// window), `Opt` (`Option<f64>` written as a number, `null` when `None`),
+/// `Flag` (`Option<bool>`), `Time` (`Option<f64>`, a time that may not
+/// happen).
+macro_rules! metric_table {
+    ($($(#[$doc:meta])* $field:ident: $kind:ident = $name:literal, $label:literal,
+        $unit:literal, $window:ident, $meaning:literal;)*) => {
+        /// Metrics of one run (docs/model.md §19). A window without samples gives NaN, written
+        /// as `null` in JSON.
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct Metrics {
+            $($(#[$doc])* pub $field: metric_table!(@type $kind),)*
+        }
+
+        /// The number of metrics.
+        pub const METRIC_COUNT: usize = [$($name),*].len();
+
+        impl Metrics {
+            /// Every metric under its published name (the names of the reference
+            /// `metrics.txt` and of the issues), in a fixed order: JSON and tables
+            /// are written from it.
+            pub fn entries(&self) -> [(&'static str, MetricValue); METRIC_COUNT] {
+                [$(($name, metric_table!(@value $kind, self.$field))),*]
+            }
+
+            /// The metrics whose [`Self::entries`] are `values` (every metric once,
+            /// of its kind; a value read back from `metrics.json` or a pickle).
+            pub fn from_entries(values: &[(&str, MetricValue)]) -> Result<Self, String> {
+                let mut m = Self::default();
+                let mut seen = [false; METRIC_COUNT];
+                for &(name, value) in values {
+                    let index = METRIC_DOCS.iter().position(|d| d.name == name);
+                    let read = match name {
+                        $($name => metric_table!(@read $kind, value).map(|v| m.$field = v),)*
+                        _ => None,
+                    };
+                    let (Some(i), Some(())) = (index, read) else {
+                        return Err(format!("metric `{name}`: unknown, or not a value of its kind"));
+                    };
+                    if std::mem::replace(&mut seen[i], true) {
+                        return Err(format!("metric `{name}` given twice"));
+                    }
+                }
+                match seen.iter().position(|s| !s) {
+                    Some(i) => Err(format!("metric `{}` missing", METRIC_DOCS[i].name)),
+                    None => Ok(m),
+                }
+            }
+        }
+
+        /// The documentation of every metric, in [`Metrics::entries`] order. Errors
+        /// are those of the true state unless the name says `measured`; "earth"
+        /// errors are x − xd, y − yd, z − zd in the North–East–Down frame, the
+        /// body-frame error e = (xe, ye, ze) is that vector rotated into the body
+        /// frame (`docs/model.md` §11), |e| its norm.
+        pub const METRIC_DOCS: [MetricDoc; METRIC_COUNT] = [$(MetricDoc {
+            name: $name,
+            label: $label,
+            unit: $unit,
+            window: Window::$window,
+            meaning: $meaning,
+        }),*];
+    };
+    (@type Num) => { f64 };
+    (@type Opt) => { Option<f64> };
+    (@type Flag) => { Option<bool> };
+    (@type Time) => { Option<f64> };
+    (@value Num, $x:expr) => { MetricValue::Number($x) };
+    (@value Opt, $x:expr) => { MetricValue::Number($x.unwrap_or(f64::NAN)) };
+    (@value Flag, $x:expr) => { MetricValue::Flag($x) };
+    (@value Time, $x:expr) => { MetricValue::Time($x) };
+    (@read Num, $v:expr) => { match $v { MetricValue::Number(x) => Some(x), _ => None } };
+    (@read Opt, $v:expr) => {
+        match $v { MetricValue::Number(x) => Some((!x.is_nan()).then_some(x)), _ => None }
+    };
+    (@read Flag, $v:expr) => { match $v { MetricValue::Flag(b) => Some(b), _ => None } };
+    (@read Time, $v:expr) => { match $v { MetricValue::Time(t) => Some(t), _ => None } };
+}
+
+metric_table! {
     /// RMSE of the earth-frame error x − xd over t ≥ steady_after \[m\]
-    pub rmse_x: f64,
+    rmse_x: Num = "rmse_x", "RMSE x − xd [m]", "m", Steady,
+        "RMS of the true north error x − xd";
     /// RMSE of y − yd \[m\]
-    pub rmse_y: f64,
+    rmse_y: Num = "rmse_y", "RMSE y − yd [m]", "m", Steady,
+        "RMS of the true east error y − yd";
     /// RMSE of z − zd \[m\]
-    pub rmse_z: f64,
+    rmse_z: Num = "rmse_z", "RMSE z − zd [m]", "m", Steady,
+        "RMS of the true depth error z − zd";
     /// RMSE of the body-frame error xe \[m\]
-    pub rmse_xe: f64,
+    rmse_xe: Num = "rmse_xe", "RMSE xe [m]", "m", Steady,
+        "RMS of the true body-frame error xe";
     /// RMSE of ye \[m\]
-    pub rmse_ye: f64,
+    rmse_ye: Num = "rmse_ye", "RMSE ye [m]", "m", Steady,
+        "RMS of the true body-frame error ye";
     /// RMSE of ze \[m\]
-    pub rmse_ze: f64,
+    rmse_ze: Num = "rmse_ze", "RMSE ze [m]", "m", Steady,
+        "RMS of the true body-frame error ze";
     /// RMSE of |e| \[m\]
-    pub rmse_norm: f64,
+    rmse_norm: Num = "rmse_norm", "RMSE |e| [m]", "m", Steady,
+        "RMS of the true position-error norm |e|";
     /// max |x − xd| over the whole run \[m\]
-    pub max_abs_x: f64,
+    max_abs_x: Num = "max_abs_x", "max |x − xd| [m]", "m", WholeRun,
+        "largest |x − xd| (true north error), transient included";
     /// max |y − yd| over the whole run \[m\]
-    pub max_abs_y: f64,
+    max_abs_y: Num = "max_abs_y", "max |y − yd| [m]", "m", WholeRun,
+        "largest |y − yd|, transient included";
     /// max |z − zd| over the whole run \[m\]
-    pub max_abs_z: f64,
+    max_abs_z: Num = "max_abs_z", "max |z − zd| [m]", "m", WholeRun,
+        "largest |z − zd|, transient included";
     /// max |x − xd| over t ≥ steady_after \[m\]
-    pub max_abs_x_ss: f64,
+    max_abs_x_ss: Num = "max_abs_x_ss", "max |x − xd| after transient [m]", "m", Steady,
+        "largest |x − xd| after the transient";
     /// max |y − yd| over t ≥ steady_after \[m\]
-    pub max_abs_y_ss: f64,
+    max_abs_y_ss: Num = "max_abs_y_ss", "max |y − yd| after transient [m]", "m", Steady,
+        "largest |y − yd| after the transient";
     /// max |z − zd| over t ≥ steady_after \[m\]
-    pub max_abs_z_ss: f64,
+    max_abs_z_ss: Num = "max_abs_z_ss", "max |z − zd| after transient [m]", "m", Steady,
+        "largest |z − zd| after the transient";
     /// max over samples of |e|/kb(t) (< 1 while the constraint holds)
-    pub max_norm_over_kb: f64,
+    max_norm_over_kb: Num = "max_norm_over_kb", "max |e|/kb", "-", WholeRun,
+        "largest |e|/kb(t) of the true error (< 1 while the constraint holds)";
     /// max over samples and body axes of |e_i|/kb(t)
-    pub max_axis_over_kb: f64,
+    max_axis_over_kb: Num = "max_axis_over_kb", "max |e_i|/kb", "-", WholeRun,
+        "largest |e_i|/kb(t) over the body axes, true error";
     /// ∫|τu| dt ≈ h Σ|τu,k| \[N·s\]
-    pub iabs_tau_u: f64,
+    iabs_tau_u: Num = "iabs_tau_u", "∫|τu| dt [N·s]", "N·s", WholeRun,
+        "∫|τu| dt of the applied surge force (h Σ|τu|)";
     /// ∫|τq| dt \[N·m·s\]
-    pub iabs_tau_q: f64,
+    iabs_tau_q: Num = "iabs_tau_q", "∫|τq| dt [N·m·s]", "N·m·s", WholeRun,
+        "∫|τq| dt of the applied pitch moment";
     /// ∫|τr| dt \[N·m·s\]
-    pub iabs_tau_r: f64,
+    iabs_tau_r: Num = "iabs_tau_r", "∫|τr| dt [N·m·s]", "N·m·s", WholeRun,
+        "∫|τr| dt of the applied yaw moment";
     /// max |τu| \[N\]
-    pub max_abs_tau_u: f64,
+    max_abs_tau_u: Num = "max_abs_tau_u", "peak |τu| [N]", "N", WholeRun,
+        "largest applied |τu|";
     /// max |τq| \[N·m\]
-    pub max_abs_tau_q: f64,
+    max_abs_tau_q: Num = "max_abs_tau_q", "peak |τq| [N·m]", "N·m", WholeRun,
+        "largest applied |τq|";
     /// max |τr| \[N·m\]
-    pub max_abs_tau_r: f64,
+    max_abs_tau_r: Num = "max_abs_tau_r", "peak |τr| [N·m]", "N·m", WholeRun,
+        "largest applied |τr|";
     /// RMSE of D̂u − Du over t ≥ observer_after \[m/s²\]
-    pub eso_rmse_du: f64,
+    eso_rmse_du: Num = "eso_rmse_Du", "RLESO RMSE D̂u − Du [m/s²]", "m/s²", Observer,
+        "RMS of the estimation error D̂u − Du";
     /// RMS of Du over t ≥ observer_after \[m/s²\]
-    pub du_rms: f64,
+    du_rms: Num = "Du_rms", "RMS of Du [m/s²]", "m/s²", Observer,
+        "RMS of the actual lumped disturbance Du";
     /// RMSE of D̂v − Dv \[m/s²\]
-    pub eso_rmse_dv: f64,
+    eso_rmse_dv: Num = "eso_rmse_Dv", "RLESO RMSE D̂v − Dv [m/s²]", "m/s²", Observer,
+        "RMS of D̂v − Dv";
     /// RMS of Dv \[m/s²\]
-    pub dv_rms: f64,
+    dv_rms: Num = "Dv_rms", "RMS of Dv [m/s²]", "m/s²", Observer,
+        "RMS of Dv";
     /// RMSE of D̂w − Dw \[m/s²\]
-    pub eso_rmse_dw: f64,
+    eso_rmse_dw: Num = "eso_rmse_Dw", "RLESO RMSE D̂w − Dw [m/s²]", "m/s²", Observer,
+        "RMS of D̂w − Dw";
     /// RMS of Dw \[m/s²\]
-    pub dw_rms: f64,
+    dw_rms: Num = "Dw_rms", "RMS of Dw [m/s²]", "m/s²", Observer,
+        "RMS of Dw";
     /// RMSE of D̂q − Dq \[rad/s²\]
-    pub eso_rmse_dq: f64,
+    eso_rmse_dq: Num = "eso_rmse_Dq", "RLESO RMSE D̂q − Dq [rad/s²]", "rad/s²", Observer,
+        "RMS of D̂q − Dq";
     /// RMS of Dq \[rad/s²\]
-    pub dq_rms: f64,
+    dq_rms: Num = "Dq_rms", "RMS of Dq [rad/s²]", "rad/s²", Observer,
+        "RMS of Dq";
     /// RMSE of D̂r − Dr \[rad/s²\]
-    pub eso_rmse_dr: f64,
+    eso_rmse_dr: Num = "eso_rmse_Dr", "RLESO RMSE D̂r − Dr [rad/s²]", "rad/s²", Observer,
+        "RMS of D̂r − Dr";
     /// RMS of Dr \[rad/s²\]
-    pub dr_rms: f64,
+    dr_rms: Num = "Dr_rms", "RMS of Dr [rad/s²]", "rad/s²", Observer,
+        "RMS of Dr";
     /// Time the surge command spent at or beyond its magnitude limit \[s\] (0 without a limit)
-    pub sat_time_tau_u: f64,
+    sat_time_tau_u: Num = "sat_time_tau_u", "time τu at its limit [s]", "s", WholeRun,
+        "time the commanded |τu| was at or beyond its limit (0 without a limit)";
     /// Time the pitch command spent at or beyond its magnitude limit \[s\]
-    pub sat_time_tau_q: f64,
+    sat_time_tau_q: Num = "sat_time_tau_q", "time τq at its limit [s]", "s", WholeRun,
+        "time the commanded |τq| was at or beyond its limit";
     /// Time the yaw command spent at or beyond its magnitude limit \[s\]
-    pub sat_time_tau_r: f64,
+    sat_time_tau_r: Num = "sat_time_tau_r", "time τr at its limit [s]", "s", WholeRun,
+        "time the commanded |τr| was at or beyond its limit";
     /// Time REMUS 100's rudder command was at its ±15° stop \[s\] (0 for WL-II)
-    pub sat_time_delta_r: f64,
+    sat_time_delta_r: Num = "sat_time_delta_r", "time rudder at its stop [s]", "s", WholeRun,
+        "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's); 0 for WL-II";
     /// Time REMUS 100's stern-plane command was at its ±15° stop \[s\]
-    pub sat_time_delta_s: f64,
+    sat_time_delta_s: Num = "sat_time_delta_s", "time stern plane at its stop [s]", "s", WholeRun,
+        "time REMUS 100's stern-plane command was at its ±15° stop; 0 for WL-II";
     /// RMS of dτu/dt of the applied input (backward differences) \[N/s\]
-    pub rate_rms_tau_u: f64,
+    rate_rms_tau_u: Num = "rate_rms_tau_u", "RMS dτu/dt [N/s]", "N/s", WholeRun,
+        "RMS of dτu/dt of the applied input (backward differences)";
     /// RMS of dτq/dt of the applied input \[N·m/s\]
-    pub rate_rms_tau_q: f64,
+    rate_rms_tau_q: Num = "rate_rms_tau_q", "RMS dτq/dt [N·m/s]", "N·m/s", WholeRun,
+        "RMS of dτq/dt of the applied input";
     /// RMS of dτr/dt of the applied input \[N·m/s\]
-    pub rate_rms_tau_r: f64,
+    rate_rms_tau_r: Num = "rate_rms_tau_r", "RMS dτr/dt [N·m/s]", "N·m/s", WholeRun,
+        "RMS of dτr/dt of the applied input";
     /// Whether the true |e| ≥ kb(t) at any sample; `None` (written `null`)
     /// for a run that tracks no reference (open loop).
-    pub barrier_violated: Option<bool>,
+    barrier_violated: Flag = "barrier_violated", "barrier crossed (|e| ≥ kb)", "-", WholeRun,
+        "whether the true |e| ≥ kb(t) at some sample";
     /// First time |e| ≥ kb(t) \[s\], `null` if never.
-    pub barrier_violation_time: Option<f64>,
+    barrier_violation_time: Time = "barrier_violation_time", "first barrier crossing [s]", "s", WholeRun,
+        "first time the true |e| ≥ kb(t), null if never";
     /// max over samples of |e|/kb(t) with e computed from the *measured*
     /// state, as the controller saw it (the ADRC's barrier test); equals
     /// `max_norm_over_kb` without sensor noise, bias or delay.
-    pub max_measured_norm_over_kb: f64,
+    max_measured_norm_over_kb: Num = "max_measured_norm_over_kb", "max |e|/kb, measured error", "-", WholeRun,
+        "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay";
     /// max over the run of the yaw loop gain G_ψ = ∂r_d/∂r (`docs/model.md`
     /// §13.3); `None` (written `null`) unless the controller reports the
     /// `loop_gain_psi` channel (it does when guidance options are set)
-    pub max_loop_gain_psi: Option<f64>,
+    max_loop_gain_psi: Opt = "max_loop_gain_psi", "peak yaw loop gain ∂r_d/∂r", "-", WholeRun,
+        "largest yaw loop gain G_ψ = ∂r_d/∂r of the law in use (docs/model.md §13.3; ≥ 1 means the heading target runs away); null unless guidance options are set";
     /// max over the run of the pitch loop gain G_θ = ∂q_d/∂q (as `max_loop_gain_psi`)
-    pub max_loop_gain_theta: Option<f64>,
+    max_loop_gain_theta: Opt = "max_loop_gain_theta", "peak pitch loop gain ∂q_d/∂q", "-", WholeRun,
+        "largest pitch loop gain G_θ = ∂q_d/∂q (as max_loop_gain_psi)";
     /// Time the ADRC's kinematic steps spent in the barrier fallback \[s\] (§13.5)
-    pub barrier_fallback_time: f64,
+    barrier_fallback_time: Num = "barrier_fallback_time", "time in the barrier fallback [s]", "s", WholeRun,
+        "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated";
     /// RMS of the cross-track error y_e to the active segment of the
     /// waypoint path over t ≥ steady_after \[m\]; `None` (written `null`)
     /// without a waypoint path
-    pub path_cross_rms: Option<f64>,
+    path_cross_rms: Opt = "path_cross_rms", "RMS cross-track error [m]", "m", Steady,
+        "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition; the next segment becomes active inside the switching sphere or once past the segment's end, docs/remus100.md §11); null without a waypoint path";
     /// RMS of the vertical-track error z_e to the active segment \[m\]
-    pub path_vertical_rms: Option<f64>,
+    path_vertical_rms: Opt = "path_vertical_rms", "RMS vertical-track error [m]", "m", Steady,
+        "RMS of the vertical-track error z_e to the active segment; null without a waypoint path";
     /// max sqrt(y_e² + z_e²) over t ≥ steady_after \[m\]
-    pub path_max: Option<f64>,
+    path_max: Opt = "path_max", "max path error [m]", "m", Steady,
+        "largest sqrt(y_e² + z_e²) to the active segment; null without a waypoint path";
 }
 
 /// One metric value: a number, a flag or an optional time.
@@ -177,150 +307,6 @@ impl Serialize for MetricValue {
 }
 
 impl Metrics {
-    /// Every metric under its published name (the names of the reference
-    /// `metrics.txt` and of the issues), in a fixed order. This list is the
-    /// single definition of the names: JSON and tables are written from it.
-    pub fn entries(&self) -> [(&'static str, MetricValue); 48] {
-        use MetricValue::Number as N;
-        [
-            ("rmse_x", N(self.rmse_x)),
-            ("rmse_y", N(self.rmse_y)),
-            ("rmse_z", N(self.rmse_z)),
-            ("rmse_xe", N(self.rmse_xe)),
-            ("rmse_ye", N(self.rmse_ye)),
-            ("rmse_ze", N(self.rmse_ze)),
-            ("rmse_norm", N(self.rmse_norm)),
-            ("max_abs_x", N(self.max_abs_x)),
-            ("max_abs_y", N(self.max_abs_y)),
-            ("max_abs_z", N(self.max_abs_z)),
-            ("max_abs_x_ss", N(self.max_abs_x_ss)),
-            ("max_abs_y_ss", N(self.max_abs_y_ss)),
-            ("max_abs_z_ss", N(self.max_abs_z_ss)),
-            ("max_norm_over_kb", N(self.max_norm_over_kb)),
-            ("max_axis_over_kb", N(self.max_axis_over_kb)),
-            ("iabs_tau_u", N(self.iabs_tau_u)),
-            ("iabs_tau_q", N(self.iabs_tau_q)),
-            ("iabs_tau_r", N(self.iabs_tau_r)),
-            ("max_abs_tau_u", N(self.max_abs_tau_u)),
-            ("max_abs_tau_q", N(self.max_abs_tau_q)),
-            ("max_abs_tau_r", N(self.max_abs_tau_r)),
-            ("eso_rmse_Du", N(self.eso_rmse_du)),
-            ("Du_rms", N(self.du_rms)),
-            ("eso_rmse_Dv", N(self.eso_rmse_dv)),
-            ("Dv_rms", N(self.dv_rms)),
-            ("eso_rmse_Dw", N(self.eso_rmse_dw)),
-            ("Dw_rms", N(self.dw_rms)),
-            ("eso_rmse_Dq", N(self.eso_rmse_dq)),
-            ("Dq_rms", N(self.dq_rms)),
-            ("eso_rmse_Dr", N(self.eso_rmse_dr)),
-            ("Dr_rms", N(self.dr_rms)),
-            ("sat_time_tau_u", N(self.sat_time_tau_u)),
-            ("sat_time_tau_q", N(self.sat_time_tau_q)),
-            ("sat_time_tau_r", N(self.sat_time_tau_r)),
-            ("sat_time_delta_r", N(self.sat_time_delta_r)),
-            ("sat_time_delta_s", N(self.sat_time_delta_s)),
-            ("rate_rms_tau_u", N(self.rate_rms_tau_u)),
-            ("rate_rms_tau_q", N(self.rate_rms_tau_q)),
-            ("rate_rms_tau_r", N(self.rate_rms_tau_r)),
-            ("barrier_violated", MetricValue::Flag(self.barrier_violated)),
-            (
-                "barrier_violation_time",
-                MetricValue::Time(self.barrier_violation_time),
-            ),
-            (
-                "max_measured_norm_over_kb",
-                N(self.max_measured_norm_over_kb),
-            ),
-            (
-                "max_loop_gain_psi",
-                N(self.max_loop_gain_psi.unwrap_or(f64::NAN)),
-            ),
-            (
-                "max_loop_gain_theta",
-                N(self.max_loop_gain_theta.unwrap_or(f64::NAN)),
-            ),
-            ("barrier_fallback_time", N(self.barrier_fallback_time)),
-            ("path_cross_rms", N(self.path_cross_rms.unwrap_or(f64::NAN))),
-            (
-                "path_vertical_rms",
-                N(self.path_vertical_rms.unwrap_or(f64::NAN)),
-            ),
-            ("path_max", N(self.path_max.unwrap_or(f64::NAN))),
-        ]
-    }
-
-    /// The metrics whose [`Self::entries`] are `values` (every metric once,
-    /// of its kind; a value read back from `metrics.json` or a pickle).
-    pub fn from_entries(values: &[(&str, MetricValue)]) -> Result<Self, String> {
-        use MetricValue::Number as N;
-        let mut m = Self::default();
-        for &(name, value) in values {
-            match (name, value) {
-                ("rmse_x", N(x)) => m.rmse_x = x,
-                ("rmse_y", N(x)) => m.rmse_y = x,
-                ("rmse_z", N(x)) => m.rmse_z = x,
-                ("rmse_xe", N(x)) => m.rmse_xe = x,
-                ("rmse_ye", N(x)) => m.rmse_ye = x,
-                ("rmse_ze", N(x)) => m.rmse_ze = x,
-                ("rmse_norm", N(x)) => m.rmse_norm = x,
-                ("max_abs_x", N(x)) => m.max_abs_x = x,
-                ("max_abs_y", N(x)) => m.max_abs_y = x,
-                ("max_abs_z", N(x)) => m.max_abs_z = x,
-                ("max_abs_x_ss", N(x)) => m.max_abs_x_ss = x,
-                ("max_abs_y_ss", N(x)) => m.max_abs_y_ss = x,
-                ("max_abs_z_ss", N(x)) => m.max_abs_z_ss = x,
-                ("max_norm_over_kb", N(x)) => m.max_norm_over_kb = x,
-                ("max_axis_over_kb", N(x)) => m.max_axis_over_kb = x,
-                ("iabs_tau_u", N(x)) => m.iabs_tau_u = x,
-                ("iabs_tau_q", N(x)) => m.iabs_tau_q = x,
-                ("iabs_tau_r", N(x)) => m.iabs_tau_r = x,
-                ("max_abs_tau_u", N(x)) => m.max_abs_tau_u = x,
-                ("max_abs_tau_q", N(x)) => m.max_abs_tau_q = x,
-                ("max_abs_tau_r", N(x)) => m.max_abs_tau_r = x,
-                ("eso_rmse_Du", N(x)) => m.eso_rmse_du = x,
-                ("Du_rms", N(x)) => m.du_rms = x,
-                ("eso_rmse_Dv", N(x)) => m.eso_rmse_dv = x,
-                ("Dv_rms", N(x)) => m.dv_rms = x,
-                ("eso_rmse_Dw", N(x)) => m.eso_rmse_dw = x,
-                ("Dw_rms", N(x)) => m.dw_rms = x,
-                ("eso_rmse_Dq", N(x)) => m.eso_rmse_dq = x,
-                ("Dq_rms", N(x)) => m.dq_rms = x,
-                ("eso_rmse_Dr", N(x)) => m.eso_rmse_dr = x,
-                ("Dr_rms", N(x)) => m.dr_rms = x,
-                ("sat_time_tau_u", N(x)) => m.sat_time_tau_u = x,
-                ("sat_time_tau_q", N(x)) => m.sat_time_tau_q = x,
-                ("sat_time_tau_r", N(x)) => m.sat_time_tau_r = x,
-                ("sat_time_delta_r", N(x)) => m.sat_time_delta_r = x,
-                ("sat_time_delta_s", N(x)) => m.sat_time_delta_s = x,
-                ("rate_rms_tau_u", N(x)) => m.rate_rms_tau_u = x,
-                ("rate_rms_tau_q", N(x)) => m.rate_rms_tau_q = x,
-                ("rate_rms_tau_r", N(x)) => m.rate_rms_tau_r = x,
-                ("barrier_violated", MetricValue::Flag(b)) => m.barrier_violated = b,
-                ("barrier_violation_time", MetricValue::Time(t)) => m.barrier_violation_time = t,
-                ("max_measured_norm_over_kb", N(x)) => m.max_measured_norm_over_kb = x,
-                ("max_loop_gain_psi", N(x)) => m.max_loop_gain_psi = (!x.is_nan()).then_some(x),
-                ("max_loop_gain_theta", N(x)) => m.max_loop_gain_theta = (!x.is_nan()).then_some(x),
-                ("barrier_fallback_time", N(x)) => m.barrier_fallback_time = x,
-                ("path_cross_rms", N(x)) => m.path_cross_rms = (!x.is_nan()).then_some(x),
-                ("path_vertical_rms", N(x)) => m.path_vertical_rms = (!x.is_nan()).then_some(x),
-                ("path_max", N(x)) => m.path_max = (!x.is_nan()).then_some(x),
-                _ => {
-                    return Err(format!(
-                        "metric `{name}`: unknown, or not a value of its kind"
-                    ));
-                }
-            }
-        }
-        if values.len() != m.entries().len() {
-            return Err(format!(
-                "{} metric values, not the {} metrics",
-                values.len(),
-                m.entries().len()
-            ));
-        }
-        Ok(m)
-    }
-
     /// The value of the metric called `name`.
     pub fn get(&self, name: &str) -> Option<MetricValue> {
         self.entries()
@@ -368,357 +354,6 @@ pub struct MetricDoc {
     /// What it is.
     pub meaning: &'static str,
 }
-
-const fn metric(
-    name: &'static str,
-    label: &'static str,
-    unit: &'static str,
-    window: Window,
-    meaning: &'static str,
-) -> MetricDoc {
-    MetricDoc {
-        name,
-        label,
-        unit,
-        window,
-        meaning,
-    }
-}
-
-/// The documentation of every metric, in [`Metrics::entries`] order (a test
-/// keeps the two lists in step). Errors are those of the true state unless
-/// the name says `measured`; "earth" errors are x − xd, y − yd, z − zd in the
-/// North–East–Down frame, the body-frame error e = (xe, ye, ze) is that
-/// vector rotated into the body frame (`docs/model.md` §11), |e| its norm.
-pub const METRIC_DOCS: [MetricDoc; 48] = {
-    use Window::{Observer, Steady, WholeRun};
-    [
-        metric(
-            "rmse_x",
-            "RMSE x − xd [m]",
-            "m",
-            Steady,
-            "RMS of the true north error x − xd",
-        ),
-        metric(
-            "rmse_y",
-            "RMSE y − yd [m]",
-            "m",
-            Steady,
-            "RMS of the true east error y − yd",
-        ),
-        metric(
-            "rmse_z",
-            "RMSE z − zd [m]",
-            "m",
-            Steady,
-            "RMS of the true depth error z − zd",
-        ),
-        metric(
-            "rmse_xe",
-            "RMSE xe [m]",
-            "m",
-            Steady,
-            "RMS of the true body-frame error xe",
-        ),
-        metric(
-            "rmse_ye",
-            "RMSE ye [m]",
-            "m",
-            Steady,
-            "RMS of the true body-frame error ye",
-        ),
-        metric(
-            "rmse_ze",
-            "RMSE ze [m]",
-            "m",
-            Steady,
-            "RMS of the true body-frame error ze",
-        ),
-        metric(
-            "rmse_norm",
-            "RMSE |e| [m]",
-            "m",
-            Steady,
-            "RMS of the true position-error norm |e|",
-        ),
-        metric(
-            "max_abs_x",
-            "max |x − xd| [m]",
-            "m",
-            WholeRun,
-            "largest |x − xd| (true north error), transient included",
-        ),
-        metric(
-            "max_abs_y",
-            "max |y − yd| [m]",
-            "m",
-            WholeRun,
-            "largest |y − yd|, transient included",
-        ),
-        metric(
-            "max_abs_z",
-            "max |z − zd| [m]",
-            "m",
-            WholeRun,
-            "largest |z − zd|, transient included",
-        ),
-        metric(
-            "max_abs_x_ss",
-            "max |x − xd| after transient [m]",
-            "m",
-            Steady,
-            "largest |x − xd| after the transient",
-        ),
-        metric(
-            "max_abs_y_ss",
-            "max |y − yd| after transient [m]",
-            "m",
-            Steady,
-            "largest |y − yd| after the transient",
-        ),
-        metric(
-            "max_abs_z_ss",
-            "max |z − zd| after transient [m]",
-            "m",
-            Steady,
-            "largest |z − zd| after the transient",
-        ),
-        metric(
-            "max_norm_over_kb",
-            "max |e|/kb",
-            "-",
-            WholeRun,
-            "largest |e|/kb(t) of the true error (< 1 while the constraint holds)",
-        ),
-        metric(
-            "max_axis_over_kb",
-            "max |e_i|/kb",
-            "-",
-            WholeRun,
-            "largest |e_i|/kb(t) over the body axes, true error",
-        ),
-        metric(
-            "iabs_tau_u",
-            "∫|τu| dt [N·s]",
-            "N·s",
-            WholeRun,
-            "∫|τu| dt of the applied surge force (h Σ|τu|)",
-        ),
-        metric(
-            "iabs_tau_q",
-            "∫|τq| dt [N·m·s]",
-            "N·m·s",
-            WholeRun,
-            "∫|τq| dt of the applied pitch moment",
-        ),
-        metric(
-            "iabs_tau_r",
-            "∫|τr| dt [N·m·s]",
-            "N·m·s",
-            WholeRun,
-            "∫|τr| dt of the applied yaw moment",
-        ),
-        metric(
-            "max_abs_tau_u",
-            "peak |τu| [N]",
-            "N",
-            WholeRun,
-            "largest applied |τu|",
-        ),
-        metric(
-            "max_abs_tau_q",
-            "peak |τq| [N·m]",
-            "N·m",
-            WholeRun,
-            "largest applied |τq|",
-        ),
-        metric(
-            "max_abs_tau_r",
-            "peak |τr| [N·m]",
-            "N·m",
-            WholeRun,
-            "largest applied |τr|",
-        ),
-        metric(
-            "eso_rmse_Du",
-            "RLESO RMSE D̂u − Du [m/s²]",
-            "m/s²",
-            Observer,
-            "RMS of the estimation error D̂u − Du",
-        ),
-        metric(
-            "Du_rms",
-            "RMS of Du [m/s²]",
-            "m/s²",
-            Observer,
-            "RMS of the actual lumped disturbance Du",
-        ),
-        metric(
-            "eso_rmse_Dv",
-            "RLESO RMSE D̂v − Dv [m/s²]",
-            "m/s²",
-            Observer,
-            "RMS of D̂v − Dv",
-        ),
-        metric("Dv_rms", "RMS of Dv [m/s²]", "m/s²", Observer, "RMS of Dv"),
-        metric(
-            "eso_rmse_Dw",
-            "RLESO RMSE D̂w − Dw [m/s²]",
-            "m/s²",
-            Observer,
-            "RMS of D̂w − Dw",
-        ),
-        metric("Dw_rms", "RMS of Dw [m/s²]", "m/s²", Observer, "RMS of Dw"),
-        metric(
-            "eso_rmse_Dq",
-            "RLESO RMSE D̂q − Dq [rad/s²]",
-            "rad/s²",
-            Observer,
-            "RMS of D̂q − Dq",
-        ),
-        metric(
-            "Dq_rms",
-            "RMS of Dq [rad/s²]",
-            "rad/s²",
-            Observer,
-            "RMS of Dq",
-        ),
-        metric(
-            "eso_rmse_Dr",
-            "RLESO RMSE D̂r − Dr [rad/s²]",
-            "rad/s²",
-            Observer,
-            "RMS of D̂r − Dr",
-        ),
-        metric(
-            "Dr_rms",
-            "RMS of Dr [rad/s²]",
-            "rad/s²",
-            Observer,
-            "RMS of Dr",
-        ),
-        metric(
-            "sat_time_tau_u",
-            "time τu at its limit [s]",
-            "s",
-            WholeRun,
-            "time the commanded |τu| was at or beyond its limit (0 without a limit)",
-        ),
-        metric(
-            "sat_time_tau_q",
-            "time τq at its limit [s]",
-            "s",
-            WholeRun,
-            "time the commanded |τq| was at or beyond its limit",
-        ),
-        metric(
-            "sat_time_tau_r",
-            "time τr at its limit [s]",
-            "s",
-            WholeRun,
-            "time the commanded |τr| was at or beyond its limit",
-        ),
-        metric(
-            "sat_time_delta_r",
-            "time rudder at its stop [s]",
-            "s",
-            WholeRun,
-            "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's); 0 for WL-II",
-        ),
-        metric(
-            "sat_time_delta_s",
-            "time stern plane at its stop [s]",
-            "s",
-            WholeRun,
-            "time REMUS 100's stern-plane command was at its ±15° stop; 0 for WL-II",
-        ),
-        metric(
-            "rate_rms_tau_u",
-            "RMS dτu/dt [N/s]",
-            "N/s",
-            WholeRun,
-            "RMS of dτu/dt of the applied input (backward differences)",
-        ),
-        metric(
-            "rate_rms_tau_q",
-            "RMS dτq/dt [N·m/s]",
-            "N·m/s",
-            WholeRun,
-            "RMS of dτq/dt of the applied input",
-        ),
-        metric(
-            "rate_rms_tau_r",
-            "RMS dτr/dt [N·m/s]",
-            "N·m/s",
-            WholeRun,
-            "RMS of dτr/dt of the applied input",
-        ),
-        metric(
-            "barrier_violated",
-            "barrier crossed (|e| ≥ kb)",
-            "-",
-            WholeRun,
-            "whether the true |e| ≥ kb(t) at some sample",
-        ),
-        metric(
-            "barrier_violation_time",
-            "first barrier crossing [s]",
-            "s",
-            WholeRun,
-            "first time the true |e| ≥ kb(t), null if never",
-        ),
-        metric(
-            "max_measured_norm_over_kb",
-            "max |e|/kb, measured error",
-            "-",
-            WholeRun,
-            "largest |e|/kb(t) of the error computed from the measured state, as the controller saw it (the ADRC stops with barrier_lost when it reaches 1); equals max_norm_over_kb without sensor noise, bias or delay",
-        ),
-        metric(
-            "max_loop_gain_psi",
-            "peak yaw loop gain ∂r_d/∂r",
-            "-",
-            WholeRun,
-            "largest yaw loop gain G_ψ = ∂r_d/∂r of the law in use (docs/model.md §13.3; ≥ 1 means the heading target runs away); null unless guidance options are set",
-        ),
-        metric(
-            "max_loop_gain_theta",
-            "peak pitch loop gain ∂q_d/∂q",
-            "-",
-            WholeRun,
-            "largest pitch loop gain G_θ = ∂q_d/∂q (as max_loop_gain_psi)",
-        ),
-        metric(
-            "barrier_fallback_time",
-            "time in the barrier fallback [s]",
-            "s",
-            WholeRun,
-            "time the ADRC steered with the quadratic fallback terms (on_loss = \"quadratic\", docs/model.md §13.5); a crossing still counts in barrier_violated",
-        ),
-        metric(
-            "path_cross_rms",
-            "RMS cross-track error [m]",
-            "m",
-            Steady,
-            "RMS of the cross-track error y_e to the active segment of the waypoint path (MSS's ALOS3D definition; the next segment becomes active inside the switching sphere or once past the segment's end, docs/remus100.md §11); null without a waypoint path",
-        ),
-        metric(
-            "path_vertical_rms",
-            "RMS vertical-track error [m]",
-            "m",
-            Steady,
-            "RMS of the vertical-track error z_e to the active segment; null without a waypoint path",
-        ),
-        metric(
-            "path_max",
-            "max path error [m]",
-            "m",
-            Steady,
-            "largest sqrt(y_e² + z_e²) to the active segment; null without a waypoint path",
-        ),
-    ]
-};
 
 impl MetricDoc {
     /// The documentation of the metric `name`, if it is one.
@@ -779,14 +414,15 @@ pub struct MetricsRecorder {
 }
 
 /// The channels of the loop gains G_ψ, G_θ (docs/model.md §13.3).
-const LOOP_GAIN_CHANNELS: [&str; 2] = ["loop_gain_psi", "loop_gain_theta"];
+const LOOP_GAIN_CHANNELS: [&str; 2] =
+    columns::names([columns::LOOP_GAIN_PSI, columns::LOOP_GAIN_THETA]);
 /// REMUS 100's fin commands among the plant inputs (docs/remus100.md §10).
-const FIN_INPUTS: [&str; 2] = ["delta_r_cmd", "delta_s_cmd"];
+const FIN_INPUTS: [&str; 2] = columns::names([columns::DELTA_R_CMD, columns::DELTA_S_CMD]);
 /// The channel that is 1 while the barrier fallback is engaged (§13.5).
-const FALLBACK_CHANNEL: &str = "barrier_fallback";
+const FALLBACK_CHANNEL: &str = columns::BARRIER_FALLBACK.name;
 
 /// The channels holding the observer estimates D̂ the `eso_rmse_*` metrics compare with D.
-const D_HAT_CHANNELS: [&str; 5] = ["Du_hat", "Dv_hat", "Dw_hat", "Dq_hat", "Dr_hat"];
+const D_HAT_CHANNELS: [&str; 5] = columns::names(columns::D_HAT);
 
 impl MetricsRecorder {
     /// The recorder for a run of `scenario` (its windows, step and actuator
@@ -1032,17 +668,6 @@ mod doc_tests {
     use auvtrack_core::BodyErrors;
 
     #[test]
-    fn every_metric_is_documented_in_entries_order() {
-        let names: Vec<&str> = Metrics::default()
-            .entries()
-            .iter()
-            .map(|(n, _)| *n)
-            .collect();
-        let documented: Vec<&str> = METRIC_DOCS.iter().map(|d| d.name).collect();
-        assert_eq!(names, documented);
-    }
-
-    #[test]
     fn labels_end_with_the_unit_and_are_distinct() {
         for d in METRIC_DOCS {
             let bracket = d
@@ -1133,7 +758,15 @@ mod tests {
         assert_eq!(m.rmse_x, 0.5);
         assert_eq!(m.path_max, Some(47.5));
         let missing = Metrics::from_entries(&values[1..]).unwrap_err();
-        assert!(missing.contains("47 metric values"), "{missing}");
+        assert_eq!(missing, "metric `rmse_x` missing");
+        let mut twice = values.clone();
+        twice[0] = values[1];
+        let twice = Metrics::from_entries(&twice).unwrap_err();
+        assert_eq!(twice, "metric `rmse_y` given twice");
+        let mut unknown = values.clone();
+        unknown[3].0 = "rmse_w";
+        let unknown = Metrics::from_entries(&unknown).unwrap_err();
+        assert!(unknown.contains("metric `rmse_w`: unknown"), "{unknown}");
         let mut wrong = values.clone();
         wrong[0].1 = MetricValue::Flag(Some(true));
         let wrong = Metrics::from_entries(&wrong).unwrap_err();

@@ -22,11 +22,14 @@ use crate::scenario::{Scenario, VehicleKind};
 pub const WL2_PLAUSIBLE_PEAKS: [f64; 3] = [2000.0, 500.0, 500.0];
 
 /// The inputs, their symbols and units, in [`Metrics`] order.
-const INPUTS: [(&str, &str, &str); 3] = [
-    ("tau_u", "τu", "N"),
-    ("tau_q", "τq", "N·m"),
-    ("tau_r", "τr", "N·m"),
-];
+const INPUTS: [(&str, &str, &str); 3] = {
+    use auvtrack_core::columns::{TAU_Q, TAU_R, TAU_U};
+    [
+        (TAU_U.name, "τu", TAU_U.unit),
+        (TAU_Q.name, "τq", TAU_Q.unit),
+        (TAU_R.name, "τr", TAU_R.unit),
+    ]
+};
 
 /// The ranges the scenario's actuators hold the applied inputs in, as
 /// `(CSV column, lo, hi)` in the column's unit: the `[actuators]`
@@ -40,11 +43,14 @@ pub fn input_limits(scenario: &Scenario) -> Vec<(&'static str, f64, f64)> {
             .zip(scenario.actuators.limits())
             .filter_map(|((column, _, _), limit)| limit.map(|l| (*column, -l, l)))
             .collect(),
-        VehicleKind::Remus100 => vec![
-            ("delta_r", -DELTA_MAX, DELTA_MAX),
-            ("delta_s", -DELTA_MAX, DELTA_MAX),
-            ("n", -N_MAX, N_MAX),
-        ],
+        VehicleKind::Remus100 => {
+            let [delta_r, delta_s, n] = auvtrack_core::linear::REMUS100_INPUTS;
+            vec![
+                (delta_r, -DELTA_MAX, DELTA_MAX),
+                (delta_s, -DELTA_MAX, DELTA_MAX),
+                (n, -N_MAX, N_MAX),
+            ]
+        }
     }
 }
 

@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::{self, Write};
 use std::path::Path;
 
+use auvtrack_core::columns;
 use auvtrack_core::{Sample, State, Telemetry};
 
 pub use crate::simulation::Recorder;
@@ -194,240 +195,19 @@ fn put_text(room: &mut [u8], text: &[u8]) -> usize {
     n
 }
 
-/// The axes a recorded quantity is expressed in (`docs/model.md` §1).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Axes {
-    /// Time, not a vector component.
-    Time,
-    /// Earth frame, North–East–Down (x north, y east, z down).
-    Earth,
-    /// Body frame (x forward, y starboard, z down).
-    Body,
-    /// An attitude angle or a scalar that belongs to no frame.
-    Scalar,
-}
+pub use auvtrack_core::columns::{Axes, Column, Origin};
 
-impl Axes {
-    /// The word used in the column reference.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Time => "time",
-            Self::Earth => "earth (NED)",
-            Self::Body => "body",
-            Self::Scalar => "-",
-        }
-    }
-}
-
-/// Whether a recorded value is of the true plant or of what the controller
-/// measured (they differ only with sensor noise, bias or delay,
-/// `docs/model.md` §17).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Origin {
-    /// The simulated (true) plant, or an input.
-    True,
-    /// Computed by the controller from the measured state.
-    Measured,
-    /// The reference, or a controller intermediate that depends on nothing measured.
-    Reference,
-}
-
-impl Origin {
-    /// The word used in the column reference.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::True => "true",
-            Self::Measured => "measured",
-            Self::Reference => "reference",
-        }
-    }
-}
-
-/// The documentation of one column of the per-step CSV: name, unit,
-/// axes, whether true, measured or reference, and meaning. Where its value
-/// comes from in a [`Frame`] is decided when a run starts (see
-/// [`CsvRecorder`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Column {
-    /// Header name (that of the reference CSVs).
-    pub name: &'static str,
-    /// SI unit, `-` for none.
-    pub unit: &'static str,
-    /// Axes of the quantity.
-    pub axes: Axes,
-    /// True plant, measured, or reference.
-    pub origin: Origin,
-    /// What the value is.
-    pub meaning: &'static str,
-}
-
-const fn col(
-    name: &'static str,
-    unit: &'static str,
-    axes: Axes,
-    origin: Origin,
-    meaning: &'static str,
-) -> Column {
-    Column {
-        name,
-        unit,
-        axes,
-        origin,
-        meaning,
-    }
-}
-
-use Axes::{Body, Earth, Scalar};
-use Origin::{Measured, Reference as Ref, True};
-
-/// The columns of a per-step CSV (`adrc.csv`, `smc.csv`), in file order
-/// (the order of the reference CSVs). With actuators modelled,
-/// [`COMMANDED_COLUMNS`] follow `tau_r`.
-pub const SAMPLE_COLUMNS: [Column; 46] = [
-    col("t", "s", Axes::Time, True, "time t = k h"),
-    col("x", "m", Earth, True, "north position"),
-    col("y", "m", Earth, True, "east position"),
-    col("z", "m", Earth, True, "depth, positive down"),
-    col("theta", "rad", Scalar, True, "pitch θ, positive nose up"),
-    col(
-        "psi",
-        "rad",
-        Scalar,
-        True,
-        "yaw ψ, continuous (never wrapped)",
-    ),
-    col("u", "m/s", Body, True, "surge velocity"),
-    col("v", "m/s", Body, True, "sway velocity"),
-    col("w", "m/s", Body, True, "heave velocity"),
-    col("q", "rad/s", Body, True, "pitch rate"),
-    col("r", "rad/s", Body, True, "yaw rate"),
-    col("xd", "m", Earth, Ref, "reference north position"),
-    col("yd", "m", Earth, Ref, "reference east position"),
-    col("zd", "m", Earth, Ref, "reference depth"),
-    col(
-        "theta_d",
-        "rad",
-        Scalar,
-        Ref,
-        "desired pitch θd of the reference tangent",
-    ),
-    col(
-        "psi_d",
-        "rad",
-        Scalar,
-        Ref,
-        "desired yaw ψd of the reference tangent, continuous: unwrapped from the branch nearest ψ(0) (the control law uses it wrapped to [−π, π))",
-    ),
-    col(
-        "tau_u",
-        "N",
-        Body,
-        True,
-        "surge force applied over [t, t + h)",
-    ),
-    col("tau_q", "N·m", Body, True, "pitch moment applied"),
-    col("tau_r", "N·m", Body, True, "yaw moment applied"),
-    col(
-        "Du_hat",
-        "m/s²",
-        Body,
-        Measured,
-        "RLESO estimate D̂u of the lumped disturbance",
-    ),
-    col("Dv_hat", "m/s²", Body, Measured, "RLESO estimate D̂v"),
-    col("Dw_hat", "m/s²", Body, Measured, "RLESO estimate D̂w"),
-    col("Dq_hat", "rad/s²", Body, Measured, "RLESO estimate D̂q"),
-    col("Dr_hat", "rad/s²", Body, Measured, "RLESO estimate D̂r"),
-    col(
-        "Du",
-        "m/s²",
-        Body,
-        True,
-        "actual lumped disturbance Du (docs/model.md §7)",
-    ),
-    col("Dv", "m/s²", Body, True, "actual lumped disturbance Dv"),
-    col("Dw", "m/s²", Body, True, "actual lumped disturbance Dw"),
-    col("Dq", "rad/s²", Body, True, "actual lumped disturbance Dq"),
-    col("Dr", "rad/s²", Body, True, "actual lumped disturbance Dr"),
-    col(
-        "xe",
-        "m",
-        Body,
-        True,
-        "position error along body x of the true state (docs/model.md §11), computed by the loop for every controller; the controller's own error, from the measured state, is what its law uses",
-    ),
-    col(
-        "ye",
-        "m",
-        Body,
-        True,
-        "position error along body y of the true state",
-    ),
-    col(
-        "ze",
-        "m",
-        Body,
-        True,
-        "position error along body z of the true state",
-    ),
-    col("kb", "m", Scalar, Ref, "barrier kb(t) (docs/model.md §12)"),
-    col("ud", "m/s", Body, Measured, "virtual surge control u_d"),
-    col("qd", "rad/s", Body, Measured, "virtual pitch rate q_d"),
-    col("rd", "rad/s", Body, Measured, "virtual yaw rate r_d"),
-    col(
-        "ud_td",
-        "m/s",
-        Body,
-        Measured,
-        "tracking-differentiator output of u_d",
-    ),
-    col("qd_td", "rad/s", Body, Measured, "TD output of q_d"),
-    col("rd_td", "rad/s", Body, Measured, "TD output of r_d"),
-    col("dud_td", "m/s²", Body, Measured, "TD derivative of u_d"),
-    col("dqd_td", "rad/s²", Body, Measured, "TD derivative of q_d"),
-    col("drd_td", "rad/s²", Body, Measured, "TD derivative of r_d"),
-    col(
-        "theta_star",
-        "rad",
-        Scalar,
-        Measured,
-        "virtual pitch θ* (docs/model.md §13)",
-    ),
-    col(
-        "psie_star",
-        "rad",
-        Scalar,
-        Measured,
-        "virtual yaw error ψe*",
-    ),
-    col("dtheta_star", "rad/s", Scalar, Measured, "rate of θ*"),
-    col("dpsie_star", "rad/s", Scalar, Measured, "rate of ψe*"),
-];
-
-/// Columns of the commanded inputs, written right after the applied
-/// `tau_r` when actuators are modelled (`docs/model.md` §17).
-pub const COMMANDED_COLUMNS: [Column; 3] = [
-    col(
-        "tau_u_cmd",
-        "N",
-        Body,
-        Measured,
-        "surge force the controller commanded",
-    ),
-    col("tau_q_cmd", "N·m", Body, Measured, "pitch moment commanded"),
-    col("tau_r_cmd", "N·m", Body, Measured, "yaw moment commanded"),
-];
-
-/// Index in [`SAMPLE_COLUMNS`] after which [`COMMANDED_COLUMNS`] go.
+/// Index in [`columns::SAMPLE`] after which [`columns::COMMANDED`] go (`tau_r`).
 const COMMANDED_AFTER: usize = 18;
 
-/// The documented columns of a run's CSV in file order: [`SAMPLE_COLUMNS`],
-/// with [`COMMANDED_COLUMNS`] after `tau_r` when `commanded`. A run writes
+/// The documented columns of a run's CSV in file order (the column table
+/// of `auvtrack_core::columns`): [`columns::SAMPLE`], with
+/// [`columns::COMMANDED`] after `tau_r` when `commanded`. A run writes
 /// those it has (a controller without D̂ or TD channels writes fewer), then
 /// any other controller channels and vehicle states (see [`CsvRecorder`]).
 pub fn sample_columns(commanded: bool) -> Vec<Column> {
-    let (head, tail) = SAMPLE_COLUMNS.split_at(COMMANDED_AFTER + 1);
-    let extra: &[Column] = if commanded { &COMMANDED_COLUMNS } else { &[] };
+    let (head, tail) = columns::SAMPLE.split_at(COMMANDED_AFTER + 1);
+    let extra: &[Column] = if commanded { &columns::COMMANDED } else { &[] };
     head.iter().chain(extra).chain(tail).copied().collect()
 }
 
@@ -491,35 +271,37 @@ impl Slot {
 
     /// The slot of a documented column the loop computes for every
     /// controller, `None` for a controller channel.
-    fn of_loop(name: &str) -> Option<Slot> {
-        let i3 = |names: [&str; 3]| names.iter().position(|n| *n == name);
-        match name {
-            "t" => return Some(Slot::Time),
-            "kb" => return Some(Slot::Kb),
-            "theta_d" => return Some(Slot::DesiredPitch),
-            "psi_d" => return Some(Slot::DesiredYaw),
-            _ => {}
-        }
-        if let Some(i) = State::FIELDS.iter().position(|n| *n == name) {
-            return Some(Slot::State(i));
-        }
-        if let Some(i) = i3(["xd", "yd", "zd"]) {
-            return Some(Slot::Reference(i));
-        }
-        if let Some(i) = i3(["tau_u", "tau_q", "tau_r"]) {
-            return Some(Slot::Applied(i));
-        }
-        if let Some(i) = i3(["tau_u_cmd", "tau_q_cmd", "tau_r_cmd"]) {
-            return Some(Slot::Commanded(i));
-        }
-        if let Some(i) = i3(["xe", "ye", "ze"]) {
-            return Some(Slot::Error(i));
-        }
-        ["Du", "Dv", "Dw", "Dq", "Dr"]
+    fn of_loop(column: &Column) -> Option<Slot> {
+        LOOP_SLOTS
             .iter()
-            .position(|n| *n == name)
-            .map(Slot::Lumped)
+            .find_map(|(group, slot)| group.iter().position(|c| c == column).map(slot))
     }
+}
+
+/// Columns and the slot of the i-th of them.
+type SlotGroup = (&'static [Column], fn(usize) -> Slot);
+
+/// The columns the loop computes for every controller, and their slots.
+const LOOP_SLOTS: [SlotGroup; 10] = [
+    (&[columns::T], |_| Slot::Time),
+    (&[columns::KB], |_| Slot::Kb),
+    (&[columns::THETA_D], |_| Slot::DesiredPitch),
+    (&[columns::PSI_D], |_| Slot::DesiredYaw),
+    (&columns::STATE, Slot::State),
+    (&columns::REFERENCE, Slot::Reference),
+    (&columns::APPLIED, Slot::Applied),
+    (&columns::COMMANDED, Slot::Commanded),
+    (&columns::ERRORS, Slot::Error),
+    (&columns::LUMPED, Slot::Lumped),
+];
+
+/// Whether the loop writes the column `name` itself for every controller
+/// (time, state, reference, inputs, true errors, kb(t), D): a
+/// controller's own channel may not take such a name.
+pub fn loop_writes(name: &str) -> bool {
+    sample_columns(true)
+        .iter()
+        .any(|c| c.name == name && Slot::of_loop(c).is_some())
 }
 
 /// The columns of a run and where each value comes from: the documented
@@ -529,7 +311,7 @@ impl Slot {
 fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
     let mut out: Vec<(String, Slot)> = Vec::new();
     for column in sample_columns(commanded) {
-        let slot = Slot::of_loop(column.name).or_else(|| {
+        let slot = Slot::of_loop(&column).or_else(|| {
             layout
                 .channels
                 .iter()
@@ -557,7 +339,7 @@ fn run_columns(layout: &Layout<'_>, commanded: bool) -> Vec<(String, Slot)> {
 }
 
 /// Whether a run of `scenario` writes the commanded inputs
-/// ([`COMMANDED_COLUMNS`]): when it models actuators, or when the vehicle
+/// ([`columns::COMMANDED`]): when it models actuators, or when the vehicle
 /// has its own (REMUS 100 under a feedback law).
 fn writes_commanded(scenario: &crate::Scenario) -> bool {
     let own_actuators =
@@ -1104,7 +886,7 @@ mod column_tests {
 
     #[test]
     fn csv_columns_hold_the_values_of_the_typed_sample() {
-        let names: Vec<&str> = SAMPLE_COLUMNS.iter().map(|c| c.name).collect();
+        let names: Vec<&str> = columns::SAMPLE.iter().map(|c| c.name).collect();
         assert_eq!(names, Sample::COLUMNS);
         let with: Vec<&str> = sample_columns(true).iter().map(|c| c.name).collect();
         assert_eq!(

@@ -31,6 +31,7 @@
 
 use std::sync::Arc;
 
+use auvtrack_core::columns;
 use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
 use auvtrack_core::{Command, PlantInputs};
 use rayon::prelude::*;
@@ -90,9 +91,24 @@ const fn component(
 
 /// The components of every vehicle, in order.
 const COMMON: [ObservationComponent; 18] = [
-    component("xe", "m", 1.0, "body-frame position error, x (measured)"),
-    component("ye", "m", 1.0, "body-frame position error, y (measured)"),
-    component("ze", "m", 1.0, "body-frame position error, z (measured)"),
+    component(
+        columns::XE.name,
+        columns::XE.unit,
+        1.0,
+        "body-frame position error, x (measured)",
+    ),
+    component(
+        columns::YE.name,
+        columns::YE.unit,
+        1.0,
+        "body-frame position error, y (measured)",
+    ),
+    component(
+        columns::ZE.name,
+        columns::ZE.unit,
+        1.0,
+        "body-frame position error, z (measured)",
+    ),
     component("theta_e", "rad", 1.0, "pitch error θ − θd (measured)"),
     component(
         "psi_e",
@@ -100,11 +116,31 @@ const COMMON: [ObservationComponent; 18] = [
         1.0,
         "yaw error ψ − ψd wrapped to (−π, π] (measured)",
     ),
-    component("u", "m/s", 1.0, "surge velocity (measured)"),
-    component("v", "m/s", 1.0, "sway velocity (measured)"),
-    component("w", "m/s", 1.0, "heave velocity (measured)"),
-    component("q", "rad/s", 1.0, "pitch rate (measured)"),
-    component("r", "rad/s", 1.0, "yaw rate (measured)"),
+    component(
+        columns::U.name,
+        columns::U.unit,
+        1.0,
+        "surge velocity (measured)",
+    ),
+    component(
+        columns::V.name,
+        columns::V.unit,
+        1.0,
+        "sway velocity (measured)",
+    ),
+    component(
+        columns::W.name,
+        columns::W.unit,
+        1.0,
+        "heave velocity (measured)",
+    ),
+    component(
+        columns::Q.name,
+        columns::Q.unit,
+        1.0,
+        "pitch rate (measured)",
+    ),
+    component(columns::R.name, columns::R.unit, 1.0, "yaw rate (measured)"),
     component("ud", "m/s", 1.0, "reference speed Ud = |ṗd|"),
     component("dud", "m/s²", 0.1, "reference acceleration U̇d"),
     component("dpsi_d", "rad/s", 0.1, "reference turn rate ψ̇d"),
@@ -112,22 +148,37 @@ const COMMON: [ObservationComponent; 18] = [
     component("xe_over_kb", "1", 1.0, "xe / kb(t)"),
     component("ye_over_kb", "1", 1.0, "ye / kb(t)"),
     component("ze_over_kb", "1", 1.0, "ze / kb(t)"),
-    component("kb", "m", 1.0, "barrier bound kb(t)"),
+    component(
+        columns::KB.name,
+        columns::KB.unit,
+        1.0,
+        "barrier bound kb(t)",
+    ),
 ];
 
 /// REMUS 100's components after [`COMMON`]: roll, roll rate (true: the
 /// sensors measure the five-DOF states) and the actuator states.
 const REMUS100: [ObservationComponent; 5] = [
-    component("phi", "rad", 1.0, "roll angle"),
-    component("p", "rad/s", 1.0, "roll rate"),
-    component("delta_r", "rad", DELTA_MAX, "rudder angle (actuator state)"),
+    component(columns::PHI.name, columns::PHI.unit, 1.0, "roll angle"),
+    component(columns::P.name, columns::P.unit, 1.0, "roll rate"),
     component(
-        "delta_s",
-        "rad",
+        columns::DELTA_R.name,
+        columns::DELTA_R.unit,
+        DELTA_MAX,
+        "rudder angle (actuator state)",
+    ),
+    component(
+        columns::DELTA_S.name,
+        columns::DELTA_S.unit,
         DELTA_MAX,
         "stern-plane angle (actuator state)",
     ),
-    component("n", "rpm", N_MAX, "propeller speed (actuator state)"),
+    component(
+        columns::N.name,
+        columns::N.unit,
+        N_MAX,
+        "propeller speed (actuator state)",
+    ),
 ];
 
 /// The observation components of `vehicle`, in order.
@@ -143,8 +194,8 @@ pub fn observation_components(vehicle: VehicleKind) -> Vec<ObservationComponent>
 /// drive, or correct in residual mode).
 pub fn action_names(vehicle: VehicleKind) -> [&'static str; 3] {
     match vehicle {
-        VehicleKind::Wl2 => ["tau_u", "tau_q", "tau_r"],
-        VehicleKind::Remus100 => ["delta_r", "delta_s", "n"],
+        VehicleKind::Wl2 => auvtrack_core::linear::TAU_NAMES,
+        VehicleKind::Remus100 => auvtrack_core::linear::REMUS100_INPUTS,
     }
 }
 

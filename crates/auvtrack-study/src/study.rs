@@ -99,7 +99,10 @@ fn finish(
 /// run records them against the scenario's trajectory (the default helix
 /// unless set) but follows no reference: its figures leave them out, so
 /// they show its path and inputs only.
-const REFERENCE_COLUMNS: [&str; 9] = ["xd", "yd", "zd", "theta_d", "psi_d", "xe", "ye", "ze", "kb"];
+const REFERENCE_COLUMNS: [&str; 9] = {
+    use auvtrack_core::columns::*;
+    names([XD, YD, ZD, THETA_D, PSI_D, XE, YE, ZE, KB])
+};
 
 /// The input limits of the scenario ([`auvtrack_sim::plausible::input_limits`]) for the figures.
 fn input_limits(scenario: &Scenario) -> Vec<auvtrack_plot::InputLimit> {

@@ -17,8 +17,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use auvtrack_core::columns;
 use auvtrack_sim::metrics::{METRIC_DOCS, Window};
-use auvtrack_sim::record::{COMMANDED_COLUMNS, SAMPLE_COLUMNS, sample_columns};
+use auvtrack_sim::record::sample_columns;
 
 const WRITE: &str = "AUVTRACK_WRITE_BOOK";
 const REGENERATE: &str = "AUVTRACK_WRITE_BOOK=1 cargo test -p auvtrack --test book";
@@ -84,14 +85,14 @@ fn the_csv_column_page_is_current() {
     page.push_str(
         "# CSV columns\n\n\
          The columns of `adrc.csv`, `smc.csv` and `open_loop.csv` (and of a campaign's kept \
-         traces), in file order, from the column table of `auvtrack-sim` (`record::sample_columns`). \
+         traces), in file order, from the column table `auvtrack_core::columns` (crates/auvtrack-core/src/columns.rs). \
          Numbers are written in the shortest form that reads back to the same `f64`. Frames: \
          earth = North–East–Down (x north, y east, z down); body = x forward, y starboard, z down. \
          What *true* and *measured* mean, and the columns that guidance options, the barrier \
          fallback and REMUS 100 append, are in [Outputs](../outputs.md) and \
          [The vehicles](../vehicles.md).\n\n",
     );
-    let row = |c: &auvtrack_sim::record::Column| {
+    let row = |c: &columns::Column| {
         format!(
             "| `{}` | {} | {} | {} | {} |\n",
             c.name,
@@ -105,7 +106,7 @@ fn the_csv_column_page_is_current() {
     for c in sample_columns(false) {
         page.push_str(&row(&c));
     }
-    let after = SAMPLE_COLUMNS
+    let after = columns::SAMPLE
         .iter()
         .zip(sample_columns(true).iter())
         .take_while(|(a, b)| a.name == b.name)
@@ -116,10 +117,20 @@ fn the_csv_column_page_is_current() {
         "\nWhen the scenario models actuators (or the vehicle allocates its inputs, as REMUS 100 \
          does), these {} columns follow `{after}`:\n\n\
          | column | unit | frame | source | meaning |\n|---|---|---|---|---|\n",
-        COMMANDED_COLUMNS.len()
+        columns::COMMANDED.len()
     ));
-    for c in COMMANDED_COLUMNS {
+    for c in columns::COMMANDED {
         page.push_str(&row(&c));
+    }
+    page.push_str(
+        "\nThe table's other columns, written after those above when a run has them: the \
+         guidance options' and the barrier fallback's channels, REMUS 100's roll, roll rate and \
+         actuator states, and its commanded inputs:\n\n\
+         | column | unit | frame | source | meaning |\n|---|---|---|---|---|\n",
+    );
+    let listed = sample_columns(true);
+    for c in columns::ALL.iter().filter(|c| !listed.contains(c)) {
+        page.push_str(&row(c));
     }
     check_page("csv-columns.md", &page);
 }

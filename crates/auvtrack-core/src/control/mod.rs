@@ -404,28 +404,7 @@ impl Telemetry {
     /// The channels a backstepping controller reports, in the order of
     /// [`Self::write_channels`]; the names are the columns of the recorded
     /// CSV (docs/model.md §15).
-    pub const CHANNELS: [&'static str; 20] = [
-        "theta_d",
-        "psi_d",
-        "Du_hat",
-        "Dv_hat",
-        "Dw_hat",
-        "Dq_hat",
-        "Dr_hat",
-        "ud",
-        "qd",
-        "rd",
-        "ud_td",
-        "qd_td",
-        "rd_td",
-        "dud_td",
-        "dqd_td",
-        "drd_td",
-        "theta_star",
-        "psie_star",
-        "dtheta_star",
-        "dpsie_star",
-    ];
+    pub const CHANNELS: [&'static str; 20] = crate::columns::names(crate::columns::TELEMETRY);
 
     /// [`Self::CHANNELS`] as owned names.
     pub fn channel_names() -> Vec<String> {
@@ -435,7 +414,7 @@ impl Telemetry {
     /// The channels of the guidance options (docs/model.md §13.3, §13.5),
     /// after [`Self::CHANNELS`], in the order of [`Self::write_guidance_channels`].
     pub const GUIDANCE_CHANNELS: [&'static str; 3] =
-        ["loop_gain_psi", "loop_gain_theta", "barrier_fallback"];
+        crate::columns::names(crate::columns::GUIDANCE);
 
     /// The values of [`Self::GUIDANCE_CHANNELS`] (the fallback flag as 0 or 1).
     pub fn write_guidance_channels(&self, out: &mut [f64]) {

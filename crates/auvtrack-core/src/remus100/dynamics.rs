@@ -90,10 +90,7 @@ pub struct Remus100State {
 
 impl Remus100State {
     /// Names of the fifteen states in the order of [`Self::to_array`].
-    pub const FIELDS: [&'static str; 15] = [
-        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "delta_r", "delta_s",
-        "n",
-    ];
+    pub const FIELDS: [&'static str; 15] = crate::columns::names(crate::columns::REMUS100_STATE);
 
     /// (η, ν, u_actual) as one array.
     pub fn to_array(&self) -> [f64; 15] {

@@ -16,7 +16,7 @@ use crate::schedule::Schedule;
 
 /// Names of [`Remus100Plant`]'s input vector, the commands (δ_r, δ_s, n)
 /// held over a period \[rad, rad, rpm\].
-pub const INPUT_NAMES: [&str; 3] = ["delta_r_cmd", "delta_s_cmd", "n_cmd"];
+pub const INPUT_NAMES: [&str; 3] = crate::columns::names(crate::columns::REMUS100_COMMANDED);
 
 /// Where the plant's actuator commands come from.
 #[derive(Clone, Debug, Default, PartialEq)]

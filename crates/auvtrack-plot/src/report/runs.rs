@@ -7,6 +7,7 @@
 use std::fmt::Write as _;
 
 use auvtrack_core::closed_loop::Sample;
+use auvtrack_core::columns;
 use auvtrack_core::math::wrap;
 use auvtrack_sim::ControllerKind;
 use auvtrack_sim::metrics::{METRIC_DOCS, MetricDoc, Window};
@@ -69,10 +70,10 @@ fn scaled(tr: &Trace, a: &str, k: f64) -> Option<Vec<f64>> {
 
 fn norm_over_kb(tr: &Trace) -> Option<Vec<f64>> {
     let (x, y, z, kb) = (
-        tr.column("xe")?,
-        tr.column("ye")?,
-        tr.column("ze")?,
-        tr.column("kb")?,
+        tr.column(columns::XE.name)?,
+        tr.column(columns::YE.name)?,
+        tr.column(columns::ZE.name)?,
+        tr.column(columns::KB.name)?,
     );
     Some(
         (0..x.len())
@@ -83,9 +84,9 @@ fn norm_over_kb(tr: &Trace) -> Option<Vec<f64>> {
 
 fn psi_tilde(tr: &Trace) -> Option<Vec<f64>> {
     let (psi, psi_d, star) = (
-        tr.column("psi")?,
-        tr.column("psi_d")?,
-        tr.column("psie_star")?,
+        tr.column(columns::PSI.name)?,
+        tr.column(columns::PSI_D.name)?,
+        tr.column(columns::PSIE_STAR.name)?,
     );
     Some(
         (0..psi.len())
@@ -135,17 +136,17 @@ impl Panel {
 /// [`Sample::COLUMNS`] (commanded inputs, 6-DOF states, actuator states);
 /// any other column is shown under "other recorded channels".
 const EXTRA_KNOWN: &[&str] = &[
-    "tau_u_cmd",
-    "tau_q_cmd",
-    "tau_r_cmd",
-    "phi",
-    "p",
-    "delta_r",
-    "delta_s",
-    "n",
-    "delta_r_c",
-    "delta_s_c",
-    "n_c",
+    columns::TAU_U_CMD.name,
+    columns::TAU_Q_CMD.name,
+    columns::TAU_R_CMD.name,
+    columns::PHI.name,
+    columns::P.name,
+    columns::DELTA_R.name,
+    columns::DELTA_S.name,
+    columns::N.name,
+    columns::DELTA_R_CMD.name,
+    columns::DELTA_S_CMD.name,
+    columns::N_CMD.name,
 ];
 
 fn known(column: &str) -> bool {
@@ -153,25 +154,25 @@ fn known(column: &str) -> bool {
 }
 
 macro_rules! col {
-    ($name:literal) => {
+    ($name:expr) => {
         (|tr: &Trace| tr.column($name).map(<[f64]>::to_vec)) as Derive
     };
 }
 
 macro_rules! diff {
-    ($a:literal, $b:literal) => {
+    ($a:expr, $b:expr) => {
         (|tr: &Trace| map2(tr, $a, $b, |x, y| x - y)) as Derive
     };
 }
 
 macro_rules! abs_diff {
-    ($a:literal, $b:literal) => {
+    ($a:expr, $b:expr) => {
         (|tr: &Trace| map2(tr, $a, $b, |x, y| (x - y).abs())) as Derive
     };
 }
 
 macro_rules! deg {
-    ($a:literal) => {
+    ($a:expr) => {
         (|tr: &Trace| scaled(tr, $a, DEG)) as Derive
     };
 }
@@ -186,17 +187,17 @@ fn sections(
             Panel::new(
                 "x − xd (earth frame)",
                 "x − xd [m]",
-                vec![("", diff!("x", "xd"), false)],
+                vec![("", diff!(columns::X.name, columns::XD.name), false)],
             ),
             Panel::new(
                 "y − yd (earth frame)",
                 "y − yd [m]",
-                vec![("", diff!("y", "yd"), false)],
+                vec![("", diff!(columns::Y.name, columns::YD.name), false)],
             ),
             Panel::new(
                 "z − zd (earth frame)",
                 "z − zd [m]",
-                vec![("", diff!("z", "zd"), false)],
+                vec![("", diff!(columns::Z.name, columns::ZD.name), false)],
             ),
         ]
     } else {
@@ -204,17 +205,17 @@ fn sections(
             Panel::new(
                 "body-frame error xe with ±kb(t)",
                 "xe [m]",
-                vec![("", col!("xe"), false)],
+                vec![("", col!(columns::XE.name), false)],
             ),
             Panel::new(
                 "body-frame error ye with ±kb(t)",
                 "ye [m]",
-                vec![("", col!("ye"), false)],
+                vec![("", col!(columns::YE.name), false)],
             ),
             Panel::new(
                 "body-frame error ze with ±kb(t)",
                 "ze [m]",
-                vec![("", col!("ze"), false)],
+                vec![("", col!(columns::ZE.name), false)],
             ),
         ];
         for panel in &mut p {
@@ -237,24 +238,28 @@ fn sections(
         Panel::new(
             "surge-speed error to the filtered virtual surge speed (u − u_d,TD)",
             "u − u_d,TD [m/s]",
-            vec![("", diff!("u", "ud_td"), false)],
+            vec![("", diff!(columns::U.name, columns::UD_TD.name), false)],
         ),
         Panel::new(
             "pitch-rate error to the filtered virtual pitch rate (q − q_d,TD)",
             "q − q_d,TD [rad/s]",
-            vec![("", diff!("q", "qd_td"), false)],
+            vec![("", diff!(columns::Q.name, columns::QD_TD.name), false)],
         ),
         Panel::new(
             "yaw-rate error to the filtered virtual yaw rate (r − r_d,TD)",
             "r − r_d,TD [rad/s]",
-            vec![("", diff!("r", "rd_td"), false)],
+            vec![("", diff!(columns::R.name, columns::RD_TD.name), false)],
         ),
         Panel::new(
             "pitch error to the virtual pitch angle (θ − θ*)",
             "θ − θ* [deg]",
             vec![(
                 "",
-                |tr| map2(tr, "theta", "theta_star", |a, b| DEG * (a - b)),
+                |tr| {
+                    map2(tr, columns::THETA.name, columns::THETA_STAR.name, |a, b| {
+                        DEG * (a - b)
+                    })
+                },
                 false,
             )],
         ),
@@ -268,7 +273,11 @@ fn sections(
             "θ − θd [deg]",
             vec![(
                 "",
-                |tr| map2(tr, "theta", "theta_d", |a, b| DEG * (a - b)),
+                |tr| {
+                    map2(tr, columns::THETA.name, columns::THETA_D.name, |a, b| {
+                        DEG * (a - b)
+                    })
+                },
                 false,
             )],
         ),
@@ -277,7 +286,11 @@ fn sections(
             "ψ − ψd [deg]",
             vec![(
                 "",
-                |tr| map2(tr, "psi", "psi_d", |a, b| DEG * wrap(a - b)),
+                |tr| {
+                    map2(tr, columns::PSI.name, columns::PSI_D.name, |a, b| {
+                        DEG * wrap(a - b)
+                    })
+                },
                 false,
             )],
         ),
@@ -288,24 +301,24 @@ fn sections(
             "surge force τu: applied, commanded dashed",
             "τu [N]",
             vec![
-                ("", col!("tau_u"), false),
-                (" commanded", col!("tau_u_cmd"), true),
+                ("", col!(columns::TAU_U.name), false),
+                (" commanded", col!(columns::TAU_U_CMD.name), true),
             ],
         ),
         Panel::new(
             "pitch moment τq: applied, commanded dashed",
             "τq [N·m]",
             vec![
-                ("", col!("tau_q"), false),
-                (" commanded", col!("tau_q_cmd"), true),
+                ("", col!(columns::TAU_Q.name), false),
+                (" commanded", col!(columns::TAU_Q_CMD.name), true),
             ],
         ),
         Panel::new(
             "yaw moment τr: applied, commanded dashed",
             "τr [N·m]",
             vec![
-                ("", col!("tau_r"), false),
-                (" commanded", col!("tau_r_cmd"), true),
+                ("", col!(columns::TAU_R.name), false),
+                (" commanded", col!(columns::TAU_R_CMD.name), true),
             ],
         ),
     ];
@@ -326,52 +339,67 @@ fn sections(
         Panel::new(
             "surge: D (solid) and RLESO D̂ (dashed)",
             "Du [m/s²]",
-            vec![(" D", col!("Du"), false), (" D̂", col!("Du_hat"), true)],
+            vec![
+                (" D", col!(columns::DU.name), false),
+                (" D̂", col!(columns::DU_HAT.name), true),
+            ],
         ),
         Panel::new(
             "sway: D (solid) and RLESO D̂ (dashed)",
             "Dv [m/s²]",
-            vec![(" D", col!("Dv"), false), (" D̂", col!("Dv_hat"), true)],
+            vec![
+                (" D", col!(columns::DV.name), false),
+                (" D̂", col!(columns::DV_HAT.name), true),
+            ],
         ),
         Panel::new(
             "heave: D (solid) and RLESO D̂ (dashed)",
             "Dw [m/s²]",
-            vec![(" D", col!("Dw"), false), (" D̂", col!("Dw_hat"), true)],
+            vec![
+                (" D", col!(columns::DW.name), false),
+                (" D̂", col!(columns::DW_HAT.name), true),
+            ],
         ),
         Panel::new(
             "pitch: D (solid) and RLESO D̂ (dashed)",
             "Dq [rad/s²]",
-            vec![(" D", col!("Dq"), false), (" D̂", col!("Dq_hat"), true)],
+            vec![
+                (" D", col!(columns::DQ.name), false),
+                (" D̂", col!(columns::DQ_HAT.name), true),
+            ],
         ),
         Panel::new(
             "yaw: D (solid) and RLESO D̂ (dashed)",
             "Dr [rad/s²]",
-            vec![(" D", col!("Dr"), false), (" D̂", col!("Dr_hat"), true)],
+            vec![
+                (" D", col!(columns::DR.name), false),
+                (" D̂", col!(columns::DR_HAT.name), true),
+            ],
         ),
         Panel::log(
             "estimation error |D̂u − Du| (log scale)",
             "|D̂u − Du| [m/s²]",
-            vec![("", abs_diff!("Du_hat", "Du"), false)],
+            vec![("", abs_diff!(columns::DU_HAT.name, columns::DU.name), false)],
         ),
         Panel::log(
             "estimation error |D̂v − Dv| (log scale)",
             "|D̂v − Dv| [m/s²]",
-            vec![("", abs_diff!("Dv_hat", "Dv"), false)],
+            vec![("", abs_diff!(columns::DV_HAT.name, columns::DV.name), false)],
         ),
         Panel::log(
             "estimation error |D̂w − Dw| (log scale)",
             "|D̂w − Dw| [m/s²]",
-            vec![("", abs_diff!("Dw_hat", "Dw"), false)],
+            vec![("", abs_diff!(columns::DW_HAT.name, columns::DW.name), false)],
         ),
         Panel::log(
             "estimation error |D̂q − Dq| (log scale)",
             "|D̂q − Dq| [rad/s²]",
-            vec![("", abs_diff!("Dq_hat", "Dq"), false)],
+            vec![("", abs_diff!(columns::DQ_HAT.name, columns::DQ.name), false)],
         ),
         Panel::log(
             "estimation error |D̂r − Dr| (log scale)",
             "|D̂r − Dr| [rad/s²]",
-            vec![("", abs_diff!("Dr_hat", "Dr"), false)],
+            vec![("", abs_diff!(columns::DR_HAT.name, columns::DR.name), false)],
         ),
     ];
 
@@ -379,38 +407,55 @@ fn sections(
         Panel::new(
             "TD v1 (dashed) against u_d",
             "u_d [m/s]",
-            vec![(" u_d", col!("ud"), false), (" v1", col!("ud_td"), true)],
+            vec![
+                (" u_d", col!(columns::UD.name), false),
+                (" v1", col!(columns::UD_TD.name), true),
+            ],
         ),
         Panel::new(
             "TD v1 (dashed) against q_d",
             "q_d [rad/s]",
-            vec![(" q_d", col!("qd"), false), (" v1", col!("qd_td"), true)],
+            vec![
+                (" q_d", col!(columns::QD.name), false),
+                (" v1", col!(columns::QD_TD.name), true),
+            ],
         ),
         Panel::new(
             "TD v1 (dashed) against r_d",
             "r_d [rad/s]",
-            vec![(" r_d", col!("rd"), false), (" v1", col!("rd_td"), true)],
+            vec![
+                (" r_d", col!(columns::RD.name), false),
+                (" v1", col!(columns::RD_TD.name), true),
+            ],
         ),
         Panel::new(
             "TD v2 ≈ du_d/dt",
             "du_d/dt [m/s²]",
-            vec![(" v2", col!("dud_td"), false)],
+            vec![(" v2", col!(columns::DUD_TD.name), false)],
         ),
         Panel::new(
             "TD v2 ≈ dq_d/dt",
             "dq_d/dt [rad/s²]",
-            vec![(" v2", col!("dqd_td"), false)],
+            vec![(" v2", col!(columns::DQD_TD.name), false)],
         ),
         Panel::new(
             "TD v2 ≈ dr_d/dt",
             "dr_d/dt [rad/s²]",
-            vec![(" v2", col!("drd_td"), false)],
+            vec![(" v2", col!(columns::DRD_TD.name), false)],
         ),
     ];
 
     let roll = vec![
-        Panel::new("roll angle φ", "φ [deg]", vec![("", deg!("phi"), false)]),
-        Panel::new("roll rate p", "p [rad/s]", vec![("", col!("p"), false)]),
+        Panel::new(
+            "roll angle φ",
+            "φ [deg]",
+            vec![("", deg!(columns::PHI.name), false)],
+        ),
+        Panel::new(
+            "roll rate p",
+            "p [rad/s]",
+            vec![("", col!(columns::P.name), false)],
+        ),
     ];
 
     let actuators = vec![
@@ -418,22 +463,25 @@ fn sections(
             "rudder angle δr (command dashed)",
             "δr [deg]",
             vec![
-                ("", deg!("delta_r"), false),
-                (" command", deg!("delta_r_c"), true),
+                ("", deg!(columns::DELTA_R.name), false),
+                (" command", deg!(columns::DELTA_R_CMD.name), true),
             ],
         ),
         Panel::new(
             "stern-plane angle δs (command dashed)",
             "δs [deg]",
             vec![
-                ("", deg!("delta_s"), false),
-                (" command", deg!("delta_s_c"), true),
+                ("", deg!(columns::DELTA_S.name), false),
+                (" command", deg!(columns::DELTA_S_CMD.name), true),
             ],
         ),
         Panel::new(
             "propeller speed n (command dashed)",
             "n [rpm]",
-            vec![("", col!("n"), false), (" command", col!("n_c"), true)],
+            vec![
+                ("", col!(columns::N.name), false),
+                (" command", col!(columns::N_CMD.name), true),
+            ],
         ),
     ];
 
@@ -487,7 +535,7 @@ pub(crate) fn content(
     let times: Vec<Vec<f64>> = runs
         .iter()
         .zip(&decimations)
-        .map(|(r, d)| d.times(r.trace.column("t").unwrap_or(&[])))
+        .map(|(r, d)| d.times(r.trace.column(columns::T.name).unwrap_or(&[])))
         .collect();
     let axis = Axis::union(&times);
     let axis_index = axes.len();
@@ -529,7 +577,11 @@ pub(crate) fn content(
     let mut referenced = vec![false; folders.len()];
     for (i, r) in runs.iter().enumerate() {
         let tr = r.trace;
-        if let (Some(x), Some(y), Some(z)) = (tr.column("x"), tr.column("y"), tr.column("z")) {
+        if let (Some(x), Some(y), Some(z)) = (
+            tr.column(columns::X.name),
+            tr.column(columns::Y.name),
+            tr.column(columns::Z.name),
+        ) {
             paths.push(PathRef {
                 label: r.label.clone(),
                 run: Some(i),
@@ -541,9 +593,9 @@ pub(crate) fn content(
         }
         if let (false, Some(x), Some(y), Some(z)) = (
             referenced[r.folder],
-            tr.column("xd"),
-            tr.column("yd"),
-            tr.column("zd"),
+            tr.column(columns::XD.name),
+            tr.column(columns::YD.name),
+            tr.column(columns::ZD.name),
         ) {
             referenced[r.folder] = true;
             references.push(PathRef {
@@ -584,7 +636,9 @@ pub(crate) fn content(
     }
 
     // Time series.
-    let earth_frame = !runs.iter().any(|r| r.trace.column("xe").is_some());
+    let earth_frame = !runs
+        .iter()
+        .any(|r| r.trace.column(columns::XE.name).is_some());
     let limits = common_limits(facts);
     for (id, title, panels) in sections(limits, earth_frame) {
         let mut body = String::new();
@@ -613,7 +667,7 @@ pub(crate) fn content(
                     if seen[r.folder] {
                         continue;
                     }
-                    if let Some(kb) = r.trace.column("kb") {
+                    if let Some(kb) = r.trace.column(columns::KB.name) {
                         seen[r.folder] = true;
                         let c = column(i, kb);
                         let name = if many {

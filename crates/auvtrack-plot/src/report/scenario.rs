@@ -2,6 +2,7 @@
 //! description, metric windows, actuator limits and fault times
 //! (docs/model.md §17), and the sensor seed.
 
+use auvtrack_core::columns;
 use toml::{Table, Value};
 
 /// What the report shows of one scenario.
@@ -55,7 +56,11 @@ impl Facts {
     /// Read the facts of a resolved scenario (missing keys keep defaults).
     pub fn of(s: &Table) -> Self {
         let d = Self::default();
-        let inputs = ["tau_u", "tau_q", "tau_r"];
+        let inputs = [
+            columns::TAU_U.name,
+            columns::TAU_Q.name,
+            columns::TAU_R.name,
+        ];
         let mut events = Vec::new();
         for name in inputs {
             let faults = get(s, &["actuators", name, "faults"]).and_then(Value::as_array);

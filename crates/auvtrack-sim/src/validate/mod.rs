@@ -8,6 +8,7 @@ use std::f64::consts::TAU;
 use std::fmt;
 
 use auvtrack_core::barrier::BarrierBound;
+use auvtrack_core::linear::{REMUS100_INPUTS, TAU_NAMES};
 use auvtrack_core::{InvalidParameter, Rule};
 use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
@@ -457,9 +458,9 @@ fn schedule_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     }
     let remus = s.vehicle.kind == VehicleKind::Remus100;
     let (wanted, unwanted) = if remus {
-        (["delta_r", "delta_s", "n"], ["tau_u", "tau_q", "tau_r"])
+        (REMUS100_INPUTS, TAU_NAMES)
     } else {
-        (["tau_u", "tau_q", "tau_r"], ["delta_r", "delta_s", "n"])
+        (TAU_NAMES, REMUS100_INPUTS)
     };
     let vehicle = if remus { "remus100" } else { "wl2" };
     let mut previous: Option<f64> = None;
@@ -476,13 +477,20 @@ fn schedule_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             ));
         }
         previous = Some(row.t);
-        let value = |f: &str| match f {
-            "tau_u" => row.tau_u,
-            "tau_q" => row.tau_q,
-            "tau_r" => row.tau_r,
-            "delta_r" => row.delta_r,
-            "delta_s" => row.delta_s,
-            _ => row.n,
+        let values = [
+            row.tau_u,
+            row.tau_q,
+            row.tau_r,
+            row.delta_r,
+            row.delta_s,
+            row.n,
+        ];
+        let value = |f: &str| {
+            let i = TAU_NAMES
+                .iter()
+                .chain(&REMUS100_INPUTS)
+                .position(|n| *n == f);
+            i.and_then(|i| values[i])
         };
         for f in wanted {
             if value(f).is_none() {
