@@ -6,6 +6,10 @@
 //! are found under `crates/`, so a new one is covered without a change
 //! here; that no crate imports one above it is Cargo's own rule (a
 //! dependency cycle does not build).
+//!
+//! The same scan checks the column vocabulary: outside tests and comments,
+//! each recorded column's name is spelled once in the workspace's sources
+//! and the Python package, in the column table `auvtrack_core::columns`.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -289,4 +293,74 @@ fn the_search_finds_long_cycles_and_passes_chains() {
         cycle(&three),
         Some(["a", "b", "c", "a"].map(String::from).to_vec())
     );
+}
+
+/// Rust sources of every crate and the Python package's modules, as
+/// (path, code without unit tests and comments).
+fn all_code() -> Vec<(PathBuf, String)> {
+    let mut paths = Vec::new();
+    for (_, src) in crates() {
+        files(&src, &mut paths);
+    }
+    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../python/auvtrack");
+    for entry in fs::read_dir(&python).expect("the Python package") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "py") {
+            paths.push(path);
+        }
+    }
+    paths
+        .into_iter()
+        .map(|p| {
+            let text = fs::read_to_string(&p).expect("source");
+            let code = if p.extension().is_some_and(|e| e == "py") {
+                let lines = text.lines().map(|l| l.split('#').next().unwrap_or(""));
+                lines.collect::<Vec<_>>().join("\n")
+            } else {
+                code_of(&text)
+            };
+            (p, code)
+        })
+        .collect()
+}
+
+/// Names spelled outside the table on purpose, with where and why.
+const OTHER_QUANTITIES: [(&str, &str); 1] = [(
+    "ud",
+    // The observation component `ud` is the reference speed Ud = |ṗd|, not
+    // the virtual surge control u_d of the column `ud`.
+    "tracking_env.rs",
+)];
+
+#[test]
+fn each_column_name_is_spelled_once_in_the_column_table() {
+    let code = all_code();
+    assert!(code.len() > 50, "the scan found {} files", code.len());
+    // One-letter names (t, x, u, …) are also labels, keys and axis names.
+    for column in auvtrack_core::columns::ALL
+        .iter()
+        .filter(|c| c.name.len() > 1)
+    {
+        let quoted = [format!("\"{}\"", column.name), format!("'{}'", column.name)];
+        let places: Vec<String> = code
+            .iter()
+            .flat_map(|(path, text)| {
+                let hits = quoted
+                    .iter()
+                    .map(|q| text.matches(q.as_str()).count())
+                    .sum();
+                std::iter::repeat_n(path.display().to_string(), hits)
+            })
+            .filter(|path| {
+                !OTHER_QUANTITIES
+                    .iter()
+                    .any(|(name, file)| *name == column.name && path.ends_with(file))
+            })
+            .collect();
+        assert!(
+            places.len() == 1 && places[0].ends_with("columns.rs"),
+            "column `{}` is spelled in {places:?}",
+            column.name
+        );
+    }
 }
