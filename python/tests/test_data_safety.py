@@ -97,6 +97,20 @@ def test_merge_mc_refuses_one_path_and_names_shards_as_the_caller_knows_them():
     assert os.sep + "tmp" not in str(e.value) and "shard-1" not in str(e.value)
 
 
+def test_in_memory_shards_merge_without_a_scratch_folder(tmp_path, monkeypatch):
+    a = at.mc(short("paper-mc"), runs=4, seed=3, shard=(1, 2))
+    b = at.mc(short("paper-mc"), runs=4, seed=3, shard=(2, 2))
+    whole = at.mc(short("paper-mc"), runs=4, seed=3)
+    b.save(tmp_path / "b", plots=False, report=False)
+    # No temporary folder can be made: the merge reads what it holds.
+    monkeypatch.setenv("TMPDIR", str(tmp_path / "absent"))
+    assert at.merge_mc([a, b]).summary_json == whole.summary_json
+    mixed = at.merge_mc([a, tmp_path / "b"])
+    assert mixed.summary_json == whole.summary_json
+    with pytest.raises(ValueError, match=r"item 1 \(McResult of shard 1/2\)"):
+        at.merge_mc([a, a])
+
+
 def test_a_run_too_large_for_memory_raises_memory_error_before_it_starts():
     huge = at.Scenario.builtin("paper").with_values({"simulation.duration": 5e6})
     with pytest.raises(MemoryError, match="decimation"):

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use auvtrack_sim::folder::sha256_hex;
 use auvtrack_sim::montecarlo::{
     self, Campaign, CampaignError, CampaignId, ControllerFactory, ControllerRecord, Draw, Entrant,
-    Envelope, Plan, RunRecord, Shard, Summary,
+    Envelope, Plan, RunRecord, Shard, ShardResults, Summary,
 };
 use auvtrack_sim::tune::CandidateFactory;
 use auvtrack_sim::{Metrics, RunError, Scenario};
@@ -17,7 +17,7 @@ use auvtrack_study::Options;
 use auvtrack_study::campaign::{self as written, Results};
 use auvtrack_study::output::CampaignRun;
 use numpy::IntoPyArray;
-use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
@@ -99,14 +99,6 @@ impl McResult {
         (self.records.len() as u64) < self.planned
     }
 }
-
-/// The folder of an in-memory shard that `merge_mc` merges: its data.
-const DATA_ONLY: Options = Options {
-    plots: false,
-    report: false,
-    force: false,
-    allow_large: false,
-};
 
 /// A column of strings as a NumPy array (dtype `str`).
 fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
@@ -444,19 +436,29 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
         .try_iter()
         .map_err(|_| PyTypeError::new_err("merge_mc: expected a list of McResult or folder paths"))?
         .collect::<PyResult<_>>()?;
-    let staging = tempfile::tempdir().map_err(|e| PyIOError::new_err(e.to_string()))?;
-    let mut dirs = Vec::with_capacity(items.len());
+    // An in-memory shard is named as the caller knows it; a folder is read
+    // (and its files checked) as `auvtrack mc merge` reads it.
+    let mut held = Vec::with_capacity(items.len());
+    let mut folders = Vec::new();
     let mut names = Vec::with_capacity(items.len());
     for (i, item) in items.iter().enumerate() {
         if let Ok(r) = item.cast::<McResult>() {
-            let dir = staging.path().join(format!("shard-{i}"));
-            r.get().write_folder(&dir, DATA_ONLY)?;
-            names.push(format!("{}", r.get().id.shard));
-            dirs.push(dir);
+            let r = r.get();
+            names.push(format!("{}", r.id.shard));
+            held.push((
+                i,
+                ShardResults {
+                    origin: PathBuf::from(format!("item {i} (McResult of shard {})", r.id.shard)),
+                    id: r.id.clone(),
+                    scenario_toml: r.resolved.clone(),
+                    records: r.records.clone(),
+                    traces: Vec::new(),
+                },
+            ));
         } else if item.is_instance_of::<PyString>() || item.hasattr("__fspath__")? {
             let p: PathBuf = item.extract()?;
             names.push(p.display().to_string());
-            dirs.push(p);
+            folders.push((i, p));
         } else {
             return Err(PyTypeError::new_err(format!(
                 "merge_mc: item {i} is a {}, not an McResult or a folder path",
@@ -465,21 +467,16 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
         }
     }
     let started = std::time::Instant::now();
-    let merged = py.detach(|| montecarlo::merge(&dirs)).map_err(|e| {
-        // An in-memory shard is named as the caller knows it, not by the
-        // temporary folder it was written to.
-        let mut message = e.to_string();
-        for (i, item) in items.iter().enumerate() {
-            if item.cast::<McResult>().is_ok() {
-                let dir = staging.path().join(format!("shard-{i}"));
-                message = message.replace(
-                    &dir.display().to_string(),
-                    &format!("item {i} (McResult of shard {})", names[i]),
-                );
+    let merged = py
+        .detach(|| {
+            let mut shards = held;
+            for (i, dir) in folders {
+                shards.push((i, montecarlo::read_shard(&dir)?));
             }
-        }
-        PyValueError::new_err(message)
-    })?;
+            shards.sort_by_key(|(i, _)| *i);
+            montecarlo::merge_results(shards.into_iter().map(|(_, s)| s).collect())
+        })
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(McResult {
         planned: merged.id.runs,
         resolved: merged.scenario_toml,

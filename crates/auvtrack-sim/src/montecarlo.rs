@@ -84,8 +84,8 @@ pub use crate::keypath::{KeyPath, PathError, Segment};
 pub use crate::scenario::MonteCarloSpec;
 pub use crate::validate::Parameter;
 pub use files::{
-    ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, TRACES_DIR, merge,
-    write_results,
+    ENVELOPE_CSV, MergeError, Merged, RATIO_TRACES_CSV, RUNS_CSV, SUMMARY_JSON, ShardResults,
+    TRACES_DIR, merge, merge_results, read_shard, write_results,
 };
 pub use stats::{
     ControllerSummary, Envelope, EnvelopePoint, PATH_METRICS, PairedSummary, ParameterSummary,

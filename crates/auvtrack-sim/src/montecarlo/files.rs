@@ -408,51 +408,113 @@ fn index_list(runs: &[u64]) -> String {
     format!("{}{more} ({} in all)", shown.join(", "), runs.len())
 }
 
-/// Combine the results folders `dirs` of shards of one campaign: they must
-/// come from the same resolved scenario (SHA-256), seed and run count, and
-/// together hold every run index exactly once.
+/// One shard's results to merge: read from its folder ([`read_shard`]) or
+/// held in memory (a Python `McResult`).
+#[derive(Clone, Debug)]
+pub struct ShardResults {
+    /// How messages name the shard: its folder, or the caller's name for
+    /// results held in memory.
+    pub origin: PathBuf,
+    /// Its campaign and shard.
+    pub id: CampaignId,
+    /// The resolved scenario TOML it ran.
+    pub scenario_toml: String,
+    /// Its runs.
+    pub records: Vec<RunRecord>,
+    /// Its kept per-step trace folders: (run, folder).
+    pub traces: Vec<(u64, PathBuf)>,
+}
+
+/// The results in the folder `dir` of a shard (`auvtrack mc --shard`,
+/// `McResult.save`): its manifest and file hashes checked, its scenario
+/// read, its runs and kept trace folders listed.
+pub fn read_shard(dir: &Path) -> Result<ShardResults, MergeError> {
+    let manifest_path = dir.join(MANIFEST);
+    let manifest: serde_json::Value = serde_json::from_str(&read_text(&manifest_path)?)
+        .map_err(|e| MergeError::at(&manifest_path, format!("not JSON: {e}")))?;
+    verify_files(dir, &manifest)?;
+    let id: CampaignId = serde_json::from_value(manifest["campaign"].clone()).map_err(|_| {
+        MergeError::at(
+            &manifest_path,
+            "has no `campaign` entry: not the output of `auvtrack mc`",
+        )
+    })?;
+    let scenario_path = dir.join("scenario.toml");
+    let scenario_toml = read_text(&scenario_path)?;
+    if sha256_hex(&scenario_toml) != id.scenario_sha256 {
+        return Err(MergeError::at(
+            &scenario_path,
+            "does not match the scenario_sha256 of its manifest (edited after the run?)",
+        ));
+    }
+    let (_, campaign) = campaign_of(&scenario_toml, &scenario_path)?;
+    let records = read_records(dir, &campaign.keys())?;
+    let mut traces = Vec::new();
+    let kept = dir.join(TRACES_DIR);
+    if kept.is_dir() {
+        for entry in fs::read_dir(&kept).map_err(|e| MergeError::at(&kept, e.to_string()))? {
+            let entry = entry.map_err(|e| MergeError::at(&kept, e.to_string()))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if let Some(run) = name
+                .strip_prefix("run-")
+                .and_then(|n| n.parse::<u64>().ok())
+            {
+                if trace_folder(run) == name {
+                    traces.push((run, entry.path()));
+                }
+            }
+        }
+    }
+    Ok(ShardResults {
+        origin: dir.to_path_buf(),
+        id,
+        scenario_toml,
+        records,
+        traces,
+    })
+}
+
+/// The scenario of the resolved TOML `text` (read from `path`) and its campaign.
+fn campaign_of(text: &str, path: &Path) -> Result<(Scenario, Campaign), MergeError> {
+    let scenario = Scenario::from_toml(text, &path.display().to_string())
+        .map_err(|e| MergeError::at(path, e.to_string()))?;
+    let campaign = Campaign::new(&scenario).map_err(|problems| {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        MergeError::at(path, list.join("; "))
+    })?;
+    Ok((scenario, campaign))
+}
+
+/// Combine the results folders `dirs` of shards of one campaign (see
+/// [`merge_results`]).
 pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
-    let Some(first_dir) = dirs.first() else {
+    let shards: Vec<ShardResults> = dirs
+        .iter()
+        .map(|d| read_shard(d))
+        .collect::<Result<_, _>>()?;
+    merge_results(shards)
+}
+
+/// Combine the results of shards of one campaign: they must come from the
+/// same resolved scenario (SHA-256), seed, run count and controllers, and
+/// together hold every run index exactly once.
+pub fn merge_results(shards: Vec<ShardResults>) -> Result<Merged, MergeError> {
+    let Some(first) = shards.first() else {
         return Err(MergeError {
             path: None,
             message: "no shard folders given".into(),
         });
     };
-    let mut first: Option<(CampaignId, String, Scenario, Campaign)> = None;
+    let id0 = first.id.clone();
+    let first_origin = first.origin.clone();
+    let scenario_toml = first.scenario_toml.clone();
+    let (scenario, campaign) = campaign_of(&scenario_toml, &first_origin.join("scenario.toml"))?;
     let mut records: Vec<RunRecord> = Vec::new();
     let mut source: BTreeMap<u64, PathBuf> = BTreeMap::new();
     let mut duplicates = Vec::new();
     let mut traces = Vec::new();
-    for dir in dirs {
-        let manifest_path = dir.join(MANIFEST);
-        let manifest: serde_json::Value = serde_json::from_str(&read_text(&manifest_path)?)
-            .map_err(|e| MergeError::at(&manifest_path, format!("not JSON: {e}")))?;
-        verify_files(dir, &manifest)?;
-        let id: CampaignId =
-            serde_json::from_value(manifest["campaign"].clone()).map_err(|_| {
-                MergeError::at(
-                    &manifest_path,
-                    "has no `campaign` entry: not the output of `auvtrack mc`",
-                )
-            })?;
-        let scenario_path = dir.join("scenario.toml");
-        let text = read_text(&scenario_path)?;
-        if sha256_hex(&text) != id.scenario_sha256 {
-            return Err(MergeError::at(
-                &scenario_path,
-                "does not match the scenario_sha256 of its manifest (edited after the run?)",
-            ));
-        }
-        if first.is_none() {
-            let scenario = Scenario::from_toml(&text, &scenario_path.display().to_string())
-                .map_err(|e| MergeError::at(&scenario_path, e.to_string()))?;
-            let campaign = Campaign::new(&scenario).map_err(|problems| {
-                let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
-                MergeError::at(&scenario_path, list.join("; "))
-            })?;
-            first = Some((id.clone(), text, scenario, campaign));
-        }
-        let (id0, _, _, campaign) = first.as_ref().expect("set above");
+    for shard in shards {
+        let (id, dir) = (&shard.id, &shard.origin);
         let mismatch = if id.scenario_sha256 != id0.scenario_sha256 {
             Some(format!(
                 "comes from another scenario (SHA-256 {} vs {})",
@@ -471,23 +533,22 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
                 dir,
                 format!(
                     "{what} in {}: only shards of one campaign merge",
-                    first_dir.display()
+                    first_origin.display()
                 ),
             ));
         }
-        let shard_records = read_records(dir, &campaign.keys())?;
-        if let (Some(r), Some(r0)) = (shard_records.first(), records.first()) {
+        if let (Some(r), Some(r0)) = (shard.records.first(), records.first()) {
             if lineup_of(r) != lineup_of(r0) {
                 return Err(MergeError::at(
                     dir,
                     format!(
                         "runs other controllers than {}: only shards of one campaign merge",
-                        first_dir.display()
+                        first_origin.display()
                     ),
                 ));
             }
         }
-        for r in shard_records {
+        for r in shard.records {
             if r.run >= id0.runs {
                 return Err(MergeError::at(
                     dir,
@@ -504,23 +565,8 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
             }
             records.push(r);
         }
-        let kept = dir.join(TRACES_DIR);
-        if kept.is_dir() {
-            for entry in fs::read_dir(&kept).map_err(|e| MergeError::at(&kept, e.to_string()))? {
-                let entry = entry.map_err(|e| MergeError::at(&kept, e.to_string()))?;
-                let name = entry.file_name().to_string_lossy().into_owned();
-                if let Some(run) = name
-                    .strip_prefix("run-")
-                    .and_then(|n| n.parse::<u64>().ok())
-                {
-                    if trace_folder(run) == name {
-                        traces.push((run, entry.path()));
-                    }
-                }
-            }
-        }
+        traces.extend(shard.traces);
     }
-    let (id0, scenario_toml, scenario, campaign) = first.expect("at least one folder");
     if !duplicates.is_empty() {
         return Err(MergeError {
             path: None,
@@ -547,7 +593,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
     let campaign = match records.first() {
         Some(r) => campaign
             .with_lineup(lineup_of(r))
-            .map_err(|e| MergeError::at(first_dir, e))?,
+            .map_err(|e| MergeError::at(&first_origin, e))?,
         None => campaign,
     };
     Ok(Merged {
