@@ -923,4 +923,34 @@ mod tests {
         let v = psi_tilde(&tr).unwrap();
         assert!((v[0] - 0.1 * DEG).abs() < 1e-9, "{v:?}");
     }
+
+    /// A trace of every column of the table, each the constant `value`.
+    fn every_column(value: f64) -> Trace {
+        Trace {
+            controller: "adrc".into(),
+            columns: columns::ALL.iter().map(|c| c.name.to_string()).collect(),
+            data: columns::ALL.iter().map(|_| vec![value; 3]).collect(),
+        }
+    }
+
+    #[test]
+    fn every_panel_trace_reads_columns_of_the_table() {
+        // The earth-frame and body-frame sections, with and without limits:
+        // every trace of every panel finds its columns in a run that has
+        // every column of the table (a misspelt name would find none).
+        let tr = every_column(0.5);
+        for earth in [false, true] {
+            for (id, _, panels) in sections([Some(1.0); 3], earth) {
+                for panel in panels {
+                    for (label, derive, _) in &panel.traces {
+                        assert!(
+                            derive(&tr).is_some(),
+                            "{id}: `{}`{label} reads a column the table does not have",
+                            panel.title
+                        );
+                    }
+                }
+            }
+        }
+    }
 }
