@@ -28,6 +28,46 @@ use crate::actuator::Actuators;
 use crate::distribution::{Distribution, Written};
 use crate::sensor::Sensors;
 
+/// The [`Scenario`] struct, and [`Scenario::replace_section`] made from its
+/// fields: a new top-level section is one field here.
+macro_rules! scenario_sections {
+    ($(#[$meta:meta])* pub struct Scenario {
+        $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)*
+    }) => {
+        $(#[$meta])*
+        pub struct Scenario {
+            $($(#[$field_meta])* pub $field: $ty,)*
+        }
+
+        impl Scenario {
+            /// Replace the top-level section `key` (`model`, `disturbance`, …,
+            /// or `name`/`description`) with `section` read as that section:
+            /// a Monte Carlo draw reads back only the sections its values are
+            /// written into ([`crate::montecarlo`]). `montecarlo` and unknown
+            /// keys are refused.
+            pub(crate) fn replace_section(
+                &mut self,
+                key: &str,
+                section: toml::Value,
+            ) -> Result<(), String> {
+                fn read<T: serde::de::DeserializeOwned>(section: toml::Value) -> Result<T, String> {
+                    T::deserialize(section).map_err(|e| e.message().trim_end().to_string())
+                }
+                match key {
+                    "montecarlo" => {}
+                    $(stringify!($field) => {
+                        self.$field = read(section)?;
+                        return Ok(());
+                    })*
+                    _ => {}
+                }
+                Err(format!("`{key}` is not a section a drawn value can be written into"))
+            }
+        }
+    };
+}
+
+scenario_sections! {
 /// One complete study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -64,6 +104,7 @@ pub struct Scenario {
     /// [`crate::montecarlo`]).
     #[serde(skip_serializing_if = "MonteCarloSpec::is_empty")]
     pub montecarlo: MonteCarloSpec,
+}
 }
 
 impl Default for Scenario {
@@ -626,41 +667,6 @@ pub const BUILTIN: &[(&str, &str)] = &[
 ];
 
 impl Scenario {
-    /// Replace the top-level section `key` (`model`, `disturbance`, …, or
-    /// `name`/`description`) with `section` read as that section: a Monte
-    /// Carlo draw reads back only the sections its values are written into
-    /// ([`crate::montecarlo`]). `montecarlo` and unknown keys are refused.
-    pub(crate) fn replace_section(
-        &mut self,
-        key: &str,
-        section: toml::Value,
-    ) -> Result<(), String> {
-        fn read<T: serde::de::DeserializeOwned>(section: toml::Value) -> Result<T, String> {
-            T::deserialize(section).map_err(|e| e.message().trim_end().to_string())
-        }
-        match key {
-            "name" => self.name = read(section)?,
-            "description" => self.description = read(section)?,
-            "simulation" => self.simulation = read(section)?,
-            "model" => self.model = read(section)?,
-            "disturbance" => self.disturbance = read(section)?,
-            "trajectory" => self.trajectory = read(section)?,
-            "vehicle" => self.vehicle = read(section)?,
-            "initial" => self.initial = read(section)?,
-            "controller" => self.controller = read(section)?,
-            "metrics" => self.metrics = read(section)?,
-            "actuators" => self.actuators = read(section)?,
-            "sensors" => self.sensors = read(section)?,
-            "current" => self.current = read(section)?,
-            _ => {
-                return Err(format!(
-                    "`{key}` is not a section a drawn value can be written into"
-                ));
-            }
-        }
-        Ok(())
-    }
-
     /// The fully resolved scenario as TOML (re-runnable).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serializes to TOML")
