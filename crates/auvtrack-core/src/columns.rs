@@ -86,7 +86,7 @@ pub const fn names<const N: usize>(columns: [Column; N]) -> [&'static str; N] {
 macro_rules! column_table {
     ($($id:ident: $name:literal, $unit:literal, $axes:ident, $origin:ident, $meaning:literal;)*) => {
         $(
-            #[doc = concat!("`", $name, "` [", $unit, "]: ", $meaning, ".")]
+            #[doc = concat!("`", $name, "` \\[", $unit, "\\]: ", $meaning, ".")]
             pub const $id: Column = Column {
                 name: $name,
                 unit: $unit,
