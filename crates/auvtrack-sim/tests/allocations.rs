@@ -3,21 +3,37 @@
 //! run does) makes no heap allocation, counted by a global allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use auvtrack_sim::runner::scenario_simulation;
 use auvtrack_sim::{ControllerKind, MetricsRecorder, Scenario, StepInput};
 
-/// Counts the allocations of the thread that sets `COUNTING`.
+/// Counts the allocations of the thread that sets its `COUNTING` (the
+/// test harness's other threads allocate when they like).
 struct Counting;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Whether this thread's allocations are counted (a `const` cell without
+    /// destructor: reading it never allocates).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+/// Whether the calling thread's allocations are counted.
+fn counting() -> bool {
+    COUNTING.try_with(Cell::get).unwrap_or(false)
+}
+
+/// Count this thread's allocations, or stop.
+fn count(on: bool) {
+    COUNTING.with(|c| c.set(on));
+}
 
 // SAFETY: every call is forwarded to the system allocator unchanged.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: the caller's contract is passed on as it is.
@@ -28,7 +44,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: as above.
@@ -49,12 +65,12 @@ fn steady_allocations(name: &str, kind: ControllerKind) -> u64 {
     sim.step(StepInput::Controller, &mut [&mut metrics])
         .unwrap();
     ALLOCATIONS.store(0, Ordering::Relaxed);
-    COUNTING.store(true, Ordering::Relaxed);
+    count(true);
     while !sim.is_done() {
         sim.step(StepInput::Controller, &mut [&mut metrics])
             .unwrap();
     }
-    COUNTING.store(false, Ordering::Relaxed);
+    count(false);
     let n = ALLOCATIONS.load(Ordering::Relaxed);
     sim.finish(&mut [&mut metrics]).unwrap();
     n
@@ -62,13 +78,32 @@ fn steady_allocations(name: &str, kind: ControllerKind) -> u64 {
 
 #[test]
 fn a_run_allocates_nothing_after_its_first_sample() {
-    // One test: the counter is global, and tests run in parallel threads.
-    // The counter sees an allocation when there is one.
-    COUNTING.store(true, Ordering::Relaxed);
+    // The counter sees an allocation of this thread when there is one, and
+    // none of another thread's.
+    count(true);
     let probe: Vec<u8> = Vec::with_capacity(std::hint::black_box(16));
-    COUNTING.store(false, Ordering::Relaxed);
+    count(false);
     drop(probe);
     assert!(ALLOCATIONS.swap(0, Ordering::Relaxed) >= 1);
+    let both = std::sync::Arc::new(std::sync::Barrier::new(2));
+    let other = {
+        let both = both.clone();
+        std::thread::spawn(move || {
+            both.wait();
+            drop(Vec::<u8>::with_capacity(std::hint::black_box(32)));
+            both.wait();
+        })
+    };
+    count(true);
+    both.wait();
+    both.wait();
+    count(false);
+    other.join().unwrap();
+    assert_eq!(
+        ALLOCATIONS.swap(0, Ordering::Relaxed),
+        0,
+        "another thread's allocation was counted"
+    );
     for (name, kind) in [
         ("paper", ControllerKind::Adrc),
         ("paper", ControllerKind::Smc),
