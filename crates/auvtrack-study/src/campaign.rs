@@ -341,3 +341,22 @@ fn figures(
     let title = format!("{}, {} runs", campaign.base().name, records.len());
     auvtrack_plot::write_campaign_figures(dir, &title, &panels, &series)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_key_metrics_are_metrics_with_and_without_limits() {
+        let mut limited = Scenario::default();
+        limited.actuators.tau_q.limit = Some(100.0);
+        for scenario in [Scenario::default(), limited] {
+            for (name, _) in key_metrics(&scenario) {
+                assert!(
+                    auvtrack_sim::metrics::MetricDoc::of(name).is_some(),
+                    "`{name}` is no metric"
+                );
+            }
+        }
+    }
+}

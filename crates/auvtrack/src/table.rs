@@ -134,6 +134,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_row_is_a_metric() {
+        for name in ROWS {
+            assert!(MetricDoc::of(name).is_some(), "`{name}` is no metric");
+        }
+    }
+
+    #[test]
     fn combining_marks_take_no_column() {
         assert_eq!(width("D̂u"), 2);
     }

@@ -348,3 +348,18 @@ pub(crate) fn content(
     out.push_str("</section>\n");
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sorted_panels_draw_metrics() {
+        for (name, _) in SORTED {
+            assert!(
+                METRIC_DOCS.iter().any(|d| d.name == name),
+                "`{name}` is no metric"
+            );
+        }
+    }
+}
