@@ -1,6 +1,7 @@
 //! Recorders observe the simulation loop (they never steer it): the CSV
-//! writer and its column table (`docs/model.md` §2, §7, §10–§13), the
-//! in-memory columns. The folders they write into are [`crate::folder`]'s.
+//! writer, where each documented column's value comes from in a frame (the
+//! columns themselves are `auvtrack_core::columns`, `docs/model.md` §21),
+//! the in-memory columns. The folders they write into are [`crate::folder`]'s.
 
 use std::fs::File;
 use std::io::{self, Write};
