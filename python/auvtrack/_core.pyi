@@ -314,8 +314,8 @@ class PlantLike(Protocol):
     `state_names` must hold the ten states `x y z theta psi u v w q r`
     (the controllers, the sensors and the metrics read them) and may add
     others (at most 64 states; no name of a column the loop records).
-    Optional attributes: `input_names`, ("tau_u", "tau_q", "tau_r") by
-    default (the body forces after the scenario's actuator models), or three
+    Optional attributes: `input_names`, the body forces `tau_u tau_q tau_r` by
+    default (after the scenario's actuator models), or three
     names of the model's own inputs (recorded as columns of those names:
     given every period by a controller with `output = "inputs"` or by
     `Simulation.step(inputs=...)`; a built-in controller is refused), and

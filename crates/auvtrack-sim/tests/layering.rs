@@ -295,7 +295,7 @@ fn the_search_finds_long_cycles_and_passes_chains() {
     );
 }
 
-/// Rust sources of every crate and the Python package's modules, as
+/// Rust sources of every crate and the Python package's modules and stubs, as
 /// (path, code without unit tests and comments).
 fn all_code() -> Vec<(PathBuf, String)> {
     let mut paths = Vec::new();
@@ -305,7 +305,7 @@ fn all_code() -> Vec<(PathBuf, String)> {
     let python = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../python/auvtrack");
     for entry in fs::read_dir(&python).expect("the Python package") {
         let path = entry.expect("entry").path();
-        if path.extension().is_some_and(|e| e == "py") {
+        if path.extension().is_some_and(|e| e == "py" || e == "pyi") {
             paths.push(path);
         }
     }
@@ -313,7 +313,7 @@ fn all_code() -> Vec<(PathBuf, String)> {
         .into_iter()
         .map(|p| {
             let text = fs::read_to_string(&p).expect("source");
-            let code = if p.extension().is_some_and(|e| e == "py") {
+            let code = if p.extension().is_some_and(|e| e == "py" || e == "pyi") {
                 let lines = text.lines().map(|l| l.split('#').next().unwrap_or(""));
                 lines.collect::<Vec<_>>().join("\n")
             } else {
