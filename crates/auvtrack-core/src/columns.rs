@@ -164,57 +164,38 @@ column_table! {
     BARRIER_FALLBACK: "barrier_fallback", "-", Scalar, Measured, "1 while the ADRC's kinematic steps use the quadratic fallback terms, else 0 (docs/model.md §13.5)";
 }
 
+/// `parts` one after the other (their lengths add up to `N`).
+const fn concat<const N: usize>(parts: &[&[Column]]) -> [Column; N] {
+    let mut out = [T; N];
+    let (mut n, mut p) = (0, 0);
+    while p < parts.len() {
+        let mut i = 0;
+        while i < parts[p].len() {
+            out[n] = parts[p][i];
+            n += 1;
+            i += 1;
+        }
+        p += 1;
+    }
+    assert!(n == N, "the parts' lengths add up to another length");
+    out
+}
+
 /// The columns of a backstepping run's per-step CSV (`adrc.csv`,
 /// `smc.csv`), in file order (the order of the reference CSVs). With
 /// actuators modelled, [`COMMANDED`] follow `tau_r`.
-pub const SAMPLE: [Column; 46] = [
-    T,
-    X,
-    Y,
-    Z,
-    THETA,
-    PSI,
-    U,
-    V,
-    W,
-    Q,
-    R,
-    XD,
-    YD,
-    ZD,
-    THETA_D,
-    PSI_D,
-    TAU_U,
-    TAU_Q,
-    TAU_R,
-    DU_HAT,
-    DV_HAT,
-    DW_HAT,
-    DQ_HAT,
-    DR_HAT,
-    DU,
-    DV,
-    DW,
-    DQ,
-    DR,
-    XE,
-    YE,
-    ZE,
-    KB,
-    UD,
-    QD,
-    RD,
-    UD_TD,
-    QD_TD,
-    RD_TD,
-    DUD_TD,
-    DQD_TD,
-    DRD_TD,
-    THETA_STAR,
-    PSIE_STAR,
-    DTHETA_STAR,
-    DPSIE_STAR,
-];
+pub const SAMPLE: [Column; 46] = concat(&[
+    &[T],
+    &STATE,
+    &REFERENCE,
+    &[THETA_D, PSI_D],
+    &APPLIED,
+    &D_HAT,
+    &LUMPED,
+    &ERRORS,
+    &[KB],
+    &VIRTUALS,
+]);
 
 /// The five-DOF state x = (x, y, z, θ, ψ, u, v, w, q, r) (docs/model.md §2).
 pub const STATE: [Column; 10] = [X, Y, Z, THETA, PSI, U, V, W, Q, R];
@@ -238,15 +219,9 @@ pub const LUMPED: [Column; 5] = [DU, DV, DW, DQ, DR];
 /// The body-frame tracking error e = (xe, ye, ze) of the true state (docs/model.md §11).
 pub const ERRORS: [Column; 3] = [XE, YE, ZE];
 
-/// The channels a backstepping controller reports (docs/model.md §15).
-pub const TELEMETRY: [Column; 20] = [
-    THETA_D,
-    PSI_D,
-    DU_HAT,
-    DV_HAT,
-    DW_HAT,
-    DQ_HAT,
-    DR_HAT,
+/// The virtual controls, their TD outputs and rates, and the virtual
+/// attitude of steps 1–5 (docs/model.md §13).
+pub const VIRTUALS: [Column; 13] = [
     UD,
     QD,
     RD,
@@ -261,6 +236,9 @@ pub const TELEMETRY: [Column; 20] = [
     DTHETA_STAR,
     DPSIE_STAR,
 ];
+
+/// The channels a backstepping controller reports (docs/model.md §15).
+pub const TELEMETRY: [Column; 20] = concat(&[&[THETA_D, PSI_D], &D_HAT, &VIRTUALS]);
 
 /// The channels of the guidance options (docs/model.md §13.3, §13.5),
 /// after [`TELEMETRY`].
@@ -294,8 +272,9 @@ mod tests {
 
     #[test]
     fn the_lists_are_made_of_table_entries() {
-        let lists: [&[Column]; 11] = [
+        let lists: [&[Column]; 12] = [
             &SAMPLE,
+            &VIRTUALS,
             &STATE,
             &REFERENCE,
             &APPLIED,
@@ -312,5 +291,8 @@ mod tests {
         }
         assert_eq!(&SAMPLE[19..24], &D_HAT);
         assert_eq!(&SAMPLE[24..29], &LUMPED);
+        assert_eq!(&SAMPLE[33..], &VIRTUALS);
+        assert_eq!(&TELEMETRY[..2], &SAMPLE[14..16]);
+        assert_eq!(&TELEMETRY[7..], &VIRTUALS);
     }
 }
