@@ -457,11 +457,7 @@ fn schedule_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         ));
     }
     let remus = s.vehicle.kind == VehicleKind::Remus100;
-    let (wanted, unwanted) = if remus {
-        (REMUS100_INPUTS, TAU_NAMES)
-    } else {
-        (TAU_NAMES, REMUS100_INPUTS)
-    };
+    let wanted = if remus { REMUS100_INPUTS } else { TAU_NAMES };
     let vehicle = if remus { "remus100" } else { "wl2" };
     let mut previous: Option<f64> = None;
     for (i, row) in schedule.iter().enumerate() {
@@ -477,35 +473,27 @@ fn schedule_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             ));
         }
         previous = Some(row.t);
-        let values = [
-            row.tau_u,
-            row.tau_q,
-            row.tau_r,
-            row.delta_r,
-            row.delta_s,
-            row.n,
-        ];
-        let value = |f: &str| {
-            let i = TAU_NAMES
-                .iter()
-                .chain(&REMUS100_INPUTS)
-                .position(|n| *n == f);
-            i.and_then(|i| values[i])
+        let tau = TAU_NAMES.into_iter().zip([row.tau_u, row.tau_q, row.tau_r]);
+        let fins = REMUS100_INPUTS
+            .into_iter()
+            .zip([row.delta_r, row.delta_s, row.n]);
+        let (own, other): (Vec<_>, Vec<_>) = if remus {
+            (fins.collect(), tau.collect())
+        } else {
+            (tau.collect(), fins.collect())
         };
-        for f in wanted {
-            if value(f).is_none() {
-                problems.push(Problem::new(
-                    key(f),
-                    "missing",
-                    format!(
-                        "every row of a vehicle.kind = \"{vehicle}\" schedule holds {}",
-                        wanted.join(", ")
-                    ),
-                ));
-            }
+        for (f, _) in own.into_iter().filter(|(_, v)| v.is_none()) {
+            problems.push(Problem::new(
+                key(f),
+                "missing",
+                format!(
+                    "every row of a vehicle.kind = \"{vehicle}\" schedule holds {}",
+                    wanted.join(", ")
+                ),
+            ));
         }
-        for f in unwanted {
-            if let Some(v) = value(f) {
+        for (f, v) in other {
+            if let Some(v) = v {
                 problems.push(Problem::new(
                     key(f),
                     v,
@@ -781,6 +769,31 @@ fn controller_reason(p: &InvalidParameter) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_schedule_row_holds_its_vehicles_inputs_and_no_others() {
+        let wl2 = "[controller]\nkind = \"open_loop\"\n\
+                   schedule = [{ t = 0.0, tau_u = 1.0, tau_r = 0.0, delta_r = 0.1 }]\n";
+        let text = Scenario::from_toml(wl2, "s.toml").unwrap_err().to_string();
+        assert!(text.contains("controller.schedule[0].tau_q"), "{text}");
+        assert!(
+            text.contains("schedule holds tau_u, tau_q, tau_r"),
+            "{text}"
+        );
+        assert!(text.contains("controller.schedule[0].delta_r"), "{text}");
+        assert!(!text.contains("schedule[0].tau_u"), "{text}");
+        let remus = "[vehicle]\nkind = \"remus100\"\n[controller]\nkind = \"open_loop\"\n\
+                     schedule = [{ t = 0.0, delta_r = 0.0, delta_s = 0.0, n = 1000.0, tau_u = 5.0 }]\n";
+        let text = Scenario::from_toml(remus, "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(text.contains("controller.schedule[0].tau_u"), "{text}");
+        assert!(
+            text.contains("schedule holds delta_r, delta_s, n only"),
+            "{text}"
+        );
+        assert!(!text.contains("missing"), "{text}");
+    }
 
     #[test]
     fn a_draw_of_a_trajectory_key_or_the_duration_checks_the_trajectory_again() {
