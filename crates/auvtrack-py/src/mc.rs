@@ -421,6 +421,14 @@ pub fn mc(
     })
 }
 
+/// One item given to `merge_mc`, in the caller's order.
+enum MergeItem {
+    /// The results an `McResult` holds, named as the caller knows it.
+    Held(ShardResults),
+    /// A folder to read and check as `auvtrack mc merge` does.
+    Folder(PathBuf),
+}
+
 /// Combine the shards of one campaign exactly as `auvtrack mc merge` does
 /// (same checks: one scenario, seed and run count, every run index once;
 /// byte-identical `summary_json`). Each item is an `McResult` or the path of
@@ -438,27 +446,23 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
         .collect::<PyResult<_>>()?;
     // An in-memory shard is named as the caller knows it; a folder is read
     // (and its files checked) as `auvtrack mc merge` reads it.
-    let mut held = Vec::with_capacity(items.len());
-    let mut folders = Vec::new();
+    let mut shards: Vec<MergeItem> = Vec::with_capacity(items.len());
     let mut names = Vec::with_capacity(items.len());
     for (i, item) in items.iter().enumerate() {
         if let Ok(r) = item.cast::<McResult>() {
             let r = r.get();
             names.push(format!("{}", r.id.shard));
-            held.push((
-                i,
-                ShardResults {
-                    origin: PathBuf::from(format!("item {i} (McResult of shard {})", r.id.shard)),
-                    id: r.id.clone(),
-                    scenario_toml: r.resolved.clone(),
-                    records: r.records.clone(),
-                    traces: Vec::new(),
-                },
-            ));
+            shards.push(MergeItem::Held(ShardResults {
+                origin: PathBuf::from(format!("item {i} (McResult of shard {})", r.id.shard)),
+                id: r.id.clone(),
+                scenario_toml: r.resolved.clone(),
+                records: r.records.clone(),
+                traces: Vec::new(),
+            }));
         } else if item.is_instance_of::<PyString>() || item.hasattr("__fspath__")? {
             let p: PathBuf = item.extract()?;
             names.push(p.display().to_string());
-            folders.push((i, p));
+            shards.push(MergeItem::Folder(p));
         } else {
             return Err(PyTypeError::new_err(format!(
                 "merge_mc: item {i} is a {}, not an McResult or a folder path",
@@ -469,12 +473,14 @@ pub fn merge_mc(py: Python<'_>, shards: &Bound<'_, PyAny>) -> PyResult<McResult>
     let started = std::time::Instant::now();
     let merged = py
         .detach(|| {
-            let mut shards = held;
-            for (i, dir) in folders {
-                shards.push((i, montecarlo::read_shard(&dir)?));
-            }
-            shards.sort_by_key(|(i, _)| *i);
-            montecarlo::merge_results(shards.into_iter().map(|(_, s)| s).collect())
+            let shards = shards
+                .into_iter()
+                .map(|item| match item {
+                    MergeItem::Held(results) => Ok(results),
+                    MergeItem::Folder(dir) => montecarlo::read_shard(&dir),
+                })
+                .collect::<Result<_, _>>()?;
+            montecarlo::merge_results(shards)
         })
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(McResult {
