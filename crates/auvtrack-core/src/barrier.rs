@@ -9,16 +9,21 @@ pub const MIN_MARGIN: f64 = 1e-9;
 /// The shrinking bound kb(t) = (kb0 − kb∞) e^(−λt) + kb∞ (docs/model.md §12).
 /// `Default` is the paper scenario's bound (2.5 m → 0.05 m, λ = 0.3 1/s).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct BarrierBound {
-    /// kb(0) \[m\]
+    /// Position-error bound kb(0) \[m\].
     pub kb0: f64,
-    /// kb(∞) \[m\]; also the BLF weight kc (docs/model.md §16)
+    /// kb(∞) \[m\]; also the BLF weight kc (docs/model.md §16).
     pub kb_inf: f64,
-    /// Decay rate λ \[1/s\]
+    /// Decay rate λ \[1/s\] of kb(t) = (kb0 − kb_inf) e^(−λt) + kb_inf.
     pub lambda: f64,
-    /// What the ADRC does when |e| approaches kb (`docs/model.md` §13.5).
+    /// What the ADRC does when |e| approaches kb (`docs/model.md` §13.5): `"stop"`: the run
+    /// ends when |e| reaches kb; `"quadratic"`: quadratic Lyapunov terms from |e| ≥ 0.9 kb
+    /// until |e| ≤ 0.7 kb, the run continues.
     pub on_loss: BarrierFallback,
 }
 
@@ -49,7 +54,10 @@ impl BarrierBound {
 /// What the ADRC does when its position error approaches the barrier
 /// (`[controller.barrier] on_loss`, `docs/model.md` §13.5).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum BarrierFallback {
     /// The paper's behaviour: the run ends when |e| reaches kb.

@@ -28,12 +28,16 @@ use crate::math::{cos, exp, sin};
 /// `(target − mean)(1 − exp(−(t − t0)/time_constant))` (the discretized
 /// first-order filter of Fossen's MSS mission, in continuous time).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct FirstOrderChange {
-    /// Time the change starts \[s\].
+    /// Time the change starts, t0 \[s\] (≥ 0).
     pub t0: f64,
-    /// Value the constant part tends to (unit of the variation).
+    /// Value the constant part tends to (unit of the variation): mean + (target − mean)(1 −
+    /// exp(−(t − t0)/τ)) for t > t0.
     pub target: f64,
     /// Time constant τ \[s\] (> 0).
     pub time_constant: f64,
@@ -42,7 +46,10 @@ pub struct FirstOrderChange {
 /// One slowly varying scalar: `mean + amplitude sin(omega t + phase)`,
 /// plus an optional [`FirstOrderChange`] of the constant part.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct SlowVariation {
     /// Constant part.
@@ -103,7 +110,10 @@ impl SlowVariation {
 
 /// Earth-frame ocean current; `Default` is no current.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct OceanCurrent {
     /// Horizontal speed V(t) \[m/s\].

@@ -9,7 +9,10 @@ use crate::math::{cos, sin, sin_cos};
 
 /// Whether a term is a sine or a cosine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum SinusoidKind {
     /// `amplitude · sin(omega t + phase)`
@@ -20,20 +23,24 @@ pub enum SinusoidKind {
 
 /// One term `amplitude · sin|cos(omega t + phase)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct SinusoidTerm {
-    /// Amplitude \[N or N·m\]
+    /// Amplitude \[N or N·m\] of sinusoid i of the channel.
     pub amplitude: f64,
-    /// Angular frequency \[rad/s\]
+    /// Angular frequency \[rad/s\] of sinusoid i.
     pub omega: f64,
-    /// Phase \[rad\]
+    /// Phase \[rad\] of sinusoid i (may be omitted: 0); radians, |value| ≤ 2π (more is refused
+    /// as likely degrees).
     #[cfg_attr(
         feature = "serde",
         serde(default, deserialize_with = "crate::angle::deserialize")
     )]
     pub phase: f64,
-    /// `sin` or `cos`
+    /// `sin` or `cos`: amplitude · sin|cos(omega t + phase), written `"sin"` or `"cos"`.
     pub kind: SinusoidKind,
 }
 
@@ -72,10 +79,15 @@ impl SinusoidTerm {
 
 /// Disturbance of one channel: `offset + Σ terms`.
 #[derive(Clone, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ChannelDisturbance {
-    /// Constant part \[N or N·m\]
+    /// Constant part \[N or N·m\] of the channel's external force or moment; a REMUS 100
+    /// scenario takes none: what its file omits of `[disturbance]` is zero, and a non-zero
+    /// value is refused.
     pub offset: f64,
     /// Sinusoidal terms.
     pub terms: Vec<SinusoidTerm>,
@@ -100,7 +112,10 @@ impl ChannelDisturbance {
 /// offset = 0` removes the constant surge force and nothing else; a
 /// `terms` list replaces the channel's whole list.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, crate::key_table::KeyTable)
+)]
 pub struct ExternalDisturbance {
     /// Surge force τdu \[N\]
     pub u: ChannelDisturbance,

@@ -17,6 +17,7 @@
 //! | [`observer`] | §8 | reduced-order linear ESOs (one per velocity channel) |
 //! | [`control`] | §13, §14 | the [`Controller`] trait, backstepping ADRC with the time-varying BLF, backstepping SMC |
 //! | [`invalid`] | §16 | an ill-posed parameter and the rule it breaks |
+//! | [`key_table`] | — | the scenario keys a type is read from, documented by its field docs |
 //! | [`linear`] | §22 | trim (steady runs) and linearisation of the 5-DOF and REMUS 100 models |
 //! | [`integrate`] | §15 | fixed-step RK4 |
 //! | [`closed_loop`] | §15 | one control period of the closed loop |
@@ -34,6 +35,8 @@
 #![cfg_attr(test, allow(clippy::needless_range_loop))]
 
 extern crate alloc;
+// The derive `KeyTable` names the trait `::auvtrack_core::key_table::KeyTable`.
+extern crate self as auvtrack_core;
 
 pub mod angle;
 pub mod barrier;
@@ -45,6 +48,7 @@ pub mod disturbance;
 pub mod errors;
 pub mod integrate;
 pub mod invalid;
+pub mod key_table;
 pub mod linear;
 pub mod math;
 pub mod model;

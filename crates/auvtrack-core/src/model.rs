@@ -52,7 +52,7 @@ macro_rules! coefficient_struct {
     ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $field:ident = $default:expr),* $(,)? }) => {
         $(#[$meta])*
         #[derive(Clone, Copy, Debug, PartialEq)]
-        #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+        #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable))]
         #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
         pub struct $name {
             $($(#[$fmeta])* pub $field: f64,)*
@@ -86,15 +86,15 @@ coefficient_struct! {
     /// Vehicle coefficients of docs/model.md §4; `Default` is the nominal table B
     /// (the Do–Pan-type benchmark set used as the project's "WL-II").
     VehicleParams {
-        /// m − X_u̇ \[kg\]
+        /// Surge inertia m − X_u̇ \[kg\] known to the controllers.
         m11 = 215.0,
-        /// m − Y_v̇ \[kg\]
+        /// Sway inertia m − Y_v̇ \[kg\].
         m22 = 265.0,
-        /// m − Z_ẇ \[kg\]
+        /// Heave inertia m − Z_ẇ \[kg\].
         m33 = 265.0,
-        /// I_y − M_q̇ \[kg·m²\]
+        /// Pitch inertia I_y − M_q̇ \[kg·m²\].
         m55 = 80.0,
-        /// I_z − N_ṙ \[kg·m²\]
+        /// Yaw inertia I_z − N_ṙ \[kg·m²\].
         m66 = 80.0,
         /// −X_u, linear surge damping \[kg/s\]
         d11 = 70.0,
@@ -116,7 +116,7 @@ coefficient_struct! {
         dq2 = 100.0,
         /// −N_r|r|, quadratic yaw damping \[kg·m²\]
         dr2 = 100.0,
-        /// ρ g ∇ GM_L, pitch restoring coefficient \[N·m\]
+        /// ρ g ∇ GM_L, pitch restoring coefficient \[N·m\] (≥ 0).
         gm = 36.3,
     }
 }
@@ -127,37 +127,37 @@ coefficient_struct! {
     /// paper scenario's uncertainty (inertia +10/15 %, linear damping −20 %,
     /// quadratic damping +20 %, restoring −15 %).
     TrueFactors {
-        /// factor on m11
+        /// Factor on m11: the simulated plant's m11 = factor × nominal m11.
         m11 = 1.10,
-        /// factor on m22
+        /// Factor on m22.
         m22 = 1.15,
-        /// factor on m33
+        /// Factor on m33.
         m33 = 1.15,
-        /// factor on m55
+        /// Factor on m55.
         m55 = 1.10,
-        /// factor on m66
+        /// Factor on m66.
         m66 = 1.10,
-        /// factor on d11
+        /// Factor on d11.
         d11 = 0.80,
-        /// factor on d22
+        /// Factor on d22.
         d22 = 0.80,
-        /// factor on d33
+        /// Factor on d33.
         d33 = 0.80,
-        /// factor on d55
+        /// Factor on d55.
         d55 = 0.80,
-        /// factor on d66
+        /// Factor on d66.
         d66 = 0.80,
-        /// factor on du2
+        /// Factor on du2.
         du2 = 1.20,
-        /// factor on dv2
+        /// Factor on dv2.
         dv2 = 1.20,
-        /// factor on dw2
+        /// Factor on dw2.
         dw2 = 1.20,
-        /// factor on dq2
+        /// Factor on dq2.
         dq2 = 1.20,
-        /// factor on dr2
+        /// Factor on dr2.
         dr2 = 1.20,
-        /// factor on gm
+        /// Factor on gm.
         gm = 0.85,
     }
 }

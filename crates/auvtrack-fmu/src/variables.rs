@@ -342,7 +342,7 @@ impl Fmu {
                     .and_then(|p| p.get_number(&tree).ok().flatten());
                 Variable {
                     name: key.to_string(),
-                    unit: doc.map_or(String::new(), |d| unit(d.unit)),
+                    unit: doc.map_or(String::new(), |d| unit(&d.unit)),
                     description: doc.map_or(String::new(), |d| d.meaning.to_string()),
                     start,
                     role: Role::Parameter(key.to_string()),
@@ -464,7 +464,7 @@ fn column_doc(name: &str) -> (String, String) {
     KEYS.iter()
         .find(|d| d.key == key)
         .map_or((String::new(), String::new()), |d| {
-            (unit(d.unit), d.meaning.to_string())
+            (unit(&d.unit), d.meaning.to_string())
         })
 }
 
@@ -482,7 +482,7 @@ fn command_doc(name: &str) -> (String, String) {
     KEYS.iter()
         .find(|d| d.key == key)
         .map_or((String::new(), String::new()), |d| {
-            (unit(d.unit), format!("commanded {}", d.meaning))
+            (unit(&d.unit), format!("commanded {}", d.meaning))
         })
 }
 

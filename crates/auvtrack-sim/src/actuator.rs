@@ -32,17 +32,18 @@
 //! REMUS 100: its fins' and propeller's lags, `docs/remus100.md` §6.4);
 //! `applied` is an oracle that knows every fault.
 
+use auvtrack_core::key_table::KeyTable;
 use serde::{Deserialize, Serialize};
 
 use auvtrack_core::Command;
 
 /// A fault of one actuator, active for `start ≤ t < end`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Fault {
     /// Output × `factor` (remaining effectiveness; 0.6 = 40 % loss).
     LossOfEffectiveness {
-        /// Start time \[s\].
+        /// Start time of the fault \[s\].
         start: f64,
         /// End time \[s\]; omitted = until the end of the run.
         end: Option<f64>,
@@ -51,7 +52,7 @@ pub enum Fault {
     },
     /// Output stuck at `value`.
     Stuck {
-        /// Start time \[s\].
+        /// Start time of the fault \[s\].
         start: f64,
         /// End time \[s\]; omitted = until the end of the run.
         end: Option<f64>,
@@ -60,7 +61,7 @@ pub enum Fault {
     },
     /// `value` added to the output.
     Bias {
-        /// Start time \[s\].
+        /// Start time of the fault \[s\].
         start: f64,
         /// End time \[s\]; omitted = until the end of the run.
         end: Option<f64>,
@@ -103,10 +104,11 @@ impl Fault {
 }
 
 /// The model of one actuator; `Default` is ideal.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct ActuatorSpec {
-    /// Magnitude limit |τ| ≤ limit \[N or N·m\]; omitted = none.
+    /// Magnitude limit |τ| ≤ limit \[N or N·m\]; omitted = none; `<input>` is `tau_u`, `tau_q`
+    /// or `tau_r`.
     pub limit: Option<f64>,
     /// Rate limit |dτ/dt| ≤ rate_limit \[N/s or N·m/s\]; omitted = none.
     pub rate_limit: Option<f64>,
@@ -127,7 +129,7 @@ impl ActuatorSpec {
 }
 
 /// Which input the RLESOs are fed (see the module documentation).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, KeyTable)]
 #[serde(rename_all = "snake_case")]
 pub enum ObserverInput {
     /// The controller's raw command.
@@ -144,10 +146,14 @@ pub enum ObserverInput {
 }
 
 /// Actuators of the three inputs and the observer feed; `Default` is ideal.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct Actuators {
-    /// Which input the RLESOs are fed.
+    /// Which input the RLESOs are fed: `limited` (after the magnitude and rate limits),
+    /// `commanded`, `lagged` (the limited command through the actuator lags the controller
+    /// knows: the `time_constant`s here, for REMUS 100 its fin and propeller lags; no faults;
+    /// docs/remus100.md §6.4) or `applied` (the actuators' output, faults included; REMUS 100:
+    /// the actuator states).
     pub observer_input: ObserverInput,
     /// Surge thruster.
     pub tau_u: ActuatorSpec,

@@ -11,6 +11,7 @@
 
 use std::fmt;
 
+use auvtrack_core::key_table::KeyTable;
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution as _, StandardNormal};
 use serde::{Deserialize, Serialize};
@@ -33,31 +34,32 @@ const FAR: f64 = 1e6;
 
 /// A normal distribution, optionally truncated to `[min, max]`; its
 /// numbers are `f64` but as written ([`Written`]).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(deny_unknown_fields, bound(deserialize = "N: Deserialize<'de>"))]
 pub struct NormalSpec<N = f64> {
-    /// Mean of the untruncated normal.
+    /// Mean of the untruncated normal distribution of the value at `<key>`.
     pub mean: N,
     /// Standard deviation of the untruncated normal (> 0).
     pub sd: N,
-    /// Lower truncation bound.
+    /// Lower truncation bound of the normal (optional).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min: Option<N>,
-    /// Upper truncation bound.
+    /// Upper truncation bound of the normal (optional); a key with a range limit needs both.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max: Option<N>,
 }
 
 /// The distribution of one varied scenario value; its numbers are `f64`
 /// but as written ([`Written`]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Distribution<N = f64> {
-    /// Uniform on `[lo, hi]`, `lo < hi`.
+    /// `[lo, hi]`: uniform on \[lo, hi\], `lo < hi`.
     Uniform([N; 2]),
     /// Normal, optionally truncated.
     Normal(NormalSpec<N>),
-    /// One of the listed values, each with the same probability.
+    /// `[a, b, …]`: one of the listed values, each with the same probability (the only form
+    /// for whole-number keys).
     Choice(Vec<N>),
 }
 

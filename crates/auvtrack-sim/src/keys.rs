@@ -3,938 +3,250 @@
 //! serializes to, and [`reference_markdown`] renders the key table of the book
 //! with the defaults read from the serialized defaults.
 //!
+//! The keys and their docs are written once, as the scenario's types and
+//! their fields' doc comments: `#[derive(KeyTable)]`
+//! ([`auvtrack_core::key_table`]) turns them into the keys this module
+//! collects. A key's unit is the `\[…\]` of its field's doc (units joined by
+//! " or "); a key whose doc has none takes the unit of the nearest table
+//! that has one, its meaning then prefixed by that table's (`current.speed`
+//! \[m/s\] for `current.speed.mean`), or else is dimensionless (`-`). The
+//! keys of a tagged table's variants say which variants they belong to
+//! (`(line, waypoints) …`), and a value of a few words lists them.
+//!
 //! Keys that repeat are written as patterns: `disturbance.<ch>.…` stands for
 //! the five channels `u`, `v`, `w`, `q`, `r`, and `[i]` for any index of a
 //! list of tables (`terms[i]`, `waypoints[i]`). The test `tests/keys.rs`
 //! checks that [`KEYS`] and the serialized scenarios name the same keys and
 //! that the book (`docs/book/src/reference/scenario-keys.md`) holds the current table.
 
+use std::sync::LazyLock;
+
 use auvtrack_core::StraightLine;
+use auvtrack_core::key_table::{Key, KeyTable, KeyVisitor};
 
 use crate::keypath::{KeyPath, Segment};
-use crate::scenario::{Scenario, TrajectorySpec};
+use crate::scenario::{KEY_PATH, Scenario, TrajectorySpec};
 
 /// Documentation of one leaf key (or key pattern) of a scenario file.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct KeyDoc {
     /// Dotted key path, possibly a pattern with `<ch>` and `[i]`.
-    pub key: &'static str,
+    pub key: String,
     /// SI unit in brackets, `-` for dimensionless numbers, counts and text.
-    pub unit: &'static str,
+    pub unit: String,
     /// What the value means.
-    pub meaning: &'static str,
+    pub meaning: String,
 }
 
-const fn doc(key: &'static str, unit: &'static str, meaning: &'static str) -> KeyDoc {
-    KeyDoc { key, unit, meaning }
+/// Every leaf key of a scenario file, in file order, from the scenario's
+/// types and their field docs.
+pub static KEYS: LazyLock<Vec<KeyDoc>> = LazyLock::new(|| {
+    let mut collector = Collector::default();
+    Scenario::visit_keys(&mut collector);
+    collector
+        .keys
+        .into_iter()
+        .map(Collected::into_doc)
+        .collect()
+});
+
+/// A leaf key as collected: per group of variants (none outside a tagged
+/// table) that share a meaning, that meaning.
+struct Collected {
+    key: String,
+    unit: String,
+    meanings: Vec<(Vec<&'static str>, String)>,
+    variants: &'static [&'static str],
 }
 
-/// Unit of a per-channel disturbance force or moment.
-const FORCE_OR_MOMENT: &str = "[N] (u, v, w), [N·m] (q, r)";
+impl Collected {
+    fn into_doc(self) -> KeyDoc {
+        let every_variant = |names: &[&str]| {
+            !self.variants.is_empty() && self.variants.iter().all(|v| names.contains(v))
+        };
+        let meaning = self
+            .meanings
+            .iter()
+            .map(|(names, meaning)| {
+                if names.is_empty() || every_variant(names) {
+                    meaning.clone()
+                } else {
+                    format!("({}) {meaning}", names.join(", "))
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        KeyDoc {
+            key: self.key,
+            unit: self.unit,
+            meaning,
+        }
+    }
+}
 
-/// Every leaf key of a scenario file, in file order.
-pub const KEYS: &[KeyDoc] = &[
-    doc(
-        "name",
-        "-",
-        "short name (used for the default output folder `runs/<name>`); a folder name, no `/`",
-    ),
-    doc("description", "-", "one-line description"),
-    // simulation
-    doc(
-        "simulation.step",
-        "[s]",
-        "controller period h (also the TD and RLESO step)",
-    ),
-    doc(
-        "simulation.duration",
-        "[s]",
-        "duration T; samples k = 0 … round(T/h)",
-    ),
-    doc(
-        "simulation.substeps",
-        "-",
-        "plant RK4 steps per control period (≥ 1); the input is held over the period; at most 1000",
-    ),
-    doc(
-        "simulation.decimation",
-        "-",
-        "write one CSV row every this many samples (≥ 1)",
-    ),
-    doc(
-        "simulation.pitch_limit",
-        "[rad]",
-        "A run stops when |θ| reaches this angle (the kinematics are singular at 90°); in (0, π/2)",
-    ),
-    doc(
-        "simulation.pitch_limit_deg",
-        "[deg]",
-        "the same limit in degrees, read into `pitch_limit` (which `scenario.toml` holds); give one of the two",
-    ),
-    // model.nominal
-    doc(
-        "model.nominal.m11",
-        "[kg]",
-        "surge inertia m − X_u̇ known to the controllers",
-    ),
-    doc("model.nominal.m22", "[kg]", "sway inertia m − Y_v̇"),
-    doc("model.nominal.m33", "[kg]", "heave inertia m − Z_ẇ"),
-    doc("model.nominal.m55", "[kg·m²]", "pitch inertia I_y − M_q̇"),
-    doc("model.nominal.m66", "[kg·m²]", "yaw inertia I_z − N_ṙ"),
-    doc("model.nominal.d11", "[kg/s]", "−X_u, linear surge damping"),
-    doc("model.nominal.d22", "[kg/s]", "−Y_v, linear sway damping"),
-    doc("model.nominal.d33", "[kg/s]", "−Z_w, linear heave damping"),
-    doc(
-        "model.nominal.d55",
-        "[kg·m²/s]",
-        "−M_q, linear pitch damping",
-    ),
-    doc("model.nominal.d66", "[kg·m²/s]", "−N_r, linear yaw damping"),
-    doc(
-        "model.nominal.du2",
-        "[kg/m]",
-        "−X_u|u|, quadratic surge damping",
-    ),
-    doc(
-        "model.nominal.dv2",
-        "[kg/m]",
-        "−Y_v|v|, quadratic sway damping",
-    ),
-    doc(
-        "model.nominal.dw2",
-        "[kg/m]",
-        "−Z_w|w|, quadratic heave damping",
-    ),
-    doc(
-        "model.nominal.dq2",
-        "[kg·m²]",
-        "−M_q|q|, quadratic pitch damping",
-    ),
-    doc(
-        "model.nominal.dr2",
-        "[kg·m²]",
-        "−N_r|r|, quadratic yaw damping",
-    ),
-    doc(
-        "model.nominal.gm",
-        "[N·m]",
-        "ρ g ∇ GM_L, pitch restoring coefficient (≥ 0)",
-    ),
-    // model.true_factors
-    doc(
-        "model.true_factors.m11",
-        "-",
-        "factor on m11: the simulated plant's m11 = factor × nominal m11",
-    ),
-    doc("model.true_factors.m22", "-", "factor on m22"),
-    doc("model.true_factors.m33", "-", "factor on m33"),
-    doc("model.true_factors.m55", "-", "factor on m55"),
-    doc("model.true_factors.m66", "-", "factor on m66"),
-    doc("model.true_factors.d11", "-", "factor on d11"),
-    doc("model.true_factors.d22", "-", "factor on d22"),
-    doc("model.true_factors.d33", "-", "factor on d33"),
-    doc("model.true_factors.d55", "-", "factor on d55"),
-    doc("model.true_factors.d66", "-", "factor on d66"),
-    doc("model.true_factors.du2", "-", "factor on du2"),
-    doc("model.true_factors.dv2", "-", "factor on dv2"),
-    doc("model.true_factors.dw2", "-", "factor on dw2"),
-    doc("model.true_factors.dq2", "-", "factor on dq2"),
-    doc("model.true_factors.dr2", "-", "factor on dr2"),
-    doc("model.true_factors.gm", "-", "factor on gm"),
-    // disturbance
-    doc(
-        "disturbance.<ch>.offset",
-        FORCE_OR_MOMENT,
-        "constant part of the channel's external force or moment; a REMUS 100 scenario takes none: what its file omits of `[disturbance]` is zero, and a non-zero value is refused",
-    ),
-    doc(
-        "disturbance.<ch>.terms[i].amplitude",
-        FORCE_OR_MOMENT,
-        "amplitude of sinusoid i of the channel",
-    ),
-    doc(
-        "disturbance.<ch>.terms[i].omega",
-        "[rad/s]",
-        "angular frequency of sinusoid i",
-    ),
-    doc(
-        "disturbance.<ch>.terms[i].phase",
-        "[rad]",
-        "phase of sinusoid i (may be omitted: 0); radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "disturbance.<ch>.terms[i].kind",
-        "-",
-        "`sin` or `cos`: amplitude · sin|cos(omega t + phase), written `\"sin\"` or `\"cos\"`",
-    ),
-    // trajectory
-    doc(
-        "trajectory.kind",
-        "-",
-        "reference kind: helix, line or waypoints; needed in any `[trajectory]` table",
-    ),
-    doc("trajectory.radius", "[m]", "(helix) radius R > 0"),
-    doc(
-        "trajectory.omega",
-        "[rad/s]",
-        "(helix) angular rate ω (positive: clockwise seen from above, i.e. turning from north to east)",
-    ),
-    doc(
-        "trajectory.descent_rate",
-        "[m/s]",
-        "(helix) descent rate ż (positive: downwards)",
-    ),
-    doc(
-        "trajectory.center",
-        "[m]",
-        "(helix) centre (c_x, c_y, c_z); c_z is the depth at t = 0, written [c_x, c_y, c_z]",
-    ),
-    doc(
-        "trajectory.start",
-        "[m]",
-        "(line) position (x0, y0, z0) at t = 0, written [x0, y0, z0]",
-    ),
-    doc(
-        "trajectory.heading",
-        "[rad]",
-        "(line) horizontal course χ, measured from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "trajectory.speed",
-        "[m/s]",
-        "(line) horizontal speed V = ρd, must be positive; (waypoints) constant speed along the path that times the waypoints, exclusive with their `t` (> 0): straight legs at V, each corner blended by a C² quintic (docs/remus100.md §12), `interpolation` then does not apply; none by default (timed by `t`)",
-    ),
-    doc(
-        "trajectory.depth_rate",
-        "[m/s]",
-        "(line) depth rate ż (positive: downwards)",
-    ),
-    doc(
-        "trajectory.interpolation",
-        "-",
-        "(waypoints) how timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written `\"bounded_hermite\"` (C² quintic pieces that leave the waypoints' bounding box by at most 10 % of the shortest leg and keep moving through corners) or `\"natural_spline\"` (C² cubic spline per axis, which overshoots corners)",
-    ),
-    doc(
-        "trajectory.corner_radius",
-        "[m]",
-        "(waypoints, with `speed`) corner radius of a speed-timed path (0 when omitted): each corner is cut at the tangent distance min(R tan(α/2), half of either leg) for the turning angle α (≥ 0; 0 gives sharp corners)",
-    ),
-    doc(
-        "trajectory.waypoints[i].t",
-        "[s]",
-        "(waypoints) time the reference passes the waypoint (omitted with `speed`); at least two, strictly increasing",
-    ),
-    doc(
-        "trajectory.waypoints[i].x",
-        "[m]",
-        "(waypoints) north position of waypoint i",
-    ),
-    doc(
-        "trajectory.waypoints[i].y",
-        "[m]",
-        "(waypoints) east position of waypoint i",
-    ),
-    doc(
-        "trajectory.waypoints[i].z",
-        "[m]",
-        "(waypoints) depth of waypoint i, positive down",
-    ),
-    // initial
-    doc(
-        "vehicle.kind",
-        "-",
-        "`wl2` (default) or `remus100`: the paper's 5-DOF model or the 6-DOF REMUS 100 with propeller, rudder and stern planes (docs/remus100.md)",
-    ),
-    doc(
-        "vehicle.nominal_speed",
-        "[m/s]",
-        "REMUS 100: the design speed U0 of the controllers' nominal 5-DOF model (`Remus100::nominal_params`, docs/remus100.md §7)",
-    ),
-    doc(
-        "vehicle.torpedo.length",
-        "[m]",
-        "hull length L (REMUS-type vehicle) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.diameter",
-        "[m]",
-        "hull diameter (< length: a prolate spheroid) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.z_g",
-        "[m]",
-        "centre of gravity below the body origin z_g (> 0: stable in roll and pitch) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.cd_hull",
-        "-",
-        "hull drag coefficient on the frontal area (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.fin_x",
-        "[m]",
-        "x of the rudder and stern planes (behind the origin: < 0, on the hull: ≥ −L/2); the fins must lie behind the centre (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.fin_area",
-        "[m²]",
-        "area of one fin (two fins make the rudder, two the stern plane) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.cl_delta_r",
-        "[1/rad]",
-        "rudder lift slope (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.cl_delta_s",
-        "[1/rad]",
-        "stern-plane lift slope (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.t_surge",
-        "[s]",
-        "surge linear-damping time constant (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.t_sway",
-        "[s]",
-        "sway (and heave) linear-damping time constant (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.t_yaw",
-        "[s]",
-        "yaw linear-damping time constant (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.zeta_roll",
-        "-",
-        "relative damping ratio of roll (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.zeta_pitch",
-        "-",
-        "relative damping ratio of pitch (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.fin_limit",
-        "[rad]",
-        "fin amplitude limit (< π/2) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.rpm_limit",
-        "[rpm]",
-        "propeller speed limit (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.fin_time_constant",
-        "[s]",
-        "fin actuator time constant (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.rpm_time_constant",
-        "[s]",
-        "propeller actuator time constant (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.prop_diameter",
-        "[m]",
-        "propeller diameter (< diameter) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.thrust_deduction",
-        "-",
-        "thrust-deduction number t, 0 ≤ t < 1 (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.wake_factor",
-        "-",
-        "advance-speed factor 1 − w (V_a = factor · U) (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.ja_max",
-        "-",
-        "advance number at which `kt_max` and `kq_max` hold (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.kt_0",
-        "-",
-        "thrust coefficient at J = 0 (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.kt_max",
-        "-",
-        "thrust coefficient at J = `ja_max` (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.kq_0",
-        "-",
-        "torque coefficient at J = 0 (docs/remus100.md §2.1)",
-    ),
-    doc(
-        "vehicle.torpedo.kq_max",
-        "-",
-        "torque coefficient at J = `ja_max` (docs/remus100.md §2.1)",
-    ),
-    doc("initial.x", "[m]", "initial north position"),
-    doc("initial.y", "[m]", "initial east position"),
-    doc("initial.z", "[m]", "initial depth, positive down"),
-    doc(
-        "initial.theta",
-        "[rad]",
-        "pitch angle, positive nose up; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "initial.psi",
-        "[rad]",
-        "yaw angle (unwrapped), from north towards east; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc("initial.u", "[m/s]", "initial surge velocity"),
-    doc("initial.v", "[m/s]", "initial sway velocity"),
-    doc("initial.w", "[m/s]", "initial heave velocity"),
-    doc("initial.q", "[rad/s]", "initial pitch rate"),
-    doc("initial.r", "[rad/s]", "initial yaw rate"),
-    doc("initial.phi", "[rad]", "roll angle (REMUS 100)"),
-    doc("initial.p", "[rad/s]", "roll rate (REMUS 100)"),
-    doc(
-        "initial.delta_r",
-        "[rad]",
-        "rudder state (REMUS 100), within ±15°",
-    ),
-    doc(
-        "initial.delta_s",
-        "[rad]",
-        "stern-plane state (REMUS 100), within ±15°",
-    ),
-    doc(
-        "initial.n",
-        "[rpm]",
-        "propeller state (REMUS 100), within ±1525 rpm",
-    ),
-    doc(
-        "controller.kind",
-        "-",
-        "the backstepping ADRC/SMC pair (default) or an open-loop schedule: `backstepping` or `open_loop` (the schedule, no feedback; no barrier rule)",
-    ),
-    doc(
-        "controller.schedule[i].t",
-        "[s]",
-        "open loop: time from which the row applies (from the first sample at or after t; rows in time order)",
-    ),
-    doc(
-        "controller.schedule[i].tau_u",
-        "[N]",
-        "open loop: surge force (WL-II) of the row",
-    ),
-    doc(
-        "controller.schedule[i].tau_q",
-        "[N·m]",
-        "open loop: pitch moment (WL-II) of the row",
-    ),
-    doc(
-        "controller.schedule[i].tau_r",
-        "[N·m]",
-        "open loop: yaw moment (WL-II) of the row",
-    ),
-    doc(
-        "controller.schedule[i].delta_r",
-        "[rad]",
-        "open loop: rudder command (REMUS 100) of the row (bypasses the allocation)",
-    ),
-    doc(
-        "controller.schedule[i].delta_s",
-        "[rad]",
-        "open loop: stern-plane command (REMUS 100) of the row",
-    ),
-    doc(
-        "controller.schedule[i].n",
-        "[rpm]",
-        "open loop: propeller command (REMUS 100) of the row",
-    ),
-    // controller.gains
-    doc(
-        "controller.gains.k1",
-        "[1/s]",
-        "x-channel (surge virtual control) gain",
-    ),
-    doc(
-        "controller.gains.k2",
-        "[1/s]",
-        "y-channel (desired yaw error) gain",
-    ),
-    doc(
-        "controller.gains.k3",
-        "[1/s]",
-        "z-channel (desired pitch) gain",
-    ),
-    doc("controller.gains.k4", "[1/s]", "pitch virtual-error gain"),
-    doc("controller.gains.k5", "[1/s]", "yaw virtual-error gain"),
-    doc("controller.gains.k6", "[1/s]", "surge velocity-error gain"),
-    doc("controller.gains.k7", "[1/s]", "pitch-rate error gain"),
-    doc("controller.gains.k8", "[1/s]", "yaw-rate error gain"),
-    doc(
-        "controller.gains.beta",
-        "[1/s²]",
-        "β in k̄ = sqrt((k̇b/kb)² + β)",
-    ),
-    doc(
-        "controller.gains.sigma_max",
-        "-",
-        "clip on the two asin arguments, in (0, 1)",
-    ),
-    // controller.td
-    doc(
-        "controller.td.r1",
-        "[m/s³]",
-        "TD acceleration factor: R1 for u_d (surge)",
-    ),
-    doc(
-        "controller.td.r2",
-        "[rad/s³]",
-        "TD acceleration factor: R2 for q_d (pitch rate)",
-    ),
-    doc(
-        "controller.td.r3",
-        "[rad/s³]",
-        "TD acceleration factor: R3 for r_d (yaw rate)",
-    ),
-    doc(
-        "controller.td.h0",
-        "[s]",
-        "TD filter factor h0, ≥ h; left out (`None`): h0 = h, the controller step (`simulation.step`)",
-    ),
-    // controller.observer
-    doc(
-        "controller.observer.u",
-        "[rad/s]",
-        "RLESO bandwidth of the surge channel, ω_u (ω·h < 2)",
-    ),
-    doc(
-        "controller.observer.v",
-        "[rad/s]",
-        "RLESO bandwidth of the sway channel, ω_v",
-    ),
-    doc(
-        "controller.observer.w",
-        "[rad/s]",
-        "RLESO bandwidth of the heave channel, ω_w",
-    ),
-    doc(
-        "controller.observer.q",
-        "[rad/s]",
-        "RLESO bandwidth of the pitch-rate channel, ω_q",
-    ),
-    doc(
-        "controller.observer.r",
-        "[rad/s]",
-        "RLESO bandwidth of the yaw-rate channel, ω_r",
-    ),
-    // controller.barrier
-    doc(
-        "controller.barrier.kb0",
-        "[m]",
-        "position-error bound kb(0)",
-    ),
-    doc(
-        "controller.barrier.kb_inf",
-        "[m]",
-        "kb(∞); also the BLF weight kc (docs/model.md §16)",
-    ),
-    doc(
-        "controller.barrier.lambda",
-        "[1/s]",
-        "decay rate λ of kb(t) = (kb0 − kb_inf) e^(−λt) + kb_inf",
-    ),
-    doc(
-        "controller.barrier.on_loss",
-        "-",
-        "what the ADRC does when |e| approaches kb (`docs/model.md` §13.5): `\"stop\"`: the run ends when |e| reaches kb; `\"quadratic\"`: quadratic Lyapunov terms from |e| ≥ 0.9 kb until |e| ≤ 0.7 kb, the run continues",
-    ),
-    // controller.smc
-    doc(
-        "controller.smc.eta_u",
-        "[m/s²]",
-        "(SMC) switching gain η_u, surge",
-    ),
-    doc(
-        "controller.smc.eta_q",
-        "[rad/s²]",
-        "(SMC) switching gain η_q, pitch",
-    ),
-    doc(
-        "controller.smc.eta_r",
-        "[rad/s²]",
-        "(SMC) switching gain η_r, yaw",
-    ),
-    doc(
-        "controller.smc.phi_u",
-        "[m/s]",
-        "(SMC) boundary-layer width Φ_u",
-    ),
-    doc(
-        "controller.smc.phi_q",
-        "[rad/s]",
-        "(SMC) boundary-layer width Φ_q",
-    ),
-    doc(
-        "controller.smc.phi_r",
-        "[rad/s]",
-        "(SMC) boundary-layer width Φ_r",
-    ),
-    // controller.guidance
-    doc(
-        "controller.guidance.asin_saturation",
-        "-",
-        "saturation of σy and μ (the asin arguments): `\"clip\"` (the paper's), `\"tanh\"` or `\"soft\"` (identity up to soft_linear, tanh knee beyond; docs/model.md §13.1)",
-    ),
-    doc(
-        "controller.guidance.soft_linear",
-        "-",
-        "σ_l: end of the identity part of the `soft` saturation, in (0, σmax) with σmax = `gains.sigma_max`",
-    ),
-    doc(
-        "controller.guidance.lateral_kbar",
-        "-",
-        "whether k̄ is added to k2, k3 (κ2 = k2 + k̄, κ3 = k3 + k̄) as in the paper: `true` (the paper's) or `false` (κ2 = k2, κ3 = k3; §13.2)",
-    ),
-    doc(
-        "controller.guidance.derivative",
-        "-",
-        "source of ψ̇e*, θ̇*: `\"analytic\"` (the paper's), `\"td\"` (tracking differentiators on ψe*, θ*) or `\"limited\"` (analytic with the loop gains ∂r_d/∂r, ∂q_d/∂q held below a scheduled limit; §13.3–13.4)",
-    ),
-    doc(
-        "controller.guidance.max_loop_gain",
-        "-",
-        "loop-gain limit G_max while the position error is large (`limited` only): while |e| ≥ loop_gain_error, > 0",
-    ),
-    doc(
-        "controller.guidance.relaxed_loop_gain",
-        "-",
-        "loop-gain limit at zero position error (`limited` only), ≥ `max_loop_gain`; at zero attitude error too, linear in between",
-    ),
-    doc(
-        "controller.guidance.loop_gain_error",
-        "[m]",
-        "|e| at and above which the limit is `max_loop_gain` (`limited` only), > 0",
-    ),
-    doc(
-        "controller.guidance.loop_gain_angle",
-        "[rad]",
-        "attitude error max(|θ̃|, |ψ̃|) at and above which the limit is `max_loop_gain` (`limited` only), > 0",
-    ),
-    doc(
-        "controller.guidance.angle_td_r",
-        "[rad/s²]",
-        "speed factor R of the two TDs on ψe*, θ* (`td` only; their h0 is the controller's)",
-    ),
-    // controller.alos
-    doc(
-        "controller.alos.look_ahead_h",
-        "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) horizontal look-ahead distance Δ_h (> 0); ψ_ref = π_h − β̂ − atan(y_e/Δ_h)",
-    ),
-    doc(
-        "controller.alos.look_ahead_v",
-        "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) vertical look-ahead distance Δ_v (> 0); θ_ref = π_v + α̂ + atan(z_e/Δ_v)",
-    ),
-    doc(
-        "controller.alos.gamma_h",
-        "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_h of the horizontal crab-angle estimate (≥ 0)",
-    ),
-    doc(
-        "controller.alos.gamma_v",
-        "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) adaptation gain γ_v of the vertical crab-angle estimate (≥ 0)",
-    ),
-    doc(
-        "controller.alos.crab_limit",
-        "[rad]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) bound M_θ of the crab-angle estimates (> 0)",
-    ),
-    doc(
-        "controller.alos.switching_radius",
-        "[m]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) radius of the sphere around the next waypoint that makes it active (> 0); also the switching of the path metrics",
-    ),
-    doc(
-        "controller.alos.observer_gain",
-        "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) LOS observer gain K_f (> 0)",
-    ),
-    doc(
-        "controller.alos.yaw_rate_limit",
-        "[rad/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit on the desired yaw rate r_d (> 0)",
-    ),
-    doc(
-        "controller.alos.pitch_frequency",
-        "[rad/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop natural frequency ω_θ (> 0); K_p = M55 ω², K_d = 2 ζ ω M55, K_i = K_p ω/10",
-    ),
-    doc(
-        "controller.alos.pitch_damping",
-        "-",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) pitch loop damping ratio ζ_θ (≥ 0)",
-    ),
-    doc(
-        "controller.alos.heading_lambda",
-        "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) sliding-surface constant λ of the heading autopilot (> 0)",
-    ),
-    doc(
-        "controller.alos.heading_k_d",
-        "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading PID gain K_d on the sliding variable (≥ 0)",
-    ),
-    doc(
-        "controller.alos.heading_k_sigma",
-        "[rad/s²]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) heading sliding-mode gain K_σ (≥ 0)",
-    ),
-    doc(
-        "controller.alos.heading_boundary",
-        "[rad/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) boundary-layer thickness φ_b of the heading autopilot (> 0)",
-    ),
-    doc(
-        "controller.alos.nomoto_gain",
-        "[1/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto gain K (yaw rate per rudder angle) (> 0); the heading model ṙ + r/T = (K/T) δ_r",
-    ),
-    doc(
-        "controller.alos.nomoto_time_constant",
-        "[s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) Nomoto time constant T (> 0)",
-    ),
-    doc(
-        "controller.alos.fin_limit",
-        "[rad]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) limit of the rudder and stern-plane commands (> 0)",
-    ),
-    doc(
-        "controller.alos.rpm",
-        "[rpm]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) commanded propeller speed n_d (0 … 1525)",
-    ),
-    doc(
-        "controller.alos.rpm_rate",
-        "[rpm/s]",
-        "(ALOS, REMUS 100 on a waypoint path; the table adds the ALOS run) rate at which the propeller command moves towards n_d (> 0)",
-    ),
-    // metrics
-    doc(
-        "metrics.steady_after",
-        "[s]",
-        "tracking metrics \"after the transient\" use samples with t ≥ this",
-    ),
-    doc(
-        "metrics.observer_after",
-        "[s]",
-        "observer metrics use samples with t ≥ this",
-    ),
-    doc(
-        "actuators.observer_input",
-        "-",
-        "which input the RLESOs are fed: `limited` (after the magnitude and rate limits), `commanded`, `lagged` (the limited command through the actuator lags the controller knows: the `time_constant`s here, for REMUS 100 its fin and propeller lags; no faults; docs/remus100.md §6.4) or `applied` (the actuators' output, faults included; REMUS 100: the actuator states)",
-    ),
-    doc(
-        "actuators.<input>.limit",
-        "[N] (tau_u), [N·m] (tau_q, tau_r)",
-        "magnitude limit |τ| ≤ limit; omitted = none; <input> is tau_u, tau_q or tau_r",
-    ),
-    doc(
-        "actuators.<input>.rate_limit",
-        "[N/s] (tau_u), [N·m/s] (tau_q, tau_r)",
-        "rate limit |dτ/dt| ≤ rate_limit; omitted = none",
-    ),
-    doc(
-        "actuators.<input>.time_constant",
-        "[s]",
-        "first-order lag time constant T; omitted = none",
-    ),
-    doc(
-        "actuators.<input>.faults[i].kind",
-        "-",
-        "`loss_of_effectiveness`, `stuck` or `bias`",
-    ),
-    doc(
-        "actuators.<input>.faults[i].start",
-        "[s]",
-        "start time of the fault",
-    ),
-    doc(
-        "actuators.<input>.faults[i].end",
-        "[s]",
-        "end time; omitted = until the end of the run",
-    ),
-    doc(
-        "actuators.<input>.faults[i].factor",
-        "-",
-        "(loss_of_effectiveness) remaining effectiveness in [0, 1]",
-    ),
-    doc(
-        "actuators.<input>.faults[i].value",
-        "[N] or [N·m]",
-        "(stuck) the stuck output; (bias) the added output",
-    ),
-    doc(
-        "sensors.seed",
-        "-",
-        "seed of the noise stream (ChaCha8) of the sensors",
-    ),
-    doc(
-        "sensors.<state>.sigma",
-        "unit of the state",
-        "standard deviation of the white noise (unit of the state); <state> is x, y, z, theta, psi, u, v, w, q or r",
-    ),
-    doc(
-        "sensors.<state>.bias",
-        "unit of the state",
-        "constant bias (unit of the state) of the measurement",
-    ),
-    doc(
-        "sensors.<state>.delay",
-        "control periods",
-        "delay in control periods of the measurement",
-    ),
-    doc(
-        "current.speed.mean",
-        "[m/s]",
-        "horizontal current speed V0: the constant part",
-    ),
-    doc(
-        "current.speed.amplitude",
-        "[m/s]",
-        "current speed: amplitude of the sinusoidal variation, V1",
-    ),
-    doc(
-        "current.speed.omega",
-        "[rad/s]",
-        "angular frequency of the speed variation",
-    ),
-    doc(
-        "current.speed.phase",
-        "[rad]",
-        "phase of the speed variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "current.direction.mean",
-        "[rad]",
-        "direction β0 the water flows towards, from north towards east: the constant part; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "current.direction.amplitude",
-        "[rad]",
-        "current direction: amplitude of the sinusoidal variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "current.direction.omega",
-        "[rad/s]",
-        "angular frequency of the direction variation",
-    ),
-    doc(
-        "current.direction.phase",
-        "[rad]",
-        "phase of the direction variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "current.vertical.mean",
-        "[m/s]",
-        "vertical current w0, positive down: the constant part",
-    ),
-    doc(
-        "current.vertical.amplitude",
-        "[m/s]",
-        "vertical current: amplitude of the sinusoidal variation",
-    ),
-    doc(
-        "current.vertical.omega",
-        "[rad/s]",
-        "angular frequency of the vertical variation",
-    ),
-    doc(
-        "current.vertical.phase",
-        "[rad]",
-        "phase of the vertical variation; radians, |value| ≤ 2π (more is refused as likely degrees)",
-    ),
-    doc(
-        "current.speed.change.t0",
-        "[s]",
-        "first-order change of the speed's constant part: time the change starts, t0 (≥ 0)",
-    ),
-    doc(
-        "current.speed.change.target",
-        "[m/s]",
-        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
-    ),
-    doc(
-        "current.speed.change.time_constant",
-        "[s]",
-        "first-order change: time constant τ (> 0)",
-    ),
-    doc(
-        "current.direction.change.t0",
-        "[s]",
-        "first-order change of the direction's constant part: time the change starts, t0 (≥ 0)",
-    ),
-    doc(
-        "current.direction.change.target",
-        "[rad]",
-        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
-    ),
-    doc(
-        "current.direction.change.time_constant",
-        "[s]",
-        "first-order change: time constant τ (> 0)",
-    ),
-    doc(
-        "current.vertical.change.t0",
-        "[s]",
-        "first-order change of the vertical's constant part: time the change starts, t0 (≥ 0)",
-    ),
-    doc(
-        "current.vertical.change.target",
-        "[m/s]",
-        "first-order change: value the constant part tends to (unit of the variation): mean + (target − mean)(1 − exp(−(t − t0)/τ)) for t > t0",
-    ),
-    doc(
-        "current.vertical.change.time_constant",
-        "[s]",
-        "first-order change: time constant τ (> 0)",
-    ),
-    // montecarlo; <key> is a quoted key path such as "model.true_factors.m11"
-    doc(
-        "montecarlo.<key>.uniform",
-        "unit of the key",
-        "`[lo, hi]`: `auvtrack mc` draws the value at key path `<key>` (quoted, e.g. `\"disturbance.u.terms[0].amplitude\"`) uniformly in [lo, hi]",
-    ),
-    doc(
-        "montecarlo.<key>.normal.mean",
-        "unit of the key",
-        "mean of the untruncated normal distribution of the value at `<key>`",
-    ),
-    doc(
-        "montecarlo.<key>.normal.sd",
-        "unit of the key",
-        "standard deviation of the untruncated normal (> 0)",
-    ),
-    doc(
-        "montecarlo.<key>.normal.min",
-        "unit of the key",
-        "lower truncation bound of the normal (optional)",
-    ),
-    doc(
-        "montecarlo.<key>.normal.max",
-        "unit of the key",
-        "upper truncation bound of the normal (optional); a key with a range limit needs both",
-    ),
-    doc(
-        "montecarlo.<key>.choice",
-        "unit of the key",
-        "`[a, b, …]`: one of the values, each equally likely (the only form for whole-number keys)",
-    ),
-];
+/// Walks the scenario's key tables into [`Collected`] leaves.
+#[derive(Default)]
+struct Collector {
+    /// The key path of the table being visited.
+    path: String,
+    /// The nearest enclosing key with a unit: (unit, meaning).
+    context: Option<(String, String)>,
+    /// The variant being visited and all of its table's.
+    variant: Option<(&'static str, &'static [&'static str])>,
+    /// Keys visited so far (a key with none under it is a leaf).
+    visited: usize,
+    keys: Vec<Collected>,
+}
+
+impl KeyVisitor for Collector {
+    fn key(&mut self, key: &Key) {
+        self.visited += 1;
+        let (name, member) = match repeated(&self.path) {
+            Some((placeholder, members)) if members.contains(&key.name) => {
+                if members.first() != Some(&key.name) {
+                    return; // the first member documents the pattern
+                }
+                (placeholder, true)
+            }
+            _ => (key.name, false),
+        };
+        let path = if self.path.is_empty() {
+            name.to_string()
+        } else {
+            format!("{}.{name}", self.path)
+        };
+        let (unit, meaning) = unit_and_meaning(key.doc);
+        let outer_path = std::mem::replace(&mut self.path, path.clone());
+        let outer_context = self.context.clone();
+        // A pattern's keys do not take the unit of its first member.
+        match &unit {
+            _ if member => self.context = None,
+            Some(unit) => self.context = Some((unit.clone(), meaning.clone())),
+            None => {}
+        }
+        let before = self.visited;
+        (key.keys)(self);
+        self.path = outer_path;
+        self.context = outer_context;
+        if self.visited == before {
+            let (unit, meaning) = match (unit, &self.context) {
+                (Some(unit), _) => (unit, meaning),
+                (None, Some((unit, table))) if key.values.is_empty() => {
+                    (unit.clone(), format!("{table}: {}", lower_first(&meaning)))
+                }
+                (None, _) => ("-".to_string(), meaning),
+            };
+            self.leaf(path, unit, with_values(meaning, key.values));
+        }
+    }
+
+    fn items(&mut self, keys: fn(&mut dyn KeyVisitor)) {
+        let len = self.path.len();
+        self.path.push_str("[i]");
+        keys(self);
+        self.path.truncate(len);
+    }
+
+    fn variant(
+        &mut self,
+        name: &'static str,
+        all: &'static [&'static str],
+        keys: fn(&mut dyn KeyVisitor),
+    ) {
+        let outer = self.variant.replace((name, all));
+        keys(self);
+        self.variant = outer;
+    }
+}
+
+impl Collector {
+    /// Record the leaf `key`; a key met again in another variant adds that
+    /// variant to the meaning it shares, or its own meaning.
+    fn leaf(&mut self, key: String, unit: String, meaning: String) {
+        let (names, all) = match self.variant {
+            Some((name, all)) => (vec![name], all),
+            None => (Vec::new(), &[][..]),
+        };
+        if let Some(known) = self.keys.iter_mut().find(|k| k.key == key) {
+            for part in unit.split(" or ") {
+                if !known.unit.split(" or ").any(|u| u == part) {
+                    known.unit = format!("{} or {part}", known.unit);
+                }
+            }
+            match known.meanings.iter_mut().find(|(_, m)| *m == meaning) {
+                Some((shared, _)) => shared.extend(names),
+                None => known.meanings.push((names, meaning)),
+            }
+            return;
+        }
+        self.keys.push(Collected {
+            key,
+            unit,
+            meanings: vec![(names, meaning)],
+            variants: all,
+        });
+    }
+}
+
+/// A field doc's unit (its `\[…\]` groups, joined by " or "; an interval
+/// such as `\[0, 1\]` or a code span is not a unit) and its meaning: the doc
+/// without the unit groups and its final full stop, whitespace collapsed.
+fn unit_and_meaning(doc: &str) -> (Option<String>, String) {
+    let mut units: Vec<String> = Vec::new();
+    let mut meaning = String::new();
+    let mut rest = doc;
+    while let Some(start) = rest.find("\\[") {
+        let Some(len) = rest[start..].find("\\]") else {
+            break;
+        };
+        let inner = &rest[start + 2..start + len];
+        meaning.push_str(&rest[..start]);
+        if inner.is_empty() || inner.contains(',') || inner.contains('`') {
+            meaning.push('[');
+            meaning.push_str(inner);
+            meaning.push(']');
+        } else {
+            meaning.truncate(meaning.trim_end().len());
+            units.extend(inner.split(" or ").map(|u| format!("[{}]", u.trim())));
+        }
+        rest = &rest[start + len + 2..];
+    }
+    meaning.push_str(rest);
+    let meaning = meaning.split_whitespace().collect::<Vec<_>>().join(" ");
+    let meaning = meaning.trim_end_matches('.').to_string();
+    let unit = (!units.is_empty()).then(|| units.join(" or "));
+    (unit, meaning)
+}
+
+/// `text` with its first letter in lower case, unless it starts an
+/// abbreviation (`RLESO`) or a symbol.
+fn lower_first(text: &str) -> String {
+    let mut chars = text.chars();
+    match (chars.next(), chars.next()) {
+        (Some(first), Some(second)) if first.is_ascii_uppercase() && second.is_lowercase() => {
+            first.to_ascii_lowercase().to_string() + &text[1..]
+        }
+        _ => text.to_string(),
+    }
+}
+
+/// `meaning`, followed by the spellings `values` when it does not already
+/// name each of them in a code span.
+fn with_values(meaning: String, values: &[&str]) -> String {
+    let named =
+        |v: &&str| meaning.contains(&format!("`{v}`")) || meaning.contains(&format!("`\"{v}\"`"));
+    if values.is_empty() || values.iter().all(named) {
+        return meaning;
+    }
+    let spelled: Vec<String> = values.iter().map(|v| format!("`\"{v}\"`")).collect();
+    let (last, first) = spelled.split_last().expect("values is not empty");
+    let list = if first.is_empty() {
+        last.clone()
+    } else {
+        format!("{} or {last}", first.join(", "))
+    };
+    format!("{meaning}: {list}")
+}
 
 /// The unit of angle keys: every key in [`KEYS`] with it also accepts a
 /// string with its unit (`"30 deg"`, `"30°"`, `"0.5 rad"`).
@@ -998,9 +310,6 @@ const REPEATED: &[(&str, &str, &[&str])] = &[
     ("actuators", "<input>", &auvtrack_core::linear::TAU_NAMES),
     ("sensors", "<state>", &auvtrack_core::State::FIELDS),
 ];
-
-/// Placeholder of the key path a `[montecarlo]` entry varies.
-const KEY_PATH: &str = "<key>";
 
 /// The placeholder and member list of `parent`, if its members repeat.
 fn repeated(parent: &str) -> Option<(&'static str, &'static [&'static str])> {
@@ -1184,13 +493,13 @@ pub fn reference_markdown() -> String {
     };
     let sources = [leaves(&Scenario::default()), leaves(&line), leaves(&alos)];
     let mut out = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
-    for entry in KEYS {
+    for entry in KEYS.iter() {
         out.push_str(&format!(
             "| `{}` | {} | {} | {} |\n",
             entry.key,
-            cell(entry.unit),
-            cell(&default_text(entry.key, &sources)),
-            cell(entry.meaning),
+            cell(&entry.unit),
+            cell(&default_text(&entry.key, &sources)),
+            cell(&entry.meaning),
         ));
     }
     out
@@ -1203,11 +512,11 @@ mod tests {
     #[test]
     fn concrete_paths_find_their_entry_and_angles_take_units() {
         assert_eq!(
-            doc_of("disturbance.q.terms[1].phase").map(|d| d.key),
+            doc_of("disturbance.q.terms[1].phase").map(|d| d.key.as_str()),
             Some("disturbance.<ch>.terms[i].phase")
         );
         assert_eq!(
-            doc_of("sensors.psi.sigma").map(|d| d.key),
+            doc_of("sensors.psi.sigma").map(|d| d.key.as_str()),
             Some("sensors.<state>.sigma")
         );
         assert!(doc_of("initial.nope").is_none());
@@ -1233,5 +542,154 @@ mod tests {
         assert!(bad.contains("\"30 deg\", \"30°\" or \"0.5 rad\""), "{bad}");
         let not_angle = number_text("initial.x", "3 deg").unwrap_err();
         assert!(not_angle.contains("angle keys"), "{not_angle}");
+    }
+
+    #[test]
+    fn a_doc_gives_its_bracketed_units_and_the_rest_as_the_meaning() {
+        let split = |doc: &str| unit_and_meaning(doc);
+        assert_eq!(
+            split("Radius R \\[m\\] > 0."),
+            (Some("[m]".to_string()), "Radius R > 0".to_string())
+        );
+        assert_eq!(
+            split("Remaining effectiveness in \\[0, 1\\]."),
+            (None, "Remaining effectiveness in [0, 1]".to_string())
+        );
+        assert_eq!(
+            split("Stuck output \\[N or N·m\\]"),
+            (Some("[N] or [N·m]".to_string()), "Stuck output".to_string())
+        );
+        assert_eq!(split("Counts"), (None, "Counts".to_string()));
+        assert_eq!(
+            with_values("Which input".to_string(), &["a", "b", "c"]),
+            "Which input: `\"a\"`, `\"b\"` or `\"c\"`"
+        );
+        assert_eq!(
+            with_values("`a` (default) or `b`".to_string(), &["a", "b"]),
+            "`a` (default) or `b`"
+        );
+    }
+
+    /// A small scenario-like tree exercising each rule of the collector.
+    mod tree {
+        use auvtrack_core::key_table::KeyTable;
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Root {
+            /// Speed of the thing \[m/s\].
+            pub speed: Varying,
+            /// Per channel (the pattern `<ch>`).
+            pub disturbance: Channels,
+            /// Rows of a table.
+            pub rows: Vec<Row>,
+            /// Plain numbers \[s\].
+            pub times: Vec<f64>,
+            /// The shape.
+            pub shape: Shape,
+            /// How it ends.
+            pub ending: Ending,
+            /// Read under another name \[m\].
+            #[serde(rename = "other")]
+            pub renamed: f64,
+            #[serde(skip)]
+            pub internal: f64,
+        }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Varying {
+            /// Constant part.
+            pub mean: f64,
+            /// Angular frequency \[rad/s\].
+            pub omega: f64,
+        }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Channels {
+            /// Surge \[N\].
+            pub u: Row,
+            /// Sway \[N\].
+            pub v: Row,
+        }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Row {
+            /// Amount.
+            pub amount: f64,
+        }
+
+        /// The shape, chosen by `kind`.
+        #[derive(serde::Deserialize, KeyTable)]
+        #[serde(tag = "kind", rename_all = "snake_case")]
+        #[allow(dead_code)]
+        pub enum Shape {
+            /// A circle.
+            Circle(Circle),
+            /// A square.
+            BigSquare {
+                /// Side \[m\].
+                side: f64,
+                /// Centre \[m\].
+                center: f64,
+            },
+        }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Circle {
+            /// Centre \[m\].
+            pub center: f64,
+            /// Radius \[m\].
+            pub radius: f64,
+        }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[serde(rename_all = "lowercase")]
+        #[allow(dead_code)]
+        pub enum Ending {
+            /// Stop.
+            Stop,
+            /// Go on.
+            GoOn,
+        }
+    }
+
+    #[test]
+    fn the_collector_names_patterns_lists_variants_and_inherited_units() {
+        let mut collector = Collector::default();
+        tree::Root::visit_keys(&mut collector);
+        let docs: Vec<KeyDoc> = collector
+            .keys
+            .into_iter()
+            .map(Collected::into_doc)
+            .collect();
+        let row = |key: &str, unit: &str, meaning: &str| KeyDoc {
+            key: key.to_string(),
+            unit: unit.to_string(),
+            meaning: meaning.to_string(),
+        };
+        assert_eq!(
+            docs,
+            [
+                row("speed.mean", "[m/s]", "Speed of the thing: constant part"),
+                row("speed.omega", "[rad/s]", "Angular frequency"),
+                row("disturbance.<ch>.amount", "-", "Amount"),
+                row("rows[i].amount", "-", "Amount"),
+                row("times", "[s]", "Plain numbers"),
+                row(
+                    "shape.kind",
+                    "-",
+                    "The shape, chosen by `kind`: `\"circle\"` or `\"big_square\"`"
+                ),
+                row("shape.center", "[m]", "Centre"),
+                row("shape.radius", "[m]", "(circle) Radius"),
+                row("shape.side", "[m]", "(big_square) Side"),
+                row("ending", "-", "How it ends: `\"stop\"` or `\"goon\"`"),
+                row("other", "[m]", "Read under another name"),
+            ]
+        );
     }
 }

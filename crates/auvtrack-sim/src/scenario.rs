@@ -10,6 +10,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use auvtrack_core::control::{BacksteppingConfig, GuidanceOptions, InvalidParameter, SmcGains};
+use auvtrack_core::key_table::KeyTable;
 use auvtrack_core::remus100::constants::TorpedoParams;
 use auvtrack_core::remus100::{
     NOMINAL_CRUISE_SPEED, PathAutopilot, PathAutopilotConfig, Remus100, Remus100Plant,
@@ -69,10 +70,10 @@ macro_rules! scenario_sections {
 
 scenario_sections! {
 /// One complete study.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct Scenario {
-    /// Short name (used for the default output folder `runs/<name>`).
+    /// Short name (used for the default output folder `runs/<name>`); a folder name, no `/`.
     pub name: String,
     /// One-line description.
     pub description: String,
@@ -178,6 +179,21 @@ impl<'de> Deserialize<'de> for MonteCarloSpec {
     }
 }
 
+/// Placeholder of the key path a `[montecarlo]` entry varies.
+pub(crate) const KEY_PATH: &str = "<key>";
+
+/// The `[montecarlo]` keys: any key path, quoted, and its distribution.
+impl KeyTable for MonteCarloSpec {
+    fn visit_keys(visitor: &mut dyn auvtrack_core::key_table::KeyVisitor) {
+        visitor.key(&auvtrack_core::key_table::Key {
+            name: KEY_PATH,
+            doc: "The value at `<key>` \\[unit of the key\\]",
+            keys: Distribution::<f64>::visit_keys,
+            values: &[],
+        });
+    }
+}
+
 impl MonteCarloSpec {
     /// True when nothing is varied.
     pub fn is_empty(&self) -> bool {
@@ -186,33 +202,43 @@ impl MonteCarloSpec {
 }
 
 /// Time stepping and recording (docs/model.md §15).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(try_from = "SimulationText")]
+#[key_table(also = "SimulationText")]
 pub struct SimulationSettings {
     /// Controller period h \[s\] (also the TD and RLESO step).
     pub step: f64,
     /// Duration T \[s\]; samples k = 0 … round(T/h).
     pub duration: f64,
-    /// Plant RK4 steps per control period (≥ 1); the input is held over the period.
+    /// Plant RK4 steps per control period (≥ 1); the input is held over the period; at most
+    /// 1000.
     pub substeps: u32,
     /// Write one CSV row every this many samples (≥ 1).
     pub decimation: u32,
-    /// A run stops when |θ| reaches this angle \[rad\] (the kinematics are singular at 90°).
+    /// A run stops when |θ| reaches this angle \[rad\] (the kinematics are singular at 90°); in
+    /// (0, π/2).
     pub pitch_limit: f64,
 }
 
 /// The `[simulation]` table as a file writes it: the pitch limit in radians
 /// (`pitch_limit`) or in degrees (`pitch_limit_deg`), one of the two.
-#[derive(Deserialize)]
+#[derive(Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 struct SimulationText {
+    // The keys of `SimulationSettings`, documented there.
+    #[key_table(skip)]
     step: f64,
+    #[key_table(skip)]
     duration: f64,
+    #[key_table(skip)]
     substeps: u32,
+    #[key_table(skip)]
     decimation: u32,
     #[serde(deserialize_with = "angle::deserialize_option")]
+    #[key_table(skip)]
     pitch_limit: Option<f64>,
-    /// The same limit in degrees \[deg\], read into `pitch_limit`.
+    /// The same limit in degrees \[deg\], read into `pitch_limit` (which `scenario.toml`
+    /// holds); give one of the two.
     pitch_limit_deg: Option<f64>,
 }
 
@@ -274,7 +300,7 @@ impl SimulationSettings {
 }
 
 /// Vehicle model (docs/model.md §5).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModelSection {
     /// Nominal coefficients: what the controllers know.
@@ -283,8 +309,8 @@ pub struct ModelSection {
     pub true_factors: TrueFactors,
 }
 
-/// Reference trajectory, chosen by `kind`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// Reference trajectory, chosen by `kind` (needed in any `[trajectory]` table).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrajectorySpec {
     /// Descending helix (docs/model.md §10).
@@ -320,10 +346,11 @@ impl Trajectory for TrajectorySpec {
 }
 
 /// Controller parameters (docs/model.md §8, §12, §13, §9, §14, §15).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControllerSection {
-    /// The backstepping ADRC/SMC pair (default) or an open-loop schedule.
+    /// The backstepping ADRC/SMC pair (default) or an open-loop schedule: `backstepping` or
+    /// `open_loop` (the schedule, no feedback; no barrier rule).
     #[serde(skip_serializing_if = "ControllerMode::is_default")]
     pub kind: ControllerMode,
     /// The open-loop command schedule (`kind = "open_loop"` only).
@@ -348,7 +375,7 @@ pub struct ControllerSection {
 }
 
 /// Which controllers a scenario runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, KeyTable)]
 #[serde(rename_all = "snake_case")]
 pub enum ControllerMode {
     /// The backstepping ADRC and SMC (docs/model.md §13, §14).
@@ -367,35 +394,36 @@ impl ControllerMode {
 /// One row of an open-loop schedule: from the first control sample at or
 /// after `t`, the 5-DOF inputs (`tau_u, tau_q, tau_r`, WL-II) or the REMUS
 /// actuator commands (`delta_r, delta_s, n`), which bypass the allocation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(deny_unknown_fields)]
 pub struct ScheduleRow {
-    /// Time from which the row applies \[s\].
+    /// Time from which the row applies \[s\] (from the first sample at or after t; rows in
+    /// time order).
     pub t: f64,
-    /// Surge force \[N\] (WL-II).
+    /// Surge force \[N\] (WL-II) of the row.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tau_u: Option<f64>,
-    /// Pitch moment \[N·m\] (WL-II).
+    /// Pitch moment \[N·m\] (WL-II) of the row.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tau_q: Option<f64>,
-    /// Yaw moment \[N·m\] (WL-II).
+    /// Yaw moment \[N·m\] (WL-II) of the row.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tau_r: Option<f64>,
-    /// Rudder command \[rad\] (REMUS 100).
+    /// Rudder command \[rad\] (REMUS 100) of the row (bypasses the allocation).
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
         deserialize_with = "angle::deserialize_option"
     )]
     pub delta_r: Option<f64>,
-    /// Stern-plane command \[rad\] (REMUS 100).
+    /// Stern-plane command \[rad\] (REMUS 100) of the row.
     #[serde(
         default,
         skip_serializing_if = "Option::is_none",
         deserialize_with = "angle::deserialize_option"
     )]
     pub delta_s: Option<f64>,
-    /// Propeller command \[rpm\] (REMUS 100).
+    /// Propeller command \[rpm\] (REMUS 100) of the row.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub n: Option<f64>,
 }
@@ -418,7 +446,7 @@ impl ScheduleRow {
 }
 
 /// Which vehicle is simulated.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, KeyTable)]
 #[serde(rename_all = "snake_case")]
 pub enum VehicleKind {
     /// The paper's 5-DOF WL-II-type model (docs/model.md §2–§7).
@@ -429,10 +457,11 @@ pub enum VehicleKind {
 }
 
 /// The simulated vehicle.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleSection {
-    /// `wl2` (default) or `remus100`.
+    /// `wl2` (default) or `remus100`: the paper's 5-DOF model or the 6-DOF REMUS 100 with
+    /// propeller, rudder and stern planes (docs/remus100.md).
     pub kind: VehicleKind,
     /// REMUS 100: the design speed U0 of the controllers' nominal 5-DOF
     /// model (`Remus100::nominal_params`, docs/remus100.md §7) \[m/s\].
@@ -472,30 +501,32 @@ fn is_zero(x: &f64) -> bool {
 /// the paper's values, docs/model.md §15) and, for REMUS 100, roll, roll rate and the
 /// actuator states (0 by default: level and at rest; written to the
 /// resolved scenario only when non-zero).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitialState {
-    /// North position \[m\]
+    /// Initial north position \[m\].
     pub x: f64,
-    /// East position \[m\]
+    /// Initial east position \[m\].
     pub y: f64,
-    /// Depth, positive down \[m\]
+    /// Initial depth, positive down \[m\].
     pub z: f64,
-    /// Pitch angle \[rad\]
+    /// Pitch angle \[rad\], positive nose up; radians, |value| ≤ 2π (more is refused as likely
+    /// degrees).
     #[serde(deserialize_with = "angle::deserialize")]
     pub theta: f64,
-    /// Yaw angle \[rad\]
+    /// Yaw angle \[rad\] (unwrapped), from north towards east; radians, |value| ≤ 2π (more is
+    /// refused as likely degrees).
     #[serde(deserialize_with = "angle::deserialize")]
     pub psi: f64,
-    /// Surge velocity \[m/s\]
+    /// Initial surge velocity \[m/s\].
     pub u: f64,
-    /// Sway velocity \[m/s\]
+    /// Initial sway velocity \[m/s\].
     pub v: f64,
-    /// Heave velocity \[m/s\]
+    /// Initial heave velocity \[m/s\].
     pub w: f64,
-    /// Pitch rate \[rad/s\]
+    /// Initial pitch rate \[rad/s\].
     pub q: f64,
-    /// Yaw rate \[rad/s\]
+    /// Initial yaw rate \[rad/s\].
     pub r: f64,
     /// Roll angle \[rad\] (REMUS 100).
     #[serde(
@@ -506,19 +537,19 @@ pub struct InitialState {
     /// Roll rate \[rad/s\] (REMUS 100).
     #[serde(skip_serializing_if = "is_zero")]
     pub p: f64,
-    /// Rudder state \[rad\] (REMUS 100).
+    /// Rudder state \[rad\] (REMUS 100), within ±15°.
     #[serde(
         skip_serializing_if = "is_zero",
         deserialize_with = "angle::deserialize"
     )]
     pub delta_r: f64,
-    /// Stern-plane state \[rad\] (REMUS 100).
+    /// Stern-plane state \[rad\] (REMUS 100), within ±15°.
     #[serde(
         skip_serializing_if = "is_zero",
         deserialize_with = "angle::deserialize"
     )]
     pub delta_s: f64,
-    /// Propeller state \[rpm\] (REMUS 100).
+    /// Propeller state \[rpm\] (REMUS 100), within ±1525 rpm.
     #[serde(skip_serializing_if = "is_zero")]
     pub n: f64,
 }
@@ -584,7 +615,7 @@ impl InitialState {
 }
 
 /// Windows of the metrics (docs/model.md §19).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct MetricWindows {
     /// Tracking metrics "after the transient" use samples with t ≥ this \[s\].

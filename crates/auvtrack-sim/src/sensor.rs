@@ -13,20 +13,21 @@
 use std::collections::VecDeque;
 
 use auvtrack_core::State;
+use auvtrack_core::key_table::KeyTable;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// One measured state's imperfections; `Default` is a perfect sensor.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorSpec {
-    /// Standard deviation of the white noise (unit of the state).
+    /// Standard deviation of the white noise \[unit of the state\].
     pub sigma: f64,
-    /// Constant bias (unit of the state).
+    /// Constant bias of the measurement \[unit of the state\].
     pub bias: f64,
-    /// Delay in control periods.
+    /// Delay of the measurement \[control periods\].
     pub delay: u32,
 }
 
@@ -37,10 +38,10 @@ impl SensorSpec {
 }
 
 /// Sensors of the ten states and the noise seed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, KeyTable)]
 #[serde(default, deny_unknown_fields)]
 pub struct Sensors {
-    /// Seed of the noise stream.
+    /// Seed of the noise stream (ChaCha8) of the sensors.
     pub seed: u64,
     /// North position \[m\]
     pub x: SensorSpec,

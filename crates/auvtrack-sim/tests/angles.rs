@@ -158,7 +158,7 @@ fn the_angle_keys_are_the_keys_in_radians() {
     let angles: Vec<&str> = KEYS
         .iter()
         .filter(|k| k.unit == "[rad]")
-        .map(|k| k.key)
+        .map(|k| k.key.as_str())
         .collect();
     assert!(angles.len() >= 15, "{angles:?}");
     assert!(is_angle("initial.psi") && !is_angle("initial.x"));

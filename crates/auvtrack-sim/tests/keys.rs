@@ -2,13 +2,16 @@
 //!
 //! * every leaf key that a scenario serializes to (the paper scenario, a
 //!   straight-line and a waypoint scenario) has an entry in
-//!   `auvtrack_sim::keys::KEYS`, and every entry is such a key, so a new
-//!   field without documentation fails, and so does a stale entry;
+//!   `auvtrack_sim::keys::KEYS` (collected from the scenario's types by
+//!   `#[derive(KeyTable)]`, which refuses an undocumented field), and every
+//!   entry is such a key, so a serde shape the derive misreads (a rename, a
+//!   skipped field, a variant) fails;
 //! * the book's key table (`docs/book/src/reference/scenario-keys.md`, the
 //!   lines between `<!-- keys:begin -->` and
 //!   `<!-- keys:end -->`) is exactly `auvtrack_sim::keys::reference_markdown()`.
 //!
-//! After changing a key, its unit, meaning or default, regenerate the book's
+//! After changing a key, its unit, meaning (its field's doc comment) or
+//! default, regenerate the book's
 //! table with
 //!
 //! ```sh
@@ -143,7 +146,7 @@ fn samples() -> Vec<(&'static str, Scenario)> {
 
 #[test]
 fn every_serialized_key_is_documented_and_every_entry_is_used() {
-    let documented: BTreeSet<&str> = KEYS.iter().map(|k| k.key).collect();
+    let documented: BTreeSet<&str> = KEYS.iter().map(|k| k.key.as_str()).collect();
     assert_eq!(documented.len(), KEYS.len(), "KEYS lists a key twice");
     let mut used = BTreeSet::new();
     for (name, scenario) in samples() {
@@ -151,7 +154,7 @@ fn every_serialized_key_is_documented_and_every_entry_is_used() {
             assert!(
                 documented.contains(key.as_str()),
                 "scenario `{name}` serializes `{key}` = {value}, which has no entry in \
-                 auvtrack_sim::keys::KEYS: document it there"
+                 auvtrack_sim::keys::KEYS: does its type derive `KeyTable`?"
             );
             used.insert(key);
         }
@@ -170,7 +173,7 @@ fn every_serialized_key_is_documented_and_every_entry_is_used() {
 
 #[test]
 fn every_entry_has_a_unit_and_a_meaning() {
-    for entry in KEYS {
+    for entry in KEYS.iter() {
         assert!(!entry.unit.is_empty(), "`{}` has no unit", entry.key);
         assert!(!entry.meaning.is_empty(), "`{}` has no meaning", entry.key);
     }

@@ -14,7 +14,10 @@ use crate::math::{sign, tanh};
 /// How the asin arguments σy and μ are kept inside (−σmax, σmax)
 /// (`docs/model.md` §13.1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum AsinSaturation {
     /// The paper's hard clip; a clipped argument has zero rate.
@@ -28,7 +31,10 @@ pub enum AsinSaturation {
 
 /// Where ψ̇e* and θ̇* come from (`docs/model.md` §13.3–13.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum AngleDerivative {
     /// The paper's analytic derivatives.
@@ -44,30 +50,42 @@ pub enum AngleDerivative {
 /// Options of the kinematic steps shared by the ADRC and the SMC
 /// (`[controller.guidance]`). `Default` is the paper's law.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct GuidanceOptions {
-    /// Saturation of σy and μ.
+    /// Saturation of σy and μ (the asin arguments): `"clip"` (the paper's), `"tanh"` or
+    /// `"soft"` (identity up to soft_linear, tanh knee beyond; docs/model.md §13.1).
     pub asin_saturation: AsinSaturation,
-    /// σ_l: end of the identity part of the `soft` saturation, in (0, σmax).
+    /// σ_l: end of the identity part of the `soft` saturation, in (0, σmax) with σmax =
+    /// `gains.sigma_max`.
     pub soft_linear: f64,
-    /// Whether k̄ is added to k2, k3 (κ2 = k2 + k̄, κ3 = k3 + k̄) as in the paper.
+    /// Whether k̄ is added to k2, k3 (κ2 = k2 + k̄, κ3 = k3 + k̄) as in the paper: `true` (the
+    /// paper's) or `false` (κ2 = k2, κ3 = k3; §13.2).
     pub lateral_kbar: bool,
-    /// Source of ψ̇e*, θ̇*.
+    /// Source of ψ̇e*, θ̇*: `"analytic"` (the paper's), `"td"` (tracking differentiators on
+    /// ψe*, θ*) or `"limited"` (analytic with the loop gains ∂r_d/∂r, ∂q_d/∂q held below a
+    /// scheduled limit; §13.3–13.4).
     pub derivative: AngleDerivative,
-    /// Loop-gain limit G_max while the position error is large (`limited` only).
+    /// Loop-gain limit G_max while the position error is large (`limited` only): while |e| ≥
+    /// loop_gain_error, > 0.
     pub max_loop_gain: f64,
-    /// Loop-gain limit at zero position error (`limited` only), ≥ `max_loop_gain`.
+    /// Loop-gain limit at zero position error (`limited` only), ≥ `max_loop_gain`; at zero
+    /// attitude error too, linear in between.
     pub relaxed_loop_gain: f64,
-    /// |e| \[m\] at and above which the limit is `max_loop_gain` (`limited` only).
+    /// |e| \[m\] at and above which the limit is `max_loop_gain` (`limited` only), > 0.
     pub loop_gain_error: f64,
-    /// max(|θ̃|, |ψ̃|) \[rad\] at and above which the limit is `max_loop_gain` (`limited` only).
+    /// Attitude error max(|θ̃|, |ψ̃|) \[rad\] at and above which the limit is `max_loop_gain`
+    /// (`limited` only), > 0.
     #[cfg_attr(
         feature = "serde",
         serde(deserialize_with = "crate::angle::deserialize")
     )]
     pub loop_gain_angle: f64,
-    /// R of the two TDs on ψe*, θ* \[rad/s²\] (`td` only; their h0 is the controller's).
+    /// Speed factor R of the two TDs on ψe*, θ* \[rad/s²\] (`td` only; their h0 is the
+    /// controller's).
     pub angle_td_r: f64,
 }
 

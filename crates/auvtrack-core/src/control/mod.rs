@@ -135,26 +135,29 @@ pub trait BacksteppingTelemetry {
 
 /// Backstepping gains (docs/model.md §13, §15). `Default` is the paper scenario's set.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct BacksteppingGains {
-    /// x-channel (surge virtual control) gain \[1/s\]
+    /// x-channel (surge virtual control) gain \[1/s\].
     pub k1: f64,
-    /// y-channel (desired yaw error) gain \[1/s\]
+    /// y-channel (desired yaw error) gain \[1/s\].
     pub k2: f64,
-    /// z-channel (desired pitch) gain \[1/s\]
+    /// z-channel (desired pitch) gain \[1/s\].
     pub k3: f64,
-    /// pitch virtual-error gain \[1/s\]
+    /// Pitch virtual-error gain \[1/s\].
     pub k4: f64,
-    /// yaw virtual-error gain \[1/s\]
+    /// Yaw virtual-error gain \[1/s\].
     pub k5: f64,
-    /// surge velocity-error gain \[1/s\]
+    /// Surge velocity-error gain \[1/s\].
     pub k6: f64,
-    /// pitch-rate error gain \[1/s\]
+    /// Pitch-rate error gain \[1/s\].
     pub k7: f64,
-    /// yaw-rate error gain \[1/s\]
+    /// Yaw-rate error gain \[1/s\].
     pub k8: f64,
-    /// β in k̄ = sqrt((k̇b/kb)² + β) \[1/s²\]
+    /// β in k̄ = sqrt((k̇b/kb)² + β) \[1/s²\].
     pub beta: f64,
     /// Clip on the two asin arguments, in (0, 1)
     pub sigma_max: f64,
@@ -180,16 +183,20 @@ impl Default for BacksteppingGains {
 /// Tracking-differentiator parameters (docs/model.md §9): acceleration factors R1
 /// (u_d), R2 (q_d), R3 (r_d) and the filter factor h0.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct TdParams {
-    /// R1 for u_d \[m/s³\]
+    /// TD acceleration factor: R1 for u_d \[m/s³\] (surge).
     pub r1: f64,
-    /// R2 for q_d \[rad/s³\]
+    /// TD acceleration factor: R2 for q_d \[rad/s³\] (pitch rate).
     pub r2: f64,
-    /// R3 for r_d \[rad/s³\]
+    /// TD acceleration factor: R3 for r_d \[rad/s³\] (yaw rate).
     pub r3: f64,
-    /// Filter factor h0 \[s\], ≥ h; left out (`None`): h0 = h, the controller step.
+    /// TD filter factor h0 \[s\], ≥ h; left out (`None`): h0 = h, the controller step
+    /// (`simulation.step`).
     pub h0: Option<f64>,
 }
 
@@ -206,18 +213,21 @@ impl Default for TdParams {
 
 /// RLESO bandwidths per channel (docs/model.md §8). `Default`: 10 rad/s each.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ObserverBandwidths {
-    /// ω_u \[rad/s\]
+    /// RLESO bandwidth of the surge channel, ω_u \[rad/s\] (ω·h < 2).
     pub u: f64,
-    /// ω_v \[rad/s\]
+    /// RLESO bandwidth of the sway channel, ω_v \[rad/s\].
     pub v: f64,
-    /// ω_w \[rad/s\]
+    /// RLESO bandwidth of the heave channel, ω_w \[rad/s\].
     pub w: f64,
-    /// ω_q \[rad/s\]
+    /// RLESO bandwidth of the pitch-rate channel, ω_q \[rad/s\].
     pub q: f64,
-    /// ω_r \[rad/s\]
+    /// RLESO bandwidth of the yaw-rate channel, ω_r \[rad/s\].
     pub r: f64,
 }
 

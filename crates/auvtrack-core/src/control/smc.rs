@@ -16,20 +16,23 @@ use crate::model::{Command, State, VehicleParams};
 /// Switching gains η and boundary-layer widths Φ of the sliding-mode terms
 /// (docs/model.md §14). `Default` is the paper scenario's set.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct SmcGains {
-    /// η_u \[m/s²\]
+    /// (SMC) switching gain η_u \[m/s²\], surge.
     pub eta_u: f64,
-    /// η_q \[rad/s²\]
+    /// (SMC) switching gain η_q \[rad/s²\], pitch.
     pub eta_q: f64,
-    /// η_r \[rad/s²\]
+    /// (SMC) switching gain η_r \[rad/s²\], yaw.
     pub eta_r: f64,
-    /// Φ_u \[m/s\]
+    /// (SMC) boundary-layer width Φ_u \[m/s\].
     pub phi_u: f64,
-    /// Φ_q \[rad/s\]
+    /// (SMC) boundary-layer width Φ_q \[rad/s\].
     pub phi_q: f64,
-    /// Φ_r \[rad/s\]
+    /// (SMC) boundary-layer width Φ_r \[rad/s\].
     pub phi_r: f64,
 }
 

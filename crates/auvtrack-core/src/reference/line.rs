@@ -14,12 +14,16 @@ use crate::math::{cos, sin};
 /// [`StraightLine::validate`]). `Default`: from the origin due north at
 /// 1 m/s, descending at 0.1 m/s.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct StraightLine {
-    /// Position (x0, y0, z0) at t = 0 \[m\]
+    /// Position (x0, y0, z0) at t = 0 \[m\], written [x0, y0, z0].
     pub start: [f64; 3],
-    /// Horizontal course χ \[rad\], measured from north towards east
+    /// Horizontal course χ \[rad\], measured from north towards east; radians, |value| ≤ 2π
+    /// (more is refused as likely degrees).
     #[cfg_attr(
         feature = "serde",
         serde(deserialize_with = "crate::angle::deserialize")

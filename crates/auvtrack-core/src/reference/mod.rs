@@ -77,16 +77,19 @@ pub trait Trajectory {
 /// `Default` is the paper's helix (R = 20 m, ω = 0.05 rad/s, 0.2 m/s down,
 /// centre (0, 20, 0) so that it starts at the origin).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Helix {
-    /// Radius R \[m\]
+    /// Radius R \[m\] > 0.
     pub radius: f64,
     /// Angular rate ω \[rad/s\] (positive: clockwise seen from above, i.e. turning from north to east)
     pub omega: f64,
     /// Descent rate ż \[m/s\] (positive: downwards)
     pub descent_rate: f64,
-    /// Centre (c_x, c_y, c_z) \[m\]; c_z is the depth at t = 0.
+    /// Centre (c_x, c_y, c_z) \[m\]; c_z is the depth at t = 0, written [c_x, c_y, c_z].
     pub center: [f64; 3],
 }
 

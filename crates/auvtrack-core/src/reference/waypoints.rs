@@ -151,7 +151,10 @@ impl core::error::Error for WaypointError {}
 /// How a [`WaypointPath`] joins its waypoints (the scenario key
 /// `trajectory.interpolation`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Interpolation {
     /// Quintic Hermite pieces with bounded overshoot (`"bounded_hermite"`):
@@ -272,7 +275,10 @@ impl Segment {
 /// `{ interpolation = "bounded_hermite", waypoints = [{ t, x, y, z }, …] }`
 /// (`interpolation` may be omitted) and is validated while deserializing.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(
     feature = "serde",
     serde(try_from = "WaypointSpec", into = "WaypointSpec")
@@ -565,17 +571,20 @@ pub struct ConstantSpeed {
 
 /// One waypoint as written: its time may be omitted on a speed-timed path.
 #[cfg(feature = "serde")]
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, crate::key_table::KeyTable,
+)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointEntry {
-    /// Time the reference passes the waypoint \[s\] (omitted with `speed`).
+    /// Time the reference passes the waypoint \[s\] (omitted with `speed`); at least two,
+    /// strictly increasing.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub t: Option<f64>,
-    /// North position \[m\]
+    /// North position \[m\] of waypoint i.
     pub x: f64,
-    /// East position \[m\]
+    /// East position \[m\] of waypoint i.
     pub y: f64,
-    /// Depth \[m\]
+    /// Depth \[m\] of waypoint i, positive down.
     pub z: f64,
 }
 
@@ -583,16 +592,25 @@ pub struct WaypointEntry {
 /// `{ interpolation, speed, corner_radius, waypoints = [...] }`, the
 /// waypoints timed by their `t` or, with `speed`, by the constant speed.
 #[cfg(feature = "serde")]
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, crate::key_table::KeyTable,
+)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointSpec {
-    /// How timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`.
+    /// How timed waypoints are joined: `bounded_hermite` (default) or `natural_spline`, written
+    /// `"bounded_hermite"` (C² quintic pieces that leave the waypoints' bounding box by at most
+    /// 10 % of the shortest leg and keep moving through corners) or `"natural_spline"` (C²
+    /// cubic spline per axis, which overshoots corners).
     #[serde(default)]
     pub interpolation: Interpolation,
-    /// Constant speed along the path \[m/s\]; exclusive with the waypoints' `t`.
+    /// Constant speed along the path that times the waypoints \[m/s\], exclusive with their `t`
+    /// (> 0): straight legs at V, each corner blended by a C² quintic (docs/remus100.md §12),
+    /// `interpolation` then does not apply; none by default (timed by `t`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed: Option<f64>,
-    /// Corner radius of a speed-timed path \[m\] (0 when omitted).
+    /// Corner radius of a speed-timed path \[m\] (0 when omitted): each corner is cut at the
+    /// tangent distance min(R tan(α/2), half of either leg) for the turning angle α (≥ 0; 0
+    /// gives sharp corners).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub corner_radius: Option<f64>,
     /// The waypoints, in path order.

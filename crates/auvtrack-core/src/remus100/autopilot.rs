@@ -19,12 +19,15 @@ use crate::model::State;
 /// `[controller.alos]`). `Default` is MSS's 3-D ALOS case, except the fin
 /// limit (auvtrack's REMUS has ±15°, MSS ±20°).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct PathAutopilotConfig {
-    /// Horizontal look-ahead distance Δ_h \[m\] (> 0).
+    /// Horizontal look-ahead distance Δ_h \[m\] (> 0); ψ_ref = π_h − β̂ − atan(y_e/Δ_h).
     pub look_ahead_h: f64,
-    /// Vertical look-ahead distance Δ_v \[m\] (> 0).
+    /// Vertical look-ahead distance Δ_v \[m\] (> 0); θ_ref = π_v + α̂ + atan(z_e/Δ_v).
     pub look_ahead_v: f64,
     /// Adaptation gain γ_h of the horizontal crab-angle estimate (≥ 0).
     pub gamma_h: f64,
@@ -32,13 +35,15 @@ pub struct PathAutopilotConfig {
     pub gamma_v: f64,
     /// Bound M_θ of the crab-angle estimates \[rad\] (> 0).
     pub crab_limit: f64,
-    /// Radius of the sphere around the next waypoint that makes it active \[m\] (> 0).
+    /// Radius of the sphere around the next waypoint that makes it active \[m\] (> 0); also the
+    /// switching of the path metrics.
     pub switching_radius: f64,
     /// LOS observer gain K_f \[1/s\] (> 0).
     pub observer_gain: f64,
     /// Limit on the desired yaw rate r_d \[rad/s\] (> 0).
     pub yaw_rate_limit: f64,
-    /// Pitch loop natural frequency ω_θ \[rad/s\] (> 0).
+    /// Pitch loop natural frequency ω_θ \[rad/s\] (> 0); K_p = M55 ω², K_d = 2 ζ ω M55, K_i =
+    /// K_p ω/10.
     pub pitch_frequency: f64,
     /// Pitch loop damping ratio ζ_θ (≥ 0).
     pub pitch_damping: f64,
@@ -50,7 +55,8 @@ pub struct PathAutopilotConfig {
     pub heading_k_sigma: f64,
     /// Boundary-layer thickness φ_b of the heading autopilot \[rad/s\] (> 0).
     pub heading_boundary: f64,
-    /// Nomoto gain K (yaw rate per rudder angle) \[1/s\] (> 0).
+    /// Nomoto gain K (yaw rate per rudder angle) \[1/s\] (> 0); the heading model ṙ + r/T =
+    /// (K/T) δ_r.
     pub nomoto_gain: f64,
     /// Nomoto time constant T \[s\] (> 0).
     pub nomoto_time_constant: f64,

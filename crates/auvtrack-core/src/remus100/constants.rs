@@ -81,18 +81,23 @@ pub const N_STRIP: usize = 20;
 /// coefficients; water density, gravity, the roll added-inertia fraction,
 /// the Oswald factor and the 21-point strip rule stay fixed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize, crate::key_table::KeyTable)
+)]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct TorpedoParams {
-    /// Hull length L \[m\].
+    /// Hull length L \[m\] (REMUS-type vehicle).
     pub length: f64,
-    /// Hull diameter \[m\].
+    /// Hull diameter \[m\] (< length: a prolate spheroid).
     pub diameter: f64,
-    /// Centre of gravity below the body origin z_g \[m\] (> 0: stable in roll and pitch).
+    /// Centre of gravity below the body origin z_g \[m\] (> 0: stable in roll and pitch)
+    ///.
     pub z_g: f64,
     /// Hull drag coefficient on the frontal area.
     pub cd_hull: f64,
-    /// x of the rudder and stern planes \[m\] (behind the origin: < 0, on the hull: ≥ −L/2).
+    /// x of the rudder and stern planes \[m\] (behind the origin: < 0, on the hull: ≥ −L/2);
+    /// the fins must lie behind the centre.
     pub fin_x: f64,
     /// Area of one fin \[m²\] (two fins make the rudder, two the stern plane).
     pub fin_area: f64,
@@ -110,7 +115,7 @@ pub struct TorpedoParams {
     pub zeta_roll: f64,
     /// Relative damping ratio of pitch.
     pub zeta_pitch: f64,
-    /// Fin amplitude limit \[rad\].
+    /// Fin amplitude limit \[rad\] (< π/2).
     pub fin_limit: f64,
     /// Propeller speed limit \[rpm\].
     pub rpm_limit: f64,
@@ -118,9 +123,9 @@ pub struct TorpedoParams {
     pub fin_time_constant: f64,
     /// Propeller actuator time constant \[s\].
     pub rpm_time_constant: f64,
-    /// Propeller diameter \[m\].
+    /// Propeller diameter \[m\] (< diameter).
     pub prop_diameter: f64,
-    /// Thrust-deduction number t.
+    /// Thrust-deduction number t, 0 ≤ t < 1.
     pub thrust_deduction: f64,
     /// Advance-speed factor 1 − w (V_a = factor · U).
     pub wake_factor: f64,
