@@ -391,7 +391,9 @@ impl DisturbanceClock {
         }
         let mut out = self.offsets;
         for &(ch, slot, amplitude) in &self.terms {
-            out[ch] += amplitude * self.phasors[slot];
+            // slot < 2 MAX_ARGS by construction: the remainder is the slot
+            // itself, and it spares the index its bounds check.
+            out[ch] += amplitude * self.phasors[slot % (2 * MAX_ARGS)];
         }
         out
     }

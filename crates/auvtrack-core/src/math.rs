@@ -99,11 +99,15 @@ pub fn small_angle_sin_cos(d: f64) -> Option<(f64, f64)> {
 
 /// `sign` with `sign(0) = 0` (docs/model.md §9), and 0 for NaN.
 ///
-/// Written without branches (two comparisons subtracted, one conversion);
-/// `fhan` calls it seven times per TD update.
+/// `fhan` calls it seven times per TD update: the unit magnitude given the
+/// sign bit of `x` (a bit operation) unless `x` is ±0 or NaN, which give +0.
 #[inline]
 pub fn sign(x: f64) -> f64 {
-    f64::from(i32::from(x > 0.0) - i32::from(x < 0.0))
+    if x == 0.0 || x.is_nan() {
+        0.0
+    } else {
+        1.0f64.copysign(x)
+    }
 }
 
 /// `sin(x)/x` with the value 1 for |x| < 1e-8 (docs/model.md §13, steps 4–5).
@@ -190,6 +194,34 @@ mod tests {
         assert_eq!(sign(-2.0), -1.0);
         assert_eq!(sign(3e-300), 1.0);
         assert_eq!(sign(f64::NAN), 0.0);
+        // The values, bit for bit: +0 for both zeros and NaN, ±1 otherwise.
+        for (x, expected) in [
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (f64::NAN, 0.0),
+            (-f64::NAN, 0.0),
+            (f64::INFINITY, 1.0),
+            (f64::NEG_INFINITY, -1.0),
+            (-5e-324, -1.0),
+            (5e-324, 1.0),
+            (-1e300, -1.0),
+        ] {
+            assert_eq!(sign(x).to_bits(), f64::to_bits(expected), "sign({x:e})");
+        }
+        // Any bit pattern: the definition, 1 above 0, −1 below, else +0.
+        let mut bits: u64 = 0x9e37_79b9_7f4a_7c15;
+        for _ in 0..100_000 {
+            bits = bits.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            let x = f64::from_bits(bits);
+            let definition = if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            assert_eq!(sign(x).to_bits(), f64::to_bits(definition), "sign({x:e})");
+        }
         assert_eq!(sat(3.0), 1.0);
         assert_eq!(sat(-0.25), -0.25);
     }
