@@ -16,7 +16,8 @@
 //!   table's), `try_from`/`from` (the keys are the written type's, unless
 //!   `also` below names it);
 //! - enum variants: `rename`, `skip`/`skip_deserializing`; an enum of unit
-//!   variants is a value whose accepted spellings are its variants.
+//!   variants is a value whose accepted spellings are its variants;
+//! - a newtype struct is written as its value (a unit struct has no keys).
 //!
 //! Its own attribute `#[key_table(…)]`: `skip` on a field (documented
 //! elsewhere: the field of a written form that mirrors the public type's) and
@@ -66,6 +67,25 @@ fn expand(input: &DeriveInput) -> Result<Tokens> {
             quote! { <#written as #TRAIT>::visit_keys(visitor); },
             quote! {},
         ),
+        // A newtype or a unit struct is written as its value (serde's form).
+        (Data::Struct(data), None) if !matches!(data.fields, Fields::Named(_)) => {
+            match data.fields.iter().next() {
+                Some(only) if data.fields.len() == 1 => {
+                    let ty = &only.ty;
+                    (
+                        quote! { <#ty as #TRAIT>::visit_keys(visitor); },
+                        quote! { const VALUES: &'static [&'static str] = <#ty as #TRAIT>::VALUES; },
+                    )
+                }
+                Some(_) => {
+                    return Err(syn::Error::new_spanned(
+                        &input.ident,
+                        "KeyTable: a tuple struct of several fields has no keys to name",
+                    ));
+                }
+                None => (quote! {}, quote! {}),
+            }
+        }
         (Data::Struct(data), None) => {
             let mut body = fields(&data.fields, shape.rename_all.as_deref(), &input.ident)?;
             if let Some(also) = &shape.also {

@@ -592,9 +592,15 @@ mod tests {
             /// Read under another name \[m\].
             #[serde(rename = "other")]
             pub renamed: f64,
+            /// A newtype: its value's keys.
+            pub wrapped: Wrapped,
             #[serde(skip)]
             pub internal: f64,
         }
+
+        #[derive(serde::Deserialize, KeyTable)]
+        #[allow(dead_code)]
+        pub struct Wrapped(pub Varying);
 
         #[derive(serde::Deserialize, KeyTable)]
         #[allow(dead_code)]
@@ -689,6 +695,8 @@ mod tests {
                 row("shape.side", "[m]", "(big_square) Side"),
                 row("ending", "-", "How it ends: `\"stop\"` or `\"goon\"`"),
                 row("other", "[m]", "Read under another name"),
+                row("wrapped.mean", "-", "Constant part"),
+                row("wrapped.omega", "[rad/s]", "Angular frequency"),
             ]
         );
     }
