@@ -429,14 +429,18 @@ impl Fmu {
     }
 }
 
-/// A key table unit such as `[1/s]` as an FMI unit name (`1/s`; empty
-/// for `-`).
+/// A key or column table unit such as `[1/s]` as an FMI unit name (`1/s`).
+/// Empty for `-`, and for what no one unit name can say: several units
+/// (`[N] or [N·m]`) or a unit in words (`[unit of the state]`).
 fn unit(text: &str) -> String {
-    let bare = text.trim_start_matches('[').trim_end_matches(']');
-    if bare == "-" {
+    let inner = text
+        .strip_prefix('[')
+        .and_then(|t| t.strip_suffix(']'))
+        .unwrap_or(text);
+    if inner == "-" || inner.contains(['[', ']', ' ']) {
         String::new()
     } else {
-        bare.to_string()
+        inner.to_string()
     }
 }
 
@@ -520,6 +524,21 @@ mod tests {
             (k1.name.as_str(), k1.start),
             ("controller.gains.k1", Some(0.3))
         );
+    }
+
+    #[test]
+    fn a_unit_is_one_unit_name_or_none() {
+        assert_eq!(unit("[1/s]"), "1/s");
+        assert_eq!(unit("[kg·m²/s]"), "kg·m²/s");
+        assert_eq!(unit("m"), "m");
+        for none in [
+            "-",
+            "[N] or [N·m]",
+            "[unit of the state]",
+            "[control periods]",
+        ] {
+            assert_eq!(unit(none), "", "{none}");
+        }
     }
 
     #[test]
