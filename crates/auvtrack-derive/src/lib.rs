@@ -161,21 +161,32 @@ fn fields(fields: &Fields, rename_all: Option<&str>, owner: &syn::Ident) -> Resu
                 ),
             ));
         }
-        out.extend(key(&name, &doc, ty));
+        out.extend(key(&name, &doc, &value_keys(ty), &value_spellings(ty)));
     }
     Ok(out)
 }
 
-/// The call that visits one key read into a value of type `ty`.
-fn key(name: &str, doc: &str, ty: &Type) -> Tokens {
+/// The call that visits the key `name` documented by `doc`, whose value
+/// has the keys the function `keys` visits and the spellings `values`.
+fn key(name: &str, doc: &str, keys: &Tokens, values: &Tokens) -> Tokens {
     quote! {
         visitor.key(&::auvtrack_core::key_table::Key {
             name: #name,
             doc: #doc,
-            keys: <#ty as #TRAIT>::visit_keys,
-            values: <#ty as #TRAIT>::VALUES,
+            keys: #keys,
+            values: #values,
         });
     }
+}
+
+/// The function that visits the keys of a value of type `ty`.
+fn value_keys(ty: &Type) -> Tokens {
+    quote! { <#ty as #TRAIT>::visit_keys }
+}
+
+/// The spellings a value of type `ty` accepts.
+fn value_spellings(ty: &Type) -> Tokens {
+    quote! { <#ty as #TRAIT>::VALUES }
 }
 
 /// The body and the `VALUES` of an enum: the spellings of a unit-only
@@ -198,11 +209,11 @@ fn enumeration(
             renamed_variant(&variant.ident.to_string(), shape.rename_all.as_deref())
         });
         names.push(name.clone());
-        let inner = match &variant.fields {
+        let (inner, spellings) = match &variant.fields {
             Fields::Unit => continue,
             Fields::Unnamed(one) if one.unnamed.len() == 1 => {
                 let ty = &one.unnamed[0].ty;
-                quote! { <#ty as #TRAIT>::visit_keys }
+                (value_keys(ty), value_spellings(ty))
             }
             Fields::Unnamed(_) => {
                 return Err(syn::Error::new_spanned(
@@ -223,7 +234,7 @@ fn enumeration(
                     #[allow(non_snake_case)]
                     fn #visit(visitor: &mut dyn ::auvtrack_core::key_table::KeyVisitor) { #keys }
                 });
-                quote! { #visit }
+                (quote! { #visit }, quote! { &[] })
             }
         };
         if shape.tag.is_some() {
@@ -236,15 +247,7 @@ fn enumeration(
                 "KeyTable: an untagged enum with data has no keys to name",
             ));
         } else {
-            let vdoc = self::doc(&variant.attrs);
-            body.extend(quote! {
-                visitor.key(&::auvtrack_core::key_table::Key {
-                    name: #name,
-                    doc: #vdoc,
-                    keys: #inner,
-                    values: &[],
-                });
-            });
+            body.extend(key(&name, &self::doc(&variant.attrs), &inner, &spellings));
         }
     }
     let values = quote! { const VALUES: &'static [&'static str] = &[#(#names),*]; };
@@ -254,14 +257,12 @@ fn enumeration(
             "KeyTable: a tagged enum needs a doc comment (the meaning of its tag key)",
         )),
         Some(tag) => {
-            let tag_key = quote! {
-                visitor.key(&::auvtrack_core::key_table::Key {
-                    name: #tag,
-                    doc: #doc,
-                    keys: |_| {},
-                    values: <Self as #TRAIT>::VALUES,
-                });
-            };
+            let tag_key = key(
+                tag,
+                doc,
+                &quote! { |_| {} },
+                &quote! { <Self as #TRAIT>::VALUES },
+            );
             Ok((quote! { #tag_key #body }, values))
         }
         None if body.is_empty() => Ok((body, values)),
