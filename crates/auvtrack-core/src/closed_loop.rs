@@ -263,17 +263,17 @@ where
         let (k, t, state) = (self.k, self.time(), self.truth());
         let tracking = self.tracking_with(&state, &self.attitude);
         let command = self.command(&state, &tracking);
-        let reference = tracking.reference;
-        let telemetry: Telemetry = *self.controller.telemetry();
         let lumped = self.advance(&command, &command);
+        // The telemetry is read into the record in place (observing does
+        // not change the last step's intermediates): one copy, not two.
         Sample {
             k,
             t,
             state,
-            reference,
+            reference: tracking.reference,
             applied: command,
             lumped,
-            telemetry,
+            telemetry: *self.controller.telemetry(),
         }
     }
 }

@@ -129,7 +129,8 @@ pub trait Controller {
 /// A backstepping controller's intermediates of its last step, in their
 /// typed form (the paper's figures read them).
 pub trait BacksteppingTelemetry {
-    /// Intermediates of the last [`Controller::step`].
+    /// Intermediates of the last [`Controller::step`] (unchanged by
+    /// [`Controller::observe`]: [`crate::ClosedLoop::step`] reads them after it).
     fn telemetry(&self) -> &Telemetry;
 }
 
