@@ -112,6 +112,9 @@ pub struct ClosedLoop<P: PlantModel, C, T> {
     h: f64,
     substeps: u32,
     k: u64,
+    /// t = k h, computed once per sample (the reference, the controller
+    /// and the record read it).
+    t: f64,
     state: P::State,
     /// The sines and cosines of the true projection's θ and ψ at sample k,
     /// computed once for the tracking, the plant step and the logged D.
@@ -142,6 +145,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
             h,
             substeps: 1,
             k: 0,
+            t: 0.0,
             state: initial,
             attitude: Attitude::of(truth.theta, truth.psi),
             full,
@@ -179,8 +183,9 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
     }
 
     /// Current time t = k h (computed, not accumulated, so it does not drift).
+    #[inline]
     pub fn time(&self) -> f64 {
-        self.k as f64 * self.h
+        self.t
     }
 
     /// Current true state of the vehicle.
@@ -247,6 +252,7 @@ impl<P: PlantModel, C: Controller, T: Trajectory> ClosedLoop<P, C, T> {
         let next = self.plant.project(&self.state);
         self.attitude = Attitude::of(next.theta, next.psi);
         self.k += 1;
+        self.t = self.k as f64 * self.h;
         lumped
     }
 }
