@@ -130,3 +130,19 @@ fn every_file_the_readme_and_the_book_name_exists() {
     }
     assert!(named > 10, "only {named} files found: the scan is broken");
 }
+
+/// The CLI page lists every built-in scenario `auvtrack scenario list` has.
+#[test]
+fn the_cli_page_names_every_builtin_scenario() {
+    let page = read("docs/book/src/cli.md");
+    let listed: Vec<&str> = page.split('`').skip(1).step_by(2).collect();
+    let missing: Vec<&str> = auvtrack_sim::scenario::BUILTIN
+        .iter()
+        .map(|(name, _)| *name)
+        .filter(|name| !listed.contains(name))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/book/src/cli.md does not name the built-in scenarios {missing:?}"
+    );
+}
