@@ -310,6 +310,34 @@ impl Campaign {
         }
     }
 
+    /// The scenario whose outputs are at least as large as any run's, for
+    /// the disk estimate ([`crate::disk::OutputEstimate`]): the base with
+    /// each drawn key that sizes the traces set to the end of its support
+    /// that writes the most (the longest `simulation.duration`, the
+    /// shortest `simulation.step`, the smallest `simulation.decimation`;
+    /// the ends are [`crate::distribution::Distribution::probes`], so a
+    /// normal without bounds counts its far probe).
+    pub fn largest_outputs(&self) -> Scenario {
+        let mut largest = self.base.clone();
+        let sim = &mut largest.simulation;
+        for p in &self.parameters {
+            let probes = p.distribution.probes();
+            let low = probes.iter().copied().fold(f64::INFINITY, f64::min);
+            let high = probes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            match p.key.as_str() {
+                "simulation.duration" => sim.duration = sim.duration.max(high),
+                "simulation.step" => sim.step = sim.step.min(low),
+                // A drawn decimation is a whole number ≥ 1 (checked with
+                // the campaign); the conversion saturates.
+                "simulation.decimation" => {
+                    sim.decimation = sim.decimation.min(low.max(1.0) as u32);
+                }
+                _ => {}
+            }
+        }
+        largest
+    }
+
     /// Samples between two kept |e|/kb(t) values ([`ENVELOPE_STEP`] in
     /// control periods, at least 1).
     pub fn envelope_stride(&self) -> u64 {
@@ -868,6 +896,39 @@ mod tests {
         assert!(campaign.parameters().is_empty());
         let read_back = validate::read_back_any(campaign.tree.clone(), &[]).unwrap();
         assert_eq!(campaign.scenario_with(&[]).unwrap(), read_back);
+    }
+
+    /// The disk estimate of a campaign counts the longest drawn duration,
+    /// the shortest drawn step and the smallest drawn decimation.
+    #[test]
+    fn the_largest_outputs_take_each_sizing_key_at_its_largest_end() {
+        let text = |table: &str| {
+            format!(
+                "[simulation]\nduration = 3.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n[montecarlo]\n{table}"
+            )
+        };
+        let campaign = |table: &str| {
+            let scenario = Scenario::from_toml(&text(table), "test.toml").unwrap();
+            Campaign::new(&scenario).unwrap()
+        };
+        let c = campaign(
+            "\"simulation.duration\" = { uniform = [5e5, 9e5] }\n\
+             \"simulation.step\" = { choice = [0.02, 0.005, 0.01] }\n\
+             \"simulation.decimation\" = { choice = [4, 2, 8] }\n\
+             \"model.true_factors.m11\" = { uniform = [0.9, 1.1] }\n",
+        );
+        let sim = c.largest_outputs().simulation;
+        assert_eq!((sim.duration, sim.step, sim.decimation), (9e5, 0.005, 2));
+        let rows = crate::disk::OutputEstimate::of(&c.largest_outputs(), 2).rows;
+        assert_eq!(rows, 9e5_f64.div_euclid(0.005) as u64 / 2 + 2);
+        // A draw below the base's value does not lower the estimate.
+        let c = campaign("\"simulation.duration\" = { uniform = [2.0, 2.5] }\n");
+        assert_eq!(c.largest_outputs().simulation.duration, 3.0);
+        // A normal without a maximum counts its far probe.
+        let c = campaign(
+            "\"simulation.duration\" = { normal = { mean = 3.0, sd = 1.0, min = 2.0 } }\n",
+        );
+        assert!(c.largest_outputs().simulation.duration >= 1e5);
     }
 
     /// A draw reads back only the sections it writes into: every section

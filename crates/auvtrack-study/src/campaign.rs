@@ -73,9 +73,11 @@ pub fn run(
     progress: &Progress<'_>,
 ) -> Result<CampaignFolder, WriteError> {
     let kept = plan.shard.run_count(plan.runs.min(plan.keep_traces));
-    auvtrack_sim::disk::OutputEstimate::of(scenario, 2 * kept)
+    // Drawn durations, steps and decimations count at their largest.
+    let largest = campaign.largest_outputs();
+    auvtrack_sim::disk::OutputEstimate::of(&largest, 2 * kept)
         .with_campaign_tables(
-            scenario,
+            &largest,
             plan.shard.run_count(plan.runs),
             campaign.keys().len(),
         )

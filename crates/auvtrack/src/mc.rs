@@ -164,8 +164,19 @@ fn print_summary(
     } else {
         String::new()
     };
+    let drawn = |key: &str| campaign.parameters().iter().any(|p| p.key == key);
+    let duration = if drawn("simulation.duration") {
+        "drawn durations".to_string()
+    } else {
+        format!("{} s each", sim.duration)
+    };
+    let step = if drawn("simulation.step") {
+        "a drawn h".to_string()
+    } else {
+        format!("h = {} s", sim.step)
+    };
     println!(
-        "campaign `{}`: {} of {} runs{shard} (seed {}), {} parameters drawn, {}, {} s each at h = {} s{speed}",
+        "campaign `{}`: {} of {} runs{shard} (seed {}), {} parameters drawn, {}, {duration} at {step}{speed}",
         campaign.base().name,
         summary.completed,
         id.runs,
@@ -175,8 +186,6 @@ fn print_summary(
             2 => "both controllers".to_string(),
             n => format!("{n} controllers"),
         },
-        sim.duration,
-        sim.step,
     );
     let key = key_metrics(campaign.base());
     let col = key

@@ -327,6 +327,46 @@ fn kept_campaign_traces_that_would_fill_the_disk_are_refused() {
     assert!(!tmp.path().join("mc").exists(), "nothing written");
 }
 
+/// A campaign that draws its duration is estimated at its longest draw,
+/// not at the base scenario's duration.
+#[test]
+fn drawn_durations_count_at_their_longest_in_the_disk_estimate() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = write(
+        tmp.path(),
+        "drawn-mc.toml",
+        "[simulation]\nduration = 3.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n\
+         [controller.barrier]\non_loss = \"quadratic\"\n[montecarlo]\n\
+         \"simulation.duration\" = { uniform = [5e5, 9e5] }\n",
+    );
+    let o = auvtrack(
+        &[
+            "mc",
+            &file,
+            "--runs",
+            "2",
+            "--seed",
+            "1",
+            "--keep-traces",
+            "2",
+            "--out",
+            "mc",
+            "--no-plots",
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    refused(&o);
+    // 2 runs × 2 controllers × (9·10⁷ / 10 + 2) rows × 46 columns × 20
+    // bytes (33.1 GB) and 2 × 2 rows of 9·10⁵ |e|/kb values (0.1 GB).
+    assert!(
+        stderr(&o).contains("about 33.2 GB") && stderr(&o).contains("9000002 rows"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("mc").exists(), "nothing written");
+}
+
 /// The square of 50-m legs, 50 s per leg, back to its start.
 const BOX: &str = r#"
 [simulation]
