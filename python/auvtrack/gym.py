@@ -78,6 +78,14 @@ def _options(dtype, info_level):
     return dtype
 
 
+def _no_options(options):
+    # reset() takes no options: one given would otherwise be silently ignored.
+    if options:
+        raise ValueError(
+            f"reset(): this environment takes no options, got {sorted(map(str, options))}"
+        )
+
+
 class _Spaces:
     """The spaces and names an engine describes."""
 
@@ -148,6 +156,7 @@ class TrackingEnv(_Spaces, gymnasium.Env):
         return {"t": t, "raw": dict(zip(self.observation_names, raw.tolist()))}
 
     def reset(self, *, seed=None, options=None):
+        _no_options(options)
         super().reset(seed=seed)
         return self._engine.reset(seed), self._info()
 
@@ -222,7 +231,9 @@ class TrackingVectorEnv(_Spaces, VectorEnv):
         """Reset every env: with one int s, env i with seed s + i; with a
         list of ``num_envs`` seeds (int or None), env i with ``seed[i]``
         (None: its next episode, as a single env's ``reset()``); with
-        None, each env with its next episode."""
+        None, each env with its next episode. The environment takes no
+        ``options``: any given are refused rather than ignored."""
+        _no_options(options)
         if seed is None or isinstance(seed, (int, np.integer)):
             super().reset(seed=None if seed is None else int(seed))
             return self._engine.reset(None if seed is None else int(seed)), self._infos()

@@ -249,6 +249,19 @@ def test_bad_actions_are_refused_with_the_reason():
     vec.reset(seed=0)
     with pytest.raises(ValueError, match="shape"):
         vec.step(np.zeros((3, 3), np.float32))
+    # A huge value is shown as Python would write it, not in 300 digits.
+    with pytest.raises(ValueError, match=r"= 1e300 is outside") as e:
+        plain.step(np.array([1e300, 0.0, 0.0]))
+    assert len(str(e.value)) < 120
+
+
+def test_reset_refuses_options_it_would_ignore():
+    env = ag.TrackingEnv("paper")
+    vec = ag.TrackingVectorEnv("paper", num_envs=2)
+    for e in (env, vec):
+        with pytest.raises(ValueError, match=r"takes no options, got \['horizon'\]"):
+            e.reset(seed=0, options={"horizon": 10})
+        e.reset(seed=0, options={})  # none given: accepted
 
 
 def test_stepping_an_ended_episode_needs_a_reset():

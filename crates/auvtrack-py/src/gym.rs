@@ -142,7 +142,7 @@ fn actions(value: &Bound<'_, PyAny>, shape: &[usize], clip: bool) -> PyResult<Ve
         v.iter_mut().for_each(|x| *x = x.clamp(-1.0, 1.0));
     } else if let Some(i) = v.iter().position(|x| !(-1.0..=1.0).contains(x)) {
         return Err(PyValueError::new_err(format!(
-            "action: component {i} = {} is outside the action space [-1, 1] (clip_actions=True clips it)",
+            "action: component {i} = {:?} is outside the action space [-1, 1] (clip_actions=True clips it)",
             v[i]
         )));
     }
