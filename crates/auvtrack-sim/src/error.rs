@@ -27,9 +27,19 @@ impl Problem {
     ) -> Self {
         Self {
             key: key.into(),
-            value: capped(&value.to_string(), MAX_ECHO),
+            value: capped(&shortest(value.to_string()), MAX_ECHO),
             reason: reason.into(),
         }
+    }
+}
+
+/// A number that `Display` wrote as a long plain decimal (1e300 is 301
+/// digits, 1e-300 has 300 zeros) in its shortest exponent form; any other
+/// text as it is.
+fn shortest(text: String) -> String {
+    match text.parse::<f64>() {
+        Ok(x) if text.len() > 24 => format!("{x:e}"),
+        _ => text,
     }
 }
 
@@ -465,6 +475,18 @@ fn remove_at(table: &mut DeTable<'_>, path: &[PathStep]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_huge_or_tiny_number_is_echoed_in_exponent_form() {
+        let echo = |x: f64| Problem::new("k", x, "r").value;
+        assert_eq!(echo(1e300), "1e300");
+        assert_eq!(echo(-2.5e-300), "-2.5e-300");
+        assert_eq!(echo(0.5), "0.5");
+        assert_eq!(echo(1e6), "1000000");
+        assert_eq!(echo(f64::MAX), "1.7976931348623157e308");
+        // Text that is not a number is left as it is (and capped).
+        assert_eq!(Problem::new("k", "30 deg", "r").value, "30 deg");
+    }
 
     #[test]
     fn messages_speak_toml_not_rust() {
