@@ -66,7 +66,7 @@ pub(crate) enum Command {
         /// The controller of the closed-loop and controller parts.
         #[arg(long, value_enum, default_value_t = Law::Adrc)]
         controller: Law,
-        /// The .fmu file to write (replaced if it exists).
+        /// The .fmu file to write; an existing FILE is replaced only when it is an FMU auvtrack wrote (never another file, a symbolic link or a file of an output folder).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
         /// Print nothing but errors.

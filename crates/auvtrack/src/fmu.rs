@@ -12,12 +12,43 @@ use auvtrack_sim::{ControllerKind, Scenario};
 use zip::write::SimpleFileOptions;
 
 use crate::failure::Failure;
+use crate::out_file;
 
 /// The environment variable naming the FMU library to pack instead of
 /// the one beside the executable.
 const LIBRARY_VARIABLE: &str = "AUVTRACK_FMU_LIBRARY";
 
-/// Write the FMU of `part` of `scenario` with `controller` to `out`.
+/// The file `fmu --out` writes: replaced only when it is an FMU auvtrack
+/// wrote.
+const FMU: out_file::Kind = out_file::Kind {
+    name: "an FMU auvtrack wrote",
+    is_ours: is_fmu,
+};
+
+/// Whether the file at `path` is an FMU auvtrack wrote: a zip archive
+/// whose `modelDescription.xml` names auvtrack as its `generationTool`
+/// (in the head of the file, where `auvtrack_fmu::model_description`
+/// writes it).
+fn is_fmu(path: &Path) -> bool {
+    use std::io::Read;
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let Ok(mut zip) = zip::ZipArchive::new(file) else {
+        return false;
+    };
+    let Ok(description) = zip.by_name("modelDescription.xml") else {
+        return false;
+    };
+    let mut head = Vec::new();
+    if description.take(4096).read_to_end(&mut head).is_err() {
+        return false;
+    }
+    String::from_utf8_lossy(&head).contains(" generationTool=\"auvtrack ")
+}
+
+/// Write the FMU of `part` of `scenario` with `controller` to `out`
+/// (replacing only an FMU auvtrack wrote: [`out_file::check`]).
 pub fn command(
     scenario: &str,
     part: Part,
@@ -25,6 +56,7 @@ pub fn command(
     out: &Path,
     quiet: bool,
 ) -> Result<u8, Failure> {
+    out_file::check(out, &FMU, None)?;
     let loaded = Scenario::load(scenario).map_err(Failure::input)?;
     let fmu = Fmu::new(loaded, part, controller).map_err(Failure::input)?;
     let (platform, binary) = library()?;

@@ -11,6 +11,7 @@ mod cli;
 mod failure;
 mod fmu;
 mod mc;
+mod out_file;
 mod progress;
 mod report;
 mod study;

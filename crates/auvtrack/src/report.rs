@@ -5,47 +5,15 @@
 
 use std::path::{Path, PathBuf};
 
-use auvtrack_plot::report::{Input, write_report};
-use auvtrack_sim::folder::RecordedManifest;
-
 use crate::failure::Failure;
+use crate::out_file;
+use auvtrack_plot::report::{Input, write_report};
 
-/// Whether the report may be written to `out`: never over a file of an
-/// auvtrack output folder (one its folder's manifest lists), nor over
-/// anything but a regular file; over an existing file that is not an
-/// auvtrack report only with `force`.
-fn check_report_path(out: &Path, force: bool) -> Result<(), Failure> {
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let name = out.file_name().map(|n| n.to_string_lossy().into_owned());
-    if let (Some(manifest), Some(name)) = (RecordedManifest::read(parent), &name) {
-        if manifest.files.iter().any(|f| f == name) {
-            return Err(Failure::input(format!(
-                "--out {}: is a file of the auvtrack output folder {}; write the report elsewhere",
-                out.display(),
-                parent.display()
-            )));
-        }
-    }
-    let Ok(meta) = std::fs::symlink_metadata(out) else {
-        return Ok(());
-    };
-    if !meta.is_file() {
-        return Err(Failure::input(format!(
-            "--out {}: exists and is not a regular file",
-            out.display()
-        )));
-    }
-    if !force && !is_report(out) {
-        return Err(Failure::input(format!(
-            "--out {}: exists and is not an auvtrack report; choose another file, or pass --force to replace it",
-            out.display()
-        )));
-    }
-    Ok(())
-}
+/// The file `report --out` writes: replaced when it is a report.
+const REPORT: out_file::Kind = out_file::Kind {
+    name: "an auvtrack report",
+    is_ours: is_report,
+};
 
 /// Whether the file at `path` is a report auvtrack wrote (its head names
 /// auvtrack as the generator).
@@ -65,7 +33,7 @@ pub(crate) fn command(
     quiet: bool,
     force: bool,
 ) -> Result<u8, Failure> {
-    check_report_path(out, force)?;
+    out_file::check(out, &REPORT, Some(force))?;
     let inputs: Vec<Input> = dirs.iter().map(|d| Input::new(d)).collect();
     let bytes = write_report(&inputs, out).map_err(Failure::input)?;
     if !quiet {

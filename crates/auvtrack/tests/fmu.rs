@@ -129,3 +129,72 @@ fn a_missing_library_is_named() {
         stderr(&o)
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn out_replaces_only_an_fmu_auvtrack_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let library = dir.path().join("stand-in.so");
+    std::fs::write(&library, b"not really a library").unwrap();
+    let library = library.to_str().unwrap();
+    let write = |out: &str| {
+        fmu(
+            &["paper", "--part", "plant", "--out", out],
+            dir.path(),
+            library,
+        )
+    };
+    // An FMU auvtrack wrote is replaced.
+    for _ in 0..2 {
+        let o = write("p.fmu");
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let refused = |out: &str, why: &str| {
+        let o = write(out);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("--out {out}: {why}")), "{err}");
+    };
+    // A user's file, and an FMU another tool generated.
+    std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    refused("notes.txt", "exists and is not an FMU auvtrack wrote");
+    let mut other = zip::ZipWriter::new(std::fs::File::create(dir.path().join("o.fmu")).unwrap());
+    other
+        .start_file(
+            "modelDescription.xml",
+            zip::write::SimpleFileOptions::default(),
+        )
+        .unwrap();
+    std::io::Write::write_all(
+        &mut other,
+        br#"<fmiModelDescription fmiVersion="2.0" generationTool="OpenModelica">"#,
+    )
+    .unwrap();
+    other.finish().unwrap();
+    let theirs = std::fs::read(dir.path().join("o.fmu")).unwrap();
+    refused("o.fmu", "exists and is not an FMU auvtrack wrote");
+    // A symbolic link (its target is never written).
+    std::fs::create_dir(dir.path().join("elsewhere")).unwrap();
+    std::fs::write(dir.path().join("elsewhere/p2.txt"), "theirs").unwrap();
+    std::os::unix::fs::symlink("elsewhere/p2.txt", dir.path().join("link.fmu")).unwrap();
+    refused("link.fmu", "exists and is not a regular file");
+    // A file of an auvtrack output folder.
+    std::fs::write(
+        dir.path().join("short.toml"),
+        "[simulation]\nduration = 1.0\n[metrics]\nsteady_after = 0.5\nobserver_after = 0.5\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
+        .args(["run", "short.toml", "--out", "r2", "--no-plots", "--quiet"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read(dir.path().join("r2/adrc.csv")).unwrap();
+    refused("r2/adrc.csv", "is a file of the auvtrack output folder r2");
+    let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
+    assert_eq!(read("notes.txt"), b"mine");
+    assert_eq!(read("o.fmu"), theirs);
+    assert_eq!(read("elsewhere/p2.txt"), b"theirs");
+    assert_eq!(read("r2/adrc.csv"), csv);
+}

@@ -1,0 +1,71 @@
+//! The one rule for a single file a command writes with `--out FILE`
+//! (`report`, `fmu`): it never replaces a file of an auvtrack output folder, never
+//! replaces anything but a regular file, and replaces an existing file
+//! only when it is one auvtrack wrote of the same kind (or with `--force`,
+//! where the command has it).
+
+use std::path::{Path, PathBuf};
+
+use auvtrack_sim::folder::RecordedManifest;
+
+use crate::failure::Failure;
+
+/// What kind of file a command writes, and how to recognise one that
+/// auvtrack wrote earlier.
+pub(crate) struct Kind {
+    /// The file in words, e.g. `an auvtrack report`.
+    pub name: &'static str,
+    /// Whether the existing regular file at the path is one auvtrack wrote.
+    pub is_ours: fn(&Path) -> bool,
+}
+
+/// Whether `kind` may be written to `out`: never over a file of an
+/// auvtrack output folder (one its folder's manifest lists), nor
+/// over anything but a regular file (a symbolic link, a folder, a FIFO);
+/// over an existing file that is not `kind` only with `force`, which is
+/// `None` for a command without `--force` (then never).
+pub(crate) fn check(out: &Path, kind: &Kind, force: Option<bool>) -> Result<(), Failure> {
+    if let Some(folder) = listing_folder(out) {
+        return Err(Failure::input(format!(
+            "--out {}: is a file of the auvtrack output folder {} (auvtrack never replaces a file of an output folder); write it elsewhere",
+            out.display(),
+            folder.display()
+        )));
+    }
+    let Ok(meta) = std::fs::symlink_metadata(out) else {
+        return Ok(());
+    };
+    if !meta.is_file() {
+        return Err(Failure::input(format!(
+            "--out {}: exists and is not a regular file",
+            out.display()
+        )));
+    }
+    if !(kind.is_ours)(out) && force != Some(true) {
+        let remedy = match force {
+            Some(_) => "choose another file, or pass --force to replace it",
+            None => "choose another file (auvtrack never replaces a file it did not write)",
+        };
+        return Err(Failure::input(format!(
+            "--out {}: exists and is not {}; {remedy}",
+            out.display(),
+            kind.name
+        )));
+    }
+    Ok(())
+}
+
+/// The auvtrack output folder whose manifest lists `out`, if any.
+fn listing_folder(out: &Path) -> Option<PathBuf> {
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let name = out.file_name()?.to_string_lossy();
+    let manifest = RecordedManifest::read(parent)?;
+    manifest
+        .files
+        .iter()
+        .any(|f| *f == name)
+        .then(|| parent.to_path_buf())
+}
