@@ -43,7 +43,7 @@ pub(crate) enum Command {
         /// Output folders of `auvtrack run` or `auvtrack mc`.
         #[arg(required = true, value_name = "DIR")]
         dirs: Vec<PathBuf>,
-        /// The HTML file to write.
+        /// The HTML file to write (never inside an auvtrack output folder).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
         /// Print nothing but errors.
@@ -66,7 +66,7 @@ pub(crate) enum Command {
         /// The controller of the closed-loop and controller parts.
         #[arg(long, value_enum, default_value_t = Law::Adrc)]
         controller: Law,
-        /// The .fmu file to write; an existing FILE is replaced only when it is an FMU auvtrack wrote (never another file, a symbolic link or a file of an output folder).
+        /// The .fmu file to write (never inside an auvtrack output folder); an existing FILE is replaced only when it is an FMU auvtrack wrote (never another file or a symbolic link).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
         /// Print nothing but errors.

@@ -1,5 +1,5 @@
 //! The one rule for a single file a command writes with `--out FILE`
-//! (`report`, `fmu`): it never replaces a file of an auvtrack output folder, never
+//! (`report`, `fmu`): it never goes into an auvtrack output folder, never
 //! replaces anything but a regular file, and replaces an existing file
 //! only when it is one auvtrack wrote of the same kind (or with `--force`,
 //! where the command has it).
@@ -19,15 +19,21 @@ pub(crate) struct Kind {
     pub is_ours: fn(&Path) -> bool,
 }
 
-/// Whether `kind` may be written to `out`: never over a file of an
-/// auvtrack output folder (one its folder's manifest lists), nor
+/// Whether `kind` may be written to `out`: never into an auvtrack output
+/// folder (at any depth: its manifest lists every file it holds, and a
+/// file it does not list would make the next run into it refuse), nor
 /// over anything but a regular file (a symbolic link, a folder, a FIFO);
 /// over an existing file that is not `kind` only with `force`, which is
 /// `None` for a command without `--force` (then never).
 pub(crate) fn check(out: &Path, kind: &Kind, force: Option<bool>) -> Result<(), Failure> {
-    if let Some(folder) = listing_folder(out) {
+    if let Some((folder, listed)) = output_folder_around(out) {
+        let why = if listed {
+            "is a file of the auvtrack output folder"
+        } else {
+            "is inside the auvtrack output folder"
+        };
         return Err(Failure::input(format!(
-            "--out {}: is a file of the auvtrack output folder {} (auvtrack never replaces a file of an output folder); write it elsewhere",
+            "--out {}: {why} {} (auvtrack never adds to or replaces a file of an output folder); write it elsewhere",
             out.display(),
             folder.display()
         )));
@@ -55,17 +61,34 @@ pub(crate) fn check(out: &Path, kind: &Kind, force: Option<bool>) -> Result<(), 
     Ok(())
 }
 
-/// The auvtrack output folder whose manifest lists `out`, if any.
-fn listing_folder(out: &Path) -> Option<PathBuf> {
+/// The auvtrack output folder that `out` would be in, as the user named
+/// it, and whether its manifest lists `out`: the nearest folder above
+/// `out` (its parent, with symbolic links resolved, and that one's
+/// ancestors) holding an auvtrack `manifest.json`.
+fn output_folder_around(out: &Path) -> Option<(PathBuf, bool)> {
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let name = out.file_name()?.to_string_lossy();
-    let manifest = RecordedManifest::read(parent)?;
-    manifest
-        .files
-        .iter()
-        .any(|f| *f == name)
-        .then(|| parent.to_path_buf())
+    let resolved = parent.canonicalize().ok()?;
+    let name = out.file_name()?;
+    resolved.ancestors().find_map(|folder| {
+        let manifest = RecordedManifest::read(folder)?;
+        // As the manifest names its files: relative, `/` between names.
+        let relative: Vec<String> = resolved
+            .strip_prefix(folder)
+            .ok()?
+            .iter()
+            .chain([name])
+            .map(|c| c.to_string_lossy().into_owned())
+            .collect();
+        let relative = relative.join("/");
+        let listed = manifest.files.contains(&relative);
+        let shown = if folder == resolved {
+            parent.to_path_buf()
+        } else {
+            folder.to_path_buf()
+        };
+        Some((shown, listed))
+    })
 }

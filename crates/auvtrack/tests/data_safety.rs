@@ -183,6 +183,63 @@ fn report_never_overwrites_a_run_file_or_a_foreign_file() {
     ok(&["report", "out", "--out", "notes.html", "--quiet", "--force"]);
 }
 
+#[test]
+fn report_never_adds_a_file_to_an_output_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = short(tmp.path(), "s.toml", "s");
+    let o = run(&[&scenario, "--out", "runs/s1"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mc = tmp.path().join("mc.toml");
+    fs::write(
+        &mc,
+        "name = \"m\"\n[simulation]\nduration = 1.0\n[metrics]\nsteady_after = 0.5\nobserver_after = 0.5\n\
+         [montecarlo]\n\"model.true_factors.m11\" = { uniform = [0.9, 1.1] }\n",
+    )
+    .unwrap();
+    let mc = mc.display().to_string();
+    let o = auvtrack(
+        &[
+            "mc",
+            &mc,
+            "--runs",
+            "1",
+            "--seed",
+            "1",
+            "--keep-traces",
+            "1",
+            "--out",
+            "runs/full",
+            "--no-plots",
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for (dir, out, folder) in [
+        ("runs/s1", "runs/s1/report.html", "runs/s1"),
+        ("runs/full", "runs/full/x.html", "runs/full"),
+        ("runs/full", "runs/full/traces/x.html", "runs/full"),
+    ] {
+        for force in [false, true] {
+            let mut args = vec!["report", dir, "--out", out, "--quiet"];
+            if force {
+                args.push("--force");
+            }
+            let err = refused(&auvtrack(&args, tmp.path()));
+            assert!(
+                err.contains(&format!(
+                    "--out {out}: is inside the auvtrack output folder"
+                )) && err.contains(folder),
+                "{err}"
+            );
+            assert!(!tmp.path().join(out).exists());
+        }
+    }
+    // The folders stay re-runnable.
+    let o = run(&[&scenario, "--out", "runs/s1", "--force"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
 #[cfg(unix)]
 #[test]
 fn an_interrupted_rerun_keeps_the_complete_results() {
