@@ -19,7 +19,10 @@
 //!   never the first rule.
 //! * **An interrupted re-run keeps the earlier results**: when the target
 //!   holds a complete output, the partial results go to `DIR.interrupted`
-//!   beside it (replaced by the same rules).
+//!   beside it (replaced by the same rules); when that holds files auvtrack
+//!   did not write (or is a file or a link), to the first of
+//!   `DIR.interrupted-2`, `-3` … that is free or replaceable, and the
+//!   note says where and why.
 //! * **The swap is atomic** on Linux (`renameat2` with `RENAME_EXCHANGE`,
 //!   or `RENAME_NOREPLACE` for a new folder, so a concurrent writer is
 //!   detected); elsewhere two renames, and a folder left aside by a kill
@@ -593,18 +596,29 @@ impl OutputDir {
     /// Swap the staging folder into place and remove the files of the
     /// output it replaces (only those its manifest lists). `interrupted`
     /// results do not replace a complete earlier output: they go to
-    /// `DIR.interrupted` beside it.
+    /// `DIR.interrupted` beside it, or `DIR.interrupted-N` when that one
+    /// cannot be replaced.
     pub fn commit(mut self, interrupted: bool) -> io::Result<Committed> {
         let _ = fs::remove_file(self.staging.join(STAGING_MARKER));
         let earlier = RecordedManifest::read(&self.target);
         let mut destination = self.target.clone();
         let mut note = None;
         if interrupted && earlier.as_ref().is_some_and(|m| m.status != "interrupted") {
-            destination = sibling(&self.target, ".interrupted");
-            check_replaceable(&destination, &self.owner, true).map_err(io::Error::other)?;
+            let (beside, passed) = interrupted_destination(&self.target, &self.owner);
+            destination = beside;
             self.replaced = fs::read_to_string(destination.join(MANIFEST)).ok();
+            // Why DIR.interrupted was passed over: the error's reason,
+            // without its remedy (which is about --out).
+            let passed = passed
+                .map(|e| {
+                    format!(
+                        " ({})",
+                        e.to_string().split("; ").next().unwrap_or_default()
+                    )
+                })
+                .unwrap_or_default();
             note = Some(format!(
-                "interrupted: the partial results are in {}; {} keeps the earlier complete results",
+                "interrupted: the partial results are in {}{passed}; {} keeps the earlier complete results",
                 destination.display(),
                 self.target.display()
             ));
@@ -658,6 +672,23 @@ fn concurrent(target: &Path) -> io::Error {
         "another process wrote {} while this one ran; its results are kept and this run's are not written",
         target.display()
     ))
+}
+
+/// Where the interrupted results of a re-run into the complete output
+/// `target` go: `DIR.interrupted`, replaced by the rules of `force` (never
+/// a folder with files auvtrack did not write, a file or a symbolic link);
+/// when that cannot be used, the first of `DIR.interrupted-2`, `-3` … that
+/// can, and why `DIR.interrupted` could not.
+fn interrupted_destination(target: &Path, owner: &Owner) -> (PathBuf, Option<OutputError>) {
+    let first = sibling(target, ".interrupted");
+    let Err(refused) = check_replaceable(&first, owner, true) else {
+        return (first, None);
+    };
+    let free = (2..)
+        .map(|n| sibling(target, &format!(".interrupted-{n}")))
+        .find(|p| check_replaceable(p, owner, true).is_ok())
+        .expect("a usable DIR.interrupted-N");
+    (free, Some(refused))
 }
 
 /// `path` with `suffix` appended to its last name.
@@ -1066,6 +1097,23 @@ mod tests {
         assert_eq!(
             fs::read_to_string(c.path.join("adrc.csv")).unwrap(),
             "partial 2"
+        );
+        // A DIR.interrupted holding a user's file is left alone: the
+        // partial results go to the next usable name, which is reused.
+        fs::write(c.path.join("notes.txt"), "mine").unwrap();
+        for text in ["partial 3", "partial 4"] {
+            let c = write_output(&dir, &paper, &[("adrc.csv", text)], true);
+            assert_eq!(c.path, tmp.path().join("out.interrupted-2"));
+            let note = c.note.unwrap();
+            assert!(
+                note.contains("out.interrupted-2 (") && note.contains("notes.txt"),
+                "{note}"
+            );
+            assert_eq!(fs::read_to_string(c.path.join("adrc.csv")).unwrap(), text);
+        }
+        assert_eq!(
+            fs::read_to_string(tmp.path().join("out.interrupted/notes.txt")).unwrap(),
+            "mine"
         );
         // An interrupted folder itself is replaced in place.
         let fresh = tmp.path().join("fresh");

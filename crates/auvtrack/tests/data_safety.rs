@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 mod support;
 
-use support::{auvtrack, json};
+use support::{auvtrack, entries, json};
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -240,20 +240,22 @@ fn report_never_adds_a_file_to_an_output_folder() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
+/// Run `long.toml` to completion into `dir/out`, call `before` (to put
+/// something beside it), re-run it made long and interrupt the re-run once
+/// it simulates. Returns the complete `adrc.csv` and the re-run's output.
 #[cfg(unix)]
-#[test]
-fn an_interrupted_rerun_keeps_the_complete_results() {
-    let tmp = tempfile::tempdir().unwrap();
-    let path = tmp.path().join("long.toml");
+fn interrupted_rerun(dir: &Path, before: impl FnOnce()) -> (Vec<u8>, Output) {
+    let path = dir.join("long.toml");
     let windows = "[metrics]\nsteady_after = 1.0\nobserver_after = 1.0\n";
     fs::write(
         &path,
         format!("name = \"long\"\n{windows}[simulation]\nduration = 2.0\n"),
     )
     .unwrap();
-    let o = run(&["long.toml", "--out", "out"], tmp.path());
+    let o = run(&["long.toml", "--out", "out"], dir);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let complete = fs::read(tmp.path().join("out/adrc.csv")).unwrap();
+    let complete = fs::read(dir.join("out/adrc.csv")).unwrap();
+    before();
     // The same scenario, made long, re-run and interrupted once simulating.
     fs::write(
         &path,
@@ -262,12 +264,12 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
     .unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_auvtrack"))
         .args(["run", "long.toml", "--no-plots", "--quiet", "--out", "out"])
-        .current_dir(tmp.path())
+        .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let staging = tmp.path().join(format!(".out.partial-{}", child.id()));
+    let staging = dir.join(format!(".out.partial-{}", child.id()));
     let started = Instant::now();
     while !staging.join("adrc.csv").exists() {
         assert!(
@@ -281,7 +283,14 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
         .status()
         .unwrap();
     assert!(sent.success());
-    let o = child.wait_with_output().unwrap();
+    (complete, child.wait_with_output().unwrap())
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_rerun_keeps_the_complete_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (complete, o) = interrupted_rerun(tmp.path(), || ());
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(
@@ -291,6 +300,35 @@ fn an_interrupted_rerun_keeps_the_complete_results() {
     assert_eq!(fs::read(tmp.path().join("out/adrc.csv")).unwrap(), complete);
     let partial = json(&tmp.path().join("out.interrupted/manifest.json"));
     assert_eq!(partial["status"], "interrupted");
+}
+
+#[cfg(unix)]
+#[test]
+fn an_interrupted_rerun_beside_a_users_interrupted_folder_keeps_both() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mine = tmp.path().join("out.interrupted");
+    let (complete, o) = interrupted_rerun(tmp.path(), || {
+        fs::create_dir(&mine).unwrap();
+        fs::write(mine.join("notes.txt"), "mine").unwrap();
+    });
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("the partial results are in out.interrupted-2")
+            && err.contains("notes.txt")
+            && err.contains("keeps the earlier complete results"),
+        "{err}"
+    );
+    assert_eq!(fs::read(tmp.path().join("out/adrc.csv")).unwrap(), complete);
+    assert_eq!(fs::read_to_string(mine.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(entries(&mine), ["notes.txt"]);
+    let partial = json(&tmp.path().join("out.interrupted-2/manifest.json"));
+    assert_eq!(partial["status"], "interrupted");
+    let left: Vec<String> = entries(tmp.path())
+        .into_iter()
+        .filter(|n| n.contains(".partial-"))
+        .collect();
+    assert!(left.is_empty(), "no staging folder left: {left:?}");
 }
 
 /// Two shards of a small campaign in `dir`: `a` and `b`.

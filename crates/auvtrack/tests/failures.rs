@@ -9,23 +9,13 @@ use std::time::{Duration, Instant};
 
 mod support;
 
-use support::{auvtrack, auvtrack_with_env, json};
+use support::{auvtrack, auvtrack_with_env, entries, json};
 
 /// Fields of a CSV row without actuator columns (docs/model.md §21).
 const COLUMNS: usize = 46;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Names in `dir`, sorted.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// A scenario that would take minutes to simulate in a debug build.

@@ -36,6 +36,17 @@ pub fn wait_for_progress(progress: &Path, n: usize) {
     }
 }
 
+/// Names in `dir`, sorted.
+#[allow(dead_code)] // used by the safety and failure tests, not every test binary
+pub fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 /// A JSON file's content.
 pub fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
