@@ -56,9 +56,9 @@ pub fn command(
     out: &Path,
     quiet: bool,
 ) -> Result<u8, Failure> {
-    out_file::check(out, &FMU, None)?;
     let loaded = Scenario::load(scenario).map_err(Failure::input)?;
     let fmu = Fmu::new(loaded, part, controller).map_err(Failure::input)?;
+    out_file::check(out, &FMU, None)?;
     let (platform, binary) = library()?;
     let archive = archive(&fmu, platform, &binary)
         .map_err(|e| Failure::input(format!("cannot build the FMU archive: {e}")))?;
