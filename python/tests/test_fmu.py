@@ -40,8 +40,10 @@ def fmus(cli, tmp_path_factory):
         if key not in made:
             name = pathlib.Path(scenario).stem
             out = folder / f"{name}-{part}-{controller}.fmu"
+            # A plant FMU has no controller: the CLI refuses --controller for it.
+            law = [] if part == "plant" else ["--controller", controller]
             p = subprocess.run(
-                [cli, "fmu", scenario, "--part", part, "--controller", controller, "--out", str(out), "--quiet"],
+                [cli, "fmu", scenario, "--part", part, *law, "--out", str(out), "--quiet"],
                 capture_output=True,
                 text=True,
             )

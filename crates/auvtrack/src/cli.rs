@@ -63,9 +63,9 @@ pub(crate) enum Command {
         /// Which part of the closed loop the FMU is.
         #[arg(long, value_enum)]
         part: FmuPart,
-        /// The controller of the closed-loop and controller parts.
-        #[arg(long, value_enum, default_value_t = Law::Adrc)]
-        controller: Law,
+        /// The controller of the closed-loop and controller parts [default: adrc]; refused with `--part plant`, which has no controller.
+        #[arg(long, value_enum)]
+        controller: Option<Law>,
         /// The .fmu file to write (never inside an auvtrack output folder); an existing FILE is replaced only when it is an FMU auvtrack wrote (never another file or a symbolic link).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,

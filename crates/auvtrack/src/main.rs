@@ -25,7 +25,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use auvtrack_sim::scenario::{BUILTIN, Scenario};
 use clap::Parser;
 
-use crate::cli::{Cli, Command, ScenarioAction};
+use crate::cli::{Cli, Command, FmuPart, Law, ScenarioAction};
 use crate::failure::Failure;
 
 /// Set by the Ctrl-C / SIGTERM handler; runs stop after their current sample.
@@ -94,7 +94,18 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             controller,
             out,
             quiet,
-        } => fmu::command(&scenario, part.part(), controller.kind(), &out, quiet),
+        } => {
+            let controller = match (part, controller) {
+                (FmuPart::Plant, Some(law)) => {
+                    return Err(Failure::input(format!(
+                        "--controller {}: the plant FMU has no controller (its inputs are the command of one, e.g. a controller FMU); omit --controller, or use --part closed-loop or --part controller",
+                        law.kind().name()
+                    )));
+                }
+                (_, law) => law.unwrap_or(Law::Adrc).kind(),
+            };
+            fmu::command(&scenario, part.part(), controller, &out, quiet)
+        }
         Command::Validate { file } => {
             let s = Scenario::load(&file).map_err(Failure::input)?;
             println!(

@@ -198,3 +198,32 @@ fn out_replaces_only_an_fmu_auvtrack_wrote() {
     assert_eq!(read("elsewhere/p2.txt"), b"theirs");
     assert_eq!(read("r2/adrc.csv"), csv);
 }
+
+#[test]
+fn a_plant_fmu_refuses_a_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    for law in ["adrc", "smc"] {
+        let o = fmu(
+            &[
+                "paper",
+                "--part",
+                "plant",
+                "--controller",
+                law,
+                "--out",
+                "p.fmu",
+            ],
+            dir.path(),
+            "none",
+        );
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&format!(
+                "--controller {law}: the plant FMU has no controller"
+            )),
+            "{err}"
+        );
+    }
+    assert!(!dir.path().join("p.fmu").exists());
+}
