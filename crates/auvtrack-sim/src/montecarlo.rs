@@ -511,6 +511,19 @@ impl Shard {
         }
     }
 
+    /// Check that the shard holds at least one of the run indices
+    /// `0..runs` (an empty shard has no statistics to report); the error
+    /// is the rule broken.
+    pub fn check_runs(&self, runs: u64) -> Result<(), String> {
+        if self.run_count(runs) > 0 {
+            return Ok(());
+        }
+        Err(format!(
+            "shard {self} holds no run of a campaign of {runs} run(s) (run i belongs to shard (i mod {}) + 1): split {runs} run(s) into at most {runs} shards",
+            self.count
+        ))
+    }
+
     /// The shard's run indices among `0..runs`, ascending.
     pub fn runs(&self, runs: u64) -> Vec<u64> {
         (self.index - 1..runs)
@@ -820,6 +833,7 @@ pub fn execute_with(
 ) -> Result<Outcome, CampaignError> {
     check_runs(plan.runs)
         .map_err(|e| format!("runs {}: {e}", plan.runs))
+        .and_then(|()| plan.shard.check_runs(plan.runs))
         .and_then(|()| check_jobs(plan.jobs).map_err(|e| format!("jobs {}: {e}", plan.jobs)))
         .map_err(CampaignError::Limit)?;
     let users = campaign
@@ -1002,6 +1016,13 @@ mod tests {
             }
         }
         assert_eq!(Shard::WHOLE.run_count(u64::MAX), u64::MAX);
+        let last = Shard::new(5, 5).unwrap();
+        assert!(last.check_runs(5).is_ok());
+        let err = last.check_runs(4).unwrap_err();
+        assert!(
+            err.contains("shard 5/5 holds no run of a campaign of 4"),
+            "{err}"
+        );
     }
 
     #[test]

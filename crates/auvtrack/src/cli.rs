@@ -241,7 +241,7 @@ pub(crate) struct McArgs {
     /// Worker threads [default: one per core].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub jobs: Option<usize>,
-    /// Run only share K of M of the run indices (run i belongs to (i mod M) + 1); combine with `mc merge`.
+    /// Run only share K of M of the run indices (run i belongs to (i mod M) + 1; a share without runs, K > N, is refused); combine with `mc merge`.
     #[arg(long, value_name = "K/M")]
     pub shard: Option<Shard>,
     /// Output folder [default: runs/NAME-mc, with a shard runs/NAME-mc-shard-K-of-M].

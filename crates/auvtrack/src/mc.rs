@@ -51,6 +51,10 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
         return Err(Failure::input("mc needs SCENARIO, --runs and --seed"));
     };
     montecarlo::check_runs(runs).map_err(|e| Failure::input(format!("--runs {runs}: {e}")))?;
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    shard
+        .check_runs(runs)
+        .map_err(|e| Failure::input(format!("--shard {shard} with --runs {runs}: {e}")))?;
     if let Some(jobs) = args.jobs {
         montecarlo::check_jobs(jobs).map_err(|e| Failure::input(format!("--jobs {jobs}: {e}")))?;
     }
@@ -67,7 +71,6 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
             problems,
         })
     })?;
-    let shard = args.shard.unwrap_or(Shard::WHOLE);
     let out_path = args.out.unwrap_or_else(|| {
         let mut name = format!("{}{DEFAULT_SUFFIX}", scenario.name);
         if shard != Shard::WHOLE {

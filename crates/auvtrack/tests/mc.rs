@@ -250,6 +250,46 @@ fn shards_merged_equal_the_unsharded_run() {
 }
 
 #[test]
+fn a_shard_without_runs_is_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = campaign(tmp.path());
+    for shard in ["5/5", "9/12"] {
+        let o = auvtrack(
+            &[
+                "mc",
+                scenario.to_str().unwrap(),
+                "--runs",
+                "4",
+                "--seed",
+                "1",
+                "--shard",
+                shard,
+                "--out",
+                "empty",
+            ],
+            tmp.path(),
+        );
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(
+            err.contains(&format!(
+                "--shard {shard} with --runs 4: shard {shard} holds no run of a campaign of 4 run(s)"
+            )) && !err.contains("NaN"),
+            "{err}"
+        );
+        assert!(
+            o.stdout.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
+    assert_eq!(
+        support::entries(tmp.path()),
+        [scenario.file_name().unwrap().to_str().unwrap()]
+    );
+}
+
+#[test]
 fn invalid_campaigns_are_input_errors_naming_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let cases = [
