@@ -94,7 +94,7 @@ pub(crate) struct OutputFlags {
     /// Skip report.html.
     #[arg(long)]
     pub no_report: bool,
-    /// Print nothing but errors.
+    /// Print nothing on stdout and no progress bar; stderr still gets errors, warnings, notes (where the outputs went, leftovers kept) and why a run ended early or was interrupted.
     #[arg(long)]
     pub quiet: bool,
     /// Replace an output folder that holds another command's or scenario's results, or auvtrack files changed since (never files auvtrack did not write).

@@ -271,6 +271,33 @@ fn a_run_at_the_pitch_limit_stops_with_everything_written() {
     );
 }
 
+#[test]
+fn quiet_keeps_the_lines_that_explain_the_exit_code_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (_, o) = failing_run(tmp.path(), "flip", "[disturbance.q]\noffset = 5000.0\n");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        o.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(
+        stderr(&o).contains("SMC: run ended early"),
+        "{}",
+        stderr(&o)
+    );
+    let help = auvtrack(&["run", "--help"], tmp.path());
+    let help = String::from_utf8_lossy(&help.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(
+        help.contains("--quiet Print nothing on stdout and no progress bar; stderr still gets errors, warnings, notes")
+            && help.contains("why a run ended early or was interrupted"),
+        "{help}"
+    );
+}
+
 // ---- interruption -------------------------------------------------------------
 
 /// Starts `run long.toml`, waits until both runs are simulating, lets them
