@@ -8,7 +8,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use auvtrack_fmu::{Fmu, MODEL_IDENTIFIER, PART_RESOURCE, Part, SCENARIO_RESOURCE};
-use auvtrack_sim::{ControllerKind, Scenario};
+use auvtrack_sim::ControllerKind;
 use zip::write::SimpleFileOptions;
 
 use crate::failure::Failure;
@@ -56,7 +56,7 @@ pub fn command(
     out: &Path,
     quiet: bool,
 ) -> Result<u8, Failure> {
-    let loaded = Scenario::load(scenario).map_err(Failure::input)?;
+    let loaded = crate::load_scenario(scenario)?;
     let fmu = Fmu::new(loaded, part, controller).map_err(Failure::input)?;
     out_file::check(out, &FMU, None)?;
     let (platform, binary) = library()?;

@@ -58,6 +58,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// Load the scenario `source` (a built-in name or a file path) for a
+/// command, warning on stderr when a built-in name also names a file or
+/// folder here: the built-in is used, and the warning says how to read
+/// the file instead.
+pub(crate) fn load_scenario(source: &str) -> Result<Scenario, Failure> {
+    if BUILTIN.iter().any(|(name, _)| *name == source) && std::fs::symlink_metadata(source).is_ok()
+    {
+        eprintln!(
+            "warning: `{source}` is the built-in scenario; a file ./{source} exists: write ./{source} to read it"
+        );
+    }
+    Scenario::load(source).map_err(Failure::input)
+}
+
 fn dispatch(command: Command) -> Result<u8, Failure> {
     match command {
         Command::Run {
@@ -66,7 +80,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             controller,
             flags,
         } => {
-            let loaded = Scenario::load(&scenario).map_err(Failure::input)?;
+            let loaded = load_scenario(&scenario)?;
             let out = out.unwrap_or_else(|| PathBuf::from("runs").join(&loaded.name));
             let options = study::Options {
                 kinds: controller.kinds(&loaded).map_err(Failure::input)?,
@@ -107,7 +121,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
             fmu::command(&scenario, part.part(), controller, &out, quiet)
         }
         Command::Validate { file } => {
-            let s = Scenario::load(&file).map_err(Failure::input)?;
+            let s = load_scenario(&file)?;
             println!(
                 "{file}: valid scenario `{}` ({} s at h = {} s, {} samples, trajectory {})",
                 s.name,
@@ -156,7 +170,7 @@ fn dispatch(command: Command) -> Result<u8, Failure> {
 /// `seed`, as a plain scenario file (printed, or written to `out`, which
 /// must not exist: nothing is replaced).
 fn draw(source: &str, seed: u64, run: u64, out: Option<&std::path::Path>) -> Result<u8, Failure> {
-    let scenario = Scenario::load(source).map_err(Failure::input)?;
+    let scenario = load_scenario(source)?;
     let drawn = scenario.draw(seed, run).map_err(Failure::input)?;
     let text = format!(
         "# Run {run} of the campaign of `{}` seeded {seed} (auvtrack scenario draw).\n{}",

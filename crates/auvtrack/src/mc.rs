@@ -17,7 +17,6 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use auvtrack_sim::Scenario;
 use auvtrack_sim::montecarlo::{self, Campaign, CampaignId, PATH_METRICS, Plan, Shard, Summary};
 use auvtrack_study::Status;
 use auvtrack_study::campaign::{self as written, CampaignFolder, Progress, key_metrics};
@@ -58,7 +57,7 @@ pub fn dispatch(args: McArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
     if let Some(jobs) = args.jobs {
         montecarlo::check_jobs(jobs).map_err(|e| Failure::input(format!("--jobs {jobs}: {e}")))?;
     }
-    let scenario = Scenario::load(&source).map_err(Failure::input)?;
+    let scenario = crate::load_scenario(&source)?;
     if scenario.montecarlo.is_empty() {
         return Err(Failure::input(format!(
             "scenario `{}` has no [montecarlo] table: nothing to vary (see `auvtrack scenario show paper-mc`)",

@@ -12,11 +12,11 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
+use auvtrack_sim::ControllerKind;
 use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::tune::{
     Evaluation, TuneError, TuneOutcome, TuneSettings, Tuner, Validation, Written,
 };
-use auvtrack_sim::{ControllerKind, Scenario};
 use auvtrack_study::output::TuningPart;
 use auvtrack_study::tuning::{self, Found};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -28,7 +28,7 @@ use crate::table::significant;
 
 /// Run `auvtrack tune`.
 pub fn dispatch(args: TuneArgs, interrupt: &AtomicBool) -> Result<u8, Failure> {
-    let scenario = Scenario::load(&args.scenario).map_err(Failure::input)?;
+    let scenario = crate::load_scenario(&args.scenario)?;
     let mut keys = args.params;
     for key in &args.log_scale {
         match keys.iter_mut().find(|k| &k.key == key) {

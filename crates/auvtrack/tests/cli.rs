@@ -340,3 +340,49 @@ waypoints = [
         "3 waypoints and the legend symbol"
     );
 }
+
+#[test]
+fn a_file_named_like_a_built_in_scenario_is_named_in_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    for name in ["paper", "paper-mc"] {
+        std::fs::write(tmp.path().join(name), "name = \"mine\"\n").unwrap();
+    }
+    let warning = |name: &str| {
+        format!(
+            "warning: `{name}` is the built-in scenario; a file ./{name} exists: write ./{name} to read it"
+        )
+    };
+    let err = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    let o = auvtrack(&["validate", "paper"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains(&warning("paper")), "{}", err(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("valid scenario `paper`"));
+    // The file, named as a path: no warning.
+    let o = auvtrack(&["validate", "./paper"], tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(!err(&o).contains("warning"), "{}", err(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("valid scenario `mine`"));
+    // Every command that takes a scenario warns (these then stop early).
+    for args in [
+        &["run", "paper", "--controller", "alos"][..],
+        &["scenario", "draw", "paper-mc", "--seed", "1", "--run", "0"],
+        &["fmu", "paper", "--part", "plant", "--out", "x.fmu"],
+        &["mc", "paper", "--runs", "2", "--seed", "1"],
+        &[
+            "tune",
+            "paper",
+            "--param",
+            "controller.gains.k1=0.1..1.0",
+            "--runs",
+            "1",
+            "--seed",
+            "1",
+            "--log-scale",
+            "k9",
+        ],
+    ] {
+        let o = auvtrack(args, tmp.path());
+        let name = args[if args[0] == "scenario" { 2 } else { 1 }];
+        assert!(err(&o).contains(&warning(name)), "{args:?}: {}", err(&o));
+    }
+}
