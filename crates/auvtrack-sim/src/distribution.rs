@@ -55,6 +55,7 @@ pub struct NormalSpec<N = f64> {
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Distribution<N = f64> {
     /// `[lo, hi]`: uniform on \[lo, hi\], `lo < hi`.
+    #[serde(deserialize_with = "exactly_two")]
     Uniform([N; 2]),
     /// Normal, optionally truncated.
     Normal(NormalSpec<N>),
@@ -98,6 +99,19 @@ impl<'de> Deserialize<'de> for Written {
         }
         d.deserialize_any(Visitor)
     }
+}
+
+/// Read a list of exactly two values: serde's fixed-size arrays stop
+/// after their length, so a longer list would be cut silently.
+fn exactly_two<'de, D, N>(d: D) -> Result<[N; 2], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    N: Deserialize<'de>,
+{
+    let values = Vec::<N>::deserialize(d)?;
+    let len = values.len();
+    <[N; 2]>::try_from(values)
+        .map_err(|_| serde::de::Error::invalid_length(len, &"an array of length 2"))
 }
 
 impl<N> Distribution<N> {
@@ -438,6 +452,8 @@ mod tests {
         }
         for bad in [
             "d = { uniform = [1.0] }",
+            "d = { uniform = [0.9, 1.0, 1.1] }",
+            "d = { uniform = [] }",
             "d = { uniforme = [0.0, 1.0] }",
             "d = { normal = { mean = 0.0, sd = 1.0, max_ = 2.0 } }",
             "d = { uniform = [0.0, 1.0], choice = [1.0] }",

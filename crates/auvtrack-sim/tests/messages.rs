@@ -49,3 +49,28 @@ fn echoed_values_are_short() {
     let e = error(&format!("name = \"{}\"\n", "/".repeat(1_000_000)));
     assert!(e.len() < 2_000, "{} bytes of message", e.len());
 }
+
+#[test]
+fn a_uniform_of_any_other_length_than_two_is_refused() {
+    for list in [
+        "[0.9, 1.0, 1.1]",
+        "[0.9]",
+        "[]",
+        "[\"-10 deg\", \"10 deg\", \"20 deg\"]",
+    ] {
+        let key = if list.contains("deg") {
+            "initial.psi"
+        } else {
+            "model.true_factors.m11"
+        };
+        let e = error(&format!(
+            "[montecarlo]\n\"{key}\" = {{ uniform = {list} }}\n"
+        ));
+        assert!(
+            e.contains("test.toml")
+                && e.contains(key)
+                && e.contains("expected an array of length 2"),
+            "{list}: {e}"
+        );
+    }
+}
