@@ -327,6 +327,20 @@ impl Default for TrajectorySpec {
     }
 }
 
+impl TrajectorySpec {
+    /// The slowest point of the horizontal speed on \[0, `t_end`\]:
+    /// `(t, ρd(t))`. The helix and the line move at a constant speed; a
+    /// waypoint path's minimum is exact
+    /// ([`WaypointPath::min_horizontal_speed`]).
+    pub fn min_horizontal_speed(&self, t_end: f64) -> (f64, f64) {
+        match self {
+            Self::Helix(h) => (0.0, h.sample(0.0).horizontal_speed()),
+            Self::Line(l) => (0.0, l.sample(0.0).horizontal_speed()),
+            Self::Waypoints(w) => w.min_horizontal_speed(0.0, t_end),
+        }
+    }
+}
+
 impl Trajectory for TrajectorySpec {
     fn sample(&self, t: f64) -> ReferencePoint {
         match self {

@@ -74,3 +74,38 @@ fn a_uniform_of_any_other_length_than_two_is_refused() {
         );
     }
 }
+
+/// A reference that stops for an instant only (a held waypoint the path
+/// passes and comes back to, a reversal inside one short leg) is refused,
+/// however short the stop.
+#[test]
+fn a_reference_that_stops_anywhere_in_the_run_is_refused() {
+    for (interpolation, waypoints) in [
+        (
+            "bounded_hermite",
+            "{t=0,x=0,y=0,z=0}, {t=10,x=10,y=0,z=0}, {t=20,x=10,y=0,z=0}, {t=30,x=20,y=0,z=0}",
+        ),
+        (
+            "natural_spline",
+            "{t=0,x=0,y=0,z=0}, {t=10,x=10,y=0,z=0}, {t=20,x=20,y=0,z=0}, {t=21,x=5,y=0,z=0}, {t=30,x=0,y=0,z=0}",
+        ),
+    ] {
+        let text = format!(
+            "[simulation]\nduration = 30.0\n[initial]\nx = 0.0\ny = 0.0\nz = 0.0\n\
+             [trajectory]\nkind = \"waypoints\"\ninterpolation = \"{interpolation}\"\nwaypoints = [{waypoints}]\n"
+        );
+        let e = error(&text);
+        assert!(
+            e.contains("`trajectory`") && e.contains("the reference must move horizontally"),
+            "{interpolation}: {e}"
+        );
+        // Within the run only: the first path stops after t = 10 s.
+        if interpolation == "bounded_hermite" {
+            let early = text.replace(
+                "duration = 30.0",
+                "duration = 10.0\n[metrics]\nsteady_after = 5.0",
+            );
+            Scenario::from_toml(&early, "test.toml").expect("no stop before 10 s");
+        }
+    }
+}

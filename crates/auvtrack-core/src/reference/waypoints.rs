@@ -266,7 +266,8 @@ impl Segment {
 /// waypoints give the straight line through them.
 ///
 /// The desired yaw needs ρd > 0 (docs/model.md §10); a path can pass
-/// through ρd = 0 (for instance when it reverses), so callers should check
+/// through ρd = 0 (for instance when it reverses, or stops on a leg between
+/// two equal waypoints), so callers should check
 /// [`WaypointPath::min_horizontal_speed`] over the simulated interval.
 ///
 /// Build it with [`WaypointPath::new`] (the default interpolation),
@@ -489,33 +490,109 @@ impl WaypointPath {
         self.waypoints[self.waypoints.len() - 1].t
     }
 
-    /// Smallest horizontal speed ρd = sqrt(ẋd² + ẏd²) \[m/s\] found on
-    /// \[`t0`, `t1`\] (either order), sampled at `samples` evenly spaced times
-    /// (at least 2, both ends included) and at every waypoint time inside
-    /// the interval. A sampled minimum: a dip between samples can be missed,
-    /// so choose `samples` fine against the waypoint spacing. NaN if `t0` or
-    /// `t1` is not finite.
+    /// The slowest point of the horizontal speed ρd = sqrt(ẋd² + ẏd²) on
+    /// \[`t0`, `t1`\] (either order): `(t, ρd(t))`. Exact up to rounding:
+    /// ρd² is a polynomial on each piece, so its minimum lies at an end of
+    /// the piece (or of the interval) or at a real root of its derivative,
+    /// and every such root is found (between the roots of the next
+    /// derivative, where it is monotone); the straight continuations have a
+    /// constant speed. NaN (speed and time) if `t0` or `t1` is not finite.
     ///
     /// Use it to reject a path on which the desired yaw ψd is undefined
     /// (ρd → 0, docs/model.md §10).
-    pub fn min_horizontal_speed(&self, t0: f64, t1: f64, samples: usize) -> f64 {
+    pub fn min_horizontal_speed(&self, t0: f64, t1: f64) -> (f64, f64) {
         if !(t0.is_finite() && t1.is_finite()) {
-            return f64::NAN;
+            return (f64::NAN, f64::NAN);
         }
         let (lo, hi) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
-        let n = samples.max(2);
-        let step = (hi - lo) / (n - 1) as f64;
-        let uniform = (0..n).map(|i| if i + 1 == n { hi } else { lo + step * i as f64 });
-        let knots = self
-            .waypoints
-            .iter()
-            .map(|w| w.t)
-            .filter(|&t| lo <= t && t <= hi);
-        uniform
-            .chain(knots)
-            .map(|t| self.sample(t).horizontal_speed())
-            .fold(f64::INFINITY, f64::min)
+        let mut times = Vec::from([lo, hi]);
+        let ends = self.segments.iter().skip(1).map(|s| s.t0);
+        let ends: Vec<f64> = ends.chain([self.end_time()]).collect();
+        for (segment, &end) in self.segments.iter().zip(&ends) {
+            let (a, b) = (segment.t0.max(lo), end.min(hi));
+            if a > b {
+                continue;
+            }
+            times.extend([a, b]);
+            let slope = segment.horizontal_speed_squared_slope();
+            let roots = real_roots(&slope, a - segment.t0, b - segment.t0);
+            times.extend(roots.into_iter().map(|s| segment.t0 + s));
+        }
+        times
+            .into_iter()
+            .map(|t| (t, self.sample(t).horizontal_speed()))
+            .fold((f64::NAN, f64::INFINITY), |slowest, point| {
+                if point.1.is_nan() || point.1 < slowest.1 {
+                    point
+                } else {
+                    slowest
+                }
+            })
     }
+}
+
+impl Segment {
+    /// d(ẋ² + ẏ²)/ds on the piece, a polynomial of degree ≤ 7 in s
+    /// (coefficients from the constant term).
+    fn horizontal_speed_squared_slope(&self) -> [f64; 8] {
+        let mut slope = [0.0; 8];
+        for [_, c1, c2, c3, c4, c5] in &self.coeffs[..2] {
+            let v = [*c1, 2.0 * c2, 3.0 * c3, 4.0 * c4, 5.0 * c5];
+            let a = [v[1], 2.0 * v[2], 3.0 * v[3], 4.0 * v[4]];
+            // 2 v(s) a(s)
+            for (i, vi) in v.iter().enumerate() {
+                for (j, aj) in a.iter().enumerate() {
+                    slope[i + j] += 2.0 * vi * aj;
+                }
+            }
+        }
+        slope
+    }
+}
+
+/// The real roots in \[`a`, `b`\] of the polynomial `p` (coefficients from
+/// the constant term), in increasing order. Between two consecutive roots
+/// of its derivative (found the same way) a polynomial is monotone, so it
+/// has a root there exactly when it changes sign, and bisection finds it.
+/// The zero polynomial has none (a constant has no interior extremum).
+fn real_roots(p: &[f64], a: f64, b: f64) -> Vec<f64> {
+    let degree = p.iter().rposition(|c| *c != 0.0).unwrap_or(0);
+    if degree == 0 || a > b {
+        return Vec::new();
+    }
+    let p = &p[..=degree];
+    let eval = |s: f64| p.iter().rev().fold(0.0, |acc, c| acc * s + c);
+    let derivative: Vec<f64> = (1..=degree).map(|i| i as f64 * p[i]).collect();
+    let mut knots = Vec::from([a]);
+    knots.extend(real_roots(&derivative, a, b));
+    knots.push(b);
+    let mut roots = Vec::new();
+    for w in knots.windows(2) {
+        let (mut l, mut r) = (w[0], w[1]);
+        let (pl, pr) = (eval(l), eval(r));
+        if pl == 0.0 {
+            roots.push(l);
+        } else if pl.signum() != pr.signum() && pr != 0.0 {
+            // Monotone on [l, r]: halve until the floats meet.
+            loop {
+                let m = 0.5 * (l + r);
+                if m <= l || m >= r {
+                    break;
+                }
+                if eval(m).signum() == pl.signum() {
+                    l = m;
+                } else {
+                    r = m;
+                }
+            }
+            roots.push(0.5 * (l + r));
+        }
+    }
+    if eval(b) == 0.0 {
+        roots.push(b);
+    }
+    roots.dedup();
+    roots
 }
 
 impl Trajectory for WaypointPath {
@@ -1118,7 +1195,7 @@ mod tests {
                     assert_close(a.ddp[k], b.ddp[k], 1e-9, "ddp");
                 }
             }
-            assert_close(path.min_horizontal_speed(-5.0, 25.0, 100), 1.3, 1e-9, "ρd");
+            assert_close(path.min_horizontal_speed(-5.0, 25.0).1, 1.3, 1e-9, "ρd");
         }
     }
 
@@ -1157,12 +1234,68 @@ mod tests {
                 interpolation,
             )
             .expect("valid waypoints");
-            assert!(path.min_horizontal_speed(0.0, 20.0, 7) < 1e-12);
-            assert!(path.min_horizontal_speed(20.0, 0.0, 7) < 1e-12);
-            assert!(path.min_horizontal_speed(0.0, 5.0, 50) > 0.5);
-            assert!(path.min_horizontal_speed(f64::NAN, 5.0, 50).is_nan());
-            assert!(sample_path_with(interpolation).min_horizontal_speed(0.0, 41.0, 400) > 0.1);
+            let (t, speed) = path.min_horizontal_speed(0.0, 20.0);
+            assert!(speed < 1e-12 && (t - 10.0).abs() < 1e-6, "{t} {speed}");
+            assert!(path.min_horizontal_speed(20.0, 0.0).1 < 1e-12);
+            assert!(path.min_horizontal_speed(0.0, 5.0).1 > 0.5);
+            assert!(path.min_horizontal_speed(f64::NAN, 5.0).1.is_nan());
+            assert!(
+                sample_path_with(interpolation)
+                    .min_horizontal_speed(0.0, 41.0)
+                    .1
+                    > 0.1
+            );
         }
+    }
+
+    /// Stops a sampled check can step over: a held waypoint (the path goes
+    /// on past it and comes back, within the still leg) and a reversal
+    /// inside one short leg of a natural spline; each speed is ≈ 0 at a
+    /// single instant.
+    #[test]
+    fn min_horizontal_speed_finds_every_stop() {
+        let wp = |t, x| Waypoint::new(t, x, 0.0, 0.0);
+        let held = vec![wp(0.0, 0.0), wp(10.0, 10.0), wp(20.0, 10.0), wp(30.0, 20.0)];
+        let reversal = vec![
+            wp(0.0, 0.0),
+            wp(10.0, 10.0),
+            wp(20.0, 20.0),
+            wp(21.0, 5.0),
+            wp(30.0, 0.0),
+        ];
+        for (waypoints, interpolation) in [
+            (held, Interpolation::BoundedHermite),
+            (reversal, Interpolation::NaturalSpline),
+        ] {
+            let path = WaypointPath::with_interpolation(waypoints, interpolation).unwrap();
+            let (t, speed) = path.min_horizontal_speed(0.0, 30.0);
+            assert!(speed < 1e-9, "{interpolation:?}: {speed} at t = {t}");
+            assert!(path.sample(t).horizontal_speed() < 1e-9);
+            // 2000 samples over the run see no speed below 1 mm/s.
+            let sampled = (0..=2000)
+                .map(|i| path.sample(30.0 * f64::from(i) / 2000.0).horizontal_speed())
+                .fold(f64::INFINITY, f64::min);
+            assert!(sampled > 1e-3, "{interpolation:?}: sampled {sampled}");
+        }
+    }
+
+    #[test]
+    fn real_roots_are_all_found_in_order() {
+        // (s − 1)(s − 1.000001)(s − 3)(s + 2) = s⁴ − 3.000001 s³ − 2.999998 s² + 11.000005 s − 6.000006
+        let p = [-6.000006, 11.000005, -2.999998, -3.000001, 1.0];
+        let roots = real_roots(&p, 0.0, 4.0);
+        assert_eq!(roots.len(), 3, "{roots:?}");
+        for (got, want) in roots.iter().zip([1.0, 1.000001, 3.0]) {
+            assert!((got - want).abs() < 1e-9, "{roots:?}");
+        }
+        // A double root (a touch, no sign change) and none at all.
+        let touch = real_roots(&[1.0, -2.0, 1.0], -5.0, 5.0);
+        assert!(
+            touch.len() == 1 && (touch[0] - 1.0).abs() < 1e-6,
+            "{touch:?}"
+        );
+        assert!(real_roots(&[1.0, 0.0, 1.0], -5.0, 5.0).is_empty());
+        assert!(real_roots(&[0.0; 4], -5.0, 5.0).is_empty());
     }
 
     #[test]

@@ -22,8 +22,6 @@ use auvtrack_core::remus100::constants::TorpedoParams;
 pub use campaign::Parameter;
 pub(crate) use campaign::{campaign, read_back, read_back_any, unknown_key};
 
-/// Samples of the reference checked for a vanishing horizontal speed.
-const SPEED_SAMPLES: u32 = 2000;
 /// Horizontal reference speed below which ψd counts as undefined \[m/s\].
 const MIN_HORIZONTAL_SPEED: f64 = 1e-3;
 /// Largest accepted |θ(0)| \[deg\].
@@ -615,21 +613,15 @@ fn trajectory_rules(s: &Scenario, problems: &mut Vec<Problem>) {
         )),
         _ => {}
     }
-    let t_end = s.simulation.duration.max(0.0);
-    let slowest = (0..=SPEED_SAMPLES)
-        .map(|i| {
-            let t = t_end * f64::from(i) / f64::from(SPEED_SAMPLES);
-            (t, s.trajectory.sample(t).horizontal_speed())
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some((t, speed)) = slowest {
-        if speed.is_nan() || speed < MIN_HORIZONTAL_SPEED {
-            problems.push(Problem::new(
-                "trajectory",
-                format!("horizontal speed {speed:.3e} m/s at t = {t:.2} s"),
-                format!("the reference must move horizontally (≥ {MIN_HORIZONTAL_SPEED} m/s) at all times: the desired yaw atan2(ẏd, ẋd) is undefined where it stops"),
-            ));
-        }
+    let (t, speed) = s
+        .trajectory
+        .min_horizontal_speed(s.simulation.duration.max(0.0));
+    if speed.is_nan() || speed < MIN_HORIZONTAL_SPEED {
+        problems.push(Problem::new(
+            "trajectory",
+            format!("horizontal speed {speed:.3e} m/s at t = {t:.2} s"),
+            format!("the reference must move horizontally (≥ {MIN_HORIZONTAL_SPEED} m/s) at all times: the desired yaw atan2(ẏd, ẋd) is undefined where it stops"),
+        ));
     }
 }
 
