@@ -152,7 +152,7 @@ mod angles {
     //! The direction's [`SlowVariation`]: its mean, amplitude and phase are
     //! angles (omega is a rate).
 
-    use super::SlowVariation;
+    use super::{FirstOrderChange, SlowVariation};
 
     /// The keys of a direction table, each an angle but `omega`.
     #[derive(serde::Deserialize)]
@@ -165,8 +165,33 @@ mod angles {
         omega: f64,
         #[serde(deserialize_with = "crate::angle::deserialize")]
         phase: f64,
-        /// Its `target` is in radians (the change's keys take no unit).
-        change: Option<super::FirstOrderChange>,
+        change: Option<Change>,
+    }
+
+    /// A direction's [`FirstOrderChange`]: its `target` is an angle.
+    #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Change {
+        t0: f64,
+        #[serde(deserialize_with = "crate::angle::deserialize")]
+        target: f64,
+        time_constant: f64,
+    }
+
+    impl From<Change> for FirstOrderChange {
+        fn from(
+            Change {
+                t0,
+                target,
+                time_constant,
+            }: Change,
+        ) -> Self {
+            Self {
+                t0,
+                target,
+                time_constant,
+            }
+        }
     }
 
     impl Default for Direction {
@@ -176,14 +201,14 @@ mod angles {
                 amplitude,
                 omega,
                 phase,
-                change,
+                ..
             } = SlowVariation::default();
             Self {
                 mean,
                 amplitude,
                 omega,
                 phase,
-                change,
+                change: None,
             }
         }
     }
@@ -202,7 +227,7 @@ mod angles {
             amplitude,
             omega,
             phase,
-            change,
+            change: change.map(FirstOrderChange::from),
         })
     }
 }

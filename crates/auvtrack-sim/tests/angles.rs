@@ -163,3 +163,88 @@ fn the_angle_keys_are_the_keys_in_radians() {
     assert!(angles.len() >= 15, "{angles:?}");
     assert!(is_angle("initial.psi") && !is_angle("initial.x"));
 }
+
+/// Every angle leaf (unit [rad]) of `value`, by its concrete key path.
+fn angle_leaves<'v>(
+    value: &'v mut toml::Value,
+    path: String,
+    out: &mut Vec<(String, &'v mut toml::Value)>,
+) {
+    match value {
+        toml::Value::Table(table) => {
+            for (name, child) in table.iter_mut() {
+                let key = if path.is_empty() {
+                    name.clone()
+                } else {
+                    format!("{path}.{name}")
+                };
+                angle_leaves(child, key, out);
+            }
+        }
+        toml::Value::Array(items) => {
+            for (i, item) in items.iter_mut().enumerate() {
+                angle_leaves(item, format!("{path}[{i}]"), out);
+            }
+        }
+        toml::Value::Float(_) | toml::Value::Integer(_) if is_angle(&path) => {
+            out.push((path, value))
+        }
+        _ => {}
+    }
+}
+
+/// Each built-in scenario (and one REMUS 100 start that writes the keys
+/// the built-ins leave at zero), resolved, with every angle written in
+/// degrees reads back to the same angles; together they hold every angle
+/// key of the key table, so a new angle key that refuses a unit fails here.
+#[test]
+fn every_angle_key_of_the_key_table_takes_a_unit_string() {
+    let mut covered = std::collections::BTreeSet::new();
+    let remus_start =
+        "[vehicle]\nkind = \"remus100\"\n[initial]\nphi = 0.1\ndelta_r = 0.1\ndelta_s = -0.1\n";
+    let scenarios = auvtrack_sim::scenario::BUILTIN
+        .iter()
+        .copied()
+        .chain([("remus-start", remus_start)]);
+    for (name, text) in scenarios {
+        let resolved = Scenario::from_toml(text, name).unwrap().to_toml();
+        let mut tree: toml::Value = toml::from_str(&resolved).unwrap();
+        let mut leaves = Vec::new();
+        angle_leaves(&mut tree, String::new(), &mut leaves);
+        let mut expected = Vec::new();
+        for (path, leaf) in leaves {
+            let radians = leaf
+                .as_float()
+                .unwrap_or_else(|| leaf.as_integer().unwrap() as f64);
+            *leaf = toml::Value::String(format!("{} deg", radians.to_degrees()));
+            covered.insert(auvtrack_sim::keys::doc_of(&path).unwrap().key.clone());
+            expected.push((path, radians));
+        }
+        let text = toml::to_string(&tree).unwrap();
+        let again = Scenario::from_toml(&text, name)
+            .unwrap_or_else(|e| panic!("{name} with its angles in degrees: {e}"));
+        let mut back: toml::Value = toml::from_str(&again.to_toml()).unwrap();
+        let mut leaves = Vec::new();
+        angle_leaves(&mut back, String::new(), &mut leaves);
+        let read: std::collections::BTreeMap<String, f64> = leaves
+            .into_iter()
+            .map(|(path, leaf)| (path, leaf.as_float().unwrap_or_default()))
+            .collect();
+        for (path, radians) in expected {
+            let got = read[&path];
+            assert!(
+                (got - radians).abs() <= 1e-12 * radians.abs().max(1.0),
+                "{name}: {path} = {got}, want {radians}"
+            );
+        }
+    }
+    let missing: Vec<&str> = KEYS
+        .iter()
+        .filter(|k| k.unit == "[rad]" && !covered.contains(&k.key))
+        .map(|k| k.key.as_str())
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "no built-in scenario writes the angle keys {missing:?}: add them to this test's scenarios"
+    );
+}

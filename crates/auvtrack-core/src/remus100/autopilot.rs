@@ -34,6 +34,10 @@ pub struct PathAutopilotConfig {
     /// Adaptation gain γ_v of the vertical crab-angle estimate (≥ 0).
     pub gamma_v: f64,
     /// Bound M_θ of the crab-angle estimates \[rad\] (> 0).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub crab_limit: f64,
     /// Radius of the sphere around the next waypoint that makes it active \[m\] (> 0); also the
     /// switching of the path metrics.
@@ -61,6 +65,10 @@ pub struct PathAutopilotConfig {
     /// Nomoto time constant T \[s\] (> 0).
     pub nomoto_time_constant: f64,
     /// Limit of the rudder and stern-plane commands \[rad\] (> 0).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub fin_limit: f64,
     /// Commanded propeller speed n_d \[rpm\] (0 … 1525).
     pub rpm: f64,

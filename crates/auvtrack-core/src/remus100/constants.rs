@@ -116,6 +116,10 @@ pub struct TorpedoParams {
     /// Relative damping ratio of pitch.
     pub zeta_pitch: f64,
     /// Fin amplitude limit \[rad\] (< π/2).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::angle::deserialize")
+    )]
     pub fin_limit: f64,
     /// Propeller speed limit \[rpm\].
     pub rpm_limit: f64,
