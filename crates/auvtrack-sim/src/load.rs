@@ -66,12 +66,13 @@ impl Scenario {
                 .expect("the table deserialized over the paper's values"),
             };
         }
-        scenario
-            .validate()
-            .map_err(|problems| ScenarioError::Invalid {
+        scenario.validate().map_err(|mut problems| {
+            crate::validate::angles_as_written(&scenario, &toml::Value::Table(set), &mut problems);
+            ScenarioError::Invalid {
                 origin: origin.to_string(),
                 problems,
-            })?;
+            }
+        })?;
         Ok(scenario)
     }
 

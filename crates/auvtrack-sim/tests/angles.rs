@@ -248,3 +248,39 @@ fn every_angle_key_of_the_key_table_takes_a_unit_string() {
         "no built-in scenario writes the angle keys {missing:?}: add them to this test's scenarios"
     );
 }
+
+#[test]
+fn an_angle_out_of_range_is_named_as_written() {
+    for (text, key, written) in [
+        (
+            "[initial]\npsi = \"400 deg\"\n",
+            "initial.psi",
+            "\"400 deg\"",
+        ),
+        (
+            "[current.direction]\nmean = \"720°\"\n",
+            "current.direction.mean",
+            "\"720°\"",
+        ),
+        (
+            "[[disturbance.u.terms]]\namplitude = 1.0\nomega = 0.1\nphase = \"400 deg\"\nkind = \"sin\"\n",
+            "disturbance.u.terms[0].phase",
+            "\"400 deg\"",
+        ),
+    ] {
+        let e = error(text);
+        assert!(
+            e.contains(&format!("`{key}` = {written}")) && e.contains("[−360°, 360°]"),
+            "{e}"
+        );
+        assert!(!e.contains("meant in degrees"), "{e}");
+    }
+    let e = error("[initial]\npsi = \"7 rad\"\n");
+    assert!(e.contains("= \"7 rad\"") && e.contains("6.2832 rad"), "{e}");
+    // A plain number is radians, and may have been meant in degrees.
+    let e = error("[initial]\npsi = 40.0\n");
+    assert!(
+        e.contains("`initial.psi` = 40") && e.contains("if 40 was meant in degrees"),
+        "{e}"
+    );
+}

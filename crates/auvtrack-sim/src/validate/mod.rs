@@ -14,7 +14,7 @@ use auvtrack_core::{State, Trajectory, TrueFactors, VehicleParams};
 
 use crate::actuator::Fault;
 use crate::error::Problem;
-use crate::keypath::{MAX_LIST_LEN, Segment, magnitude_limit, path_text};
+use crate::keypath::{KeyPath, MAX_LIST_LEN, Segment, magnitude_limit, path_text};
 use crate::scenario::{ModelSection, Scenario, TrajectorySpec, VehicleKind, controller_key};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_core::remus100::constants::TorpedoParams;
@@ -541,8 +541,22 @@ pub(crate) fn angle_keys(s: &Scenario) -> Vec<(String, f64)> {
 /// Angles are in radians: a magnitude above 2π is almost surely a value in
 /// degrees, and is refused rather than run.
 fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
-    for (key, value) in angle_keys(s) {
-        if value.abs() > TAU {
+    problems.extend(
+        angle_keys(s)
+            .into_iter()
+            .filter_map(|(key, value)| angle_range_problem(key, value, None)),
+    );
+}
+
+/// The problem of an angle beyond ±2π, if it is one. `written` is the
+/// value as a file wrote it with its unit (`"400 deg"`): the message then
+/// shows it, gives the range in that unit and suggests no other unit.
+fn angle_range_problem(key: String, value: f64, written: Option<&str>) -> Option<Problem> {
+    if value.abs() <= TAU {
+        return None;
+    }
+    Some(match written {
+        None => {
             let degrees = if value.abs() <= 360.0 {
                 format!(
                     " (if {value} was meant in degrees, write {:.6} or \"{value} deg\")",
@@ -551,13 +565,44 @@ fn angle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             } else {
                 String::new()
             };
-            problems.push(Problem::new(
+            Problem::new(
                 key,
                 value,
                 format!(
                     "an angle in radians must lie in [−2π, 2π] = [−{TAU:.4}, {TAU:.4}]{degrees}"
                 ),
-            ));
+            )
+        }
+        Some(text) => {
+            let range = if text.trim_end().ends_with("rad") {
+                format!("[−{TAU:.4} rad, {TAU:.4} rad] (±2π)")
+            } else {
+                "[−360°, 360°]".to_string()
+            };
+            Problem::new(
+                key,
+                format!("\"{text}\""),
+                format!("an angle must lie in {range}"),
+            )
+        }
+    })
+}
+
+/// Rewrite the angle-range problems of `s` (from [`Scenario::validate`])
+/// whose angle the file text `written` gave with a unit, in that unit.
+pub(crate) fn angles_as_written(s: &Scenario, written: &toml::Value, problems: &mut [Problem]) {
+    for (key, value) in angle_keys(s) {
+        let text = KeyPath::parse(&key)
+            .ok()
+            .and_then(|path| path.get(written).ok().flatten().cloned());
+        let Some(toml::Value::String(text)) = text else {
+            continue;
+        };
+        let Some(plain) = angle_range_problem(key.clone(), value, None) else {
+            continue;
+        };
+        if let Some(p) = problems.iter_mut().find(|p| **p == plain) {
+            *p = angle_range_problem(key, value, Some(&text)).expect("out of range");
         }
     }
 }
