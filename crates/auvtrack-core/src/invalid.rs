@@ -33,6 +33,9 @@ pub enum Rule {
     },
     /// The value must lie strictly between 0 and 1 (an asin argument clip).
     OpenUnitInterval,
+    /// A thrust-deduction number t must lie in \[0, 1): the hull takes
+    /// t·T of the propeller's thrust T, and the allocation divides by 1 − t.
+    ThrustDeduction,
     /// The value must be ≥ the step `h` \[s\] (smaller TD factors make fhan chatter).
     AtLeastStep {
         /// The controller step h \[s\].
@@ -83,6 +86,10 @@ impl fmt::Display for Rule {
             Rule::OpenUnitInterval => {
                 write!(f, "must lie strictly between 0 and 1 (asin argument clip)")
             }
+            Rule::ThrustDeduction => write!(
+                f,
+                "must lie in [0, 1): 0 ≤ t < 1 (the hull takes t·T of the propeller's thrust T, so at t ≥ 1 no net thrust is left)"
+            ),
             Rule::AtLeastStep { .. } => {
                 write!(f, "must be ≥ the step h (smaller values make fhan chatter)")
             }

@@ -350,7 +350,7 @@ fn bad_torpedo_geometry_is_refused_with_the_key_named() {
         (
             "thrust_deduction = 1.0",
             "vehicle.torpedo.thrust_deduction",
-            "between 0 and 1",
+            "0 ≤ t < 1",
         ),
         (
             "rpm_time_constant = 0.0",
@@ -460,4 +460,26 @@ fn an_actuator_level_controller_replays_the_step_schedule_bit_for_bit() {
         assert_eq!(bits(sa), bits(sb));
         assert_eq!(bits(ia), bits(ib));
     }
+}
+
+#[test]
+fn the_thrust_deduction_rule_is_its_own() {
+    let with = |t: &str| {
+        Scenario::from_toml(
+            &format!("[vehicle]\nkind = \"remus100\"\n[vehicle.torpedo]\nthrust_deduction = {t}\n"),
+            "t.toml",
+        )
+    };
+    for t in ["1.0", "1.5"] {
+        let e = with(t).unwrap_err().to_string();
+        assert!(
+            e.contains("vehicle.torpedo.thrust_deduction") && e.contains("0 ≤ t < 1"),
+            "{e}"
+        );
+        assert!(
+            !e.contains("asin") && !e.contains("strictly between"),
+            "{e}"
+        );
+    }
+    with("0.0").expect("t = 0 is allowed");
 }

@@ -248,7 +248,7 @@ impl TorpedoParams {
             return bad(
                 "thrust_deduction",
                 self.thrust_deduction,
-                Rule::OpenUnitInterval,
+                Rule::ThrustDeduction,
             );
         }
         if self.prop_diameter >= self.diameter {
