@@ -224,6 +224,13 @@ fn unquoted_text(text: &str, span: &std::ops::Range<usize>) -> Option<String> {
     bare.then(|| format!("text values are quoted (`\"{word}\"`); numbers are written like `0.01`, `1e-3`, `nan` or `inf`"))
 }
 
+/// The kinds of a `[montecarlo]` distribution, as a file writes them.
+macro_rules! distribution_forms {
+    () => {
+        "`uniform = [lo, hi]`, `normal = { mean = …, sd = … }` or `choice = [a, b, …]`"
+    };
+}
+
 /// Serde's message in the words of a scenario file: TOML types instead of
 /// Rust ones (`expected f64` → `expected a number`, `expected struct
 /// SimulationSettings` → `expected a table`, …).
@@ -233,11 +240,19 @@ pub(crate) fn humanize(message: &str) -> String {
         // `[montecarlo]` distribution.
         (
             "wanted exactly 1 element, more than 1 element",
-            "give exactly one kind of distribution (`uniform = [lo, hi]`, `normal = { mean = …, sd = … }` or `choice = [a, b, …]`), not several",
+            concat!(
+                "give exactly one kind of distribution (",
+                distribution_forms!(),
+                "), not several"
+            ),
         ),
         (
             "wanted exactly 1 element, found 0 elements",
-            "give one kind of distribution (`uniform = [lo, hi]`, `normal = { mean = …, sd = … }` or `choice = [a, b, …]`)",
+            concat!(
+                "give one kind of distribution (",
+                distribution_forms!(),
+                ")"
+            ),
         ),
         ("expected f64", "expected a number"),
         (
@@ -327,7 +342,16 @@ pub(crate) fn deserialize_toml<T: serde::de::DeserializeOwned>(
             if message == "duplicate key" {
                 message = format!("duplicate key `{}`", written.trim());
             } else if message == "invalid type, expected a string" {
-                message = format!("invalid type: `{}`, expected a string", written.trim());
+                // A `[montecarlo]` entry that is not a table: its enum wants a table.
+                let expected = if key.as_deref().is_some_and(|k| k.starts_with("montecarlo.")) {
+                    concat!(
+                        "a distribution table `{ … }` holding one of ",
+                        distribution_forms!()
+                    )
+                } else {
+                    "a string"
+                };
+                message = format!("invalid type: `{}`, expected {expected}", written.trim());
             }
         }
         if let Some(range) = key.as_deref().and_then(whole_number_range) {

@@ -109,3 +109,25 @@ fn a_reference_that_stops_anywhere_in_the_run_is_refused() {
         }
     }
 }
+
+#[test]
+fn a_montecarlo_entry_that_is_no_distribution_or_a_value_the_key_refuses_is_said_so() {
+    let e = error("[montecarlo]\n\"model.true_factors.m11\" = 1.0\n");
+    assert!(
+        e.contains("montecarlo.model.true_factors.m11")
+            && e.contains("expected a distribution table")
+            && e.contains("uniform = [lo, hi]"),
+        "{e}"
+    );
+    let e = error("[montecarlo]\n\"sensors.x.delay\" = { choice = [0, -1] }\n");
+    assert!(
+        e.contains("sensors.x.delay")
+            && e.contains("whole number from 0")
+            && !e.contains("is not a scenario key")
+            && !e.contains("u32"),
+        "{e}"
+    );
+    // An unknown key is still one.
+    let e = error("[montecarlo]\n\"controller.gains.k9\" = { choice = [0.1] }\n");
+    assert!(e.contains("k9"), "{e}");
+}

@@ -266,9 +266,15 @@ fn not_a_key(values: &[(&KeyPath, f64)], reason: &str) -> Vec<Problem> {
         .map(|(_, v)| v.to_string())
         .collect::<Vec<_>>()
         .join(", ");
-    vec![Problem::new(
-        key,
-        value,
-        format!("is not a scenario key: {reason}"),
-    )]
+    // A key of the key table refuses the value (a negative whole number);
+    // anything else is not a key.
+    let reason = if crate::keys::doc_of(&key).is_some() {
+        format!(
+            "`{key}` does not take this value: {}",
+            crate::error::humanize(reason)
+        )
+    } else {
+        format!("is not a scenario key: {reason}")
+    };
+    vec![Problem::new(key, value, reason)]
 }
