@@ -108,11 +108,19 @@ impl Owner {
     }
 }
 
-/// The identity of a scenario source for the replacement rule: `file:` and
-/// the canonical path when `source` names an existing file, else
-/// `builtin:` and the name as given (a built-in, or a scenario made in
-/// memory).
+/// The identity of a scenario source for the replacement rule, resolved
+/// as [`crate::Scenario::load`] resolves it: `builtin:` and the name for a
+/// built-in scenario's name (also when a file of that name exists here: the
+/// built-in is what runs), `file:` and the canonical path when `source`
+/// names an existing file, else `builtin:` and the name as given (a
+/// scenario made in memory).
 pub fn scenario_origin(source: &str) -> String {
+    if crate::scenario::BUILTIN
+        .iter()
+        .any(|(name, _)| *name == source)
+    {
+        return format!("builtin:{source}");
+    }
     match Path::new(source).canonicalize() {
         Ok(path) if path.is_file() => format!("file:{}", path.display()),
         _ => format!("builtin:{source}"),

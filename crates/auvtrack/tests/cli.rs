@@ -385,4 +385,21 @@ fn a_file_named_like_a_built_in_scenario_is_named_in_a_warning() {
         let name = args[if args[0] == "scenario" { 2 } else { 1 }];
         assert!(err(&o).contains(&warning(name)), "{args:?}: {}", err(&o));
     }
+    // The folder records the built-in as its source, the scenario that ran:
+    // once the file is gone, the same command replaces it without --force.
+    let run = [
+        "run",
+        "paper",
+        "--controller",
+        "adrc",
+        "--no-plots",
+        "--no-report",
+        "--out",
+        "out",
+    ];
+    let o = auvtrack(&run, tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    std::fs::remove_file(tmp.path().join("paper")).unwrap();
+    let o = auvtrack(&run, tmp.path());
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
 }
