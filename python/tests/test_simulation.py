@@ -199,7 +199,10 @@ def test_bad_steps_raise_naming_the_argument():
     assert sim.t == sc["simulation.step"]
     while not sim.done:
         sim.step((0.0, 0.0, 0.0))
-    with pytest.raises(RuntimeError, match="has ended"):
+    # The step that ended the run moved on one period; the error names the
+    # last row's time.
+    assert sim.t == pytest.approx(0.06)
+    with pytest.raises(RuntimeError, match=r'has ended \(end = "finished" at t = 0.05 s, its last sample\)'):
         sim.step((0.0, 0.0, 0.0))
     adrc = at.Simulation(sc, "adrc")
     with pytest.raises(ValueError, match="offset must be 3 numbers"):

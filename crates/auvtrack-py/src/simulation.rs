@@ -322,9 +322,9 @@ impl PySimulation {
         }
         stepped.map_err(|e| match e {
             StepError::Ended { end } => PyRuntimeError::new_err(format!(
-                "step(): the simulation has ended (end = \"{}\" at t = {} s); reset() starts it again",
+                "step(): the simulation has ended (end = \"{}\" at t = {} s, its last sample); reset() starts it again",
                 end.as_str(),
-                run.sim.time()
+                run.sim.end_time().unwrap_or_else(|| run.sim.time())
             )),
             StepError::NoController => PyValueError::new_err(
                 "step(): the simulation has no controller: give command=(tau_u, tau_q, tau_r) (REMUS 100: or inputs=(delta_r, delta_s, n))",

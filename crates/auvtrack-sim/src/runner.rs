@@ -515,6 +515,11 @@ impl<C: Controller> ScenarioSimulation<C> {
     pub fn end_detail(&self) -> Option<&str> {
         each_vehicle!(self, s => s.end_detail())
     }
+
+    /// [`Simulation::end_time`].
+    pub fn end_time(&self) -> Option<f64> {
+        each_vehicle!(self, s => s.end_time())
+    }
 }
 
 /// The [`RunError`] of an invalid controller parameter, named by its scenario key.

@@ -869,6 +869,14 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
         self.end.as_ref().map(|e| e.detail.as_str())
     }
 
+    /// Time of the sample that ended the run \[s\]: the last recorded one,
+    /// or for a non-finite end the offending one (not recorded); one
+    /// period before the present sample ([`Self::time`]), as a step moves
+    /// on also when the run ends there. `None` while it runs.
+    pub fn end_time(&self) -> Option<f64> {
+        self.end.as_ref().map(|e| e.time)
+    }
+
     fn present(&self) -> &Frame {
         &self.frames[self.current]
     }

@@ -500,3 +500,31 @@ fn a_draw_run_alone_is_its_campaign_row() {
         plain
     );
 }
+
+/// The step that ends a run moves on one period, as every step does; the
+/// time of the sample that ended it is the outcome's last recorded one.
+#[test]
+fn the_end_time_is_the_last_recorded_sample() {
+    for (values, early) in [
+        (vec![], false),
+        (vec![("simulation.pitch_limit", 0.5_f64.to_radians())], true),
+    ] {
+        let s = short("paper", 2.0, &values);
+        let mut sim = scenario_simulation(&s, Some(ControllerKind::Smc)).unwrap();
+        let mut metrics = MetricsRecorder::for_scenario(&s);
+        assert_eq!(sim.end_time(), None);
+        while !sim.is_done() {
+            sim.step(StepInput::Controller, &mut [&mut metrics])
+                .unwrap();
+        }
+        let ended = sim.end_time().unwrap();
+        assert!(
+            (sim.time() - sim.h() - ended).abs() < 1e-12,
+            "one period past the end: {ended}, {}",
+            sim.time()
+        );
+        let outcome = sim.finish(&mut [&mut metrics]).unwrap();
+        assert_eq!(outcome.end.is_early(), early);
+        assert_eq!(ended, outcome.end_time);
+    }
+}
