@@ -216,7 +216,7 @@ metric_table! {
         "RMS of Dr";
     /// Time the surge command spent at or beyond its magnitude limit \[s\] (0 without a limit)
     sat_time_tau_u: Num = "sat_time_tau_u", "time τu at its limit [s]", "s", WholeRun,
-        "time the commanded |τu| was at or beyond its limit (0 without a limit)";
+        "time the commanded |τu| was at or beyond its limit (0 without a limit; each sample but the last counts its period h, so at most the run's length)";
     /// Time the pitch command spent at or beyond its magnitude limit \[s\]
     sat_time_tau_q: Num = "sat_time_tau_q", "time τq at its limit [s]", "s", WholeRun,
         "time the commanded |τq| was at or beyond its limit";
@@ -225,7 +225,7 @@ metric_table! {
         "time the commanded |τr| was at or beyond its limit";
     /// Time REMUS 100's rudder command was at its ±15° stop \[s\] (0 for WL-II)
     sat_time_delta_r: Num = "sat_time_delta_r", "time rudder at its stop [s]", "s", WholeRun,
-        "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's); 0 for WL-II";
+        "time REMUS 100's rudder command was at its ±15° stop (allocated or the autopilot's; each sample but the last counts its period h); 0 for WL-II";
     /// Time REMUS 100's stern-plane command was at its ±15° stop \[s\]
     sat_time_delta_s: Num = "sat_time_delta_s", "time stern plane at its stop [s]", "s", WholeRun,
         "time REMUS 100's stern-plane command was at its ±15° stop; 0 for WL-II";
@@ -387,6 +387,9 @@ pub struct MetricsRecorder {
     violation: Option<f64>,
     limits: [Option<f64>; 3],
     saturated: [u64; 3],
+    /// Whether the last sample added counted in `saturated`,
+    /// `fin_saturated`: its hold \[t, t + h) is not yet run time.
+    last_saturated: [bool; 5],
     rate: [Rms; 3],
     previous_applied: Option<[f64; 3]>,
     /// Index of the controller's D̂ channels (`Du_hat` … `Dr_hat`) among its
@@ -487,6 +490,7 @@ impl MetricsRecorder {
             violation: None,
             limits: [None; 3],
             saturated: [0; 3],
+            last_saturated: [false; 5],
             rate: [Rms::default(); 3],
             previous_applied: None,
             d_hat: [None; 5],
@@ -549,9 +553,9 @@ impl MetricsRecorder {
             if let Some(prev) = self.previous_applied {
                 self.rate[i].add((tau_i - prev[i]) * self.inv_h);
             }
-            if limit.is_some_and(|l| commanded[i].abs() >= l) {
-                self.saturated[i] += 1;
-            }
+            let at_limit = limit.is_some_and(|l| commanded[i].abs() >= l);
+            self.saturated[i] += u64::from(at_limit);
+            self.last_saturated[i] = at_limit;
         }
         self.previous_applied = Some(tau);
         // f64::max skips NaN: the first finite gain replaces the initial NaN.
@@ -563,10 +567,15 @@ impl MetricsRecorder {
         if let Some(j) = self.fallback_channel {
             self.fallback += u64::from(s.channels[j] != 0.0);
         }
-        for (count, input) in self.fin_saturated.iter_mut().zip(self.fin_inputs) {
-            if let Some(j) = input {
-                *count += u64::from(s.inputs[j].abs() >= self.fin_limit);
-            }
+        for (i, (count, input)) in self
+            .fin_saturated
+            .iter_mut()
+            .zip(self.fin_inputs)
+            .enumerate()
+        {
+            let at_stop = input.is_some_and(|j| s.inputs[j].abs() >= self.fin_limit);
+            *count += u64::from(at_stop);
+            self.last_saturated[3 + i] = at_stop;
         }
         if let Some(path) = &mut self.path {
             // Every sample moves the active segment on; the steady ones count.
@@ -597,6 +606,10 @@ impl MetricsRecorder {
         let tr = |x: f64| if self.tracking { x } else { f64::NAN };
         let [eu, ev, ew, eq, er] = self.eso.map(|r| r.value());
         let [du, dv, dw, dq, dr] = self.dist.map(|r| r.value());
+        // Each sample at the limit counts its hold h, but the last one's
+        // lies past the run: at most the run's length.
+        let sat_time =
+            |i: usize, count: u64| (count - u64::from(self.last_saturated[i])) as f64 * self.h;
         Metrics {
             rmse_x: tr(ex),
             rmse_y: tr(ey),
@@ -629,11 +642,11 @@ impl MetricsRecorder {
             dq_rms: dq,
             eso_rmse_dr: er,
             dr_rms: dr,
-            sat_time_tau_u: self.saturated[0] as f64 * self.h,
-            sat_time_tau_q: self.saturated[1] as f64 * self.h,
-            sat_time_tau_r: self.saturated[2] as f64 * self.h,
-            sat_time_delta_r: self.fin_saturated[0] as f64 * self.h,
-            sat_time_delta_s: self.fin_saturated[1] as f64 * self.h,
+            sat_time_tau_u: sat_time(0, self.saturated[0]),
+            sat_time_tau_q: sat_time(1, self.saturated[1]),
+            sat_time_tau_r: sat_time(2, self.saturated[2]),
+            sat_time_delta_r: sat_time(3, self.fin_saturated[0]),
+            sat_time_delta_s: sat_time(4, self.fin_saturated[1]),
             rate_rms_tau_u: self.rate[0].value(),
             rate_rms_tau_q: self.rate[1].value(),
             rate_rms_tau_r: self.rate[2].value(),
@@ -703,6 +716,34 @@ mod doc_tests {
         f.measured.x = measured_x;
         f.measured_errors = BodyErrors::new(&f.measured, &f.reference, &f.desired);
         f
+    }
+
+    /// A run at the limit throughout was there for its length, not for
+    /// one period more: the last sample's hold lies past the run.
+    #[test]
+    fn saturation_time_is_at_most_the_run() {
+        let h = crate::Scenario::default().simulation.step;
+        let mut m = MetricsRecorder::for_scenario(&crate::Scenario::default()).with_limits([
+            Some(1.0),
+            None,
+            None,
+        ]);
+        for k in 0..6 {
+            let mut f = frame(k as f64 * h, 0.1);
+            f.commanded.tau_u = if k == 2 { 0.5 } else { -2.0 };
+            m.add(&f);
+        }
+        // Six samples span 5 h; sample 2 was below the limit.
+        assert_eq!(m.metrics().sat_time_tau_u, 4.0 * h);
+        let mut f = frame(6.0 * h, 0.1);
+        f.commanded.tau_u = 0.0;
+        m.add(&f);
+        assert_eq!(
+            m.metrics().sat_time_tau_u,
+            5.0 * h,
+            "sample 5's hold is now run time"
+        );
+        assert_eq!(m.metrics().sat_time_tau_q, 0.0);
     }
 
     #[test]
