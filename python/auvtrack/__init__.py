@@ -118,18 +118,16 @@ def _campaign_part(task: Tuple[Any, ...]) -> McResult:
     )
 
 
-def _sub_shards(shard: Union[None, Tuple[int, int], str], jobs: int) -> Tuple[Tuple[int, int], list]:
-    """The shard (k, m) asked for and its `jobs` sub-shards: run i is in
+def _sub_shards(
+    shard: Union[None, Tuple[int, int], str], jobs: int, runs: Any
+) -> Tuple[Tuple[int, int], list]:
+    """The shard (k, m) asked for (checked, its errors naming `shard` as
+    given) and its sub-shards, at most `jobs` and none empty: run i is in
     shard (k, m) iff i mod m = k - 1, and in sub-shard j (1..jobs) iff
-    moreover i mod (m * jobs) = k - 1 + m * (j - 1)."""
-    if shard is None:
-        k, m = 1, 1
-    elif isinstance(shard, str):
-        k_text, _, m_text = shard.partition("/")
-        k, m = int(k_text), int(m_text)
-    else:
-        k, m = shard
-    return (k, m), [(k + m * j, m * jobs) for j in range(jobs)]
+    moreover i mod (m * jobs) = k - 1 + m * (j - 1); sub-shard j holds a
+    run of 0 ... runs - 1 iff its first, k - 1 + m * (j - 1), is one."""
+    k, m = _core._shard(shard, runs)
+    return (k, m), [(k + m * j, m * jobs) for j in range(jobs) if k + m * j <= runs]
 
 
 def mc(
@@ -203,10 +201,10 @@ def mc(
             "processes receive it pickled: define it at module level (not a lambda, a nested function or "
             "an object holding one), or run with jobs=1"
         ) from e
-    whole, parts = _sub_shards(shard, jobs)
+    whole, parts = _sub_shards(shard, jobs, runs)
     tasks = [(scenario, runs, seed, part, controller, compare, label) for part in parts]
     started = _time.perf_counter()
-    pool = _multiprocessing.get_context("spawn").Pool(jobs)
+    pool = _multiprocessing.get_context("spawn").Pool(len(parts))
     try:
         results = pool.map_async(_campaign_part, tasks, chunksize=1).get()
     except BaseException:
@@ -215,5 +213,5 @@ def mc(
         raise
     pool.close()
     pool.join()
-    return _core._join_shards(results, whole, jobs, _time.perf_counter() - started)
+    return _core._join_shards(results, whole, len(parts), _time.perf_counter() - started)
 

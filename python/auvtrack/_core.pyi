@@ -31,6 +31,7 @@ __all__ = [
     "merge_mc",
     "tune",
     "_join_shards",
+    "_shard",
     "_internal_error",
     "_trim",
     "_linearize",
@@ -883,6 +884,10 @@ def tune(
 def _join_shards(parts: List[McResult], whole: Tuple[int, int], jobs: int, wall_seconds: float) -> McResult:
     """The shards of one campaign run by worker processes as the result
     of shard `whole` (private: `auvtrack.mc` uses it)."""
+
+def _shard(shard: Union[None, Tuple[int, int], str], runs: int) -> Tuple[int, int]:
+    """The shard (k, m) of a campaign of `runs` runs that `shard` names,
+    checked as `mc` checks it (private: `auvtrack.mc` uses it)."""
 
 def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
     """Combine the shards of one campaign exactly as `auvtrack mc merge` does.

@@ -181,6 +181,36 @@ def test_jobs_2_of_a_shard_is_that_shard():
     assert two.summary_json == one.summary_json
 
 
+SHORT = at.Scenario.builtin("paper-mc").with_values(
+    {"simulation.duration": 2.0, "metrics.steady_after": 1.0, "metrics.observer_after": 1.0}
+)
+
+
+@pytest.mark.parametrize("runs, jobs", [(1, 2), (3, 4)])
+def test_more_worker_processes_than_runs_equal_jobs_1(runs, jobs):
+    one = at.mc(SHORT, runs=runs, seed=1, controller=draws_seen)
+    many = at.mc(SHORT, runs=runs, seed=1, jobs=jobs, controller=draws_seen)
+    assert many.summary_json == one.summary_json and many.runs_completed == runs
+    _assert_columns_equal(many.runs, one.runs)
+
+
+@pytest.mark.parametrize("jobs", [None, 2])
+def test_a_bad_shard_is_named_as_given(jobs):
+    rule = r'must be \(k, m\) or "k/m" with whole numbers 1 ≤ k ≤ m'
+    for shard, message in [
+        ((0, 2), r"shard = \(0, 2\): " + rule),
+        ((3, 2), r"shard = \(3, 2\): " + rule),
+        ("x/2", r"shard = 'x/2': " + rule),
+        ((2**64, 2), r"shard = \(18446744073709551616, 2\): " + rule),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            at.mc(SHORT, runs=4, seed=1, shard=shard, controller=draws_seen, jobs=jobs)
+    with pytest.raises(TypeError, match=r"shard = \('a', 2\): " + rule):
+        at.mc(SHORT, runs=4, seed=1, shard=("a", 2), controller=draws_seen, jobs=jobs)
+    with pytest.raises(ValueError, match=r"shard = \(2, 2\): shard 2/2 holds no run of a campaign of 1 run"):
+        at.mc(SHORT, runs=1, seed=1, shard=(2, 2), controller=draws_seen, jobs=jobs)
+
+
 def test_worker_process_counts_are_checked():
     for jobs in (0, -1, 100_000):
         with pytest.raises(ValueError, match="worker processes"):

@@ -70,6 +70,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mc::mc, m)?)?;
     m.add_function(wrap_pyfunction!(mc::merge_mc, m)?)?;
     m.add_function(wrap_pyfunction!(mc::_join_shards, m)?)?;
+    m.add_function(wrap_pyfunction!(mc::_shard, m)?)?;
     m.add_function(wrap_pyfunction!(tune::tune, m)?)?;
     m.add_function(wrap_pyfunction!(linear::_trim, m)?)?;
     m.add_function(wrap_pyfunction!(linear::_linearize, m)?)?;

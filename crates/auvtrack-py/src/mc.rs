@@ -106,23 +106,65 @@ fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, P
         .call_method1("array", (PyList::new(py, values)?, "U"))
 }
 
-/// Parse the `shard=` argument: `(k, m)` or `"k/m"`.
+/// Parse the `shard=` argument: `(k, m)` or `"k/m"`; errors name `shard`
+/// and the value as given.
 fn shard_arg(arg: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     let Some(a) = arg.filter(|a| !a.is_none()) else {
         return Ok(Shard::WHOLE);
     };
-    if let Ok(s) = a.cast::<PyString>() {
-        return s
-            .extract::<String>()?
-            .parse::<Shard>()
-            .map_err(PyValueError::new_err);
-    }
-    let (k, m): (i64, i64) = a.extract().map_err(|_| {
-        PyTypeError::new_err("shard: expected a tuple (k, m) of ints with 1 ≤ k ≤ m, or \"k/m\"")
+    let given = a.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+    let rule = "must be (k, m) or \"k/m\" with whole numbers 1 ≤ k ≤ m";
+    let pair = if let Ok(s) = a.cast::<PyString>() {
+        let text = s.extract::<String>()?;
+        text.split_once('/')
+            .and_then(|(k, m)| Some((k.trim().parse::<u64>().ok()?, m.trim().parse::<u64>().ok()?)))
+    } else {
+        match a.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+            Ok((k, m))
+                if !k.is_instance_of::<pyo3::types::PyBool>()
+                    && !m.is_instance_of::<pyo3::types::PyBool>() =>
+            {
+                match (k.extract::<i128>(), m.extract::<i128>()) {
+                    (Ok(k), Ok(m)) => {
+                        Some((u64::try_from(k).unwrap_or(0), u64::try_from(m).unwrap_or(0)))
+                    }
+                    _ => return Err(PyTypeError::new_err(format!("shard = {given}: {rule}"))),
+                }
+            }
+            _ => return Err(PyTypeError::new_err(format!("shard = {given}: {rule}"))),
+        }
+    };
+    pair.and_then(|(k, m)| Shard::new(k, m).ok())
+        .ok_or_else(|| PyValueError::new_err(format!("shard = {given}: {rule}")))
+}
+
+/// The `runs` and `shard` arguments of a campaign, checked together: a
+/// shard that holds none of the runs is refused, naming `shard` as given.
+fn runs_and_shard(
+    runs: &Bound<'_, PyAny>,
+    shard: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(u64, Shard)> {
+    let runs = count_arg("runs", runs, 1)?;
+    montecarlo::check_runs(runs)
+        .map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
+    let parsed = shard_arg(shard)?;
+    parsed.check_runs(runs).map_err(|e| {
+        let given = shard
+            .and_then(|a| a.repr().ok())
+            .map_or_else(|| parsed.to_string(), |r| r.to_string());
+        PyValueError::new_err(format!("shard = {given}: {e}"))
     })?;
-    let k = u64::try_from(k).unwrap_or(0);
-    let m = u64::try_from(m).unwrap_or(0);
-    Shard::new(k, m).map_err(PyValueError::new_err)
+    Ok((runs, parsed))
+}
+
+/// The shard `(k, m)` of a campaign of `runs` runs that `shard` names,
+/// checked as `mc` checks it (private: `auvtrack.mc` splits it among its
+/// worker processes).
+#[pyfunction]
+#[pyo3(signature = (shard, runs))]
+pub fn _shard(shard: Option<&Bound<'_, PyAny>>, runs: &Bound<'_, PyAny>) -> PyResult<(u64, u64)> {
+    let (_, shard) = runs_and_shard(runs, shard)?;
+    Ok((shard.index(), shard.count()))
 }
 
 /// A whole-number argument ≥ `min`: TypeError for another type, ValueError
@@ -321,15 +363,12 @@ pub fn mc(
     label: Option<String>,
 ) -> PyResult<McResult> {
     let sc = PyScenario::from_arg(scenario)?;
-    let runs = count_arg("runs", runs, 1)?;
+    let (runs, shard) = runs_and_shard(runs, shard)?;
     let seed = count_arg("seed", seed, 0)?;
     let jobs = match jobs.filter(|j| !j.is_none()) {
         None => None,
         Some(j) => Some(usize::try_from(count_arg("jobs", j, 1)?).map_err(PyValueError::new_err)?),
     };
-    let shard = shard_arg(shard)?;
-    montecarlo::check_runs(runs)
-        .map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
     if let Some(j) = jobs {
         montecarlo::check_jobs(j).map_err(|e| PyValueError::new_err(format!("jobs = {j}: {e}")))?;
     }
