@@ -314,7 +314,9 @@ class PlantLike(Protocol):
 
     `state_names` must hold the ten states `x y z theta psi u v w q r`
     (the controllers, the sensors and the metrics read them) and may add
-    others (at most 64 states; no name of a column the loop records).
+    others (at most 64 states; no name of a column the loop records; each
+    name non-empty, without comma, quote, space or line break, as a
+    telemetry key; the same for `input_names`).
     Optional attributes: `input_names`, the body forces `tau_u tau_q tau_r` by
     default (after the scenario's actuator models), or three
     names of the model's own inputs (recorded as columns of those names:

@@ -19,7 +19,7 @@ use auvtrack_core::remus100::Remus100State;
 use auvtrack_core::{
     BarrierBound, Command, Controller, DesiredMotion, ReferencePoint, State, Tracking,
 };
-use auvtrack_sim::record::loop_writes;
+use auvtrack_sim::record::{PLAIN_COLUMN_NAME, loop_writes, plain_column_name};
 use auvtrack_sim::scenario::{TrajectorySpec, VehicleKind};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -516,10 +516,9 @@ fn telemetry_keys(
         let key: String = key
             .extract()
             .map_err(|_| PyTypeError::new_err("telemetry() keys must be str"))?;
-        let plain = !key.is_empty() && !key.bytes().any(|b| b"\",\r\n ".contains(&b));
-        if !plain {
+        if !plain_column_name(&key) {
             return Err(PyValueError::new_err(format!(
-                "telemetry() key `{key}`: a column name must be non-empty, without comma, quote, space or line break"
+                "telemetry() key `{key}`: {PLAIN_COLUMN_NAME}"
             )));
         }
         if loop_writes(&key) || vehicle_columns.contains(&key.as_str()) {

@@ -68,7 +68,7 @@ impl<W: Write> CsvWriter<W> {
         let room = MAX_FIELD * names.len() + 1;
         let mut buffer = Vec::with_capacity(BLOCK + room);
         for (i, name) in names.iter().enumerate() {
-            if name.is_empty() || name.bytes().any(|b| b"\",\r\n ".contains(&b)) {
+            if !plain_column_name(name) {
                 return Err(io::Error::new(
                     io::ErrorKind::InvalidInput,
                     format!(
@@ -295,6 +295,19 @@ const LOOP_SLOTS: [SlotGroup; 10] = [
     (&columns::ERRORS, Slot::Error),
     (&columns::LUMPED, Slot::Lumped),
 ];
+
+/// Whether `name` heads a CSV column as written: non-empty, without a
+/// comma, a quote, a space or a line break (which would need quoting).
+/// [`CsvWriter`] refuses another; the names a user gives the columns (a
+/// controller's telemetry keys, a vehicle model's state and input names)
+/// are checked with it before a run starts.
+pub fn plain_column_name(name: &str) -> bool {
+    !name.is_empty() && !name.bytes().any(|b| b"\",\r\n ".contains(&b))
+}
+
+/// The rule [`plain_column_name`] checks, as an error message says it.
+pub const PLAIN_COLUMN_NAME: &str =
+    "a column name must be non-empty, without comma, quote, space or line break";
 
 /// Whether the loop writes the column `name` itself for every controller
 /// (time, state, reference, inputs, true errors, kb(t), D): a

@@ -18,7 +18,7 @@
 use auvtrack_core::integrate::rk4_step;
 use auvtrack_core::{Actuation, Command, PlantInputs, PlantModel, PlantStep, State};
 
-use crate::record::sample_columns;
+use crate::record::{PLAIN_COLUMN_NAME, plain_column_name, sample_columns};
 
 /// Most states a user's model may have.
 pub const MAX_STATES: usize = 64;
@@ -69,6 +69,9 @@ pub enum UserPlantError {
     /// The initial state has the wrong length or a non-finite value.
     #[error("the initial state {0}")]
     Initial(String),
+    /// A state name that cannot head a CSV column as written.
+    #[error("the state `{0}` of state_names: {PLAIN_COLUMN_NAME}")]
+    StateName(String),
     /// A state or input name is a column the loop records itself.
     #[error("`{0}` is a column the loop records itself (choose another name)")]
     LoopColumn(String),
@@ -108,6 +111,9 @@ impl UserPlant {
             return Err(UserPlantError::StateCount(names.len()));
         }
         for (i, name) in names.iter().enumerate() {
+            if !plain_column_name(name) {
+                return Err(UserPlantError::StateName(name.clone()));
+            }
             if names[..i].contains(name) {
                 return Err(UserPlantError::Repeated(name.clone()));
             }
@@ -148,6 +154,11 @@ impl UserPlant {
             .try_into()
             .map_err(|_| UserPlantError::Inputs(format!("{} names given", names.len())))?;
         for (i, name) in three.iter().enumerate() {
+            if !plain_column_name(name) {
+                return Err(UserPlantError::Inputs(format!(
+                    "`{name}`: {PLAIN_COLUMN_NAME}"
+                )));
+            }
             if three[..i].contains(name) || self.names.contains(name) {
                 return Err(UserPlantError::Inputs(format!(
                     "`{name}` is given twice or is a state's name"
@@ -410,6 +421,11 @@ mod tests {
             UserPlant::new(Box::new(Mass(1.0)), names(&["u"])).err(),
             Some(UserPlantError::Repeated("u".into()))
         );
+        for bad in ["a,b", "", "a b", "a\"b"] {
+            let err = UserPlant::new(Box::new(Mass(1.0)), names(&[bad])).err();
+            assert_eq!(err, Some(UserPlantError::StateName(bad.into())));
+            assert!(err.unwrap().to_string().contains("state_names"));
+        }
         let many = names(&[])
             .into_iter()
             .chain((0..60).map(|i| format!("s{i}")))
