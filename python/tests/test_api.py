@@ -221,6 +221,21 @@ def test_pickling_round_trips():
     assert all(np.array_equal(c.runs[k], c2.runs[k]) or c.runs[k].dtype.kind == "f" and np.array_equal(c.runs[k], c2.runs[k], equal_nan=True) for k in c.runs)
 
 
+def test_a_drawn_scenario_keeps_its_seed_and_run_when_pickled_or_copied():
+    import copy
+
+    d = at.Scenario.builtin("paper-mc").draw(3, 4)
+    plain = at.Scenario.builtin("paper")
+    for again in (pickle.loads(pickle.dumps(d)), copy.copy(d), copy.deepcopy(d)):
+        assert (again, again.seed, again.run) == (d, 3, 4)
+    assert (pickle.loads(pickle.dumps(plain)).seed, copy.copy(plain).run) == (None, None)
+    r = at.run(d, controller="adrc", decimation=1000)
+    assert (pickle.loads(pickle.dumps(r)).scenario.seed, r.scenario.run) == (3, 4)
+    # A pickle of the older (source, TOML) state still loads, undrawn.
+    old = at.Scenario._from_state(d._state()[:2])
+    assert (old, old.seed, old.run) == (d, None, None)
+
+
 def _shard(k: int, m: int):
     import auvtrack
 

@@ -707,7 +707,7 @@ impl McResult {
     /// The campaign's scenario (with its `[montecarlo]` table).
     #[getter]
     fn scenario(&self) -> PyResult<PyScenario> {
-        PyScenario::_from_state((self.source.clone(), self.resolved.clone()))
+        PyScenario::from_parts(self.source.clone(), &self.resolved, None)
     }
 
     /// The campaign seed S.

@@ -533,7 +533,7 @@ impl RunResult {
             last_state,
             plant,
         ): (
-            (String, String),
+            Bound<'_, PyAny>,
             String,
             String,
             String,
@@ -563,7 +563,7 @@ impl RunResult {
         let (names, data) =
             parse_table(&csv).map_err(|e| PyValueError::new_err(format!("pickle: {e}")))?;
         Ok(Self {
-            scenario: PyScenario::_from_state(scenario)?,
+            scenario: PyScenario::_from_state(&scenario)?,
             controller,
             outcome: Outcome {
                 end: end_from_name(&end)?,

@@ -37,6 +37,10 @@ pub fn draw_error(scenario: &PyScenario, e: ScenarioDrawError) -> PyErr {
     }
 }
 
+/// A scenario's pickled state: (source, resolved TOML, `(seed, run)` of a
+/// drawn one).
+pub type ScenarioState = (String, String, Option<(u64, u64)>);
+
 /// A validated scenario: every number of one study (vehicle model, plant
 /// factors, disturbances, trajectory, initial state, controller gains,
 /// actuators, sensors, current, metric windows, optional Monte Carlo table).
@@ -97,6 +101,17 @@ impl PyScenario {
             inner,
             source: name,
             drawn: None,
+        })
+    }
+
+    /// The scenario of the resolved TOML `text` from `source`, drawn as
+    /// `drawn` says (`_state()`'s parts).
+    pub fn from_parts(source: String, text: &str, drawn: Option<(u64, u64)>) -> PyResult<Self> {
+        let inner = Scenario::from_toml(text, "pickle").map_err(scenario_error)?;
+        Ok(Self {
+            inner,
+            source,
+            drawn,
         })
     }
 
@@ -377,20 +392,23 @@ impl PyScenario {
         format!("Scenario({:?})", self.inner.name)
     }
 
-    /// Pickle support: (source, resolved TOML).
-    pub fn _state(&self) -> (String, String) {
-        (self.source.clone(), self.inner.to_toml())
+    /// Pickle support: (source, resolved TOML, `(seed, run)` of a drawn
+    /// scenario or `None`).
+    pub fn _state(&self) -> ScenarioState {
+        (self.source.clone(), self.inner.to_toml(), self.drawn)
     }
 
-    /// Rebuild from `_state()`.
+    /// Rebuild from `_state()` (also the `(source, TOML)` of a pickle
+    /// written before the draw was kept).
     #[staticmethod]
-    pub fn _from_state(state: (String, String)) -> PyResult<Self> {
-        let (source, text) = state;
-        let inner = Scenario::from_toml(&text, "pickle").map_err(scenario_error)?;
-        Ok(Self {
-            inner,
-            source,
-            drawn: None,
-        })
+    pub fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (source, text, drawn) = match state.extract::<ScenarioState>() {
+            Ok(state) => state,
+            Err(_) => {
+                let (source, text): (String, String) = state.extract()?;
+                (source, text, None)
+            }
+        };
+        Self::from_parts(source, &text, drawn)
     }
 }
