@@ -170,9 +170,9 @@ class Scenario:
         Parameters
         ----------
         seed : int
-            The campaign seed S (≥ 0).
+            The campaign seed S (0 … 2^64 − 1).
         run : int
-            The run index I (≥ 0).
+            The run index I (0 … 2^64 − 1).
 
         Returns
         -------
@@ -185,7 +185,7 @@ class Scenario:
         Raises
         ------
         ValueError
-            For a negative seed or run.
+            For a seed or run outside 0 … 2^64 − 1 (naming it).
         """
     @property
     def seed(self) -> Optional[int]:
@@ -619,12 +619,12 @@ class Simulation:
             With a seed, restart on `scenario.draw(seed, run)`; without,
             on the scenario as given.
         run : int
-            The campaign run index (needs `seed`).
+            The campaign run index (needs `seed`); both 0 … 2^64 − 1.
 
         Raises
         ------
         ValueError
-            For a negative seed or run, or a run without a seed.
+            For a seed or run outside 0 … 2^64 − 1, or a run without a seed.
         """
     def step(
         self,

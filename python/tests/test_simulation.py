@@ -279,3 +279,31 @@ def test_a_nameless_file_is_named_after_its_stem(tmp_path):
     named = tmp_path / "other.toml"
     named.write_text('name = "mine"\ndescription = "my own"\n')
     assert (at.Scenario.from_file(named).name, at.Scenario.from_file(named).description) == ("mine", "my own")
+
+
+def test_seeds_and_runs_take_the_whole_u64_range():
+    mc = at.Scenario.builtin("paper-mc")
+    top = 2**64 - 1
+    for seed, run in [(2**63, 0), (top, top), (0, 2**63)]:
+        d = mc.draw(seed, run)
+        assert (d.seed, d.run) == (seed, run)
+        sim = at.Simulation(short("paper-mc", duration=1.0), "adrc")
+        sim.reset(seed=seed, run=run)
+        assert (sim.scenario.seed, sim.scenario.run) == (seed, run)
+    assert mc.draw(2**63, 1) == mc.draw(np.uint64(2**63), np.int64(1))
+    for call, name in [
+        (lambda v: mc.draw(v, 0), "draw\\(\\): seed"),
+        (lambda v: mc.draw(0, v), "draw\\(\\): run"),
+        (lambda v: at.Simulation(mc, "adrc").reset(seed=v), "reset\\(\\): seed"),
+        (lambda v: at.Simulation(mc, "adrc").reset(seed=1, run=v), "reset\\(\\): run"),
+    ]:
+        with pytest.raises(ValueError, match=name + " = -1: must be ≥ 0"):
+            call(-1)
+        with pytest.raises(ValueError, match=name + " = 18446744073709551616: must be ≤ 2\\^64 − 1"):
+            call(2**64)
+        with pytest.raises(ValueError, match=name + " = 1" + "0" * 30 + ": must be ≤ 2\\^64 − 1"):
+            call(10**30)
+        with pytest.raises(ValueError, match=name + " = -1" + "0" * 40 + ": must be ≥ 0"):
+            call(-(10**40))
+        with pytest.raises(TypeError, match=name):
+            call("1")

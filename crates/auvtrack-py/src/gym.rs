@@ -149,13 +149,11 @@ fn actions(value: &Bound<'_, PyAny>, shape: &[usize], clip: bool) -> PyResult<Ve
     Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
-/// A reset seed: a whole number ≥ 0.
-fn seed(value: Option<i64>) -> PyResult<Option<u64>> {
+/// A reset seed: a whole number from 0 to 2^64 − 1, or None.
+fn seed(value: Option<Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
     value
-        .map(|s| {
-            u64::try_from(s)
-                .map_err(|_| PyValueError::new_err(format!("reset(): seed = {s} must be ≥ 0")))
-        })
+        .filter(|s| !s.is_none())
+        .map(|s| crate::mc::count_arg("reset(): seed", &s, 0))
         .transpose()
 }
 
@@ -253,7 +251,11 @@ impl PyTrackingEnv {
 
     /// Start an episode (see `auvtrack.gym`); its first observation.
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i64>) -> PyResult<Bound<'py, PyAny>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let seed = self::seed(seed)?;
         self.env.reset(seed).map_err(|e| env_error(py, e))?;
         Ok(self.observation(py))
@@ -370,7 +372,11 @@ impl PyTrackingVectorEnv {
 
     /// Reset every environment (env i with seed + i); the observations.
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i64>) -> PyResult<Bound<'py, PyAny>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let seed = self::seed(seed)?;
         let envs = &mut self.envs;
         detached(py, || envs.reset(seed))?.map_err(|e| env_error(py, e))?;
@@ -382,7 +388,7 @@ impl PyTrackingVectorEnv {
     fn reset_each<'py>(
         &mut self,
         py: Python<'py>,
-        seeds: Vec<Option<i64>>,
+        seeds: Vec<Option<Bound<'py, PyAny>>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let seeds = seeds
             .into_iter()

@@ -195,13 +195,9 @@ impl PyScenario {
     /// campaign. A scenario without a `[montecarlo]` table gives itself with
     /// that run's sensor seed only. Raises `ValueError` for a negative seed
     /// or run, `ScenarioError` for a table or a draw that is invalid.
-    fn draw(&self, seed: i64, run: i64) -> PyResult<Self> {
-        let whole = |x: i64, what: &str| {
-            u64::try_from(x).map_err(|_| {
-                pyo3::exceptions::PyValueError::new_err(format!("draw(): {what} = {x} must be ≥ 0"))
-            })
-        };
-        let (seed, run) = (whole(seed, "seed")?, whole(run, "run")?);
+    fn draw(&self, seed: &Bound<'_, PyAny>, run: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let seed = crate::mc::count_arg("draw(): seed", seed, 0)?;
+        let run = crate::mc::count_arg("draw(): run", run, 0)?;
         let inner = self
             .inner
             .draw(seed, run)

@@ -19,6 +19,7 @@ use pyo3::types::{PyString, PyTuple};
 
 use crate::controller::{MeasuredVector, PYTHON, PyController, PyReference, user_label};
 use crate::guard::{ErrorSlot, take_error};
+use crate::mc::count_arg;
 use crate::plant::PlantObject;
 use crate::run::{RunResult, kind_from_name, own_inputs_refused, run_error};
 use crate::scenario::{PyScenario, draw_error};
@@ -181,10 +182,17 @@ fn numbers(value: &Bound<'_, PyAny>, what: &str, meaning: &str) -> PyResult<[f64
 /// What REMUS 100's actuator-level inputs are, for the errors.
 const INPUTS: &str = "(delta_r, delta_s, n) [rad, rad, rpm]";
 
-/// A non-negative whole number argument.
-fn index(value: i64, what: &str) -> PyResult<u64> {
-    u64::try_from(value)
-        .map_err(|_| PyValueError::new_err(format!("reset(): {what} = {value} must be ≥ 0")))
+/// `reset()`'s `seed`: None or a whole number from 0 to 2^64 − 1.
+fn reset_seed(seed: &Bound<'_, PyAny>) -> PyResult<Option<u64>> {
+    if seed.is_none() {
+        return Ok(None);
+    }
+    count_arg("reset(): seed", seed, 0).map(Some)
+}
+
+/// `reset()`'s `run`: a whole number from 0 to 2^64 − 1.
+fn reset_run(run: &Bound<'_, PyAny>) -> PyResult<u64> {
+    count_arg("reset(): run", run, 0)
 }
 
 fn errors_array<'py>(py: Python<'py>, e: &BodyErrors) -> Bound<'py, PyArray1<f64>> {
@@ -239,21 +247,22 @@ impl PySimulation {
     /// controller object is the same object (reset it yourself). Raises
     /// `ValueError` for a negative seed or run, or a run without a seed.
     #[pyo3(signature = (seed = None, run = 0))]
-    fn reset(&mut self, py: Python<'_>, seed: Option<i64>, run: i64) -> PyResult<()> {
-        let run = index(run, "run")?;
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        #[pyo3(from_py_with = reset_seed)] seed: Option<u64>,
+        #[pyo3(from_py_with = reset_run)] run: u64,
+    ) -> PyResult<()> {
         let scenario = match seed {
-            Some(seed) => {
-                let seed = index(seed, "seed")?;
-                PyScenario {
-                    inner: self
-                        .scenario
-                        .inner
-                        .draw(seed, run)
-                        .map_err(|e| draw_error(&self.scenario, e))?,
-                    source: self.scenario.source.clone(),
-                    drawn: Some((seed, run)),
-                }
-            }
+            Some(seed) => PyScenario {
+                inner: self
+                    .scenario
+                    .inner
+                    .draw(seed, run)
+                    .map_err(|e| draw_error(&self.scenario, e))?,
+                source: self.scenario.source.clone(),
+                drawn: Some((seed, run)),
+            },
             None if run != 0 => {
                 return Err(PyValueError::new_err(format!(
                     "reset(): run = {run} needs a seed (reset(seed=..., run={run}))"
