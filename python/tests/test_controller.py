@@ -189,6 +189,26 @@ def test_telemetry_columns_appear():
         at.run(short(), controller=Missing())
 
 
+def test_an_exception_in_telemetry_is_noted_as_telemetrys():
+    class Fails:
+        def __init__(self):
+            self.calls = 0
+
+        def step(self, t, measured, reference):
+            return (0.0, 0.0, 0.0)
+
+        def telemetry(self):
+            self.calls += 1
+            if self.calls > 3:
+                raise ZeroDivisionError("telemetry fails")
+            return {"a": 1.0}
+
+    with pytest.raises(ZeroDivisionError, match="telemetry fails") as info:
+        at.run(short(), controller=Fails())
+    notes = " ".join(getattr(info.value, "__notes__", [getattr(info.value, "auvtrack_note", "")]))
+    assert "in the controller's telemetry() at t = " in notes and "step()" not in notes
+
+
 def pickle_roundtrip(obj):
     import pickle
 

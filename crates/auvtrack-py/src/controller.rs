@@ -242,8 +242,28 @@ impl PyController {
         self.interrupt.store(true, Ordering::Relaxed);
     }
 
-    /// Call `step` and, if there is one, `telemetry`; the command.
+    /// Call `step` and, if there is one, `telemetry`; the command, or the
+    /// error with the name of the method that raised it.
     fn call(
+        &mut self,
+        py: Python<'_>,
+        t: f64,
+        measured: &State,
+        full: &[f64],
+        reference: &ReferencePoint,
+    ) -> Result<Command, (PyErr, &'static str)> {
+        let command = self
+            .call_step(py, t, measured, full, reference)
+            .map_err(|e| (e, "step"))?;
+        self.call_telemetry(py).map_err(|e| (e, "telemetry"))?;
+        if self.steps % SIGNAL_EVERY == 0 {
+            py.check_signals().map_err(|e| (e, "step"))?;
+        }
+        Ok(command)
+    }
+
+    /// Call `step`; the command.
+    fn call_step(
         &mut self,
         py: Python<'_>,
         t: f64,
@@ -287,6 +307,12 @@ impl PyController {
                 tau_r,
             }
         };
+        Ok(command)
+    }
+
+    /// Call `telemetry`, if there is one, into the channels.
+    fn call_telemetry(&mut self, py: Python<'_>) -> PyResult<()> {
+        let h = &self.handles;
         if let Some(tel) = &h.telemetry {
             let d = tel.bind(py).call0()?;
             let d = d
@@ -321,10 +347,7 @@ impl PyController {
                 };
             }
         }
-        if self.steps % SIGNAL_EVERY == 0 {
-            py.check_signals()?;
-        }
-        Ok(command)
+        Ok(())
     }
 
     /// The Python controller's command, or NaN (which stops the run) once
@@ -348,8 +371,8 @@ impl PyController {
         self.steps += 1;
         Python::attach(|py| match self.call(py, t, measured, full, reference) {
             Ok(c) => c,
-            Err(e) => {
-                self.fail(py, e, "step", t);
+            Err((e, method)) => {
+                self.fail(py, e, method, t);
                 self.inputs = self.commands_inputs.then_some([f64::NAN; 3]);
                 STOP
             }
