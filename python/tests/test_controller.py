@@ -209,6 +209,21 @@ def test_an_exception_in_telemetry_is_noted_as_telemetrys():
     assert "in the controller's telemetry() at t = " in notes and "step()" not in notes
 
 
+@pytest.mark.parametrize("value, shown", [(float("nan"), "NaN"), (float("inf"), "inf")])
+def test_a_non_finite_telemetry_channel_ends_the_run_naming_it(value, shown):
+    class Bad:
+        def step(self, t, measured, reference):
+            return (0.0, 0.0, 0.0)
+
+        def telemetry(self):
+            return {"a": 1.0, "b": value}
+
+    r = at.run(short(), controller=Bad())
+    assert r.end == "non_finite" and r.end_time == 0.0
+    assert r.detail.startswith(f"non-finite controller channel at t = 0.00 s: the controller's channel `b` = {shown}:"), r.detail
+    assert "`a`" not in r.detail
+
+
 def pickle_roundtrip(obj):
     import pickle
 

@@ -727,10 +727,31 @@ impl<P: PlantModel, C: Controller, T: Trajectory> Simulation<P, C, T> {
             && frame.channels.iter().all(|x| x.is_finite());
         let end = if !finite {
             // A non-finite row is not written: the series ends with the previous sample.
+            // The controller's channels that are not finite, by name.
+            let names = lp.controller.channel_names();
+            let channels: Vec<String> = frame
+                .channels
+                .iter()
+                .zip(&names)
+                .filter(|(x, _)| !x.is_finite())
+                .map(|(x, name)| format!("the controller's channel `{name}` = {x}"))
+                .collect();
+            let what = if frame.state.is_finite() && commanded.is_finite() && applied.is_finite() {
+                format!(
+                    "non-finite controller channel at t = {t:.2} s: {}",
+                    channels.join(", ")
+                )
+            } else {
+                let mut what = format!("non-finite state or control at t = {t:.2} s");
+                if !channels.is_empty() {
+                    what = format!("{what} (and {})", channels.join(", "));
+                }
+                what
+            };
             Some((
                 EndReason::NonFinite,
                 format!(
-                    "non-finite state or control at t = {t:.2} s: {}; commanded {}; applied {}",
+                    "{what}: {}; commanded {}; applied {}",
                     describe_state(&frame.state),
                     describe_command(&commanded),
                     describe_command(&applied)
