@@ -864,10 +864,12 @@ def tune(
         The ranges searched; the search starts in their middle (the
         geometric middle on a log scale).
     runs, seed, budget : int
-        Draws per candidate N, tuning seed S, evaluations in all.
+        Draws per candidate N, tuning seed S (0 … 2^64 − 1), evaluations
+        in all.
     objective, effort_weight, saturation_weight, duration
         As `auvtrack tune`'s `--objective`, `--effort-weight`,
-        `--saturation-weight`, `--duration`.
+        `--saturation-weight`, `--duration` (with the same rules; an
+        error names the keyword argument, e.g. `budget`).
     label : str, optional
         The controller's name in `summary.json` ("python" by default).
     out : str or os.PathLike, optional

@@ -62,6 +62,24 @@ def test_the_start_is_the_middle_and_its_objective_is_the_documented_one(tmp_pat
     assert len(rows) == 5 and float(rows[0]["scale"]) == 1.0
 
 
+def test_bad_settings_are_named_by_their_keyword_arguments():
+    ok = dict(runs=1, seed=1, budget=2)
+    for bad, message in [
+        (dict(budget=0), r"`budget` = 0: must be between 1 and"),
+        (dict(runs=0), r"`runs` = 0"),
+        (dict(effort_weight=-1.0), r"`effort_weight` = -1: must be a finite number ≥ 0"),
+        (dict(duration=0.5), r"`duration` = 0.5: .*duration must exceed"),
+    ]:
+        with pytest.raises(at.ScenarioError, match=message) as caught:
+            at.tune("paper", scaled, params={"scale": (0.5, 1.5)}, **{**ok, **bad})
+        assert "--" not in str(caught.value), "no command-line flag in the Python API"
+    for name in ("budget", "runs", "seed"):
+        with pytest.raises(ValueError, match=rf"{name} = -1: must be ≥ 0"):
+            at.tune("paper", scaled, params={"scale": (0.5, 1.5)}, **{**ok, name: -1})
+        with pytest.raises(ValueError, match=rf"{name} = 18446744073709551616: must be ≤ 2\^64 − 1"):
+            at.tune("paper", scaled, params={"scale": (0.5, 1.5)}, **{**ok, name: 2**64})
+
+
 def test_bad_params_and_factories_say_what_is_wrong():
     with pytest.raises(at.ScenarioError, match="params.scale"):
         at.tune("paper", scaled, params={"scale": (1.5, 0.5)}, runs=1, seed=1, budget=2)

@@ -11,7 +11,7 @@ use auvtrack_sim::ControllerKind;
 use auvtrack_sim::folder::{OutputDir, Owner};
 use auvtrack_sim::montecarlo::check_label;
 use auvtrack_sim::tune::{
-    Objective, TuneError, TuneSettings, TunedKey, Tuner, summary_json, written_values,
+    Objective, SettingNames, TuneError, TuneSettings, TunedKey, Tuner, summary_json, written_values,
 };
 use auvtrack_study::output::TuningPart;
 use auvtrack_study::tuning::{self, Found};
@@ -21,7 +21,7 @@ use pyo3::types::{PyDict, PyString};
 
 use crate::controller::PYTHON;
 use crate::guard::background_with;
-use crate::mc::PyFactory;
+use crate::mc::{PyFactory, count_arg};
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The ranges of `params`: `{name: (lo, hi)}` or `(lo, hi, "log")`.
@@ -87,9 +87,9 @@ pub fn tune<'py>(
     scenario: &Bound<'py, PyAny>,
     factory: &Bound<'py, PyAny>,
     params: &Bound<'py, PyDict>,
-    runs: u64,
-    seed: u64,
-    budget: usize,
+    runs: &Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+    budget: &Bound<'py, PyAny>,
     objective: &str,
     effort_weight: f64,
     saturation_weight: f64,
@@ -99,6 +99,10 @@ pub fn tune<'py>(
     force: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sc = PyScenario::from_arg(scenario)?;
+    // Whole numbers here; their ranges are the tuner's rules, named below.
+    let runs = count_arg("runs", runs, 0)?;
+    let seed = count_arg("seed", seed, 0)?;
+    let budget = usize::try_from(count_arg("budget", budget, 0)?).unwrap_or(usize::MAX);
     if !factory.is_callable() || factory.is_instance_of::<PyString>() {
         return Err(PyTypeError::new_err(
             "factory: a function factory(draw, **params) -> controller",
@@ -129,12 +133,17 @@ pub fn tune<'py>(
         &sc.source,
         seed,
     ));
-    let tuner = Tuner::with_factory(&sc.inner, settings, &label, candidates.clone()).map_err(
-        |e| match e {
-            TuneError::Invalid(_) => scenario_error(format!("cannot tune:\n{e}")),
-            other => PyValueError::new_err(other.to_string()),
-        },
-    )?;
+    let tuner = Tuner::with_factory(
+        &sc.inner,
+        settings,
+        &label,
+        candidates.clone(),
+        &SettingNames::KEYWORDS,
+    )
+    .map_err(|e| match e {
+        TuneError::Invalid(_) => scenario_error(format!("cannot tune:\n{e}")),
+        other => PyValueError::new_err(other.to_string()),
+    })?;
     let target = match &out {
         Some(dir) => Some(
             OutputDir::prepare(dir, Owner::new("tune", &sc.inner.name, &sc.source), force)

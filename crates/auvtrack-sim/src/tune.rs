@@ -220,6 +220,46 @@ pub struct TuneSettings {
     pub duration: Option<f64>,
 }
 
+/// What the settings of a tuning are called where they were given, for
+/// its errors: the command line's flags ([`SettingNames::FLAGS`]) or the
+/// keyword arguments of the Python `auvtrack.tune` ([`SettingNames::KEYWORDS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SettingNames {
+    /// [`TuneSettings::budget`].
+    pub budget: &'static str,
+    /// [`TuneSettings::runs`].
+    pub runs: &'static str,
+    /// [`TuneSettings::jobs`].
+    pub jobs: &'static str,
+    /// [`TuneSettings::effort_weight`].
+    pub effort_weight: &'static str,
+    /// [`TuneSettings::saturation_weight`].
+    pub saturation_weight: &'static str,
+    /// [`TuneSettings::duration`].
+    pub duration: &'static str,
+}
+
+impl SettingNames {
+    /// `auvtrack tune`'s flags.
+    pub const FLAGS: SettingNames = SettingNames {
+        budget: "--budget",
+        runs: "--runs",
+        jobs: "--jobs",
+        effort_weight: "--effort-weight",
+        saturation_weight: "--saturation-weight",
+        duration: "--duration",
+    };
+    /// The keyword arguments of the Python `auvtrack.tune`.
+    pub const KEYWORDS: SettingNames = SettingNames {
+        budget: "budget",
+        runs: "runs",
+        jobs: "jobs",
+        effort_weight: "effort_weight",
+        saturation_weight: "saturation_weight",
+        duration: "duration",
+    };
+}
+
 /// The result of simulating one candidate on the campaign's draws.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Evaluation {
@@ -430,7 +470,7 @@ impl Tuner {
     pub fn new(base: &Scenario, settings: TuneSettings) -> Result<Self, TuneError> {
         let mut problems = Vec::new();
         let start = scenario_starts(base, &settings, &mut problems)?;
-        Self::checked(base, settings, start, problems, None)
+        Self::checked(base, settings, start, problems, None, &SettingNames::FLAGS)
     }
 
     /// Tune the parameters of a user's controller, labelled `label`: each
@@ -438,12 +478,14 @@ impl Tuner {
     /// from the candidate's values (the keys name its parameters, not
     /// scenario keys: the scenario is the base one for every candidate).
     /// The search starts in the middle of each range (the geometric middle
-    /// on a log scale); the rules are [`Self::new`]'s otherwise.
+    /// on a log scale); the rules are [`Self::new`]'s otherwise, and its
+    /// errors call the settings `names`.
     pub fn with_factory(
         base: &Scenario,
         settings: TuneSettings,
         label: &str,
         factory: Arc<dyn CandidateFactory>,
+        names: &SettingNames,
     ) -> Result<Self, TuneError> {
         let mut problems = Vec::new();
         if settings.keys.is_empty() {
@@ -469,7 +511,7 @@ impl Tuner {
             label: label.to_string(),
             factory,
         };
-        Self::checked(base, settings, start, problems, Some(user))
+        Self::checked(base, settings, start, problems, Some(user), names)
     }
 
     /// The checks common to both kinds of tuning, then the tuner.
@@ -479,23 +521,24 @@ impl Tuner {
         start: Vec<f64>,
         mut problems: Vec<Problem>,
         user: Option<UserController>,
+        names: &SettingNames,
     ) -> Result<Self, TuneError> {
         if settings.budget == 0 || settings.budget > MAX_BUDGET {
             problems.push(Problem::new(
-                "--budget",
+                names.budget,
                 settings.budget,
                 format!("must be between 1 and {MAX_BUDGET} evaluations"),
             ));
         }
         if let Err(e) = crate::montecarlo::check_runs(settings.runs) {
-            problems.push(Problem::new("--runs", settings.runs, e));
+            problems.push(Problem::new(names.runs, settings.runs, e));
         }
         if let Err(e) = crate::montecarlo::check_jobs(settings.jobs) {
-            problems.push(Problem::new("--jobs", settings.jobs, e));
+            problems.push(Problem::new(names.jobs, settings.jobs, e));
         }
         for (flag, weight) in [
-            ("--effort-weight", settings.effort_weight),
-            ("--saturation-weight", settings.saturation_weight),
+            (names.effort_weight, settings.effort_weight),
+            (names.saturation_weight, settings.saturation_weight),
         ] {
             if !(weight.is_finite() && weight >= 0.0) {
                 problems.push(Problem::new(flag, weight, "must be a finite number ≥ 0"));
@@ -505,12 +548,13 @@ impl Tuner {
             if let Err(broken) = scenario_with_values(base, &[("simulation.duration", d)]) {
                 let rules: Vec<String> = broken.iter().map(Problem::to_string).collect();
                 problems.push(Problem::new(
-                    "--duration",
+                    names.duration,
                     d,
                     format!(
                         "makes the scenario invalid: {} (the tuning runs keep the scenario's \
-                         metric windows: --duration must exceed metrics.steady_after = {} s)",
+                         metric windows: {} must exceed metrics.steady_after = {} s)",
                         rules.join("; "),
+                        names.duration,
                         base.metrics.steady_after
                     ),
                 ));
