@@ -136,6 +136,15 @@ def test_wrong_argument_types_raise_type_error():
             call()
 
 
+def test_an_angle_beyond_a_turn_given_with_a_unit_is_named_as_written():
+    sc = at.Scenario.builtin("paper")
+    with pytest.raises(at.ScenarioError, match=r'`current\.direction\.mean` = "720 deg": an angle must lie in \[−360°, 360°\]') as caught:
+        sc.with_values({"current.direction.mean": "720 deg"})
+    assert "12.566" not in str(caught.value)
+    with pytest.raises(at.ScenarioError, match=r"an angle in radians must lie in"):
+        sc.with_values({"current.direction.mean": 12.6})
+
+
 def test_bad_argument_values_raise_value_error():
     for call in [
         lambda: at.run("paper", controller="pid"),

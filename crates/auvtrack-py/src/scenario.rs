@@ -279,6 +279,8 @@ impl PyScenario {
         let mut tree = self.tree()?;
         let mut problems = Vec::new();
         let mut written = Vec::new();
+        // The values given as text with a unit, by key.
+        let mut texts: Vec<(String, String)> = Vec::new();
         for (k, v) in values.iter() {
             let key: String = k.extract().map_err(|_| {
                 PyTypeError::new_err(format!(
@@ -289,7 +291,10 @@ impl PyScenario {
             let value: f64 = if v.is_instance_of::<PyString>() {
                 let text: String = v.extract()?;
                 match auvtrack_sim::keys::number_text(&key, &text) {
-                    Ok(x) => x,
+                    Ok(x) => {
+                        texts.push((key.clone(), text));
+                        x
+                    }
                     Err(e) => {
                         problems.push(Problem::new(&key, &text, e));
                         continue;
@@ -364,7 +369,15 @@ impl PyScenario {
                 })],
             })
         })?;
-        inner.validate().map_err(|problems| {
+        inner.validate().map_err(|mut problems| {
+            // An angle given with a unit is named as written, as in a file.
+            let text_of = |k: &str| {
+                texts
+                    .iter()
+                    .find(|(key, _)| key == k)
+                    .map(|(_, t)| t.clone())
+            };
+            auvtrack_sim::angles_as_given(&inner, text_of, &mut problems);
             scenario_error(auvtrack_sim::ScenarioError::Invalid {
                 origin: origin.clone(),
                 problems,

@@ -43,3 +43,4 @@ pub use scenario::Scenario;
 pub use simulation::{
     Frame, Layout, Outcome, Recorder, Simulation, StepError, StepInput, UnknownEndReason,
 };
+pub use validate::angles_as_given;

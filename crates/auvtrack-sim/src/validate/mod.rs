@@ -591,11 +591,28 @@ fn angle_range_problem(key: String, value: f64, written: Option<&str>) -> Option
 /// Rewrite the angle-range problems of `s` (from [`Scenario::validate`])
 /// whose angle the file text `written` gave with a unit, in that unit.
 pub(crate) fn angles_as_written(s: &Scenario, written: &toml::Value, problems: &mut [Problem]) {
+    angles_as_given(
+        s,
+        |key| match KeyPath::parse(key).ok()?.get(written).ok().flatten()? {
+            toml::Value::String(text) => Some(text.clone()),
+            _ => None,
+        },
+        problems,
+    );
+}
+
+/// Rewrite the angle-range problems of `s` (from [`Scenario::validate`])
+/// whose angle was given as a text with a unit (`text_of(key)`, e.g.
+/// `"720 deg"`), in that unit, as a scenario file's are: the value as
+/// written and the range in its unit. Any path that takes values with a
+/// unit (a file, `with_values`) says it the same way.
+pub fn angles_as_given(
+    s: &Scenario,
+    text_of: impl Fn(&str) -> Option<String>,
+    problems: &mut [Problem],
+) {
     for (key, value) in angle_keys(s) {
-        let text = KeyPath::parse(&key)
-            .ok()
-            .and_then(|path| path.get(written).ok().flatten().cloned());
-        let Some(toml::Value::String(text)) = text else {
+        let Some(text) = text_of(&key) else {
             continue;
         };
         let Some(plain) = angle_range_problem(key.clone(), value, None) else {
