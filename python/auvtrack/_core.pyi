@@ -31,6 +31,7 @@ __all__ = [
     "merge_mc",
     "tune",
     "_join_shards",
+    "_shard",
     "_internal_error",
     "_trim",
     "_linearize",
@@ -169,9 +170,9 @@ class Scenario:
         Parameters
         ----------
         seed : int
-            The campaign seed S (≥ 0).
+            The campaign seed S (0 … 2^64 − 1).
         run : int
-            The run index I (≥ 0).
+            The run index I (0 … 2^64 − 1).
 
         Returns
         -------
@@ -184,7 +185,7 @@ class Scenario:
         Raises
         ------
         ValueError
-            For a negative seed or run.
+            For a seed or run outside 0 … 2^64 − 1 (naming it).
         """
     @property
     def seed(self) -> Optional[int]:
@@ -313,7 +314,9 @@ class PlantLike(Protocol):
 
     `state_names` must hold the ten states `x y z theta psi u v w q r`
     (the controllers, the sensors and the metrics read them) and may add
-    others (at most 64 states; no name of a column the loop records).
+    others (at most 64 states; no name of a column the loop records; each
+    name non-empty, without comma, quote, space or line break, as a
+    telemetry key; the same for `input_names`).
     Optional attributes: `input_names`, the body forces `tau_u tau_q tau_r` by
     default (after the scenario's actuator models), or three
     names of the model's own inputs (recorded as columns of those names:
@@ -616,12 +619,12 @@ class Simulation:
             With a seed, restart on `scenario.draw(seed, run)`; without,
             on the scenario as given.
         run : int
-            The campaign run index (needs `seed`).
+            The campaign run index (needs `seed`); both 0 … 2^64 − 1.
 
         Raises
         ------
         ValueError
-            For a negative seed or run, or a run without a seed.
+            For a seed or run outside 0 … 2^64 − 1, or a run without a seed.
         """
     def step(
         self,
@@ -861,10 +864,12 @@ def tune(
         The ranges searched; the search starts in their middle (the
         geometric middle on a log scale).
     runs, seed, budget : int
-        Draws per candidate N, tuning seed S, evaluations in all.
+        Draws per candidate N, tuning seed S (0 … 2^64 − 1), evaluations
+        in all.
     objective, effort_weight, saturation_weight, duration
         As `auvtrack tune`'s `--objective`, `--effort-weight`,
-        `--saturation-weight`, `--duration`.
+        `--saturation-weight`, `--duration` (with the same rules; an
+        error names the keyword argument, e.g. `budget`).
     label : str, optional
         The controller's name in `summary.json` ("python" by default).
     out : str or os.PathLike, optional
@@ -883,6 +888,10 @@ def tune(
 def _join_shards(parts: List[McResult], whole: Tuple[int, int], jobs: int, wall_seconds: float) -> McResult:
     """The shards of one campaign run by worker processes as the result
     of shard `whole` (private: `auvtrack.mc` uses it)."""
+
+def _shard(shard: Union[None, Tuple[int, int], str], runs: int) -> Tuple[int, int]:
+    """The shard (k, m) of a campaign of `runs` runs that `shard` names,
+    checked as `mc` checks it (private: `auvtrack.mc` uses it)."""
 
 def merge_mc(shards: Iterable[Union[McResult, str, "os.PathLike[str]"]]) -> McResult:
     """Combine the shards of one campaign exactly as `auvtrack mc merge` does.

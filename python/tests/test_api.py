@@ -136,6 +136,15 @@ def test_wrong_argument_types_raise_type_error():
             call()
 
 
+def test_an_angle_beyond_a_turn_given_with_a_unit_is_named_as_written():
+    sc = at.Scenario.builtin("paper")
+    with pytest.raises(at.ScenarioError, match=r'`current\.direction\.mean` = "720 deg": an angle must lie in \[−360°, 360°\]') as caught:
+        sc.with_values({"current.direction.mean": "720 deg"})
+    assert "12.566" not in str(caught.value)
+    with pytest.raises(at.ScenarioError, match=r"an angle in radians must lie in"):
+        sc.with_values({"current.direction.mean": 12.6})
+
+
 def test_bad_argument_values_raise_value_error():
     for call in [
         lambda: at.run("paper", controller="pid"),
@@ -219,6 +228,21 @@ def test_pickling_round_trips():
     c2 = pickle.loads(pickle.dumps(c))
     assert c2.summary_json == c.summary_json and c2.shard == c.shard
     assert all(np.array_equal(c.runs[k], c2.runs[k]) or c.runs[k].dtype.kind == "f" and np.array_equal(c.runs[k], c2.runs[k], equal_nan=True) for k in c.runs)
+
+
+def test_a_drawn_scenario_keeps_its_seed_and_run_when_pickled_or_copied():
+    import copy
+
+    d = at.Scenario.builtin("paper-mc").draw(3, 4)
+    plain = at.Scenario.builtin("paper")
+    for again in (pickle.loads(pickle.dumps(d)), copy.copy(d), copy.deepcopy(d)):
+        assert (again, again.seed, again.run) == (d, 3, 4)
+    assert (pickle.loads(pickle.dumps(plain)).seed, copy.copy(plain).run) == (None, None)
+    r = at.run(d, controller="adrc", decimation=1000)
+    assert (pickle.loads(pickle.dumps(r)).scenario.seed, r.scenario.run) == (3, 4)
+    # A pickle of the older (source, TOML) state still loads, undrawn.
+    old = at.Scenario._from_state(d._state()[:2])
+    assert (old, old.seed, old.run) == (d, None, None)
 
 
 def _shard(k: int, m: int):

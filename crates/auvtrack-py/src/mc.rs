@@ -106,43 +106,105 @@ fn str_array<'py>(py: Python<'py>, values: Vec<String>) -> PyResult<Bound<'py, P
         .call_method1("array", (PyList::new(py, values)?, "U"))
 }
 
-/// Parse the `shard=` argument: `(k, m)` or `"k/m"`.
+/// Parse the `shard=` argument: `(k, m)` or `"k/m"`; errors name `shard`
+/// and the value as given.
 fn shard_arg(arg: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     let Some(a) = arg.filter(|a| !a.is_none()) else {
         return Ok(Shard::WHOLE);
     };
-    if let Ok(s) = a.cast::<PyString>() {
-        return s
-            .extract::<String>()?
-            .parse::<Shard>()
-            .map_err(PyValueError::new_err);
-    }
-    let (k, m): (i64, i64) = a.extract().map_err(|_| {
-        PyTypeError::new_err("shard: expected a tuple (k, m) of ints with 1 ≤ k ≤ m, or \"k/m\"")
-    })?;
-    let k = u64::try_from(k).unwrap_or(0);
-    let m = u64::try_from(m).unwrap_or(0);
-    Shard::new(k, m).map_err(PyValueError::new_err)
+    let given = a.repr().map_or_else(|_| "?".to_string(), |r| r.to_string());
+    let rule = "must be (k, m) or \"k/m\" with whole numbers 1 ≤ k ≤ m";
+    let pair = if let Ok(s) = a.cast::<PyString>() {
+        let text = s.extract::<String>()?;
+        text.split_once('/')
+            .and_then(|(k, m)| Some((k.trim().parse::<u64>().ok()?, m.trim().parse::<u64>().ok()?)))
+    } else {
+        match a.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+            Ok((k, m))
+                if !k.is_instance_of::<pyo3::types::PyBool>()
+                    && !m.is_instance_of::<pyo3::types::PyBool>() =>
+            {
+                match (k.extract::<i128>(), m.extract::<i128>()) {
+                    (Ok(k), Ok(m)) => {
+                        Some((u64::try_from(k).unwrap_or(0), u64::try_from(m).unwrap_or(0)))
+                    }
+                    _ => return Err(PyTypeError::new_err(format!("shard = {given}: {rule}"))),
+                }
+            }
+            _ => return Err(PyTypeError::new_err(format!("shard = {given}: {rule}"))),
+        }
+    };
+    pair.and_then(|(k, m)| Shard::new(k, m).ok())
+        .ok_or_else(|| PyValueError::new_err(format!("shard = {given}: {rule}")))
 }
 
-/// A whole-number argument ≥ `min`: TypeError for another type, ValueError
-/// below `min`.
-fn count_arg(name: &str, arg: &Bound<'_, PyAny>, min: u64) -> PyResult<u64> {
-    if arg.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(PyTypeError::new_err(format!(
-            "{name}: expected an int, not bool"
-        )));
-    }
-    let v: i128 = arg.extract().map_err(|_| {
+/// The `runs` and `shard` arguments of a campaign, checked together: a
+/// shard that holds none of the runs is refused, naming `shard` as given.
+fn runs_and_shard(
+    runs: &Bound<'_, PyAny>,
+    shard: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(u64, Shard)> {
+    let runs = count_arg("runs", runs, 1)?;
+    montecarlo::check_runs(runs)
+        .map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
+    let parsed = shard_arg(shard)?;
+    parsed.check_runs(runs).map_err(|e| {
+        let given = shard
+            .and_then(|a| a.repr().ok())
+            .map_or_else(|| parsed.to_string(), |r| r.to_string());
+        PyValueError::new_err(format!("shard = {given}: {e}"))
+    })?;
+    Ok((runs, parsed))
+}
+
+/// The shard `(k, m)` of a campaign of `runs` runs that `shard` names,
+/// checked as `mc` checks it (private: `auvtrack.mc` splits it among its
+/// worker processes).
+#[pyfunction]
+#[pyo3(signature = (shard, runs))]
+pub fn _shard(shard: Option<&Bound<'_, PyAny>>, runs: &Bound<'_, PyAny>) -> PyResult<(u64, u64)> {
+    let (_, shard) = runs_and_shard(runs, shard)?;
+    Ok((shard.index(), shard.count()))
+}
+
+/// A whole-number argument from `min` to 2^64 − 1 (a seed, a run index, a
+/// count): `TypeError` for another type (a bool too), `ValueError` naming
+/// `name`, the value and the range for one outside it.
+pub fn count_arg(name: &str, arg: &Bound<'_, PyAny>, min: u64) -> PyResult<u64> {
+    let type_error = || {
         PyTypeError::new_err(format!(
             "{name}: expected an int, not {}",
             arg.get_type().name().map_or("?".into(), |n| n.to_string())
         ))
-    })?;
-    u64::try_from(v)
-        .ok()
-        .filter(|v| *v >= min)
-        .ok_or_else(|| PyValueError::new_err(format!("{name} = {v}: needs a whole number ≥ {min}")))
+    };
+    if arg.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(type_error());
+    }
+    let out_of_range = |text: String, below: bool| {
+        PyValueError::new_err(if below {
+            format!("{name} = {text}: must be ≥ {min} (a whole number)")
+        } else {
+            format!(
+                "{name} = {text}: must be ≤ 2^64 − 1 = {} (a whole number)",
+                u64::MAX
+            )
+        })
+    };
+    match arg.extract::<i128>() {
+        Ok(v) => u64::try_from(v)
+            .ok()
+            .filter(|v| *v >= min)
+            .ok_or_else(|| out_of_range(v.to_string(), v < i128::from(min))),
+        // An int beyond i128 (or an object with `__index__`): out of range.
+        Err(_) => match arg.call_method0("__index__") {
+            Ok(i) => {
+                let text = i.str().map_or_else(|_| "?".into(), |t| t.to_string());
+                let below = text.starts_with('-');
+                Err(out_of_range(text, below))
+            }
+            Err(_) => Err(type_error()),
+        },
+    }
 }
 
 /// A Python controller factory as a campaign's [`ControllerFactory`]
@@ -321,15 +383,12 @@ pub fn mc(
     label: Option<String>,
 ) -> PyResult<McResult> {
     let sc = PyScenario::from_arg(scenario)?;
-    let runs = count_arg("runs", runs, 1)?;
+    let (runs, shard) = runs_and_shard(runs, shard)?;
     let seed = count_arg("seed", seed, 0)?;
     let jobs = match jobs.filter(|j| !j.is_none()) {
         None => None,
         Some(j) => Some(usize::try_from(count_arg("jobs", j, 1)?).map_err(PyValueError::new_err)?),
     };
-    let shard = shard_arg(shard)?;
-    montecarlo::check_runs(runs)
-        .map_err(|e| PyValueError::new_err(format!("runs = {runs}: {e}")))?;
     if let Some(j) = jobs {
         montecarlo::check_jobs(j).map_err(|e| PyValueError::new_err(format!("jobs = {j}: {e}")))?;
     }
@@ -668,7 +727,7 @@ impl McResult {
     /// The campaign's scenario (with its `[montecarlo]` table).
     #[getter]
     fn scenario(&self) -> PyResult<PyScenario> {
-        PyScenario::_from_state((self.source.clone(), self.resolved.clone()))
+        PyScenario::from_parts(self.source.clone(), &self.resolved, None)
     }
 
     /// The campaign seed S.

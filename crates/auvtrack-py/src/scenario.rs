@@ -37,6 +37,10 @@ pub fn draw_error(scenario: &PyScenario, e: ScenarioDrawError) -> PyErr {
     }
 }
 
+/// A scenario's pickled state: (source, resolved TOML, `(seed, run)` of a
+/// drawn one).
+pub type ScenarioState = (String, String, Option<(u64, u64)>);
+
 /// A validated scenario: every number of one study (vehicle model, plant
 /// factors, disturbances, trajectory, initial state, controller gains,
 /// actuators, sensors, current, metric windows, optional Monte Carlo table).
@@ -97,6 +101,17 @@ impl PyScenario {
             inner,
             source: name,
             drawn: None,
+        })
+    }
+
+    /// The scenario of the resolved TOML `text` from `source`, drawn as
+    /// `drawn` says (`_state()`'s parts).
+    pub fn from_parts(source: String, text: &str, drawn: Option<(u64, u64)>) -> PyResult<Self> {
+        let inner = Scenario::from_toml(text, "pickle").map_err(scenario_error)?;
+        Ok(Self {
+            inner,
+            source,
+            drawn,
         })
     }
 
@@ -180,13 +195,9 @@ impl PyScenario {
     /// campaign. A scenario without a `[montecarlo]` table gives itself with
     /// that run's sensor seed only. Raises `ValueError` for a negative seed
     /// or run, `ScenarioError` for a table or a draw that is invalid.
-    fn draw(&self, seed: i64, run: i64) -> PyResult<Self> {
-        let whole = |x: i64, what: &str| {
-            u64::try_from(x).map_err(|_| {
-                pyo3::exceptions::PyValueError::new_err(format!("draw(): {what} = {x} must be ≥ 0"))
-            })
-        };
-        let (seed, run) = (whole(seed, "seed")?, whole(run, "run")?);
+    fn draw(&self, seed: &Bound<'_, PyAny>, run: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let seed = crate::mc::count_arg("draw(): seed", seed, 0)?;
+        let run = crate::mc::count_arg("draw(): run", run, 0)?;
         let inner = self
             .inner
             .draw(seed, run)
@@ -268,6 +279,8 @@ impl PyScenario {
         let mut tree = self.tree()?;
         let mut problems = Vec::new();
         let mut written = Vec::new();
+        // The values given as text with a unit, by key.
+        let mut texts: Vec<(String, String)> = Vec::new();
         for (k, v) in values.iter() {
             let key: String = k.extract().map_err(|_| {
                 PyTypeError::new_err(format!(
@@ -278,7 +291,10 @@ impl PyScenario {
             let value: f64 = if v.is_instance_of::<PyString>() {
                 let text: String = v.extract()?;
                 match auvtrack_sim::keys::number_text(&key, &text) {
-                    Ok(x) => x,
+                    Ok(x) => {
+                        texts.push((key.clone(), text));
+                        x
+                    }
                     Err(e) => {
                         problems.push(Problem::new(&key, &text, e));
                         continue;
@@ -353,7 +369,15 @@ impl PyScenario {
                 })],
             })
         })?;
-        inner.validate().map_err(|problems| {
+        inner.validate().map_err(|mut problems| {
+            // An angle given with a unit is named as written, as in a file.
+            let text_of = |k: &str| {
+                texts
+                    .iter()
+                    .find(|(key, _)| key == k)
+                    .map(|(_, t)| t.clone())
+            };
+            auvtrack_sim::angles_as_given(&inner, text_of, &mut problems);
             scenario_error(auvtrack_sim::ScenarioError::Invalid {
                 origin: origin.clone(),
                 problems,
@@ -377,20 +401,23 @@ impl PyScenario {
         format!("Scenario({:?})", self.inner.name)
     }
 
-    /// Pickle support: (source, resolved TOML).
-    pub fn _state(&self) -> (String, String) {
-        (self.source.clone(), self.inner.to_toml())
+    /// Pickle support: (source, resolved TOML, `(seed, run)` of a drawn
+    /// scenario or `None`).
+    pub fn _state(&self) -> ScenarioState {
+        (self.source.clone(), self.inner.to_toml(), self.drawn)
     }
 
-    /// Rebuild from `_state()`.
+    /// Rebuild from `_state()` (also the `(source, TOML)` of a pickle
+    /// written before the draw was kept).
     #[staticmethod]
-    pub fn _from_state(state: (String, String)) -> PyResult<Self> {
-        let (source, text) = state;
-        let inner = Scenario::from_toml(&text, "pickle").map_err(scenario_error)?;
-        Ok(Self {
-            inner,
-            source,
-            drawn: None,
-        })
+    pub fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (source, text, drawn) = match state.extract::<ScenarioState>() {
+            Ok(state) => state,
+            Err(_) => {
+                let (source, text): (String, String) = state.extract()?;
+                (source, text, None)
+            }
+        };
+        Self::from_parts(source, &text, drawn)
     }
 }
