@@ -62,22 +62,51 @@ fn the_step_command_switches_strictly_after_its_times() {
 
 #[test]
 fn a_state_beyond_its_box_is_clipped_at_the_step_start() {
-    // docs/remus100.md §5: a 20° rudder command at h = 0.02 leaves a stored
-    // rudder state of 15° + 1° = 16°, whatever the state was before.
+    // docs/remus100.md §5: a 20° rudder command at h = 0.02 steps the
+    // clipped 15° state to 15° + 1° = 16° inside the step, whatever the
+    // state was before; the returned state is clipped to the stop, 15°
+    // (the reference simulator stores the 16°; the next step clips it, so
+    // the motion is the same).
     let vehicle = Remus100::new();
     let deg = PI / 180.0;
     for start in [15.0 * deg, 16.0 * deg, 40.0 * deg] {
         let s = Remus100State {
-            u_actual: [start, 0.0, 0.0],
+            u_actual: [start, -start, 1600.0],
             ..Remus100State::default()
         };
-        let next = vehicle.rk4_step(&s, &[20.0 * deg, 0.0, 0.0], &WaterCurrent::default(), 0.02);
-        assert!(
-            (next.u_actual[0] - 16.0 * deg).abs() < 1e-15,
-            "from {start}: {}",
-            next.u_actual[0]
+        let next = vehicle.rk4_step(
+            &s,
+            &[20.0 * deg, -20.0 * deg, 1e6],
+            &WaterCurrent::default(),
+            0.02,
         );
+        assert_eq!(
+            next.u_actual,
+            [DELTA_MAX, -DELTA_MAX, N_MAX],
+            "from {start}"
+        );
+        let back = vehicle.rk4_step(&s, &[-1.0, 1.0, -3000.0], &WaterCurrent::default(), 0.02);
+        assert!(back.u_actual[0].abs() <= DELTA_MAX && back.u_actual[1].abs() <= DELTA_MAX);
+        assert!(back.u_actual[2].abs() <= N_MAX);
     }
+    // The motion is that of the unclipped step: the state stepped on from
+    // the clipped end equals the state stepped on from the unclipped one.
+    let s = Remus100State {
+        nu: [1.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        u_actual: [14.9 * deg, 0.0, 1500.0],
+        ..Remus100State::default()
+    };
+    let cmd = [30.0 * deg, 0.0, 3000.0];
+    let a = vehicle.rk4_step(&s, &cmd, &WaterCurrent::default(), 0.02);
+    assert_eq!(a.u_actual, [DELTA_MAX, 0.0, N_MAX]);
+    let unclipped = Remus100State {
+        u_actual: [16.0 * deg, 0.0, 1600.0],
+        ..a
+    };
+    assert_eq!(
+        vehicle.rk4_step(&a, &cmd, &WaterCurrent::default(), 0.02),
+        vehicle.rk4_step(&unclipped, &cmd, &WaterCurrent::default(), 0.02)
+    );
     // Inside the box the lag is linear, and one RK4 step of x' = (c − x)/T
     // is exactly x1 = c + (x0 − c) R(−h/T) with R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
     let s = Remus100State {

@@ -4,6 +4,7 @@
 
 use std::sync::atomic::AtomicBool;
 
+use auvtrack_core::remus100::constants::{DELTA_MAX, N_MAX};
 use auvtrack_core::remus100::{Remus100, Remus100State, WaterCurrent, step_input};
 use auvtrack_sim::scenario::VehicleKind;
 use auvtrack_sim::{ControllerKind, EndReason, Frame, Layout, Recorder, Scenario, run};
@@ -482,4 +483,46 @@ fn the_thrust_deduction_rule_is_its_own() {
         );
     }
     with("0.0").expect("t = 0 is allowed");
+}
+
+/// Commands beyond the actuators' box (a 10 rad rudder, 1e6 rpm, then
+/// −10 rad and −2000 rpm): the recorded actuator states, the `delta_r`,
+/// `delta_s`, `n` columns, never leave ±fin_limit, ±rpm_limit and sit at
+/// the stop once they reach it (docs/remus100.md §5), while the commands
+/// are recorded as given.
+#[test]
+fn the_recorded_actuator_states_stay_inside_their_box() {
+    let text = include_str!("../../../scenarios/remus100-step.toml");
+    let start = text.find("schedule = [").unwrap();
+    let end = start + text[start..].find("]\n").unwrap() + 2;
+    let rows = "schedule = [{ t = 0.0, delta_r = 10.0, delta_s = -10.0, n = 1e6 }, \
+                { t = 2.0, delta_r = -10.0, delta_s = 10.0, n = -2000.0 }]\n";
+    let written = format!("{}{rows}{}", &text[..start], &text[end..]).replace(
+        "duration = 200.0",
+        "duration = 6.0\n[metrics]\nsteady_after = 1.0\nobserver_after = 1.0",
+    );
+    let scenario = Scenario::from_toml(&written, "beyond.toml").unwrap();
+    let mut full = Full::default();
+    let outcome = run(
+        &scenario,
+        ControllerKind::OpenLoop,
+        &mut [&mut full],
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    assert_eq!(outcome.end, EndReason::Finished);
+    let (fin, rpm) = (DELTA_MAX, N_MAX);
+    let mut at_stop = [false; 3];
+    for (row, input) in &full.rows {
+        let state = &row[12..15];
+        assert!(state[0].abs() <= fin && state[1].abs() <= fin, "{state:?}");
+        assert!(state[2].abs() <= rpm, "{state:?}");
+        for (i, limit) in [fin, fin, rpm].into_iter().enumerate() {
+            at_stop[i] |= state[i].abs() == limit;
+        }
+        assert!(input[0].abs() == 10.0 && input[2].abs() >= 2000.0);
+    }
+    assert_eq!(at_stop, [true; 3]);
+    let last = &full.rows.last().unwrap().0;
+    assert_eq!(last[12..15], [-fin, fin, -rpm]);
 }

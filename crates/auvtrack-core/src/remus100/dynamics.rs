@@ -510,9 +510,12 @@ impl Remus100 {
 
     /// One RK4 step of length `h` with `u_command` held over the step, the
     /// actuator states clipped to their box first (`docs/remus100.md` §5).
-    /// The returned actuator states are not clipped: they may lie beyond
-    /// their limits by up to about h·|command − limit|/T, and the next step
-    /// (and every force) clips them.
+    /// The returned actuator states are clipped to the box too, so they are
+    /// those of the real actuator (a fin or a propeller cannot pass its
+    /// stop): the step's end value lies beyond the limit only inside the
+    /// step (by up to about h·|command − limit|/T), and since the next step
+    /// clipped it anyway the trajectory is the same as without the final
+    /// clip.
     pub fn rk4_step(
         &self,
         state: &Remus100State,
@@ -546,7 +549,9 @@ impl Remus100 {
             &start.to_array(),
             h,
         );
-        Remus100State::from_array(&x)
+        let mut next = Remus100State::from_array(&x);
+        next.u_actual = self.saturate(&next.u_actual);
+        next
     }
 }
 
