@@ -374,6 +374,52 @@ fn bad_torpedo_geometry_is_refused_with_the_key_named() {
     assert!(has(&p, "vehicle.torpedo", "remus100"), "{p:?}");
 }
 
+/// An actuator lag much shorter than the plant step makes the RK4
+/// integration of the lag unstable (docs/remus100.md §5): h/T above 2 is
+/// refused, naming the key, the value, the plant step and the bound.
+#[test]
+fn a_lag_too_short_for_the_plant_step_is_refused() {
+    for (table, key) in [
+        (
+            "rpm_time_constant = 0.003",
+            "vehicle.torpedo.rpm_time_constant",
+        ),
+        (
+            "fin_time_constant = 1e-9",
+            "vehicle.torpedo.fin_time_constant",
+        ),
+        (
+            "fin_time_constant = 0.0049",
+            "vehicle.torpedo.fin_time_constant",
+        ),
+    ] {
+        let p = problems(&format!("{REMUS}[vehicle.torpedo]\n{table}\n"));
+        assert_eq!(p.len(), 1, "{table}: {p:?}");
+        for words in [
+            "simulation.step / simulation.substeps = 0.01 / 1 = 0.01 s",
+            "≤ 2",
+            "2.785",
+        ] {
+            assert!(has(&p, key, words), "{table}: {p:?}");
+        }
+    }
+    // The bound itself, and substeps that bring the plant step under it.
+    for toml in [
+        "[vehicle.torpedo]\nfin_time_constant = 0.005\n",
+        "[vehicle.torpedo]\nrpm_time_constant = 0.003\n[simulation]\nsubsteps = 2\n",
+    ] {
+        let p = problems(&format!("{REMUS}{toml}"));
+        assert!(p.is_empty(), "{toml}: {p:?}");
+    }
+    let p = problems(&format!(
+        "{REMUS}[vehicle.torpedo]\nrpm_time_constant = 0.003\n[simulation]\nstep = 0.05\n"
+    ));
+    assert!(
+        has(&p, "vehicle.torpedo.rpm_time_constant", "substeps ≥ 9"),
+        "{p:?}"
+    );
+}
+
 #[test]
 fn the_larger_torpedo_flies_its_helix() {
     let scenario = builtin("torpedo-large-helix");

@@ -336,6 +336,14 @@ fn vehicle_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     }
 }
 
+/// The largest plant step over an actuator lag's time constant, h/T, the
+/// scenario accepts (docs/remus100.md §5): one classical RK4 step of the
+/// linear lag multiplies the distance to the command by
+/// 1 − x + x²/2 − x³/6 + x⁴/24 (x = h/T), which is below 1 in magnitude
+/// only for x < 2.785…; beyond it the state runs away from its command
+/// (to the actuator's stop). 2 keeps a margin (the factor is 1/3 there).
+const MAX_STEP_OVER_LAG: f64 = 2.0;
+
 fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
     let torpedo = &s.vehicle.torpedo;
     if let Err(p) = torpedo.validate() {
@@ -344,6 +352,32 @@ fn remus100_rules(s: &Scenario, problems: &mut Vec<Problem>) {
             p.value,
             p.rule.to_string(),
         ));
+    } else if s.simulation.substeps > 0 && s.simulation.step.is_finite() && s.simulation.step > 0.0
+    {
+        let sim = &s.simulation;
+        let hp = sim.step / f64::from(sim.substeps);
+        for (key, t) in [
+            ("fin_time_constant", torpedo.fin_time_constant),
+            ("rpm_time_constant", torpedo.rpm_time_constant),
+        ] {
+            if hp / t > MAX_STEP_OVER_LAG {
+                problems.push(Problem::new(
+                    format!("vehicle.torpedo.{key}"),
+                    t,
+                    format!(
+                        "is too short for the plant step simulation.step / simulation.substeps = {} / {} = {hp} s: \
+                         the RK4 integration of the actuator lag is stable only for step / time constant < 2.785 \
+                         and the scenario takes step / time constant ≤ {MAX_STEP_OVER_LAG} (here {:.4}); \
+                         use a time constant ≥ {} s or simulation.substeps ≥ {}",
+                        sim.step,
+                        sim.substeps,
+                        hp / t,
+                        hp / MAX_STEP_OVER_LAG,
+                        (sim.step / (MAX_STEP_OVER_LAG * t)).ceil(),
+                    ),
+                ));
+            }
+        }
     }
     let c = &s.current;
     if c.speed.mean < 0.0 {
