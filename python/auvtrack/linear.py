@@ -129,6 +129,14 @@ def linearize(
         A (n x n), B (n x m), C (p x n), D (p x m) as float64 arrays and
         the names; the outputs are the measured states (all ten of the
         5-DOF model, the twelve rigid-body states of REMUS 100).
+
+    Raises
+    ------
+    ValueError
+        For a length that is not the model's, a state or input that is not
+        finite, and a pitch theta at or beyond +-pi/2 (the Euler kinematics'
+        singularity, the bound `trim` puts on `pitch`), naming the entry
+        and its value.
     """
     a, b, c, d, sn, un, yn = _core._linearize(
         scenario_or_vehicle,

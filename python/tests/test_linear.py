@@ -153,6 +153,21 @@ def test_linearize_refuses_wrong_lengths():
         at.linearize("paper", [0.0] * 9, [0.0] * 3)
 
 
+def test_linearize_refuses_a_non_finite_point_and_the_pitch_singularity():
+    with pytest.raises(ValueError, match=r"state\[0\] \(x\) = NaN: must be a finite number"):
+        at.linearize("paper", [math.nan] * 10, [0.0] * 3)
+    with pytest.raises(ValueError, match=r"inputs\[2\] \(tau_r\) = inf"):
+        at.linearize("paper", [0.0, 0, 0, 0, 0, 1, 0, 0, 0, 0], [0.0, 0.0, math.inf])
+    # θ at the Euler kinematics' singularity, the pitch trim refuses too.
+    for theta in (math.pi / 2, -math.pi / 2, 2.0):
+        with pytest.raises(ValueError, match=r"state\[3\] \(theta\) = .*below π/2"):
+            at.linearize("paper", [0, 0, 0, theta, 0, 1, 0, 0, 0, 0], [0.0] * 3)
+        x = [0.0] * 15
+        x[4], x[6] = theta, 1.5
+        with pytest.raises(ValueError, match=r"state\[4\] \(theta\) = .*below π/2"):
+            at.linearize(at.Remus100(), x, [0.0, 0.0, 1000.0])
+
+
 def test_reference_second_derivatives_match_finite_differences():
     sim = at.Simulation("waypoints", "adrc")
     refs = []

@@ -23,6 +23,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
+use crate::columns::THETA;
 use crate::invalid::{InvalidParameter, Rule};
 use crate::model::{Attitude, State, VehicleParams};
 use crate::remus100::{Remus100, Remus100State, WaterCurrent};
@@ -135,20 +136,97 @@ pub struct Linearization {
     pub dims: (usize, usize, usize),
 }
 
-/// The linearisation of `model` at (`x`, `u`); `None` when a length is
-/// not the model's.
+/// Why [`linearize`] refused its point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LinearizeError {
+    /// A length is not the model's: its state and input counts.
+    Length {
+        /// The model's number of states.
+        states: usize,
+        /// The model's number of inputs.
+        inputs: usize,
+    },
+    /// A value of the point breaks `rule`: a state or an input that is not
+    /// finite ([`Rule::Finite`]), or the pitch θ at or beyond ±π/2, where
+    /// the Euler kinematics are singular ([`Rule::BelowRightAngle`], the
+    /// rule [`trim`] applies to a pitch).
+    Invalid {
+        /// `"state"` or `"inputs"`.
+        argument: &'static str,
+        /// The index in it.
+        index: usize,
+        /// The name of that state or input.
+        name: &'static str,
+        /// The value.
+        value: f64,
+        /// The rule it breaks.
+        rule: Rule,
+    },
+}
+
+impl core::fmt::Display for LinearizeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Length { states, inputs } => {
+                write!(f, "the model has {states} states and {inputs} inputs")
+            }
+            Self::Invalid {
+                argument,
+                index,
+                name,
+                value,
+                rule,
+            } => write!(f, "{argument}[{index}] ({name}) = {value}: {rule}"),
+        }
+    }
+}
+
+impl core::error::Error for LinearizeError {}
+
+/// A pitch angle the Euler kinematics are regular at: finite and
+/// |θ| < π/2 (the rule of [`trim`]'s pitch and of [`linearize`]'s θ).
+fn regular_pitch(theta: f64) -> bool {
+    theta.is_finite() && theta.abs() < core::f64::consts::FRAC_PI_2
+}
+
+/// The linearisation of `model` at (`x`, `u`). Refused when a length is
+/// not the model's, a state or input is not finite, or the state `theta`
+/// is at or beyond ±π/2 (the kinematics' singularity: the Jacobians there
+/// hold entries of 1e16, [`LinearizeError`]).
 pub fn linearize<M: LinearModel + ?Sized>(
     model: &M,
     x: &[f64],
     u: &[f64],
-) -> Option<Linearization> {
-    let (n, m, p) = (
-        model.state_names().len(),
-        model.input_names().len(),
-        model.outputs(),
-    );
+) -> Result<Linearization, LinearizeError> {
+    let (names, input_names) = (model.state_names(), model.input_names());
+    let (n, m, p) = (names.len(), input_names.len(), model.outputs());
     if x.len() != n || u.len() != m {
-        return None;
+        return Err(LinearizeError::Length {
+            states: n,
+            inputs: m,
+        });
+    }
+    for (argument, values, names) in [("state", x, names), ("inputs", u, input_names)] {
+        if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+            return Err(LinearizeError::Invalid {
+                argument,
+                index,
+                name: names[index],
+                value: values[index],
+                rule: Rule::Finite,
+            });
+        }
+    }
+    if let Some(index) = names.iter().position(|&s| s == THETA.name)
+        && !regular_pitch(x[index])
+    {
+        return Err(LinearizeError::Invalid {
+            argument: "state",
+            index,
+            name: THETA.name,
+            value: x[index],
+            rule: Rule::BelowRightAngle,
+        });
     }
     let (mut a, mut b) = (vec![0.0; n * n], vec![0.0; n * m]);
     model.jacobians(x, u, &mut a, &mut b);
@@ -156,7 +234,7 @@ pub fn linearize<M: LinearModel + ?Sized>(
     for i in 0..p {
         c[i * n + i] = 1.0;
     }
-    Some(Linearization {
+    Ok(Linearization {
         a,
         b,
         c,
@@ -204,9 +282,7 @@ impl TrimCondition {
             return bad("turn_rate", self.turn_rate, Rule::Finite);
         }
         match self.vertical {
-            Vertical::Pitch(p) if !(p.is_finite() && p.abs() < core::f64::consts::FRAC_PI_2) => {
-                bad("pitch", p, Rule::BelowRightAngle)
-            }
+            Vertical::Pitch(p) if !regular_pitch(p) => bad("pitch", p, Rule::BelowRightAngle),
             Vertical::DepthRate(d) if !d.is_finite() => bad("depth_rate", d, Rule::Finite),
             _ => Ok(()),
         }
@@ -330,7 +406,7 @@ fn solve_trim<M: LinearModel + ?Sized>(
             .position(|n| *n == name)
             .ok_or(TrimError::MissingState(name))
     };
-    use crate::columns::{PSI, THETA, U, X, Y, Z};
+    use crate::columns::{PSI, U, X, Y, Z};
     let (ix, iy, iz, itheta, ipsi, iu) = (
         index(X.name)?,
         index(Y.name)?,

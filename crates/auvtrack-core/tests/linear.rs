@@ -305,3 +305,78 @@ fn remus100_jacobians_agree_with_a_finer_stencil_and_with_hand_entries() {
     let minv = remus.constants().mass_inv;
     rel(a(6, 14), minv[0][0] * (1.0 - T_PROP) * dthrust);
 }
+
+#[test]
+fn linearize_refuses_a_non_finite_point_and_the_pitch_singularity() {
+    use auvtrack_core::Rule;
+    use auvtrack_core::linear::LinearizeError;
+    let p = paper_plant();
+    let remus = Remus100::new();
+    let half_pi = core::f64::consts::FRAC_PI_2;
+    // The 10-state WL-II point and REMUS 100's 15 states, θ at index 3 / 4.
+    let wl2 = |theta: f64| vec![0.0, 0.0, 0.0, theta, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+    let rem = |theta: f64| {
+        let mut x = vec![0.0; 15];
+        x[4] = theta;
+        x[6] = 1.5;
+        x
+    };
+    let refused = |e: Result<_, LinearizeError>| e.map(|_| ()).unwrap_err();
+    let e = refused(linearize(&p, &[f64::NAN; 10], &[0.0; 3]));
+    assert!(
+        matches!(
+            e,
+            LinearizeError::Invalid {
+                argument: "state",
+                index: 0,
+                name: "x",
+                rule: Rule::Finite,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(e.to_string(), "state[0] (x) = NaN: must be a finite number");
+    let e = refused(linearize(&p, &wl2(0.0), &[0.0, f64::INFINITY, 0.0]));
+    assert_eq!(
+        e.to_string(),
+        "inputs[1] (tau_q) = inf: must be a finite number"
+    );
+    for theta in [half_pi, -half_pi, 2.0, -3.0] {
+        for (e, index) in [
+            (refused(linearize(&p, &wl2(theta), &[0.0; 3])), 3),
+            (
+                refused(linearize(&remus, &rem(theta), &[0.0, 0.0, 1000.0])),
+                4,
+            ),
+        ] {
+            assert_eq!(
+                e,
+                LinearizeError::Invalid {
+                    argument: "state",
+                    index,
+                    name: "theta",
+                    value: theta,
+                    rule: Rule::BelowRightAngle,
+                }
+            );
+            assert!(e.to_string().contains("below π/2"), "{e}");
+        }
+    }
+    let e = refused(linearize(&remus, &rem(0.1), &[0.0, f64::NAN, 1000.0]));
+    assert!(
+        e.to_string().starts_with("inputs[1] (delta_s) = NaN"),
+        "{e}"
+    );
+    // Just inside the singularity the Jacobians are still computed.
+    let theta = half_pi - 1e-3;
+    assert!(linearize(&p, &wl2(theta), &[0.0; 3]).is_ok());
+    assert!(linearize(&remus, &rem(theta), &[0.0, 0.0, 1000.0]).is_ok());
+    assert_eq!(
+        refused(linearize(&p, &[0.0; 9], &[0.0; 3])),
+        LinearizeError::Length {
+            states: 10,
+            inputs: 3
+        }
+    );
+}

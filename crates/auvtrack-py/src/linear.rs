@@ -3,7 +3,9 @@
 //! `Remus100` object. The named tuples `Trim` and `Linearization` are
 //! made in `python/auvtrack/linear.py` from the plain tuples returned here.
 
-use auvtrack_core::linear::{LinearModel, TrimCondition, Vertical, linearize, trim};
+use auvtrack_core::linear::{
+    LinearModel, LinearizeError, TrimCondition, Vertical, linearize, trim,
+};
 use auvtrack_core::remus100::NOMINAL_CRUISE_SPEED;
 use auvtrack_sim::scenario::VehicleKind;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
@@ -127,8 +129,8 @@ pub fn _linearize<'py>(
     let m = model_of(scenario_or_vehicle, model)?;
     let lm = &*m;
     let (sn, inn) = (lm.state_names(), lm.input_names());
-    let lin = linearize(lm, &state, &inputs).ok_or_else(|| {
-        PyValueError::new_err(format!(
+    let lin = linearize(lm, &state, &inputs).map_err(|e| match e {
+        LinearizeError::Length { .. } => PyValueError::new_err(format!(
             "linearize: this model has {} states ({}) and {} inputs ({}); got {} and {}",
             sn.len(),
             sn.join(", "),
@@ -136,7 +138,8 @@ pub fn _linearize<'py>(
             inn.join(", "),
             state.len(),
             inputs.len()
-        ))
+        )),
+        invalid => PyValueError::new_err(format!("linearize: {invalid}")),
     })?;
     let (n, mm, p) = lin.dims;
     let matrix = |v: Vec<f64>, rows: usize, cols: usize| -> PyResult<Bound<'py, PyArray2<f64>>> {
