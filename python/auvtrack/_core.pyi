@@ -861,7 +861,9 @@ def tune(
         The ranges searched; the search starts in their middle (the
         geometric middle on a log scale).
     runs, seed, budget : int
-        Draws per candidate N, tuning seed S, evaluations in all.
+        Draws per candidate N, tuning seed S (at most 2**64 - 3, since
+        the validation uses S + 1 and the re-evaluation S + 2), evaluations
+        in all.
     objective, effort_weight, saturation_weight, duration
         As `auvtrack tune`'s `--objective`, `--effort-weight`,
         `--saturation-weight`, `--duration`.

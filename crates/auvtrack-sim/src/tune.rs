@@ -490,6 +490,17 @@ impl Tuner {
         if let Err(e) = crate::montecarlo::check_runs(settings.runs) {
             problems.push(Problem::new("--runs", settings.runs, e));
         }
+        if settings.seed > u64::MAX - 2 {
+            problems.push(Problem::new(
+                "--seed",
+                settings.seed,
+                format!(
+                    "must be at most {} = 2^64 − 3: the re-evaluation draws seed S + 2 and the \
+                     validation seed S + 1, which must not wrap around to 0 and 1",
+                    u64::MAX - 2
+                ),
+            ));
+        }
         if let Err(e) = crate::montecarlo::check_jobs(settings.jobs) {
             problems.push(Problem::new("--jobs", settings.jobs, e));
         }

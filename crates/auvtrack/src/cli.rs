@@ -284,7 +284,7 @@ pub(crate) struct TuneArgs {
     /// Draws N per candidate: every candidate is simulated on runs 0 … N − 1 of the campaign seed S.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub runs: u64,
-    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1, the re-evaluation of the best candidates S + 2.
+    /// Seed S of the tuning draws and of CMA-ES; the validation uses S + 1, the re-evaluation of the best candidates S + 2 (so S ≤ 2^64 − 3).
     #[arg(long)]
     pub seed: u64,
     /// Evaluations in all (the starting values' included); the tuner uses all of them.

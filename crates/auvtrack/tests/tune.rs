@@ -172,6 +172,38 @@ fn bad_requests_are_input_errors_naming_the_key() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
     }
+    // The validation draws seed S + 1 and the re-evaluation S + 2: a seed
+    // that would wrap them to 0 and 1 is refused, the largest that does
+    // not is taken (here only the weight is refused).
+    for (seed, refused) in [
+        ("18446744073709551615", true),
+        ("18446744073709551614", true),
+        ("18446744073709551613", false),
+    ] {
+        let args = [
+            "tune",
+            file.to_str().unwrap(),
+            "--runs",
+            "2",
+            "--seed",
+            seed,
+            "--param",
+            "controller.gains.k1=0.1..1",
+            "--saturation-weight",
+            "-1",
+        ];
+        let o = auvtrack(&args, tmp.path());
+        assert_eq!(o.status.code(), Some(2), "{seed}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.contains("--seed"), refused, "{seed}: {err}");
+        if refused {
+            assert!(
+                err.contains(&format!("`--seed` = {seed}")) && err.contains("18446744073709551613"),
+                "{seed}: {err}"
+            );
+        }
+        assert!(err.contains("--saturation-weight"), "{seed}: {err}");
+    }
 }
 
 #[cfg(unix)]
