@@ -864,7 +864,8 @@ def tune(
         The ranges searched; the search starts in their middle (the
         geometric middle on a log scale).
     runs, seed, budget : int
-        Draws per candidate N, tuning seed S (0 … 2^64 − 1), evaluations
+        Draws per candidate N, tuning seed S (0 … 2^64 − 3, since the
+        validation uses S + 1 and the re-evaluation S + 2), evaluations
         in all.
     objective, effort_weight, saturation_weight, duration
         As `auvtrack tune`'s `--objective`, `--effort-weight`,
