@@ -153,7 +153,7 @@ fn actions(value: &Bound<'_, PyAny>, shape: &[usize], clip: bool) -> PyResult<Ve
 fn seed(value: Option<Bound<'_, PyAny>>) -> PyResult<Option<u64>> {
     value
         .filter(|s| !s.is_none())
-        .map(|s| crate::mc::count_arg("reset(): seed", &s, 0))
+        .map(|s| crate::args::count_arg("reset(): seed", &s, 0))
         .transpose()
 }
 

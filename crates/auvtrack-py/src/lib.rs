@@ -14,6 +14,7 @@
 //! Built by maturin from `python/pyproject.toml` (`pip install ./python`);
 //! not a default workspace member, so `cargo test` needs no Python.
 
+mod args;
 mod blocks;
 mod builtin;
 mod controller;

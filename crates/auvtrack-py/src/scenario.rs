@@ -196,8 +196,8 @@ impl PyScenario {
     /// that run's sensor seed only. Raises `ValueError` for a negative seed
     /// or run, `ScenarioError` for a table or a draw that is invalid.
     fn draw(&self, seed: &Bound<'_, PyAny>, run: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let seed = crate::mc::count_arg("draw(): seed", seed, 0)?;
-        let run = crate::mc::count_arg("draw(): run", run, 0)?;
+        let seed = crate::args::count_arg("draw(): seed", seed, 0)?;
+        let run = crate::args::count_arg("draw(): run", run, 0)?;
         let inner = self
             .inner
             .draw(seed, run)

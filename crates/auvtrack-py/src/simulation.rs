@@ -17,9 +17,9 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyString, PyTuple};
 
+use crate::args::count_arg;
 use crate::controller::{MeasuredVector, PYTHON, PyController, PyReference, user_label};
 use crate::guard::{ErrorSlot, take_error};
-use crate::mc::count_arg;
 use crate::plant::PlantObject;
 use crate::run::{RunResult, kind_from_name, own_inputs_refused, run_error};
 use crate::scenario::{PyScenario, draw_error};

@@ -19,9 +19,10 @@ use pyo3::exceptions::{PyIOError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use crate::args::count_arg;
 use crate::controller::PYTHON;
 use crate::guard::background_with;
-use crate::mc::{PyFactory, count_arg};
+use crate::mc::PyFactory;
 use crate::scenario::{PyScenario, scenario_error};
 
 /// The ranges of `params`: `{name: (lo, hi)}` or `(lo, hi, "log")`.
