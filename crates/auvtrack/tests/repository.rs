@@ -48,11 +48,17 @@ fn the_citation_file_names_the_paper_the_remus_sources_and_auvtrack() {
 fn the_readme_and_the_book_state_what_the_golden_test_checks() {
     let golden = read("crates/auvtrack-core/tests/golden.rs");
     assert!(golden.contains("1e-9 * reference.abs() + 1e-11"));
+    // The one column compared otherwise, which the pages must name.
+    assert!(golden.contains("if name == \"psi_d\""));
     for page in ["README.md", "docs/book/src/introduction.md"] {
         let text = read(page);
         assert!(
             text.contains("within 1e-9 × |value| + 1e-11"),
             "{page} states another golden tolerance"
+        );
+        assert!(
+            text.contains("`psi_d` is\n> compared modulo 2π"),
+            "{page} does not say psi_d is compared modulo 2π"
         );
         for data in ["adrc_ref.csv", "smc_ref.csv", "metrics.txt"] {
             assert!(
