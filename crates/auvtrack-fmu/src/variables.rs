@@ -402,7 +402,11 @@ impl Fmu {
         if self.part == Part::ClosedLoop {
             for (group, slot) in LOOP_OUTPUTS {
                 for (i, c) in group.iter().enumerate() {
-                    out.push(output(c.name, slot(i)));
+                    let mut v = output(c.name, slot(i));
+                    if matches!(v.role, Role::Output(Output::Applied(_))) {
+                        v.description = over_the_last_period(&v.description);
+                    }
+                    out.push(v);
                 }
             }
             if self.scenario.vehicle.kind == VehicleKind::Remus100 {
@@ -411,7 +415,7 @@ impl Fmu {
                     out.push(Variable {
                         name: name.to_string(),
                         unit,
-                        description,
+                        description: over_the_last_period(&description),
                         start: None,
                         role: Role::Output(Output::Input(i)),
                     });
@@ -472,22 +476,27 @@ fn column_doc(name: &str) -> (String, String) {
         })
 }
 
-/// Unit and meaning of a command: τ's commanded columns for WL-II, the
-/// schedule's actuator keys for REMUS 100's `*_cmd`.
+/// Unit and meaning of a command: τ's commanded columns for WL-II
+/// (`tau_u` → `tau_u_cmd`), REMUS 100's commanded inputs (`delta_r_cmd`, …).
 fn command_doc(name: &str) -> (String, String) {
     let commanded = format!("{name}_cmd");
-    if let Some(c) = columns::COMMANDED.iter().find(|c| c.name == commanded) {
-        return (unit(c.unit), c.meaning.to_string());
-    }
-    let key = format!(
-        "controller.schedule[i].{}",
-        name.strip_suffix("_cmd").unwrap_or(name)
-    );
-    KEYS.iter()
-        .find(|d| d.key == key)
-        .map_or((String::new(), String::new()), |d| {
-            (unit(&d.unit), format!("commanded {}", d.meaning))
+    columns::COMMANDED
+        .iter()
+        .find(|c| c.name == commanded)
+        .or_else(|| columns::REMUS100_COMMANDED.iter().find(|c| c.name == name))
+        .map_or((String::new(), String::new()), |c| {
+            (unit(c.unit), c.meaning.to_string())
         })
+}
+
+/// The meaning of a closed-loop output read from the last recorded
+/// sample: at the communication point t = k h it holds the input of the
+/// period before (docs/fmu.md), not the CSV row's \[t, t + h).
+fn over_the_last_period(meaning: &str) -> String {
+    format!(
+        "{}, held over the last period [t − h, t) (0 at t = 0)",
+        meaning.trim_end_matches(" over [t, t + h)")
+    )
 }
 
 #[cfg(test)]
@@ -496,6 +505,34 @@ mod tests {
 
     fn fmu(name: &str, part: Part, controller: ControllerKind) -> Fmu {
         Fmu::new(Scenario::load(name).unwrap(), part, controller).unwrap()
+    }
+
+    /// The closed loop's applied and commanded inputs at t are those of
+    /// the period before, and their descriptions say so in words.
+    #[test]
+    fn the_closed_loops_inputs_are_described_over_the_last_period() {
+        let described = |name: &str, scenario: &str| {
+            fmu(scenario, Part::ClosedLoop, ControllerKind::Adrc)
+                .variables()
+                .into_iter()
+                .find(|v| v.name == name)
+                .map(|v| v.description)
+                .unwrap()
+        };
+        let tau_u = described("tau_u", "paper");
+        assert_eq!(
+            tau_u,
+            "surge force applied, held over the last period [t − h, t) (0 at t = 0)"
+        );
+        assert!(described("tau_r", "paper").starts_with("yaw moment applied, held over"));
+        assert_eq!(
+            described("delta_r_cmd", "remus100-helix"),
+            "rudder angle commanded (REMUS 100), held over the last period [t − h, t) (0 at t = 0)"
+        );
+        // The controller's outputs are its command of the sample itself.
+        let controller = fmu("remus100-helix", Part::Controller, ControllerKind::Adrc).variables();
+        let command = controller.iter().find(|v| v.name == "delta_r_cmd");
+        assert!(command.is_none_or(|v| !v.description.contains("last period")));
     }
 
     #[test]
