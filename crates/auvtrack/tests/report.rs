@@ -198,4 +198,14 @@ fn mc_writes_a_campaign_report() {
     assert!(page.contains("Monte Carlo campaign: draws (4 runs)"));
     assert!(page.contains("How the runs ended"));
     assert!(page.contains("initial.x"));
+    // A run compared with a campaign: the run's curves name their folder
+    // too (they were labelled by controller alone).
+    let one = short(dir, "single", "");
+    run(dir, &one, "single", &["--no-plots"]);
+    let o = auvtrack(&["report", "single", "mc", "--out", "both.html"], dir);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let page = std::fs::read_to_string(dir.join("both.html")).unwrap();
+    for label in ["single · ADRC", "single · SMC"] {
+        assert!(page.contains(label), "{label}");
+    }
 }

@@ -143,10 +143,6 @@ pub fn render(inputs: &[Input]) -> Result<String, ReportError> {
         .collect::<Result<_, _>>()?;
     let facts: Vec<Facts> = folders.iter().map(|f| Facts::of(&f.scenario)).collect();
     let labels = folder_labels(inputs, &folders);
-    let run_folders = folders
-        .iter()
-        .filter(|f| matches!(f.content, Content::Run { .. }))
-        .count();
 
     let mut runs: Vec<Run<'_>> = Vec::new();
     for (i, f) in folders.iter().enumerate() {
@@ -176,7 +172,10 @@ pub fn render(inputs: &[Input]) -> Result<String, ReportError> {
                     folder: i,
                     trace,
                     metrics: metrics.get(&trace.controller).and_then(Value::as_object),
-                    label: if run_folders > 1 {
+                    // Several folders (runs or campaigns, any mix): each
+                    // curve names its folder, as the markers and the
+                    // reference curves do.
+                    label: if folders.len() > 1 {
                         format!("{} · {ctrl}", labels[i])
                     } else {
                         ctrl
