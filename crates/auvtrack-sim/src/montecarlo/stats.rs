@@ -18,7 +18,10 @@
 //!   finished, the smaller value wins and a tie counts one half; when only
 //!   one finished, that one wins (a run a controller did not finish is
 //!   lost by it, whatever its partial metrics say); runs neither finished
-//!   are not counted. `adrc_win_rate_both_finished` keeps the comparison
+//!   are not counted, nor runs where a controller that finished has the
+//!   metric null (not defined for it: a path metric off a path, a loop
+//!   gain without the guidance option), so a metric null everywhere has a
+//!   null win rate. `adrc_win_rate_both_finished` keeps the comparison
 //!   over the runs both finished only. For every numeric metric except the
 //!   disturbance RMS values `D*_rms`, which describe the run, not the
 //!   controller.
@@ -38,7 +41,8 @@ const RULES: &str = "metric statistics over the finished runs' finite values; sd
     p5/median/p95 by linear interpolation between order statistics at p·(n − 1) (NumPy default); \
     barrier_violation_rate over all runs; adrc_win_rate over runs at least one controller finished: \
     if both finished the smaller value wins (ties count 1/2), else the one that finished wins, \
-    runs neither finished are not counted; adrc_win_rate_both_finished over runs both finished";
+    runs neither finished or with a null metric of a finished controller are not counted; \
+    adrc_win_rate_both_finished over runs both finished";
 
 /// The p-quantile of ascending `sorted` values: linear interpolation
 /// between the order statistics at position p·(n − 1). NaN when empty.
@@ -251,9 +255,14 @@ fn pair_win_rates(
                 let value = |r: &RunRecord, c: usize| {
                     finished(r, c).then(|| r.controllers[c].metrics[*m].as_f64())
                 };
+                // A finished run whose metric is null (NaN: not defined
+                // for it, e.g. a path metric off a path) decides nothing.
+                let undefined =
+                    |r: &RunRecord| [a, b].iter().any(|&c| value(r, c).is_some_and(f64::is_nan));
                 let scores: Vec<f64> = records
                     .iter()
                     .filter(|r| !both_only || (finished(r, a) && finished(r, b)))
+                    .filter(|r| !undefined(r))
                     .filter_map(|r| adrc_score(value(r, a), value(r, b)))
                     .collect();
                 let rate = scores.iter().sum::<f64>() / scores.len() as f64;
@@ -317,9 +326,10 @@ pub(crate) fn metric_columns() -> Vec<(&'static str, MetricValue)> {
     Metrics::default().entries().to_vec()
 }
 
-/// Whether a paired win rate is computed for the metric.
+/// Whether a paired win rate is computed for the metric: every numeric
+/// one but the disturbance RMS values `D*_rms`, which describe the run.
 fn compared(name: &str, kind: &MetricValue) -> bool {
-    matches!(kind, MetricValue::Number(_)) && !name.ends_with("_rms")
+    matches!(kind, MetricValue::Number(_)) && !(name.starts_with('D') && name.ends_with("_rms"))
 }
 
 impl Summary {
@@ -597,6 +607,39 @@ mod tests {
                 .get(&name)
                 .is_some_and(|r| r.is_nan())
         );
+    }
+
+    /// A metric null for a controller that finished (not defined for the
+    /// run) decides nothing: null everywhere gives a null win rate, not a
+    /// loss of every run.
+    #[test]
+    fn a_null_metric_of_a_finished_run_is_not_counted() {
+        let name = metric_columns()[0].0.to_string();
+        let metrics = [(0, name.clone())];
+        let null = [
+            record(0, Some(f64::NAN), Some(f64::NAN)),
+            record(1, Some(f64::NAN), Some(f64::NAN)),
+        ];
+        for both in [false, true] {
+            assert!(
+                win_rates(&null, &metrics, both)
+                    .get(&name)
+                    .is_some_and(|r| r.is_nan())
+            );
+        }
+        // One side null, or the only finisher null: not counted either.
+        let mixed = [
+            record(0, Some(f64::NAN), Some(2.0)),
+            record(1, None, Some(f64::NAN)),
+            record(2, Some(1.0), Some(2.0)),
+        ];
+        assert_eq!(win_rates(&mixed, &metrics, false).get(&name), Some(&1.0));
+        // The path metrics are compared like every controller metric; only
+        // the disturbance RMS values are not.
+        let kinds = metric_columns();
+        let kind = |n: &str| kinds.iter().find(|(m, _)| *m == n).unwrap().1;
+        assert!(compared("path_cross_rms", &kind("path_cross_rms")));
+        assert!(!compared("Du_rms", &kind("Du_rms")));
     }
 
     #[test]
