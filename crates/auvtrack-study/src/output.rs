@@ -1110,10 +1110,10 @@ pub fn campaign_readme(scenario: &Scenario, keys: &[String], lineup: &[Entrant])
          | file | content |\n|---|---|\n\
          | `scenario.toml` | the resolved scenario with its `[montecarlo]` table |\n\
          | `runs.csv` | one row per run and controller: `run`, `controller`, the drawn values ({}), every metric below, `end`, `end_time` [s], `detail` |\n\
-         | `ratio_traces.csv` | per run and controller: \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t) of the error the controller computed from the *measured* state (the true one without sensor imperfections); empty after the run ended |\n\
-         | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the \\|e\\|/kb of `ratio_traces.csv` (measured error) |\n\
+         | `ratio_traces.csv` | per run and controller: \\|e\\|/kb at t = 0, 1, 2 … s (columns named by t) of the *true* error (that of xe, ye, ze, also with sensor imperfections); empty after the run ended |\n\
+         | `envelope.csv` | per time t [s]: per controller the runs still going (`_n`) and p5, median, p95 of the \\|e\\|/kb of `ratio_traces.csv` (true error) |\n\
          | `summary.json` | per controller: `runs`, `finished`, `diverged`, `ends`, `barrier_violation_rate`, statistics of each metric over the finished runs; {} |\n\
-         | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the per-step CSVs of run i (columns below) |\n\
+         | `traces/run-<i>/` | with `--keep-traces`: the drawn scenario and the CSVs of run i, as `auvtrack run` writes them (every `simulation.decimation`-th sample; columns below) |\n\
          | `manifest.json` | version, campaign (scenario hash, seed, runs, shard), `status`, timings, the file list |\n\
          | `figures/` | the figures (absent with `--no-plots`) |\n\
          | `report.html` | the interactive report, one file that opens offline in a browser (absent with `--no-report` or `--no-plots`) |\n\n",

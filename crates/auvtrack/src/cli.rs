@@ -247,7 +247,8 @@ pub(crate) struct McArgs {
     /// Output folder [default: runs/NAME-mc, with a shard runs/NAME-mc-shard-K-of-M].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Also write the per-step CSV traces of the runs with index below K.
+    /// Also write the CSV traces (every `simulation.decimation`-th sample, as
+    /// `run` writes them) of the runs with index below K.
     #[arg(long, value_name = "K", default_value_t = 0)]
     pub keep_traces: u64,
     #[command(flatten)]

@@ -84,8 +84,12 @@ fn the_csv_column_page_is_current() {
     let mut page = String::from(GENERATED);
     page.push_str(
         "# CSV columns\n\n\
-         The columns of `adrc.csv`, `smc.csv` and `open_loop.csv` (and of a campaign's kept \
-         traces), in file order, from the column table `auvtrack_core::columns` (crates/auvtrack-core/src/columns.rs). \
+         The columns of `adrc.csv` and `smc.csv` (and of a campaign's kept traces), in file \
+         order, from the column table `auvtrack_core::columns` (crates/auvtrack-core/src/columns.rs). \
+         `open_loop.csv` (an open-loop schedule) and `alos.csv` (REMUS 100's ALOS path follower) \
+         have the same columns without the backstepping controller's `Du_hat` … `Dr_hat`, `ud` … \
+         `drd_td` and `theta_star` … `dpsie_star`; the reference and kb columns of an open-loop \
+         run are the scenario's reference, which it does not track. \
          Numbers are written in the shortest form that reads back to the same `f64`. Frames: \
          earth = North–East–Down (x north, y east, z down); body = x forward, y starboard, z down. \
          What *true* and *measured* mean, and the columns that guidance options, the barrier \
@@ -140,9 +144,12 @@ fn the_metric_page_is_current() {
     let mut page = String::from(GENERATED);
     page.push_str(
         "# Metrics\n\n\
-         Every metric of `metrics.json` (and a column of a campaign's `runs.csv`), in order, from \
-         `auvtrack_sim::metrics::METRIC_DOCS`. `null` means no sample in the window (or, for an \
-         open-loop run, no reference to track). The windows are scenario keys: \
+         Every metric of `metrics.json` (whose keys are sorted by name) and a column of a \
+         campaign's `runs.csv` (in this order), from `auvtrack_sim::metrics::METRIC_DOCS`. \
+         `null` means no sample in the window, or a metric not defined for the run: the tracking \
+         metrics (the errors, the ratios to kb, `barrier_violated`) of an open-loop run and of \
+         the ALOS path follower, which track no timed reference, and the RLESO metrics of a \
+         controller without observers. The windows are scenario keys: \
          `metrics.steady_after` (20 s in `paper`) and `metrics.observer_after` (5 s).\n\n\
          | metric | label | unit | window | meaning |\n|---|---|---|---|---|\n",
     );
@@ -164,13 +171,14 @@ fn the_metric_page_is_current() {
 }
 
 /// The subcommands whose `--help` the page holds, in order.
-const HELP: [&[&str]; 11] = [
+const HELP: [&[&str]; 12] = [
     &[],
     &["run"],
     &["mc"],
     &["mc", "merge"],
     &["tune"],
     &["report"],
+    &["fmu"],
     &["validate"],
     &["scenario"],
     &["scenario", "list"],
