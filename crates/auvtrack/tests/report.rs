@@ -136,6 +136,17 @@ fn report_compares_folders_and_refuses_other_folders() {
         "{err}"
     );
     assert!(!dir.join("x.html").exists(), "nothing written");
+
+    // A file changed after auvtrack wrote it is refused, naming it.
+    std::fs::write(dir.join("beta/adrc.csv"), "t,x\n1,2\n").unwrap();
+    let o = auvtrack(&["report", "alpha", "beta", "--out", "y.html"], dir);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("`adrc.csv` changed since auvtrack wrote it"),
+        "{err}"
+    );
+    assert!(!dir.join("y.html").exists(), "nothing written");
 }
 
 #[test]

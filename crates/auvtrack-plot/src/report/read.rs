@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use auvtrack_sim::folder::RecordedManifest;
 use serde_json::Value;
 
 use super::ReportError;
@@ -304,6 +305,18 @@ pub(crate) fn folder(dir: &Path) -> Result<Folder, ReportError> {
         return Err(not_output(
             "its manifest.json does not say `\"tool\": \"auvtrack\"`".into(),
         ));
+    }
+    // The report shows what auvtrack wrote: a listed file that changed
+    // since (its SHA-256 is not the manifest's) is refused, as `mc merge`
+    // refuses it. A folder from before the hashes (format < 3) is read as
+    // it is.
+    let recorded: RecordedManifest = serde_json::from_value(manifest.clone()).unwrap_or_default();
+    if recorded.sha256.is_some() {
+        if let Some((file, why)) = recorded.changed_files(dir).into_iter().next() {
+            return Err(not_output(format!(
+                "`{file}` {why} (its SHA-256 differs from the manifest's): a report shows only unaltered outputs; re-run the command that wrote the folder"
+            )));
+        }
     }
     let scenario_path = dir.join("scenario.toml");
     let scenario_text = read_text(&scenario_path)?;
