@@ -13,6 +13,7 @@ and when its first frame was on screen.
 Screenshots go to $AUVTRACK_BROWSER_OUT.
 """
 
+import hashlib
 import json
 import math
 import os
@@ -91,6 +92,12 @@ def folders():
     (keys / "metrics.json").write_text(json.dumps(metrics))
     csv = (keys / "adrc.csv").read_text().split("\n", 1)
     (keys / "adrc.csv").write_text(csv[0].replace("dpsie_star", HOSTILE_COLUMN) + "\n" + csv[1])
+    # A hostile folder that is consistent with itself: the report refuses
+    # files whose SHA-256 is not the manifest's, so the edits are sealed.
+    manifest = json.loads((keys / "manifest.json").read_text())
+    for name in ["metrics.json", "adrc.csv"]:
+        manifest["sha256"][name] = hashlib.sha256((keys / name).read_bytes()).hexdigest()
+    (keys / "manifest.json").write_text(json.dumps(manifest))
     auvtrack("report", "hostile-keys", "--out", "hostile-keys.html", "--quiet")
     return OUT
 
