@@ -86,7 +86,7 @@ def test_bad_params_and_factories_say_what_is_wrong():
     with pytest.raises(TypeError, match="lo, hi"):
         at.tune("paper", scaled, params={"scale": "wide"}, runs=1, seed=1, budget=2)
     # The validation draws seed + 1 and the re-evaluation seed + 2: no wrap.
-    with pytest.raises(at.ScenarioError, match=r"`--seed` = 18446744073709551615"):
+    with pytest.raises(at.ScenarioError, match=r"`seed` = 18446744073709551615"):
         at.tune("paper", scaled, params={"scale": (0.5, 1.5)}, runs=1, seed=2**64 - 1, budget=2)
 
     def broken(draw, scale):

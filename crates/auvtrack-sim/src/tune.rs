@@ -229,6 +229,8 @@ pub struct SettingNames {
     pub budget: &'static str,
     /// [`TuneSettings::runs`].
     pub runs: &'static str,
+    /// [`TuneSettings::seed`].
+    pub seed: &'static str,
     /// [`TuneSettings::jobs`].
     pub jobs: &'static str,
     /// [`TuneSettings::effort_weight`].
@@ -244,6 +246,7 @@ impl SettingNames {
     pub const FLAGS: SettingNames = SettingNames {
         budget: "--budget",
         runs: "--runs",
+        seed: "--seed",
         jobs: "--jobs",
         effort_weight: "--effort-weight",
         saturation_weight: "--saturation-weight",
@@ -253,6 +256,7 @@ impl SettingNames {
     pub const KEYWORDS: SettingNames = SettingNames {
         budget: "budget",
         runs: "runs",
+        seed: "seed",
         jobs: "jobs",
         effort_weight: "effort_weight",
         saturation_weight: "saturation_weight",
@@ -535,7 +539,7 @@ impl Tuner {
         }
         if settings.seed > u64::MAX - 2 {
             problems.push(Problem::new(
-                "--seed",
+                names.seed,
                 settings.seed,
                 format!(
                     "must be at most {} = 2^64 − 3: the re-evaluation draws seed S + 2 and the \
